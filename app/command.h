@@ -1,0 +1,26 @@
+#pragma once
+// One subcommand of `tumbler`: it adds its options to its CLI11 sub-app and returns the action
+// to run once the command line is parsed. Subcommands are thin: parse options into the
+// library's options struct, call the library, print the summary (JSON with --json).
+#include <functional>
+
+#include <CLI/CLI.hpp>
+
+namespace tumbler::app {
+
+// Flags every subcommand shares (given before or after the subcommand name).
+struct GlobalFlags {
+  bool json = false;   // print one JSON object on stdout
+  bool quiet = false;  // no progress on stderr
+};
+
+// Runs the command; returns the process exit code. Throw tumbler::InputError for user mistakes.
+using Action = std::function<int()>;
+
+struct Command {
+  const char* name;
+  const char* summary;
+  Action (*attach)(CLI::App& cmd, const GlobalFlags& flags);
+};
+
+}  // namespace tumbler::app

@@ -1,0 +1,9 @@
+#pragma once
+// Every subcommand's attach function; the table that registers them is in main.cpp.
+#include "command.h"
+
+namespace tumbler::app {
+
+Action AttachGeometry(CLI::App& cmd, const GlobalFlags& flags);  // commands/geometry.cpp
+
+}  // namespace tumbler::app

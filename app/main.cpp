@@ -1,0 +1,70 @@
+// tumbler: the command. A table of subcommands, each a thin call into a library.
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "commands.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/version.h"
+
+namespace tumbler::app {
+namespace {
+
+// The one table of subcommands (DESIGN.md, "Command-line contract").
+const Command kCommands[] = {
+    {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))",
+     AttachGeometry},
+};
+
+int Main(int argc, char** argv) {
+  CLI::App app{
+      "tumbler: measure granular tumbler experiments, run the matched DEM simulation, compare.\n"
+      "All quantities are SI (m, s, kg, rad) unless an option says otherwise.",
+      "tumbler"};
+  app.set_version_flag("--version", kVersion);
+  app.require_subcommand(1);
+  app.fallthrough();
+  GlobalFlags flags;
+  app.add_flag("--json", flags.json, "Print the result as one JSON object on stdout");
+  app.add_flag("-q,--quiet", flags.quiet, "No progress lines on stderr");
+
+  Action action;
+  for (const Command& c : kCommands) {
+    CLI::App* sub = app.add_subcommand(c.name, c.summary);
+    Action a = c.attach(*sub, flags);
+    sub->callback([&action, a] { action = a; });
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string where = "tumbler";
+    for (const CLI::App* sub : app.get_subcommands()) where += " " + sub->get_name();
+    std::fprintf(stderr, "%s: %s (see --help)\n", where.c_str(), e.what());
+    return 2;
+  }
+  try {
+    return action ? action() : 2;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "tumbler: %s\n", e.what());
+    return 2;
+  }
+}
+
+}  // namespace
+}  // namespace tumbler::app
+
+int main(int argc, char** argv) {
+  try {
+    return tumbler::app::Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "tumbler: internal error: %s\n", e.what());
+    return 1;
+  }
+}

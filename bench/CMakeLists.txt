@@ -1,0 +1,13 @@
+# Benchmarks: Google Benchmark programs (bench/*.cpp, one executable each) and side-by-side
+# scripts (bench/*.sh). Accuracy knobs print error and time together. Never run as tests.
+file(GLOB TUMBLER_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${TUMBLER_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE
+    tumbler::core tumbler::calibration tumbler::imaging tumbler::sim tumbler::report
+    benchmark::benchmark fmt::fmt ${OpenCV_LIBS} tumbler_hdf5)
+  target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_definitions(${name} PRIVATE TUMBLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             TUMBLER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+endforeach()

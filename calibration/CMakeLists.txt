@@ -1,0 +1,8 @@
+# tumbler::calibration — camera models: chessboard intrinsics, top-view scale from the rim,
+# the wall camera below the tumbler (two refractions through the acrylic shell).
+file(GLOB TUMBLER_CALIBRATION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+tumbler_library(calibration SOURCES ${TUMBLER_CALIBRATION_SOURCES})
+target_link_libraries(tumbler_calibration
+  PUBLIC tumbler::core
+  PRIVATE ${OpenCV_LIBS} Ceres::ceres fmt::fmt nlohmann_json::nlohmann_json)
+target_include_directories(tumbler_calibration SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

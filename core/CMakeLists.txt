@@ -1,0 +1,9 @@
+# tumbler::core — units, tumbler geometry, peak fitter, statistics, HDF5/H5MD store.
+# Public headers include Eigen at most; Ceres, HDF5 and Boost stay private.
+file(GLOB TUMBLER_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/tumbler/core/version.h @ONLY)
+tumbler_library(core SOURCES ${TUMBLER_CORE_SOURCES})
+target_include_directories(tumbler_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include)
+target_link_libraries(tumbler_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE Ceres::ceres tumbler_hdf5 Boost::boost fmt::fmt)

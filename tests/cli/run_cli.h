@@ -1,0 +1,52 @@
+#pragma once
+// Runs the built `tumbler` binary for end-to-end tests: exit code, stdout and stderr.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace tumbler::testing {
+
+struct CliResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+inline std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// `args` is pasted after the binary path into a /bin/sh command line: quote what needs it.
+inline CliResult RunCli(const std::string& args) {
+  static int counter = 0;
+  const std::filesystem::path dir = TUMBLER_TEST_TMP;
+  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const auto out = dir / ("cli_out_" + tag), err = dir / ("cli_err_" + tag);
+  const std::string cmd = std::string("'") + TUMBLER_BIN + "' " + args + " >'" + out.string() +
+                          "' 2>'" + err.string() + "'";
+  const int status = std::system(cmd.c_str());
+  CliResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+// Number of lines in `s` (a trailing newline does not start a new line).
+inline int LineCount(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += (c == '\n');
+  if (!s.empty() && s.back() != '\n') ++n;
+  return n;
+}
+
+}  // namespace tumbler::testing
