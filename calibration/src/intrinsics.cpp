@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 
+#include <Eigen/LU>
 #include <nlohmann/json.hpp>
 
 #include "tumbler/core/error.h"
