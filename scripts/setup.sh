@@ -21,6 +21,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   hdf5-tools ffmpeg opencv-doc
   python3 python3-numpy python3-h5py python3-matplotlib
+  chromium
 )
 if [ "$MODE" = peers ]; then PACKAGES+=(liggghts lammps openmpi-bin time); fi
 
