@@ -1,0 +1,111 @@
+#pragma once
+// Internal: RAII handles and small helpers over the HDF5 C API (1.10). Not a public header.
+// Every failing call throws H5Failure (a std::runtime_error saying which call failed); the
+// store turns it into InputError naming the file. HDF5's own error-stack printing is switched
+// off (SilenceHdf5Errors) so users see one line from us, not HDF5's traceback.
+#include <hdf5.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace tumbler::h5 {
+
+class H5Failure : public std::runtime_error {
+ public:
+  explicit H5Failure(const std::string& what) : std::runtime_error(what) {}
+};
+
+// Turns off HDF5's automatic error printing for the default error stack (idempotent).
+void SilenceHdf5Errors();
+
+// One hid_t with its close function; move-only. Invalid ids (< 0) are never closed.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  ~Handle() { Reset(); }
+  Handle(Handle&& o) noexcept : id_(std::exchange(o.id_, H5I_INVALID_HID)), closer_(o.closer_) {}
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) {
+      Reset();
+      id_ = std::exchange(o.id_, H5I_INVALID_HID);
+      closer_ = o.closer_;
+    }
+    return *this;
+  }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+
+  hid_t get() const { return id_; }
+  explicit operator bool() const { return id_ >= 0; }
+  void Reset() {
+    if (id_ >= 0 && closer_ != nullptr) closer_(id_);
+    id_ = H5I_INVALID_HID;
+  }
+  // Closes now and reports failure (H5Fclose of a file, where it matters).
+  void Close(const char* what);
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+  Closer closer_ = nullptr;
+};
+
+// Throws H5Failure(what) when id < 0; else wraps it.
+Handle Wrap(hid_t id, Handle::Closer closer, const std::string& what);
+inline Handle File(hid_t id, const std::string& what) { return Wrap(id, H5Fclose, what); }
+inline Handle Group(hid_t id, const std::string& what) { return Wrap(id, H5Gclose, what); }
+inline Handle Dataset(hid_t id, const std::string& what) { return Wrap(id, H5Dclose, what); }
+inline Handle Space(hid_t id, const std::string& what) { return Wrap(id, H5Sclose, what); }
+inline Handle Type(hid_t id, const std::string& what) { return Wrap(id, H5Tclose, what); }
+inline Handle Attr(hid_t id, const std::string& what) { return Wrap(id, H5Aclose, what); }
+inline Handle Plist(hid_t id, const std::string& what) { return Wrap(id, H5Pclose, what); }
+
+// Throws H5Failure(what) when status < 0.
+void Check(herr_t status, const std::string& what);
+
+// --- links and groups -------------------------------------------------------------------
+// True if every component of the absolute or relative `path` exists below `loc`.
+bool Exists(hid_t loc, const std::string& path);
+bool IsGroup(hid_t loc, const std::string& path);    // exists and is a group
+bool IsDataset(hid_t loc, const std::string& path);  // exists and is a dataset
+Handle OpenGroup(hid_t loc, const std::string& path);
+Handle OpenDataset(hid_t loc, const std::string& path);
+// Creates the group (and missing parents); object times not tracked (reproducible bytes).
+Handle CreateGroup(hid_t loc, const std::string& path);
+// Opens the group if it exists, else creates it (with parents).
+Handle RequireGroup(hid_t loc, const std::string& path);
+void RemoveLink(hid_t loc, const std::string& path);  // no-op if absent
+// Names of the links directly below a group, in name order.
+std::vector<std::string> ListChildren(hid_t group);
+
+// --- attributes -------------------------------------------------------------------------
+bool HasAttr(hid_t obj, const std::string& name);
+void DeleteAttr(hid_t obj, const std::string& name);  // no-op if absent
+// Variable-length UTF-8 string (scalar) / string array (rank 1; empty -> 0 elements).
+void WriteStringAttr(hid_t obj, const std::string& name, const std::string& value);
+void WriteStringArrayAttr(hid_t obj, const std::string& name, const std::vector<std::string>& v);
+// Fixed-length (NUL-padded, width = longest) string array: H5MD's `boundary`.
+void WriteFixedStringArrayAttr(hid_t obj, const std::string& name,
+                               const std::vector<std::string>& v);
+void WriteIntAttr(hid_t obj, const std::string& name, const std::vector<std::int32_t>& v,
+                  bool scalar);
+// Read strings of either fixed or variable length; scalar or rank-1. Throw H5Failure if the
+// attribute is not a string.
+std::string ReadStringAttr(hid_t obj, const std::string& name);
+std::vector<std::string> ReadStringArrayAttr(hid_t obj, const std::string& name);
+std::vector<std::int64_t> ReadIntArrayAttr(hid_t obj, const std::string& name);
+// Names of all attributes of an object.
+std::vector<std::string> ListAttrs(hid_t obj);
+
+// --- datasets ---------------------------------------------------------------------------
+std::vector<hsize_t> Dims(hid_t dataset);
+H5T_class_t TypeClass(hid_t dataset);
+
+// Creation property list: chunked (chunk dims given; all > 0), deflate (0 = off), no times.
+Handle ChunkedDcpl(const std::vector<hsize_t>& chunk, int deflate_level);
+
+}  // namespace tumbler::h5

@@ -1,0 +1,911 @@
+// The HDF5/H5MD store (see store.h for the layout). HDF5 C API through the RAII helpers in h5.h.
+#include "tumbler/core/store.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "h5.h"
+#include "tumbler/core/atomic_file.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/version.h"
+
+namespace tumbler {
+
+namespace fs = std::filesystem;
+using h5::Handle;
+
+// ------------------------------------------------------------------------------------------
+// Shared layout constants
+// ------------------------------------------------------------------------------------------
+namespace {
+
+constexpr const char* kParticles = "/particles/all";
+constexpr std::array<const char*, 5> kReservedMeta = {"kind", "source", "source_name",
+                                                      "tool_version", "effects"};
+
+enum FieldIndex { kPosition = 0, kVelocity, kAngularVelocity, kSpecies, kDiameter, kFieldCount };
+
+struct FieldSpec {
+  const char* name;
+  int components;  // 3 -> (frames x N x 3); 1 -> (frames x N)
+  bool integer;    // int32 species
+  const char* unit;
+  const char* xdmf_type;  // XDMF AttributeType
+};
+
+constexpr std::array<FieldSpec, kFieldCount> kFields = {{
+    {"position", 3, false, "m", ""},
+    {"velocity", 3, false, "m s-1", "Vector"},
+    {"angular_velocity", 3, false, "rad s-1", "Vector"},
+    {"species", 1, true, "", "Scalar"},
+    {"diameter", 1, false, "m", "Scalar"},
+}};
+
+std::string FieldPath(int f) { return std::string(kParticles) + "/" + kFields[f].name; }
+
+std::size_t SpanSize(const FrameView& v, int f) {
+  switch (f) {
+    case kPosition: return v.position.size();
+    case kVelocity: return v.velocity.size();
+    case kAngularVelocity: return v.angular_velocity.size();
+    case kSpecies: return v.species.size();
+    default: return v.diameter.size();
+  }
+}
+
+const void* SpanData(const FrameView& v, int f) {
+  switch (f) {
+    case kPosition: return v.position.data();
+    case kVelocity: return v.velocity.data();
+    case kAngularVelocity: return v.angular_velocity.data();
+    case kSpecies: return v.species.data();
+    default: return v.diameter.data();
+  }
+}
+
+hid_t FileType(int f) { return kFields[f].integer ? H5T_STD_I32LE : H5T_IEEE_F64LE; }
+hid_t MemType(int f) { return kFields[f].integer ? H5T_NATIVE_INT32 : H5T_NATIVE_DOUBLE; }
+
+// Creates a chunked 1-D dataset (0 rows, unlimited) for step/time.
+Handle CreateSeries(hid_t loc, const std::string& path, hid_t type) {
+  const hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk = 256;
+  Handle space = h5::Space(H5Screate_simple(1, &dims, &maxdims), "H5Screate_simple");
+  Handle dcpl = h5::ChunkedDcpl({chunk}, 0);
+  return h5::Dataset(H5Dcreate2(loc, path.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(),
+                                H5P_DEFAULT),
+                     "H5Dcreate2(" + path + ")");
+}
+
+// Grows dataset `ds` by one along dimension 0 and writes `buf` (one row) there.
+void AppendRow(hid_t ds, hid_t mem_type, const void* buf, const std::string& what) {
+  std::vector<hsize_t> dims = h5::Dims(ds);
+  const hsize_t row = dims[0];
+  dims[0] += 1;
+  h5::Check(H5Dset_extent(ds, dims.data()), "H5Dset_extent(" + what + ")");
+  Handle fspace = h5::Space(H5Dget_space(ds), "H5Dget_space(" + what + ")");
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[0] = row;
+  count[0] = 1;
+  h5::Check(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
+                                nullptr),
+            "H5Sselect_hyperslab(" + what + ")");
+  Handle mspace = h5::Space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
+                            "H5Screate_simple");
+  h5::Check(H5Dwrite(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, buf),
+            "H5Dwrite(" + what + ")");
+}
+
+void ShrinkRows(hid_t loc, const std::string& path, hsize_t rows) {
+  Handle ds = h5::OpenDataset(loc, path);
+  std::vector<hsize_t> dims = h5::Dims(ds.get());
+  if (dims.empty() || dims[0] <= rows) return;
+  dims[0] = rows;
+  h5::Check(H5Dset_extent(ds.get(), dims.data()), "H5Dset_extent(" + path + ")");
+}
+
+// Writes a whole numeric dataset (table column or array). Chunked + deflate when large.
+void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape,
+                       bool integer, const void* data, std::size_t n, const std::string& unit,
+                       int deflate_level) {
+  Handle space = shape.empty() ? h5::Space(H5Screate(H5S_SCALAR), "H5Screate")
+                               : h5::Space(H5Screate_simple(static_cast<int>(shape.size()),
+                                                            shape.data(), nullptr),
+                                           "H5Screate_simple");
+  Handle dcpl;
+  if (!shape.empty() && n >= 1024 && deflate_level > 0) {
+    // Chunk along the first dimension, ~64 Ki values per chunk.
+    std::vector<hsize_t> chunk = shape;
+    hsize_t inner = 1;
+    for (std::size_t i = 1; i < shape.size(); ++i) inner *= shape[i];
+    chunk[0] = std::max<hsize_t>(1, std::min<hsize_t>(shape[0], 65536 / std::max<hsize_t>(inner, 1)));
+    dcpl = h5::ChunkedDcpl(chunk, deflate_level);
+  } else {
+    dcpl = h5::Plist(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate(dataset)");
+    h5::Check(H5Pset_obj_track_times(dcpl.get(), false), "H5Pset_obj_track_times");
+  }
+  const hid_t ftype = integer ? H5T_STD_I64LE : H5T_IEEE_F64LE;
+  const hid_t mtype = integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE;
+  Handle lcpl = h5::Plist(H5Pcreate(H5P_LINK_CREATE), "H5Pcreate(link)");
+  h5::Check(H5Pset_create_intermediate_group(lcpl.get(), 1), "H5Pset_create_intermediate_group");
+  Handle ds = h5::Dataset(H5Dcreate2(loc, path.c_str(), ftype, space.get(), lcpl.get(), dcpl.get(),
+                                     H5P_DEFAULT),
+                          "H5Dcreate2(" + path + ")");
+  if (n > 0) {
+    h5::Check(H5Dwrite(ds.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+              "H5Dwrite(" + path + ")");
+  }
+  h5::WriteStringAttr(ds.get(), "unit", unit);
+}
+
+std::string XmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// XDMF 3 text: a temporal collection of Polyvertex grids, one per frame, reading hyperslabs of
+// the H5MD value datasets of `h5_name` (a path relative to the .xdmf file).
+std::string XdmfText(const std::string& h5_name, std::size_t n, const std::vector<double>& times,
+                     const std::array<bool, kFieldCount>& present) {
+  const std::size_t frames = times.size();
+  std::string x;
+  x += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n";
+  x += "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n <Domain>\n";
+  x += "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  const std::string file = XmlEscape(h5_name);
+  auto slab = [&](int f, std::size_t i) {
+    const int c = kFields[f].components;
+    const std::string dims = c == 3 ? fmt::format("{} 3", n) : fmt::format("{}", n);
+    const std::string all = c == 3 ? fmt::format("{} {} 3", frames, n) : fmt::format("{} {}", frames, n);
+    const std::string sel = c == 3 ? fmt::format("{} 0 0 1 1 1 1 {} 3", i, n)
+                                   : fmt::format("{} 0 1 1 1 {}", i, n);
+    const char* number = kFields[f].integer ? "Int\" Precision=\"4" : "Float\" Precision=\"8";
+    return fmt::format(
+        "      <DataItem ItemType=\"HyperSlab\" Dimensions=\"{}\" Type=\"HyperSlab\">\n"
+        "       <DataItem Dimensions=\"3 {}\" Format=\"XML\">{}</DataItem>\n"
+        "       <DataItem Dimensions=\"{}\" NumberType=\"{}\" Format=\"HDF\">{}:{}/value</DataItem>\n"
+        "      </DataItem>\n",
+        dims, c == 3 ? 3 : 2, sel, all, number, file, FieldPath(f));
+  };
+  for (std::size_t i = 0; i < frames; ++i) {
+    x += fmt::format("   <Grid Name=\"frame_{}\" GridType=\"Uniform\">\n", i);
+    x += fmt::format("    <Time Value=\"{:.17g}\"/>\n", times[i]);
+    x += fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
+    x += "    <Geometry GeometryType=\"XYZ\">\n" + slab(kPosition, i) + "    </Geometry>\n";
+    for (int f = kVelocity; f < kFieldCount; ++f) {
+      if (!present[f]) continue;
+      x += fmt::format("    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n",
+                       kFields[f].name, kFields[f].xdmf_type);
+      x += slab(f, i) + "    </Attribute>\n";
+    }
+    x += "   </Grid>\n";
+  }
+  x += "  </Grid>\n </Domain>\n</Xdmf>\n";
+  return x;
+}
+
+void FsyncPath(const fs::path& p) {
+  const int fd = ::open(p.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+}
+
+}  // namespace
+
+const char* ToString(FileKind kind) {
+  return kind == FileKind::kExperiment ? "experiment" : "simulation";
+}
+
+bool FileMeta::IsValid(std::string* why) const {
+  for (const auto& [key, value] : extra) {
+    (void)value;
+    if (key.empty() || std::find(kReservedMeta.begin(), kReservedMeta.end(), key) != kReservedMeta.end()) {
+      if (why != nullptr) *why = "meta key '" + key + "' is empty or reserved";
+      return false;
+    }
+  }
+  return true;
+}
+
+FrameView Frame::view() const {
+  FrameView v;
+  v.step = step;
+  v.time = time;
+  v.position = position;
+  v.velocity = velocity;
+  v.angular_velocity = angular_velocity;
+  v.species = species;
+  v.diameter = diameter;
+  return v;
+}
+
+bool StoreWriterOptions::IsValid(std::string* why) const {
+  if (deflate_level < 0 || deflate_level > 9) {
+    if (why != nullptr) *why = fmt::format("deflate_level: expected 0..9, got {}", deflate_level);
+    return false;
+  }
+  if (chunk_frames < 1) {
+    if (why != nullptr) *why = "chunk_frames: expected >= 1, got 0";
+    return false;
+  }
+  return true;
+}
+
+// ------------------------------------------------------------------------------------------
+// Writer
+// ------------------------------------------------------------------------------------------
+struct StoreWriter::Impl {
+  fs::path target;
+  fs::path temp;
+  StoreWriterOptions options;
+  std::optional<AtomicFile> atomic;  // non-resumable writers
+  Handle file;                       // open during calls (always open when !resumable)
+  bool done = false;                 // committed or discarded
+
+  // Snapshot layout, fixed by the first frame (or read back on Resume).
+  bool layout = false;
+  std::array<bool, kFieldCount> present{};
+  std::size_t n = 0;
+  std::vector<double> times;  // (frames), s
+  std::int64_t last_step = -1;
+
+  hid_t Open() {
+    if (!file) {
+      h5::SilenceHdf5Errors();
+      file = h5::File(H5Fopen(temp.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "H5Fopen(" + temp.string() + ")");
+    }
+    return file.get();
+  }
+  void CloseFile() { file.Close("H5Fclose"); }
+
+  // Runs `fn` with the file open; closes it afterwards for resumable writers; converts HDF5
+  // failures to InputError naming the file.
+  template <class Fn>
+  void Call(const char* what, Fn&& fn) {
+    if (done) throw std::logic_error(std::string("StoreWriter::") + what + " after Commit/Discard");
+    try {
+      fn(Open());
+      if (options.resumable) CloseFile();
+    } catch (const h5::H5Failure& e) {
+      if (options.resumable) file.Reset();
+      throw InputError(fmt::format("{}: cannot write HDF5 ({}: {})", temp.string(), what, e.what()));
+    } catch (...) {
+      if (options.resumable) file.Reset();
+      throw;
+    }
+  }
+
+  void CreateLayout(hid_t f, const FrameView& v) {
+    n = v.position.size() / 3;
+    for (int i = 0; i < kFieldCount; ++i) present[i] = SpanSize(v, i) > 0;
+    Handle all = h5::CreateGroup(f, kParticles);
+    Handle box = h5::CreateGroup(f, std::string(kParticles) + "/box");
+    h5::WriteIntAttr(box.get(), "dimension", {3}, /*scalar=*/true);
+    h5::WriteFixedStringArrayAttr(box.get(), "boundary", {"none", "none", "none"});
+    for (int i = 0; i < kFieldCount; ++i) {
+      if (!present[i]) continue;
+      const std::string g = FieldPath(i);
+      Handle group = h5::CreateGroup(f, g);
+      const int c = kFields[i].components;
+      std::vector<hsize_t> dims = {0, n}, maxdims = {H5S_UNLIMITED, n};
+      std::vector<hsize_t> chunk = {options.chunk_frames, std::min<hsize_t>(n, 1u << 18)};
+      if (c == 3) {
+        dims.push_back(3);
+        maxdims.push_back(3);
+        chunk.push_back(3);
+      }
+      Handle space = h5::Space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
+                               "H5Screate_simple");
+      Handle dcpl = h5::ChunkedDcpl(chunk, options.deflate_level);
+      Handle value = h5::Dataset(H5Dcreate2(f, (g + "/value").c_str(), FileType(i), space.get(),
+                                            H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+                                 "H5Dcreate2(" + g + "/value)");
+      if (kFields[i].unit[0] != '\0') h5::WriteStringAttr(value.get(), "unit", kFields[i].unit);
+      CreateSeries(f, g + "/step", H5T_STD_I64LE);
+      Handle time = CreateSeries(f, g + "/time", H5T_IEEE_F64LE);
+      h5::WriteStringAttr(time.get(), "unit", "s");
+    }
+    layout = true;
+  }
+};
+
+fs::path StoreWriter::PartialPath(const fs::path& target) {
+  return fs::path(target.string() + ".partial");
+}
+
+StoreWriter::StoreWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+StoreWriter::StoreWriter(fs::path target, StoreWriterOptions options) : impl_(std::make_unique<Impl>()) {
+  h5::SilenceHdf5Errors();
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(target.string() + ": store options: " + why);
+  Impl& m = *impl_;
+  m.target = target;
+  m.options = options;
+  if (options.resumable) {
+    const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) {
+      throw InputError(target.string() + ": output folder '" + dir.string() + "' does not exist");
+    }
+    m.temp = PartialPath(target);
+  } else {
+    m.atomic.emplace(target);
+    m.temp = m.atomic->temp_path();
+  }
+  try {
+    Handle fcpl = h5::Plist(H5Pcreate(H5P_FILE_CREATE), "H5Pcreate(file)");
+    H5Pset_obj_track_times(fcpl.get(), false);  // best effort (root group)
+    m.file = h5::File(H5Fcreate(m.temp.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), "H5Fcreate");
+    const hid_t f = m.file.get();
+    Handle h5md = h5::CreateGroup(f, "/h5md");
+    h5::WriteIntAttr(h5md.get(), "version", {1, 1}, /*scalar=*/false);
+    Handle author = h5::CreateGroup(f, "/h5md/author");
+    h5::WriteStringAttr(author.get(), "name", options.author);
+    Handle creator = h5::CreateGroup(f, "/h5md/creator");
+    h5::WriteStringAttr(creator.get(), "name", "tumbler");
+    h5::WriteStringAttr(creator.get(), "version", kVersion);
+    h5md.Reset();
+    author.Reset();
+    creator.Reset();
+    if (options.resumable) m.CloseFile();
+  } catch (const h5::H5Failure& e) {
+    m.file.Reset();
+    std::error_code ec;
+    fs::remove(m.temp, ec);
+    throw InputError(fmt::format("{}: cannot create HDF5 file ({})", target.string(), e.what()));
+  }
+}
+
+StoreWriter StoreWriter::Resume(fs::path target, std::int64_t last_step, StoreWriterOptions options) {
+  h5::SilenceHdf5Errors();
+  options.resumable = true;
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(target.string() + ": store options: " + why);
+  auto impl = std::make_unique<Impl>();
+  Impl& m = *impl;
+  m.target = target;
+  m.temp = PartialPath(target);
+  m.options = options;
+  std::error_code ec;
+  if (!fs::is_regular_file(m.temp, ec)) {
+    throw InputError(m.temp.string() + ": no partial run file to resume (run without --resume)");
+  }
+  if (H5Fis_hdf5(m.temp.c_str()) <= 0) {
+    throw InputError(m.temp.string() + ": cannot resume: not an HDF5 file");
+  }
+  try {
+    m.file = h5::File(H5Fopen(m.temp.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "H5Fopen");
+  } catch (const h5::H5Failure&) {
+    throw InputError(m.temp.string() +
+                     ": cannot resume: the partial HDF5 file is damaged (interrupted while writing?); "
+                     "run again without --resume");
+  }
+  try {
+    const hid_t f = m.file.get();
+    if (!h5::IsGroup(f, "/h5md")) {
+      throw InputError(m.temp.string() + ": cannot resume: not a tumbler store (no /h5md group)");
+    }
+    const std::string pos = FieldPath(kPosition);
+    if (h5::IsDataset(f, pos + "/value")) {
+      Handle value = h5::OpenDataset(f, pos + "/value");
+      const std::vector<hsize_t> dims = h5::Dims(value.get());
+      if (dims.size() != 3 || dims[2] != 3) {
+        throw InputError(m.temp.string() + ": cannot resume: " + pos + "/value is not (frames x N x 3)");
+      }
+      m.n = dims[1];
+      m.layout = true;
+      for (int i = 0; i < kFieldCount; ++i) m.present[i] = h5::IsDataset(f, FieldPath(i) + "/value");
+      // Frames to keep: those with step <= last_step (steps increase).
+      Handle step_ds = h5::OpenDataset(f, pos + "/step");
+      Handle time_ds = h5::OpenDataset(f, pos + "/time");
+      const std::size_t frames = std::min<std::size_t>(dims[0], h5::Dims(step_ds.get())[0]);
+      std::vector<std::int64_t> steps(h5::Dims(step_ds.get())[0]);
+      std::vector<double> times(h5::Dims(time_ds.get())[0]);
+      if (!steps.empty()) {
+        h5::Check(H5Dread(step_ds.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data()), "H5Dread(step)");
+      }
+      if (!times.empty()) {
+        h5::Check(H5Dread(time_ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, times.data()), "H5Dread(time)");
+      }
+      std::size_t keep = 0;
+      while (keep < frames && keep < times.size() && steps[keep] <= last_step) ++keep;
+      step_ds.Reset();
+      time_ds.Reset();
+      value.Reset();
+      for (int i = 0; i < kFieldCount; ++i) {
+        if (!m.present[i]) continue;
+        for (const char* d : {"/value", "/step", "/time"}) ShrinkRows(f, FieldPath(i) + d, keep);
+      }
+      m.times.assign(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(keep));
+      m.last_step = keep > 0 ? steps[keep - 1] : -1;
+    }
+    m.CloseFile();
+  } catch (const h5::H5Failure& e) {
+    throw InputError(fmt::format("{}: cannot resume ({})", m.temp.string(), e.what()));
+  }
+  return StoreWriter(std::move(impl));
+}
+
+StoreWriter::~StoreWriter() {
+  if (!impl_ || impl_->done) return;
+  impl_->file.Reset();
+  // A non-resumable temporary is removed by ~AtomicFile; a resumable one is kept.
+}
+
+StoreWriter::StoreWriter(StoreWriter&&) noexcept = default;
+StoreWriter& StoreWriter::operator=(StoreWriter&&) noexcept = default;
+
+void StoreWriter::WriteMeta(const FileMeta& meta) {
+  std::string why;
+  if (!meta.IsValid(&why)) throw InputError(impl_->target.string() + ": /meta: " + why);
+  impl_->Call("WriteMeta", [&](hid_t f) {
+    h5::RemoveLink(f, "/meta");
+    Handle g = h5::CreateGroup(f, "/meta");
+    h5::WriteStringAttr(g.get(), "kind", ToString(meta.kind));
+    h5::WriteStringAttr(g.get(), "source", meta.source);
+    h5::WriteStringAttr(g.get(), "source_name", meta.source_name);
+    h5::WriteStringAttr(g.get(), "tool_version", meta.tool_version.empty() ? kVersion : meta.tool_version);
+    h5::WriteStringArrayAttr(g.get(), "effects", meta.effects);
+    for (const auto& [key, value] : meta.extra) h5::WriteStringAttr(g.get(), key, value);
+  });
+}
+
+void StoreWriter::AppendFrame(const FrameView& v) {
+  Impl& m = *impl_;
+  if (v.position.empty() || v.position.size() % 3 != 0) {
+    throw std::invalid_argument("StoreWriter::AppendFrame: position must be (N x 3) with N > 0");
+  }
+  const std::size_t n = v.position.size() / 3;
+  if (m.layout) {
+    if (n != m.n) {
+      throw std::invalid_argument(fmt::format("StoreWriter::AppendFrame: {} particles, the file has {}", n, m.n));
+    }
+    for (int i = 0; i < kFieldCount; ++i) {
+      if ((SpanSize(v, i) > 0) != m.present[i]) {
+        throw std::invalid_argument(std::string("StoreWriter::AppendFrame: field ") + kFields[i].name +
+                                    (m.present[i] ? " missing" : " not in the first frame"));
+      }
+    }
+    if (v.step <= m.last_step) {
+      throw std::invalid_argument(fmt::format("StoreWriter::AppendFrame: step {} after step {}", v.step, m.last_step));
+    }
+  }
+  for (int i = 0; i < kFieldCount; ++i) {
+    const std::size_t sz = SpanSize(v, i);
+    if (sz > 0 && sz != n * static_cast<std::size_t>(kFields[i].components)) {
+      throw std::invalid_argument(fmt::format("StoreWriter::AppendFrame: {} has {} values, expected {}",
+                                              kFields[i].name, sz, n * kFields[i].components));
+    }
+  }
+  m.Call("AppendFrame", [&](hid_t f) {
+    if (!m.layout) m.CreateLayout(f, v);
+    for (int i = 0; i < kFieldCount; ++i) {
+      if (!m.present[i]) continue;
+      const std::string g = FieldPath(i);
+      Handle value = h5::OpenDataset(f, g + "/value");
+      AppendRow(value.get(), MemType(i), SpanData(v, i), g + "/value");
+      Handle step = h5::OpenDataset(f, g + "/step");
+      AppendRow(step.get(), H5T_NATIVE_INT64, &v.step, g + "/step");
+      Handle time = h5::OpenDataset(f, g + "/time");
+      AppendRow(time.get(), H5T_NATIVE_DOUBLE, &v.time, g + "/time");
+    }
+  });
+  m.times.push_back(v.time);
+  m.last_step = v.step;
+}
+
+std::size_t StoreWriter::frame_count() const { return impl_->times.size(); }
+std::size_t StoreWriter::particle_count() const { return impl_->n; }
+std::int64_t StoreWriter::last_step() const { return impl_->last_step; }
+
+void StoreWriter::WriteTable(const ObservationTable& table) {
+  std::string why;
+  if (!table.IsValid(&why)) throw InputError(impl_->target.string() + ": /observations: " + why);
+  const int deflate = impl_->options.deflate_level;
+  impl_->Call("WriteTable", [&](hid_t f) {
+    Handle obs = h5::RequireGroup(f, "/observations");
+    obs.Reset();
+    const std::string path = "/observations/" + table.name;
+    h5::RemoveLink(f, path);
+    Handle g = h5::CreateGroup(f, path);
+    std::vector<std::string> names;
+    for (const Column& c : table.columns) {
+      names.push_back(c.name);
+      const bool integer = c.type == ColumnType::kInt64;
+      const void* data = integer ? static_cast<const void*>(c.integer.data()) : static_cast<const void*>(c.real.data());
+      WriteWholeDataset(g.get(), c.name, {static_cast<hsize_t>(c.size())}, integer, data, c.size(), c.unit, deflate);
+    }
+    h5::WriteStringArrayAttr(g.get(), "columns", names);
+    for (const auto& [key, value] : table.attributes) h5::WriteStringAttr(g.get(), key, value);
+  });
+}
+
+void StoreWriter::WriteArray(const std::string& path, const Array& array) {
+  if (path.size() < 2 || path[0] != '/' || path.back() == '/') {
+    throw std::invalid_argument("StoreWriter::WriteArray: expected an absolute dataset path, got '" + path + "'");
+  }
+  for (const char* reserved : {"/h5md", "/meta", "/particles"}) {
+    const std::string r = reserved;
+    if (path == r || path.rfind(r + "/", 0) == 0) {
+      throw std::invalid_argument("StoreWriter::WriteArray: '" + path + "' is under " + r);
+    }
+  }
+  std::string why;
+  if (!array.IsValid(&why)) throw InputError(impl_->target.string() + ": " + path + ": " + why);
+  const int deflate = impl_->options.deflate_level;
+  impl_->Call("WriteArray", [&](hid_t f) {
+    h5::RemoveLink(f, path);
+    std::vector<hsize_t> shape(array.shape.begin(), array.shape.end());
+    const bool integer = array.type == ColumnType::kInt64;
+    const void* data = integer ? static_cast<const void*>(array.integer.data()) : static_cast<const void*>(array.real.data());
+    WriteWholeDataset(f, path, shape, integer, data, array.size(), array.unit, deflate);
+  });
+}
+
+void StoreWriter::Remove(const std::string& path) {
+  for (const char* reserved : {"/", "/h5md", "/meta", "/particles"}) {
+    if (path == reserved) throw std::invalid_argument("StoreWriter::Remove: refusing to remove " + path);
+  }
+  impl_->Call("Remove", [&](hid_t f) { h5::RemoveLink(f, path); });
+}
+
+void StoreWriter::Flush() {
+  Impl& m = *impl_;
+  if (m.done) throw std::logic_error("StoreWriter::Flush after Commit/Discard");
+  if (m.file) {
+    if (H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL) < 0) {
+      throw InputError(m.temp.string() + ": cannot write HDF5 (H5Fflush)");
+    }
+  }
+  FsyncPath(m.temp);
+}
+
+void StoreWriter::Commit() {
+  Impl& m = *impl_;
+  if (m.done) throw std::logic_error("StoreWriter::Commit twice (or after Discard)");
+  try {
+    m.file.Close("H5Fclose");
+  } catch (const h5::H5Failure& e) {
+    throw InputError(m.temp.string() + ": cannot write HDF5 (" + e.what() + ")");
+  }
+  FsyncPath(m.temp);
+  std::optional<AtomicFile> xdmf;
+  if (m.options.write_xdmf && m.layout && !m.times.empty()) {
+    fs::path xdmf_target = m.target;
+    xdmf_target.replace_extension(".xdmf");
+    xdmf.emplace(xdmf_target);
+    std::ofstream out(xdmf->temp_path(), std::ios::binary);
+    out << XdmfText(m.target.filename().string(), m.n, m.times, m.present);
+    out.close();
+    if (!out) throw InputError(xdmf_target.string() + ": cannot write");
+  }
+  if (m.atomic) {
+    m.atomic->Commit();
+  } else {
+    std::error_code ec;
+    fs::rename(m.temp, m.target, ec);
+    if (ec) throw InputError(m.target.string() + ": cannot write (" + ec.message() + ")");
+  }
+  if (xdmf) xdmf->Commit();
+  m.done = true;
+}
+
+void StoreWriter::Discard() {
+  Impl& m = *impl_;
+  if (m.done) return;
+  m.file.Reset();
+  m.atomic.reset();  // removes a non-resumable temporary
+  std::error_code ec;
+  fs::remove(m.temp, ec);
+  m.done = true;
+}
+
+const fs::path& StoreWriter::target() const { return impl_->target; }
+const fs::path& StoreWriter::temp_path() const { return impl_->temp; }
+
+// ------------------------------------------------------------------------------------------
+// Reader
+// ------------------------------------------------------------------------------------------
+struct StoreReader::Impl {
+  fs::path path;
+  Handle file;
+  FileMeta meta;
+  bool snapshots = false;
+  std::array<bool, kFieldCount> present{};
+  std::size_t frames = 0;
+  std::size_t n = 0;
+
+  [[noreturn]] void Fail(const std::string& where, const std::string& what) const {
+    throw InputError(path.string() + ": " + where + ": " + what);
+  }
+};
+
+StoreReader::StoreReader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
+  h5::SilenceHdf5Errors();
+  Impl& m = *impl_;
+  m.path = path;
+  const std::string name = path.string();
+  std::error_code ec;
+  if (!fs::exists(path, ec)) throw InputError(name + ": no such file (expected a tumbler HDF5 file)");
+  if (!fs::is_regular_file(path, ec)) throw InputError(name + ": not a regular file (expected a tumbler HDF5 file)");
+  if (H5Fis_hdf5(path.c_str()) <= 0) {
+    throw InputError(name + ": not an HDF5 file (expected a tumbler HDF5 file: H5MD 1.1 with /meta)");
+  }
+  const hid_t fid = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (fid < 0) {
+    throw InputError(name + ": truncated or damaged HDF5 file (HDF5 cannot open it; was it written completely?)");
+  }
+  m.file = Handle(fid, H5Fclose);
+  try {
+    const hid_t f = m.file.get();
+    if (!h5::IsGroup(f, "/h5md") || !h5::HasAttr(h5::OpenGroup(f, "/h5md").get(), "version")) {
+      throw InputError(name + ": not a tumbler file: HDF5 without an /h5md group with a version "
+                              "attribute (expected H5MD 1.1 with /meta, written by tumbler)");
+    }
+    {
+      Handle h5md = h5::OpenGroup(f, "/h5md");
+      const std::vector<std::int64_t> version = h5::ReadIntArrayAttr(h5md.get(), "version");
+      if (version.size() != 2 || version[0] != 1) {
+        throw InputError(name + ": /h5md version: expected H5MD 1.x, got an unsupported version");
+      }
+    }
+    if (!h5::IsGroup(f, "/meta")) {
+      throw InputError(name + ": not a tumbler file: no /meta group (an H5MD file from another program?)");
+    }
+    Handle meta = h5::OpenGroup(f, "/meta");
+    if (!h5::HasAttr(meta.get(), "kind")) {
+      throw InputError(name + ": /meta: no attribute 'kind' (expected experiment or simulation)");
+    }
+    const std::string kind = h5::ReadStringAttr(meta.get(), "kind");
+    if (kind == "experiment") {
+      m.meta.kind = FileKind::kExperiment;
+    } else if (kind == "simulation") {
+      m.meta.kind = FileKind::kSimulation;
+    } else {
+      throw InputError(name + ": /meta kind: expected experiment or simulation, got '" + kind + "'");
+    }
+    for (const std::string& key : h5::ListAttrs(meta.get())) {
+      if (key == "kind") continue;
+      if (key == "effects") {
+        m.meta.effects = h5::ReadStringArrayAttr(meta.get(), key);
+        continue;
+      }
+      std::string value;
+      try {
+        value = h5::ReadStringAttr(meta.get(), key);
+      } catch (const h5::H5Failure&) {
+        continue;  // a non-string attribute someone added: not ours to interpret
+      }
+      if (key == "source") m.meta.source = value;
+      else if (key == "source_name") m.meta.source_name = value;
+      else if (key == "tool_version") m.meta.tool_version = value;
+      else m.meta.extra[key] = value;
+    }
+    const std::string pos = FieldPath(kPosition);
+    if (h5::IsDataset(f, pos + "/value")) {
+      Handle value = h5::OpenDataset(f, pos + "/value");
+      const std::vector<hsize_t> dims = h5::Dims(value.get());
+      if (dims.size() != 3 || dims[2] != 3) m.Fail(pos + "/value", "expected a (frames x N x 3) dataset");
+      m.snapshots = true;
+      m.frames = dims[0];
+      m.n = dims[1];
+      for (int i = 0; i < kFieldCount; ++i) {
+        const std::string p = FieldPath(i);
+        if (!h5::IsDataset(f, p + "/value")) continue;
+        Handle v = h5::OpenDataset(f, p + "/value");
+        const std::vector<hsize_t> d = h5::Dims(v.get());
+        const bool ok = d.size() == (kFields[i].components == 3 ? 3u : 2u) && d[0] == m.frames && d[1] == m.n;
+        if (!ok) m.Fail(p + "/value", fmt::format("expected {} frames of {} particles", m.frames, m.n));
+        for (const char* s : {"/step", "/time"}) {
+          if (!h5::IsDataset(f, p + s)) m.Fail(p, std::string("no ") + (s + 1) + " dataset (H5MD requires it)");
+          Handle sd = h5::OpenDataset(f, p + s);
+          const std::vector<hsize_t> sdims = h5::Dims(sd.get());
+          if (sdims.size() != 1 || sdims[0] != m.frames) m.Fail(p + s, fmt::format("expected {} entries", m.frames));
+        }
+        m.present[i] = true;
+      }
+    }
+  } catch (const h5::H5Failure& e) {
+    throw InputError(name + ": unreadable HDF5 structure (" + std::string(e.what()) + ")");
+  }
+}
+
+StoreReader::~StoreReader() = default;
+StoreReader::StoreReader(StoreReader&&) noexcept = default;
+StoreReader& StoreReader::operator=(StoreReader&&) noexcept = default;
+
+const fs::path& StoreReader::path() const { return impl_->path; }
+const FileMeta& StoreReader::meta() const { return impl_->meta; }
+bool StoreReader::has_snapshots() const { return impl_->snapshots; }
+std::size_t StoreReader::frame_count() const { return impl_->frames; }
+std::size_t StoreReader::particle_count() const { return impl_->n; }
+
+namespace {
+template <class T>
+std::vector<T> ReadAll(hid_t f, const std::string& path, hid_t mem_type) {
+  Handle ds = h5::OpenDataset(f, path);
+  Handle space = h5::Space(H5Dget_space(ds.get()), "H5Dget_space(" + path + ")");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) throw h5::H5Failure("H5Sget_simple_extent_npoints(" + path + ")");
+  std::vector<T> v(static_cast<std::size_t>(n));
+  if (n > 0) h5::Check(H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "H5Dread(" + path + ")");
+  return v;
+}
+}  // namespace
+
+std::vector<std::int64_t> StoreReader::steps() const {
+  if (!impl_->snapshots) return {};
+  try {
+    return ReadAll<std::int64_t>(impl_->file.get(), FieldPath(kPosition) + "/step", H5T_NATIVE_INT64);
+  } catch (const h5::H5Failure& e) {
+    impl_->Fail(FieldPath(kPosition) + "/step", e.what());
+  }
+}
+
+std::vector<double> StoreReader::times() const {
+  if (!impl_->snapshots) return {};
+  try {
+    return ReadAll<double>(impl_->file.get(), FieldPath(kPosition) + "/time", H5T_NATIVE_DOUBLE);
+  } catch (const h5::H5Failure& e) {
+    impl_->Fail(FieldPath(kPosition) + "/time", e.what());
+  }
+}
+
+Frame StoreReader::ReadFrame(std::size_t i) const {
+  const Impl& m = *impl_;
+  if (i >= m.frames) m.Fail("frame " + std::to_string(i), fmt::format("out of range (the file has {} frames)", m.frames));
+  Frame frame;
+  const hid_t f = m.file.get();
+  const std::string pos = FieldPath(kPosition);
+  try {
+    auto read_one = [&](const std::string& path, hid_t mem_type, void* buf) {
+      Handle ds = h5::OpenDataset(f, path);
+      std::vector<hsize_t> dims = h5::Dims(ds.get());
+      std::vector<hsize_t> start(dims.size(), 0), count = dims;
+      start[0] = i;
+      count[0] = 1;
+      Handle fspace = h5::Space(H5Dget_space(ds.get()), "H5Dget_space");
+      h5::Check(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+                "H5Sselect_hyperslab(" + path + ")");
+      Handle mspace = h5::Space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), "H5Screate_simple");
+      h5::Check(H5Dread(ds.get(), mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, buf), "H5Dread(" + path + ")");
+    };
+    read_one(pos + "/step", H5T_NATIVE_INT64, &frame.step);
+    read_one(pos + "/time", H5T_NATIVE_DOUBLE, &frame.time);
+    std::array<std::vector<double>*, kFieldCount> real = {&frame.position, &frame.velocity,
+                                                          &frame.angular_velocity, nullptr, &frame.diameter};
+    for (int k = 0; k < kFieldCount; ++k) {
+      if (!m.present[k]) continue;
+      const std::size_t count = m.n * static_cast<std::size_t>(kFields[k].components);
+      if (kFields[k].integer) {
+        frame.species.resize(count);
+        read_one(FieldPath(k) + "/value", H5T_NATIVE_INT32, frame.species.data());
+      } else {
+        real[k]->resize(count);
+        read_one(FieldPath(k) + "/value", H5T_NATIVE_DOUBLE, real[k]->data());
+      }
+    }
+  } catch (const h5::H5Failure& e) {
+    m.Fail("frame " + std::to_string(i), std::string("cannot read (") + e.what() + ")");
+  }
+  return frame;
+}
+
+std::vector<std::string> StoreReader::table_names() const {
+  const hid_t f = impl_->file.get();
+  std::vector<std::string> names;
+  try {
+    if (!h5::IsGroup(f, "/observations")) return names;
+    Handle obs = h5::OpenGroup(f, "/observations");
+    for (const std::string& child : h5::ListChildren(obs.get())) {
+      if (!h5::IsGroup(obs.get(), child)) continue;
+      Handle g = h5::OpenGroup(obs.get(), child);
+      if (h5::HasAttr(g.get(), "columns")) names.push_back(child);
+    }
+  } catch (const h5::H5Failure& e) {
+    impl_->Fail("/observations", e.what());
+  }
+  return names;
+}
+
+bool StoreReader::has_table(const std::string& name) const {
+  const std::vector<std::string> names = table_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+ObservationTable StoreReader::ReadTable(const std::string& name) const {
+  const Impl& m = *impl_;
+  const hid_t f = m.file.get();
+  const std::string path = "/observations/" + name;
+  ObservationTable table;
+  table.name = name;
+  try {
+    if (!h5::IsGroup(f, path)) m.Fail(path, "no such table (tables: " + fmt::format("{}", fmt::join(table_names(), ", ")) + ")");
+    Handle g = h5::OpenGroup(f, path);
+    if (!h5::HasAttr(g.get(), "columns")) m.Fail(path, "no 'columns' attribute (not an observation table)");
+    const std::vector<std::string> columns = h5::ReadStringArrayAttr(g.get(), "columns");
+    for (const std::string& c : columns) {
+      if (!h5::IsDataset(g.get(), c)) m.Fail(path, "column '" + c + "' listed in 'columns' is missing");
+      Handle ds = h5::OpenDataset(g.get(), c);
+      const std::vector<hsize_t> dims = h5::Dims(ds.get());
+      if (dims.size() != 1) m.Fail(path + "/" + c, "expected a 1-D column");
+      const H5T_class_t cls = h5::TypeClass(ds.get());
+      std::string unit;
+      if (h5::HasAttr(ds.get(), "unit")) unit = h5::ReadStringAttr(ds.get(), "unit");
+      ds.Reset();
+      if (cls == H5T_INTEGER) {
+        table.AddInteger(c, unit, ReadAll<std::int64_t>(g.get(), c, H5T_NATIVE_INT64));
+      } else if (cls == H5T_FLOAT) {
+        table.AddReal(c, unit, ReadAll<double>(g.get(), c, H5T_NATIVE_DOUBLE));
+      } else {
+        m.Fail(path + "/" + c, "expected a float64 or int64 column");
+      }
+    }
+    for (const std::string& key : h5::ListAttrs(g.get())) {
+      if (key == "columns") continue;
+      try {
+        table.attributes[key] = h5::ReadStringAttr(g.get(), key);
+      } catch (const h5::H5Failure&) {
+        // non-string attribute: ignore
+      }
+    }
+  } catch (const h5::H5Failure& e) {
+    m.Fail(path, std::string("cannot read (") + e.what() + ")");
+  }
+  std::string why;
+  if (!table.IsValid(&why)) m.Fail(path, why);
+  return table;
+}
+
+bool StoreReader::has_array(const std::string& path) const {
+  return h5::IsDataset(impl_->file.get(), path);
+}
+
+Array StoreReader::ReadArray(const std::string& path) const {
+  const Impl& m = *impl_;
+  const hid_t f = m.file.get();
+  Array a;
+  try {
+    if (!h5::IsDataset(f, path)) m.Fail(path, "no such dataset");
+    Handle ds = h5::OpenDataset(f, path);
+    for (hsize_t d : h5::Dims(ds.get())) a.shape.push_back(static_cast<std::size_t>(d));
+    const H5T_class_t cls = h5::TypeClass(ds.get());
+    if (h5::HasAttr(ds.get(), "unit")) a.unit = h5::ReadStringAttr(ds.get(), "unit");
+    ds.Reset();
+    if (cls == H5T_INTEGER) {
+      a.type = ColumnType::kInt64;
+      a.integer = ReadAll<std::int64_t>(f, path, H5T_NATIVE_INT64);
+    } else if (cls == H5T_FLOAT) {
+      a.real = ReadAll<double>(f, path, H5T_NATIVE_DOUBLE);
+    } else {
+      m.Fail(path, "expected a numeric dataset");
+    }
+  } catch (const h5::H5Failure& e) {
+    m.Fail(path, std::string("cannot read (") + e.what() + ")");
+  }
+  return a;
+}
+
+}  // namespace tumbler

@@ -1,0 +1,502 @@
+// The HDF5/H5MD store: round trips through StoreWriter/StoreReader, the layout checked with the
+// plain HDF5 C API (independent of the store's own reading code), atomic writing, resume, and
+// rejection of non-HDF5, truncated and foreign files.
+#include "tumbler/core/store.h"
+
+#include <hdf5.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tumbler/core/error.h"
+#include "tumbler/core/version.h"
+
+namespace tumbler {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / ("store_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Deterministic synthetic particles: N particles, frame k.
+struct Synthetic {
+  std::size_t n;
+  std::vector<double> pos, vel, omega, diam;
+  std::vector<std::int32_t> species;
+  Synthetic(std::size_t n_, int k) : n(n_) {
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) {
+        pos.push_back(0.001 * static_cast<double>(i) + 0.1 * c + 0.01 * k);
+        vel.push_back(-0.5 * c + 0.001 * static_cast<double>(i * (k + 1)));
+        omega.push_back(3.0 * c - static_cast<double>(k));
+      }
+      diam.push_back(0.002 + 1e-6 * static_cast<double>(i));
+      species.push_back(static_cast<std::int32_t>(i % 3));
+    }
+  }
+  FrameView View(std::int64_t step, double time) const {
+    FrameView v;
+    v.step = step;
+    v.time = time;
+    v.position = pos;
+    v.velocity = vel;
+    v.angular_velocity = omega;
+    v.species = species;
+    v.diameter = diam;
+    return v;
+  }
+};
+
+FileMeta SimMeta() {
+  FileMeta m;
+  m.kind = FileKind::kSimulation;
+  m.source = "gravity = [0.0, -9.81, 0.0]\n[material]\ndensity = 1308.0\n";
+  m.source_name = "scene.toml";
+  m.effects = {"friction", "rough_wall"};
+  m.extra["contact_pair"] = "derived from collision_time";
+  return m;
+}
+
+void WriteSample(const fs::path& target, std::size_t n, int frames, bool resumable = false) {
+  StoreWriterOptions o;
+  o.resumable = resumable;
+  StoreWriter w(target, o);
+  w.WriteMeta(SimMeta());
+  for (int k = 0; k < frames; ++k) {
+    Synthetic s(n, k);
+    w.AppendFrame(s.View(100 * k, 1e-4 * 100 * k));
+  }
+  ObservationTable t;
+  t.name = tables::kPasses;
+  t.AddReal("z", "m", {0.01, -0.02, 0.03});
+  t.AddReal("dz", "m", {0.001, 0.0, -0.002});
+  t.AddInteger("id", "1", {7, 8, 9});
+  t.attributes["observer"] = "wall";
+  w.WriteTable(t);
+  w.Commit();
+}
+
+// ---- plain HDF5 C API helpers (test-only, independent of the store's code) ----------------
+std::vector<hsize_t> RawDims(hid_t file, const char* path) {
+  const hid_t ds = H5Dopen2(file, path, H5P_DEFAULT);
+  EXPECT_GE(ds, 0) << path;
+  const hid_t sp = H5Dget_space(ds);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(H5Sget_simple_extent_ndims(sp)));
+  H5Sget_simple_extent_dims(sp, dims.data(), nullptr);
+  H5Sclose(sp);
+  H5Dclose(ds);
+  return dims;
+}
+
+template <class T>
+std::vector<T> RawRead(hid_t file, const char* path, hid_t mem_type) {
+  const hid_t ds = H5Dopen2(file, path, H5P_DEFAULT);
+  EXPECT_GE(ds, 0) << path;
+  const hid_t sp = H5Dget_space(ds);
+  std::vector<T> v(static_cast<std::size_t>(H5Sget_simple_extent_npoints(sp)));
+  EXPECT_GE(H5Dread(ds, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0) << path;
+  H5Sclose(sp);
+  H5Dclose(ds);
+  return v;
+}
+
+std::string RawStringAttr(hid_t obj, const char* name) {
+  const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  EXPECT_GE(a, 0) << name;
+  const hid_t t = H5Tcopy(H5T_C_S1);
+  H5Tset_size(t, H5T_VARIABLE);
+  H5Tset_cset(t, H5T_CSET_UTF8);  // the store writes UTF-8 variable-length strings
+  char* s = nullptr;
+  EXPECT_GE(H5Aread(a, t, &s), 0);
+  std::string out = s != nullptr ? s : "";
+  H5free_memory(s);
+  H5Tclose(t);
+  H5Aclose(a);
+  return out;
+}
+
+TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
+  const fs::path dir = TempDir("raw");
+  const fs::path target = dir / "run.h5";
+  const std::size_t n = 50;
+  WriteSample(target, n, 4);
+  ASSERT_TRUE(fs::exists(target));
+  ASSERT_TRUE(fs::exists(dir / "run.xdmf"));
+
+  const hid_t f = H5Fopen(target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  // /h5md version {1, 1}, author and creator groups.
+  const hid_t h5md = H5Gopen2(f, "/h5md", H5P_DEFAULT);
+  ASSERT_GE(h5md, 0);
+  const hid_t va = H5Aopen(h5md, "version", H5P_DEFAULT);
+  int version[2] = {0, 0};
+  ASSERT_GE(H5Aread(va, H5T_NATIVE_INT, version), 0);
+  EXPECT_EQ(version[0], 1);
+  EXPECT_EQ(version[1], 1);
+  H5Aclose(va);
+  H5Gclose(h5md);
+  const hid_t creator = H5Gopen2(f, "/h5md/creator", H5P_DEFAULT);
+  ASSERT_GE(creator, 0);
+  EXPECT_EQ(RawStringAttr(creator, "name"), "tumbler");
+  EXPECT_EQ(RawStringAttr(creator, "version"), kVersion);
+  H5Gclose(creator);
+  const hid_t author = H5Gopen2(f, "/h5md/author", H5P_DEFAULT);
+  ASSERT_GE(author, 0);
+  EXPECT_FALSE(RawStringAttr(author, "name").empty());
+  H5Gclose(author);
+
+  // /particles/all/box: dimension 3, boundary none x3 (fixed-length strings).
+  const hid_t box = H5Gopen2(f, "/particles/all/box", H5P_DEFAULT);
+  ASSERT_GE(box, 0);
+  const hid_t da = H5Aopen(box, "dimension", H5P_DEFAULT);
+  int dim = 0;
+  ASSERT_GE(H5Aread(da, H5T_NATIVE_INT, &dim), 0);
+  EXPECT_EQ(dim, 3);
+  H5Aclose(da);
+  const hid_t ba = H5Aopen(box, "boundary", H5P_DEFAULT);
+  const hid_t bt = H5Aget_type(ba);
+  ASSERT_EQ(H5Tget_class(bt), H5T_STRING);
+  EXPECT_LE(H5Tis_variable_str(bt), 0);
+  const std::size_t width = H5Tget_size(bt);
+  std::vector<char> buf(3 * width);
+  ASSERT_GE(H5Aread(ba, bt, buf.data()), 0);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(std::string(buf.data() + i * width, strnlen(buf.data() + i * width, width)), "none");
+  H5Tclose(bt);
+  H5Aclose(ba);
+  H5Gclose(box);
+
+  // Shapes of every element; chunked + deflate + unlimited first dim.
+  EXPECT_EQ(RawDims(f, "/particles/all/position/value"), (std::vector<hsize_t>{4, n, 3}));
+  EXPECT_EQ(RawDims(f, "/particles/all/velocity/value"), (std::vector<hsize_t>{4, n, 3}));
+  EXPECT_EQ(RawDims(f, "/particles/all/angular_velocity/value"), (std::vector<hsize_t>{4, n, 3}));
+  EXPECT_EQ(RawDims(f, "/particles/all/species/value"), (std::vector<hsize_t>{4, n}));
+  EXPECT_EQ(RawDims(f, "/particles/all/diameter/value"), (std::vector<hsize_t>{4, n}));
+  for (const char* el : {"position", "velocity", "angular_velocity", "species", "diameter"}) {
+    const std::string base = std::string("/particles/all/") + el;
+    EXPECT_EQ(RawDims(f, (base + "/step").c_str()), (std::vector<hsize_t>{4}));
+    EXPECT_EQ(RawDims(f, (base + "/time").c_str()), (std::vector<hsize_t>{4}));
+    const hid_t ds = H5Dopen2(f, (base + "/value").c_str(), H5P_DEFAULT);
+    const hid_t dcpl = H5Dget_create_plist(ds);
+    EXPECT_EQ(H5Pget_layout(dcpl), H5D_CHUNKED) << el;
+    bool deflate = false;
+    for (int i = 0; i < H5Pget_nfilters(dcpl); ++i) {
+      unsigned flags = 0;
+      size_t nelem = 0;
+      char name[64];
+      unsigned config = 0;
+      if (H5Pget_filter2(dcpl, static_cast<unsigned>(i), &flags, &nelem, nullptr, sizeof name, name, &config) ==
+          H5Z_FILTER_DEFLATE) {
+        deflate = true;
+      }
+    }
+    EXPECT_TRUE(deflate) << el;
+    const hid_t sp = H5Dget_space(ds);
+    hsize_t maxdims[3] = {0, 0, 0};
+    H5Sget_simple_extent_dims(sp, nullptr, maxdims);
+    EXPECT_EQ(maxdims[0], H5S_UNLIMITED) << el;
+    H5Sclose(sp);
+    H5Pclose(dcpl);
+    H5Dclose(ds);
+  }
+  // Values: frame 2 position and species, steps and times.
+  const std::vector<double> pos = RawRead<double>(f, "/particles/all/position/value", H5T_NATIVE_DOUBLE);
+  const Synthetic s2(n, 2);
+  for (std::size_t i = 0; i < 3 * n; ++i) ASSERT_EQ(pos[2 * 3 * n + i], s2.pos[i]);
+  const std::vector<int> species = RawRead<int>(f, "/particles/all/species/value", H5T_NATIVE_INT);
+  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(species[3 * n + i], static_cast<int>(i % 3));
+  EXPECT_EQ(RawRead<long long>(f, "/particles/all/position/step", H5T_NATIVE_LLONG),
+            (std::vector<long long>{0, 100, 200, 300}));
+  const std::vector<double> t = RawRead<double>(f, "/particles/all/diameter/time", H5T_NATIVE_DOUBLE);
+  EXPECT_DOUBLE_EQ(t[3], 0.03);
+  // /meta attributes.
+  const hid_t meta = H5Gopen2(f, "/meta", H5P_DEFAULT);
+  ASSERT_GE(meta, 0);
+  EXPECT_EQ(RawStringAttr(meta, "kind"), "simulation");
+  EXPECT_EQ(RawStringAttr(meta, "source"), SimMeta().source);
+  EXPECT_EQ(RawStringAttr(meta, "tool_version"), kVersion);
+  H5Gclose(meta);
+  // Observation table: columns same length, unit attributes.
+  EXPECT_EQ(RawRead<double>(f, "/observations/passes/dz", H5T_NATIVE_DOUBLE),
+            (std::vector<double>{0.001, 0.0, -0.002}));
+  EXPECT_EQ(RawRead<long long>(f, "/observations/passes/id", H5T_NATIVE_LLONG), (std::vector<long long>{7, 8, 9}));
+  const hid_t zc = H5Dopen2(f, "/observations/passes/z", H5P_DEFAULT);
+  EXPECT_EQ(RawStringAttr(zc, "unit"), "m");
+  H5Dclose(zc);
+  H5Fclose(f);
+}
+
+TEST(Store, RoundTripThroughReader) {
+  const fs::path dir = TempDir("roundtrip");
+  const fs::path target = dir / "run.h5";
+  WriteSample(target, 20, 3);
+  StoreReader r(target);
+  EXPECT_EQ(r.meta().kind, FileKind::kSimulation);
+  EXPECT_EQ(r.meta().source, SimMeta().source);
+  EXPECT_EQ(r.meta().source_name, "scene.toml");
+  EXPECT_EQ(r.meta().effects, SimMeta().effects);
+  EXPECT_EQ(r.meta().extra, SimMeta().extra);
+  EXPECT_EQ(r.meta().tool_version, kVersion);
+  ASSERT_TRUE(r.has_snapshots());
+  EXPECT_EQ(r.frame_count(), 3u);
+  EXPECT_EQ(r.particle_count(), 20u);
+  EXPECT_EQ(r.steps(), (std::vector<std::int64_t>{0, 100, 200}));
+  const Frame fr = r.ReadFrame(1);
+  const Synthetic s(20, 1);
+  EXPECT_EQ(fr.step, 100);
+  EXPECT_EQ(fr.position, s.pos);
+  EXPECT_EQ(fr.velocity, s.vel);
+  EXPECT_EQ(fr.angular_velocity, s.omega);
+  EXPECT_EQ(fr.species, s.species);
+  EXPECT_EQ(fr.diameter, s.diam);
+  EXPECT_THROW(r.ReadFrame(3), InputError);
+  EXPECT_EQ(r.table_names(), (std::vector<std::string>{"passes"}));
+  const ObservationTable t = r.ReadTable("passes");
+  ASSERT_EQ(t.columns.size(), 3u);
+  EXPECT_EQ(t.columns[0].name, "z");
+  EXPECT_EQ(t.columns[2].name, "id");
+  EXPECT_EQ(t.Real("dz"), (std::vector<double>{0.001, 0.0, -0.002}));
+  EXPECT_EQ(t.Integer("id"), (std::vector<std::int64_t>{7, 8, 9}));
+  EXPECT_EQ(t.columns[0].unit, "m");
+  EXPECT_EQ(t.attributes.at("observer"), "wall");
+  EXPECT_THROW(r.ReadTable("band"), InputError);
+}
+
+TEST(Store, ArraysAndEmptyTablesRoundTrip) {
+  const fs::path dir = TempDir("arrays");
+  const fs::path target = dir / "obs.h5";
+  {
+    StoreWriter w(target);
+    FileMeta m;
+    m.kind = FileKind::kExperiment;
+    m.source = "{\"camera_matrix\": []}";
+    w.WriteMeta(m);
+    Array field;
+    field.shape = {2, 3, 4, 3};
+    field.unit = "m s-1";
+    for (int i = 0; i < 72; ++i) field.real.push_back(0.5 * i);
+    w.WriteArray("/observations/field/velocity", field);
+    Array big;
+    big.shape = {5000};
+    big.type = ColumnType::kInt64;
+    for (int i = 0; i < 5000; ++i) big.integer.push_back(i * i);
+    w.WriteArray("/checkpoint/ids", big);
+    ObservationTable empty;
+    empty.name = "sightings";
+    empty.AddInteger("first_frame", "1", {});
+    empty.AddReal("x", "px", {});
+    w.WriteTable(empty);
+    w.Remove("/checkpoint");
+    w.Commit();
+  }
+  EXPECT_FALSE(fs::exists(dir / "obs.xdmf"));  // no snapshots, no sidecar
+  StoreReader r(target);
+  EXPECT_EQ(r.meta().kind, FileKind::kExperiment);
+  EXPECT_FALSE(r.has_snapshots());
+  EXPECT_EQ(r.frame_count(), 0u);
+  const Array a = r.ReadArray("/observations/field/velocity");
+  EXPECT_EQ(a.shape, (std::vector<std::size_t>{2, 3, 4, 3}));
+  EXPECT_EQ(a.unit, "m s-1");
+  EXPECT_DOUBLE_EQ(a.real[71], 35.5);
+  EXPECT_FALSE(r.has_array("/checkpoint/ids"));
+  const ObservationTable t = r.ReadTable("sightings");
+  EXPECT_EQ(t.rows(), 0u);
+  EXPECT_EQ(t.columns.size(), 2u);
+  EXPECT_EQ(r.table_names(), (std::vector<std::string>{"sightings"}));  // field has no `columns`
+}
+
+TEST(Store, WriterDestroyedWithoutCommitLeavesNothing) {
+  const fs::path dir = TempDir("atomic");
+  const fs::path target = dir / "run.h5";
+  {
+    StoreWriter w(target);
+    w.WriteMeta(SimMeta());
+    Synthetic s(10, 0);
+    w.AppendFrame(s.View(0, 0.0));
+    EXPECT_TRUE(fs::exists(w.temp_path()));
+    EXPECT_FALSE(fs::exists(target));
+  }
+  EXPECT_TRUE(fs::is_empty(dir)) << "leftover files in " << dir;
+  // An existing target is left untouched by an uncommitted writer.
+  { std::ofstream(target) << "old"; }
+  {
+    StoreWriter w(target);
+    w.WriteMeta(SimMeta());
+  }
+  std::ifstream in(target);
+  std::string content;
+  in >> content;
+  EXPECT_EQ(content, "old");
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);
+}
+
+TEST(Store, ResumeTruncatesToTheCheckpointAndEndsLikeAnUninterruptedRun) {
+  const fs::path dir = TempDir("resume");
+  const std::size_t n = 30;
+  // Uninterrupted run: frames at steps 0, 100, ..., 500.
+  WriteSample(dir / "full.h5", n, 6, /*resumable=*/true);
+  EXPECT_FALSE(fs::exists(StoreWriter::PartialPath(dir / "full.h5")));
+  // Interrupted: 5 frames written (steps 0..400), then "killed" (destroyed uncommitted).
+  const fs::path target = dir / "run.h5";
+  {
+    StoreWriterOptions o;
+    o.resumable = true;
+    StoreWriter w(target, o);
+    w.WriteMeta(SimMeta());
+    for (int k = 0; k < 5; ++k) w.AppendFrame(Synthetic(n, k).View(100 * k, 1e-4 * 100 * k));
+  }
+  ASSERT_TRUE(fs::exists(StoreWriter::PartialPath(target)));
+  ASSERT_FALSE(fs::exists(target));
+  // The last checkpoint was at step 200: frames 300 and 400 are redone.
+  {
+    StoreWriter w = StoreWriter::Resume(target, 200);
+    EXPECT_EQ(w.frame_count(), 3u);
+    EXPECT_EQ(w.last_step(), 200);
+    EXPECT_EQ(w.particle_count(), n);
+    for (int k = 3; k < 6; ++k) w.AppendFrame(Synthetic(n, k).View(100 * k, 1e-4 * 100 * k));
+    ObservationTable t;
+    t.name = tables::kPasses;
+    t.AddReal("z", "m", {0.01, -0.02, 0.03});
+    t.AddReal("dz", "m", {0.001, 0.0, -0.002});
+    t.AddInteger("id", "1", {7, 8, 9});
+    t.attributes["observer"] = "wall";
+    w.WriteTable(t);
+    w.Commit();
+  }
+  EXPECT_FALSE(fs::exists(StoreWriter::PartialPath(target)));
+  StoreReader a(dir / "full.h5"), b(target);
+  ASSERT_EQ(a.frame_count(), b.frame_count());
+  EXPECT_EQ(a.steps(), b.steps());
+  EXPECT_EQ(a.times(), b.times());
+  for (std::size_t i = 0; i < a.frame_count(); ++i) {
+    const Frame fa = a.ReadFrame(i), fb = b.ReadFrame(i);
+    EXPECT_EQ(fa.position, fb.position);
+    EXPECT_EQ(fa.velocity, fb.velocity);
+    EXPECT_EQ(fa.species, fb.species);
+  }
+  EXPECT_EQ(a.ReadTable("passes").Real("dz"), b.ReadTable("passes").Real("dz"));
+  EXPECT_EQ(a.meta().source, b.meta().source);
+  // Resume without a partial file: one clear line.
+  try {
+    StoreWriter::Resume(dir / "nothing.h5", 0);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("nothing.h5.partial"));
+    EXPECT_THAT(e.what(), HasSubstr("resume"));
+  }
+}
+
+std::string OpenError(const fs::path& p) {
+  try {
+    StoreReader r(p);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Store, ReaderRejectsBadFilesWithOneClearLine) {
+  const fs::path dir = TempDir("bad");
+  // Missing.
+  std::string e = OpenError(dir / "missing.h5");
+  EXPECT_THAT(e, HasSubstr("missing.h5"));
+  EXPECT_THAT(e, HasSubstr("no such file"));
+  // Not HDF5.
+  { std::ofstream(dir / "text.h5") << "this is not hdf5\n"; }
+  e = OpenError(dir / "text.h5");
+  EXPECT_THAT(e, HasSubstr("text.h5"));
+  EXPECT_THAT(e, HasSubstr("not an HDF5 file"));
+  // Truncated: a real store cut in half.
+  WriteSample(dir / "good.h5", 200, 5);
+  const auto size = fs::file_size(dir / "good.h5");
+  fs::copy_file(dir / "good.h5", dir / "cut.h5");
+  fs::resize_file(dir / "cut.h5", size / 2);
+  e = OpenError(dir / "cut.h5");
+  EXPECT_THAT(e, HasSubstr("cut.h5"));
+  EXPECT_THAT(e, HasSubstr("truncated"));
+  // Foreign: a valid HDF5 file written by someone else (plain C API), no /h5md, no /meta.
+  {
+    const hid_t f = H5Fcreate((dir / "foreign.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t d = 4;
+    const hid_t sp = H5Screate_simple(1, &d, nullptr);
+    const hid_t ds = H5Dcreate2(f, "/data", H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const double v[4] = {1, 2, 3, 4};
+    H5Dwrite(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v);
+    H5Dclose(ds);
+    H5Sclose(sp);
+    H5Fclose(f);
+  }
+  e = OpenError(dir / "foreign.h5");
+  EXPECT_THAT(e, HasSubstr("foreign.h5"));
+  EXPECT_THAT(e, HasSubstr("not a tumbler file"));
+  // Foreign H5MD (has /h5md, no /meta).
+  {
+    const hid_t f = H5Fcreate((dir / "other_h5md.h5").c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t g = H5Gcreate2(f, "/h5md", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t two = 2;
+    const hid_t sp = H5Screate_simple(1, &two, nullptr);
+    const hid_t a = H5Acreate2(g, "version", H5T_STD_I32LE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    const int ver[2] = {1, 1};
+    H5Awrite(a, H5T_NATIVE_INT, ver);
+    H5Aclose(a);
+    H5Sclose(sp);
+    H5Gclose(g);
+    H5Fclose(f);
+  }
+  e = OpenError(dir / "other_h5md.h5");
+  EXPECT_THAT(e, HasSubstr("other_h5md.h5"));
+  EXPECT_THAT(e, HasSubstr("/meta"));
+  for (const std::string& msg : {e}) EXPECT_EQ(msg.find('\n'), std::string::npos);
+}
+
+TEST(Store, XdmfSidecarNamesEveryFrameAndAttribute) {
+  const fs::path dir = TempDir("xdmf");
+  WriteSample(dir / "run.h5", 7, 3);
+  std::ifstream in(dir / "run.xdmf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string x = ss.str();
+  EXPECT_THAT(x, HasSubstr("CollectionType=\"Temporal\""));
+  EXPECT_THAT(x, HasSubstr("run.h5:/particles/all/position/value"));
+  EXPECT_THAT(x, HasSubstr("Name=\"velocity\""));
+  EXPECT_THAT(x, HasSubstr("Name=\"diameter\""));
+  EXPECT_THAT(x, HasSubstr("Name=\"species\""));
+  EXPECT_THAT(x, HasSubstr("<Time Value=\"0.02\"/>"));
+  int grids = 0;
+  for (std::size_t p = x.find("GridType=\"Uniform\""); p != std::string::npos; p = x.find("GridType=\"Uniform\"", p + 1)) ++grids;
+  EXPECT_EQ(grids, 3);
+}
+
+TEST(Store, MisuseIsAProgrammingError) {
+  const fs::path dir = TempDir("misuse");
+  StoreWriter w(dir / "x.h5");
+  Synthetic s(5, 0);
+  w.AppendFrame(s.View(10, 0.0));
+  EXPECT_THROW(w.AppendFrame(s.View(10, 0.0)), std::invalid_argument);  // step not increasing
+  Synthetic s6(6, 1);
+  EXPECT_THROW(w.AppendFrame(s6.View(20, 0.0)), std::invalid_argument);  // N changed
+  EXPECT_THROW(w.WriteArray("/meta/x", Array{}), std::invalid_argument);
+  ObservationTable bad;
+  bad.name = "band";
+  bad.AddReal("center", "m", {1.0, 2.0});
+  bad.AddReal("sigma", "m", {1.0});
+  EXPECT_THROW(w.WriteTable(bad), InputError);
+  w.Discard();
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+}  // namespace
+}  // namespace tumbler
