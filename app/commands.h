@@ -5,5 +5,6 @@
 namespace tumbler::app {
 
 Action AttachGeometry(CLI::App& cmd, const GlobalFlags& flags);  // commands/geometry.cpp
+Action AttachFit(CLI::App& cmd, const GlobalFlags& flags);       // commands/fit.cpp
 
 }  // namespace tumbler::app

@@ -14,6 +14,7 @@ namespace {
 const Command kCommands[] = {
     {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))",
      AttachGeometry},
+    {"fit", "Fit Gaussian peaks on a baseline to a two-column text file (x y)", AttachFit},
 };
 
 int Main(int argc, char** argv) {
