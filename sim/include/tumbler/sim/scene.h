@@ -1,0 +1,124 @@
+#pragma once
+// A scene: what to simulate and what to observe (DESIGN.md, "Scenes"), as typed, validated
+// values. The TOML is parsed once, at the edge, by LoadScene (scene_loader.h); nothing below
+// the loader sees text. Two layouts:
+//  - explicit (validation) scenes: [[particle]] entries and [[wall]] entries (plane, sphere,
+//    cylinder, double cone), a duration;
+//  - tumbler scenes: [tumbler], [particles], optional [fill], a duration or a number of
+//    rotations after filling and settling.
+// SI units everywhere. Coordinates as in the paper: rotation axis z, gravity along -y.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tumbler/core/geometry.h"
+#include "tumbler/sim/contact_params.h"
+
+namespace tumbler::sim {
+
+struct MaterialSpec {
+  double density = 0.0;  // rho, kg/m^3
+  ContactInput contact;  // as given; `contact_params` below is what the run uses
+};
+
+// An explicit particle ([[particle]]).
+struct ParticleSpec {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();          // m
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();          // m/s
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();  // rad/s
+  double diameter = 0.0;                                       // m
+  std::int32_t species = 0;                                    // index (0 = dark bead)
+  int line = 0;                                                // where it was given
+};
+
+enum class WallKind { kPlane, kSphere, kCylinder, kDoubleCone };
+const char* ToString(WallKind kind);  // "plane" | "sphere" | "cylinder" | "double-cone"
+
+// An explicit wall ([[wall]]). Curved walls hold the particles inside, their axis is z
+// through `center`, and they may rotate about that axis.
+struct WallSpec {
+  WallKind kind = WallKind::kPlane;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();      // plane: a point on it, m
+  Eigen::Vector3d normal{0.0, 1.0, 0.0};                // plane: unit normal toward the particles
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();     // curved walls: centre, m
+  TumblerOptions shape;                                 // curved walls: the shape (geometry.h)
+  double rpm = 0.0;                                     // rotation about the z axis, rev/min
+  int line = 0;
+};
+
+enum class WallSurface { kSmooth, kRough };  // rough: a monolayer of fixed wall particles
+const char* ToString(WallSurface surface);   // "smooth" | "rough"
+
+struct TumblerSpec {
+  TumblerOptions shape;  // sphere / double cone / cylinder (core geometry), centred at origin
+  WallSurface wall = WallSurface::kSmooth;
+  double rpm = 0.0;      // rotation rate about +z, rev/min
+  double fill = 0.0;     // f: fraction of the tumbler volume occupied by the bed, (0, 1)
+  double omega() const;  // rad/s
+};
+
+struct BedSpec {  // [particles]
+  double diameter = 0.0;                  // d, m
+  std::optional<double> band_z1, band_z2; // band: beads with z1 < z < z2 at rotation start, m
+  std::optional<double> tracer_diameter;  // one tracer bead of this diameter, m
+  bool has_band() const { return band_z1.has_value(); }
+};
+
+struct FillSpec {  // [fill]
+  double packing_fraction = 0.6;   // phi of the settled bed: N = f phi V / V_particle
+  double settle_speed = 0.005;     // settled when KE/particle < m v^2/2 with this v, m/s
+  double settle_max_time = 2.0;    // cap on the settling time, s
+};
+
+struct IntegrationSpec {
+  double dt = 0.0;                   // s (given, or t_c / steps_per_collision)
+  std::optional<double> steps_per_collision;  // as given
+  std::optional<double> duration;    // s (after settling for tumbler scenes)
+  std::optional<double> rotations;   // tumbler scenes: rotations after settling
+};
+
+struct FieldObserveSpec {
+  double bin = 1.3;  // bin width in particle diameters
+  int every = 100;   // sampling interval, steps
+};
+struct ObserveSpec {  // [observe]: each entry switches an observer on
+  bool passes = false;
+  std::optional<FieldObserveSpec> field;
+  std::vector<double> band_rotations;  // rotations at which the band is measured
+  std::vector<double> sections;        // x offsets of yz cut planes, m
+  bool any() const { return passes || field || !band_rotations.empty() || !sections.empty(); }
+};
+
+struct OutputSpec {
+  std::optional<double> snapshot_interval;    // s; absent: only the final snapshot
+  std::optional<double> checkpoint_interval;  // s; absent: no checkpoints (no --resume)
+};
+
+struct Scene {
+  std::string source_name;  // file name (as given)
+  std::string source_text;  // the TOML text, verbatim (goes to /meta)
+  Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2
+  std::uint64_t seed = 1;   // RNG seed (filling)
+  MaterialSpec material;
+  ContactParams contact;    // derived (contact_params.h), for the reference bead
+  double reference_diameter = 0.0;  // the bead the contact was derived for, m
+  IntegrationSpec integration;
+  OutputSpec output;
+  ObserveSpec observe;
+
+  // Exactly one of these two layouts:
+  std::optional<TumblerSpec> tumbler;  // tumbler scene
+  BedSpec bed;                         // tumbler scene only
+  FillSpec fill;                       // tumbler scene only
+  std::vector<ParticleSpec> particles; // explicit scene
+  std::vector<WallSpec> walls;         // explicit scene
+
+  bool is_tumbler() const { return tumbler.has_value(); }
+  // Rotation phase length, s: duration, or rotations / (rpm / 60).
+  double run_time() const;
+};
+
+}  // namespace tumbler::sim
