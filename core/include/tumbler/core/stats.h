@@ -1,0 +1,125 @@
+#pragma once
+// The paper's statistics (Sec. IV B and its footnote), shared by experiment and simulation:
+//  - binning of individual displacements by axial position (bin width, e.g. 1.25 d), bin means
+//    with Student-t confidence intervals, counts;
+//  - sampling weights N/n (N points in all, n in the point's bin);
+//  - weighted least-squares polynomial fits (degree 1-4) by Householder QR on centred and
+//    scaled x (never the normal equations), with the coefficient covariance;
+//  - the lack-of-fit F-test (pure error from replicates = points sharing a bin) with statistic,
+//    degrees of freedom, p-value and the decision at a chosen level (the paper: 1 %);
+//  - normalised master curves dz/dz_max vs z/z_max, dz_max and z_max from the fitted curve.
+// Bad input (size mismatch, NaN, too few points) throws tumbler::InputError.
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace tumbler::core {
+
+struct BinOptions {
+  double width = 0.0;       // bin width, units of the position (e.g. 1.25 d in m); > 0
+  double origin = 0.0;      // a bin edge; bin k covers [origin + k width, origin + (k+1) width)
+  double confidence = 0.95; // two-sided confidence level of the interval on the mean, in (0,1)
+  bool IsValid(std::string* why) const;
+};
+
+struct Bin {
+  long index = 0;           // k
+  double lower = 0.0, upper = 0.0, center = 0.0;  // edges and middle, position units
+  int count = 0;            // n
+  double mean_position = 0.0;  // mean of the positions in the bin
+  double mean = 0.0;        // mean of the values
+  double std_dev = 0.0;     // sample standard deviation (n - 1); 0 when n == 1
+  double std_error = 0.0;   // std_dev / sqrt(n)
+  // Half width of the Student-t interval t_{(1+c)/2, n-1} * std_error; +inf when n == 1
+  // (no interval from one value), so mean +- ci_half_width is always a valid statement.
+  double ci_half_width = 0.0;
+};
+
+// Bin index of a position.
+long BinIndex(double position, const BinOptions& options);
+
+// Non-empty bins in increasing position, with means and confidence intervals.
+std::vector<Bin> BinByPosition(std::span<const double> position, std::span<const double> value,
+                               const BinOptions& options);
+
+// Sampling weights N / n_bin(i) for each point (the paper's footnote).
+std::vector<double> SamplingWeights(std::span<const double> position, const BinOptions& options);
+
+// Two-sided Student-t quantile t_{(1+confidence)/2, dof} (Boost.Math).
+double StudentTQuantile(double confidence, double dof);
+
+struct PolynomialFit {
+  int degree = 0;
+  int num_points = 0;        // points with positive weight
+  // The fit is held in the scaled variable s = (x - x_center) / x_scale: p(x) = sum_k a_k s^k.
+  double x_center = 0.0, x_scale = 1.0;
+  Eigen::VectorXd scaled_coefficients;  // a_0..a_degree
+  Eigen::MatrixXd scaled_covariance;    // covariance of a ((degree+1)^2)
+  // Power-basis coefficients in x itself, p(x) = sum_k b_k x^k, and their covariance. Exact
+  // algebraically but ill-conditioned when |x_center| >> x_scale: prefer Evaluate() or
+  // CoefficientsAbout() there.
+  Eigen::VectorXd coefficients;
+  Eigen::MatrixXd covariance;
+  double rss = 0.0;          // weighted residual sum of squares sum w_i r_i^2
+  int dof = 0;               // num_points - (degree + 1)
+  double residual_variance = 0.0;  // rss / dof (0 when dof == 0)
+  int rank = 0;              // numerical rank of the design matrix
+  bool full_rank = false;
+
+  double Evaluate(double x) const;
+  double Derivative(double x) const;  // dp/dx
+  // Taylor coefficients about x0: p(x) = sum_k c_k (x - x0)^k, computed stably from the scaled
+  // form.
+  Eigen::VectorXd CoefficientsAbout(double x0) const;
+  // Standard error of the fitted curve at x (from scaled_covariance).
+  double StandardError(double x) const;
+  std::string BriefReport() const;
+};
+
+// Weighted least squares polynomial of `degree` in 1..4 (weights >= 0, empty = all 1).
+// Needs at least degree + 1 distinct x with positive weight.
+PolynomialFit FitPolynomial(std::span<const double> x, std::span<const double> y, int degree,
+                            std::span<const double> weights = {});
+
+struct LackOfFitTest {
+  double sse = 0.0;        // weighted residual sum of squares of the fit
+  double ss_pure_error = 0.0;   // sum over groups of w (y - weighted group mean)^2
+  double ss_lack_of_fit = 0.0;  // sse - ss_pure_error
+  int groups = 0;          // c, number of replicate groups
+  int df_pure_error = 0;   // n - c
+  int df_lack_of_fit = 0;  // c - p
+  double f_statistic = 0.0;     // (SSLF / df_LF) / (SSPE / df_PE)
+  double p_value = 1.0;    // P(F >= f_statistic) under F(df_LF, df_PE)
+  double alpha = 0.01;     // significance level used
+  bool valid = false;      // false when df_LF < 1, df_PE < 1 or SSPE == 0 (see message)
+  bool fit_accepted = false;  // no significant lack of fit at level alpha (p_value >= alpha)
+  std::string message;
+  std::string BriefReport() const;
+};
+
+// Lack-of-fit F-test of `fit` on (x, y, weights); replicate groups are given by integer labels
+// (e.g. BinIndex of each point: "repeated x within bins").
+LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
+                            std::span<const double> y, std::span<const double> weights,
+                            std::span<const long> group, double alpha = 0.01);
+
+// Upper tail of the Fisher F distribution, P(F >= f) for F(d1, d2) (Boost.Math).
+double FisherFUpperTail(double f, double d1, double d2);
+
+struct MasterCurve {
+  double z_max = 0.0;    // position of the fitted curve's maximum on [lo, hi]
+  double dz_max = 0.0;   // the fitted curve's maximum value
+  bool at_boundary = false;  // the maximum is at an end of the range (no interior maximum)
+  bool valid = false;    // z_max != 0 and dz_max != 0 (else nothing can be normalised)
+  std::vector<double> z_normalised;   // z / z_max for each input point
+  std::vector<double> dz_normalised;  // dz / dz_max
+  std::string message;
+};
+
+// Maximises the fitted polynomial on [lo, hi] and normalises (z, dz) by (z_max, dz_max).
+MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
+                               std::span<const double> z, std::span<const double> dz);
+
+}  // namespace tumbler::core
