@@ -1,0 +1,283 @@
+#include "tumbler/imaging/localize.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <Eigen/LU>
+#include <ceres/ceres.h>
+
+namespace tumbler::imaging {
+
+const char* ToString(LocalizeMethod m) {
+  switch (m) {
+    case LocalizeMethod::kCentroid: return "centroid";
+    case LocalizeMethod::kGaussian: return "gaussian";
+    case LocalizeMethod::kRadialSymmetry: return "radial-symmetry";
+  }
+  return "unknown";
+}
+
+bool ParseLocalizeMethod(const std::string& t, LocalizeMethod* m) {
+  if (t == "centroid") *m = LocalizeMethod::kCentroid;
+  else if (t == "gaussian") *m = LocalizeMethod::kGaussian;
+  else if (t == "radial-symmetry" || t == "radial") *m = LocalizeMethod::kRadialSymmetry;
+  else return false;
+  return true;
+}
+
+bool LocalizeOptions::IsValid(std::string* why) const {
+  if (half_window < 2 || half_window > 100) {
+    if (why) *why = "half_window must be in [2, 100] px";
+    return false;
+  }
+  if (!(sigma_guess > 0)) {
+    if (why) *why = "sigma_guess must be > 0 px";
+    return false;
+  }
+  if (max_iterations < 1) {
+    if (why) *why = "max_iterations must be >= 1";
+    return false;
+  }
+  return true;
+}
+
+namespace {
+
+struct Window {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;  // inclusive bounds
+  int nx() const { return x1 - x0 + 1; }
+  int ny() const { return y1 - y0 + 1; }
+};
+
+Window MakeWindow(const FloatView& im, const Eigen::Vector2d& c, int h) {
+  const int cx = static_cast<int>(std::lround(std::clamp(c.x(), 0.0, im.width - 1.0)));
+  const int cy = static_cast<int>(std::lround(std::clamp(c.y(), 0.0, im.height - 1.0)));
+  Window w;
+  w.x0 = std::max(0, cx - h);
+  w.y0 = std::max(0, cy - h);
+  w.x1 = std::min(im.width - 1, cx + h);
+  w.y1 = std::min(im.height - 1, cy + h);
+  return w;
+}
+
+double BorderMedian(const FloatView& im, const Window& w) {
+  std::vector<float> v;
+  v.reserve(2 * (w.nx() + w.ny()));
+  for (int x = w.x0; x <= w.x1; ++x) {
+    v.push_back(im.at(x, w.y0));
+    v.push_back(im.at(x, w.y1));
+  }
+  for (int y = w.y0 + 1; y < w.y1; ++y) {
+    v.push_back(im.at(w.x0, y));
+    v.push_back(im.at(w.x1, y));
+  }
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+SpotEstimate CentroidOnce(const FloatView& im, const Window& w) {
+  SpotEstimate e;
+  const double bg = BorderMedian(im, w);
+  double s = 0, sx = 0, sy = 0, peak = 0;
+  for (int y = w.y0; y <= w.y1; ++y)
+    for (int x = w.x0; x <= w.x1; ++x) {
+      const double v = im.at(x, y) - bg;
+      peak = std::max(peak, v);
+      if (v <= 0) continue;
+      s += v;
+      sx += v * x;
+      sy += v * y;
+    }
+  e.pixels = w.nx() * w.ny();
+  e.background = bg;
+  e.amplitude = peak;
+  if (!(s > 0)) return e;
+  e.position = {sx / s, sy / s};
+  e.ok = true;
+  return e;
+}
+
+SpotEstimate Centroid(const FloatView& im, const Eigen::Vector2d& start, int h) {
+  SpotEstimate e = CentroidOnce(im, MakeWindow(im, start, h));
+  for (int k = 0; k < 2 && e.ok; ++k) {
+    const SpotEstimate f = CentroidOnce(im, MakeWindow(im, e.position, h));
+    if (!f.ok) break;
+    e = f;
+  }
+  return e;
+}
+
+// All residuals of the window in one block; analytic Jacobian.
+class GaussianCost final : public ceres::CostFunction {
+ public:
+  GaussianCost(const FloatView& im, const Window& w) : im_(im), w_(w) {
+    set_num_residuals(w.nx() * w.ny());
+    mutable_parameter_block_sizes()->push_back(5);
+  }
+  bool Evaluate(double const* const* params, double* res, double** jac) const override {
+    const double* p = params[0];
+    const double x0 = p[0], y0 = p[1], A = p[2], s = p[3], b = p[4];
+    if (!(s > 0.05)) return false;
+    const double inv2s2 = 1.0 / (2 * s * s);
+    int k = 0;
+    for (int y = w_.y0; y <= w_.y1; ++y) {
+      const double dy = y - y0;
+      for (int x = w_.x0; x <= w_.x1; ++x, ++k) {
+        const double dx = x - x0;
+        const double r2 = dx * dx + dy * dy;
+        const double g = std::exp(-r2 * inv2s2);
+        res[k] = b + A * g - im_.at(x, y);
+        if (jac && jac[0]) {
+          double* J = jac[0] + 5 * k;
+          const double Ag = A * g;
+          J[0] = Ag * dx / (s * s);
+          J[1] = Ag * dy / (s * s);
+          J[2] = g;
+          J[3] = Ag * r2 / (s * s * s);
+          J[4] = 1.0;
+        }
+      }
+    }
+    return true;
+  }
+
+ private:
+  FloatView im_;
+  Window w_;
+};
+
+SpotEstimate Gaussian(const FloatView& im, const Eigen::Vector2d& start, const LocalizeOptions& o) {
+  SpotEstimate c = Centroid(im, start, o.half_window);
+  if (!c.ok) return c;
+  const Window w = MakeWindow(im, c.position, o.half_window);
+  double p[5] = {c.position.x(), c.position.y(), std::max(c.amplitude, 1e-6), o.sigma_guess,
+                 c.background};
+  ceres::Problem::Options po;
+  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  problem.AddResidualBlock(new GaussianCost(im, w), nullptr, p);
+  ceres::Solver::Options so;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.max_num_iterations = o.max_iterations;
+  so.logging_type = ceres::SILENT;
+  so.function_tolerance = 1e-10;
+  so.parameter_tolerance = 1e-10;
+  so.num_threads = 1;
+  ceres::Solver::Summary sum;
+  ceres::Solve(so, &problem, &sum);
+  SpotEstimate e;
+  e.pixels = w.nx() * w.ny();
+  e.iterations = static_cast<int>(sum.iterations.size());
+  e.position = {p[0], p[1]};
+  e.amplitude = p[2];
+  e.sigma = p[3];
+  e.background = p[4];
+  const bool inside = p[0] >= w.x0 - 1 && p[0] <= w.x1 + 1 && p[1] >= w.y0 - 1 && p[1] <= w.y1 + 1;
+  e.ok = sum.IsSolutionUsable() && inside && p[2] > 0 && p[3] > 0.1 && p[3] < 2.0 * o.half_window;
+  if (!e.ok) {  // fall back to the centroid rather than returning a diverged fit
+    c.ok = true;
+    c.iterations = e.iterations;
+    return c;
+  }
+  return e;
+}
+
+SpotEstimate RadialSymmetryOnce(const FloatView& im, const Window& w) {
+  SpotEstimate e;
+  const int nx = w.nx(), ny = w.ny();
+  e.pixels = nx * ny;
+  if (nx < 3 || ny < 3) return e;
+  const int mx = nx - 1, my = ny - 1;  // corner grid
+  std::vector<double> du(mx * my), dv(mx * my);
+  for (int j = 0; j < my; ++j)
+    for (int i = 0; i < mx; ++i) {
+      const int x = w.x0 + i, y = w.y0 + j;
+      du[j * mx + i] = im.at(x + 1, y) - im.at(x, y + 1);
+      dv[j * mx + i] = im.at(x, y) - im.at(x + 1, y + 1);
+    }
+  // 3x3 box smoothing ('same', zero padded, as conv2 in the reference code).
+  auto smooth = [&](const std::vector<double>& a) {
+    std::vector<double> out(a.size(), 0.0);
+    for (int j = 0; j < my; ++j)
+      for (int i = 0; i < mx; ++i) {
+        double s = 0;
+        for (int b = -1; b <= 1; ++b)
+          for (int c = -1; c <= 1; ++c) {
+            const int jj = j + b, ii = i + c;
+            if (jj >= 0 && jj < my && ii >= 0 && ii < mx) s += a[jj * mx + ii];
+          }
+        out[j * mx + i] = s / 9.0;
+      }
+    return out;
+  };
+  const std::vector<double> fu = smooth(du), fv = smooth(dv);
+  std::vector<double> gx(mx * my), gy(mx * my), g2(mx * my);
+  double sg = 0, scx = 0, scy = 0;
+  for (int j = 0; j < my; ++j)
+    for (int i = 0; i < mx; ++i) {
+      const int k = j * mx + i;
+      gx[k] = fu[k] - fv[k];
+      gy[k] = -fu[k] - fv[k];
+      g2[k] = gx[k] * gx[k] + gy[k] * gy[k];
+      const double px = w.x0 + i + 0.5, py = w.y0 + j + 0.5;
+      sg += g2[k];
+      scx += g2[k] * px;
+      scy += g2[k] * py;
+    }
+  if (!(sg > 0)) return e;
+  const double cx = scx / sg, cy = scy / sg;
+  Eigen::Matrix2d A = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d rhs = Eigen::Vector2d::Zero();
+  for (int j = 0; j < my; ++j)
+    for (int i = 0; i < mx; ++i) {
+      const int k = j * mx + i;
+      if (!(g2[k] > 0)) continue;
+      const double px = w.x0 + i + 0.5, py = w.y0 + j + 0.5;
+      const double dist = std::hypot(px - cx, py - cy);
+      const double wk = g2[k] / std::max(dist, 1e-3);
+      const double gn = std::sqrt(g2[k]);
+      const Eigen::Vector2d n(gy[k] / gn, -gx[k] / gn);  // normal of the gradient line
+      const Eigen::Matrix2d nnT = wk * n * n.transpose();
+      A += nnT;
+      rhs += nnT * Eigen::Vector2d(px, py);
+    }
+  if (std::abs(A.determinant()) < 1e-12 * A.squaredNorm()) return e;
+  e.position = A.partialPivLu().solve(rhs);
+  if (!e.position.allFinite()) return e;
+  e.background = BorderMedian(im, w);
+  float peak = -1e30f;
+  for (int y = w.y0; y <= w.y1; ++y)
+    for (int x = w.x0; x <= w.x1; ++x) peak = std::max(peak, im.at(x, y));
+  e.amplitude = peak - e.background;
+  e.ok = e.position.x() >= w.x0 - 1 && e.position.x() <= w.x1 + 1 && e.position.y() >= w.y0 - 1 &&
+         e.position.y() <= w.y1 + 1;
+  return e;
+}
+
+SpotEstimate RadialSymmetry(const FloatView& im, const Eigen::Vector2d& start, int h) {
+  // Centre the window on the centroid first, then once on the radial-symmetry estimate.
+  SpotEstimate c = Centroid(im, start, h);
+  SpotEstimate e = RadialSymmetryOnce(im, MakeWindow(im, c.ok ? c.position : start, h));
+  if (e.ok) {
+    const SpotEstimate f = RadialSymmetryOnce(im, MakeWindow(im, e.position, h));
+    if (f.ok) e = f;
+  }
+  if (!e.ok && c.ok) return c;
+  return e;
+}
+
+}  // namespace
+
+SpotEstimate LocalizeSpot(const FloatView& image, const Eigen::Vector2d& start,
+                          const LocalizeOptions& options) {
+  if (image.data == nullptr || image.width < 3 || image.height < 3) return {};
+  switch (options.method) {
+    case LocalizeMethod::kCentroid: return Centroid(image, start, options.half_window);
+    case LocalizeMethod::kGaussian: return Gaussian(image, start, options);
+    case LocalizeMethod::kRadialSymmetry: return RadialSymmetry(image, start, options.half_window);
+  }
+  return {};
+}
+
+}  // namespace tumbler::imaging
