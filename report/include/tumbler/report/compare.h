@@ -1,0 +1,200 @@
+#pragma once
+// Experiment vs simulation. Both observation files are read through the core store and analysed
+// by the SAME code (core statistics), so a difference in the report is a difference in the data:
+//   - axial drift per pass (paper Sec. IV B, Fig. 9a): dz/d vs z/w, bins of 1.25 d with means
+//     and 95 % confidence intervals, the weighted cubic fit (sampling weights N/n) and its
+//     lack-of-fit F-test at the 1 % level;
+//   - normalised master curves dz/dz_max vs z/z_max (Fig. 13), z_max and dz_max from the fit;
+//   - band centre vs rotations (Fig. 5), band edges vs depth in yz sections (Fig. 2);
+//   - residence times tau/T and tau_fl/T (Table II);
+// then, bin by bin: difference (simulation - experiment) and its combined standard uncertainty
+// sqrt(se_exp^2 + se_sim^2); a bin "agrees" when |difference| <= z * combined, with z the
+// two-sided normal quantile of the confidence level (1.96 for 95 %).
+//
+// Missing data never throws: a side without a table, a table without a column, two files of
+// different tumblers, an empty side are recorded in `missing` / `warnings` (messages naming the
+// file and the dataset) and the report says so. Only a file that cannot be opened as a tumbler
+// store throws InputError (the CLI exits 2).
+//
+// Where the tumbler comes from: /meta extra keys (all SI strings)
+//   tumbler.shape ("sphere" | "double-cone" | "cylinder"), tumbler.diameter,
+//   tumbler.equator_diameter, tumbler.pole_diameter, tumbler.width, tumbler.fill,
+//   tumbler.rpm, particles.diameter, particles.band_z1, particles.band_z2
+// or, when those are absent, the scene TOML in /meta source ([tumbler] and [particles] tables as
+// in DESIGN.md). A side that gives no geometry borrows the other side's, with a warning.
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tumbler/core/geometry.h"
+#include "tumbler/core/store.h"
+
+namespace tumbler::report {
+
+struct CompareOptions {
+  double bin_width_d = 1.25;         // drift bin width in particle diameters (paper: 1.25)
+  double confidence = 0.95;          // level of the bin confidence intervals, in (0, 1)
+  int fit_degree = 3;                // weighted polynomial degree, 1..4 (paper: cubic)
+  double lack_of_fit_alpha = 0.01;   // significance level of the lack-of-fit F-test (paper: 1 %)
+  std::size_t min_bin_count = 2;     // bins with fewer passes on a side get no CI, not compared
+  std::size_t max_points = 20000;    // individual passes drawn per side (all are analysed)
+  // Cross-section photos/renders to show (besides those referenced by the files' section_band
+  // table attribute "image"); paths as given.
+  std::vector<std::filesystem::path> experiment_section_images;
+  std::vector<std::filesystem::path> simulation_section_images;
+
+  bool IsValid(std::string* why) const;
+};
+
+// What a file says about its tumbler.
+struct TumblerInfo {
+  bool known = false;              // shape, size and fill found and valid
+  TumblerOptions tumbler;          // shape and size, m
+  double fill = 0.0;               // fraction of the volume, (0, 1)
+  double particle_diameter = 0.0;  // d, m; 0 = not given
+  double rpm = 0.0;                // rotation speed, rev/min; 0 = not given
+  double level = 0.0;              // free-surface level h, m (when known)
+  double half_width = 0.0;         // free-surface half width w, m (when known)
+  double band_z1 = 0.0, band_z2 = 0.0;  // initial colored band z1 < z < z2, m (both 0: none)
+  std::string from;                // where it was found ("/meta extra", "/meta source [tumbler]",
+                                   // "borrowed from <other file>")
+  std::string Describe() const;    // e.g. "sphere D = 14 cm, f = 30 %, d = 2 mm, 30 rpm"
+};
+
+struct DriftBin {
+  double lo = 0.0, hi = 0.0;       // bin edges, z/w
+  double center = 0.0;             // (lo + hi)/2, z/w
+  std::size_t n = 0;               // passes in the bin
+  double mean = 0.0;               // mean dz/d
+  double std_error = 0.0;          // standard error of the mean, dz/d (NaN for n < 2)
+  double ci_half = 0.0;            // half width of the confidence interval (Student t), dz/d
+};
+
+struct DriftFit {
+  bool ok = false;                 // false: too few distinct bins/passes (see note)
+  int degree = 3;
+  std::vector<double> coefficients;  // dz/d = sum c_k (z/w)^k, k = 0..degree
+  double f_statistic = 0.0;        // lack-of-fit F
+  int df_lack_of_fit = 0;          // numerator degrees of freedom (bins - parameters)
+  int df_pure_error = 0;           // denominator degrees of freedom (passes - bins)
+  double p_value = 0.0;
+  bool accepted = false;           // p >= alpha: the polynomial is an adequate fit
+  std::string note;                // why not ok, or "" 
+  double Evaluate(double x) const;
+};
+
+struct MasterCurve {
+  bool ok = false;
+  double z_max_over_w = 0.0;       // position of the fitted maximum on z > 0, z/w
+  double dz_max_over_d = 0.0;      // fitted maximum, dz/d
+  std::vector<double> x, y, ci_half;  // bin means normalised: z/z_max, dz/dz_max (z > 0 bins)
+  std::vector<double> fit_x, fit_y;   // the fit normalised the same way
+  std::string note;
+};
+
+struct BandPoint {
+  double rotations = 0.0;          // 1
+  double center = 0.0;             // m
+  double sigma = 0.0;              // m
+  double center_err = 0.0;         // m (standard error of the fitted centre)
+};
+
+struct SectionPlane {
+  double plane_x = 0.0;            // m
+  std::vector<double> depth, left, right;  // (rows), m
+};
+
+struct ResidenceStats {
+  std::size_t passes = 0;
+  double tau_mean = 0.0, tau_sd = 0.0;        // tau/T, 1
+  double tau_fl_mean = 0.0, tau_fl_sd = 0.0;  // tau_fl/T, 1 (NaN when the column is absent)
+};
+
+// One side, analysed.
+struct SideAnalysis {
+  std::string role;                 // "experiment" | "simulation" (its place in the report)
+  std::filesystem::path path;
+  FileMeta meta;
+  TumblerInfo tumbler;
+  std::vector<std::string> tables;  // observation tables present in the file
+  std::vector<std::string> missing; // what the report cannot show for this side, and why
+  std::vector<std::string> warnings;// shown, but worth a look (borrowed geometry, odd units)
+
+  // Axial drift (empty when passes are missing or the geometry is unknown).
+  std::vector<double> z_over_w, dz_over_d;  // (passes)
+  std::vector<DriftBin> bins;               // every non-empty bin, ascending z
+  DriftFit fit;
+  MasterCurve master;
+
+  std::vector<BandPoint> band;              // ascending rotations
+  std::vector<SectionPlane> sections;       // ascending plane_x
+  std::vector<std::filesystem::path> section_images;  // existing files only
+  std::optional<ResidenceStats> residence;
+};
+
+struct BinComparison {
+  double lo = 0.0, hi = 0.0, center = 0.0;  // z/w
+  std::size_t n_experiment = 0, n_simulation = 0;
+  double mean_experiment = 0.0, mean_simulation = 0.0;  // dz/d
+  double se_experiment = 0.0, se_simulation = 0.0;      // dz/d
+  double difference = 0.0;      // mean_simulation - mean_experiment, dz/d
+  double combined_se = 0.0;     // sqrt(se_e^2 + se_s^2), dz/d
+  double score = 0.0;           // |difference| / combined_se
+  bool agree = false;           // score <= z quantile of the confidence level
+};
+
+struct BandComparison {
+  double rotations = 0.0;
+  double center_experiment = 0.0, center_simulation = 0.0;  // m
+  double difference = 0.0;      // simulation - experiment, m
+  double combined_err = 0.0;    // sqrt(err_e^2 + err_s^2), m
+  bool agree = false;
+};
+
+struct ResidenceComparison {
+  double tau_difference = 0.0, tau_combined_se = 0.0;  // simulation - experiment, 1
+  bool tau_agree = false;
+  double tau_fl_difference = 0.0, tau_fl_combined_se = 0.0;
+  bool tau_fl_agree = false;
+};
+
+struct Comparison {
+  CompareOptions options;
+  SideAnalysis experiment, simulation;
+  double bin_width_over_w = 0.0;   // common bin width, z/w
+  double agreement_quantile = 0.0; // z: agree when |diff| <= z * combined_se
+  bool same_tumbler = true;        // false when both sides give a geometry and they differ
+  std::vector<BinComparison> bins;  // bins with >= min_bin_count passes on both sides
+  std::size_t bins_agree = 0;
+  std::vector<BandComparison> band;  // rotations present on both sides
+  std::optional<ResidenceComparison> residence;
+  std::vector<std::string> missing;   // both sides' missing, prefixed with the role
+  std::vector<std::string> warnings;  // e.g. different tumblers, borrowed geometry
+  std::string summary;                // one line with the numbers
+
+  std::size_t bins_compared() const { return bins.size(); }
+};
+
+// Reads and analyses one file. Throws InputError if the file cannot be opened as a tumbler
+// store (missing, not HDF5, damaged, foreign). `role` is "experiment" or "simulation".
+// `bin_width_over_w` <= 0: derived from the side's own d and w (options.bin_width_d * d / w).
+SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& role,
+                         const CompareOptions& options, double bin_width_over_w = 0.0,
+                         const TumblerInfo* fallback_tumbler = nullptr);
+
+// Both sides, one bin grid (width 1.25 d / w of the simulation side when known, else of the
+// experiment), the per-bin comparison and the summary. Throws InputError for an unreadable
+// file or !options.IsValid.
+Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
+                   const CompareOptions& options = {});
+
+// The tumbler described by a file's /meta (see the header comment); known = false if absent.
+TumblerInfo TumblerFromMeta(const FileMeta& meta);
+
+// true when both are known and shape, sizes and fill agree within rel_tol (the tumbler; bead
+// size and speed are not compared here). `why` gets the first difference.
+bool SameTumbler(const TumblerInfo& a, const TumblerInfo& b, double rel_tol, std::string* why);
+
+}  // namespace tumbler::report

@@ -1,0 +1,454 @@
+// Experiment vs simulation: read both sides through the store, analyse both with the same code,
+// compare bin by bin.
+#include "tumbler/report/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "drift_stats.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/observations.h"
+
+namespace tumbler::report {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string FileName(const std::filesystem::path& p) { return p.filename().string(); }
+
+// A numeric column as doubles (float64 or int64); nullptr-equivalent: false when absent.
+bool NumericColumn(const ObservationTable& t, const std::string& name, std::vector<double>* out,
+                   std::string* unit) {
+  const Column* c = t.Find(name);
+  if (c == nullptr) return false;
+  if (c->type == ColumnType::kFloat64) {
+    *out = c->real;
+  } else {
+    out->assign(c->integer.begin(), c->integer.end());
+  }
+  if (unit != nullptr) *unit = c->unit;
+  return true;
+}
+
+// Reads a table, recording why it cannot be used. nullopt when absent or malformed.
+std::optional<ObservationTable> TryTable(const StoreReader& reader, const std::string& name,
+                                         const std::string& what, SideAnalysis* side) {
+  const std::string where = FileName(side->path) + ": /observations/" + name;
+  if (!reader.has_table(name)) {
+    side->missing.push_back(where + ": no such table (" + what + ")");
+    return std::nullopt;
+  }
+  try {
+    ObservationTable t = reader.ReadTable(name);
+    if (t.rows() == 0) {
+      side->missing.push_back(where + ": the table is empty (" + what + ")");
+      return std::nullopt;
+    }
+    return t;
+  } catch (const InputError& e) {
+    side->missing.push_back(std::string(e.what()) + " (" + what + ")");
+    return std::nullopt;
+  }
+}
+
+// Checks that the named columns exist; records the first that does not.
+bool NeedColumns(const ObservationTable& t, std::initializer_list<const char*> names,
+                 const std::string& what, SideAnalysis* side) {
+  for (const char* n : names) {
+    if (t.Find(n) == nullptr) {
+      side->missing.push_back(FileName(side->path) + ": /observations/" + t.name + "/" + n +
+                              ": no such dataset (" + what + ")");
+      return false;
+    }
+  }
+  return true;
+}
+
+void CheckUnit(const std::string& unit, const std::string& expected, const std::string& dataset,
+               SideAnalysis* side) {
+  if (!unit.empty() && unit != expected) {
+    side->warnings.push_back(FileName(side->path) + ": " + dataset + ": unit '" + unit +
+                             "', expected '" + expected + "'; values used as " + expected);
+  }
+}
+
+void ReadDrift(const StoreReader& reader, const CompareOptions& options, double bin_width,
+               SideAnalysis* side) {
+  const std::string what = "axial drift, Figs. 9a and 13";
+  auto t = TryTable(reader, tables::kPasses, what, side);
+  if (!t || !NeedColumns(*t, {"z", "dz"}, what, side)) return;
+  const TumblerInfo& g = side->tumbler;
+  if (!g.known || g.particle_diameter <= 0.0) {
+    side->missing.push_back(FileName(side->path) + ": /meta: no tumbler geometry and particle "
+                            "diameter (needed for z/w and dz/d; " + what + ")");
+    return;
+  }
+  std::vector<double> z, dz;
+  std::string unit_z, unit_dz;
+  NumericColumn(*t, "z", &z, &unit_z);
+  NumericColumn(*t, "dz", &dz, &unit_dz);
+  CheckUnit(unit_z, "m", "/observations/passes/z", side);
+  CheckUnit(unit_dz, "m", "/observations/passes/dz", side);
+  std::size_t dropped = 0;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    if (!std::isfinite(z[i]) || !std::isfinite(dz[i])) {
+      ++dropped;
+      continue;
+    }
+    side->z_over_w.push_back(z[i] / g.half_width);
+    side->dz_over_d.push_back(dz[i] / g.particle_diameter);
+  }
+  if (dropped > 0) {
+    side->warnings.push_back(fmt::format("{}: /observations/passes: {} rows with NaN/inf skipped",
+                                         FileName(side->path), dropped));
+  }
+  if (side->z_over_w.empty()) {
+    side->missing.push_back(FileName(side->path) + ": /observations/passes: no finite rows (" +
+                            what + ")");
+    return;
+  }
+  if (!(bin_width > 0.0)) bin_width = options.bin_width_d * g.particle_diameter / g.half_width;
+  detail::DriftStats s = detail::AnalyzeDrift(side->z_over_w, side->dz_over_d, bin_width, options);
+  side->bins = std::move(s.bins);
+  side->fit = std::move(s.fit);
+  side->master = std::move(s.master);
+  if (!side->fit.ok) {
+    side->missing.push_back(FileName(side->path) + ": weighted fit not computed: " +
+                            side->fit.note);
+  }
+  if (!side->master.ok) {
+    side->missing.push_back(FileName(side->path) + ": master curve not computed: " +
+                            side->master.note);
+  } else if (!side->master.note.empty()) {
+    side->warnings.push_back(FileName(side->path) + ": master curve: " + side->master.note);
+  }
+}
+
+void ReadBand(const StoreReader& reader, SideAnalysis* side) {
+  const std::string what = "band centre vs rotations, Fig. 5";
+  auto t = TryTable(reader, tables::kBand, what, side);
+  if (!t || !NeedColumns(*t, {"rotations", "center"}, what, side)) return;
+  std::vector<double> rot, center, sigma, err;
+  std::string unit;
+  NumericColumn(*t, "rotations", &rot, nullptr);
+  NumericColumn(*t, "center", &center, &unit);
+  CheckUnit(unit, "m", "/observations/band/center", side);
+  const bool has_sigma = NumericColumn(*t, "sigma", &sigma, nullptr);
+  const bool has_err = NumericColumn(*t, "center_err", &err, nullptr);
+  if (!has_err) {
+    side->warnings.push_back(FileName(side->path) +
+                             ": /observations/band/center_err: absent; band centres compared "
+                             "without uncertainty");
+  }
+  for (std::size_t i = 0; i < rot.size(); ++i) {
+    if (!std::isfinite(rot[i]) || !std::isfinite(center[i])) continue;
+    BandPoint p;
+    p.rotations = rot[i];
+    p.center = center[i];
+    p.sigma = has_sigma ? sigma[i] : kNaN;
+    p.center_err = has_err ? err[i] : kNaN;
+    side->band.push_back(p);
+  }
+  std::stable_sort(side->band.begin(), side->band.end(),
+                   [](const BandPoint& a, const BandPoint& b) { return a.rotations < b.rotations; });
+}
+
+void ReadSections(const StoreReader& reader, const std::vector<std::filesystem::path>& extra_images,
+                  SideAnalysis* side) {
+  const std::string what = "band edges vs depth in yz sections, Fig. 2";
+  std::vector<std::filesystem::path> images = extra_images;
+  auto t = TryTable(reader, tables::kSectionBand, what, side);
+  if (t && NeedColumns(*t, {"plane_x", "depth", "left", "right"}, what, side)) {
+    std::vector<double> px, depth, left, right;
+    NumericColumn(*t, "plane_x", &px, nullptr);
+    NumericColumn(*t, "depth", &depth, nullptr);
+    NumericColumn(*t, "left", &left, nullptr);
+    NumericColumn(*t, "right", &right, nullptr);
+    std::map<double, SectionPlane> planes;
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      SectionPlane& p = planes[px[i]];
+      p.plane_x = px[i];
+      p.depth.push_back(depth[i]);
+      p.left.push_back(left[i]);
+      p.right.push_back(right[i]);
+    }
+    for (auto& [x, p] : planes) side->sections.push_back(std::move(p));
+    // Photos / renders the table refers to: attribute "image" (several separated by ';'),
+    // relative to the observation file's folder.
+    for (const char* key : {"image", "images", "photo", "render"}) {
+      auto it = t->attributes.find(key);
+      if (it == t->attributes.end()) continue;
+      std::stringstream ss(it->second);
+      std::string item;
+      while (std::getline(ss, item, ';')) {
+        if (item.empty()) continue;
+        std::filesystem::path p(item);
+        if (p.is_relative()) p = side->path.parent_path() / p;
+        images.push_back(p);
+      }
+    }
+  }
+  for (const auto& p : images) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec)) {
+      side->section_images.push_back(p);
+    } else {
+      side->missing.push_back(FileName(side->path) + ": cross-section image " + p.string() +
+                              ": no such file (Fig. 2)");
+    }
+  }
+}
+
+void ReadResidence(const StoreReader& reader, SideAnalysis* side) {
+  const std::string what = "residence times, Table II";
+  auto t = TryTable(reader, tables::kResidence, what, side);
+  if (!t || !NeedColumns(*t, {"tau_over_T"}, what, side)) return;
+  std::vector<double> tau, tau_fl;
+  NumericColumn(*t, "tau_over_T", &tau, nullptr);
+  const bool has_fl = NumericColumn(*t, "tau_fl_over_T", &tau_fl, nullptr);
+  auto finite = [](const std::vector<double>& v) {
+    std::vector<double> out;
+    for (double x : v) {
+      if (std::isfinite(x)) out.push_back(x);
+    }
+    return out;
+  };
+  const detail::Summary s = detail::Summarize(finite(tau));
+  ResidenceStats r;
+  r.passes = s.n;
+  r.tau_mean = s.mean;
+  r.tau_sd = s.sd;
+  if (has_fl) {
+    const detail::Summary f = detail::Summarize(finite(tau_fl));
+    r.tau_fl_mean = f.mean;
+    r.tau_fl_sd = f.sd;
+  } else {
+    r.tau_fl_mean = r.tau_fl_sd = kNaN;
+    side->missing.push_back(FileName(side->path) +
+                            ": /observations/residence/tau_fl_over_T: no such dataset (Table II)");
+  }
+  if (r.passes > 0) side->residence = r;
+}
+
+TumblerInfo PeekTumbler(const std::filesystem::path& path) {
+  const StoreReader reader(path);  // throws InputError for unreadable files
+  return TumblerFromMeta(reader.meta());
+}
+
+bool Agree(double diff, double combined, double z) {
+  return std::isfinite(diff) && std::isfinite(combined) && std::abs(diff) <= z * combined;
+}
+
+}  // namespace
+
+bool CompareOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!(bin_width_d > 0.0) || !std::isfinite(bin_width_d)) {
+    return fail(fmt::format("bin width: expected a positive number of diameters, got {}", bin_width_d));
+  }
+  if (!(confidence > 0.0 && confidence < 1.0)) {
+    return fail(fmt::format("confidence: expected a level in (0, 1), got {}", confidence));
+  }
+  if (fit_degree < 1 || fit_degree > 4) {
+    return fail(fmt::format("fit degree: expected 1..4, got {}", fit_degree));
+  }
+  if (!(lack_of_fit_alpha > 0.0 && lack_of_fit_alpha < 1.0)) {
+    return fail(fmt::format("lack-of-fit alpha: expected a level in (0, 1), got {}", lack_of_fit_alpha));
+  }
+  if (min_bin_count < 2) {
+    return fail(fmt::format("minimum bin count: expected at least 2, got {}", min_bin_count));
+  }
+  return true;
+}
+
+double DriftFit::Evaluate(double x) const {
+  double y = 0.0;
+  for (std::size_t k = coefficients.size(); k-- > 0;) y = y * x + coefficients[k];
+  return y;
+}
+
+SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& role,
+                         const CompareOptions& options, double bin_width_over_w,
+                         const TumblerInfo* fallback_tumbler) {
+  const StoreReader reader(path);  // InputError: unreadable / not a tumbler store
+  SideAnalysis side;
+  side.role = role;
+  side.path = path;
+  side.meta = reader.meta();
+  side.tables = reader.table_names();
+  side.tumbler = TumblerFromMeta(side.meta);
+  if (ToString(side.meta.kind) != role) {
+    side.warnings.push_back(FileName(path) + ": /meta kind is '" + ToString(side.meta.kind) +
+                            "', but the file is given as the " + role + " side");
+  }
+  if (!side.tumbler.known && fallback_tumbler != nullptr && fallback_tumbler->known) {
+    side.tumbler = *fallback_tumbler;
+    side.warnings.push_back(FileName(path) + ": /meta gives no tumbler geometry; using the other "
+                            "side's (" + side.tumbler.Describe() + ")");
+    side.tumbler.from = "borrowed from the other side";
+  } else if (side.tumbler.known && side.tumbler.particle_diameter <= 0.0 &&
+             fallback_tumbler != nullptr && fallback_tumbler->particle_diameter > 0.0) {
+    side.tumbler.particle_diameter = fallback_tumbler->particle_diameter;
+    side.warnings.push_back(FileName(path) + ": /meta gives no particle diameter; using the other "
+                            "side's");
+  }
+  if (side.tables.empty()) {
+    side.missing.push_back(FileName(path) + ": /observations: no observation tables at all (an "
+                           "empty " + role + " side)");
+  }
+  ReadDrift(reader, options, bin_width_over_w, &side);
+  ReadBand(reader, &side);
+  ReadSections(reader,
+               role == "experiment" ? options.experiment_section_images
+                                    : options.simulation_section_images,
+               &side);
+  ReadResidence(reader, &side);
+  return side;
+}
+
+Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
+                   const CompareOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("compare: " + why);
+  Comparison c;
+  c.options = options;
+  c.agreement_quantile = detail::TwoSidedNormalQuantile(options.confidence);
+
+  const TumblerInfo te = PeekTumbler(experiment);
+  const TumblerInfo ts = PeekTumbler(simulation);
+  // One bin grid for both sides, in z/w: 1.25 d / w of the simulation (else the experiment).
+  const TumblerInfo& ref = (ts.known && ts.particle_diameter > 0.0) ? ts : te;
+  const TumblerInfo* ref_d = ts.particle_diameter > 0.0 ? &ts : (te.particle_diameter > 0.0 ? &te : nullptr);
+  if (ref.known && ref_d != nullptr) {
+    c.bin_width_over_w = options.bin_width_d * ref_d->particle_diameter / ref.half_width;
+  }
+  c.experiment = AnalyzeSide(experiment, "experiment", options, c.bin_width_over_w, &ts);
+  c.simulation = AnalyzeSide(simulation, "simulation", options, c.bin_width_over_w, &te);
+
+  if (te.known && ts.known) {
+    std::string diff;
+    if (!SameTumbler(te, ts, 1e-3, &diff)) {
+      c.same_tumbler = false;
+      c.warnings.push_back("DIFFERENT TUMBLERS: " + FileName(experiment) + " and " +
+                           FileName(simulation) + " differ in " + diff +
+                           "; drift is compared in normalised units (z/w, dz/d) only");
+    }
+    if (te.particle_diameter > 0.0 && ts.particle_diameter > 0.0 &&
+        std::abs(te.particle_diameter - ts.particle_diameter) > 1e-3 * ts.particle_diameter) {
+      c.warnings.push_back(fmt::format("bead diameters differ: experiment d = {:.3g} mm, simulation "
+                                       "d = {:.3g} mm (drift is compared as dz/d)",
+                                       te.particle_diameter * 1e3, ts.particle_diameter * 1e3));
+    }
+    if (te.rpm > 0.0 && ts.rpm > 0.0 && std::abs(te.rpm - ts.rpm) > 1e-3 * ts.rpm) {
+      c.warnings.push_back(fmt::format("rotation speeds differ: experiment {:.3g} rpm, simulation "
+                                       "{:.3g} rpm", te.rpm, ts.rpm));
+    }
+  }
+  if (c.experiment.meta.kind == c.simulation.meta.kind) {
+    c.warnings.push_back(std::string("both files are of kind '") + ToString(c.experiment.meta.kind) +
+                         "' in /meta");
+  }
+  for (const SideAnalysis* s : {&c.experiment, &c.simulation}) {
+    for (const auto& m : s->missing) c.missing.push_back(s->role + ": " + m);
+    for (const auto& w : s->warnings) c.warnings.push_back(s->role + ": " + w);
+  }
+
+  // Drift, bin by bin (both sides use the same edges: match by the bin's lower edge).
+  const double tol = 1e-6 * std::max(c.bin_width_over_w, 1e-12);
+  for (const DriftBin& be : c.experiment.bins) {
+    for (const DriftBin& bs : c.simulation.bins) {
+      if (std::abs(be.lo - bs.lo) > tol) continue;
+      if (be.n < options.min_bin_count || bs.n < options.min_bin_count) break;
+      BinComparison b;
+      b.lo = be.lo;
+      b.hi = be.hi;
+      b.center = be.center;
+      b.n_experiment = be.n;
+      b.n_simulation = bs.n;
+      b.mean_experiment = be.mean;
+      b.mean_simulation = bs.mean;
+      b.se_experiment = be.std_error;
+      b.se_simulation = bs.std_error;
+      b.difference = bs.mean - be.mean;
+      b.combined_se = std::sqrt(be.std_error * be.std_error + bs.std_error * bs.std_error);
+      if (!std::isfinite(b.combined_se)) break;
+      b.score = b.combined_se > 0.0 ? std::abs(b.difference) / b.combined_se
+                                    : (b.difference == 0.0 ? 0.0 : kNaN);
+      b.agree = Agree(b.difference, b.combined_se, c.agreement_quantile);
+      c.bins_agree += b.agree ? 1 : 0;
+      c.bins.push_back(b);
+      break;
+    }
+  }
+
+  // Band centre at the rotation numbers both sides measured.
+  for (const BandPoint& pe : c.experiment.band) {
+    for (const BandPoint& ps : c.simulation.band) {
+      if (std::abs(pe.rotations - ps.rotations) > 1e-6) continue;
+      BandComparison b;
+      b.rotations = pe.rotations;
+      b.center_experiment = pe.center;
+      b.center_simulation = ps.center;
+      b.difference = ps.center - pe.center;
+      b.combined_err = std::hypot(pe.center_err, ps.center_err);
+      b.agree = Agree(b.difference, b.combined_err, c.agreement_quantile);
+      c.band.push_back(b);
+      break;
+    }
+  }
+
+  if (c.experiment.residence && c.simulation.residence) {
+    const ResidenceStats& e = *c.experiment.residence;
+    const ResidenceStats& s = *c.simulation.residence;
+    auto se = [](double sd, std::size_t n) { return n > 0 ? sd / std::sqrt(double(n)) : kNaN; };
+    ResidenceComparison r;
+    r.tau_difference = s.tau_mean - e.tau_mean;
+    r.tau_combined_se = std::hypot(se(e.tau_sd, e.passes), se(s.tau_sd, s.passes));
+    r.tau_agree = Agree(r.tau_difference, r.tau_combined_se, c.agreement_quantile);
+    r.tau_fl_difference = s.tau_fl_mean - e.tau_fl_mean;
+    r.tau_fl_combined_se = std::hypot(se(e.tau_fl_sd, e.passes), se(s.tau_fl_sd, s.passes));
+    r.tau_fl_agree = Agree(r.tau_fl_difference, r.tau_fl_combined_se, c.agreement_quantile);
+    c.residence = r;
+  }
+
+  // The one summary line.
+  const int pct = static_cast<int>(std::lround(options.confidence * 100.0));
+  std::vector<std::string> parts;
+  if (!c.bins.empty()) {
+    double max_score = 0.0;
+    for (const auto& b : c.bins) {
+      if (std::isfinite(b.score)) max_score = std::max(max_score, b.score);
+    }
+    parts.push_back(fmt::format("drift: {} of {} bins agree within {} % (|diff| <= {:.2f} "
+                                "combined SE; largest |diff|/SE = {:.2f})",
+                                c.bins_agree, c.bins.size(), pct, c.agreement_quantile, max_score));
+  } else {
+    parts.push_back("drift: no bin compared (see missing)");
+  }
+  if (!c.band.empty()) {
+    const auto n = std::count_if(c.band.begin(), c.band.end(), [](const auto& b) { return b.agree; });
+    parts.push_back(fmt::format("band centre: {} of {} rotations agree", n, c.band.size()));
+  }
+  if (c.residence) {
+    parts.push_back(fmt::format("tau/T: diff {:+.3f} +- {:.3f} ({})", c.residence->tau_difference,
+                                c.residence->tau_combined_se,
+                                c.residence->tau_agree ? "agree" : "differ"));
+  }
+  if (!c.same_tumbler) parts.push_back("DIFFERENT TUMBLERS");
+  if (!c.missing.empty()) parts.push_back(fmt::format("{} items missing", c.missing.size()));
+  std::string line;
+  for (std::size_t i = 0; i < parts.size(); ++i) line += (i ? "; " : "") + parts[i];
+  c.summary = line;
+  return c;
+}
+
+}  // namespace tumbler::report

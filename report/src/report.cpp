@@ -1,0 +1,655 @@
+// The HTML report: figures (matplotlib via /usr/bin/python3), tables with the numbers, /meta of
+// both sides; one self-contained file written atomically, figures beside it.
+#include "tumbler/report/report.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "tumbler/core/atomic_file.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/version.h"
+
+extern char** environ;
+
+namespace tumbler::report {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+void WriteFileAtomically(const fs::path& target, const std::string& bytes) {
+  AtomicFile out(target);
+  {
+    std::ofstream f(out.temp_path(), std::ios::binary);
+    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    f.close();
+    if (!f) throw InputError(target.string() + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  out.Commit();
+}
+
+// Removes a folder tree when it goes out of scope.
+struct ScopedDir {
+  fs::path path;
+  ~ScopedDir() {
+    std::error_code ec;
+    if (!path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+// Runs argv with stdout+stderr to `log`; returns the exit status (-1 when it could not start).
+int Run(const std::vector<std::string>& args, const fs::path& log,
+        const std::vector<std::string>& extra_env) {
+  std::vector<std::string> env;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string kv(*e);
+    // The interpreter must see Debian's own modules, not a PATH python's.
+    if (kv.rfind("PYTHONPATH=", 0) == 0 || kv.rfind("PYTHONHOME=", 0) == 0 ||
+        kv.rfind("MPLBACKEND=", 0) == 0 || kv.rfind("MPLCONFIGDIR=", 0) == 0) {
+      continue;
+    }
+    env.push_back(kv);
+  }
+  env.insert(env.end(), extra_env.begin(), extra_env.end());
+  std::vector<char*> argv, envp;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  for (const auto& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
+
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  posix_spawn_file_actions_addclose(&actions, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return -1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return -1;
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// ---- formatting ---------------------------------------------------------------------------
+
+std::string Num(double v, const char* spec = "{:.3g}") {
+  if (!std::isfinite(v)) return "&ndash;";
+  return fmt::format(fmt::runtime(spec), v);
+}
+std::string PlusMinus(double v, double e, const char* spec = "{:.3f}") {
+  if (!std::isfinite(e)) return Num(v, spec);
+  return Num(v, spec) + " &plusmn; " + Num(e, spec);
+}
+std::string Cm(double m) { return Num(m * 100.0, "{:.3f}"); }
+
+std::string Verdict(bool agree) {
+  return agree ? "<td class=\"ok\">agree</td>" : "<td class=\"bad\">differ</td>";
+}
+
+struct Figure {
+  std::string name, caption, png_base64, png_file, pdf_file;
+};
+
+class Page {
+ public:
+  Page(const Comparison& c, const ReportOptions& o, const BenchResults* bench,
+       std::map<std::string, Figure> figures, std::vector<std::string> figure_problems,
+       std::string figures_rel)
+      : c_(c), o_(o), bench_(bench), figures_(std::move(figures)),
+        figure_problems_(std::move(figure_problems)), rel_(std::move(figures_rel)) {}
+
+  std::string Html() {
+    Head();
+    SummarySection();
+    DriftSection();
+    MasterSection();
+    BandSection();
+    SectionsSection();
+    ResidenceSection();
+    BenchSection();
+    InputsSection();
+    Tail();
+    return h_.str();
+  }
+
+ private:
+  void Head() {
+    h_ << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+       << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+       << "<title>" << HtmlEscape(o_.title) << "</title>\n<style>\n" << kCss << "</style>\n"
+       << "</head>\n<body data-images=\"pending\">\n<main>\n"
+       << "<h1>" << HtmlEscape(o_.title) << "</h1>\n"
+       << "<p class=\"files\">Experiment: <code>" << HtmlEscape(c_.experiment.path.string())
+       << "</code><br>Simulation: <code>" << HtmlEscape(c_.simulation.path.string())
+       << "</code><br>Written by tumbler " << HtmlEscape(kVersion)
+       << ". Lengths in the paper's units (cm, particle diameters <i>d</i>, free-surface half "
+          "width <i>w</i>); every file holds SI.</p>\n"
+       << "<nav><a href=\"#summary\">Summary</a> &middot; <a href=\"#drift\">Axial drift</a> "
+          "&middot; <a href=\"#master\">Master curves</a> &middot; <a href=\"#band\">Band "
+          "centre</a> &middot; <a href=\"#sections\">Cross sections</a> &middot; <a "
+          "href=\"#residence\">Residence times</a> &middot; <a href=\"#bench\">Benchmarks</a> "
+          "&middot; <a href=\"#inputs\">Inputs</a></nav>\n";
+  }
+
+  void SummarySection() {
+    h_ << "<section id=\"summary\"><h2>Summary</h2>\n<p class=\"summary\">"
+       << HtmlEscape(c_.summary) << "</p>\n";
+    if (!c_.same_tumbler) {
+      h_ << "<p class=\"alert\">The two files describe <b>different tumblers</b>: "
+         << HtmlEscape(c_.experiment.tumbler.Describe()) << " vs "
+         << HtmlEscape(c_.simulation.tumbler.Describe())
+         << ". The drift is compared in normalised units only.</p>\n";
+    }
+    h_ << fmt::format(
+        "<p>Agreement criterion: a bin (or value) agrees when |simulation &minus; experiment| "
+        "&le; {:.2f} &times; the combined standard uncertainty &radic;(SE<sub>exp</sub><sup>2</sup> "
+        "+ SE<sub>sim</sub><sup>2</sup>), the two-sided {} % normal quantile.</p>\n",
+        c_.agreement_quantile, static_cast<int>(std::lround(c_.options.confidence * 100)));
+    List("Warnings", c_.warnings, "warn");
+    std::vector<std::string> missing = c_.missing;
+    missing.insert(missing.end(), figure_problems_.begin(), figure_problems_.end());
+    if (missing.empty()) {
+      h_ << "<p>Nothing is missing: every section below has data from both sides.</p>\n";
+    } else {
+      List("What is missing", missing, "missing");
+    }
+    h_ << "</section>\n";
+  }
+
+  void List(const char* title, const std::vector<std::string>& items, const char* cls) {
+    if (items.empty()) return;
+    h_ << "<h3>" << title << "</h3>\n<ul class=\"" << cls << "\">\n";
+    for (const auto& i : items) h_ << "<li>" << HtmlEscape(i) << "</li>\n";
+    h_ << "</ul>\n";
+  }
+
+  void Fig(const std::string& name, const std::string& what) {
+    auto it = figures_.find(name);
+    if (it == figures_.end()) {
+      h_ << "<p class=\"nofig\">Figure &ldquo;" << HtmlEscape(what)
+         << "&rdquo; not available (no data on either side, or not drawn: see Summary).</p>\n";
+      return;
+    }
+    const Figure& f = it->second;
+    h_ << "<figure><img id=\"fig-" << f.name << "\" class=\"figure\" alt=\""
+       << HtmlEscape(f.caption) << "\" src=\"data:image/png;base64," << f.png_base64
+       << "\">\n<figcaption>" << HtmlEscape(f.caption) << " <span class=\"dl\">Files: <a href=\""
+       << HtmlEscape(rel_ + "/" + f.pdf_file) << "\">PDF</a>, <a href=\""
+       << HtmlEscape(rel_ + "/" + f.png_file) << "\">PNG</a></span></figcaption></figure>\n";
+  }
+
+  void DriftSection() {
+    h_ << "<section id=\"drift\"><h2>Axial drift per pass (paper Fig. 9a)</h2>\n";
+    h_ << fmt::format("<p>&Delta;z/d vs z/w; bins of {} d (width {} in z/w), means with {} % "
+                      "confidence intervals (Student t); a weighted polynomial of degree {} with "
+                      "sampling weights N/n; lack-of-fit F-test at the {} % level.</p>\n",
+                      Num(c_.options.bin_width_d), Num(c_.bin_width_over_w, "{:.4f}"),
+                      Num(c_.options.confidence * 100, "{:.0f}"), c_.options.fit_degree,
+                      Num(c_.options.lack_of_fit_alpha * 100, "{:.3g}"));
+    Fig("drift", "axial drift per pass");
+    h_ << "<h3>Weighted fit and lack-of-fit F-test</h3>\n<table>\n<tr><th>side</th><th>passes</th>"
+          "<th>bins</th><th>coefficients c<sub>0</sub>, c<sub>1</sub>, &hellip; (&Delta;z/d = "
+          "&Sigma; c<sub>k</sub> (z/w)<sup>k</sup>)</th><th>F (df<sub>LOF</sub>, "
+          "df<sub>PE</sub>)</th><th>p</th><th>decision</th></tr>\n";
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
+      h_ << "<tr><td>" << s->role << "</td><td class=\"n\">" << s->z_over_w.size()
+         << "</td><td class=\"n\">" << s->bins.size() << "</td>";
+      if (!s->fit.ok) {
+        h_ << "<td colspan=\"4\" class=\"missing\">"
+           << HtmlEscape(s->fit.note.empty() ? "no data" : s->fit.note) << "</td></tr>\n";
+        continue;
+      }
+      std::string coef;
+      for (std::size_t k = 0; k < s->fit.coefficients.size(); ++k) {
+        coef += (k ? ", " : "") + Num(s->fit.coefficients[k], "{:.4g}");
+      }
+      h_ << "<td>" << coef << "</td><td class=\"n\">" << Num(s->fit.f_statistic) << " ("
+         << s->fit.df_lack_of_fit << ", " << s->fit.df_pure_error << ")</td><td class=\"n\">"
+         << Num(s->fit.p_value) << "</td>"
+         << (s->fit.accepted ? "<td class=\"ok\">accepted</td>" : "<td class=\"bad\">rejected</td>")
+         << "</tr>\n";
+    }
+    h_ << "</table>\n";
+
+    h_ << "<h3>Bin by bin</h3>\n";
+    if (c_.bins.empty()) {
+      h_ << "<p class=\"missing\">No bin has at least " << c_.options.min_bin_count
+         << " passes on both sides: nothing to compare bin by bin.</p>\n";
+    } else {
+      h_ << fmt::format("<p><b>{} of {} bins agree.</b></p>\n", c_.bins_agree, c_.bins.size());
+      h_ << "<table>\n<tr><th>z/w</th><th>n<sub>exp</sub></th><th>&Delta;z/d exp &plusmn; "
+            "SE</th><th>n<sub>sim</sub></th><th>&Delta;z/d sim &plusmn; SE</th><th>difference "
+            "sim&minus;exp</th><th>combined SE</th><th>|diff|/SE</th><th>verdict</th></tr>\n";
+      for (const BinComparison& b : c_.bins) {
+        h_ << "<tr><td>" << Num(b.lo, "{:.3f}") << " &hellip; " << Num(b.hi, "{:.3f}")
+           << "</td><td class=\"n\">" << b.n_experiment << "</td><td class=\"n\">"
+           << PlusMinus(b.mean_experiment, b.se_experiment) << "</td><td class=\"n\">"
+           << b.n_simulation << "</td><td class=\"n\">"
+           << PlusMinus(b.mean_simulation, b.se_simulation) << "</td><td class=\"n\">"
+           << Num(b.difference, "{:+.3f}") << "</td><td class=\"n\">" << Num(b.combined_se, "{:.3f}")
+           << "</td><td class=\"n\">" << Num(b.score, "{:.2f}") << "</td>" << Verdict(b.agree)
+           << "</tr>\n";
+      }
+      h_ << "</table>\n";
+    }
+    h_ << "</section>\n";
+  }
+
+  void MasterSection() {
+    h_ << "<section id=\"master\"><h2>Normalised master curves (paper Fig. 13)</h2>\n"
+          "<p>&Delta;z/&Delta;z<sub>max</sub> vs z/z<sub>max</sub>, with z<sub>max</sub> and "
+          "&Delta;z<sub>max</sub> the position and value of the fitted curve's maximum on "
+          "z &gt; 0.</p>\n";
+    Fig("master", "normalised master curves");
+    h_ << "<table>\n<tr><th>side</th><th>z<sub>max</sub>/w</th><th>&Delta;z<sub>max</sub>/d</th>"
+          "<th>note</th></tr>\n";
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
+      h_ << "<tr><td>" << s->role << "</td>";
+      if (s->master.ok) {
+        h_ << "<td class=\"n\">" << Num(s->master.z_max_over_w, "{:.3f}") << "</td><td class=\"n\">"
+           << Num(s->master.dz_max_over_d, "{:.3f}") << "</td><td></td>";
+      } else {
+        h_ << "<td>&ndash;</td><td>&ndash;</td><td class=\"missing\">"
+           << HtmlEscape(s->master.note.empty() ? "no data" : s->master.note) << "</td>";
+      }
+      h_ << "</tr>\n";
+    }
+    h_ << "</table>\n</section>\n";
+  }
+
+  void BandSection() {
+    h_ << "<section id=\"band\"><h2>Band centre vs rotations (paper Fig. 5)</h2>\n";
+    Fig("band", "band centre vs rotations");
+    if (c_.band.empty()) {
+      h_ << "<p class=\"missing\">No rotation number measured on both sides: nothing to compare "
+            "point by point.</p>\n";
+    } else {
+      h_ << "<table>\n<tr><th>rotations</th><th>centre exp (cm)</th><th>centre sim (cm)</th>"
+            "<th>difference (cm)</th><th>combined error (cm)</th><th>verdict</th></tr>\n";
+      for (const BandComparison& b : c_.band) {
+        h_ << "<tr><td class=\"n\">" << Num(b.rotations) << "</td><td class=\"n\">"
+           << Cm(b.center_experiment) << "</td><td class=\"n\">" << Cm(b.center_simulation)
+           << "</td><td class=\"n\">" << Num(b.difference * 100, "{:+.3f}") << "</td><td class=\"n\">"
+           << Cm(b.combined_err) << "</td>" << Verdict(b.agree) << "</tr>\n";
+      }
+      h_ << "</table>\n";
+    }
+    h_ << "</section>\n";
+  }
+
+  void SectionsSection() {
+    h_ << "<section id=\"sections\"><h2>Cross sections (paper Fig. 2)</h2>\n";
+    Fig("section_images", "cross-section photo and render");
+    Fig("section_band", "band edges vs depth");
+    h_ << "<table>\n<tr><th>side</th><th>cut planes x (cm)</th><th>rows</th><th>images</th></tr>\n";
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
+      std::string planes, images;
+      std::size_t rows = 0;
+      for (const SectionPlane& p : s->sections) {
+        planes += (planes.empty() ? "" : ", ") + Cm(p.plane_x);
+        rows += p.depth.size();
+      }
+      for (const auto& i : s->section_images) images += HtmlEscape(i.filename().string()) + " ";
+      h_ << "<tr><td>" << s->role << "</td><td>" << (planes.empty() ? "&ndash;" : planes)
+         << "</td><td class=\"n\">" << rows << "</td><td>" << (images.empty() ? "&ndash;" : images)
+         << "</td></tr>\n";
+    }
+    h_ << "</table>\n</section>\n";
+  }
+
+  void ResidenceSection() {
+    h_ << "<section id=\"residence\"><h2>Residence times (paper Table II)</h2>\n"
+          "<table>\n<tr><th>method</th><th>&omega; (rpm)</th><th>&tau;/T &plusmn; &sigma;</th>"
+          "<th>&tau;<sub>fl</sub>/T &plusmn; &sigma;</th><th>passes</th></tr>\n";
+    bool any = false;
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
+      h_ << "<tr><td>" << (s->role == "experiment" ? "Experiment" : "Simulation") << "</td><td class=\"n\">"
+         << (s->tumbler.rpm > 0 ? Num(s->tumbler.rpm) : "&ndash;") << "</td>";
+      if (s->residence) {
+        any = true;
+        const ResidenceStats& r = *s->residence;
+        h_ << "<td class=\"n\">" << PlusMinus(r.tau_mean, r.tau_sd) << "</td><td class=\"n\">"
+           << PlusMinus(r.tau_fl_mean, r.tau_fl_sd) << "</td><td class=\"n\">" << r.passes
+           << "</td>";
+      } else {
+        h_ << "<td colspan=\"3\" class=\"missing\">no residence table</td>";
+      }
+      h_ << "</tr>\n";
+    }
+    const TumblerInfo& g = c_.simulation.tumbler.known ? c_.simulation.tumbler : c_.experiment.tumbler;
+    if (g.known) {
+      // Solid-body prediction at the equator wall (core geometry): 1/2 + asin(h/r(0))/pi.
+      const double r0 = Tumbler(g.tumbler).Radius(0.0);
+      h_ << "<tr><td>Solid-body prediction (geometry, at z = 0)</td><td>&ndash;</td><td class=\"n\">"
+         << Num(TauOverT(r0, g.level), "{:.3f}") << "</td><td>0 (neglected)</td><td>&ndash;</td></tr>\n";
+    }
+    h_ << "</table>\n";
+    if (c_.residence) {
+      const ResidenceComparison& r = *c_.residence;
+      h_ << "<table>\n<tr><th>quantity</th><th>difference sim&minus;exp</th><th>combined SE</th>"
+            "<th>verdict</th></tr>\n<tr><td>&tau;/T</td><td class=\"n\">"
+         << Num(r.tau_difference, "{:+.4f}") << "</td><td class=\"n\">"
+         << Num(r.tau_combined_se, "{:.4f}") << "</td>" << Verdict(r.tau_agree) << "</tr>\n"
+         << "<tr><td>&tau;<sub>fl</sub>/T</td><td class=\"n\">" << Num(r.tau_fl_difference, "{:+.4f}")
+         << "</td><td class=\"n\">" << Num(r.tau_fl_combined_se, "{:.4f}") << "</td>"
+         << Verdict(r.tau_fl_agree) << "</tr>\n</table>\n";
+    } else if (!any) {
+      h_ << "<p class=\"missing\">Neither side has residence times.</p>\n";
+    }
+    h_ << "</section>\n";
+  }
+
+  void BenchSection() {
+    h_ << "<section id=\"bench\"><h2>Benchmarks: what accuracy costs in time</h2>\n";
+    if (bench_ == nullptr) {
+      h_ << "<p>No benchmark results given (<code>--bench FILE.json</code>).</p>\n</section>\n";
+      return;
+    }
+    h_ << "<p>From <code>" << HtmlEscape(bench_->path.string()) << "</code>"
+       << (bench_->context.empty() ? "" : " (" + HtmlEscape(bench_->context) + ")") << ".</p>\n";
+    if (bench_->rows.empty()) {
+      h_ << "<p class=\"missing\">The file holds no benchmark rows this report understands.</p>\n"
+            "</section>\n";
+      return;
+    }
+    Fig("bench", "error vs wall time");
+    h_ << "<table>\n<tr><th>benchmark</th><th>time (s)</th><th>error</th><th>other counters</th></tr>\n";
+    for (const BenchRow& r : bench_->rows) {
+      std::string other;
+      for (const auto& [k, v] : r.counters) other += HtmlEscape(k) + " = " + Num(v, "{:.4g}") + "; ";
+      h_ << "<tr><td>" << HtmlEscape(r.name) << "</td><td class=\"n\">" << Num(r.time_s, "{:.4g}")
+         << "</td><td class=\"n\">"
+         << (std::isfinite(r.error) ? HtmlEscape(r.error_label) + " = " + Num(r.error, "{:.4g}")
+                                    : "&ndash;")
+         << "</td><td>" << other << "</td></tr>\n";
+    }
+    h_ << "</table>\n</section>\n";
+  }
+
+  void InputsSection() {
+    h_ << "<section id=\"inputs\"><h2>Inputs: scene, calibration, tool versions, active "
+          "effects</h2>\n<table>\n<tr><th></th><th>experiment</th><th>simulation</th></tr>\n";
+    auto row = [this](const char* name, const std::string& e, const std::string& s) {
+      h_ << "<tr><th>" << name << "</th><td>" << e << "</td><td>" << s << "</td></tr>\n";
+    };
+    const SideAnalysis& e = c_.experiment;
+    const SideAnalysis& s = c_.simulation;
+    auto esc = [](const std::string& t) { return t.empty() ? std::string("&ndash;") : HtmlEscape(t); };
+    auto join = [](const std::vector<std::string>& v) {
+      std::string out;
+      for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
+      return out;
+    };
+    row("file", esc(e.path.string()), esc(s.path.string()));
+    row("kind (/meta)", ToString(e.meta.kind), ToString(s.meta.kind));
+    row("source", esc(e.meta.source_name), esc(s.meta.source_name));
+    row("tool version", esc(e.meta.tool_version), esc(s.meta.tool_version));
+    row("active effects", esc(join(e.meta.effects)), esc(join(s.meta.effects)));
+    row("tumbler", esc(e.tumbler.Describe() + (e.tumbler.from.empty() ? "" : " [" + e.tumbler.from + "]")),
+        esc(s.tumbler.Describe() + (s.tumbler.from.empty() ? "" : " [" + s.tumbler.from + "]")));
+    row("observation tables", esc(join(e.tables)), esc(join(s.tables)));
+    auto extras = [](const FileMeta& m) {
+      std::string out;
+      for (const auto& [k, v] : m.extra) out += HtmlEscape(k) + " = " + HtmlEscape(v) + "<br>";
+      return out.empty() ? std::string("&ndash;") : out;
+    };
+    row("other /meta", extras(e.meta), extras(s.meta));
+    h_ << "</table>\n";
+    for (const SideAnalysis* x : {&e, &s}) {
+      h_ << "<details><summary>" << x->role << ": /meta source text ("
+         << HtmlEscape(x->meta.source_name.empty() ? "unnamed" : x->meta.source_name) << ", "
+         << x->meta.source.size() << " bytes)</summary><pre>" << HtmlEscape(x->meta.source)
+         << "</pre></details>\n";
+    }
+    h_ << "</section>\n";
+  }
+
+  void Tail() {
+    h_ << "</main>\n<script>\n" << kScript << "</script>\n</body>\n</html>\n";
+  }
+
+  static constexpr const char* kCss = R"css(
+body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; color: #1a1a1a; background: #fff;
+       margin: 0; line-height: 1.45; }
+main { max-width: 1100px; margin: 0 auto; padding: 1em 1.5em 3em; }
+h1 { font-size: 1.6em; margin-bottom: 0.2em; }
+h2 { font-size: 1.3em; border-bottom: 2px solid #d9730d; padding-bottom: 0.15em; margin-top: 1.8em; }
+h3 { font-size: 1.05em; margin-bottom: 0.3em; }
+nav { margin: 0.8em 0; font-size: 0.92em; }
+nav a, a { color: #8a4a08; }
+.files { color: #444; font-size: 0.92em; }
+.summary { font-size: 1.08em; font-weight: bold; background: #fbf3ea; padding: 0.6em 0.8em;
+           border-left: 4px solid #d9730d; }
+.alert { background: #fde2e2; border-left: 4px solid #c0392b; padding: 0.5em 0.8em; }
+ul.warn li { color: #7a5200; }
+ul.missing li, .missing { color: #a12a1d; }
+.nofig { color: #a12a1d; font-style: italic; border: 1px dashed #c9a; padding: 1em; }
+figure { margin: 1em 0; }
+img.figure { max-width: 100%; height: auto; display: block; border: 1px solid #ddd; }
+figcaption { font-size: 0.9em; color: #333; margin-top: 0.3em; }
+.dl { color: #666; }
+table { border-collapse: collapse; margin: 0.6em 0 1em; font-size: 0.9em; }
+th, td { border: 1px solid #ccc; padding: 0.25em 0.55em; vertical-align: top; text-align: left; }
+th { background: #f3f3f3; }
+td.n { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.ok { background: #e3f4e1; color: #1e5c1a; font-weight: bold; }
+td.bad { background: #fbe1dd; color: #8b1e12; font-weight: bold; }
+pre { background: #f7f7f7; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }
+details { margin: 0.5em 0; }
+)css";
+
+  // Sets data attributes a headless browser reads back (--dump-dom): every image decoded?
+  static constexpr const char* kScript = R"js(
+window.addEventListener('load', function () {
+  var imgs = document.images, ok = true, rects = [];
+  for (var i = 0; i < imgs.length; i++) {
+    var im = imgs[i];
+    if (!im.complete || im.naturalWidth === 0) { ok = false; }
+    var r = im.getBoundingClientRect();
+    rects.push([Math.round(r.left + window.scrollX), Math.round(r.top + window.scrollY),
+                Math.round(r.width), Math.round(r.height)]);
+  }
+  var b = document.body;
+  b.setAttribute('data-images', ok ? 'loaded' : 'broken');
+  b.setAttribute('data-image-count', String(imgs.length));
+  b.setAttribute('data-doc-height', String(document.documentElement.scrollHeight));
+  b.setAttribute('data-figure-rects', JSON.stringify(rects));
+});
+)js";
+
+  const Comparison& c_;
+  const ReportOptions& o_;
+  const BenchResults* bench_;
+  std::map<std::string, Figure> figures_;
+  std::vector<std::string> figure_problems_;
+  std::string rel_;
+  std::ostringstream h_;
+};
+
+}  // namespace
+
+std::string Base64Encode(const std::string& bytes) {
+  static const char* const kAlphabet =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  std::size_t i = 0;
+  for (; i + 2 < bytes.size(); i += 3) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+                       static_cast<unsigned char>(bytes[i + 2]);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += kAlphabet[(v >> 6) & 63];
+    out += kAlphabet[v & 63];
+  }
+  if (i + 1 == bytes.size()) {
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16;
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += "==";
+  } else if (i + 2 == bytes.size()) {
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
+                       (static_cast<unsigned char>(bytes[i + 1]) << 8);
+    out += kAlphabet[(v >> 18) & 63];
+    out += kAlphabet[(v >> 12) & 63];
+    out += kAlphabet[(v >> 6) & 63];
+    out += '=';
+  }
+  return out;
+}
+
+std::string HtmlEscape(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char ch : text) {
+    switch (ch) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += ch;
+    }
+  }
+  return out;
+}
+
+bool ReportOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (output.empty()) return fail("-o: expected the report's file name");
+  if (output.filename().empty() || output.filename() == "." || output.filename() == "..") {
+    return fail("-o " + output.string() + ": expected a file name, not a folder");
+  }
+  if (draw_figures && python.empty()) return fail("python: expected an interpreter path");
+  return true;
+}
+
+ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  const fs::path output = options.output;
+  const fs::path dir = output.parent_path().empty() ? fs::path(".") : output.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw InputError(output.string() + ": folder " + dir.string() + " does not exist");
+  }
+  const fs::path figures_dir =
+      options.figures_dir.empty() ? dir / (output.stem().string() + "_figures") : options.figures_dir;
+
+  ReportSummary summary;
+  summary.report = output;
+  summary.figures_dir = figures_dir;
+  summary.missing = c.missing;
+  summary.warnings = c.warnings;
+  summary.bins_compared = c.bins_compared();
+  summary.bins_agree = c.bins_agree;
+  summary.summary = c.summary;
+
+  std::optional<BenchResults> bench;
+  if (!options.bench.empty()) {
+    bench = ReadBench(options.bench);  // InputError when unreadable
+    if (bench->rows.empty()) {
+      summary.missing.push_back(options.bench.string() + ": no benchmark rows recognised");
+    }
+  }
+  const std::string data = FigureDataJson(c, bench ? &*bench : nullptr);
+
+  std::map<std::string, Figure> figures;
+  std::vector<std::string> problems;
+  if (!options.draw_figures) {
+    problems.push_back("figures: not drawn (figures switched off)");
+  } else {
+    // Stage beside the output (same file system), then install each file atomically.
+    ScopedDir staging{dir / fmt::format(".{}.figures-tmp-{}", output.stem().string(), ::getpid())};
+    fs::remove_all(staging.path, ec);
+    if (!fs::create_directories(staging.path, ec)) {
+      throw InputError(output.string() + ": cannot create a temporary folder in " + dir.string());
+    }
+    const fs::path script = options.script.empty() ? staging.path / "figures.py" : options.script;
+    if (options.script.empty()) {
+      std::ofstream(script, std::ios::binary) << EmbeddedFigureScript();
+    }
+    const fs::path json_path = staging.path / "figures.json";
+    std::ofstream(json_path, std::ios::binary) << data;
+    const fs::path out_dir = staging.path / "out";
+    const fs::path log = staging.path / "figures.log";
+    const int rc = Run({options.python, script.string(), json_path.string(), out_dir.string()}, log,
+                       {"MPLBACKEND=Agg", "MPLCONFIGDIR=" + (staging.path / "mpl").string()});
+    json manifest;
+    if (rc == 0) {
+      try {
+        manifest = json::parse(Slurp(out_dir / "manifest.json"));
+      } catch (const json::exception&) {
+        manifest = json();
+      }
+    }
+    if (rc != 0 || !manifest.is_object()) {
+      std::string tail = Slurp(log);
+      if (tail.size() > 400) tail = "..." + tail.substr(tail.size() - 400);
+      for (auto& ch : tail) ch = (ch == '\n') ? ' ' : ch;
+      problems.push_back(fmt::format("figures: {} {} failed (exit {}): {}", options.python,
+                                     script.filename().string(), rc, tail));
+    } else {
+      fs::create_directories(figures_dir, ec);
+      if (!fs::is_directory(figures_dir)) {
+        throw InputError(figures_dir.string() + ": cannot create the figures folder");
+      }
+      for (const auto& w : manifest.value("warnings", json::array())) {
+        problems.push_back("figures: " + w.get<std::string>());
+      }
+      for (const auto& f : manifest.value("figures", json::array())) {
+        Figure fig;
+        fig.name = f.value("name", "");
+        fig.caption = f.value("caption", "");
+        fig.png_file = f.value("png", "");
+        fig.pdf_file = f.value("pdf", "");
+        const std::string png = Slurp(out_dir / fig.png_file);
+        if (fig.name.empty() || png.empty()) continue;
+        fig.png_base64 = Base64Encode(png);
+        for (const std::string& file : {fig.png_file, fig.pdf_file}) {
+          WriteFileAtomically(figures_dir / file, Slurp(out_dir / file));
+          summary.figures.push_back(figures_dir / file);
+        }
+        summary.figure_names.push_back(fig.name);
+        figures[fig.name] = std::move(fig);
+      }
+    }
+  }
+  if (fs::is_directory(figures_dir, ec)) WriteFileAtomically(figures_dir / "figures.json", data);
+  summary.missing.insert(summary.missing.end(), problems.begin(), problems.end());
+
+  const std::string rel = figures_dir.parent_path() == dir || options.figures_dir.empty()
+                              ? figures_dir.filename().string()
+                              : figures_dir.string();
+  Page page(c, options, bench ? &*bench : nullptr, std::move(figures), problems, rel);
+  WriteFileAtomically(output, page.Html());
+  return summary;
+}
+
+}  // namespace tumbler::report

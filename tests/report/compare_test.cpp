@@ -1,0 +1,314 @@
+// report::Compare on synthetic observation files written through the store API. Every expected
+// number is computed here, independently (plain loops, closed forms, Student-t table values).
+#include "tumbler/report/compare.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "report/synthetic_stores.h"
+#include "tumbler/core/error.h"
+
+namespace tumbler::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using report::Compare;
+using report::Comparison;
+using ::testing::HasSubstr;
+
+// Sphere D = 14 cm at f = 50 %: the surface is the equatorial plane, w = R = 7 cm exactly.
+constexpr double kD = 0.14, kFill = 0.5, kW = 0.07, kd = 0.002;
+constexpr double kBin = 1.25 * kd / kW;  // bin width in z/w
+constexpr double kZ95 = 1.959963984540054;  // two-sided 95 % normal quantile
+constexpr double kT95_4 = 2.776445105;      // Student t_{0.975, 4} (table)
+
+fs::path Dir(const std::string& name) {
+  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / ("report_compare_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Five values per bin for bins k = -6..5, all at the bin centre: base_k + s_k * {-2,-1,0,1,2}.
+struct BinnedData {
+  std::vector<double> z, dz;              // m
+  std::vector<double> base, spread;       // per bin, dz/d
+  std::vector<int> k;
+};
+BinnedData FiveEach(double base_scale, double spread_scale) {
+  BinnedData b;
+  for (int k = -6; k <= 5; ++k) {
+    const double x = (k + 0.5) * kBin;
+    const double base = base_scale * (3.0 * x - 2.778 * x * x * x) + 0.01 * k;
+    const double s = spread_scale * (1.0 + 0.1 * (k + 6));
+    b.k.push_back(k);
+    b.base.push_back(base);
+    b.spread.push_back(s);
+    for (int j = -2; j <= 2; ++j) {
+      b.z.push_back(x * kW);
+      b.dz.push_back((base + s * j) * kd);
+    }
+  }
+  return b;
+}
+
+TEST(Compare, BinMeansErrorsAndDifferencesMatchAnIndependentComputation) {
+  const fs::path dir = Dir("bins");
+  const BinnedData e = FiveEach(1.0, 0.5), s = FiveEach(4.0, 0.2);
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10), {PassesTable(e.z, e.dz)});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 10), {PassesTable(s.z, s.dz)});
+  const Comparison c = Compare(dir / "EXP.h5", dir / "SIM.h5");
+  EXPECT_NEAR(c.bin_width_over_w, kBin, 1e-12);
+  EXPECT_NEAR(c.agreement_quantile, kZ95, 1e-9);
+  ASSERT_EQ(c.experiment.bins.size(), e.k.size());
+  ASSERT_EQ(c.bins.size(), e.k.size());
+  std::size_t agree = 0;
+  for (std::size_t i = 0; i < e.k.size(); ++i) {
+    // Values base + s*{-2..2}: mean = base, sample sd = s * sqrt(10/4), SE = sd / sqrt(5).
+    const double se_e = e.spread[i] * std::sqrt(10.0 / 4.0) / std::sqrt(5.0);
+    const double se_s = s.spread[i] * std::sqrt(10.0 / 4.0) / std::sqrt(5.0);
+    const auto& be = c.experiment.bins[i];
+    EXPECT_NEAR(be.lo, e.k[i] * kBin, 1e-12);
+    EXPECT_NEAR(be.hi, (e.k[i] + 1) * kBin, 1e-12);
+    EXPECT_EQ(be.n, 5u);
+    EXPECT_NEAR(be.mean, e.base[i], 1e-9);
+    EXPECT_NEAR(be.std_error, se_e, 1e-9);
+    EXPECT_NEAR(be.ci_half, kT95_4 * se_e, 1e-8);
+    const auto& b = c.bins[i];
+    const double diff = s.base[i] - e.base[i];
+    const double comb = std::sqrt(se_e * se_e + se_s * se_s);
+    EXPECT_NEAR(b.difference, diff, 1e-9);
+    EXPECT_NEAR(b.combined_se, comb, 1e-9);
+    EXPECT_NEAR(b.score, std::abs(diff) / comb, 1e-6);
+    EXPECT_EQ(b.agree, std::abs(diff) <= kZ95 * comb) << "bin " << e.k[i];
+    agree += std::abs(diff) <= kZ95 * comb;
+  }
+  EXPECT_EQ(c.bins_agree, agree);
+  EXPECT_GT(agree, 0u);             // the data are built so that both verdicts occur
+  EXPECT_LT(agree, e.k.size());
+  EXPECT_THAT(c.summary, HasSubstr(std::to_string(agree) + " of 12 bins agree"));
+  EXPECT_TRUE(c.same_tumbler);
+}
+
+// Replicates at the bin centres around an exact cubic: the weighted cubic recovers it, has no
+// lack of fit; a straight line on the same data is rejected with the F computed here by hand.
+TEST(Compare, WeightedCubicRecoveredAndStraightLineRejectedByLackOfFit) {
+  const fs::path dir = Dir("fit");
+  const double c0 = 0.05, c1 = 3.0, c2 = -0.2, c3 = -2.778, eps = 0.05;
+  std::vector<double> z, dz, x, y;
+  for (int k = -20; k < 20; ++k) {
+    const double xc = (k + 0.5) * kBin;
+    const double p = c0 + c1 * xc + c2 * xc * xc + c3 * xc * xc * xc;
+    for (double r : {-eps, eps, -2 * eps, 2 * eps}) {  // 4 replicates, mean exactly p
+      x.push_back(xc);
+      y.push_back(p + r);
+      z.push_back(xc * kW);
+      dz.push_back((p + r) * kd);
+    }
+  }
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10), {PassesTable(z, dz)});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 10), {PassesTable(z, dz)});
+  {
+    const Comparison c = Compare(dir / "EXP.h5", dir / "SIM.h5");
+    const auto& f = c.experiment.fit;
+    ASSERT_TRUE(f.ok) << f.note;
+    ASSERT_EQ(f.coefficients.size(), 4u);
+    EXPECT_NEAR(f.coefficients[0], c0, 1e-9);
+    EXPECT_NEAR(f.coefficients[1], c1, 1e-9);
+    EXPECT_NEAR(f.coefficients[2], c2, 1e-8);
+    EXPECT_NEAR(f.coefficients[3], c3, 1e-8);
+    EXPECT_TRUE(f.accepted);
+    EXPECT_NEAR(f.f_statistic, 0.0, 1e-6);
+    EXPECT_EQ(f.df_lack_of_fit, 40 - 4);
+    EXPECT_EQ(f.df_pure_error, 160 - 40);
+    // Every side of an identical pair agrees everywhere.
+    EXPECT_EQ(c.bins_agree, c.bins.size());
+    // Master curve of the cubic: maximum where c1 + 2 c2 x + 3 c3 x^2 = 0, x > 0.
+    const double xm = (-2 * c2 - std::sqrt(4 * c2 * c2 - 12 * c3 * c1)) / (6 * c3);
+    const double ym = c0 + c1 * xm + c2 * xm * xm + c3 * xm * xm * xm;
+    ASSERT_TRUE(c.experiment.master.ok) << c.experiment.master.note;
+    EXPECT_NEAR(c.experiment.master.z_max_over_w, xm, 1e-6);
+    EXPECT_NEAR(c.experiment.master.dz_max_over_d, ym, 1e-9);
+    ASSERT_FALSE(c.experiment.master.x.empty());
+    EXPECT_NEAR(c.experiment.master.x.front(), 0.5 * kBin / xm, 1e-9);
+  }
+  {
+    report::CompareOptions o;
+    o.fit_degree = 1;
+    const Comparison c = Compare(dir / "EXP.h5", dir / "SIM.h5", o);
+    // Ordinary least squares line (equal counts per bin => equal sampling weights).
+    const double n = static_cast<double>(x.size());
+    const double mx = std::accumulate(x.begin(), x.end(), 0.0) / n;
+    const double my = std::accumulate(y.begin(), y.end(), 0.0) / n;
+    double sxy = 0, sxx = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      sxy += (x[i] - mx) * (y[i] - my);
+      sxx += (x[i] - mx) * (x[i] - mx);
+    }
+    const double b1 = sxy / sxx, b0 = my - b1 * mx;
+    double sse = 0, sspe = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const double r = y[i] - (b0 + b1 * x[i]);
+      sse += r * r;
+    }
+    for (std::size_t g = 0; g < 40; ++g) {  // groups of 4, mean = p
+      double m = 0;
+      for (int j = 0; j < 4; ++j) m += y[4 * g + j] / 4.0;
+      for (int j = 0; j < 4; ++j) sspe += (y[4 * g + j] - m) * (y[4 * g + j] - m);
+    }
+    // The sampling weights are all N/n = 40; F is a ratio, the common weight cancels.
+    const double f = ((sse - sspe) / (40 - 2)) / (sspe / (160 - 40));
+    const auto& fit = c.experiment.fit;
+    ASSERT_TRUE(fit.ok);
+    EXPECT_NEAR(fit.coefficients[0], b0, 1e-9);
+    EXPECT_NEAR(fit.coefficients[1], b1, 1e-9);
+    EXPECT_NEAR(fit.f_statistic / f, 1.0, 1e-8);
+    EXPECT_LT(fit.p_value, 1e-10);
+    EXPECT_FALSE(fit.accepted);
+  }
+}
+
+TEST(Compare, BandAndResidenceDifferencesWithCombinedUncertainty) {
+  const fs::path dir = Dir("band");
+  const std::vector<double> tau_e = {0.53, 0.54, 0.535, 0.545, 0.525};
+  const std::vector<double> tau_s = {0.56, 0.57, 0.565};
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10),
+             {BandTable({0, 4, 10}, {-0.0305, -0.0386, -0.0300}, {0.001, 0.001, 0.002}),
+              ResidenceTable(tau_e, {0.06, 0.07, 0.065, 0.066, 0.064})});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 10),
+             {BandTable({0, 4, 25}, {-0.0305, -0.0416, -0.0235}, {0.001, 0.001, 0.001}),
+              ResidenceTable(tau_s, {0.1, 0.1, 0.1})});
+  const Comparison c = Compare(dir / "EXP.h5", dir / "SIM.h5");
+  ASSERT_EQ(c.band.size(), 2u);  // rotations 0 and 4 on both sides
+  EXPECT_EQ(c.band[1].rotations, 4.0);
+  EXPECT_NEAR(c.band[1].difference, -0.0416 + 0.0386, 1e-12);
+  EXPECT_NEAR(c.band[1].combined_err, std::sqrt(2.0) * 0.001, 1e-12);
+  EXPECT_TRUE(c.band[0].agree);
+  EXPECT_FALSE(c.band[1].agree);  // 3 mm apart, 1.4 mm combined: 2.1 sigma
+  ASSERT_TRUE(c.experiment.residence && c.simulation.residence);
+  auto mean = [](const std::vector<double>& v) { return std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
+  auto sd = [&](const std::vector<double>& v) {
+    const double m = mean(v);
+    double s = 0;
+    for (double x : v) s += (x - m) * (x - m);
+    return std::sqrt(s / (v.size() - 1));
+  };
+  EXPECT_NEAR(c.experiment.residence->tau_mean, mean(tau_e), 1e-12);
+  EXPECT_NEAR(c.experiment.residence->tau_sd, sd(tau_e), 1e-12);
+  EXPECT_EQ(c.experiment.residence->passes, 5u);
+  ASSERT_TRUE(c.residence);
+  EXPECT_NEAR(c.residence->tau_difference, mean(tau_s) - mean(tau_e), 1e-12);
+  EXPECT_NEAR(c.residence->tau_combined_se,
+              std::hypot(sd(tau_e) / std::sqrt(5.0), sd(tau_s) / std::sqrt(3.0)), 1e-12);
+  EXPECT_FALSE(c.residence->tau_agree);
+}
+
+TEST(Compare, TumblerFromMetaExtraKeysAndSceneToml) {
+  FileMeta a = SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10);
+  const report::TumblerInfo ta = report::TumblerFromMeta(a);
+  ASSERT_TRUE(ta.known);
+  EXPECT_NEAR(ta.half_width, kW, 1e-9);
+  EXPECT_NEAR(ta.level, 0.0, 1e-9);
+  EXPECT_EQ(ta.particle_diameter, kd);
+
+  FileMeta b;
+  b.kind = FileKind::kSimulation;
+  b.source = "[tumbler]\nshape = \"sphere\"\ndiameter = 0.1\nfill = 0.3\nrpm = 30\n"
+             "[particles]\ndiameter = 0.002\nband = [-0.010, -0.004]\n";
+  const report::TumblerInfo tb = report::TumblerFromMeta(b);
+  ASSERT_TRUE(tb.known);
+  // Closed form: a spherical cap of height R + h holds 30 % of the sphere; w = sqrt(R^2 - h^2).
+  const double R = 0.05;
+  double lo = -R, hi = R;
+  for (int i = 0; i < 200; ++i) {
+    const double h = 0.5 * (lo + hi), cap = R + h;
+    const double v = M_PI * cap * cap * (3 * R - cap) / 3.0;
+    (v < 0.3 * 4.0 / 3.0 * M_PI * R * R * R ? lo : hi) = h;
+  }
+  EXPECT_NEAR(tb.level, lo, 1e-9);
+  EXPECT_NEAR(tb.half_width, std::sqrt(R * R - lo * lo), 1e-9);
+  EXPECT_EQ(tb.rpm, 30.0);
+  EXPECT_EQ(tb.band_z1, -0.010);
+  EXPECT_EQ(tb.band_z2, -0.004);
+
+  std::string why;
+  EXPECT_FALSE(report::SameTumbler(ta, tb, 1e-3, &why));
+  EXPECT_THAT(why, HasSubstr("diameter 14 cm vs 10 cm"));
+  EXPECT_TRUE(report::SameTumbler(ta, ta, 1e-3, &why));
+
+  FileMeta none;
+  none.source = "{\"camera_matrix\": []}";
+  EXPECT_FALSE(report::TumblerFromMeta(none).known);
+}
+
+TEST(Compare, MissingTablesColumnsAndGeometryAreNamed) {
+  const fs::path dir = Dir("missing");
+  FileMeta bare;
+  bare.kind = FileKind::kExperiment;
+  ObservationTable empty = PassesTable({}, {});
+  WriteStore(dir / "EXP.h5", bare, {empty});
+  std::vector<double> z = {0.01, 0.02}, dz = {0.001, 0.002};
+  ObservationTable no_dz;
+  no_dz.name = tables::kPasses;
+  no_dz.AddReal("z", "m", z);
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 10), {no_dz});
+  const Comparison c = Compare(dir / "EXP.h5", dir / "SIM.h5");
+  auto has = [&](const std::string& s) {
+    for (const auto& m : c.missing) {
+      if (m.find(s) != std::string::npos) return true;
+    }
+    return false;
+  };
+  EXPECT_TRUE(has("experiment: EXP.h5: /observations/passes: the table is empty"));
+  EXPECT_TRUE(has("simulation: SIM.h5: /observations/passes/dz: no such dataset"));
+  EXPECT_TRUE(has("EXP.h5: /observations/band: no such table"));
+  EXPECT_TRUE(has("SIM.h5: /observations/residence: no such table"));
+  EXPECT_TRUE(c.bins.empty());
+  EXPECT_THAT(c.summary, HasSubstr("no bin compared"));
+  // The experiment gave no geometry: it borrows the simulation's, with a warning.
+  EXPECT_TRUE(c.experiment.tumbler.known);
+  bool warned = false;
+  for (const auto& w : c.warnings) warned = warned || w.find("using the other side's") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST(Compare, NoGeometryOnEitherSideIsMissingNotFatal) {
+  const fs::path dir = Dir("nogeom");
+  FileMeta e, s;
+  e.kind = FileKind::kExperiment;
+  s.kind = FileKind::kSimulation;
+  WriteStore(dir / "EXP.h5", e, {PassesTable({0.01}, {0.001})});
+  WriteStore(dir / "SIM.h5", s, {PassesTable({0.01}, {0.001})});
+  const Comparison c = Compare(dir / "EXP.h5", dir / "SIM.h5");
+  bool named = false;
+  for (const auto& m : c.missing) named = named || m.find("no tumbler geometry") != std::string::npos;
+  EXPECT_TRUE(named);
+  EXPECT_TRUE(c.experiment.z_over_w.empty());
+}
+
+TEST(Compare, UnreadableFileThrowsInputErrorNamingIt) {
+  const fs::path dir = Dir("bad");
+  std::ofstream(dir / "text.h5") << "plain text";
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 10), {});
+  try {
+    Compare(dir / "text.h5", dir / "SIM.h5");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("text.h5"));
+  }
+  report::CompareOptions o;
+  o.confidence = 1.0;
+  std::string why;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_THAT(why, HasSubstr("confidence"));
+}
+
+}  // namespace
+}  // namespace tumbler::testing

@@ -1,0 +1,162 @@
+// The HTML report: encoding pieces against their standards, benchmark reading, the figure data,
+// and WriteReport end to end (figures through Debian's /usr/bin/python3 + matplotlib).
+#include "tumbler/report/report.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "report/synthetic_stores.h"
+#include "tumbler/core/error.h"
+
+namespace tumbler::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+fs::path Dir(const std::string& name) {
+  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / ("report_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+TEST(Report, Base64MatchesRfc4648TestVectors) {
+  // RFC 4648, section 10.
+  EXPECT_EQ(report::Base64Encode(""), "");
+  EXPECT_EQ(report::Base64Encode("f"), "Zg==");
+  EXPECT_EQ(report::Base64Encode("fo"), "Zm8=");
+  EXPECT_EQ(report::Base64Encode("foo"), "Zm9v");
+  EXPECT_EQ(report::Base64Encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(report::Base64Encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(report::Base64Encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(report::Base64Encode(std::string("\xff\xfe\x00", 3)), "//4A");
+}
+
+TEST(Report, HtmlEscapeNeutralisesMarkup) {
+  EXPECT_EQ(report::HtmlEscape("<a href=\"x\">&'</a>"),
+            "&lt;a href=&quot;x&quot;&gt;&amp;&#39;&lt;/a&gt;");
+}
+
+TEST(Report, EmbeddedScriptIsTheSourceFiguresPy) {
+  EXPECT_EQ(report::EmbeddedFigureScript(),
+            Slurp(fs::path(TUMBLER_SOURCE_DIR) / "report" / "figures.py"));
+}
+
+TEST(Report, ReadsGoogleBenchmarkJsonAndPlainRows) {
+  const fs::path dir = Dir("bench");
+  std::ofstream(dir / "gb.json") << R"({"context": {"num_cpus": 2, "date": "today"},
+    "benchmarks": [
+     {"name": "BM_A", "run_type": "iteration", "iterations": 10, "real_time": 1500,
+      "cpu_time": 1400, "time_unit": "ms", "rms_px": 0.2, "items_per_second": 5},
+     {"name": "BM_A_mean", "run_type": "aggregate", "aggregate_name": "mean",
+      "real_time": 2, "time_unit": "s", "bias_px": 0.01},
+     {"name": "BM_A_stddev", "run_type": "aggregate", "aggregate_name": "stddev",
+      "real_time": 2, "time_unit": "s"}]})";
+  const report::BenchResults gb = report::ReadBench(dir / "gb.json");
+  ASSERT_EQ(gb.rows.size(), 2u);
+  EXPECT_EQ(gb.rows[0].name, "BM_A");
+  EXPECT_DOUBLE_EQ(gb.rows[0].time_s, 1.5);
+  EXPECT_EQ(gb.rows[0].error_label, "rms_px");
+  EXPECT_DOUBLE_EQ(gb.rows[0].error, 0.2);
+  ASSERT_EQ(gb.rows[0].counters.size(), 1u);
+  EXPECT_EQ(gb.rows[0].counters[0].first, "items_per_second");
+  EXPECT_DOUBLE_EQ(gb.rows[1].time_s, 2.0);
+  EXPECT_EQ(gb.rows[1].error_label, "bias_px");
+  EXPECT_THAT(gb.context, HasSubstr("2 CPUs"));
+
+  std::ofstream(dir / "rows.json") << R"({"rows": [{"method": "dem", "wall_seconds": 3.5, "err_rel": 0.01}]})";
+  const report::BenchResults rows = report::ReadBench(dir / "rows.json");
+  ASSERT_EQ(rows.rows.size(), 1u);
+  EXPECT_EQ(rows.rows[0].name, "dem");
+  EXPECT_DOUBLE_EQ(rows.rows[0].time_s, 3.5);
+  EXPECT_DOUBLE_EQ(rows.rows[0].error, 0.01);
+
+  std::ofstream(dir / "bad.json") << "name time\nBM_A 3 ms\n";
+  EXPECT_THROW(report::ReadBench(dir / "bad.json"), InputError);
+  EXPECT_THROW(report::ReadBench(dir / "absent.json"), InputError);
+}
+
+class WriteReportTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = Dir("write");
+    WritePaperLikePair(dir_ / "EXP.h5", dir_ / "SIM.h5");
+    comparison_ = report::Compare(dir_ / "EXP.h5", dir_ / "SIM.h5");
+  }
+  fs::path dir_;
+  report::Comparison comparison_;
+};
+
+TEST_F(WriteReportTest, FigureDataCarriesTheComparisonNumbers) {
+  const auto j = nlohmann::json::parse(report::FigureDataJson(comparison_, nullptr));
+  const auto& bins = j["drift"]["experiment"]["bins"];
+  ASSERT_EQ(bins["x"].size(), comparison_.experiment.bins.size());
+  for (std::size_t i = 0; i < comparison_.experiment.bins.size(); ++i) {
+    EXPECT_DOUBLE_EQ(bins["mean"][i].get<double>(), comparison_.experiment.bins[i].mean);
+    EXPECT_DOUBLE_EQ(bins["x"][i].get<double>(), comparison_.experiment.bins[i].center);
+  }
+  // All 900 experiment passes are drawn; the 20000 simulated ones are thinned to <= max_points.
+  EXPECT_EQ(j["drift"]["experiment"]["points"]["x"].size(), 900u);
+  EXPECT_LE(j["drift"]["simulation"]["points"]["x"].size(), comparison_.options.max_points);
+  // Pole bounds for w = 7 cm, d = 2 mm: dz/d <= (1 - z/w) w/d, 70 at z = -w.
+  EXPECT_DOUBLE_EQ(j["drift"]["bounds"]["upper"][0].get<double>(), 70.0);
+  EXPECT_EQ(j["band"]["experiment"]["center_cm"].size(), 4u);
+  EXPECT_NEAR(j["band"]["experiment"]["center_cm"][1].get<double>(), -3.86, 1e-12);
+}
+
+TEST_F(WriteReportTest, WritesHtmlAndFiguresAtomically) {
+  report::ReportOptions o;
+  o.output = dir_ / "r.html";
+  const report::ReportSummary s = report::WriteReport(comparison_, o);
+  EXPECT_EQ(s.figures_dir, dir_ / "r_figures");
+  EXPECT_THAT(s.figure_names, ::testing::IsSupersetOf({"drift", "band", "section_band", "master"}));
+  for (const auto& f : s.figures) EXPECT_TRUE(fs::exists(f)) << f;
+  const std::string html = Slurp(o.output);
+  EXPECT_THAT(html, HasSubstr("id=\"fig-drift\""));
+  EXPECT_THAT(html, HasSubstr("data:image/png;base64,"));
+  EXPECT_THAT(html, Not(HasSubstr("http")));
+  EXPECT_THAT(html, HasSubstr(report::HtmlEscape(comparison_.summary)));
+  // Nothing temporary left beside the output.
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    EXPECT_THAT(e.path().filename().string(), Not(HasSubstr("tmp"))) << e.path();
+  }
+}
+
+TEST_F(WriteReportTest, WithoutPythonTheReportStillSaysWhatIsMissing) {
+  report::ReportOptions o;
+  o.output = dir_ / "nopy.html";
+  o.python = (dir_ / "no_such_python").string();
+  const report::ReportSummary s = report::WriteReport(comparison_, o);
+  EXPECT_TRUE(s.figures.empty());
+  bool named = false;
+  for (const auto& m : s.missing) named = named || m.find("no_such_python") != std::string::npos;
+  EXPECT_TRUE(named);
+  const std::string html = Slurp(o.output);
+  EXPECT_THAT(html, HasSubstr("What is missing"));
+  EXPECT_THAT(html, HasSubstr("not available"));
+  EXPECT_THAT(html, Not(HasSubstr("<img ")));
+}
+
+TEST_F(WriteReportTest, RefusesAMissingFolder) {
+  report::ReportOptions o;
+  o.output = dir_ / "absent" / "r.html";
+  EXPECT_THROW(report::WriteReport(comparison_, o), InputError);
+}
+
+}  // namespace
+}  // namespace tumbler::testing
