@@ -1,0 +1,94 @@
+#pragma once
+// Contact laws as small value types (HOOMD habit): each has a Params built once from the
+// Model's ContactCoefficients and a static, inline Evaluate. The ONE pair loop (pair_loop.cpp)
+// and the wall loop are templates over a (normal law, tangential law) pair, instantiated once
+// per model when Step dispatches: no virtual calls and no "which effect" branches inside the
+// loops. A second law (e.g. Hertz) is one more struct here plus one dispatch line.
+#include <cmath>
+
+#include "tumbler/sim/model.h"
+
+namespace tumbler::sim {
+
+// F_n = k_n delta - 2 gamma_n m_eff v_n (appendix B). v_n = (v_i - v_j) . n with n from j to
+// i, so v_n < 0 while approaching. Returns the force on i along n, N (positive: repulsive; no
+// clamp, as LIGGGHTS hooke/stiffness without limitForce).
+struct LinearSpringDashpot {
+  struct Params {
+    double k_n = 0.0;          // N/m
+    double two_gamma_n = 0.0;  // 2 gamma_n, 1/s
+  };
+  static Params Make(const ContactCoefficients& c) { return {c.k_n, 2.0 * c.gamma_n}; }
+  static double Evaluate(const Params& p, double delta, double v_n, double m_eff) {
+    return p.k_n * delta - p.two_gamma_n * m_eff * v_n;
+  }
+};
+
+// Cundall-Strack tangential spring with history zeta (m), capped by Coulomb (LIGGGHTS
+// `tangential history`, tangential_damping off):
+//   zeta <- zeta - (zeta . n) n, rescaled to its previous length   (contact plane turned)
+//   zeta <- zeta + v_t dt                                           (v_t: slip velocity of i on j)
+//   F_t = -k_s zeta;  if |F_t| > mu |F_n|: F_t <- F_t mu |F_n| / |F_t|, zeta <- -F_t / k_s.
+struct CundallStrackSpring {
+  static constexpr bool kHasHistory = true;
+  struct Params {
+    double k_s = 0.0;  // N/m
+    double mu = 0.0;
+  };
+  static Params Make(const ContactCoefficients& c) { return {c.k_s, c.mu}; }
+  // n: unit normal (j to i); vt: tangential slip velocity at the contact, m/s; f_n: normal
+  // force, N; zeta: history in/out, m; ft: tangential force on i, N.
+  static void Evaluate(const Params& p, const double n[3], const double vt[3], double f_n,
+                       double dt, double zeta[3], double ft[3]) {
+    double z0 = zeta[0], z1 = zeta[1], z2 = zeta[2];
+    const double old2 = z0 * z0 + z1 * z1 + z2 * z2;
+    if (old2 > 0.0) {
+      const double zn = z0 * n[0] + z1 * n[1] + z2 * n[2];
+      z0 -= zn * n[0];
+      z1 -= zn * n[1];
+      z2 -= zn * n[2];
+      const double new2 = z0 * z0 + z1 * z1 + z2 * z2;
+      if (new2 > 0.0) {
+        const double s = std::sqrt(old2 / new2);
+        z0 *= s;
+        z1 *= s;
+        z2 *= s;
+      }
+    }
+    z0 += vt[0] * dt;
+    z1 += vt[1] * dt;
+    z2 += vt[2] * dt;
+    double f0 = -p.k_s * z0, f1 = -p.k_s * z1, f2 = -p.k_s * z2;
+    const double ft2 = f0 * f0 + f1 * f1 + f2 * f2;
+    const double cap = p.mu * std::fabs(f_n);
+    if (ft2 > cap * cap) {
+      const double r = cap / std::sqrt(ft2);
+      f0 *= r;
+      f1 *= r;
+      f2 *= r;
+      const double inv_ks = 1.0 / p.k_s;
+      z0 = -f0 * inv_ks;
+      z1 = -f1 * inv_ks;
+      z2 = -f2 * inv_ks;
+    }
+    zeta[0] = z0;
+    zeta[1] = z1;
+    zeta[2] = z2;
+    ft[0] = f0;
+    ft[1] = f1;
+    ft[2] = f2;
+  }
+};
+
+// mu = 0: no tangential force, no history, no torque (the loops skip the slip velocity).
+struct Frictionless {
+  static constexpr bool kHasHistory = false;
+  struct Params {};
+  static Params Make(const ContactCoefficients&) { return {}; }
+  static void Evaluate(const Params&, const double*, const double*, double, double, double*,
+                       double* ft) {
+    ft[0] = ft[1] = ft[2] = 0.0;
+  }
+};
+
+}  // namespace tumbler::sim

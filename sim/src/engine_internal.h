@@ -1,0 +1,26 @@
+#pragma once
+// Engine internals shared by step.cpp, pair_loop.cpp and neighbor_grid.cpp (not installed).
+#include "tumbler/sim/model.h"
+#include "tumbler/sim/state.h"
+#include "tumbler/sim/walls.h"
+
+namespace tumbler::sim::detail {
+
+// Rebuilds the cell grid, the pair and wall lists (carrying the contact histories over), the
+// warning checks (nonfinite, outside) and, when `sort` is true, re-sorts the slots by cell.
+void RebuildLists(const Model& model, State& state, const WallPrimitive* prims, int n_prims,
+                  bool sort);
+
+// Contact forces + gravity for the current x, v, omega into state.force / state.torque
+// (fixed slots: zero). Updates the contact histories and the overlap warnings.
+void ContactForces(const Model& model, State& state, const WallPrimitive* prims, int n_prims);
+
+// Fixed particles: x = R_z(wall_angle) x_ref, v = omega z^ x x, angular velocity omega z^.
+void PlaceFixed(const Model& model, State& state);
+
+inline bool SortDue(const Model& model, const State& state) {
+  const int k = model.execution.sort_every;
+  return k > 0 && state.rebuilds % k == 0;
+}
+
+}  // namespace tumbler::sim::detail
