@@ -282,10 +282,15 @@ std::optional<std::array<double, 3>> FindTracerColor(const std::vector<BgrView>&
   struct Sample {
     double hue, d;
     cv::Vec3f rgb;
+    int frame;
   };
+  // Only well-lit blocks: the chroma of dark ones is mostly noise once normalised.
+  const double min_value = std::max(o.min_value, 60.0);
+  int frame_no = -1;
   std::vector<Sample> outliers;
   cv::Mat small;
   for (const BgrView& v : frames) {
+    ++frame_no;
     if (v.empty()) continue;
     const cv::Mat img = WrapView(v);
     const int sw = v.width / step, sh = v.height / step;
@@ -296,13 +301,23 @@ std::optional<std::array<double, 3>> FindTracerColor(const std::vector<BgrView>&
       small = img;
     }
     std::vector<cv::Vec3f> rgb;
+    std::vector<float> spread;  // max - min channel: the raw chroma, 0..255
     rgb.reserve(static_cast<std::size_t>(sw) * sh);
     for (int y = 0; y < sh; ++y) {
       const std::uint8_t* p = small.ptr<std::uint8_t>(y);
       for (int x = 0; x < sw; ++x, p += 3)
-        if (std::max({p[0], p[1], p[2]}) >= o.min_value) rgb.emplace_back(p[2], p[1], p[0]);
+        if (std::max({p[0], p[1], p[2]}) >= min_value) {
+          rgb.emplace_back(p[2], p[1], p[0]);
+          spread.push_back(static_cast<float>(std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]})));
+        }
     }
     if (rgb.size() < 16) continue;
+    // Raw chroma must stand out of the frame's noise (the median spread of grey blocks is
+    // ~1.7 sigma of the block noise), not only the lightness-normalised chroma: a dark block's
+    // normalised chroma is mostly noise.
+    std::vector<float> sp = spread;
+    std::nth_element(sp.begin(), sp.begin() + sp.size() / 2, sp.end());
+    const double min_spread = std::max(20.0, 6.0 * sp[sp.size() / 2]);
     std::vector<cv::Vec2f> ab;
     NormalizedAb(rgb, &ab);
     std::vector<float> a(ab.size()), b(ab.size());
@@ -316,7 +331,7 @@ std::optional<std::array<double, 3>> FindTracerColor(const std::vector<BgrView>&
     for (std::size_t i = 0; i < ab.size(); ++i) {
       const double da = ab[i][0] - ma, db = ab[i][1] - mb;
       const double d = std::hypot(da, db);
-      if (d > o.auto_min_chroma) outliers.push_back({std::atan2(db, da), d, rgb[i]});
+      if (d > o.auto_min_chroma && spread[i] > min_spread) outliers.push_back({std::atan2(db, da), d, rgb[i], frame_no});
     }
   }
   if (outliers.size() < 3) return std::nullopt;
@@ -340,6 +355,15 @@ std::optional<std::array<double, 3>> FindTracerColor(const std::vector<BgrView>&
     const int k = bin(s.hue);
     return k == best || k == (best + 1) % kBins || k == (best + kBins - 1) % kBins;
   };
+  // A bead covers several blocks of one frame; scattered single blocks are noise.
+  {
+    std::vector<int> per_frame(frames.size(), 0);
+    int most = 0;
+    for (const Sample& s : outliers)
+      if (in_cluster(s)) most = std::max(most, ++per_frame[static_cast<std::size_t>(s.frame)]);
+    const double bead_blocks = std::numbers::pi * o.min_radius * o.min_radius / (step * step);
+    if (most < std::max(2.0, 0.5 * bead_blocks)) return std::nullopt;
+  }
   for (const Sample& s : outliers)
     if (in_cluster(s)) dmax = std::max(dmax, s.d);
   cv::Vec3d sum(0, 0, 0);
