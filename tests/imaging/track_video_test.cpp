@@ -1,0 +1,256 @@
+// The streaming pipeline: video files and image sequences -> detections -> sightings -> passes.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "imaging/synthetic_wall_video.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/geometry.h"
+#include "tumbler/imaging/tracker.h"
+
+namespace tumbler::imaging {
+namespace {
+
+namespace fs = std::filesystem;
+using tumbler::testing::RenderWallFrame;
+using tumbler::testing::SyntheticTracer;
+using tumbler::testing::SyntheticWallOptions;
+using tumbler::testing::TracerPass;
+using tumbler::testing::TracersAt;
+
+const std::array<double, 3> kRed{210, 50, 40};
+
+SyntheticWallOptions Small() {
+  SyntheticWallOptions so;
+  so.width = 160;
+  so.height = 120;
+  so.bead_radius = 5;
+  so.supersample = 2;
+  so.velocity = 1.5;
+  so.noise_sigma = 2;
+  return so;
+}
+
+SyntheticTracer Look() {
+  SyntheticTracer t;
+  t.radius = 5;
+  t.bgr = cv::Vec3d(kRed[2], kRed[1], kRed[0]);
+  return t;
+}
+
+// Two stays in view: frames 2..20 and 40..55.
+const std::vector<TracerPass> kPasses = {{2, 20, 60.3, 20.2}, {40, 55, 100.7, 30.6}};
+
+std::vector<cv::Mat> Frames(int n, const SyntheticWallOptions& so, const std::vector<TracerPass>& passes) {
+  std::mt19937 rng(1);
+  std::vector<cv::Mat> out;
+  for (int f = 0; f < n; ++f) out.push_back(RenderWallFrame(so, f, TracersAt(passes, f, so.velocity, Look()), &rng));
+  return out;
+}
+
+fs::path Dir(const std::string& name) {
+  const fs::path d = fs::path(TUMBLER_TEST_TMP) / name;
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TrackRunOptions RunOpts(bool known_colour = true) {
+  TrackRunOptions o;
+  if (known_colour) o.tracker.tracer_rgb = kRed;
+  o.tracker.localize.half_window = 0;
+  return o;
+}
+
+void ExpectTwoSightings(const TrackResult& r, double tol_px, int missing_frames = 0) {
+  ASSERT_EQ(r.sightings.size(), 2u);
+  EXPECT_EQ(r.sightings[0].first_frame, 2);
+  EXPECT_EQ(r.sightings[0].last_frame, 20);
+  EXPECT_EQ(r.sightings[1].first_frame, 40);
+  EXPECT_EQ(r.sightings[1].last_frame, 55);
+  EXPECT_EQ(static_cast<int>(r.detections.size()), 19 + 16 - missing_frames);
+  for (const Detection& d : r.detections) {
+    const auto truth = TracersAt(kPasses, static_cast<int>(d.frame), Small().velocity, Look());
+    ASSERT_EQ(truth.size(), 1u) << d.frame;
+    EXPECT_NEAR(d.x, truth[0].x, tol_px) << d.frame;
+    EXPECT_NEAR(d.y, truth[0].y, tol_px) << d.frame;
+  }
+  // Velocity of the sightings = the wall's.
+  EXPECT_NEAR(r.sightings[0].vy, Small().velocity, 0.05);
+  EXPECT_NEAR(r.sightings[0].vx, 0.0, 0.05);
+}
+
+TEST(TrackVideo, ImageSequenceWithACorruptFrameIsSkippedWarnedCounted) {
+  const fs::path d = Dir("seq_corrupt");
+  const auto frames = Frames(60, Small(), kPasses);
+  for (int i = 0; i < 60; ++i) cv::imwrite((d / cv::format("img_%04d.png", i)).string(), frames[i]);
+  std::ofstream(d / "img_0010.png", std::ios::binary | std::ios::trunc) << "\x89PNG\r\n garbage";
+  VideoSource src((d / "img_%04d.png").string());
+  const TrackResult r = TrackVideo(src, RunOpts());
+  EXPECT_EQ(r.frames, 59);
+  EXPECT_EQ(r.decode_failures, 1);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("img_0010.png"), std::string::npos) << r.warnings[0];
+  ExpectTwoSightings(r, 0.15, 1);  // frame 10 missing: the gap is bridged
+  for (const Detection& det : r.detections) EXPECT_NE(det.frame, 10);
+}
+
+TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
+  const fs::path d = Dir("seq_glob");
+  // The tracer appears only after the first auto-colour window (30 frames).
+  const std::vector<TracerPass> late = {{40, 55, 100.7, 30.6}};
+  const auto frames = Frames(60, Small(), late);
+  for (int i = 0; i < 60; ++i) cv::imwrite((d / cv::format("f%03d.png", i)).string(), frames[i]);
+  VideoSource src((d / "f*.png").string());
+  EXPECT_EQ(src.frame_count_hint(), 60);
+  const TrackResult r = TrackVideo(src, RunOpts(false));
+  ASSERT_TRUE(r.tracer_found);
+  EXPECT_TRUE(r.tracer_color_auto);
+  ASSERT_EQ(r.sightings.size(), 1u);
+  EXPECT_EQ(r.sightings[0].first_frame, 40);
+  EXPECT_EQ(r.sightings[0].last_frame, 55);
+}
+
+TEST(TrackVideo, NoTracerAtAllIsAnEmptyResult) {
+  const fs::path d = Dir("seq_none");
+  const auto frames = Frames(40, Small(), {});
+  for (int i = 0; i < 40; ++i) cv::imwrite((d / cv::format("f%03d.png", i)).string(), frames[i]);
+  VideoSource src((d / "f%03d.png").string());
+  const TrackResult r = TrackVideo(src, RunOpts(false));
+  EXPECT_FALSE(r.tracer_found);
+  EXPECT_EQ(r.frames, 40);
+  EXPECT_TRUE(r.detections.empty());
+  EXPECT_TRUE(r.sightings.empty());
+}
+
+struct Codec {
+  const char* file;
+  const char* fourcc;
+  double tol;
+};
+class TrackCodec : public ::testing::TestWithParam<Codec> {};
+
+TEST_P(TrackCodec, VideoFileLosslessAndLossy) {
+  const fs::path d = Dir(std::string("video_") + GetParam().fourcc);
+  const fs::path file = d / GetParam().file;
+  ASSERT_TRUE(tumbler::testing::WriteVideo(file.string(), GetParam().fourcc, 30.0, Frames(60, Small(), kPasses)))
+      << "codec " << GetParam().fourcc << " not available";
+  VideoSource src(file.string());
+  EXPECT_NEAR(src.fps(), 30.0, 1e-6);
+  const TrackResult r = TrackVideo(src, RunOpts());
+  EXPECT_EQ(r.frames, 60);
+  EXPECT_EQ(r.decode_failures, 0);
+  ExpectTwoSightings(r, GetParam().tol);
+}
+
+INSTANTIATE_TEST_SUITE_P(Codecs, TrackCodec,
+                         ::testing::Values(Codec{"v.mkv", "FFV1", 0.15}, Codec{"v.avi", "MJPG", 0.4}));
+
+TEST(TrackVideo, MissingInputIsAnInputError) {
+  EXPECT_THROW(VideoSource("/nonexistent/video.mkv"), InputError);
+  EXPECT_THROW(VideoSource("/nonexistent/img_%04d.png"), InputError);
+  const fs::path d = Dir("notvideo");
+  std::ofstream(d / "x.avi") << "not a video";
+  EXPECT_THROW(VideoSource((d / "x.avi").string()), InputError);
+}
+
+TEST(TrackVideo, WallCameraMapsDetectionsToTheWall) {
+  const fs::path d = Dir("seq_wall");
+  const auto frames = Frames(60, Small(), kPasses);
+  for (int i = 0; i < 60; ++i) cv::imwrite((d / cv::format("f%03d.png", i)).string(), frames[i]);
+  VideoSource src((d / "f%03d.png").string());
+  TrackRunOptions o = RunOpts();
+  calibration::Shell shell;
+  o.wall_camera = calibration::WallCamera::BelowSphere(calibration::Intrinsics::Ideal(160, 120, 150.0), shell, 0.05);
+  const TrackResult r = TrackVideo(src, o);
+  ASSERT_EQ(r.sightings.size(), 2u);
+  for (const Detection& det : r.detections) {
+    ASSERT_TRUE(det.wall_ok);
+    // Image x runs along z: right of the centre column = z > 0.
+    EXPECT_EQ(det.z > 0, det.x > 79.5);
+  }
+  EXPECT_TRUE(r.sightings[0].wall_ok);
+  EXPECT_LT(r.sightings[0].z, r.sightings[1].z);  // x = 60.3 vs 100.7
+}
+
+TEST(Passes, NumberOfPassesFromTheSolidBodyTime) {
+  // Independent truth: tau/T = 1/2 + asin(h/r)/pi (paper Sec. II) with the level h of the
+  // core solver; sightings spaced by 1, 3 and 9 cycles at known z.
+  const double D = 0.14, fill = 0.3, rpm = 30;
+  const FreeSurface fs = SolveFreeSurface(Tumbler::Sphere(D), FreeSurfaceOptions{fill, 2});
+  const double h = fs.level;
+  ASSERT_LT(h, 0);
+  auto tau = [&](double z) {
+    const double r = std::sqrt(D * D / 4 - z * z);
+    return (0.5 + std::asin(h / r) / std::numbers::pi) * 60.0 / rpm;
+  };
+  std::vector<Sighting> s(5);
+  const double z[5] = {0.010, 0.012, 0.0125, 0.020, 0.021};
+  const int cycles[4] = {1, 3, 9, 2};
+  double t = 1.0;
+  for (int i = 0; i < 5; ++i) {
+    s[i].wall_ok = true;
+    s[i].z = z[i];
+    s[i].t_mid = t;
+    if (i < 4) t += cycles[i] * 0.5 * (tau(z[i]) + tau(z[i + 1])) + 0.05;  // jitter << tau
+  }
+  PassOptions po;
+  po.rpm = rpm;
+  po.diameter = D;
+  po.fill = fill;
+  const PassesSummary p = ComputePasses(s, po);
+  EXPECT_NEAR(p.level, h, 1e-12);
+  EXPECT_EQ(p.pairs, 4);
+  EXPECT_EQ(p.beyond_max, 1);  // 9 cycles > 6
+  ASSERT_EQ(p.passes.size(), 3u);
+  EXPECT_EQ(p.passes[0].n_passes, 1);
+  EXPECT_NEAR(p.passes[0].dz, 0.002, 1e-15);
+  EXPECT_EQ(p.passes[1].n_passes, 3);
+  EXPECT_NEAR(p.passes[1].dz, 0.0005 / 3, 1e-15);
+  EXPECT_NEAR(p.passes[1].z, 0.012, 1e-15);
+  EXPECT_EQ(p.passes[2].n_passes, 2);
+  EXPECT_NEAR(p.passes[2].dz, 0.0005, 1e-15);
+  const ObservationTable tab = PassesTable(p.passes);
+  std::string why;
+  EXPECT_TRUE(tab.IsValid(&why)) << why;
+  EXPECT_EQ(tab.rows(), 3u);
+  po.fill = 1.5;
+  EXPECT_THROW(ComputePasses(s, po), InputError);
+}
+
+TEST(Sightings, GapsOfTwoFramesAreBridgedThreeAreNot) {
+  std::vector<Detection> d;
+  for (int f = 0; f < 30; ++f) {
+    if (f == 5 || f == 6) continue;            // gap of 2: bridged
+    if (f >= 15 && f <= 17) continue;          // gap of 3: a new sighting
+    d.push_back({f, 10.0, 2.0 * f});
+  }
+  const auto s = LinkSightings(d, LinkOptions{}, 30.0);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].first_frame, 0);
+  EXPECT_EQ(s[0].last_frame, 14);
+  EXPECT_EQ(s[1].first_frame, 18);
+  EXPECT_NEAR(s[0].vy, 2.0, 1e-12);
+  EXPECT_NEAR(s[0].t_mid, 7.0 / 30.0, 1e-12);
+}
+
+TEST(Sightings, TwoBlobsMovingTogetherStayTwoSightings) {
+  std::vector<Detection> d;
+  for (int f = 0; f < 10; ++f) {
+    d.push_back({f, 10.0, 5.0 + 2 * f});
+    d.push_back({f, 60.0, 8.0 + 2 * f});
+  }
+  const auto s = LinkSightings(d, LinkOptions{}, 30.0);
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].detections, 10);
+  EXPECT_EQ(s[1].detections, 10);
+  EXPECT_NE(s[0].x, s[1].x);
+}
+
+}  // namespace
+}  // namespace tumbler::imaging
