@@ -6,5 +6,6 @@ namespace tumbler::app {
 
 Action AttachGeometry(CLI::App& cmd, const GlobalFlags& flags);  // commands/geometry.cpp
 Action AttachFit(CLI::App& cmd, const GlobalFlags& flags);       // commands/fit.cpp
+Action AttachSim(CLI::App& cmd, const GlobalFlags& flags);       // commands/sim.cpp
 
 }  // namespace tumbler::app

@@ -15,6 +15,7 @@ const Command kCommands[] = {
     {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))",
      AttachGeometry},
     {"fit", "Fit Gaussian peaks on a baseline to a two-column text file (x y)", AttachFit},
+    {"sim", "Run a scene (DEM): fill, settle, rotate; H5MD snapshots, checkpoints, --resume", AttachSim},
 };
 
 int Main(int argc, char** argv) {

@@ -1,0 +1,113 @@
+// `tumbler sim SCENE.toml -o RUN.h5 [--threads N] [--resume] [--json]`: run a scene (DEM).
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "commands.h"
+#include "output.h"
+#include "tumbler/core/error.h"
+#include "tumbler/sim/run.h"
+#include "tumbler/sim/scene_loader.h"
+
+namespace tumbler::app {
+namespace {
+
+struct SimArgs {
+  std::string scene;
+  std::string output;
+  int threads = 1;
+  bool resume = false;
+  double progress_interval = 2.0;
+};
+
+nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+nlohmann::json LawJson(const sim::ContactLaw& l) {
+  return {{"m_eff", l.m_eff},
+          {"stiffness", l.stiffness},
+          {"damping", l.damping},
+          {"tangential_stiffness", l.tangential_stiffness},
+          {"friction", l.friction},
+          {"collision_time", l.collision_time},
+          {"restitution", l.restitution}};
+}
+
+int RunSim(const SimArgs& a, const GlobalFlags& flags) {
+  const sim::Scene scene = sim::LoadScene(a.scene);
+  sim::RunOptions opt;
+  opt.output = a.output;
+  opt.threads = a.threads;
+  opt.resume = a.resume;
+  opt.progress_interval = a.progress_interval;
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError(why);
+  if (!flags.quiet) {
+    PrintProgress(flags, "sim: " + scene.contact.Describe());
+    for (const std::string& w : scene.contact.warnings) PrintProgress(flags, "sim: warning: " + w);
+    opt.progress = [&flags](const sim::Progress& p) { PrintProgress(flags, p.Line()); };
+  }
+  const sim::RunSummary s = sim::RunScene(scene, opt);
+  if (flags.json) {
+    nlohmann::json j;
+    j["steps"] = s.steps;
+    j["particles"] = s.particles;
+    j["wall_particles"] = s.wall_particles;
+    j["wall_seconds"] = s.wall_seconds;
+    j["particle_steps_per_second"] = s.particle_steps_per_second;
+    j["particle_steps_per_second_phase"] = scene.is_tumbler() ? "rotation" : "whole run";
+    j["timing"] = {{"pair", s.timing.pair},           {"wall", s.timing.wall},
+                   {"integrate", s.timing.integrate}, {"neighbor", s.timing.neighbor},
+                   {"observe", s.timing.observe},     {"output", s.timing.output}};
+    j["warnings"] = {{"total", s.warnings.total()},
+                     {"nonfinite", s.warnings.nonfinite},
+                     {"overlap", s.warnings.overlap},
+                     {"outside", s.warnings.outside},
+                     {"max_overlap_fraction", s.warnings.max_overlap_fraction},
+                     {"messages", s.warning_messages}};
+    j["effects"] = s.effects;
+    j["contact"] = {{"source", sim::ToString(s.contact.source)},
+                    {"reference_mass", s.contact.reference_mass},
+                    {"particle_particle", LawJson(s.contact.particle)},
+                    {"particle_wall", LawJson(s.contact.wall)},
+                    {"warnings", s.contact.warnings}};
+    j["dt"] = s.dt;
+    j["simulated_time"] = s.simulated_time;
+    j["resumed"] = s.resumed;
+    j["snapshots"] = s.snapshots;
+    j["output"] = a.output;
+    if (s.settled) {
+      j["settled_level"] = Number(s.settled_level);
+      j["predicted_level"] = Number(s.predicted_level);
+      j["settle"] = {{"converged", s.settle_converged}, {"steps", s.settle_steps}, {"time", s.settle_time}};
+      j["band_particles"] = s.band_particles;
+      j["tracer_id"] = s.tracer_id;
+    }
+    PrintJson(j);
+  } else {
+    std::fprintf(stdout, "%s\n", s.BriefReport().c_str());
+    for (const std::string& m : s.warning_messages) std::fprintf(stdout, "note: %s\n", m.c_str());
+    std::fprintf(stdout, "wrote %s\n", a.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
+  auto a = std::make_shared<SimArgs>();
+  cmd.add_option("SCENE", a->scene, "Scene file (TOML, see DESIGN.md \"Scenes\"; SI units)")->required();
+  cmd.add_option("-o,--output", a->output, "Output run file RUN.h5 (H5MD snapshots + /meta; RUN.xdmf beside it)")
+      ->required();
+  cmd.add_option("--threads", a->threads, "OpenMP threads (count, >= 1)")->capture_default_str();
+  cmd.add_flag("--resume", a->resume,
+               "Continue an interrupted run from RUN.h5.checkpoint (same scene and --threads); "
+               "ends bitwise identical to an uninterrupted run");
+  cmd.add_option("--progress-interval", a->progress_interval,
+                 "Wall seconds between progress lines on stderr (s)")
+      ->capture_default_str();
+  return [a, &flags] { return RunSim(*a, flags); };
+}
+
+}  // namespace tumbler::app

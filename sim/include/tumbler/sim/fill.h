@@ -1,0 +1,85 @@
+#pragma once
+// From a Scene to the engine (model.h / state.h): the Model with only the effects the scene
+// calls for, the initial particles, filling and settling of a tumbler bed, the band.
+//
+// Filling a tumbler scene: N = round(f phi V_tumbler / V_bead) beads (f = fill, phi = packing
+// fraction, default 0.6), inserted without overlaps on a loose cubic lattice inside the
+// tumbler (spacing >= 1.02 d, chosen as loose as the count allows, up to 1.15 d; an FCC
+// lattice when a cubic one cannot hold them), lowest lattice sites first, each jittered by a
+// seeded random offset that keeps every gap open. A tracer, if asked, takes the site nearest
+// (0, y_mid, 0) of the bed and the lattice sites it would overlap are skipped. The bed then
+// settles under gravity, without rotation, until the kinetic energy per moving particle is
+// below m v_s^2 / 2 (v_s = [fill] settle_speed, m = the bead mass), after at least the
+// free-fall time of the lattice height, or until [fill] settle_max_time.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tumbler/sim/model.h"
+#include "tumbler/sim/scene.h"
+#include "tumbler/sim/state.h"
+
+namespace tumbler::sim {
+
+// Species indices.
+inline constexpr std::int32_t kSpeciesDark = 0;    // bed beads
+inline constexpr std::int32_t kSpeciesLight = 1;   // band beads (z1 < z < z2 at rotation start)
+inline constexpr std::int32_t kSpeciesTracer = 2;  // the tracer bead
+inline constexpr std::int32_t kSpeciesWall = -1;   // rough-wall (fixed) particles
+
+struct BuiltScene {
+  Model model;                 // omega = 0 for tumbler scenes until rotation starts (settling)
+  double rotation_omega = 0.0; // rad/s, set into model.omega when rotation starts
+  std::vector<double> x0;      // (n x 3), m, initial positions in particle-id order
+  std::vector<double> v0;      // (n x 3), m/s
+  std::vector<double> w0;      // (n x 3), rad/s
+  int n_bed = 0;               // moving beads (tracer included)
+  int tracer_id = -1;          // particle id of the tracer, -1 if none
+  int n_wall_particles = 0;    // fixed rough-wall particles
+  double lattice_spacing = 0.0;// m, insertion lattice spacing (tumbler scenes)
+  double fall_height = 0.0;    // m, height of the inserted lattice column (tumbler scenes)
+  // What this scene switched on (the run's /meta effects, besides the engine's own list):
+  // "tumbler:sphere", "smooth_wall" | "rough_wall", "rotation", "band", "tracer",
+  // "tangential_history", "settling", ...
+  std::vector<std::string> effects;
+};
+
+// Builds the model and initial particles. Throws InputError for what the scene allows but
+// the engine cannot run (e.g. two curved walls turning at different rpm), and whatever
+// ValidateModel refuses. `threads` >= 1.
+BuiltScene BuildScene(const Scene& scene, int threads);
+
+// Lattice sites for `count` beads of diameter d inside `shape` (centred at the origin, axis z),
+// at least `margin` (m, from the bead centre) inside the wall, lowest first (see the top of
+// this file). `jitter_seed` seeds the jitter. Throws InputError if the tumbler cannot hold
+// them. Returns (count) positions; *spacing gets the lattice spacing used.
+std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d, double margin,
+                                          std::size_t count, std::uint64_t jitter_seed,
+                                          double* spacing);
+
+struct SettleSummary {
+  std::int64_t steps = 0;
+  double time = 0.0;                 // s simulated
+  double kinetic_per_particle = 0.0; // J, at the end
+  double threshold = 0.0;            // J per particle
+  bool converged = false;            // false: stopped at settle_max_time
+  double level = 0.0;                // measured free-surface level above the axis, m
+  double predicted_level = 0.0;      // core geometry's h for the fill fraction, m
+};
+
+// Settles `state` under gravity (model.omega must be 0). `progress(time, max_time)` is called
+// about every 0.01 s simulated (may be empty).
+SettleSummary Settle(const Scene& scene, const BuiltScene& built, State& state,
+                     const std::function<void(double, double)>& progress);
+
+// Measured level of a settled bed, m: over the central region |x|, |z| < r/3 (r: tumbler
+// radius at z = 0), in columns of 2d x 2d, the highest bead centre + d/2 of each column; the
+// median over the columns.
+double MeasureLevel(const State& state, int n_moving, const TumblerOptions& shape, double d);
+
+// Marks beads (not the tracer) with z1 < z < z2 as kSpeciesLight in model.species; returns the
+// count.
+int AssignBand(Model& model, const State& state, double z1, double z2);
+
+}  // namespace tumbler::sim

@@ -1,0 +1,297 @@
+#include "tumbler/sim/run.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include <fmt/format.h>
+
+#include "tumbler/core/error.h"
+#include "tumbler/core/store.h"
+#include "tumbler/sim/checkpoint.h"
+#include "tumbler/sim/fill.h"
+#include "tumbler/sim/step.h"
+
+namespace tumbler::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string Hms(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--:--";
+  const long t = std::lround(s);
+  return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+// Appends the current state as one snapshot (particle-id order).
+void AppendSnapshot(StoreWriter& w, const Model& m, const State& s, double time) {
+  const std::vector<double> x = GatherById(s, s.x), v = GatherById(s, s.v), om = GatherById(s, s.omega);
+  std::vector<double> diam(m.radius.size());
+  for (std::size_t i = 0; i < diam.size(); ++i) diam[i] = 2.0 * m.radius[i];
+  FrameView f;
+  f.step = s.step;
+  f.time = time;
+  f.position = x;
+  f.velocity = v;
+  f.angular_velocity = om;
+  f.species = m.species;
+  f.diameter = diam;
+  w.AppendFrame(f);
+}
+
+}  // namespace
+
+const char* ToString(RunPhase phase) { return phase == RunPhase::kSettle ? "settle" : "rotate"; }
+
+std::string Progress::Line() const {
+  const double pct = end_time > 0 ? 100.0 * std::min(1.0, time / end_time) : 100.0;
+  return fmt::format("sim: {} {:3.0f}% t={:.3f}/{:.3f} s  {:.3g} p-steps/s  ETA {}",
+                     explicit_scene ? "run" : ToString(phase), pct, time, end_time,
+                     particle_steps_per_second, Hms(eta_seconds));
+}
+
+bool RunOptions::IsValid(std::string* why) const {
+  if (output.empty()) {
+    if (why) *why = "-o: an output file is required";
+    return false;
+  }
+  if (threads < 1) {
+    if (why) *why = fmt::format("--threads: expected an integer >= 1, got {}", threads);
+    return false;
+  }
+  if (!(progress_interval > 0)) {
+    if (why) *why = "progress_interval: expected > 0 s";
+    return false;
+  }
+  return true;
+}
+
+std::string RunSummary::BriefReport() const {
+  std::string s = fmt::format("{} {} particles, {} steps, {:.1f} s wall, {:.3g} particle-steps/s, warnings: {}",
+                              completed ? "done:" : "stopped:", particles, steps, wall_seconds,
+                              particle_steps_per_second, warnings.Describe());
+  if (settled)
+    s += fmt::format("; settled level {:.4g} m (predicted {:.4g} m, difference {:+.2f} mm)", settled_level,
+                     predicted_level, 1e3 * (settled_level - predicted_level));
+  return s;
+}
+
+RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_state) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError(why);
+  const auto t_start = Clock::now();
+  RunSummary sum;
+  sum.contact = scene.contact;
+  sum.dt = scene.integration.dt;
+  for (const std::string& w : scene.contact.warnings) sum.warning_messages.push_back(w);
+  if (scene.observe.any())
+    sum.warning_messages.push_back(
+        "[observe] asks for observers; `tumbler sim` stores the snapshots they need but does not "
+        "compute them itself (observers_requested in /meta)");
+
+  BuiltScene built = BuildScene(scene, opt.threads);  // InputError before any file exists
+  Model& model = built.model;
+  sum.particles = built.n_bed;
+  sum.wall_particles = built.n_wall_particles;
+  sum.tracer_id = built.tracer_id;
+  sum.effects = built.effects;
+  if (scene.output.snapshot_interval) sum.effects.push_back("snapshots");
+  if (scene.output.checkpoint_interval) sum.effects.push_back("checkpoints");
+  {
+    const std::vector<std::string> engine = ActiveEffects(model);
+    for (const std::string& e : engine) sum.effects.push_back("engine: " + e);
+  }
+
+  const double dt = model.dt;
+  const std::int64_t total_rot = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
+  const std::int64_t K = scene.output.snapshot_interval
+                             ? std::max<std::int64_t>(1, std::llround(*scene.output.snapshot_interval / dt))
+                             : total_rot;
+  const std::int64_t C = scene.output.checkpoint_interval
+                             ? std::max<std::int64_t>(1, std::llround(*scene.output.checkpoint_interval / dt))
+                             : 0;
+  const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
+  StoreWriterOptions wopt;
+  wopt.resumable = C > 0;
+
+  State state;
+  RunBookkeeping book;
+  book.threads = opt.threads;
+  std::optional<StoreWriter> writer;
+  const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
+  Progress prog;
+  prog.explicit_scene = !scene.tumbler;
+
+  if (have_ckpt) {
+    ReadCheckpoint(ckpt_path, scene.source_text, model, &state, &book);
+    if (book.threads != opt.threads)
+      throw InputError(fmt::format("--threads: the checkpoint {} was written with {} thread(s); a bitwise "
+                                   "resume needs the same count, got {}",
+                                   ckpt_path.string(), book.threads, opt.threads));
+    for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
+    model.omega = built.rotation_omega;
+    writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
+    sum.resumed = true;
+  } else {
+    std::error_code ec;
+    std::filesystem::remove(ckpt_path, ec);  // a stale checkpoint of an earlier run
+    state = MakeState(model, built.x0, built.v0, built.w0);
+    book.settled_level = std::nan("");
+    book.predicted_level = std::nan("");
+    if (scene.tumbler) {
+      const auto t_settle = Clock::now();
+      double last = 0.0;
+      SettleSummary ss = Settle(scene, built, state, [&](double t, double t_max) {
+        if (!opt.progress || Since(t_settle) - last < opt.progress_interval) return;
+        last = Since(t_settle);
+        prog.phase = RunPhase::kSettle;
+        prog.time = t;
+        prog.end_time = t_max;
+        prog.step = state.step;
+        prog.particle_steps_per_second = state.n_moving * (t / dt) / std::max(1e-9, last);
+        prog.eta_seconds = (t_max - t) / std::max(1e-12, t) * last;  // upper bound (the cap)
+        opt.progress(prog);
+      });
+      book.settle_steps = ss.steps;
+      book.settle_time = ss.time;
+      book.settle_converged = ss.converged;
+      book.settle_kinetic = ss.kinetic_per_particle;
+      book.settle_threshold = ss.threshold;
+      book.settled_level = ss.level;
+      book.predicted_level = ss.predicted_level;
+      if (scene.bed.has_band())
+        book.band_count = AssignBand(model, state, *scene.bed.band_z1, *scene.bed.band_z2);
+      model.omega = built.rotation_omega;
+    }
+    book.rotation_start_step = state.step;
+    book.rotation_start_time = state.time;
+    writer.emplace(opt.output, wopt);
+  }
+  if (!book.settle_converged && scene.tumbler)
+    sum.warning_messages.push_back(fmt::format(
+        "settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
+        "particle (threshold {:.3g} J)",
+        scene.fill.settle_max_time, book.settle_kinetic, book.settle_threshold));
+
+  // /meta (rewritten at the end with the final counters).
+  auto meta = [&]() {
+    FileMeta m;
+    m.kind = FileKind::kSimulation;
+    m.source = scene.source_text;
+    m.source_name = scene.source_name;
+    m.effects = sum.effects;
+    m.extra["contact"] = scene.contact.Describe();
+    m.extra["contact_source"] = ToString(scene.contact.source);
+    m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene.contact.warnings, " | "));
+    m.extra["dt"] = fmt::format("{:.17g}", dt);
+    m.extra["seed"] = fmt::format("{}", scene.seed);
+    m.extra["particles"] = fmt::format("{}", built.n_bed);
+    m.extra["wall_particles"] = fmt::format("{}", built.n_wall_particles);
+    m.extra["warnings"] = state.warnings.Describe();
+    m.extra["run_notes"] = fmt::format("{}", fmt::join(sum.warning_messages, " | "));
+    if (scene.tumbler) {
+      m.extra["settled_level"] = fmt::format("{:.17g}", book.settled_level);
+      m.extra["predicted_level"] = fmt::format("{:.17g}", book.predicted_level);
+      m.extra["settle_time"] = fmt::format("{:.17g}", book.settle_time);
+      m.extra["rotation_start_step"] = fmt::format("{}", book.rotation_start_step);
+      m.extra["band_particles"] = fmt::format("{}", book.band_count);
+      m.extra["tracer_id"] = fmt::format("{}", built.tracer_id);
+    }
+    std::vector<std::string> obs;
+    if (scene.observe.passes) obs.push_back("passes");
+    if (scene.observe.field) obs.push_back("field");
+    if (!scene.observe.band_rotations.empty()) obs.push_back("band");
+    if (!scene.observe.sections.empty()) obs.push_back("sections");
+    m.extra["observers_requested"] = fmt::format("{}", fmt::join(obs, ","));
+    return m;
+  };
+
+  RunTiming& tm = sum.timing;
+  auto t_out = Clock::now();
+  if (!have_ckpt) {
+    writer->WriteMeta(meta());
+    AppendSnapshot(*writer, model, state, 0.0);
+  }
+  tm.output += Since(t_out);
+
+  // Rotation phase (or the explicit run).
+  const auto t_rot = Clock::now();
+  const std::int64_t r_begin = state.step - book.rotation_start_step;
+  std::int64_t r = r_begin;
+  double last_progress = 0.0;
+  prog.phase = RunPhase::kRotate;
+  prog.end_time = total_rot * dt;
+  while (r < total_rot) {
+    std::int64_t next = std::min<std::int64_t>({total_rot, (r / K + 1) * K, r + 200});
+    if (C > 0) next = std::min(next, (r / C + 1) * C);
+    StepN(model, state, next - r);
+    r = next;
+    t_out = Clock::now();
+    const double t_rel = state.time - book.rotation_start_time;
+    if (r % K == 0 || r == total_rot) AppendSnapshot(*writer, model, state, t_rel);
+    if (C > 0 && r % C == 0 && r < total_rot) {
+      writer->Flush();
+      book.snapshots = static_cast<std::int64_t>(writer->frame_count());
+      book.checkpoints += 1;
+      book.species = model.species;
+      WriteCheckpoint(ckpt_path, scene.source_text, state, book);
+      if (opt.stop_after_checkpoints >= 0 && book.checkpoints >= opt.stop_after_checkpoints) {
+        tm.output += Since(t_out);
+        sum.completed = false;
+        sum.steps = state.step;
+        sum.checkpoints = book.checkpoints;
+        sum.warnings = state.warnings;
+        sum.wall_seconds = Since(t_start);
+        if (final_state) *final_state = state;
+        return sum;  // the writer keeps RUN.h5.partial (resumable), like after a kill -9
+      }
+    }
+    tm.output += Since(t_out);
+    const double el = Since(t_rot);
+    if (opt.progress && el - last_progress >= opt.progress_interval) {
+      last_progress = el;
+      prog.time = r * dt;
+      prog.step = state.step;
+      prog.particle_steps_per_second = static_cast<double>(state.n_moving) * (r - r_begin) / std::max(1e-9, el);
+      prog.eta_seconds = el / std::max<std::int64_t>(1, r - r_begin) * (total_rot - r);
+      opt.progress(prog);
+    }
+  }
+  sum.rotation_wall_seconds = Since(t_rot);
+  sum.rotation_steps = total_rot;
+  sum.simulated_time = total_rot * dt;
+
+  t_out = Clock::now();
+  writer->WriteMeta(meta());
+  sum.snapshots = static_cast<std::int64_t>(writer->frame_count());
+  writer->Commit();
+  std::error_code ec;
+  std::filesystem::remove(ckpt_path, ec);
+  tm.output += Since(t_out);
+
+  sum.completed = true;
+  sum.steps = state.step;
+  sum.checkpoints = book.checkpoints;
+  sum.warnings = state.warnings;
+  tm.pair = state.timing.pair;
+  tm.wall = state.timing.wall;
+  tm.integrate = state.timing.integrate;
+  tm.neighbor = state.timing.neighbor;
+  sum.wall_seconds = Since(t_start);
+  const std::int64_t steps_here = total_rot - r_begin;
+  const double secs = scene.tumbler ? sum.rotation_wall_seconds : sum.wall_seconds;
+  sum.particle_steps_per_second = static_cast<double>(state.n_moving) * steps_here / std::max(1e-9, secs);
+  sum.settled = scene.tumbler.has_value();
+  sum.settle_converged = book.settle_converged;
+  sum.settle_steps = book.settle_steps;
+  sum.settle_time = book.settle_time;
+  sum.settled_level = book.settled_level;
+  sum.predicted_level = book.predicted_level;
+  sum.band_particles = book.band_count;
+  if (final_state) *final_state = std::move(state);
+  return sum;
+}
+
+}  // namespace tumbler::sim
