@@ -1,0 +1,412 @@
+#include "tumbler/imaging/band.h"
+
+#include <algorithm>
+#include <numeric>
+#include <cmath>
+#include <regex>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "tumbler/core/error.h"
+
+namespace tumbler::imaging {
+namespace {
+
+using calibration::ImageAxis;
+
+cv::Mat Wrap(const calibration::Raster& r) {
+  return cv::Mat(r.height, r.width, CV_8UC(r.channels), const_cast<std::uint8_t*>(r.data.data()));
+}
+
+calibration::Raster ToRaster(const cv::Mat& m) {
+  calibration::Raster r;
+  r.width = m.cols;
+  r.height = m.rows;
+  r.channels = m.channels();
+  r.data.resize(m.total() * m.elemSize());
+  for (int y = 0; y < m.rows; ++y)
+    std::copy(m.ptr<std::uint8_t>(y), m.ptr<std::uint8_t>(y) + m.cols * m.elemSize(), r.row(y));
+  return r;
+}
+
+// Monomials u^i v^j, i + j <= order, in normalised coordinates.
+int NumTerms(int order) { return (order + 1) * (order + 2) / 2; }
+void Monomials(int order, double u, double v, double* out) {
+  int k = 0;
+  for (int d = 0; d <= order; ++d)
+    for (int i = d; i >= 0; --i) out[k++] = std::pow(u, i) * std::pow(v, d - i);
+}
+
+double MedianOf(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+bool BandOptions::IsValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (roi_width < 0 || roi_height < 0 || roi_x < 0 || roi_y < 0) return fail("roi: expected x,y,w,h >= 0 (px)");
+  if (roi_width > 0 && roi_height <= 0) return fail("roi: height must be > 0 (px)");
+  if (!(streamwise_fraction > 0 && streamwise_fraction <= 1)) return fail("streamwise fraction: expected (0, 1]");
+  if (bin_px < 1) return fail("bin: expected >= 1 px");
+  if (saturation_level < 1 || saturation_level > 256) return fail("saturation level: expected 1..256");
+  if (background_order < 0 || background_order > 3) return fail("background order: expected 0..3");
+  if (!(light_threshold >= 0) || !std::isfinite(light_threshold)) return fail("light threshold: expected >= 0");
+  if (!(smoothing_px >= 0) || !std::isfinite(smoothing_px)) return fail("smoothing: expected >= 0 px");
+  if (!(margin_fraction >= 0 && margin_fraction < 0.5)) return fail("margin fraction: expected [0, 0.5)");
+  if (!(min_column_fraction >= 0 && min_column_fraction < 1)) return fail("min column fraction: expected [0, 1)");
+  if (!fit.IsValid(why)) return false;
+  return top_view.IsValid(why);
+}
+
+std::string BandResult::BriefReport() const {
+  if (!ok) return "band: not measured: " + message;
+  std::string s = fmt::format("band: centre {:.2f} +- {:.2f} px, sigma {:.2f} px", center_px,
+                              center_err_px, sigma_px);
+  if (has_scale)
+    s += fmt::format(" (z = {:.2f} +- {:.2f} mm, sigma {:.2f} mm)", 1e3 * center_m, 1e3 * center_err_m,
+                     1e3 * sigma_m);
+  return s;
+}
+
+bool RotationsFromFileName(const std::string& path, double* rotations) {
+  const std::string stem = std::filesystem::path(path).stem().string();
+  static const std::regex digits("[0-9]+");
+  std::string last;
+  for (auto it = std::sregex_iterator(stem.begin(), stem.end(), digits); it != std::sregex_iterator(); ++it)
+    last = it->str();
+  if (last.empty()) return false;
+  *rotations = std::stod(last);
+  return true;
+}
+
+ObservationTable MakeBandTable(const std::vector<double>& rotations,
+                               const std::vector<BandResult>& results) {
+  if (rotations.size() != results.size())
+    throw InputError(fmt::format("band table: {} rotation values for {} images", rotations.size(),
+                                 results.size()));
+  ObservationTable t;
+  t.name = tables::kBand;
+  std::vector<double> c, s, e, cp, sp, ep;
+  for (const BandResult& r : results) {
+    if (!r.has_scale) throw InputError("band table: an image has no metre scale (rim not found)");
+    c.push_back(r.center_m);
+    s.push_back(r.sigma_m);
+    e.push_back(r.center_err_m);
+    cp.push_back(r.center_px);
+    sp.push_back(r.sigma_px);
+    ep.push_back(r.center_err_px);
+  }
+  t.AddReal("rotations", "1", rotations);
+  t.AddReal("center", "m", c);
+  t.AddReal("sigma", "m", s);
+  t.AddReal("center_err", "m", e);
+  t.AddReal("center_px", "px", cp);
+  t.AddReal("sigma_px", "px", sp);
+  t.AddReal("center_err_px", "px", ep);
+  t.attributes["source"] = "tumbler band";
+  return t;
+}
+
+BandResult MeasureBand(const calibration::Raster& image, const BandOptions& options,
+                       const calibration::Intrinsics* intrinsics, const std::string& what) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(what + ": band options: " + why);
+  if (image.empty()) throw InputError(what + ": empty image");
+  cv::Mat bgr = Wrap(image);
+  if (image.channels == 1) cv::cvtColor(bgr, bgr, cv::COLOR_GRAY2BGR);
+  calibration::Raster work_raster;
+  const calibration::Raster* src = &image;
+  if (intrinsics && intrinsics->HasDistortion()) {
+    if (intrinsics->width != image.width || intrinsics->height != image.height)
+      throw InputError(fmt::format("{}: image is {}x{} px but the calibration is for {}x{}", what,
+                                   image.width, image.height, intrinsics->width, intrinsics->height));
+    const cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics->fx, 0, intrinsics->cx, 0, intrinsics->fy,
+                       intrinsics->cy, 0, 0, 1);
+    const cv::Mat D(1, 5, CV_64F, const_cast<double*>(intrinsics->distortion.data()));
+    cv::Mat und;
+    cv::undistort(bgr, und, K, D, K);
+    bgr = und;
+    work_raster = ToRaster(bgr);
+    src = &work_raster;
+  } else if (image.channels == 1) {
+    work_raster = ToRaster(bgr);
+    src = &work_raster;
+  }
+  BandResult res;
+  // Rim (for the scale, and the region when no ROI is given). Undistortion is already done.
+  try {
+    const calibration::TopViewResult tv = calibration::CalibrateTopView(*src, options.top_view, nullptr, what);
+    res.rim_found = true;
+    res.rim = tv.view.rim;
+    res.has_scale = true;
+    res.metres_per_px = tv.view.metres_per_px_axial;
+  } catch (const InputError& e) {
+    if (options.roi_width == 0)
+      throw InputError(std::string(e.what()) + "; give the free-surface region with --roi x,y,w,h");
+  }
+
+  const int W = bgr.cols, H = bgr.rows;
+  cv::Mat lab, grey;
+  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  cv::extractChannel(lab, grey, 0);  // L, 0..255
+  // Region mask.
+  cv::Mat region = cv::Mat::zeros(H, W, CV_8U);
+  if (options.roi_width > 0) {
+    const cv::Rect roi = cv::Rect(options.roi_x, options.roi_y, options.roi_width, options.roi_height) &
+                         cv::Rect(0, 0, W, H);
+    if (roi.area() == 0) throw InputError(what + ": roi lies outside the image");
+    region(roi).setTo(255);
+  } else {
+    const double r = res.rim.r;
+    cv::Mat inside = cv::Mat::zeros(H, W, CV_8U);
+    cv::circle(inside, cv::Point2d(res.rim.cx, res.rim.cy), static_cast<int>(0.985 * r), 255, cv::FILLED);
+    // Texture: local standard deviation of L over a window of ~r/40.
+    const int win = std::max(3, static_cast<int>(r / 40) | 1);
+    cv::Mat gf, m1, m2;
+    grey.convertTo(gf, CV_32F);
+    cv::boxFilter(gf, m1, CV_32F, cv::Size(win, win));
+    cv::boxFilter(gf.mul(gf), m2, CV_32F, cv::Size(win, win));
+    cv::Mat sd;
+    cv::sqrt(cv::max(m2 - m1.mul(m1), 0.0), sd);
+    // Coefficient of variation (texture relative to brightness: insensitive to illumination).
+    // Threshold: 4 x the median of the smooth shell annulus just inside the rim (noise level),
+    // at least 0.04.
+    cv::Mat cv_map = sd / (m1 + 8.0f);
+    std::vector<double> ann;
+    for (int k = 0; k < 720; ++k) {
+      const double th = 2 * M_PI * k / 720;
+      for (double f : {0.95, 0.965}) {
+        const int x = static_cast<int>(res.rim.cx + f * r * std::cos(th));
+        const int y = static_cast<int>(res.rim.cy + f * r * std::sin(th));
+        if (x >= 0 && y >= 0 && x < W && y < H) ann.push_back(cv_map.at<float>(y, x));
+      }
+    }
+    const double tex_thr = std::max(0.04, 4 * MedianOf(ann));
+    cv::Mat tex = (cv_map > tex_thr) & inside;
+    const int kc = std::max(3, static_cast<int>(r / 25) | 1);
+    cv::morphologyEx(tex, tex, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kc, kc)));
+    cv::morphologyEx(tex, tex, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kc, kc)));
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(tex, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    if (contours.empty()) throw InputError(what + ": no free surface (bead texture) found inside the rim");
+    size_t best = 0;
+    for (size_t i = 1; i < contours.size(); ++i)
+      if (cv::contourArea(contours[i]) > cv::contourArea(contours[best])) best = i;
+    cv::drawContours(region, contours, static_cast<int>(best), 255, cv::FILLED);
+    region &= inside;
+    const int me = static_cast<int>(options.margin_fraction * r);
+    if (me > 0)
+      cv::erode(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * me + 1, 2 * me + 1)));
+    if (cv::countNonZero(region) < 100) throw InputError(what + ": free surface region too small");
+  }
+  // Glare: saturated pixels, dilated by the largest blob's radius.
+  cv::Mat chmax, sat;
+  {
+    std::vector<cv::Mat> chs;
+    cv::split(bgr, chs);
+    chmax = cv::max(cv::max(chs[0], chs[1]), chs[2]);
+  }
+  cv::threshold(chmax, sat, options.saturation_level - 1, 255, cv::THRESH_BINARY);
+  sat &= region;
+  if (cv::countNonZero(sat) > 0) {
+    // Glare blobs (larger than a speck: a saturated bead highlight is not glare) are excluded
+    // out to twice their radius (the halo); specks only themselves (+1 px).
+    const double min_area = res.rim_found ? M_PI * std::pow(0.02 * res.rim.r, 2)
+                                          : 5e-4 * cv::countNonZero(region);
+    cv::Mat labels, stats, cents;
+    const int n = cv::connectedComponentsWithStats(sat, labels, stats, cents);
+    cv::dilate(sat, sat, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    for (int i = 1; i < n; ++i) {
+      const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+      if (area < min_area) continue;
+      const double rho = std::sqrt(area / M_PI);
+      cv::circle(sat, cv::Point2d(cents.at<double>(i, 0), cents.at<double>(i, 1)),
+                 static_cast<int>(std::ceil(2 * rho + 2)), 255, cv::FILLED);
+    }
+  }
+  // Bead-scale smoothing of the lightness: each bead's shading (limb, highlight) averages out,
+  // so light and dark beads separate cleanly.
+  {
+    const double sm = options.smoothing_px > 0 ? options.smoothing_px
+                      : res.rim_found ? std::max(1.0, 0.006 * res.rim.r)
+                                      : std::max(1.0, 0.003 * std::max(options.roi_width, options.roi_height));
+    cv::GaussianBlur(grey, grey, cv::Size(0, 0), sm);
+  }
+  cv::Mat valid = region & ~sat;
+  res.glare_pixels = cv::countNonZero(region & sat);
+  const cv::Rect box = cv::boundingRect(valid);
+  if (box.area() == 0) throw InputError(what + ": region fully covered by glare");
+  res.roi_x = box.x;
+  res.roi_y = box.y;
+  res.roi_width = box.width;
+  res.roi_height = box.height;
+
+  // Illumination model: robust polynomial fit of log(1 + L) over the valid pixels.
+  std::vector<cv::Point> pts;
+  cv::findNonZero(valid, pts);
+  const size_t stride = std::max<size_t>(1, pts.size() / 30000);
+  const double u0 = box.x + 0.5 * box.width, v0 = box.y + 0.5 * box.height;
+  const double us = 0.5 * std::max(box.width, box.height);
+  const int order = options.background_order, nt = NumTerms(order);
+  std::vector<Eigen::VectorXd> rows;
+  std::vector<double> ys;
+  for (size_t i = 0; i < pts.size(); i += stride) {
+    Eigen::VectorXd m(nt);
+    Monomials(order, (pts[i].x - u0) / us, (pts[i].y - v0) / us, m.data());
+    rows.push_back(m);
+    ys.push_back(std::log1p(double(grey.at<std::uint8_t>(pts[i]))));
+  }
+  const size_t ns = rows.size();
+  std::vector<char> keep(ns, 1);
+  Eigen::VectorXd coef = Eigen::VectorXd::Zero(nt);
+  double sigma_dark = 0;
+  for (int it = 0; it < 8; ++it) {
+    Eigen::MatrixXd A(nt, nt);
+    A.setZero();
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(nt);
+    int nk = 0;
+    for (size_t i = 0; i < ns; ++i)
+      if (keep[i]) {
+        A.selfadjointView<Eigen::Lower>().rankUpdate(rows[i]);
+        b += rows[i] * ys[i];
+        ++nk;
+      }
+    if (nk < nt * 4) break;
+    coef = A.selfadjointView<Eigen::Lower>().ldlt().solve(b);
+    std::vector<double> res_all(ns), res_kept;
+    for (size_t i = 0; i < ns; ++i) {
+      res_all[i] = ys[i] - rows[i].dot(coef);
+      if (keep[i]) res_kept.push_back(res_all[i]);
+    }
+    const double med = MedianOf(res_kept);
+    std::vector<double> dev;
+    for (double r : res_kept) dev.push_back(std::abs(r - med));
+    sigma_dark = 1.4826 * MedianOf(dev) + 1e-6;
+    for (size_t i = 0; i < ns; ++i) {
+      // First pass: the pixels below the all-pixel fit (drops most light beads at once).
+      keep[i] = it == 0 ? res_all[i] < 0 : (res_all[i] - med < 2.5 * sigma_dark && res_all[i] - med > -4 * sigma_dark);
+    }
+  }
+  // q for every region pixel; threshold.
+  cv::Mat q(H, W, CV_32F, cv::Scalar(0));
+  std::vector<double> mono(nt);
+  std::vector<double> qs;
+  for (int y = box.y; y < box.y + box.height; ++y) {
+    const std::uint8_t* vm = valid.ptr<std::uint8_t>(y);
+    const std::uint8_t* gl = grey.ptr<std::uint8_t>(y);
+    float* qr = q.ptr<float>(y);
+    const double vv = (y - v0) / us;
+    for (int x = box.x; x < box.x + box.width; ++x) {
+      if (!vm[x]) continue;
+      Monomials(order, (x - u0) / us, vv, mono.data());
+      double bgv = 0;
+      for (int k = 0; k < nt; ++k) bgv += coef[k] * mono[k];
+      qr[x] = static_cast<float>(std::log1p(double(gl[x])) - bgv);
+      if (((x + y) & 7) == 0) qs.push_back(qr[x]);
+    }
+  }
+  double thr = options.light_threshold;
+  if (thr == 0) {
+    std::vector<double> cand;
+    for (double v : qs)
+      if (v > 4 * sigma_dark) cand.push_back(v);
+    if (cand.size() < std::max<size_t>(5, qs.size() / 2000)) {
+      res.message = "no light beads found in the region";
+      return res;
+    }
+    thr = std::max(0.5 * MedianOf(cand), 4 * sigma_dark);
+  }
+  res.light_threshold = thr;
+
+  // Streamwise averaging. a = axial coordinate (column for axis x), s = streamwise.
+  const bool ax = options.axis == ImageAxis::kX;
+  const int na = ax ? W : H;
+  std::vector<int> smin(na, 1 << 30), smax(na, -1);
+  for (const cv::Point& p : pts) {
+    const int a = ax ? p.x : p.y, s = ax ? p.y : p.x;
+    smin[a] = std::min(smin[a], s);
+    smax[a] = std::max(smax[a], s);
+  }
+  std::vector<double> cnt(na, 0), lit(na, 0);
+  long long total = 0, total_lit = 0;
+  for (const cv::Point& p : pts) {
+    const int a = ax ? p.x : p.y, s = ax ? p.y : p.x;
+    const double mid = 0.5 * (smin[a] + smax[a]), half = 0.5 * (smax[a] - smin[a] + 1) * options.streamwise_fraction;
+    if (std::abs(s - mid) > half) continue;
+    const bool l = q.at<float>(p) > thr;
+    cnt[a] += 1;
+    lit[a] += l;
+    total += 1;
+    total_lit += l;
+  }
+  res.light_fraction = total ? double(total_lit) / total : 0;
+  // Bins.
+  std::vector<double> bc, bl;
+  std::vector<double> pos;
+  for (int a0 = 0; a0 < na; a0 += options.bin_px) {
+    double c = 0, l = 0, m = 0;
+    for (int a = a0; a < std::min(na, a0 + options.bin_px); ++a) {
+      c += cnt[a];
+      l += lit[a];
+      m += cnt[a] * a;
+    }
+    if (c > 0) {
+      bc.push_back(c);
+      bl.push_back(l);
+      pos.push_back(m / c);
+    }
+  }
+  const double cmax = bc.empty() ? 0 : *std::max_element(bc.begin(), bc.end());
+  for (size_t i = 0; i < bc.size(); ++i)
+    if (bc[i] >= options.min_column_fraction * cmax && bc[i] >= 3) {
+      res.profile.position_px.push_back(pos[i]);
+      res.profile.fraction.push_back(bl[i] / bc[i]);
+      res.profile.pixels.push_back(bc[i]);
+    }
+  const auto& P = res.profile;
+  if (static_cast<int>(P.position_px.size()) < options.fit.NumParameters() + 3) {
+    res.message = fmt::format("profile too short ({} points)", P.position_px.size());
+    return res;
+  }
+  std::vector<double> w(P.pixels.size());
+  const double mean_pixels = std::accumulate(P.pixels.begin(), P.pixels.end(), 0.0) / P.pixels.size();
+  for (size_t i = 0; i < w.size(); ++i) w[i] = P.pixels[i] / mean_pixels;
+  res.fit = core::FitPeaks(P.position_px, P.fraction, options.fit, w);
+  const core::PeakFitResult& f = res.fit;
+  if (f.peaks.empty()) {
+    res.message = "fit failed: " + f.message;
+    return res;
+  }
+  // The band: the peak of largest amplitude.
+  size_t k = 0;
+  for (size_t i = 1; i < f.peaks.size(); ++i)
+    if (f.peaks[i].amplitude > f.peaks[k].amplitude) k = i;
+  res.center_px = f.peaks[k].center;
+  res.sigma_px = f.peaks[k].sigma;
+  res.amplitude = f.peaks[k].amplitude;
+  res.center_err_px = f.peak_errs.size() > k ? f.peak_errs[k].center : INFINITY;
+  res.sigma_err_px = f.peak_errs.size() > k ? f.peak_errs[k].sigma : INFINITY;
+  res.ok = f.converged && f.covariance_ok && res.amplitude > 0;
+  res.message = f.BriefReport();
+  if (!(res.amplitude > 0)) res.message = "no band: fitted peak amplitude <= 0; " + res.message;
+  if (res.has_scale) {
+    const double c0 = ax ? res.rim.cx : res.rim.cy;
+    res.center_m = (res.center_px - c0) * res.metres_per_px;
+    res.sigma_m = res.sigma_px * res.metres_per_px;
+    res.center_err_m = res.center_err_px * res.metres_per_px;
+    res.sigma_err_m = res.sigma_err_px * res.metres_per_px;
+  }
+  return res;
+}
+
+}  // namespace tumbler::imaging
+
