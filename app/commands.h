@@ -5,6 +5,7 @@
 namespace tumbler::app {
 
 Action AttachGeometry(CLI::App& cmd, const GlobalFlags& flags);  // commands/geometry.cpp
+Action AttachInfo(CLI::App& cmd, const GlobalFlags& flags);      // commands/info.cpp
 Action AttachFit(CLI::App& cmd, const GlobalFlags& flags);       // commands/fit.cpp
 Action AttachSim(CLI::App& cmd, const GlobalFlags& flags);       // commands/sim.cpp
 

@@ -14,6 +14,7 @@ namespace {
 const Command kCommands[] = {
     {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))",
      AttachGeometry},
+    {"info", "What a tumbler HDF5 file holds: meta, snapshot frames, observation tables", AttachInfo},
     {"fit", "Fit Gaussian peaks on a baseline to a two-column text file (x y)", AttachFit},
     {"sim", "Run a scene (DEM): fill, settle, rotate; H5MD snapshots, checkpoints, --resume", AttachSim},
 };
