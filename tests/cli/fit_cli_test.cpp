@@ -93,6 +93,7 @@ TEST(FitCli, ConstantBaselineKeyAndStart) {
   const auto path = kTmp / "one_peak.txt";
   {
     std::ofstream f(path);
+    f.precision(17);
     for (int i = 0; i < 60; ++i) {
       const double u = (i - 31.5) / 4.0;
       f << i << "\t" << 2.0 + 7.0 * std::exp(-0.5 * u * u) << "  # sample " << i << "\n";
