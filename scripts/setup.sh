@@ -22,6 +22,7 @@ PACKAGES=(
   hdf5-tools ffmpeg opencv-doc
   python3 python3-numpy python3-h5py python3-matplotlib
   chromium
+  liggghts openmpi-bin   # tests/cli/liggghts_test.cpp runs the exported deck on 2 MPI ranks
 )
 if [ "$MODE" = peers ]; then PACKAGES+=(liggghts lammps openmpi-bin time); fi
 

@@ -355,20 +355,23 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     }
   }
   meta.extra["engine"] = "LIGGGHTS";
-  if (info.contains("rotation_start_step") && info["rotation_start_step"].is_number()) {
-    summary.rotation_start_time = info["rotation_start_step"].get<double>() * summary.dt;
-  }
-  // The deck records the step at which rotation began (it depends on the settling).
+  meta.extra["dt"] = fmt::format("{:.17g}", summary.dt);
+  // The exported deck resets the timestep to 0 when the rotation starts and prints the
+  // settling steps to rotation_start.txt: steps then count from the start of the run and
+  // times from the start of rotation, as in `tumbler sim` (run.h).
   for (const fs::path& dir : {folder, info_path.empty() ? folder : info_path.parent_path()}) {
     std::ifstream rs(dir / "rotation_start.txt");
     std::int64_t step = 0;
     if (rs >> step) {
-      summary.rotation_start_time = static_cast<double>(step) * summary.dt;
+      summary.rotation_start_step = step;
       break;
     }
   }
-  if (summary.rotation_start_time) {
-    meta.extra["rotation_start_time"] = fmt::format("{:.17g}", *summary.rotation_start_time);
+  const std::int64_t step_offset = summary.rotation_start_step.value_or(0);
+  if (summary.rotation_start_step) {
+    meta.extra["rotation_start_step"] = fmt::format("{}", *summary.rotation_start_step);
+  } else {
+    summary.warnings.push_back("no rotation_start.txt beside the dumps: time = LIGGGHTS step * dt");
   }
 
   const std::vector<DumpFrameRef> refs = IndexDumps(options.dumps);
@@ -416,7 +419,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
       species[j] = SpeciesOfLiggghtsType(frame.type[k]);
     }
     FrameView view;
-    view.step = frame.timestep;
+    view.step = frame.timestep + step_offset;
     view.time = static_cast<double>(frame.timestep) * summary.dt;
     view.position = pos;
     view.velocity = vel;
@@ -430,10 +433,10 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
                                    Where(frame.file, frame.line), frame.timestep, e.what()));
     }
     if (f == 0) {
-      summary.first_step = frame.timestep;
+      summary.first_step = view.step;
       summary.first_time = view.time;
     }
-    summary.last_step = frame.timestep;
+    summary.last_step = view.step;
     summary.last_time = view.time;
   }
   summary.frames = refs.size();

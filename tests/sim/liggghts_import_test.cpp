@@ -157,8 +157,8 @@ TEST(LiggghtsImport, WritesH5mdWithSpeciesTimesAndNoWallAtoms) {
   EXPECT_EQ(s.frames, 2u);
   EXPECT_EQ(s.particles, 3u);
   EXPECT_DOUBLE_EQ(s.dt, dt);
-  ASSERT_TRUE(s.rotation_start_time.has_value());
-  EXPECT_DOUBLE_EQ(*s.rotation_start_time, 600 * dt);
+  ASSERT_TRUE(s.rotation_start_step.has_value());
+  EXPECT_EQ(*s.rotation_start_step, 600);
 
   const StoreReader r(d / "run.h5");
   EXPECT_EQ(r.meta().kind, FileKind::kSimulation);
@@ -167,7 +167,8 @@ TEST(LiggghtsImport, WritesH5mdWithSpeciesTimesAndNoWallAtoms) {
   EXPECT_EQ(r.meta().effects, (std::vector<std::string>{"friction", "rotation"}));
   ASSERT_EQ(r.frame_count(), 2u);
   EXPECT_EQ(r.particle_count(), 3u);
-  EXPECT_EQ(r.steps(), (std::vector<std::int64_t>{1000, 2000}));
+  EXPECT_EQ(r.steps(), (std::vector<std::int64_t>{1600, 2600}));  // settling steps + dump step
+  EXPECT_EQ(r.meta().extra.at("rotation_start_step"), "600");
   EXPECT_DOUBLE_EQ(r.times()[1], 2000 * dt);
   const tumbler::Frame f = r.ReadFrame(1);
   EXPECT_EQ(f.species, (std::vector<std::int32_t>{0, 1, 2}));  // ids 1 (type 1), 2 (type 3), 4 (type 4)

@@ -80,15 +80,19 @@ struct LiggghtsImportSummary {
   double dt = 0.0;                 // s, as used
   std::string dt_source;           // "--dt" | "<dir>/tumbler_export.json"
   std::string scene;               // path of the scene stored in /meta ("" if none found)
-  std::optional<double> rotation_start_time;  // s, from tumbler_export.json
+  // Settling steps before the rotation (rotation_start.txt, written by the exported deck).
+  std::optional<std::int64_t> rotation_start_step;
   std::vector<std::string> warnings;
 };
 
 // Reads the dumps (frame by frame: memory ~ one frame) and writes an H5MD store at
-// options.output: /particles/all/{position, velocity, angular_velocity, species, diameter},
-// step = LIGGGHTS timestep, time = step * dt; /meta kind = simulation, source = the scene
-// text (if found), effects = those listed in tumbler_export.json, extra "engine" = "LIGGGHTS",
-// "dumps" (the first file name and count), "rotation_start_time" when known.
+// options.output: /particles/all/{position, velocity, angular_velocity, species, diameter};
+// with rotation_start.txt beside the dumps (the exported deck resets the timestep to 0 when
+// the rotation starts): step = settling steps + LIGGGHTS timestep, time = LIGGGHTS timestep *
+// dt (s since the rotation started), as `tumbler sim` writes them (run.h); without it
+// step = LIGGGHTS timestep, time = step * dt. /meta: kind = simulation, source = the scene
+// text (if found), effects = those listed in tumbler_export.json, extra "engine" =
+// "LIGGGHTS", "dt", "dumps" (the first file name and count), "rotation_start_step" when known.
 // Wall atoms (type 2) are left out. Every frame must hold the same atom ids (InputError naming
 // the frame otherwise). Nothing is written unless all frames parse.
 LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options);
