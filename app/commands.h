@@ -7,8 +7,10 @@ namespace tumbler::app {
 Action AttachGeometry(CLI::App& cmd, const GlobalFlags& flags);  // commands/geometry.cpp
 Action AttachInfo(CLI::App& cmd, const GlobalFlags& flags);      // commands/info.cpp
 Action AttachFit(CLI::App& cmd, const GlobalFlags& flags);       // commands/fit.cpp
+Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags);   // commands/compare.cpp
 Action AttachSim(CLI::App& cmd, const GlobalFlags& flags);       // commands/sim.cpp
 Action AttachExport(CLI::App& cmd, const GlobalFlags& flags);    // commands/export.cpp
 Action AttachImport(CLI::App& cmd, const GlobalFlags& flags);    // commands/import.cpp
+Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags);     // commands/track.cpp
 
 }  // namespace tumbler::app

@@ -16,9 +16,11 @@ const Command kCommands[] = {
      AttachGeometry},
     {"info", "What a tumbler HDF5 file holds: meta, snapshot frames, observation tables", AttachInfo},
     {"fit", "Fit Gaussian peaks on a baseline to a two-column text file (x y)", AttachFit},
+    {"compare", "Experiment vs simulation: a self-contained HTML report with figures", AttachCompare},
     {"sim", "Run a scene (DEM): fill, settle, rotate; H5MD snapshots, checkpoints, --resume", AttachSim},
     {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)", AttachExport},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
+    {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", AttachTrack},
 };
 
 int Main(int argc, char** argv) {

@@ -1,0 +1,247 @@
+// `tumbler track VIDEO [--tracer-color R,G,B] [--calib CALIB.json] [--wall-camera WALLCAM.json]
+//  [--rpm RPM --fill F] [--fps FPS] -o TRACKS.h5 --json`: the tracer at the wall (paper Sec. IV B):
+// detections -> sightings -> (with a wall camera) z on the wall -> (with rpm, fill) passes.
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "commands.h"
+#include "output.h"
+#include "tumbler/calibration/wall_camera.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/store.h"
+#include "tumbler/imaging/tracker.h"
+
+namespace tumbler::app {
+namespace {
+
+struct TrackArgs {
+  std::string video;
+  std::string tracer_color;
+  std::string calib;
+  std::string wall_camera;
+  double rpm = 0.0;
+  double fill = 0.0;
+  double diameter = 0.0;
+  double fps = 0.0;
+  std::string method = "gaussian";
+  double min_radius = 3.0;
+  double max_radius = 30.0;
+  int max_passes = 6;
+  std::string output;
+};
+
+std::array<double, 3> ParseColor(const std::string& s) {
+  std::array<double, 3> c{};
+  std::stringstream ss(s);
+  std::string item;
+  int n = 0;
+  while (std::getline(ss, item, ',')) {
+    if (n >= 3) break;
+    try {
+      std::size_t used = 0;
+      c[n] = std::stod(item, &used);
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw InputError(fmt::format("--tracer-color: expected R,G,B (three numbers 0..255), got '{}'", s));
+    }
+    ++n;
+  }
+  if (n != 3 || std::getline(ss, item, ','))
+    throw InputError(fmt::format("--tracer-color: expected R,G,B (three numbers 0..255), got '{}'", s));
+  for (double v : c)
+    if (!(v >= 0 && v <= 255))
+      throw InputError(fmt::format("--tracer-color: each of R,G,B must be in 0..255, got '{}'", s));
+  return c;
+}
+
+std::string Slurp(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
+  imaging::TrackRunOptions run;
+  imaging::TrackerOptions& to = run.tracker;
+  if (!a.tracer_color.empty()) to.tracer_rgb = ParseColor(a.tracer_color);
+  if (!imaging::ParseLocalizeMethod(a.method, &to.localize.method))
+    throw InputError(fmt::format("--method: expected centroid, gaussian or radial-symmetry, got '{}'", a.method));
+  to.localize.half_window = 0;
+  to.min_radius = a.min_radius;
+  to.max_radius = a.max_radius;
+  std::string why;
+  if (!to.IsValid(&why)) throw InputError(why);
+
+  std::string source_text, source_name;
+  if (!a.wall_camera.empty()) {
+    calibration::WallCamera cam = calibration::LoadWallCamera(a.wall_camera);
+    if (!a.calib.empty()) cam.set_intrinsics(calibration::LoadIntrinsics(a.calib));
+    run.wall_camera = cam;
+    source_text = calibration::WallCameraToJson(cam);
+    source_name = a.wall_camera;
+  } else if (!a.calib.empty()) {
+    calibration::LoadIntrinsics(a.calib);  // validated; without a pose there is no wall mapping
+    source_text = Slurp(a.calib);
+    source_name = a.calib;
+  }
+  if (a.rpm != 0 || a.fill != 0) {
+    if (!run.wall_camera)
+      throw InputError("--rpm/--fill: passes need --wall-camera WALLCAM.json to map sightings to z");
+    imaging::PassOptions po;
+    po.rpm = a.rpm;
+    po.fill = a.fill;
+    po.diameter = a.diameter > 0 ? a.diameter : 2 * run.wall_camera->shell().inner_radius;
+    po.max_passes = a.max_passes;
+    if (!po.IsValid(&why)) throw InputError(why);
+    run.passes = po;
+  }
+
+  imaging::VideoSourceOptions vo;
+  vo.fps_override = a.fps;
+  if (!vo.IsValid(&why)) throw InputError(why);
+  imaging::VideoSource source(a.video, vo);
+  run.progress = [&](std::int64_t done, std::int64_t total) {
+    if (total > 0)
+      PrintProgress(flags, fmt::format("track: {}/{} frames ({:.0f}%)", done, total, 100.0 * done / total));
+    else
+      PrintProgress(flags, fmt::format("track: {} frames", done));
+  };
+  run.progress_every = 600;
+  const imaging::TrackResult r = imaging::TrackVideo(source, run);
+  for (const std::string& w : r.warnings) PrintProgress(flags, "tumbler track: warning: " + w);
+
+  if (!a.output.empty()) {
+    StoreWriterOptions so;
+    so.write_xdmf = false;
+    StoreWriter w(a.output, so);
+    FileMeta meta;
+    meta.kind = FileKind::kExperiment;
+    meta.source = source_text;
+    meta.source_name = source_name;
+    meta.effects = {"tracer_tracking"};
+    if (run.wall_camera) meta.effects.push_back("wall_camera");
+    if (run.passes) meta.effects.push_back("passes");
+    meta.extra["video"] = a.video;
+    meta.extra["fps"] = fmt::format("{}", r.fps);
+    meta.extra["method"] = imaging::ToString(to.localize.method);
+    meta.extra["tracer_color"] =
+        r.tracer_found ? fmt::format("{:.1f},{:.1f},{:.1f}", r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]) : "";
+    meta.extra["tracer_color_source"] = !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given");
+    w.WriteMeta(meta);
+    ObservationTable det = imaging::DetectionsTable(r.detections);
+    det.attributes["fps"] = fmt::format("{}", r.fps);
+    w.WriteTable(det);
+    w.WriteTable(imaging::SightingsTable(r.sightings));
+    ObservationTable passes = imaging::PassesTable(r.passes.passes);
+    passes.attributes["source"] = "experiment";
+    if (r.has_passes) {
+      passes.attributes["rpm"] = fmt::format("{}", run.passes->rpm);
+      passes.attributes["fill"] = fmt::format("{}", run.passes->fill);
+      passes.attributes["diameter"] = fmt::format("{}", run.passes->diameter);
+      passes.attributes["level"] = fmt::format("{}", r.passes.level);
+    }
+    w.WriteTable(passes);
+    w.Commit();
+  }
+
+  if (flags.json) {
+    nlohmann::json j;
+    j["fps"] = r.fps;
+    j["frames"] = r.frames;
+    j["method"] = imaging::ToString(to.localize.method);
+    j["tracer"] = {{"found", r.tracer_found},
+                   {"source", !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given")}};
+    if (r.tracer_found) j["tracer"]["color"] = {r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]};
+    j["wall_mapping"] = run.wall_camera.has_value();
+    nlohmann::json dets = nlohmann::json::array();
+    for (const auto& d : r.detections) {
+      nlohmann::json e = {{"frame", d.frame}, {"x", d.x}, {"y", d.y}};
+      if (d.wall_ok) {
+        e["z"] = d.z;
+        e["phi"] = d.phi;
+      }
+      dets.push_back(e);
+    }
+    j["detections"] = dets;
+    nlohmann::json sights = nlohmann::json::array();
+    for (const auto& s : r.sightings) {
+      nlohmann::json e = {{"first_frame", s.first_frame}, {"last_frame", s.last_frame}, {"x", s.x},
+                          {"y", s.y}, {"detections", s.detections}, {"t", s.t_mid}};
+      if (s.wall_ok) {
+        e["z"] = s.z;
+        e["phi"] = s.phi;
+      }
+      sights.push_back(e);
+    }
+    j["sightings"] = sights;
+    nlohmann::json passes = nlohmann::json::array();
+    for (const auto& p : r.passes.passes)
+      passes.push_back({{"z", p.z}, {"dz", p.dz}, {"n_passes", p.n_passes}, {"t_first", p.t_first},
+                        {"t_second", p.t_second}, {"cycles", Num(p.cycles)}});
+    j["passes"] = passes;
+    const auto& c = r.counters;
+    j["counts"] = {{"frames", r.frames},
+                   {"decode_failures", r.decode_failures},
+                   {"candidates", c.candidates},
+                   {"rejected_size", c.rejected_size},
+                   {"rejected_shape", c.rejected_shape},
+                   {"rejected_fit", c.rejected_fit},
+                   {"detections", static_cast<std::int64_t>(r.detections.size())},
+                   {"multi_detection_frames", c.multi_detection_frames},
+                   {"off_wall", c.off_wall},
+                   {"sightings", static_cast<std::int64_t>(r.sightings.size())},
+                   {"passes", static_cast<std::int64_t>(r.passes.passes.size())},
+                   {"pass_pairs", r.passes.pairs},
+                   {"same_pass_pairs", r.passes.same_pass},
+                   {"beyond_max_passes", r.passes.beyond_max}};
+    j["warnings"] = r.warnings;
+    j["seconds"] = r.seconds;
+    if (!a.output.empty()) j["output"] = a.output;
+    PrintJson(j);
+  } else {
+    std::printf("%s: %lld frames at %.3g fps (%lld failed to decode), tracer %s; %zu detections, %zu sightings",
+                a.video.c_str(), static_cast<long long>(r.frames), r.fps,
+                static_cast<long long>(r.decode_failures),
+                !r.tracer_found ? "not found" : (r.tracer_color_auto ? "found by colour" : "colour given"),
+                r.detections.size(), r.sightings.size());
+    if (r.has_passes) std::printf(", %zu passes (<= %d)", r.passes.passes.size(), a.max_passes);
+    std::printf("%s%s\n", a.output.empty() ? "" : " -> ", a.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
+  auto a = std::make_shared<TrackArgs>();
+  cmd.add_option("video", a->video,
+                 "Video file (AVI/MKV/MP4...) or image sequence ('img_%04d.png' or 'frames/*.png')")
+      ->required();
+  cmd.add_option("--tracer-color", a->tracer_color,
+                 "Tracer colour R,G,B (0..255 each); without it the odd-coloured bead is found");
+  cmd.add_option("--calib", a->calib, "Camera intrinsics JSON (tumbler calibrate chessboard); overrides the wall camera's");
+  cmd.add_option("--wall-camera", a->wall_camera,
+                 "Wall camera JSON (intrinsics, cam_from_tumbler pose in m, shell in m): maps detections to z, phi");
+  cmd.add_option("--rpm", a->rpm, "Tumbler speed, rev/min (with --fill and --wall-camera: passes)");
+  cmd.add_option("--fill", a->fill, "Fill fraction by volume, 0..1 (for tau/T(z))");
+  cmd.add_option("--diameter", a->diameter, "Sphere inner diameter, m (default: 2 x the wall camera's inner radius)");
+  cmd.add_option("--fps", a->fps, "Frame rate override, frames/s (default: the video's; 30 for image sequences)");
+  cmd.add_option("--method", a->method, "Sub-pixel localisation: centroid | gaussian | radial-symmetry")
+      ->capture_default_str();
+  cmd.add_option("--min-radius", a->min_radius, "Smallest tracer radius in the image, px")->capture_default_str();
+  cmd.add_option("--max-radius", a->max_radius, "Largest tracer radius in the image, px")->capture_default_str();
+  cmd.add_option("--max-passes", a->max_passes, "Keep pairs of sightings within this many passes (paper: 6)")
+      ->capture_default_str();
+  cmd.add_option("-o,--output", a->output, "Output HDF5 (detections, sightings, passes under /observations)");
+  return [a, &flags] { return RunTrack(*a, flags); };
+}
+
+}  // namespace tumbler::app
