@@ -351,13 +351,32 @@ Solve RunSolve(const Data& d, const PeakFitOptions& o, std::vector<double> start
   return s;
 }
 
+// A solve is good when it converged and its residuals are no larger than the noise: the mean
+// square of the smallest 90 % of the weighted residuals (so that a few outliers do not count,
+// while a missed peak spanning many points does) against the same trimmed mean expected for
+// Gaussian noise, 0.6230 sigma^2, times (n - p)/n.
 bool IsGood(const Solve& s, const Data& d, const PeakFitOptions& o) {
   if (!s.finite || s.summary.termination_type != ceres::CONVERGENCE) return false;
-  const int dof = d.n_eff - o.NumParameters();
+  const int p = o.NumParameters();
+  const int dof = d.n_eff - p;
   if (dof <= 0) return true;
   const double noise2 = d.noise_sigma * d.noise_sigma * d.mean_weight;
   if (!(noise2 > 0)) return true;
-  return s.rss_n / dof <= o.poor_fit_ratio * noise2;
+  std::vector<double> r2;
+  r2.reserve(d.xn.size());
+  for (size_t i = 0; i < d.xn.size(); ++i) {
+    if (!(d.sw[i] > 0)) continue;
+    const double r =
+        d.sw[i] * (d.yn[i] - ModelInternal(o.baseline, o.num_peaks, s.theta.data(), d.xn[i]));
+    r2.push_back(r * r);
+  }
+  const size_t keep = std::max<size_t>(1, static_cast<size_t>(0.9 * r2.size()));
+  std::nth_element(r2.begin(), r2.begin() + (keep - 1), r2.end());
+  double trimmed = 0.0;
+  for (size_t i = 0; i < keep; ++i) trimmed += r2[i];
+  trimmed /= keep;
+  const double expected = 0.6230 * noise2 * static_cast<double>(dof) / d.n_eff;
+  return trimmed <= o.poor_fit_ratio * expected;
 }
 
 bool Better(const Solve& a, const Solve& b) {

@@ -247,6 +247,33 @@ TEST(PeakFit, UserStartIsUsed) {
   EXPECT_NEAR(r.peaks[0].center, 10.0, 1e-9);
 }
 
+TEST(PeakFit, MultiStartEscapesABadUserStart) {
+  // Two separated peaks; the user start puts both on the left one. The first solve lands on a
+  // poor minimum; an extra start must find the right one.
+  std::mt19937 gen(5);
+  std::normal_distribution<double> nd(0.0, 0.5);
+  std::vector<double> x, y;
+  for (int i = 0; i < 200; ++i) {
+    const double u1 = (i - 50.0) / 6.0, u2 = (i - 140.0) / 9.0;
+    x.push_back(i);
+    y.push_back(2.0 + 30.0 * std::exp(-0.5 * u1 * u1) + 20.0 * std::exp(-0.5 * u2 * u2) +
+                nd(gen));
+  }
+  PeakFitOptions o;
+  o.num_peaks = 2;
+  o.start = {2.0, 15.0, 48.0, 5.0, 15.0, 52.0, 5.0};
+  o.max_extra_starts = 0;
+  const PeakFitResult single = FitPeaks(x, y, o);
+  o.max_extra_starts = 6;
+  const PeakFitResult multi = FitPeaks(x, y, o);
+  ASSERT_TRUE(multi.converged) << multi.BriefReport();
+  EXPECT_GT(multi.starts_tried, 1);
+  EXPECT_LT(multi.rss, single.rss);
+  EXPECT_NEAR(multi.peaks[0].center, 50.0, 0.2);
+  EXPECT_NEAR(multi.peaks[1].center, 140.0, 0.3);
+  EXPECT_NEAR(multi.peaks[1].amplitude, 20.0, 0.5);
+}
+
 // ---- hard cases: finite results, or a flagged failure; never NaN, never a crash ----------
 
 void ExpectFinite(const PeakFitResult& r) {
