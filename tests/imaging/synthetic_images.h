@@ -135,7 +135,7 @@ struct SectionScene {
   int width = 800, height = 640;           // px
   double cx = 400, cy = 320, r = 290;      // cut shell circle, px
   double surface_y = 420;                  // free-surface row, px (beads below)
-  double bead_r = 6.0;                     // px
+  double bead_r = 9.0;                     // px
   double band_left = -180, band_right = -70;  // band edges at the surface, px from cx
   double drift = 18;                       // px: edges shifted by drift * cos(pi * depth / depth_max)
   double gradient = 0.0;                   // illumination factor 1 + gradient * (x - cx) / r
