@@ -63,42 +63,43 @@ def _save(fig, out_dir, name):
 
 def fig_drift(data):
     """Paper Fig. 9a: individual displacements, bin means with 95 % CIs, weighted cubic fit."""
-    fig, ax = plt.subplots(figsize=(8.0, 6.0), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(9.0, 6.4), constrained_layout=True)
     drawn = False
     bounds = data.get("bounds")
     if bounds and len(bounds.get("x", [])) > 1:
         x = _arr(bounds["x"])
         ax.plot(x, _arr(bounds["upper"]), color="0.45", ls=":", lw=1.2,
-                label="axial distance to the surface edge")
+                label="distance to the surface edge")
         ax.plot(x, _arr(bounds["lower"]), color="0.45", ls=":", lw=1.2)
     for side in SIDES:
         s = data.get(side)
         if not s:
             continue
         st = STYLE[side]
-        lab = _label(s, side)
+        lab = s.get("short") or side
         pts = s.get("points") or {}
         px, py = _arr(pts.get("x")), _arr(pts.get("y"))
         if px.size:
+            n_all = s.get("n_passes", px.size)
             ax.scatter(px, py, s=4, color=st["point_color"], alpha=0.35 if px.size > 2000 else 0.6,
-                       linewidths=0, rasterized=True, label=f"{lab}: individual passes (N={px.size})")
+                       linewidths=0, rasterized=True, label=f"{lab}: passes (N={n_all})")
             drawn = True
         b = s.get("bins") or {}
         bx = _arr(b.get("x"))
         if bx.size:
             ax.errorbar(bx, _arr(b.get("mean")), yerr=_arr(b.get("ci_half")), fmt=st["marker"],
                         ms=6, mfc="white", mec=st["color"], ecolor=st["color"], elinewidth=1.2,
-                        capsize=3, zorder=5, label=f"{lab}: bin mean, 95 % CI")
+                        capsize=3, zorder=5, label=f"{lab}: bin means, 95 % CI")
             drawn = True
         fit = s.get("fit")
         if fit and len(fit.get("x", [])) > 1:
             verdict = "accepted" if fit.get("accepted") else "rejected"
             p = fit.get("p_value")
-            ptxt = f", p={p:.3g}" if isinstance(p, (int, float)) else ""
+            ptxt = f"p={p:.3g}, " if isinstance(p, (int, float)) else ""
             ax.plot(_arr(fit["x"]), _arr(fit["y"]), color=st["color"], ls=st["fit_ls"], lw=2.0,
                     zorder=6,
-                    label=f"{lab}: weighted fit, degree {fit.get('degree', 3)} "
-                          f"(lack-of-fit F-test: {verdict}{ptxt})")
+                    label=f"{lab}: weighted fit deg. {fit.get('degree', 3)} "
+                          f"(lack of fit {ptxt}{verdict})")
             drawn = True
     if not drawn:
         plt.close(fig)
@@ -109,11 +110,12 @@ def fig_drift(data):
     ax.set_ylabel(r"axial drift per pass $\Delta z/d$ (1)")
     ax.set_title("Axial surface drift per pass")
     ys = [abs(v) for side in SIDES if data.get(side)
-          for v in (data[side].get("points") or {}).get("y", []) if np.isfinite(v)]
+          for v in (data[side].get("points") or {}).get("y", []) if v is not None and np.isfinite(v)]
     if ys:
-        top = 1.15 * max(ys)
+        top = 1.1 * max(ys)
         ax.set_ylim(-top, top)
-    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2,
+    ax.set_xlim(-1.05, 1.05)
+    ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2,
               frameon=False)
     ax.grid(alpha=0.25)
     return fig

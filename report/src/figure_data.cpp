@@ -21,6 +21,8 @@ std::string SideLabel(const SideAnalysis& s) {
 json Drift(const SideAnalysis& s, std::size_t max_points) {
   json j;
   j["label"] = SideLabel(s);
+  j["short"] = s.role == "experiment" ? "Experiment" : "Simulation";
+  j["n_passes"] = s.z_over_w.size();
   j["d_mm"] = s.tumbler.particle_diameter * 1e3;
   j["w_cm"] = s.tumbler.half_width * kCm;
   // Individual passes: all of them up to max_points, else an even stride through the table.

@@ -1,0 +1,111 @@
+// `tumbler compare EXP.h5 SIM.h5 -o REPORT.html [--bench FILE.json]`: experiment vs simulation,
+// side by side, in a self-contained HTML report with its figures beside it.
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "commands.h"
+#include "output.h"
+#include "tumbler/core/error.h"
+#include "tumbler/report/compare.h"
+#include "tumbler/report/report.h"
+
+namespace tumbler::app {
+namespace {
+
+struct CompareArgs {
+  std::string experiment, simulation, output, bench, figures_dir;
+  std::string python = "/usr/bin/python3";
+  bool no_figures = false;
+  std::vector<std::string> exp_sections, sim_sections;
+  report::CompareOptions options;
+};
+
+int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
+  report::CompareOptions options = a.options;
+  for (const auto& p : a.exp_sections) options.experiment_section_images.emplace_back(p);
+  for (const auto& p : a.sim_sections) options.simulation_section_images.emplace_back(p);
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("compare: " + why);
+  report::ReportOptions ro;
+  ro.output = a.output;
+  ro.figures_dir = a.figures_dir;
+  ro.bench = a.bench;
+  ro.python = a.python;
+  ro.draw_figures = !a.no_figures;
+  if (!ro.IsValid(&why)) throw InputError("compare: " + why);
+
+  PrintProgress(flags, "compare: reading " + a.experiment + " and " + a.simulation);
+  const report::Comparison c = report::Compare(a.experiment, a.simulation, options);
+  PrintProgress(flags, "compare: drawing figures and writing " + a.output);
+  const report::ReportSummary s = report::WriteReport(c, ro);
+
+  // Missing data and warnings always reach stderr (even with -q): the report was still written.
+  for (const auto& w : c.warnings) std::fprintf(stderr, "tumbler compare: warning: %s\n", w.c_str());
+  for (const auto& m : s.missing) std::fprintf(stderr, "tumbler compare: missing: %s\n", m.c_str());
+
+  if (flags.json) {
+    nlohmann::json j;
+    j["report"] = s.report.string();
+    j["figures_dir"] = s.figures_dir.string();
+    nlohmann::json figs = nlohmann::json::array();
+    for (const auto& f : s.figures) figs.push_back(f.string());
+    j["figures"] = figs;
+    j["figure_names"] = s.figure_names;
+    j["bins_compared"] = s.bins_compared;
+    j["bins_agree"] = s.bins_agree;
+    j["same_tumbler"] = c.same_tumbler;
+    j["summary"] = s.summary;
+    j["missing"] = s.missing;
+    j["warnings"] = c.warnings;
+    nlohmann::json bins = nlohmann::json::array();
+    for (const auto& b : c.bins) {
+      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+      bins.push_back({{"lo", b.lo}, {"hi", b.hi}, {"n_experiment", b.n_experiment},
+                      {"n_simulation", b.n_simulation}, {"mean_experiment", num(b.mean_experiment)},
+                      {"mean_simulation", num(b.mean_simulation)},
+                      {"se_experiment", num(b.se_experiment)}, {"se_simulation", num(b.se_simulation)},
+                      {"difference", num(b.difference)}, {"combined_se", num(b.combined_se)},
+                      {"agree", b.agree}});
+    }
+    j["bins"] = bins;
+    PrintJson(j);
+  } else {
+    std::printf("%s\n", s.summary.c_str());
+    std::printf("report: %s (%zu figure files in %s)\n", s.report.string().c_str(),
+                s.figures.size(), s.figures_dir.string().c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags) {
+  auto a = std::make_shared<CompareArgs>();
+  cmd.add_option("experiment", a->experiment, "Experiment observations (HDF5 store, e.g. TRACKS.h5)")
+      ->required();
+  cmd.add_option("simulation", a->simulation, "Simulation observations (HDF5 store, e.g. RUN.h5)")
+      ->required();
+  cmd.add_option("-o,--output", a->output,
+                 "The HTML report to write; figures go to <name>_figures/ beside it (PNG, PDF)")
+      ->required();
+  cmd.add_option("--bench", a->bench,
+                 "Benchmark results (Google Benchmark JSON or {\"rows\": [...]}) to show what "
+                 "accuracy costs in time (times in s)");
+  cmd.add_option("--figures-dir", a->figures_dir, "Folder for the PNG/PDF figures (default: beside the report)");
+  cmd.add_option("--bin-width", a->options.bin_width_d,
+                 "Drift bin width in particle diameters d (dimensionless; paper: 1.25)");
+  cmd.add_option("--confidence", a->options.confidence,
+                 "Confidence level of intervals and of the agreement test (dimensionless, in (0,1))");
+  cmd.add_option("--degree", a->options.fit_degree, "Degree of the weighted polynomial fit (1..4)");
+  cmd.add_option("--alpha", a->options.lack_of_fit_alpha,
+                 "Significance level of the lack-of-fit F-test (dimensionless; paper: 0.01)");
+  cmd.add_option("--exp-section", a->exp_sections, "Cross-section photo(s) of the experiment (image files)");
+  cmd.add_option("--sim-section", a->sim_sections, "Cross-section render(s) of the simulation (image files)");
+  cmd.add_option("--python", a->python, "Python interpreter with matplotlib (default /usr/bin/python3)");
+  cmd.add_flag("--no-figures", a->no_figures, "Write the report without figures (no Python)");
+  return [a, &flags] { return RunCompare(*a, flags); };
+}
+
+}  // namespace tumbler::app

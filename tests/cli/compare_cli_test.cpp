@@ -1,0 +1,239 @@
+// `tumbler compare` end to end: synthetic EXP.h5/SIM.h5 written through the store API ->
+// report.html (self-contained, figures embedded and beside it) and the JSON summary; bad inputs
+// -> clear messages, the report still written (exit 0) or exit 2 for unreadable files.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_cli.h"
+#include "report/synthetic_stores.h"
+
+namespace tumbler::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+fs::path Dir(const std::string& name) {
+  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / ("compare_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string Q(const fs::path& p) { return "'" + p.string() + "'"; }
+
+int Count(const std::string& s, const std::string& what) {
+  int n = 0;
+  for (std::size_t pos = s.find(what); pos != std::string::npos; pos = s.find(what, pos + 1)) ++n;
+  return n;
+}
+
+TEST(CompareCli, WritesSelfContainedReportWithFiguresAndNumbers) {
+  const fs::path dir = Dir("e2e");
+  WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                             Q(dir / "report.html") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["report"], (dir / "report.html").string());
+  ASSERT_TRUE(fs::exists(dir / "report.html"));
+
+  // Figures beside the report, PNG and PDF, real files.
+  for (const char* name : {"drift", "band", "section_band", "master"}) {
+    const fs::path png = dir / "report_figures" / (std::string(name) + ".png");
+    const fs::path pdf = dir / "report_figures" / (std::string(name) + ".pdf");
+    ASSERT_TRUE(fs::exists(png)) << png;
+    ASSERT_TRUE(fs::exists(pdf)) << pdf;
+    EXPECT_EQ(Slurp(png).substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    EXPECT_EQ(Slurp(pdf).substr(0, 5), "%PDF-");
+    EXPECT_GT(fs::file_size(png), 10000u) << png;
+  }
+  EXPECT_GE(j["figures"].size(), 8u);
+  EXPECT_TRUE(fs::exists(dir / "report_figures" / "figures.json"));
+
+  // Self-contained: every image inline, no external URL, no stylesheet or script from outside.
+  const std::string html = Slurp(dir / "report.html");
+  EXPECT_THAT(html, HasSubstr("<!DOCTYPE html>"));
+  EXPECT_EQ(Count(html, "<img "), Count(html, "src=\"data:image/png;base64,"));
+  EXPECT_GE(Count(html, "<img "), 4);
+  EXPECT_THAT(html, Not(HasSubstr("http://")));
+  EXPECT_THAT(html, Not(HasSubstr("https://")));
+  EXPECT_THAT(html, Not(HasSubstr("<link")));
+  EXPECT_THAT(html, Not(HasSubstr("<script src")));
+  // The sections the paper's figures and table need.
+  for (const char* s : {"Fig. 9a", "Fig. 5", "Fig. 2", "Table II", "Fig. 13", "lack-of-fit",
+                        "synthetic.toml", "friction", "Nothing is missing"}) {
+    EXPECT_THAT(html, HasSubstr(s)) << s;
+  }
+
+  // Numbers: bins compared, each difference and combined SE consistent.
+  const int compared = j["bins_compared"];
+  const int agree = j["bins_agree"];
+  EXPECT_GE(compared, 20);  // |z/w| < 0.5 with bins of 1.25 d / w = 0.0357: 28 bins
+  EXPECT_LE(agree, compared);
+  EXPECT_GT(agree, compared / 2);  // same curve within 10 %: most bins agree
+  ASSERT_EQ(j["bins"].size(), static_cast<std::size_t>(compared));
+  for (const auto& b : j["bins"]) {
+    const double diff = b["mean_simulation"].get<double>() - b["mean_experiment"].get<double>();
+    EXPECT_NEAR(b["difference"].get<double>(), diff, 1e-12);
+    EXPECT_NEAR(b["combined_se"].get<double>(),
+                std::hypot(b["se_experiment"].get<double>(), b["se_simulation"].get<double>()), 1e-12);
+    EXPECT_EQ(b["agree"].get<bool>(),
+              std::abs(diff) <= 1.959963984540054 * b["combined_se"].get<double>());
+  }
+  EXPECT_THAT(j["summary"].get<std::string>(), HasSubstr("bins agree"));
+  EXPECT_TRUE(j["same_tumbler"].get<bool>());
+  // No temporaries left behind.
+  for (const auto& e : fs::directory_iterator(dir)) {
+    EXPECT_THAT(e.path().filename().string(), Not(HasSubstr("tmp"))) << e.path();
+  }
+}
+
+TEST(CompareCli, HumanSummaryNamesTheReport) {
+  const fs::path dir = Dir("human");
+  WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                             Q(dir / "out.html") + " --no-figures -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("bins agree"));
+  EXPECT_THAT(r.out, HasSubstr("out.html"));
+  const std::string html = Slurp(dir / "out.html");
+  EXPECT_THAT(html, HasSubstr("figures switched off"));
+}
+
+TEST(CompareCli, MissingTableAndDatasetAreReportedNotFatal) {
+  const fs::path dir = Dir("missing");
+  // Experiment: band only (no passes). Simulation: passes without dz.
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, 0.14, 0.5, 0.002, 10),
+             {BandTable({0, 4}, {-0.03, -0.035}, {0.001, 0.001})});
+  ObservationTable passes;
+  passes.name = tables::kPasses;
+  passes.AddReal("z", "m", {0.01, 0.02, 0.03});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10), {passes});
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                             Q(dir / "r.html") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("EXP.h5: /observations/passes: no such table"));
+  EXPECT_THAT(r.err, HasSubstr("SIM.h5: /observations/passes/dz: no such dataset"));
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["bins_compared"], 0);
+  EXPECT_GE(j["missing"].size(), 2u);
+  const std::string html = Slurp(dir / "r.html");
+  EXPECT_THAT(html, HasSubstr("What is missing"));
+  EXPECT_THAT(html, HasSubstr("/observations/passes/dz: no such dataset"));
+  EXPECT_THAT(html, HasSubstr("drift: no bin compared"));
+  // The band (experiment only) is still drawn.
+  EXPECT_TRUE(fs::exists(dir / "r_figures" / "band.png"));
+}
+
+TEST(CompareCli, DifferentTumblersAreFlagged) {
+  const fs::path dir = Dir("different");
+  std::vector<double> z, dz;
+  DriftSample(500, 0.5, 1.0, 3.0, 0.05, 0.002, 5, &z, &dz);
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, 0.10, 0.5, 0.002, 10),
+             {PassesTable(z, dz)});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10),
+             {PassesTable(z, dz)});
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                             Q(dir / "r.html") + " --json --no-figures");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("DIFFERENT TUMBLERS"));
+  EXPECT_THAT(r.err, HasSubstr("diameter 10 cm vs 14 cm"));
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["same_tumbler"].get<bool>());
+  EXPECT_THAT(Slurp(dir / "r.html"), HasSubstr("different tumblers"));
+}
+
+TEST(CompareCli, EmptySideIsReported) {
+  const fs::path dir = Dir("empty");
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, 0.14, 0.5, 0.002, 10), {});
+  std::vector<double> z, dz;
+  DriftSample(2000, 0.9, 1.0, 3.0, 0.07, 0.002, 5, &z, &dz);
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10),
+             {PassesTable(z, dz)});
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                             Q(dir / "r.html") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("EXP.h5: /observations: no observation tables at all"));
+  EXPECT_THAT(Slurp(dir / "r.html"), HasSubstr("empty experiment side"));
+  // The simulation alone is still drawn.
+  EXPECT_TRUE(fs::exists(dir / "r_figures" / "drift.png"));
+}
+
+TEST(CompareCli, UnreadableFilesExitTwoWithOneLine) {
+  const fs::path dir = Dir("bad");
+  WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
+  std::ofstream(dir / "text.h5") << "not an HDF5 file\n";
+  {
+    const CliResult r = RunCli("compare " + Q(dir / "text.h5") + " " + Q(dir / "SIM.h5") +
+                               " -o " + Q(dir / "r.html") + " -q");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_EQ(LineCount(r.err), 1) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("text.h5"));
+    EXPECT_FALSE(fs::exists(dir / "r.html"));
+  }
+  {
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "nope.h5") +
+                               " -o " + Q(dir / "r.html"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_THAT(r.err, HasSubstr("nope.h5"));
+    EXPECT_FALSE(fs::exists(dir / "r.html"));
+  }
+  {
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") +
+                               " -o " + Q(dir / "no_such_folder" / "r.html"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_THAT(r.err, HasSubstr("does not exist"));
+  }
+  {
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") +
+                               " -o " + Q(dir / "r.html") + " --bench " + Q(dir / "nobench.json"));
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_THAT(r.err, HasSubstr("nobench.json"));
+    EXPECT_FALSE(fs::exists(dir / "r.html"));
+  }
+  {
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") +
+                               " -o " + Q(dir / "r.html") + " --confidence 1.5");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_THAT(r.err, HasSubstr("confidence"));
+  }
+}
+
+TEST(CompareCli, BenchmarkResultsShowAccuracyAgainstTime) {
+  const fs::path dir = Dir("bench");
+  WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
+  std::ofstream(dir / "bench.json") << R"({
+    "context": {"num_cpus": 2, "mhz_per_cpu": 2400, "date": "2026-12-14", "library_build_type": "release"},
+    "benchmarks": [
+      {"name": "BM_Centroid", "run_type": "iteration", "iterations": 1000, "real_time": 12.5,
+       "cpu_time": 12.4, "time_unit": "us", "rms_px": 0.31},
+      {"name": "BM_GaussFit", "run_type": "iteration", "iterations": 100, "real_time": 240.0,
+       "cpu_time": 239.0, "time_unit": "us", "rms_px": 0.04},
+      {"name": "BM_GaussFit_mean", "run_type": "aggregate", "aggregate_name": "mean",
+       "real_time": 250.0, "time_unit": "us", "rms_px": 0.041},
+      {"name": "BM_GaussFit_stddev", "run_type": "aggregate", "aggregate_name": "stddev",
+       "real_time": 5.0, "time_unit": "us", "rms_px": 0.001}
+    ]})";
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                             Q(dir / "r.html") + " --bench " + Q(dir / "bench.json") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = Slurp(dir / "r.html");
+  EXPECT_THAT(html, HasSubstr("BM_GaussFit"));
+  EXPECT_THAT(html, HasSubstr("rms_px = 0.04"));
+  EXPECT_THAT(html, HasSubstr("0.00024"));  // 240 us in s
+  EXPECT_THAT(html, Not(HasSubstr("BM_GaussFit_stddev")));
+  EXPECT_TRUE(fs::exists(dir / "r_figures" / "bench.png"));
+  EXPECT_THAT(html, HasSubstr("id=\"fig-bench\""));
+}
+
+}  // namespace
+}  // namespace tumbler::testing
