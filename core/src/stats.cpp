@@ -350,4 +350,44 @@ MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
   return m;
 }
 
+// ---- the whole recipe --------------------------------------------------------------------
+
+bool DriftAnalysisOptions::IsValid(std::string* why) const {
+  if (!bins.IsValid(why)) return false;
+  if (degree < 1 || degree > 4) {
+    if (why) *why = fmt::format("degree: expected 1 to 4, got {}", degree);
+    return false;
+  }
+  if (!(alpha > 0 && alpha < 1)) {
+    if (why) *why = fmt::format("alpha: expected a number in (0, 1), got {}", alpha);
+    return false;
+  }
+  return true;
+}
+
+std::string DriftAnalysis::BriefReport() const {
+  return fmt::format("{} bins; {}; {}; z_max = {:.6g}, dz_max = {:.6g} ({})", bins.size(),
+                     fit.BriefReport(), lack_of_fit.BriefReport(), master.z_max, master.dz_max,
+                     master.message);
+}
+
+DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz,
+                           const DriftAnalysisOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError("drift analysis: " + why);
+  CheckSameLength(z, dz, "drift analysis");
+  if (z.empty()) throw InputError("drift analysis: no data points");
+  DriftAnalysis a;
+  a.bins = BinByPosition(z, dz, o.bins);
+  a.weights = SamplingWeights(z, o.bins);
+  a.fit = FitPolynomial(z, dz, o.degree, a.weights);
+  std::vector<long> group;
+  group.reserve(z.size());
+  for (double zi : z) group.push_back(BinIndex(zi, o.bins));
+  a.lack_of_fit = TestLackOfFit(a.fit, z, dz, a.weights, group, o.alpha);
+  const auto [lo, hi] = std::minmax_element(z.begin(), z.end());
+  a.master = NormaliseByMaximum(a.fit, *lo, *hi, z, dz);
+  return a;
+}
+
 }  // namespace tumbler::core

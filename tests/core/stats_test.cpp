@@ -254,5 +254,37 @@ TEST(MasterCurve, MaximumOfTheFittedCurve) {
   EXPECT_NEAR(ml.z_max, 2.0, 1e-12);
 }
 
+TEST(DriftAnalysis, PaperRecipeOnASyntheticCubicDrift) {
+  // dz(z) = 1.2 d * g(z/w) with g(s) = (3 sqrt(3)/2) s (1 - s^2), whose maximum 1 is at
+  // s = 1/sqrt(3); 6000 samples spread over the axis as in the paper's simulation, noise 1 d.
+  // Expected precision (from the fit's covariance): z_max/w ~ 0.006, dz_max/peak ~ 0.02.
+  const double d = 0.002, w = 0.06, peak = 1.2 * d;
+  const double k = peak * 3.0 * std::sqrt(3.0) / 2.0;
+  std::mt19937 gen(77);
+  std::normal_distribution<double> nd(0.0, d);
+  std::uniform_real_distribution<double> ud(0.0, 1.0);
+  std::vector<double> z, dz;
+  for (int i = 0; i < 6000; ++i) {
+    const double s = ud(gen);
+    z.push_back(s * w);
+    dz.push_back(k * s * (1 - s * s) + nd(gen));
+  }
+  DriftAnalysisOptions o;
+  o.bins.width = 1.25 * d;
+  const DriftAnalysis a = AnalyseDrift(z, dz, o);
+  EXPECT_EQ(a.bins.size(), 24u);
+  int total = 0;
+  for (const Bin& b : a.bins) total += b.count;
+  EXPECT_EQ(total, 6000);
+  ASSERT_TRUE(a.lack_of_fit.valid) << a.lack_of_fit.message;
+  EXPECT_TRUE(a.lack_of_fit.fit_accepted) << a.BriefReport();
+  ASSERT_TRUE(a.master.valid);
+  EXPECT_NEAR(a.master.z_max / w, 1.0 / std::sqrt(3.0), 0.03);
+  EXPECT_NEAR(a.master.dz_max / peak, 1.0, 0.08);
+  // A straight line through the same data is rejected.
+  o.degree = 1;
+  EXPECT_FALSE(AnalyseDrift(z, dz, o).lack_of_fit.fit_accepted);
+}
+
 }  // namespace
 }  // namespace tumbler::core

@@ -100,7 +100,11 @@ struct LackOfFitTest {
 };
 
 // Lack-of-fit F-test of `fit` on (x, y, weights); replicate groups are given by integer labels
-// (e.g. BinIndex of each point: "repeated x within bins").
+// (e.g. BinIndex of each point: "repeated x within bins"). The F distribution of the statistic
+// assumes Var(y_i) proportional to 1/w_i. Sampling weights N/n are not such weights: with
+// strongly uneven bin counts they inflate the lack-of-fit mean square (by about
+// mean(1/n_b) * mean(n_b)) and bias the test toward rejection; with nearly even counts (the
+// paper's simulation, ~5000 per bin) the test is as stated.
 LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
                             std::span<const double> y, std::span<const double> weights,
                             std::span<const long> group, double alpha = 0.01);
@@ -121,5 +125,28 @@ struct MasterCurve {
 // Maximises the fitted polynomial on [lo, hi] and normalises (z, dz) by (z_max, dz_max).
 MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
                                std::span<const double> z, std::span<const double> dz);
+
+// The paper's whole recipe for a drift curve: bins (means, 95 % CIs, counts), sampling weights
+// N/n, weighted polynomial fit, lack-of-fit F-test with replicates = points sharing a bin, and
+// the master-curve normalisation by the fitted maximum on the data range.
+struct DriftAnalysisOptions {
+  BinOptions bins;      // bin width (e.g. 1.25 d), origin, confidence level
+  int degree = 3;       // polynomial degree, 1..4 (the paper: cubic for spheres)
+  double alpha = 0.01;  // significance level of the lack-of-fit test (the paper: 1 %)
+  bool IsValid(std::string* why) const;
+};
+
+struct DriftAnalysis {
+  std::vector<Bin> bins;
+  std::vector<double> weights;  // sampling weights per point
+  PolynomialFit fit;
+  LackOfFitTest lack_of_fit;
+  MasterCurve master;           // normalised on [min z, max z]
+  std::string BriefReport() const;
+};
+
+// z: axial positions, dz: drift per pass (same units). Throws InputError on bad input.
+DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz,
+                           const DriftAnalysisOptions& options);
 
 }  // namespace tumbler::core
