@@ -11,10 +11,6 @@ namespace tumbler::sim::detail {
 void RebuildLists(const Model& model, State& state, const WallPrimitive* prims, int n_prims,
                   bool sort);
 
-// Contact forces + gravity for the current x, v, omega into state.force / state.torque
-// (fixed slots: zero). Updates the contact histories and the overlap warnings.
-void ContactForces(const Model& model, State& state, const WallPrimitive* prims, int n_prims);
-
 // Fixed particles: x = R_z(wall_angle) x_ref, v = omega z^ x x, angular velocity omega z^.
 void PlaceFixed(const Model& model, State& state);
 

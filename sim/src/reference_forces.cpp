@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "tumbler/sim/contact_laws.h"
 #include "tumbler/sim/step.h"
 #include "tumbler/sim/walls.h"
@@ -115,8 +117,6 @@ void ReferenceForces(const Model& m, const State& s, std::vector<double>& force,
     }
   }
   for (int i = 0; i < s.n_moving; ++i) add(force, i, m.gravity / s.inv_mass[i]);
-  for (int i = s.n_moving; i < n; ++i)
-    for (int c = 0; c < 3; ++c) force[3 * i + c] = torque[3 * i + c] = 0.0;
 }
 
 }  // namespace tumbler::sim

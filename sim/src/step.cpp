@@ -6,7 +6,10 @@
 
 #include <fmt/format.h>
 
+#include <omp.h>
+
 #include "engine_internal.h"
+#include "pair_loop.h"
 #include "tumbler/core/error.h"
 #include "tumbler/sim/step.h"
 
@@ -35,7 +38,7 @@ void FillDerived(const Model& m, State& s) {
       for (int c = 0; c < 3; ++c) s.x_ref[3 * slot + c] = m.x_ref[3 * id + c];
   }
   const int threads = std::max(1, m.execution.threads);
-  s.thread_force.assign(static_cast<std::size_t>(threads) * 6 * n, 0.0);
+  s.thread_force.assign(static_cast<std::size_t>(threads - 1) * 6 * n, 0.0);
 }
 
 }  // namespace
@@ -114,96 +117,262 @@ void RestoreDerived(const Model& m, State& s) {
   FillDerived(m, s);
 }
 
+namespace {
+
+// Static split of [0, count) into `parts` contiguous chunks; chunk t.
+inline void Chunk(int count, int parts, int t, int& begin, int& end) {
+  begin = static_cast<int>(static_cast<long long>(count) * t / parts);
+  end = static_cast<int>(static_cast<long long>(count) * (t + 1) / parts);
+}
+
+struct StepTimes {
+  double integrate = 0.0, neighbor = 0.0, pair = 0.0, wall = 0.0;
+};
+
+// The body of one force evaluation, run by every thread t of nt inside a parallel region
+// (or alone). Thread 0 accumulates into state.force/torque (started at m g, 0), the others
+// into their own scratch buffers; after a barrier each thread reduces a chunk of slots in
+// thread order and, with `kick`, applies the closing half kick v += F dt/2m, w += T dt/2I.
+template <class Normal, class Tangential>
+void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int nt, bool kick,
+                detail::OverlapCount& warn, StepTimes* times) {
+  using Clock = std::chrono::steady_clock;
+  const int n = s.n;
+  const int nm = s.n_moving;
+  const std::size_t n3 = 3 * static_cast<std::size_t>(n);
+  const auto c0 = Clock::now();
+  double* bf;
+  double* bt;
+  if (t == 0) {
+    bf = s.force.data();
+    bt = s.torque.data();
+    const double gx = m.gravity.x(), gy = m.gravity.y(), gz = m.gravity.z();
+    const double* im = s.inv_mass.data();
+    for (int i = 0; i < nm; ++i) {
+      const double mass = 1.0 / im[i];
+      bf[3 * i] = mass * gx;
+      bf[3 * i + 1] = mass * gy;
+      bf[3 * i + 2] = mass * gz;
+    }
+    std::fill(bf + 3 * static_cast<std::size_t>(nm), bf + n3, 0.0);
+    std::fill(bt, bt + n3, 0.0);
+  } else {
+    bf = s.thread_force.data() + (t - 1) * 2 * n3;
+    bt = bf + n3;
+    std::fill(bf, bf + 2 * n3, 0.0);
+  }
+  // rows split so that each thread gets about the same number of list entries
+  const std::int32_t* start = s.pairs.start.data();
+  int eb, ee;
+  Chunk(start[nm], nt, t, eb, ee);
+  const int rb = t == 0 ? 0 : static_cast<int>(std::lower_bound(start, start + nm, eb) - start);
+  const int re = t == nt - 1 ? nm : static_cast<int>(std::lower_bound(start, start + nm, ee) - start);
+  detail::PairRows<Normal, Tangential>(m, s, rb, re, bf, bt, warn);
+  const auto c1 = Clock::now();
+  int wb, we;
+  Chunk(static_cast<int>(s.wall_contacts.slot.size()), nt, t, wb, we);
+  detail::WallEntries<Normal, Tangential>(m, s, prims, wb, we, bf, bt, warn);
+  if (nt > 1) {
+#pragma omp barrier
+  }
+  const auto c2 = Clock::now();
+  int ib, ie;
+  Chunk(n, nt, t, ib, ie);
+  double* f = s.force.data();
+  double* tq = s.torque.data();
+  double* v = s.v.data();
+  double* w = s.omega.data();
+  const double* im = s.inv_mass.data();
+  const double* ii = s.inv_inertia.data();
+  const double half = 0.5 * m.dt;
+  for (int i = ib; i < ie; ++i) {
+    for (int b = 1; b < nt; ++b) {
+      const double* bb = s.thread_force.data() + (b - 1) * 2 * n3;
+      for (int c = 0; c < 3; ++c) {
+        f[3 * i + c] += bb[3 * i + c];
+        tq[3 * i + c] += bb[n3 + 3 * i + c];
+      }
+    }
+    if (kick && i < nm) {
+      const double a = half * im[i], bb = half * ii[i];
+      for (int c = 0; c < 3; ++c) {
+        v[3 * i + c] += a * f[3 * i + c];
+        w[3 * i + c] += bb * tq[3 * i + c];
+      }
+    }
+  }
+  if (t == 0 && times) {
+    const auto c3 = Clock::now();
+    times->pair += std::chrono::duration<double>(c1 - c0).count();
+    times->wall += std::chrono::duration<double>(c2 - c1).count();
+    times->integrate += std::chrono::duration<double>(c3 - c2).count();
+  }
+}
+
+void MergeWarnings(State& s, const detail::OverlapCount& w) {
+  s.warnings.overlap += w.count;
+  s.warnings.max_overlap_fraction = std::max(s.warnings.max_overlap_fraction, w.max_fraction);
+}
+
+void EnsureScratch(const Model& m, State& s) {
+  const int threads = std::max(1, m.execution.threads);
+  const std::size_t need = static_cast<std::size_t>(threads - 1) * 6 * s.n;
+  if (s.thread_force.size() != need) s.thread_force.assign(need, 0.0);
+}
+
+template <class Normal, class Tangential>
+void ForcesOnly(const Model& m, State& s, const WallPrimitive* prims) {
+  EnsureScratch(m, s);
+  const int threads = std::max(1, m.execution.threads);
+  detail::OverlapCount total;
+  StepTimes times;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    detail::OverlapCount warn;
+    ForcePhase<Normal, Tangential>(m, s, prims, omp_get_thread_num(), omp_get_num_threads(),
+                                   false, warn, &times);
+#pragma omp critical
+    {
+      total.count += warn.count;
+      total.max_fraction = std::max(total.max_fraction, warn.max_fraction);
+    }
+  }
+  MergeWarnings(s, total);
+  s.timing.pair += times.pair;
+  s.timing.wall += times.wall;
+  s.timing.integrate += times.integrate;
+}
+
+template <class Normal, class Tangential>
+void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims) {
+  using Clock = std::chrono::steady_clock;
+  EnsureScratch(m, s);
+  const int threads = std::max(1, m.execution.threads);
+  const double dt = m.dt;
+  const double half = 0.5 * dt;
+  const double limit2 = 0.25 * m.skin * m.skin;
+  detail::OverlapCount total;
+  StepTimes times;
+  double max_d2 = 0.0;
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const int t = omp_get_thread_num();
+    const int nt = omp_get_num_threads();
+    const auto c0 = Clock::now();
+    // opening half kick and drift
+    {
+      const int nm = s.n_moving;
+      int ib, ie;
+      Chunk(nm, nt, t, ib, ie);
+      double* x = s.x.data();
+      double* v = s.v.data();
+      double* w = s.omega.data();
+      const double* f = s.force.data();
+      const double* tq = s.torque.data();
+      const double* im = s.inv_mass.data();
+      const double* ii = s.inv_inertia.data();
+      const double* xb = s.x_at_build.data();
+      double local = 0.0;
+      for (int i = ib; i < ie; ++i) {
+        const double a = half * im[i], b = half * ii[i];
+        double d2 = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          const int k = 3 * i + c;
+          v[k] += a * f[k];
+          w[k] += b * tq[k];
+          x[k] += dt * v[k];
+          const double d = x[k] - xb[k];
+          d2 += d * d;
+        }
+        local = std::max(local, d2);
+      }
+      if (nt > 1) {
+#pragma omp critical
+        max_d2 = std::max(max_d2, local);
+#pragma omp barrier
+      } else {
+        max_d2 = local;
+      }
+    }
+#pragma omp master
+    {
+      s.wall_angle += m.omega * dt;
+      s.time += dt;
+      ++s.step;
+      if (s.n > s.n_moving) {
+        detail::PlaceFixed(m, s);
+        const double* x = s.x.data();
+        const double* xb = s.x_at_build.data();
+        for (int i = s.n_moving; i < s.n; ++i) {
+          double d2 = 0.0;
+          for (int c = 0; c < 3; ++c) {
+            const double d = x[3 * i + c] - xb[3 * i + c];
+            d2 += d * d;
+          }
+          max_d2 = std::max(max_d2, d2);
+        }
+      }
+      const auto c2 = Clock::now();
+      times.integrate += std::chrono::duration<double>(c2 - c0).count();
+      if (max_d2 > limit2) {
+        detail::RebuildLists(m, s, prims, n_prims, detail::SortDue(m, s));
+        times.neighbor += std::chrono::duration<double>(Clock::now() - c2).count();
+      }
+    }
+    if (nt > 1) {
+#pragma omp barrier
+    }
+    detail::OverlapCount warn;
+    ForcePhase<Normal, Tangential>(m, s, prims, t, nt, true, warn, &times);
+    if (nt > 1) {
+#pragma omp critical
+      {
+        total.count += warn.count;
+        total.max_fraction = std::max(total.max_fraction, warn.max_fraction);
+      }
+    } else {
+      total = warn;
+    }
+  }
+  MergeWarnings(s, total);
+  s.timing.pair += times.pair;
+  s.timing.wall += times.wall;
+  s.timing.integrate += times.integrate;
+  s.timing.neighbor += times.neighbor;
+}
+
+bool ListsMissing(const Model& m, const State& s) {
+  return s.pairs.start.size() != static_cast<std::size_t>(s.n) + 1 ||
+         (m.HasFriction() && s.pairs.zeta.size() != 3 * s.pairs.partner.size()) ||
+         s.x_at_build.size() != s.x.size();
+}
+
+}  // namespace
+
 void ComputeForces(const Model& m, State& s) {
   WallPrimitive prims[kMaxPrimitives];
   const int np = BuildPrimitives(m, prims);
-  const bool no_lists = s.pairs.start.size() != static_cast<std::size_t>(s.n) + 1;
-  const bool need_history = m.HasFriction() && s.pairs.zeta.size() != 3 * s.pairs.partner.size();
-  if (no_lists || need_history) {
-    const auto t0 = Clock::now();
+  if (ListsMissing(m, s)) {
+    const auto t0 = std::chrono::steady_clock::now();
     detail::RebuildLists(m, s, prims, np, true);
-    s.timing.neighbor += Seconds(t0, Clock::now());
+    s.timing.neighbor += Seconds(t0, std::chrono::steady_clock::now());
   }
-  detail::ContactForces(m, s, prims, np);
+  // The one place a law pair is chosen; another law = another branch here.
+  if (m.HasFriction())
+    ForcesOnly<LinearSpringDashpot, CundallStrackSpring>(m, s, prims);
+  else
+    ForcesOnly<LinearSpringDashpot, Frictionless>(m, s, prims);
   s.forces_valid = true;
 }
 
 void Step(const Model& m, State& s) {
-  if (!s.forces_valid) ComputeForces(m, s);
+  if (!s.forces_valid || ListsMissing(m, s)) ComputeForces(m, s);
   WallPrimitive prims[kMaxPrimitives];
   const int np = BuildPrimitives(m, prims);
-  const double dt = m.dt;
-  const double half = 0.5 * dt;
-  const int nm = s.n_moving;
-  const int threads = std::max(1, m.execution.threads);
-  double* x = s.x.data();
-  double* v = s.v.data();
-  double* w = s.omega.data();
-  const double* f = s.force.data();
-  const double* tq = s.torque.data();
-  const double* im = s.inv_mass.data();
-  const double* ii = s.inv_inertia.data();
-  const double* xb = s.x_at_build.data();
-
-  const auto t0 = Clock::now();
-  double max_d2 = 0.0;
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static) reduction(max : max_d2)
-  for (int i = 0; i < nm; ++i) {
-    const double a = half * im[i], b = half * ii[i];
-    double d2 = 0.0;
-    for (int c = 0; c < 3; ++c) {
-      const int k = 3 * i + c;
-      v[k] += a * f[k];
-      w[k] += b * tq[k];
-      x[k] += dt * v[k];
-      const double d = x[k] - xb[k];
-      d2 += d * d;
-    }
-    max_d2 = std::max(max_d2, d2);
-  }
-  s.wall_angle += m.omega * dt;
-  s.time += dt;
-  ++s.step;
-  if (s.n > nm) {
-    detail::PlaceFixed(m, s);
-    for (int i = nm; i < s.n; ++i) {
-      double d2 = 0.0;
-      for (int c = 0; c < 3; ++c) {
-        const double d = x[3 * i + c] - xb[3 * i + c];
-        d2 += d * d;
-      }
-      max_d2 = std::max(max_d2, d2);
-    }
-  }
-  const auto t1 = Clock::now();
-  s.timing.integrate += Seconds(t0, t1);
-
-  if (max_d2 > 0.25 * m.skin * m.skin) {
-    detail::RebuildLists(m, s, prims, np, detail::SortDue(m, s));
-    // the arrays may have been permuted
-    x = s.x.data();
-    v = s.v.data();
-    w = s.omega.data();
-    f = s.force.data();
-    tq = s.torque.data();
-    im = s.inv_mass.data();
-    ii = s.inv_inertia.data();
-    s.timing.neighbor += Seconds(t1, Clock::now());
-  }
-
-  detail::ContactForces(m, s, prims, np);
-
-  const auto t2 = Clock::now();
-#pragma omp parallel for num_threads(threads) if (threads > 1) schedule(static)
-  for (int i = 0; i < nm; ++i) {
-    const double a = half * im[i], b = half * ii[i];
-    for (int c = 0; c < 3; ++c) {
-      const int k = 3 * i + c;
-      v[k] += a * f[k];
-      w[k] += b * tq[k];
-    }
-  }
-  s.timing.integrate += Seconds(t2, Clock::now());
+  if (m.HasFriction())
+    StepImpl<LinearSpringDashpot, CundallStrackSpring>(m, s, prims, np);
+  else
+    StepImpl<LinearSpringDashpot, Frictionless>(m, s, prims, np);
 }
 
 void StepN(const Model& m, State& s, std::int64_t steps) {

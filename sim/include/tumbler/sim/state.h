@@ -45,8 +45,10 @@ struct State {
   std::vector<double> x;       // (n x 3), m, position
   std::vector<double> v;       // (n x 3), m/s, velocity
   std::vector<double> omega;   // (n x 3), rad/s, angular velocity
-  std::vector<double> force;   // (n x 3), N, total force of the last evaluation (incl. gravity)
-  std::vector<double> torque;  // (n x 3), N m, total torque of the last evaluation
+  std::vector<double> force;   // (n x 3), N, total force of the last evaluation (incl. gravity);
+                               // fixed particles: the contact forces the beads exert on them
+  std::vector<double> torque;  // (n x 3), N m, total torque of the last evaluation (about the
+                               // particle centre)
 
   // ---- slot order --------------------------------------------------------------------
   std::vector<std::int32_t> id;       // (n) particle id of each slot
@@ -63,7 +65,8 @@ struct State {
   WallList wall_contacts;
   std::vector<double> x_at_build;  // (n x 3), m, positions at the last rebuild
   CellGrid grid;                   // scratch
-  std::vector<double> thread_force;  // (threads x n x 6) scratch: per-thread force+torque
+  std::vector<double> thread_force;  // ((threads - 1) x n x 6) scratch: force+torque of
+                                     // threads 1.. (thread 0 sums into force/torque)
 
   // ---- clocks and counters ------------------------------------------------------------
   std::int64_t step = 0;        // steps taken
