@@ -106,11 +106,29 @@ void RebuildLists(const Model& model, State& s, const WallPrimitive* prims, int 
   std::vector<std::int32_t> perm(n);  // perm[new slot] = old slot
   for (int i = 0; i < n; ++i) perm[i] = i;
   if (sort && n > 1) {
-    auto by_cell = [&](int a, int b) {
-      const unsigned ca = static_cast<unsigned>(g.cell_of[a]);  // -1 (nonfinite) sorts last
-      const unsigned cb = static_cast<unsigned>(g.cell_of[b]);
-      return ca < cb;
+    // Morton (Z-order) key of each slot's cell: neighbours in all three directions stay close
+    // in memory. Nonfinite particles sort last.
+    std::vector<std::uint64_t> key(n);
+    auto spread = [](std::uint64_t v) {
+      v &= 0x1fffff;
+      v = (v | v << 32) & 0x1f00000000ffffULL;
+      v = (v | v << 16) & 0x1f0000ff0000ffULL;
+      v = (v | v << 8) & 0x100f00f00f00f00fULL;
+      v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+      v = (v | v << 2) & 0x1249249249249249ULL;
+      return v;
     };
+    for (int i = 0; i < n; ++i) {
+      const int c = g.cell_of[i];
+      if (c < 0) {
+        key[i] = ~0ULL;
+        continue;
+      }
+      const int cx = c % g.dims[0], cy = (c / g.dims[0]) % g.dims[1],
+                cz = c / (g.dims[0] * g.dims[1]);
+      key[i] = spread(cx) | spread(cy) << 1 | spread(cz) << 2;
+    }
+    auto by_cell = [&](int a, int b) { return key[a] < key[b]; };
     std::stable_sort(perm.begin(), perm.begin() + nm, by_cell);
     std::stable_sort(perm.begin() + nm, perm.end(), by_cell);
     bool identity = true;
