@@ -7,9 +7,9 @@
 #   bash bench/dem_vs_peers.sh            (from a fresh Debian 12 machine, as root)
 #
 # 1. installs the peers through the project's set-up (bash scripts/setup.sh peers) when missing;
-# 2. runs the peers' own decks (../shared/peers, run_baseline.sh: LIGGGHTS fill + spin-up
-#    100,000 steps at dt = 1e-5 s on 2 ranks, then the timed runs; LAMMPS from the converted
-#    state, analytic region wall);
+# 2. runs the peers' own decks (../shared/peers: LIGGGHTS fill + spin-up, NPREP = 100,000 steps
+#    at dt = 1e-5 s, then run_baseline.sh's timed runs; LAMMPS from the converted state,
+#    analytic region wall);
 # 3. runs `tumbler sim` on the same bed: the LIGGGHTS spin-up state converted to an explicit
 #    tumbler scene ([[particle]] entries with positions, velocities, spins; a [[wall]] sphere
 #    turning at 15 rpm), axes turned from the peers' (rotation y, gravity -z) to tumbler's
@@ -22,7 +22,8 @@
 #
 # Knobs: W (work dir, default /tmp/tumbler-dem-vs-peers), REPS=3, SIZES="4 8", THREADS="1 2",
 #        NSTEPS=10000, TUMBLER (binary; default build/release/app/tumbler, else build/*/app/tumbler),
-#        PEERS (the peers folder), SKIP_PEERS=1 (reuse $W/peers), NICE=10 (niceness of every run).
+#        PEERS (the peers folder), SKIP_PEERS=1 (reuse $W/peers), NICE=0 (niceness of every run),
+#        NPREP=100000, DTPREP=1e-5 (the untimed LIGGGHTS fill + spin-up, 1 rank).
 # Nothing of the peers is copied into the repository: their decks are run where they are.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -31,7 +32,7 @@ REPS=${REPS:-3}
 SIZES=${SIZES:-"4 8"}
 THREADS=${THREADS:-"1 2"}
 NSTEPS=${NSTEPS:-10000}
-NICE=${NICE:-10}
+NICE=${NICE:-0}
 PY=/usr/bin/python3
 mkdir -p "$W/tumbler"
 
@@ -49,13 +50,28 @@ fi
 if [ -z "${TUMBLER:-}" ]; then
   for t in "$ROOT/build/release/app/tumbler" "$ROOT"/build/*/app/tumbler; do [ -x "$t" ] && TUMBLER="$t" && break; done
 fi
-[ -x "${TUMBLER:-}" ] || { echo "dem_vs_peers: no tumbler binary (bash scripts/setup.sh build); set TUMBLER=" >&2; exit 2; }
-echo "tumbler: $TUMBLER ($("$TUMBLER" --version 2>/dev/null || true))" | tee "$W/versions.txt"
-echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)" | tee -a "$W/versions.txt"
+echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)" | tee "$W/versions.txt"
 
-# ---- 2. the peers (their own script: prep, timed runs) --------------------------------------
+# ---- 2. the peers (their own decks and script: prep, timed runs) ------------------------------
+# The fill + spin-up (not timed) runs here on ONE rank with the peers' prep deck, then
+# run_baseline.sh reuses it (SKIP_PREP=1): on a shared, oversubscribed machine 2 busy-polling
+# MPI ranks slow the untimed prep by orders of magnitude.
 if [ "${SKIP_PEERS:-0}" != 1 ]; then
-  ( cd "$PEERS" && W="$W/peers" REPS="$REPS" NSTEPS="$NSTEPS" SIZES="$SIZES" RANKS="$THREADS" SKIP_INSTALL=1 \
+  mkdir -p "$W/peers"
+  for S in $SIZES; do
+    D=$(awk -v s="$S" 'BEGIN{printf "%.6g", s/100}')
+    R=$(awk -v d="$D" 'BEGIN{printf "%.6g", d/2}')
+    N=$(awk -v d="$D" 'BEGIN{printf "%d", 0.30*0.6*(d/0.002)^3 + 0.5}')
+    LEVEL=$(awk -v r="$R" 'BEGIN{l=0; while (1.05*r/2^l > 0.0014) l++; print l}')
+    [ -f "$W/peers/sphere_D$S.stl" ] || $PY "$PEERS/gen_sphere_stl.py" "$R" "$LEVEL" "$W/peers/sphere_D$S.stl"
+    if [ ! -f "$W/peers/prep_D$S.restart" ]; then
+      echo "-- prep D$S (1 rank, ${NPREP:-100000} steps at ${DTPREP:-1e-5} s)" >&2
+      ( cd "$PEERS" && nice -n "$NICE" liggghts -in liggghts_prep.in -var D "$D" -var N "$N" -var stl "$W/peers/sphere_D$S.stl" \
+          -var rpm 15 -var dtprep "${DTPREP:-1e-5}" -var nprep "${NPREP:-100000}" -var restart "$W/peers/prep_D$S.restart" \
+          -var dumpfile "$W/peers/prep_D$S.dump" -log "$W/peers/prep_D$S.log" > "$W/peers/prep_D$S.out" 2>&1 )
+    fi
+  done
+  ( cd "$PEERS" && W="$W/peers" REPS="$REPS" NSTEPS="$NSTEPS" SIZES="$SIZES" RANKS="$THREADS" SKIP_INSTALL=1 SKIP_PREP=1 \
       nice -n "$NICE" bash run_baseline.sh ) > "$W/peers.out" 2>&1 || { echo "peers failed: $W/peers.out" >&2; tail -20 "$W/peers.out" >&2; }
 fi
 # LIGGGHTS end state of the timed window (for the surface angle): the bench deck + a final dump.
@@ -71,6 +87,8 @@ for S in $SIZES; do
 done
 
 # ---- 3. tumbler on the same bed ---------------------------------------------------------------
+[ -x "${TUMBLER:-}" ] || { echo "dem_vs_peers: no tumbler binary (bash scripts/setup.sh build); set TUMBLER=" >&2; exit 2; }
+echo "tumbler: $TUMBLER ($("$TUMBLER" --version 2>/dev/null || true))" | tee -a "$W/versions.txt"
 for S in $SIZES; do
   D=$(awk -v s="$S" 'BEGIN{printf "%.6g", s/100}')
   [ -f "$W/peers/state_D$S.dump" ] || { echo "no LIGGGHTS state for D$S ($W/peers/state_D$S.dump)" >&2; continue; }
