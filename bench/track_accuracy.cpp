@@ -1,0 +1,277 @@
+// track_accuracy: accuracy and cost of the tracer tracker on generated frames with known truth
+// (tests/imaging/synthetic_wall_video.h), in one table:
+//  - Gaussian spot (s = 1.5 px, peak = the tracer colour) on flat grey, random sub-pixel
+//    centres, white noise per channel set for a given SNR = peak / noise in the tracer channel
+//    (1 = tracer colour, 0 = grey); 8-bit frames (quantisation noise counted in the CRB):
+//    detection rate, false detections, RMS error per axis, bias, pixel-locking amplitude (largest
+//    mean error over 10 bins of the sub-pixel phase), the Cramer-Rao bound per axis for the
+//    pixel-integrated Gaussian in white noise (full 5-parameter Fisher matrix), time per
+//    640x480 frame of Tracker::Detect (detection + localisation);
+//  - shaded disk beads (r = 7 px) in a moving bead packing, clean and noisy;
+//  - throughput on a 640x480 30 fps video (MJPG .avi and FFV1 .mkv), one core (affinity
+//    pinned): decode-only frame rate vs decode + tracking (TrackVideo), best of 3.
+// Usage: track_accuracy [--quick]
+#include <sched.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "../tests/imaging/synthetic_wall_video.h"
+#include "tumbler/imaging/tracker.h"
+
+namespace {
+
+using namespace tumbler::imaging;
+using tumbler::testing::RenderWallFrame;
+using tumbler::testing::SyntheticTracer;
+using tumbler::testing::SyntheticWallOptions;
+using Clock = std::chrono::steady_clock;
+
+const std::array<double, 3> kRgb{210, 50, 40};
+
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+
+// CRB per axis (px) of x0 for a pixel-integrated Gaussian spot of peak 1, width s, in white
+// noise sigma (same units), parameters (x0, y0, A, s, b).
+double CramerRao(double s, double sigma) {
+  const int n = 31;
+  const double c = 15.3;
+  auto mu = [&](int x, int y, const Eigen::Matrix<double, 5, 1>& p) {
+    const double s2 = std::sqrt(2.0) * p[3];
+    const double px = 0.5 * (std::erf((x + 0.5 - p[0]) / s2) - std::erf((x - 0.5 - p[0]) / s2));
+    const double py = 0.5 * (std::erf((y + 0.5 - p[1]) / s2) - std::erf((y - 0.5 - p[1]) / s2));
+    return p[4] + p[2] * 2 * M_PI * p[3] * p[3] * px * py;
+  };
+  Eigen::Matrix<double, 5, 1> p;
+  p << c, c - 0.2, 1.0, s, 0.0;
+  Eigen::Matrix<double, 5, 5> F = Eigen::Matrix<double, 5, 5>::Zero();
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      Eigen::Matrix<double, 5, 1> g;
+      for (int k = 0; k < 5; ++k) {
+        Eigen::Matrix<double, 5, 1> a = p, b = p;
+        a[k] += 1e-6;
+        b[k] -= 1e-6;
+        g[k] = (mu(x, y, a) - mu(x, y, b)) / 2e-6;
+      }
+      F += g * g.transpose() / (sigma * sigma);
+    }
+  return std::sqrt(F.inverse()(0, 0));
+}
+
+struct Row {
+  std::string kase, method, snr;
+  double rate = NAN, false_per_frame = NAN, rms = NAN, bx = NAN, by = NAN, lock = NAN, crb = NAN, ms = NAN, fps = NAN;
+};
+
+std::string F(double v, const char* fmt = "%.4f") {
+  if (std::isnan(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, fmt, v);
+  return b;
+}
+
+void Print(const std::vector<Row>& rows) {
+  std::printf("| case | method | SNR | det. rate | false/frame | RMS/axis [px] | bias x [px] | bias y [px] | lock [px] | CRB/axis [px] | RMS/CRB | ms/frame | fps |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const Row& r : rows) {
+    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", r.kase.c_str(), r.method.c_str(),
+                r.snr.c_str(), F(r.rate, "%.3f").c_str(), F(r.false_per_frame, "%.3f").c_str(), F(r.rms).c_str(),
+                F(r.bx, "%+.4f").c_str(), F(r.by, "%+.4f").c_str(), F(r.lock).c_str(), F(r.crb).c_str(),
+                F(std::isnan(r.crb) ? NAN : r.rms / r.crb, "%.2f").c_str(), F(r.ms, "%.3f").c_str(), F(r.fps, "%.1f").c_str());
+  }
+}
+
+TrackerOptions Options(LocalizeMethod m, double min_radius) {
+  TrackerOptions o;
+  o.tracer_rgb = kRgb;
+  o.localize.method = m;
+  o.localize.half_window = 0;
+  o.min_radius = min_radius;
+  return o;
+}
+
+// One accuracy condition: frames with the tracer at random sub-pixel centres.
+Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, int frames, std::uint32_t seed) {
+  SyntheticWallOptions so;
+  so.width = 640;
+  so.height = 480;
+  so.supersample = 3;
+  TrackerOptions to = Options(m, spot ? 1.2 : 3.0);
+  if (spot) {
+    so.gaussian_spot = true;
+    so.spot_sigma = 1.5;
+    so.flat_background = 128;
+    to.grid_step = 2;
+    to.localize.half_window = 5;
+    to.localize.sigma_guess = 1.5;
+  } else {
+    so.bead_radius = 7;
+    so.velocity = 2.0;
+  }
+  Tracker tracker(to);
+  const auto w = tracker.channel_weights_bgr();
+  const double wnorm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  // SNR = peak (1) / sigma_c, sigma_c = sigma_rgb * |w|.
+  so.noise_sigma = std::isinf(snr) ? 0.0 : 1.0 / (snr * wnorm);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  double se = 0, sx = 0, sy = 0, time = 0;
+  int found = 0, wrong = 0;
+  std::vector<double> bin_sum(10, 0.0);
+  std::vector<int> bin_n(10, 0);
+  for (int f = 0; f < frames; ++f) {
+    SyntheticTracer t;
+    t.radius = 7;
+    t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
+    // Sub-pixel phase stratified over the frames (pixel-locking check), position random.
+    t.x = 100 + std::floor(u(rng) * 440) + (f % 10 + u(rng)) / 10.0;
+    t.y = 80 + std::floor(u(rng) * 320) + u(rng);
+    const cv::Mat img = RenderWallFrame(so, f, {t}, &rng);
+    const auto a = Clock::now();
+    const auto dets = tracker.Detect(f, {img.cols, img.rows, img.step[0], img.data});
+    time += Seconds(a, Clock::now());
+    bool ok = false;
+    for (const Detection& d : dets) {
+      const double ex = d.x - t.x, ey = d.y - t.y;
+      if (!ok && std::hypot(ex, ey) < 3.0) {
+        ok = true;
+        se += ex * ex + ey * ey;
+        sx += ex;
+        sy += ey;
+        const int b = std::min(9, static_cast<int>((t.x - std::floor(t.x)) * 10));
+        bin_sum[b] += ex;
+        ++bin_n[b];
+      } else {
+        ++wrong;
+      }
+    }
+    found += ok;
+  }
+  Row r;
+  r.kase = kase;
+  r.method = ToString(m);
+  r.snr = std::isinf(snr) ? "clean" : F(snr, "%.0f");
+  r.rate = double(found) / frames;
+  r.false_per_frame = double(wrong) / frames;
+  if (found > 0) {
+    r.rms = std::sqrt(se / found / 2);
+    r.bx = sx / found;
+    r.by = sy / found;
+    double lock = 0;
+    for (int b = 0; b < 10; ++b)
+      if (bin_n[b] > 0) lock = std::max(lock, std::abs(bin_sum[b] / bin_n[b]));
+    r.lock = lock;
+  }
+  if (spot) {
+    const double sigma_c = std::sqrt(so.noise_sigma * so.noise_sigma + 1.0 / 12.0) * wnorm;
+    r.crb = CramerRao(1.5, sigma_c);
+  }
+  r.ms = 1e3 * time / frames;
+  return r;
+}
+
+// Throughput: decode-only vs decode + track, best of `reps`.
+void Throughput(const std::string& file, const std::string& label, int reps, std::vector<Row>* rows) {
+  double best_decode = 1e30, best_track = 1e30;
+  std::int64_t n = 0;
+  for (int rep = 0; rep < reps; ++rep) {
+    {
+      VideoSource src(file);
+      VideoFrame f;
+      const auto a = Clock::now();
+      std::int64_t k = 0;
+      std::uint64_t sink = 0;
+      while (src.Next(&f)) {
+        sink += f.image.data[0];
+        ++k;
+      }
+      best_decode = std::min(best_decode, Seconds(a, Clock::now()));
+      n = k;
+      if (sink == 1234567) std::printf(" ");
+    }
+    {
+      VideoSource src(file);
+      TrackRunOptions o;
+      o.tracker = Options(LocalizeMethod::kGaussian, 3.0);
+      const auto a = Clock::now();
+      const TrackResult r = TrackVideo(src, o);
+      best_track = std::min(best_track, Seconds(a, Clock::now()));
+      if (rep == 0 && r.sightings.empty()) std::fprintf(stderr, "warning: no sighting in %s\n", file.c_str());
+    }
+  }
+  Row d;
+  d.kase = "throughput " + label + " 640x480";
+  d.method = "decode only";
+  d.ms = 1e3 * best_decode / n;
+  d.fps = n / best_decode;
+  Row t = d;
+  t.method = "decode + track (gaussian)";
+  t.ms = 1e3 * best_track / n;
+  t.fps = n / best_track;
+  Row ratio;
+  ratio.kase = d.kase;
+  ratio.method = "track/decode fps ratio";
+  ratio.rate = t.fps / d.fps;
+  rows->push_back(d);
+  rows->push_back(t);
+  rows->push_back(ratio);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  // One core for everything (decode threads included).
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  CPU_SET(0, &set);
+  sched_setaffinity(0, sizeof set, &set);
+  cv::setNumThreads(1);
+
+  const int frames = quick ? 60 : 400;
+  std::vector<Row> rows;
+  const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
+  for (double snr : {INFINITY, 50.0, 20.0, 10.0, 6.0, 4.0})
+    for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));
+  for (double snr : {INFINITY, 10.0})
+    for (LocalizeMethod m : methods) rows.push_back(Accuracy("disk bead r=7px in packing", m, snr, false, frames / 2, 23));
+
+  // Throughput videos.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_bench";
+  std::filesystem::create_directories(dir);
+  SyntheticWallOptions so;
+  so.width = 640;
+  so.height = 480;
+  so.bead_radius = 8;
+  so.supersample = 2;
+  so.velocity = 3.0;
+  so.noise_sigma = 3;
+  const int nf = quick ? 60 : 300;
+  std::vector<cv::Mat> video;
+  std::mt19937 rng(5);
+  for (int f = 0; f < nf; ++f) {
+    SyntheticTracer t;
+    t.radius = 8;
+    t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
+    t.x = 320.3;
+    t.y = 20 + 3.0 * (f % 140);
+    video.push_back(RenderWallFrame(so, f, {t}, &rng));
+  }
+  const std::string mjpg = (dir / "bench.avi").string(), ffv1 = (dir / "bench.mkv").string();
+  tumbler::testing::WriteVideo(mjpg, "MJPG", 30.0, video);
+  tumbler::testing::WriteVideo(ffv1, "FFV1", 30.0, video);
+  video.clear();
+  Throughput(mjpg, "MJPG", 3, &rows);
+  Throughput(ffv1, "FFV1", 3, &rows);
+  Print(rows);
+  return 0;
+}

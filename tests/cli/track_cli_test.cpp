@@ -1,0 +1,162 @@
+// `tumbler track` end to end: the sample wall video of data_samples/wall_video (rendered through
+// the refracting shell by bench/make_wall_video.cpp, truth in truth.csv / truth.json), HDF5
+// output, and the hard cases that need no OpenCV here (PPM image sequences).
+#include <hdf5.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_cli.h"
+
+namespace tumbler::testing {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kSample = fs::path(TUMBLER_SOURCE_DIR) / "data_samples" / "wall_video";
+
+struct Truth {
+  double x, y, z;
+};
+
+std::map<int, Truth> ReadTruth() {
+  std::map<int, Truth> t;
+  std::ifstream f(kSample / "truth.csv");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'f') continue;
+    std::stringstream ss(line);
+    std::string c[6];
+    for (auto& s : c) std::getline(ss, s, ',');
+    if (std::stoi(c[1]) == 1) t[std::stoi(c[0])] = {std::stod(c[2]), std::stod(c[3]), std::stod(c[4])};
+  }
+  return t;
+}
+
+std::string ReadStringAttribute(hid_t obj, const char* name) {
+  const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  if (a < 0) return "";
+  const hid_t type = H5Aget_type(a);
+  std::string out;
+  if (H5Tis_variable_str(type) > 0) {
+    char* s = nullptr;
+    const hid_t mem = H5Tcopy(H5T_C_S1);
+    H5Tset_size(mem, H5T_VARIABLE);
+    if (H5Aread(a, mem, &s) >= 0 && s) out = s;
+    H5free_memory(s);
+    H5Tclose(mem);
+  } else {
+    const size_t n = H5Tget_size(type);
+    std::string buf(n, '\0');
+    H5Aread(a, type, buf.data());
+    out = buf.c_str();
+  }
+  H5Tclose(type);
+  H5Aclose(a);
+  return out;
+}
+
+TEST(TrackCli, SampleWallVideoGivesTheTrueSightingsAndPasses) {
+  ASSERT_TRUE(fs::exists(kSample / "wall.mp4")) << kSample;
+  const fs::path out = fs::path(TUMBLER_TEST_TMP) / "track_sample.h5";
+  fs::remove(out);
+  const CliResult r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --wall-camera '" +
+                             (kSample / "wallcam.json").string() + "' --rpm 10 --fill 0.3 -o '" + out.string() +
+                             "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  std::ifstream tf(kSample / "truth.json");
+  const auto truth = nlohmann::json::parse(tf);
+  EXPECT_EQ(j["frames"].get<int>(), truth["frames"].get<int>());
+  EXPECT_NEAR(j["fps"].get<double>(), 30.0, 1e-9);
+  EXPECT_EQ(j["tracer"]["source"], "auto");
+  const auto t = ReadTruth();
+  // Every visible frame detected (but those with the bead cut by the image border) and
+  // nothing else; H.264 (4:2:0) frames: within 0.5 px of the truth.
+  int matched = 0;
+  for (const auto& d : j["detections"]) {
+    const int f = d["frame"].get<int>();
+    ASSERT_TRUE(t.count(f)) << "detection in frame " << f << " without the tracer";
+    const Truth& tr = t.at(f);
+    if (tr.y < 8 || tr.y > 231) continue;  // partly outside the image
+    EXPECT_NEAR(d["x"].get<double>(), tr.x, 0.5) << f;
+    EXPECT_NEAR(d["y"].get<double>(), tr.y, 0.5) << f;
+    EXPECT_NEAR(d["z"].get<double>(), tr.z, 2e-4) << f;
+    ++matched;
+  }
+  EXPECT_GE(static_cast<double>(j["detections"].size()), 0.9 * static_cast<double>(t.size()));
+  EXPECT_GT(matched, 20);
+  // Three stays in view -> three sightings -> two passes (n = 1 and n = 2).
+  ASSERT_EQ(j["sightings"].size(), 3u) << r.out.substr(0, 2000);
+  ASSERT_EQ(j["passes"].size(), truth["passes"].size());
+  for (size_t i = 0; i < j["passes"].size(); ++i) {
+    EXPECT_EQ(j["passes"][i]["n_passes"], truth["passes"][i]["n_passes"]);
+    EXPECT_NEAR(j["passes"][i]["z"].get<double>(), truth["passes"][i]["z"].get<double>(), 2e-4);
+    EXPECT_NEAR(j["passes"][i]["dz"].get<double>(), truth["passes"][i]["dz"].get<double>(), 2e-4);
+  }
+  // The HDF5 observations.
+  ASSERT_TRUE(fs::exists(out));
+  const hid_t file = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t meta = H5Gopen(file, "/meta", H5P_DEFAULT);
+  EXPECT_EQ(ReadStringAttribute(meta, "kind"), "experiment");
+  H5Gclose(meta);
+  for (const char* path : {"/observations/passes/z", "/observations/passes/dz", "/observations/passes/n_passes",
+                           "/observations/passes/t_first", "/observations/passes/t_second", "/observations/passes/id",
+                           "/observations/detections/x", "/observations/sightings/first_frame"})
+    EXPECT_GT(H5Lexists(file, path, H5P_DEFAULT), 0) << path;
+  const hid_t dz = H5Dopen(file, "/observations/passes/dz", H5P_DEFAULT);
+  const hid_t space = H5Dget_space(dz);
+  EXPECT_EQ(H5Sget_simple_extent_npoints(space), static_cast<hssize_t>(truth["passes"].size()));
+  H5Sclose(space);
+  H5Dclose(dz);
+  H5Fclose(file);
+}
+
+// A grey PPM frame (no tracer) of w x h.
+void WritePpm(const fs::path& p, int w, int h, int seed) {
+  std::ofstream f(p, std::ios::binary);
+  f << "P6\n" << w << " " << h << "\n255\n";
+  for (int i = 0; i < w * h; ++i) {
+    const unsigned char g = static_cast<unsigned char>(90 + ((i * 7 + seed * 13) % 60));
+    f.put(static_cast<char>(g)).put(static_cast<char>(g)).put(static_cast<char>(g));
+  }
+}
+
+TEST(TrackCli, NoTracerAndACorruptFrame) {
+  const fs::path d = fs::path(TUMBLER_TEST_TMP) / "cli_seq";
+  fs::remove_all(d);
+  fs::create_directories(d);
+  for (int i = 0; i < 12; ++i) WritePpm(d / ("f_" + std::to_string(100 + i) + ".ppm"), 64, 48, i);
+  std::ofstream(d / "f_105.ppm", std::ios::trunc) << "P6\n64 48\n255\nshort";
+  const CliResult r = RunCli("track '" + (d / "f_*.ppm").string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"].get<int>(), 11);
+  EXPECT_EQ(j["counts"]["decode_failures"].get<int>(), 1);
+  EXPECT_TRUE(j["detections"].empty());
+  EXPECT_TRUE(j["sightings"].empty());
+  EXPECT_FALSE(j["tracer"]["found"].get<bool>());
+  EXPECT_NE(r.err.find("f_105.ppm"), std::string::npos) << r.err;  // the warning names it
+}
+
+TEST(TrackCli, BadInputsExitTwoWithOneLine) {
+  CliResult r = RunCli("track /nonexistent/video.mkv --json");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/video.mkv"), std::string::npos) << r.err;
+  EXPECT_EQ(LineCount(r.err), 1) << r.err;
+  r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --tracer-color 300,0,0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--tracer-color"), std::string::npos) << r.err;
+  r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --rpm 10 --fill 0.3");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--wall-camera"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace tumbler::testing
