@@ -1,5 +1,6 @@
 // Elastic frictionless particles in a box of planes conserve energy (issue 4, item 12).
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -61,6 +62,7 @@ TEST(EnergyTest, ElasticGasInABoxConservesEnergyOver50ms) {
     }
   }
   EXPECT_LT(worst, 1e-3);
+  std::printf("[ elastic box ] worst relative energy error over 0.05 s: %.3g\n", worst);
   EXPECT_GT(s.rebuilds, 10);  // the lists were rebuilt and re-sorted along the way
   EXPECT_EQ(s.warnings.total(), 0) << s.warnings.Describe();
   // nobody escaped the box

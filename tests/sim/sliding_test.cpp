@@ -3,6 +3,7 @@
 //   v_n' = e v_n,  v_t' = v_t - mu (1 + e) v_n,  omega' = 5 mu (1 + e) v_n / (2 R).
 // Gross sliding holds when v_t / v_n > 7/2 mu (1 + e).
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -48,6 +49,8 @@ TEST(SlidingTest, GrossSlidingReboundMatchesImpulseTheory) {
   const double spin = 5.0 * mu * (1 + e) * vn / (2.0 * R);
   EXPECT_NEAR(-r.spin, spin, 0.03 * spin);
   EXPECT_EQ(r.warnings.total(), 0);
+  std::printf("[ sliding ] v_n' %.5f (theory %.5f), v_t' %.5f (%.5f), spin %.3f (%.3f) rad/s\n",
+              r.vn, e * vn, r.vt, vt - mu * (1 + e) * vn, -r.spin, spin);
 }
 
 TEST(SlidingTest, FrictionlessObliqueImpactKeepsTangentialVelocityAndNoSpin) {

@@ -1,6 +1,7 @@
 // Walls: geometry of the primitives against closed forms, a bead dragged by a rotating sphere
 // (the belt result v = 2/7 U), rough-wall placement, model validation (dt >= t_c/5 refused).
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -73,6 +74,8 @@ TEST(WallsTest, RotatingSphereDragsARestingBeadToTwoSeventhsOfTheWallSpeed) {
   StepN(turning, s, static_cast<int>(1.5 * t_star / m.dt));
   const Eigen::Vector3d v = ById(s, s.v, 0);
   const Eigen::Vector3d w = ById(s, s.omega, 0);
+  std::printf("[ rotating wall ] v %.5f m/s (2U/7 = %.5f), spin %.3f rad/s (5U/7r = %.3f)\n",
+              v.x(), 2 * U / 7, w.z(), 5 * U / (7 * r));
   EXPECT_NEAR(v.x(), 2.0 * U / 7.0, 0.03 * 2.0 * U / 7.0);
   EXPECT_NEAR(w.z(), 5.0 * U / (7.0 * r), 0.03 * 5.0 * U / (7.0 * r));
   EXPECT_EQ(s.warnings.total(), 0) << s.warnings.Describe();
