@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -107,6 +108,7 @@ struct Row {
   double center_err = 0;    // RMS over problems of max_k |mu_k - mu_k,true| (x units)
   double rss_rel = 0;       // NIST: max |rss / certified - 1|
   double ms = 0;            // wall time per fit
+  double cpu_ms = 0;        // CPU time per fit (the machine is shared: wall time is noisy)
   int converged = 0, total = 0;
 };
 
@@ -122,9 +124,12 @@ Row Run(const Dataset& d, Derivatives der, bool given, RobustLoss loss, int reps
     if (given) o.start = pr.given;
     PeakFitResult r;
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     for (int i = 0; i < reps; ++i) r = FitPeaks(pr.x, pr.y, o);
+    const std::clock_t c1 = std::clock();
     const auto t1 = std::chrono::steady_clock::now();
     row.ms += std::chrono::duration<double, std::milli>(t1 - t0).count() / reps;
+    row.cpu_ms += 1000.0 * static_cast<double>(c1 - c0) / CLOCKS_PER_SEC / reps;
     ++row.total;
     row.converged += r.converged;
     double worst = 0;
@@ -140,6 +145,7 @@ Row Run(const Dataset& d, Derivatives der, bool given, RobustLoss loss, int reps
       row.rss_rel = std::max(row.rss_rel, std::abs(r.rss / pr.cert_rss - 1.0));
   }
   row.ms /= d.problems.size();
+  row.cpu_ms /= d.problems.size();
   row.center_err = std::sqrt(ce2);
   return row;
 }
@@ -166,11 +172,11 @@ int main(int argc, char** argv) {
               reps);
   std::printf("max rel err = mean over seeds of max_i |p_i - truth_i|/|truth_i|; center err = "
               "RMS over seeds of |mu - mu_true| (x units); rss rel = |rss/rss_cert - 1|.\n\n");
-  std::printf("| %-17s | %-9s | %-9s | %-6s | %-5s | %-12s | %-11s | %-9s | %-9s |\n", "data set",
-              "jacobian", "start", "loss", "conv", "max rel err", "center err", "rss rel",
-              "ms/fit");
+  std::printf("| %-17s | %-9s | %-9s | %-6s | %-5s | %-12s | %-11s | %-9s | %-9s | %-9s |\n",
+              "data set", "jacobian", "start", "loss", "conv", "max rel err", "center err",
+              "rss rel", "wall ms", "cpu ms");
   std::printf("|-------------------|-----------|-----------|--------|-------|--------------|-------"
-              "------|-----------|-----------|\n");
+              "------|-----------|-----------|-----------|\n");
   for (const Dataset& d : sets) {
     for (RobustLoss loss : {RobustLoss::kNone, RobustLoss::kCauchy}) {
       for (bool given : {true, false}) {
@@ -179,10 +185,10 @@ int main(int argc, char** argv) {
           char rss[32];
           if (d.problems[0].cert_rss > 0) std::snprintf(rss, sizeof rss, "%.2e", r.rss_rel);
           else std::snprintf(rss, sizeof rss, "-");
-          std::printf("| %-17s | %-9s | %-9s | %-6s | %2d/%-2d | %12.3e | %11.3e | %-9s | %9.3f |\n",
+          std::printf("| %-17s | %-9s | %-9s | %-6s | %2d/%-2d | %12.3e | %11.3e | %-9s | %9.3f | %9.3f |\n",
                       d.name.c_str(), der == Derivatives::kAnalytic ? "analytic" : "automatic",
                       given ? "given" : "automatic", loss == RobustLoss::kNone ? "none" : "cauchy",
-                      r.converged, r.total, r.max_rel_err, r.center_err, rss, r.ms);
+                      r.converged, r.total, r.max_rel_err, r.center_err, rss, r.ms, r.cpu_ms);
         }
       }
     }
