@@ -12,5 +12,8 @@ Action AttachSim(CLI::App& cmd, const GlobalFlags& flags);       // commands/sim
 Action AttachExport(CLI::App& cmd, const GlobalFlags& flags);    // commands/export.cpp
 Action AttachImport(CLI::App& cmd, const GlobalFlags& flags);    // commands/import.cpp
 Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags);     // commands/track.cpp
+Action AttachCalibrate(CLI::App& cmd, const GlobalFlags& flags); // commands/calibrate.cpp
+Action AttachBand(CLI::App& cmd, const GlobalFlags& flags);      // commands/band.cpp
+Action AttachSection(CLI::App& cmd, const GlobalFlags& flags);   // commands/section.cpp
 
 }  // namespace tumbler::app

@@ -21,6 +21,9 @@ const Command kCommands[] = {
     {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)", AttachExport},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
     {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", AttachTrack},
+    {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)", AttachCalibrate},
+    {"band", "Band of light beads on the free surface (top views): Gaussian centre, width, vs rotations", AttachBand},
+    {"section", "Segment a gelatin cross-section photo: light/dark beads, gelatin, band edges per row", AttachSection},
 };
 
 int Main(int argc, char** argv) {

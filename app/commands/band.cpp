@@ -1,0 +1,154 @@
+// `tumbler band IMG... [--axis x|y] [--calib CALIB.json] [--roi x,y,w,h] [-o BAND.h5] [--json]`
+// The band of light beads on the free surface: Gaussian centre per image and, for many
+// images, centre vs rotations as observations (imaging/band.h).
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "output.h"
+#include "tumbler/calibration/intrinsics.h"
+#include "tumbler/calibration/raster.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/store.h"
+#include "tumbler/imaging/band.h"
+
+namespace tumbler::app {
+namespace {
+
+struct BandArgs {
+  std::vector<std::string> images;
+  std::string axis = "x";
+  std::string calib;
+  std::string roi;
+  std::string output;
+  std::vector<double> rotations;
+  double diameter = 0.14;
+  int peaks = 1;
+  std::string baseline = "constant";
+  double streamwise_fraction = 0.8;
+  int bin = 1;
+};
+
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+int RunBand(const BandArgs& a, const GlobalFlags& flags) {
+  imaging::BandOptions o;
+  if (a.axis == "x") o.axis = calibration::ImageAxis::kX;
+  else if (a.axis == "y") o.axis = calibration::ImageAxis::kY;
+  else throw InputError(fmt::format("--axis: expected x or y (image direction of the rotation axis), got '{}'", a.axis));
+  o.top_view.axis = o.axis;
+  o.top_view.diameter = a.diameter;
+  o.fit.num_peaks = a.peaks;
+  if (!core::ParseBaseline(a.baseline, &o.fit.baseline))
+    throw InputError(fmt::format("--baseline: expected none, constant, linear or exponential, got '{}'", a.baseline));
+  o.streamwise_fraction = a.streamwise_fraction;
+  o.bin_px = a.bin;
+  if (!a.roi.empty()) {
+    char extra = 0;
+    if (std::sscanf(a.roi.c_str(), "%d,%d,%d,%d%c", &o.roi_x, &o.roi_y, &o.roi_width, &o.roi_height, &extra) != 4 ||
+        o.roi_width <= 0 || o.roi_height <= 0 || o.roi_x < 0 || o.roi_y < 0)
+      throw InputError(fmt::format("--roi: expected x,y,w,h in pixels (w, h > 0), got '{}'", a.roi));
+  }
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError("band: " + why);
+  std::optional<calibration::Intrinsics> k;
+  if (!a.calib.empty()) k = calibration::LoadIntrinsics(a.calib);
+  if (!a.rotations.empty() && a.rotations.size() != a.images.size())
+    throw InputError(fmt::format("--rotations: {} values for {} images", a.rotations.size(), a.images.size()));
+
+  std::vector<imaging::BandResult> results;
+  std::vector<double> rotations;
+  nlohmann::json imgs = nlohmann::json::array();
+  for (size_t i = 0; i < a.images.size(); ++i) {
+    const std::string& f = a.images[i];
+    PrintProgress(flags, fmt::format("band: {} ({}/{})", f, i + 1, a.images.size()));
+    const calibration::Raster img = calibration::ReadRaster(f);
+    imaging::BandResult r = imaging::MeasureBand(img, o, k ? &*k : nullptr, f);
+    double rot = NAN;
+    if (!a.rotations.empty()) rot = a.rotations[i];
+    else imaging::RotationsFromFileName(f, &rot);
+    nlohmann::json e;
+    e["file"] = f;
+    e["ok"] = r.ok;
+    e["center_px"] = Num(r.center_px);
+    e["sigma_px"] = Num(r.sigma_px);
+    e["center_err_px"] = Num(r.center_err_px);
+    e["sigma_err_px"] = Num(r.sigma_err_px);
+    e["amplitude"] = Num(r.amplitude);
+    if (r.has_scale) {
+      e["center_m"] = Num(r.center_m);
+      e["sigma_m"] = Num(r.sigma_m);
+      e["center_err_m"] = Num(r.center_err_m);
+      e["sigma_err_m"] = Num(r.sigma_err_m);
+      e["metres_per_px"] = r.metres_per_px;
+    }
+    if (r.rim_found) e["rim"] = {{"cx", r.rim.cx}, {"cy", r.rim.cy}, {"r", r.rim.r}};
+    e["rotations"] = Num(rot);
+    e["glare_pixels"] = r.glare_pixels;
+    e["message"] = r.message;
+    imgs.push_back(e);
+    if (!flags.json)
+      std::printf("%s: %s\n", f.c_str(), r.BriefReport().c_str());
+    results.push_back(std::move(r));
+    rotations.push_back(rot);
+  }
+  if (!a.output.empty()) {
+    for (size_t i = 0; i < results.size(); ++i) {
+      if (!results[i].ok) throw InputError(a.images[i] + ": no band fitted (" + results[i].message + "); not writing " + a.output);
+      if (!std::isfinite(rotations[i]))
+        throw InputError(a.images[i] + ": no rotation number in the file name; give --rotations");
+    }
+    StoreWriter w(a.output);
+    FileMeta meta;
+    meta.kind = FileKind::kExperiment;
+    meta.source_name = a.calib;
+    if (!a.calib.empty()) {
+      std::ifstream in(a.calib);
+      meta.source.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    meta.extra["diameter_m"] = fmt::format("{}", a.diameter);
+    w.WriteMeta(meta);
+    w.WriteTable(imaging::MakeBandTable(rotations, results));
+    w.Commit();
+    if (!flags.json) std::printf("wrote %s (table band, %zu rows)\n", a.output.c_str(), results.size());
+  }
+  if (flags.json) {
+    nlohmann::json j;
+    j["images"] = imgs;
+    j["axis"] = a.axis;
+    j["diameter_m"] = a.diameter;
+    if (!a.output.empty()) j["output"] = a.output;
+    PrintJson(j);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action AttachBand(CLI::App& cmd, const GlobalFlags& flags) {
+  auto a = std::make_shared<BandArgs>();
+  cmd.add_option("images", a->images, "Top-view photos of the free surface (PNG/JPEG/...)")->required();
+  cmd.add_option("--axis", a->axis, "Image direction of the rotation axis: x or y")->capture_default_str();
+  cmd.add_option("--calib", a->calib, "Camera calibration (JSON from `tumbler calibrate`): undistort first");
+  cmd.add_option("--roi", a->roi, "Free-surface region x,y,w,h (px); default: found inside the rim");
+  cmd.add_option("--diameter", a->diameter, "Tumbler (rim) diameter for the metre scale (m)")->capture_default_str();
+  cmd.add_option("--rotations", a->rotations, "Rotations of each image (1), instead of from the file names")->delimiter(',');
+  cmd.add_option("--peaks", a->peaks, "Gaussian peaks in the profile fit (count)")->capture_default_str();
+  cmd.add_option("--baseline", a->baseline, "Profile baseline: none, constant, linear or exponential")->capture_default_str();
+  cmd.add_option("--streamwise-fraction", a->streamwise_fraction,
+                 "Central fraction of the surface's streamwise extent averaged (1)")->capture_default_str();
+  cmd.add_option("--bin", a->bin, "Image columns per profile point (px)")->capture_default_str();
+  cmd.add_option("-o,--output", a->output, "Write centre vs rotations as observations (HDF5, table band)");
+  return [a, &flags] { return RunBand(*a, flags); };
+}
+
+}  // namespace tumbler::app
