@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
   for (double snr : {INFINITY, 50.0, 20.0, 10.0, 6.0, 4.0})
     for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));
   for (double snr : {INFINITY, 10.0})
-    for (LocalizeMethod m : methods) rows.push_back(Accuracy("disk bead r=7px in packing", m, snr, false, frames / 2, 23));
+    for (LocalizeMethod m : methods) rows.push_back(Accuracy("disk bead r=7px in packing", m, snr, false, frames / 4, 23));
 
   // Throughput videos.
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_bench";

@@ -47,6 +47,7 @@ std::string ReadStringAttribute(hid_t obj, const char* name) {
     char* s = nullptr;
     const hid_t mem = H5Tcopy(H5T_C_S1);
     H5Tset_size(mem, H5T_VARIABLE);
+    H5Tset_cset(mem, H5Tget_cset(type));
     if (H5Aread(a, mem, &s) >= 0 && s) out = s;
     H5free_memory(s);
     H5Tclose(mem);
