@@ -23,7 +23,8 @@
 # Knobs: W (work dir, default /tmp/tumbler-dem-vs-peers), REPS=3, SIZES="4 8", THREADS="1 2",
 #        NSTEPS=10000, TUMBLER (binary; default build/release/app/tumbler, else build/*/app/tumbler),
 #        PEERS (the peers folder), SKIP_PEERS=1 (reuse $W/peers), NICE=0 (niceness of every run),
-#        NPREP=100000, DTPREP=1e-5 (the untimed LIGGGHTS fill + spin-up, 1 rank).
+#        NPREP=100000, DTPREP=1e-5 (the untimed LIGGGHTS fill + spin-up, 1 rank),
+#        PEER_RANKS (default THREADS), PEER_ENGINES="liggghts lammps" (which peer runs to (re)do).
 # Nothing of the peers is copied into the repository: their decks are run where they are.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -71,7 +72,8 @@ if [ "${SKIP_PEERS:-0}" != 1 ]; then
           -var dumpfile "$W/peers/prep_D$S.dump" -log "$W/peers/prep_D$S.log" > "$W/peers/prep_D$S.out" 2>&1 )
     fi
   done
-  ( cd "$PEERS" && W="$W/peers" REPS="$REPS" NSTEPS="$NSTEPS" SIZES="$SIZES" RANKS="$THREADS" SKIP_INSTALL=1 SKIP_PREP=1 \
+  ( cd "$PEERS" && W="$W/peers" REPS="$REPS" NSTEPS="$NSTEPS" SIZES="$SIZES" RANKS="${PEER_RANKS:-$THREADS}" \
+      ENGINES="${PEER_ENGINES:-liggghts lammps}" SKIP_INSTALL=1 SKIP_PREP=1 \
       nice -n "$NICE" bash run_baseline.sh ) > "$W/peers.out" 2>&1 || { echo "peers failed: $W/peers.out" >&2; tail -20 "$W/peers.out" >&2; }
 fi
 # LIGGGHTS end state of the timed window (for the surface angle): the bench deck + a final dump.

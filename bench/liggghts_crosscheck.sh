@@ -156,12 +156,12 @@ both = ~np.isnan(a["vx"]) & ~np.isnan(b["vx"])
 rms = float(np.sqrt(np.mean((a["vx"][both] - b["vx"][both]) ** 2)))
 vref = max(abs(a["vsurf"]), abs(b["vsurf"]))
 rows = [
-    ("dynamic angle of repose (deg)", a["angle"], b["angle"], abs(a["angle"] - b["angle"]) <= 3.0, "|diff| <= 3 deg"),
+    ("dynamic angle of repose (deg)", a["angle"], b["angle"], abs(a["angle"] - b["angle"]) <= 3.0, "abs. diff <= 3 deg"),
     ("surface speed at the equator, vx (m/s)", a["vsurf"], b["vsurf"],
      abs(a["vsurf"] - b["vsurf"]) <= 0.25 * vref, "within 25 %"),
     ("equator profile RMS difference / surface speed", rms / vref, 0.0, rms <= 0.2 * vref, "<= 0.2"),
     ("tau/T at the equator (geometry: %.3f)" % tau_pred, a["tau"], b["tau"], abs(a["tau"] - b["tau"]) <= 0.05,
-     "|diff| <= 0.05"),
+     "abs. diff <= 0.05"),
     ("mean kinetic energy (J, translational)", a["ke"], b["ke"], True, "(reported)"),
 ]
 print("Scene: sphere D = 4 cm, f = 0.30, d = 2 mm, 30 rpm, dt = 1e-5 s; %d beads (tumbler) / %d (LIGGGHTS);"
