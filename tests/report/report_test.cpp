@@ -94,7 +94,9 @@ TEST(Report, ReadsGoogleBenchmarkJsonAndPlainRows) {
 class WriteReportTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = Dir("write");
+    // One folder per test: ctest runs the tests of a suite in parallel processes.
+    dir_ = Dir(std::string("write_") +
+               ::testing::UnitTest::GetInstance()->current_test_info()->name());
     WritePaperLikePair(dir_ / "EXP.h5", dir_ / "SIM.h5");
     comparison_ = report::Compare(dir_ / "EXP.h5", dir_ / "SIM.h5");
   }
