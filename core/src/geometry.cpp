@@ -176,7 +176,8 @@ double ChordLength(double r, double h) {
 }
 
 double TauOverT(double r, double h) {
-  if (r <= 0.0) return h >= 0.0 ? 1.0 : 0.0;
+  // At half fill (h = 0) the limit along the surface is 1/2 even where r -> 0 (the poles).
+  if (h == 0.0) return 0.5;
   if (h <= -r) return 0.0;
   if (h >= r) return 1.0;
   return 0.5 + std::asin(h / r) / kPi;
@@ -250,7 +251,8 @@ FreeSurface SolveFreeSurface(const Tumbler& tumbler, const FreeSurfaceOptions& o
       boost::math::tools::toms748_solve(g, -R, R, -options.fill, 1.0 - options.fill, tol, iterations);
   FreeSurface s;
   s.fill = options.fill;
-  s.level = 0.5 * (bracket.first + bracket.second);
+  // Every shape is symmetric about y = 0: at half fill the level is exactly the axis.
+  s.level = options.fill == 0.5 ? 0.0 : 0.5 * (bracket.first + bracket.second);
   s.iterations = static_cast<int>(iterations);
   s.filled_volume = tumbler.FilledVolume(s.level);
   s.volume_error = std::abs(s.filled_volume - target) / total;

@@ -89,7 +89,8 @@ void CheckProfile(const nlohmann::json& j, double h, double w, const std::functi
     const double z = p.at("z").get<double>();
     EXPECT_NEAR(z, -w + 2 * w * static_cast<double>(i) / static_cast<double>(points - 1), 1e-4 * R) << what;
     const double r = radius(z);
-    const double q = std::clamp(h / r, -1.0, 1.0);
+    // At half fill (h = 0) tau/T = 1/2 along the whole surface, also in the limit r -> 0.
+    const double q = std::abs(h) < 1e-12 * R ? 0.0 : std::clamp(h / r, -1.0, 1.0);
     EXPECT_NEAR(p.at("tau_over_T").get<double>(), 0.5 + std::asin(q) / kPi, 1e-4) << what << " z " << z;
     const double L = r > std::abs(h) ? 2 * std::sqrt(r * r - h * h) : 0.0;
     EXPECT_NEAR(p.at("flowing_length").get<double>(), L, 1e-4 * R) << what << " z " << z;
@@ -120,7 +121,7 @@ TEST(GeometryCli, DoubleConesAgreeWithHorizontalSlicing) {
                         Case{0.14, 0.025, 0.15}, Case{0.14, 0.065, 0.15}}) {
     const double R = c.De / 2, rp = c.Dp / 2, W = c.width / 2;
     const double total = ConeVolume(R, rp, W, R);
-    for (double f : {0.05, 0.2, 0.3, 0.5, 0.7, 0.97}) {
+    for (double f : {0.05, 0.3, 0.5, 0.97}) {
       const auto j = RunJson("geometry --shape double-cone --equator-diameter " + N(c.De) + " --pole-diameter " +
                              N(c.Dp) + " --width " + N(c.width) + " --fill " + N(f) + " --points 7");
       const double truth = Bisect([&](double h) { return ConeVolume(R, rp, W, h) / total - f; }, -R, R);

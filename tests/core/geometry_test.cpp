@@ -176,8 +176,8 @@ TEST(Geometry, TauOverTIsOneHalfEverywhereAtHalfFill) {
     o.fill = 0.5;
     o.points = 41;
     const FreeSurface s = SolveFreeSurface(t, o);
+    EXPECT_EQ(s.level, 0.0);
     for (const FreeSurfacePoint& p : s.profile) {
-      if (p.radius <= 0) continue;  // the sphere's poles
       EXPECT_NEAR(p.tau_over_T, 0.5, 1e-9) << ToString(t.shape()) << " z " << p.z;
     }
   }

@@ -77,7 +77,8 @@ double ChordLength(double r, double h);
 // For f < 50 % (h < 0) tau/T < 1/2 and falls toward 0 at the surface edge (r(z) -> |h|); for
 // f > 50 % (h > 0) it is > 1/2 and rises toward 1. NOTE: the paper's Sec. II sentence "tau/T
 // decreases (increases) with z/R for f > 50% (f < 50%)" has the two cases swapped.
-// Returns 0 for h <= -r, 1 for h >= r.
+// Returns 0 for h <= -r, 1 for h >= r (h != 0), and 1/2 for h = 0 (also at r = 0, the limit
+// along a half-fill surface).
 double TauOverT(double r, double h);
 
 struct FreeSurfaceOptions {
