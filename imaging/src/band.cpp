@@ -325,6 +325,15 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
     }
     thr = std::max(0.5 * MedianOf(cand), 4 * sigma_dark);
   }
+  // Light-bead level: median q of the pixels above the threshold.
+  double light_ratio_m1 = 0;
+  {
+    std::vector<double> above;
+    for (double v : qs)
+      if (v > thr) above.push_back(v);
+    light_ratio_m1 = above.empty() ? std::expm1(2 * thr) : std::expm1(MedianOf(above));
+    if (!(light_ratio_m1 > 0)) light_ratio_m1 = 1.0;
+  }
   res.light_threshold = thr;
 
   // Streamwise averaging. a = axial coordinate (column for axis x), s = streamwise.
@@ -337,12 +346,15 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
     smax[a] = std::max(smax[a], s);
   }
   std::vector<double> cnt(na, 0), lit(na, 0);
-  long long total = 0, total_lit = 0;
+  double total = 0, total_lit = 0;
   for (const cv::Point& p : pts) {
     const int a = ax ? p.x : p.y, s = ax ? p.y : p.x;
     const double mid = 0.5 * (smin[a] + smax[a]), half = 0.5 * (smax[a] - smin[a] + 1) * options.streamwise_fraction;
     if (std::abs(s - mid) > half) continue;
-    const bool l = q.at<float>(p) > thr;
+    // Linear light map: (L/B - 1) / (L_light/B - 1), so that bead-scale smoothing mixes light and
+    // dark linearly (a thresholded map would shrink isolated light beads and narrow the band).
+    const double qq = q.at<float>(p);
+    const double l = options.binary_map ? double(qq > thr) : std::clamp((std::expm1(qq)) / light_ratio_m1, -0.5, 1.5);
     cnt[a] += 1;
     lit[a] += l;
     total += 1;

@@ -14,9 +14,11 @@
 //     bead scale (`smoothing_px`); glare = pixels
 //     with a channel >= saturation_level, dilated by the glare blob's radius, excluded;
 //     q = log(1 + L) - B(u, v) where B is a low-order 2-D polynomial (illumination) fitted
-//     robustly (iterative clipping, light beads are positive outliers) over the region; a pixel
-//     is light when q exceeds a threshold (automatic: half the light beads' median q, at least
-//     4 robust sigmas of the dark level).
+//     robustly (iterative clipping, light beads are positive outliers) over the region; light
+//     pixels are those above a threshold (automatic: half the light beads' median q, at least
+//     4 robust sigmas of the dark level); the light map is linear in the lightness,
+//     (L/B - 1) / (L_light/B - 1) with L_light/B the light pixels' median, clamped to
+//     [-0.5, 1.5] (or, with `binary_map`, 1 above the threshold and 0 below).
 //  4. Streamwise averaging: per image column (axis = x; rows for axis = y) the light fraction
 //     over the central `streamwise_fraction` of the region's streamwise extent, in bins of
 //     `bin_px` columns; weights = pixel counts.
@@ -41,6 +43,7 @@ struct BandOptions {
   int saturation_level = 250;        // 8-bit level from which a pixel counts as glare
   int background_order = 2;          // polynomial order of the illumination model, 0..3
   double light_threshold = 0.0;      // threshold on q (log lightness ratio); 0 = automatic
+  bool binary_map = false;           // thresholded light map instead of the linear one
   double smoothing_px = 0.0;          // Gaussian sigma on the lightness before classification, px
                                      // (0 = automatic: 0.006 x the rim radius, about a bead radius)
   double margin_fraction = 0.015;    // region eroded by this x the rim radius (px) at its edge

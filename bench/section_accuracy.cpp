@@ -1,0 +1,171 @@
+// Cross-section segmentation accuracy (IoU per class) and band-edge error vs image scale and
+// method, with time per image including a 12-megapixel photo, on synthetic sections with a
+// known label mask (tests/imaging/synthetic_images.h).
+//   section_accuracy [--samples DIR]
+// --samples DIR writes the small sample sections of data_samples/sections (and their truth).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "../tests/imaging/synthetic_images.h"
+#include "tumbler/imaging/section.h"
+
+using namespace tumbler;
+
+namespace {
+
+calibration::Raster ToRaster(const cv::Mat& m) {
+  calibration::Raster r;
+  r.width = m.cols;
+  r.height = m.rows;
+  r.channels = m.channels();
+  r.data.assign(m.datastart, m.dataend);
+  return r;
+}
+
+double IoU(const calibration::Raster& got, const cv::Mat& truth, int cls) {
+  long long inter = 0, uni = 0;
+  for (int y = 0; y < truth.rows; ++y) {
+    const std::uint8_t* g = got.row(y);
+    const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
+    for (int x = 0; x < truth.cols; ++x) {
+      const bool a = g[x] == cls, b = t[x] == cls;
+      inter += a && b;
+      uni += a || b;
+    }
+  }
+  return uni ? double(inter) / uni : 1.0;
+}
+
+double EdgeError(const imaging::SectionResult& r, const testing::SectionScene& s, int* rows) {
+  double sum = 0;
+  int n = 0;
+  for (const auto& b : r.band) {
+    if (b.y < s.surface_y + 4 * s.bead_r) continue;
+    if (!b.left_at_wall) { sum += std::abs(b.left - s.Left(b.y)); ++n; }
+    if (!b.right_at_wall) { sum += std::abs(b.right - s.Right(b.y)); ++n; }
+  }
+  *rows = n;
+  return n ? sum / n : NAN;
+}
+
+testing::SectionScene Scaled(double k) {
+  testing::SectionScene s;
+  s.width = static_cast<int>(800 * k);
+  s.height = static_cast<int>(640 * k);
+  s.cx = 400 * k;
+  s.cy = 320 * k;
+  s.r = 290 * k;
+  s.surface_y = 420 * k;
+  s.bead_r = 9 * k;
+  s.band_left *= k;
+  s.band_right *= k;
+  s.drift *= k;
+  return s;
+}
+
+void WriteSamples(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  std::ofstream truth(dir / "truth.csv");
+  truth << "# file, cx, cy, r (gelatin circle; the shell adds 3 px), surface_y, bead_r, band_left_px, "
+           "band_right_px (from cx at the surface), drift_px (edges shift by drift*cos(pi*depth/depth_max))\n";
+  for (int i = 0; i < 2; ++i) {
+    testing::SectionScene s = Scaled(0.75);
+    s.seed = 40 + i;
+    s.gradient = i ? 0.2 : 0.0;
+    const testing::SectionImage img = testing::RenderSection(s);
+    const std::string name = i ? "section_uneven.jpg" : "section_clean.jpg";
+    cv::imwrite((dir / name).string(), img.image, {cv::IMWRITE_JPEG_QUALITY, 92});
+    cv::imwrite((dir / (name.substr(0, name.size() - 4) + "_truth_labels.png")).string(), img.labels,
+                {cv::IMWRITE_PNG_COMPRESSION, 9});
+    truth << name << ", " << s.cx << ", " << s.cy << ", " << s.r << ", " << s.surface_y << ", " << s.bead_r << ", "
+          << s.band_left << ", " << s.band_right << ", " << s.drift << "\n";
+  }
+}
+
+struct Method {
+  std::string name;
+  imaging::SectionMethod method;
+  int work_side;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) {
+      WriteSamples(argv[++i]);
+      return 0;
+    }
+  const std::vector<Method> methods = {{"two-stage", imaging::SectionMethod::kTwoStage, 0},
+                                       {"kmeans3", imaging::SectionMethod::kKmeans3, 0},
+                                       {"two-stage @1000px", imaging::SectionMethod::kTwoStage, 1000}};
+  std::printf("section_accuracy: synthetic gelatin sections (circle r = 290 px x scale, bead r = 9 px x scale;\n"
+              "12 MP: 4000x3000, r = 1400 px, bead r = 10 px as 1-mm beads in a 14-cm tumbler).\n"
+              "Band-edge error: mean |measured - true| over rows >= 4 bead radii below the surface, px and bead d.\n\n");
+  std::printf("| image            | light  | method            | IoU light | IoU dark | IoU gel | edge err px | edge err (d) | ms/image |\n");
+  std::printf("|------------------|--------|-------------------|-----------|----------|---------|-------------|--------------|----------|\n");
+  struct Case {
+    std::string name;
+    testing::SectionScene scene;
+  };
+  std::vector<Case> cases;
+  for (double k : {0.5, 1.0, 2.0}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%dx%d", static_cast<int>(800 * k), static_cast<int>(640 * k));
+    cases.push_back({name, Scaled(k)});
+  }
+  {
+    testing::SectionScene s;
+    s.width = 4000;
+    s.height = 3000;
+    s.cx = 2000;
+    s.cy = 1500;
+    s.r = 1400;
+    s.surface_y = 1500 + 0.35 * 1400;
+    s.bead_r = 10;
+    s.band_left = -0.6 * 1400;
+    s.band_right = -0.25 * 1400;
+    s.drift = 0.06 * 1400;
+    cases.push_back({"4000x3000 (12MP)", s});
+  }
+  for (const Case& c : cases)
+    for (double gradient : {0.0, 0.25}) {
+      testing::SectionScene s = c.scene;
+      s.gradient = gradient;
+      const testing::SectionImage img = testing::RenderSection(s);
+      const calibration::Raster raster = ToRaster(img.image);
+      for (const Method& m : methods) {
+        if (m.work_side > 0 && std::max(s.width, s.height) <= m.work_side) continue;
+        imaging::SectionOptions o;
+        o.method = m.method;
+        o.max_work_side_px = m.work_side;
+        const auto t0 = std::chrono::steady_clock::now();
+        imaging::SectionResult r;
+        bool ok = true;
+        try {
+          r = imaging::SegmentSection(raster, o, c.name);
+        } catch (const std::exception& e) {
+          ok = false;
+          std::printf("| %-16s | %-6s | %-17s | failed: %s\n", c.name.c_str(), gradient > 0 ? "uneven" : "even",
+                      m.name.c_str(), e.what());
+        }
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (!ok) continue;
+        int rows = 0;
+        const double ee = EdgeError(r, s, &rows);
+        std::printf("| %-16s | %-6s | %-17s | %9.3f | %8.3f | %7.3f | %11.2f | %12.3f | %8.1f |\n", c.name.c_str(),
+                    gradient > 0 ? "uneven" : "even", m.name.c_str(), IoU(r.labels, img.labels, 3),
+                    IoU(r.labels, img.labels, 2), IoU(r.labels, img.labels, 1), ee, ee / (2 * s.bead_r), ms);
+        std::fflush(stdout);
+      }
+    }
+  return 0;
+}
