@@ -20,11 +20,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // 180 beads in a 2 cm sphere with friction (contact histories), a band, a short rotation.
-std::string TinyScene(const char* wall) {
+std::string TinyScene(const char* wall, const char* friction = "0.7") {
   return std::string(R"(seed = 3
 [material]
 density = 1308.0
-friction = 0.7
+friction = )") + friction + R"(
 restitution = 0.87
 collision_time = 1e-4
 [tumbler]
@@ -32,7 +32,7 @@ shape = "sphere"
 diameter = 0.02
 rpm = 30.0
 fill = 0.3
-wall = ")") + wall + R"("
+wall = ")" + wall + R"("
 [particles]
 diameter = 0.002
 band = [-0.003, 0.001]
@@ -65,9 +65,9 @@ void ExpectSameFrames(const fs::path& a, const fs::path& b) {
   }
 }
 
-void RunResumeCase(const char* wall) {
-  const Scene scene = ParseScene(TinyScene(wall), "tiny.toml");
-  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / (std::string("resume_") + wall);
+void RunResumeCase(const char* wall, const char* friction = "0.7") {
+  const Scene scene = ParseScene(TinyScene(wall, friction), "tiny.toml");
+  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / (std::string("resume_") + wall + friction);
   fs::remove_all(dir);
   fs::create_directories(dir);
 
@@ -114,6 +114,8 @@ void RunResumeCase(const char* wall) {
 
 TEST(Resume, SmoothWallBitwise) { RunResumeCase("smooth"); }
 TEST(Resume, RoughWallBitwise) { RunResumeCase("rough"); }
+// mu = 0: no contact history, the checkpoint's zeta arrays are empty.
+TEST(Resume, FrictionlessBitwise) { RunResumeCase("smooth", "0.0"); }
 
 TEST(Resume, CheckpointOfAnotherSceneIsRefused) {
   const Scene scene = ParseScene(TinyScene("smooth"), "tiny.toml");
