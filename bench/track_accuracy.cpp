@@ -10,8 +10,10 @@
 //  - shaded disk beads (r = 7 px) in a moving bead packing, clean and noisy;
 //  - throughput on a 640x480 30 fps video (MJPG .avi and FFV1 .mkv), one core (affinity
 //    pinned): decode-only frame rate vs decode + tracking (TrackVideo), best of 3.
+// All times are process CPU time (the machine may be shared), per 640x480 frame.
 // Usage: track_accuracy [--quick]
 #include <sched.h>
+#include <time.h>
 
 #include <chrono>
 #include <cmath>
@@ -33,11 +35,16 @@ using namespace tumbler::imaging;
 using tumbler::testing::RenderWallFrame;
 using tumbler::testing::SyntheticTracer;
 using tumbler::testing::SyntheticWallOptions;
-using Clock = std::chrono::steady_clock;
 
 const std::array<double, 3> kRgb{210, 50, 40};
 
-double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+// CPU time of the whole process (all threads; the process is pinned to one core), s. Used for
+// every timing so the table does not depend on what else the shared machine runs.
+double CpuNow() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
 
 // CRB per axis (px) of x0 for a pixel-integrated Gaussian spot of peak 1, width s, in white
 // noise sigma (same units), parameters (x0, y0, A, s, b).
@@ -136,9 +143,9 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
     t.x = 100 + std::floor(u(rng) * 440) + (f % 10 + u(rng)) / 10.0;
     t.y = 80 + std::floor(u(rng) * 320) + u(rng);
     const cv::Mat img = RenderWallFrame(so, f, {t}, &rng);
-    const auto a = Clock::now();
+    const double a = CpuNow();
     const auto dets = tracker.Detect(f, {img.cols, img.rows, img.step[0], img.data});
-    time += Seconds(a, Clock::now());
+    time += CpuNow() - a;
     bool ok = false;
     for (const Detection& d : dets) {
       const double ex = d.x - t.x, ey = d.y - t.y;
@@ -180,31 +187,31 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
 }
 
 // Throughput: decode-only vs decode + track, best of `reps`.
-void Throughput(const std::string& file, const std::string& label, int reps, std::vector<Row>* rows) {
+void Throughput(const std::string& file, const std::string& label, LocalizeMethod m, int reps, std::vector<Row>* rows) {
   double best_decode = 1e30, best_track = 1e30;
   std::int64_t n = 0;
   for (int rep = 0; rep < reps; ++rep) {
     {
       VideoSource src(file);
       VideoFrame f;
-      const auto a = Clock::now();
+      const double a = CpuNow();
       std::int64_t k = 0;
       std::uint64_t sink = 0;
       while (src.Next(&f)) {
         sink += f.image.data[0];
         ++k;
       }
-      best_decode = std::min(best_decode, Seconds(a, Clock::now()));
+      best_decode = std::min(best_decode, CpuNow() - a);
       n = k;
       if (sink == 1234567) std::printf(" ");
     }
     {
       VideoSource src(file);
       TrackRunOptions o;
-      o.tracker = Options(LocalizeMethod::kGaussian, 3.0);
-      const auto a = Clock::now();
+      o.tracker = Options(m, 3.0);
+      const double a = CpuNow();
       const TrackResult r = TrackVideo(src, o);
-      best_track = std::min(best_track, Seconds(a, Clock::now()));
+      best_track = std::min(best_track, CpuNow() - a);
       if (rep == 0 && r.sightings.empty()) std::fprintf(stderr, "warning: no sighting in %s\n", file.c_str());
     }
   }
@@ -214,7 +221,7 @@ void Throughput(const std::string& file, const std::string& label, int reps, std
   d.ms = 1e3 * best_decode / n;
   d.fps = n / best_decode;
   Row t = d;
-  t.method = "decode + track (gaussian)";
+  t.method = std::string("decode + track (") + ToString(m) + ")";
   t.ms = 1e3 * best_track / n;
   t.fps = n / best_track;
   Row ratio;
@@ -237,12 +244,12 @@ int main(int argc, char** argv) {
   sched_setaffinity(0, sizeof set, &set);
   cv::setNumThreads(1);
 
-  const int frames = quick ? 60 : 400;
+  const int frames = quick ? 60 : 160;
   std::vector<Row> rows;
   const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
-  for (double snr : {INFINITY, 50.0, 20.0, 10.0, 6.0, 4.0})
+  for (double snr : {double(INFINITY), 50.0, 20.0, 10.0, 6.0, 4.0})
     for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));
-  for (double snr : {INFINITY, 10.0})
+  for (double snr : {double(INFINITY), 10.0})
     for (LocalizeMethod m : methods) rows.push_back(Accuracy("disk bead r=7px in packing", m, snr, false, frames / 4, 23));
 
   // Throughput videos.
@@ -255,7 +262,7 @@ int main(int argc, char** argv) {
   so.supersample = 2;
   so.velocity = 3.0;
   so.noise_sigma = 3;
-  const int nf = quick ? 60 : 300;
+  const int nf = quick ? 60 : 150;
   std::vector<cv::Mat> video;
   std::mt19937 rng(5);
   for (int f = 0; f < nf; ++f) {
@@ -270,8 +277,9 @@ int main(int argc, char** argv) {
   tumbler::testing::WriteVideo(mjpg, "MJPG", 30.0, video);
   tumbler::testing::WriteVideo(ffv1, "FFV1", 30.0, video);
   video.clear();
-  Throughput(mjpg, "MJPG", 3, &rows);
-  Throughput(ffv1, "FFV1", 3, &rows);
+  Throughput(mjpg, "MJPG", LocalizeMethod::kGaussian, 3, &rows);
+  Throughput(mjpg, "MJPG", LocalizeMethod::kRadialSymmetry, 3, &rows);
+  Throughput(ffv1, "FFV1", LocalizeMethod::kGaussian, 3, &rows);
   Print(rows);
   return 0;
 }
