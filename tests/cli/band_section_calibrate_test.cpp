@@ -86,7 +86,7 @@ TEST(CliBand, SampleTopViewsVsTruthAndObservations) {
 
 TEST(CliBand, PhotoWithoutTumblerIsAClearError) {
   if (!fs::exists(kOpenCv / "baboon.jpg")) GTEST_SKIP();
-  const auto r = RunCli("band '" + (kOpenCv / "baboon.jpg").string() + "' --json");
+  const auto r = RunCli("band '" + (kOpenCv / "baboon.jpg").string() + "' --json -q");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("no tumbler outline found"), std::string::npos) << r.err;
   EXPECT_EQ(tumbler::testing::LineCount(r.err), 1);
