@@ -164,9 +164,10 @@ TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
   EXPECT_GT(vx, 0.3 * omega * (R - kd / 2));
   EXPECT_LT(vx, 1.1 * omega * (R - kd / 2));
 
-  // Same file through `tumbler info` (another reader of the store) when it exists.
+  // Same file through `tumbler info` (another reader of the store).
   const auto info = RunCli("info '" + (dir / "run.h5").string() + "' --json");
-  if (info.exit_code == 0) EXPECT_NE(info.out.find("LIGGGHTS"), std::string::npos);
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NE(info.out.find("LIGGGHTS"), std::string::npos);
 }
 
 TEST(LiggghtsCli, ExportRefusesExplicitScenesAndImportNamesTheFile) {
