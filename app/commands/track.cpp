@@ -135,6 +135,12 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     meta.extra["tracer_color"] =
         r.tracer_found ? fmt::format("{:.1f},{:.1f},{:.1f}", r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]) : "";
     meta.extra["tracer_color_source"] = !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given");
+    if (run.passes) {  // the tumbler this experiment filmed, for `tumbler compare` (keys it reads)
+      meta.extra["tumbler.shape"] = "sphere";
+      meta.extra["tumbler.diameter"] = fmt::format("{}", run.passes->diameter);
+      meta.extra["tumbler.fill"] = fmt::format("{}", run.passes->fill);
+      meta.extra["tumbler.rpm"] = fmt::format("{}", run.passes->rpm);
+    }
     w.WriteMeta(meta);
     ObservationTable det = imaging::DetectionsTable(r.detections);
     det.attributes["fps"] = fmt::format("{}", r.fps);
