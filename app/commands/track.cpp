@@ -14,6 +14,7 @@
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/store.h"
+#include "tumbler/core/tumbler_keys.h"
 #include "tumbler/imaging/tracker.h"
 
 namespace tumbler::app {
@@ -136,10 +137,12 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
         r.tracer_found ? fmt::format("{:.1f},{:.1f},{:.1f}", r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]) : "";
     meta.extra["tracer_color_source"] = !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given");
     if (run.passes) {  // the tumbler this experiment filmed, for `tumbler compare` (keys it reads)
-      meta.extra["tumbler.shape"] = "sphere";
-      meta.extra["tumbler.diameter"] = fmt::format("{}", run.passes->diameter);
-      meta.extra["tumbler.fill"] = fmt::format("{}", run.passes->fill);
-      meta.extra["tumbler.rpm"] = fmt::format("{}", run.passes->rpm);
+      TumblerKeys keys;
+      keys.tumbler.shape = TumblerShape::kSphere;
+      keys.tumbler.diameter = run.passes->diameter;
+      keys.fill = run.passes->fill;
+      keys.rpm = run.passes->rpm;
+      WriteTumblerKeys(keys, &meta);
     }
     w.WriteMeta(meta);
     ObservationTable det = imaging::DetectionsTable(r.detections);

@@ -1,79 +1,38 @@
-// What a file's /meta says about its tumbler: extra keys first, else the scene TOML.
+// What a file's /meta says about its tumbler: its tumbler keys (core/tumbler_keys.h).
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
 #include <string>
 
 #include <fmt/format.h>
-#include <toml++/toml.h>
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/geometry.h"
+#include "tumbler/core/tumbler_keys.h"
 #include "tumbler/report/compare.h"
 
 namespace tumbler::report {
 namespace {
 
-bool ParseNumber(const std::string& text, double* out) {
-  if (text.empty()) return false;
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  while (end != nullptr && (*end == ' ' || *end == '\t')) ++end;
-  if (end == nullptr || *end != '\0' || !std::isfinite(v)) return false;
-  *out = v;
-  return true;
-}
-
-double Extra(const FileMeta& meta, const char* key) {
-  auto it = meta.extra.find(key);
-  double v = 0.0;
-  if (it != meta.extra.end() && ParseNumber(it->second, &v)) return v;
-  return 0.0;
-}
-
-// Fills shape/sizes/fill/d/rpm from the extra keys; true if a shape was given there.
-bool FromExtra(const FileMeta& meta, TumblerInfo* info) {
-  auto it = meta.extra.find("tumbler.shape");
-  if (it == meta.extra.end()) return false;
-  if (!ParseTumblerShape(it->second, &info->tumbler.shape)) return false;
-  info->tumbler.diameter = Extra(meta, "tumbler.diameter");
-  info->tumbler.equator_diameter = Extra(meta, "tumbler.equator_diameter");
-  info->tumbler.pole_diameter = Extra(meta, "tumbler.pole_diameter");
-  info->tumbler.width = Extra(meta, "tumbler.width");
-  info->fill = Extra(meta, "tumbler.fill");
-  info->rpm = Extra(meta, "tumbler.rpm");
-  info->particle_diameter = Extra(meta, "particles.diameter");
-  info->band_z1 = Extra(meta, "particles.band_z1");
-  info->band_z2 = Extra(meta, "particles.band_z2");
-  info->from = "/meta extra keys";
-  return true;
-}
-
-bool FromToml(const FileMeta& meta, TumblerInfo* info) {
-  if (meta.source.find("[tumbler]") == std::string::npos) return false;
-  toml::table doc;
+// Fills shape/sizes/fill/d/rpm/band from the /meta tumbler keys (core/tumbler_keys.h);
+// false when there are none or they are malformed (the tumbler is then unknown, and the
+// report says so).
+bool FromKeys(const FileMeta& meta, TumblerInfo* info) {
+  std::optional<TumblerKeys> keys;
   try {
-    doc = toml::parse(meta.source, meta.source_name.empty() ? "scene" : meta.source_name);
-  } catch (const toml::parse_error&) {
+    keys = ReadTumblerKeys(meta);
+  } catch (const InputError& e) {
+    info->from = e.what();
     return false;
   }
-  const toml::table* t = doc["tumbler"].as_table();
-  if (t == nullptr) return false;
-  const std::string shape = (*t)["shape"].value_or(std::string("sphere"));
-  if (!ParseTumblerShape(shape, &info->tumbler.shape)) return false;
-  info->tumbler.diameter = (*t)["diameter"].value_or(0.0);
-  info->tumbler.equator_diameter = (*t)["equator_diameter"].value_or(0.0);
-  info->tumbler.pole_diameter = (*t)["pole_diameter"].value_or(0.0);
-  info->tumbler.width = (*t)["width"].value_or(0.0);
-  info->fill = (*t)["fill"].value_or(0.0);
-  info->rpm = (*t)["rpm"].value_or(0.0);
-  info->particle_diameter = doc["particles"]["diameter"].value_or(0.0);
-  if (const toml::array* band = doc["particles"]["band"].as_array(); band && band->size() == 2) {
-    info->band_z1 = (*band)[0].value_or(0.0);
-    info->band_z2 = (*band)[1].value_or(0.0);
-  }
-  info->from = "/meta source [tumbler]" +
-               (meta.source_name.empty() ? std::string() : " (" + meta.source_name + ")");
+  if (!keys) return false;
+  info->tumbler = keys->tumbler;
+  info->fill = keys->fill;
+  info->rpm = keys->rpm;
+  info->particle_diameter = keys->particle_diameter;
+  info->band_z1 = keys->band_z1.value_or(0.0);
+  info->band_z2 = keys->band_z2.value_or(0.0);
+  info->from = "/meta tumbler keys";
   return true;
 }
 
@@ -83,7 +42,7 @@ std::string Cm(double m) { return fmt::format("{:.4g} cm", m * 100.0); }
 
 TumblerInfo TumblerFromMeta(const FileMeta& meta) {
   TumblerInfo info;
-  if (!FromExtra(meta, &info) && !FromToml(meta, &info)) return info;
+  if (!FromKeys(meta, &info)) return info;
   std::string why;
   if (!info.tumbler.IsValid(&why) || !(info.fill > 0.0 && info.fill < 1.0)) return info;
   try {

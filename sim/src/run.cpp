@@ -9,6 +9,7 @@
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/store.h"
+#include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/checkpoint.h"
 #include "tumbler/sim/fill.h"
 #include "tumbler/sim/step.h"
@@ -198,6 +199,14 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       m.extra["rotation_start_step"] = fmt::format("{}", book.rotation_start_step);
       m.extra["band_particles"] = fmt::format("{}", book.band_count);
       m.extra["tracer_id"] = fmt::format("{}", built.tracer_id);
+      TumblerKeys keys;
+      keys.tumbler = scene.tumbler->shape;
+      keys.fill = scene.tumbler->fill;
+      keys.rpm = scene.tumbler->rpm;
+      keys.particle_diameter = scene.bed.diameter;
+      keys.band_z1 = scene.bed.band_z1;
+      keys.band_z2 = scene.bed.band_z2;
+      WriteTumblerKeys(keys, &m);
     }
     std::vector<std::string> obs;
     if (scene.observe.passes) obs.push_back("passes");

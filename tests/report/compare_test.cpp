@@ -14,6 +14,7 @@
 
 #include "report/synthetic_stores.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/tumbler_keys.h"
 
 namespace tumbler::testing {
 namespace {
@@ -210,7 +211,7 @@ TEST(Compare, BandAndResidenceDifferencesWithCombinedUncertainty) {
   EXPECT_FALSE(c.residence->tau_agree);
 }
 
-TEST(Compare, TumblerFromMetaExtraKeysAndSceneToml) {
+TEST(Compare, TumblerFromMetaKeys) {
   FileMeta a = SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10);
   const report::TumblerInfo ta = report::TumblerFromMeta(a);
   ASSERT_TRUE(ta.known);
@@ -220,8 +221,17 @@ TEST(Compare, TumblerFromMetaExtraKeysAndSceneToml) {
 
   FileMeta b;
   b.kind = FileKind::kSimulation;
-  b.source = "[tumbler]\nshape = \"sphere\"\ndiameter = 0.1\nfill = 0.3\nrpm = 30\n"
-             "[particles]\ndiameter = 0.002\nband = [-0.010, -0.004]\n";
+  TumblerKeys keys;
+  keys.tumbler.shape = TumblerShape::kSphere;
+  keys.tumbler.diameter = 0.1;
+  keys.fill = 0.3;
+  keys.rpm = 30;
+  keys.particle_diameter = 0.002;
+  keys.band_z1 = -0.010;
+  keys.band_z2 = -0.004;
+  WriteTumblerKeys(keys, &b);
+  ASSERT_TRUE(ReadTumblerKeys(b));
+  EXPECT_EQ(ReadTumblerKeys(b)->band_z2, -0.004);  // 17 digits: exact round trip
   const report::TumblerInfo tb = report::TumblerFromMeta(b);
   ASSERT_TRUE(tb.known);
   // Closed form: a spherical cap of height R + h holds 30 % of the sphere; w = sqrt(R^2 - h^2).
@@ -243,9 +253,13 @@ TEST(Compare, TumblerFromMetaExtraKeysAndSceneToml) {
   EXPECT_THAT(why, HasSubstr("diameter 14 cm vs 10 cm"));
   EXPECT_TRUE(report::SameTumbler(ta, ta, 1e-3, &why));
 
-  FileMeta none;
-  none.source = "{\"camera_matrix\": []}";
+  FileMeta none;  // a scene text alone is not read: only the keys are
+  none.source = "[tumbler]\nshape = \"sphere\"\ndiameter = 0.1\nfill = 0.3\n";
   EXPECT_FALSE(report::TumblerFromMeta(none).known);
+  FileMeta bad = b;
+  bad.extra["tumbler.diameter"] = "ten";
+  EXPECT_FALSE(report::TumblerFromMeta(bad).known);
+  EXPECT_THAT(report::TumblerFromMeta(bad).from, HasSubstr("tumbler.diameter"));
 }
 
 TEST(Compare, MissingTablesColumnsAndGeometryAreNamed) {
