@@ -38,6 +38,7 @@ step "simulation: DEM runs of the sample scenes (two-sphere collision; 4 cm sphe
 
 step "compare: experiment vs simulation report"
 "$TUMBLER" compare "$OUT/tracks.h5" "$OUT/sphere_band.h5" -o "$OUT/report.html" \
+  --exp-file "$OUT/band.h5" --exp-file "$OUT/section_clean.h5" \
   --exp-section "$S/sections/section_clean.jpg" --json > "$OUT/compare.json"
 
 step "done; results in $OUT"

@@ -1,5 +1,6 @@
-// `tumbler compare EXP.h5 SIM.h5 -o REPORT.html [--bench FILE.json]`: experiment vs simulation,
+// `tumbler compare EXP.h5 SIM.h5 -o REPORT.html [--exp-file F.h5]... [--sim-file F.h5]... [--bench FILE.json]`: experiment vs simulation,
 // side by side, in a self-contained HTML report with its figures beside it.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@ struct CompareArgs {
   std::string python = "/usr/bin/python3";
   bool no_figures = false;
   std::vector<std::string> exp_sections, sim_sections;
+  std::vector<std::string> exp_files, sim_files;  // more files of each side
   report::CompareOptions options;
 };
 
@@ -36,8 +38,12 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
   ro.draw_figures = !a.no_figures;
   if (!ro.IsValid(&why)) throw InputError("compare: " + why);
 
-  PrintProgress(flags, "compare: reading " + a.experiment + " and " + a.simulation);
-  const report::Comparison c = report::Compare(a.experiment, a.simulation, options);
+  std::vector<std::filesystem::path> exp{a.experiment}, sim{a.simulation};
+  exp.insert(exp.end(), a.exp_files.begin(), a.exp_files.end());
+  sim.insert(sim.end(), a.sim_files.begin(), a.sim_files.end());
+  PrintProgress(flags, fmt::format("compare: reading {} experiment and {} simulation file(s)",
+                                   exp.size(), sim.size()));
+  const report::Comparison c = report::Compare(exp, sim, options);
   PrintProgress(flags, "compare: drawing figures and writing " + a.output);
   const report::ReportSummary s = report::WriteReport(c, ro);
 
@@ -90,6 +96,11 @@ Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("-o,--output", a->output,
                  "The HTML report to write; figures go to <name>_figures/ beside it (PNG, PDF)")
       ->required();
+  cmd.add_option("--exp-file", a->exp_files,
+                 "More experiment observation files, merged into the experiment side (e.g. the "
+                 "band.h5 of `tumbler band`, the section.h5 of `tumbler section`; repeatable)");
+  cmd.add_option("--sim-file", a->sim_files,
+                 "More simulation observation files, merged into the simulation side (repeatable)");
   cmd.add_option("--bench", a->bench,
                  "Benchmark results (Google Benchmark JSON or {\"rows\": [...]}) to show what "
                  "accuracy costs in time (times in s)");

@@ -22,6 +22,16 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string FileName(const std::filesystem::path& p) { return p.filename().string(); }
 
+// "a.h5 + b.h5": the files of a side, in messages.
+std::string Names(const std::vector<std::filesystem::path>& paths) {
+  std::string s;
+  for (const auto& p : paths) s += (s.empty() ? "" : " + ") + FileName(p);
+  return s;
+}
+std::string SideName(const SideAnalysis& side) {
+  return side.paths.empty() ? FileName(side.path) : Names(side.paths);
+}
+
 // A numeric column as doubles (float64 or int64); nullptr-equivalent: false when absent.
 bool NumericColumn(const ObservationTable& t, const std::string& name, std::vector<double>* out,
                    std::string* unit) {
@@ -36,10 +46,93 @@ bool NumericColumn(const ObservationTable& t, const std::string& name, std::vect
   return true;
 }
 
+// The files of one side. A table present in several files is read as one: their rows
+// concatenated (same columns, same types, in the same order), e.g. the passes of two videos or
+// the band of two photo series. File-relative image attributes are resolved per file.
+class Sources {
+ public:
+  explicit Sources(const std::vector<std::filesystem::path>& paths) {
+    for (const auto& p : paths) readers_.emplace_back(p);  // InputError: unreadable
+  }
+  const std::vector<StoreReader>& readers() const { return readers_; }
+  bool has_table(const std::string& name) const {
+    return std::any_of(readers_.begin(), readers_.end(),
+                       [&](const StoreReader& r) { return r.has_table(name); });
+  }
+  std::vector<std::string> table_names() const {
+    std::vector<std::string> names;
+    for (const auto& r : readers_) {
+      for (auto& n : r.table_names()) {
+        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+      }
+    }
+    return names;
+  }
+  // InputError when a file's table is malformed or the files' columns do not match.
+  ObservationTable ReadTable(const std::string& name) const {
+    std::optional<ObservationTable> out;
+    for (const auto& r : readers_) {
+      if (!r.has_table(name)) continue;
+      ObservationTable t = r.ReadTable(name);
+      ResolveImages(r.path(), &t);
+      if (!out) {
+        out = std::move(t);
+        continue;
+      }
+      Append(r.path(), std::move(t), &*out);
+    }
+    if (!out) throw InputError("/observations/" + name + ": no such table");
+    return *out;
+  }
+
+ private:
+  static void ResolveImages(const std::filesystem::path& file, ObservationTable* t) {
+    for (const char* key : {"image", "images", "photo", "render"}) {
+      auto it = t->attributes.find(key);
+      if (it == t->attributes.end()) continue;
+      std::stringstream ss(it->second);
+      std::string item, joined;
+      while (std::getline(ss, item, ';')) {
+        if (item.empty()) continue;
+        std::filesystem::path q(item);
+        if (q.is_relative()) q = file.parent_path() / q;
+        joined += (joined.empty() ? "" : ";") + q.string();
+      }
+      it->second = joined;
+    }
+  }
+  static void Append(const std::filesystem::path& file, ObservationTable t, ObservationTable* out) {
+    const std::string where = FileName(file) + ": /observations/" + t.name;
+    if (t.columns.size() != out->columns.size())
+      throw InputError(fmt::format("{}: {} columns, but the side's first file has {}", where,
+                                   t.columns.size(), out->columns.size()));
+    for (std::size_t k = 0; k < t.columns.size(); ++k) {
+      Column& a = out->columns[k];
+      Column& b = t.columns[k];
+      if (a.name != b.name || a.type != b.type)
+        throw InputError(fmt::format("{}: column {} is '{}', but the side's first file has '{}'",
+                                     where, k, b.name, a.name));
+      a.real.insert(a.real.end(), b.real.begin(), b.real.end());
+      a.integer.insert(a.integer.end(), b.integer.begin(), b.integer.end());
+    }
+    for (auto& [key, value] : t.attributes) {
+      auto it = out->attributes.find(key);
+      if (it == out->attributes.end()) {
+        out->attributes[key] = value;
+      } else if (it->second != value && (key == "image" || key == "images" || key == "photo" ||
+                                         key == "render")) {
+        it->second += ";" + value;
+      }
+    }
+  }
+
+  std::vector<StoreReader> readers_;
+};
+
 // Reads a table, recording why it cannot be used. nullopt when absent or malformed.
-std::optional<ObservationTable> TryTable(const StoreReader& reader, const std::string& name,
+std::optional<ObservationTable> TryTable(const Sources& reader, const std::string& name,
                                          const std::string& what, SideAnalysis* side) {
-  const std::string where = FileName(side->path) + ": /observations/" + name;
+  const std::string where = SideName(*side) + ": /observations/" + name;
   if (!reader.has_table(name)) {
     side->missing.push_back(where + ": no such table (" + what + ")");
     return std::nullopt;
@@ -62,7 +155,7 @@ bool NeedColumns(const ObservationTable& t, std::initializer_list<const char*> n
                  const std::string& what, SideAnalysis* side) {
   for (const char* n : names) {
     if (t.Find(n) == nullptr) {
-      side->missing.push_back(FileName(side->path) + ": /observations/" + t.name + "/" + n +
+      side->missing.push_back(SideName(*side) + ": /observations/" + t.name + "/" + n +
                               ": no such dataset (" + what + ")");
       return false;
     }
@@ -73,19 +166,19 @@ bool NeedColumns(const ObservationTable& t, std::initializer_list<const char*> n
 void CheckUnit(const std::string& unit, const std::string& expected, const std::string& dataset,
                SideAnalysis* side) {
   if (!unit.empty() && unit != expected) {
-    side->warnings.push_back(FileName(side->path) + ": " + dataset + ": unit '" + unit +
+    side->warnings.push_back(SideName(*side) + ": " + dataset + ": unit '" + unit +
                              "', expected '" + expected + "'; values used as " + expected);
   }
 }
 
-void ReadDrift(const StoreReader& reader, const CompareOptions& options, double bin_width,
+void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_width,
                SideAnalysis* side) {
   const std::string what = "axial drift, Figs. 9a and 13";
   auto t = TryTable(reader, tables::kPasses, what, side);
   if (!t || !NeedColumns(*t, {"z", "dz"}, what, side)) return;
   const TumblerInfo& g = side->tumbler;
   if (!g.known || g.particle_diameter <= 0.0) {
-    side->missing.push_back(FileName(side->path) + ": /meta: no tumbler geometry and particle "
+    side->missing.push_back(SideName(*side) + ": /meta: no tumbler geometry and particle "
                             "diameter (needed for z/w and dz/d; " + what + ")");
     return;
   }
@@ -106,10 +199,10 @@ void ReadDrift(const StoreReader& reader, const CompareOptions& options, double 
   }
   if (dropped > 0) {
     side->warnings.push_back(fmt::format("{}: /observations/passes: {} rows with NaN/inf skipped",
-                                         FileName(side->path), dropped));
+                                         SideName(*side), dropped));
   }
   if (side->z_over_w.empty()) {
-    side->missing.push_back(FileName(side->path) + ": /observations/passes: no finite rows (" +
+    side->missing.push_back(SideName(*side) + ": /observations/passes: no finite rows (" +
                             what + ")");
     return;
   }
@@ -119,18 +212,18 @@ void ReadDrift(const StoreReader& reader, const CompareOptions& options, double 
   side->fit = std::move(s.fit);
   side->master = std::move(s.master);
   if (!side->fit.ok) {
-    side->missing.push_back(FileName(side->path) + ": weighted fit not computed: " +
+    side->missing.push_back(SideName(*side) + ": weighted fit not computed: " +
                             side->fit.note);
   }
   if (!side->master.ok) {
-    side->missing.push_back(FileName(side->path) + ": master curve not computed: " +
+    side->missing.push_back(SideName(*side) + ": master curve not computed: " +
                             side->master.note);
   } else if (!side->master.note.empty()) {
-    side->warnings.push_back(FileName(side->path) + ": master curve: " + side->master.note);
+    side->warnings.push_back(SideName(*side) + ": master curve: " + side->master.note);
   }
 }
 
-void ReadBand(const StoreReader& reader, SideAnalysis* side) {
+void ReadBand(const Sources& reader, SideAnalysis* side) {
   const std::string what = "band centre vs rotations, Fig. 5";
   auto t = TryTable(reader, tables::kBand, what, side);
   if (!t || !NeedColumns(*t, {"rotations", "center"}, what, side)) return;
@@ -142,7 +235,7 @@ void ReadBand(const StoreReader& reader, SideAnalysis* side) {
   const bool has_sigma = NumericColumn(*t, "sigma", &sigma, nullptr);
   const bool has_err = NumericColumn(*t, "center_err", &err, nullptr);
   if (!has_err) {
-    side->warnings.push_back(FileName(side->path) +
+    side->warnings.push_back(SideName(*side) +
                              ": /observations/band/center_err: absent; band centres compared "
                              "without uncertainty");
   }
@@ -159,7 +252,7 @@ void ReadBand(const StoreReader& reader, SideAnalysis* side) {
                    [](const BandPoint& a, const BandPoint& b) { return a.rotations < b.rotations; });
 }
 
-void ReadSections(const StoreReader& reader, const std::vector<std::filesystem::path>& extra_images,
+void ReadSections(const Sources& reader, const std::vector<std::filesystem::path>& extra_images,
                   SideAnalysis* side) {
   const std::string what = "band edges vs depth in yz sections, Fig. 2";
   std::vector<std::filesystem::path> images = extra_images;
@@ -188,9 +281,7 @@ void ReadSections(const StoreReader& reader, const std::vector<std::filesystem::
       std::string item;
       while (std::getline(ss, item, ';')) {
         if (item.empty()) continue;
-        std::filesystem::path p(item);
-        if (p.is_relative()) p = side->path.parent_path() / p;
-        images.push_back(p);
+        images.emplace_back(item);  // already resolved against its file's folder (Sources)
       }
     }
   }
@@ -199,13 +290,13 @@ void ReadSections(const StoreReader& reader, const std::vector<std::filesystem::
     if (std::filesystem::is_regular_file(p, ec)) {
       side->section_images.push_back(p);
     } else {
-      side->missing.push_back(FileName(side->path) + ": cross-section image " + p.string() +
+      side->missing.push_back(SideName(*side) + ": cross-section image " + p.string() +
                               ": no such file (Fig. 2)");
     }
   }
 }
 
-void ReadResidence(const StoreReader& reader, SideAnalysis* side) {
+void ReadResidence(const Sources& reader, SideAnalysis* side) {
   const std::string what = "residence times, Table II";
   auto t = TryTable(reader, tables::kResidence, what, side);
   if (!t || !NeedColumns(*t, {"tau_over_T"}, what, side)) return;
@@ -230,16 +321,22 @@ void ReadResidence(const StoreReader& reader, SideAnalysis* side) {
     r.tau_fl_sd = f.sd;
   } else {
     r.tau_fl_mean = r.tau_fl_sd = kNaN;
-    side->missing.push_back(FileName(side->path) +
+    side->missing.push_back(SideName(*side) +
                             ": /observations/residence/tau_fl_over_T: no such dataset (Table II)");
   }
   if (r.passes > 0) side->residence = r;
 }
 
-TumblerInfo PeekTumbler(const std::filesystem::path& path) {
-  const StoreReader reader(path);  // throws InputError for unreadable files
-  return TumblerFromMeta(reader.meta());
+// The side's tumbler: from the first of its files that describes one.
+TumblerInfo PeekTumbler(const std::vector<std::filesystem::path>& paths) {
+  for (const auto& p : paths) {
+    const StoreReader reader(p);  // throws InputError for unreadable files
+    TumblerInfo t = TumblerFromMeta(reader.meta());
+    if (t.known) return t;
+  }
+  return TumblerInfo{};
 }
+
 
 bool Agree(double diff, double combined, double z) {
   return std::isfinite(diff) && std::isfinite(combined) && std::abs(diff) <= z * combined;
@@ -279,30 +376,51 @@ double DriftFit::Evaluate(double x) const {
 SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& role,
                          const CompareOptions& options, double bin_width_over_w,
                          const TumblerInfo* fallback_tumbler) {
-  const StoreReader reader(path);  // InputError: unreadable / not a tumbler store
+  return AnalyzeSide(std::vector<std::filesystem::path>{path}, role, options, bin_width_over_w,
+                     fallback_tumbler);
+}
+
+SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const std::string& role,
+                         const CompareOptions& options, double bin_width_over_w,
+                         const TumblerInfo* fallback_tumbler) {
+  if (paths.empty()) throw InputError("compare: no " + role + " file given");
+  const Sources reader(paths);  // InputError: unreadable / not a tumbler store
   SideAnalysis side;
   side.role = role;
-  side.path = path;
-  side.meta = reader.meta();
+  side.path = paths.front();
+  side.paths = paths;
+  side.meta = reader.readers().front().meta();
   side.tables = reader.table_names();
-  side.tumbler = TumblerFromMeta(side.meta);
-  if (ToString(side.meta.kind) != role) {
-    side.warnings.push_back(FileName(path) + ": /meta kind is '" + ToString(side.meta.kind) +
-                            "', but the file is given as the " + role + " side");
+  for (const StoreReader& r : reader.readers()) {
+    const FileMeta& m = r.meta();
+    if (ToString(m.kind) != role) {
+      side.warnings.push_back(FileName(r.path()) + ": /meta kind is '" + ToString(m.kind) +
+                              "', but the file is given as the " + role + " side");
+    }
+    const TumblerInfo t = TumblerFromMeta(m);
+    if (!t.known) continue;
+    std::string diff;
+    if (!side.tumbler.known) {
+      side.tumbler = t;
+      side.meta = m;  // the file that describes the tumbler speaks for the side
+    } else if (!SameTumbler(side.tumbler, t, 1e-3, &diff)) {
+      side.warnings.push_back(FileName(r.path()) + ": describes another tumbler than the side's "
+                              "other files (" + diff + "); the first one is used");
+    }
   }
   if (!side.tumbler.known && fallback_tumbler != nullptr && fallback_tumbler->known) {
     side.tumbler = *fallback_tumbler;
-    side.warnings.push_back(FileName(path) + ": /meta gives no tumbler geometry; using the other "
+    side.warnings.push_back(Names(paths) + ": /meta gives no tumbler geometry; using the other "
                             "side's (" + side.tumbler.Describe() + ")");
     side.tumbler.from = "borrowed from the other side";
   } else if (side.tumbler.known && side.tumbler.particle_diameter <= 0.0 &&
              fallback_tumbler != nullptr && fallback_tumbler->particle_diameter > 0.0) {
     side.tumbler.particle_diameter = fallback_tumbler->particle_diameter;
-    side.warnings.push_back(FileName(path) + ": /meta gives no particle diameter; using the other "
+    side.warnings.push_back(Names(paths) + ": /meta gives no particle diameter; using the other "
                             "side's");
   }
   if (side.tables.empty()) {
-    side.missing.push_back(FileName(path) + ": /observations: no observation tables at all (an "
+    side.missing.push_back(Names(paths) + ": /observations: no observation tables at all (an "
                            "empty " + role + " side)");
   }
   ReadDrift(reader, options, bin_width_over_w, &side);
@@ -316,6 +434,13 @@ SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& r
 }
 
 Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
+                   const CompareOptions& options) {
+  return Compare(std::vector<std::filesystem::path>{experiment},
+                 std::vector<std::filesystem::path>{simulation}, options);
+}
+
+Comparison Compare(const std::vector<std::filesystem::path>& experiment,
+                   const std::vector<std::filesystem::path>& simulation,
                    const CompareOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("compare: " + why);
@@ -338,8 +463,8 @@ Comparison Compare(const std::filesystem::path& experiment, const std::filesyste
     std::string diff;
     if (!SameTumbler(te, ts, 1e-3, &diff)) {
       c.same_tumbler = false;
-      c.warnings.push_back("DIFFERENT TUMBLERS: " + FileName(experiment) + " and " +
-                           FileName(simulation) + " differ in " + diff +
+      c.warnings.push_back("DIFFERENT TUMBLERS: " + Names(experiment) + " and " +
+                           Names(simulation) + " differ in " + diff +
                            "; drift is compared in normalised units (z/w, dz/d) only");
     }
     if (te.particle_diameter > 0.0 && ts.particle_diameter > 0.0 &&

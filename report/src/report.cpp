@@ -26,6 +26,15 @@ extern char** environ;
 namespace tumbler::report {
 namespace {
 
+// The side's files, "a.h5, b.h5".
+std::string Files(const SideAnalysis& side) {
+  if (side.paths.empty()) return side.path.string();
+  std::string out;
+  for (const auto& p : side.paths) out += (out.empty() ? "" : ", ") + p.string();
+  return out;
+}
+
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 
@@ -141,8 +150,8 @@ class Page {
        << "<title>" << HtmlEscape(o_.title) << "</title>\n<style>\n" << kCss << "</style>\n"
        << "</head>\n<body data-images=\"pending\">\n<main>\n"
        << "<h1>" << HtmlEscape(o_.title) << "</h1>\n"
-       << "<p class=\"files\">Experiment: <code>" << HtmlEscape(c_.experiment.path.string())
-       << "</code><br>Simulation: <code>" << HtmlEscape(c_.simulation.path.string())
+       << "<p class=\"files\">Experiment: <code>" << HtmlEscape(Files(c_.experiment))
+       << "</code><br>Simulation: <code>" << HtmlEscape(Files(c_.simulation))
        << "</code><br>Written by tumbler " << HtmlEscape(kVersion)
        << ". Lengths in the paper's units (cm, particle diameters <i>d</i>, free-surface half "
           "width <i>w</i>); every file holds SI.</p>\n"
@@ -402,7 +411,7 @@ class Page {
       for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
       return out;
     };
-    row("file", esc(e.path.string()), esc(s.path.string()));
+    row("files", esc(Files(e)), esc(Files(s)));
     row("kind (/meta)", ToString(e.meta.kind), ToString(s.meta.kind));
     row("source", esc(e.meta.source_name), esc(s.meta.source_name));
     row("tool version", esc(e.meta.tool_version), esc(s.meta.tool_version));

@@ -211,6 +211,51 @@ TEST(Compare, BandAndResidenceDifferencesWithCombinedUncertainty) {
   EXPECT_FALSE(c.residence->tau_agree);
 }
 
+TEST(Compare, SeveralFilesMakeOneSideTablesConcatenated) {
+  const fs::path dir = Dir("multi");
+  // Experiment side: two videos' passes (one file each), a band file without tumbler keys.
+  FileMeta no_keys;
+  no_keys.kind = FileKind::kExperiment;
+  WriteStore(dir / "video1.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10),
+             {PassesTable({-0.01, 0.0}, {0.001, 0.0})});
+  WriteStore(dir / "video2.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10),
+             {PassesTable({0.01, 0.02, 0.03}, {-0.001, -0.002, -0.003})});
+  WriteStore(dir / "band.h5", no_keys, {BandTable({0, 4}, {-0.0305, -0.0386}, {0.001, 0.001})});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 10),
+             {BandTable({0, 4}, {-0.0305, -0.0386}, {0.001, 0.001})});
+  const Comparison c = Compare(std::vector<fs::path>{dir / "band.h5", dir / "video1.h5", dir / "video2.h5"},
+                               std::vector<fs::path>{dir / "SIM.h5"});
+  EXPECT_EQ(c.experiment.paths.size(), 3u);
+  ASSERT_TRUE(c.experiment.tumbler.known);  // from video1.h5, the first file with keys
+  EXPECT_EQ(c.experiment.tumbler.tumbler.diameter, kD);
+  ASSERT_EQ(c.experiment.z_over_w.size(), 5u);  // 2 + 3 passes, in file order
+  EXPECT_NEAR(c.experiment.z_over_w[0], -0.01 / kW, 1e-12);
+  EXPECT_NEAR(c.experiment.dz_over_d[4], -0.003 / kd, 1e-12);
+  EXPECT_EQ(c.band.size(), 2u);
+  EXPECT_TRUE(c.same_tumbler);
+
+  // A file describing another tumbler is named; mismatched columns are an InputError naming it.
+  WriteStore(dir / "other.h5", SphereMeta(FileKind::kExperiment, 0.10, kFill, kd, 10),
+             {PassesTable({0.0}, {0.0})});
+  const Comparison c2 = Compare(std::vector<fs::path>{dir / "video1.h5", dir / "other.h5"},
+                                std::vector<fs::path>{dir / "SIM.h5"});
+  std::string all;
+  for (const auto& w : c2.warnings) all += w + "\n";
+  EXPECT_THAT(all, HasSubstr("other.h5: describes another tumbler"));
+  ObservationTable odd;
+  odd.name = tables::kPasses;
+  odd.AddReal("z", "m", {0.0});
+  odd.AddReal("dz", "m", {0.0});
+  WriteStore(dir / "odd.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10), {odd});
+  // (like any malformed table: the report says what is missing instead of failing)
+  const Comparison c3 = Compare(std::vector<fs::path>{dir / "video1.h5", dir / "odd.h5"},
+                                std::vector<fs::path>{dir / "SIM.h5"});
+  EXPECT_TRUE(c3.experiment.z_over_w.empty());
+  all.clear();
+  for (const auto& m : c3.missing) all += m + "\n";
+  EXPECT_THAT(all, HasSubstr("odd.h5: /observations/passes: 2 columns, but the side's first file has 6"));
+}
+
 TEST(Compare, TumblerFromMetaKeys) {
   FileMeta a = SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10);
   const report::TumblerInfo ta = report::TumblerFromMeta(a);

@@ -115,8 +115,9 @@ struct ResidenceStats {
 // One side, analysed.
 struct SideAnalysis {
   std::string role;                 // "experiment" | "simulation" (its place in the report)
-  std::filesystem::path path;
-  FileMeta meta;
+  std::filesystem::path path;                // the side's first file
+  std::vector<std::filesystem::path> paths;  // all its files (tables of the same name merged)
+  FileMeta meta;                             // of the first file that describes the tumbler
   TumblerInfo tumbler;
   std::vector<std::string> tables;  // observation tables present in the file
   std::vector<std::string> missing; // what the report cannot show for this side, and why
@@ -184,10 +185,20 @@ SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& r
                          const CompareOptions& options, double bin_width_over_w = 0.0,
                          const TumblerInfo* fallback_tumbler = nullptr);
 
+// Several files as one side: tables of the same name are concatenated (their columns must
+// match), the tumbler comes from the first file that describes one (a warning when another
+// file describes a different one). E.g. the experiment side = tracks.h5 + band.h5 + section.h5.
+SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const std::string& role,
+                         const CompareOptions& options, double bin_width_over_w = 0.0,
+                         const TumblerInfo* fallback_tumbler = nullptr);
+
 // Both sides, one bin grid (width 1.25 d / w of the simulation side when known, else of the
 // experiment), the per-bin comparison and the summary. Throws InputError for an unreadable
 // file or !options.IsValid.
 Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
+                   const CompareOptions& options = {});
+Comparison Compare(const std::vector<std::filesystem::path>& experiment,
+                   const std::vector<std::filesystem::path>& simulation,
                    const CompareOptions& options = {});
 
 // The tumbler described by a file's /meta (see the header comment); known = false if absent.
