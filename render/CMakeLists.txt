@@ -1,0 +1,8 @@
+# tumbler::render — DEM snapshots -> the experiment's pictures (wall video, top views, section
+# photos) through the calibration camera models, each with its ground truth. OpenCV in src/ only.
+file(GLOB TUMBLER_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+tumbler_library(render SOURCES ${TUMBLER_RENDER_SOURCES})
+target_link_libraries(tumbler_render
+  PUBLIC tumbler::core tumbler::calibration
+  PRIVATE ${OpenCV_LIBS} fmt::fmt)
+target_include_directories(tumbler_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

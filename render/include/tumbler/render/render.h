@@ -1,0 +1,196 @@
+#pragma once
+// The renderer of the simulation side: DEM snapshots (tumbler::Frame: positions N x 3 in m in
+// particle-id order, species 0 dark, 1 light (band), 2 tracer, -1 fixed wall particle, diameter
+// N in m) -> the pictures the experiment takes, through the camera models of calibration/, each
+// with its ground truth:
+//
+//  (a) wall view (WallRenderer): the camera below a spherical tumbler looking up through the
+//      acrylic shell (calibration::WallCamera, two refractions; refraction can be switched off)
+//      at the beads near the wall (centres within `visible_depth` bead diameters of the inner
+//      wall). Each such bead is drawn on the inner wall as a disk centred at the radial
+//      projection Q = Ri c/|c| of its centre c, of radius r (touching beads) or
+//      sqrt(r^2 - (s - r)^2) for a bead whose centre lies s > r from the wall; overlapping
+//      disks are composited front (smallest s) to back. Truth: the tracer's (z, phi) = its Q
+//      and pixel = WallCamera::WallToPixel(z, phi) (OpenCV pixel convention: the centre of the
+//      top-left pixel is (0, 0)).
+//  (b) top view (RenderTopView): a pinhole camera on the +y axis looking down (-y), image x
+//      along +z (the rotation axis), image y along -x; spheres ray-cast (no refraction), the
+//      shell's outline (a bright ring between the inner and outer silhouettes) so the rim can be
+//      found. Truth: band centre/sigma from the true light/dark identity of every pixel.
+//  (c) section (RenderSection): an orthographic photo of the cut plane x = x0 (image x along +z,
+//      image y along -y): beads cut by the plane as disks of radius sqrt(r^2 - s^2), gelatin
+//      between them inside the shell, the shell ring, and the true label mask (0 outside,
+//      1 gelatin, 2 dark, 3 light; the tracer and wall particles count as dark).
+//
+// Anti-aliasing is analytic: every pixel is one sample whose coverage by each disk/sphere edge
+// is clamp(0.5 - signed distance in px, 0, 1), the distance converted to pixels with the local
+// Jacobian of the view, so sub-pixel positions carry over into the image.
+// Effects (shading, vignetting, blur, sensor noise) are each off unless asked; only what is
+// asked for is computed.
+// Spherical tumblers only (the wall camera model is a spherical shell): other shapes are an
+// InputError in the callers.
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "tumbler/calibration/intrinsics.h"
+#include "tumbler/calibration/raster.h"
+#include "tumbler/calibration/wall_camera.h"
+#include "tumbler/core/store.h"
+
+namespace tumbler::render {
+
+using Bgr = std::array<double, 3>;  // B, G, R in 0..255
+
+// Colours (BGR, 0..255).
+struct Palette {
+  Bgr dark{60, 52, 48};          // species 0
+  Bgr light{200, 212, 220};      // species 1 (the band)
+  Bgr tracer{45, 55, 215};       // species 2 (red)
+  Bgr wall_bead{85, 85, 85};     // species -1 (fixed wall particles)
+  Bgr gap{28, 28, 28};           // wall view: between the beads (the dark inside of the bed)
+  Bgr background{30, 30, 35};    // outside the tumbler
+  Bgr shell{95, 90, 85};         // top view: the empty inside of the shell; section: the shell ring
+  Bgr rim{215, 215, 215};        // top view: the shell's edge between its silhouettes
+  Bgr gelatin{70, 150, 200};     // section: gelatin (orange-ish)
+  Bgr ColorOf(int species) const;
+};
+
+// Post effects, each off by default.
+struct Effects {
+  bool shading = false;     // beads as shaded spheres (brightness 0.55 + 0.45 cos) instead of flat
+  double vignetting = 0.0;  // brightness x (1 - vignetting (rho / rho_corner)^2), in [0, 1)
+  double blur_px = 0.0;     // Gaussian blur sigma, px (0 = off)
+  double noise_sigma = 0.0; // white Gaussian sensor noise per channel, 8-bit grey levels (0 = off)
+  unsigned seed = 1;        // noise seed (frame k uses seed + k)
+  bool IsValid(std::string* why) const;
+};
+
+// --- (a) wall view -----------------------------------------------------------------------------
+
+struct WallViewOptions {
+  calibration::WallCamera camera;  // intrinsics, pose, shell (inner radius = the tumbler's R)
+  bool refraction = true;          // false: straight rays (the shell's indices set to 1)
+  double visible_depth = 0.75;     // beads whose centre lies within this many diameters of the wall
+  Effects effects;
+  Palette palette;
+  bool IsValid(std::string* why) const;
+};
+
+struct TracerTruth {
+  bool present = false;   // the frame has a tracer (species 2)
+  bool visible = false;   // near the wall, mapped by the camera, centre inside the image
+  std::int64_t id = -1;   // particle index
+  double x = 0, y = 0;    // px (OpenCV convention), valid iff visible
+  double z = 0, phi = 0;  // m, rad: the wall point of the tracer (radial projection), iff visible
+  double depth = 0;       // m: distance of its centre from the inner wall
+};
+
+struct WallFrameStats {
+  int beads_drawn = 0;    // disks on the wall in view
+};
+
+// Renders wall-camera frames. The pixel -> wall map is traced once at construction.
+class WallRenderer {
+ public:
+  explicit WallRenderer(const WallViewOptions& options);  // InputError if !options.IsValid
+  ~WallRenderer();
+  WallRenderer(WallRenderer&&) noexcept;
+  WallRenderer& operator=(WallRenderer&&) noexcept;
+
+  // The camera the frames are rendered with (refraction off: indices 1); what `track` needs.
+  const calibration::WallCamera& camera() const;
+  // frame_index only seeds the noise.
+  calibration::Raster Render(const Frame& frame, std::int64_t frame_index, TracerTruth* truth = nullptr,
+                             WallFrameStats* stats = nullptr) const;
+  // Pixels that see the wall (for tests and stats).
+  std::int64_t wall_pixels() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A wall camera for a sphere of inner radius Ri and shell thickness t: BelowSphere with the
+// optical centre 0.43 x 2 Ri below the outer surface, an ideal pinhole of focal length
+// 0.72 x width px (the 14-cm sample's geometry scaled).
+calibration::WallCamera DefaultWallCamera(double inner_radius, double thickness, int width, int height,
+                                          double refractive_index = 1.49);
+
+// --- (b) top view ------------------------------------------------------------------------------
+
+struct TopViewRenderOptions {
+  int width = 640, height = 480;   // px
+  double inner_radius = 0.02;      // Ri, m
+  double thickness = 0.003;        // shell, m (the rim ring between the silhouettes)
+  double camera_height = 0.0;      // camera centre above the axis, m; 0 = 10 x 2 Ro
+  double focal_px = 0.0;           // 0 = the outer rim fills 90 % of the shorter image side
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};  // k1, k2, p1, p2, k3
+  Effects effects;
+  Palette palette;
+  bool IsValid(std::string* why) const;
+  calibration::Intrinsics MakeIntrinsics() const;  // resolved focal length, centre (w-1)/2, (h-1)/2
+  double ResolvedCameraHeight() const;
+};
+
+struct TopTruth {
+  bool band_found = false;   // a Gaussian was fitted to the light fraction
+  double center_m = 0, sigma_m = 0;     // along z, m (z of the visible bead surface points)
+  double center_px = 0, sigma_px = 0;   // along image x, px
+  double rim_cx = 0, rim_cy = 0, rim_r_px = 0;  // the outer silhouette (pinhole, no distortion), px
+  double rim_diameter_m = 0;            // 2 Ro: pass it as the band's rim diameter
+  double camera_height_m = 0;
+  double light_fraction = 0;            // of the bead pixels
+  std::int64_t bead_pixels = 0;
+  std::string message;                  // the fit's brief report
+};
+
+calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions& options,
+                                  TopTruth* truth = nullptr);
+
+// --- (c) section -------------------------------------------------------------------------------
+
+struct SectionRenderOptions {
+  int width = 640, height = 480;   // px
+  double plane_x = 0.0;            // the cut plane x = plane_x, m
+  double inner_radius = 0.02;      // Ri, m
+  double thickness = 0.003;        // shell, m
+  double px_per_m = 0.0;           // scale; 0 = the outer cut circle fills 92 % of the shorter side
+  Effects effects;
+  Palette palette;
+  bool IsValid(std::string* why) const;
+};
+
+struct SectionTruth {
+  double cx = 0, cy = 0;           // centre of the cut circle (the axis), px
+  double r_inner_px = 0, r_outer_px = 0;
+  double px_per_m = 0;
+  int disks_light = 0, disks_dark = 0;
+  double fraction_light = 0, fraction_dark = 0, fraction_gelatin = 0;  // of the inside pixels (mask)
+};
+
+struct SectionRender {
+  calibration::Raster image;   // BGR
+  calibration::Raster labels;  // 1 channel: 0 outside, 1 gelatin, 2 dark, 3 light
+  SectionTruth truth;
+};
+
+// The disks cut by the plane: centre (z, y) m, radius m, species.
+struct CutDisk {
+  double z = 0, y = 0, radius = 0;
+  int species = 0;
+  std::int64_t id = -1;
+};
+std::vector<CutDisk> CutDisks(const Frame& frame, double plane_x);
+
+SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& options);
+
+// The tracer (first species-2 particle), or -1.
+std::int64_t FindTracer(const Frame& frame);
+
+}  // namespace tumbler::render

@@ -1,0 +1,206 @@
+// (b) The top view: a pinhole camera above the tumbler looking down; spheres ray-cast.
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "internal.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/peak_fit.h"
+
+namespace tumbler::render {
+
+using internal::Canvas;
+using internal::Coverage;
+using internal::Layer;
+using internal::Layers;
+
+bool TopViewRenderOptions::IsValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (width < 16 || height < 16 || width > 20000 || height > 20000)
+    return fail(fmt::format("image size: expected 16..20000 px per side, got {}x{}", width, height));
+  if (!(inner_radius > 0) || !std::isfinite(inner_radius)) return fail("inner radius: expected > 0 (m)");
+  if (!(thickness >= 0) || !std::isfinite(thickness)) return fail("shell thickness: expected >= 0 (m)");
+  if (!(camera_height == 0 || camera_height > 1.05 * (inner_radius + thickness)) || !std::isfinite(camera_height))
+    return fail("camera height: expected 0 (automatic) or above the tumbler (m)");
+  if (!(focal_px >= 0) || !std::isfinite(focal_px)) return fail("focal length: expected >= 0 px (0 = automatic)");
+  return effects.IsValid(why);
+}
+
+double TopViewRenderOptions::ResolvedCameraHeight() const {
+  return camera_height > 0 ? camera_height : 20.0 * (inner_radius + thickness);
+}
+
+calibration::Intrinsics TopViewRenderOptions::MakeIntrinsics() const {
+  const double ro = inner_radius + thickness, hc = ResolvedCameraHeight();
+  const double f = focal_px > 0 ? focal_px : 0.45 * std::min(width, height) * std::sqrt(hc * hc - ro * ro) / ro;
+  calibration::Intrinsics k = calibration::Intrinsics::Ideal(width, height, f);
+  k.distortion = distortion;
+  return k;
+}
+
+namespace {
+// cam_from_tumbler rows: X_cam = +z, Y_cam = -x, Z_cam = -y.
+const Eigen::Matrix3d& TopRotation() {
+  static const Eigen::Matrix3d r = (Eigen::Matrix3d() << 0, 0, 1, -1, 0, 0, 0, -1, 0).finished();
+  return r;
+}
+}  // namespace
+
+calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions& o, TopTruth* truth) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError("render top view: " + why);
+  const std::size_t np = frame.particles();
+  if (frame.diameter.size() != np)
+    throw InputError(fmt::format("render top view: frame at step {}: no diameter per particle", frame.step));
+  const bool have_species = frame.species.size() == np;
+  const calibration::Intrinsics k = o.MakeIntrinsics();
+  const double hc = o.ResolvedCameraHeight(), ri = o.inner_radius, ro = ri + o.thickness;
+  const Eigen::Vector3d C(0, hc, 0);
+  const Eigen::Matrix3d& R = TopRotation();
+  const double f = k.fx;
+  const int W = o.width, H = o.height;
+
+  // Bounding boxes of the projected beads.
+  std::vector<std::array<double, 4>> boxes(np);
+  for (std::size_t i = 0; i < np; ++i) {
+    const Eigen::Vector3d c(frame.position[3 * i], frame.position[3 * i + 1], frame.position[3 * i + 2]);
+    const Eigen::Vector3d pc = R * (c - C);
+    const double r = 0.5 * frame.diameter[i];
+    if (!(pc.z() > r)) {
+      boxes[i] = {1, 1, -1, -1};
+      continue;
+    }
+    const Eigen::Vector2d px = k.Project(pc);
+    const double rp = 1.2 * f * r / (pc.z() - r) * (k.HasDistortion() ? 1.3 : 1.0) + 2;
+    boxes[i] = {px.x() - rp, px.y() - rp, px.x() + rp, px.y() + rp};
+  }
+  internal::TileBins bins;
+  bins.Build(W, H, boxes);
+
+  const Palette& pal = o.palette;
+  Canvas canvas(W, H);
+  std::vector<int> id_species(static_cast<std::size_t>(W) * H, -99);  // front bead's species, -99 = none
+  std::vector<float> id_z(static_cast<std::size_t>(W) * H, 0.f);
+  const Eigen::Matrix3d Rt = R.transpose();
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const Eigen::Vector3d d = Rt * k.Ray(Eigen::Vector2d(x, y));
+      // The shell silhouettes (spheres about the origin).
+      const double tc0 = -C.dot(d);
+      const double perp0 = std::sqrt(std::max(0.0, C.squaredNorm() - tc0 * tc0));
+      const double mpp0 = tc0 / f;
+      const double a_outer = Coverage((perp0 - ro) / mpp0), a_inner = Coverage((perp0 - ri) / mpp0);
+      Bgr base = internal::Mix(pal.background, pal.rim, a_outer);
+      base = internal::Mix(base, pal.shell, a_inner);
+      Layers layers;
+      double best_t = 1e300;
+      int best_species = -99;
+      double best_z = 0;
+      for (const int* it = bins.begin(x, y); it != bins.end(x, y); ++it) {
+        const int i = *it;
+        const Eigen::Vector3d v(frame.position[3 * i] - C.x(), frame.position[3 * i + 1] - C.y(),
+                                frame.position[3 * i + 2] - C.z());
+        const double r = 0.5 * frame.diameter[i];
+        const double tc = v.dot(d);
+        if (!(tc > 0)) continue;
+        const double perp2 = std::max(0.0, v.squaredNorm() - tc * tc), perp = std::sqrt(perp2);
+        const double alpha = Coverage((perp - r) / (tc / f));
+        if (alpha <= 0) continue;
+        const int sp = have_species ? frame.species[i] : 0;
+        Layer l;
+        l.depth = tc;
+        l.alpha = alpha;
+        l.color = pal.ColorOf(sp);
+        if (o.effects.shading) l.color = internal::Scale(l.color, internal::SphereShade(std::min(1.0, perp / r)));
+        l.label = sp;
+        l.centre_inside = perp < r;
+        layers.Add(l);
+        if (perp < r) {
+          const double th = tc - std::sqrt(r * r - perp2);
+          if (th < best_t) {
+            best_t = th;
+            best_species = sp;
+            best_z = C.z() + th * d.z();
+          }
+        }
+      }
+      layers.Sort();
+      canvas.Set(x, y, layers.Composite(base, 0, nullptr));
+      const std::size_t pi = static_cast<std::size_t>(y) * W + x;
+      id_species[pi] = best_species;
+      id_z[pi] = static_cast<float>(best_z);
+    }
+
+  if (truth) {
+    *truth = TopTruth{};
+    truth->rim_cx = k.cx;
+    truth->rim_cy = k.cy;
+    truth->rim_r_px = f * ro / std::sqrt(hc * hc - ro * ro);
+    truth->rim_diameter_m = 2 * ro;
+    truth->camera_height_m = hc;
+    // Light fraction per image column and per z bin of the visible bead surface.
+    std::vector<double> col_light(W, 0), col_all(W, 0);
+    const double dbin = frame.diameter.empty() ? ri / 50 : 0.25 * *std::min_element(frame.diameter.begin(), frame.diameter.end());
+    const int nz = static_cast<int>(std::ceil(2 * ro / dbin)) + 1;
+    std::vector<double> z_light(nz, 0), z_all(nz, 0);
+    std::int64_t light = 0, all = 0;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const std::size_t pi = static_cast<std::size_t>(y) * W + x;
+        const int sp = id_species[pi];
+        if (sp == -99) continue;
+        const bool is_light = sp == 1;
+        col_all[x] += 1;
+        col_light[x] += is_light;
+        const int b = std::clamp(static_cast<int>(std::floor((id_z[pi] + ro) / dbin)), 0, nz - 1);
+        z_all[b] += 1;
+        z_light[b] += is_light;
+        all += 1;
+        light += is_light;
+      }
+    truth->bead_pixels = all;
+    truth->light_fraction = all > 0 ? double(light) / all : 0.0;
+    auto fit = [&](const std::vector<double>& num, const std::vector<double>& den, double x0, double dx,
+                   double min_count, double* center, double* sigma, std::string* msg) {
+      std::vector<double> xs, ys, ws;
+      for (std::size_t i = 0; i < den.size(); ++i)
+        if (den[i] >= min_count) {
+          xs.push_back(x0 + dx * i);
+          ys.push_back(num[i] / den[i]);
+          ws.push_back(den[i]);
+        }
+      if (xs.size() < 8 || light == 0) {
+        *msg = "no band: too few light bead pixels";
+        return false;
+      }
+      core::PeakFitOptions po;
+      po.num_peaks = 1;
+      po.baseline = core::Baseline::kConstant;
+      try {
+        const core::PeakFitResult r = core::FitPeaks(xs, ys, po, ws);
+        *msg = r.BriefReport();
+        if (!r.converged || r.peaks.empty()) return false;
+        *center = r.peaks[0].center;
+        *sigma = r.peaks[0].sigma;
+        return true;
+      } catch (const InputError& e) {
+        *msg = e.what();
+        return false;
+      }
+    };
+    const double max_col = *std::max_element(col_all.begin(), col_all.end());
+    const double max_z = *std::max_element(z_all.begin(), z_all.end());
+    std::string m1, m2;
+    const bool ok_px = fit(col_light, col_all, 0.0, 1.0, 0.1 * max_col, &truth->center_px, &truth->sigma_px, &m1);
+    const bool ok_m = fit(z_light, z_all, -ro + 0.5 * dbin, dbin, 0.1 * max_z, &truth->center_m, &truth->sigma_m, &m2);
+    truth->band_found = ok_px && ok_m;
+    truth->message = "px: " + m1 + "; m: " + m2;
+  }
+  return internal::Finish(canvas, o.effects, 0);
+}
+
+}  // namespace tumbler::render

@@ -1,0 +1,263 @@
+// (a) The wall view: beads near the inner wall as disks on the wall, seen through the shell.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "internal.h"
+#include "tumbler/core/error.h"
+
+namespace tumbler::render {
+
+using internal::Canvas;
+using internal::Coverage;
+using internal::Layer;
+using internal::Layers;
+
+bool WallViewOptions::IsValid(std::string* why) const {
+  if (!camera.IsValid(why)) return false;
+  if (!(visible_depth > 0 && visible_depth <= 2)) {
+    if (why) *why = "visible depth: expected (0, 2] bead diameters";
+    return false;
+  }
+  return effects.IsValid(why);
+}
+
+calibration::WallCamera DefaultWallCamera(double inner_radius, double thickness, int width, int height,
+                                          double refractive_index) {
+  calibration::Shell shell;
+  shell.inner_radius = inner_radius;
+  shell.thickness = thickness;
+  shell.refractive_index = refractive_index;
+  const calibration::Intrinsics k = calibration::Intrinsics::Ideal(width, height, 0.72 * width);
+  return calibration::WallCamera::BelowSphere(k, shell, 0.43 * 2 * inner_radius);
+}
+
+struct WallRenderer::Impl {
+  WallViewOptions o;
+  calibration::WallCamera cam;
+  int w = 0, h = 0;
+  // Per pixel: wall point P and its derivatives along image x and y (m, m/px); ok flag.
+  std::vector<float> p, ju, jv;
+  std::vector<std::uint8_t> ok;
+  Eigen::Vector3d lo{0, 0, 0}, hi{0, 0, 0};  // bounding box of the seen wall points, m
+  double max_mpp = 0;                         // largest metres per pixel on the wall
+  std::int64_t wall_pixels = 0;
+};
+
+WallRenderer::WallRenderer(const WallViewOptions& options) : impl_(std::make_unique<Impl>()) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("render wall view: " + why);
+  Impl& m = *impl_;
+  m.o = options;
+  calibration::Shell shell = options.camera.shell();
+  if (!options.refraction) {
+    shell.refractive_index = 1.0;
+    shell.outside_index = 1.0;
+    shell.medium_index = 1.0;
+  }
+  m.cam = calibration::WallCamera(options.camera.intrinsics(), options.camera.cam_from_tumbler(), shell);
+  m.w = m.cam.intrinsics().width;
+  m.h = m.cam.intrinsics().height;
+  const std::size_t n = static_cast<std::size_t>(m.w) * m.h;
+  m.p.assign(3 * n, 0.f);
+  m.ju.assign(3 * n, 0.f);
+  m.jv.assign(3 * n, 0.f);
+  m.ok.assign(n, 0);
+  m.lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::max());
+  m.hi = -m.lo;
+  const double hd = 0.25;  // px, finite-difference half step
+  auto trace = [&](double x, double y, Eigen::Vector3d* out) {
+    const calibration::WallHit hit = m.cam.PixelToWall(Eigen::Vector2d(x, y));
+    if (!hit.ok()) return false;
+    *out = hit.wall.point_in_tumbler;
+    return true;
+  };
+  for (int y = 0; y < m.h; ++y)
+    for (int x = 0; x < m.w; ++x) {
+      Eigen::Vector3d c, a, b;
+      if (!trace(x, y, &c)) continue;
+      Eigen::Vector3d dx, dy;
+      const bool xa = trace(x + hd, y, &a), xb = trace(x - hd, y, &b);
+      if (xa && xb) dx = (a - b) / (2 * hd);
+      else if (xa) dx = (a - c) / hd;
+      else if (xb) dx = (c - b) / hd;
+      else continue;
+      const bool ya = trace(x, y + hd, &a), yb = trace(x, y - hd, &b);
+      if (ya && yb) dy = (a - b) / (2 * hd);
+      else if (ya) dy = (a - c) / hd;
+      else if (yb) dy = (c - b) / hd;
+      else continue;
+      const std::size_t i = static_cast<std::size_t>(y) * m.w + x;
+      for (int k = 0; k < 3; ++k) {
+        m.p[3 * i + k] = static_cast<float>(c[k]);
+        m.ju[3 * i + k] = static_cast<float>(dx[k]);
+        m.jv[3 * i + k] = static_cast<float>(dy[k]);
+      }
+      m.ok[i] = 1;
+      ++m.wall_pixels;
+      m.lo = m.lo.cwiseMin(c);
+      m.hi = m.hi.cwiseMax(c);
+      m.max_mpp = std::max({m.max_mpp, dx.norm(), dy.norm()});
+    }
+}
+
+WallRenderer::~WallRenderer() = default;
+WallRenderer::WallRenderer(WallRenderer&&) noexcept = default;
+WallRenderer& WallRenderer::operator=(WallRenderer&&) noexcept = default;
+
+const calibration::WallCamera& WallRenderer::camera() const { return impl_->cam; }
+std::int64_t WallRenderer::wall_pixels() const { return impl_->wall_pixels; }
+
+namespace {
+struct Disk {
+  float q[3];      // centre on the wall, m
+  float radius;    // m
+  float depth;     // centre's distance from the wall, m (front = small)
+  int species;
+};
+}  // namespace
+
+calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_index, TracerTruth* truth,
+                                         WallFrameStats* stats) const {
+  const Impl& m = *impl_;
+  const double ri = m.cam.shell().inner_radius;
+  const std::size_t np = frame.particles();
+  if (frame.diameter.size() != np)
+    throw InputError(fmt::format("render wall view: frame at step {}: {} diameters for {} particles (the "
+                                 "snapshots must store /particles/all/diameter)", frame.step,
+                                 frame.diameter.size(), np));
+  const bool have_species = frame.species.size() == np;
+  // 1. Disks of the beads near the wall.
+  std::vector<Disk> disks;
+  double rmax = 0;
+  for (std::size_t i = 0; i < np; ++i) {
+    const Eigen::Vector3d c(frame.position[3 * i], frame.position[3 * i + 1], frame.position[3 * i + 2]);
+    const double rc = c.norm(), r = 0.5 * frame.diameter[i];
+    const double s = ri - rc;
+    if (!(rc > 0) || s > m.o.visible_depth * 2 * r) continue;
+    const double rad = s <= r ? r : std::sqrt(std::max(0.0, r * r - (s - r) * (s - r)));
+    if (!(rad > 0)) continue;
+    const Eigen::Vector3d q = c * (ri / rc);
+    if ((q.array() < m.lo.array() - 2 * r).any() || (q.array() > m.hi.array() + 2 * r).any()) continue;
+    Disk d;
+    for (int k = 0; k < 3; ++k) d.q[k] = static_cast<float>(q[k]);
+    d.radius = static_cast<float>(rad);
+    d.depth = static_cast<float>(s);
+    d.species = have_species ? frame.species[i] : 0;
+    disks.push_back(d);
+    rmax = std::max(rmax, rad);
+  }
+  if (stats) stats->beads_drawn = static_cast<int>(disks.size());
+  // 2. A dense grid over the seen wall (cells of 2 (rmax + margin)).
+  const double reach = rmax + 1.5 * m.max_mpp;
+  const double cell = std::max(2 * reach, 1e-6);
+  const Eigen::Vector3d g0 = m.lo - Eigen::Vector3d::Constant(reach);
+  Eigen::Vector3i dims;
+  for (int k = 0; k < 3; ++k)
+    dims[k] = std::max(1, static_cast<int>(std::ceil((m.hi[k] - m.lo[k] + 2 * reach) / cell)) + 1);
+  const std::size_t ncell = static_cast<std::size_t>(dims[0]) * dims[1] * dims[2];
+  std::vector<int> cstart(ncell + 1, 0), citems(disks.size());
+  auto cell_of = [&](const float* q, int* ix, int* iy, int* iz) {
+    *ix = std::clamp(static_cast<int>((q[0] - g0[0]) / cell), 0, dims[0] - 1);
+    *iy = std::clamp(static_cast<int>((q[1] - g0[1]) / cell), 0, dims[1] - 1);
+    *iz = std::clamp(static_cast<int>((q[2] - g0[2]) / cell), 0, dims[2] - 1);
+  };
+  auto flat = [&](int ix, int iy, int iz) { return (static_cast<std::size_t>(iz) * dims[1] + iy) * dims[0] + ix; };
+  std::vector<std::size_t> dcell(disks.size());
+  for (std::size_t k = 0; k < disks.size(); ++k) {
+    int ix, iy, iz;
+    cell_of(disks[k].q, &ix, &iy, &iz);
+    dcell[k] = flat(ix, iy, iz);
+    ++cstart[dcell[k] + 1];
+  }
+  for (std::size_t c = 0; c < ncell; ++c) cstart[c + 1] += cstart[c];
+  {
+    std::vector<int> fill(cstart.begin(), cstart.end() - 1);
+    for (std::size_t k = 0; k < disks.size(); ++k) citems[fill[dcell[k]]++] = static_cast<int>(k);
+  }
+
+  // 3. Per pixel: the disks covering it, composited front to back over the gap colour.
+  Canvas canvas(m.w, m.h);
+  const Palette& pal = m.o.palette;
+  const bool shading = m.o.effects.shading;
+  for (int y = 0; y < m.h; ++y)
+    for (int x = 0; x < m.w; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * m.w + x;
+      if (!m.ok[i]) {
+        canvas.Set(x, y, pal.background);
+        continue;
+      }
+      const float* P = &m.p[3 * i];
+      const float* Ju = &m.ju[3 * i];
+      const float* Jv = &m.jv[3 * i];
+      int lo[3], hi[3];
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::clamp(static_cast<int>((P[k] - reach - g0[k]) / cell), 0, dims[k] - 1);
+        hi[k] = std::clamp(static_cast<int>((P[k] + reach - g0[k]) / cell), 0, dims[k] - 1);
+      }
+      Layers layers;
+      for (int iz = lo[2]; iz <= hi[2]; ++iz)
+        for (int iy = lo[1]; iy <= hi[1]; ++iy)
+          for (int ix = lo[0]; ix <= hi[0]; ++ix) {
+            const std::size_t c = flat(ix, iy, iz);
+            for (int k = cstart[c]; k < cstart[c + 1]; ++k) {
+              const Disk& d = disks[citems[k]];
+              const double dx = P[0] - d.q[0], dy = P[1] - d.q[1], dz = P[2] - d.q[2];
+              const double dist2 = dx * dx + dy * dy + dz * dz;
+              if (dist2 > (d.radius + 1.5 * m.max_mpp) * (d.radius + 1.5 * m.max_mpp)) continue;
+              const double dist = std::sqrt(dist2);
+              double alpha;
+              if (dist < 1e-12) {
+                alpha = 1.0;
+              } else {
+                const double gu = (Ju[0] * dx + Ju[1] * dy + Ju[2] * dz) / dist;
+                const double gv = (Jv[0] * dx + Jv[1] * dy + Jv[2] * dz) / dist;
+                const double g = std::sqrt(gu * gu + gv * gv);
+                alpha = g > 0 ? Coverage((dist - d.radius) / g) : (dist < d.radius ? 1.0 : 0.0);
+              }
+              if (alpha <= 0) continue;
+              Layer l;
+              l.depth = d.depth;
+              l.alpha = alpha;
+              l.color = pal.ColorOf(d.species);
+              if (shading) l.color = internal::Scale(l.color, internal::SphereShade(std::min(1.0, dist / d.radius)));
+              l.label = d.species;
+              l.centre_inside = dist < d.radius;
+              layers.Add(l);
+            }
+          }
+      layers.Sort();
+      canvas.Set(x, y, layers.Composite(pal.gap, 0, nullptr));
+    }
+
+  // 4. The tracer's truth.
+  if (truth) {
+    *truth = TracerTruth{};
+    const std::int64_t t = FindTracer(frame);
+    if (t >= 0) {
+      truth->present = true;
+      truth->id = t;
+      const Eigen::Vector3d c(frame.position[3 * t], frame.position[3 * t + 1], frame.position[3 * t + 2]);
+      const double rc = c.norm(), r = 0.5 * frame.diameter[t];
+      truth->depth = ri - rc;
+      if (rc > 0 && truth->depth <= m.o.visible_depth * 2 * r) {
+        const Eigen::Vector3d q = c * (ri / rc);
+        const double z = q.z(), phi = std::atan2(q.x(), -q.y());
+        const calibration::PixelHit ph = m.cam.WallToPixel(z, phi);
+        if (ph.ok() && ph.pixel.x() >= 0 && ph.pixel.x() <= m.w - 1 && ph.pixel.y() >= 0 &&
+            ph.pixel.y() <= m.h - 1) {
+          truth->visible = true;
+          truth->x = ph.pixel.x();
+          truth->y = ph.pixel.y();
+          truth->z = z;
+          truth->phi = phi;
+        }
+      }
+    }
+  }
+  return internal::Finish(canvas, m.o.effects, frame_index);
+}
+
+}  // namespace tumbler::render
