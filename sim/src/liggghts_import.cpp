@@ -15,6 +15,8 @@
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/store.h"
+#include "tumbler/core/tumbler_keys.h"
+#include "tumbler/sim/scene_loader.h"
 
 namespace tumbler::sim {
 namespace {
@@ -346,6 +348,22 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     meta.source = ss.str();
     meta.source_name = info.value("scene_name", scene.filename().string());
     summary.scene = scene.string();
+    // The tumbler the run is about, as /meta keys (core/tumbler_keys.h), for `tumbler observe`.
+    try {
+      const Scene parsed = ParseScene(meta.source, scene.string());
+      if (parsed.tumbler) {
+        TumblerKeys keys;
+        keys.tumbler = parsed.tumbler->shape;
+        keys.fill = parsed.tumbler->fill;
+        keys.rpm = parsed.tumbler->rpm;
+        keys.particle_diameter = parsed.bed.diameter;
+        keys.band_z1 = parsed.bed.band_z1;
+        keys.band_z2 = parsed.bed.band_z2;
+        WriteTumblerKeys(keys, &meta);
+      }
+    } catch (const InputError& e) {
+      summary.warnings.push_back(std::string("the scene does not parse, no tumbler keys in /meta: ") + e.what());
+    }
   } else {
     summary.warnings.push_back("no scene.toml beside the dumps: /meta source left empty");
   }

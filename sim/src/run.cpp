@@ -12,6 +12,7 @@
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/checkpoint.h"
 #include "tumbler/sim/fill.h"
+#include "tumbler/sim/observer.h"
 #include "tumbler/sim/step.h"
 
 namespace tumbler::sim {
@@ -24,6 +25,24 @@ std::string Hms(double s) {
   if (!std::isfinite(s) || s < 0) return "--:--:--";
   const long t = std::lround(s);
   return fmt::format("{:02d}:{:02d}:{:02d}", t / 3600, (t / 60) % 60, t % 60);
+}
+
+// Feeds the inline observers the current state (particle-id order, like a snapshot).
+void FeedObservers(std::vector<std::unique_ptr<Observer>>& obs, const std::vector<std::size_t>& due, const Model& m,
+                   const State& s, double time) {
+  const std::vector<double> x = GatherById(s, s.x), v = GatherById(s, s.v);
+  std::vector<double> diam(m.radius.size());
+  for (std::size_t i = 0; i < diam.size(); ++i) diam[i] = 2.0 * m.radius[i];
+  ObservedFrame of;
+  of.time = time;
+  of.step = s.step;
+  of.frame.step = s.step;
+  of.frame.time = time;
+  of.frame.position = x;
+  of.frame.velocity = v;
+  of.frame.species = m.species;
+  of.frame.diameter = diam;
+  for (std::size_t j : due) obs[j]->Observe(of);
 }
 
 // Appends the current state as one snapshot (particle-id order).
@@ -87,10 +106,6 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   sum.contact = scene.contact;
   sum.dt = scene.integration.dt;
   for (const std::string& w : scene.contact.warnings) sum.warning_messages.push_back(w);
-  if (scene.observe.any())
-    sum.warning_messages.push_back(
-        "[observe] asks for observers; `tumbler sim` stores the snapshots they need but does not "
-        "compute them itself (observers_requested in /meta)");
 
   BuiltScene built = BuildScene(scene, opt.threads);  // InputError before any file exists
   Model& model = built.model;
@@ -114,6 +129,36 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
                              ? std::max<std::int64_t>(1, std::llround(*scene.output.checkpoint_interval / dt))
                              : 0;
   const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
+
+  // Observers (observer.h): only what [observe] asks for. Without checkpoints they sample the
+  // run inline at their own interval. With checkpoints (a run that may be resumed) they are
+  // computed at the end from the stored snapshots -- the same frames whether or not the run was
+  // interrupted, so a resumed run's observations are bitwise those of an uninterrupted one.
+  std::vector<std::unique_ptr<Observer>> observers;
+  std::vector<std::string> observer_names, observers_unavailable;
+  std::vector<std::int64_t> obs_every;  // steps between inline samples, per observer
+  if (scene.tumbler && scene.observe.any()) {
+    TumblerKeys keys;
+    keys.tumbler = scene.tumbler->shape;
+    keys.fill = scene.tumbler->fill;
+    keys.rpm = scene.tumbler->rpm;
+    keys.particle_diameter = scene.bed.diameter;
+    const ObserverContext ctx = ObserverContext::FromKeys(keys, dt, built.tracer_id);
+    observers = MakeObservers(ObserverRequest::FromScene(scene.observe, ctx), ctx, &observers_unavailable);
+    for (const auto& o : observers) {
+      observer_names.push_back(o->name());
+      sum.effects.push_back("observer: " + o->name());
+      const Sampling sm = o->sampling();
+      const double want = C > 0 ? K * dt : sm.interval;  // checkpointed: the snapshots
+      obs_every.push_back(std::max<std::int64_t>(1, std::llround(want / dt)));
+    }
+    if (!observers_unavailable.empty())
+      sum.warning_messages.push_back(fmt::format(
+          "[observe] {}: not computed (their measurement modules are not in this build yet); the snapshots "
+          "are stored for `tumbler observe`",
+          fmt::join(observers_unavailable, ", ")));
+  }
+  const bool observe_inline = !observers.empty() && C == 0;
   StoreWriterOptions wopt;
   wopt.resumable = C > 0;
 
@@ -214,6 +259,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     if (!scene.observe.band_rotations.empty()) obs.push_back("band");
     if (!scene.observe.sections.empty()) obs.push_back("sections");
     m.extra["observers_requested"] = fmt::format("{}", fmt::join(obs, ","));
+    m.extra["observers"] = fmt::format("{}", fmt::join(observer_names, ","));
     return m;
   };
 
@@ -224,6 +270,17 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     AppendSnapshot(*writer, model, state, 0.0);
   }
   tm.output += Since(t_out);
+  auto observe_due = [&](std::int64_t r_now, double t_rel) {
+    if (!observe_inline) return;
+    std::vector<std::size_t> due;
+    for (std::size_t j = 0; j < observers.size(); ++j)
+      if (r_now % obs_every[j] == 0) due.push_back(j);
+    if (due.empty()) return;
+    const auto t_obs = Clock::now();
+    FeedObservers(observers, due, model, state, t_rel);
+    tm.observe += Since(t_obs);
+  };
+  if (!have_ckpt) observe_due(0, 0.0);
 
   // Rotation phase (or the explicit run).
   const auto t_rot = Clock::now();
@@ -235,8 +292,11 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   while (r < total_rot) {
     std::int64_t next = std::min<std::int64_t>({total_rot, (r / K + 1) * K, r + 200});
     if (C > 0) next = std::min(next, (r / C + 1) * C);
+    if (observe_inline)
+      for (std::int64_t e : obs_every) next = std::min(next, (r / e + 1) * e);
     StepN(model, state, next - r);
     r = next;
+    observe_due(r, state.time - book.rotation_start_time);
     t_out = Clock::now();
     const double t_rel = state.time - book.rotation_start_time;
     if (r % K == 0 || r == total_rot) AppendSnapshot(*writer, model, state, t_rel);
@@ -271,6 +331,29 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   sum.rotation_wall_seconds = Since(t_rot);
   sum.rotation_steps = total_rot;
   sum.simulated_time = total_rot * dt;
+
+  // Observations: finish the inline observers, or compute them from the stored snapshots.
+  if (!observers.empty()) {
+    const auto t_obs = Clock::now();
+    std::vector<Observations> outs;
+    if (observe_inline) {
+      for (auto& o : observers) outs.push_back(o->Finish());
+    } else {
+      writer->Flush();
+      const StoreReader reader(writer->temp_path());
+      ObserveRunSummary os = ObserveStore(reader, observers);
+      outs = std::move(os.outputs);
+      for (const std::string& w : os.warnings) sum.warning_messages.push_back(w);
+    }
+    tm.observe += Since(t_obs);
+    t_out = Clock::now();
+    for (const Observations& o : outs) {
+      for (const ObservationTable& t : o.tables) writer->WriteTable(t);
+      for (const auto& [path, a] : o.arrays) writer->WriteArray(path, a);
+      for (const std::string& n : o.notes) sum.warning_messages.push_back(n);
+    }
+    tm.output += Since(t_out);
+  }
 
   t_out = Clock::now();
   writer->WriteMeta(meta());

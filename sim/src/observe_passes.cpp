@@ -1,0 +1,134 @@
+// Passes at the wall (paper Sec. IV B; issue 8 item 1).
+//
+// Every bead's sampled history is split into fixed-bed stays (solid-body rotation: the bead
+// moves with |v - omega x r| <= tolerance * |omega| R_max; StayTracker). A stay is "at the wall"
+// when the bead's centre stays within wall_band * d of the wall through all of it (the paper's
+// surface particles: "centers remain within 1.5 mm (0.75 d) of the tumbler wall"). Between two
+// consecutive stays the bead passed once through the flowing layer; when both are at the wall,
+// one row: z = z at the first stay's entry, dz = z(second entry) - z, n_passes = 1,
+// t_first/t_second = the two stays' starts, id = the particle id, and cycles =
+// (t_second - t_first) / tau with tau = T (tau/T(z1) + tau/T(z2)) / 2 (the number of passes
+// `tumbler track` would infer from the time between the sightings; ~1 here).
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "observe_internal.h"
+#include "tumbler/core/error.h"
+#include "tumbler/sim/observer.h"
+
+namespace tumbler::sim {
+
+bool PassesOptions::IsValid(std::string* why) const {
+  auto fail = [why](const std::string& m) {
+    if (why) *why = m;
+    return false;
+  };
+  if (!(wall_band > 0)) return fail(fmt::format("passes wall band: expected > 0 d, got {}", wall_band));
+  if (!(tolerance > 0)) return fail(fmt::format("passes tolerance: expected > 0 (omega R), got {}", tolerance));
+  if (!(interval >= 0) || !(coarsest >= 0)) return fail("passes interval/coarsest: expected >= 0 T");
+  if (!(min_stay >= 0) || !(min_gap >= 0)) return fail("passes min_stay/min_gap: expected >= 0 T");
+  return true;
+}
+
+namespace {
+
+class PassesObserver final : public Observer {
+ public:
+  PassesObserver(const ObserverContext& ctx, const PassesOptions& o)
+      : ctx_(ctx), o_(o), dev_(ctx.omega), tumbler_(ctx.tumbler) {
+    const double T = ctx.period();
+    stay_.tolerance = o.tolerance * std::abs(ctx.omega) * tumbler_.max_radius();
+    stay_.min_stay = o.min_stay * T;
+    stay_.min_gap = o.min_gap * T;
+  }
+  std::string name() const override { return "passes"; }
+  Sampling sampling() const override { return {o_.interval * ctx_.period(), o_.coarsest * ctx_.period()}; }
+
+  void Observe(const ObservedFrame& of) override {
+    const FrameView& f = of.frame;
+    const std::size_t n = f.position.size() / 3;
+    if (tracks_.empty()) {
+      tracks_.assign(n, StayTracker(stay_));
+      skip_.assign(n, 0);
+      if (f.species.size() == n)
+        for (std::size_t i = 0; i < n; ++i) skip_[i] = f.species[i] < 0 ? 1 : 0;
+    }
+    if (n != tracks_.size())
+      throw InputError(fmt::format("passes: frame at t = {} s holds {} particles, the first held {}", of.time, n,
+                                   tracks_.size()));
+    const std::vector<double>& dev = dev_(f, of.time);
+    const double band = o_.wall_band * ctx_.particle_diameter;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (skip_[i] || std::isnan(dev[i])) continue;
+      const double x = f.position[3 * i], y = f.position[3 * i + 1], z = f.position[3 * i + 2];
+      tracks_[i].Add(of.time, dev[i] <= stay_.tolerance, z, WallDistance(ctx_.tumbler, x, y, z) <= band);
+    }
+    ++frames_;
+  }
+
+  Observations Finish() override {
+    Observations out;
+    std::vector<double> z, dz, t1, t2, cyc;
+    std::vector<std::int64_t> np, id;
+    const double T = ctx_.period();
+    std::int64_t stays = 0, wall_stays = 0;
+    for (std::size_t i = 0; i < tracks_.size(); ++i) {
+      tracks_[i].Finish();
+      const std::vector<Stay>& s = tracks_[i].stays();
+      stays += static_cast<std::int64_t>(s.size());
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        if (s[k].at_wall) ++wall_stays;
+        if (k + 1 >= s.size() || !s[k].at_wall || !s[k + 1].at_wall) continue;
+        const double za = s[k].z_entry, zb = s[k + 1].z_entry;
+        z.push_back(za);
+        dz.push_back(zb - za);
+        np.push_back(1);
+        t1.push_back(s[k].t_begin);
+        t2.push_back(s[k + 1].t_begin);
+        id.push_back(static_cast<std::int64_t>(i));
+        const double tau = 0.5 * T * (TauOverT(tumbler_.Radius(za), ctx_.level) + TauOverT(tumbler_.Radius(zb), ctx_.level));
+        cyc.push_back(tau > 0 ? (s[k + 1].t_begin - s[k].t_begin) / tau : std::nan(""));
+      }
+    }
+    ObservationTable t;
+    t.name = tables::kPasses;
+    t.AddReal("z", "m", z);
+    t.AddReal("dz", "m", dz);
+    t.AddInteger("n_passes", "1", np);
+    t.AddReal("t_first", "s", t1);
+    t.AddReal("t_second", "s", t2);
+    t.AddInteger("id", "1", id);
+    t.AddReal("cycles", "1", cyc);
+    t.attributes["source"] = "simulation observer: passes at the wall (sim/observer.h)";
+    t.attributes["wall_band"] = fmt::format("{:.17g}", o_.wall_band * ctx_.particle_diameter);
+    t.attributes["solid_body_tolerance"] = fmt::format("{:.17g}", stay_.tolerance);
+    t.attributes["min_stay"] = fmt::format("{:.17g}", stay_.min_stay);
+    t.attributes["frames"] = fmt::format("{}", frames_);
+    out.tables.push_back(std::move(t));
+    out.notes.push_back(fmt::format("passes: {} frames, {} fixed-bed stays of {} beads, {} at the wall, {} passes",
+                                    frames_, stays, tracks_.size(), wall_stays, z.size()));
+    return out;
+  }
+
+ private:
+  ObserverContext ctx_;
+  PassesOptions o_;
+  StayOptions stay_;
+  observe_detail::SolidBodyDeviation dev_;
+  Tumbler tumbler_;
+  std::vector<StayTracker> tracks_;
+  std::vector<char> skip_;
+  std::int64_t frames_ = 0;
+};
+
+}  // namespace
+
+std::unique_ptr<Observer> MakePassesObserver(const ObserverContext& ctx, const PassesOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  return std::make_unique<PassesObserver>(ctx, options);
+}
+
+}  // namespace tumbler::sim

@@ -1,0 +1,181 @@
+// Passes observer on synthetic frames with a known truth: beads moved by hand in solid-body
+// rotation through the bed arc, then a prescribed jump dz(z) along the surface chord (the
+// "flowing layer"); the observer must give back exactly z, dz and n = 1 per consecutive stay,
+// and nothing for a bead deeper than 0.75 d from the wall or for a wall particle.
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "sim/observe_synthetic.h"
+#include "tumbler/core/geometry.h"
+#include "tumbler/sim/observer.h"
+
+namespace tumbler::sim {
+namespace {
+
+constexpr double kR = 0.02, kd = 0.002, kFill = 0.3;
+constexpr double kOmega = std::numbers::pi;  // 30 rpm, T = 2 s
+constexpr double kT = 2.0;
+
+ObserverContext Context() {
+  TumblerKeys k;
+  k.tumbler.shape = TumblerShape::kSphere;
+  k.tumbler.diameter = 2 * kR;
+  k.fill = kFill;
+  k.rpm = 30.0;
+  k.particle_diameter = kd;
+  return ObserverContext::FromKeys(k, 1e-5, -1);
+}
+
+double Dz(double z) { return -0.2 * z + 0.001; }  // m: poleward/equatorward by position
+
+struct Synthetic {
+  std::vector<synthetic::Path> paths;
+  std::vector<std::int32_t> species;
+};
+
+Synthetic MakeBeads(const ObserverContext& ctx, double t_end) {
+  Synthetic s;
+  const double zs[] = {-0.012, -0.006, 0.0, 0.004, 0.010};
+  for (int i = 0; i < 5; ++i) {  // at the wall: centre 0.4 d from it
+    s.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, zs[i], -0.3 + 0.2 * i, 0.4 * kd, 0.1 * kT, Dz, t_end));
+    s.species.push_back(i == 2 ? 1 : 0);
+  }
+  // Deeper bead (1.5 d from the wall): stays and flows, but is not a surface particle.
+  s.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, 0.003, 0.1, 1.5 * kd, 0.1 * kT, Dz, t_end));
+  s.species.push_back(0);
+  // Wall particle (species -1): fixed on the wall, rotating with it; must be ignored.
+  s.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, -0.002, 0.0, 0.0, 0.1 * kT, Dz, t_end));
+  s.species.push_back(-1);
+  return s;
+}
+
+void Feed(Observer& obs, const Synthetic& s, double dt, double t_end) {
+  const std::size_t n = s.paths.size();
+  std::vector<double> x(3 * n), v(3 * n);
+  for (double t = 0; t <= t_end; t += dt) {
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Vector3d p, u;
+      s.paths[i].At(t, &p, &u);
+      for (int a = 0; a < 3; ++a) x[3 * i + a] = p[a], v[3 * i + a] = u[a];
+    }
+    ObservedFrame f;
+    f.time = t;
+    f.frame.time = t;
+    f.frame.position = x;
+    f.frame.velocity = v;
+    f.frame.species = s.species;
+    obs.Observe(f);
+  }
+}
+
+TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
+  const ObserverContext ctx = Context();
+  ASSERT_LT(ctx.level, 0.0);
+  const double t_end = 5 * kT;
+  const Synthetic s = MakeBeads(ctx, t_end);
+  auto obs = MakePassesObserver(ctx);
+  EXPECT_EQ(obs->name(), "passes");
+  EXPECT_NEAR(obs->sampling().interval, 0.02 * kT, 1e-12);
+  const double dt = kT / 100;
+  Feed(*obs, s, dt, t_end);
+  const Observations out = obs->Finish();
+  ASSERT_EQ(out.tables.size(), 1u);
+  const ObservationTable& t = out.tables[0];
+  std::string why;
+  ASSERT_TRUE(t.IsValid(&why)) << why;
+  EXPECT_EQ(t.name, "passes");
+  // The schema `tumbler track` writes (imaging PassesTable), in order.
+  const char* cols[] = {"z", "dz", "n_passes", "t_first", "t_second", "id", "cycles"};
+  ASSERT_EQ(t.columns.size(), 7u);
+  for (int c = 0; c < 7; ++c) EXPECT_EQ(t.columns[c].name, cols[c]);
+  EXPECT_EQ(t.Find("z")->unit, "m");
+  EXPECT_EQ(t.Find("n_passes")->type, ColumnType::kInt64);
+
+  // Truth: for each wall bead, every pair of consecutive complete stays. A stay completes when
+  // a flowing sample follows it before t_end; the first one (under way at t = 0) is unseen.
+  std::size_t expected_rows = 0;
+  for (int i = 0; i < 5; ++i) {
+    std::vector<const synthetic::Segment*> st = s.paths[i].CompleteStays(t_end - dt);
+    ASSERT_GE(st.size(), 3u);
+    expected_rows += st.size() - 1;
+    for (std::size_t k = 0; k + 1 < st.size(); ++k) {
+      bool found = false;
+      for (std::size_t r = 0; r < t.rows(); ++r) {
+        if (t.Integer("id")[r] != i || std::abs(t.Real("t_first")[r] - st[k]->t0) > dt) continue;
+        found = true;
+        EXPECT_DOUBLE_EQ(t.Real("z")[r], st[k]->z) << "bead " << i << " pass " << k;
+        EXPECT_NEAR(t.Real("dz")[r], Dz(st[k]->z), 1e-15) << "bead " << i << " pass " << k;
+        EXPECT_NEAR(t.Real("dz")[r], st[k + 1]->z - st[k]->z, 1e-15);
+        EXPECT_EQ(t.Integer("n_passes")[r], 1);
+        EXPECT_NEAR(t.Real("t_second")[r], st[k + 1]->t0, dt);
+        // cycles ~ (stay + flow) / tau; the flow adds t_fl / tau
+        EXPECT_GT(t.Real("cycles")[r], 1.0);
+        EXPECT_LT(t.Real("cycles")[r], 1.6);
+      }
+      EXPECT_TRUE(found) << "bead " << i << " pass " << k;
+    }
+  }
+  EXPECT_EQ(t.rows(), expected_rows);
+  std::printf("passes observer: %zu rows (truth %zu) from 5 wall beads over 5 rotations\n", t.rows(), expected_rows);
+  for (std::int64_t id : t.Integer("id")) EXPECT_LT(id, 5) << "deep bead or wall particle counted";
+}
+
+TEST(ObservePasses, WithoutVelocitiesFromDisplacements) {
+  // Imported dumps may lack velocities: the solid-body test falls back to the displacement
+  // between frames (rotation by omega dt); the same truth comes out.
+  const ObserverContext ctx = Context();
+  const double t_end = 4 * kT, dt = kT / 100;
+  const Synthetic s = MakeBeads(ctx, t_end);
+  auto obs = MakePassesObserver(ctx);
+  const std::size_t n = s.paths.size();
+  std::vector<double> x(3 * n);
+  for (double t = 0; t <= t_end; t += dt) {
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Vector3d p, u;
+      s.paths[i].At(t, &p, &u);
+      for (int a = 0; a < 3; ++a) x[3 * i + a] = p[a];
+    }
+    ObservedFrame f;
+    f.time = t;
+    f.frame.position = x;
+    f.frame.species = s.species;
+    obs->Observe(f);
+  }
+  const ObservationTable t = obs->Finish().tables.at(0);
+  ASSERT_GT(t.rows(), 8u);
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    const double z = t.Real("z")[r];
+    // entry z is taken at the first in-bed sample; with displacements that sample may be the
+    // one after the entry, still in the same stay (z constant in solid-body rotation)
+    EXPECT_NEAR(t.Real("dz")[r], Dz(z), 1e-12) << "row " << r;
+  }
+}
+
+TEST(ObservePasses, WallDistanceOfEachShape) {
+  TumblerOptions s;
+  s.shape = TumblerShape::kSphere;
+  s.diameter = 0.04;
+  EXPECT_NEAR(WallDistance(s, 0.0, -0.019, 0.0), 0.001, 1e-15);
+  EXPECT_NEAR(WallDistance(s, 0.0, 0.0, 0.015), 0.005, 1e-15);
+  TumblerOptions c;
+  c.shape = TumblerShape::kCylinder;
+  c.diameter = 0.04;
+  c.width = 0.1;
+  EXPECT_NEAR(WallDistance(c, 0.0, -0.018, 0.0), 0.002, 1e-15);
+  EXPECT_NEAR(WallDistance(c, 0.0, 0.0, 0.049), 0.001, 1e-15);
+  TumblerOptions k;  // slope (De - Dp)/(2W) = 1: the cone's normal is at 45 deg
+  k.shape = TumblerShape::kDoubleCone;
+  k.equator_diameter = 0.1;
+  k.pole_diameter = 0.02;
+  k.width = 0.08;
+  // at z = 0.01, r = 0.05 - 0.01 = 0.04; a point at rho = 0.03 is 0.01 / sqrt(2) from the cone
+  EXPECT_NEAR(WallDistance(k, 0.03, 0.0, 0.01), 0.01 / std::sqrt(2.0), 1e-15);
+  EXPECT_NEAR(WallDistance(k, 0.0, 0.0, 0.039), 0.001, 1e-15);
+}
+
+}  // namespace
+}  // namespace tumbler::sim
