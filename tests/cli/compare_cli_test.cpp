@@ -36,6 +36,40 @@ int Count(const std::string& s, const std::string& what) {
   return n;
 }
 
+TEST(CompareCli, ExperimentSideFromSeveralFiles) {
+  const fs::path dir = Dir("multi");
+  std::vector<double> z, dz;
+  DriftSample(400, 0.9, 1.0, 3.0, 0.07, 0.002, 5, &z, &dz);
+  WriteStore(dir / "tracks.h5", SphereMeta(FileKind::kExperiment, 0.14, 0.5, 0.002, 10.0),
+             {PassesTable(z, dz)});
+  FileMeta band_meta;
+  band_meta.kind = FileKind::kExperiment;
+  WriteStore(dir / "band.h5", band_meta,
+             {BandTable({0, 4}, {-0.0305, -0.0386}, {0.001, 0.001})});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10.0),
+             {PassesTable(z, dz), BandTable({0, 4}, {-0.0305, -0.0380}, {0.001, 0.001})});
+  const CliResult r = RunCli("compare " + Q(dir / "tracks.h5") + " " + Q(dir / "SIM.h5") +
+                             " --exp-file " + Q(dir / "band.h5") + " -o " + Q(dir / "r.html") +
+                             " --no-figures --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["same_tumbler"].get<bool>());
+  EXPECT_GT(j["bins_compared"].get<int>(), 5);
+  EXPECT_EQ(j["bins_agree"], j["bins_compared"]);  // the same passes on both sides
+  for (const auto& m : j["missing"]) {
+    EXPECT_THAT(m.get<std::string>(), Not(HasSubstr("/observations/band: no such table")));
+  }
+  const std::string html = Slurp(dir / "r.html");
+  EXPECT_THAT(html, HasSubstr("band.h5"));
+  EXPECT_THAT(html, HasSubstr("tracks.h5"));
+  // A missing extra file: one line naming it, exit 2, no report.
+  const CliResult bad = RunCli("compare " + Q(dir / "tracks.h5") + " " + Q(dir / "SIM.h5") +
+                               " --exp-file " + Q(dir / "nope.h5") + " -o " + Q(dir / "bad.html") + " -q");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("nope.h5"));
+  EXPECT_FALSE(fs::exists(dir / "bad.html"));
+}
+
 TEST(CompareCli, WritesSelfContainedReportWithFiguresAndNumbers) {
   const fs::path dir = Dir("e2e");
   WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
