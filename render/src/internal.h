@@ -38,6 +38,7 @@ struct Layer {
   double alpha = 0;   // coverage, (0, 1]
   Bgr color{0, 0, 0};
   int label = 0;      // species (or label) of the object
+  std::int64_t id = -1;  // particle index
   bool centre_inside = false;  // the pixel centre lies inside the object
 };
 
@@ -56,6 +57,15 @@ struct Layers {
     for (int i = 1; i < n; ++i)
       if (l[i].depth > l[worst].depth) worst = i;
     if (x.depth < l[worst].depth) l[worst] = x;
+  }
+  // Visible weight (coverage left by the layers in front x own coverage) of particle `id`.
+  double VisibleWeight(std::int64_t id) const {
+    double t = 1.0, w = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (l[i].id == id) w += t * l[i].alpha;
+      t *= 1.0 - l[i].alpha;
+    }
+    return w;
   }
   void Sort() {
     std::sort(l.begin(), l.begin() + n, [](const Layer& a, const Layer& b) { return a.depth < b.depth; });

@@ -53,7 +53,7 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
   if (frame.diameter.size() != frame.particles())
     throw InputError(fmt::format("render section: frame at step {}: no diameter per particle", frame.step));
   const int W = o.width, H = o.height;
-  const double ri = o.inner_radius, ro = ri + o.thickness;
+  const double ri = o.inner_radius, ro = ri + (o.draw_shell ? o.thickness : 0.0);
   const double ric = std::sqrt(ri * ri - o.plane_x * o.plane_x);
   const double roc = std::sqrt(ro * ro - o.plane_x * o.plane_x);
   const double s = o.px_per_m > 0 ? o.px_per_m : 0.46 * std::min(W, H) / roc;

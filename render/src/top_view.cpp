@@ -97,6 +97,7 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
       Bgr base = internal::Mix(pal.background, pal.rim, a_outer);
       base = internal::Mix(base, pal.shell, a_inner);
       Layers layers;
+      double near = 0;  // rays passing within a radius of a bead surface see the bed's dark inside
       double best_t = 1e300;
       int best_species = -99;
       double best_z = 0;
@@ -108,6 +109,7 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
         const double tc = v.dot(d);
         if (!(tc > 0)) continue;
         const double perp2 = std::max(0.0, v.squaredNorm() - tc * tc), perp = std::sqrt(perp2);
+        near = std::max(near, std::clamp(1.0 - (perp - r) / r, 0.0, 1.0));
         const double alpha = Coverage((perp - r) / (tc / f));
         if (alpha <= 0) continue;
         const int sp = have_species ? frame.species[i] : 0;
@@ -129,6 +131,7 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
         }
       }
       layers.Sort();
+      if (near > 0) base = internal::Mix(base, pal.gap, near * near * (3 - 2 * near));
       canvas.Set(x, y, layers.Composite(base, 0, nullptr));
       const std::size_t pi = static_cast<std::size_t>(y) * W + x;
       id_species[pi] = best_species;

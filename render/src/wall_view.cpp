@@ -30,8 +30,8 @@ calibration::WallCamera DefaultWallCamera(double inner_radius, double thickness,
   shell.inner_radius = inner_radius;
   shell.thickness = thickness;
   shell.refractive_index = refractive_index;
-  const calibration::Intrinsics k = calibration::Intrinsics::Ideal(width, height, 0.72 * width);
-  return calibration::WallCamera::BelowSphere(k, shell, 0.43 * 2 * inner_radius);
+  const calibration::Intrinsics k = calibration::Intrinsics::Ideal(width, height, 1.2 * width);
+  return calibration::WallCamera::BelowSphere(k, shell, 1.2 * 2 * inner_radius);
 }
 
 struct WallRenderer::Impl {
@@ -116,6 +116,7 @@ struct Disk {
   float radius;    // m
   float depth;     // centre's distance from the wall, m (front = small)
   int species;
+  std::int64_t id;
 };
 }  // namespace
 
@@ -146,6 +147,7 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
     d.radius = static_cast<float>(rad);
     d.depth = static_cast<float>(s);
     d.species = have_species ? frame.species[i] : 0;
+    d.id = static_cast<std::int64_t>(i);
     disks.push_back(d);
     rmax = std::max(rmax, rad);
   }
@@ -178,6 +180,8 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
     for (std::size_t k = 0; k < disks.size(); ++k) citems[fill[dcell[k]]++] = static_cast<int>(k);
   }
 
+  const std::int64_t tracer = FindTracer(frame);
+  double tw = 0, twx = 0, twy = 0;  // the tracer's visible coverage and its first moments
   // 3. Per pixel: the disks covering it, composited front to back over the gap colour.
   Canvas canvas(m.w, m.h);
   const Palette& pal = m.o.palette;
@@ -224,12 +228,19 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
               l.color = pal.ColorOf(d.species);
               if (shading) l.color = internal::Scale(l.color, internal::SphereShade(std::min(1.0, dist / d.radius)));
               l.label = d.species;
+              l.id = d.id;
               l.centre_inside = dist < d.radius;
               layers.Add(l);
             }
           }
       layers.Sort();
       canvas.Set(x, y, layers.Composite(pal.gap, 0, nullptr));
+      if (tracer >= 0) {
+        const double w = layers.VisibleWeight(tracer);
+        tw += w;
+        twx += w * x;
+        twy += w * y;
+      }
     }
 
   // 4. The tracer's truth.
@@ -242,6 +253,11 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
       const Eigen::Vector3d c(frame.position[3 * t], frame.position[3 * t + 1], frame.position[3 * t + 2]);
       const double rc = c.norm(), r = 0.5 * frame.diameter[t];
       truth->depth = ri - rc;
+      truth->image_area = tw;
+      if (tw > 0) {
+        truth->image_x = twx / tw;
+        truth->image_y = twy / tw;
+      }
       if (rc > 0 && truth->depth <= m.o.visible_depth * 2 * r) {
         const Eigen::Vector3d q = c * (ri / rc);
         const double z = q.z(), phi = std::atan2(q.x(), -q.y());

@@ -89,6 +89,11 @@ struct TracerTruth {
   double x = 0, y = 0;    // px (OpenCV convention), valid iff visible
   double z = 0, phi = 0;  // m, rad: the wall point of the tracer (radial projection), iff visible
   double depth = 0;       // m: distance of its centre from the inner wall
+  // The centroid of the tracer's visible coverage in the rendered image (px) and its area (px^2):
+  // where an ideal localiser puts it. It differs from (x, y) by the perspective bias of a disk
+  // seen obliquely on the curved wall (zero straight above the camera, growing with the tilt and
+  // the disk's size in pixels: ~0.1-0.3 px at the image edge for 5-10 px radii).
+  double image_x = 0, image_y = 0, image_area = 0;
 };
 
 struct WallFrameStats {
@@ -117,8 +122,9 @@ class WallRenderer {
 };
 
 // A wall camera for a sphere of inner radius Ri and shell thickness t: BelowSphere with the
-// optical centre 0.43 x 2 Ri below the outer surface, an ideal pinhole of focal length
-// 0.72 x width px (the 14-cm sample's geometry scaled).
+// optical centre 1.2 x 2 Ri below the outer surface, an ideal pinhole of focal length
+// 1.2 x width px (a patch of about 0.6 D across the image; a bead of d = D/20 is ~7 px in
+// radius at 320 px width).
 calibration::WallCamera DefaultWallCamera(double inner_radius, double thickness, int width, int height,
                                           double refractive_index = 1.49);
 
@@ -160,7 +166,9 @@ struct SectionRenderOptions {
   double plane_x = 0.0;            // the cut plane x = plane_x, m
   double inner_radius = 0.02;      // Ri, m
   double thickness = 0.003;        // shell, m
-  double px_per_m = 0.0;           // scale; 0 = the outer cut circle fills 92 % of the shorter side
+  double px_per_m = 0.0;           // scale; 0 = the cut circle fills 92 % of the shorter side
+  bool draw_shell = false;         // draw the cut shell ring (thickness); off: the gelatin block
+                                   // taken out of the tumbler, as photographed in the paper
   Effects effects;
   Palette palette;
   bool IsValid(std::string* why) const;
