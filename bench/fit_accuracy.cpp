@@ -10,12 +10,17 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
+
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "tumbler/core/peak_fit.h"
 
@@ -152,8 +157,16 @@ Row Run(const Dataset& d, Derivatives der, bool given, RobustLoss loss, int reps
 
 }  // namespace
 
+// fit_accuracy [REPS] [--json FILE]: FILE gets {"rows": [...]}, the form `tumbler compare
+// --bench FILE` shows as "what accuracy costs in time".
 int main(int argc, char** argv) {
-  const int reps = argc > 1 ? std::max(1, std::atoi(argv[1])) : 20;
+  int reps = 20;
+  std::string json_path;
+  for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
+    else reps = std::max(1, std::atoi(argv[a]));
+  }
+  nlohmann::json rows = nlohmann::json::array();
   const int seeds = 8;
   std::vector<Dataset> sets;
   sets.push_back({"NIST Gauss1", Baseline::kExponential, 2, {ReadNist("Gauss1.dat")}});
@@ -189,8 +202,26 @@ int main(int argc, char** argv) {
                       d.name.c_str(), der == Derivatives::kAnalytic ? "analytic" : "automatic",
                       given ? "given" : "automatic", loss == RobustLoss::kNone ? "none" : "cauchy",
                       r.converged, r.total, r.max_rel_err, r.center_err, rss, r.ms, r.cpu_ms);
+          rows.push_back({{"name", fmt::format("fit {}: {} jacobian, {} start, loss {}", d.name,
+                                               der == Derivatives::kAnalytic ? "analytic" : "automatic",
+                                               given ? "given" : "automatic",
+                                               loss == RobustLoss::kNone ? "none" : "cauchy")},
+                          {"time_s", r.ms * 1e-3},
+                          {"max_rel_err", r.max_rel_err},
+                          {"converged", r.converged},
+                          {"fits", r.total}});
         }
       }
+    }
+  }
+  if (!json_path.empty()) {
+    std::ofstream out(json_path);
+    out << nlohmann::json{{"context", "bench/fit_accuracy, " + std::to_string(reps) + " repetitions"},
+                          {"rows", rows}}.dump(1)
+        << "\n";
+    if (!out) {
+      std::fprintf(stderr, "fit_accuracy: cannot write %s\n", json_path.c_str());
+      return 2;
     }
   }
   return 0;

@@ -36,10 +36,18 @@ step "simulation: DEM runs of the sample scenes (two-sphere collision; 4 cm sphe
 "$TUMBLER" sim "$S/sphere_band.toml" -o "$OUT/sphere_band.h5" --json --progress-interval 10 \
   > "$OUT/sphere_band.json"
 
+step "what accuracy costs in time: the peak fitter's methods on NIST and synthetic bands"
+BENCH_DIR="$(cd "$(dirname "$TUMBLER")/../bench" 2>/dev/null && pwd || true)"
+BENCH_ARGS=()
+if [ -x "$BENCH_DIR/fit_accuracy" ]; then
+  "$BENCH_DIR/fit_accuracy" 3 --json "$OUT/bench_fit.json" > "$OUT/bench_fit.md"
+  BENCH_ARGS=(--bench "$OUT/bench_fit.json")
+fi
+
 step "compare: experiment vs simulation report"
 "$TUMBLER" compare "$OUT/tracks.h5" "$OUT/sphere_band.h5" -o "$OUT/report.html" \
   --exp-file "$OUT/band.h5" --exp-file "$OUT/section_clean.h5" \
-  --exp-section "$S/sections/section_clean.jpg" --json > "$OUT/compare.json"
+  --exp-section "$S/sections/section_clean.jpg" "${BENCH_ARGS[@]}" --json > "$OUT/compare.json"
 
 step "done; results in $OUT"
 echo "report: $OUT/report.html"
