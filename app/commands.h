@@ -15,5 +15,7 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags);     // commands/tra
 Action AttachCalibrate(CLI::App& cmd, const GlobalFlags& flags); // commands/calibrate.cpp
 Action AttachBand(CLI::App& cmd, const GlobalFlags& flags);      // commands/band.cpp
 Action AttachSection(CLI::App& cmd, const GlobalFlags& flags);   // commands/section.cpp
+Action AttachRender(CLI::App& cmd, const GlobalFlags& flags);    // commands/render.cpp
+Action AttachObserve(CLI::App& cmd, const GlobalFlags& flags);   // commands/observe.cpp
 
 }  // namespace tumbler::app

@@ -19,11 +19,13 @@ const Command kCommands[] = {
     {"compare", "Experiment vs simulation: a self-contained HTML report with figures", AttachCompare},
     {"sim", "Run a scene (DEM): fill, settle, rotate; H5MD snapshots, checkpoints, --resume", AttachSim},
     {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)", AttachExport},
+    {"observe", "(Re)compute a run's observations from its snapshots: passes, residence, free surface, ...", AttachObserve},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
     {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", AttachTrack},
     {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)", AttachCalibrate},
     {"band", "Band of light beads on the free surface (top views): Gaussian centre, width, vs rotations", AttachBand},
     {"section", "Segment a gelatin cross-section photo: light/dark beads, gelatin, band edges per row", AttachSection},
+    {"render", "Render a run's snapshots as the experiment's pictures (wall video, top views, sections) with truth", AttachRender},
 };
 
 int Main(int argc, char** argv) {
