@@ -158,11 +158,17 @@ SpotEstimate Gaussian(const FloatView& im, const Eigen::Vector2d& start, const L
   ceres::Problem problem(po);
   problem.AddResidualBlock(new GaussianCost(im, w), nullptr, p);
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_QR;
+  // 5 parameters: the normal equations are tiny and well conditioned (the window is centred on
+  // the spot); QR of the whole Jacobian costs several times more for the same answer.
+  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   so.max_num_iterations = o.max_iterations;
   so.logging_type = ceres::SILENT;
-  so.function_tolerance = 1e-10;
-  so.parameter_tolerance = 1e-10;
+  // Stop when the cost changes by < 1e-8 relative or the step is < 1e-8 |p| (|p| ~ the window
+  // size: ~1e-7 px), far below the noise-limited precision; a spot that is not quite Gaussian
+  // (a shaded disk) converges only linearly, so tighter tolerances cost iterations, not accuracy.
+  so.function_tolerance = 1e-8;
+  so.gradient_tolerance = 1e-12;
+  so.parameter_tolerance = 1e-8;
   so.num_threads = 1;
   ceres::Solver::Summary sum;
   ceres::Solve(so, &problem, &sum);
@@ -234,7 +240,7 @@ SpotEstimate RadialSymmetryOnce(const FloatView& im, const Window& w) {
       const int k = j * mx + i;
       if (!(g2[k] > 0)) continue;
       const double px = w.x0 + i + 0.5, py = w.y0 + j + 0.5;
-      const double dist = std::hypot(px - cx, py - cy);
+      const double dist = std::sqrt((px - cx) * (px - cx) + (py - cy) * (py - cy));
       const double wk = g2[k] / std::max(dist, 1e-3);
       const double gn = std::sqrt(g2[k]);
       const Eigen::Vector2d n(gy[k] / gn, -gx[k] / gn);  // normal of the gradient line

@@ -115,6 +115,13 @@ void SightingLinker::Add(const std::vector<Detection>& dets, std::int64_t frame)
   }
 }
 
+std::vector<Eigen::Vector2d> SightingLinker::Predictions(std::int64_t frame) const {
+  std::vector<Eigen::Vector2d> p;
+  for (const Track& t : open_)
+    if (frame - t.last_frame() <= options_.max_gap + 1) p.push_back(t.Predict(frame));
+  return p;
+}
+
 std::vector<Sighting> SightingLinker::Finish() {
   for (Track& t : open_) Close(t);
   open_.clear();

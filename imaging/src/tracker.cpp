@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tumbler/core/error.h"
@@ -65,6 +66,82 @@ cv::Mat WrapView(const BgrView& v) {
   return cv::Mat(v.height, v.width, CV_8UC3, const_cast<std::uint8_t*>(v.data), v.stride);
 }
 
+// Coarse scan of the block rectangle `blocks` (in units of S x S pixel blocks, inside the
+// image): mean colour of each block (rounded, as INTER_AREA) -> the tracer LUT -> mask
+// (blocks.height x blocks.width). Row sums of S image rows in 16-bit (SIMD), then S-pixel sums
+// along the row; no allocation once `acc` and `mask` have grown. Returns true if any block hit.
+template <int S>
+bool ScanBlocks(const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* lut,
+                std::vector<std::uint16_t>* acc_buf, cv::Mat* mask) {
+  const int nbytes = blocks.width * S * 3;
+  const int x0 = blocks.x * S * 3;
+  if (static_cast<int>(acc_buf->size()) < nbytes + 16) acc_buf->resize(static_cast<std::size_t>(nbytes) + 16);
+  std::uint16_t* acc = acc_buf->data();
+  mask->create(blocks.height, blocks.width, CV_8U);
+  constexpr std::uint32_t recip = (65536u + S * S / 2) / (S * S);
+  bool any = false;
+  for (int j = 0; j < blocks.height; ++j) {
+    const int y0 = (blocks.y + j) * S;
+    for (int k = 0; k < S; ++k) {
+      const std::uint8_t* r = img.ptr<std::uint8_t>(y0 + k) + x0;
+      int i = 0;
+#if CV_SIMD128
+      for (; i + 16 <= nbytes; i += 16) {
+        cv::v_uint16x8 lo, hi;
+        cv::v_expand(cv::v_load(r + i), lo, hi);
+        if (k > 0) {
+          lo += cv::v_load(acc + i);
+          hi += cv::v_load(acc + i + 8);
+        }
+        cv::v_store(acc + i, lo);
+        cv::v_store(acc + i + 8, hi);
+      }
+#endif
+      for (; i < nbytes; ++i) acc[i] = static_cast<std::uint16_t>((k > 0 ? acc[i] : 0) + r[i]);
+    }
+    std::uint8_t* m = mask->ptr<std::uint8_t>(j);
+    std::uint8_t hit = 0;
+    for (int i = 0; i < blocks.width; ++i) {
+      const std::uint16_t* q = acc + 3 * S * i;
+      std::uint32_t b = 0, g = 0, rr = 0;
+      for (int k = 0; k < S; ++k) {
+        b += q[3 * k];
+        g += q[3 * k + 1];
+        rr += q[3 * k + 2];
+      }
+      b = std::min<std::uint32_t>(255, (b * recip + 32768u) >> 16);
+      g = std::min<std::uint32_t>(255, (g * recip + 32768u) >> 16);
+      rr = std::min<std::uint32_t>(255, (rr * recip + 32768u) >> 16);
+      m[i] = lut[((rr >> kLutShift) << (2 * kLutBits)) | ((g >> kLutShift) << kLutBits) | (b >> kLutShift)];
+      hit |= m[i];
+    }
+    any |= hit != 0;
+  }
+  return any;
+}
+
+bool ScanBlocks(int step, const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* lut,
+                std::vector<std::uint16_t>* acc, cv::Mat* mask) {
+  switch (step) {
+    case 1: return ScanBlocks<1>(img, blocks, lut, acc, mask);
+    case 2: return ScanBlocks<2>(img, blocks, lut, acc, mask);
+    case 3: return ScanBlocks<3>(img, blocks, lut, acc, mask);
+    case 4: return ScanBlocks<4>(img, blocks, lut, acc, mask);
+    case 5: return ScanBlocks<5>(img, blocks, lut, acc, mask);
+    case 6: return ScanBlocks<6>(img, blocks, lut, acc, mask);
+    case 7: return ScanBlocks<7>(img, blocks, lut, acc, mask);
+    case 8: return ScanBlocks<8>(img, blocks, lut, acc, mask);
+    case 9: return ScanBlocks<9>(img, blocks, lut, acc, mask);
+    case 10: return ScanBlocks<10>(img, blocks, lut, acc, mask);
+    case 11: return ScanBlocks<11>(img, blocks, lut, acc, mask);
+    case 12: return ScanBlocks<12>(img, blocks, lut, acc, mask);
+    case 13: return ScanBlocks<13>(img, blocks, lut, acc, mask);
+    case 14: return ScanBlocks<14>(img, blocks, lut, acc, mask);
+    case 15: return ScanBlocks<15>(img, blocks, lut, acc, mask);
+    default: return ScanBlocks<16>(img, blocks, lut, acc, mask);
+  }
+}
+
 int GridStep(const TrackerOptions& o) {
   if (o.grid_step > 0) return o.grid_step;
   return std::clamp(static_cast<int>(std::floor(o.min_radius)), 1, 8);
@@ -89,6 +166,7 @@ bool TrackerOptions::IsValid(std::string* why) const {
     return fail("tracer radius: expected 0 < min_radius <= max_radius (px)");
   if (!(max_axis_ratio >= 1)) return fail("max_axis_ratio must be >= 1");
   if (grid_step < 0 || grid_step > 16) return fail("grid_step must be in [0, 16] px");
+  if (full_scan_every < 1) return fail("full_scan_every must be >= 1 frame");
   LocalizeOptions lo = localize;
   if (lo.half_window == 0) lo.half_window = 2;
   if (!lo.IsValid(why)) return false;
@@ -105,9 +183,11 @@ struct Tracker::Impl {
   std::vector<std::uint8_t> lut;  // (kLutSize): 1 = tracer-coloured
   TrackCounters counters;
   int step = 1;
-  cv::Mat small, small_mask, labels, stats, centroids, roi_blur, roi_mask, roi_labels, roi_stats,
+  cv::Mat small_mask, labels, stats, centroids, roi_blur, roi_mask, roi_labels, roi_stats,
       roi_centroids;
+  std::vector<std::uint16_t> acc;
   std::vector<float> patch;
+  std::vector<Eigen::Vector2d> seen;
 
   void SetColor(const std::array<double, 3>& c) {
     std::vector<cv::Vec2f> ab;
@@ -122,6 +202,7 @@ struct Tracker::Impl {
     threshold = options.color_threshold > 0 ? options.color_threshold : 0.5 * chroma;
     const std::vector<cv::Vec2f>& table = AbTable();
     lut.assign(kLutSize, 0);
+    const float t2 = static_cast<float>(threshold * threshold);
     const int n = 1 << kLutBits;
     for (int r = 0; r < n; ++r)
       for (int g = 0; g < n; ++g)
@@ -129,8 +210,8 @@ struct Tracker::Impl {
           const int i = (r << (2 * kLutBits)) | (g << kLutBits) | b;
           const double mx = (std::max({r, g, b}) + 0.5) * (1 << kLutShift);
           if (mx < options.min_value) continue;
-          const double d = std::hypot(table[i][0] - ab[0][0], table[i][1] - ab[0][1]);
-          lut[i] = d <= threshold ? 1 : 0;
+          const float da = table[i][0] - ab[0][0], db = table[i][1] - ab[0][1];
+          lut[i] = da * da + db * db <= t2 ? 1 : 0;
         }
     // Tracer channel: projection on the chroma direction, grey -> 0, tracer -> 1.
     const double m = (c[0] + c[1] + c[2]) / 3.0;
@@ -140,7 +221,10 @@ struct Tracker::Impl {
     has_color = true;
   }
 
-  std::vector<Detection> Detect(std::int64_t frame, const BgrView& view);
+  // Scans the block rectangle `blocks` (block units) and appends its detections to `out`.
+  void ScanRect(std::int64_t frame, const cv::Mat& img, const cv::Rect& blocks, std::vector<Detection>* out);
+  std::vector<Detection> Detect(std::int64_t frame, const BgrView& view, const std::vector<Eigen::Vector2d>* near,
+                                double radius);
 };
 
 Tracker::Tracker(const TrackerOptions& options) : impl_(std::make_unique<Impl>()) {
@@ -162,44 +246,65 @@ double Tracker::threshold() const { return impl_->threshold; }
 const TrackCounters& Tracker::counters() const { return impl_->counters; }
 
 std::vector<Detection> Tracker::Detect(std::int64_t frame, const BgrView& view) {
-  return impl_->Detect(frame, view);
+  return impl_->Detect(frame, view, nullptr, 0.0);
 }
 
-std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& view) {
+std::vector<Detection> Tracker::DetectNear(std::int64_t frame, const BgrView& view,
+                                           const std::vector<Eigen::Vector2d>& points, double radius) {
+  return impl_->Detect(frame, view, &points, radius);
+}
+
+std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& view,
+                                             const std::vector<Eigen::Vector2d>* near, double radius) {
   std::vector<Detection> out;
   ++counters.frames;
   if (!has_color || view.empty()) return out;
   const cv::Mat img = WrapView(view);
-  const TrackerOptions& o = options;
-  // 1. Coarse scan on block means.
   const int sw = view.width / step, sh = view.height / step;
   if (sw < 1 || sh < 1) return out;
-  if (step > 1) {
-    cv::resize(img(cv::Rect(0, 0, sw * step, sh * step)), small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
+  const cv::Rect all_blocks(0, 0, sw, sh);
+  seen.clear();
+  if (near == nullptr) {
+    ScanRect(frame, img, all_blocks, &out);
   } else {
-    small = img;
-  }
-  small_mask.create(sh, sw, CV_8U);
-  bool any = false;
-  for (int y = 0; y < sh; ++y) {
-    const std::uint8_t* p = small.ptr<std::uint8_t>(y);
-    std::uint8_t* m = small_mask.ptr<std::uint8_t>(y);
-    for (int x = 0; x < sw; ++x, p += 3) {
-      m[x] = lut[LutIndex(p)];
-      any |= m[x] != 0;
+    for (const Eigen::Vector2d& p : *near) {
+      if (!p.allFinite()) continue;
+      const int bx0 = static_cast<int>(std::floor((p.x() - radius) / step));
+      const int by0 = static_cast<int>(std::floor((p.y() - radius) / step));
+      const int bx1 = static_cast<int>(std::floor((p.x() + radius) / step)) + 1;
+      const int by1 = static_cast<int>(std::floor((p.y() + radius) / step)) + 1;
+      const cv::Rect blocks = cv::Rect(bx0, by0, bx1 - bx0, by1 - by0) & all_blocks;
+      if (blocks.area() > 0) ScanRect(frame, img, blocks, &out);
     }
   }
-  if (!any) return out;
+  counters.detections += static_cast<std::int64_t>(out.size());
+  if (out.size() > 1) ++counters.multi_detection_frames;
+  return out;
+}
+
+void Tracker::Impl::ScanRect(std::int64_t frame, const cv::Mat& img, const cv::Rect& blocks,
+                             std::vector<Detection>* out_ptr) {
+  std::vector<Detection>& out = *out_ptr;
+  const TrackerOptions& o = options;
+  // 1. Coarse scan on block means.
+  if (!ScanBlocks(step, img, blocks, lut.data(), &acc, &small_mask)) return;
   const int ncomp = cv::connectedComponentsWithStats(small_mask, labels, stats, centroids, 8, CV_32S);
   const double min_area = 0.5 * std::numbers::pi * o.min_radius * o.min_radius;
   const double max_area = 2.0 * std::numbers::pi * o.max_radius * o.max_radius;
-  const cv::Rect full(0, 0, view.width, view.height);
-  std::vector<Eigen::Vector2d> seen;
+  const cv::Rect full(0, 0, img.cols, img.rows);
+  const int grow = static_cast<int>(std::ceil(2 * o.max_radius));
   for (int c = 1; c < ncomp; ++c) {
     const int pad = 2 * step + 3;
-    cv::Rect roi(stats.at<int>(c, cv::CC_STAT_LEFT) * step - pad, stats.at<int>(c, cv::CC_STAT_TOP) * step - pad,
-                 stats.at<int>(c, cv::CC_STAT_WIDTH) * step + 2 * pad,
-                 stats.at<int>(c, cv::CC_STAT_HEIGHT) * step + 2 * pad);
+    const int l = stats.at<int>(c, cv::CC_STAT_LEFT), t = stats.at<int>(c, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(c, cv::CC_STAT_WIDTH), h = stats.at<int>(c, cv::CC_STAT_HEIGHT);
+    int x0 = (blocks.x + l) * step - pad, y0 = (blocks.y + t) * step - pad;
+    int x1 = (blocks.x + l + w) * step + pad, y1 = (blocks.y + t + h) * step + pad;
+    // A blob cut by the edge of a search square (not the image's): look beyond it.
+    if (l == 0 && blocks.x > 0) x0 -= grow;
+    if (t == 0 && blocks.y > 0) y0 -= grow;
+    if (l + w == blocks.width && blocks.x + blocks.width < img.cols / step) x1 += grow;
+    if (t + h == blocks.height && blocks.y + blocks.height < img.rows / step) y1 += grow;
+    cv::Rect roi(x0, y0, x1 - x0, y1 - y0);
     roi &= full;
     if (roi.area() <= 0) continue;
     // 2. Full resolution around the candidate: colour mask of a lightly smoothed copy.
@@ -215,7 +320,7 @@ std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& 
       const double area = roi_stats.at<int>(b, cv::CC_STAT_AREA);
       const Eigen::Vector2d cen(roi_centroids.at<double>(b, 0) + roi.x, roi_centroids.at<double>(b, 1) + roi.y);
       bool dup = false;
-      for (const auto& s : seen) dup |= (s - cen).norm() < 1.5;
+      for (const auto& q : seen) dup |= (q - cen).norm() < 1.5;
       if (dup) continue;
       seen.push_back(cen);
       ++counters.candidates;
@@ -271,9 +376,6 @@ std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& 
       out.push_back(d);
     }
   }
-  counters.detections += static_cast<std::int64_t>(out.size());
-  if (out.size() > 1) ++counters.multi_detection_frames;
-  return out;
 }
 
 std::optional<std::array<double, 3>> FindTracerColor(const std::vector<BgrView>& frames,
@@ -392,6 +494,9 @@ TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
   Tracker tracker(options.tracker);
   SightingLinker linker(options.tracker.link, res.fps);
   bool size_checked = false;
+  std::int64_t last_full_scan = -1000000;
+  const double near_radius = options.tracker.link.max_link_distance + options.tracker.max_radius +
+                             2.0 * GridStep(options.tracker);
 
   auto process = [&](std::int64_t index, const BgrView& img) {
     if (options.wall_camera && !size_checked) {
@@ -401,7 +506,16 @@ TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
                                      k.width, k.height, img.width, img.height));
       size_checked = true;
     }
-    std::vector<Detection> dets = tracker.Detect(index, img);
+    // While a sighting is open, search around its predicted positions, and the whole frame
+    // every `full_scan_every` frames (another tracer-coloured blob must still be seen).
+    const std::vector<Eigen::Vector2d> predicted = linker.Predictions(index);
+    std::vector<Detection> dets;
+    if (predicted.empty() || index - last_full_scan >= options.tracker.full_scan_every) {
+      dets = tracker.Detect(index, img);
+      last_full_scan = index;
+    } else {
+      dets = tracker.DetectNear(index, img, predicted, near_radius);
+    }
     if (options.wall_camera) {
       for (Detection& d : dets) {
         const calibration::WallHit h = options.wall_camera->PixelToWall({d.x, d.y});

@@ -116,6 +116,47 @@ TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
   EXPECT_EQ(r.sightings[0].last_frame, 55);
 }
 
+// While a sighting is open, only windows around its predicted positions are searched (and the
+// whole frame every full_scan_every frames): the tracked tracer keeps every detection, exactly
+// as with a full search of every frame; a second blob entering meanwhile is picked up at the
+// next full search; after the sighting closes, a tracer entering elsewhere is found at once.
+TEST(TrackVideo, SearchAroundThePredictionLosesNoDetection) {
+  const fs::path d = Dir("seq_roi");
+  const std::vector<TracerPass> passes = {{2, 40, 30.3, 10.2}, {12, 30, 120.6, 15.4}, {50, 58, 80.2, 40.7}};
+  const auto frames = Frames(60, Small(), passes);
+  for (int i = 0; i < 60; ++i) cv::imwrite((d / cv::format("f%03d.png", i)).string(), frames[i]);
+  auto run = [&](int every) {
+    VideoSource src((d / "f%03d.png").string());
+    TrackRunOptions o = RunOpts();
+    o.tracker.full_scan_every = every;
+    return TrackVideo(src, o);
+  };
+  const TrackResult full = run(1), roi = run(4);
+  ASSERT_EQ(full.detections.size(), 39u + 19u + 9u);
+  auto find = [](const TrackResult& r, std::int64_t frame, double x) -> const Detection* {
+    for (const Detection& det : r.detections)
+      if (det.frame == frame && std::abs(det.x - x) < 5) return &det;
+    return nullptr;
+  };
+  int second_missing = 0;
+  for (const Detection& a : full.detections) {
+    const Detection* b = find(roi, a.frame, a.x);
+    const bool second = std::abs(a.x - 120.6) < 5;
+    if (!b) {
+      EXPECT_TRUE(second) << "frame " << a.frame << " x " << a.x;
+      ++second_missing;
+      continue;
+    }
+    EXPECT_NEAR(b->x, a.x, 1e-9);
+    EXPECT_NEAR(b->y, a.y, 1e-9);
+  }
+  EXPECT_LE(second_missing, 3);  // found at the next full search
+  EXPECT_EQ(roi.detections.size() + second_missing, full.detections.size());
+  ASSERT_EQ(roi.sightings.size(), 3u);
+  EXPECT_EQ(roi.sightings[2].first_frame, 50);
+  EXPECT_EQ(roi.sightings[2].last_frame, 58);
+}
+
 TEST(TrackVideo, NoTracerAtAllIsAnEmptyResult) {
   const fs::path d = Dir("seq_none");
   const auto frames = Frames(40, Small(), {});

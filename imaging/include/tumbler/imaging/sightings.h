@@ -50,6 +50,9 @@ class SightingLinker {
   void Add(const std::vector<Detection>& frame_detections, std::int64_t frame);
   // Closes the open sightings; returns all sightings sorted by first frame.
   std::vector<Sighting> Finish();
+  // Where the open sightings that `frame` can still continue are predicted at `frame` (px);
+  // empty when nothing is being tracked.
+  std::vector<Eigen::Vector2d> Predictions(std::int64_t frame) const;
 
  private:
   struct Track {

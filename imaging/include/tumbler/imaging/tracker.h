@@ -9,7 +9,7 @@
 // distance is the chroma distance sqrt(da*^2 + db*^2). A 32^3 look-up table over quantised RGB
 // makes this one table read per pixel.
 // Detection: the frame is block-averaged (grid_step x grid_step blocks: a box filter that also
-// lifts the SNR), blocks within the colour threshold form candidates; each candidate is
+// lifts the SNR; row sums with SIMD, no per-frame allocation), blocks within the colour threshold form candidates; each candidate is
 // re-examined at full resolution in its neighbourhood (colour mask on a lightly smoothed copy),
 // and rejected by size (area vs min/max radius), shape (axis ratio of the second moments) and
 // colour. Localisation runs on the tracer channel: the projection of the pixel's colour on the
@@ -47,6 +47,10 @@ struct TrackerOptions {
   double max_radius = 30.0;         // px, largest tracer blob (area <= 2 pi r^2)
   double max_axis_ratio = 3.0;      // blob elongation limit (motion blur elongates)
   int grid_step = 0;                // px, block size of the coarse scan; 0 = from min_radius
+  int full_scan_every = 4;          // frames; while a sighting is open (TrackVideo), only the
+                                    // windows around its predicted positions are searched and
+                                    // the whole frame every this many frames (1 = every frame);
+                                    // with nothing tracked, every frame is searched whole
   LocalizeOptions localize;         // method and window (half_window 0 = from the blob size)
   LinkOptions link;
   bool IsValid(std::string* why) const;
@@ -85,6 +89,11 @@ class Tracker {
 
   // Detections in one frame (frame numbers are copied into them). No wall mapping here.
   std::vector<Detection> Detect(std::int64_t frame, const BgrView& image);
+  // The same, searching only the squares of half size `radius` px around `points` (px): the
+  // positions predicted for the open sightings. Blobs reaching out of a square are examined
+  // whole (the full-resolution window around a candidate is not clipped to the square).
+  std::vector<Detection> DetectNear(std::int64_t frame, const BgrView& image,
+                                    const std::vector<Eigen::Vector2d>& points, double radius);
   const TrackCounters& counters() const;
 
  private:
