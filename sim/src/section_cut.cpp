@@ -1,0 +1,331 @@
+#include "tumbler/sim/section_cut.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "tumbler/core/band_edges.h"
+#include "tumbler/core/error.h"
+
+namespace tumbler::sim {
+namespace {
+
+constexpr std::int32_t kLightSpecies = 1;
+constexpr std::int32_t kWallSpecies = -1;
+enum Label : std::uint8_t { kOutside = 0, kGelatin = 1, kDark = 2, kLight = 3 };
+
+bool Fail(std::string* why, const std::string& m) {
+  if (why) *why = m;
+  return false;
+}
+
+// Normalised Gaussian taps for sigma (cells); radius as OpenCV's automatic kernel size for
+// float images (ksize = round(8 sigma + 1) | 1).
+std::vector<float> GaussianTaps(double sigma) {
+  const int ksize = static_cast<int>(std::lround(sigma * 8 + 1)) | 1;
+  const int r = ksize / 2;
+  std::vector<float> k(2 * r + 1);
+  double sum = 0;
+  for (int i = -r; i <= r; ++i) sum += std::exp(-0.5 * i * i / (sigma * sigma));
+  for (int i = -r; i <= r; ++i) k[i + r] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)) / sum);
+  return k;
+}
+
+// Reflect-101 border (OpenCV's default): -1 -> 1, n -> n - 2.
+int Reflect(int i, int n) {
+  if (n == 1) return 0;
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * (n - 1) - i;
+  return i;
+}
+
+}  // namespace
+
+double SectionDisk::area() const { return M_PI * radius * radius; }
+
+std::vector<SectionDisk> CutDisks(const FrameView& frame, double plane_x, double diameter,
+                                  bool include_wall_particles) {
+  const std::size_t n = frame.position.size() / 3;
+  const bool has_diam = frame.diameter.size() == n;
+  const bool has_species = frame.species.size() == n;
+  if (!std::isfinite(plane_x)) throw InputError("section: plane_x: expected a finite value (m)");
+  if (n > 0 && !has_diam && !(diameter > 0))
+    throw InputError(fmt::format("section: frame at step {} has no diameters; give the bead diameter", frame.step));
+  std::vector<SectionDisk> disks;
+  for (std::size_t p = 0; p < n; ++p) {
+    const std::int32_t sp = has_species ? frame.species[p] : 0;
+    if (sp == kWallSpecies && !include_wall_particles) continue;
+    const double r = 0.5 * (has_diam ? frame.diameter[p] : diameter);
+    const double s = frame.position[3 * p] - plane_x;
+    if (!(std::abs(s) < r)) continue;
+    SectionDisk d;
+    d.y = frame.position[3 * p + 1];
+    d.z = frame.position[3 * p + 2];
+    d.radius = std::sqrt((r - s) * (r + s));
+    d.s = s;
+    d.species = sp;
+    d.index = static_cast<std::int64_t>(p);
+    disks.push_back(d);
+  }
+  return disks;
+}
+
+bool SectionCutOptions::IsValid(std::string* why) const {
+  auto nonneg = [](double v) { return v >= 0 && std::isfinite(v); };
+  if (!std::isfinite(plane_x)) return Fail(why, "plane_x: expected a finite value (m)");
+  if (!tumbler.IsValid(why)) return false;
+  if (!nonneg(diameter)) return Fail(why, fmt::format("diameter: expected >= 0 m, got {:g}", diameter));
+  if (!nonneg(pixel)) return Fail(why, fmt::format("pixel: expected >= 0 m, got {:g}", pixel));
+  if (!nonneg(rim_margin)) return Fail(why, fmt::format("rim_margin: expected >= 0 m, got {:g}", rim_margin));
+  if (!(surface_coverage > 0 && surface_coverage < 1))
+    return Fail(why, fmt::format("surface_coverage: expected (0, 1), got {:g}", surface_coverage));
+  if (surface_level && !std::isfinite(*surface_level)) return Fail(why, "surface_level: expected a finite height (m)");
+  if (!nonneg(smoothing)) return Fail(why, fmt::format("smoothing: expected >= 0 m, got {:g}", smoothing));
+  if (!(min_band_level > 0 && min_band_level <= 1))
+    return Fail(why, fmt::format("min_band_level: expected (0, 1], got {:g}", min_band_level));
+  if (!nonneg(depth_step)) return Fail(why, fmt::format("depth_step: expected >= 0 m, got {:g}", depth_step));
+  return true;
+}
+
+std::string SectionCut::BriefReport() const {
+  if (!ok) return "section: " + message;
+  int band = 0;
+  for (const SectionRow& r : rows) band += r.band;
+  return fmt::format("section x = {:.4g} m: {} disks; light {:.3f}, dark {:.3f}, gelatin {:.3f}; free surface {}; "
+                     "band on {} of {} rows",
+                     plane_x, disks.size(), fraction_light, fraction_dark, fraction_gelatin,
+                     surface_found ? fmt::format("at y = {:.4g} m", surface_y) : std::string("not found"), band,
+                     rows.size());
+}
+
+ObservationTable MakeSectionCutTable(const std::vector<SectionCut>& cuts) {
+  ObservationTable t;
+  t.name = tables::kSectionBand;
+  std::vector<double> px, depth, left, right, y, level, lf;
+  std::vector<std::int64_t> lw, rw;
+  for (const SectionCut& c : cuts)
+    for (const SectionRow& r : c.rows) {
+      if (!r.band) continue;
+      px.push_back(c.plane_x);
+      depth.push_back(r.depth);
+      left.push_back(r.left);
+      right.push_back(r.right);
+      lw.push_back(r.left_at_wall);
+      rw.push_back(r.right_at_wall);
+      y.push_back(r.y);
+      level.push_back(r.level);
+      lf.push_back(r.light_fraction);
+    }
+  t.AddReal("plane_x", "m", px);
+  t.AddReal("depth", "m", depth);
+  t.AddReal("left", "m", left);
+  t.AddReal("right", "m", right);
+  t.AddInteger("left_at_wall", "1", lw);
+  t.AddInteger("right_at_wall", "1", rw);
+  t.AddReal("y", "m", y);
+  t.AddReal("level", "1", level);
+  t.AddReal("light_fraction", "1", lf);
+  t.attributes["source"] = "simulation section";
+  return t;
+}
+
+ObservationTable SectionCut::ToTable() const { return MakeSectionCutTable({*this}); }
+
+SectionCut CutSection(const FrameView& frame, const SectionCutOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("section: " + why);
+  const Tumbler tumbler(options.tumbler);
+  const double R = tumbler.max_radius(), W = tumbler.half_width();
+  if (!(std::abs(options.plane_x) < R))
+    throw InputError(fmt::format("section: plane_x = {:g} m lies outside the tumbler (radius {:g} m)",
+                                 options.plane_x, R));
+  SectionCut res;
+  res.plane_x = options.plane_x;
+  res.section_radius = std::sqrt((R - options.plane_x) * (R + options.plane_x));
+  res.disks = CutDisks(frame, options.plane_x, options.diameter, options.include_wall_particles);
+  if (res.disks.empty()) {
+    res.message = fmt::format("no bead is cut by the plane x = {:g} m", options.plane_x);
+    return res;
+  }
+  res.ok = true;
+  // Bead diameter for the defaults: the largest cut disk's sphere (median would do as well).
+  double d = options.diameter;
+  if (!(d > 0)) {
+    std::vector<double> ds;
+    for (const SectionDisk& k : res.disks) ds.push_back(2 * std::hypot(k.radius, k.s));
+    std::nth_element(ds.begin(), ds.begin() + ds.size() / 2, ds.end());
+    d = ds[ds.size() / 2];
+  }
+  const double p = options.pixel > 0 ? options.pixel : d / 5;
+  res.pixel = p;
+  const double rs = res.section_radius;
+  const int nz = std::max(1, static_cast<int>(std::ceil(2 * W / p)));
+  const int ny = std::max(1, static_cast<int>(std::ceil(2 * rs / p)));
+  if (static_cast<double>(nz) * ny > 4e8)
+    throw InputError(fmt::format("section: pixel {:g} m gives a {} x {} raster; use a larger pixel", p, nz, ny));
+  const double z0 = -0.5 * nz * p, ytop = 0.5 * ny * p;
+  auto zc = [&](double c) { return z0 + (c + 0.5) * p; };  // z of (fractional) column c
+  auto yr = [&](double j) { return ytop - (j + 0.5) * p; };  // y of (fractional) row j
+  const double rs_px = rs / p;
+  const double margin = options.rim_margin > 0 ? options.rim_margin : rs / 150 + p;
+  const bool sphere = tumbler.shape() == TumblerShape::kSphere;
+  const double x2 = options.plane_x * options.plane_x;
+  auto inside = [&](double y, double z) {
+    if (sphere) return std::hypot(y, z) <= rs - margin;
+    if (std::abs(z) > W - margin) return false;
+    return std::sqrt(x2 + y * y) <= tumbler.Radius(z) - margin;
+  };
+
+  // 1. Labels.
+  std::vector<std::uint8_t> lab(static_cast<std::size_t>(nz) * ny, kOutside);
+  auto at = [&](int j, int c) -> std::uint8_t& { return lab[static_cast<std::size_t>(j) * nz + c]; };
+  int row_first = -1, row_last = -1;
+  for (int j = 0; j < ny; ++j)
+    for (int c = 0; c < nz; ++c)
+      if (inside(yr(j), zc(c))) {
+        at(j, c) = kGelatin;
+        if (row_first < 0) row_first = j;
+        row_last = j;
+      }
+  if (row_first < 0) throw InputError("section: the tumbler's section is smaller than one cell; use a smaller pixel");
+  for (const SectionDisk& k : res.disks) {
+    const std::uint8_t v = k.species == kLightSpecies ? kLight : kDark;
+    const int j0 = std::max(0, static_cast<int>(std::floor((ytop - k.y - k.radius) / p - 0.5)));
+    const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((ytop - k.y + k.radius) / p - 0.5)));
+    const int c0 = std::max(0, static_cast<int>(std::floor((k.z - k.radius - z0) / p - 0.5)));
+    const int c1 = std::min(nz - 1, static_cast<int>(std::ceil((k.z + k.radius - z0) / p - 0.5)));
+    const double r2 = k.radius * k.radius;
+    for (int j = j0; j <= j1; ++j) {
+      const double dy = yr(j) - k.y;
+      for (int c = c0; c <= c1; ++c) {
+        const double dz = zc(c) - k.z;
+        if (dy * dy + dz * dz <= r2 && at(j, c) != kOutside) at(j, c) = v;
+      }
+    }
+  }
+  long long n_in = 0, n_cls[4] = {0, 0, 0, 0};
+  for (std::uint8_t v : lab)
+    if (v != kOutside) {
+      ++n_in;
+      ++n_cls[v];
+    }
+  res.fraction_gelatin = double(n_cls[kGelatin]) / n_in;
+  res.fraction_dark = double(n_cls[kDark]) / n_in;
+  res.fraction_light = double(n_cls[kLight]) / n_in;
+
+  // 2. Free surface (rows: fractional row index of the surface).
+  double surface_row = 0;
+  if (options.surface_level) {
+    res.surface_found = true;
+    res.surface_y = *options.surface_level;
+    surface_row = (ytop - res.surface_y) / p - 0.5;
+  } else {
+    std::vector<double> cover(ny, 0.0);
+    for (int j = row_first; j <= row_last; ++j) {
+      int nin = 0, nb = 0;
+      for (int c = 0; c < nz; ++c) {
+        nin += at(j, c) != kOutside;
+        nb += at(j, c) >= kDark;
+      }
+      cover[j] = nin > 0 ? double(nb) / nin : 0.0;
+    }
+    const int hw = std::max(1, static_cast<int>(rs_px / 100));
+    for (int j = row_first + hw; j < row_last + 1 - hw; ++j) {
+      double m = 0;
+      for (int k = -hw; k <= hw; ++k) m += cover[j + k];
+      if (m / (2 * hw + 1) >= options.surface_coverage) {
+        res.surface_found = true;
+        surface_row = j;
+        res.surface_y = yr(j);
+        break;
+      }
+    }
+  }
+  if (!res.surface_found) {
+    res.message = "no free surface found (bead coverage never reaches the threshold)";
+    return res;
+  }
+
+  // 3. Sampled rows, smoothed maps, band edges.
+  const int j_start = std::max(row_first, static_cast<int>(std::ceil(surface_row - 1e-9)));
+  const int j_end = row_last + 1;
+  const int step = options.depth_step > 0 ? std::max(1, static_cast<int>(std::lround(options.depth_step / p)))
+                                          : std::max(1, (j_end - j_start) / 100);
+  const double sm = options.smoothing > 0 ? options.smoothing / p : std::max(1.0, rs_px / 40);
+  const std::vector<float> kz = GaussianTaps(sm), ky = GaussianTaps(0.5 * sm);
+  const int rz = static_cast<int>(kz.size()) / 2, ry = static_cast<int>(ky.size()) / 2;
+  // Rows smoothed along z, computed when a sampled row first needs them.
+  const int jb0 = 0, jb1 = ny - 1;
+  std::vector<float> lz(static_cast<std::size_t>(jb1 - jb0 + 1) * nz), bz(lz.size());
+  auto z_blurred = [&](int j) -> std::pair<float*, float*> {
+    const std::size_t o = static_cast<std::size_t>(j - jb0) * nz;
+    return {&lz[o], &bz[o]};
+  };
+  std::vector<char> done(jb1 - jb0 + 1, 0);
+  auto ensure_row = [&](int jj) {
+    const int j = Reflect(jj, ny);
+    if (done[j - jb0]) return j;
+    auto [lo, bo] = z_blurred(j);
+    for (int c = 0; c < nz; ++c) {
+      float ls = 0, bs = 0;
+      for (int t = -rz; t <= rz; ++t) {
+        const std::uint8_t v = at(j, Reflect(c + t, nz));
+        ls += kz[t + rz] * (v == kLight);
+        bs += kz[t + rz] * (v >= kDark);
+      }
+      lo[c] = ls;
+      bo[c] = bs;
+    }
+    done[j - jb0] = 1;
+    return j;
+  };
+  std::vector<float> lr(nz), br(nz), f(nz);
+  for (int j = j_start; j < j_end; j += step) {
+    int x0 = -1, x1 = -1, n_light = 0, n_bead = 0;
+    for (int c = 0; c < nz; ++c)
+      if (at(j, c) != kOutside) {
+        if (x0 < 0) x0 = c;
+        x1 = c;
+        n_light += at(j, c) == kLight;
+        n_bead += at(j, c) >= kDark;
+      }
+    if (x0 < 0 || x1 - x0 < 8) continue;
+    SectionRow row;
+    row.y = yr(j);
+    row.depth = (j - surface_row) * p;
+    row.light_fraction = n_bead > 0 ? double(n_light) / n_bead : 0.0;
+    std::fill(lr.begin(), lr.end(), 0.f);
+    std::fill(br.begin(), br.end(), 0.f);
+    for (int t = -ry; t <= ry; ++t) {
+      const int jj = ensure_row(j + t);
+      auto [lo, bo] = z_blurred(jj);
+      const float w = ky[t + ry];
+      for (int c = 0; c < nz; ++c) {
+        lr[c] += w * lo[c];
+        br[c] += w * bo[c];
+      }
+    }
+    for (int c = x0; c <= x1; ++c) f[c] = br[c] > 0.2f ? lr[c] / br[c] : 0.f;
+    const core::HalfLevelEdges e = core::FindHalfLevelEdges<float>(f, x0, x1, options.min_band_level);
+    if (e.found) {
+      row.band = true;
+      row.level = e.level;
+      row.left = zc(e.left);
+      row.right = zc(e.right);
+      float dark_l = 0, dark_r = 0;
+      for (int c = x0; c <= e.left_index; ++c) dark_l = std::max(dark_l, br[c] - lr[c]);
+      for (int c = e.right_index; c <= x1; ++c) dark_r = std::max(dark_r, br[c] - lr[c]);
+      row.left_at_wall = dark_l < 0.25f;
+      row.right_at_wall = dark_r < 0.25f;
+    }
+    res.rows.push_back(row);
+  }
+  int band = 0;
+  for (const SectionRow& r : res.rows) band += r.band;
+  res.message = band ? fmt::format("band on {} of {} sampled rows", band, res.rows.size())
+                     : std::string("no band on any row (no light beads cut, or the smoothed light fraction "
+                                   "stays below min_band_level)");
+  return res;
+}
+
+}  // namespace tumbler::sim
