@@ -2,15 +2,19 @@
 //  - the head-on restitution error (mean over 16 contact phases, and the worst phase),
 //  - the energy drift of elastic frictionless beads in a box of planes over 0.05 s,
 //  - a tumbler statistic: the dynamic angle of repose of a D = 4 cm sphere, f = 30 %,
-//    30 rpm, Table I material (fit of the free surface near the equator after 0.25 s of
-//    rotation, averaged over 0.1 s),
+//    30 rpm, Table I material (sim/free_surface.h FitFreeSurface after 0.25 s of rotation,
+//    averaged over 0.1 s),
 // and the CPU time of each (the machine is shared: CPU seconds, not wall seconds).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <random>
+#include <span>
 
 #include "dem_scene.h"
+#include "tumbler/core/geometry.h"
+#include "tumbler/sim/free_surface.h"
 
 namespace {
 
@@ -98,27 +102,20 @@ double BoxEnergyDrift(double dt) {
 
 // Free-surface angle (degrees) in the slice |z| < 3d: the highest bead per 2d column in x,
 // a least-squares line through the columns with |x| < 0.5 R.
-double ReposeAngle(const State& s, double R) {
-  const int cols = static_cast<int>(2 * R / (2 * kD)) + 1;
-  std::vector<double> top(cols, -1.0);
-  for (int i = 0; i < s.n_moving; ++i) {
-    if (std::fabs(s.x[3 * i + 2]) > 3 * kD) continue;
-    const int c = static_cast<int>((s.x[3 * i] + R) / (2 * kD));
-    if (c >= 0 && c < cols) top[c] = std::max(top[c], s.x[3 * i + 1] + R);
-  }
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  int k = 0;
-  for (int c = 0; c < cols; ++c) {
-    const double xc = -R + (c + 0.5) * 2 * kD;
-    if (std::fabs(xc) > 0.5 * R || top[c] < 0) continue;
-    sx += xc;
-    sy += top[c];
-    sxx += xc * xc;
-    sxy += xc * top[c];
-    ++k;
-  }
-  const double slope = (k * sxy - sx * sy) / (k * sxx - sx * sx);
-  return std::atan(std::fabs(slope)) * 180.0 / std::numbers::pi;
+// The dynamic angle of repose of the bed (deg), with the project's one free-surface fit
+// (sim/free_surface.h: plane through the column tops of the central region). The state's slot
+// order does not matter to it.
+double ReposeAngle(const State& s, double D, double fill) {
+  tumbler::FreeSurfaceOptions fo;
+  fo.fill = fill;
+  FreeSurfaceFitOptions o;
+  o.tumbler = tumbler::Tumbler::Sphere(D).options();
+  o.particle_diameter = kD;
+  o.level = tumbler::SolveFreeSurface(tumbler::Tumbler::Sphere(D), fo).level;
+  tumbler::FrameView f;
+  f.position = std::span<const double>(s.x.data(), 3 * static_cast<std::size_t>(s.n_moving));
+  const FreeSurfaceFit fit = FitFreeSurface(f, o);
+  return std::fabs(fit.angle) * 180.0 / std::numbers::pi;
 }
 
 }  // namespace
@@ -152,7 +149,7 @@ int main() {
     double angle = 0;
     for (int q = 0; q < 10; ++q) {
       StepN(m, s, static_cast<std::int64_t>(std::lround(0.01 / dt)));
-      angle += ReposeAngle(s, 0.5 * D) / 10;
+      angle += ReposeAngle(s, D, 0.30) / 10;
     }
     bench::Clocks c3 = bench::Now();
     std::printf("| t_c/%d = %.1e s | %.5f | %.3f %% / %.3f %% | %.2e | %.1f | %.1f / %.1f / %.1f |\n",

@@ -85,13 +85,10 @@ std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& requ
     out.push_back(MakeResidenceObserver(ctx));
   }
   if (request.free_surface) out.push_back(MakeFreeSurfaceObserver(ctx));
-  // The field / band / sections observers wrap helper "field"'s measurement modules
-  // (velocity_field.h, surface_band.h, section_cut.h); until they exist they are listed here.
-  std::vector<std::string> missing;
-  if (request.spec.field) missing.push_back("field");
-  if (!request.spec.band_rotations.empty()) missing.push_back("band");
-  if (!request.spec.sections.empty()) missing.push_back("sections");
-  if (unavailable) *unavailable = missing;
+  if (request.spec.field) out.push_back(MakeFieldObserver(ctx, *request.spec.field));
+  if (!request.spec.band_rotations.empty()) out.push_back(MakeBandObserver(ctx, request.spec.band_rotations));
+  if (!request.spec.sections.empty()) out.push_back(MakeSectionsObserver(ctx, request.spec.sections));
+  if (unavailable) unavailable->clear();
   return out;
 }
 
@@ -187,8 +184,9 @@ ObserveRunSummary ObserveStore(const StoreReader& reader, std::vector<std::uniqu
   for (std::size_t i = 0; i < times.size(); ++i) {
     if (times[i] < options.skip_before) continue;
     std::vector<std::size_t> due;
+    const bool final_frame = i + 1 == times.size();
     for (std::size_t j = 0; j < k; ++j) {
-      if (times[i] >= last[j] + observers[j]->sampling().interval - 1e-9) due.push_back(j);
+      if (final_frame || times[i] >= last[j] + observers[j]->sampling().interval - 1e-9) due.push_back(j);
     }
     if (due.empty()) continue;
     const Frame f = reader.ReadFrame(i);

@@ -2,9 +2,12 @@
 // Shared by the observers (not public): is a particle in solid-body rotation?
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "tumbler/core/store.h"
+#include "tumbler/sim/observer.h"
 
 namespace tumbler::sim::observe_detail {
 
@@ -45,6 +48,33 @@ class SolidBodyDeviation {
   double omega_;
   std::vector<double> dev_, prev_;
   double prev_t_ = 0.0;
+};
+
+// An owning copy of an observed frame (for observers that measure a frame later).
+struct FrameCopy {
+  double time = -std::numeric_limits<double>::infinity();
+  std::int64_t step = 0;
+  std::vector<double> x, v, d;
+  std::vector<std::int32_t> species;
+  bool valid() const { return std::isfinite(time); }
+  void Set(const ObservedFrame& f) {
+    time = f.time;
+    step = f.step;
+    x.assign(f.frame.position.begin(), f.frame.position.end());
+    v.assign(f.frame.velocity.begin(), f.frame.velocity.end());
+    d.assign(f.frame.diameter.begin(), f.frame.diameter.end());
+    species.assign(f.frame.species.begin(), f.frame.species.end());
+  }
+  FrameView view() const {
+    FrameView fv;
+    fv.step = step;
+    fv.time = time;
+    fv.position = x;
+    fv.velocity = v;
+    fv.diameter = d;
+    fv.species = species;
+    return fv;
+  }
 };
 
 }  // namespace tumbler::sim::observe_detail

@@ -274,7 +274,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     if (!observe_inline) return;
     std::vector<std::size_t> due;
     for (std::size_t j = 0; j < observers.size(); ++j)
-      if (r_now % obs_every[j] == 0) due.push_back(j);
+      if (r_now % obs_every[j] == 0 || r_now == total_rot) due.push_back(j);
     if (due.empty()) return;
     const auto t_obs = Clock::now();
     FeedObservers(observers, due, model, state, t_rel);

@@ -82,6 +82,37 @@ TEST(ObserveRun, PassesAskedBuildsPassesResidenceAndFreeSurface) {
   for (const std::string& m : s.warning_messages) EXPECT_EQ(m.find("not compute"), std::string::npos) << m;
 }
 
+TEST(ObserveRun, EveryObserverAskedWritesItsTables) {
+  std::string text = TinyScene("[observe]\nfield = { bin = 1.3, every = 100 }\nband_rotations = [0.05]\n"
+                               "sections = [0.0, 0.003]\n",
+                               "");
+  text.replace(text.find("tracer_diameter = 0.003\n"), 24, "band = [-0.004, 0.002]\n");
+  const Scene scene = ParseScene(text, "tiny.toml");
+  RunOptions opt;
+  opt.output = Dir("observe_all") / "run.h5";
+  const RunSummary s = RunScene(scene, opt);
+  ASSERT_TRUE(s.completed);
+  const StoreReader rd(opt.output);
+  EXPECT_FALSE(rd.has_table("passes"));     // not asked
+  EXPECT_FALSE(rd.has_table("residence"));  // no passes, no tracer
+  EXPECT_TRUE(rd.has_table("free_surface"));
+  ASSERT_TRUE(rd.has_table("field_grid"));
+  EXPECT_TRUE(rd.has_array("/observations/field/velocity"));
+  EXPECT_TRUE(rd.has_array("/observations/field/counts"));
+  // every 100 steps at dt = 1e-5 s over 0.2 s: 200 samples + the start
+  EXPECT_EQ(rd.ReadTable("field_grid").Integer("frames")[0], 201);
+  EXPECT_TRUE(rd.has_table("trajectory_0"));
+  ASSERT_TRUE(rd.has_table("band"));
+  const ObservationTable band = rd.ReadTable("band");
+  ASSERT_EQ(band.rows(), 1u);  // 0.05 rotations = 0.1 s: the frame nearest to it
+  EXPECT_NEAR(band.Real("rotations")[0], 0.05, 0.01);
+  ASSERT_TRUE(rd.has_table("section_band"));
+  const ObservationTable sec = rd.ReadTable("section_band");
+  EXPECT_GT(sec.rows(), 0u);
+  for (double x : sec.Real("plane_x")) EXPECT_TRUE(x == 0.0 || x == 0.003) << x;
+  EXPECT_EQ(rd.meta().extra.at("observers"), "free_surface,field,band,sections");
+}
+
 bool SameTable(const ObservationTable& a, const ObservationTable& b) {
   if (a.columns.size() != b.columns.size() || a.rows() != b.rows()) return false;
   for (std::size_t c = 0; c < a.columns.size(); ++c) {

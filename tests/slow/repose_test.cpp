@@ -15,7 +15,8 @@
 // free-surface particles are the highest bead in each 2d x 2d column (x, z) of the central
 // region |z| < R/2, |x| < 0.6 of the local surface half chord; a least-squares plane
 // y = a + b x + c z is fitted to their centres and the angle of repose is atan(b), the slope in
-// the xy projection (flow along x; rotation about +z raises the bed at +x).
+// the xy projection (flow along x; rotation about +z raises the bed at +x). This is
+// sim/free_surface.h FitFreeSurface, the one measurement the observers and benches use too.
 //
 // Continuous flow (asserted): in EVERY snapshot the surface beads move downhill, mean v_x below
 // -0.02 m/s. In solid-body rotation (between avalanches) the surface at y = h < 0 moves with
@@ -39,10 +40,11 @@
 #include <numbers>
 #include <vector>
 
-#include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "tumbler/core/geometry.h"
 #include "tumbler/core/store.h"
+#include "tumbler/sim/free_surface.h"
 #include "tumbler/sim/run.h"
 #include "tumbler/sim/scene_loader.h"
 
@@ -83,37 +85,18 @@ struct SurfaceFit {
   double mean_vx = 0.0;  // m/s, surface beads
 };
 
+// The project's one free-surface fit (sim/free_surface.h), with its defaults: the central
+// region |z| < R/2, |x| < 0.6 of the local half chord, columns of 2d x 2d.
 SurfaceFit FitSurface(const Frame& f, double R, double d, double level) {
-  const double cell = 2.0 * d;
-  const double zlim = R / 2.0;
-  const int nz = static_cast<int>(std::floor(2 * zlim / cell));
-  const int nx = static_cast<int>(std::floor(2 * R / cell));
-  std::vector<int> top(static_cast<std::size_t>(nx * nz), -1);
-  for (std::size_t i = 0; i < f.particles(); ++i) {
-    if (f.species[i] < 0) continue;
-    const double x = f.position[3 * i], y = f.position[3 * i + 1], z = f.position[3 * i + 2];
-    if (std::abs(z) >= zlim || std::abs(x) >= R) continue;
-    const double half_chord = std::sqrt(std::max(0.0, R * R - z * z - level * level));
-    if (std::abs(x) > 0.6 * half_chord) continue;
-    const int ix = static_cast<int>((x + R) / cell), iz = static_cast<int>((z + zlim) / cell);
-    if (ix < 0 || ix >= nx || iz < 0 || iz >= nz) continue;
-    int& t = top[static_cast<std::size_t>(ix * nz + iz)];
-    if (t < 0 || y > f.position[3 * t + 1]) t = static_cast<int>(i);
-  }
-  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-  Eigen::Vector3d rhs = Eigen::Vector3d::Zero();
+  FreeSurfaceFitOptions o;
+  o.tumbler = Tumbler::Sphere(2 * R).options();
+  o.particle_diameter = d;
+  o.level = level;
+  const FreeSurfaceFit fit = FitFreeSurface(f.view(), o);
   SurfaceFit out;
-  for (int t : top) {
-    if (t < 0) continue;
-    const Eigen::Vector3d row(1.0, f.position[3 * t], f.position[3 * t + 2]);
-    A += row * row.transpose();
-    rhs += row * f.position[3 * t + 1];
-    out.mean_vx += f.velocity[3 * t];
-    ++out.columns;
-  }
-  const Eigen::Vector3d p = A.ldlt().solve(rhs);
-  out.angle_deg = std::atan(p[1]) * 180.0 / kPi;
-  out.mean_vx /= std::max(1, out.columns);
+  out.angle_deg = fit.angle * 180.0 / kPi;
+  out.columns = fit.columns;
+  out.mean_vx = fit.mean_vx;
   return out;
 }
 

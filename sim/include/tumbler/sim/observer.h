@@ -96,8 +96,8 @@ struct ObserverRequest {
 
 // Builds exactly the requested observers, in a fixed order (passes, residence, free_surface,
 // field, band, sections). Throws InputError if the context cannot serve one (e.g. residence
-// without a tracer). Observers whose measurement module is not available yet are reported in
-// `*unavailable` (names) instead of being built.
+// without a tracer). `*unavailable` lists requested observers this build cannot make (none
+// today; kept for observers that need optional modules).
 std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& request,
                                                      const ObserverContext& ctx,
                                                      std::vector<std::string>* unavailable = nullptr);
@@ -171,6 +171,13 @@ std::unique_ptr<Observer> MakeResidenceObserver(const ObserverContext& ctx, cons
 
 std::unique_ptr<Observer> MakeFreeSurfaceObserver(const ObserverContext& ctx, double interval_T = 0.05);
 
+// Wrapping helper "field"'s measurement modules: velocity_field.h (field + mean trajectories,
+// sampled every `every` steps), surface_band.h (band at the frames nearest the given rotation
+// numbers), section_cut.h (yz cuts of the last frame at the given x offsets).
+std::unique_ptr<Observer> MakeFieldObserver(const ObserverContext& ctx, const FieldObserveSpec& spec);
+std::unique_ptr<Observer> MakeBandObserver(const ObserverContext& ctx, const std::vector<double>& rotations);
+std::unique_ptr<Observer> MakeSectionsObserver(const ObserverContext& ctx, const std::vector<double>& planes_x);
+
 // ---- running observers over stored frames (offline `tumbler observe`, and `sim --resume`) ---
 
 struct ObserveRunOptions {
@@ -185,7 +192,9 @@ struct ObserveRunSummary {
   double seconds = 0.0;               // wall seconds observing (reading excluded)
 };
 // Feeds the store's snapshot frames to the observers, each at its sampling interval (a frame
-// is used when at least `interval` after the last one used, within 1e-9 s), and finishes them.
+// is used when at least `interval` after the last one used, within 1e-9 s; the last frame is
+// given to every observer), and finishes them. RunScene does the same inline (the final state
+// goes to every observer).
 ObserveRunSummary ObserveStore(const StoreReader& reader, std::vector<std::unique_ptr<Observer>>& observers,
                                const ObserveRunOptions& options = {});
 
