@@ -1,0 +1,449 @@
+// `tumbler render RUN.h5 --view wall|top|section [--frames A:B | --rotations LIST] [--camera CAM.json]
+//  [--width W --height H] [--plane-x X] [--noise SIGMA] [--blur PX] [--vignetting V] [--shading]
+//  [--refraction on|off] -o OUT --json`
+// Synthetic pictures of a run's snapshots through the calibration camera models (render/), each
+// with its ground truth beside it:
+//   wall:    OUT video (.mkv FFV1 lossless, .avi MJPG, .mp4 H.264, or frames_%04d.png),
+//            OUT.truth.csv (frame, visible, x, y px, z m, phi rad of the tracer; the format of
+//            data_samples/wall_video/truth.csv), OUT.truth.json, OUT.wallcam.json (the camera, for
+//            `tumbler track --wall-camera`);
+//   top:     OUT image per frame (PNG/JPEG; several frames: OUT holds a printf pattern, filled with
+//            the rotation number with --rotations, else the frame index), OUT.truth.json (band
+//            centre in m and px, rim);
+//   section: OUT image, OUT.labels.png (0 outside, 1 gelatin, 2 dark, 3 light), OUT.truth.json.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "output.h"
+#include "tumbler/calibration/raster.h"
+#include "tumbler/calibration/wall_camera.h"
+#include "tumbler/core/atomic_file.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/store.h"
+#include "tumbler/core/tumbler_keys.h"
+#include "tumbler/render/render.h"
+#include "tumbler/render/video.h"
+
+namespace tumbler::app {
+namespace {
+
+struct RenderArgs {
+  std::string run;
+  std::string view;
+  std::string frames;
+  std::vector<double> rotations;
+  std::string camera;
+  int width = 640, height = 480;
+  double plane_x = 0.0;
+  double noise = 0.0;
+  double blur = 0.0;
+  double vignetting = 0.0;
+  bool shading = false;
+  std::string refraction = "on";
+  double diameter = 0.0;
+  double thickness = 0.003;
+  double shell_index = 1.49;
+  double camera_height = 0.0;
+  double fps = 0.0;
+  double visible_depth = 0.75;
+  unsigned seed = 1;
+  std::string output;
+};
+
+void WriteText(const std::string& file, const std::string& text) {
+  AtomicFile af(file);
+  {
+    std::ofstream f(af.temp_path());
+    if (!f) throw InputError(file + ": cannot write (folder missing or not writable?)");
+    f << text;
+    if (!f) throw InputError(file + ": write failed");
+  }
+  af.Commit();
+}
+
+// "A:B" (half-open), "A:" (to the end), ":B", "A" (one frame); negative counts from the end.
+std::pair<std::int64_t, std::int64_t> ParseFrames(const std::string& s, std::int64_t n) {
+  auto bad = [&] {
+    return InputError(fmt::format("--frames: expected A:B, A: or A (snapshot indices, 0-based, B exclusive; the run "
+                                  "has {} frames), got '{}'", n, s));
+  };
+  auto num = [&](const std::string& t, std::int64_t dflt) -> std::int64_t {
+    if (t.empty()) return dflt;
+    std::size_t used = 0;
+    long long v;
+    try {
+      v = std::stoll(t, &used);
+    } catch (const std::exception&) {
+      throw bad();
+    }
+    if (used != t.size()) throw bad();
+    return v < 0 ? n + v : v;
+  };
+  const std::size_t colon = s.find(':');
+  std::int64_t a, b;
+  if (colon == std::string::npos) {
+    a = num(s, 0);
+    b = a + 1;
+  } else {
+    a = num(s.substr(0, colon), 0);
+    b = num(s.substr(colon + 1), n);
+  }
+  if (a < 0 || b > n || a >= b) throw bad();
+  return {a, b};
+}
+
+std::string FormatName(const std::string& pattern, long long v) {
+  char buf[4096];
+  std::snprintf(buf, sizeof buf, pattern.c_str(), v);
+  return buf;
+}
+
+render::Effects MakeEffects(const RenderArgs& a) {
+  render::Effects e;
+  e.shading = a.shading;
+  e.noise_sigma = a.noise;
+  e.blur_px = a.blur;
+  e.vignetting = a.vignetting;
+  e.seed = a.seed;
+  std::string why;
+  if (!e.IsValid(&why)) throw InputError("render: --" + why);
+  return e;
+}
+
+nlohmann::json EffectsJson(const render::Effects& e, const RenderArgs& a) {
+  return {{"shading", e.shading}, {"noise_sigma", e.noise_sigma}, {"blur_px", e.blur_px},
+          {"vignetting", e.vignetting}, {"seed", e.seed}, {"refraction", a.refraction == "on"}};
+}
+
+int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
+  if (a.view != "wall" && a.view != "top" && a.view != "section")
+    throw InputError(fmt::format("--view: expected wall, top or section, got '{}'", a.view));
+  if (a.refraction != "on" && a.refraction != "off")
+    throw InputError(fmt::format("--refraction: expected on or off, got '{}'", a.refraction));
+  if (a.width < 16 || a.height < 16 || a.width > 20000 || a.height > 20000)
+    throw InputError(fmt::format("--width/--height: expected 16..20000 px, got {}x{}", a.width, a.height));
+  if (!(a.thickness >= 0)) throw InputError("--shell-thickness: expected >= 0 (m)");
+  if (!(a.shell_index >= 1)) throw InputError("--shell-index: expected a refractive index >= 1");
+  const render::Effects effects = MakeEffects(a);
+
+  const StoreReader reader(a.run);
+  if (!reader.has_snapshots() || reader.frame_count() == 0)
+    throw InputError(a.run + ": /particles/all/position: no snapshots to render");
+  const FileMeta& meta = reader.meta();
+  const std::optional<TumblerKeys> keys = ReadTumblerKeys(meta);
+  double diameter = a.diameter;
+  if (diameter <= 0) {
+    if (!keys) throw InputError(a.run + ": /meta has no tumbler keys (tumbler.shape, tumbler.diameter); give --diameter");
+    if (keys->tumbler.shape != TumblerShape::kSphere)
+      throw InputError(fmt::format("{}: /meta tumbler.shape: the renderer models spherical tumblers only, got {}",
+                                   a.run, ToString(keys->tumbler.shape)));
+    diameter = keys->tumbler.diameter;
+  }
+  if (!(diameter > 0)) throw InputError(a.run + ": /meta tumbler.diameter: expected > 0 (m); or give --diameter");
+  const double ri = 0.5 * diameter;
+  const std::int64_t n = static_cast<std::int64_t>(reader.frame_count());
+  const std::vector<std::int64_t> steps = reader.steps();
+  const std::vector<double> times = reader.times();
+
+  // Rotations of each snapshot (needs the run's rotation start, dt and rpm).
+  auto meta_num = [&](const char* key, double* v) {
+    const auto it = meta.extra.find(key);
+    if (it == meta.extra.end()) return false;
+    try {
+      *v = std::stod(it->second);
+      return true;
+    } catch (const std::exception&) {
+      return false;
+    }
+  };
+  double start_step = 0, dt = 0;
+  const bool have_rot = keys && keys->rpm > 0 && meta_num("rotation_start_step", &start_step) && meta_num("dt", &dt);
+  auto rotations_of = [&](std::int64_t i) {
+    return have_rot ? (steps[i] - start_step) * dt * keys->rpm / 60.0 : NAN;
+  };
+
+  // Frames to render.
+  std::vector<std::int64_t> frames;
+  std::vector<double> frame_rot;
+  if (!a.rotations.empty()) {
+    if (!a.frames.empty()) throw InputError("--frames and --rotations: give one of them");
+    if (!have_rot)
+      throw InputError(a.run + ": /meta lacks rotation_start_step, dt or tumbler.rpm: use --frames instead of --rotations");
+    for (double want : a.rotations) {
+      std::int64_t best = 0;
+      for (std::int64_t i = 1; i < n; ++i)
+        if (std::abs(rotations_of(i) - want) < std::abs(rotations_of(best) - want)) best = i;
+      const double spacing = n > 1 ? std::abs(rotations_of(std::min<std::int64_t>(n - 1, best + 1)) -
+                                              rotations_of(std::max<std::int64_t>(0, best - 1))) : 0.0;
+      if (std::abs(rotations_of(best) - want) > std::max(0.05, spacing))
+        throw InputError(fmt::format("--rotations: no snapshot near {} rotations (the run covers {:.3g} to {:.3g})",
+                                     want, rotations_of(0), rotations_of(n - 1)));
+      frames.push_back(best);
+      frame_rot.push_back(want);
+    }
+  } else {
+    const auto [fa, fb] = a.frames.empty() ? (a.view == "wall" ? std::pair<std::int64_t, std::int64_t>{0, n}
+                                                               : std::pair<std::int64_t, std::int64_t>{n - 1, n})
+                                           : ParseFrames(a.frames, n);
+    for (std::int64_t i = fa; i < fb; ++i) {
+      frames.push_back(i);
+      frame_rot.push_back(rotations_of(i));
+    }
+  }
+
+  nlohmann::json tumbler_json = {{"shape", "sphere"}, {"inner_diameter_m", diameter}, {"shell_thickness_m", a.thickness}};
+  if (keys) {
+    tumbler_json["fill"] = keys->fill;
+    tumbler_json["rpm"] = keys->rpm;
+    tumbler_json["particle_diameter_m"] = keys->particle_diameter;
+    if (keys->band_z1) tumbler_json["band_z1_m"] = *keys->band_z1;
+    if (keys->band_z2) tumbler_json["band_z2_m"] = *keys->band_z2;
+  }
+
+  nlohmann::json j;
+  j["view"] = a.view;
+  j["run"] = a.run;
+  j["frames"] = static_cast<std::int64_t>(frames.size());
+  j["effects"] = EffectsJson(effects, a);
+  const auto t0 = std::chrono::steady_clock::now();
+  double render_seconds = 0;
+  auto timed = [&](auto&& fn) {
+    const auto s = std::chrono::steady_clock::now();
+    auto r = fn();
+    render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - s).count();
+    return r;
+  };
+
+  if (a.view == "wall") {
+    calibration::WallCamera cam;
+    if (!a.camera.empty()) {
+      cam = calibration::LoadWallCamera(a.camera);
+      if (std::abs(cam.shell().inner_radius - ri) > 1e-6 * ri)
+        PrintProgress(flags, fmt::format("render: warning: {} has shell inner radius {} m, the run's tumbler {} m",
+                                         a.camera, cam.shell().inner_radius, ri));
+    } else {
+      cam = render::DefaultWallCamera(ri, a.thickness, a.width, a.height, a.shell_index);
+    }
+    render::WallViewOptions wo;
+    wo.camera = cam;
+    wo.refraction = a.refraction == "on";
+    wo.visible_depth = a.visible_depth;
+    wo.effects = effects;
+    std::string why;
+    if (!wo.IsValid(&why)) throw InputError("render: " + why);
+    double fps = a.fps;
+    if (fps <= 0) {
+      fps = 30.0;
+      if (times.size() > 1) {
+        std::vector<double> dts;
+        for (std::size_t i = 1; i < times.size(); ++i) dts.push_back(times[i] - times[i - 1]);
+        std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
+        if (dts[dts.size() / 2] > 0) fps = 1.0 / dts[dts.size() / 2];
+      }
+    }
+    PrintProgress(flags, fmt::format("render: tracing the wall camera's {}x{} pixels through the shell",
+                                     cam.intrinsics().width, cam.intrinsics().height));
+    const render::WallRenderer renderer(wo);
+    render::VideoOutput video(a.output, fps, cam.intrinsics().width, cam.intrinsics().height);
+    std::ostringstream csv;
+    csv << "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = WallToPixel of it), image_x_px, "
+           "image_y_px (centroid of the tracer's visible coverage in the frame: x, y plus the perspective bias of "
+           "a disk on the curved wall), area_px2; rendered by tumbler render from " << a.run << "\n";
+    csv << "frame,visible,x,y,z,phi,image_x,image_y,area\n";
+    int visible = 0;
+    std::int64_t tracer_id = -1;
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
+      render::TracerTruth t;
+      const calibration::Raster img = timed([&] { return renderer.Render(f, static_cast<std::int64_t>(k), &t); });
+      video.Write(img);
+      if (t.present) tracer_id = t.id;
+      visible += t.visible;
+      csv << k << ',' << (t.visible ? 1 : 0) << ','
+          << fmt::format("{:.6f},{:.6f},{:.9g},{:.9g},{:.6f},{:.6f},{:.3f}", t.visible ? t.x : 0.0, t.visible ? t.y : 0.0,
+                         t.visible ? t.z : 0.0, t.visible ? t.phi : 0.0, t.image_area > 0 ? t.image_x : 0.0,
+                         t.image_area > 0 ? t.image_y : 0.0, t.image_area)
+          << '\n';
+      if ((k + 1) % 100 == 0) PrintProgress(flags, fmt::format("render: {}/{} frames", k + 1, frames.size()));
+    }
+    const std::string truth_csv = a.output + ".truth.csv", truth_json = a.output + ".truth.json",
+                      wallcam = a.output + ".wallcam.json";
+    nlohmann::json tj = {{"generator", "tumbler render --view wall"}, {"run", a.run}, {"frames", frames.size()},
+                         {"first_snapshot", frames.front()}, {"last_snapshot", frames.back()}, {"fps", fps},
+                         {"width", cam.intrinsics().width}, {"height", cam.intrinsics().height},
+                         {"tracer_id", tracer_id}, {"visible_frames", visible},
+                         {"tracer_rgb", {wo.palette.tracer[2], wo.palette.tracer[1], wo.palette.tracer[0]}},
+                         {"visible_depth_diameters", a.visible_depth}, {"tumbler", tumbler_json},
+                         {"effects", EffectsJson(effects, a)}, {"wall_camera", wallcam}, {"truth_csv", truth_csv}};
+    if (keys) {
+      tj["rpm"] = keys->rpm;
+      tj["fill"] = keys->fill;
+      tj["inner_diameter_m"] = diameter;
+      tj["bead_diameter_m"] = keys->particle_diameter;
+    }
+    WriteText(wallcam, calibration::WallCameraToJson(renderer.camera()) + "\n");
+    WriteText(truth_csv, csv.str());
+    WriteText(truth_json, tj.dump(2) + "\n");
+    video.Commit();
+    j["output"] = a.output;
+    j["codec"] = video.codec();
+    j["lossless"] = video.lossless();
+    j["fps"] = fps;
+    j["width"] = cam.intrinsics().width;
+    j["height"] = cam.intrinsics().height;
+    j["visible_frames"] = visible;
+    j["tracer_id"] = tracer_id;
+    j["wall_camera"] = wallcam;
+    j["truth_csv"] = truth_csv;
+    j["truth_json"] = truth_json;
+    j["wall_pixels"] = renderer.wall_pixels();
+  } else {
+    const bool many = frames.size() > 1;
+    if (many && a.output.find('%') == std::string::npos)
+      throw InputError(fmt::format("-o {}: several frames need a printf pattern such as top_%03d.png "
+                                   "(filled with the rotation number with --rotations, else the frame index)", a.output));
+    nlohmann::json images = nlohmann::json::array();
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const long long number = !a.rotations.empty() ? std::llround(frame_rot[k]) : frames[k];
+      const std::string file = many || a.output.find('%') != std::string::npos ? FormatName(a.output, number) : a.output;
+      const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
+      nlohmann::json e = {{"file", file}, {"snapshot", frames[k]}, {"time", times[frames[k]]},
+                          {"rotations", std::isfinite(frame_rot[k]) ? nlohmann::json(frame_rot[k]) : nlohmann::json()}};
+      nlohmann::json tj = {{"generator", "tumbler render --view " + a.view}, {"run", a.run}, {"image", file},
+                           {"snapshot", frames[k]}, {"time", times[frames[k]]}, {"rotations", e["rotations"]},
+                           {"tumbler", tumbler_json}, {"effects", EffectsJson(effects, a)}};
+      if (a.view == "top") {
+        render::TopViewRenderOptions to;
+        to.width = a.width;
+        to.height = a.height;
+        to.inner_radius = ri;
+        to.thickness = a.thickness;
+        to.camera_height = a.camera_height;
+        to.effects = effects;
+        if (!a.camera.empty()) {
+          const calibration::Intrinsics k0 = calibration::LoadIntrinsics(a.camera);
+          to.width = k0.width;
+          to.height = k0.height;
+          to.focal_px = k0.fx;
+          to.distortion = k0.distortion;
+        }
+        std::string why;
+        if (!to.IsValid(&why)) throw InputError("render: " + why);
+        render::TopTruth t;
+        const calibration::Raster img = timed([&] { return render::RenderTopView(f, to, &t); });
+        render::WriteImage(img, file);
+        tj["axis"] = "x";
+        tj["band_found"] = t.band_found;
+        tj["band_center_m"] = t.center_m;
+        tj["band_sigma_m"] = t.sigma_m;
+        tj["band_center_px"] = t.center_px;
+        tj["band_sigma_px"] = t.sigma_px;
+        tj["rim"] = {{"cx", t.rim_cx}, {"cy", t.rim_cy}, {"r", t.rim_r_px}};
+        tj["rim_diameter_m"] = t.rim_diameter_m;
+        tj["camera_height_m"] = t.camera_height_m;
+        tj["focal_px"] = to.MakeIntrinsics().fx;
+        tj["light_fraction"] = t.light_fraction;
+        tj["message"] = t.message;
+        e["band_center_m"] = t.center_m;
+        e["band_center_px"] = t.center_px;
+        e["band_found"] = t.band_found;
+        e["rim_diameter_m"] = t.rim_diameter_m;
+      } else {
+        render::SectionRenderOptions so;
+        so.width = a.width;
+        so.height = a.height;
+        so.plane_x = a.plane_x;
+        so.inner_radius = ri;
+        so.thickness = a.thickness;
+        so.effects = effects;
+        std::string why;
+        if (!so.IsValid(&why)) throw InputError("render: --" + why);
+        const render::SectionRender s = timed([&] { return render::RenderSection(f, so); });
+        const std::string labels = file + ".labels.png";
+        render::WriteImage(s.image, file);
+        calibration::WritePng(s.labels, labels);
+        tj["plane_x_m"] = a.plane_x;
+        tj["labels"] = labels;
+        tj["label_values"] = {{"outside", 0}, {"gelatin", 1}, {"dark", 2}, {"light", 3}};
+        tj["circle"] = {{"cx", s.truth.cx}, {"cy", s.truth.cy}, {"r", s.truth.r_inner_px},
+                        {"r_outer", s.truth.r_outer_px}};
+        tj["cut_diameter_m"] = 2 * std::sqrt(ri * ri - a.plane_x * a.plane_x);
+        tj["px_per_m"] = s.truth.px_per_m;
+        tj["disks"] = {{"light", s.truth.disks_light}, {"dark", s.truth.disks_dark}};
+        tj["fractions"] = {{"light", s.truth.fraction_light}, {"dark", s.truth.fraction_dark},
+                           {"gelatin", s.truth.fraction_gelatin}};
+        e["labels"] = labels;
+        e["fractions"] = tj["fractions"];
+        e["cut_diameter_m"] = tj["cut_diameter_m"];
+      }
+      const std::string truth = file + ".truth.json";
+      WriteText(truth, tj.dump(2) + "\n");
+      e["truth_json"] = truth;
+      images.push_back(e);
+      if (!flags.json) std::printf("%s (snapshot %lld)\n", file.c_str(), static_cast<long long>(frames[k]));
+    }
+    j["images"] = images;
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  j["seconds"] = wall;
+  j["ms_per_frame"] = frames.empty() ? 0.0 : 1e3 * render_seconds / frames.size();
+  if (flags.json) {
+    PrintJson(j);
+  } else if (a.view == "wall") {
+    std::printf("%s: %zu frames (%s, %.3g fps), tracer visible in %d; %.1f ms/frame; truth %s, camera %s\n",
+                a.output.c_str(), frames.size(), j["codec"].get<std::string>().c_str(), j["fps"].get<double>(),
+                j["visible_frames"].get<int>(), j["ms_per_frame"].get<double>(),
+                j["truth_csv"].get<std::string>().c_str(), j["wall_camera"].get<std::string>().c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+Action AttachRender(CLI::App& cmd, const GlobalFlags& flags) {
+  auto a = std::make_shared<RenderArgs>();
+  cmd.add_option("run", a->run, "Simulation store with snapshots (RUN.h5 from tumbler sim)")->required();
+  cmd.add_option("--view", a->view, "wall (camera below, through the shell: video), top (free surface from above) "
+                                    "or section (gelatin cut at --plane-x)")->required();
+  cmd.add_option("--frames", a->frames, "Snapshot indices A:B (0-based, B exclusive; A: to the end; A one frame); "
+                                        "default: all (wall) or the last (top, section)");
+  cmd.add_option("--rotations", a->rotations, "Rotation counts (1) of the snapshots to render (top, section), "
+                                              "e.g. 0,1,2,5,10")->delimiter(',');
+  cmd.add_option("--camera", a->camera, "wall: WALLCAM.json (intrinsics px, pose m, shell m); top: CALIB.json "
+                                        "intrinsics (px). Default wall camera: below the sphere, see OUT.wallcam.json");
+  cmd.add_option("--width", a->width, "Image width, px (ignored with --camera)")->capture_default_str();
+  cmd.add_option("--height", a->height, "Image height, px (ignored with --camera)")->capture_default_str();
+  cmd.add_option("--plane-x", a->plane_x, "section: x offset of the cut plane, m")->capture_default_str();
+  cmd.add_option("--noise", a->noise, "Sensor noise sigma per channel, 8-bit grey levels (0 = off)")->capture_default_str();
+  cmd.add_option("--blur", a->blur, "Gaussian blur sigma, px (0 = off)")->capture_default_str();
+  cmd.add_option("--vignetting", a->vignetting, "Brightness loss at the image corners, fraction in [0, 1) (0 = off)")
+      ->capture_default_str();
+  cmd.add_flag("--shading", a->shading, "Beads as shaded spheres (default flat colours)");
+  cmd.add_option("--refraction", a->refraction, "wall: refraction through the shell, on or off")->capture_default_str();
+  cmd.add_option("--diameter", a->diameter, "Sphere inner diameter, m (default: /meta tumbler.diameter)");
+  cmd.add_option("--shell-thickness", a->thickness, "Shell (acrylic) thickness, m")->capture_default_str();
+  cmd.add_option("--shell-index", a->shell_index, "Shell refractive index (1) of the default wall camera")
+      ->capture_default_str();
+  cmd.add_option("--camera-height", a->camera_height, "top: camera centre above the axis, m (0 = 20 x the outer radius)")
+      ->capture_default_str();
+  cmd.add_option("--fps", a->fps, "wall: video frame rate, frames/s (default: from the snapshot times)");
+  cmd.add_option("--visible-depth", a->visible_depth, "wall: beads with centres within this many diameters (1) of "
+                                                      "the wall are seen")->capture_default_str();
+  cmd.add_option("--seed", a->seed, "Noise seed (integer)")->capture_default_str();
+  cmd.add_option("-o,--output", a->output, "Output video (.mkv/.avi/.mp4/pattern.png) or image (.png/.jpg); truth "
+                                           "files are written beside it as OUT.truth.*")->required();
+  return [a, &flags] { return RunRender(*a, flags); };
+}
+
+}  // namespace tumbler::app
