@@ -2,13 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tumbler/core/band_edges.h"
 #include "tumbler/core/error.h"
+#include <chrono>
+#include <cstdio>
+static double TT(){return std::chrono::duration<double,std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();}
+#define TICK(n) std::fprintf(stderr, "%s %.1f\n", n, TT()-t__); t__=TT();
 
 namespace tumbler::imaging {
 namespace {
@@ -84,91 +90,242 @@ void WriteLabels(const SectionResult& result, const std::filesystem::path& file)
   calibration::WritePng(result.labels, file);
 }
 
+namespace {
+
+// Gelatin/bead decision and lightness of every 8-bit colour quantised to 5 bits per channel
+// (32768 bins, the bin centres converted to Lab once): one table read per pixel.
+constexpr int kQ = 5, kQShift = 8 - kQ, kQSize = 1 << (3 * kQ);
+inline int QIndex(const std::uint8_t* bgr) {
+  return ((bgr[0] >> kQShift) << (2 * kQ)) | ((bgr[1] >> kQShift) << kQ) | (bgr[2] >> kQShift);
+}
+
+// Lab (8-bit scaling, as cv::cvtColor on CV_8UC3) of the centres of the 32768 colour bins.
+const cv::Mat& BinLab() {
+  static const cv::Mat lab = [] {
+    cv::Mat bgr(1, kQSize, CV_8UC3);
+    for (int i = 0; i < kQSize; ++i) {
+      const int b = i >> (2 * kQ), g = (i >> kQ) & ((1 << kQ) - 1), r = i & ((1 << kQ) - 1);
+      const int half = 1 << (kQShift - 1);
+      bgr.at<cv::Vec3b>(0, i) = cv::Vec3b(static_cast<std::uint8_t>((b << kQShift) + half),
+                                          static_cast<std::uint8_t>((g << kQShift) + half),
+                                          static_cast<std::uint8_t>((r << kQShift) + half));
+    }
+    cv::Mat out;
+    cv::cvtColor(bgr, out, cv::COLOR_BGR2Lab);
+    return out;
+  }();
+  return lab;
+}
+
+// Mean length of the horizontal runs of `mask` (non-zero) lying wholly inside `inside`, px;
+// runs shorter than 2 px (speckle) are not counted. 0 if none.
+double MeanRun(const cv::Mat& mask, const cv::Mat& inside) {
+  double sum = 0;
+  long n = 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
+    const std::uint8_t* in = inside.ptr<std::uint8_t>(y);
+    int x = 0;
+    while (x < mask.cols) {
+      if (!m[x]) { ++x; continue; }
+      const int a = x;
+      while (x < mask.cols && m[x]) ++x;
+      const bool whole = a > 0 && x < mask.cols && in[a - 1] && in[x];
+      if (whole && x - a >= 2) { sum += x - a; ++n; }
+    }
+  }
+  return n ? sum / n : 0.0;
+}
+
+}  // namespace
+
 SectionResult SegmentSection(const calibration::Raster& image, const SectionOptions& options,
                              const std::string& what) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(what + ": section options: " + why);
   if (image.empty()) throw InputError(what + ": empty image");
   SectionResult res;
+  double t__=TT();
   const calibration::Outline outline = calibration::FindOutline(image, options.outline, nullptr, what);
   res.circle = outline.circle;
+TICK("outline")
   res.metres_per_px = options.diameter / (2 * res.circle.r);
 
-  cv::Mat bgr = Wrap(image);
-  if (image.channels == 1) cv::cvtColor(bgr, bgr, cv::COLOR_GRAY2BGR);
-  // Optional work copy at reduced resolution.
-  double s = 1.0;
-  if (options.max_work_side_px > 0 && std::max(bgr.cols, bgr.rows) > options.max_work_side_px) {
-    s = double(options.max_work_side_px) / std::max(bgr.cols, bgr.rows);
-    cv::Mat small;
-    cv::resize(bgr, small, cv::Size(), s, s, cv::INTER_AREA);
-    bgr = small;
-  }
-  const double cx = (res.circle.cx + 0.5) * s - 0.5, cy = (res.circle.cy + 0.5) * s - 0.5;
-  const double r = res.circle.r * s;
-  const int W = bgr.cols, H = bgr.rows;
-  const double margin = options.rim_margin_px > 0 ? options.rim_margin_px * s : r / 150 + 1;
+  cv::Mat full = Wrap(image);
+  if (image.channels == 1) cv::cvtColor(full, full, cv::COLOR_GRAY2BGR);
+  const int W = full.cols, H = full.rows;
+  const double cx = res.circle.cx, cy = res.circle.cy, r = res.circle.r;
+  const double margin = options.rim_margin_px > 0 ? options.rim_margin_px : r / 150 + 1;
   const double rin = r - margin;
+  // Inside: pixel centres closer than rin to the centre; per row the span [x_lo, x_hi).
+  std::vector<int> x_lo(H, 0), x_hi(H, 0);
+  int y_first = H, y_last = -1, bx0 = W, bx1 = -1;
+  for (int y = 0; y < H; ++y) {
+    const double dy = y - cy, h2 = rin * rin - dy * dy;
+    if (h2 < 0) continue;
+    const double half = std::sqrt(h2);
+    x_lo[y] = std::max(0, static_cast<int>(std::ceil(cx - half)));
+    x_hi[y] = std::min(W, static_cast<int>(std::floor(cx + half)) + 1);
+    if (x_hi[y] <= x_lo[y]) { x_hi[y] = x_lo[y]; continue; }
+    y_first = std::min(y_first, y);
+    y_last = y;
+    bx0 = std::min(bx0, x_lo[y]);
+    bx1 = std::max(bx1, x_hi[y]);
+  }
+  if (y_last < y_first) throw InputError(what + ": tumbler outline too small to segment");
+  const cv::Rect box(bx0, y_first, bx1 - bx0, y_last - y_first + 1);
+  if (box.area() < 300) throw InputError(what + ": tumbler outline too small to segment");
 
-  // Inside mask and the rows/columns it spans.
-  cv::Mat inside = cv::Mat::zeros(H, W, CV_8U);
-  cv::circle(inside, cv::Point(cvRound(cx * 16), cvRound(cy * 16)), cvRound(rin * 16), 255, cv::FILLED, cv::LINE_8, 4);
-  const cv::Rect box = cv::boundingRect(inside);
+  // Work copy (integer factor f: INTER_AREA block means) for the clustering and the lightness
+  // map; the gelatin/bead decision is then made per full-resolution pixel.
+  const int work_side = options.max_work_side_px > 0 ? options.max_work_side_px : 2048;
+  const int f = std::max(1, (std::max(box.width, box.height) + work_side - 1) / work_side);
+  const cv::Rect wbox(box.x / f, box.y / f, box.width / f, box.height / f);  // work px
+  cv::Mat wbgr;
+  if (f > 1) cv::resize(full(cv::Rect(wbox.x * f, wbox.y * f, wbox.width * f, wbox.height * f)), wbgr,
+                        wbox.size(), 0, 0, cv::INTER_AREA);
+  else wbgr = full(box);
+  const double wcx = (cx + 0.5) / f - 0.5 - wbox.x, wcy = (cy + 0.5) / f - 0.5 - wbox.y, wrin = rin / f;
+TICK("work resize")
+  cv::Mat win = cv::Mat::zeros(wbox.size(), CV_8U);
+  cv::circle(win, cv::Point(cvRound(wcx * 16), cvRound(wcy * 16)), cvRound(wrin * 16), 255, cv::FILLED, cv::LINE_8, 4);
 
   cv::Mat lab;
-  cv::cvtColor(bgr(box), lab, cv::COLOR_BGR2Lab);
-  const double blur = options.blur_px > 0 ? options.blur_px * s : std::max(0.7, r / 600);
-  cv::GaussianBlur(lab, lab, cv::Size(0, 0), blur);
-  const cv::Mat in_box = inside(box);
-  // Lightness for the dark/light decision, smoothed at the bead scale (a dark bead's highlight
-  // must not pass for a light bead).
-  cv::Mat lightness;
-  cv::extractChannel(lab, lightness, 0);
-  const double lblur = options.lightness_blur_px > 0 ? options.lightness_blur_px * s : 0.006 * r;
-  if (lblur > blur) cv::GaussianBlur(lightness, lightness, cv::Size(0, 0), std::sqrt(lblur * lblur - blur * blur));
+  cv::cvtColor(wbgr, lab, cv::COLOR_BGR2Lab);
+  const double blur_w = options.blur_px > 0 ? options.blur_px / f : 0.7;
+  cv::GaussianBlur(lab, lab, cv::Size(0, 0), blur_w);
 
-  // k-means on a sample of inside pixels.
-  std::vector<cv::Point> in_pts;
-  cv::findNonZero(in_box, in_pts);
-  if (in_pts.size() < 300) throw InputError(what + ": tumbler outline too small to segment");
+TICK("lab+blur")
+  // k-means on a sample of inside pixels (uniform over the inscribed disk, by rejection).
   std::mt19937 rng(options.seed);
-  std::uniform_int_distribution<size_t> pick(0, in_pts.size() - 1);
-  const int ns = std::min<int>(options.kmeans_samples, static_cast<int>(in_pts.size()));
+  std::uniform_int_distribution<int> px(0, wbox.width - 1), py(0, wbox.height - 1);
+  const int n_inside = cv::countNonZero(win);
+  if (n_inside < 300) throw InputError(what + ": tumbler outline too small to segment");
+  const int ns = std::min(options.kmeans_samples, n_inside);
   cv::Mat samples(ns, 3, CV_32F);
-  for (int i = 0; i < ns; ++i) {
-    const cv::Vec3b v = lab.at<cv::Vec3b>(in_pts[pick(rng)]);
+  for (int i = 0; i < ns;) {
+    const int x = px(rng), y = py(rng);
+    if (!win.at<std::uint8_t>(y, x)) continue;
+    const cv::Vec3b v = lab.at<cv::Vec3b>(y, x);
     for (int c = 0; c < 3; ++c) samples.at<float>(i, c) = float(v[c] * (c ? options.chroma_weight : 1.0));
+    ++i;
   }
   cv::setRNGSeed(static_cast<int>(options.seed));
   const auto crit = cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 0.05);
-  // Class centres (gelatin, dark, light) in the weighted space (L, w a, w b) and, for the
-  // two-stage method, the chroma centres and the lightness split.
   float cen[3][3];
   const float cw = static_cast<float>(options.chroma_weight);
   bool two_stage = options.method == SectionMethod::kTwoStage;
-  float gel_ab[2] = {0, 0}, bead_ab[2] = {0, 0}, l_split = 0;
+  float gel_ab[2] = {0, 0}, bead_ab[2] = {0, 0};
+  cv::Mat c2, lab2;
+  int g = 0;
   if (two_stage) {
     cv::Mat ab = samples.colRange(1, 3).clone();
-    cv::Mat lab2, c2;
     cv::kmeans(ab, 2, lab2, crit, options.kmeans_attempts, cv::KMEANS_PP_CENTERS, c2);
     auto chroma = [&](int k) { return std::hypot(c2.at<float>(k, 0) / cw - 128, c2.at<float>(k, 1) / cw - 128); };
-    const int g = chroma(0) > chroma(1) ? 0 : 1;
+    g = chroma(0) > chroma(1) ? 0 : 1;
     const double sep = std::hypot(c2.at<float>(0, 0) - c2.at<float>(1, 0), c2.at<float>(0, 1) - c2.at<float>(1, 1)) / cw;
-    std::vector<float> bead_l;
-    for (int i = 0; i < ns; ++i)
-      if (lab2.at<int>(i) != g) bead_l.push_back(samples.at<float>(i, 0));
-    if (sep < 8 || bead_l.size() < 50) {
+    int n_bead = 0;
+    for (int i = 0; i < ns; ++i) n_bead += lab2.at<int>(i) != g;
+    if (sep < 8 || n_bead < 50) {
       two_stage = false;  // gelatin not distinguishable by colour: plain k-means
     } else {
       gel_ab[0] = c2.at<float>(g, 0);
       gel_ab[1] = c2.at<float>(g, 1);
       bead_ab[0] = c2.at<float>(1 - g, 0);
       bead_ab[1] = c2.at<float>(1 - g, 1);
-      cv::Mat lm(static_cast<int>(bead_l.size()), 1, CV_32F, bead_l.data()), ll, lc;
+    }
+  }
+TICK("kmeans")
+  // Gelatin (1) / bead (0) per colour bin, two-stage: nearest chroma centre.
+  const cv::Mat& bins = BinLab();
+  std::vector<std::uint8_t> is_gel(kQSize, 0), bin_l(kQSize, 0), bin_cls(kQSize, 0);
+  cv::Mat km_centers;
+  if (!two_stage) {
+    cv::Mat km_labels;
+    cv::kmeans(samples, 3, km_labels, crit, options.kmeans_attempts, cv::KMEANS_PP_CENTERS, km_centers);
+    int order[3] = {0, 1, 2};
+    std::sort(order, order + 3, [&](int a, int b) { return km_centers.at<float>(a, 0) < km_centers.at<float>(b, 0); });
+    const int cls_of_rank[3] = {1, 0, 2};  // darkest = dark, middle = gelatin, lightest = light
+    for (int rank = 0; rank < 3; ++rank)
+      for (int c = 0; c < 3; ++c) cen[cls_of_rank[rank]][c] = km_centers.at<float>(order[rank], c);
+  }
+  for (int i = 0; i < kQSize; ++i) {
+    const cv::Vec3b v = bins.at<cv::Vec3b>(0, i);
+    const float L = v[0], a = v[1] * cw, b = v[2] * cw;
+    bin_l[i] = v[0];
+    if (two_stage) {
+      const float dg = (a - gel_ab[0]) * (a - gel_ab[0]) + (b - gel_ab[1]) * (b - gel_ab[1]);
+      const float db = (a - bead_ab[0]) * (a - bead_ab[0]) + (b - bead_ab[1]) * (b - bead_ab[1]);
+      is_gel[i] = dg < db;
+    } else {
+      float best = 1e30f;
+      int bc = 0;
+      for (int k = 0; k < 3; ++k) {
+        const float d0 = L - cen[k][0], d1 = a - cen[k][1], d2 = b - cen[k][2];
+        const float d = d0 * d0 + d1 * d1 + d2 * d2;
+        if (d < best) { best = d; bc = k; }
+      }
+      bin_cls[i] = static_cast<std::uint8_t>(bc);
+      is_gel[i] = bc == 0;
+    }
+  }
+
+TICK("LUT")
+  // Work scale: bead mask (blurred Lab, same chroma rule), bead size, lightness of the beads
+  // smoothed over bead pixels only (normalised convolution: gelatin around a dark bead does not
+  // lighten it) at about a third of a bead radius (a dark bead's highlight stays dark).
+  cv::Mat wbead(wbox.size(), CV_8U), wl(wbox.size(), CV_32F);
+  for (int y = 0; y < wbox.height; ++y) {
+    const cv::Vec3b* lr = lab.ptr<cv::Vec3b>(y);
+    const std::uint8_t* ir = win.ptr<std::uint8_t>(y);
+    std::uint8_t* m = wbead.ptr<std::uint8_t>(y);
+    float* l = wl.ptr<float>(y);
+    for (int x = 0; x < wbox.width; ++x) {
+      const float a = lr[x][1] * cw, b = lr[x][2] * cw;
+      bool bead;
+      if (two_stage) {
+        const float dg = (a - gel_ab[0]) * (a - gel_ab[0]) + (b - gel_ab[1]) * (b - gel_ab[1]);
+        const float db = (a - bead_ab[0]) * (a - bead_ab[0]) + (b - bead_ab[1]) * (b - bead_ab[1]);
+        bead = db <= dg;
+      } else {
+        float best = 1e30f;
+        int bc = 0;
+        for (int k = 0; k < 3; ++k) {
+          const float d0 = lr[x][0] - cen[k][0], d1 = a - cen[k][1], d2 = b - cen[k][2];
+          const float d = d0 * d0 + d1 * d1 + d2 * d2;
+          if (d < best) { best = d; bc = k; }
+        }
+        bead = bc != 0;
+      }
+      m[x] = (bead && ir[x]) ? 1 : 0;
+      l[x] = m[x] ? static_cast<float>(lr[x][0]) : 0.f;
+    }
+  }
+TICK("wbead")
+  const double run = MeanRun(wbead, win);
+  const double bead_r_w = run > 0 ? 2 * run / std::numbers::pi : 0.006 * r / f;  // mean chord = pi R / 2
+  res.bead_radius_px = bead_r_w * f;
+  const double lblur = options.lightness_blur_px > 0 ? options.lightness_blur_px / f : std::max(0.7, 0.35 * bead_r_w);
+  cv::Mat wm, wls;
+  wbead.convertTo(wm, CV_32F);
+  cv::GaussianBlur(wl, wls, cv::Size(0, 0), lblur);
+  cv::GaussianBlur(wm, wm, cv::Size(0, 0), lblur);
+TICK("lblur")
+  // Dark vs light: k-means (k = 2) on the smoothed lightness of bead pixels.
+  float l_split = 0;
+  {
+    std::vector<float> bl;
+    bl.reserve(static_cast<std::size_t>(ns));
+    std::uniform_int_distribution<int> qx(0, wbox.width - 1), qy(0, wbox.height - 1);
+    for (int tries = 0; tries < 50 * ns && static_cast<int>(bl.size()) < ns; ++tries) {
+      const int x = qx(rng), y = qy(rng);
+      if (wbead.at<std::uint8_t>(y, x)) bl.push_back(wls.at<float>(y, x) / std::max(wm.at<float>(y, x), 1e-3f));
+    }
+    if (two_stage && bl.size() >= 50) {
+      cv::Mat lm(static_cast<int>(bl.size()), 1, CV_32F, bl.data()), ll, lc;
       cv::kmeans(lm, 2, ll, crit, options.kmeans_attempts, cv::KMEANS_PP_CENTERS, lc);
       const float lo = std::min(lc.at<float>(0), lc.at<float>(1)), hi = std::max(lc.at<float>(0), lc.at<float>(1));
       l_split = 0.5f * (lo + hi);
-      cen[0][0] = 0;  // gelatin lightness: mean of gelatin samples
       double gl = 0;
       int ng = 0;
       for (int i = 0; i < ns; ++i)
@@ -177,74 +334,112 @@ SectionResult SegmentSection(const calibration::Raster& image, const SectionOpti
       cen[0][1] = gel_ab[0]; cen[0][2] = gel_ab[1];
       cen[1][0] = lo; cen[1][1] = bead_ab[0]; cen[1][2] = bead_ab[1];
       cen[2][0] = hi; cen[2][1] = bead_ab[0]; cen[2][2] = bead_ab[1];
+    } else if (two_stage) {
+      two_stage = false;  // too few bead pixels for a split; classes from the 3-means below
     }
-  }
-  if (!two_stage) {
-    cv::Mat km_labels, centers;
-    cv::kmeans(samples, 3, km_labels, crit, options.kmeans_attempts, cv::KMEANS_PP_CENTERS, centers);
-    int order[3] = {0, 1, 2};
-    std::sort(order, order + 3, [&](int a, int b) { return centers.at<float>(a, 0) < centers.at<float>(b, 0); });
-    const int cls_of_rank[3] = {1, 0, 2};  // darkest = dark, middle = gelatin, lightest = light
-    for (int rank = 0; rank < 3; ++rank)
-      for (int c = 0; c < 3; ++c) cen[cls_of_rank[rank]][c] = centers.at<float>(order[rank], c);
+    if (!two_stage && km_centers.empty()) {
+      cv::Mat km_labels;
+      cv::kmeans(samples, 3, km_labels, crit, options.kmeans_attempts, cv::KMEANS_PP_CENTERS, km_centers);
+      int order[3] = {0, 1, 2};
+      std::sort(order, order + 3, [&](int a, int b) { return km_centers.at<float>(a, 0) < km_centers.at<float>(b, 0); });
+      const int cls_of_rank[3] = {1, 0, 2};
+      for (int rank = 0; rank < 3; ++rank)
+        for (int c = 0; c < 3; ++c) cen[cls_of_rank[rank]][c] = km_centers.at<float>(order[rank], c);
+      for (int i = 0; i < kQSize; ++i) {
+        const cv::Vec3b v = bins.at<cv::Vec3b>(0, i);
+        float best = 1e30f;
+        int bc = 0;
+        for (int k = 0; k < 3; ++k) {
+          const float d0 = v[0] - cen[k][0], d1 = v[1] * cw - cen[k][1], d2 = v[2] * cw - cen[k][2];
+          const float d = d0 * d0 + d1 * d1 + d2 * d2;
+          if (d < best) { best = d; bc = k; }
+        }
+        bin_cls[i] = static_cast<std::uint8_t>(bc);
+        is_gel[i] = bc == 0;
+      }
+    }
   }
   for (int k = 0; k < 3; ++k)
     for (int c = 0; c < 3; ++c) res.class_lab[k][c] = cen[k][c] / (c ? cw : 1.0f);
-  // Per pixel -> class masks (0/1 per class).
-  cv::Mat cls_mask[3];
-  for (auto& m : cls_mask) m = cv::Mat::zeros(box.size(), CV_8U);
-  for (int y = 0; y < box.height; ++y) {
-    const cv::Vec3b* lr = lab.ptr<cv::Vec3b>(y);
-    const std::uint8_t* lrl = lightness.ptr<std::uint8_t>(y);
-    const std::uint8_t* ir = in_box.ptr<std::uint8_t>(y);
-    std::uint8_t* m0 = cls_mask[0].ptr<std::uint8_t>(y);
-    std::uint8_t* m1 = cls_mask[1].ptr<std::uint8_t>(y);
-    std::uint8_t* m2 = cls_mask[2].ptr<std::uint8_t>(y);
-    for (int x = 0; x < box.width; ++x) {
-      if (!ir[x]) continue;
-      const float L = lr[x][0], a = lr[x][1] * cw, b = lr[x][2] * cw;
-      int bc = 0;
-      if (two_stage) {
-        const float dg = (a - gel_ab[0]) * (a - gel_ab[0]) + (b - gel_ab[1]) * (b - gel_ab[1]);
-        const float db = (a - bead_ab[0]) * (a - bead_ab[0]) + (b - bead_ab[1]) * (b - bead_ab[1]);
-        bc = dg < db ? 0 : (lrl[x] < l_split ? 1 : 2);
-      } else {
-        float best = 1e30f;
-        for (int k = 0; k < 3; ++k) {
-          const float d0 = L - cen[k][0], d1 = a - cen[k][1], d2 = b - cen[k][2];
-          const float d = d0 * d0 + d1 * d1 + d2 * d2;
-          if (d < best) {
-            best = d;
-            bc = k;
-          }
-        }
+  // Work-scale dark (0) / light (1) of the beads.
+  cv::Mat wlight(wbox.size(), CV_8U);
+  for (int y = 0; y < wbox.height; ++y) {
+    const float* a = wls.ptr<float>(y);
+    const float* m = wm.ptr<float>(y);
+    std::uint8_t* o = wlight.ptr<std::uint8_t>(y);
+    for (int x = 0; x < wbox.width; ++x) o[x] = (m[x] > 1e-3f && a[x] >= l_split * m[x]) ? 1 : 0;
+  }
+
+TICK("split")
+  // Full resolution: class per pixel (0 gelatin, 1 dark, 2 light; 3 outside) of the box.
+  cv::Mat cls(box.size(), CV_8U, cv::Scalar(3));
+  cv::parallel_for_(cv::Range(0, box.height), [&](const cv::Range& rows) {
+    for (int y = rows.start; y < rows.end; ++y) {
+      const int Y = box.y + y;
+      const std::uint8_t* p = full.ptr<std::uint8_t>(Y);
+      const int wy = std::clamp(Y / f - wbox.y, 0, wbox.height - 1);
+      const std::uint8_t* lw = wlight.ptr<std::uint8_t>(wy);
+      std::uint8_t* c = cls.ptr<std::uint8_t>(y) - box.x;
+      for (int X = x_lo[Y]; X < x_hi[Y]; ++X) {
+        const int q = QIndex(p + 3 * X);
+        if (two_stage) c[X] = is_gel[q] ? 0 : (lw[std::clamp(X / f - wbox.x, 0, wbox.width - 1)] ? 2 : 1);
+        else c[X] = bin_cls[q];
       }
-      (bc == 0 ? m0 : bc == 1 ? m1 : m2)[x] = 1;
     }
-  }
-  // Mode filter: the class with the largest count in the window wins.
+  });
+TICK("classify")
+  // Mode filter: the class with the largest count in the window wins (ties: gelatin, dark,
+  // light in that order); written straight into the label image (0 outside, 1 gelatin, 2 dark,
+  // 3 light).
   const int mode = options.mode_px > 0 ? options.mode_px : 3;
-  cv::Mat cnt[3];
-  for (int k = 0; k < 3; ++k) cv::boxFilter(cls_mask[k], cnt[k], CV_16U, cv::Size(mode, mode), cv::Point(-1, -1), false);
-  cv::Mat lab_small = cv::Mat::zeros(H, W, CV_8U);
-  cv::Mat lb = lab_small(box);
-  long long n_in = 0, n_cls[3] = {0, 0, 0};
-  for (int y = 0; y < box.height; ++y) {
-    const std::uint8_t* ir = in_box.ptr<std::uint8_t>(y);
-    const std::uint16_t* c0 = cnt[0].ptr<std::uint16_t>(y);
-    const std::uint16_t* c1 = cnt[1].ptr<std::uint16_t>(y);
-    const std::uint16_t* c2 = cnt[2].ptr<std::uint16_t>(y);
-    std::uint8_t* out = lb.ptr<std::uint8_t>(y);
-    for (int x = 0; x < box.width; ++x) {
-      if (!ir[x]) continue;
-      int k = 0;
-      if (c1[x] > c0[x]) k = 1;
-      if (c2[x] > (k == 0 ? c0[x] : c1[x])) k = 2;
-      out[x] = static_cast<std::uint8_t>(k + 1);  // 1 gelatin, 2 dark, 3 light
-      ++n_in;
-      ++n_cls[k];
+  const int mh = mode / 2;
+  res.labels.width = W;
+  res.labels.height = H;
+  res.labels.channels = 1;
+  res.labels.data.assign(static_cast<std::size_t>(W) * H, 0);
+  cv::Mat labels(H, W, CV_8U, res.labels.data.data());
+  std::vector<long long> cls_rows(static_cast<std::size_t>(box.height) * 3, 0);
+  cv::parallel_for_(cv::Range(0, box.height), [&](const cv::Range& rows) {
+    std::vector<int> colsum(static_cast<std::size_t>(box.width) * 3);
+    for (int y = rows.start; y < rows.end; ++y) {
+      const int Y = box.y + y;
+      if (x_hi[Y] <= x_lo[Y]) continue;
+      const int ya = std::max(0, y - mh), yb = std::min(box.height - 1, y + mh);
+      // Column counts of each class over the window rows, then a running sum along the row.
+      std::fill(colsum.begin(), colsum.end(), 0);
+      for (int yy = ya; yy <= yb; ++yy) {
+        const std::uint8_t* c = cls.ptr<std::uint8_t>(yy);
+        for (int x = 0; x < box.width; ++x)
+          if (c[x] < 3) ++colsum[3 * x + c[x]];
+      }
+      std::uint8_t* out = labels.ptr<std::uint8_t>(Y) + box.x;
+      int win3[3] = {0, 0, 0};
+      const int xa = x_lo[Y] - box.x, xb = x_hi[Y] - box.x;
+      // Window before the first pixel: columns [xa - mh - 1, xa + mh - 1].
+      for (int x = std::max(0, xa - mh - 1); x <= std::min(box.width - 1, xa + mh - 1); ++x)
+        for (int k = 0; k < 3; ++k) win3[k] += colsum[3 * x + k];
+      long long* nc = cls_rows.data() + 3 * static_cast<std::size_t>(y);
+      for (int x = xa; x < xb; ++x) {
+        const int add = x + mh, sub = x - mh - 1;
+        if (add < box.width)
+          for (int k = 0; k < 3; ++k) win3[k] += colsum[3 * add + k];
+        if (sub >= 0)
+          for (int k = 0; k < 3; ++k) win3[k] -= colsum[3 * sub + k];
+        int k = 0;
+        if (win3[1] > win3[0]) k = 1;
+        if (win3[2] > win3[k]) k = 2;
+        out[x] = static_cast<std::uint8_t>(k + 1);
+        ++nc[k];
+      }
     }
-  }
+  });
+TICK("mode")
+  long long n_in = 0, n_cls[3] = {0, 0, 0};
+  for (int y = 0; y < box.height; ++y)
+    for (int k = 0; k < 3; ++k) {
+      n_cls[k] += cls_rows[3 * static_cast<std::size_t>(y) + k];
+      n_in += cls_rows[3 * static_cast<std::size_t>(y) + k];
+    }
   res.fraction_gelatin = double(n_cls[0]) / n_in;
   res.fraction_dark = double(n_cls[1]) / n_in;
   res.fraction_light = double(n_cls[2]) / n_in;
@@ -252,9 +447,9 @@ SectionResult SegmentSection(const calibration::Raster& image, const SectionOpti
   // Free surface: bead coverage per row.
   std::vector<double> cover(H, 0.0);
   for (int y = box.y; y < box.y + box.height; ++y) {
-    const std::uint8_t* row = lab_small.ptr<std::uint8_t>(y);
+    const std::uint8_t* row = labels.ptr<std::uint8_t>(y);
     int nin = 0, nb = 0;
-    for (int x = box.x; x < box.x + box.width; ++x) {
+    for (int x = x_lo[y]; x < x_hi[y]; ++x) {
       nin += row[x] != 0;
       nb += row[x] >= 2;
     }
@@ -271,50 +466,64 @@ SectionResult SegmentSection(const calibration::Raster& image, const SectionOpti
     }
   }
 
-  // Band per row: smoothed light fraction among bead pixels.
+TICK("surface")
+  // Band per row: smoothed light fraction among bead pixels, on light/bead maps reduced by an
+  // integer factor (block means) so that the smoothing is a few map pixels wide.
   if (res.surface_found) {
-    cv::Mat light_f, bead_f;
-    cv::Mat l8 = (lab_small == 3), b8 = (lab_small >= 2);
-    l8.convertTo(light_f, CV_32F, 1.0 / 255);
-    b8.convertTo(bead_f, CV_32F, 1.0 / 255);
-    const double sm = options.smoothing_px > 0 ? options.smoothing_px * s : std::max(1.0, r / 40);
+    const double sm_full = options.smoothing_px > 0 ? options.smoothing_px : std::max(1.0, r / 40);
+    const int gf = std::max(1, static_cast<int>(sm_full / 4));
+    const double s = 1.0 / gf;
+    const int Wb = W / gf, Hb = H / gf;
+    // Light and bead fractions of each gf x gf block.
+    cv::Mat light_f = cv::Mat::zeros(Hb, Wb, CV_32F), bead_f = cv::Mat::zeros(Hb, Wb, CV_32F);
+    const float inv = 1.0f / static_cast<float>(gf * gf);
+    cv::parallel_for_(cv::Range(0, Hb), [&](const cv::Range& rows) {
+      for (int yb = rows.start; yb < rows.end; ++yb) {
+        float* lf = light_f.ptr<float>(yb);
+        float* bf = bead_f.ptr<float>(yb);
+        for (int y = yb * gf; y < (yb + 1) * gf; ++y) {
+          if (x_hi[y] <= x_lo[y]) continue;
+          const std::uint8_t* row = labels.ptr<std::uint8_t>(y);
+          for (int x = x_lo[y]; x < std::min(x_hi[y], Wb * gf); ++x) {
+            lf[x / gf] += row[x] == 3;
+            bf[x / gf] += row[x] >= 2;
+          }
+        }
+        for (int x = 0; x < Wb; ++x) {
+          lf[x] *= inv;
+          bf[x] *= inv;
+        }
+      }
+    });
+    const double sm = std::max(1.0, sm_full * s);
     cv::GaussianBlur(light_f, light_f, cv::Size(0, 0), sm, 0.5 * sm);
     cv::GaussianBlur(bead_f, bead_f, cv::Size(0, 0), sm, 0.5 * sm);
-    const int y_end = static_cast<int>(cy + rin);
+    const double bcx = (cx + 0.5) * s - 0.5, bcy = (cy + 0.5) * s - 0.5, brin = rin * s;
+    const int y_end = std::min(Hb, static_cast<int>(bcy + brin));
+    const int y_start = static_cast<int>((res.surface_y + 0.5) * s - 0.5);
     const int step = options.row_step_px > 0 ? std::max(1, cvRound(options.row_step_px * s))
-                                             : std::max(1, (y_end - static_cast<int>(res.surface_y)) / 100);
-    std::vector<float> f(W);
-    for (int y = static_cast<int>(res.surface_y); y < y_end; y += step) {
-      const double dy = y - cy;
-      const double half = std::sqrt(std::max(0.0, rin * rin - dy * dy));
-      const int x0 = std::max(0, static_cast<int>(std::ceil(cx - half))), x1 = std::min(W - 1, static_cast<int>(std::floor(cx + half)));
+                                             : std::max(1, (y_end - y_start) / 100);
+    std::vector<float> f(Wb);
+    for (int y = y_start; y < y_end; y += step) {
+      const double dy = y - bcy;
+      const double half = std::sqrt(std::max(0.0, brin * brin - dy * dy));
+      const int x0 = std::max(0, static_cast<int>(std::ceil(bcx - half))), x1 = std::min(Wb - 1, static_cast<int>(std::floor(bcx + half)));
       if (x1 - x0 < 8) continue;
       const float* lr = light_f.ptr<float>(y);
       const float* br = bead_f.ptr<float>(y);
-      int xm = -1;
-      float level = 0;
-      for (int x = x0; x <= x1; ++x) {
-        f[x] = br[x] > 0.2f ? lr[x] / br[x] : 0.f;
-        if (f[x] > level) {
-          level = f[x];
-          xm = x;
-        }
-      }
-      if (xm < 0 || level < options.min_band_level) continue;
-      const float h = 0.5f * level;
-      int a = xm;
-      while (a > x0 && f[a] >= h) --a;
-      int b = xm;
-      while (b < x1 && f[b] >= h) ++b;
-      if (f[a] >= h || f[b] >= h) continue;  // runs into the shell
-      const double left = a + (h - f[a]) / (f[a + 1] - f[a]);
-      const double right = (b - 1) + (f[b - 1] - h) / (f[b - 1] - f[b]);
+      for (int x = x0; x <= x1; ++x) f[x] = br[x] > 0.2f ? lr[x] / br[x] : 0.f;
+      // The half-level rule shared with the simulated sections (core/band_edges.h).
+      const core::HalfLevelEdges e = core::FindHalfLevelEdges<float>(f, x0, x1, options.min_band_level);
+      if (!e.found) continue;  // no band in this row, or it runs into the shell
+      const int a = e.left_index, b = e.right_index;
+      const float level = static_cast<float>(e.level);
+      const double left = e.left;
+      const double right = e.right;
       SectionBandRow row;
       row.y = (y + 0.5) / s - 0.5;
       row.left = (left + 0.5) / s - 0.5;
       row.right = (right + 0.5) / s - 0.5;
       row.level = level;
-      // Within a smoothing length of the shell: the band runs into the wall there.
       // The edge is a real band edge only if dark beads lie beyond it; otherwise the band runs
       // into the wall (smoothed dark-bead density never reaches 0.25 between edge and shell).
       float dark_l = 0, dark_r = 0;
@@ -324,20 +533,9 @@ SectionResult SegmentSection(const calibration::Raster& image, const SectionOpti
       row.right_at_wall = dark_r < 0.25f;
       res.band.push_back(row);
     }
-    res.surface_y = (res.surface_y + 0.5) / s - 0.5;
   }
 
-  // Labels at full resolution.
-  cv::Mat labels;
-  if (s < 1) {
-    cv::resize(lab_small, labels, image.channels ? cv::Size(image.width, image.height) : cv::Size(), 0, 0, cv::INTER_NEAREST);
-  } else {
-    labels = lab_small;
-  }
-  res.labels.width = labels.cols;
-  res.labels.height = labels.rows;
-  res.labels.channels = 1;
-  res.labels.data.assign(labels.datastart, labels.dataend);
+TICK("band")
   return res;
 }
 
