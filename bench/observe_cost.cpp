@@ -1,0 +1,159 @@
+// What each observation costs (issue 8 item 12): the field, surface-band and section modules
+// per frame vs the number of beads N, with their error on a synthetic bed of known truth in the
+// same table (Google Benchmark counters):
+//   a jittered cubic lattice (spacing d = 2 mm) filling the lower half of a sphere sized for N,
+//   moving in solid-body rotation (omega = 3 rad/s); light beads between two lattice
+//   mid-planes z1 = -6 d, z2 = 0 (all depths), stratified along each lattice plane.
+// Columns: time per frame; per_bead = time / N; err_* as named:
+//   VelocityFieldAdd   err_rel = RMS |interpolated - omega x p| / (omega R) at interior points
+//   MeanTrajectory     err_rel = max |r(t) - r0| / r0 along a solid-body orbit at dt = T / 200,
+//                      started at (0, -R/2, 0) and stopped (cleanly) where it leaves the bed at
+//                      the free surface; time per trajectory, steps = RK2 steps taken
+//   (err = -1: nothing to measure, e.g. no section row far enough from the wall)
+//   SurfaceBand        err_d   = |fitted centre - (z1 + z2)/2| / d
+//   CutSection         err_d   = max |band edge - z1 or z2| / d over rows away from the wall
+// Run: build/<dir>/bench/observe_cost [--benchmark_filter=...]
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <map>
+#include <random>
+
+#include "tumbler/sim/section_cut.h"
+#include "tumbler/sim/surface_band.h"
+#include "tumbler/sim/velocity_field.h"
+
+namespace {
+
+using namespace tumbler;
+using namespace tumbler::sim;
+
+constexpr double kD = 0.002, kOmega = 3.0;
+constexpr double kZ1 = -6 * kD, kZ2 = 0.0;
+
+struct Bed {
+  double R = 0;
+  std::vector<double> x, v, diam;
+  std::vector<std::int32_t> species;
+  FrameView view() const {
+    FrameView f;
+    f.position = x;
+    f.velocity = v;
+    f.species = species;
+    f.diameter = diam;
+    return f;
+  }
+};
+
+const Bed& MakeBed(std::int64_t n_target) {
+  static std::map<std::int64_t, Bed> cache;
+  auto it = cache.find(n_target);
+  if (it != cache.end()) return it->second;
+  Bed& b = cache[n_target];
+  b.R = kD * std::cbrt(3.0 * n_target / (2 * M_PI)) + kD;
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> jit(-0.05 * kD, 0.05 * kD);
+  const int n = static_cast<int>(b.R / kD) + 1;
+  for (int i = -n; i < n; ++i)
+    for (int j = -n; j < 0; ++j)
+      for (int k = -n; k < n; ++k) {
+        const double x = (i + 0.5) * kD + jit(rng), y = (j + 0.5) * kD + jit(rng), z = (k + 0.5) * kD + jit(rng);
+        if (std::sqrt(x * x + y * y + z * z) > b.R - 0.5 * kD) continue;
+        b.x.insert(b.x.end(), {x, y, z});
+        b.v.insert(b.v.end(), {-kOmega * y, kOmega * x, 0.0});
+        const double zc = (k + 0.5) * kD;
+        b.species.push_back(zc > kZ1 && zc < kZ2 ? 1 : 0);
+        b.diam.push_back(kD);
+      }
+  return b;
+}
+
+VelocityFieldOptions FieldOptions(const Bed& b) {
+  VelocityFieldOptions o;
+  BoxAround(Tumbler::Sphere(2 * b.R), 0.0, &o.box_min, &o.box_max);
+  o.bin = 1.3 * kD;
+  return o;
+}
+
+void SetCounters(benchmark::State& state, std::size_t beads, const char* err_name, double err) {
+  state.counters["N"] = static_cast<double>(beads);
+  state.counters["per_bead"] = benchmark::Counter(static_cast<double>(beads),
+                                                  benchmark::Counter::kIsIterationInvariantRate |
+                                                      benchmark::Counter::kInvert);
+  state.counters[err_name] = err;
+}
+
+void BM_VelocityFieldAdd(benchmark::State& state) {
+  const Bed& b = MakeBed(state.range(0));
+  VelocityField field(FieldOptions(b));
+  for (auto _ : state) field.Add(b.view());
+  // Error of the interpolated field at interior points of the bed.
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(-0.6, 0.6);
+  double se = 0;
+  int m = 0;
+  for (int k = 0; k < 400; ++k) {
+    const Eigen::Vector3d p(b.R * u(rng), -b.R * std::abs(u(rng)) - 2 * kD, b.R * u(rng) * 0.5);
+    if (p.norm() > b.R - 3 * kD) continue;
+    Eigen::Vector3d v;
+    if (field.Interpolate(p, &v) != InterpolationStatus::kOk) continue;
+    se += (v - kOmega * Eigen::Vector3d(-p.y(), p.x(), 0)).squaredNorm();
+    ++m;
+  }
+  SetCounters(state, b.species.size(), "err_rel", m ? std::sqrt(se / m) / (kOmega * b.R) : -1);
+}
+
+void BM_MeanTrajectory(benchmark::State& state) {
+  const Bed& b = MakeBed(state.range(0));
+  VelocityField field(FieldOptions(b));
+  field.Add(b.view());
+  TrajectoryOptions o;
+  o.max_time = 2 * M_PI / kOmega;
+  o.dt = o.max_time / 200;
+  const Eigen::Vector3d start(0.0, -0.5 * b.R, 0.0);
+  Trajectory t;
+  for (auto _ : state) t = MeanTrajectory(field, start, o);
+  state.counters["steps"] = t.steps;
+  double err = 0;
+  for (const Eigen::Vector3d& p : t.x) err = std::max(err, std::abs(std::hypot(p.x(), p.y()) - 0.5 * b.R) / (0.5 * b.R));
+  state.counters["err_rel"] = t.x.empty() ? -1 : err;
+  state.counters["per_step"] = benchmark::Counter(std::max(1, t.steps), benchmark::Counter::kIsIterationInvariantRate |
+                                                                          benchmark::Counter::kInvert);
+  state.counters["N"] = static_cast<double>(b.species.size());
+}
+
+void BM_SurfaceBand(benchmark::State& state) {
+  const Bed& b = MakeBed(state.range(0));
+  SurfaceBandOptions o;
+  SurfaceBand r;
+  for (auto _ : state) r = MeasureSurfaceBand(b.view(), o);
+  SetCounters(state, b.species.size(), "err_d", r.ok ? std::abs(r.center - 0.5 * (kZ1 + kZ2)) / kD : -1);
+}
+
+void BM_CutSection(benchmark::State& state) {
+  const Bed& b = MakeBed(state.range(0));
+  SectionCutOptions o;
+  o.plane_x = 0.25 * kD;
+  o.tumbler.shape = TumblerShape::kSphere;
+  o.tumbler.diameter = 2 * b.R;
+  SectionCut c;
+  for (auto _ : state) c = CutSection(b.view(), o);
+  double err = -1;
+  for (const SectionRow& r : c.rows) {
+    if (!r.band) continue;
+    const double half = std::sqrt(std::max(0.0, std::pow(b.R - 0.5 * kD, 2) - r.y * r.y));
+    if (half < std::abs(kZ1) + 4 * kD) continue;
+    err = std::max({err, std::abs(r.left - kZ1) / kD, std::abs(r.right - kZ2) / kD});
+  }
+  SetCounters(state, b.species.size(), "err_d", err);
+  state.counters["disks"] = static_cast<double>(c.disks.size());
+}
+
+BENCHMARK(BM_VelocityFieldAdd)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MeanTrajectory)->Arg(10000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SurfaceBand)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_CutSection)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
