@@ -97,6 +97,11 @@ TEST(SurfaceBand, TiltedBedGivesTheBandBack) {
     EXPECT_GT(r.center_err, 0.0);
     EXPECT_LT(r.center_err, 0.25 * kD);
   }
+  // The test sees a layer that reaches too deep: 4 d takes in the distractor band.
+  SurfaceBandOptions deep;
+  deep.layer_depth = 4 * kD;
+  const SurfaceBand r = MeasureSurfaceBand(MakeBed(25.0, truth, 11).view(), deep);
+  EXPECT_GT(std::abs(r.center - truth.mu), 1.0 * kD) << r.BriefReport();
 }
 
 TEST(SurfaceBand, GivenLevelAndTableSchema) {
