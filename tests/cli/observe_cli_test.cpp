@@ -1,6 +1,8 @@
 // `tumbler observe` end to end: sim a tiny scene with snapshots, observe it (from the stored
 // scene's [observe], or from options; in place or to -o), tables present; a bad file gives one
 // line on stderr, exit 2, and nothing written.
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -10,6 +12,7 @@
 
 #include "cli/run_cli.h"
 #include "tumbler/core/store.h"
+#include "tumbler/core/tumbler_keys.h"
 
 namespace {
 
@@ -106,6 +109,76 @@ TEST(ObserveCli, CoarseSnapshotsAreWarnedAbout) {
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_FALSE(j["warnings"].empty());
   EXPECT_NE(j["warnings"][0].get<std::string>().find("passes: snapshots"), std::string::npos) << j["warnings"];
+}
+
+// Issue 10 item 2: observe works on a LIGGGHTS-imported run unchanged. The "LIGGGHTS" dump is
+// written here from a tumbler run's own snapshots (%.17g: the same numbers), beside the files
+// `tumbler export liggghts` leaves (scene.toml, tumbler_export.json, rotation_start.txt); the
+// import must carry the tumbler keys and the observations must equal those of the original run.
+TEST(ObserveCli, ImportedLiggghtsDumpObservesLikeTheOriginalRun) {
+  const fs::path d = Dir("observe_cli_liggghts");
+  const fs::path run = SimTiny(d, "");
+  const fs::path dumps = d / "lig";
+  fs::create_directories(dumps);
+  fs::copy_file(d / "tiny.toml", dumps / "scene.toml");
+  {
+    const tumbler::StoreReader rd(run);
+    const std::int64_t start = std::stoll(rd.meta().extra.at("rotation_start_step"));
+    std::ofstream(dumps / "tumbler_export.json") << "{\"dt\": " << rd.meta().extra.at("dt") << "}\n";
+    std::ofstream(dumps / "rotation_start.txt") << start << "\n";
+    std::FILE* f = std::fopen((dumps / "dump.liggghts").c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    for (std::size_t i = 0; i < rd.frame_count(); ++i) {
+      const tumbler::Frame fr = rd.ReadFrame(i);
+      std::fprintf(f, "ITEM: TIMESTEP\n%lld\nITEM: NUMBER OF ATOMS\n%zu\n", static_cast<long long>(fr.step - start),
+                   fr.particles());
+      std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n-0.02 0.02\n-0.02 0.02\n-0.02 0.02\n");
+      std::fprintf(f, "ITEM: ATOMS id type x y z vx vy vz omegax omegay omegaz radius\n");
+      for (std::size_t a = 0; a < fr.particles(); ++a) {
+        const int sp = fr.species[a];
+        const int type = sp == 0 ? 1 : sp == -1 ? 2 : sp == 1 ? 3 : 4;
+        std::fprintf(f, "%zu %d", a + 1, type);
+        for (int c = 0; c < 3; ++c) std::fprintf(f, " %.17g", fr.position[3 * a + c]);
+        for (int c = 0; c < 3; ++c) std::fprintf(f, " %.17g", fr.velocity[3 * a + c]);
+        for (int c = 0; c < 3; ++c) std::fprintf(f, " %.17g", fr.angular_velocity[3 * a + c]);
+        std::fprintf(f, " %.17g\n", 0.5 * fr.diameter[a]);
+      }
+    }
+    std::fclose(f);
+  }
+  auto r = RunCli("import liggghts '" + (dumps / "dump.liggghts").string() + "' -o '" + (d / "imp.h5").string() +
+                  "' -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  {
+    const tumbler::StoreReader ri(d / "imp.h5");
+    const auto keys = tumbler::ReadTumblerKeys(ri.meta());
+    ASSERT_TRUE(keys.has_value()) << "import wrote no tumbler keys";
+    EXPECT_EQ(keys->tumbler.diameter, 0.02);
+    EXPECT_EQ(keys->fill, 0.3);
+    EXPECT_EQ(keys->rpm, 30.0);
+    EXPECT_EQ(keys->particle_diameter, 0.002);
+  }
+  const std::string what = " --passes --residence --repose -q -o ";
+  ASSERT_EQ(RunCli("observe '" + (d / "imp.h5").string() + "'" + what + "'" + (d / "imp_obs.h5").string() + "'")
+                .exit_code,
+            0);
+  ASSERT_EQ(RunCli("observe '" + run.string() + "'" + what + "'" + (d / "run_obs.h5").string() + "'").exit_code, 0);
+  const tumbler::StoreReader a(d / "imp_obs.h5"), b(d / "run_obs.h5");
+  for (const char* name : {"passes", "residence", "free_surface"}) {
+    ASSERT_TRUE(a.has_table(name) && b.has_table(name)) << name;
+    const tumbler::ObservationTable ta = a.ReadTable(name), tb = b.ReadTable(name);
+    ASSERT_EQ(ta.rows(), tb.rows()) << name;
+    ASSERT_EQ(ta.columns.size(), tb.columns.size()) << name;
+    for (std::size_t c = 0; c < ta.columns.size(); ++c) {
+      EXPECT_EQ(ta.columns[c].integer, tb.columns[c].integer) << name << "/" << ta.columns[c].name;
+      for (std::size_t i = 0; i < ta.columns[c].real.size(); ++i) {
+        const double x = ta.columns[c].real[i], y = tb.columns[c].real[i];
+        if (std::isnan(x) && std::isnan(y)) continue;
+        EXPECT_NEAR(x, y, 1e-9 * (1 + std::abs(y))) << name << "/" << ta.columns[c].name << " row " << i;
+      }
+    }
+  }
+  EXPECT_GT(a.ReadTable("free_surface").rows(), 0u);
 }
 
 TEST(ObserveCli, BadFileOneLineExitTwoNothingWritten) {
