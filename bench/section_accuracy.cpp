@@ -3,6 +3,8 @@
 // known label mask (tests/imaging/synthetic_images.h).
 //   section_accuracy [--samples DIR]
 // --samples DIR writes the small sample sections of data_samples/sections (and their truth).
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -90,6 +92,13 @@ void WriteSamples(const std::filesystem::path& dir) {
   }
 }
 
+// Process CPU time (all threads), s: with the wall time it shows how loaded the machine was.
+double CpuNow() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 struct Method {
   std::string name;
   imaging::SectionMethod method;
@@ -110,8 +119,8 @@ int main(int argc, char** argv) {
   std::printf("section_accuracy: synthetic gelatin sections (circle r = 290 px x scale, bead r = 9 px x scale;\n"
               "12 MP: 4000x3000, r = 1400 px, bead r = 10 px as 1-mm beads in a 14-cm tumbler).\n"
               "Band-edge error: mean |measured - true| over rows >= 4 bead radii below the surface, px and bead d.\n\n");
-  std::printf("| image            | light  | method            | IoU light | IoU dark | IoU gel | edge err px | edge err (d) | ms/image |\n");
-  std::printf("|------------------|--------|-------------------|-----------|----------|---------|-------------|--------------|----------|\n");
+  std::printf("| image            | light  | method            | IoU light | IoU dark | IoU gel | edge err px | edge err (d) | ms/image | CPU ms |\n");
+  std::printf("|------------------|--------|-------------------|-----------|----------|---------|-------------|--------------|----------|--------|\n");
   struct Case {
     std::string name;
     testing::SectionScene scene;
@@ -148,6 +157,7 @@ int main(int argc, char** argv) {
         o.method = m.method;
         o.max_work_side_px = m.work_side;
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = CpuNow();
         imaging::SectionResult r;
         bool ok = true;
         try {
@@ -158,12 +168,13 @@ int main(int argc, char** argv) {
                       m.name.c_str(), e.what());
         }
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        const double cpu_ms = 1e3 * (CpuNow() - c0);
         if (!ok) continue;
         int rows = 0;
         const double ee = EdgeError(r, s, &rows);
-        std::printf("| %-16s | %-6s | %-17s | %9.3f | %8.3f | %7.3f | %11.2f | %12.3f | %8.1f |\n", c.name.c_str(),
+        std::printf("| %-16s | %-6s | %-17s | %9.3f | %8.3f | %7.3f | %11.2f | %12.3f | %8.1f | %6.0f |\n", c.name.c_str(),
                     gradient > 0 ? "uneven" : "even", m.name.c_str(), IoU(r.labels, img.labels, 3),
-                    IoU(r.labels, img.labels, 2), IoU(r.labels, img.labels, 1), ee, ee / (2 * s.bead_r), ms);
+                    IoU(r.labels, img.labels, 2), IoU(r.labels, img.labels, 1), ee, ee / (2 * s.bead_r), ms, cpu_ms);
         std::fflush(stdout);
       }
     }

@@ -138,13 +138,32 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
   if (g.cx < 0 || g.cy < 0 || g.cx > image.width || g.cy > image.height)
     throw none("circle centre outside the image");
 
-  // Sub-pixel edge points along rays at full resolution.
-  cv::Mat grey, greyf;
-  if (image.channels == 3) cv::cvtColor(full, grey, cv::COLOR_BGR2GRAY); else grey = full;
-  grey.convertTo(greyf, CV_32F);
-  cv::GaussianBlur(greyf, greyf, cv::Size(0, 0), 1.0);
+  // Sub-pixel edge points along rays at full resolution, on the grey image smoothed (sigma 1 px)
+  // only in the tiles the search annulus crosses (a 12-megapixel photo needs a fifth of it).
   const double step = 0.5;
   const double t0 = g.r * (1 - options.search_fraction), t1 = g.r * (1 + options.search_fraction);
+  cv::Mat greyf(full.rows, full.cols, CV_32F);
+  {
+    constexpr int kTile = 64, kPad = 4;  // the blur kernel (sigma 1 px) is 9 px wide
+    cv::Mat grey, gf, gb;
+    for (int ty = 0; ty < full.rows; ty += kTile)
+      for (int tx = 0; tx < full.cols; tx += kTile) {
+        const cv::Rect tile = cv::Rect(tx, ty, kTile, kTile) & cv::Rect(0, 0, full.cols, full.rows);
+        // Nearest and farthest point of the tile from the centre.
+        const double nx = std::clamp(g.cx, double(tile.x), double(tile.x + tile.width)) - g.cx;
+        const double ny = std::clamp(g.cy, double(tile.y), double(tile.y + tile.height)) - g.cy;
+        const double fx = std::max(std::abs(tile.x - g.cx), std::abs(tile.x + tile.width - g.cx));
+        const double fy = std::max(std::abs(tile.y - g.cy), std::abs(tile.y + tile.height - g.cy));
+        if (std::hypot(nx, ny) > t1 + 2 || std::hypot(fx, fy) < t0 - 2) continue;
+        const cv::Rect padded = cv::Rect(tile.x - kPad, tile.y - kPad, tile.width + 2 * kPad, tile.height + 2 * kPad) &
+                                cv::Rect(0, 0, full.cols, full.rows);
+        if (image.channels == 3) cv::cvtColor(full(padded), grey, cv::COLOR_BGR2GRAY); else grey = full(padded);
+        grey.convertTo(gf, CV_32F);
+        // Border pixels of the image as before (reflect 101); inside, the pad supplies real pixels.
+        cv::GaussianBlur(gf, gb, cv::Size(9, 9), 1.0);
+        gb(cv::Rect(tile.x - padded.x, tile.y - padded.y, tile.width, tile.height)).copyTo(greyf(tile));
+      }
+  }
   const int ns = static_cast<int>((t1 - t0) / step) + 1;
   std::vector<float> prof(ns), grad(ns);
   Outline out;

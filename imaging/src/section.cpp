@@ -11,10 +11,6 @@
 
 #include "tumbler/core/band_edges.h"
 #include "tumbler/core/error.h"
-#include <chrono>
-#include <cstdio>
-static double TT(){return std::chrono::duration<double,std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();}
-#define TICK(n) std::fprintf(stderr, "%s %.1f\n", n, TT()-t__); t__=TT();
 
 namespace tumbler::imaging {
 namespace {
@@ -117,26 +113,6 @@ const cv::Mat& BinLab() {
   return lab;
 }
 
-// Mean length of the horizontal runs of `mask` (non-zero) lying wholly inside `inside`, px;
-// runs shorter than 2 px (speckle) are not counted. 0 if none.
-double MeanRun(const cv::Mat& mask, const cv::Mat& inside) {
-  double sum = 0;
-  long n = 0;
-  for (int y = 0; y < mask.rows; ++y) {
-    const std::uint8_t* m = mask.ptr<std::uint8_t>(y);
-    const std::uint8_t* in = inside.ptr<std::uint8_t>(y);
-    int x = 0;
-    while (x < mask.cols) {
-      if (!m[x]) { ++x; continue; }
-      const int a = x;
-      while (x < mask.cols && m[x]) ++x;
-      const bool whole = a > 0 && x < mask.cols && in[a - 1] && in[x];
-      if (whole && x - a >= 2) { sum += x - a; ++n; }
-    }
-  }
-  return n ? sum / n : 0.0;
-}
-
 }  // namespace
 
 SectionResult SegmentSection(const calibration::Raster& image, const SectionOptions& options,
@@ -145,10 +121,8 @@ SectionResult SegmentSection(const calibration::Raster& image, const SectionOpti
   if (!options.IsValid(&why)) throw InputError(what + ": section options: " + why);
   if (image.empty()) throw InputError(what + ": empty image");
   SectionResult res;
-  double t__=TT();
   const calibration::Outline outline = calibration::FindOutline(image, options.outline, nullptr, what);
   res.circle = outline.circle;
-TICK("outline")
   res.metres_per_px = options.diameter / (2 * res.circle.r);
 
   cv::Mat full = Wrap(image);
@@ -186,7 +160,6 @@ TICK("outline")
                         wbox.size(), 0, 0, cv::INTER_AREA);
   else wbgr = full(box);
   const double wcx = (cx + 0.5) / f - 0.5 - wbox.x, wcy = (cy + 0.5) / f - 0.5 - wbox.y, wrin = rin / f;
-TICK("work resize")
   cv::Mat win = cv::Mat::zeros(wbox.size(), CV_8U);
   cv::circle(win, cv::Point(cvRound(wcx * 16), cvRound(wcy * 16)), cvRound(wrin * 16), 255, cv::FILLED, cv::LINE_8, 4);
 
@@ -195,7 +168,6 @@ TICK("work resize")
   const double blur_w = options.blur_px > 0 ? options.blur_px / f : 0.7;
   cv::GaussianBlur(lab, lab, cv::Size(0, 0), blur_w);
 
-TICK("lab+blur")
   // k-means on a sample of inside pixels (uniform over the inscribed disk, by rejection).
   std::mt19937 rng(options.seed);
   std::uniform_int_distribution<int> px(0, wbox.width - 1), py(0, wbox.height - 1);
@@ -235,7 +207,6 @@ TICK("lab+blur")
       bead_ab[1] = c2.at<float>(1 - g, 1);
     }
   }
-TICK("kmeans")
   // Gelatin (1) / bead (0) per colour bin, two-stage: nearest chroma centre.
   const cv::Mat& bins = BinLab();
   std::vector<std::uint8_t> is_gel(kQSize, 0), bin_l(kQSize, 0), bin_cls(kQSize, 0);
@@ -270,24 +241,32 @@ TICK("kmeans")
     }
   }
 
-TICK("LUT")
   // Work scale: bead mask (blurred Lab, same chroma rule), bead size, lightness of the beads
   // smoothed over bead pixels only (normalised convolution: gelatin around a dark bead does not
   // lighten it) at about a third of a bead radius (a dark bead's highlight stays dark).
   cv::Mat wbead(wbox.size(), CV_8U), wl(wbox.size(), CV_32F);
+  std::vector<std::uint8_t> ab_bead;  // two-stage: bead (1) per (a, b) of the 8-bit Lab
+  if (two_stage) {
+    ab_bead.resize(256 * 256);
+    for (int a8 = 0; a8 < 256; ++a8)
+      for (int b8 = 0; b8 < 256; ++b8) {
+        const float a = a8 * cw, b = b8 * cw;
+        const float dg = (a - gel_ab[0]) * (a - gel_ab[0]) + (b - gel_ab[1]) * (b - gel_ab[1]);
+        const float db = (a - bead_ab[0]) * (a - bead_ab[0]) + (b - bead_ab[1]) * (b - bead_ab[1]);
+        ab_bead[a8 * 256 + b8] = db <= dg;
+      }
+  }
   for (int y = 0; y < wbox.height; ++y) {
     const cv::Vec3b* lr = lab.ptr<cv::Vec3b>(y);
     const std::uint8_t* ir = win.ptr<std::uint8_t>(y);
     std::uint8_t* m = wbead.ptr<std::uint8_t>(y);
     float* l = wl.ptr<float>(y);
     for (int x = 0; x < wbox.width; ++x) {
-      const float a = lr[x][1] * cw, b = lr[x][2] * cw;
       bool bead;
       if (two_stage) {
-        const float dg = (a - gel_ab[0]) * (a - gel_ab[0]) + (b - gel_ab[1]) * (b - gel_ab[1]);
-        const float db = (a - bead_ab[0]) * (a - bead_ab[0]) + (b - bead_ab[1]) * (b - bead_ab[1]);
-        bead = db <= dg;
+        bead = ab_bead[lr[x][1] * 256 + lr[x][2]] != 0;
       } else {
+        const float a = lr[x][1] * cw, b = lr[x][2] * cw;
         float best = 1e30f;
         int bc = 0;
         for (int k = 0; k < 3; ++k) {
@@ -301,16 +280,30 @@ TICK("LUT")
       l[x] = m[x] ? static_cast<float>(lr[x][0]) : 0.f;
     }
   }
-TICK("wbead")
-  const double run = MeanRun(wbead, win);
-  const double bead_r_w = run > 0 ? 2 * run / std::numbers::pi : 0.006 * r / f;  // mean chord = pi R / 2
+  // Bead radius at full resolution (unsmoothed colour classes, every 4th row of the disk):
+  // along rows the bead/non-bead transitions count 2 / pi of the perimeter, so R = 4 A / (pi T).
+  double rb = 0;
+  {
+    long long area = 0, trans = 0;
+    for (int y = box.y; y < box.y + box.height; y += 4) {
+      const std::uint8_t* p = full.ptr<std::uint8_t>(y);
+      int prev = -1;
+      for (int X = x_lo[y]; X < x_hi[y]; ++X) {
+        const int bead = is_gel[QIndex(p + 3 * X)] ? 0 : 1;
+        area += bead;
+        if (prev >= 0) trans += bead != prev;
+        prev = bead;
+      }
+    }
+    if (trans > 0) rb = 4.0 * static_cast<double>(area) / (std::numbers::pi * static_cast<double>(trans)) / f;
+  }
+  const double bead_r_w = rb > 0 ? rb : 0.006 * r / f;
   res.bead_radius_px = bead_r_w * f;
   const double lblur = options.lightness_blur_px > 0 ? options.lightness_blur_px / f : std::max(0.7, 0.35 * bead_r_w);
   cv::Mat wm, wls;
   wbead.convertTo(wm, CV_32F);
   cv::GaussianBlur(wl, wls, cv::Size(0, 0), lblur);
   cv::GaussianBlur(wm, wm, cv::Size(0, 0), lblur);
-TICK("lblur")
   // Dark vs light: k-means (k = 2) on the smoothed lightness of bead pixels.
   float l_split = 0;
   {
@@ -370,9 +363,10 @@ TICK("lblur")
     for (int x = 0; x < wbox.width; ++x) o[x] = (m[x] > 1e-3f && a[x] >= l_split * m[x]) ? 1 : 0;
   }
 
-TICK("split")
   // Full resolution: class per pixel (0 gelatin, 1 dark, 2 light; 3 outside) of the box.
   cv::Mat cls(box.size(), CV_8U, cv::Scalar(3));
+  std::vector<int> wcol(static_cast<std::size_t>(W));  // full-resolution column -> work column
+  for (int X = 0; X < W; ++X) wcol[X] = std::clamp(X / f - wbox.x, 0, wbox.width - 1);
   cv::parallel_for_(cv::Range(0, box.height), [&](const cv::Range& rows) {
     for (int y = rows.start; y < rows.end; ++y) {
       const int Y = box.y + y;
@@ -382,12 +376,11 @@ TICK("split")
       std::uint8_t* c = cls.ptr<std::uint8_t>(y) - box.x;
       for (int X = x_lo[Y]; X < x_hi[Y]; ++X) {
         const int q = QIndex(p + 3 * X);
-        if (two_stage) c[X] = is_gel[q] ? 0 : (lw[std::clamp(X / f - wbox.x, 0, wbox.width - 1)] ? 2 : 1);
+        if (two_stage) c[X] = is_gel[q] ? 0 : (lw[wcol[X]] ? 2 : 1);
         else c[X] = bin_cls[q];
       }
     }
   });
-TICK("classify")
   // Mode filter: the class with the largest count in the window wins (ties: gelatin, dark,
   // light in that order); written straight into the label image (0 outside, 1 gelatin, 2 dark,
   // 3 light).
@@ -400,40 +393,37 @@ TICK("classify")
   cv::Mat labels(H, W, CV_8U, res.labels.data.data());
   std::vector<long long> cls_rows(static_cast<std::size_t>(box.height) * 3, 0);
   cv::parallel_for_(cv::Range(0, box.height), [&](const cv::Range& rows) {
-    std::vector<int> colsum(static_cast<std::size_t>(box.width) * 3);
     for (int y = rows.start; y < rows.end; ++y) {
       const int Y = box.y + y;
       if (x_hi[Y] <= x_lo[Y]) continue;
       const int ya = std::max(0, y - mh), yb = std::min(box.height - 1, y + mh);
-      // Column counts of each class over the window rows, then a running sum along the row.
-      std::fill(colsum.begin(), colsum.end(), 0);
-      for (int yy = ya; yy <= yb; ++yy) {
-        const std::uint8_t* c = cls.ptr<std::uint8_t>(yy);
-        for (int x = 0; x < box.width; ++x)
-          if (c[x] < 3) ++colsum[3 * x + c[x]];
-      }
+      const std::uint8_t* c = cls.ptr<std::uint8_t>(y);
       std::uint8_t* out = labels.ptr<std::uint8_t>(Y) + box.x;
-      int win3[3] = {0, 0, 0};
-      const int xa = x_lo[Y] - box.x, xb = x_hi[Y] - box.x;
-      // Window before the first pixel: columns [xa - mh - 1, xa + mh - 1].
-      for (int x = std::max(0, xa - mh - 1); x <= std::min(box.width - 1, xa + mh - 1); ++x)
-        for (int k = 0; k < 3; ++k) win3[k] += colsum[3 * x + k];
       long long* nc = cls_rows.data() + 3 * static_cast<std::size_t>(y);
-      for (int x = xa; x < xb; ++x) {
-        const int add = x + mh, sub = x - mh - 1;
-        if (add < box.width)
-          for (int k = 0; k < 3; ++k) win3[k] += colsum[3 * add + k];
-        if (sub >= 0)
-          for (int k = 0; k < 3; ++k) win3[k] -= colsum[3 * sub + k];
-        int k = 0;
-        if (win3[1] > win3[0]) k = 1;
-        if (win3[2] > win3[k]) k = 2;
-        out[x] = static_cast<std::uint8_t>(k + 1);
+      for (int x = x_lo[Y] - box.x; x < x_hi[Y] - box.x; ++x) {
+        const int xa = std::max(0, x - mh), xb = std::min(box.width - 1, x + mh);
+        const std::uint8_t k0 = c[x];
+        bool uniform = true;
+        for (int yy = ya; yy <= yb && uniform; ++yy) {
+          const std::uint8_t* cr = cls.ptr<std::uint8_t>(yy);
+          for (int xx = xa; xx <= xb; ++xx) uniform &= cr[xx] == k0 || cr[xx] == 3;
+        }
+        int k = k0;
+        if (!uniform) {
+          int n3[4] = {0, 0, 0, 0};
+          for (int yy = ya; yy <= yb; ++yy) {
+            const std::uint8_t* cr = cls.ptr<std::uint8_t>(yy);
+            for (int xx = xa; xx <= xb; ++xx) ++n3[cr[xx]];
+          }
+          k = 0;
+          if (n3[1] > n3[0]) k = 1;
+          if (n3[2] > n3[k]) k = 2;
+        }
+        out[x] = static_cast<std::uint8_t>(k + 1);  // 1 gelatin, 2 dark, 3 light
         ++nc[k];
       }
     }
   });
-TICK("mode")
   long long n_in = 0, n_cls[3] = {0, 0, 0};
   for (int y = 0; y < box.height; ++y)
     for (int k = 0; k < 3; ++k) {
@@ -466,7 +456,6 @@ TICK("mode")
     }
   }
 
-TICK("surface")
   // Band per row: smoothed light fraction among bead pixels, on light/bead maps reduced by an
   // integer factor (block means) so that the smoothing is a few map pixels wide.
   if (res.surface_found) {
@@ -477,6 +466,8 @@ TICK("surface")
     // Light and bead fractions of each gf x gf block.
     cv::Mat light_f = cv::Mat::zeros(Hb, Wb, CV_32F), bead_f = cv::Mat::zeros(Hb, Wb, CV_32F);
     const float inv = 1.0f / static_cast<float>(gf * gf);
+    std::vector<int> bcol(static_cast<std::size_t>(W));
+    for (int x = 0; x < W; ++x) bcol[x] = x / gf;
     cv::parallel_for_(cv::Range(0, Hb), [&](const cv::Range& rows) {
       for (int yb = rows.start; yb < rows.end; ++yb) {
         float* lf = light_f.ptr<float>(yb);
@@ -485,8 +476,9 @@ TICK("surface")
           if (x_hi[y] <= x_lo[y]) continue;
           const std::uint8_t* row = labels.ptr<std::uint8_t>(y);
           for (int x = x_lo[y]; x < std::min(x_hi[y], Wb * gf); ++x) {
-            lf[x / gf] += row[x] == 3;
-            bf[x / gf] += row[x] >= 2;
+            const int xb = bcol[x];
+            lf[xb] += row[x] == 3;
+            bf[xb] += row[x] >= 2;
           }
         }
         for (int x = 0; x < Wb; ++x) {
@@ -535,7 +527,6 @@ TICK("surface")
     }
   }
 
-TICK("band")
   return res;
 }
 

@@ -172,3 +172,37 @@ TEST(Section, ReducedWorkResolutionKeepsIoU) {
 
 }  // namespace
 }  // namespace tumbler::imaging
+
+namespace tumbler::imaging {
+namespace {
+
+// Beads as small against the cut circle as 1-mm beads in a 14-cm tumbler (bead radius / circle
+// radius 0.007): the lightness smoothing must follow the bead size measured in the photo, not
+// the circle's (a blur of 0.006 r spans a whole bead here and darkens the light beads' rims);
+// under uneven light too.
+TEST(Section, SmallBeadsAgainstTheCircleKeepIoU) {
+  for (double gradient : {0.25}) {
+    SectionScene s;
+    s.width = 2100;
+    s.height = 2100;
+    s.cx = 1050;
+    s.cy = 1050;
+    s.r = 1000;
+    s.surface_y = 1050 + 0.35 * 1000;
+    s.bead_r = 7;
+    s.band_left = -0.6 * 1000;
+    s.band_right = -0.25 * 1000;
+    s.drift = 0.06 * 1000;
+    s.gradient = gradient;
+    const testing::SectionImage img = RenderSection(s);
+    const SectionResult r = SegmentSection(ToRaster(img.image), SectionOptions{}, "synthetic");
+    EXPECT_GE(IoU(r.labels, img.labels, 3), 0.9) << gradient;
+    EXPECT_GE(IoU(r.labels, img.labels, 2), 0.9) << gradient;
+    EXPECT_GE(IoU(r.labels, img.labels, 1), 0.9) << gradient;
+    EXPECT_NEAR(r.bead_radius_px, s.bead_r, 0.3 * s.bead_r) << gradient;
+    EXPECT_LT(BandEdgeError(r, s).mean_abs, 2 * s.bead_r) << gradient;
+  }
+}
+
+}  // namespace
+}  // namespace tumbler::imaging
