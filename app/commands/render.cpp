@@ -250,6 +250,8 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         for (std::size_t i = 1; i < times.size(); ++i) dts.push_back(times[i] - times[i - 1]);
         std::nth_element(dts.begin(), dts.begin() + dts.size() / 2, dts.end());
         if (dts[dts.size() / 2] > 0) fps = 1.0 / dts[dts.size() / 2];
+        // Snapshot intervals are whole steps: 1/30 s at dt = 1e-5 s is 3333 steps (30.003 /s).
+        if (std::abs(fps - std::round(fps)) < 5e-4 * fps) fps = std::round(fps);
       }
     }
     PrintProgress(flags, fmt::format("render: tracing the wall camera's {}x{} pixels through the shell",
@@ -437,7 +439,7 @@ Action AttachRender(CLI::App& cmd, const GlobalFlags& flags) {
       ->capture_default_str();
   cmd.add_option("--camera-height", a->camera_height, "top: camera centre above the axis, m (0 = 20 x the outer radius)")
       ->capture_default_str();
-  cmd.add_option("--fps", a->fps, "wall: video frame rate, frames/s (default: from the snapshot times)");
+  cmd.add_option("--fps", a->fps, "wall: video frame rate, frames/s (default: from the snapshot times, rounded to a whole number within 0.05 %)");
   cmd.add_option("--visible-depth", a->visible_depth, "wall: beads with centres within this many diameters (1) of "
                                                       "the wall are seen")->capture_default_str();
   cmd.add_option("--seed", a->seed, "Noise seed (integer)")->capture_default_str();

@@ -64,19 +64,26 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
   const double f = k.fx;
   const int W = o.width, H = o.height;
 
-  // Bounding boxes of the projected beads.
-  std::vector<std::array<double, 4>> boxes(np);
+  // Bounding boxes of the projected beads, binned in order of camera depth (so each tile lists
+  // its beads front to back and a pixel stops once a bead covers it fully).
+  std::vector<double> zcam(np, 0.0);
+  std::vector<int> order;
+  order.reserve(np);
+  std::vector<std::array<double, 4>> boxes;
+  boxes.reserve(np);
   for (std::size_t i = 0; i < np; ++i) {
+    const Eigen::Vector3d c(frame.position[3 * i], frame.position[3 * i + 1], frame.position[3 * i + 2]);
+    zcam[i] = (R * (c - C)).z();
+    if (zcam[i] > 0.5 * frame.diameter[i]) order.push_back(static_cast<int>(i));
+  }
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return zcam[a] < zcam[b]; });
+  for (const int i : order) {
     const Eigen::Vector3d c(frame.position[3 * i], frame.position[3 * i + 1], frame.position[3 * i + 2]);
     const Eigen::Vector3d pc = R * (c - C);
     const double r = 0.5 * frame.diameter[i];
-    if (!(pc.z() > r)) {
-      boxes[i] = {1, 1, -1, -1};
-      continue;
-    }
     const Eigen::Vector2d px = k.Project(pc);
     const double rp = 1.2 * f * r / (pc.z() - r) * (k.HasDistortion() ? 1.3 : 1.0) + 2;
-    boxes[i] = {px.x() - rp, px.y() - rp, px.x() + rp, px.y() + rp};
+    boxes.push_back({px.x() - rp, px.y() - rp, px.x() + rp, px.y() + rp});
   }
   internal::TileBins bins;
   bins.Build(W, H, boxes);
@@ -101,8 +108,10 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
       double best_t = 1e300;
       int best_species = -99;
       double best_z = 0;
+      double z_full = 1e300;  // far side (camera depth) of the front-most bead covering the pixel fully
       for (const int* it = bins.begin(x, y); it != bins.end(x, y); ++it) {
-        const int i = *it;
+        const int i = order[*it];
+        if (zcam[i] - 0.5 * frame.diameter[i] > z_full) break;
         const Eigen::Vector3d v(frame.position[3 * i] - C.x(), frame.position[3 * i + 1] - C.y(),
                                 frame.position[3 * i + 2] - C.z());
         const double r = 0.5 * frame.diameter[i];
@@ -112,6 +121,7 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
         near = std::max(near, std::clamp(1.0 - (perp - r) / r, 0.0, 1.0));
         const double alpha = Coverage((perp - r) / (tc / f));
         if (alpha <= 0) continue;
+        if (alpha >= 1.0) z_full = std::min(z_full, zcam[i] + r);
         const int sp = have_species ? frame.species[i] : 0;
         Layer l;
         l.depth = tc;

@@ -1,0 +1,143 @@
+// render_cost: the renderer's cost per frame (issue 8 item 12) next to a truth check of each view,
+// in one table. Scenes: a settled-looking bed (FCC lattice of touching beads below the fill level
+// of a sphere, a band of light beads, one tracer at the wall below the camera) for the paper's
+// D = 4 cm / d = 2 mm and D = 14 cm / d = 3 mm tumblers.
+//  - wall: WallRenderer (the pixel -> wall map is traced once: "setup"), per frame; error = the
+//    tracer's perspective bias |coverage centroid - WallToPixel| in px (what an ideal localiser
+//    sees vs the camera-model truth);
+//  - top: RenderTopView; error = |rim radius found by calibration::FindOutline - true silhouette| px;
+//  - section: RenderSection at x = 0; error = light label pixels vs sum of pi rho^2 (closed form), %.
+// Times are process CPU time (the machine may be shared), single thread.
+// Usage: render_cost [--quick]
+#include <time.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+#include <string>
+#include <vector>
+
+#include "tumbler/calibration/outline.h"
+#include "tumbler/core/geometry.h"
+#include "tumbler/render/render.h"
+
+namespace {
+
+using namespace tumbler;
+
+double CpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+Frame Bed(double ri, double d, double fill, double band_z1, double band_z2) {
+  const double h = SolveFreeSurface(Tumbler::Sphere(2 * ri), FreeSurfaceOptions{fill, 2}).level;
+  const double a = d / std::sqrt(2.0);  // FCC: nearest neighbours at d
+  const int n = static_cast<int>(std::ceil(ri / a)) + 1;
+  Frame f;
+  std::size_t tracer = 0;
+  double best = 1e9;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int k = -n; k <= n; ++k) {
+        if ((i + j + k) & 1) continue;
+        const double x = i * a, y = j * a, z = k * a;
+        if (y > h || x * x + y * y + z * z > (ri - 0.5 * d) * (ri - 0.5 * d)) continue;
+        f.position.insert(f.position.end(), {x, y, z});
+        f.diameter.push_back(d);
+        f.species.push_back(z > band_z1 && z < band_z2 ? 1 : 0);
+        // The tracer: the bead nearest the wall point at z = 0.15 Ri, phi = 0.2 (off the image centre).
+        const double zt = 0.15 * ri, rt = std::sqrt((ri - 0.5 * d) * (ri - 0.5 * d) - zt * zt);
+        const double s = std::hypot(x - rt * std::sin(0.2), y + rt * std::cos(0.2), z - zt);
+        if (s < best) {
+          best = s;
+          tracer = f.species.size() - 1;
+        }
+      }
+  f.species[tracer] = 2;
+  {  // put it exactly on the wall there (touching), so the wall camera sees it
+    const double zt = 0.15 * ri, rt = std::sqrt((ri - 0.5 * d) * (ri - 0.5 * d) - zt * zt);
+    f.position[3 * tracer] = rt * std::sin(0.2);
+    f.position[3 * tracer + 1] = -rt * std::cos(0.2);
+    f.position[3 * tracer + 2] = zt;
+  }
+  return f;
+}
+
+struct Row {
+  std::string view, scene, image;
+  std::size_t particles;
+  double setup_ms, ms, error;
+  std::string error_unit;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const int reps = quick ? 1 : 3;
+  struct Scene {
+    const char* name;
+    double ri, d;
+  };
+  const std::vector<Scene> scenes = {{"D=4cm d=2mm", 0.02, 0.002}, {"D=14cm d=3mm", 0.07, 0.003}};
+  std::vector<Row> rows;
+  for (const Scene& s : scenes) {
+    const Frame f = Bed(s.ri, s.d, 0.3, -0.2 * s.ri, -0.05 * s.ri);
+    for (const auto& [w, h] : std::vector<std::pair<int, int>>{{320, 240}, {640, 480}}) {
+      const std::string img = std::to_string(w) + "x" + std::to_string(h);
+      {  // wall
+        render::WallViewOptions o;
+        o.camera = render::DefaultWallCamera(s.ri, 0.003, w, h);
+        double t0 = CpuSeconds();
+        const render::WallRenderer r(o);
+        const double setup = CpuSeconds() - t0;
+        render::TracerTruth t;
+        t0 = CpuSeconds();
+        for (int k = 0; k < reps; ++k) r.Render(f, k, &t);
+        const double ms = 1e3 * (CpuSeconds() - t0) / reps;
+        const double err = t.visible ? std::hypot(t.image_x - t.x, t.image_y - t.y) : NAN;
+        rows.push_back({"wall", s.name, img, f.particles(), 1e3 * setup, ms, err, "px bias"});
+      }
+      {  // top
+        render::TopViewRenderOptions o;
+        o.width = w;
+        o.height = h;
+        o.inner_radius = s.ri;
+        render::TopTruth t;
+        const double t0 = CpuSeconds();
+        calibration::Raster im;
+        for (int k = 0; k < reps; ++k) im = render::RenderTopView(f, o, &t);
+        const double ms = 1e3 * (CpuSeconds() - t0) / reps;
+        const calibration::Outline out = calibration::FindOutline(im, {});
+        rows.push_back({"top", s.name, img, f.particles(), 0.0, ms, std::abs(out.circle.r - t.rim_r_px), "px rim"});
+      }
+      {  // section
+        render::SectionRenderOptions o;
+        o.width = w;
+        o.height = h;
+        o.inner_radius = s.ri;
+        const double t0 = CpuSeconds();
+        render::SectionRender sr;
+        for (int k = 0; k < reps; ++k) sr = render::RenderSection(f, o);
+        const double ms = 1e3 * (CpuSeconds() - t0) / reps;
+        double area = 0;
+        for (const render::CutDisk& c : render::CutDisks(f, 0.0))
+          if (c.species == 1) area += std::numbers::pi * c.radius * c.radius * sr.truth.px_per_m * sr.truth.px_per_m;
+        std::int64_t light = 0;
+        for (std::uint8_t v : sr.labels.data) light += v == 3;
+        rows.push_back({"section", s.name, img, f.particles(), 0.0, ms, 100.0 * (light - area) / area, "% light area"});
+      }
+    }
+  }
+  std::printf("render_cost: renderer cost per frame (process CPU time, 1 thread) and a truth check per view\n");
+  std::printf("| view    | scene         | image   | particles | setup ms | ms/frame | frames/s | error      | error is      |\n");
+  std::printf("|---------|---------------|---------|-----------|----------|----------|----------|------------|---------------|\n");
+  for (const Row& r : rows)
+    std::printf("| %-7s | %-13s | %-7s | %9zu | %8.1f | %8.2f | %8.1f | %10.4f | %-13s |\n", r.view.c_str(),
+                r.scene.c_str(), r.image.c_str(), r.particles, r.setup_ms, r.ms, 1e3 / r.ms, r.error,
+                r.error_unit.c_str());
+  return 0;
+}
