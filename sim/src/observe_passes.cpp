@@ -9,6 +9,9 @@
 // t_first/t_second = the two stays' starts, id = the particle id, and cycles =
 // (t_second - t_first) / tau with tau = T (tau/T(z1) + tau/T(z2)) / 2 (the number of passes
 // `tumbler track` would infer from the time between the sightings; ~1 here).
+// Beside it, table `wall_residence`: per stay at the wall followed by another stay, tau_over_T
+// (its length / T), tau_fl_over_T (the flowing gap after it / T), z, t_begin, id: the residence
+// times of the paper's appendix A for every surface particle, not only a tracer.
 #include <algorithm>
 #include <cmath>
 
@@ -74,13 +77,22 @@ class PassesObserver final : public Observer {
     std::vector<std::int64_t> np, id;
     const double T = ctx_.period();
     std::int64_t stays = 0, wall_stays = 0;
+    std::vector<double> wr_tau, wr_fl, wr_z, wr_t;
+    std::vector<std::int64_t> wr_id;
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
       tracks_[i].Finish();
       const std::vector<Stay>& s = tracks_[i].stays();
       stays += static_cast<std::int64_t>(s.size());
       for (std::size_t k = 0; k < s.size(); ++k) {
         if (s[k].at_wall) ++wall_stays;
-        if (k + 1 >= s.size() || !s[k].at_wall || !s[k + 1].at_wall) continue;
+        if (k + 1 >= s.size() || !s[k].at_wall) continue;
+        // residence of the surface particles at the wall (what the paper's tracer measures)
+        wr_tau.push_back((s[k].t_end - s[k].t_begin) / T);
+        wr_fl.push_back((s[k + 1].t_begin - s[k].t_end) / T);
+        wr_z.push_back(s[k].z_entry);
+        wr_t.push_back(s[k].t_begin);
+        wr_id.push_back(static_cast<std::int64_t>(i));
+        if (!s[k + 1].at_wall) continue;
         const double za = s[k].z_entry, zb = s[k + 1].z_entry;
         z.push_back(za);
         dz.push_back(zb - za);
@@ -107,6 +119,17 @@ class PassesObserver final : public Observer {
     t.attributes["min_stay"] = fmt::format("{:.17g}", stay_.min_stay);
     t.attributes["frames"] = fmt::format("{}", frames_);
     out.tables.push_back(std::move(t));
+    ObservationTable wr;
+    wr.name = "wall_residence";
+    wr.AddReal("tau_over_T", "1", wr_tau);
+    wr.AddReal("tau_fl_over_T", "1", wr_fl);
+    wr.AddReal("z", "m", wr_z);
+    wr.AddReal("t_begin", "s", wr_t);
+    wr.AddInteger("id", "1", wr_id);
+    wr.attributes["source"] =
+        "simulation observer: passes; per fixed-bed stay at the wall followed by another stay: its length and the "
+        "flowing gap after it, over T";
+    out.tables.push_back(std::move(wr));
     out.notes.push_back(fmt::format("passes: {} frames, {} fixed-bed stays of {} beads, {} at the wall, {} passes",
                                     frames_, stays, tracks_.size(), wall_stays, z.size()));
     return out;

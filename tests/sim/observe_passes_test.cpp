@@ -83,7 +83,7 @@ TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
   const double dt = kT / 100;
   Feed(*obs, s, dt, t_end);
   const Observations out = obs->Finish();
-  ASSERT_EQ(out.tables.size(), 1u);
+  ASSERT_GE(out.tables.size(), 1u);
   const ObservationTable& t = out.tables[0];
   std::string why;
   ASSERT_TRUE(t.IsValid(&why)) << why;
@@ -120,6 +120,19 @@ TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
     }
   }
   EXPECT_EQ(t.rows(), expected_rows);
+  // wall_residence: every complete wall stay followed by another: tau/T = phi_b / pi of its
+  // slice, tau_fl/T = 0.1, each within one sample (midpoint boundaries)
+  ASSERT_EQ(out.tables.size(), 2u);
+  const ObservationTable& wr = out.tables[1];
+  EXPECT_EQ(wr.name, "wall_residence");
+  EXPECT_EQ(wr.rows(), expected_rows);
+  for (std::size_t r = 0; r < wr.rows(); ++r) {
+    const double z = wr.Real("z")[r];
+    const double rho = std::sqrt((kR - 0.4 * kd) * (kR - 0.4 * kd) - z * z);
+    EXPECT_NEAR(wr.Real("tau_over_T")[r], TauOverT(rho, ctx.level), dt / kT + 1e-12) << "row " << r;
+    EXPECT_NEAR(wr.Real("tau_fl_over_T")[r], 0.1, dt / kT + 1e-12) << "row " << r;
+    EXPECT_LT(wr.Integer("id")[r], 5);
+  }
   std::printf("passes observer: %zu rows (truth %zu) from 5 wall beads over 5 rotations\n", t.rows(), expected_rows);
   for (std::int64_t id : t.Integer("id")) EXPECT_LT(id, 5) << "deep bead or wall particle counted";
 }

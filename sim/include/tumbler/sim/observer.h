@@ -2,7 +2,11 @@
 // Observers: the simulation side's measurements (issue 8), one code path for both places they
 // run:
 //   - inline, inside `tumbler sim` (RunScene feeds them frames at their own interval, in
-//     particle-id order, like snapshots), and
+//     particle-id order, like snapshots; the final state to all). A run that writes
+//     checkpoints instead computes them at its end from its stored snapshots (ObserveStore), so
+//     `sim --resume` gives bitwise the observations of an uninterrupted run; their sampling is
+//     then the snapshot interval (a note says when it is coarser than an observer needs), and
+//     times go to RunTiming::observe either way; and
 //   - offline, `tumbler observe RUN.h5` (RunObservers feeds them the stored snapshots).
 // An observer sees frames one by one (Observe) and hands back its tables/arrays at the end
 // (Finish). It never sees the engine: only a FrameView (core/store.h) and the ObserverContext
