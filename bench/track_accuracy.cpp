@@ -9,9 +9,11 @@
 //    640x480 frame of Tracker::Detect (detection + localisation);
 //  - shaded disk beads (r = 7 px) in a moving bead packing, clean and noisy;
 //  - throughput on a 640x480 30 fps video (MJPG .avi and FFV1 .mkv), one core (affinity
-//    pinned): decode-only frame rate vs decode + tracking (TrackVideo), best of 3.
+//    pinned): decode-only frame rate vs decode + tracking (TrackVideo), best of 3 (more cases,
+//    with the detection rate: bench/track_throughput);
+//  - bias and pixel locking with their standard errors from 4000 small frames per condition.
 // All times are process CPU time (the machine may be shared), per 640x480 frame.
-// Usage: track_accuracy [--quick]
+// Usage: track_accuracy [--quick] [--bias-only]
 #include <sched.h>
 #include <time.h>
 
@@ -186,6 +188,76 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
   return r;
 }
 
+// Bias and pixel locking with enough samples to resolve 0.01 px: n small frames (48 x 48, the
+// same spot, tracker and noise as the accuracy rows), sub-pixel phases stratified in x and y.
+// Bias = mean error per axis +- its standard error; pixel locking = amplitude of the
+// first harmonic of the x error vs the x phase phi (least squares e = c + A sin 2 pi phi +
+// B cos 2 pi phi; sqrt(A^2 + B^2) +- its standard error), the systematic error a
+// centroid-like estimator shows as it is pulled toward pixel centres.
+void BiasRows(LocalizeMethod m, double snr, int n, std::uint32_t seed) {
+  SyntheticWallOptions so;
+  so.width = 48;
+  so.height = 48;
+  so.gaussian_spot = true;
+  so.spot_sigma = 1.5;
+  so.flat_background = 128;
+  TrackerOptions to = Options(m, 1.2);
+  to.grid_step = 2;
+  to.localize.half_window = 5;
+  to.localize.sigma_guess = 1.5;
+  Tracker tracker(to);
+  const auto w = tracker.channel_weights_bgr();
+  const double wnorm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+  so.noise_sigma = std::isinf(snr) ? 0.0 : 1.0 / (snr * wnorm);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<double> ex, ey, phx;
+  int found = 0;
+  for (int f = 0; f < n; ++f) {
+    SyntheticTracer t;
+    t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
+    t.x = 23 + (f % 20 + u(rng)) / 20.0;
+    t.y = 23 + ((f / 20) % 20 + u(rng)) / 20.0;
+    const cv::Mat img = RenderWallFrame(so, f, {t}, &rng);
+    const auto dets = tracker.Detect(f, {img.cols, img.rows, img.step[0], img.data});
+    for (const Detection& d : dets)
+      if (std::hypot(d.x - t.x, d.y - t.y) < 3.0) {
+        ex.push_back(d.x - t.x);
+        ey.push_back(d.y - t.y);
+        phx.push_back(t.x - std::floor(t.x));
+        ++found;
+        break;
+      }
+  }
+  auto mean_se = [](const std::vector<double>& v, double* se) {
+    double s = 0, s2 = 0;
+    for (double x : v) s += x;
+    const double m = s / v.size();
+    for (double x : v) s2 += (x - m) * (x - m);
+    *se = std::sqrt(s2 / (v.size() - 1) / v.size());
+    return m;
+  };
+  double sex = 0, sey = 0;
+  const double bx = mean_se(ex, &sex), by = mean_se(ey, &sey);
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(ex.size()), 3);
+  Eigen::VectorXd b(static_cast<Eigen::Index>(ex.size()));
+  for (std::size_t i = 0; i < ex.size(); ++i) {
+    A(i, 0) = 1;
+    A(i, 1) = std::sin(2 * M_PI * phx[i]);
+    A(i, 2) = std::cos(2 * M_PI * phx[i]);
+    b(i) = ex[i];
+  }
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(b);
+  const double res2 = (A * c - b).squaredNorm() / std::max<Eigen::Index>(1, A.rows() - 3);
+  const Eigen::Matrix3d cov = res2 * (A.transpose() * A).inverse();
+  const double amp = std::hypot(c[1], c[2]);
+  const double amp_se = amp > 0 ? std::sqrt((c[1] * c[1] * cov(1, 1) + c[2] * c[2] * cov(2, 2) + 2 * c[1] * c[2] * cov(1, 2))) / amp
+                                : std::sqrt(cov(1, 1));
+  std::printf("| %s | %s | %d | %.3f | %+.4f +- %.4f | %+.4f +- %.4f | %.4f +- %.4f |\n", ToString(m),
+              std::isinf(snr) ? "clean" : F(snr, "%.0f").c_str(), n, double(found) / n, bx, sex, by, sey, amp, amp_se);
+  std::fflush(stdout);
+}
+
 // Throughput: decode-only vs decode + track, best of `reps`.
 void Throughput(const std::string& file, const std::string& label, LocalizeMethod m, int reps, std::vector<Row>* rows) {
   double best_decode = 1e30, best_track = 1e30;
@@ -236,7 +308,11 @@ void Throughput(const std::string& file, const std::string& label, LocalizeMetho
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false, bias_only = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--quick")) quick = true;
+    if (!std::strcmp(argv[i], "--bias-only")) bias_only = true;
+  }
   // One core for everything (decode threads included).
   cpu_set_t set;
   CPU_ZERO(&set);
@@ -247,6 +323,7 @@ int main(int argc, char** argv) {
   const int frames = quick ? 60 : 160;
   std::vector<Row> rows;
   const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
+  if (!bias_only) {
   for (double snr : {double(INFINITY), 50.0, 20.0, 10.0, 6.0, 4.0})
     for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));
   for (double snr : {double(INFINITY), 10.0})
@@ -281,5 +358,12 @@ int main(int argc, char** argv) {
   Throughput(mjpg, "MJPG", LocalizeMethod::kRadialSymmetry, 3, &rows);
   Throughput(ffv1, "FFV1", LocalizeMethod::kGaussian, 3, &rows);
   Print(rows);
+  }
+  std::printf("\nBias and pixel locking (48x48 frames, Gaussian spot s = 1.5 px, phases stratified):\n\n");
+  std::printf("| method | SNR | frames | det. rate | bias x [px] | bias y [px] | locking amplitude x [px] |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  const int nb = quick ? 1000 : 4000;
+  for (double snr : {double(INFINITY), 10.0, 4.0})
+    for (LocalizeMethod m : methods) BiasRows(m, snr, std::isinf(snr) ? nb / 4 : nb, 29);
   return 0;
 }
