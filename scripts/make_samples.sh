@@ -10,10 +10,11 @@
 # (about 10-20 min on 2 cores) into $WORK (default: a temporary folder).
 # OUT_DIR defaults to data_samples/rendered. TUMBLER (default build/release/app/tumbler) is the
 # binary; WALL_FRAMES (default 195:300: the tracer's first two stays at the wall in this scene)
-# the snapshots of the wall video.
+# the snapshots of the wall video; RPM, FILL (30, 0.3) the scene's, for the passes of `track`.
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 TUMBLER=${TUMBLER:-$ROOT/build/release/app/tumbler}
+TUMBLER=$(cd "$(dirname "$TUMBLER")" && pwd)/$(basename "$TUMBLER")
 RUN=${1:-}
 OUT=${2:-$ROOT/data_samples/rendered}
 WALL_FRAMES=${WALL_FRAMES:-195:300}
@@ -29,27 +30,30 @@ fi
 RUN=$(cd "$(dirname "$RUN")" && pwd)/$(basename "$RUN")
 mkdir -p "$OUT/results"
 cd "$OUT"  # relative names in every file written below
-OUT=.
 q() { "$TUMBLER" "$@" --json -q; }
 
 # (a) wall video: the camera below the sphere through the 3 mm acrylic shell (refraction on),
 #     FFV1 lossless (clean: the tracker's truth test) and H.264 with sensor noise (a camera's file).
-q render "$RUN" --view wall --frames "$WALL_FRAMES" --width 320 --height 240 -o "$OUT/wall.mkv" > "$OUT/results/render_wall.json"
+q render "$RUN" --view wall --frames "$WALL_FRAMES" --width 320 --height 240 -o "wall.mkv" > "results/render_wall.json"
 q render "$RUN" --view wall --frames "$WALL_FRAMES" --width 320 --height 240 --shading --noise 2 --vignetting 0.2 \
-  -o "$OUT/wall_noisy.mp4" > "$OUT/results/render_wall_noisy.json"
-q track "$OUT/wall.mkv" --wall-camera "$OUT/wall.mkv.wallcam.json" > "$OUT/results/track_wall.json"
-q track "$OUT/wall_noisy.mp4" --wall-camera "$OUT/wall_noisy.mp4.wallcam.json" > "$OUT/results/track_wall_noisy.json"
+  -o "wall_noisy.mp4" > "results/render_wall_noisy.json"
+RPM=${RPM:-30}
+FILL=${FILL:-0.3}
+q track "wall.mkv" --wall-camera "wall.mkv.wallcam.json" --rpm "$RPM" --fill "$FILL" -o results/tracks_wall.h5 \
+  > "results/track_wall.json"
+q track "wall_noisy.mp4" --wall-camera "wall_noisy.mp4.wallcam.json" --rpm "$RPM" --fill "$FILL" \
+  > "results/track_wall_noisy.json"
 
 # (b) top views of the free surface at rotations 0, 1, 2, 5, 10 (file names carry the rotation).
-q render "$RUN" --view top --rotations 0,1,2,5,10 -o "$OUT/top_rot_%03d.png" > "$OUT/results/render_top.json"
-RIM=$(/usr/bin/env python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['rim_diameter_m'])" "$OUT/top_rot_000.png.truth.json" 2>/dev/null || echo 0.046)
-q band "$OUT"/top_rot_*.png --diameter "$RIM" > "$OUT/results/band_top.json"
+q render "$RUN" --view top --rotations 0,1,2,5,10 -o "top_rot_%03d.png" > "results/render_top.json"
+RIM=$(/usr/bin/env python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['rim_diameter_m'])" "top_rot_000.png.truth.json" 2>/dev/null || echo 0.046)
+q band top_rot_*.png --diameter "$RIM" > "results/band_top.json"
 
 # (c) gelatin sections through the axis (x = 0) and 5 mm off it, after 10 rotations.
 for X in 0 0.005; do
-  q render "$RUN" --view section --frames -1 --plane-x "$X" -o "$OUT/section_x$X.png" > "$OUT/results/render_section_x$X.json"
-  CUT=$(/usr/bin/env python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['cut_diameter_m'])" "$OUT/section_x$X.png.truth.json" 2>/dev/null || echo 0.04)
-  q section "$OUT/section_x$X.png" --diameter "$CUT" --plane-x "$X" -o "$OUT/results/section_x${X}_segmented.png" \
-    > "$OUT/results/section_x$X.json"
+  q render "$RUN" --view section --frames -1 --plane-x "$X" -o "section_x$X.png" > "results/render_section_x$X.json"
+  CUT=$(/usr/bin/env python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['cut_diameter_m'])" "section_x$X.png.truth.json" 2>/dev/null || echo 0.04)
+  q section "section_x$X.png" --diameter "$CUT" --plane-x "$X" -o "results/section_x${X}_segmented.png" \
+    > "results/section_x$X.json"
 done
 du -sh . >&2

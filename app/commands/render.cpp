@@ -356,6 +356,8 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         tj["camera_height_m"] = t.camera_height_m;
         tj["focal_px"] = to.MakeIntrinsics().fx;
         tj["light_fraction"] = t.light_fraction;
+        tj["light_mean_z_m"] = t.light_mean_m;
+        tj["light_mean_px"] = t.light_mean_px;
         tj["message"] = t.message;
         e["band_center_m"] = t.center_m;
         e["band_center_px"] = t.center_px;

@@ -161,6 +161,7 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
     const int nz = static_cast<int>(std::ceil(2 * ro / dbin)) + 1;
     std::vector<double> z_light(nz, 0), z_all(nz, 0);
     std::int64_t light = 0, all = 0;
+    double sum_z = 0, sum_x = 0;
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
         const std::size_t pi = static_cast<std::size_t>(y) * W + x;
@@ -174,9 +175,17 @@ calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions
         z_light[b] += is_light;
         all += 1;
         light += is_light;
+        if (is_light) {
+          sum_z += id_z[pi];
+          sum_x += x;
+        }
       }
     truth->bead_pixels = all;
     truth->light_fraction = all > 0 ? double(light) / all : 0.0;
+    if (light > 0) {
+      truth->light_mean_m = sum_z / light;
+      truth->light_mean_px = sum_x / light;
+    }
     auto fit = [&](const std::vector<double>& num, const std::vector<double>& den, double x0, double dx,
                    double min_count, double* center, double* sigma, std::string* msg) {
       std::vector<double> xs, ys, ws;

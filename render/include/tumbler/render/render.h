@@ -152,6 +152,8 @@ struct TopTruth {
   double rim_diameter_m = 0;            // 2 Ro: pass it as the band's rim diameter
   double camera_height_m = 0;
   double light_fraction = 0;            // of the bead pixels
+  double light_mean_m = 0, light_mean_px = 0;  // mean z (m) / image x (px) of the light bead pixels
+                                               // (defined also when no Gaussian fits)
   std::int64_t bead_pixels = 0;
   std::string message;                  // the fit's brief report
 };
