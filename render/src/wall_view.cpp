@@ -154,7 +154,8 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
   if (stats) stats->beads_drawn = static_cast<int>(disks.size());
   // 2. A dense grid over the seen wall (cells of 2 (rmax + margin)).
   const double reach = rmax + 1.5 * m.max_mpp;
-  const double cell = std::max(2 * reach, 1e-6);
+  // (at most ~128 cells per axis: a frame without beads near the wall needs no fine grid)
+  const double cell = std::max({2 * reach, 1e-6, (m.hi - m.lo).maxCoeff() / 128.0});
   const Eigen::Vector3d g0 = m.lo - Eigen::Vector3d::Constant(reach);
   Eigen::Vector3i dims;
   for (int k = 0; k < 3; ++k)
