@@ -155,9 +155,11 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
   }
 
   const int W = bgr.cols, H = bgr.rows;
-  cv::Mat lab, grey;
-  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
-  cv::extractChannel(lab, grey, 0);  // L, 0..255
+  // Brightness: the plain grey level (a weighted sum of the 8-bit channels), not Lab L*: an
+  // illumination factor k scales grey by k (k^(1/gamma) for gamma-encoded values), while L*
+  // = 116 Y^(1/3) - 16 has an offset, so dividing by the illumination would not cancel it.
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
   // Region mask.
   cv::Mat region = cv::Mat::zeros(H, W, CV_8U);
   if (options.roi_width > 0) {
@@ -218,20 +220,24 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
   cv::threshold(chmax, sat, options.saturation_level - 1, 255, cv::THRESH_BINARY);
   sat &= region;
   if (cv::countNonZero(sat) > 0) {
-    // Glare blobs (larger than a speck: a saturated bead highlight is not glare) are excluded
-    // out to twice their radius (the halo); specks only themselves (+1 px).
+    // Glare blobs (larger than a speck) are excluded out to twice their radius (the halo).
+    // Specks stay: a saturated highlight belongs to a light bead (under uneven light the light
+    // beads' highlights saturate on the bright side only; dropping them there would thin the
+    // band on that side and pull its centre toward the dark side).
     const double min_area = res.rim_found ? M_PI * std::pow(0.02 * res.rim.r, 2)
                                           : 5e-4 * cv::countNonZero(region);
     cv::Mat labels, stats, cents;
     const int n = cv::connectedComponentsWithStats(sat, labels, stats, cents);
-    cv::dilate(sat, sat, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+    cv::Mat glare = cv::Mat::zeros(sat.size(), CV_8U);
     for (int i = 1; i < n; ++i) {
       const double area = stats.at<int>(i, cv::CC_STAT_AREA);
       if (area < min_area) continue;
       const double rho = std::sqrt(area / M_PI);
-      cv::circle(sat, cv::Point2d(cents.at<double>(i, 0), cents.at<double>(i, 1)),
+      glare.setTo(255, labels == i);
+      cv::circle(glare, cv::Point2d(cents.at<double>(i, 0), cents.at<double>(i, 1)),
                  static_cast<int>(std::ceil(2 * rho + 2)), 255, cv::FILLED);
     }
+    cv::dilate(glare, sat, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
   }
   // Bead-scale smoothing of the lightness: each bead's shading (limb, highlight) averages out,
   // so light and dark beads separate cleanly.

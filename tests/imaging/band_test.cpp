@@ -72,6 +72,23 @@ TEST(Band, UnevenIllumination) {
   EXPECT_NEAR(r.sigma_px, s.band_sigma, 0.2 * s.band_sigma);
 }
 
+// The band on the bright side of a strong lighting gradient: the light beads' highlights
+// saturate there. The centre must stay within the clean-image goal (0.1 bead diameter): the
+// illumination is divided out of the plain grey level (Lab L* has an offset that division does
+// not cancel) and saturated highlight specks count as light bead, not as glare.
+TEST(Band, UnevenIlluminationAsGoodAsClean) {
+  for (double centre : {380.0, 420.0, 450.0}) {
+    TopViewScene s;
+    s.gradient = 0.3;
+    s.vignetting = 0.15;
+    s.band_center = centre;
+    s.seed = 11;
+    const BandResult r = Measure(s);
+    ASSERT_TRUE(r.ok) << r.message;
+    EXPECT_NEAR(r.center_px, s.band_center, 0.1 * 2 * s.bead_r) << centre << ": " << r.BriefReport();
+  }
+}
+
 // A saturated glare spot on dark beads beside the band must not become a second band.
 TEST(Band, GlareSpotIsClipped) {
   TopViewScene s;

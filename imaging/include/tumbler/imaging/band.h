@@ -10,9 +10,11 @@
 //  2. Region: the rim (calibration::CalibrateTopView) and, inside it, the free surface = the
 //     largest textured region (local grey-level standard deviation above an Otsu threshold,
 //     closed, holes filled, eroded by a margin); or the given ROI (intersected with nothing).
-//  3. Light-bead map robust to uneven illumination and glare: Lab lightness L smoothed at the
-//     bead scale (`smoothing_px`); glare = pixels
-//     with a channel >= saturation_level, dilated by the glare blob's radius, excluded;
+//  3. Light-bead map robust to uneven illumination and glare: the grey level L (weighted sum
+//     of the 8-bit channels: an illumination factor scales it, unlike Lab L*, whose offset
+//     division would not cancel) smoothed at the bead scale (`smoothing_px`); glare = blobs of
+//     pixels with a channel >= saturation_level larger than a speck, dilated by the blob's
+//     radius, excluded (saturated specks are light beads' highlights and stay);
 //     q = log(1 + L) - B(u, v) where B is a low-order 2-D polynomial (illumination) fitted
 //     robustly (iterative clipping, light beads are positive outliers) over the region; light
 //     pixels are those above a threshold (automatic: half the light beads' median q, at least
