@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <map>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -253,6 +254,69 @@ TEST(HalfLevelEdges, LinearRampsAndEnds) {
   e = core::FindHalfLevelEdges<float>(z, 0, 9, 0.3);
   EXPECT_EQ(e.peak, -1);
   EXPECT_FALSE(e.found);
+}
+
+
+// The rule as imaging/src/section.cpp had it inline before it moved to core (verbatim, for
+// the equivalence check below): returns false where the row gave no band.
+bool InlineRule(const std::vector<float>& f, int x0, int x1, double min_band_level, double* left_out,
+                double* right_out, int* a_out, int* b_out, float* level_out) {
+  int xm = -1;
+  float level = 0;
+  for (int x = x0; x <= x1; ++x) {
+    if (f[x] > level) {
+      level = f[x];
+      xm = x;
+    }
+  }
+  if (xm < 0 || level < min_band_level) return false;
+  const float h = 0.5f * level;
+  int a = xm;
+  while (a > x0 && f[a] >= h) --a;
+  int b = xm;
+  while (b < x1 && f[b] >= h) ++b;
+  if (f[a] >= h || f[b] >= h) return false;  // runs into the shell
+  const double left = a + (h - f[a]) / (f[a + 1] - f[a]);
+  const double right = (b - 1) + (f[b - 1] - h) / (f[b - 1] - f[b]);
+  *left_out = left;
+  *right_out = right;
+  *a_out = a;
+  *b_out = b;
+  *level_out = level;
+  return true;
+}
+
+TEST(HalfLevelEdges, BitwiseTheRuleImagingHadInline) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  int bands = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const int n = 10 + trial % 90;
+    std::vector<float> f(n + 6, 7.f);  // values outside [x0, x1] must not matter
+    const int x0 = 3, x1 = 3 + n - 1;
+    // Smooth bumps, plateaus at the ends, exact ties and zeros.
+    const float c = x0 + u(rng) * n, w = 1 + u(rng) * n / 3, amp = u(rng), base = trial % 3 == 0 ? 0.f : 0.3f * u(rng);
+    for (int x = x0; x <= x1; ++x) {
+      float v = base + amp * std::exp(-0.5f * (x - c) * (x - c) / (w * w)) + 0.05f * (u(rng) - 0.5f);
+      if (trial % 5 == 0) v = std::round(v * 8) / 8;  // ties
+      f[x] = std::max(0.f, v);
+    }
+    const double min_level = 0.1 + 0.3 * (trial % 4);
+    double l = 0, r = 0;
+    int a = 0, b = 0;
+    float level = 0;
+    const bool ref = InlineRule(f, x0, x1, min_level, &l, &r, &a, &b, &level);
+    const core::HalfLevelEdges e = core::FindHalfLevelEdges<float>(f, x0, x1, min_level);
+    ASSERT_EQ(e.found, ref) << trial;
+    if (!ref) continue;
+    ++bands;
+    ASSERT_EQ(e.left, l) << trial;  // bitwise
+    ASSERT_EQ(e.right, r) << trial;
+    ASSERT_EQ(e.left_index, a);
+    ASSERT_EQ(e.right_index, b);
+    ASSERT_EQ(static_cast<float>(e.level), level);
+  }
+  EXPECT_GT(bands, 2000);
 }
 
 }  // namespace
