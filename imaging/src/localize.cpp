@@ -5,7 +5,7 @@
 #include <vector>
 
 #include <Eigen/LU>
-#include <ceres/ceres.h>
+#include <ceres/tiny_solver.h>
 
 namespace tumbler::imaging {
 
@@ -108,79 +108,70 @@ SpotEstimate Centroid(const FloatView& im, const Eigen::Vector2d& start, int h) 
   return e;
 }
 
-// All residuals of the window in one block; analytic Jacobian.
-class GaussianCost final : public ceres::CostFunction {
- public:
-  GaussianCost(const FloatView& im, const Window& w) : im_(im), w_(w) {
-    set_num_residuals(w.nx() * w.ny());
-    mutable_parameter_block_sizes()->push_back(5);
-  }
-  bool Evaluate(double const* const* params, double* res, double** jac) const override {
-    const double* p = params[0];
+// The window's residuals b + A exp(-r^2 / 2 s^2) - I(x, y) with the analytic Jacobian, for
+// Ceres' TinySolver (Levenberg-Marquardt on dense normal equations, no per-solve problem set-up:
+// a 5-parameter fit of a few hundred pixels costs tens of microseconds, not hundreds).
+struct GaussianResiduals {
+  typedef double Scalar;
+  enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 5 };
+  FloatView im;
+  Window w;
+  int NumResiduals() const { return w.nx() * w.ny(); }
+  bool operator()(const double* p, double* res, double* jac) const {
     const double x0 = p[0], y0 = p[1], A = p[2], s = p[3], b = p[4];
     if (!(s > 0.05)) return false;
-    const double inv2s2 = 1.0 / (2 * s * s);
+    const double inv2s2 = 1.0 / (2 * s * s), inv_s2 = 1.0 / (s * s);
+    const int n = NumResiduals();
     int k = 0;
-    for (int y = w_.y0; y <= w_.y1; ++y) {
+    for (int y = w.y0; y <= w.y1; ++y) {
       const double dy = y - y0;
-      for (int x = w_.x0; x <= w_.x1; ++x, ++k) {
+      for (int x = w.x0; x <= w.x1; ++x, ++k) {
         const double dx = x - x0;
         const double r2 = dx * dx + dy * dy;
         const double g = std::exp(-r2 * inv2s2);
-        res[k] = b + A * g - im_.at(x, y);
-        if (jac && jac[0]) {
-          double* J = jac[0] + 5 * k;
+        res[k] = b + A * g - im.at(x, y);
+        if (jac) {  // column-major: parameter i of residual k at jac[i * n + k]
           const double Ag = A * g;
-          J[0] = Ag * dx / (s * s);
-          J[1] = Ag * dy / (s * s);
-          J[2] = g;
-          J[3] = Ag * r2 / (s * s * s);
-          J[4] = 1.0;
+          jac[k] = Ag * dx * inv_s2;
+          jac[n + k] = Ag * dy * inv_s2;
+          jac[2 * n + k] = g;
+          jac[3 * n + k] = Ag * r2 * inv_s2 / s;
+          jac[4 * n + k] = 1.0;
         }
       }
     }
     return true;
   }
-
- private:
-  FloatView im_;
-  Window w_;
 };
 
 SpotEstimate Gaussian(const FloatView& im, const Eigen::Vector2d& start, const LocalizeOptions& o) {
   SpotEstimate c = Centroid(im, start, o.half_window);
   if (!c.ok) return c;
   const Window w = MakeWindow(im, c.position, o.half_window);
-  double p[5] = {c.position.x(), c.position.y(), std::max(c.amplitude, 1e-6), o.sigma_guess,
-                 c.background};
-  ceres::Problem::Options po;
-  po.cost_function_ownership = ceres::TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  problem.AddResidualBlock(new GaussianCost(im, w), nullptr, p);
-  ceres::Solver::Options so;
-  // 5 parameters: the normal equations are tiny and well conditioned (the window is centred on
-  // the spot); QR of the whole Jacobian costs several times more for the same answer.
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  so.max_num_iterations = o.max_iterations;
-  so.logging_type = ceres::SILENT;
-  // Stop when the cost changes by < 1e-8 relative or the step is < 1e-8 |p| (|p| ~ the window
-  // size: ~1e-7 px), far below the noise-limited precision; a spot that is not quite Gaussian
-  // (a shaded disk) converges only linearly, so tighter tolerances cost iterations, not accuracy.
-  so.function_tolerance = 1e-8;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-8;
-  so.num_threads = 1;
-  ceres::Solver::Summary sum;
-  ceres::Solve(so, &problem, &sum);
+  GaussianResiduals f{im, w};
+  Eigen::Matrix<double, 5, 1> p;
+  p << c.position.x(), c.position.y(), std::max(c.amplitude, 1e-6), o.sigma_guess, c.background;
+  ceres::TinySolver<GaussianResiduals> solver;
+  solver.options.max_num_iterations = o.max_iterations;
+  solver.options.gradient_tolerance = 1e-12;
+  solver.options.parameter_tolerance = 1e-8;  // relative to |p| ~ the window position: ~1e-6 px
+  // Stop when the cost changes by less than 1e-9 of the window's initial scatter (an absolute
+  // tolerance in TinySolver): far below the noise-limited precision, while a spot that is not
+  // quite Gaussian (a shaded disk) converges only linearly and would spend its iterations there.
+  double scatter = 0;
+  for (int y = w.y0; y <= w.y1; ++y)
+    for (int x = w.x0; x <= w.x1; ++x) scatter += 0.5 * (im.at(x, y) - c.background) * (im.at(x, y) - c.background);
+  solver.options.function_tolerance = 1e-9 * std::max(scatter, 1e-12);
+  const auto& sum = solver.Solve(f, &p);
   SpotEstimate e;
   e.pixels = w.nx() * w.ny();
-  e.iterations = static_cast<int>(sum.iterations.size());
+  e.iterations = sum.iterations;
   e.position = {p[0], p[1]};
   e.amplitude = p[2];
   e.sigma = p[3];
   e.background = p[4];
   const bool inside = p[0] >= w.x0 - 1 && p[0] <= w.x1 + 1 && p[1] >= w.y0 - 1 && p[1] <= w.y1 + 1;
-  e.ok = sum.IsSolutionUsable() && inside && p[2] > 0 && p[3] > 0.1 && p[3] < 2.0 * o.half_window;
+  e.ok = p.allFinite() && sum.final_cost >= 0 && inside && p[2] > 0 && p[3] > 0.1 && p[3] < 2.0 * o.half_window;
   if (!e.ok) {  // fall back to the centroid rather than returning a diverged fit
     c.ok = true;
     c.iterations = e.iterations;

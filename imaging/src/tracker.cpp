@@ -72,7 +72,7 @@ cv::Mat WrapView(const BgrView& v) {
 // along the row; no allocation once `acc` and `mask` have grown. Returns true if any block hit.
 template <int S>
 bool ScanBlocks(const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* lut,
-                std::vector<std::uint16_t>* acc_buf, cv::Mat* mask) {
+                std::vector<std::uint16_t>* acc_buf, cv::Mat* mask, cv::Rect* hits) {
   const int nbytes = blocks.width * S * 3;
   const int x0 = blocks.x * S * 3;
   if (static_cast<int>(acc_buf->size()) < nbytes + 16) acc_buf->resize(static_cast<std::size_t>(nbytes) + 16);
@@ -80,6 +80,7 @@ bool ScanBlocks(const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* 
   mask->create(blocks.height, blocks.width, CV_8U);
   constexpr std::uint32_t recip = (65536u + S * S / 2) / (S * S);
   bool any = false;
+  int hx0 = blocks.width, hx1 = -1, hy0 = blocks.height, hy1 = -1;
   for (int j = 0; j < blocks.height; ++j) {
     const int y0 = (blocks.y + j) * S;
     for (int k = 0; k < S; ++k) {
@@ -115,30 +116,45 @@ bool ScanBlocks(const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* 
       m[i] = lut[((rr >> kLutShift) << (2 * kLutBits)) | ((g >> kLutShift) << kLutBits) | (b >> kLutShift)];
       hit |= m[i];
     }
-    any |= hit != 0;
+    if (hit) {
+      any = true;
+      hy0 = std::min(hy0, j);
+      hy1 = j;
+      for (int i = 0; i < blocks.width; ++i)
+        if (m[i]) {
+          hx0 = std::min(hx0, i);
+          break;
+        }
+      for (int i = blocks.width - 1; i >= 0; --i)
+        if (m[i]) {
+          hx1 = std::max(hx1, i);
+          break;
+        }
+    }
   }
+  *hits = any ? cv::Rect(hx0, hy0, hx1 - hx0 + 1, hy1 - hy0 + 1) : cv::Rect();
   return any;
 }
 
 bool ScanBlocks(int step, const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* lut,
-                std::vector<std::uint16_t>* acc, cv::Mat* mask) {
+                std::vector<std::uint16_t>* acc, cv::Mat* mask, cv::Rect* hits) {
   switch (step) {
-    case 1: return ScanBlocks<1>(img, blocks, lut, acc, mask);
-    case 2: return ScanBlocks<2>(img, blocks, lut, acc, mask);
-    case 3: return ScanBlocks<3>(img, blocks, lut, acc, mask);
-    case 4: return ScanBlocks<4>(img, blocks, lut, acc, mask);
-    case 5: return ScanBlocks<5>(img, blocks, lut, acc, mask);
-    case 6: return ScanBlocks<6>(img, blocks, lut, acc, mask);
-    case 7: return ScanBlocks<7>(img, blocks, lut, acc, mask);
-    case 8: return ScanBlocks<8>(img, blocks, lut, acc, mask);
-    case 9: return ScanBlocks<9>(img, blocks, lut, acc, mask);
-    case 10: return ScanBlocks<10>(img, blocks, lut, acc, mask);
-    case 11: return ScanBlocks<11>(img, blocks, lut, acc, mask);
-    case 12: return ScanBlocks<12>(img, blocks, lut, acc, mask);
-    case 13: return ScanBlocks<13>(img, blocks, lut, acc, mask);
-    case 14: return ScanBlocks<14>(img, blocks, lut, acc, mask);
-    case 15: return ScanBlocks<15>(img, blocks, lut, acc, mask);
-    default: return ScanBlocks<16>(img, blocks, lut, acc, mask);
+    case 1: return ScanBlocks<1>(img, blocks, lut, acc, mask, hits);
+    case 2: return ScanBlocks<2>(img, blocks, lut, acc, mask, hits);
+    case 3: return ScanBlocks<3>(img, blocks, lut, acc, mask, hits);
+    case 4: return ScanBlocks<4>(img, blocks, lut, acc, mask, hits);
+    case 5: return ScanBlocks<5>(img, blocks, lut, acc, mask, hits);
+    case 6: return ScanBlocks<6>(img, blocks, lut, acc, mask, hits);
+    case 7: return ScanBlocks<7>(img, blocks, lut, acc, mask, hits);
+    case 8: return ScanBlocks<8>(img, blocks, lut, acc, mask, hits);
+    case 9: return ScanBlocks<9>(img, blocks, lut, acc, mask, hits);
+    case 10: return ScanBlocks<10>(img, blocks, lut, acc, mask, hits);
+    case 11: return ScanBlocks<11>(img, blocks, lut, acc, mask, hits);
+    case 12: return ScanBlocks<12>(img, blocks, lut, acc, mask, hits);
+    case 13: return ScanBlocks<13>(img, blocks, lut, acc, mask, hits);
+    case 14: return ScanBlocks<14>(img, blocks, lut, acc, mask, hits);
+    case 15: return ScanBlocks<15>(img, blocks, lut, acc, mask, hits);
+    default: return ScanBlocks<16>(img, blocks, lut, acc, mask, hits);
   }
 }
 
@@ -287,15 +303,17 @@ void Tracker::Impl::ScanRect(std::int64_t frame, const cv::Mat& img, const cv::R
   std::vector<Detection>& out = *out_ptr;
   const TrackerOptions& o = options;
   // 1. Coarse scan on block means.
-  if (!ScanBlocks(step, img, blocks, lut.data(), &acc, &small_mask)) return;
-  const int ncomp = cv::connectedComponentsWithStats(small_mask, labels, stats, centroids, 8, CV_32S);
+  cv::Rect hit;  // bounding box of the hit blocks, within `blocks`
+  if (!ScanBlocks(step, img, blocks, lut.data(), &acc, &small_mask, &hit)) return;
+  // Components only over the hits' bounding box (one tracer: a few blocks, not the frame).
+  const int ncomp = cv::connectedComponentsWithStats(small_mask(hit), labels, stats, centroids, 8, CV_32S);
   const double min_area = 0.5 * std::numbers::pi * o.min_radius * o.min_radius;
   const double max_area = 2.0 * std::numbers::pi * o.max_radius * o.max_radius;
   const cv::Rect full(0, 0, img.cols, img.rows);
   const int grow = static_cast<int>(std::ceil(2 * o.max_radius));
   for (int c = 1; c < ncomp; ++c) {
     const int pad = 2 * step + 3;
-    const int l = stats.at<int>(c, cv::CC_STAT_LEFT), t = stats.at<int>(c, cv::CC_STAT_TOP);
+    const int l = stats.at<int>(c, cv::CC_STAT_LEFT) + hit.x, t = stats.at<int>(c, cv::CC_STAT_TOP) + hit.y;
     const int w = stats.at<int>(c, cv::CC_STAT_WIDTH), h = stats.at<int>(c, cv::CC_STAT_HEIGHT);
     int x0 = (blocks.x + l) * step - pad, y0 = (blocks.y + t) * step - pad;
     int x1 = (blocks.x + l + w) * step + pad, y1 = (blocks.y + t + h) * step + pad;

@@ -9,7 +9,8 @@
 //    median of the window's border pixels), re-centred on the estimate twice.
 //  - kGaussian: the centroid refined by a least-squares fit of
 //      I(x, y) = b + A exp(-((x - x0)^2 + (y - y0)^2) / (2 s^2))
-//    with Ceres (Levenberg-Marquardt, analytic Jacobian) over the window.
+//    with Ceres' TinySolver (Levenberg-Marquardt on dense normal equations, analytic Jacobian)
+//    over the window.
 //  - kRadialSymmetry: Parthasarathy, Nature Methods 9, 724 (2012): the point closest, in
 //    weighted least squares, to the lines through every pixel corner along the local intensity
 //    gradient (Roberts cross, 3x3 smoothing, weights |grad|^2 / distance to the centroid).
