@@ -103,6 +103,7 @@ void StayTracker::Add(double t, bool in_bed, double z, bool at_wall) {
         cur_.t_begin = 0.5 * (prev_t_ + t);
         cur_.z_entry = z;
         cur_.at_wall = at_wall;
+        cur_.wall_entry = at_wall;
         after_last_bed_t_ = -1.0;
       }
     } else if (after_last_bed_t_ >= 0.0) {
@@ -118,11 +119,16 @@ void StayTracker::Add(double t, bool in_bed, double z, bool at_wall) {
         cur_.t_begin = 0.5 * (prev_t_ + t);
         cur_.z_entry = z;
         cur_.at_wall = at_wall;
+        cur_.wall_entry = at_wall;
       }
     } else {
       cur_.at_wall = cur_.at_wall && at_wall;
     }
-    if (open_) last_bed_t_ = t;
+    if (open_) {
+      last_bed_t_ = t;
+      ++cur_.samples;
+      if (at_wall) ++cur_.wall_samples;
+    }
   } else if (open_ && after_last_bed_t_ < 0.0) {
     after_last_bed_t_ = t;
   }

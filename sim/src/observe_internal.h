@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tumbler/core/store.h"
+#include "tumbler/sim/free_surface.h"
 #include "tumbler/sim/observer.h"
 
 namespace tumbler::sim::observe_detail {
@@ -48,6 +49,50 @@ class SolidBodyDeviation {
   double omega_;
   std::vector<double> dev_, prev_;
   double prev_t_ = 0.0;
+};
+
+// Is each particle in the fixed bed? In the bed = moving as a solid body (deviation <= tol,
+// m/s) OR deeper than `depth` (m) below the frame's free surface (FitFreeSurface; the
+// horizontal plane at the geometry's level when the fit has fewer than 10 columns). The depth
+// rule keeps the collisional noise of beads deep in the bed (a tenth of the wall beads' samples
+// deviate by more than 0.25 omega R in a 4 cm sphere) from splitting their stays; the stays'
+// ends near the surface are still set by the velocity.
+class BedClassifier {
+ public:
+  BedClassifier(const ObserverContext& ctx, double tol, double depth) : dev_(ctx.omega), tol_(tol), depth_(depth) {
+    fo_.tumbler = ctx.tumbler;
+    fo_.particle_diameter = ctx.particle_diameter;
+    fo_.level = ctx.level;
+  }
+  // Call once per observed (full) frame.
+  void Frame(const FrameView& f, double time) {
+    dev = &dev_(f, time);
+    const FreeSurfaceFit fit = FitFreeSurface(f, fo_);
+    if (fit.ok && fit.columns >= 10) {
+      a_ = fit.height;
+      b_ = fit.slope_x;
+      c_ = fit.slope_z;
+    } else {
+      a_ = fo_.level - 0.5 * fo_.particle_diameter;  // centres half a bead below the surface
+      b_ = c_ = 0.0;
+    }
+    norm_ = std::sqrt(1.0 + b_ * b_ + c_ * c_);
+  }
+  // NaN deviation (first frame without velocities): unknown -> false.
+  bool InBed(std::size_t i, double x, double y, double z) const {
+    const double d = (*dev)[i];
+    if (std::isnan(d)) return false;
+    if (d <= tol_) return true;
+    return (a_ + b_ * x + c_ * z - y) / norm_ > depth_;
+  }
+  bool Known(std::size_t i) const { return !std::isnan((*dev)[i]); }
+  const std::vector<double>* dev = nullptr;
+
+ private:
+  SolidBodyDeviation dev_;
+  double tol_, depth_;
+  FreeSurfaceFitOptions fo_;
+  double a_ = 0, b_ = 0, c_ = 0, norm_ = 1;
 };
 
 // An owning copy of an observed frame (for observers that measure a frame later).

@@ -1,7 +1,8 @@
 // Passes at the wall (paper Sec. IV B; issue 8 item 1).
 //
 // Every bead's sampled history is split into fixed-bed stays (solid-body rotation: the bead
-// moves with |v - omega x r| <= tolerance * |omega| R_max; StayTracker). A stay is "at the wall"
+// moves with |v - omega x r| <= tolerance * |omega| R_max, or lies deeper than bed_depth * R_max
+// below the frame's fitted free surface; StayTracker, observe_internal.h BedClassifier). A stay is "at the wall"
 // when the bead's centre stays within wall_band * d of the wall through all of it (the paper's
 // surface particles: "centers remain within 1.5 mm (0.75 d) of the tumbler wall"). Between two
 // consecutive stays the bead passed once through the flowing layer; when both are at the wall,
@@ -9,9 +10,11 @@
 // t_first/t_second = the two stays' starts, id = the particle id, and cycles =
 // (t_second - t_first) / tau with tau = T (tau/T(z1) + tau/T(z2)) / 2 (the number of passes
 // `tumbler track` would infer from the time between the sightings; ~1 here).
-// Beside it, table `wall_residence`: per stay at the wall followed by another stay, tau_over_T
-// (its length / T), tau_fl_over_T (the flowing gap after it / T), z, t_begin, id: the residence
-// times of the paper's appendix A for every surface particle, not only a tracer.
+// Beside it, table `wall_residence`: per stay ENTERED at the wall (first bed sample in the band)
+// and followed by another stay, tau_over_T (its length / T), tau_fl_over_T (the flowing gap
+// after it / T), z, t_begin, id, wall_fraction (its samples in the band): the residence times
+// of the paper's appendix A for every surface particle, not only a tracer. (Selecting stays
+// "within the band throughout", as for the passes, would prefer short stays.)
 #include <algorithm>
 #include <cmath>
 
@@ -30,6 +33,7 @@ bool PassesOptions::IsValid(std::string* why) const {
   };
   if (!(wall_band > 0)) return fail(fmt::format("passes wall band: expected > 0 d, got {}", wall_band));
   if (!(tolerance > 0)) return fail(fmt::format("passes tolerance: expected > 0 (omega R), got {}", tolerance));
+  if (!(bed_depth > 0)) return fail(fmt::format("passes bed depth: expected > 0 (R), got {}", bed_depth));
   if (!(interval >= 0) || !(coarsest >= 0)) return fail("passes interval/coarsest: expected >= 0 T");
   if (!(min_stay >= 0) || !(min_gap >= 0)) return fail("passes min_stay/min_gap: expected >= 0 T");
   return true;
@@ -40,7 +44,10 @@ namespace {
 class PassesObserver final : public Observer {
  public:
   PassesObserver(const ObserverContext& ctx, const PassesOptions& o)
-      : ctx_(ctx), o_(o), dev_(ctx.omega), tumbler_(ctx.tumbler) {
+      : ctx_(ctx),
+        o_(o),
+        tumbler_(ctx.tumbler),
+        bed_(ctx, o.tolerance * std::abs(ctx.omega) * tumbler_.max_radius(), o.bed_depth * tumbler_.max_radius()) {
     const double T = ctx.period();
     stay_.tolerance = o.tolerance * std::abs(ctx.omega) * tumbler_.max_radius();
     stay_.min_stay = o.min_stay * T;
@@ -61,12 +68,12 @@ class PassesObserver final : public Observer {
     if (n != tracks_.size())
       throw InputError(fmt::format("passes: frame at t = {} s holds {} particles, the first held {}", of.time, n,
                                    tracks_.size()));
-    const std::vector<double>& dev = dev_(f, of.time);
+    bed_.Frame(f, of.time);
     const double band = o_.wall_band * ctx_.particle_diameter;
     for (std::size_t i = 0; i < n; ++i) {
-      if (skip_[i] || std::isnan(dev[i])) continue;
+      if (skip_[i] || !bed_.Known(i)) continue;
       const double x = f.position[3 * i], y = f.position[3 * i + 1], z = f.position[3 * i + 2];
-      tracks_[i].Add(of.time, dev[i] <= stay_.tolerance, z, WallDistance(ctx_.tumbler, x, y, z) <= band);
+      tracks_[i].Add(of.time, bed_.InBed(i, x, y, z), z, WallDistance(ctx_.tumbler, x, y, z) <= band);
     }
     ++frames_;
   }
@@ -77,7 +84,7 @@ class PassesObserver final : public Observer {
     std::vector<std::int64_t> np, id;
     const double T = ctx_.period();
     std::int64_t stays = 0, wall_stays = 0;
-    std::vector<double> wr_tau, wr_fl, wr_z, wr_t;
+    std::vector<double> wr_tau, wr_fl, wr_z, wr_t, wr_frac;
     std::vector<std::int64_t> wr_id;
     for (std::size_t i = 0; i < tracks_.size(); ++i) {
       tracks_[i].Finish();
@@ -85,14 +92,19 @@ class PassesObserver final : public Observer {
       stays += static_cast<std::int64_t>(s.size());
       for (std::size_t k = 0; k < s.size(); ++k) {
         if (s[k].at_wall) ++wall_stays;
-        if (k + 1 >= s.size() || !s[k].at_wall) continue;
-        // residence of the surface particles at the wall (what the paper's tracer measures)
-        wr_tau.push_back((s[k].t_end - s[k].t_begin) / T);
-        wr_fl.push_back((s[k + 1].t_begin - s[k].t_end) / T);
-        wr_z.push_back(s[k].z_entry);
-        wr_t.push_back(s[k].t_begin);
-        wr_id.push_back(static_cast<std::int64_t>(i));
-        if (!s[k + 1].at_wall) continue;
+        if (k + 1 >= s.size()) continue;
+        // residence of the surface particles at the wall (what the paper's tracer measures):
+        // stays that ENTER at the wall (a choice independent of the stay's length; "within the
+        // band throughout" prefers short stays), with the fraction of samples in the band
+        if (s[k].wall_entry) {
+          wr_tau.push_back((s[k].t_end - s[k].t_begin) / T);
+          wr_fl.push_back((s[k + 1].t_begin - s[k].t_end) / T);
+          wr_z.push_back(s[k].z_entry);
+          wr_t.push_back(s[k].t_begin);
+          wr_id.push_back(static_cast<std::int64_t>(i));
+          wr_frac.push_back(s[k].samples > 0 ? static_cast<double>(s[k].wall_samples) / s[k].samples : 0.0);
+        }
+        if (!s[k].at_wall || !s[k + 1].at_wall) continue;
         const double za = s[k].z_entry, zb = s[k + 1].z_entry;
         z.push_back(za);
         dz.push_back(zb - za);
@@ -126,9 +138,10 @@ class PassesObserver final : public Observer {
     wr.AddReal("z", "m", wr_z);
     wr.AddReal("t_begin", "s", wr_t);
     wr.AddInteger("id", "1", wr_id);
+    wr.AddReal("wall_fraction", "1", wr_frac);
     wr.attributes["source"] =
-        "simulation observer: passes; per fixed-bed stay at the wall followed by another stay: its length and the "
-        "flowing gap after it, over T";
+        "simulation observer: passes; per fixed-bed stay entered at the wall and followed by another stay: its "
+        "length and the flowing gap after it, over T; wall_fraction = its samples within the wall band";
     out.tables.push_back(std::move(wr));
     out.notes.push_back(fmt::format("passes: {} frames, {} fixed-bed stays of {} beads, {} at the wall, {} passes",
                                     frames_, stays, tracks_.size(), wall_stays, z.size()));
@@ -139,8 +152,8 @@ class PassesObserver final : public Observer {
   ObserverContext ctx_;
   PassesOptions o_;
   StayOptions stay_;
-  observe_detail::SolidBodyDeviation dev_;
   Tumbler tumbler_;
+  observe_detail::BedClassifier bed_;
   std::vector<StayTracker> tracks_;
   std::vector<char> skip_;
   std::int64_t frames_ = 0;

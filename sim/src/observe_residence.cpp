@@ -1,7 +1,7 @@
 // Residence times of the tracer (paper appendix A, Table II; issue 8 item 3).
 //
-// The tracer's sampled history is split into fixed-bed stays (solid-body rotation, as for the
-// passes; no wall condition: the paper's 3 mm tracer rides at the wall anyway). Per cycle, one
+// The tracer's sampled history is split into fixed-bed stays (solid-body rotation or deep in
+// the bed, as for the passes; no wall condition: the paper's 3 mm tracer rides at the wall anyway). Per cycle, one
 // row: tau_over_T = (stay length) / T and tau_fl_over_T = (the flowing gap to the next stay) / T,
 // plus z at the stay's entry and its start time. Stay boundaries sit midway between samples,
 // so each time carries an error of at most one sampling interval (T/200 by default).
@@ -21,6 +21,7 @@ bool ResidenceOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!(tolerance > 0)) return fail(fmt::format("residence tolerance: expected > 0 (omega R), got {}", tolerance));
+  if (!(bed_depth > 0)) return fail(fmt::format("residence bed depth: expected > 0 (R), got {}", bed_depth));
   if (!(interval >= 0) || !(coarsest >= 0)) return fail("residence interval/coarsest: expected >= 0 T");
   if (!(min_stay >= 0) || !(min_gap >= 0)) return fail("residence min_stay/min_gap: expected >= 0 T");
   return true;
@@ -30,13 +31,16 @@ namespace {
 
 class ResidenceObserver final : public Observer {
  public:
-  ResidenceObserver(const ObserverContext& ctx, const ResidenceOptions& o) : ctx_(ctx), o_(o), dev_(ctx.omega) {
+  ResidenceObserver(const ObserverContext& ctx, const ResidenceOptions& o)
+      : ctx_(ctx),
+        o_(o),
+        bed_(ctx, o.tolerance * std::abs(ctx.omega) * Tumbler(ctx.tumbler).max_radius(),
+             o.bed_depth * Tumbler(ctx.tumbler).max_radius()) {
     const double T = ctx.period();
     StayOptions so;
     so.tolerance = o.tolerance * std::abs(ctx.omega) * Tumbler(ctx.tumbler).max_radius();
     so.min_stay = o.min_stay * T;
     so.min_gap = o.min_gap * T;
-    tol_ = so.tolerance;
     track_ = StayTracker(so);
   }
   std::string name() const override { return "residence"; }
@@ -48,13 +52,10 @@ class ResidenceObserver final : public Observer {
     const std::size_t id = static_cast<std::size_t>(ctx_.tracer_id);
     if (ctx_.tracer_id < 0 || id >= n)
       throw InputError(fmt::format("residence: tracer id {} not in a frame of {} particles", ctx_.tracer_id, n));
-    // Only the tracer's row matters: a one-particle view keeps the cost O(1) per frame.
-    FrameView one;
-    one.position = f.position.subspan(3 * id, 3);
-    if (f.velocity.size() == 3 * n) one.velocity = f.velocity.subspan(3 * id, 3);
-    const double d = dev_(one, of.time)[0];
-    if (std::isnan(d)) return;
-    track_.Add(of.time, d <= tol_, f.position[3 * id + 2], true);
+    bed_.Frame(f, of.time);
+    if (!bed_.Known(id)) return;
+    track_.Add(of.time, bed_.InBed(id, f.position[3 * id], f.position[3 * id + 1], f.position[3 * id + 2]),
+               f.position[3 * id + 2], true);
     ++frames_;
   }
 
@@ -94,9 +95,8 @@ class ResidenceObserver final : public Observer {
  private:
   ObserverContext ctx_;
   ResidenceOptions o_;
-  observe_detail::SolidBodyDeviation dev_;
+  observe_detail::BedClassifier bed_;
   StayTracker track_;
-  double tol_ = 0.0;
   std::int64_t frames_ = 0;
 };
 

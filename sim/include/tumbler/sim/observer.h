@@ -109,7 +109,8 @@ std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& requ
 // ---- the observers (each in sim/src/observe_<name>.cpp) -------------------------------------
 
 // Splits one particle's sampled history into fixed-bed stays (solid-body rotation) and passes
-// through the flowing layer. A sample is "in the bed" when |v - omega x r| <= tolerance; the
+// through the flowing layer. A sample is "in the bed" when |v - omega x r| <= tolerance or the
+// bead is deeper than bed_depth below the frame's free surface (the observers decide); the
 // boundaries of a stay are put midway between the samples either side of it. Runs of bed
 // samples shorter than min_stay are not stays; flowing gaps shorter than min_gap are bridged
 // (collisions in the bed).
@@ -122,6 +123,9 @@ struct Stay {
   double t_begin = 0.0, t_end = 0.0;  // s (midpoint boundaries)
   double z_entry = 0.0;               // m, z at the first bed sample
   bool at_wall = true;                // every bed sample within the wall band
+  bool wall_entry = false;            // the first bed sample within the wall band
+  int samples = 0;                    // bed samples
+  int wall_samples = 0;               // of which within the wall band
 };
 class StayTracker {
  public:
@@ -155,6 +159,7 @@ double WallDistance(const TumblerOptions& tumbler, double x, double y, double z)
 struct PassesOptions {
   double wall_band = 0.75;   // in d: centres within this distance of the wall are at the wall
   double tolerance = 0.25;   // in omega * R_max: |v - omega x r| below it = solid-body rotation
+  double bed_depth = 0.3;    // in R_max: beads deeper below the free surface are in the bed
   double interval = 0.02;    // in T: sampling interval wanted
   double coarsest = 0.05;    // in T: coarser sampling degrades the stays (observe warns)
   double min_stay = 0.05;    // in T
@@ -165,6 +170,7 @@ std::unique_ptr<Observer> MakePassesObserver(const ObserverContext& ctx, const P
 
 struct ResidenceOptions {
   double tolerance = 0.25;   // in omega * R_max (as for passes)
+  double bed_depth = 0.3;    // in R_max (as for passes)
   double interval = 0.005;   // in T
   double coarsest = 0.02;    // in T
   double min_stay = 0.05;    // in T
