@@ -10,31 +10,41 @@ S="$ROOT/data_samples"
 mkdir -p "$OUT"
 step() { echo "main job: $*" >&2; }
 
-step "free-surface geometry of the sample tumbler (D = 14 cm, f = 30 %)"
-"$TUMBLER" geometry --shape sphere --diameter 0.14 --fill 0.30 --points 11 --json > "$OUT/geometry.json"
+step "free-surface geometry of the sample tumbler (D = 4 cm, f = 30 %)"
+"$TUMBLER" geometry --shape sphere --diameter 0.04 --fill 0.30 --points 11 --json > "$OUT/geometry.json"
 
 step "camera intrinsics from the chessboard photos"
 "$TUMBLER" calibrate chessboard "$S"/chessboard/left0*.jpg --pattern 9x6 --square 0.025 \
   -o "$OUT/calib.json" --json > "$OUT/calibrate.json"
 
-step "experiment: tracer tracked through the wall in the sample video"
+step "sample photos (D = 14 cm): tracer through the wall, band on top views, cross sections"
 "$TUMBLER" track "$S/wall_video/wall.mp4" --wall-camera "$S/wall_video/wallcam.json" \
-  --rpm 10 --fill 0.3 -o "$OUT/tracks.h5" --json > "$OUT/track.json"
-
-step "experiment: band centre on the top-view photos (0, 4, 10, 25 rotations)"
-"$TUMBLER" band "$S"/topview/rot_*.jpg --diameter 0.14 -o "$OUT/band.h5" --json > "$OUT/band.json"
-
-step "experiment: cross sections segmented (labels, band edges vs depth)"
+  --rpm 10 --fill 0.3 -o "$OUT/photos_tracks.h5" --json > "$OUT/photos_track.json"
+"$TUMBLER" band "$S"/topview/rot_*.jpg --diameter 0.14 -o "$OUT/photos_band.h5" --json > "$OUT/photos_band.json"
 for img in "$S"/sections/section_clean.jpg "$S"/sections/section_uneven.jpg; do
   name=$(basename "${img%.*}")
-  "$TUMBLER" section "$img" -o "$OUT/${name}_labels.png" --observations "$OUT/${name}.h5" --json \
-    > "$OUT/${name}.json"
+  "$TUMBLER" section "$img" -o "$OUT/photos_${name}_labels.png" --observations "$OUT/photos_${name}.h5" \
+    --json > "$OUT/photos_${name}.json"
 done
 
-step "simulation: DEM runs of the sample scenes (two-sphere collision; 4 cm sphere with a band)"
+R="$S/rendered"
+step "experiment: the rendered sample pictures (D = 4 cm, data_samples/rendered): tracer video, top views, section"
+"$TUMBLER" track "$R/wall_noisy.mp4" --wall-camera "$R/wall_noisy.mp4.wallcam.json" --rpm 30 --fill 0.3 \
+  -o "$OUT/tracks.h5" --json > "$OUT/track.json"
+"$TUMBLER" band "$R"/top_rot_*.png --diameter 0.046 -o "$OUT/band.h5" --json > "$OUT/band.json"
+"$TUMBLER" section "$R/section_x0.png" --diameter 0.04 --plane-x 0 -o "$OUT/section_labels.png" \
+  --observations "$OUT/section.h5" --json > "$OUT/section.json"
+
+step "simulation: DEM runs (two-sphere collision; the sample tumbler for 2 rotations, observers on)"
 "$TUMBLER" sim "$S/two_spheres.toml" -o "$OUT/two_spheres.h5" --json -q > "$OUT/two_spheres.json"
-"$TUMBLER" sim "$S/sphere_band.toml" -o "$OUT/sphere_band.h5" --json --progress-interval 10 \
-  > "$OUT/sphere_band.json"
+"$TUMBLER" sim "$S/sphere_band.toml" -o "$OUT/sphere_band.h5" --threads "${THREADS:-2}" --json \
+  --progress-interval 10 > "$OUT/sphere_band.json"
+
+step "simulation: its cross section at x = 0 and its top view, rendered (the side-by-side pictures)"
+"$TUMBLER" render "$OUT/sphere_band.h5" --view section --frames -1 --plane-x 0 \
+  -o "$OUT/sim_section_x0.png" --json -q > "$OUT/render_section.json"
+"$TUMBLER" render "$OUT/sphere_band.h5" --view top --frames -1 -o "$OUT/sim_top_end.png" \
+  --json -q > "$OUT/render_top.json"
 
 step "what accuracy costs in time: the peak fitter's methods on NIST and synthetic bands"
 BENCH_DIR="$(cd "$(dirname "$TUMBLER")/../bench" 2>/dev/null && pwd || true)"
@@ -46,8 +56,9 @@ fi
 
 step "compare: experiment vs simulation report"
 "$TUMBLER" compare "$OUT/tracks.h5" "$OUT/sphere_band.h5" -o "$OUT/report.html" \
-  --exp-file "$OUT/band.h5" --exp-file "$OUT/section_clean.h5" \
-  --exp-section "$S/sections/section_clean.jpg" "${BENCH_ARGS[@]}" --json > "$OUT/compare.json"
+  --exp-file "$OUT/band.h5" --exp-file "$OUT/section.h5" \
+  --exp-section "$R/section_x0.png" --sim-section "$OUT/sim_section_x0.png" \
+  "${BENCH_ARGS[@]}" --json > "$OUT/compare.json"
 
 step "done; results in $OUT"
 echo "report: $OUT/report.html"
