@@ -10,9 +10,9 @@
 // t_first/t_second = the two stays' starts, id = the particle id, and cycles =
 // (t_second - t_first) / tau with tau = T (tau/T(z1) + tau/T(z2)) / 2 (the number of passes
 // `tumbler track` would infer from the time between the sightings; ~1 here).
-// Beside it, table `wall_residence`: per stay ENTERED at the wall (first bed sample in the band)
-// and followed by another stay, tau_over_T (its length / T), tau_fl_over_T (the flowing gap
-// after it / T), z, t_begin, id, wall_fraction (its samples in the band): the residence times
+// Beside it, table `wall_residence`: per closed stay ENTERED at the wall (first bed sample in the
+// band), tau_over_T (its length / T), tau_fl_over_T (the flowing gap to the next stay / T; NaN
+// when none followed), z, t_begin, id, wall_fraction (its samples in the band): the residence times
 // of the paper's appendix A for every surface particle, not only a tracer. (Selecting stays
 // "within the band throughout", as for the passes, would prefer short stays.)
 #include <algorithm>
@@ -92,19 +92,19 @@ class PassesObserver final : public Observer {
       stays += static_cast<std::int64_t>(s.size());
       for (std::size_t k = 0; k < s.size(); ++k) {
         if (s[k].at_wall) ++wall_stays;
-        if (k + 1 >= s.size()) continue;
         // residence of the surface particles at the wall (what the paper's tracer measures):
-        // stays that ENTER at the wall (a choice independent of the stay's length; "within the
-        // band throughout" prefers short stays), with the fraction of samples in the band
+        // every closed stay that ENTERED at the wall (a choice independent of the stay's length;
+        // "within the band throughout" prefers short stays), with the fraction of its samples in
+        // the band; tau_fl = NaN when no stay follows
         if (s[k].wall_entry) {
           wr_tau.push_back((s[k].t_end - s[k].t_begin) / T);
-          wr_fl.push_back((s[k + 1].t_begin - s[k].t_end) / T);
+          wr_fl.push_back(k + 1 < s.size() ? (s[k + 1].t_begin - s[k].t_end) / T : std::nan(""));
           wr_z.push_back(s[k].z_entry);
           wr_t.push_back(s[k].t_begin);
           wr_id.push_back(static_cast<std::int64_t>(i));
           wr_frac.push_back(s[k].samples > 0 ? static_cast<double>(s[k].wall_samples) / s[k].samples : 0.0);
         }
-        if (!s[k].at_wall || !s[k + 1].at_wall) continue;
+        if (k + 1 >= s.size() || !s[k].at_wall || !s[k + 1].at_wall) continue;
         const double za = s[k].z_entry, zb = s[k + 1].z_entry;
         z.push_back(za);
         dz.push_back(zb - za);

@@ -125,14 +125,20 @@ TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
   ASSERT_EQ(out.tables.size(), 2u);
   const ObservationTable& wr = out.tables[1];
   EXPECT_EQ(wr.name, "wall_residence");
-  EXPECT_EQ(wr.rows(), expected_rows);
+  EXPECT_EQ(wr.rows(), expected_rows + 5);  // every closed stay; the last of each bead: no tau_fl
+  int no_next = 0;
   for (std::size_t r = 0; r < wr.rows(); ++r) {
     const double z = wr.Real("z")[r];
     const double rho = std::sqrt((kR - 0.4 * kd) * (kR - 0.4 * kd) - z * z);
     EXPECT_NEAR(wr.Real("tau_over_T")[r], TauOverT(rho, ctx.level), dt / kT + 1e-12) << "row " << r;
+    if (std::isnan(wr.Real("tau_fl_over_T")[r])) {
+      ++no_next;
+      continue;
+    }
     EXPECT_NEAR(wr.Real("tau_fl_over_T")[r], 0.1, dt / kT + 1e-12) << "row " << r;
     EXPECT_LT(wr.Integer("id")[r], 5);
   }
+  EXPECT_EQ(no_next, 5);
   std::printf("passes observer: %zu rows (truth %zu) from 5 wall beads over 5 rotations\n", t.rows(), expected_rows);
   for (std::int64_t id : t.Integer("id")) EXPECT_LT(id, 5) << "deep bead or wall particle counted";
 }
