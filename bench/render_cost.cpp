@@ -21,6 +21,7 @@
 #include "tumbler/calibration/outline.h"
 #include "tumbler/core/geometry.h"
 #include "tumbler/render/render.h"
+#include "tumbler/sim/section_cut.h"
 
 namespace {
 
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
         for (int k = 0; k < reps; ++k) sr = render::RenderSection(f, o);
         const double ms = 1e3 * (CpuSeconds() - t0) / reps;
         double area = 0;
-        for (const render::CutDisk& c : render::CutDisks(f, 0.0))
+        for (const sim::SectionDisk& c : sim::CutDisks(f.view(), 0.0, 0.0, true))
           if (c.species == 1) area += std::numbers::pi * c.radius * c.radius * sr.truth.px_per_m * sr.truth.px_per_m;
         std::int64_t light = 0;
         for (std::uint8_t v : sr.labels.data) light += v == 3;

@@ -4,5 +4,5 @@ file(GLOB TUMBLER_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 tumbler_library(render SOURCES ${TUMBLER_RENDER_SOURCES})
 target_link_libraries(tumbler_render
   PUBLIC tumbler::core tumbler::calibration
-  PRIVATE ${OpenCV_LIBS} fmt::fmt)
+  PRIVATE tumbler::sim ${OpenCV_LIBS} fmt::fmt)
 target_include_directories(tumbler_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -29,7 +29,7 @@ tumbler_test_suite(calibration unit tumbler::calibration ${OpenCV_LIBS} fmt::fmt
 tumbler_test_suite(imaging unit tumbler::imaging ${OpenCV_LIBS} fmt::fmt)
 tumbler_test_suite(sim unit tumbler::sim tumbler_hdf5 fmt::fmt)
 tumbler_test_suite(report unit tumbler::report fmt::fmt)
-tumbler_test_suite(render unit tumbler::render tumbler::imaging tumbler::core ${OpenCV_LIBS} fmt::fmt)
+tumbler_test_suite(render unit tumbler::render tumbler::sim tumbler::imaging tumbler::core ${OpenCV_LIBS} fmt::fmt)
 tumbler_test_suite(cli cli nlohmann_json::nlohmann_json tumbler_hdf5 tumbler::core)
 if(TARGET tumbler_cli_tests)
   add_dependencies(tumbler_cli_tests tumbler)

@@ -6,6 +6,7 @@
 
 #include "internal.h"
 #include "tumbler/core/error.h"
+#include "tumbler/sim/section_cut.h"
 
 namespace tumbler::render {
 
@@ -29,24 +30,6 @@ bool SectionRenderOptions::IsValid(std::string* why) const {
   return effects.IsValid(why);
 }
 
-std::vector<CutDisk> CutDisks(const Frame& frame, double plane_x) {
-  std::vector<CutDisk> out;
-  const std::size_t np = frame.particles();
-  const bool have_species = frame.species.size() == np;
-  for (std::size_t i = 0; i < np && i < frame.diameter.size(); ++i) {
-    const double r = 0.5 * frame.diameter[i], s = frame.position[3 * i] - plane_x;
-    if (!(std::abs(s) < r)) continue;
-    CutDisk d;
-    d.z = frame.position[3 * i + 2];
-    d.y = frame.position[3 * i + 1];
-    d.radius = std::sqrt(r * r - s * s);
-    d.species = have_species ? frame.species[i] : 0;
-    d.id = static_cast<std::int64_t>(i);
-    out.push_back(d);
-  }
-  return out;
-}
-
 SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError("render section: " + why);
@@ -58,10 +41,11 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
   const double roc = std::sqrt(ro * ro - o.plane_x * o.plane_x);
   const double s = o.px_per_m > 0 ? o.px_per_m : 0.46 * std::min(W, H) / roc;
   const double cx = 0.5 * (W - 1), cy = 0.5 * (H - 1);
-  const std::vector<CutDisk> disks = CutDisks(frame, o.plane_x);
+  const std::vector<sim::SectionDisk> disks =
+      sim::CutDisks(frame.view(), o.plane_x, 0.0, /*include_wall_particles=*/true);
   std::vector<std::array<double, 4>> boxes;
   boxes.reserve(disks.size());
-  for (const CutDisk& d : disks) {
+  for (const sim::SectionDisk& d : disks) {
     const double u = cx + d.z * s, v = cy - d.y * s, rp = d.radius * s + 2;
     boxes.push_back({u - rp, v - rp, u + rp, v + rp});
   }
@@ -86,7 +70,7 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
       const bool inside = rho < ric;
       Layers layers;
       for (const int* it = bins.begin(x, y); it != bins.end(x, y); ++it) {
-        const CutDisk& d = disks[*it];
+        const sim::SectionDisk& d = disks[*it];
         const double dist = std::hypot(pz - d.z, py - d.y);
         const double alpha = Coverage((dist - d.radius) * s) * a_inner;
         if (alpha <= 0) continue;
@@ -115,7 +99,7 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
   t.r_inner_px = ric * s;
   t.r_outer_px = roc * s;
   t.px_per_m = s;
-  for (const CutDisk& d : disks) (d.species == 1 ? t.disks_light : t.disks_dark) += 1;
+  for (const sim::SectionDisk& d : disks) (d.species == 1 ? t.disks_light : t.disks_dark) += 1;
   const double tot = static_cast<double>(n_light + n_dark + n_gel);
   if (tot > 0) {
     t.fraction_light = n_light / tot;

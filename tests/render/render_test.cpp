@@ -20,6 +20,7 @@
 #include "tumbler/imaging/tracker.h"
 #include "tumbler/imaging/video_source.h"
 #include "tumbler/render/render.h"
+#include "tumbler/sim/section_cut.h"
 #include "tumbler/render/video.h"
 
 namespace tumbler::render {
@@ -288,7 +289,7 @@ TEST(Section, CutDisksHaveTheChordRadiusAndArea) {
   const double s = 0.6e-3;  // centre 0.6 mm off the plane
   testing::AddParticle(&f, {0.001 + s, -0.01, 0.004}, kD, 1);
   testing::AddParticle(&f, {0.001 + 1.2 * kD, -0.01, -0.004}, kD, 0);  // not cut
-  const auto disks = CutDisks(f, 0.001);
+  const auto disks = sim::CutDisks(f.view(), 0.001, 0.0, true);
   ASSERT_EQ(disks.size(), 1u);
   EXPECT_NEAR(disks[0].radius, std::sqrt(0.25 * kD * kD - s * s), 1e-15);
   SectionRenderOptions o;

@@ -190,14 +190,8 @@ struct SectionRender {
   SectionTruth truth;
 };
 
-// The disks cut by the plane: centre (z, y) m, radius m, species.
-struct CutDisk {
-  double z = 0, y = 0, radius = 0;
-  int species = 0;
-  std::int64_t id = -1;
-};
-std::vector<CutDisk> CutDisks(const Frame& frame, double plane_x);
-
+// The disks the plane cuts are sim::CutDisks (sim/section_cut.h), the same the simulated
+// sections observer measures.
 SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& options);
 
 // The tracer (first species-2 particle), or -1.
