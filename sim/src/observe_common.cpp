@@ -57,8 +57,8 @@ bool ObserverContext::IsValid(std::string* why) const {
 ObserverRequest ObserverRequest::FromScene(const ObserveSpec& spec, const ObserverContext& ctx) {
   ObserverRequest r;
   r.spec = spec;
-  r.residence = spec.passes && ctx.tracer_id >= 0;
-  r.free_surface = spec.any();
+  r.residence = spec.residence && ctx.tracer_id >= 0;
+  r.free_surface = spec.repose;
   return r;
 }
 

@@ -253,12 +253,6 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       keys.band_z2 = scene.bed.band_z2;
       WriteTumblerKeys(keys, &m);
     }
-    std::vector<std::string> obs;
-    if (scene.observe.passes) obs.push_back("passes");
-    if (scene.observe.field) obs.push_back("field");
-    if (!scene.observe.band_rotations.empty()) obs.push_back("band");
-    if (!scene.observe.sections.empty()) obs.push_back("sections");
-    m.extra["observers_requested"] = fmt::format("{}", fmt::join(obs, ","));
     m.extra["observers"] = fmt::format("{}", fmt::join(observer_names, ","));
     return m;
   };

@@ -497,6 +497,8 @@ Scene ParseScene(const std::string& text, const std::string& name) {
   if (const toml::table* ot = ChildTable(top, "observe")) {
     Section obs(file, *ot, "observe", LineOf(*ot));
     scene.observe.passes = obs.Bool("passes").value_or(false);
+    scene.observe.residence = obs.Bool("residence").value_or(false);
+    scene.observe.repose = obs.Bool("repose").value_or(false);
     if (const toml::node* fn = obs.Get("field")) {
       if (fn->is_boolean()) {
         if (fn->value<bool>().value()) scene.observe.field = FieldObserveSpec{};
@@ -521,9 +523,10 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     }
     if (auto s = obs.Numbers("sections", "m")) scene.observe.sections = *s;
     obs.Finish();
-    if ((scene.observe.passes || !scene.observe.band_rotations.empty() || !scene.observe.sections.empty()) &&
-        !scene.tumbler)
-      obs.Fail(obs.line(), "", "passes, band_rotations and sections need a [tumbler] scene");
+    if (scene.observe.any() && !scene.tumbler)
+      obs.Fail(obs.line(), "", "[observe] needs a [tumbler] scene");
+    if (scene.observe.residence && !scene.bed.tracer_diameter)
+      obs.FailAt("residence", "expected a tracer: give [particles] tracer_diameter");
     if (!scene.observe.band_rotations.empty() && !scene.bed.has_band())
       obs.FailAt("band_rotations", "expected a band: give [particles] band = [z1, z2]");
   }

@@ -87,14 +87,14 @@ TEST(ObserveCli, OptionsInPlaceThenTheScenesObserveToAnotherFile) {
 
   // A scene with [observe]: `tumbler observe` reads it from /meta; -o writes meta + tables only.
   const fs::path d2 = Dir("observe_cli_scene");
-  const fs::path run2 = SimTiny(d2, "[observe]\npasses = true\n");
+  const fs::path run2 = SimTiny(d2, "[observe]\npasses = true\nresidence = true\n");
   r = RunCli("observe '" + run2.string() + "' -o '" + (d2 / "obs.h5").string() + "' -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("/observations/passes"), std::string::npos) << r.out;
   const tumbler::StoreReader ro(d2 / "obs.h5");
   EXPECT_FALSE(ro.has_snapshots());
   EXPECT_TRUE(ro.has_table("passes"));
-  EXPECT_TRUE(ro.has_table("residence"));  // the scene has a tracer
+  EXPECT_TRUE(ro.has_table("residence"));  // the scene asks for it and has a tracer
   EXPECT_EQ(ro.meta().extra.at("tumbler.fill"), tumbler::StoreReader(run2).meta().extra.at("tumbler.fill"));
 }
 

@@ -57,8 +57,9 @@ TEST(ObserveRun, NoObserveBuildsNothingAndWritesNoTable) {
   EXPECT_EQ(rd.meta().extra.at("observers"), "");
 }
 
-TEST(ObserveRun, PassesAskedBuildsPassesResidenceAndFreeSurface) {
-  const Scene scene = ParseScene(TinyScene("[observe]\npasses = true\n", ""), "tiny.toml");
+TEST(ObserveRun, PassesResidenceReposeAskedBuildThoseThree) {
+  const Scene scene =
+      ParseScene(TinyScene("[observe]\npasses = true\nresidence = true\nrepose = true\n", ""), "tiny.toml");
   RunOptions opt;
   opt.output = Dir("observe_passes") / "run.h5";
   const RunSummary s = RunScene(scene, opt);
@@ -94,8 +95,8 @@ TEST(ObserveRun, EveryObserverAskedWritesItsTables) {
   ASSERT_TRUE(s.completed);
   const StoreReader rd(opt.output);
   EXPECT_FALSE(rd.has_table("passes"));     // not asked
-  EXPECT_FALSE(rd.has_table("residence"));  // no passes, no tracer
-  EXPECT_TRUE(rd.has_table("free_surface"));
+  EXPECT_FALSE(rd.has_table("residence"));     // not asked (and no tracer)
+  EXPECT_FALSE(rd.has_table("free_surface"));  // not asked
   ASSERT_TRUE(rd.has_table("field_grid"));
   EXPECT_TRUE(rd.has_array("/observations/field/velocity"));
   EXPECT_TRUE(rd.has_array("/observations/field/counts"));
@@ -110,7 +111,7 @@ TEST(ObserveRun, EveryObserverAskedWritesItsTables) {
   const ObservationTable sec = rd.ReadTable("section_band");
   EXPECT_GT(sec.rows(), 0u);
   for (double x : sec.Real("plane_x")) EXPECT_TRUE(x == 0.0 || x == 0.003) << x;
-  EXPECT_EQ(rd.meta().extra.at("observers"), "free_surface,field,band,sections");
+  EXPECT_EQ(rd.meta().extra.at("observers"), "field,band,sections");
 }
 
 bool SameTable(const ObservationTable& a, const ObservationTable& b) {
@@ -125,7 +126,8 @@ bool SameTable(const ObservationTable& a, const ObservationTable& b) {
 }
 
 TEST(ObserveRun, ResumedRunWritesTheSameObservationsBitwise) {
-  const std::string text = TinyScene("[observe]\npasses = true\n", "checkpoint_interval = 0.05\n");
+  const std::string text =
+      TinyScene("[observe]\npasses = true\nresidence = true\nrepose = true\n", "checkpoint_interval = 0.05\n");
   const Scene scene = ParseScene(text, "tiny.toml");
   RunOptions a;
   a.output = Dir("observe_resume_a") / "run.h5";

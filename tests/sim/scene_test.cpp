@@ -59,6 +59,8 @@ steps_per_collision = 50
 rotations = 3.0           # after filling and settling
 [observe]                 # each entry switches an observer on; absent = not computed
 passes = true
+residence = true
+repose = true
 field = { bin = 1.3, every = 100 }   # bin width in particle diameters, sampling interval in steps
 band_rotations = [0, 1, 2, 3]
 sections = [0.0, 0.01]    # x offsets of yz cut planes, m
@@ -121,6 +123,8 @@ TEST(Scene, TumblerSceneOfDesignParses) {
   EXPECT_DOUBLE_EQ(s.integration.dt, 1e-4 / 50);  // Table I: 2e-6 s
   EXPECT_DOUBLE_EQ(s.run_time(), 6.0);            // 3 rotations at 30 rpm
   EXPECT_TRUE(s.observe.passes);
+  EXPECT_TRUE(s.observe.residence);
+  EXPECT_TRUE(s.observe.repose);
   ASSERT_TRUE(s.observe.field.has_value());
   EXPECT_EQ(s.observe.field->every, 100);
   EXPECT_EQ(s.observe.band_rotations.size(), 4u);
@@ -163,6 +167,9 @@ TEST(Scene, UnknownKeyNamesLineAndKey) {
               HasSubstr("fill: unknown key"));
   EXPECT_THAT(ErrorOf(Replace(kTumbler, "passes = true", "passes = true\npasses2 = 1")),
               HasSubstr("[observe] passes2: unknown key"));
+  // an observer that needs what the scene lacks: named, with its line
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "tracer_diameter = 0.003", "")),
+              HasSubstr("[observe] residence: expected a tracer"));
 }
 
 TEST(Scene, RestitutionOutsideRange) {

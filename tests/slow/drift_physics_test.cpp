@@ -112,7 +112,7 @@ const DriftResult& Drift() {
   static const DriftResult r = [] {
     DriftResult out;
     const fs::path run =
-        RunDem("drift30", SceneText(0.30, 3.0, "", "passes = true\nfield = { bin = 1.3, every = 100 }\n"), &out.sum);
+        RunDem("drift30", SceneText(0.30, 3.0, "", "passes = true\nrepose = true\nfield = { bin = 1.3, every = 100 }\n"), &out.sum);
     const StoreReader rd(run);
     const ObservationTable p = rd.ReadTable("passes");
     const Tumbler tumbler = Tumbler::Sphere(kD);
@@ -230,7 +230,7 @@ const ResidenceResult& Residence() {
   static const ResidenceResult out = [] {
     ResidenceResult r;
     const fs::path run =
-        RunDem("residence50", SceneText(0.50, 1.5, "tracer_diameter = 0.003\n", "passes = true\n"), &r.sum);
+        RunDem("residence50", SceneText(0.50, 1.5, "tracer_diameter = 0.003\n", "passes = true\nresidence = true\n"), &r.sum);
     const StoreReader rd(run);
     // Surface particles at the wall (the paper's tracer rides there): every stay after the spin-up.
     const ObservationTable w = rd.ReadTable("wall_residence");

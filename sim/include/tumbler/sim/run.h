@@ -16,7 +16,12 @@
 //                       particles); species: 0 dark, 1 light (band), 2 tracer, -1 wall.
 //   /meta               kind "simulation", the scene text, effects, and extra keys: contact
 //                       (the derived pair and which inputs it came from), contact_warnings,
-//                       settled_level / predicted_level (m), warnings, observers_requested.
+//                       settled_level / predicted_level (m), warnings, observers (what ran),
+//                       and the tumbler keys (core/tumbler_keys.h).
+//   /observations/...   the tables of the observers the scene's [observe] asks for (passes,
+//                       residence, repose -> free_surface, field, band_rotations -> band,
+//                       sections -> section_band; see observer.h), computed inline, or from
+//                       the stored snapshots at the end when the run writes checkpoints.
 // Checkpoints every [output] checkpoint_interval of rotation time, to RUN.h5.checkpoint; with
 // resume = true a run continues from it and ends bitwise identical to an uninterrupted run
 // (same scene, same thread count).

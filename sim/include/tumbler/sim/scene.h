@@ -86,10 +86,14 @@ struct FieldObserveSpec {
 };
 struct ObserveSpec {  // [observe]: each entry switches an observer on
   bool passes = false;
+  bool residence = false;  // the tracer's tau/T, tau_fl/T (needs a tracer)
+  bool repose = false;     // free surface: dynamic angle of repose vs time
   std::optional<FieldObserveSpec> field;
   std::vector<double> band_rotations;  // rotations at which the band is measured
   std::vector<double> sections;        // x offsets of yz cut planes, m
-  bool any() const { return passes || field || !band_rotations.empty() || !sections.empty(); }
+  bool any() const {
+    return passes || residence || repose || field || !band_rotations.empty() || !sections.empty();
+  }
 };
 
 struct OutputSpec {
