@@ -168,6 +168,24 @@ TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
   const auto info = RunCli("info '" + (dir / "run.h5").string() + "' --json");
   ASSERT_EQ(info.exit_code, 0) << info.err;
   EXPECT_NE(info.out.find("LIGGGHTS"), std::string::npos);
+
+  // ... and observed like any tumbler run (the tumbler from the keys import wrote): the band
+  // of light beads at rotation 0 sits inside the scene's band [z1, z2], the free surface has
+  // a finite angle.
+  const auto obs = RunCli("observe '" + (dir / "run.h5").string() + "' -o '" + (dir / "obs.h5").string() +
+                          "' --band-rotations 0 --repose --json");
+  ASSERT_EQ(obs.exit_code, 0) << obs.err;
+  const StoreReader ro(dir / "obs.h5");
+  ASSERT_TRUE(ro.has_table("band"));
+  const ObservationTable band = ro.ReadTable("band");
+  ASSERT_EQ(band.rows(), 1u);
+  EXPECT_GT(band.Real("center")[0], kBand1);
+  EXPECT_LT(band.Real("center")[0], kBand2);
+  ASSERT_TRUE(ro.has_table("free_surface"));
+  for (double a : ro.ReadTable("free_surface").Real("angle")) {
+    EXPECT_TRUE(std::isfinite(a));
+    EXPECT_LT(std::abs(a), 1.0);  // rad
+  }
 }
 
 TEST(LiggghtsCli, ExportRefusesExplicitScenesAndImportNamesTheFile) {
