@@ -13,9 +13,11 @@ using nlohmann::json;
 
 constexpr double kCm = 100.0;  // m -> cm
 
+// "Experiment (tracks.h5)", or "Experiment (tracks.h5 + 2 more)" for a side of several files.
 std::string SideLabel(const SideAnalysis& s) {
-  return (s.role == "experiment" ? "Experiment" : "Simulation") + std::string(" (") +
-         s.path.filename().string() + ")";
+  std::string files = s.path.filename().string();
+  if (s.paths.size() > 1) files += " + " + std::to_string(s.paths.size() - 1) + " more";
+  return (s.role == "experiment" ? "Experiment" : "Simulation") + std::string(" (") + files + ")";
 }
 
 json Drift(const SideAnalysis& s, std::size_t max_points) {
