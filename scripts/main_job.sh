@@ -30,7 +30,7 @@ done
 R="$S/rendered"
 step "experiment: the rendered sample pictures (D = 4 cm, data_samples/rendered): tracer video, top views, section"
 "$TUMBLER" track "$R/wall_noisy.mp4" --wall-camera "$R/wall_noisy.mp4.wallcam.json" --rpm 30 --fill 0.3 \
-  -o "$OUT/tracks.h5" --json > "$OUT/track.json"
+  --particle-diameter 0.002 -o "$OUT/tracks.h5" --json > "$OUT/track.json"
 "$TUMBLER" band "$R"/top_rot_*.png --diameter 0.046 -o "$OUT/band.h5" --json > "$OUT/band.json"
 "$TUMBLER" section "$R/section_x0.png" --diameter 0.04 --plane-x 0 -o "$OUT/section_labels.png" \
   --observations "$OUT/section.h5" --json > "$OUT/section.json"

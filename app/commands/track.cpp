@@ -28,6 +28,7 @@ struct TrackArgs {
   double rpm = 0.0;
   double fill = 0.0;
   double diameter = 0.0;
+  double particle_diameter = 0.0;  // m; 0 = not given
   double fps = 0.0;
   std::string method = "gaussian";
   double min_radius = 3.0;
@@ -142,6 +143,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
       keys.tumbler.diameter = run.passes->diameter;
       keys.fill = run.passes->fill;
       keys.rpm = run.passes->rpm;
+      keys.particle_diameter = a.particle_diameter;
       WriteTumblerKeys(keys, &meta);
     }
     w.WriteMeta(meta);
@@ -242,6 +244,9 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--rpm", a->rpm, "Tumbler speed, rev/min (with --fill and --wall-camera: passes)");
   cmd.add_option("--fill", a->fill, "Fill fraction by volume, 0..1 (for tau/T(z))");
   cmd.add_option("--diameter", a->diameter, "Sphere inner diameter, m (default: 2 x the wall camera's inner radius)");
+  cmd.add_option("--particle-diameter", a->particle_diameter,
+                 "Bead diameter d, m (stored with the passes, so `tumbler compare` can scale dz/d)")
+      ->check(CLI::PositiveNumber);
   cmd.add_option("--fps", a->fps, "Frame rate override, frames/s (default: the video's; 30 for image sequences)");
   cmd.add_option("--method", a->method, "Sub-pixel localisation: centroid | gaussian | radial-symmetry")
       ->capture_default_str();

@@ -67,8 +67,8 @@ TEST(TrackCli, SampleWallVideoGivesTheTrueSightingsAndPasses) {
   const fs::path out = fs::path(TUMBLER_TEST_TMP) / "track_sample.h5";
   fs::remove(out);
   const CliResult r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --wall-camera '" +
-                             (kSample / "wallcam.json").string() + "' --rpm 10 --fill 0.3 -o '" + out.string() +
-                             "' --json");
+                             (kSample / "wallcam.json").string() + "' --rpm 10 --fill 0.3 --particle-diameter 0.003 -o '" +
+                             out.string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   std::ifstream tf(kSample / "truth.json");
@@ -106,6 +106,10 @@ TEST(TrackCli, SampleWallVideoGivesTheTrueSightingsAndPasses) {
   ASSERT_GE(file, 0);
   const hid_t meta = H5Gopen(file, "/meta", H5P_DEFAULT);
   EXPECT_EQ(ReadStringAttribute(meta, "kind"), "experiment");
+  // the filmed tumbler and bead, for compare (core/tumbler_keys.h)
+  EXPECT_EQ(ReadStringAttribute(meta, "tumbler.shape"), "sphere");
+  EXPECT_DOUBLE_EQ(std::stod(ReadStringAttribute(meta, "particles.diameter")), 0.003);
+  EXPECT_DOUBLE_EQ(std::stod(ReadStringAttribute(meta, "tumbler.fill")), 0.3);
   H5Gclose(meta);
   for (const char* path : {"/observations/passes/z", "/observations/passes/dz", "/observations/passes/n_passes",
                            "/observations/passes/t_first", "/observations/passes/t_second", "/observations/passes/id",
