@@ -95,31 +95,21 @@ class BedClassifier {
   double a_ = 0, b_ = 0, c_ = 0, norm_ = 1;
 };
 
-// An owning copy of an observed frame (for observers that measure a frame later).
+// An owning copy of an observed frame (for observers that measure a frame later): a core
+// Frame, whose view() the measurement modules take.
 struct FrameCopy {
-  double time = -std::numeric_limits<double>::infinity();
-  std::int64_t step = 0;
-  std::vector<double> x, v, d;
-  std::vector<std::int32_t> species;
+  double time = -std::numeric_limits<double>::infinity();  // s; -inf until Set
+  Frame frame;
   bool valid() const { return std::isfinite(time); }
   void Set(const ObservedFrame& f) {
-    time = f.time;
-    step = f.step;
-    x.assign(f.frame.position.begin(), f.frame.position.end());
-    v.assign(f.frame.velocity.begin(), f.frame.velocity.end());
-    d.assign(f.frame.diameter.begin(), f.frame.diameter.end());
-    species.assign(f.frame.species.begin(), f.frame.species.end());
+    time = frame.time = f.time;
+    frame.step = f.step;
+    frame.position.assign(f.frame.position.begin(), f.frame.position.end());
+    frame.velocity.assign(f.frame.velocity.begin(), f.frame.velocity.end());
+    frame.diameter.assign(f.frame.diameter.begin(), f.frame.diameter.end());
+    frame.species.assign(f.frame.species.begin(), f.frame.species.end());
   }
-  FrameView view() const {
-    FrameView fv;
-    fv.step = step;
-    fv.time = time;
-    fv.position = x;
-    fv.velocity = v;
-    fv.diameter = d;
-    fv.species = species;
-    return fv;
-  }
+  FrameView view() const { return frame.view(); }
 };
 
 }  // namespace tumbler::sim::observe_detail
