@@ -2,6 +2,7 @@
 #include <cmath>
 #include <string>
 
+#include <fmt/format.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -97,6 +98,14 @@ calibration::Raster Finish(Canvas& canvas, const Effects& e, std::int64_t frame_
   cv::Mat out(r.height, r.width, CV_8UC3, r.data.data());
   m.convertTo(out, CV_8UC3);  // rounds and saturates
   return r;
+}
+
+std::string CheckImageAndShell(int width, int height, double inner_radius, double thickness) {
+  if (width < 16 || height < 16 || width > 20000 || height > 20000)
+    return fmt::format("image size: expected 16..20000 px per side, got {}x{}", width, height);
+  if (!(inner_radius > 0) || !std::isfinite(inner_radius)) return "inner radius: expected > 0 (m)";
+  if (!(thickness >= 0) || !std::isfinite(thickness)) return "shell thickness: expected >= 0 (m)";
+  return {};
 }
 
 }  // namespace internal

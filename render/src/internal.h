@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "tumbler/render/render.h"
@@ -109,5 +110,9 @@ calibration::Raster Finish(Canvas& canvas, const Effects& effects, std::int64_t 
 
 // Shading factor of a sphere seen at normalised radius q = rho / r in [0, 1].
 inline double SphereShade(double q) { return 0.55 + 0.45 * std::sqrt(std::max(0.0, 1.0 - q * q)); }
+
+// The options the top and section views share: image size (16..20000 px per side), shell
+// inner radius (> 0 m) and thickness (>= 0 m). Empty when valid, else what is wrong.
+std::string CheckImageAndShell(int width, int height, double inner_radius, double thickness);
 
 }  // namespace tumbler::render::internal

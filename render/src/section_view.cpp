@@ -20,10 +20,8 @@ bool SectionRenderOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (width < 16 || height < 16 || width > 20000 || height > 20000)
-    return fail(fmt::format("image size: expected 16..20000 px per side, got {}x{}", width, height));
-  if (!(inner_radius > 0) || !std::isfinite(inner_radius)) return fail("inner radius: expected > 0 (m)");
-  if (!(thickness >= 0) || !std::isfinite(thickness)) return fail("shell thickness: expected >= 0 (m)");
+  if (std::string m = internal::CheckImageAndShell(width, height, inner_radius, thickness); !m.empty())
+    return fail(m);
   if (!(std::abs(plane_x) < 0.98 * inner_radius))
     return fail(fmt::format("plane x: expected |x| < 0.98 x the inner radius {} m, got {} m", inner_radius, plane_x));
   if (!(px_per_m >= 0) || !std::isfinite(px_per_m)) return fail("scale: expected >= 0 px/m (0 = automatic)");

@@ -20,10 +20,8 @@ bool TopViewRenderOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (width < 16 || height < 16 || width > 20000 || height > 20000)
-    return fail(fmt::format("image size: expected 16..20000 px per side, got {}x{}", width, height));
-  if (!(inner_radius > 0) || !std::isfinite(inner_radius)) return fail("inner radius: expected > 0 (m)");
-  if (!(thickness >= 0) || !std::isfinite(thickness)) return fail("shell thickness: expected >= 0 (m)");
+  if (std::string m = internal::CheckImageAndShell(width, height, inner_radius, thickness); !m.empty())
+    return fail(m);
   if (!(camera_height == 0 || camera_height > 1.05 * (inner_radius + thickness)) || !std::isfinite(camera_height))
     return fail("camera height: expected 0 (automatic) or above the tumbler (m)");
   if (!(focal_px >= 0) || !std::isfinite(focal_px)) return fail("focal length: expected >= 0 px (0 = automatic)");
