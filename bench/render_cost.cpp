@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "cpu_clock.h"
 #include "tumbler/calibration/outline.h"
 #include "tumbler/core/geometry.h"
 #include "tumbler/render/render.h"
@@ -26,12 +27,8 @@
 namespace {
 
 using namespace tumbler;
+using bench::CpuSeconds;
 
-double CpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 Frame Bed(double ri, double d, double fill, double band_z1, double band_z2) {
   const double h = SolveFreeSurface(Tumbler::Sphere(2 * ri), FreeSurfaceOptions{fill, 2}).level;

@@ -17,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "../tests/imaging/synthetic_images.h"
+#include "cpu_clock.h"
 #include "tumbler/imaging/section.h"
 
 using namespace tumbler;
@@ -92,12 +93,7 @@ void WriteSamples(const std::filesystem::path& dir) {
   }
 }
 
-// Process CPU time (all threads), s: with the wall time it shows how loaded the machine was.
-double CpuNow() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
+double CpuNow() { return tumbler::bench::CpuSeconds(); }
 
 struct Method {
   std::string name;

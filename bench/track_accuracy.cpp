@@ -29,6 +29,7 @@
 #include <Eigen/Dense>
 
 #include "../tests/imaging/synthetic_wall_video.h"
+#include "cpu_clock.h"
 #include "tumbler/imaging/tracker.h"
 
 namespace {
@@ -40,13 +41,7 @@ using tumbler::testing::SyntheticWallOptions;
 
 const std::array<double, 3> kRgb{210, 50, 40};
 
-// CPU time of the whole process (all threads; the process is pinned to one core), s. Used for
-// every timing so the table does not depend on what else the shared machine runs.
-double CpuNow() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
+double CpuNow() { return tumbler::bench::CpuSeconds(); }
 
 // CRB per axis (px) of x0 for a pixel-integrated Gaussian spot of peak 1, width s, in white
 // noise sigma (same units), parameters (x0, y0, A, s, b).

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "../tests/imaging/synthetic_wall_video.h"
+#include "cpu_clock.h"
 #include "tumbler/imaging/tracker.h"
 
 namespace {
@@ -32,11 +33,7 @@ using tumbler::testing::SyntheticWallOptions;
 
 const std::array<double, 3> kRgb{210, 50, 40};
 
-double CpuNow() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
+double CpuNow() { return tumbler::bench::CpuSeconds(); }
 
 struct Video {
   std::string label, file;
