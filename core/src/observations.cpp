@@ -1,6 +1,7 @@
 #include "tumbler/core/observations.h"
 
 #include <set>
+#include <utility>
 
 #include "tumbler/core/error.h"
 
@@ -43,7 +44,7 @@ const Column* ObservationTable::Find(const std::string& column_name) const {
   return nullptr;
 }
 
-const std::vector<double>& ObservationTable::Real(const std::string& column_name) const {
+const std::vector<double>& ObservationTable::Real(const std::string& column_name) const& {
   const Column* c = Find(column_name);
   if (c == nullptr || c->type != ColumnType::kFloat64) {
     throw InputError(name + ": no column '" + column_name + "' of type float64");
@@ -51,12 +52,22 @@ const std::vector<double>& ObservationTable::Real(const std::string& column_name
   return c->real;
 }
 
-const std::vector<std::int64_t>& ObservationTable::Integer(const std::string& column_name) const {
+const std::vector<std::int64_t>& ObservationTable::Integer(const std::string& column_name) const& {
   const Column* c = Find(column_name);
   if (c == nullptr || c->type != ColumnType::kInt64) {
     throw InputError(name + ": no column '" + column_name + "' of type int64");
   }
   return c->integer;
+}
+
+std::vector<double> ObservationTable::Real(const std::string& column_name) && {
+  const std::vector<double>& values = std::as_const(*this).Real(column_name);
+  return std::move(const_cast<std::vector<double>&>(values));
+}
+
+std::vector<std::int64_t> ObservationTable::Integer(const std::string& column_name) && {
+  const std::vector<std::int64_t>& values = std::as_const(*this).Integer(column_name);
+  return std::move(const_cast<std::vector<std::int64_t>&>(values));
 }
 
 bool ObservationTable::IsValid(std::string* why) const {

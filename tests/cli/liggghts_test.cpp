@@ -182,7 +182,8 @@ TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
   EXPECT_GT(band.Real("center")[0], kBand1);
   EXPECT_LT(band.Real("center")[0], kBand2);
   ASSERT_TRUE(ro.has_table("free_surface"));
-  for (double a : ro.ReadTable("free_surface").Real("angle")) {
+  const ObservationTable surface = ro.ReadTable("free_surface");
+  for (double a : surface.Real("angle")) {
     EXPECT_TRUE(std::isfinite(a));
     EXPECT_LT(std::abs(a), 1.0);  // rad
   }

@@ -273,6 +273,15 @@ TEST(Store, RoundTripThroughReader) {
   EXPECT_EQ(t.columns[0].unit, "m");
   EXPECT_EQ(t.attributes.at("observer"), "wall");
   EXPECT_THROW(r.ReadTable("band"), InputError);
+  // A column of a temporary table is returned by value, so a range-for over it is safe (it
+  // read freed memory once; ASan in the sanitizer build would catch a regression).
+  std::vector<double> seen;
+  for (double v : r.ReadTable("passes").Real("dz")) seen.push_back(v);
+  EXPECT_EQ(seen, (std::vector<double>{0.001, 0.0, -0.002}));
+  std::int64_t id_sum = 0;
+  for (std::int64_t v : r.ReadTable("passes").Integer("id")) id_sum += v;
+  EXPECT_EQ(id_sum, 24);
+  EXPECT_THROW(r.ReadTable("passes").Real("id"), InputError);
 }
 
 TEST(Store, ArraysAndEmptyTablesRoundTrip) {

@@ -62,9 +62,12 @@ struct ObservationTable {
   // nullptr when absent.
   const Column* Find(const std::string& column_name) const;
   // The column's values; throw InputError "<table>: no column '<name>' of type float64/int64"
-  // when it is absent or of the other type.
-  const std::vector<double>& Real(const std::string& column_name) const;
-  const std::vector<std::int64_t>& Integer(const std::string& column_name) const;
+  // when it is absent or of the other type. On a temporary table (`reader.ReadTable(t).Real(c)`)
+  // the column is moved out and returned by value, so a range-for over it cannot dangle.
+  const std::vector<double>& Real(const std::string& column_name) const&;
+  const std::vector<std::int64_t>& Integer(const std::string& column_name) const&;
+  std::vector<double> Real(const std::string& column_name) &&;
+  std::vector<std::int64_t> Integer(const std::string& column_name) &&;
 
   std::size_t rows() const { return columns.empty() ? 0 : columns.front().size(); }
   // Name valid, column names valid and unique, all columns the same length.
