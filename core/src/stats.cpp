@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <utility>
 
 #include <Eigen/QR>
 #include <boost/math/distributions/fisher_f.hpp>
@@ -314,33 +315,45 @@ MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
   if (!(lo < hi) || !std::isfinite(lo) || !std::isfinite(hi))
     throw InputError(fmt::format("master curve: range: expected lo < hi, got [{}, {}]", lo, hi));
   MasterCurve m;
+  // The extremum of sign * fit on [lo, hi]: a grid, then Brent's method around the best node.
   const int N = 2000;
-  int best = 0;
-  double best_v = -kInf;
-  for (int i = 0; i <= N; ++i) {
-    const double zi = lo + (hi - lo) * i / N, v = fit.Evaluate(zi);
-    if (v > best_v) {
-      best_v = v;
-      best = i;
-    }
-  }
   const double step = (hi - lo) / N;
-  double zb = lo + step * best;
-  if (best > 0 && best < N) {
-    const auto r = boost::math::tools::brent_find_minima(
-        [&fit](double zz) { return -fit.Evaluate(zz); }, zb - step, zb + step, 52);
-    if (-r.second >= best_v) {
-      zb = r.first;
-      best_v = -r.second;
+  auto extremum = [&](double sign, bool* at_boundary) {
+    int best = 0;
+    double best_v = -kInf;
+    for (int i = 0; i <= N; ++i) {
+      const double v = sign * fit.Evaluate(lo + step * i);
+      if (v > best_v) {
+        best_v = v;
+        best = i;
+      }
     }
-  } else {
-    m.at_boundary = true;
-  }
-  m.z_max = zb;
-  m.dz_max = best_v;
-  m.valid = std::isfinite(zb) && std::isfinite(best_v) && zb != 0.0 && best_v != 0.0;
-  m.message = m.valid ? (m.at_boundary ? "maximum at an end of the range" : "ok")
-                      : "z_max or dz_max is zero: cannot normalise";
+    double zb = lo + step * best;
+    *at_boundary = best == 0 || best == N;
+    if (!*at_boundary) {
+      const auto r = boost::math::tools::brent_find_minima(
+          [&fit, sign](double zz) { return -sign * fit.Evaluate(zz); }, zb - step, zb + step, 52);
+      if (-r.second >= best_v) {
+        zb = r.first;
+        best_v = -r.second;
+      }
+    }
+    return std::pair<double, double>{zb, sign * best_v};
+  };
+  bool max_edge = false, min_edge = false;
+  const auto [z_hi, v_hi] = extremum(1.0, &max_edge);
+  const auto [z_lo, v_lo] = extremum(-1.0, &min_edge);
+  m.by_minimum = v_lo < 0.0 && -v_lo > std::max(v_hi, 0.0);
+  m.z_max = m.by_minimum ? z_lo : z_hi;
+  m.dz_max = m.by_minimum ? v_lo : v_hi;
+  m.at_boundary = m.by_minimum ? min_edge : max_edge;
+  m.valid = std::isfinite(m.z_max) && std::isfinite(m.dz_max) && m.z_max != 0.0 && m.dz_max != 0.0;
+  m.message = !m.valid ? "z_max or dz_max is zero: cannot normalise"
+              : m.by_minimum ? (m.at_boundary ? "normalised by the minimum (the curve lies below zero), "
+                                                "at an end of the range"
+                                              : "normalised by the minimum (the curve lies below zero)")
+              : m.at_boundary ? "maximum at an end of the range"
+                              : "ok";
   if (m.valid) {
     for (size_t i = 0; i < z.size(); ++i) {
       m.z_normalised.push_back(z[i] / m.z_max);

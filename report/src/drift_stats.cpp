@@ -96,9 +96,16 @@ DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>&
     out.master.fit_x.push_back(z / m.z_max);
     out.master.fit_y.push_back(fit.Evaluate(z) / m.dz_max);
   }
+  const char* extremum = m.by_minimum ? "minimum" : "maximum";
+  if (m.by_minimum) {
+    out.master.note = fmt::format("the drift is mostly negative (toward the equator on z > 0): normalised by the "
+                                  "fitted minimum, dz/d = {:.3f} at z/w = {:.3f}",
+                                  m.dz_max, m.z_max);
+  }
   if (m.at_boundary) {
-    out.master.note = fmt::format("the fitted maximum lies at the end of the measured range "
-                                  "(z/w = {:.3f}): z_max is a bound, not a peak", m.z_max);
+    out.master.note += fmt::format("{}the fitted {} lies at the end of the measured range "
+                                   "(z/w = {:.3f}): z_max is a bound, not a peak",
+                                   out.master.note.empty() ? "" : "; ", extremum, m.z_max);
   }
   return out;
 }

@@ -252,6 +252,30 @@ TEST(MasterCurve, MaximumOfTheFittedCurve) {
   const MasterCurve ml = NormaliseByMaximum(l, 0.0, 2.0, z, z);
   EXPECT_TRUE(ml.at_boundary);
   EXPECT_NEAR(ml.z_max, 2.0, 1e-12);
+  EXPECT_FALSE(ml.by_minimum);
+  // A curve below zero (drift the other way): dz = -(3 z - z^3) has its minimum -2 at z = 1;
+  // normalising by it keeps the master curve's shape (+1 at z/z_max = 1).
+  // (on [0, 1.5], where it stays below zero).
+  std::vector<double> zn, neg;
+  for (int i = 0; i <= 15; ++i) {
+    zn.push_back(0.1 * i);
+    neg.push_back(-(3 * zn.back() - std::pow(zn.back(), 3)));
+  }
+  const MasterCurve mn = NormaliseByMaximum(FitPolynomial(zn, neg, 3), 0.0, 1.5, zn, neg);
+  ASSERT_TRUE(mn.valid) << mn.message;
+  EXPECT_TRUE(mn.by_minimum);
+  EXPECT_FALSE(mn.at_boundary);
+  EXPECT_NEAR(mn.z_max, 1.0, 1e-7);
+  EXPECT_NEAR(mn.dz_max, -2.0, 1e-12);
+  EXPECT_NEAR(mn.dz_normalised[10], 1.0, 1e-12);
+  // The paper's shape: a maximum (1.2 at z ~ 0.8) and a weaker reversal near the end of the
+  // range (-0.7 at z = 2): the maximum is used.
+  std::vector<double> paper;
+  for (double zi : z) paper.push_back(1.2 * std::sin(1.9 * zi));
+  const PolynomialFit pf = FitPolynomial(z, paper, 3);
+  const MasterCurve mp = NormaliseByMaximum(pf, 0.0, 2.0, z, paper);
+  EXPECT_FALSE(mp.by_minimum);
+  EXPECT_GT(mp.dz_max, 1.0);
 }
 
 TEST(DriftAnalysis, PaperRecipeOnASyntheticCubicDrift) {

@@ -113,16 +113,20 @@ LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
 double FisherFUpperTail(double f, double d1, double d2);
 
 struct MasterCurve {
-  double z_max = 0.0;    // position of the fitted curve's maximum on [lo, hi]
-  double dz_max = 0.0;   // the fitted curve's maximum value
-  bool at_boundary = false;  // the maximum is at an end of the range (no interior maximum)
+  double z_max = 0.0;    // position of the fitted curve's extremum on [lo, hi] (see by_minimum)
+  double dz_max = 0.0;   // the fitted curve's value there (< 0 when by_minimum)
+  bool at_boundary = false;  // the extremum is at an end of the range (no interior one)
+  bool by_minimum = false;   // the curve's largest excursion is negative (drift the other way):
+                             // normalised by its minimum, so the master curve keeps its shape
   bool valid = false;    // z_max != 0 and dz_max != 0 (else nothing can be normalised)
   std::vector<double> z_normalised;   // z / z_max for each input point
   std::vector<double> dz_normalised;  // dz / dz_max
   std::string message;
 };
 
-// Maximises the fitted polynomial on [lo, hi] and normalises (z, dz) by (z_max, dz_max).
+// Finds the fitted polynomial's maximum on [lo, hi] and normalises (z, dz) by (z_max, dz_max).
+// When the minimum is larger in magnitude than the maximum (a curve below zero: the drift goes
+// the other way), the minimum is used instead and `by_minimum` says so.
 MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
                                std::span<const double> z, std::span<const double> dz);
 

@@ -87,7 +87,8 @@ struct DriftFit {
 
 struct MasterCurve {
   bool ok = false;
-  double z_max_over_w = 0.0;       // position of the fitted maximum on z > 0, z/w
+  double z_max_over_w = 0.0;       // position of the fitted maximum on z > 0 (minimum when the
+                                   // drift is mostly negative: see note), z/w
   double dz_max_over_d = 0.0;      // fitted maximum, dz/d
   std::vector<double> x, y, ci_half;  // bin means normalised: z/z_max, dz/dz_max (z > 0 bins)
   std::vector<double> fit_x, fit_y;   // the fit normalised the same way
