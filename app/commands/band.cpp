@@ -102,11 +102,27 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
     rotations.push_back(rot);
   }
   if (!a.output.empty()) {
+    // The table holds the images with a fitted band; the others are named on stderr (and in the
+    // JSON with ok = false). With none fitted, nothing is written.
+    std::vector<imaging::BandResult> fitted;
+    std::vector<double> fitted_rotations;
     for (size_t i = 0; i < results.size(); ++i) {
-      if (!results[i].ok) throw InputError(a.images[i] + ": no band fitted (" + results[i].message + "); not writing " + a.output);
       if (!std::isfinite(rotations[i]))
         throw InputError(a.images[i] + ": no rotation number in the file name; give --rotations");
+      if (!results[i].ok) {
+        if (!flags.quiet)
+          std::fprintf(stderr, "band: %s: no band fitted, left out of %s (%s)\n", a.images[i].c_str(),
+                       a.output.c_str(), results[i].message.c_str());
+        continue;
+      }
+      fitted.push_back(results[i]);
+      fitted_rotations.push_back(rotations[i]);
     }
+    if (fitted.empty())
+      throw InputError(a.images.front() + ": no band fitted in any image (" + results.front().message + "); not writing " +
+                       a.output);
+    results = std::move(fitted);
+    rotations = std::move(fitted_rotations);
     StoreWriter w(a.output);
     FileMeta meta;
     meta.kind = FileKind::kExperiment;

@@ -416,6 +416,19 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
   res.ok = f.converged && f.covariance_ok && res.amplitude > 0;
   res.message = f.BriefReport();
   if (!(res.amplitude > 0)) res.message = "no band: fitted peak amplitude <= 0; " + res.message;
+  // A dispersed band (many rotations) leaves a profile without a peak: the fit then puts a wide
+  // Gaussian's centre at or beyond the end of the profile. That is not a band position.
+  const auto [lo, hi] = std::minmax_element(P.position_px.begin(), P.position_px.end());
+  const double span = *hi - *lo;
+  if (res.ok && !(res.center_px > *lo && res.center_px < *hi)) {
+    res.ok = false;
+    res.message = fmt::format("no band: the fitted centre {:.1f} px lies outside the measured profile [{:.1f}, {:.1f}] px "
+                              "(band dispersed?); {}", res.center_px, *lo, *hi, res.message);
+  } else if (res.ok && !(res.sigma_px < 0.5 * span)) {
+    res.ok = false;
+    res.message = fmt::format("no band: the fitted width sigma = {:.1f} px is over half the measured profile ({:.1f} px) "
+                              "(band dispersed?); {}", res.sigma_px, span, res.message);
+  }
   if (res.has_scale) {
     const double c0 = ax ? res.rim.cx : res.rim.cy;
     res.center_m = (res.center_px - c0) * res.metres_per_px;

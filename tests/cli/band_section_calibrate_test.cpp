@@ -1,5 +1,6 @@
 // End to end: `tumbler calibrate chessboard`, `tumbler band`, `tumbler section` on the samples in
 // data_samples/ and OpenCV's own chessboard photos, against the truth written beside the samples.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -7,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/run_cli.h"
+#include "tumbler/core/store.h"
 
 namespace {
 
@@ -82,6 +84,46 @@ TEST(CliBand, SampleTopViewsVsTruthAndObservations) {
   const auto info = RunCli("info '" + h5.string() + "' --json");
   EXPECT_EQ(info.exit_code, 0) << info.err;
   EXPECT_NE(info.out.find("band"), std::string::npos);
+}
+
+// The rendered sample series of the 4 cm tumbler: after 10 rotations the band has dispersed (its
+// truth sidecar says band_found = false). That image is named on stderr and left out of the
+// table; the four others are in it, each within max(0.1 d, 0.1 sigma) of its truth (the truth is
+// the fit of the beads' light fraction by centre; for the wide bands after 1-5 rotations, sigma
+// 2.5-4.5 d, the picture's disks and the centres differ by up to 0.12 d).
+TEST(CliBand, DispersedBandIsLeftOutOfTheTableAndNamed) {
+  const fs::path dir = kSamples / "rendered";
+  std::string files;
+  for (const char* f : {"top_rot_000.png", "top_rot_001.png", "top_rot_002.png", "top_rot_005.png", "top_rot_010.png"})
+    files += " '" + (dir / f).string() + "'";
+  const auto truth10 = nlohmann::json::parse(std::ifstream(dir / "top_rot_010.png.truth.json"));
+  ASSERT_FALSE(truth10["band_found"].get<bool>());
+  const fs::path h5 = kTmp / "cli_band_dispersed.h5";
+  fs::remove(h5);
+  const auto r = RunCli("band" + files + " --diameter 0.046 -o '" + h5.string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("top_rot_010.png: no band fitted, left out of"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["images"].size(), 5u);
+  EXPECT_FALSE(j["images"][4]["ok"].get<bool>());
+  EXPECT_NE(j["images"][4]["message"].get<std::string>().find("no band"), std::string::npos);
+  const tumbler::StoreReader rd(h5);
+  const tumbler::ObservationTable band = rd.ReadTable("band");
+  ASSERT_EQ(band.rows(), 4u);
+  const char* kept[] = {"top_rot_000.png", "top_rot_001.png", "top_rot_002.png", "top_rot_005.png"};
+  for (std::size_t i = 0; i < 4; ++i) {
+    const auto t = nlohmann::json::parse(std::ifstream(dir / (std::string(kept[i]) + ".truth.json")));
+    ASSERT_TRUE(t["band_found"].get<bool>()) << kept[i];
+    EXPECT_NEAR(band.Real("center")[i], t["band_center_m"].get<double>(),
+                std::max(0.1 * 0.002, 0.1 * t["band_sigma_m"].get<double>()))
+        << kept[i];
+  }
+  // Only the dispersed image: nothing fitted, nothing written, one line, exit 2.
+  fs::remove(h5);
+  const auto none = RunCli("band '" + (dir / "top_rot_010.png").string() + "' --diameter 0.046 -q -o '" + h5.string() + "'");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("no band fitted in any image"), std::string::npos) << none.err;
+  EXPECT_FALSE(fs::exists(h5));
 }
 
 TEST(CliBand, PhotoWithoutTumblerIsAClearError) {

@@ -163,6 +163,18 @@ TEST(Band, NoLightBeadsIsReportedNotThrown) {
   EXPECT_FALSE(r.ok);
 }
 
+// A band whose centre lies beyond the end of the free surface (40 px outside it): only its tail
+// is seen, the profile has no peak, and the fit's centre would be an extrapolation past the end
+// of the data (as for a band dispersed over many rotations, where the fit puts a wide Gaussian at
+// the edge). No band position is given: ok = false, with a message that says why.
+TEST(Band, CentreBeyondTheProfileIsFlaggedNotPlacedAtTheEdge) {
+  TopViewScene s;
+  s.band_center = s.cx - s.surface_axial * s.rim_r - 40;
+  const BandResult r = Measure(s);
+  EXPECT_FALSE(r.ok) << r.BriefReport();
+  EXPECT_NE(r.message.find("lies outside the measured profile"), std::string::npos) << r.message;
+}
+
 TEST(Band, RotationsFromFileNames) {
   double r = -1;
   EXPECT_TRUE(RotationsFromFileName("/x/rot_004.png", &r));

@@ -62,7 +62,8 @@ struct BandProfile {
 };
 
 struct BandResult {
-  bool ok = false;          // a band was fitted (fit converged, covariance available)
+  bool ok = false;          // a band was fitted (fit converged, covariance available, amplitude
+                            // > 0, centre inside the measured profile, sigma < half its span)
   std::string message;      // why not, or the fit's brief report
   double center_px = 0, sigma_px = 0, center_err_px = 0, sigma_err_px = 0;  // along the axis, px
   double amplitude = 0;     // light fraction at the peak above the baseline, 1
