@@ -10,6 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tumbler/core/band_peak.h"
 #include "tumbler/core/error.h"
 
 namespace tumbler::imaging {
@@ -399,36 +400,15 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
   const double mean_pixels = std::accumulate(P.pixels.begin(), P.pixels.end(), 0.0) / P.pixels.size();
   for (size_t i = 0; i < w.size(); ++i) w[i] = P.pixels[i] / mean_pixels;
   res.fit = core::FitPeaks(P.position_px, P.fraction, options.fit, w);
-  const core::PeakFitResult& f = res.fit;
-  if (f.peaks.empty()) {
-    res.message = "fit failed: " + f.message;
-    return res;
-  }
-  // The band: the peak of largest amplitude.
-  size_t k = 0;
-  for (size_t i = 1; i < f.peaks.size(); ++i)
-    if (f.peaks[i].amplitude > f.peaks[k].amplitude) k = i;
-  res.center_px = f.peaks[k].center;
-  res.sigma_px = f.peaks[k].sigma;
-  res.amplitude = f.peaks[k].amplitude;
-  res.center_err_px = f.peak_errs.size() > k ? f.peak_errs[k].center : INFINITY;
-  res.sigma_err_px = f.peak_errs.size() > k ? f.peak_errs[k].sigma : INFINITY;
-  res.ok = f.converged && f.covariance_ok && res.amplitude > 0;
-  res.message = f.BriefReport();
-  if (!(res.amplitude > 0)) res.message = "no band: fitted peak amplitude <= 0; " + res.message;
-  // A dispersed band (many rotations) leaves a profile without a peak: the fit then puts a wide
-  // Gaussian's centre at or beyond the end of the profile. That is not a band position.
-  const auto [lo, hi] = std::minmax_element(P.position_px.begin(), P.position_px.end());
-  const double span = *hi - *lo;
-  if (res.ok && !(res.center_px > *lo && res.center_px < *hi)) {
-    res.ok = false;
-    res.message = fmt::format("no band: the fitted centre {:.1f} px lies outside the measured profile [{:.1f}, {:.1f}] px "
-                              "(band dispersed?); {}", res.center_px, *lo, *hi, res.message);
-  } else if (res.ok && !(res.sigma_px < 0.5 * span)) {
-    res.ok = false;
-    res.message = fmt::format("no band: the fitted width sigma = {:.1f} px is over half the measured profile ({:.1f} px) "
-                              "(band dispersed?); {}", res.sigma_px, span, res.message);
-  }
+  const core::BandPeak band = core::SelectBandPeak(res.fit, P.position_px);
+  res.ok = band.ok;
+  res.message = band.message;
+  if (res.fit.peaks.empty()) return res;
+  res.center_px = band.center;
+  res.sigma_px = band.sigma;
+  res.amplitude = band.amplitude;
+  res.center_err_px = band.center_err;
+  res.sigma_err_px = band.sigma_err;
   if (res.has_scale) {
     const double c0 = ax ? res.rim.cx : res.rim.cy;
     res.center_m = (res.center_px - c0) * res.metres_per_px;

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <fmt/format.h>
 
+#include "tumbler/core/band_peak.h"
 #include "tumbler/core/error.h"
 
 namespace tumbler::sim {
@@ -245,23 +246,16 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
   const double mean = std::accumulate(P.beads.begin(), P.beads.end(), 0.0) / P.beads.size();
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = P.beads[i] / mean;
   res.fit = core::FitPeaks(P.z, P.fraction, options.fit, w);
-  const core::PeakFitResult& f = res.fit;
-  if (f.peaks.empty()) {
-    res.message = "fit failed: " + f.message;
-    return res;
-  }
-  std::size_t k = 0;
-  for (std::size_t i = 1; i < f.peaks.size(); ++i)
-    if (f.peaks[i].amplitude > f.peaks[k].amplitude) k = i;
-  res.center = f.peaks[k].center;
-  res.sigma = f.peaks[k].sigma;
-  res.amplitude = f.peaks[k].amplitude;
-  res.center_err = f.peak_errs.size() > k ? f.peak_errs[k].center : INFINITY;
-  res.sigma_err = f.peak_errs.size() > k ? f.peak_errs[k].sigma : INFINITY;
-  res.baseline = f.baseline.empty() ? 0.0 : f.baseline[0];
-  res.ok = f.converged && f.covariance_ok && res.amplitude > 0;
-  res.message = f.BriefReport();
-  if (!(res.amplitude > 0)) res.message = "no band: fitted peak amplitude <= 0; " + res.message;
+  const core::BandPeak band = core::SelectBandPeak(res.fit, P.z);
+  res.ok = band.ok;
+  res.message = band.message;
+  if (res.fit.peaks.empty()) return res;
+  res.center = band.center;
+  res.sigma = band.sigma;
+  res.amplitude = band.amplitude;
+  res.center_err = band.center_err;
+  res.sigma_err = band.sigma_err;
+  res.baseline = res.fit.baseline.empty() ? 0.0 : res.fit.baseline[0];
   return res;
 }
 
