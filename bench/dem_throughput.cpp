@@ -13,6 +13,15 @@
 
 #include "dem_scene.h"
 
+// FNV-1a of the final positions in particle-id order: equal hashes = bitwise equal runs.
+static unsigned long long HashById(const tumbler::sim::State& s) {
+  const std::vector<double> x = tumbler::sim::GatherById(s, s.x);
+  unsigned long long h = 1469598103934665603ULL;
+  const auto* b = reinterpret_cast<const unsigned char*>(x.data());
+  for (std::size_t k = 0; k < x.size() * sizeof(double); ++k) h = (h ^ b[k]) * 1099511628211ULL;
+  return h;
+}
+
 int main(int argc, char** argv) {
   std::vector<double> diameters;
   std::vector<int> threads = {1, 2};
@@ -38,8 +47,8 @@ int main(int argc, char** argv) {
   if (diameters.empty()) diameters = {0.04, 0.08};
   std::printf("| D (cm) | grains | skin (d) | threads | steps | wall s | p-steps/s (wall) | per core (wall) | "
               "p-steps/s (CPU) | per core (CPU) | neigh/grain | contacts/grain | rebuilds | "
-              "pair/wall/integ/neigh s | peak RSS MB | warnings |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "pair/wall/integ/neigh s | peak RSS MB | warnings | x hash |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (double D : diameters) {
     const int n = bench::BedCount(D, 0.30);
     const std::vector<double> x = bench::SettledBed(D, n);
@@ -62,11 +71,11 @@ int main(int argc, char** argv) {
       const double neigh = static_cast<double>(s.pairs.partner.size()) / n;
       const double contacts = static_cast<double>(tumbler::sim::CountContacts(m, s)) / n;
       std::printf("| %.0f | %d | %.3g | %d | %ld | %.2f | %.2f M | %.2f M | %.2f M | %.2f M | %.2f | %.2f | "
-                  "%ld | %.2f/%.2f/%.2f/%.2f | %.0f | %lld |\n",
+                  "%ld | %.2f/%.2f/%.2f/%.2f | %.0f | %lld | %016llx |\n",
                   D * 100, n, skin, t, steps, wall, ps / wall / 1e6, ps / wall / t / 1e6, ps / cpu * t / 1e6,
                   ps / cpu / 1e6, neigh, contacts, s.rebuilds - r0, s.timing.pair, s.timing.wall,
                   s.timing.integrate, s.timing.neighbor, bench::PeakRssMb(),
-                  static_cast<long long>(s.warnings.total()));
+                  static_cast<long long>(s.warnings.total()), HashById(s));
       std::fflush(stdout);
     }
   }

@@ -4,8 +4,10 @@
 // No virtual calls, no allocation, no "which effect" branches inside: the tangential law's
 // kHasHistory removes the slip velocity, the torques and the history at compile time.
 //
-// Each call accumulates into one buffer (bf: forces, bt: torques, (n x 3) each): a thread's
-// own, so threads never race, and each buffer is summed in a fixed order.
+// Threads own slot ranges (step.cpp): a thread writes the forces of the slots it owns straight
+// into state.force/torque (bf, bt) and those of partners owned by a later thread into its own
+// scratch (sf, st, (n x 3) each, zero outside what it writes), which the owner adds in thread
+// order after a barrier: threads never race and every sum has a fixed order.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -20,10 +22,11 @@ struct OverlapCount {
   double max_fraction = 0.0;
 };
 
-// Pair rows [row_begin, row_end) of the half list into buffer (f: [0, 3n), t: [3n, 6n)).
+// Pair rows [row_begin, row_end) of the half list: partner slots j < own_end into (bf, bt),
+// the others into (sf, st) (pass sf = bf, st = bt and own_end = n for a single thread).
 template <class Normal, class Tangential>
-void PairRows(const Model& m, State& s, int row_begin, int row_end, double* bf, double* bt,
-              OverlapCount& warn) {
+void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end, double* bf,
+              double* bt, double* sf, double* st, OverlapCount& warn) {
   const int nm = s.n_moving;
   const double* x = s.x.data();
   const double* v = s.v.data();
@@ -72,6 +75,9 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, double* bf, 
       const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
       const double delta = rs - r;
       const int kind = j >= nm ? 1 : 0;  // fixed partner: wall coefficients
+      const bool mine = j < own_end;
+      double* fj = (mine ? bf : sf) + 3 * j;
+      double* tj = (mine ? bt : st) + 3 * j;
       const double m_eff = 1.0 / (imi + im[j]);
       const double vrx = vxi - v[3 * j], vry = vyi - v[3 * j + 1], vrz = vzi - v[3 * j + 2];
       const double vn = vrx * nx + vry * ny + vrz * nz;
@@ -102,16 +108,16 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, double* bf, 
         txi -= ri * cx;
         tyi -= ri * cy;
         tzi -= ri * cz;
-        bt[3 * j] -= rj * cx;
-        bt[3 * j + 1] -= rj * cy;
-        bt[3 * j + 2] -= rj * cz;
+        tj[0] -= rj * cx;
+        tj[1] -= rj * cy;
+        tj[2] -= rj * cz;
       }
       fxi += fx;
       fyi += fy;
       fzi += fz;
-      bf[3 * j] -= fx;
-      bf[3 * j + 1] -= fy;
-      bf[3 * j + 2] -= fz;
+      fj[0] -= fx;
+      fj[1] -= fy;
+      fj[2] -= fz;
     }
     bf[3 * i] += fxi;
     bf[3 * i + 1] += fyi;
@@ -124,7 +130,7 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, double* bf, 
   }
 }
 
-// Wall entries [e_begin, e_end).
+// Wall entries [e_begin, e_end) (their slots are owned by the caller: straight into bf, bt).
 template <class Normal, class Tangential>
 void WallEntries(const Model& m, State& s, const WallPrimitive* prims, int e_begin, int e_end,
                  double* bf, double* bt, OverlapCount& warn) {

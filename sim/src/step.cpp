@@ -39,6 +39,9 @@ void FillDerived(const Model& m, State& s) {
   }
   const int threads = std::max(1, m.execution.threads);
   s.thread_force.assign(static_cast<std::size_t>(threads - 1) * 6 * n, 0.0);
+  s.thread_rows.clear();
+  s.thread_foreign.clear();
+  s.thread_rows_rebuild = -1;
 }
 
 }  // namespace
@@ -129,10 +132,60 @@ struct StepTimes {
   double integrate = 0.0, neighbor = 0.0, pair = 0.0, wall = 0.0;
 };
 
+// Scratch buffers for `threads` threads; (re)allocated zero when the count or n changed.
+void EnsureScratch(const Model& m, State& s) {
+  const int threads = std::max(1, m.execution.threads);
+  const std::size_t need = static_cast<std::size_t>(threads - 1) * 6 * s.n;
+  if (s.thread_force.size() != need) {
+    s.thread_force.assign(need, 0.0);
+    s.thread_rows_rebuild = -1;
+  }
+}
+
+// Serial, after every list rebuild (cheap: one pass over the list): the rows of each of nt
+// threads (about the same number of list entries each) and, for every thread but the last,
+// the sorted slots outside its own that its rows write to. The scratch holds zeros here.
+void UpdateOwnership(State& s, int nt) {
+  if (s.thread_rows_rebuild == s.rebuilds && static_cast<int>(s.thread_rows.size()) == nt + 1)
+    return;
+  const int nm = s.n_moving;
+  const std::int32_t* start = s.pairs.start.data();
+  s.thread_rows.assign(nt + 1, 0);
+  for (int t = 1; t < nt; ++t) {
+    int eb, ee;
+    Chunk(start[nm], nt, t, eb, ee);
+    s.thread_rows[t] = static_cast<int>(std::lower_bound(start, start + nm, eb) - start);
+  }
+  s.thread_rows[nt] = nm;
+  s.thread_foreign.assign(nt - 1, {});
+  std::vector<std::uint8_t> mark;
+  for (int t = 0; t + 1 < nt; ++t) {
+    const int own_end = s.thread_rows[t + 1];
+    mark.assign(s.n, 0);
+    for (int k = start[s.thread_rows[t]]; k < start[own_end]; ++k) {
+      const int j = s.pairs.partner[k];
+      if (j >= own_end) mark[j] = 1;
+    }
+    std::vector<std::int32_t>& f = s.thread_foreign[t];
+    for (int j = own_end; j < s.n; ++j)
+      if (mark[j]) f.push_back(j);
+  }
+  s.thread_rows_rebuild = s.rebuilds;
+}
+
+// Slots owned by thread t of nt: [begin, end).
+inline void Owned(const State& s, int t, int nt, int& begin, int& end) {
+  begin = s.thread_rows[t];
+  end = t == nt - 1 ? s.n : s.thread_rows[t + 1];
+}
+
 // The body of one force evaluation, run by every thread t of nt inside a parallel region
-// (or alone). Thread 0 accumulates into state.force/torque (started at m g, 0), the others
-// into their own scratch buffers; after a barrier each thread reduces a chunk of slots in
-// thread order and, with `kick`, applies the closing half kick v += F dt/2m, w += T dt/2I.
+// (or alone). Each thread starts the force/torque of its own slots at m g, 0, sums its pair
+// rows and its slots' wall entries; after a barrier it adds, in thread order, what earlier
+// threads wrote for its slots into their scratch (zeroing that scratch again) and, with
+// `kick`, applies the closing half kick v += F dt/2m, w += T dt/2I to its slots.
+// Timing (thread 0's clock): pair = its pair rows plus the wait at the barrier for the
+// others, wall = its wall entries, integrate = the reduction and the kick.
 template <class Normal, class Tangential>
 void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int nt, bool kick,
                 detail::OverlapCount& warn, StepTimes* times) {
@@ -141,59 +194,64 @@ void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int
   const int nm = s.n_moving;
   const std::size_t n3 = 3 * static_cast<std::size_t>(n);
   const auto c0 = Clock::now();
-  double* bf;
-  double* bt;
-  if (t == 0) {
-    bf = s.force.data();
-    bt = s.torque.data();
+  int ob, oe;
+  Owned(s, t, nt, ob, oe);
+  const int rb = s.thread_rows[t], re = s.thread_rows[t + 1];
+  double* f = s.force.data();
+  double* tq = s.torque.data();
+  {
     const double gx = m.gravity.x(), gy = m.gravity.y(), gz = m.gravity.z();
     const double* im = s.inv_mass.data();
-    for (int i = 0; i < nm; ++i) {
+    for (int i = ob; i < std::min(oe, nm); ++i) {
       const double mass = 1.0 / im[i];
-      bf[3 * i] = mass * gx;
-      bf[3 * i + 1] = mass * gy;
-      bf[3 * i + 2] = mass * gz;
+      f[3 * i] = mass * gx;
+      f[3 * i + 1] = mass * gy;
+      f[3 * i + 2] = mass * gz;
     }
-    std::fill(bf + 3 * static_cast<std::size_t>(nm), bf + n3, 0.0);
-    std::fill(bt, bt + n3, 0.0);
-  } else {
-    bf = s.thread_force.data() + (t - 1) * 2 * n3;
-    bt = bf + n3;
-    std::fill(bf, bf + 2 * n3, 0.0);
+    if (oe > nm) std::fill(f + 3 * static_cast<std::size_t>(std::max(ob, nm)), f + 3 * oe, 0.0);
+    std::fill(tq + 3 * static_cast<std::size_t>(ob), tq + 3 * static_cast<std::size_t>(oe), 0.0);
   }
-  // rows split so that each thread gets about the same number of list entries
-  const std::int32_t* start = s.pairs.start.data();
-  int eb, ee;
-  Chunk(start[nm], nt, t, eb, ee);
-  const int rb = t == 0 ? 0 : static_cast<int>(std::lower_bound(start, start + nm, eb) - start);
-  const int re = t == nt - 1 ? nm : static_cast<int>(std::lower_bound(start, start + nm, ee) - start);
-  detail::PairRows<Normal, Tangential>(m, s, rb, re, bf, bt, warn);
+  double* sf = f;
+  double* st = tq;
+  if (t + 1 < nt) {
+    sf = s.thread_force.data() + t * 2 * n3;
+    st = sf + n3;
+  }
+  detail::PairRows<Normal, Tangential>(m, s, rb, re, oe, f, tq, sf, st, warn);
   const auto c1 = Clock::now();
-  int wb, we;
-  Chunk(static_cast<int>(s.wall_contacts.slot.size()), nt, t, wb, we);
-  detail::WallEntries<Normal, Tangential>(m, s, prims, wb, we, bf, bt, warn);
+  {
+    const std::int32_t* slot = s.wall_contacts.slot.data();
+    const int ne = static_cast<int>(s.wall_contacts.slot.size());
+    const int wb = static_cast<int>(std::lower_bound(slot, slot + ne, rb) - slot);
+    const int we = static_cast<int>(std::lower_bound(slot, slot + ne, re) - slot);
+    detail::WallEntries<Normal, Tangential>(m, s, prims, wb, we, f, tq, warn);
+  }
+  const auto c2 = Clock::now();
   if (nt > 1) {
 #pragma omp barrier
   }
-  const auto c2 = Clock::now();
-  int ib, ie;
-  Chunk(n, nt, t, ib, ie);
-  double* f = s.force.data();
-  double* tq = s.torque.data();
-  double* v = s.v.data();
-  double* w = s.omega.data();
-  const double* im = s.inv_mass.data();
-  const double* ii = s.inv_inertia.data();
-  const double half = 0.5 * m.dt;
-  for (int i = ib; i < ie; ++i) {
-    for (int b = 1; b < nt; ++b) {
-      const double* bb = s.thread_force.data() + (b - 1) * 2 * n3;
+  const auto c3 = Clock::now();
+  for (int b = 0; b < t; ++b) {
+    const std::vector<std::int32_t>& fl = s.thread_foreign[b];
+    double* bf = s.thread_force.data() + b * 2 * n3;
+    double* bt = bf + n3;
+    for (auto it = std::lower_bound(fl.begin(), fl.end(), ob); it != fl.end() && *it < oe; ++it) {
+      const std::size_t j = 3 * static_cast<std::size_t>(*it);
       for (int c = 0; c < 3; ++c) {
-        f[3 * i + c] += bb[3 * i + c];
-        tq[3 * i + c] += bb[n3 + 3 * i + c];
+        f[j + c] += bf[j + c];
+        tq[j + c] += bt[j + c];
+        bf[j + c] = 0.0;
+        bt[j + c] = 0.0;
       }
     }
-    if (kick && i < nm) {
+  }
+  if (kick) {
+    double* v = s.v.data();
+    double* w = s.omega.data();
+    const double* im = s.inv_mass.data();
+    const double* ii = s.inv_inertia.data();
+    const double half = 0.5 * m.dt;
+    for (int i = ob; i < std::min(oe, nm); ++i) {
       const double a = half * im[i], bb = half * ii[i];
       for (int c = 0; c < 3; ++c) {
         v[3 * i + c] += a * f[3 * i + c];
@@ -202,10 +260,10 @@ void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int
     }
   }
   if (t == 0 && times) {
-    const auto c3 = Clock::now();
-    times->pair += std::chrono::duration<double>(c1 - c0).count();
+    const auto c4 = Clock::now();
+    times->pair += std::chrono::duration<double>((c1 - c0) + (c3 - c2)).count();
     times->wall += std::chrono::duration<double>(c2 - c1).count();
-    times->integrate += std::chrono::duration<double>(c3 - c2).count();
+    times->integrate += std::chrono::duration<double>(c4 - c3).count();
   }
 }
 
@@ -214,23 +272,22 @@ void MergeWarnings(State& s, const detail::OverlapCount& w) {
   s.warnings.max_overlap_fraction = std::max(s.warnings.max_overlap_fraction, w.max_fraction);
 }
 
-void EnsureScratch(const Model& m, State& s) {
-  const int threads = std::max(1, m.execution.threads);
-  const std::size_t need = static_cast<std::size_t>(threads - 1) * 6 * s.n;
-  if (s.thread_force.size() != need) s.thread_force.assign(need, 0.0);
-}
-
 template <class Normal, class Tangential>
 void ForcesOnly(const Model& m, State& s, const WallPrimitive* prims) {
   EnsureScratch(m, s);
   const int threads = std::max(1, m.execution.threads);
+  UpdateOwnership(s, threads);
   detail::OverlapCount total;
   StepTimes times;
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
+    const int nt = omp_get_num_threads();
+    if (nt != threads) {  // OpenMP gave fewer threads (a limit, nesting): own slots anew
+#pragma omp single
+      UpdateOwnership(s, nt);
+    }
     detail::OverlapCount warn;
-    ForcePhase<Normal, Tangential>(m, s, prims, omp_get_thread_num(), omp_get_num_threads(),
-                                   false, warn, &times);
+    ForcePhase<Normal, Tangential>(m, s, prims, omp_get_thread_num(), nt, false, warn, &times);
 #pragma omp critical
     {
       total.count += warn.count;
@@ -248,6 +305,7 @@ void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims)
   using Clock = std::chrono::steady_clock;
   EnsureScratch(m, s);
   const int threads = std::max(1, m.execution.threads);
+  UpdateOwnership(s, threads);
   const double dt = m.dt;
   const double half = 0.5 * dt;
   const double limit2 = 0.25 * m.skin * m.skin;
@@ -258,12 +316,14 @@ void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims)
   {
     const int t = omp_get_thread_num();
     const int nt = omp_get_num_threads();
+    if (nt != threads) {  // OpenMP gave fewer threads (a limit, nesting): own slots anew
+#pragma omp single
+      UpdateOwnership(s, nt);
+    }
     const auto c0 = Clock::now();
-    // opening half kick and drift
+    // opening half kick and drift of the thread's own moving slots
     {
-      const int nm = s.n_moving;
-      int ib, ie;
-      Chunk(nm, nt, t, ib, ie);
+      const int ib = s.thread_rows[t], ie = s.thread_rows[t + 1];
       double* x = s.x.data();
       double* v = s.v.data();
       double* w = s.omega.data();
@@ -316,6 +376,7 @@ void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims)
       times.integrate += std::chrono::duration<double>(c2 - c0).count();
       if (max_d2 > limit2) {
         detail::RebuildLists(m, s, prims, n_prims, detail::SortDue(m, s));
+        UpdateOwnership(s, nt);
         times.neighbor += std::chrono::duration<double>(Clock::now() - c2).count();
       }
     }
