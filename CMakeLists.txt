@@ -1,8 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
 project(tumbler VERSION 0.1.0 LANGUAGES C CXX)
 
-# Layers, read bottom-up: core <- calibration <- imaging ; core, calibration <- sim ;
-# core <- report ; app links them all. Each folder is one library target tumbler::<folder>.
+# Layers, read bottom-up: core <- calibration <- imaging ; core <- sim ; core <- report ;
+# app: `tumbler` links core, sim, report (no OpenCV); `tumbler-vision` links them all.
+# Each folder is one library target tumbler::<folder>.
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -33,8 +34,8 @@ add_subdirectory(sim)
 add_subdirectory(report)
 add_subdirectory(render)
 add_subdirectory(app)
-# tumbler::render (core, calibration <- render) into the command; app/ and bench/ list libraries.
-target_link_libraries(tumbler PRIVATE tumbler::render)
+# tumbler::render (core, calibration <- render) into the imaging command binary (app/CMakeLists.txt).
+target_link_libraries(tumbler_app_vision_commands PUBLIC tumbler::render)
 
 if(TUMBLER_BUILD_TESTS)
   enable_testing()

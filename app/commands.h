@@ -18,4 +18,11 @@ Action AttachSection(CLI::App& cmd, const GlobalFlags& flags);   // commands/sec
 Action AttachRender(CLI::App& cmd, const GlobalFlags& flags);    // commands/render.cpp
 Action AttachObserve(CLI::App& cmd, const GlobalFlags& flags);   // commands/observe.cpp
 
+// In `tumbler` (no OpenCV), the imaging commands' entry: the sub-app takes every argument as is
+// and the action re-runs the whole command line in `tumbler-vision` beside /proc/self/exe
+// (execv: same stdout, stderr and exit code). vision_forward.cpp; main() calls
+// RememberCommandLine first.
+Action AttachInVision(CLI::App& cmd, const GlobalFlags& flags);
+void RememberCommandLine(int argc, char** argv);
+
 }  // namespace tumbler::app

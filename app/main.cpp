@@ -1,4 +1,7 @@
 // tumbler: the command. A table of subcommands, each a thin call into a library.
+// Compiled twice (app/CMakeLists.txt): into `tumbler-vision` (TUMBLER_APP_VISION: every command
+// runs here, OpenCV linked) and into `tumbler`, which links no OpenCV and hands the imaging
+// commands (marked TUMBLER_VISION below) to tumbler-vision beside it (app/vision_forward.cpp).
 #include <cstdio>
 #include <exception>
 #include <string>
@@ -6,6 +9,12 @@
 #include "commands.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/version.h"
+
+#ifdef TUMBLER_APP_VISION
+#define TUMBLER_VISION(attach) attach
+#else
+#define TUMBLER_VISION(attach) AttachInVision
+#endif
 
 namespace tumbler::app {
 namespace {
@@ -21,14 +30,15 @@ const Command kCommands[] = {
     {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)", AttachExport},
     {"observe", "(Re)compute a run's observations from its snapshots: passes, residence, free surface, ...", AttachObserve},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
-    {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", AttachTrack},
-    {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)", AttachCalibrate},
-    {"band", "Band of light beads on the free surface (top views): Gaussian centre, width, vs rotations", AttachBand},
-    {"section", "Segment a gelatin cross-section photo: light/dark beads, gelatin, band edges per row", AttachSection},
-    {"render", "Render a run's snapshots as the experiment's pictures (wall video, top views, sections) with truth", AttachRender},
+    {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", TUMBLER_VISION(AttachTrack)},
+    {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)", TUMBLER_VISION(AttachCalibrate)},
+    {"band", "Band of light beads on the free surface (top views): Gaussian centre, width, vs rotations", TUMBLER_VISION(AttachBand)},
+    {"section", "Segment a gelatin cross-section photo: light/dark beads, gelatin, band edges per row", TUMBLER_VISION(AttachSection)},
+    {"render", "Render a run's snapshots as the experiment's pictures (wall video, top views, sections) with truth", TUMBLER_VISION(AttachRender)},
 };
 
 int Main(int argc, char** argv) {
+  RememberCommandLine(argc, argv);
   CLI::App app{
       "tumbler: measure granular tumbler experiments, run the matched DEM simulation, compare.\n"
       "All quantities are SI (m, s, kg, rad) unless an option says otherwise.",
