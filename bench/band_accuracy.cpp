@@ -20,14 +20,7 @@ using namespace tumbler;
 
 namespace {
 
-calibration::Raster ToRaster(const cv::Mat& m) {
-  calibration::Raster r;
-  r.width = m.cols;
-  r.height = m.rows;
-  r.channels = m.channels();
-  r.data.assign(m.datastart, m.dataend);
-  return r;
-}
+using testing::ToRaster;
 
 struct Variant {
   std::string name;

@@ -24,28 +24,8 @@ using namespace tumbler;
 
 namespace {
 
-calibration::Raster ToRaster(const cv::Mat& m) {
-  calibration::Raster r;
-  r.width = m.cols;
-  r.height = m.rows;
-  r.channels = m.channels();
-  r.data.assign(m.datastart, m.dataend);
-  return r;
-}
-
-double IoU(const calibration::Raster& got, const cv::Mat& truth, int cls) {
-  long long inter = 0, uni = 0;
-  for (int y = 0; y < truth.rows; ++y) {
-    const std::uint8_t* g = got.row(y);
-    const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
-    for (int x = 0; x < truth.cols; ++x) {
-      const bool a = g[x] == cls, b = t[x] == cls;
-      inter += a && b;
-      uni += a || b;
-    }
-  }
-  return uni ? double(inter) / uni : 1.0;
-}
+using testing::ToRaster;
+using testing::LabelIoU;
 
 double EdgeError(const imaging::SectionResult& r, const testing::SectionScene& s, int* rows) {
   double sum = 0;
@@ -169,8 +149,8 @@ int main(int argc, char** argv) {
         int rows = 0;
         const double ee = EdgeError(r, s, &rows);
         std::printf("| %-16s | %-6s | %-17s | %9.3f | %8.3f | %7.3f | %11.2f | %12.3f | %8.1f | %6.0f |\n", c.name.c_str(),
-                    gradient > 0 ? "uneven" : "even", m.name.c_str(), IoU(r.labels, img.labels, 3),
-                    IoU(r.labels, img.labels, 2), IoU(r.labels, img.labels, 1), ee, ee / (2 * s.bead_r), ms, cpu_ms);
+                    gradient > 0 ? "uneven" : "even", m.name.c_str(), LabelIoU(r.labels, img.labels, 3),
+                    LabelIoU(r.labels, img.labels, 2), LabelIoU(r.labels, img.labels, 1), ee, ee / (2 * s.bead_r), ms, cpu_ms);
         std::fflush(stdout);
       }
     }

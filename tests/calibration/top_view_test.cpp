@@ -9,14 +9,7 @@
 namespace tumbler::calibration {
 namespace {
 
-Raster ToRaster(const cv::Mat& m) {
-  Raster r;
-  r.width = m.cols;
-  r.height = m.rows;
-  r.channels = m.channels();
-  r.data.assign(m.datastart, m.dataend);
-  return r;
-}
+using tumbler::testing::ToRaster;
 
 // A circle with points on it plus 40 % of the points on an inner concentric circle (the bed's
 // edge): the robust fit returns the outer circle, the plain least-squares fit does not.

@@ -11,15 +11,7 @@ namespace {
 using testing::RenderTopView;
 using testing::TopViewScene;
 
-calibration::Raster ToRaster(const cv::Mat& m) {
-  calibration::Raster r;
-  r.width = m.cols;
-  r.height = m.rows;
-  r.channels = m.channels();
-  r.data.assign(m.datastart, m.dataend);
-  return r;
-}
-
+using testing::ToRaster;
 BandResult Measure(TopViewScene& s, BandOptions o = {}) {
   const cv::Mat img = RenderTopView(s);
   return MeasureBand(ToRaster(img), o, nullptr, "synthetic");

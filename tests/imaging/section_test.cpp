@@ -15,26 +15,8 @@ namespace {
 using testing::RenderSection;
 using testing::SectionScene;
 
-calibration::Raster ToRaster(const cv::Mat& m) {
-  calibration::Raster r;
-  r.width = m.cols;
-  r.height = m.rows;
-  r.channels = m.channels();
-  r.data.assign(m.datastart, m.dataend);
-  return r;
-}
-
-double IoU(const calibration::Raster& got, const cv::Mat& truth, int cls) {
-  long long inter = 0, uni = 0;
-  for (int y = 0; y < truth.rows; ++y)
-    for (int x = 0; x < truth.cols; ++x) {
-      const bool a = got.data[size_t(y) * got.width + x] == cls, b = truth.at<std::uint8_t>(y, x) == cls;
-      inter += a && b;
-      uni += a || b;
-    }
-  return uni ? double(inter) / uni : 1.0;
-}
-
+using testing::ToRaster;
+using testing::LabelIoU;
 struct EdgeError {
   double mean_abs = 0;
   int rows = 0;
@@ -60,9 +42,9 @@ TEST(Section, CleanSectionIoUAndBandEdges) {
   EXPECT_NEAR(r.circle.cx, s.cx, 1.0);
   EXPECT_NEAR(r.circle.cy, s.cy, 1.0);
   EXPECT_NEAR(r.circle.r, s.r + 3, 1.5);  // the outer edge of the 3-px shell
-  EXPECT_GE(IoU(r.labels, img.labels, 3), 0.9);
-  EXPECT_GE(IoU(r.labels, img.labels, 2), 0.9);
-  EXPECT_GE(IoU(r.labels, img.labels, 1), 0.85);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 3), 0.9);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 2), 0.9);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 1), 0.85);
   ASSERT_TRUE(r.surface_found);
   EXPECT_NEAR(r.surface_y, s.surface_y, 2 * s.bead_r);
   const EdgeError e = BandEdgeError(r, s);
@@ -101,8 +83,8 @@ TEST(Section, UnevenIllumination) {
   s.gradient = 0.25;
   const testing::SectionImage img = RenderSection(s);
   const SectionResult r = SegmentSection(ToRaster(img.image), SectionOptions{}, "synthetic");
-  EXPECT_GE(IoU(r.labels, img.labels, 3), 0.85);
-  EXPECT_GE(IoU(r.labels, img.labels, 2), 0.85);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 3), 0.85);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 2), 0.85);
   EXPECT_LT(BandEdgeError(r, s).mean_abs, 2 * s.bead_r);
 }
 
@@ -112,7 +94,7 @@ TEST(Section, BandTouchingTheWall) {
   s.band_right = -150;
   const testing::SectionImage img = RenderSection(s);
   const SectionResult r = SegmentSection(ToRaster(img.image), SectionOptions{}, "synthetic");
-  EXPECT_GE(IoU(r.labels, img.labels, 3), 0.9);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 3), 0.9);
   // Rows are reported only where both edges are inside; the right edges still match.
   int at_wall = 0;
   for (const auto& b : r.band) {
@@ -165,8 +147,8 @@ TEST(Section, ReducedWorkResolutionKeepsIoU) {
   SectionOptions o;
   o.max_work_side_px = 800;
   const SectionResult r = SegmentSection(ToRaster(img.image), o, "synthetic");
-  EXPECT_GE(IoU(r.labels, img.labels, 3), 0.88);
-  EXPECT_GE(IoU(r.labels, img.labels, 2), 0.88);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 3), 0.88);
+  EXPECT_GE(LabelIoU(r.labels, img.labels, 2), 0.88);
   EXPECT_LT(BandEdgeError(r, s).mean_abs, s.bead_r);
 }
 
@@ -196,9 +178,9 @@ TEST(Section, SmallBeadsAgainstTheCircleKeepIoU) {
     s.gradient = gradient;
     const testing::SectionImage img = RenderSection(s);
     const SectionResult r = SegmentSection(ToRaster(img.image), SectionOptions{}, "synthetic");
-    EXPECT_GE(IoU(r.labels, img.labels, 3), 0.9) << gradient;
-    EXPECT_GE(IoU(r.labels, img.labels, 2), 0.9) << gradient;
-    EXPECT_GE(IoU(r.labels, img.labels, 1), 0.9) << gradient;
+    EXPECT_GE(LabelIoU(r.labels, img.labels, 3), 0.9) << gradient;
+    EXPECT_GE(LabelIoU(r.labels, img.labels, 2), 0.9) << gradient;
+    EXPECT_GE(LabelIoU(r.labels, img.labels, 1), 0.9) << gradient;
     EXPECT_NEAR(r.bead_radius_px, s.bead_r, 0.3 * s.bead_r) << gradient;
     EXPECT_LT(BandEdgeError(r, s).mean_abs, 2 * s.bead_r) << gradient;
   }

@@ -11,14 +11,44 @@
 //    the free-surface row, beads in gelatin, light where the bead centre lies inside the band
 //    [left(y), right(y)] (a known deformation with depth), dark elsewhere; the label mask
 //    (0 outside, 1 gelatin, 2 dark, 3 light) drawn with the same disks.
+//  - ToRaster (an OpenCV image as the library's Raster) and LabelIoU (intersection over union of
+//    one label between a measured label image and the truth mask).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tumbler/calibration/raster.h"
+
 namespace tumbler::testing {
+
+inline calibration::Raster ToRaster(const cv::Mat& m) {
+  calibration::Raster r;
+  r.width = m.cols;
+  r.height = m.rows;
+  r.channels = m.channels();
+  r.data.assign(m.datastart, m.dataend);
+  return r;
+}
+
+// IoU of label `cls` between a measured label image (one channel) and the truth mask (CV_8U);
+// 1 when neither has the label.
+inline double LabelIoU(const calibration::Raster& got, const cv::Mat& truth, int cls) {
+  long long inter = 0, uni = 0;
+  for (int y = 0; y < truth.rows; ++y) {
+    const std::uint8_t* g = got.row(y);
+    const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
+    for (int x = 0; x < truth.cols; ++x) {
+      const bool a = g[x] == cls, b = t[x] == cls;
+      inter += a && b;
+      uni += a || b;
+    }
+  }
+  return uni ? double(inter) / uni : 1.0;
+}
 
 struct TopViewScene {
   int width = 640, height = 640;         // px
