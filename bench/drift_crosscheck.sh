@@ -17,7 +17,7 @@
 # warns above 0.05 T).
 #
 # Knobs: W (work dir, default /tmp/tumbler-drift-crosscheck), TUMBLER (binary), D (tumbler diameter,
-#        m, 0.04), ROTATIONS (2.5), DT (steps per collision time t_c = 1e-4 s, 20 -> dt = 5e-6 s;
+#        m, 0.04), WALL (smooth; rough: tumbler only, its frozen monolayer), ROTATIONS (2.5), DT (steps per collision time t_c = 1e-4 s, 20 -> dt = 5e-6 s;
 #        the paper: 50), SNAP (s, 0.04), T_SKIP (in T, 0.5), SEED (3), NICE (10),
 #        ENGINES ("tumbler liggghts"; a subset reruns only those; existing results are reused by
 #        the analysis when REUSE=1).
@@ -32,6 +32,7 @@ T_SKIP=${T_SKIP:-0.5}
 SEED=${SEED:-3}
 NICE=${NICE:-10}
 ENGINES=${ENGINES:-"tumbler liggghts"}
+WALL=${WALL:-smooth}
 REUSE=${REUSE:-0}
 PY=/usr/bin/python3
 mkdir -p "$W"
@@ -56,7 +57,7 @@ collision_time = 1e-4
 [tumbler]
 shape = "sphere"
 diameter = $D
-wall = "smooth"
+wall = "$WALL"
 rpm = 30.0
 fill = 0.30
 [particles]
@@ -94,11 +95,12 @@ for e in $ENGINES; do
   nice -n "$NICE" "$TUMBLER" observe "$W/$e.h5" --passes --repose -o "$W/$e.obs.h5" --json > "$W/$e.observe.json"
 done
 
-$PY - "$W" "$D" "$T_SKIP" "$DT" "$ROTATIONS" "$SNAP" <<'EOF'
+$PY - "$W" "$D" "$T_SKIP" "$DT" "$ROTATIONS" "$SNAP" "$WALL" <<'EOF'
 import json, math, sys
 import h5py
 import numpy as np
 W, D, t_skip, spc, rot, snap = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[4], sys.argv[5], sys.argv[6]
+wall_kind = sys.argv[7]
 d, T = 0.002, 2.0
 R = D / 2
 
@@ -121,6 +123,10 @@ def stat(v):
         return float("nan"), float("nan"), len(v)
     return v.mean(), 1.96 * v.std(ddof=1) / math.sqrt(len(v)), len(v)
 
+# rough wall: the wall particles' centres lie ON the geometric wall, so the wall the beads
+# touch is d/2 further in; the re-analysis measures 0.75 d from there
+wall_offset = 0.5 if wall_kind == "rough" else 0.0
+
 def independent_passes(path, tol=0.25, depth=0.3, band=0.75, min_stay=0.05):
     # Per bead and frame: in the bed = |v - omega x r| <= tol omega R, or deeper than depth R below
     # the frame's free surface (least-squares plane through the top bead of each d x d column);
@@ -132,6 +138,9 @@ def independent_passes(path, tol=0.25, depth=0.3, band=0.75, min_stay=0.05):
         t = f["/particles/all/position/time"][()]
         X = f["/particles/all/position/value"][()]
         V = f["/particles/all/velocity/value"][()]
+        sp = f["/particles/all/species/value"][()]
+    mobile = (sp[0] if sp.ndim > 1 else sp) >= 0  # rough wall: its frozen beads have species < 0
+    X, V = X[:, mobile], V[:, mobile]
     nf, n = X.shape[0], X.shape[1]
     bed = np.zeros((nf, n), bool)
     wall = np.zeros((nf, n), bool)
@@ -148,7 +157,7 @@ def independent_passes(path, tol=0.25, depth=0.3, band=0.75, min_stay=0.05):
         c = np.linalg.lstsq(A, top[:, 1], rcond=None)[0]
         below = (c[0] + c[1] * x[:, 0] + c[2] * x[:, 2] - x[:, 1]) / math.sqrt(1 + c[1] ** 2 + c[2] ** 2)
         bed[k] = (dev <= tol * omega * R) | (below > depth * R)
-        wall[k] = R - np.linalg.norm(x, axis=1) <= band * d
+        wall[k] = R - np.linalg.norm(x, axis=1) <= (band + wall_offset) * d
     zs, dzs = [], []
     for i in range(n):
         stays = []  # (t_entry, z_entry, all at wall)
@@ -199,8 +208,8 @@ for e, label in (("tumbler", "tumbler"), ("liggghts", "LIGGGHTS 3.8 (1 rank)")):
     rows.append(("%s, re-analysed (numpy)" % label, len(z2), bins2, stat(pole2[(a2 >= 0.2) & (a2 < 0.8)]),
                  float("nan"), "-"))
 
-print("Scene: sphere D = %.3g m, f = 30 %%, d = 2 mm, 30 rpm, Table I material, smooth wall; dt = t_c/%s; "
-      "%s rotations; snapshots every %s s; passes after %.2g T; w = %.2f d" % (D, spc, rot, snap, t_skip, w / d))
+print("Scene: sphere D = %.3g m, f = 30 %%, d = 2 mm, 30 rpm, Table I material; dt = t_c/%s; "
+      "%s wall; %s rotations; snapshots every %s s; passes after %.2g T; w = %.2f d" % (D, spc, wall_kind, rot, snap, t_skip, w / d))
 print("dz sign(z) / d per pass of surface particles at the wall (> 0: poleward), mean +- 95 % CI (n)")
 print()
 hdr = "| engine | passes used | " + " | ".join("%.1f-%.1f" % (lo, hi) for lo, hi in zip(edges[:-1], edges[1:])) + \

@@ -4,7 +4,13 @@
 // moves with |v - omega x r| <= tolerance * |omega| R_max, or lies deeper than bed_depth * R_max
 // below the frame's fitted free surface; StayTracker, observe_internal.h BedClassifier). A stay is "at the wall"
 // when the bead's centre stays within wall_band * d of the wall through all of it (the paper's
-// surface particles: "centers remain within 1.5 mm (0.75 d) of the tumbler wall"). Between two
+// surface particles: "centers remain within 1.5 mm (0.75 d) of the tumbler wall"). The wall is
+// the surface the beads touch: for a rough wall (fixed beads, species kSpeciesWall, whose centres
+// sit ON the geometric wall) the inner surface of that monolayer, i.e. the distance from the
+// geometric wall minus the median (wall distance + radius) of the fixed beads (attribute
+// wall_offset; 0 for a smooth wall). Measured from the geometric wall, no bead resting on the
+// monolayer (centre >= ~0.7-0.8 d from it) would count, and a rough-wall run had no passes at all.
+// Between two
 // consecutive stays the bead passed once through the flowing layer; when both are at the wall,
 // one row: z = z at the first stay's entry, dz = z(second entry) - z, n_passes = 1,
 // t_first/t_second = the two stays' starts, id = the particle id, and cycles =
@@ -22,6 +28,7 @@
 
 #include "observe_internal.h"
 #include "tumbler/core/error.h"
+#include "tumbler/sim/fill.h"
 #include "tumbler/sim/observer.h"
 
 namespace tumbler::sim {
@@ -62,8 +69,19 @@ class PassesObserver final : public Observer {
     if (tracks_.empty()) {
       tracks_.assign(n, StayTracker(stay_));
       skip_.assign(n, 0);
-      if (f.species.size() == n)
-        for (std::size_t i = 0; i < n; ++i) skip_[i] = f.species[i] < 0 ? 1 : 0;
+      if (f.species.size() == n) {
+        std::vector<double> inner;  // fixed wall beads: wall distance of their inner surface
+        for (std::size_t i = 0; i < n; ++i) {
+          skip_[i] = f.species[i] < 0 ? 1 : 0;
+          if (f.species[i] != kSpeciesWall) continue;
+          const double r = f.diameter.size() == n ? 0.5 * f.diameter[i] : 0.5 * ctx_.particle_diameter;
+          inner.push_back(WallDistance(ctx_.tumbler, f.position[3 * i], f.position[3 * i + 1], f.position[3 * i + 2]) + r);
+        }
+        if (!inner.empty()) {
+          std::nth_element(inner.begin(), inner.begin() + inner.size() / 2, inner.end());
+          wall_offset_ = std::max(0.0, inner[inner.size() / 2]);
+        }
+      }
     }
     if (n != tracks_.size())
       throw InputError(fmt::format("passes: frame at t = {} s holds {} particles, the first held {}", of.time, n,
@@ -73,7 +91,7 @@ class PassesObserver final : public Observer {
     for (std::size_t i = 0; i < n; ++i) {
       if (skip_[i] || !bed_.Known(i)) continue;
       const double x = f.position[3 * i], y = f.position[3 * i + 1], z = f.position[3 * i + 2];
-      tracks_[i].Add(of.time, bed_.InBed(i, x, y, z), z, WallDistance(ctx_.tumbler, x, y, z) <= band);
+      tracks_[i].Add(of.time, bed_.InBed(i, x, y, z), z, WallDistance(ctx_.tumbler, x, y, z) - wall_offset_ <= band);
     }
     ++frames_;
   }
@@ -127,6 +145,7 @@ class PassesObserver final : public Observer {
     t.AddReal("cycles", "1", cyc);
     t.attributes["source"] = "simulation observer: passes at the wall (sim/observer.h)";
     t.attributes["wall_band"] = fmt::format("{:.17g}", o_.wall_band * ctx_.particle_diameter);
+    t.attributes["wall_offset"] = fmt::format("{:.17g}", wall_offset_);
     t.attributes["solid_body_tolerance"] = fmt::format("{:.17g}", stay_.tolerance);
     t.attributes["min_stay"] = fmt::format("{:.17g}", stay_.min_stay);
     t.attributes["frames"] = fmt::format("{}", frames_);
@@ -157,6 +176,7 @@ class PassesObserver final : public Observer {
   std::vector<StayTracker> tracks_;
   std::vector<char> skip_;
   std::int64_t frames_ = 0;
+  double wall_offset_ = 0.0;  // m: the wall beads' inner surface from the geometric wall (rough wall)
 };
 
 }  // namespace
