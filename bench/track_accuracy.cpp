@@ -30,6 +30,7 @@
 
 #include "../tests/imaging/synthetic_wall_video.h"
 #include "cpu_clock.h"
+#include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
 
 namespace {
@@ -258,20 +259,7 @@ void Throughput(const std::string& file, const std::string& label, LocalizeMetho
   double best_decode = 1e30, best_track = 1e30;
   std::int64_t n = 0;
   for (int rep = 0; rep < reps; ++rep) {
-    {
-      VideoSource src(file);
-      VideoFrame f;
-      const double a = CpuNow();
-      std::int64_t k = 0;
-      std::uint64_t sink = 0;
-      while (src.Next(&f)) {
-        sink += f.image.data[0];
-        ++k;
-      }
-      best_decode = std::min(best_decode, CpuNow() - a);
-      n = k;
-      if (sink == 1234567) std::printf(" ");
-    }
+    best_decode = std::min(best_decode, tumbler::bench::DecodeOnlySeconds(file, &n));
     {
       VideoSource src(file);
       TrackRunOptions o;

@@ -22,6 +22,7 @@
 
 #include "../tests/imaging/synthetic_wall_video.h"
 #include "cpu_clock.h"
+#include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
 
 namespace {
@@ -91,20 +92,7 @@ void Run(const Video& v, LocalizeMethod m, int reps) {
   int hits = 0, visible = 0, wrong = 0;
   std::size_t sightings = 0;
   for (int rep = 0; rep < reps; ++rep) {
-    {
-      VideoSource src(v.file);
-      VideoFrame f;
-      const double a = CpuNow();
-      std::int64_t k = 0;
-      std::uint64_t sink = 0;
-      while (src.Next(&f)) {
-        sink += f.image.data[0];
-        ++k;
-      }
-      best_decode = std::min(best_decode, CpuNow() - a);
-      n = k;
-      if (sink == 1234567) std::printf(" ");
-    }
+    best_decode = std::min(best_decode, tumbler::bench::DecodeOnlySeconds(v.file, &n));
     {
       VideoSource src(v.file);
       TrackRunOptions o;
