@@ -22,17 +22,7 @@ constexpr double kR = 0.05;    // m
 constexpr double kTop = -0.0095;  // m: lattice beads with centre y < kTop
 constexpr double kZ1 = -10 * kD, kZ2 = 0.0;  // band between these mid-planes
 
-struct Bed {
-  std::vector<double> x, diam;
-  std::vector<std::int32_t> species;
-  FrameView view() const {
-    FrameView f;
-    f.position = x;
-    f.species = species;
-    f.diameter = diam;
-    return f;
-  }
-};
+using Bed = Frame;  // position, species, diameter
 
 Bed Lattice(bool band = true) {
   Bed b;
@@ -42,9 +32,9 @@ Bed Lattice(bool band = true) {
       for (int k = -n; k < n; ++k) {
         const double x = (i + 0.5) * kD, y = (j + 0.5) * kD, z = (k + 0.5) * kD;
         if (std::sqrt(x * x + y * y + z * z) > kR - 0.5 * kD || y > kTop) continue;
-        b.x.insert(b.x.end(), {x, y, z});
+        b.position.insert(b.position.end(), {x, y, z});
         b.species.push_back(band && z > kZ1 && z < kZ2 ? 1 : 0);
-        b.diam.push_back(kD);
+        b.diameter.push_back(kD);
       }
   return b;
 }
@@ -75,7 +65,7 @@ TEST(CutDisks, RadiiAndAreasAreExact) {
   for (const SectionDisk& k : disks) {
     EXPECT_NEAR(k.s, 0.25 * kD, 1e-15);
     EXPECT_NEAR(k.radius, r, 1e-15);
-    EXPECT_NEAR(bed.x[3 * k.index + 1], k.y, 0);
+    EXPECT_NEAR(bed.position[3 * k.index + 1], k.y, 0);
     area += k.area();
   }
   EXPECT_NEAR(area, expected * M_PI * 0.1875 * kD * kD, 1e-12 * area);
@@ -186,7 +176,7 @@ TEST(CutSection, BandAtTheWallIsFlagged) {
   // Light beads everywhere at z < 0: the band's left side is the bed's end at the wall (the
   // smoothed bead density falls off there, so a crossing exists): flagged at_wall.
   Bed bed = Lattice(false);
-  for (std::size_t p = 0; p < bed.species.size(); ++p) bed.species[p] = bed.x[3 * p + 2] < 0 ? 1 : 0;
+  for (std::size_t p = 0; p < bed.species.size(); ++p) bed.species[p] = bed.position[3 * p + 2] < 0 ? 1 : 0;
   const SectionCut cut = CutSection(bed.view(), Options(0.25 * kD));
   int band_rows = 0;
   for (const SectionRow& r : cut.rows)
@@ -222,7 +212,7 @@ TEST(CutSection, NothingToCutIsAFlagNotANaN) {
   bad.min_band_level = 0;
   EXPECT_THROW(CutSection(dark.view(), bad), InputError);
   Bed nodiam = dark;
-  nodiam.diam.clear();
+  nodiam.diameter.clear();
   EXPECT_THROW(CutSection(nodiam.view(), Options(0.25 * kD)), InputError);
   SectionCutOptions given = Options(0.25 * kD);
   given.diameter = kD;

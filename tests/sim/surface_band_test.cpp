@@ -21,17 +21,7 @@ constexpr double kD = 0.002;    // m
 constexpr double kR = 0.05;     // m, sphere radius
 constexpr double kLevel = -0.01;  // m, surface height at x = 0
 
-struct Bed {
-  std::vector<double> x, diam;
-  std::vector<std::int32_t> species;
-  FrameView view() const {
-    FrameView f;
-    f.position = x;
-    f.species = species;
-    f.diameter = diam;
-    return f;
-  }
-};
+using Bed = Frame;  // position, species, diameter
 
 struct BandTruth {
   double mu = -0.02, s = 0.008, amp = 0.7, base = 0.1;
@@ -60,16 +50,16 @@ Bed MakeBed(double tilt_deg, const BandTruth& truth, std::uint64_t seed, bool wa
         } else {
           prob = 0.9 * std::exp(-0.5 * std::pow((p.z() - truth.distractor_mu) / truth.s, 2));
         }
-        for (int a = 0; a < 3; ++a) bed.x.push_back(p[a]);
+        for (int a = 0; a < 3; ++a) bed.position.push_back(p[a]);
         bed.species.push_back(q < prob ? 1 : 0);
-        bed.diam.push_back(kD);
+        bed.diameter.push_back(kD);
       }
   if (wall_particles) {  // a ring of fixed wall particles above the surface: must be ignored
     for (int m = 0; m < 200; ++m) {
       const double th = 2 * M_PI * m / 200;
-      bed.x.insert(bed.x.end(), {0.0, kR * std::cos(th), kR * std::sin(th)});
+      bed.position.insert(bed.position.end(), {0.0, kR * std::cos(th), kR * std::sin(th)});
       bed.species.push_back(-1);
-      bed.diam.push_back(kD);
+      bed.diameter.push_back(kD);
     }
   }
   return bed;
@@ -163,7 +153,7 @@ TEST(SurfaceBand, NothingToMeasureIsAFlagNotANaN) {
   EXPECT_TRUE(std::isfinite(r.center));
   // Bad input.
   Bed nodiam = MakeBed(0.0, BandTruth{}, 3);
-  nodiam.diam.clear();
+  nodiam.diameter.clear();
   EXPECT_THROW(MeasureSurfaceBand(nodiam.view(), SurfaceBandOptions{}), InputError);
   SurfaceBandOptions bad;
   bad.streamwise_fraction = 0;
