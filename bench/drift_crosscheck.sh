@@ -17,7 +17,7 @@
 # warns above 0.05 T).
 #
 # Knobs: W (work dir, default /tmp/tumbler-drift-crosscheck), TUMBLER (binary), D (tumbler diameter,
-#        m, 0.04), WALL (smooth; rough: tumbler only, its frozen monolayer), ROTATIONS (2.5), DT (steps per collision time t_c = 1e-4 s, 20 -> dt = 5e-6 s;
+#        m, 0.04), WALL (smooth; rough: tumbler only, its frozen monolayer), ROTATIONS (2.5), DT (steps per collision time t_c = 1e-4 s, 10 -> dt = 1e-5 s as tests/slow; 20 -> 5e-6 s;
 #        the paper: 50), SNAP (s, 0.04), T_SKIP (in T, 0.5), SEED (3), NICE (10),
 #        ENGINES ("tumbler liggghts"; a subset reruns only those; existing results are reused by
 #        the analysis when REUSE=1).
@@ -26,7 +26,7 @@ ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 W=${W:-/tmp/tumbler-drift-crosscheck}
 D=${D:-0.04}
 ROTATIONS=${ROTATIONS:-2.5}
-DT=${DT:-20}
+DT=${DT:-10}
 SNAP=${SNAP:-0.04}
 T_SKIP=${T_SKIP:-0.5}
 SEED=${SEED:-3}

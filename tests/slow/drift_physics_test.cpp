@@ -21,10 +21,29 @@
 //    poles; equator bin +0.18 +- 0.37 d; mean field <v_z sign z> -0.52 mm/s in the upper half
 //    of the flowing layer, +0.45 mm/s in the lower half (beta 29.8 deg). (An earlier bed test,
 //    velocity only, gave -0.31 / -0.35 d over 4 rotations.) Antisymmetry and the zero at the
-//    equator hold. Whether this is the small tumbler (the paper's drift shrinks with D and
-//    reverses near the poles, where the wall limits poleward steps) or the engine is open; a
-//    D >= 10 cm run is beyond this machine's test budget. Run it with
-//    --gtest_also_run_disabled_tests.
+//    equator hold.
+//    CROSS-CHECK (2026-12-14, bench/drift_crosscheck.sh; seed 3, dt = t_c/10 = 1e-5 s in both
+//    engines -- the machine was loaded, t_c/20 did not fit --, 2.5 rotations, snapshots every
+//    T/50, passes after 0.5 T, both runs through the same `tumbler observe --passes --repose`
+//    and through an independent numpy re-analysis of the snapshots): Dz sign(z) over
+//    0.2 < |z|/w < 0.8 = tumbler -0.66 +- 0.15 d (268 passes; numpy -0.62 +- 0.14),
+//    LIGGGHTS 3.8 (1 rank, same beads, contact numbers and settling via `tumbler export
+//    liggghts`, mesh wall with surface_ang_vel) -0.57 +- 0.15 d (261; numpy -0.59 +- 0.14);
+//    difference -0.09 +- 0.21 d; every |z|/w bin of 0.2 negative in both; angle of repose 30.5
+//    vs 29.8 deg. Mean field from the same snapshots (this test's split): <v_z sign z> upper half
+//    -0.74 (tumbler) / -0.83 (LIGGGHTS) mm/s, lower half -0.04 / +0.22 mm/s. So the equatorward
+//    sign is neither our engine nor our observer: the model/scene gives it. Tumbler only:
+//    D = 6 cm (D/d = 30, 4,860 beads): -0.70 +- 0.13 d (626 passes), 30.8 deg -- no trend
+//    toward the paper's sign from D/d = 20 to 30; rough wall (frozen monolayer, D = 4 cm,
+//    band measured from its inner surface): -0.53 +- 0.15 d, 34.7 deg. Selection variants
+//    (numpy, D = 4 cm): the stay after the pass at the wall only: -0.18 / -0.24 +- 0.13 d
+//    (tumbler / LIGGGHTS), still equatorward. Shared model choices that differ from the paper
+//    and may matter: the tangential law (both engines: Cundall-Strack, F_t = -k_s zeta capped
+//    at mu F_n; the paper's appendix B writes F_t = -min(mu |F_n|, k_s |zeta|) sign(V_s), along
+//    the current slip velocity, weaker static friction -- compare its 23 deg with our 30 deg);
+//    k_n = 2.7e3 N/m from its t_c formula (Table I lists 7.32e4 N/m and gamma_n = 0.206 kg/s,
+//    both 27x the formula's values); and D itself (the paper: 10-14 cm; D = 10 cm has 4.6x the beads of
+//    the D = 6 cm run). Run it with --gtest_also_run_disabled_tests.
 // Residence (f = 50 %, 1.5 rotations): the fixed-bed stays of the surface particles at the wall
 // (table wall_residence): tau_fl/T well below tau/T (asserted); tau/T > 0.5 (paper appendix A,
 // Table II: 0.536, measured with a 3 mm tracer that rides at the wall) and within 0.05 of
