@@ -153,7 +153,10 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
   m.skin = 0.25 * scene.reference_diameter;
   m.execution.threads = threads;
   const double rho = scene.material.density;
+  m.tangential_law = scene.material.tangential_law;
   if (c.particle.friction > 0.0) b.effects.push_back("tangential_history");
+  if (c.particle.friction > 0.0 && m.tangential_law != TangentialLaw::kCundallStrack)
+    b.effects.push_back(std::string("tangential_law: ") + ToString(m.tangential_law));
   if (scene.gravity.squaredNorm() > 0.0) b.effects.push_back("gravity");
 
   if (!scene.tumbler) {

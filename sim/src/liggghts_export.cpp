@@ -73,6 +73,11 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
                                  "wall is smooth; the frozen monolayer of a rough wall is not exported), got "
                                  "\"rough\"", scene.source_name));
   }
+  if (scene.material.tangential_law != TangentialLaw::kCundallStrack) {
+    throw InputError(fmt::format("{}: [material] tangential_law: export liggghts supports \"cundall-strack\" "
+                                 "(LIGGGHTS `tangential history`); LIGGGHTS has no \"{}\" law",
+                                 scene.source_name, ToString(scene.material.tangential_law)));
+  }
   const fs::path dir = options.output_dir;
   std::error_code ec;
   fs::create_directories(dir, ec);

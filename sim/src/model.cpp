@@ -266,10 +266,20 @@ std::string Warnings::Describe() const {
                      max_overlap_fraction, outside);
 }
 
+const char* ToString(TangentialLaw law) {
+  switch (law) {
+    case TangentialLaw::kCundallStrack: return "cundall-strack";
+    case TangentialLaw::kSlipDirection: return "slip-direction";
+  }
+  return "?";
+}
+
 std::vector<std::string> ActiveEffects(const Model& m) {
   std::vector<std::string> out;
   out.push_back("normal: linear spring-dashpot");
-  if (m.HasFriction())
+  if (m.HasFriction() && m.tangential_law == TangentialLaw::kSlipDirection)
+    out.push_back("tangential: slip-direction (appendix B as printed: -min(mu F_n, k_s |zeta|) sign(v_t))");
+  else if (m.HasFriction())
     out.push_back("tangential: Cundall-Strack spring with history, Coulomb cap");
   else
     out.push_back("tangential: none (mu = 0)");

@@ -42,14 +42,16 @@ Eigen::Vector3d V3(const std::vector<double>& a, int i) {
 // slip velocity vt, normal relative velocity vn.
 void Contact(const ContactCoefficients& cc, double delta, double vn, double m_eff,
              const Eigen::Vector3d& n, const Eigen::Vector3d& vt, double dt, double zeta[3],
-             bool friction, Eigen::Vector3d& f, Eigen::Vector3d& ft) {
+             bool friction, TangentialLaw law, Eigen::Vector3d& f, Eigen::Vector3d& ft) {
   const double fn = LinearSpringDashpot::Evaluate(LinearSpringDashpot::Make(cc), delta, vn, m_eff);
   f = fn * n;
   ft.setZero();
   if (friction) {
     double out[3];
-    CundallStrackSpring::Evaluate(CundallStrackSpring::Make(cc), n.data(), vt.data(), fn, dt,
-                                  zeta, out);
+    if (law == TangentialLaw::kSlipDirection)
+      SlipDirectionSpring::Evaluate(SlipDirectionSpring::Make(cc), n.data(), vt.data(), fn, dt, zeta, out);
+    else
+      CundallStrackSpring::Evaluate(CundallStrackSpring::Make(cc), n.data(), vt.data(), fn, dt, zeta, out);
     ft = Eigen::Vector3d(out[0], out[1], out[2]);
   }
 }
@@ -83,7 +85,7 @@ void ReferenceForces(const Model& m, const State& s, std::vector<double>& force,
       double z[3];
       PairZeta(s, i, j, z);
       Eigen::Vector3d fnv, ft;
-      Contact(cc, ri + rj - r, vn, m_eff, nn, vt, m.dt, z, friction, fnv, ft);
+      Contact(cc, ri + rj - r, vn, m_eff, nn, vt, m.dt, z, friction, m.tangential_law, fnv, ft);
       const Eigen::Vector3d fi = fnv + ft;
       add(force, i, fi);
       add(force, j, -fi);
@@ -110,7 +112,7 @@ void ReferenceForces(const Model& m, const State& s, std::vector<double>& force,
       double z[3];
       WallZeta(s, i, p, z);
       Eigen::Vector3d fnv, ft;
-      Contact(m.particle_wall, ri - gap, vn, 1.0 / s.inv_mass[i], nn, vt, m.dt, z, friction,
+      Contact(m.particle_wall, ri - gap, vn, 1.0 / s.inv_mass[i], nn, vt, m.dt, z, friction, m.tangential_law,
               fnv, ft);
       add(force, i, fnv + ft);
       add(torque, i, -ri * nn.cross(ft));

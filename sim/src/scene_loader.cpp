@@ -310,6 +310,11 @@ Scene ParseScene(const std::string& text, const std::string& name) {
                             "a number >= 0 (1/s)");
     c.tangential_stiffness = mat.Positive("tangential_stiffness", "N/m");
   }
+  if (auto law = mat.String("tangential_law", "\"cundall-strack\" or \"slip-direction\"")) {
+    if (*law == "cundall-strack") scene.material.tangential_law = TangentialLaw::kCundallStrack;
+    else if (*law == "slip-direction") scene.material.tangential_law = TangentialLaw::kSlipDirection;
+    else mat.FailAt("tangential_law", fmt::format("expected \"cundall-strack\" or \"slip-direction\", got \"{}\"", *law));
+  }
   mat.Finish();
 
   // --- layout

@@ -410,6 +410,22 @@ bool ListsMissing(const Model& m, const State& s) {
 
 }  // namespace
 
+namespace {
+
+// THE one place a law pair is chosen (another law = another branch here): calls
+// body.template operator()<Normal, Tangential>() with the model's laws.
+template <class Body>
+void WithLaws(const Model& m, Body&& body) {
+  if (!m.HasFriction())
+    body.template operator()<LinearSpringDashpot, Frictionless>();
+  else if (m.tangential_law == TangentialLaw::kSlipDirection)
+    body.template operator()<LinearSpringDashpot, SlipDirectionSpring>();
+  else
+    body.template operator()<LinearSpringDashpot, CundallStrackSpring>();
+}
+
+}  // namespace
+
 void ComputeForces(const Model& m, State& s) {
   WallPrimitive prims[kMaxPrimitives];
   const int np = BuildPrimitives(m, prims);
@@ -418,11 +434,7 @@ void ComputeForces(const Model& m, State& s) {
     detail::RebuildLists(m, s, prims, np, true);
     s.timing.neighbor += Seconds(t0, std::chrono::steady_clock::now());
   }
-  // The one place a law pair is chosen; another law = another branch here.
-  if (m.HasFriction())
-    ForcesOnly<LinearSpringDashpot, CundallStrackSpring>(m, s, prims);
-  else
-    ForcesOnly<LinearSpringDashpot, Frictionless>(m, s, prims);
+  WithLaws(m, [&]<class Normal, class Tangential>() { ForcesOnly<Normal, Tangential>(m, s, prims); });
   s.forces_valid = true;
 }
 
@@ -430,10 +442,7 @@ void Step(const Model& m, State& s) {
   if (!s.forces_valid || ListsMissing(m, s)) ComputeForces(m, s);
   WallPrimitive prims[kMaxPrimitives];
   const int np = BuildPrimitives(m, prims);
-  if (m.HasFriction())
-    StepImpl<LinearSpringDashpot, CundallStrackSpring>(m, s, prims, np);
-  else
-    StepImpl<LinearSpringDashpot, Frictionless>(m, s, prims, np);
+  WithLaws(m, [&]<class Normal, class Tangential>() { StepImpl<Normal, Tangential>(m, s, prims, np); });
 }
 
 void StepN(const Model& m, State& s, std::int64_t steps) {

@@ -179,6 +179,16 @@ TEST(Scene, RestitutionOutsideRange) {
               HasSubstr("scene.toml:5: [material] restitution: expected a number in (0, 1], got 0"));
 }
 
+// The tangential law: Cundall-Strack by default, appendix B's slip-direction form on request
+// (recorded in the built scene's effects), anything else refused with its line.
+TEST(Scene, TangentialLawDefaultChoiceAndBadValue) {
+  EXPECT_EQ(ParseScene(kTumbler, "scene.toml").material.tangential_law, TangentialLaw::kCundallStrack);
+  const std::string sd = Replace(kTumbler, "collision_time = 1e-4", "collision_time = 1e-4\ntangential_law = \"slip-direction\"");
+  EXPECT_EQ(ParseScene(sd, "scene.toml").material.tangential_law, TangentialLaw::kSlipDirection);
+  EXPECT_EQ(ErrorOf(Replace(kTumbler, "collision_time = 1e-4", "collision_time = 1e-4\ntangential_law = \"coulomb\"")),
+            "scene.toml:7: [material] tangential_law: expected \"cundall-strack\" or \"slip-direction\", got \"coulomb\"");
+}
+
 TEST(Scene, NegativeDiameter) {
   EXPECT_EQ(ErrorOf(Replace(kTumbler, "diameter = 0.002", "diameter = -0.002")),
             "scene.toml:14: [particles] diameter: expected a positive number (m), got -0.002");

@@ -19,8 +19,10 @@ struct Rebound {
   Warnings warnings;
 };
 
-Rebound Oblique(double e, double mu, double vn0, double vt0, double dt) {
+Rebound Oblique(double e, double mu, double vn0, double vt0, double dt,
+                TangentialLaw law = TangentialLaw::kCundallStrack) {
   Model m = MaterialModel(e, mu, dt);
+  m.tangential_law = law;
   m.walls.push_back(Plane({0, 0, 0}, {0, 1, 0}));
   AddSphere(m, kD, kRho);
   ValidateModel(m);
@@ -51,6 +53,33 @@ TEST(SlidingTest, GrossSlidingReboundMatchesImpulseTheory) {
   EXPECT_EQ(r.warnings.total(), 0);
   std::printf("[ sliding ] v_n' %.5f (theory %.5f), v_t' %.5f (%.5f), spin %.3f (%.3f) rad/s\n",
               r.vn, e * vn, r.vt, vt - mu * (1 + e) * vn, -r.spin, spin);
+}
+
+// Appendix B's slip-direction law gives the same gross-sliding rebound (the force is mu |F_n|
+// against the slip throughout the contact, as in impulse theory), through the engine's loops.
+TEST(SlidingTest, SlipDirectionLawGivesTheSameGrossSlidingRebound) {
+  const double e = 0.87, mu = 0.1, vn = 1.0, vt = 2.0;
+  const Rebound r = Oblique(e, mu, vn, vt, kTc / 50, TangentialLaw::kSlipDirection);
+  const double R = 0.5 * kD;
+  EXPECT_NEAR(r.vn, e * vn, 0.03 * e * vn);
+  EXPECT_NEAR(r.vt, vt - mu * (1 + e) * vn, 0.03 * (vt - mu * (1 + e) * vn));
+  const double spin = 5.0 * mu * (1 + e) * vn / (2.0 * R);
+  EXPECT_NEAR(-r.spin, spin, 0.03 * spin);
+  EXPECT_EQ(r.warnings.total(), 0);
+}
+
+// Below gross sliding (v_t / v_n < 7/2 mu (1 + e)) the laws differ: Cundall-Strack's stretched
+// spring reverses the slip late in the contact (the rebound can even roll backwards), appendix
+// B's force only ever opposes the present slip and stops at rolling (v_t = R omega). Rolling
+// without slip after impact: v_t' = 5/7 v_t for a contact that sticks (impulse theory).
+TEST(SlidingTest, StickingImpactEndsRollingWithTheSlipDirectionLaw) {
+  const double e = 0.87, mu = 0.7, vn = 1.0, vt = 0.5;
+  ASSERT_LT(vt / vn, 3.5 * mu * (1 + e));
+  const Rebound r = Oblique(e, mu, vn, vt, kTc / 50, TangentialLaw::kSlipDirection);
+  const double R = 0.5 * kD;
+  // rolling: the contact point's slip v_t + omega_z R (omega_z < 0 for rolling in +x) is ~0
+  EXPECT_NEAR(r.vt + r.spin * R, 0.0, 0.02 * vt);
+  EXPECT_NEAR(r.vt, 5.0 / 7.0 * vt, 0.03 * vt);
 }
 
 TEST(SlidingTest, FrictionlessObliqueImpactKeepsTangentialVelocityAndNoSpin) {

@@ -80,6 +80,53 @@ struct CundallStrackSpring {
   }
 };
 
+// Appendix B's tangential force as printed: F_t = -min(|mu F_n|, |k_s zeta|) sign(V_s), with
+// zeta(t) = integral of the slip velocity since the contact began (kept in the tangent plane as
+// the contact turns, like CundallStrackSpring, but never rescaled to the cap) and sign(V_s) the
+// unit vector of the CURRENT slip velocity (zero when there is no slip). Unlike Cundall-Strack
+// the force always opposes the present slip: it cannot hold a contact against a reversal (no
+// elastic restoring force), which makes static friction weaker. Not a peer law (LIGGGHTS and
+// LAMMPS have no equivalent); chosen with [material] tangential_law = "slip-direction".
+struct SlipDirectionSpring {
+  static constexpr bool kHasHistory = true;
+  using Params = CundallStrackSpring::Params;
+  static Params Make(const ContactCoefficients& c) { return {c.k_s, c.mu}; }
+  static void Evaluate(const Params& p, const double n[3], const double vt[3], double f_n,
+                       double dt, double zeta[3], double ft[3]) {
+    double z0 = zeta[0], z1 = zeta[1], z2 = zeta[2];
+    const double old2 = z0 * z0 + z1 * z1 + z2 * z2;
+    if (old2 > 0.0) {
+      const double zn = z0 * n[0] + z1 * n[1] + z2 * n[2];
+      z0 -= zn * n[0];
+      z1 -= zn * n[1];
+      z2 -= zn * n[2];
+      const double new2 = z0 * z0 + z1 * z1 + z2 * z2;
+      if (new2 > 0.0) {
+        const double s = std::sqrt(old2 / new2);
+        z0 *= s;
+        z1 *= s;
+        z2 *= s;
+      }
+    }
+    z0 += vt[0] * dt;
+    z1 += vt[1] * dt;
+    z2 += vt[2] * dt;
+    zeta[0] = z0;
+    zeta[1] = z1;
+    zeta[2] = z2;
+    const double v2 = vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2];
+    if (!(v2 > 0.0)) {
+      ft[0] = ft[1] = ft[2] = 0.0;
+      return;
+    }
+    const double mag = std::fmin(p.mu * std::fabs(f_n), p.k_s * std::sqrt(z0 * z0 + z1 * z1 + z2 * z2));
+    const double s = -mag / std::sqrt(v2);
+    ft[0] = s * vt[0];
+    ft[1] = s * vt[1];
+    ft[2] = s * vt[2];
+  }
+};
+
 // mu = 0: no tangential force, no history, no torque (the loops skip the slip velocity).
 struct Frictionless {
   static constexpr bool kHasHistory = false;

@@ -12,6 +12,8 @@
 //   tangential  Cundall-Strack spring: zeta += v_t dt (kept in the tangent plane as the contact
 //               rotates, |zeta| preserved), F_t = -k_s zeta, capped at mu |F_n| (sliding: zeta
 //               rescaled to the cap), no tangential dashpot. With mu = 0 no history exists.
+//               Alternative (tangential_law = kSlipDirection): appendix B's formula read
+//               literally, F_t = -min(mu |F_n|, k_s |zeta|) v_t / |v_t| (see contact_laws.h).
 //   integrator  velocity Verlet for x, v and omega (solid spheres, I = 2/5 m r^2).
 //
 // Coordinates as in the paper: tumbler axis z through the origin, gravity along -y.
@@ -30,6 +32,14 @@ struct ContactCoefficients {
   double k_s = 0.0;      // tangential stiffness, N/m (the paper's deck: 2/7 k_n)
   double mu = 0.0;       // Coulomb friction coefficient (0: no tangential force, no history)
 };
+
+// The tangential force law (contact_laws.h). kCundallStrack is the peers' (LIGGGHTS `tangential
+// history`, LAMMPS `tangential linear_history`); kSlipDirection is appendix B's formula as printed.
+enum class TangentialLaw {
+  kCundallStrack,   // F_t = -k_s zeta, capped at mu |F_n| (zeta rescaled to the cap)
+  kSlipDirection,   // F_t = -min(mu |F_n|, k_s |zeta|) sign(v_t); zeta = integral of v_t, uncapped
+};
+const char* ToString(TangentialLaw law);  // "cundall-strack" | "slip-direction"
 
 // Analytic walls. Curved walls are closed tumbler shapes centred at the origin with axis z;
 // they hold the particles INSIDE. A plane holds particles on the side its normal points to.
@@ -93,6 +103,7 @@ struct Model {
   double dt = 0.0;                                 // time step, s
   double skin = 0.0;                               // neighbour-list skin, m (e.g. 0.2 d)
   ExecutionOptions execution;
+  TangentialLaw tangential_law = TangentialLaw::kCundallStrack;  // used when HasFriction()
 
   // Helpers.
   double Mass(int i) const { return inv_mass[i] > 0.0 ? 1.0 / inv_mass[i] : 0.0; }  // kg (0: fixed)

@@ -16,12 +16,16 @@
 
 #include "tumbler/core/geometry.h"
 #include "tumbler/sim/contact_params.h"
+#include "tumbler/sim/model.h"
 
 namespace tumbler::sim {
 
 struct MaterialSpec {
   double density = 0.0;  // rho, kg/m^3
   ContactInput contact;  // as given; `contact_params` below is what the run uses
+  // [material] tangential_law = "cundall-strack" (default, the peers') | "slip-direction"
+  // (appendix B's formula as printed; model.h, contact_laws.h).
+  TangentialLaw tangential_law = TangentialLaw::kCundallStrack;
 };
 
 // An explicit particle ([[particle]]).
