@@ -40,7 +40,11 @@
 //    (tumbler / LIGGGHTS), still equatorward. Shared model choices that differ from the paper
 //    and may matter: the tangential law (both engines: Cundall-Strack, F_t = -k_s zeta capped
 //    at mu F_n; the paper's appendix B writes F_t = -min(mu |F_n|, k_s |zeta|) sign(V_s), along
-//    the current slip velocity, weaker static friction -- compare its 23 deg with our 30 deg);
+//    the current slip velocity, weaker static friction -- compare its 23 deg with our 30 deg;
+//    TRIED (2026-12-14, tangential_law = "slip-direction", D = 4 cm, seed 11, 2.5 rotations,
+//    same analysis in numpy over n = 1 passes): Dz sign(z) = -0.53 +- 0.14 d (314 passes),
+//    angle 31.9 deg, against Cundall-Strack's -0.48 +- 0.15 d (267), 29.9 deg on the same
+//    scene: the law is not the cause);
 //    k_n = 2.7e3 N/m from its t_c formula (Table I lists 7.32e4 N/m and gamma_n = 0.206 kg/s,
 //    both 27x the formula's values); and D itself (the paper: 10-14 cm; D = 10 cm has 4.6x the beads of
 //    the D = 6 cm run). Run it with --gtest_also_run_disabled_tests.

@@ -30,9 +30,14 @@
 // difference, D/d = 20 here vs 70). It is DISABLED because it FAILS today: measured
 // 30.4 +- 1.6 deg (this scene, engine of 2026-12-14 07:10), 29.8 +- 2.3 deg (an earlier engine
 // build), 30.6 +- 2.2 deg (D = 6 cm, 4860 beads, dt = t_c/10): not a size effect; 30.6 +- 1.0
-// deg (D = 4 cm at the paper's dt = t_c/50, 7 snapshots over 0.6 s): not the time step. An open
-// discrepancy with the paper (see the run notes of issue 4). Run it with --gtest_also_run_disabled_tests. ReachesContinuousFlow only
-// checks that the angle lies in the band of flowing frictional spheres (15-40 deg).
+// deg (D = 4 cm at the paper's dt = t_c/50, 7 snapshots over 0.6 s): not the time step.
+// LIGGGHTS 3.8 and LAMMPS on the same settled bed give the same 30-32 deg (bench/dem_vs_peers.sh):
+// not our engine. Appendix B's tangential law read literally ([material] tangential_law =
+// "slip-direction", force along the present slip) gives 31.9 +- 0.2 deg against Cundall-Strack's
+// 29.9 +- 0.3 deg on the same 2.5-rotation D = 4 cm run (2026-12-14, 40 snapshots): not the
+// friction law either. An open discrepancy with the paper (see the run notes of issue 4). Run
+// it with --gtest_also_run_disabled_tests. ReachesContinuousFlow only checks that the angle
+// lies in the band of flowing frictional spheres (15-40 deg).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
