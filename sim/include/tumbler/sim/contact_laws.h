@@ -24,6 +24,29 @@ struct LinearSpringDashpot {
   }
 };
 
+// The tangential history of both spring laws, one step on: zeta is turned into the present
+// tangent plane (its normal part removed, its length kept) and the slip v_t dt is added.
+inline void AdvanceHistory(const double n[3], const double vt[3], double dt, double zeta[3]) {
+  double z0 = zeta[0], z1 = zeta[1], z2 = zeta[2];
+  const double old2 = z0 * z0 + z1 * z1 + z2 * z2;
+  if (old2 > 0.0) {
+    const double zn = z0 * n[0] + z1 * n[1] + z2 * n[2];
+    z0 -= zn * n[0];
+    z1 -= zn * n[1];
+    z2 -= zn * n[2];
+    const double new2 = z0 * z0 + z1 * z1 + z2 * z2;
+    if (new2 > 0.0) {
+      const double s = std::sqrt(old2 / new2);
+      z0 *= s;
+      z1 *= s;
+      z2 *= s;
+    }
+  }
+  zeta[0] = z0 + vt[0] * dt;
+  zeta[1] = z1 + vt[1] * dt;
+  zeta[2] = z2 + vt[2] * dt;
+}
+
 // Cundall-Strack tangential spring with history zeta (m), capped by Coulomb (LIGGGHTS
 // `tangential history`, tangential_damping off):
 //   zeta <- zeta - (zeta . n) n, rescaled to its previous length   (contact plane turned)
@@ -40,25 +63,8 @@ struct CundallStrackSpring {
   // force, N; zeta: history in/out, m; ft: tangential force on i, N.
   static void Evaluate(const Params& p, const double n[3], const double vt[3], double f_n,
                        double dt, double zeta[3], double ft[3]) {
-    double z0 = zeta[0], z1 = zeta[1], z2 = zeta[2];
-    const double old2 = z0 * z0 + z1 * z1 + z2 * z2;
-    if (old2 > 0.0) {
-      const double zn = z0 * n[0] + z1 * n[1] + z2 * n[2];
-      z0 -= zn * n[0];
-      z1 -= zn * n[1];
-      z2 -= zn * n[2];
-      const double new2 = z0 * z0 + z1 * z1 + z2 * z2;
-      if (new2 > 0.0) {
-        const double s = std::sqrt(old2 / new2);
-        z0 *= s;
-        z1 *= s;
-        z2 *= s;
-      }
-    }
-    z0 += vt[0] * dt;
-    z1 += vt[1] * dt;
-    z2 += vt[2] * dt;
-    double f0 = -p.k_s * z0, f1 = -p.k_s * z1, f2 = -p.k_s * z2;
+    AdvanceHistory(n, vt, dt, zeta);
+    double f0 = -p.k_s * zeta[0], f1 = -p.k_s * zeta[1], f2 = -p.k_s * zeta[2];
     const double ft2 = f0 * f0 + f1 * f1 + f2 * f2;
     const double cap = p.mu * std::fabs(f_n);
     if (ft2 > cap * cap) {
@@ -67,13 +73,10 @@ struct CundallStrackSpring {
       f1 *= r;
       f2 *= r;
       const double inv_ks = 1.0 / p.k_s;
-      z0 = -f0 * inv_ks;
-      z1 = -f1 * inv_ks;
-      z2 = -f2 * inv_ks;
+      zeta[0] = -f0 * inv_ks;
+      zeta[1] = -f1 * inv_ks;
+      zeta[2] = -f2 * inv_ks;
     }
-    zeta[0] = z0;
-    zeta[1] = z1;
-    zeta[2] = z2;
     ft[0] = f0;
     ft[1] = f1;
     ft[2] = f2;
@@ -93,27 +96,8 @@ struct SlipDirectionSpring {
   static Params Make(const ContactCoefficients& c) { return {c.k_s, c.mu}; }
   static void Evaluate(const Params& p, const double n[3], const double vt[3], double f_n,
                        double dt, double zeta[3], double ft[3]) {
-    double z0 = zeta[0], z1 = zeta[1], z2 = zeta[2];
-    const double old2 = z0 * z0 + z1 * z1 + z2 * z2;
-    if (old2 > 0.0) {
-      const double zn = z0 * n[0] + z1 * n[1] + z2 * n[2];
-      z0 -= zn * n[0];
-      z1 -= zn * n[1];
-      z2 -= zn * n[2];
-      const double new2 = z0 * z0 + z1 * z1 + z2 * z2;
-      if (new2 > 0.0) {
-        const double s = std::sqrt(old2 / new2);
-        z0 *= s;
-        z1 *= s;
-        z2 *= s;
-      }
-    }
-    z0 += vt[0] * dt;
-    z1 += vt[1] * dt;
-    z2 += vt[2] * dt;
-    zeta[0] = z0;
-    zeta[1] = z1;
-    zeta[2] = z2;
+    AdvanceHistory(n, vt, dt, zeta);
+    const double z0 = zeta[0], z1 = zeta[1], z2 = zeta[2];
     const double v2 = vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2];
     if (!(v2 > 0.0)) {
       ft[0] = ft[1] = ft[2] = 0.0;
