@@ -21,8 +21,12 @@
 #        the paper: 50), SNAP (s, 0.04), T_SKIP (in T, 0.5), SEED (3), NICE (10),
 #        ENGINES ("tumbler liggghts"; a subset reruns only those; existing results are reused by
 #        the analysis when REUSE=1).
+# Arguments: --help; --dry-run (install/find the peer and the binary, write the scene, stop).
+# Peer install, binary lookup and the Table I [material] block: bench/peers_common.sh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$ROOT/bench/peers_common.sh"
+peers_args "$@"
 W=${W:-/tmp/tumbler-drift-crosscheck}
 D=${D:-0.04}
 ROTATIONS=${ROTATIONS:-2.5}
@@ -36,24 +40,14 @@ WALL=${WALL:-smooth}
 REUSE=${REUSE:-0}
 PY=/usr/bin/python3
 mkdir -p "$W"
-if ! command -v liggghts >/dev/null || ! command -v mpirun >/dev/null; then
-  echo "drift crosscheck: installing LIGGGHTS (bash scripts/setup.sh peers)" >&2
-  bash "$ROOT/scripts/setup.sh" peers
-fi
-if [ -z "${TUMBLER:-}" ]; then
-  for t in "$ROOT/build/release/app/tumbler" "$ROOT"/build/*/app/tumbler; do [ -x "$t" ] && TUMBLER="$t" && break; done
-fi
-[ -x "${TUMBLER:-}" ] || { echo "drift crosscheck: no tumbler binary (bash scripts/setup.sh build); set TUMBLER=" >&2; exit 2; }
+case " $ENGINES " in *" liggghts "*) peers_install "drift crosscheck" liggghts mpirun ;; esac
+peers_require_tumbler "drift crosscheck"
 
 cat > "$W/scene.toml" <<EOF
 # Drift cross-check scene: a sphere of D = $D m, 30 % full of 2 mm beads (Table I material), 30 rpm.
 gravity = [0.0, -9.81, 0.0]
 seed = $SEED
-[material]
-density = 1308.0
-friction = 0.7
-restitution = 0.87
-collision_time = 1e-4
+$(peers_table1_material)
 [tumbler]
 shape = "sphere"
 diameter = $D
@@ -72,6 +66,7 @@ rotations = $ROTATIONS
 [output]
 snapshot_interval = $SNAP
 EOF
+peers_dry_run_exit "drift crosscheck"
 
 secs() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN{printf "%.0f", b-a}'; }
 for e in $ENGINES; do

@@ -19,8 +19,12 @@
 # Knobs: W (work dir, default /tmp/tumbler-liggghts-crosscheck), TUMBLER (binary), NP (LIGGGHTS
 #        ranks, default 2), THREADS (tumbler threads, default 1), DURATION (s of rotation, 1.0),
 #        T_SKIP (0.4), NICE (10).
+# Arguments: --help; --dry-run (install/find the peer and the binary, write the scene, stop).
+# Peer install, binary lookup and the Table I [material] block: bench/peers_common.sh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$ROOT/bench/peers_common.sh"
+peers_args "$@"
 W=${W:-/tmp/tumbler-liggghts-crosscheck}
 NP=${NP:-2}
 THREADS=${THREADS:-1}
@@ -29,24 +33,14 @@ T_SKIP=${T_SKIP:-0.4}
 NICE=${NICE:-10}
 PY=/usr/bin/python3
 mkdir -p "$W"
-if ! command -v liggghts >/dev/null || ! command -v mpirun >/dev/null; then
-  echo "crosscheck: installing LIGGGHTS (bash scripts/setup.sh peers)" >&2
-  bash "$ROOT/scripts/setup.sh" peers
-fi
-if [ -z "${TUMBLER:-}" ]; then
-  for t in "$ROOT/build/release/app/tumbler" "$ROOT"/build/*/app/tumbler; do [ -x "$t" ] && TUMBLER="$t" && break; done
-fi
-[ -x "${TUMBLER:-}" ] || { echo "crosscheck: no tumbler binary (bash scripts/setup.sh build); set TUMBLER=" >&2; exit 2; }
+peers_install "crosscheck" liggghts mpirun
+peers_require_tumbler "crosscheck"
 
 cat > "$W/scene.toml" <<EOF
 # Cross-check scene: a 4 cm sphere, 30 % full of 2 mm beads (Table I material), 30 rpm.
 gravity = [0.0, -9.81, 0.0]
 seed = 3
-[material]
-density = 1308.0
-friction = 0.7
-restitution = 0.87
-collision_time = 1e-4
+$(peers_table1_material)
 [tumbler]
 shape = "sphere"
 diameter = 0.04
@@ -65,6 +59,7 @@ duration = $DURATION
 [output]
 snapshot_interval = 0.05
 EOF
+peers_dry_run_exit "crosscheck"
 
 echo "== tumbler sim ($THREADS thread(s))" >&2
 start=$(date +%s.%N)
