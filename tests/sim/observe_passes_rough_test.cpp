@@ -8,6 +8,7 @@
 // the wall either. (Before the fix the observer measured from the geometric wall: a real
 // rough-wall run, bench/drift_crosscheck.sh WALL=rough, had 0 passes.)
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -24,65 +25,33 @@ constexpr double kR = 0.02, kd = 0.002;
 constexpr double kOmega = 3.14159265358979323846;  // 30 rpm
 constexpr double kT = 2.0;
 
-ObserverContext Context() {
-  TumblerKeys k;
-  k.tumbler.shape = TumblerShape::kSphere;
-  k.tumbler.diameter = 2 * kR;
-  k.fill = 0.3;
-  k.rpm = 30.0;
-  k.particle_diameter = kd;
-  return ObserverContext::FromKeys(k, 1e-5, -1);
-}
+ObserverContext Context() { return synthetic::SphereContext(kR, kd, 0.3); }
 
 double Dz(double z) { return -0.2 * z + 0.001; }  // m
 
-struct Beads {
-  std::vector<synthetic::Path> paths;
-  std::vector<std::int32_t> species;
-};
-
 // Bead 0: on the monolayer (1.0 d from the geometric wall); bead 1: 1.6 d; then, with
 // `rough`, 6 wall beads on the geometric wall.
-Beads Make(const ObserverContext& ctx, bool rough, double t_end) {
-  Beads b;
-  b.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, 0.006, -0.2, 1.0 * kd, 0.1 * kT, Dz, t_end));
-  b.species.push_back(kSpeciesDark);
-  b.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, -0.004, 0.1, 1.6 * kd, 0.1 * kT, Dz, t_end));
-  b.species.push_back(kSpeciesDark);
+synthetic::Beads Make(const ObserverContext& ctx, bool rough, double t_end) {
+  synthetic::Beads b;
+  b.Add(synthetic::MakePath(kR, ctx.level, kOmega, 0.006, -0.2, 1.0 * kd, 0.1 * kT, Dz, t_end), kSpeciesDark);
+  b.Add(synthetic::MakePath(kR, ctx.level, kOmega, -0.004, 0.1, 1.6 * kd, 0.1 * kT, Dz, t_end), kSpeciesDark);
   if (rough)
-    for (int i = 0; i < 6; ++i) {
-      b.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, -0.01 + 0.004 * i, 0.3 * i, 0.0, 0.1 * kT, Dz, t_end));
-      b.species.push_back(kSpeciesWall);
-    }
+    for (int i = 0; i < 6; ++i)
+      b.Add(synthetic::MakePath(kR, ctx.level, kOmega, -0.01 + 0.004 * i, 0.3 * i, 0.0, 0.1 * kT, Dz, t_end),
+            kSpeciesWall);
   return b;
 }
 
-Observations Observe(const Beads& b, double t_end) {
+Observations Observe(const synthetic::Beads& b, double t_end) {
   auto obs = MakePassesObserver(Context());
-  const std::size_t n = b.paths.size();
-  std::vector<double> x(3 * n), v(3 * n);
-  const double dt = kT / 100;
-  for (double t = 0; t <= t_end; t += dt) {
-    for (std::size_t i = 0; i < n; ++i) {
-      Eigen::Vector3d p, u;
-      b.paths[i].At(t, &p, &u);
-      for (int a = 0; a < 3; ++a) x[3 * i + a] = p[a], v[3 * i + a] = u[a];
-    }
-    ObservedFrame f;
-    f.time = t;
-    f.frame.time = t;
-    f.frame.position = x;
-    f.frame.velocity = v;
-    f.frame.species = b.species;
-    obs->Observe(f);
-  }
+  synthetic::Feed(*obs, b, kT / 100, t_end);
   return obs->Finish();
 }
 
 TEST(ObservePassesRoughWall, BeadOnTheMonolayerIsASurfaceParticle) {
   const ObserverContext ctx = Context();
   const double t_end = 5 * kT;
-  const Beads b = Make(ctx, true, t_end);
+  const synthetic::Beads b = Make(ctx, true, t_end);
   const Observations out = Observe(b, t_end);
   ASSERT_GE(out.tables.size(), 1u);
   const ObservationTable& t = out.tables[0];

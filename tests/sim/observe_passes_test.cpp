@@ -5,12 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "sim/observe_synthetic.h"
 #include "tumbler/core/geometry.h"
+#include "tumbler/sim/fill.h"
 #include "tumbler/sim/observer.h"
 
 namespace tumbler::sim {
@@ -20,68 +22,36 @@ constexpr double kR = 0.02, kd = 0.002, kFill = 0.3;
 constexpr double kOmega = std::numbers::pi;  // 30 rpm, T = 2 s
 constexpr double kT = 2.0;
 
-ObserverContext Context() {
-  TumblerKeys k;
-  k.tumbler.shape = TumblerShape::kSphere;
-  k.tumbler.diameter = 2 * kR;
-  k.fill = kFill;
-  k.rpm = 30.0;
-  k.particle_diameter = kd;
-  return ObserverContext::FromKeys(k, 1e-5, -1);
-}
+ObserverContext Context() { return synthetic::SphereContext(kR, kd, kFill); }
 
 double Dz(double z) { return -0.2 * z + 0.001; }  // m: poleward/equatorward by position
 
-struct Synthetic {
-  std::vector<synthetic::Path> paths;
-  std::vector<std::int32_t> species;
-};
-
-Synthetic MakeBeads(const ObserverContext& ctx, double t_end) {
-  Synthetic s;
+// `fixed_bead`: a wall particle, centre ON the sphere's wall (the start of a rough wall): the
+// beads touch its inner surface, d/2 further in.
+synthetic::Beads MakeBeads(const ObserverContext& ctx, double t_end, bool fixed_bead = true) {
+  synthetic::Beads s;
   const double zs[] = {-0.012, -0.006, 0.0, 0.004, 0.010};
-  for (int i = 0; i < 5; ++i) {  // at the wall: centre 0.4 d from it
-    s.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, zs[i], -0.3 + 0.2 * i, 0.4 * kd, 0.1 * kT, Dz, t_end));
-    s.species.push_back(i == 2 ? 1 : 0);
-  }
+  for (int i = 0; i < 5; ++i)  // at the wall: centre 0.4 d from it
+    s.Add(synthetic::MakePath(kR, ctx.level, kOmega, zs[i], -0.3 + 0.2 * i, 0.4 * kd, 0.1 * kT, Dz, t_end),
+          i == 2 ? kSpeciesLight : kSpeciesDark);
   // Deeper bead (1.5 d from the wall): stays and flows, but is not a surface particle.
-  s.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, 0.003, 0.1, 1.5 * kd, 0.1 * kT, Dz, t_end));
-  s.species.push_back(0);
+  s.Add(synthetic::MakePath(kR, ctx.level, kOmega, 0.003, 0.1, 1.5 * kd, 0.1 * kT, Dz, t_end), kSpeciesDark);
   // Wall particle (species -1): fixed on the wall, rotating with it; must be ignored.
-  s.paths.push_back(synthetic::MakePath(kR, ctx.level, kOmega, -0.002, 0.0, 0.0, 0.1 * kT, Dz, t_end));
-  s.species.push_back(-1);
+  if (fixed_bead)
+    s.Add(synthetic::MakePath(kR, ctx.level, kOmega, -0.002, 0.0, 0.0, 0.1 * kT, Dz, t_end), kSpeciesWall);
   return s;
-}
-
-void Feed(Observer& obs, const Synthetic& s, double dt, double t_end) {
-  const std::size_t n = s.paths.size();
-  std::vector<double> x(3 * n), v(3 * n);
-  for (double t = 0; t <= t_end; t += dt) {
-    for (std::size_t i = 0; i < n; ++i) {
-      Eigen::Vector3d p, u;
-      s.paths[i].At(t, &p, &u);
-      for (int a = 0; a < 3; ++a) x[3 * i + a] = p[a], v[3 * i + a] = u[a];
-    }
-    ObservedFrame f;
-    f.time = t;
-    f.frame.time = t;
-    f.frame.position = x;
-    f.frame.velocity = v;
-    f.frame.species = s.species;
-    obs.Observe(f);
-  }
 }
 
 TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
   const ObserverContext ctx = Context();
   ASSERT_LT(ctx.level, 0.0);
   const double t_end = 5 * kT;
-  const Synthetic s = MakeBeads(ctx, t_end);
+  const synthetic::Beads s = MakeBeads(ctx, t_end);
   auto obs = MakePassesObserver(ctx);
   EXPECT_EQ(obs->name(), "passes");
   EXPECT_NEAR(obs->sampling().interval, 0.02 * kT, 1e-12);
   const double dt = kT / 100;
-  Feed(*obs, s, dt, t_end);
+  synthetic::Feed(*obs, s, dt, t_end);
   const Observations out = obs->Finish();
   ASSERT_GE(out.tables.size(), 1u);
   const ObservationTable& t = out.tables[0];
@@ -94,6 +64,10 @@ TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
   for (int c = 0; c < 7; ++c) EXPECT_EQ(t.columns[c].name, cols[c]);
   EXPECT_EQ(t.Find("z")->unit, "m");
   EXPECT_EQ(t.Find("n_passes")->type, ColumnType::kInt64);
+  // The wall the beads touch: the fixed bead's centre is on the geometric wall (wall distance
+  // 0) and, with no diameters stored, its radius is d/2: the inner surface is 0.5 d = 1 mm in.
+  ASSERT_TRUE(t.attributes.count("wall_offset"));
+  EXPECT_NEAR(std::stod(t.attributes.at("wall_offset")), 0.5 * kd, 1e-15);
 
   // Truth: for each wall bead, every pair of consecutive complete stays. A stay completes when
   // a flowing sample follows it before t_end; the first one (under way at t = 0) is unseen.
@@ -148,22 +122,9 @@ TEST(ObservePasses, WithoutVelocitiesFromDisplacements) {
   // between frames (rotation by omega dt); the same truth comes out.
   const ObserverContext ctx = Context();
   const double t_end = 4 * kT, dt = kT / 100;
-  const Synthetic s = MakeBeads(ctx, t_end);
+  const synthetic::Beads s = MakeBeads(ctx, t_end);
   auto obs = MakePassesObserver(ctx);
-  const std::size_t n = s.paths.size();
-  std::vector<double> x(3 * n);
-  for (double t = 0; t <= t_end; t += dt) {
-    for (std::size_t i = 0; i < n; ++i) {
-      Eigen::Vector3d p, u;
-      s.paths[i].At(t, &p, &u);
-      for (int a = 0; a < 3; ++a) x[3 * i + a] = p[a];
-    }
-    ObservedFrame f;
-    f.time = t;
-    f.frame.position = x;
-    f.frame.species = s.species;
-    obs->Observe(f);
-  }
+  synthetic::Feed(*obs, s, dt, t_end, /*with_velocity=*/false);
   const ObservationTable t = obs->Finish().tables.at(0);
   ASSERT_GT(t.rows(), 8u);
   for (std::size_t r = 0; r < t.rows(); ++r) {
@@ -172,6 +133,23 @@ TEST(ObservePasses, WithoutVelocitiesFromDisplacements) {
     // one after the entry, still in the same stay (z constant in solid-body rotation)
     EXPECT_NEAR(t.Real("dz")[r], Dz(z), 1e-12) << "row " << r;
   }
+}
+
+TEST(ObservePasses, SmoothWallMeasuresFromTheGeometricWall) {
+  // The same beads without the fixed one: nothing to touch but the geometric wall, offset 0;
+  // the 0.4 d beads are still within 0.75 d of it, so the same passes come out.
+  const ObserverContext ctx = Context();
+  const double t_end = 3 * kT, dt = kT / 100;
+  auto obs = MakePassesObserver(ctx);
+  synthetic::Feed(*obs, MakeBeads(ctx, t_end, /*fixed_bead=*/false), dt, t_end);
+  const ObservationTable t = obs->Finish().tables.at(0);
+  ASSERT_TRUE(t.attributes.count("wall_offset"));
+  EXPECT_EQ(std::stod(t.attributes.at("wall_offset")), 0.0);
+  std::size_t expected_rows = 0;
+  const synthetic::Beads truth = MakeBeads(ctx, t_end, false);
+  for (int i = 0; i < 5; ++i) expected_rows += truth.paths[i].CompleteStays(t_end - dt).size() - 1;
+  EXPECT_EQ(t.rows(), expected_rows);
+  for (std::int64_t id : t.Integer("id")) EXPECT_LT(id, 5) << "the 1.5 d bead counted";
 }
 
 TEST(ObservePasses, WallDistanceOfEachShape) {

@@ -18,15 +18,7 @@ namespace {
 constexpr double kR = 0.02, kd = 0.002;
 constexpr double kOmega = std::numbers::pi, kT = 2.0;
 
-ObserverContext Context(double fill, int tracer) {
-  TumblerKeys k;
-  k.tumbler.shape = TumblerShape::kSphere;
-  k.tumbler.diameter = 2 * kR;
-  k.fill = fill;
-  k.rpm = 30.0;
-  k.particle_diameter = kd;
-  return ObserverContext::FromKeys(k, 1e-5, tracer);
-}
+ObserverContext Context(double fill, int tracer) { return synthetic::SphereContext(kR, kd, fill, tracer); }
 
 void Check(double fill) {
   const int n = 3, tracer = 1;

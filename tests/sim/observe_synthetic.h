@@ -3,13 +3,20 @@
 // sphere in solid-body rotation through the bed arc |phi| < phi_b(z) (phi from the downward
 // vertical, increasing with omega > 0: p = (rho sin phi, -rho cos phi, z)), then a straight
 // jump along the free-surface chord (a "flowing layer" pass of prescribed length t_fl) to the
-// other end of the bed arc at z' = z + dz(z), and so on.
+// other end of the bed arc at z' = z + dz(z), and so on. Beside it, the observer tests' fixture:
+// a sphere's ObserverContext, a set of beads (paths + species) and the frames fed from them.
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "tumbler/core/geometry.h"
+#include "tumbler/core/tumbler_keys.h"
+#include "tumbler/sim/observer.h"
 
 namespace tumbler::sim::synthetic {
 
@@ -82,6 +89,50 @@ inline Path MakePath(double R, double level, double omega, double z0, double phi
     phi = -phib2;
   }
   return path;
+}
+
+// The observers' view of a sphere of radius R, filled to `fill` with beads of diameter d,
+// turning at 30 rpm (omega = pi rad/s, T = 2 s); engine dt 1e-5 s; tracer id or -1.
+inline ObserverContext SphereContext(double R, double d, double fill, int tracer = -1) {
+  TumblerKeys k;
+  k.tumbler.shape = TumblerShape::kSphere;
+  k.tumbler.diameter = 2 * R;
+  k.fill = fill;
+  k.rpm = 30.0;
+  k.particle_diameter = d;
+  return ObserverContext::FromKeys(k, 1e-5, tracer);
+}
+
+// Beads moved by hand: bead i follows paths[i] and has species[i] (sim/fill.h: kSpeciesWall for
+// a fixed wall bead, which the observers must not count).
+struct Beads {
+  std::vector<Path> paths;
+  std::vector<std::int32_t> species;
+  void Add(Path p, std::int32_t sp) {
+    paths.push_back(std::move(p));
+    species.push_back(sp);
+  }
+};
+
+// Feeds obs the frames t = 0, dt, 2 dt, ... <= t_end: positions, species and (unless
+// with_velocity is false: an imported dump without velocities) the paths' velocities.
+inline void Feed(Observer& obs, const Beads& b, double dt, double t_end, bool with_velocity = true) {
+  const std::size_t n = b.paths.size();
+  std::vector<double> x(3 * n), v(3 * n);
+  for (double t = 0; t <= t_end; t += dt) {
+    for (std::size_t i = 0; i < n; ++i) {
+      Eigen::Vector3d p, u;
+      b.paths[i].At(t, &p, &u);
+      for (int a = 0; a < 3; ++a) x[3 * i + a] = p[a], v[3 * i + a] = u[a];
+    }
+    ObservedFrame f;
+    f.time = t;
+    f.frame.time = t;
+    f.frame.position = x;
+    if (with_velocity) f.frame.velocity = v;
+    f.frame.species = b.species;
+    obs.Observe(f);
+  }
 }
 
 }  // namespace tumbler::sim::synthetic
