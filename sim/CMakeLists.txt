@@ -5,3 +5,6 @@ tumbler_library(sim SOURCES ${TUMBLER_SIM_SOURCES})
 target_link_libraries(tumbler_sim
   PUBLIC tumbler::core
   PRIVATE OpenMP::OpenMP_CXX PkgConfig::TOMLPP fmt::fmt)
+# The engine's loops call std::sqrt on values >= 0: without errno the compiler emits sqrtsd alone
+# (no domain-check branch per contact); results are the same bits.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/step.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
