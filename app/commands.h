@@ -20,9 +20,7 @@ Action AttachObserve(CLI::App& cmd, const GlobalFlags& flags);   // commands/obs
 
 // In `tumbler` (no OpenCV), the imaging commands' entry: the sub-app takes every argument as is
 // and the action re-runs the whole command line in `tumbler-vision` beside /proc/self/exe
-// (execv: same stdout, stderr and exit code). vision_forward.cpp; main() calls
-// RememberCommandLine first.
+// (execv: same stdout, stderr and exit code): flags.command_line. vision_forward.cpp.
 Action AttachInVision(CLI::App& cmd, const GlobalFlags& flags);
-void RememberCommandLine(int argc, char** argv);
 
 }  // namespace tumbler::app

@@ -38,7 +38,6 @@ const Command kCommands[] = {
 };
 
 int Main(int argc, char** argv) {
-  RememberCommandLine(argc, argv);
   CLI::App app{
       "tumbler: measure granular tumbler experiments, run the matched DEM simulation, compare.\n"
       "All quantities are SI (m, s, kg, rad) unless an option says otherwise.",
@@ -47,6 +46,7 @@ int Main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough();
   GlobalFlags flags;
+  flags.command_line.assign(argv, argv + argc);
   app.add_flag("--json", flags.json, "Print the result as one JSON object on stdout");
   app.add_flag("-q,--quiet", flags.quiet, "No progress lines on stderr");
 

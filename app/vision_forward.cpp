@@ -16,9 +16,6 @@
 namespace tumbler::app {
 namespace {
 
-int g_argc = 0;
-char** g_argv = nullptr;
-
 // The sibling binary: tumbler-vision in the directory of the running executable.
 std::filesystem::path VisionBinary() {
   std::error_code ec;
@@ -27,9 +24,10 @@ std::filesystem::path VisionBinary() {
   return self.parent_path() / "tumbler-vision";
 }
 
-int RunInVision(const std::string& command) {
+int RunInVision(const std::string& command, std::vector<std::string> command_line) {
   const std::filesystem::path vision = VisionBinary();
-  std::vector<char*> args(g_argv, g_argv + g_argc);  // argv[0] kept: messages name `tumbler`
+  std::vector<char*> args;  // argv[0] kept: messages name `tumbler`
+  for (std::string& a : command_line) args.push_back(a.data());
   args.push_back(nullptr);
   std::fflush(nullptr);
   ::execv(vision.c_str(), args.data());
@@ -41,19 +39,15 @@ int RunInVision(const std::string& command) {
 
 }  // namespace
 
-void RememberCommandLine(int argc, char** argv) {
-  g_argc = argc;
-  g_argv = argv;
-}
-
-Action AttachInVision(CLI::App& cmd, const GlobalFlags& /*flags*/) {
+Action AttachInVision(CLI::App& cmd, const GlobalFlags& flags) {
   // Parse nothing here: tumbler-vision parses the same command line (global flags included),
   // prints its own --help and its own errors.
   cmd.fallthrough(false);  // `--help`, `--json` after the name are the subcommand's
   cmd.set_help_flag();
   cmd.allow_extras();
   cmd.prefix_command();
-  return [name = cmd.get_name()] { return RunInVision(name); };
+  // flags (main.cpp) outlives the action, which runs inside Main after the parse.
+  return [name = cmd.get_name(), &flags] { return RunInVision(name, flags.command_line); };
 }
 
 }  // namespace tumbler::app
