@@ -131,8 +131,8 @@ int main(int argc, char** argv) {
         const auto t0 = std::chrono::steady_clock::now();
         const imaging::BandResult b = imaging::MeasureBand(r, o);
         ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-        const double centre = v.centroid ? Centroid(b.profile) : b.center_px;
-        if (!v.centroid && !b.ok) continue;
+        const double centre = v.centroid ? Centroid(b.profile) : b.peak.center;
+        if (!v.centroid && !b.peak.ok) continue;
         ++ok;
         const double e = std::abs(centre - scenes[k].band_center);
         sum += e;
@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const imaging::BandResult b = imaging::MeasureBand(r, imaging::BandOptions{});
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("| %4dx%-4d   | %14.3f | %8.1f |\n", s.width, s.height, std::abs(b.center_px - s.band_center) / (2 * s.bead_r), ms);
+    std::printf("| %4dx%-4d   | %14.3f | %8.1f |\n", s.width, s.height, std::abs(b.peak.center - s.band_center) / (2 * s.bead_r), ms);
   }
   return 0;
 }

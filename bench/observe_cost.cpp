@@ -127,7 +127,7 @@ void BM_SurfaceBand(benchmark::State& state) {
   SurfaceBandOptions o;
   SurfaceBand r;
   for (auto _ : state) r = MeasureSurfaceBand(b.view(), o);
-  SetCounters(state, b.species.size(), "err_d", r.ok ? std::abs(r.center - 0.5 * (kZ1 + kZ2)) / kD : -1);
+  SetCounters(state, b.species.size(), "err_d", r.peak.ok ? std::abs(r.peak.center - 0.5 * (kZ1 + kZ2)) / kD : -1);
 }
 
 void BM_CutSection(benchmark::State& state) {

@@ -78,12 +78,12 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
     else imaging::RotationsFromFileName(f, &rot);
     nlohmann::json e;
     e["file"] = f;
-    e["ok"] = r.ok;
-    e["center_px"] = Num(r.center_px);
-    e["sigma_px"] = Num(r.sigma_px);
-    e["center_err_px"] = Num(r.center_err_px);
-    e["sigma_err_px"] = Num(r.sigma_err_px);
-    e["amplitude"] = Num(r.amplitude);
+    e["ok"] = r.peak.ok;
+    e["center_px"] = Num(r.peak.center);
+    e["sigma_px"] = Num(r.peak.sigma);
+    e["center_err_px"] = Num(r.peak.center_err);
+    e["sigma_err_px"] = Num(r.peak.sigma_err);
+    e["amplitude"] = Num(r.peak.amplitude);
     if (r.has_scale) {
       e["center_m"] = Num(r.center_m);
       e["sigma_m"] = Num(r.sigma_m);
@@ -94,7 +94,7 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
     if (r.rim_found) e["rim"] = {{"cx", r.rim.cx}, {"cy", r.rim.cy}, {"r", r.rim.r}};
     e["rotations"] = Num(rot);
     e["glare_pixels"] = r.glare_pixels;
-    e["message"] = r.message;
+    e["message"] = r.peak.message;
     imgs.push_back(e);
     if (!flags.json)
       std::printf("%s: %s\n", f.c_str(), r.BriefReport().c_str());
@@ -109,17 +109,17 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
     for (size_t i = 0; i < results.size(); ++i) {
       if (!std::isfinite(rotations[i]))
         throw InputError(a.images[i] + ": no rotation number in the file name; give --rotations");
-      if (!results[i].ok) {
+      if (!results[i].peak.ok) {
         if (!flags.quiet)
           std::fprintf(stderr, "band: %s: no band fitted, left out of %s (%s)\n", a.images[i].c_str(),
-                       a.output.c_str(), results[i].message.c_str());
+                       a.output.c_str(), results[i].peak.message.c_str());
         continue;
       }
       fitted.push_back(results[i]);
       fitted_rotations.push_back(rotations[i]);
     }
     if (fitted.empty())
-      throw InputError(a.images.front() + ": no band fitted in any image (" + results.front().message + "); not writing " +
+      throw InputError(a.images.front() + ": no band fitted in any image (" + results.front().peak.message + "); not writing " +
                        a.output);
     results = std::move(fitted);
     rotations = std::move(fitted_rotations);

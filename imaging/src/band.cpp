@@ -69,9 +69,9 @@ bool BandOptions::IsValid(std::string* why) const {
 }
 
 std::string BandResult::BriefReport() const {
-  if (!ok) return "band: not measured: " + message;
-  std::string s = fmt::format("band: centre {:.2f} +- {:.2f} px, sigma {:.2f} px", center_px,
-                              center_err_px, sigma_px);
+  if (!peak.ok) return "band: not measured: " + peak.message;
+  std::string s = fmt::format("band: centre {:.2f} +- {:.2f} px, sigma {:.2f} px", peak.center,
+                              peak.center_err, peak.sigma);
   if (has_scale)
     s += fmt::format(" (z = {:.2f} +- {:.2f} mm, sigma {:.2f} mm)", 1e3 * center_m, 1e3 * center_err_m,
                      1e3 * sigma_m);
@@ -102,9 +102,9 @@ ObservationTable MakeBandTable(const std::vector<double>& rotations,
     c.push_back(r.center_m);
     s.push_back(r.sigma_m);
     e.push_back(r.center_err_m);
-    cp.push_back(r.center_px);
-    sp.push_back(r.sigma_px);
-    ep.push_back(r.center_err_px);
+    cp.push_back(r.peak.center);
+    sp.push_back(r.peak.sigma);
+    ep.push_back(r.peak.center_err);
   }
   t.AddReal("rotations", "1", rotations);
   t.AddReal("center", "m", c);
@@ -327,7 +327,7 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
     for (double v : qs)
       if (v > 4 * sigma_dark) cand.push_back(v);
     if (cand.size() < std::max<size_t>(5, qs.size() / 2000)) {
-      res.message = "no light beads found in the region";
+      res.peak.message = "no light beads found in the region";
       return res;
     }
     thr = std::max(0.5 * MedianOf(cand), 4 * sigma_dark);
@@ -393,28 +393,21 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
     }
   const auto& P = res.profile;
   if (static_cast<int>(P.position_px.size()) < options.fit.NumParameters() + 3) {
-    res.message = fmt::format("profile too short ({} points)", P.position_px.size());
+    res.peak.message = fmt::format("profile too short ({} points)", P.position_px.size());
     return res;
   }
   std::vector<double> w(P.pixels.size());
   const double mean_pixels = std::accumulate(P.pixels.begin(), P.pixels.end(), 0.0) / P.pixels.size();
   for (size_t i = 0; i < w.size(); ++i) w[i] = P.pixels[i] / mean_pixels;
   res.fit = core::FitPeaks(P.position_px, P.fraction, options.fit, w);
-  const core::BandPeak band = core::SelectBandPeak(res.fit, P.position_px);
-  res.ok = band.ok;
-  res.message = band.message;
+  res.peak = core::SelectBandPeak(res.fit, P.position_px);
   if (res.fit.peaks.empty()) return res;
-  res.center_px = band.center;
-  res.sigma_px = band.sigma;
-  res.amplitude = band.amplitude;
-  res.center_err_px = band.center_err;
-  res.sigma_err_px = band.sigma_err;
   if (res.has_scale) {
     const double c0 = ax ? res.rim.cx : res.rim.cy;
-    res.center_m = (res.center_px - c0) * res.metres_per_px;
-    res.sigma_m = res.sigma_px * res.metres_per_px;
-    res.center_err_m = res.center_err_px * res.metres_per_px;
-    res.sigma_err_m = res.sigma_err_px * res.metres_per_px;
+    res.center_m = (res.peak.center - c0) * res.metres_per_px;
+    res.sigma_m = res.peak.sigma * res.metres_per_px;
+    res.center_err_m = res.peak.center_err * res.metres_per_px;
+    res.sigma_err_m = res.peak.sigma_err * res.metres_per_px;
   }
   return res;
 }

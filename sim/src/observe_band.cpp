@@ -52,7 +52,7 @@ class BandObserver final : public Observer {
     if (!missed.empty()) t.attributes["not_reached"] = fmt::format("{}", fmt::join(missed, ","));
     out.tables.push_back(std::move(t));
     int ok = 0;
-    for (const SurfaceBand& b : results_) ok += b.ok ? 1 : 0;
+    for (const SurfaceBand& b : results_) ok += b.peak.ok ? 1 : 0;
     out.notes.push_back(fmt::format("band: {} of {} rotations measured{}", ok, targets_.size(),
                                     missed.empty() ? "" : fmt::format(" (not reached: {})", fmt::join(missed, ","))));
     return out;

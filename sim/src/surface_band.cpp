@@ -49,10 +49,11 @@ bool SurfaceBandOptions::IsValid(std::string* why) const {
 }
 
 std::string SurfaceBand::BriefReport() const {
-  if (!ok) return "surface band: not measured: " + message;
+  if (!peak.ok) return "surface band: not measured: " + peak.message;
   return fmt::format("surface band: centre {:.2f} +- {:.2f} mm, sigma {:.2f} mm, amplitude {:.3f} "
                      "({} beads in the top layer, {} light)",
-                     1e3 * center, 1e3 * center_err, 1e3 * sigma, amplitude, layer_beads, light_beads);
+                     1e3 * peak.center, 1e3 * peak.center_err, 1e3 * peak.sigma, peak.amplitude, layer_beads,
+                     light_beads);
 }
 
 ObservationTable SurfaceBand::ToTable() const { return MakeSurfaceBandTable({*this}); }
@@ -64,16 +65,16 @@ ObservationTable MakeSurfaceBandTable(const std::vector<SurfaceBand>& results) {
   std::vector<std::int64_t> nb;
   std::string missing;
   for (const SurfaceBand& r : results) {
-    if (!r.ok) {
-      missing += fmt::format("{}{:g}: {}", missing.empty() ? "" : "; ", r.rotations, r.message);
+    if (!r.peak.ok) {
+      missing += fmt::format("{}{:g}: {}", missing.empty() ? "" : "; ", r.rotations, r.peak.message);
       continue;
     }
     rot.push_back(r.rotations);
-    c.push_back(r.center);
-    s.push_back(r.sigma);
-    e.push_back(r.center_err);
-    se.push_back(r.sigma_err);
-    a.push_back(r.amplitude);
+    c.push_back(r.peak.center);
+    s.push_back(r.peak.sigma);
+    e.push_back(r.peak.center_err);
+    se.push_back(r.peak.sigma_err);
+    a.push_back(r.peak.amplitude);
     nb.push_back(r.layer_beads);
   }
   t.AddReal("rotations", "1", rot);
@@ -102,7 +103,7 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
   for (std::size_t p = 0; p < n; ++p)
     if (frame.species[p] >= 0) beads.push_back(p);
   if (beads.empty()) {
-    res.message = "no moving beads in the frame";
+    res.peak.message = "no moving beads in the frame";
     return res;
   }
   double d = options.diameter;
@@ -180,7 +181,7 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
       for (std::size_t i = 0; i < tops.size(); ++i) keep[i] = std::abs(r[i] - med) <= thr;
     }
     if (!fitted) {
-      res.message = fmt::format("free surface not found ({} columns of >= {} beads)", tops.size(),
+      res.peak.message = fmt::format("free surface not found ({} columns of >= {} beads)", tops.size(),
                                 options.min_column_beads);
       return res;
     }
@@ -208,7 +209,7 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
     bin.xmax = std::max(bin.xmax, X(p, 0));
   }
   if (res.light_beads == 0) {
-    res.message = fmt::format("no light beads in the top layer ({} beads)", res.layer_beads);
+    res.peak.message = fmt::format("no light beads in the top layer ({} beads)", res.layer_beads);
     return res;
   }
   std::vector<double> pz, pf, pn;
@@ -238,7 +239,7 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
     }
   const SurfaceProfile& P = res.profile;
   if (static_cast<int>(P.z.size()) < options.fit.NumParameters() + 3) {
-    res.message = fmt::format("profile too short ({} bins)", P.z.size());
+    res.peak.message = fmt::format("profile too short ({} bins)", P.z.size());
     return res;
   }
   // The same fit as imaging::MeasureBand: weights = beads per bin / mean.
@@ -246,15 +247,8 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
   const double mean = std::accumulate(P.beads.begin(), P.beads.end(), 0.0) / P.beads.size();
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = P.beads[i] / mean;
   res.fit = core::FitPeaks(P.z, P.fraction, options.fit, w);
-  const core::BandPeak band = core::SelectBandPeak(res.fit, P.z);
-  res.ok = band.ok;
-  res.message = band.message;
+  res.peak = core::SelectBandPeak(res.fit, P.z);
   if (res.fit.peaks.empty()) return res;
-  res.center = band.center;
-  res.sigma = band.sigma;
-  res.amplitude = band.amplitude;
-  res.center_err = band.center_err;
-  res.sigma_err = band.sigma_err;
   res.baseline = res.fit.baseline.empty() ? 0.0 : res.fit.baseline[0];
   return res;
 }

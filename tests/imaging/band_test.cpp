@@ -22,12 +22,12 @@ BandResult Measure(TopViewScene& s, BandOptions o = {}) {
 TEST(Band, CleanImageCentreWithinATenthOfABead) {
   TopViewScene s;
   const BandResult r = Measure(s);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.peak.ok) << r.peak.message;
   const double d = 2 * s.bead_r;
-  EXPECT_NEAR(r.center_px, s.band_center, 0.1 * d) << r.BriefReport();
-  EXPECT_NEAR(r.sigma_px, s.band_sigma, 0.1 * s.band_sigma);
-  EXPECT_GT(r.center_err_px, 0);
-  EXPECT_LT(r.center_err_px, 0.1 * d);
+  EXPECT_NEAR(r.peak.center, s.band_center, 0.1 * d) << r.BriefReport();
+  EXPECT_NEAR(r.peak.sigma, s.band_sigma, 0.1 * s.band_sigma);
+  EXPECT_GT(r.peak.center_err, 0);
+  EXPECT_LT(r.peak.center_err, 0.1 * d);
   ASSERT_TRUE(r.rim_found);
   EXPECT_NEAR(r.rim.r, s.rim_r, 1.0);
   EXPECT_NEAR(r.rim.cx, s.cx, 0.5);
@@ -46,8 +46,8 @@ TEST(Band, FollowsTheBandAlongEitherAxis) {
       BandOptions o;
       o.axis = axis_x ? calibration::ImageAxis::kX : calibration::ImageAxis::kY;
       const BandResult r = Measure(s, o);
-      ASSERT_TRUE(r.ok) << r.message;
-      EXPECT_NEAR(r.center_px, c, 0.1 * 2 * s.bead_r) << "axis_x " << axis_x;
+      ASSERT_TRUE(r.peak.ok) << r.peak.message;
+      EXPECT_NEAR(r.peak.center, c, 0.1 * 2 * s.bead_r) << "axis_x " << axis_x;
     }
 }
 
@@ -59,9 +59,9 @@ TEST(Band, UnevenIllumination) {
   s.vignetting = 0.15;
   s.band_center = 420;
   const BandResult r = Measure(s);
-  ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_NEAR(r.center_px, s.band_center, 0.5 * 2 * s.bead_r) << r.BriefReport();
-  EXPECT_NEAR(r.sigma_px, s.band_sigma, 0.2 * s.band_sigma);
+  ASSERT_TRUE(r.peak.ok) << r.peak.message;
+  EXPECT_NEAR(r.peak.center, s.band_center, 0.5 * 2 * s.bead_r) << r.BriefReport();
+  EXPECT_NEAR(r.peak.sigma, s.band_sigma, 0.2 * s.band_sigma);
 }
 
 // The band on the bright side of a strong lighting gradient: the light beads' highlights
@@ -76,8 +76,8 @@ TEST(Band, UnevenIlluminationAsGoodAsClean) {
     s.band_center = centre;
     s.seed = 11;
     const BandResult r = Measure(s);
-    ASSERT_TRUE(r.ok) << r.message;
-    EXPECT_NEAR(r.center_px, s.band_center, 0.1 * 2 * s.bead_r) << centre << ": " << r.BriefReport();
+    ASSERT_TRUE(r.peak.ok) << r.peak.message;
+    EXPECT_NEAR(r.peak.center, s.band_center, 0.1 * 2 * s.bead_r) << centre << ": " << r.BriefReport();
   }
 }
 
@@ -89,16 +89,16 @@ TEST(Band, GlareSpotIsClipped) {
   s.glare_x = 400;
   s.glare_y = 300;
   const BandResult r = Measure(s);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.peak.ok) << r.peak.message;
   EXPECT_GT(r.glare_pixels, 500);
-  EXPECT_NEAR(r.center_px, s.band_center, 0.15 * 2 * s.bead_r) << r.BriefReport();
+  EXPECT_NEAR(r.peak.center, s.band_center, 0.15 * 2 * s.bead_r) << r.BriefReport();
   // Without clipping (saturation level above 255) the glare biases the fit.
   BandOptions o;
   o.saturation_level = 256;
   TopViewScene s2 = s;
   const BandResult r2 = Measure(s2, o);
-  EXPECT_GT(std::abs(r2.center_px - s.band_center) + std::abs(r2.sigma_px - s.band_sigma),
-            std::abs(r.center_px - s.band_center) + std::abs(r.sigma_px - s.band_sigma));
+  EXPECT_GT(std::abs(r2.peak.center - s.band_center) + std::abs(r2.peak.sigma - s.band_sigma),
+            std::abs(r.peak.center - s.band_center) + std::abs(r.peak.sigma - s.band_sigma));
 }
 
 // Band touching the rim: the free surface ends inside the Gaussian; the fit of the truncated
@@ -107,8 +107,8 @@ TEST(Band, BandTouchingTheRim) {
   TopViewScene s;
   s.band_center = s.cx - s.surface_axial * s.rim_r + 25;  // 25 px inside the surface's end
   const BandResult r = Measure(s);
-  ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_NEAR(r.center_px, s.band_center, 2 * s.bead_r) << r.BriefReport();
+  ASSERT_TRUE(r.peak.ok) << r.peak.message;
+  EXPECT_NEAR(r.peak.center, s.band_center, 2 * s.bead_r) << r.BriefReport();
 }
 
 // Very few light beads (peak probability 15 %): still found, with a larger error bar.
@@ -117,9 +117,9 @@ TEST(Band, VeryFewLightBeads) {
   s.band_peak = 0.15;
   s.random_assignment = true;
   const BandResult r = Measure(s);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.peak.ok) << r.peak.message;
   EXPECT_LT(s.light_beads, 400);
-  EXPECT_NEAR(r.center_px, s.band_center, std::max(0.3 * 2 * s.bead_r, 3 * r.center_err_px));
+  EXPECT_NEAR(r.peak.center, s.band_center, std::max(0.3 * 2 * s.bead_r, 3 * r.peak.center_err));
 }
 
 TEST(Band, GivenRoiWithoutRim) {
@@ -130,9 +130,9 @@ TEST(Band, GivenRoiWithoutRim) {
   o.roi_width = crop.cols;
   o.roi_height = crop.rows;
   const BandResult r = MeasureBand(ToRaster(crop), o);
-  ASSERT_TRUE(r.ok) << r.message;
+  ASSERT_TRUE(r.peak.ok) << r.peak.message;
   EXPECT_FALSE(r.has_scale);
-  EXPECT_NEAR(r.center_px + 120, s.band_center, 0.15 * 2 * s.bead_r);
+  EXPECT_NEAR(r.peak.center + 120, s.band_center, 0.15 * 2 * s.bead_r);
 }
 
 TEST(Band, NoTumblerIsAClearError) {
@@ -152,7 +152,7 @@ TEST(Band, NoLightBeadsIsReportedNotThrown) {
   TopViewScene s;
   s.band_peak = 0;
   const BandResult r = Measure(s);
-  EXPECT_FALSE(r.ok);
+  EXPECT_FALSE(r.peak.ok);
 }
 
 // A band whose centre lies beyond the end of the free surface (40 px outside it): only its tail
@@ -163,8 +163,8 @@ TEST(Band, CentreBeyondTheProfileIsFlaggedNotPlacedAtTheEdge) {
   TopViewScene s;
   s.band_center = s.cx - s.surface_axial * s.rim_r - 40;
   const BandResult r = Measure(s);
-  EXPECT_FALSE(r.ok) << r.BriefReport();
-  EXPECT_NE(r.message.find("lies outside the measured profile"), std::string::npos) << r.message;
+  EXPECT_FALSE(r.peak.ok) << r.BriefReport();
+  EXPECT_NE(r.peak.message.find("lies outside the measured profile"), std::string::npos) << r.peak.message;
 }
 
 TEST(Band, RotationsFromFileNames) {

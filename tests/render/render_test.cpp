@@ -277,11 +277,11 @@ TEST(TopView, RimAndBandAreRecoveredByTheImagingCode) {
   imaging::BandOptions bo;
   bo.top_view.diameter = t.rim_diameter_m;
   const imaging::BandResult b = imaging::MeasureBand(img, bo);
-  ASSERT_TRUE(b.ok) << b.message;
+  ASSERT_TRUE(b.peak.ok) << b.peak.message;
   std::printf("top view: band centre truth %.3f mm (%.2f px), measured %.3f mm (%.2f px)\n", 1e3 * t.center_m,
-              t.center_px, 1e3 * b.center_m, b.center_px);
+              t.center_px, 1e3 * b.center_m, b.peak.center);
   EXPECT_NEAR(b.center_m, t.center_m, 0.1 * kD);
-  EXPECT_NEAR(b.center_px, t.center_px, 2.0);
+  EXPECT_NEAR(b.peak.center, t.center_px, 2.0);
 }
 
 TEST(Section, CutDisksHaveTheChordRadiusAndArea) {

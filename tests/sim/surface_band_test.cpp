@@ -72,26 +72,26 @@ TEST(SurfaceBand, TiltedBedGivesTheBandBack) {
     SurfaceBandOptions o;
     o.rotations = 3;
     const SurfaceBand r = MeasureSurfaceBand(bed.view(), o);
-    ASSERT_TRUE(r.ok) << r.message;
+    ASSERT_TRUE(r.peak.ok) << r.peak.message;
     EXPECT_EQ(r.diameter, kD);
     // The plane through the column tops: the slope and the level of the top layer.
     EXPECT_NEAR(r.surface_b, std::tan(tilt * M_PI / 180), 0.02) << tilt;
     EXPECT_NEAR(r.surface_c, 0.0, 0.02);
     EXPECT_NEAR(r.surface_a, kLevel, 0.5 * kD);
     EXPECT_GT(r.surface_columns, 100);
-    EXPECT_NEAR(r.center, truth.mu, 0.2 * kD) << tilt << " " << r.BriefReport();
-    EXPECT_LT(std::abs(r.center - truth.mu), 3 * r.center_err) << tilt;  // an honest standard error
-    EXPECT_NEAR(r.sigma, truth.s, 0.05 * truth.s) << tilt << " " << r.BriefReport();
-    EXPECT_NEAR(r.amplitude, truth.amp, 0.05 * truth.amp) << tilt << " " << r.BriefReport();
+    EXPECT_NEAR(r.peak.center, truth.mu, 0.2 * kD) << tilt << " " << r.BriefReport();
+    EXPECT_LT(std::abs(r.peak.center - truth.mu), 3 * r.peak.center_err) << tilt;  // an honest standard error
+    EXPECT_NEAR(r.peak.sigma, truth.s, 0.05 * truth.s) << tilt << " " << r.BriefReport();
+    EXPECT_NEAR(r.peak.amplitude, truth.amp, 0.05 * truth.amp) << tilt << " " << r.BriefReport();
     EXPECT_NEAR(r.baseline, truth.base, 0.03) << tilt;
-    EXPECT_GT(r.center_err, 0.0);
-    EXPECT_LT(r.center_err, 0.25 * kD);
+    EXPECT_GT(r.peak.center_err, 0.0);
+    EXPECT_LT(r.peak.center_err, 0.25 * kD);
   }
   // The test sees a layer that reaches too deep: 4 d takes in the distractor band.
   SurfaceBandOptions deep;
   deep.layer_depth = 4 * kD;
   const SurfaceBand r = MeasureSurfaceBand(MakeBed(25.0, truth, 11).view(), deep);
-  EXPECT_GT(std::abs(r.center - truth.mu), 1.0 * kD) << r.BriefReport();
+  EXPECT_GT(std::abs(r.peak.center - truth.mu), 1.0 * kD) << r.BriefReport();
 }
 
 TEST(SurfaceBand, GivenLevelAndTableSchema) {
@@ -102,8 +102,8 @@ TEST(SurfaceBand, GivenLevelAndTableSchema) {
   o.level = kLevel;  // the top layer's centres lie within 1 d below
   o.rotations = 4;
   const SurfaceBand r = MeasureSurfaceBand(bed.view(), o);
-  ASSERT_TRUE(r.ok) << r.message;
-  EXPECT_NEAR(r.center, truth.mu, 0.1 * kD);
+  ASSERT_TRUE(r.peak.ok) << r.peak.message;
+  EXPECT_NEAR(r.peak.center, truth.mu, 0.1 * kD);
   const ObservationTable t = r.ToTable();
   ASSERT_TRUE(t.IsValid(nullptr));
   EXPECT_EQ(t.name, "band");
@@ -117,12 +117,12 @@ TEST(SurfaceBand, GivenLevelAndTableSchema) {
     EXPECT_EQ(c->type, ColumnType::kFloat64) << name;
   }
   EXPECT_EQ(t.Real("rotations")[0], 4.0);
-  EXPECT_EQ(t.Real("center")[0], r.center);
-  EXPECT_EQ(t.Real("center_err")[0], r.center_err);
+  EXPECT_EQ(t.Real("center")[0], r.peak.center);
+  EXPECT_EQ(t.Real("center_err")[0], r.peak.center_err);
   // Several rotations, one not measured.
   SurfaceBand failed;
   failed.rotations = 7;
-  failed.message = "no light beads";
+  failed.peak.message = "no light beads";
   const ObservationTable many = MakeSurfaceBandTable({r, failed, r});
   EXPECT_EQ(many.rows(), 2u);
   EXPECT_NE(many.attributes.at("not_measured").find("7: no light beads"), std::string::npos);
@@ -133,8 +133,8 @@ TEST(SurfaceBand, NothingToMeasureIsAFlagNotANaN) {
   o.diameter = kD;
   Bed empty;
   SurfaceBand r = MeasureSurfaceBand(empty.view(), o);
-  EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.message.find("no moving beads"), std::string::npos);
+  EXPECT_FALSE(r.peak.ok);
+  EXPECT_NE(r.peak.message.find("no moving beads"), std::string::npos);
   EXPECT_EQ(r.ToTable().rows(), 0u);
   // No light beads.
   BandTruth none;
@@ -142,15 +142,15 @@ TEST(SurfaceBand, NothingToMeasureIsAFlagNotANaN) {
   none.base = 0;
   const Bed dark = MakeBed(10.0, none, 2);
   r = MeasureSurfaceBand(dark.view(), o);
-  EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.message.find("no light beads"), std::string::npos) << r.message;
-  EXPECT_TRUE(std::isfinite(r.center) && std::isfinite(r.sigma) && std::isfinite(r.surface_a));
+  EXPECT_FALSE(r.peak.ok);
+  EXPECT_NE(r.peak.message.find("no light beads"), std::string::npos) << r.peak.message;
+  EXPECT_TRUE(std::isfinite(r.peak.center) && std::isfinite(r.peak.sigma) && std::isfinite(r.surface_a));
   // Uniformly light surface: no peak to fit (flagged, finite).
   BandTruth flat;
   flat.amp = 0;
   flat.base = 0.5;
   r = MeasureSurfaceBand(MakeBed(10.0, flat, 4).view(), o);
-  EXPECT_TRUE(std::isfinite(r.center));
+  EXPECT_TRUE(std::isfinite(r.peak.center));
   // Bad input.
   Bed nodiam = MakeBed(0.0, BandTruth{}, 3);
   nodiam.diameter.clear();

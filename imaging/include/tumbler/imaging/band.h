@@ -31,6 +31,7 @@
 #include "tumbler/calibration/intrinsics.h"
 #include "tumbler/calibration/raster.h"
 #include "tumbler/calibration/top_view.h"
+#include "tumbler/core/band_peak.h"
 #include "tumbler/core/observations.h"
 #include "tumbler/core/peak_fit.h"
 
@@ -62,11 +63,12 @@ struct BandProfile {
 };
 
 struct BandResult {
-  bool ok = false;          // a band was fitted (fit converged, covariance available, amplitude
-                            // > 0, centre inside the measured profile, sigma < half its span)
-  std::string message;      // why not, or the fit's brief report
-  double center_px = 0, sigma_px = 0, center_err_px = 0, sigma_err_px = 0;  // along the axis, px
-  double amplitude = 0;     // light fraction at the peak above the baseline, 1
+  // The band along the axis in PIXELS, by the rule the simulated band uses too (core/band_peak.h):
+  // peak.ok = a band was fitted (fit converged, covariance available, amplitude > 0, centre inside
+  // the measured profile, sigma < half its span); peak.message = why not, or the fit's brief
+  // report; peak.center, sigma, center_err, sigma_err in px (errors +inf when undetermined);
+  // peak.amplitude = light fraction at the peak above the baseline, 1.
+  core::BandPeak peak;
   bool has_scale = false;   // the rim was found: metres available
   double center_m = 0, sigma_m = 0, center_err_m = 0, sigma_err_m = 0;  // z on the surface, m
   double metres_per_px = 0; // along the axis, m/px

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "tumbler/core/band_peak.h"
 #include "tumbler/core/observations.h"
 #include "tumbler/core/peak_fit.h"
 #include "tumbler/core/store.h"
@@ -62,12 +63,12 @@ struct SurfaceProfile {
 };
 
 struct SurfaceBand {
-  bool ok = false;               // a band was fitted
-  std::string message;           // why not, or the fitter's BriefReport
+  // The band along z, by the rule the photos use too (core/band_peak.h): peak.ok = a band was
+  // fitted; peak.message = why not, or the fitter's BriefReport; peak.center, sigma = z of the
+  // band centre on the surface and its width, m; peak.center_err, sigma_err = their standard
+  // errors, m (+inf when undetermined); peak.amplitude = light fraction above the baseline, 1.
+  core::BandPeak peak;
   double rotations = 0.0;        // from the options, 1
-  double center = 0.0, sigma = 0.0;          // m (z of the band centre on the surface, width)
-  double center_err = 0.0, sigma_err = 0.0;  // standard errors, m (+inf when undetermined)
-  double amplitude = 0.0;        // light fraction at the peak above the baseline, 1
   double baseline = 0.0;         // constant baseline (first baseline parameter), 1
   // Surface plane y = a + b x + c z (m, 1, 1); for kGiven a = level, b = c = 0.
   double surface_a = 0.0, surface_b = 0.0, surface_c = 0.0;
