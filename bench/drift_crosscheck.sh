@@ -22,7 +22,7 @@
 #        ENGINES ("tumbler liggghts"; a subset reruns only those; existing results are reused by
 #        the analysis when REUSE=1).
 # Arguments: --help; --dry-run (install/find the peer and the binary, write the scene, stop).
-# Peer install, binary lookup and the Table I [material] block: bench/peers_common.sh.
+# Peer install, binary lookup and the scene's Table I material and sphere: bench/peers_common.sh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/bench/peers_common.sh"
@@ -48,18 +48,7 @@ cat > "$W/scene.toml" <<EOF
 gravity = [0.0, -9.81, 0.0]
 seed = $SEED
 $(peers_table1_material)
-[tumbler]
-shape = "sphere"
-diameter = $D
-wall = "$WALL"
-rpm = 30.0
-fill = 0.30
-[particles]
-diameter = 0.002
-[fill]
-packing_fraction = 0.6
-settle_speed = 0.01
-settle_max_time = 0.6
+$(peers_crosscheck_sphere "$D" "$WALL")
 [integration]
 steps_per_collision = $DT
 rotations = $ROTATIONS

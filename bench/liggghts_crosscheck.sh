@@ -20,7 +20,7 @@
 #        ranks, default 2), THREADS (tumbler threads, default 1), DURATION (s of rotation, 1.0),
 #        T_SKIP (0.4), NICE (10).
 # Arguments: --help; --dry-run (install/find the peer and the binary, write the scene, stop).
-# Peer install, binary lookup and the Table I [material] block: bench/peers_common.sh.
+# Peer install, binary lookup and the scene's Table I material and sphere: bench/peers_common.sh.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/bench/peers_common.sh"
@@ -41,18 +41,7 @@ cat > "$W/scene.toml" <<EOF
 gravity = [0.0, -9.81, 0.0]
 seed = 3
 $(peers_table1_material)
-[tumbler]
-shape = "sphere"
-diameter = 0.04
-wall = "smooth"
-rpm = 30.0
-fill = 0.30
-[particles]
-diameter = 0.002
-[fill]
-packing_fraction = 0.6
-settle_speed = 0.01
-settle_max_time = 0.6
+$(peers_crosscheck_sphere 0.04 smooth)
 [integration]
 steps_per_collision = 10   # dt = 1e-5 s in both engines
 duration = $DURATION

@@ -12,6 +12,10 @@
 #                                              else /work/shared/peers (exit 2 when neither)
 #   peers_table1_material                      prints the scenes' [material] block (Table I:
 #                                              density, friction, restitution; t_c = 1e-4 s)
+#   peers_crosscheck_sphere D WALL             prints the cross-checks' [tumbler], [particles] and
+#                                              [fill] blocks: sphere of diameter D (m), wall
+#                                              smooth|rough, 30 rpm, f = 30 %, d = 2 mm, and the
+#                                              settling rule `export liggghts` carries over
 #   peers_dry_run_exit TAG                     with --dry-run: say what was found, exit 0
 #
 # TAG prefixes messages ("drift crosscheck: ..."). Every failure is one line on stderr, exit 2.
@@ -89,6 +93,23 @@ density = 1308.0
 friction = 0.7
 restitution = 0.87
 collision_time = 1e-4
+EOF
+}
+
+peers_crosscheck_sphere() {
+  cat <<EOF
+[tumbler]
+shape = "sphere"
+diameter = $1
+wall = "$2"
+rpm = 30.0
+fill = 0.30
+[particles]
+diameter = 0.002
+[fill]
+packing_fraction = 0.6
+settle_speed = 0.01
+settle_max_time = 0.6
 EOF
 }
 
