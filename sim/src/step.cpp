@@ -179,16 +179,57 @@ inline void Owned(const State& s, int t, int nt, int& begin, int& end) {
   end = t == nt - 1 ? s.n : s.thread_rows[t + 1];
 }
 
+// Velocity Verlet on the moving slots [begin, end): with `close`, first the closing half kick of
+// the step that ends (forces of the new positions); then the opening half kick and the drift
+// of the next step. Returns the largest squared displacement since the last rebuild.
+template <bool close>
+double KickDrift(State& s, int begin, int end, double half, double dt) {
+  double* x = s.x.data();
+  double* v = s.v.data();
+  double* w = s.omega.data();
+  const double* f = s.force.data();
+  const double* tq = s.torque.data();
+  const double* im = s.inv_mass.data();
+  const double* ii = s.inv_inertia.data();
+  const double* xb = s.x_at_build.data();
+  double local = 0.0;
+  for (int i = begin; i < end; ++i) {
+    const double a = half * im[i], b = half * ii[i];
+    double d2 = 0.0;
+    for (int c = 0; c < 3; ++c) {
+      const int k = 3 * i + c;
+      if constexpr (close) {
+        v[k] += a * f[k];
+        w[k] += b * tq[k];
+      }
+      v[k] += a * f[k];
+      w[k] += b * tq[k];
+      x[k] += dt * v[k];
+      const double d = x[k] - xb[k];
+      d2 += d * d;
+    }
+    local = std::max(local, d2);
+  }
+  return local;
+}
+
 // The body of one force evaluation, run by every thread t of nt inside a parallel region
 // (or alone). Each thread starts the force/torque of its own slots at m g, 0, sums its pair
 // rows and its slots' wall entries; after a barrier it adds, in thread order, what earlier
-// threads wrote for its slots into their scratch (zeroing that scratch again) and, with
-// `kick`, applies the closing half kick v += F dt/2m, w += T dt/2I to its slots.
+// threads wrote for its slots into their scratch (zeroing that scratch again) and applies `kick`
+// to its moving slots.
 // Timing (thread 0's clock): pair = its pair rows plus the wait at the barrier for the
 // others, wall = its wall entries, integrate = the reduction and the kick.
+// What ForcePhase does to the thread's slots after the forces: nothing (forces only), the
+// closing half kick v += F dt/2m, w += T dt/2I (the last step of a call), or that kick followed
+// by the next step's opening half kick and drift in the same pass (same operations in the same
+// order as two passes: the same bits), which returns the largest squared displacement since the
+// last rebuild among the thread's slots in *max_d2.
+enum class Kick { kNone, kClose, kCloseOpen };
+
 template <class Normal, class Tangential>
-void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int nt, bool kick,
-                detail::OverlapCount& warn, StepTimes* times) {
+void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int nt, Kick kick,
+                detail::OverlapCount& warn, StepTimes* times, double* max_d2 = nullptr) {
   using Clock = std::chrono::steady_clock;
   const int n = s.n;
   const int nm = s.n_moving;
@@ -245,18 +286,22 @@ void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int
       }
     }
   }
-  if (kick) {
+  if (kick != Kick::kNone) {
     double* v = s.v.data();
     double* w = s.omega.data();
     const double* im = s.inv_mass.data();
     const double* ii = s.inv_inertia.data();
     const double half = 0.5 * m.dt;
-    for (int i = ob; i < std::min(oe, nm); ++i) {
-      const double a = half * im[i], bb = half * ii[i];
-      for (int c = 0; c < 3; ++c) {
-        v[3 * i + c] += a * f[3 * i + c];
-        w[3 * i + c] += bb * tq[3 * i + c];
+    if (kick == Kick::kClose) {
+      for (int i = ob; i < std::min(oe, nm); ++i) {
+        const double a = half * im[i], bb = half * ii[i];
+        for (int c = 0; c < 3; ++c) {
+          v[3 * i + c] += a * f[3 * i + c];
+          w[3 * i + c] += bb * tq[3 * i + c];
+        }
       }
+    } else {
+      *max_d2 = KickDrift<true>(s, ob, std::min(oe, nm), half, m.dt);
     }
   }
   if (t == 0 && times) {
@@ -287,7 +332,7 @@ void ForcesOnly(const Model& m, State& s, const WallPrimitive* prims) {
       UpdateOwnership(s, nt);
     }
     detail::OverlapCount warn;
-    ForcePhase<Normal, Tangential>(m, s, prims, omp_get_thread_num(), nt, false, warn, &times);
+    ForcePhase<Normal, Tangential>(m, s, prims, omp_get_thread_num(), nt, Kick::kNone, warn, &times);
 #pragma omp critical
     {
       total.count += warn.count;
@@ -300,8 +345,17 @@ void ForcesOnly(const Model& m, State& s, const WallPrimitive* prims) {
   s.timing.integrate += times.integrate;
 }
 
+// `steps` velocity-Verlet steps in ONE parallel region (no fork and join per step). Each step:
+// the threads publish their largest displacement; the master advances the clocks, moves the
+// fixed particles and rebuilds the lists when some particle moved more than skin/2; then every
+// thread computes the forces of its slots and kicks them (ForcePhase). Between two steps of the
+// call the closing kick and the next opening kick and drift are one pass; the last step ends
+// with the closing kick, so v and w are full-step values on return.
+// Timing (thread 0's clock): integrate = the kicks and drifts, the wait for the others'
+// displacements and the master's bookkeeping; neighbor = the rebuilds.
 template <class Normal, class Tangential>
-void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims) {
+void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims,
+               std::int64_t steps) {
   using Clock = std::chrono::steady_clock;
   EnsureScratch(m, s);
   const int threads = std::max(1, m.execution.threads);
@@ -311,7 +365,7 @@ void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims)
   const double limit2 = 0.25 * m.skin * m.skin;
   detail::OverlapCount total;
   StepTimes times;
-  double max_d2 = 0.0;
+  double max_d2 = 0.0;  // shared: largest displacement of this step (reset by the master)
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const int t = omp_get_thread_num();
@@ -320,32 +374,11 @@ void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims)
 #pragma omp single
       UpdateOwnership(s, nt);
     }
-    const auto c0 = Clock::now();
-    // opening half kick and drift of the thread's own moving slots
-    {
-      const int ib = s.thread_rows[t], ie = s.thread_rows[t + 1];
-      double* x = s.x.data();
-      double* v = s.v.data();
-      double* w = s.omega.data();
-      const double* f = s.force.data();
-      const double* tq = s.torque.data();
-      const double* im = s.inv_mass.data();
-      const double* ii = s.inv_inertia.data();
-      const double* xb = s.x_at_build.data();
-      double local = 0.0;
-      for (int i = ib; i < ie; ++i) {
-        const double a = half * im[i], b = half * ii[i];
-        double d2 = 0.0;
-        for (int c = 0; c < 3; ++c) {
-          const int k = 3 * i + c;
-          v[k] += a * f[k];
-          w[k] += b * tq[k];
-          x[k] += dt * v[k];
-          const double d = x[k] - xb[k];
-          d2 += d * d;
-        }
-        local = std::max(local, d2);
-      }
+    detail::OverlapCount warn;
+    auto c0 = Clock::now();
+    // the first step's opening half kick and drift of the thread's own moving slots
+    double local = KickDrift<false>(s, s.thread_rows[t], s.thread_rows[t + 1], half, dt);
+    for (std::int64_t step = 0; step < steps; ++step) {
       if (nt > 1) {
 #pragma omp critical
         max_d2 = std::max(max_d2, local);
@@ -353,38 +386,40 @@ void StepImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims)
       } else {
         max_d2 = local;
       }
-    }
 #pragma omp master
-    {
-      s.wall_angle += m.omega * dt;
-      s.time += dt;
-      ++s.step;
-      if (s.n > s.n_moving) {
-        detail::PlaceFixed(m, s);
-        const double* x = s.x.data();
-        const double* xb = s.x_at_build.data();
-        for (int i = s.n_moving; i < s.n; ++i) {
-          double d2 = 0.0;
-          for (int c = 0; c < 3; ++c) {
-            const double d = x[3 * i + c] - xb[3 * i + c];
-            d2 += d * d;
+      {
+        s.wall_angle += m.omega * dt;
+        s.time += dt;
+        ++s.step;
+        if (s.n > s.n_moving) {
+          detail::PlaceFixed(m, s);
+          const double* x = s.x.data();
+          const double* xb = s.x_at_build.data();
+          for (int i = s.n_moving; i < s.n; ++i) {
+            double d2 = 0.0;
+            for (int c = 0; c < 3; ++c) {
+              const double d = x[3 * i + c] - xb[3 * i + c];
+              d2 += d * d;
+            }
+            max_d2 = std::max(max_d2, d2);
           }
-          max_d2 = std::max(max_d2, d2);
         }
+        const auto c2 = Clock::now();
+        times.integrate += std::chrono::duration<double>(c2 - c0).count();
+        if (max_d2 > limit2) {
+          detail::RebuildLists(m, s, prims, n_prims, detail::SortDue(m, s));
+          UpdateOwnership(s, nt);
+          times.neighbor += std::chrono::duration<double>(Clock::now() - c2).count();
+        }
+        max_d2 = 0.0;
       }
-      const auto c2 = Clock::now();
-      times.integrate += std::chrono::duration<double>(c2 - c0).count();
-      if (max_d2 > limit2) {
-        detail::RebuildLists(m, s, prims, n_prims, detail::SortDue(m, s));
-        UpdateOwnership(s, nt);
-        times.neighbor += std::chrono::duration<double>(Clock::now() - c2).count();
-      }
-    }
-    if (nt > 1) {
+      if (nt > 1) {
 #pragma omp barrier
+      }
+      const Kick kick = step + 1 < steps ? Kick::kCloseOpen : Kick::kClose;
+      ForcePhase<Normal, Tangential>(m, s, prims, t, nt, kick, warn, &times, &local);
+      c0 = Clock::now();
     }
-    detail::OverlapCount warn;
-    ForcePhase<Normal, Tangential>(m, s, prims, t, nt, true, warn, &times);
     if (nt > 1) {
 #pragma omp critical
       {
@@ -438,16 +473,17 @@ void ComputeForces(const Model& m, State& s) {
   s.forces_valid = true;
 }
 
-void Step(const Model& m, State& s) {
+void StepN(const Model& m, State& s, std::int64_t steps) {
+  if (steps <= 0) return;
   if (!s.forces_valid || ListsMissing(m, s)) ComputeForces(m, s);
   WallPrimitive prims[kMaxPrimitives];
   const int np = BuildPrimitives(m, prims);
-  WithLaws(m, [&]<class Normal, class Tangential>() { StepImpl<Normal, Tangential>(m, s, prims, np); });
+  WithLaws(m, [&]<class Normal, class Tangential>() {
+    StepsImpl<Normal, Tangential>(m, s, prims, np, steps);
+  });
 }
 
-void StepN(const Model& m, State& s, std::int64_t steps) {
-  for (std::int64_t k = 0; k < steps; ++k) Step(m, s);
-}
+void Step(const Model& m, State& s) { StepN(m, s, 1); }
 
 double KineticEnergy(const Model&, const State& s) {
   double e = 0.0;
