@@ -1,7 +1,8 @@
 #pragma once
-// The tumbler a file is about, as /meta extra keys: every producer (tumbler sim, track, band,
-// section, observe, render, import) writes them, and every consumer (observe, render, compare)
-// reads them, so no one re-parses a scene TOML or guesses the geometry.
+// The tumbler a file is about, as /meta extra keys: the HDF5 producers (tumbler sim, track,
+// observe, import) write them, and the consumers (observe, render, compare) read them, so no one
+// re-parses a scene TOML or guesses the geometry. (band and section write none yet: a photo
+// gives the rim diameter, not the inner diameter or the fill.)
 //
 //   tumbler.shape             sphere | double-cone | cylinder
 //   tumbler.diameter          m (sphere, cylinder)
