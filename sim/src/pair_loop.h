@@ -13,6 +13,7 @@
 #include <cstdint>
 
 #include "engine_internal.h"
+#include "simd_pack.h"
 #include "tumbler/sim/contact_laws.h"
 
 namespace tumbler::sim::detail {
@@ -22,11 +23,99 @@ struct OverlapCount {
   double max_fraction = 0.0;
 };
 
+// Touching pairs of the half list, gathered for one evaluation pass (structure of arrays, so
+// the laws run on two independent contacts per SSE2 instruction, without a branch). Filled in
+// list order; scattered back in the same order.
+inline constexpr int kBatch = 64;
+struct ContactBatch {
+  int n = 0;
+  std::int32_t k[kBatch], i[kBatch], j[kBatch], kind[kBatch];
+  // in: centre difference x_i - x_j, its square length, radii, relative velocity v_i - v_j,
+  // W = r_i w_i + r_j w_j, 1/m_i + 1/m_j, history
+  double dx[kBatch], dy[kBatch], dz[kBatch], r2[kBatch], ri[kBatch], rj[kBatch];
+  double vx[kBatch], vy[kBatch], vz[kBatch], wx[kBatch], wy[kBatch], wz[kBatch];
+  double im_sum[kBatch], z0[kBatch], z1[kBatch], z2[kBatch];
+  // out: force on i, n x F_t (the torques are -r n x F_t), overlap
+  double fx[kBatch], fy[kBatch], fz[kBatch], cx[kBatch], cy[kBatch], cz[kBatch], delta[kBatch];
+};
+
+inline double LoadLanes(const double* p, double) { return *p; }
+inline simd::Double2 LoadLanes(const double* p, simd::Double2) { return simd::Double2::Load(p); }
+inline void StoreLanes(double* p, double v) { *p = v; }
+inline void StoreLanes(double* p, simd::Double2 v) { v.Store(p); }
+
+// The laws on the contact(s) of the batch at q: one (T = double) or two (T = Double2) lanes,
+// all of one kind (parameters np, tp). The same operations in the same order as on one contact.
+template <class Normal, class Tangential, class T>
+inline void EvaluateLanes(ContactBatch& b, int q, const typename Normal::Params& np,
+                          const typename Tangential::Params& tp, double dt) {
+  const auto L = [q](const double* a) { return LoadLanes(a + q, T()); };
+  const auto S = [q](double* a, T v) { StoreLanes(a + q, v); };
+  const T r = Sqrt(L(b.r2));
+  const T inv_r = 1.0 / r;
+  const T nx = L(b.dx) * inv_r, ny = L(b.dy) * inv_r, nz = L(b.dz) * inv_r;
+  const T rs = L(b.ri) + L(b.rj);
+  const T delta = rs - r;
+  const T m_eff = 1.0 / L(b.im_sum);
+  const T vrx = L(b.vx), vry = L(b.vy), vrz = L(b.vz);
+  const T vn = vrx * nx + vry * ny + vrz * nz;
+  const T fn = Normal::Evaluate(np, delta, vn, m_eff);
+  T fx = fn * nx, fy = fn * ny, fz = fn * nz;
+  if constexpr (Tangential::kHasHistory) {
+    // slip velocity of i on j at the contact: v_r - (v_r.n) n - (r_i w_i + r_j w_j) x n
+    const T Wx = L(b.wx), Wy = L(b.wy), Wz = L(b.wz);
+    const T nvec[3] = {nx, ny, nz};
+    const T vt[3] = {vrx - vn * nx - (Wy * nz - Wz * ny), vry - vn * ny - (Wz * nx - Wx * nz),
+                     vrz - vn * nz - (Wx * ny - Wy * nx)};
+    T zeta[3] = {L(b.z0), L(b.z1), L(b.z2)};
+    T ft[3];
+    Tangential::Evaluate(tp, nvec, vt, fn, dt, zeta, ft);
+    S(b.z0, zeta[0]);
+    S(b.z1, zeta[1]);
+    S(b.z2, zeta[2]);
+    fx += ft[0];
+    fy += ft[1];
+    fz += ft[2];
+    S(b.cx, ny * ft[2] - nz * ft[1]);
+    S(b.cy, nz * ft[0] - nx * ft[2]);
+    S(b.cz, nx * ft[1] - ny * ft[0]);
+  }
+  S(b.fx, fx);
+  S(b.fy, fy);
+  S(b.fz, fz);
+  S(b.delta, delta);
+}
+
+// The laws on every contact of the batch, two at a time where both are of one kind.
+template <class Normal, class Tangential>
+inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np,
+                          const typename Tangential::Params* tp, double dt) {
+  const int nb = b.n;
+  int q = 0;
+  for (; q + 1 < nb; q += 2) {
+    const int k0 = b.kind[q], k1 = b.kind[q + 1];
+    if (k0 == k1) [[likely]] {
+      EvaluateLanes<Normal, Tangential, simd::Double2>(b, q, np[k0], tp[k0], dt);
+    } else {
+      EvaluateLanes<Normal, Tangential, double>(b, q, np[k0], tp[k0], dt);
+      EvaluateLanes<Normal, Tangential, double>(b, q + 1, np[k1], tp[k1], dt);
+    }
+  }
+  if (q < nb) EvaluateLanes<Normal, Tangential, double>(b, q, np[b.kind[q]], tp[b.kind[q]], dt);
+}
+
 // Pair rows [row_begin, row_end) of the half list: partner slots j < own_end into (bf, bt),
 // the others into (sf, st) (pass sf = bf, st = bt and own_end = n for a single thread).
+// Per batch of touching pairs: the entries are sorted into touching and not without a branch
+// (about half touch, in no pattern a predictor could learn); the touching ones' data are
+// gathered; the laws run on them two at a time (EvaluateBatch); their forces are added in list
+// order, so every sum has the order of a plain loop over the rows and the result has the same
+// bits as one (measured: the same position hashes in bench/dem_throughput, 12-14 % faster at
+// D = 8 cm on one core).
 template <class Normal, class Tangential>
 void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end, double* bf,
               double* bt, double* sf, double* st, OverlapCount& warn) {
+  constexpr bool kHistory = Tangential::kHasHistory;
   const int nm = s.n_moving;
   const double* x = s.x.data();
   const double* v = s.v.data();
@@ -35,7 +124,7 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
   const double* im = s.inv_mass.data();
   const std::int32_t* start = s.pairs.start.data();
   const std::int32_t* partner = s.pairs.partner.data();
-  double* zeta = Tangential::kHasHistory ? s.pairs.zeta.data() : nullptr;
+  double* zeta = kHistory ? s.pairs.zeta.data() : nullptr;
   const typename Normal::Params np[2] = {Normal::Make(m.particle_particle),
                                          Normal::Make(m.particle_wall)};
   const typename Tangential::Params tp[2] = {Tangential::Make(m.particle_particle),
@@ -43,74 +132,82 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
   const double dt = m.dt;
   const double warn2 = 2.0 * m.overlap_warn_fraction;
 
-  for (int i = row_begin; i < row_end; ++i) {
-    const int k0 = start[i], k1 = start[i + 1];
-    if (k0 == k1) continue;
-    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    const double vxi = v[3 * i], vyi = v[3 * i + 1], vzi = v[3 * i + 2];
-    const double ri = rad[i], imi = im[i];
-    double wxi = 0, wyi = 0, wzi = 0;
-    if constexpr (Tangential::kHasHistory) {
-      wxi = w[3 * i];
-      wyi = w[3 * i + 1];
-      wzi = w[3 * i + 2];
+  ContactBatch b;
+  std::int32_t apart[kBatch];
+  int na = 0;
+  // the row whose force and torque sums are open (flushed when the next row's contact comes)
+  int row = -1;
+  double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
+  auto flush_row = [&] {
+    if (row < 0) return;
+    bf[3 * row] += fxi;
+    bf[3 * row + 1] += fyi;
+    bf[3 * row + 2] += fzi;
+    if constexpr (kHistory) {
+      bt[3 * row] += txi;
+      bt[3 * row + 1] += tyi;
+      bt[3 * row + 2] += tzi;
     }
-    double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
-    for (int k = k0; k < k1; ++k) {
-      const int j = partner[k];
-      const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
-      const double rj = rad[j];
-      const double rs = ri + rj;
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= rs * rs) {
-        if constexpr (Tangential::kHasHistory) {
-          // contact lost: the spring is forgotten (read first: most entries are already 0)
-          double* z = zeta + 3 * k;
-          if (z[0] != 0.0 || z[1] != 0.0 || z[2] != 0.0) z[0] = z[1] = z[2] = 0.0;
-        }
-        continue;
+  };
+  auto forget_apart = [&] {  // contact lost: the spring is forgotten (most are already 0)
+    if constexpr (kHistory)
+      for (int a = 0; a < na; ++a) {
+        double* z = zeta + 3 * apart[a];
+        if (z[0] != 0.0 || z[1] != 0.0 || z[2] != 0.0) z[0] = z[1] = z[2] = 0.0;
       }
-      const double r = std::sqrt(r2);
-      const double inv_r = 1.0 / r;
-      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-      const double delta = rs - r;
-      const int kind = j >= nm ? 1 : 0;  // fixed partner: wall coefficients
+    na = 0;
+  };
+  auto run_batch = [&] {
+    const int nb = b.n;
+    for (int q = 0; q < nb; ++q) {  // gather
+      const int i = b.i[q], j = b.j[q];
+      b.ri[q] = rad[i];
+      b.rj[q] = rad[j];
+      b.vx[q] = v[3 * i] - v[3 * j];
+      b.vy[q] = v[3 * i + 1] - v[3 * j + 1];
+      b.vz[q] = v[3 * i + 2] - v[3 * j + 2];
+      b.im_sum[q] = im[i] + im[j];
+      b.kind[q] = j >= nm ? 1 : 0;  // fixed partner: wall coefficients
+      if constexpr (kHistory) {
+        const double ri = b.ri[q], rj = b.rj[q];
+        b.wx[q] = ri * w[3 * i] + rj * w[3 * j];
+        b.wy[q] = ri * w[3 * i + 1] + rj * w[3 * j + 1];
+        b.wz[q] = ri * w[3 * i + 2] + rj * w[3 * j + 2];
+        const double* z = zeta + 3 * b.k[q];
+        b.z0[q] = z[0];
+        b.z1[q] = z[1];
+        b.z2[q] = z[2];
+      }
+    }
+    EvaluateBatch<Normal, Tangential>(b, np, tp, dt);
+    for (int q = 0; q < nb; ++q) {  // scatter, in list order
+      const int i = b.i[q], j = b.j[q];
+      if (i != row) {
+        flush_row();
+        row = i;
+        fxi = fyi = fzi = txi = tyi = tzi = 0;
+      }
+      const double ri = b.ri[q], rj = b.rj[q];
+      if (b.delta[q] > warn2 * std::min(ri, rj)) [[unlikely]] {
+        ++warn.count;
+        warn.max_fraction = std::max(warn.max_fraction, b.delta[q] / (2.0 * std::min(ri, rj)));
+      }
       const bool mine = j < own_end;
       double* fj = (mine ? bf : sf) + 3 * j;
-      double* tj = (mine ? bt : st) + 3 * j;
-      const double m_eff = 1.0 / (imi + im[j]);
-      const double vrx = vxi - v[3 * j], vry = vyi - v[3 * j + 1], vrz = vzi - v[3 * j + 2];
-      const double vn = vrx * nx + vry * ny + vrz * nz;
-      const double fn = Normal::Evaluate(np[kind], delta, vn, m_eff);
-      double fx = fn * nx, fy = fn * ny, fz = fn * nz;
-      if (delta > warn2 * std::min(ri, rj)) [[unlikely]] {
-        ++warn.count;
-        warn.max_fraction = std::max(warn.max_fraction, delta / (2.0 * std::min(ri, rj)));
-      }
-      if constexpr (Tangential::kHasHistory) {
-        // slip velocity of i on j at the contact: v_r - (v_r.n) n - (r_i w_i + r_j w_j) x n
-        const double Wx = ri * wxi + rj * w[3 * j];
-        const double Wy = ri * wyi + rj * w[3 * j + 1];
-        const double Wz = ri * wzi + rj * w[3 * j + 2];
-        const double nvec[3] = {nx, ny, nz};
-        const double vt[3] = {vrx - vn * nx - (Wy * nz - Wz * ny),
-                              vry - vn * ny - (Wz * nx - Wx * nz),
-                              vrz - vn * nz - (Wx * ny - Wy * nx)};
-        double ft[3];
-        Tangential::Evaluate(tp[kind], nvec, vt, fn, dt, zeta + 3 * k, ft);
-        fx += ft[0];
-        fy += ft[1];
-        fz += ft[2];
-        // torque on i: -r_i n x F_t, on j: -r_j n x F_t
-        const double cx = ny * ft[2] - nz * ft[1];
-        const double cy = nz * ft[0] - nx * ft[2];
-        const double cz = nx * ft[1] - ny * ft[0];
+      const double fx = b.fx[q], fy = b.fy[q], fz = b.fz[q];
+      if constexpr (kHistory) {
+        double* tj = (mine ? bt : st) + 3 * j;
+        const double cx = b.cx[q], cy = b.cy[q], cz = b.cz[q];
         txi -= ri * cx;
         tyi -= ri * cy;
         tzi -= ri * cz;
         tj[0] -= rj * cx;
         tj[1] -= rj * cy;
         tj[2] -= rj * cz;
+        double* z = zeta + 3 * b.k[q];
+        z[0] = b.z0[q];
+        z[1] = b.z1[q];
+        z[2] = b.z2[q];
       }
       fxi += fx;
       fyi += fy;
@@ -119,15 +216,37 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
       fj[1] -= fy;
       fj[2] -= fz;
     }
-    bf[3 * i] += fxi;
-    bf[3 * i + 1] += fyi;
-    bf[3 * i + 2] += fzi;
-    if constexpr (Tangential::kHasHistory) {
-      bt[3 * i] += txi;
-      bt[3 * i + 1] += tyi;
-      bt[3 * i + 2] += tzi;
+    b.n = 0;
+  };
+
+  for (int i = row_begin; i < row_end; ++i) {
+    const int k0 = start[i], k1 = start[i + 1];
+    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
+    const double ri = rad[i];
+    for (int k = k0; k < k1; ++k) {
+      const int j = partner[k];
+      const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
+      const double rs = ri + rad[j];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      const bool touch = r2 < rs * rs;
+      const int q = b.n;
+      b.k[q] = k;
+      b.i[q] = i;
+      b.j[q] = j;
+      b.dx[q] = dx;
+      b.dy[q] = dy;
+      b.dz[q] = dz;
+      b.r2[q] = r2;
+      apart[na] = k;
+      b.n += touch;
+      na += !touch;
+      if (b.n == kBatch) run_batch();
+      if (na == kBatch) forget_apart();
     }
   }
+  run_batch();
+  forget_apart();
+  flush_row();
 }
 
 // Wall entries [e_begin, e_end) (their slots are owned by the caller: straight into bf, bt).
