@@ -8,3 +8,7 @@ target_link_libraries(tumbler_sim
 # The engine's loops call std::sqrt on values >= 0: without errno the compiler emits sqrtsd alone
 # (no domain-check branch per contact); results are the same bits.
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/step.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The contact laws four at a time: AVX2 without FMA (same bits as plain doubles), called only
+# where the processor has AVX2.
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/pair_kernel_avx2.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx2;-mno-fma;-ffp-contract=off;-fno-math-errno")

@@ -86,12 +86,20 @@ inline void EvaluateLanes(ContactBatch& b, int q, const typename Normal::Params&
   S(b.delta, delta);
 }
 
-// The laws on every contact of the batch, two at a time where both are of one kind.
+// The laws on the batch from its start, four contacts at a time, up to the first four not all
+// of one kind; returns how many it evaluated (pair_kernel_avx2.cpp: call only where the processor
+// has AVX2). Instantiated for the law pairs of step.cpp's WithLaws.
+template <class Normal, class Tangential>
+int EvaluateBatchAvx2(ContactBatch& b, const typename Normal::Params* np,
+                      const typename Tangential::Params* tp, double dt);
+
+// The laws on every contact of the batch: four at a time with AVX2 (`avx2`), then two at a time
+// where both are of one kind, then one.
 template <class Normal, class Tangential>
 inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np,
-                          const typename Tangential::Params* tp, double dt) {
+                          const typename Tangential::Params* tp, double dt, bool avx2) {
   const int nb = b.n;
-  int q = 0;
+  int q = avx2 ? EvaluateBatchAvx2<Normal, Tangential>(b, np, tp, dt) : 0;
   for (; q + 1 < nb; q += 2) {
     const int k0 = b.kind[q], k1 = b.kind[q + 1];
     if (k0 == k1) [[likely]] {
@@ -131,6 +139,8 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
                                              Tangential::Make(m.particle_wall)};
   const double dt = m.dt;
   const double warn2 = 2.0 * m.overlap_warn_fraction;
+  static const bool cpu_avx2 = __builtin_cpu_supports("avx2");  // a property of the processor
+  const bool avx2 = cpu_avx2 && m.execution.avx2;
 
   ContactBatch b;
   std::int32_t apart[kBatch];
@@ -179,7 +189,7 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
         b.z2[q] = z[2];
       }
     }
-    EvaluateBatch<Normal, Tangential>(b, np, tp, dt);
+    EvaluateBatch<Normal, Tangential>(b, np, tp, dt, avx2);
     for (int q = 0; q < nb; ++q) {  // scatter, in list order
       const int i = b.i[q], j = b.j[q];
       if (i != row) {

@@ -145,5 +145,26 @@ TEST(PairLoopTest, SameThreadCountIsBitwiseReproducibleAndOneVsTwoThreadsAgree) 
   EXPECT_LT(MaxAbsDiff(GatherById(one, one.x), GatherById(a, a.x)), 1e-12);
 }
 
+// The laws four contacts at a time (AVX2) and two at a time (SSE2) give the same bits: a rough
+// wall mixes the two contact kinds within batches, the 1.2 d beads the radii.
+TEST(PairLoopTest, AvxAndSseLanesGiveTheSameBits) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this processor has no AVX2";
+  for (const bool rough : {false, true}) {
+    Packing p = RandomPacking(400, 0.011, 12, rough);
+    Model sse = p.model;
+    sse.execution.avx2 = false;
+    State a = MakeState(p.model, p.x, p.v, p.w);
+    State b = MakeState(sse, p.x, p.v, p.w);
+    StepN(p.model, a, 300);
+    StepN(sse, b, 300);
+    ASSERT_EQ(a.x.size(), b.x.size());
+    EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0) << rough;
+    EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(double)), 0) << rough;
+    EXPECT_EQ(std::memcmp(a.omega.data(), b.omega.data(), a.omega.size() * sizeof(double)), 0) << rough;
+    EXPECT_EQ(std::memcmp(a.torque.data(), b.torque.data(), a.torque.size() * sizeof(double)), 0) << rough;
+    EXPECT_GT(CountContacts(p.model, a), 50);  // the lanes had work (82 and more)
+  }
+}
+
 }  // namespace
 }  // namespace tumbler::sim

@@ -70,6 +70,8 @@ struct Wall {
 struct ExecutionOptions {
   int threads = 1;          // OpenMP threads for the pair, wall and integration loops
   int sort_every = 1;       // re-sort particles by grid cell every k-th neighbour rebuild (0: never)
+  bool avx2 = true;         // evaluate the contact laws four contacts at a time where the processor
+                            // has AVX2 (false: two at a time, SSE2); both give the same bits
 };
 
 struct Model {
