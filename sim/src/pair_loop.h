@@ -144,7 +144,6 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
 
   ContactBatch b;
   std::int32_t apart[kBatch];
-  int na = 0;
   // the row whose force and torque sums are open (flushed when the next row's contact comes)
   int row = -1;
   double fxi = 0, fyi = 0, fzi = 0, txi = 0, tyi = 0, tzi = 0;
@@ -159,13 +158,12 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
       bt[3 * row + 2] += tzi;
     }
   };
-  auto forget_apart = [&] {  // contact lost: the spring is forgotten (most are already 0)
+  auto forget_apart = [&](int na) {  // contact lost: the spring is forgotten (most are 0)
     if constexpr (kHistory)
       for (int a = 0; a < na; ++a) {
         double* z = zeta + 3 * apart[a];
         if (z[0] != 0.0 || z[1] != 0.0 || z[2] != 0.0) z[0] = z[1] = z[2] = 0.0;
       }
-    na = 0;
   };
   auto run_batch = [&] {
     const int nb = b.n;
@@ -229,33 +227,48 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
     b.n = 0;
   };
 
+  // The sort into touching and not. Its counters and pointers are its own locals (never seen by
+  // the lambdas), so they stay in registers across the stores into the batch.
+  const double* const xs = x;
+  const double* const rads = rad;
+  const std::int32_t* const partners = partner;
+  const std::int32_t* const starts = start;
+  std::int32_t* const apart_k = apart;
+  int nt = 0, na = 0;
   for (int i = row_begin; i < row_end; ++i) {
-    const int k0 = start[i], k1 = start[i + 1];
-    const double xi = x[3 * i], yi = x[3 * i + 1], zi = x[3 * i + 2];
-    const double ri = rad[i];
+    const int k0 = starts[i], k1 = starts[i + 1];
+    const double xi = xs[3 * i], yi = xs[3 * i + 1], zi = xs[3 * i + 2];
+    const double ri = rads[i];
     for (int k = k0; k < k1; ++k) {
-      const int j = partner[k];
-      const double dx = xi - x[3 * j], dy = yi - x[3 * j + 1], dz = zi - x[3 * j + 2];
-      const double rs = ri + rad[j];
+      const int j = partners[k];
+      const double dx = xi - xs[3 * j], dy = yi - xs[3 * j + 1], dz = zi - xs[3 * j + 2];
+      const double rs = ri + rads[j];
       const double r2 = dx * dx + dy * dy + dz * dz;
       const bool touch = r2 < rs * rs;
-      const int q = b.n;
-      b.k[q] = k;
-      b.i[q] = i;
-      b.j[q] = j;
-      b.dx[q] = dx;
-      b.dy[q] = dy;
-      b.dz[q] = dz;
-      b.r2[q] = r2;
-      apart[na] = k;
-      b.n += touch;
+      b.k[nt] = k;
+      b.i[nt] = i;
+      b.j[nt] = j;
+      b.dx[nt] = dx;
+      b.dy[nt] = dy;
+      b.dz[nt] = dz;
+      b.r2[nt] = r2;
+      apart_k[na] = k;
+      nt += touch;
       na += !touch;
-      if (b.n == kBatch) run_batch();
-      if (na == kBatch) forget_apart();
+      if (nt == kBatch) {
+        b.n = nt;
+        run_batch();
+        nt = 0;
+      }
+      if (na == kBatch) {
+        forget_apart(na);
+        na = 0;
+      }
     }
   }
+  b.n = nt;
   run_batch();
-  forget_apart();
+  forget_apart(na);
   flush_row();
 }
 
