@@ -213,6 +213,13 @@ double KickDrift(State& s, int begin, int end, double half, double dt) {
   return local;
 }
 
+// What ForcePhase does to the thread's slots after the forces: nothing (forces only), the
+// closing half kick v += F dt/2m, w += T dt/2I (the last step of a call), or that kick followed
+// by the next step's opening half kick and drift in the same pass (same operations in the same
+// order as two passes: the same bits), which returns the largest squared displacement since the
+// last rebuild among the thread's slots in *max_d2.
+enum class Kick { kNone, kClose, kCloseOpen };
+
 // The body of one force evaluation, run by every thread t of nt inside a parallel region
 // (or alone). Each thread starts the force/torque of its own slots at m g, 0, sums its pair
 // rows and its slots' wall entries; after a barrier it adds, in thread order, what earlier
@@ -220,12 +227,6 @@ double KickDrift(State& s, int begin, int end, double half, double dt) {
 // to its moving slots.
 // Timing (thread 0's clock): pair = its pair rows plus the wait at the barrier for the
 // others, wall = its wall entries, integrate = the reduction and the kick.
-// What ForcePhase does to the thread's slots after the forces: nothing (forces only), the
-// closing half kick v += F dt/2m, w += T dt/2I (the last step of a call), or that kick followed
-// by the next step's opening half kick and drift in the same pass (same operations in the same
-// order as two passes: the same bits), which returns the largest squared displacement since the
-// last rebuild among the thread's slots in *max_d2.
-enum class Kick { kNone, kClose, kCloseOpen };
 
 template <class Normal, class Tangential>
 void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int nt, Kick kick,

@@ -1,6 +1,6 @@
 #pragma once
 // Contact laws as small value types (HOOMD habit): each has a Params built once from the
-// Model's ContactCoefficients and a static, inline Evaluate. The ONE pair loop (pair_loop.cpp)
+// Model's ContactCoefficients and a static, inline Evaluate. The ONE pair loop (sim/src/pair_loop.h)
 // and the wall loop are templates over a (normal law, tangential law) pair, instantiated once
 // per model when Step dispatches: no virtual calls and no "which effect" branches inside the
 // loops. A second law (e.g. Hertz) is one more struct here plus one dispatch line.
