@@ -118,8 +118,8 @@ inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np,
 // (about half touch, in no pattern a predictor could learn); the touching ones' data are
 // gathered; the laws run on them two at a time (EvaluateBatch); their forces are added in list
 // order, so every sum has the order of a plain loop over the rows and the result has the same
-// bits as one (measured: the same position hashes in bench/dem_throughput, 12-14 % faster at
-// D = 8 cm on one core).
+// bits as one (measured: the same position hashes in bench/dem_throughput; at D = 8 cm on one
+// core SSE2 lanes were 12-14 % faster than the plain loop, AVX2 lanes a further 5-22 %).
 template <class Normal, class Tangential>
 void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end, double* bf,
               double* bt, double* sf, double* st, OverlapCount& warn) {
