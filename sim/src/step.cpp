@@ -179,10 +179,11 @@ inline void Owned(const State& s, int t, int nt, int& begin, int& end) {
   end = t == nt - 1 ? s.n : s.thread_rows[t + 1];
 }
 
-// Velocity Verlet on the moving slots [begin, end): with `close`, first the closing half kick of
-// the step that ends (forces of the new positions); then the opening half kick and the drift
-// of the next step. Returns the largest squared displacement since the last rebuild.
-template <bool close>
+// Velocity Verlet on the moving slots [begin, end): with `close`, the closing half kick of the
+// step that ends (forces of the new positions); with `open`, then the opening half kick and the
+// drift of the next step, returning the largest squared displacement since the last rebuild
+// (0 without `open`).
+template <bool close, bool open>
 double KickDrift(State& s, int begin, int end, double half, double dt) {
   double* x = s.x.data();
   double* v = s.v.data();
@@ -202,11 +203,13 @@ double KickDrift(State& s, int begin, int end, double half, double dt) {
         v[k] += a * f[k];
         w[k] += b * tq[k];
       }
-      v[k] += a * f[k];
-      w[k] += b * tq[k];
-      x[k] += dt * v[k];
-      const double d = x[k] - xb[k];
-      d2 += d * d;
+      if constexpr (open) {
+        v[k] += a * f[k];
+        w[k] += b * tq[k];
+        x[k] += dt * v[k];
+        const double d = x[k] - xb[k];
+        d2 += d * d;
+      }
     }
     local = std::max(local, d2);
   }
@@ -287,24 +290,9 @@ void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int
       }
     }
   }
-  if (kick != Kick::kNone) {
-    double* v = s.v.data();
-    double* w = s.omega.data();
-    const double* im = s.inv_mass.data();
-    const double* ii = s.inv_inertia.data();
-    const double half = 0.5 * m.dt;
-    if (kick == Kick::kClose) {
-      for (int i = ob; i < std::min(oe, nm); ++i) {
-        const double a = half * im[i], bb = half * ii[i];
-        for (int c = 0; c < 3; ++c) {
-          v[3 * i + c] += a * f[3 * i + c];
-          w[3 * i + c] += bb * tq[3 * i + c];
-        }
-      }
-    } else {
-      *max_d2 = KickDrift<true>(s, ob, std::min(oe, nm), half, m.dt);
-    }
-  }
+  if (kick == Kick::kClose) KickDrift<true, false>(s, ob, std::min(oe, nm), 0.5 * m.dt, m.dt);
+  if (kick == Kick::kCloseOpen)
+    *max_d2 = KickDrift<true, true>(s, ob, std::min(oe, nm), 0.5 * m.dt, m.dt);
   if (t == 0 && times) {
     const auto c4 = Clock::now();
     times->pair += std::chrono::duration<double>((c1 - c0) + (c3 - c2)).count();
@@ -378,7 +366,7 @@ void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims
     detail::OverlapCount warn;
     auto c0 = Clock::now();
     // the first step's opening half kick and drift of the thread's own moving slots
-    double local = KickDrift<false>(s, s.thread_rows[t], s.thread_rows[t + 1], half, dt);
+    double local = KickDrift<false, true>(s, s.thread_rows[t], s.thread_rows[t + 1], half, dt);
     for (std::int64_t step = 0; step < steps; ++step) {
       if (nt > 1) {
 #pragma omp critical
