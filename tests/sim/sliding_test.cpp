@@ -40,10 +40,9 @@ Rebound Oblique(double e, double mu, double vn0, double vt0, double dt,
   return {v.y(), v.x(), w.z(), s.warnings};
 }
 
-TEST(SlidingTest, GrossSlidingReboundMatchesImpulseTheory) {
-  const double e = 0.87, mu = 0.1, vn = 1.0, vt = 2.0;
-  ASSERT_GT(vt / vn, 3.5 * mu * (1 + e));  // gross sliding
-  const Rebound r = Oblique(e, mu, vn, vt, kTc / 50);
+// Impulse theory of a gross-sliding rebound (friction mu |F_n| against the slip throughout):
+// v_n' = e v_n, v_t' = v_t - mu (1 + e) v_n, spin 5 mu (1 + e) v_n / (2 R), each within 3 %.
+void ExpectGrossSlidingRebound(const Rebound& r, double e, double mu, double vn, double vt) {
   const double R = 0.5 * kD;
   EXPECT_NEAR(r.vn, e * vn, 0.03 * e * vn);
   EXPECT_NEAR(r.vt, vt - mu * (1 + e) * vn, 0.03 * (vt - mu * (1 + e) * vn));
@@ -51,6 +50,14 @@ TEST(SlidingTest, GrossSlidingReboundMatchesImpulseTheory) {
   const double spin = 5.0 * mu * (1 + e) * vn / (2.0 * R);
   EXPECT_NEAR(-r.spin, spin, 0.03 * spin);
   EXPECT_EQ(r.warnings.total(), 0);
+}
+
+TEST(SlidingTest, GrossSlidingReboundMatchesImpulseTheory) {
+  const double e = 0.87, mu = 0.1, vn = 1.0, vt = 2.0;
+  ASSERT_GT(vt / vn, 3.5 * mu * (1 + e));  // gross sliding
+  const Rebound r = Oblique(e, mu, vn, vt, kTc / 50);
+  ExpectGrossSlidingRebound(r, e, mu, vn, vt);
+  const double spin = 5.0 * mu * (1 + e) * vn / kD;
   std::printf("[ sliding ] v_n' %.5f (theory %.5f), v_t' %.5f (%.5f), spin %.3f (%.3f) rad/s\n",
               r.vn, e * vn, r.vt, vt - mu * (1 + e) * vn, -r.spin, spin);
 }
@@ -60,12 +67,7 @@ TEST(SlidingTest, GrossSlidingReboundMatchesImpulseTheory) {
 TEST(SlidingTest, SlipDirectionLawGivesTheSameGrossSlidingRebound) {
   const double e = 0.87, mu = 0.1, vn = 1.0, vt = 2.0;
   const Rebound r = Oblique(e, mu, vn, vt, kTc / 50, TangentialLaw::kSlipDirection);
-  const double R = 0.5 * kD;
-  EXPECT_NEAR(r.vn, e * vn, 0.03 * e * vn);
-  EXPECT_NEAR(r.vt, vt - mu * (1 + e) * vn, 0.03 * (vt - mu * (1 + e) * vn));
-  const double spin = 5.0 * mu * (1 + e) * vn / (2.0 * R);
-  EXPECT_NEAR(-r.spin, spin, 0.03 * spin);
-  EXPECT_EQ(r.warnings.total(), 0);
+  ExpectGrossSlidingRebound(r, e, mu, vn, vt);
 }
 
 // Below gross sliding (v_t / v_n < 7/2 mu (1 + e)) the laws differ: Cundall-Strack's stretched
