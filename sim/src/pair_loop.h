@@ -39,10 +39,9 @@ struct ContactBatch {
   double fx[kBatch], fy[kBatch], fz[kBatch], cx[kBatch], cy[kBatch], cz[kBatch], delta[kBatch];
 };
 
+// One lane of plain doubles (the packs' own are in simd_pack.h).
 inline double LoadLanes(const double* p, double) { return *p; }
-inline simd::Double2 LoadLanes(const double* p, simd::Double2) { return simd::Double2::Load(p); }
 inline void StoreLanes(double* p, double v) { *p = v; }
-inline void StoreLanes(double* p, simd::Double2 v) { v.Store(p); }
 
 // The laws on the contact(s) of the batch at q: one (T = double) or two (T = Double2) lanes,
 // all of one kind (parameters np, tp). The same operations in the same order as on one contact.

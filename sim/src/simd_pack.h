@@ -16,6 +16,7 @@ struct Double2 {
   Double2() = default;
   Double2(__m128d x) : v(x) {}
   Double2(double x) : v(_mm_set1_pd(x)) {}  // NOLINT: broadcast, as a scalar in an expression
+  static constexpr int kLanes = 2;
   static Double2 Load(const double* p) { return {_mm_loadu_pd(p)}; }
   void Store(double* p) const { _mm_storeu_pd(p, v); }
 };
@@ -25,19 +26,7 @@ inline Double2 operator-(Double2 a, Double2 b) { return {_mm_sub_pd(a.v, b.v)}; 
 inline Double2 operator*(Double2 a, Double2 b) { return {_mm_mul_pd(a.v, b.v)}; }
 inline Double2 operator/(Double2 a, Double2 b) { return {_mm_div_pd(a.v, b.v)}; }
 inline Double2 operator-(Double2 a) { return {_mm_xor_pd(a.v, _mm_set1_pd(-0.0))}; }
-inline Double2 operator+(double a, Double2 b) { return Double2(a) + b; }
-inline Double2 operator-(double a, Double2 b) { return Double2(a) - b; }
-inline Double2 operator*(double a, Double2 b) { return Double2(a) * b; }
-inline Double2 operator/(double a, Double2 b) { return Double2(a) / b; }
-inline Double2 operator+(Double2 a, double b) { return a + Double2(b); }
-inline Double2 operator-(Double2 a, double b) { return a - Double2(b); }
-inline Double2 operator*(Double2 a, double b) { return a * Double2(b); }
-inline Double2 operator/(Double2 a, double b) { return a / Double2(b); }
-inline Double2& operator+=(Double2& a, Double2 b) { return a = a + b; }
-inline Double2& operator-=(Double2& a, Double2 b) { return a = a - b; }
-
 inline Mask2 operator>(Double2 a, Double2 b) { return {_mm_cmpgt_pd(a.v, b.v)}; }
-inline Mask2 operator>(Double2 a, double b) { return a > Double2(b); }
 
 inline Double2 Select(Mask2 m, Double2 a, Double2 b) {
   return {_mm_or_pd(_mm_and_pd(m.m, a.v), _mm_andnot_pd(m.m, b.v))};
@@ -46,5 +35,25 @@ inline Double2 Sqrt(Double2 a) { return {_mm_sqrt_pd(a.v)}; }
 inline Double2 Abs(Double2 a) { return {_mm_andnot_pd(_mm_set1_pd(-0.0), a.v)}; }
 // fmin of each lane for numbers (lanes holding NaN are never selected by the laws)
 inline Double2 Min(Double2 a, Double2 b) { return {_mm_min_pd(a.v, b.v)}; }
+
+// What every pack (Double2 here, Double4 in simd_pack_avx.h) gets from its own operations: a
+// plain double on either side of an operator is broadcast, += and -=, and the lane loads and
+// stores of the pair loop.
+template <class P>
+concept Pack = requires { P::kLanes; };
+
+template <Pack P> P operator+(double a, P b) { return P(a) + b; }
+template <Pack P> P operator-(double a, P b) { return P(a) - b; }
+template <Pack P> P operator*(double a, P b) { return P(a) * b; }
+template <Pack P> P operator/(double a, P b) { return P(a) / b; }
+template <Pack P> P operator+(P a, double b) { return a + P(b); }
+template <Pack P> P operator-(P a, double b) { return a - P(b); }
+template <Pack P> P operator*(P a, double b) { return a * P(b); }
+template <Pack P> P operator/(P a, double b) { return a / P(b); }
+template <Pack P> P& operator+=(P& a, P b) { return a = a + b; }
+template <Pack P> P& operator-=(P& a, P b) { return a = a - b; }
+template <Pack P> auto operator>(P a, double b) { return a > P(b); }
+template <Pack P> P LoadLanes(const double* p, P) { return P::Load(p); }
+template <Pack P> void StoreLanes(double* p, P v) { v.Store(p); }
 
 }  // namespace tumbler::sim::simd

@@ -5,6 +5,8 @@
 // IEEE operation (no FMA: the same bits as on plain doubles).
 #include <immintrin.h>
 
+#include "simd_pack.h"  // the operations every pack derives from its own
+
 namespace tumbler::sim::simd {
 
 struct Mask4 {
@@ -16,6 +18,7 @@ struct Double4 {
   Double4() = default;
   Double4(__m256d x) : v(x) {}
   Double4(double x) : v(_mm256_set1_pd(x)) {}  // NOLINT: broadcast, as a scalar in an expression
+  static constexpr int kLanes = 4;
   static Double4 Load(const double* p) { return {_mm256_loadu_pd(p)}; }
   void Store(double* p) const { _mm256_storeu_pd(p, v); }
 };
@@ -25,26 +28,11 @@ inline Double4 operator-(Double4 a, Double4 b) { return {_mm256_sub_pd(a.v, b.v)
 inline Double4 operator*(Double4 a, Double4 b) { return {_mm256_mul_pd(a.v, b.v)}; }
 inline Double4 operator/(Double4 a, Double4 b) { return {_mm256_div_pd(a.v, b.v)}; }
 inline Double4 operator-(Double4 a) { return {_mm256_xor_pd(a.v, _mm256_set1_pd(-0.0))}; }
-inline Double4 operator+(double a, Double4 b) { return Double4(a) + b; }
-inline Double4 operator-(double a, Double4 b) { return Double4(a) - b; }
-inline Double4 operator*(double a, Double4 b) { return Double4(a) * b; }
-inline Double4 operator/(double a, Double4 b) { return Double4(a) / b; }
-inline Double4 operator+(Double4 a, double b) { return a + Double4(b); }
-inline Double4 operator-(Double4 a, double b) { return a - Double4(b); }
-inline Double4 operator*(Double4 a, double b) { return a * Double4(b); }
-inline Double4 operator/(Double4 a, double b) { return a / Double4(b); }
-inline Double4& operator+=(Double4& a, Double4 b) { return a = a + b; }
-inline Double4& operator-=(Double4& a, Double4 b) { return a = a - b; }
-
 inline Mask4 operator>(Double4 a, Double4 b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
-inline Mask4 operator>(Double4 a, double b) { return a > Double4(b); }
 
 inline Double4 Select(Mask4 m, Double4 a, Double4 b) { return {_mm256_blendv_pd(b.v, a.v, m.m)}; }
 inline Double4 Sqrt(Double4 a) { return {_mm256_sqrt_pd(a.v)}; }
 inline Double4 Abs(Double4 a) { return {_mm256_andnot_pd(_mm256_set1_pd(-0.0), a.v)}; }
 inline Double4 Min(Double4 a, Double4 b) { return {_mm256_min_pd(a.v, b.v)}; }
-
-inline Double4 LoadLanes(const double* p, Double4) { return Double4::Load(p); }
-inline void StoreLanes(double* p, Double4 v) { v.Store(p); }
 
 }  // namespace tumbler::sim::simd
