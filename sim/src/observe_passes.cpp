@@ -10,8 +10,7 @@
 // geometric wall minus the median (wall distance + radius) of the fixed beads (attribute
 // wall_offset; 0 for a smooth wall). Measured from the geometric wall, no bead resting on the
 // monolayer (centre >= ~0.7-0.8 d from it) would count, and a rough-wall run had no passes at all.
-// Between two
-// consecutive stays the bead passed once through the flowing layer; when both are at the wall,
+// Between two consecutive stays the bead passed once through the flowing layer; when both are at the wall,
 // one row: z = z at the first stay's entry, dz = z(second entry) - z, n_passes = 1,
 // t_first/t_second = the two stays' starts, id = the particle id, and cycles =
 // (t_second - t_first) / tau with tau = T (tau/T(z1) + tau/T(z2)) / 2 (the number of passes
