@@ -1,6 +1,8 @@
 #include "tumbler/core/band_peak.h"
 
 #include <algorithm>
+#include <numeric>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -41,6 +43,17 @@ BandPeak SelectBandPeak(const PeakFitResult& f, std::span<const double> x) {
     b.message = fmt::format("no band: the fitted width sigma = {:.6g} is over half the measured profile ({:.6g}) "
                             "(band dispersed?); {}", b.sigma, span, b.message);
   }
+  return b;
+}
+
+BandFit FitBandProfile(std::span<const double> x, std::span<const double> fraction,
+                       std::span<const double> counts, const PeakFitOptions& options) {
+  std::vector<double> w(counts.size());
+  const double mean = std::accumulate(counts.begin(), counts.end(), 0.0) / counts.size();
+  for (std::size_t i = 0; i < w.size(); ++i) w[i] = counts[i] / mean;
+  BandFit b;
+  b.fit = FitPeaks(x, fraction, options, w);
+  b.peak = SelectBandPeak(b.fit, x);
   return b;
 }
 

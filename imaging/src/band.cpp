@@ -1,7 +1,7 @@
 #include "tumbler/imaging/band.h"
 
 #include <algorithm>
-#include <numeric>
+#include <utility>
 #include <cmath>
 #include <regex>
 
@@ -396,11 +396,9 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
     res.peak.message = fmt::format("profile too short ({} points)", P.position_px.size());
     return res;
   }
-  std::vector<double> w(P.pixels.size());
-  const double mean_pixels = std::accumulate(P.pixels.begin(), P.pixels.end(), 0.0) / P.pixels.size();
-  for (size_t i = 0; i < w.size(); ++i) w[i] = P.pixels[i] / mean_pixels;
-  res.fit = core::FitPeaks(P.position_px, P.fraction, options.fit, w);
-  res.peak = core::SelectBandPeak(res.fit, P.position_px);
+  core::BandFit band = core::FitBandProfile(P.position_px, P.fraction, P.pixels, options.fit);
+  res.fit = std::move(band.fit);
+  res.peak = std::move(band.peak);
   if (res.fit.peaks.empty()) return res;
   if (res.has_scale) {
     const double c0 = ax ? res.rim.cx : res.rim.cy;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
+#include <utility>
 #include <unordered_map>
 
 #include <Eigen/Dense>
@@ -242,12 +242,10 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
     res.peak.message = fmt::format("profile too short ({} bins)", P.z.size());
     return res;
   }
-  // The same fit as imaging::MeasureBand: weights = beads per bin / mean.
-  std::vector<double> w(P.beads.size());
-  const double mean = std::accumulate(P.beads.begin(), P.beads.end(), 0.0) / P.beads.size();
-  for (std::size_t i = 0; i < w.size(); ++i) w[i] = P.beads[i] / mean;
-  res.fit = core::FitPeaks(P.z, P.fraction, options.fit, w);
-  res.peak = core::SelectBandPeak(res.fit, P.z);
+  // The same fit as imaging::MeasureBand, each bin weighted by its beads.
+  core::BandFit band = core::FitBandProfile(P.z, P.fraction, P.beads, options.fit);
+  res.fit = std::move(band.fit);
+  res.peak = std::move(band.peak);
   if (res.fit.peaks.empty()) return res;
   res.baseline = res.fit.baseline.empty() ? 0.0 : res.fit.baseline[0];
   return res;

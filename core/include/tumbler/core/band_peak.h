@@ -29,4 +29,14 @@ struct BandPeak {
 // x: the profile's positions the fit was made on.
 BandPeak SelectBandPeak(const PeakFitResult& fit, std::span<const double> x);
 
+// The band fit both measurements make: the light fraction per bin along the axis, each bin
+// weighted by its count (pixels or beads averaged in it) over the mean count, fitted with
+// `options` (FitPeaks), and the band chosen from that fit (SelectBandPeak).
+struct BandFit {
+  PeakFitResult fit;
+  BandPeak peak;
+};
+BandFit FitBandProfile(std::span<const double> x, std::span<const double> fraction,
+                       std::span<const double> counts, const PeakFitOptions& options);
+
 }  // namespace tumbler::core
