@@ -100,10 +100,10 @@ Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("SCENE", a->scene, "Scene file (TOML, see DESIGN.md \"Scenes\"; SI units)")->required();
   cmd.add_option("-o,--output", a->output, "Output run file RUN.h5 (H5MD snapshots + /meta; RUN.xdmf beside it)")
       ->required();
-  cmd.add_option("--threads", a->threads, "OpenMP threads (count, >= 1). A run is bitwise reproducible for a given count. Every step waits for "
+  cmd.add_option("--threads", a->threads, "OpenMP threads (count, >= 1). A run gives the same bits on any count. Every step waits for "
                  "every thread: give no more threads than cores that are free of other work, or it runs far slower")->capture_default_str();
   cmd.add_flag("--resume", a->resume,
-               "Continue an interrupted run from RUN.h5.checkpoint (same scene and --threads); "
+               "Continue an interrupted run from RUN.h5.checkpoint (same scene; any --threads); "
                "ends bitwise identical to an uninterrupted run");
   cmd.add_option("--progress-interval", a->progress_interval,
                  "Wall seconds between progress lines on stderr (s)")

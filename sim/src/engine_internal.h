@@ -11,6 +11,14 @@ namespace tumbler::sim::detail {
 void RebuildLists(const Model& model, State& state, const WallPrimitive* prims, int n_prims,
                   bool sort);
 
+// The force blocks (neighbor.h) of the current pair list, when it changed since they were cut:
+// about kEntriesPerBlock list entries each, so their count depends on the list alone, never on
+// the threads. Smaller blocks balance the threads better and cost more scratch rows; measured
+// at D = 8 cm (bench/dem_throughput, 48,000 entries): 2 threads balanced within 3 % at 1,024 or
+// 2,048, one thread about 3 % slower than with a single block.
+inline constexpr int kEntriesPerBlock = 1024;
+void BuildForceBlocks(State& state);
+
 // Fixed particles: x = R_z(wall_angle) x_ref, v = omega z^ x x, angular velocity omega z^.
 void PlaceFixed(const Model& model, State& state);
 

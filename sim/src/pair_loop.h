@@ -4,10 +4,10 @@
 // No virtual calls, no allocation, no "which effect" branches inside: the tangential law's
 // kHasHistory removes the slip velocity, the torques and the history at compile time.
 //
-// Threads own slot ranges (step.cpp): a thread writes the forces of the slots it owns straight
-// into state.force/torque (bf, bt) and those of partners owned by a later thread into its own
-// scratch (sf, st, (n x 3) each, zero outside what it writes), which the owner adds in thread
-// order after a barrier: threads never race and every sum has a fixed order.
+// The rows run block by block (neighbor.h ForceBlocks): a block writes the forces of the slots it
+// owns straight into state.force/torque and those of slots other blocks own into its scratch
+// rows, which the owners add in block order once all blocks ran (step.cpp): threads never race
+// and every sum has an order fixed by the list alone.
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -111,8 +111,9 @@ inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np,
   if (q < nb) EvaluateLanes<Normal, Tangential, double>(b, q, np[b.kind[q]], tp[b.kind[q]], dt);
 }
 
-// Pair rows [row_begin, row_end) of the half list: partner slots j < own_end into (bf, bt),
-// the others into (sf, st) (pass sf = bf, st = bt and own_end = n for a single thread).
+// Pair rows [row_begin, row_end) of the half list: partner slots j < own_end into (bf, bt), the
+// others into their scratch rows (6 doubles: force, torque) of `scratch`, entry k's row being
+// scratch_row[k].
 // Per batch of touching pairs: the entries are sorted into touching and not without a branch
 // (about half touch, in no pattern a predictor could learn); the touching ones' data are
 // gathered; the laws run on them two at a time (EvaluateBatch); their forces are added in list
@@ -121,7 +122,7 @@ inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np,
 // core SSE2 lanes were 12-14 % faster than the plain loop, AVX2 lanes a further 5-22 %).
 template <class Normal, class Tangential>
 void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end, double* bf,
-              double* bt, double* sf, double* st, OverlapCount& warn) {
+              double* bt, double* scratch, const std::int32_t* scratch_row, OverlapCount& warn) {
   constexpr bool kHistory = Tangential::kHasHistory;
   const int nm = s.n_moving;
   const double* x = s.x.data();
@@ -200,10 +201,10 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
         warn.max_fraction = std::max(warn.max_fraction, b.delta[q] / (2.0 * std::min(ri, rj)));
       }
       const bool mine = j < own_end;
-      double* fj = (mine ? bf : sf) + 3 * j;
+      double* fj = mine ? bf + 3 * j : scratch + 6 * scratch_row[b.k[q]];
       const double fx = b.fx[q], fy = b.fy[q], fz = b.fz[q];
       if constexpr (kHistory) {
-        double* tj = (mine ? bt : st) + 3 * j;
+        double* tj = mine ? bt + 3 * j : fj + 3;
         const double cx = b.cx[q], cy = b.cy[q], cz = b.cz[q];
         txi -= ri * cx;
         tyi -= ri * cy;

@@ -172,10 +172,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
 
   if (have_ckpt) {
     ReadCheckpoint(ckpt_path, scene.source_text, model, &state, &book);
-    if (book.threads != opt.threads)
-      throw InputError(fmt::format("--threads: the checkpoint {} was written with {} thread(s); a bitwise "
-                                   "resume needs the same count, got {}",
-                                   ckpt_path.string(), book.threads, opt.threads));
+    book.threads = opt.threads;  // any count resumes bitwise (the engine's sums ignore it)
     for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
     model.omega = built.rotation_omega;
     writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));

@@ -8,6 +8,7 @@
 
 #include <omp.h>
 
+#include "block_claims.h"
 #include "engine_internal.h"
 #include "pair_loop.h"
 #include "tumbler/core/error.h"
@@ -37,11 +38,7 @@ void FillDerived(const Model& m, State& s) {
     if (m.fixed[id])
       for (int c = 0; c < 3; ++c) s.x_ref[3 * slot + c] = m.x_ref[3 * id + c];
   }
-  const int threads = std::max(1, m.execution.threads);
-  s.thread_force.assign(static_cast<std::size_t>(threads - 1) * 6 * n, 0.0);
-  s.thread_rows.clear();
-  s.thread_foreign.clear();
-  s.thread_rows_rebuild = -1;
+  s.blocks = {};
 }
 
 }  // namespace
@@ -132,53 +129,6 @@ struct StepTimes {
   double integrate = 0.0, neighbor = 0.0, pair = 0.0, wall = 0.0;
 };
 
-// Scratch buffers for `threads` threads; (re)allocated zero when the count or n changed.
-void EnsureScratch(const Model& m, State& s) {
-  const int threads = std::max(1, m.execution.threads);
-  const std::size_t need = static_cast<std::size_t>(threads - 1) * 6 * s.n;
-  if (s.thread_force.size() != need) {
-    s.thread_force.assign(need, 0.0);
-    s.thread_rows_rebuild = -1;
-  }
-}
-
-// Serial, after every list rebuild (cheap: one pass over the list): the rows of each of nt
-// threads (about the same number of list entries each) and, for every thread but the last,
-// the sorted slots outside its own that its rows write to. The scratch holds zeros here.
-void UpdateOwnership(State& s, int nt) {
-  if (s.thread_rows_rebuild == s.rebuilds && static_cast<int>(s.thread_rows.size()) == nt + 1)
-    return;
-  const int nm = s.n_moving;
-  const std::int32_t* start = s.pairs.start.data();
-  s.thread_rows.assign(nt + 1, 0);
-  for (int t = 1; t < nt; ++t) {
-    int eb, ee;
-    Chunk(start[nm], nt, t, eb, ee);
-    s.thread_rows[t] = static_cast<int>(std::lower_bound(start, start + nm, eb) - start);
-  }
-  s.thread_rows[nt] = nm;
-  s.thread_foreign.assign(nt - 1, {});
-  std::vector<std::uint8_t> mark;
-  for (int t = 0; t + 1 < nt; ++t) {
-    const int own_end = s.thread_rows[t + 1];
-    mark.assign(s.n, 0);
-    for (int k = start[s.thread_rows[t]]; k < start[own_end]; ++k) {
-      const int j = s.pairs.partner[k];
-      if (j >= own_end) mark[j] = 1;
-    }
-    std::vector<std::int32_t>& f = s.thread_foreign[t];
-    for (int j = own_end; j < s.n; ++j)
-      if (mark[j]) f.push_back(j);
-  }
-  s.thread_rows_rebuild = s.rebuilds;
-}
-
-// Slots owned by thread t of nt: [begin, end).
-inline void Owned(const State& s, int t, int nt, int& begin, int& end) {
-  begin = s.thread_rows[t];
-  end = t == nt - 1 ? s.n : s.thread_rows[t + 1];
-}
-
 // Velocity Verlet on the moving slots [begin, end): with `close`, the closing half kick of the
 // step that ends (forces of the new positions); with `open`, then the opening half kick and the
 // drift of the next step, returning the largest squared displacement since the last rebuild
@@ -216,89 +166,65 @@ double KickDrift(State& s, int begin, int end, double half, double dt) {
   return local;
 }
 
-// What ForcePhase does to the thread's slots after the forces: nothing (forces only), the
-// closing half kick v += F dt/2m, w += T dt/2I (the last step of a call), or that kick followed
-// by the next step's opening half kick and drift in the same pass (same operations in the same
-// order as two passes: the same bits), which returns the largest squared displacement since the
-// last rebuild among the thread's slots in *max_d2.
+// What follows the forces of a block's slots: nothing (forces only), the closing half kick
+// v += F dt/2m, w += T dt/2I (the last step of a call), or that kick followed by the next step's
+// opening half kick and drift in the same pass (the same operations in the same order as two
+// passes: the same bits).
 enum class Kick { kNone, kClose, kCloseOpen };
 
-// The body of one force evaluation, run by every thread t of nt inside a parallel region
-// (or alone). Each thread starts the force/torque of its own slots at m g, 0, sums its pair
-// rows and its slots' wall entries; after a barrier it adds, in thread order, what earlier
-// threads wrote for its slots into their scratch (zeroing that scratch again) and applies `kick`
-// to its moving slots.
-// Timing (thread 0's clock): pair = its pair rows plus the wait at the barrier for the
-// others, wall = its wall entries, integrate = the reduction and the kick.
-
+// The forces of block b's rows and of its slots' wall entries: its slots' force starts at m g
+// (fixed slots: 0) and their torque at 0, its scratch rows at 0 (neighbor.h ForceBlocks).
+// Adds the time of the wall entries to *wall_s (when not null).
 template <class Normal, class Tangential>
-void ForcePhase(const Model& m, State& s, const WallPrimitive* prims, int t, int nt, Kick kick,
-                detail::OverlapCount& warn, StepTimes* times, double* max_d2 = nullptr) {
-  using Clock = std::chrono::steady_clock;
-  const int n = s.n;
-  const int nm = s.n_moving;
-  const std::size_t n3 = 3 * static_cast<std::size_t>(n);
-  const auto c0 = Clock::now();
-  int ob, oe;
-  Owned(s, t, nt, ob, oe);
-  const int rb = s.thread_rows[t], re = s.thread_rows[t + 1];
+void BlockForces(const Model& m, State& s, const WallPrimitive* prims, int b,
+                 detail::OverlapCount& warn, double* wall_s) {
+  ForceBlocks& fb = s.blocks;
+  const int rb = fb.rows[b], re = fb.rows[b + 1];
+  const int own_end = b + 1 == fb.count() ? s.n : re;
   double* f = s.force.data();
   double* tq = s.torque.data();
   {
     const double gx = m.gravity.x(), gy = m.gravity.y(), gz = m.gravity.z();
     const double* im = s.inv_mass.data();
-    for (int i = ob; i < std::min(oe, nm); ++i) {
+    for (int i = rb; i < re; ++i) {
       const double mass = 1.0 / im[i];
       f[3 * i] = mass * gx;
       f[3 * i + 1] = mass * gy;
       f[3 * i + 2] = mass * gz;
     }
-    if (oe > nm) std::fill(f + 3 * static_cast<std::size_t>(std::max(ob, nm)), f + 3 * oe, 0.0);
-    std::fill(tq + 3 * static_cast<std::size_t>(ob), tq + 3 * static_cast<std::size_t>(oe), 0.0);
+    std::fill(f + 3 * static_cast<std::size_t>(re), f + 3 * static_cast<std::size_t>(own_end), 0.0);
+    std::fill(tq + 3 * static_cast<std::size_t>(rb), tq + 3 * static_cast<std::size_t>(own_end), 0.0);
+    std::fill(fb.scratch.begin() + 6 * static_cast<std::size_t>(fb.scratch_begin[b]),
+              fb.scratch.begin() + 6 * static_cast<std::size_t>(fb.scratch_begin[b + 1]), 0.0);
   }
-  double* sf = f;
-  double* st = tq;
-  if (t + 1 < nt) {
-    sf = s.thread_force.data() + t * 2 * n3;
-    st = sf + n3;
-  }
-  detail::PairRows<Normal, Tangential>(m, s, rb, re, oe, f, tq, sf, st, warn);
-  const auto c1 = Clock::now();
-  {
-    const std::int32_t* slot = s.wall_contacts.slot.data();
-    const int ne = static_cast<int>(s.wall_contacts.slot.size());
-    const int wb = static_cast<int>(std::lower_bound(slot, slot + ne, rb) - slot);
-    const int we = static_cast<int>(std::lower_bound(slot, slot + ne, re) - slot);
-    detail::WallEntries<Normal, Tangential>(m, s, prims, wb, we, f, tq, warn);
-  }
-  const auto c2 = Clock::now();
-  if (nt > 1) {
-#pragma omp barrier
-  }
-  const auto c3 = Clock::now();
-  for (int b = 0; b < t; ++b) {
-    const std::vector<std::int32_t>& fl = s.thread_foreign[b];
-    double* bf = s.thread_force.data() + b * 2 * n3;
-    double* bt = bf + n3;
-    for (auto it = std::lower_bound(fl.begin(), fl.end(), ob); it != fl.end() && *it < oe; ++it) {
-      const std::size_t j = 3 * static_cast<std::size_t>(*it);
-      for (int c = 0; c < 3; ++c) {
-        f[j + c] += bf[j + c];
-        tq[j + c] += bt[j + c];
-        bf[j + c] = 0.0;
-        bt[j + c] = 0.0;
-      }
+  detail::PairRows<Normal, Tangential>(m, s, rb, re, own_end, f, tq, fb.scratch.data(),
+                                       fb.scratch_row.data(), warn);
+  const auto c1 = wall_s ? Clock::now() : Clock::time_point();
+  detail::WallEntries<Normal, Tangential>(m, s, prims, fb.wall_begin[b], fb.wall_begin[b + 1], f,
+                                          tq, warn);
+  if (wall_s) *wall_s += Seconds(c1, Clock::now());
+}
+
+// After every block's forces: adds the scratch rows of other blocks into block b's slots (in
+// block order) and applies `kick` to its moving slots; returns the largest squared displacement
+// since the last rebuild (kCloseOpen; else 0).
+double FoldAndKick(const Model& m, State& s, int b, Kick kick) {
+  const ForceBlocks& fb = s.blocks;
+  double* f = s.force.data();
+  double* tq = s.torque.data();
+  const double* scratch = fb.scratch.data();
+  for (int g = fb.fold_begin[b]; g < fb.fold_begin[b + 1]; ++g) {
+    const std::size_t j = 3 * static_cast<std::size_t>(fb.fold_slot[g]);
+    const double* r = scratch + 6 * static_cast<std::size_t>(fb.fold_row[g]);
+    for (int c = 0; c < 3; ++c) {
+      f[j + c] += r[c];
+      tq[j + c] += r[3 + c];
     }
   }
-  if (kick == Kick::kClose) KickDrift<true, false>(s, ob, std::min(oe, nm), 0.5 * m.dt, m.dt);
-  if (kick == Kick::kCloseOpen)
-    *max_d2 = KickDrift<true, true>(s, ob, std::min(oe, nm), 0.5 * m.dt, m.dt);
-  if (t == 0 && times) {
-    const auto c4 = Clock::now();
-    times->pair += std::chrono::duration<double>((c1 - c0) + (c3 - c2)).count();
-    times->wall += std::chrono::duration<double>(c2 - c1).count();
-    times->integrate += std::chrono::duration<double>(c4 - c3).count();
-  }
+  const int rb = fb.rows[b], re = fb.rows[b + 1];
+  if (kick == Kick::kClose) KickDrift<true, false>(s, rb, re, 0.5 * m.dt, m.dt);
+  if (kick == Kick::kCloseOpen) return KickDrift<true, true>(s, rb, re, 0.5 * m.dt, m.dt);
+  return 0.0;
 }
 
 void MergeWarnings(State& s, const detail::OverlapCount& w) {
@@ -306,81 +232,97 @@ void MergeWarnings(State& s, const detail::OverlapCount& w) {
   s.warnings.max_overlap_fraction = std::max(s.warnings.max_overlap_fraction, w.max_fraction);
 }
 
+void AddWarnings(detail::OverlapCount& total, const detail::OverlapCount& w) {
+  total.count += w.count;
+  total.max_fraction = std::max(total.max_fraction, w.max_fraction);
+}
+
+// One largest displacement per thread, each on its own cache line.
+struct alignas(64) PaddedMax {
+  double value = 0.0;
+};
+
 template <class Normal, class Tangential>
 void ForcesOnly(const Model& m, State& s, const WallPrimitive* prims) {
-  EnsureScratch(m, s);
+  detail::BuildForceBlocks(s);
   const int threads = std::max(1, m.execution.threads);
-  UpdateOwnership(s, threads);
+  detail::BlockClaims claims;
+  claims.Reset(s.blocks.count());
   detail::OverlapCount total;
   StepTimes times;
+  const auto c0 = Clock::now();
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
-    const int nt = omp_get_num_threads();
-    if (nt != threads) {  // OpenMP gave fewer threads (a limit, nesting): own slots anew
-#pragma omp single
-      UpdateOwnership(s, nt);
-    }
+    const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     detail::OverlapCount warn;
-    ForcePhase<Normal, Tangential>(m, s, prims, omp_get_thread_num(), nt, Kick::kNone, warn, &times);
-#pragma omp critical
-    {
-      total.count += warn.count;
-      total.max_fraction = std::max(total.max_fraction, warn.max_fraction);
+    std::vector<int> mine;
+    claims.Take(t, nt, 1, mine, [&](int b) {
+      BlockForces<Normal, Tangential>(m, s, prims, b, warn, t == 0 ? &times.wall : nullptr);
+    });
+    if (nt > 1) {
+#pragma omp barrier
     }
+    mine.clear();
+    claims.Take(t, nt, 2, mine, [&](int b) { FoldAndKick(m, s, b, Kick::kNone); });
+#pragma omp critical
+    AddWarnings(total, warn);
   }
   MergeWarnings(s, total);
-  s.timing.pair += times.pair;
+  s.timing.pair += Seconds(c0, Clock::now()) - times.wall;
   s.timing.wall += times.wall;
-  s.timing.integrate += times.integrate;
 }
 
 // `steps` velocity-Verlet steps in ONE parallel region (no fork and join per step). Each step:
-// the threads publish their largest displacement; the master advances the clocks, moves the
-// fixed particles and rebuilds the lists when some particle moved more than skin/2; then every
-// thread computes the forces of its slots and kicks them (ForcePhase). Between two steps of the
-// call the closing kick and the next opening kick and drift are one pass; the last step ends
-// with the closing kick, so v and w are full-step values on return.
-// Timing (thread 0's clock): integrate = the kicks and drifts, the wait for the others'
-// displacements and the master's bookkeeping; neighbor = the rebuilds.
+// the threads take force blocks (BlockClaims) and compute their forces; after a barrier they
+// take blocks again, fold the scratch rows into them and kick their slots (between two steps of
+// the call the closing kick and the next opening kick and drift are one pass; the last step
+// ends with the closing kick, so v and w are full-step values on return); after a second barrier
+// every thread knows the largest displacement, and the master advances the clocks, moves the
+// fixed particles and rebuilds the lists when some particle moved more than skin/2 (the others
+// wait for it only then, or when there are fixed particles). Two barriers a step.
+// Timing (thread 0's clock): pair = its blocks' pair rows and the wait for the other threads'
+// blocks; wall = its blocks' wall entries; integrate = the folds, kicks and drifts, the wait for
+// the other threads' kicks and the master's bookkeeping; neighbor = the rebuilds.
 template <class Normal, class Tangential>
 void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims,
                std::int64_t steps) {
-  using Clock = std::chrono::steady_clock;
-  EnsureScratch(m, s);
+  detail::BuildForceBlocks(s);
   const int threads = std::max(1, m.execution.threads);
-  UpdateOwnership(s, threads);
+  detail::BlockClaims claims;
+  claims.Reset(s.blocks.count());
+  std::vector<PaddedMax> moved(threads);  // each thread's largest squared displacement
   const double dt = m.dt;
   const double half = 0.5 * dt;
   const double limit2 = 0.25 * m.skin * m.skin;
+  const bool fixed = s.n > s.n_moving;
   detail::OverlapCount total;
   StepTimes times;
-  double max_d2 = 0.0;  // shared: largest displacement of this step (reset by the master)
 #pragma omp parallel num_threads(threads) if (threads > 1)
   {
     const int t = omp_get_thread_num();
     const int nt = omp_get_num_threads();
-    if (nt != threads) {  // OpenMP gave fewer threads (a limit, nesting): own slots anew
-#pragma omp single
-      UpdateOwnership(s, nt);
-    }
     detail::OverlapCount warn;
+    std::vector<int> mine;
+    mine.reserve(s.blocks.count());
     auto c0 = Clock::now();
-    // the first step's opening half kick and drift of the thread's own moving slots
-    double local = KickDrift<false, true>(s, s.thread_rows[t], s.thread_rows[t + 1], half, dt);
+    {  // the first step's opening half kick and drift, any split of the moving slots
+      int begin, end;
+      Chunk(s.n_moving, nt, t, begin, end);
+      moved[t].value = KickDrift<false, true>(s, begin, end, half, dt);
+    }
     for (std::int64_t step = 0; step < steps; ++step) {
       if (nt > 1) {
-#pragma omp critical
-        max_d2 = std::max(max_d2, local);
 #pragma omp barrier
-      } else {
-        max_d2 = local;
       }
+      double max_d2 = 0.0;
+      for (int u = 0; u < nt; ++u) max_d2 = std::max(max_d2, moved[u].value);
+      const bool rebuild = max_d2 > limit2;  // the same in every thread
 #pragma omp master
       {
         s.wall_angle += m.omega * dt;
         s.time += dt;
         ++s.step;
-        if (s.n > s.n_moving) {
+        if (fixed) {
           detail::PlaceFixed(m, s);
           const double* x = s.x.data();
           const double* xb = s.x_at_build.data();
@@ -394,30 +336,39 @@ void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims
           }
         }
         const auto c2 = Clock::now();
-        times.integrate += std::chrono::duration<double>(c2 - c0).count();
+        times.integrate += Seconds(c0, c2);
         if (max_d2 > limit2) {
           detail::RebuildLists(m, s, prims, n_prims, detail::SortDue(m, s));
-          UpdateOwnership(s, nt);
-          times.neighbor += std::chrono::duration<double>(Clock::now() - c2).count();
+          detail::BuildForceBlocks(s);
+          claims.Reset(s.blocks.count());
+          times.neighbor += Seconds(c2, Clock::now());
         }
-        max_d2 = 0.0;
       }
+      // the others read what the master changed (fixed particles, lists) only after it
+      if (nt > 1 && (fixed || rebuild)) {
+#pragma omp barrier
+      }
+      const auto c1 = Clock::now();
+      const double wall_before = times.wall;
+      mine.clear();
+      claims.Take(t, nt, 2 * step + 1, mine, [&](int b) {
+        BlockForces<Normal, Tangential>(m, s, prims, b, warn, t == 0 ? &times.wall : nullptr);
+      });
       if (nt > 1) {
 #pragma omp barrier
       }
-      const Kick kick = step + 1 < steps ? Kick::kCloseOpen : Kick::kClose;
-      ForcePhase<Normal, Tangential>(m, s, prims, t, nt, kick, warn, &times, &local);
       c0 = Clock::now();
+      if (t == 0) times.pair += Seconds(c1, c0) - (times.wall - wall_before);
+      const Kick kick = step + 1 < steps ? Kick::kCloseOpen : Kick::kClose;
+      double local = 0.0;
+      mine.clear();
+      claims.Take(t, nt, 2 * step + 2, mine,
+                  [&](int b) { local = std::max(local, FoldAndKick(m, s, b, kick)); });
+      moved[t].value = local;
     }
-    if (nt > 1) {
+    if (t == 0) times.integrate += Seconds(c0, Clock::now());
 #pragma omp critical
-      {
-        total.count += warn.count;
-        total.max_fraction = std::max(total.max_fraction, warn.max_fraction);
-      }
-    } else {
-      total = warn;
-    }
+    AddWarnings(total, warn);
   }
   MergeWarnings(s, total);
   s.timing.pair += times.pair;

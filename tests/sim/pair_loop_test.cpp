@@ -1,6 +1,6 @@
 // The optimised pair and wall loops against the plain O(n^2) reference (STYLE.md, HOOMD):
 // random packings with overlaps, spins and contact histories; swapping two particles in memory
-// swaps their forces; threads give bitwise-reproducible results.
+// swaps their forces; any number of threads gives the same bits.
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -127,22 +127,31 @@ TEST(PairLoopTest, SwappingTwoParticlesInMemorySwapsTheirForces) {
   ExpectForcesMatchReference(q.model, t, 1e-12);
 }
 
-TEST(PairLoopTest, SameThreadCountIsBitwiseReproducibleAndOneVsTwoThreadsAgree) {
-  Packing p = RandomPacking(400, 0.011, 11);
-  Model m2 = p.model;
-  m2.execution.threads = 2;
-  State a = MakeState(m2, p.x, p.v, p.w);
-  State b = MakeState(m2, p.x, p.v, p.w);
-  StepN(m2, a, 300);
-  StepN(m2, b, 300);
-  ASSERT_EQ(a.x.size(), b.x.size());
-  EXPECT_EQ(std::memcmp(a.x.data(), b.x.data(), a.x.size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(a.v.data(), b.v.data(), a.v.size() * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(a.omega.data(), b.omega.data(), a.omega.size() * sizeof(double)), 0);
-
-  State one = MakeState(p.model, p.x, p.v, p.w);
-  StepN(p.model, one, 300);
-  EXPECT_LT(MaxAbsDiff(GatherById(one, one.x), GatherById(a, a.x)), 1e-12);
+// The force sums follow the blocks (neighbor.h ForceBlocks), not the threads: one, two and three
+// threads give the same bits, smooth and rough wall (fixed beads: the last block's slots), and
+// the forces summed across blocks agree with the plain reference.
+TEST(PairLoopTest, AnyThreadCountGivesTheSameBits) {
+  for (const bool rough : {false, true}) {
+    Packing p = RandomPacking(2400, 0.02, 11, rough);
+    State one = MakeState(p.model, p.x, p.v, p.w);
+    StepN(p.model, one, 200);
+    ASSERT_GE(one.blocks.count(), 3) << "the test needs several blocks";
+    EXPECT_GT(one.blocks.fold_slot.size(), 100u) << "and forces across blocks";
+    ExpectForcesMatchReference(p.model, one, 1e-12);
+    for (const int threads : {2, 3}) {
+      Model mt = p.model;
+      mt.execution.threads = threads;
+      State a = MakeState(mt, p.x, p.v, p.w);
+      StepN(mt, a, 200);
+      ASSERT_EQ(a.x.size(), one.x.size());
+      EXPECT_EQ(std::memcmp(a.x.data(), one.x.data(), a.x.size() * sizeof(double)), 0) << threads << rough;
+      EXPECT_EQ(std::memcmp(a.v.data(), one.v.data(), a.v.size() * sizeof(double)), 0) << threads << rough;
+      EXPECT_EQ(std::memcmp(a.omega.data(), one.omega.data(), a.omega.size() * sizeof(double)), 0)
+          << threads << rough;
+      EXPECT_EQ(std::memcmp(a.force.data(), one.force.data(), a.force.size() * sizeof(double)), 0)
+          << threads << rough;
+    }
+  }
 }
 
 // The laws four contacts at a time (AVX2) and two at a time (SSE2) give the same bits: a rough

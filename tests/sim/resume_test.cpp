@@ -1,6 +1,7 @@
 // A run stopped right after a checkpoint without committing its output (what a kill -9 leaves:
 // RUN.h5.partial + RUN.h5.checkpoint) and resumed ends BITWISE identical to an uninterrupted
-// run: final engine arrays and every snapshot frame.
+// run: final engine arrays and every snapshot frame, also when the resumed part runs on another
+// number of threads (the bits do not depend on it).
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -65,9 +66,10 @@ void ExpectSameFrames(const fs::path& a, const fs::path& b) {
   }
 }
 
-void RunResumeCase(const char* wall, const char* friction = "0.7") {
+void RunResumeCase(const char* wall, const char* friction = "0.7", int resume_threads = 1) {
   const Scene scene = ParseScene(TinyScene(wall, friction), "tiny.toml");
-  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / (std::string("resume_") + wall + friction);
+  const fs::path dir = fs::path(TUMBLER_TEST_TMP) /
+                       (std::string("resume_") + wall + friction + "_" + std::to_string(resume_threads));
   fs::remove_all(dir);
   fs::create_directories(dir);
 
@@ -95,6 +97,7 @@ void RunResumeCase(const char* wall, const char* friction = "0.7") {
   RunOptions again = part;
   again.stop_after_checkpoints = -1;
   again.resume = true;
+  again.threads = resume_threads;
   State c;
   const RunSummary sc = RunScene(scene, again, &c);
   ASSERT_TRUE(sc.completed);
@@ -116,6 +119,9 @@ TEST(Resume, SmoothWallBitwise) { RunResumeCase("smooth"); }
 TEST(Resume, RoughWallBitwise) { RunResumeCase("rough"); }
 // mu = 0: no contact history, the checkpoint's zeta arrays are empty.
 TEST(Resume, FrictionlessBitwise) { RunResumeCase("smooth", "0.0"); }
+// Cut on one thread, resumed on two: accepted, and the same bits (this scene's 180 beads make one
+// force block; pair_loop_test checks the sums across blocks on several threads).
+TEST(Resume, RoughWallResumedOnTwoThreadsBitwise) { RunResumeCase("rough", "0.7", 2); }
 
 TEST(Resume, CheckpointOfAnotherSceneIsRefused) {
   const Scene scene = ParseScene(TinyScene("smooth"), "tiny.toml");
@@ -133,8 +139,6 @@ TEST(Resume, CheckpointOfAnotherSceneIsRefused) {
   again.stop_after_checkpoints = -1;
   again.resume = true;
   EXPECT_THROW(RunScene(other, again), InputError);
-  again.threads = 2;
-  EXPECT_THROW(RunScene(scene, again), InputError);  // bitwise resume needs the same threads
 }
 
 }  // namespace

@@ -18,7 +18,8 @@ namespace tumbler::sim {
 
 // What the run keeps beside the engine state.
 struct RunBookkeeping {
-  int threads = 1;                       // the thread count (bitwise resume needs the same)
+  int threads = 1;                       // the thread count that wrote it (for the record: the
+                                         // bits do not depend on it)
   std::int64_t rotation_start_step = 0;  // state.step when rotation (or the run) started
   double rotation_start_time = 0.0;      // state.time then, s
   std::int64_t settle_steps = 0;

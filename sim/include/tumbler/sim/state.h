@@ -65,15 +65,7 @@ struct State {
   WallList wall_contacts;
   std::vector<double> x_at_build;  // (n x 3), m, positions at the last rebuild
   CellGrid grid;                   // scratch
-  // Threads (scratch, derived from the pair list; not needed for a checkpoint): thread t owns
-  // the slots [thread_rows[t], thread_rows[t+1]) (the last thread also the fixed slots) and
-  // writes their forces straight into force/torque; forces on slots owned by a later thread go
-  // into its scratch, which holds zeros except at the slots of thread_foreign[t].
-  std::vector<double> thread_force;  // ((threads - 1) x n x 6) scratch: force+torque of
-                                     // threads 0 .. threads-2 on other threads' slots
-  std::vector<std::int32_t> thread_rows;                  // (threads + 1) row boundaries
-  std::vector<std::vector<std::int32_t>> thread_foreign;  // (threads - 1) sorted slots
-  std::int64_t thread_rows_rebuild = -1;  // value of `rebuilds` they were made for
+  ForceBlocks blocks;              // scratch: the work units of a force evaluation
 
   // ---- clocks and counters ------------------------------------------------------------
   std::int64_t step = 0;        // steps taken
