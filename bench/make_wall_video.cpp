@@ -30,23 +30,16 @@
 
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/geometry.h"
+#include "tumbler/core/hash01.h"
 
 namespace {
 
 using tumbler::calibration::Intrinsics;
 using tumbler::calibration::Shell;
 using tumbler::calibration::WallCamera;
+using tumbler::Hash01;
 
 constexpr double kPi = std::numbers::pi;
-
-double Hash01(long i, long j) {
-  std::uint64_t h = static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull ^
-                    (static_cast<std::uint64_t>(j) + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full;
-  h ^= h >> 29;
-  h *= 0xBF58476D1CE4E5B9ull;
-  h ^= h >> 32;
-  return static_cast<double>(h % 1000003) / 1000003.0;
-}
 
 }  // namespace
 

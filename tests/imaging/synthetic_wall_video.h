@@ -21,6 +21,8 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tumbler/core/hash01.h"
+
 namespace tumbler::testing {
 
 struct SyntheticTracer {
@@ -53,15 +55,6 @@ struct SyntheticWallOptions {
   double illumination_ramp = 0.0;  // brightness x-ramp: factor 1 - ramp/2 at x = 0 .. 1 + ramp/2
   std::vector<Glare> glare;
 };
-
-inline double Hash01(std::int64_t i, std::int64_t j) {
-  std::uint64_t h = static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull ^
-                    (static_cast<std::uint64_t>(j) + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full;
-  h ^= h >> 29;
-  h *= 0xBF58476D1CE4E5B9ull;
-  h ^= h >> 32;
-  return static_cast<double>(h % 1000003) / 1000003.0;
-}
 
 // Renders frame `frame` (the lattice offset is velocity * frame) with the tracers.
 inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame,
