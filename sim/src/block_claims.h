@@ -25,9 +25,9 @@ class BlockClaims {
     blocks_ = blocks;
   }
 
-  // Thread t of nt in evaluation `epoch` (> 0, larger than in every earlier evaluation, the same
-  // in every thread):
-  // run(b) on every block the thread takes, in the order taken; appends them to `mine`.
+  // Thread t of nt, in evaluation `epoch` (> 0, larger than in every earlier evaluation, the
+  // same in every thread): run(b) on every block the thread takes, in the order taken; appends
+  // them to `mine`.
   template <class Run>
   void Take(int t, int nt, std::int64_t epoch, std::vector<int>& mine, Run&& run) {
     const int segments = (nt + 1) / 2, seg = t / 2;

@@ -31,7 +31,8 @@ struct WallList {
 // The moving rows cut into blocks of about equal list entries: the unit of work of a force
 // evaluation (scratch, derived from the pair list at each rebuild; not needed for a checkpoint).
 // Block b owns the slots [rows[b], rows[b+1]) (the last block also the fixed slots): their force
-// starts at m g, their torque at 0, and both sum the block's own rows in list order. A force of
+// starts at m g (fixed slots: 0), their torque at 0, and both sum the block's own rows in list
+// order. A force of
 // block b's rows on a slot another block owns goes into one of b's scratch rows (force, then
 // torque: 6 doubles), which the owner adds after all blocks ran, in block order (the folds). No
 // sum depends on which thread ran a block or on how many threads ran: a run gives the same bits
@@ -42,9 +43,10 @@ struct ForceBlocks {
   std::vector<std::int32_t> scratch_begin;  // (B + 1) scratch rows written by each block
   std::vector<std::int32_t> scratch_row;    // (pair entries) the scratch row of an entry whose
                                             // partner another block owns (0 otherwise)
-  std::vector<std::int32_t> fold_begin;     // (B + 1) folds into each block's slots
-  std::vector<std::int32_t> fold_slot;      // (scratch rows) slot ... of each fold, in (slot,
-  std::vector<std::int32_t> fold_row;       // (scratch rows) ... and its scratch row   row) order
+  // the folds, one per scratch row, sorted by slot, then by scratch row (= block order)
+  std::vector<std::int32_t> fold_begin;     // (B + 1) the folds into each block's slots
+  std::vector<std::int32_t> fold_slot;      // (scratch rows) the slot a fold adds to
+  std::vector<std::int32_t> fold_row;       // (scratch rows) the scratch row it adds
   std::vector<double> scratch;              // (scratch rows x 6), N and N m
   std::int64_t rebuild = -1;                // value of State::rebuilds they were made for
   int count() const { return rows.empty() ? 0 : static_cast<int>(rows.size()) - 1; }
