@@ -11,6 +11,7 @@
 #include "block_claims.h"
 #include "engine_internal.h"
 #include "pair_loop.h"
+#include "simd_pack.h"
 #include "tumbler/core/error.h"
 #include "tumbler/sim/step.h"
 
@@ -144,7 +145,41 @@ double KickDrift(State& s, int begin, int end, double half, double dt) {
   const double* ii = s.inv_inertia.data();
   const double* xb = s.x_at_build.data();
   double local = 0.0;
-  for (int i = begin; i < end; ++i) {
+  // Two slots (six components, three SSE2 packs) at a time: every component gets the operations
+  // of the plain loop below, in its order, so the bits are the same.
+  using simd::Double2;
+  int i = begin;
+  for (; i + 1 < end; i += 2) {
+    const double a0 = half * im[i], a1 = half * im[i + 1];
+    const double b0 = half * ii[i], b1 = half * ii[i + 1];
+    const Double2 a[3] = {Double2(a0), Double2(_mm_set_pd(a1, a0)), Double2(a1)};
+    const Double2 b[3] = {Double2(b0), Double2(_mm_set_pd(b1, b0)), Double2(b1)};
+    double sq[6];
+    for (int p = 0; p < 3; ++p) {
+      const int k = 3 * i + 2 * p;
+      Double2 vk = Double2::Load(v + k), wk = Double2::Load(w + k);
+      const Double2 fk = Double2::Load(f + k), tk = Double2::Load(tq + k);
+      if constexpr (close) {
+        vk += a[p] * fk;
+        wk += b[p] * tk;
+      }
+      if constexpr (open) {
+        vk += a[p] * fk;
+        wk += b[p] * tk;
+        const Double2 xk = Double2::Load(x + k) + dt * vk;
+        xk.Store(x + k);
+        const Double2 d = xk - Double2::Load(xb + k);
+        (d * d).Store(sq + 2 * p);
+      }
+      vk.Store(v + k);
+      wk.Store(w + k);
+    }
+    if constexpr (open) {
+      local = std::max(local, (sq[0] + sq[1]) + sq[2]);
+      local = std::max(local, (sq[3] + sq[4]) + sq[5]);
+    }
+  }
+  for (; i < end; ++i) {
     const double a = half * im[i], b = half * ii[i];
     double d2 = 0.0;
     for (int c = 0; c < 3; ++c) {
