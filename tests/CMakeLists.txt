@@ -36,4 +36,6 @@ if(TARGET tumbler_cli_tests)
   target_compile_definitions(tumbler_cli_tests PRIVATE TUMBLER_BIN="$<TARGET_FILE:tumbler>")
 endif()
 # Slow physics suite (tests/slow): real DEM runs asserting the paper's numbers.
-tumbler_test_suite(slow slow tumbler::sim tumbler::core tumbler_hdf5 fmt::fmt)
+# The closed-loop tests render the runs and track them back: render, imaging and report too.
+tumbler_test_suite(slow slow tumbler::sim tumbler::core tumbler::render tumbler::imaging tumbler::report
+                   ${OpenCV_LIBS} tumbler_hdf5 fmt::fmt)

@@ -1,5 +1,6 @@
 // `tumbler compare EXP.h5 SIM.h5 -o REPORT.html [--exp-file F.h5]... [--sim-file F.h5]... [--bench FILE.json]`: experiment vs simulation,
 // side by side, in a self-contained HTML report with its figures beside it.
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -76,6 +77,34 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
                       {"agree", b.agree}});
     }
     j["bins"] = bins;
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+    nlohmann::json res;
+    for (const report::SideAnalysis* side : {&c.experiment, &c.simulation}) {
+      if (!side->residence) continue;
+      const report::ResidenceStats& r = *side->residence;
+      res[side->role] = {{"cycles", r.passes},          {"method", r.method},
+                         {"tau_over_T", num(r.tau_mean)}, {"tau_over_T_sd", num(r.tau_sd)},
+                         {"tau_fl_over_T", num(r.tau_fl_mean)}, {"tau_fl_over_T_sd", num(r.tau_fl_sd)},
+                         {"cycle_over_T", num(r.cycle_mean)}, {"cycle_over_T_sd", num(r.cycle_sd)},
+                         {"cycle_offset_over_T", num(r.offset_mean)}};
+    }
+    if (c.residence) {
+      const report::ResidenceComparison& r = *c.residence;
+      res["comparison"] = {{"same_method", r.same_method},
+                           {"tau_difference", num(r.tau_difference)}, {"tau_combined_se", num(r.tau_combined_se)},
+                           {"tau_agree", r.tau_agree},
+                           {"tau_fl_difference", num(r.tau_fl_difference)},
+                           {"tau_fl_combined_se", num(r.tau_fl_combined_se)}, {"tau_fl_agree", r.tau_fl_agree},
+                           {"cycle_difference", num(r.cycle_difference)},
+                           {"cycle_combined_se", num(r.cycle_combined_se)}, {"cycle_agree", r.cycle_agree}};
+    }
+    if (!res.is_null()) j["residence"] = res;
+    if (c.experiment.pass_cycle) {
+      const report::PassCycle& pc = *c.experiment.pass_cycle;
+      j["experiment_pass_cycle"] = {{"source", pc.source}, {"origin", pc.origin},
+                                    {"offset_over_T", num(pc.offset_over_T)},
+                                    {"integer_fraction", num(pc.integer_fraction)}};
+    }
     PrintJson(j);
   } else {
     std::printf("%s\n", s.summary.c_str());

@@ -1,8 +1,12 @@
 // `tumbler track VIDEO [--tracer-color R,G,B] [--calib CALIB.json] [--wall-camera WALLCAM.json]
-//  [--rpm RPM --fill F] [--fps FPS] -o TRACKS.h5 --json`: the tracer at the wall (paper Sec. IV B):
-// detections -> sightings -> (with a wall camera) z on the wall -> (with rpm, fill) passes.
+//  [--rpm RPM --fill F [--cycle S|estimate|geometry | --cycle-from RUN.h5]] [--fps FPS]
+//  -o TRACKS.h5 --json`: the tracer at the wall (paper Sec. IV B): detections -> sightings ->
+// (with a wall camera) z on the wall -> (with rpm, fill) passes, counted from the cycle
+// tau + tau_fl (imaging/passes.h): fitted to the sighting intervals (default), given in seconds,
+// taken from a matched simulation's residence table, or the geometric stay alone.
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -12,9 +16,13 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/calibration/wall_camera.h"
+#include "tumbler/core/cycle.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/geometry.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
+#include "tumbler/core/units.h"
+#include "tumbler/imaging/residence.h"
 #include "tumbler/imaging/tracker.h"
 
 namespace tumbler::app {
@@ -34,8 +42,73 @@ struct TrackArgs {
   double min_radius = 3.0;
   double max_radius = 30.0;
   int max_passes = 6;
+  std::string cycle = "estimate";  // S (seconds, the cycle at the equator) | estimate | geometry
+  std::string cycle_from;          // RUN.h5 with a residence table
   std::string output;
 };
+
+// --cycle / --cycle-from -> the passes' cycle (imaging/passes.h).
+void ResolveCycle(const TrackArgs& a, imaging::PassOptions* po) {
+  const Tumbler sphere = Tumbler::Sphere(po->diameter);
+  FreeSurfaceOptions fo;
+  fo.fill = po->fill;
+  fo.points = 2;
+  const double level = SolveFreeSurface(sphere, fo).level;
+  const double T = units::RpmToPeriod(po->rpm);
+  const double tau0 = T * TauOverT(sphere.Radius(0.0), level);
+  if (!a.cycle_from.empty()) {
+    if (a.cycle != "estimate") throw InputError("--cycle and --cycle-from: give one of them");
+    const StoreReader run(a.cycle_from);
+    if (!run.has_table(tables::kResidence))
+      throw InputError(a.cycle_from + ": /observations/residence: no such table (run the simulation with [observe] "
+                       "residence = true, or `tumbler observe --residence`)");
+    const std::optional<TumblerKeys> keys = ReadTumblerKeys(run.meta());
+    if (!keys || !(keys->fill > 0 && keys->fill < 1))
+      throw InputError(a.cycle_from + ": /meta: no tumbler keys (tumbler.shape, tumbler.fill): not a tumbler run");
+    const Tumbler t(keys->tumbler);
+    FreeSurfaceOptions so;
+    so.fill = keys->fill;
+    so.points = 2;
+    const core::ResidenceCycle rc =
+        core::CycleFromResidence(run.ReadTable(tables::kResidence), t, SolveFreeSurface(t, so).level);
+    if (!rc.ok) throw InputError(a.cycle_from + ": /observations/residence: " + rc.note);
+    po->cycle = imaging::CycleSource::kGiven;
+    po->cycle_offset = rc.offset_over_T * T;
+    po->cycle_origin = fmt::format("simulation {}: {} cycles of its tracer, (cycle - tau_geom)/T = {:.4f} +- {:.4f}",
+                                   a.cycle_from, rc.cycles, rc.offset_over_T, rc.se_over_T);
+    return;
+  }
+  if (a.cycle == "estimate") {
+    po->cycle = imaging::CycleSource::kEstimate;
+  } else if (a.cycle == "geometry") {
+    po->cycle = imaging::CycleSource::kGeometry;
+  } else {
+    double c = 0;
+    std::size_t used = 0;
+    try {
+      c = std::stod(a.cycle, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != a.cycle.size() || !(c > 0) || !std::isfinite(c))
+      throw InputError(fmt::format("--cycle: expected a cycle time > 0 s, 'estimate' or 'geometry', got '{}'", a.cycle));
+    po->cycle = imaging::CycleSource::kGiven;
+    po->cycle_offset = c - tau0;
+    po->cycle_origin = fmt::format("--cycle {} s", a.cycle);
+  }
+}
+
+// The cycle the passes used, as key/value strings (table attributes; /meta under "passes.").
+std::map<std::string, std::string> CycleKeys(const imaging::PassesSummary& p) {
+  return {{"cycle_source", imaging::ToString(p.cycle_source)},
+          {"cycle_origin", p.cycle_origin},
+          {"cycle_offset", fmt::format("{:.17g}", p.cycle_offset)},
+          {"cycle_equator", fmt::format("{:.17g}", p.cycle_equator)},
+          {"cycle_equator_over_T", fmt::format("{:.17g}", p.cycle_equator / p.period)},
+          {"period", fmt::format("{:.17g}", p.period)},
+          {"integer_fraction", fmt::format("{:.17g}", p.integer_fraction)},
+          {"integer_fraction_pairs", fmt::format("{}", p.fraction_pairs)}};
+}
 
 std::array<double, 3> ParseColor(const std::string& s) {
   std::array<double, 3> c{};
@@ -103,7 +176,11 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     po.diameter = a.diameter > 0 ? a.diameter : 2 * run.wall_camera->shell().inner_radius;
     po.max_passes = a.max_passes;
     if (!po.IsValid(&why)) throw InputError(why);
+    ResolveCycle(a, &po);
+    if (!po.IsValid(&why)) throw InputError(why);
     run.passes = po;
+  } else if (!a.cycle_from.empty() || a.cycle != "estimate") {
+    throw InputError("--cycle/--cycle-from: passes need --rpm and --fill");
   }
 
   imaging::VideoSourceOptions vo;
@@ -119,6 +196,14 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   run.progress_every = 600;
   const imaging::TrackResult r = imaging::TrackVideo(source, run);
   for (const std::string& w : r.warnings) PrintProgress(flags, "tumbler track: warning: " + w);
+  // The tracer's residence times (appendix A): its sightings at the wall and the gaps between.
+  std::optional<imaging::ResidenceFromSightings> residence;
+  if (r.has_passes) {
+    imaging::ResidenceFromSightingsOptions ro;
+    ro.fps = r.fps;
+    ro.omega = units::RpmToRadPerSecond(run.passes->rpm);
+    residence = imaging::ResidenceFromSightingsOf(r.sightings, r.passes, *run.wall_camera, run.passes->diameter, ro);
+  }
 
   if (!a.output.empty()) {
     StoreWriterOptions so;
@@ -145,6 +230,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
       keys.rpm = run.passes->rpm;
       keys.particle_diameter = a.particle_diameter;
       WriteTumblerKeys(keys, &meta);
+      for (const auto& [k, v] : CycleKeys(r.passes)) meta.extra["passes." + k] = v;
     }
     w.WriteMeta(meta);
     ObservationTable det = imaging::DetectionsTable(r.detections);
@@ -158,8 +244,14 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
       passes.attributes["fill"] = fmt::format("{}", run.passes->fill);
       passes.attributes["diameter"] = fmt::format("{}", run.passes->diameter);
       passes.attributes["level"] = fmt::format("{}", r.passes.level);
+      for (const auto& [k, v] : CycleKeys(r.passes)) passes.attributes[k] = v;
     }
     w.WriteTable(passes);
+    if (residence) {
+      ObservationTable res = imaging::ResidenceTable(*residence);
+      res.attributes["period"] = fmt::format("{:.17g}", r.passes.period);
+      w.WriteTable(res);
+    }
     w.Commit();
   }
 
@@ -198,6 +290,25 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
       passes.push_back({{"z", p.z}, {"dz", p.dz}, {"n_passes", p.n_passes}, {"t_first", p.t_first},
                         {"t_second", p.t_second}, {"cycles", Num(p.cycles)}});
     j["passes"] = passes;
+    if (residence) {
+      double tau = 0, fl = 0;
+      const std::size_t n = residence->rows.size();
+      for (const auto& row : residence->rows) tau += row.tau_over_T / n, fl += row.tau_fl_over_T / n;
+      j["residence"] = {{"sightings", residence->sightings}, {"complete", residence->complete},
+                        {"cycles", n},
+                        {"tau_over_T", n ? nlohmann::json(tau) : nlohmann::json()},
+                        {"tau_fl_over_T", n ? nlohmann::json(fl) : nlohmann::json()},
+                        {"cycle_over_T", n ? nlohmann::json(tau + fl) : nlohmann::json()}};
+    }
+    if (r.has_passes)
+      j["cycle"] = {{"source", imaging::ToString(r.passes.cycle_source)},
+                    {"origin", r.passes.cycle_origin},
+                    {"offset", r.passes.cycle_offset},
+                    {"equator", r.passes.cycle_equator},
+                    {"equator_over_T", r.passes.cycle_equator / r.passes.period},
+                    {"period", r.passes.period},
+                    {"integer_fraction", Num(r.passes.integer_fraction)},
+                    {"integer_fraction_pairs", r.passes.fraction_pairs}};
     const auto& c = r.counters;
     j["counts"] = {{"frames", r.frames},
                    {"decode_failures", r.decode_failures},
@@ -223,7 +334,10 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
                 static_cast<long long>(r.decode_failures),
                 !r.tracer_found ? "not found" : (r.tracer_color_auto ? "found by colour" : "colour given"),
                 r.detections.size(), r.sightings.size());
-    if (r.has_passes) std::printf(", %zu passes (<= %d)", r.passes.passes.size(), a.max_passes);
+    if (r.has_passes)
+      std::printf(", %zu passes (<= %d; cycle %.4g s = %.3f T, %s; %.0f%% of %d pairs within 0.25 of an integer)",
+                  r.passes.passes.size(), a.max_passes, r.passes.cycle_equator, r.passes.cycle_equator / r.passes.period,
+                  imaging::ToString(r.passes.cycle_source), 100 * r.passes.integer_fraction, r.passes.fraction_pairs);
     std::printf("%s%s\n", a.output.empty() ? "" : " -> ", a.output.c_str());
   }
   return 0;
@@ -254,6 +368,13 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--max-radius", a->max_radius, "Largest tracer radius in the image, px")->capture_default_str();
   cmd.add_option("--max-passes", a->max_passes, "Keep pairs of sightings within this many passes (paper: 6)")
       ->capture_default_str();
+  cmd.add_option("--cycle", a->cycle,
+                 "Cycle tau + tau_fl that counts the passes: 'estimate' (fitted to the sighting intervals), "
+                 "a time in s (the cycle at the equator; the geometric stay's z dependence is kept), or "
+                 "'geometry' (the geometric stay alone, no flowing time)")
+      ->capture_default_str();
+  cmd.add_option("--cycle-from", a->cycle_from,
+                 "Take the cycle from a matched simulation RUN.h5 (its /observations/residence: the tracer's tau + tau_fl)");
   cmd.add_option("-o,--output", a->output, "Output HDF5 (detections, sightings, passes under /observations)");
   return [a, &flags] { return RunTrack(*a, flags); };
 }

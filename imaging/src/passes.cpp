@@ -10,6 +10,15 @@
 
 namespace tumbler::imaging {
 
+const char* ToString(CycleSource source) {
+  switch (source) {
+    case CycleSource::kEstimate: return "estimate";
+    case CycleSource::kGiven: return "given";
+    case CycleSource::kGeometry: return "geometry";
+  }
+  return "?";
+}
+
 bool PassOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
@@ -19,46 +28,115 @@ bool PassOptions::IsValid(std::string* why) const {
   if (!(diameter > 0) || !std::isfinite(diameter)) return fail(fmt::format("diameter: expected > 0 (m), got {}", diameter));
   if (!(fill > 0 && fill < 1)) return fail(fmt::format("--fill: expected a fraction in (0, 1), got {}", fill));
   if (max_passes < 1) return fail(fmt::format("max_passes: expected >= 1, got {}", max_passes));
+  if (!std::isfinite(cycle_offset)) return fail("cycle offset: expected a finite time (s)");
+  if (!(window > 0 && window < 0.5)) return fail(fmt::format("window: expected (0, 0.5), got {}", window));
+  if (cycle == CycleSource::kEstimate) {
+    core::CycleFitOptions f = cycle_fit;
+    f.max_passes = max_passes;
+    if (!f.IsValid(why)) return false;
+  }
   return true;
+}
+
+namespace {
+
+struct Geometry {
+  double level = 0.0, period = 0.0;
+  Tumbler sphere;
+  double Tau(double z) const { return period * TauOverT(sphere.Radius(z), level); }
+};
+
+Geometry GeometryOf(const PassOptions& o) {
+  FreeSurfaceOptions fo;
+  fo.fill = o.fill;
+  fo.points = 2;
+  Geometry g{0.0, units::RpmToPeriod(o.rpm), Tumbler::Sphere(o.diameter)};
+  g.level = SolveFreeSurface(g.sphere, fo).level;
+  return g;
+}
+
+// Consecutive pairs of wall-mapped sightings: the interval and the mean geometric stay at their z.
+void Intervals(const std::vector<Sighting>& sightings, const Geometry& g, std::vector<const Sighting*>* mapped,
+               std::vector<double>* dt, std::vector<double>* tg) {
+  std::vector<const Sighting*> m;
+  for (const Sighting& s : sightings)
+    if (s.wall_ok) m.push_back(&s);
+  for (std::size_t k = 1; k < m.size(); ++k) {
+    dt->push_back(m[k]->t_mid - m[k - 1]->t_mid);
+    tg->push_back(0.5 * (g.Tau(m[k - 1]->z) + g.Tau(m[k]->z)));
+  }
+  if (mapped) *mapped = std::move(m);
+}
+
+core::CycleFitOptions FitOptions(const PassOptions& o) {
+  core::CycleFitOptions f = o.cycle_fit;
+  f.max_passes = o.max_passes;
+  f.window = o.window;
+  return f;
+}
+
+}  // namespace
+
+core::CycleFit FitCycleToSightings(const std::vector<const std::vector<Sighting>*>& tracers, const PassOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(why);
+  const Geometry g = GeometryOf(o);
+  std::vector<double> dt, tg;
+  for (const std::vector<Sighting>* s : tracers)
+    if (s) Intervals(*s, g, nullptr, &dt, &tg);
+  return core::FitCycleOffset(dt, tg, g.period, FitOptions(o));
 }
 
 PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const PassOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError(why);
-  const Tumbler sphere = Tumbler::Sphere(o.diameter);
-  FreeSurfaceOptions fo;
-  fo.fill = o.fill;
-  fo.points = 2;
-  const FreeSurface surface = SolveFreeSurface(sphere, fo);
+  const Geometry g = GeometryOf(o);
   PassesSummary out;
-  out.level = surface.level;
-  out.period = units::RpmToPeriod(o.rpm);
-  auto tau = [&](double z) { return out.period * TauOverT(sphere.Radius(z), surface.level); };
-  const Sighting* prev = nullptr;
-  for (const Sighting& s : sightings) {
-    if (!s.wall_ok) continue;
-    if (prev) {
-      ++out.pairs;
-      const double t = 0.5 * (tau(prev->z) + tau(s.z));
-      const double cycles = t > 0 ? (s.t_mid - prev->t_mid) / t : 0.0;
-      const long n = std::lround(cycles);
-      if (n < 1) {
-        ++out.same_pass;
-      } else if (n > o.max_passes) {
-        ++out.beyond_max;
-      } else {
-        Pass p;
-        p.z = prev->z;
-        p.dz = (s.z - prev->z) / static_cast<double>(n);
-        p.n_passes = static_cast<int>(n);
-        p.t_first = prev->t_mid;
-        p.t_second = s.t_mid;
-        p.cycles = cycles;
-        p.id = o.tracer_id;
-        out.passes.push_back(p);
-      }
+  out.level = g.level;
+  out.period = g.period;
+  auto tau = [&](double z) { return g.Tau(z); };
+  std::vector<const Sighting*> mapped;
+  std::vector<double> dt, tg;
+  Intervals(sightings, g, &mapped, &dt, &tg);
+
+  out.cycle_source = o.cycle;
+  out.cycle_origin = o.cycle_origin;
+  out.cycle_offset = o.cycle == CycleSource::kGiven ? o.cycle_offset : 0.0;
+  if (o.cycle == CycleSource::kEstimate) {
+    const core::CycleFit fit = core::FitCycleOffset(dt, tg, out.period, FitOptions(o));
+    if (fit.ok) {
+      out.cycle_offset = fit.offset;
+      out.cycle_origin = fmt::format("fitted to {} sighting intervals", fit.pairs);
+    } else {
+      out.cycle_source = CycleSource::kGeometry;
+      out.cycle_origin = "no estimate (" + fit.note + "): the geometric stay alone";
     }
-    prev = &s;
+  }
+  out.cycle_equator = tau(0.0) + out.cycle_offset;
+  out.integer_fraction = core::IntegerFraction(dt, tg, out.cycle_offset, o.window, o.max_passes, &out.fraction_pairs);
+
+  for (std::size_t k = 1; k < mapped.size(); ++k) {
+    const Sighting& a = *mapped[k - 1];
+    const Sighting& b = *mapped[k];
+    ++out.pairs;
+    const double c = tg[k - 1] + out.cycle_offset;
+    const double cycles = c > 0 ? dt[k - 1] / c : 0.0;
+    const long n = std::lround(cycles);
+    if (n < 1) {
+      ++out.same_pass;
+    } else if (n > o.max_passes) {
+      ++out.beyond_max;
+    } else {
+      Pass p;
+      p.z = a.z;
+      p.dz = (b.z - a.z) / static_cast<double>(n);
+      p.n_passes = static_cast<int>(n);
+      p.t_first = a.t_mid;
+      p.t_second = b.t_mid;
+      p.cycles = cycles;
+      p.id = o.tracer_id;
+      out.passes.push_back(p);
+    }
   }
   return out;
 }

@@ -11,6 +11,7 @@
 
 #include "tumbler/core/band_edges.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/section_band.h"
 
 namespace tumbler::imaging {
 namespace {
@@ -54,31 +55,27 @@ std::string SectionResult::BriefReport() const {
 
 ObservationTable MakeSectionBandTable(const SectionResult& r, double plane_x) {
   if (!r.surface_found) throw InputError("section: no free surface found, so no depth for the band");
-  ObservationTable t;
-  t.name = tables::kSectionBand;
-  std::vector<double> px, depth, left, right, y, lp, rp;
-  std::vector<std::int64_t> lw, rw;
+  std::vector<core::SectionBandRow> rows;
+  std::vector<double> y, lp, rp;
   for (const SectionBandRow& b : r.band) {
-    px.push_back(plane_x);
-    depth.push_back((b.y - r.surface_y) * r.metres_per_px);
-    left.push_back((b.left - r.circle.cx) * r.metres_per_px);
-    right.push_back((b.right - r.circle.cx) * r.metres_per_px);
+    core::SectionBandRow row;
+    row.plane_x = plane_x;
+    row.depth = (b.y - r.surface_y) * r.metres_per_px;
+    row.y = (r.circle.cy - b.y) * r.metres_per_px;  // image y grows downward; the circle's centre is the axis
+    row.left = (b.left - r.circle.cx) * r.metres_per_px;
+    row.right = (b.right - r.circle.cx) * r.metres_per_px;
+    row.level = b.level;
+    row.left_at_wall = b.left_at_wall;
+    row.right_at_wall = b.right_at_wall;
+    rows.push_back(row);
     y.push_back(b.y);
     lp.push_back(b.left);
     rp.push_back(b.right);
-    lw.push_back(b.left_at_wall);
-    rw.push_back(b.right_at_wall);
   }
-  t.AddReal("plane_x", "m", px);
-  t.AddReal("depth", "m", depth);
-  t.AddReal("left", "m", left);
-  t.AddReal("right", "m", right);
+  ObservationTable t = core::MakeSectionBandTable(rows, "tumbler section");
   t.AddReal("y_px", "px", y);
   t.AddReal("left_px", "px", lp);
   t.AddReal("right_px", "px", rp);
-  t.AddInteger("left_at_wall", "1", lw);
-  t.AddInteger("right_at_wall", "1", rw);
-  t.attributes["source"] = "tumbler section";
   return t;
 }
 

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "drift_stats.h"
+#include "tumbler/core/cycle.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/observations.h"
 
@@ -182,6 +183,23 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
                             "diameter (needed for z/w and dz/d; " + what + ")");
     return;
   }
+  if (auto src = t->attributes.find("cycle_source"); src != t->attributes.end()) {
+    PassCycle pc;
+    pc.source = src->second;
+    auto num = [&](const char* key) {
+      const auto it = t->attributes.find(key);
+      if (it == t->attributes.end()) return kNaN;
+      try {
+        return std::stod(it->second);
+      } catch (const std::exception&) {
+        return kNaN;
+      }
+    };
+    if (auto o = t->attributes.find("cycle_origin"); o != t->attributes.end()) pc.origin = o->second;
+    pc.offset_over_T = num("cycle_offset") / num("period");
+    pc.integer_fraction = num("integer_fraction");
+    side->pass_cycle = pc;
+  }
   std::vector<double> z, dz;
   std::string unit_z, unit_dz;
   NumericColumn(*t, "z", &z, &unit_z);
@@ -315,14 +333,30 @@ void ReadResidence(const Sources& reader, SideAnalysis* side) {
   r.passes = s.n;
   r.tau_mean = s.mean;
   r.tau_sd = s.sd;
+  if (auto it = t->attributes.find("method"); it != t->attributes.end()) r.method = it->second;
   if (has_fl) {
     const detail::Summary f = detail::Summarize(finite(tau_fl));
     r.tau_fl_mean = f.mean;
     r.tau_fl_sd = f.sd;
+    std::vector<double> cyc;
+    for (std::size_t i = 0; i < tau.size() && i < tau_fl.size(); ++i)
+      if (std::isfinite(tau[i]) && std::isfinite(tau_fl[i])) cyc.push_back(tau[i] + tau_fl[i]);
+    const detail::Summary c = detail::Summarize(cyc);
+    r.cycle_mean = c.mean;
+    r.cycle_sd = c.sd;
   } else {
     r.tau_fl_mean = r.tau_fl_sd = kNaN;
+    r.cycle_mean = r.cycle_sd = kNaN;
     side->missing.push_back(SideName(*side) +
                             ": /observations/residence/tau_fl_over_T: no such dataset (Table II)");
+  }
+  r.offset_mean = r.offset_se = kNaN;
+  if (side->tumbler.known && has_fl && t->Find("z") != nullptr) {
+    const core::ResidenceCycle rc = core::CycleFromResidence(*t, Tumbler(side->tumbler.tumbler), side->tumbler.level);
+    if (rc.ok) {
+      r.offset_mean = rc.offset_over_T;
+      r.offset_se = rc.se_over_T;
+    }
   }
   if (r.passes > 0) side->residence = r;
 }
@@ -542,7 +576,29 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     r.tau_fl_difference = s.tau_fl_mean - e.tau_fl_mean;
     r.tau_fl_combined_se = std::hypot(se(e.tau_fl_sd, e.passes), se(s.tau_fl_sd, s.passes));
     r.tau_fl_agree = Agree(r.tau_fl_difference, r.tau_fl_combined_se, c.agreement_quantile);
+    r.cycle_difference = s.cycle_mean - e.cycle_mean;
+    r.cycle_combined_se = std::hypot(se(e.cycle_sd, e.passes), se(s.cycle_sd, s.passes));
+    r.cycle_agree = Agree(r.cycle_difference, r.cycle_combined_se, c.agreement_quantile);
+    r.same_method = e.method == s.method;
+    if (!r.same_method)
+      c.warnings.push_back(fmt::format(
+          "residence: the sides cut the stays differently (experiment method '{}', simulation '{}'): tau/T and "
+          "tau_fl/T are not comparable, their sum (the cycle) is",
+          e.method.empty() ? "unrecorded" : e.method, s.method.empty() ? "unrecorded" : s.method));
     c.residence = r;
+  }
+  // The experiment's passes were counted with a cycle; the simulation's tracer measured one.
+  if (c.experiment.pass_cycle && c.simulation.residence && std::isfinite(c.simulation.residence->offset_mean)) {
+    const PassCycle& pc = *c.experiment.pass_cycle;
+    const ResidenceStats& s = *c.simulation.residence;
+    const double diff = pc.offset_over_T - s.offset_mean;
+    const double tol = std::max(0.02, 3.0 * (std::isfinite(s.offset_se) ? s.offset_se : 0.0));
+    if (!(std::abs(diff) <= tol))
+      c.warnings.push_back(fmt::format(
+          "passes: the experiment's passes were counted with a cycle offset of {:.3f} T ({}), the simulation's "
+          "tracer cycles give {:.3f} T: dz per pass differs by the ratio of the cycles; recount with `tumbler track "
+          "--cycle-from` the simulation file",
+          pc.offset_over_T, pc.source, s.offset_mean));
   }
 
   // The one summary line.
@@ -567,6 +623,8 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     parts.push_back(fmt::format("tau/T: diff {:+.3f} +- {:.3f} ({})", c.residence->tau_difference,
                                 c.residence->tau_combined_se,
                                 c.residence->tau_agree ? "agree" : "differ"));
+    parts.push_back(fmt::format("cycle/T: diff {:+.3f} +- {:.3f} ({})", c.residence->cycle_difference,
+                                c.residence->cycle_combined_se, c.residence->cycle_agree ? "agree" : "differ"));
   }
   if (!c.same_tumbler) parts.push_back("DIFFERENT TUMBLERS");
   if (!c.missing.empty()) parts.push_back(fmt::format("{} items missing", c.missing.size()));

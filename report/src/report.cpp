@@ -331,7 +331,8 @@ class Page {
   void ResidenceSection() {
     h_ << "<section id=\"residence\"><h2>Residence times (paper Table II)</h2>\n"
           "<table>\n<tr><th>method</th><th>&omega; (rpm)</th><th>&tau;/T &plusmn; &sigma;</th>"
-          "<th>&tau;<sub>fl</sub>/T &plusmn; &sigma;</th><th>passes</th></tr>\n";
+          "<th>&tau;<sub>fl</sub>/T &plusmn; &sigma;</th><th>cycle (&tau;+&tau;<sub>fl</sub>)/T &plusmn; &sigma;</th>"
+          "<th>passes</th><th>stays cut by</th></tr>\n";
     bool any = false;
     for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
       h_ << "<tr><td>" << (s->role == "experiment" ? "Experiment" : "Simulation") << "</td><td class=\"n\">"
@@ -340,10 +341,14 @@ class Page {
         any = true;
         const ResidenceStats& r = *s->residence;
         h_ << "<td class=\"n\">" << PlusMinus(r.tau_mean, r.tau_sd) << "</td><td class=\"n\">"
-           << PlusMinus(r.tau_fl_mean, r.tau_fl_sd) << "</td><td class=\"n\">" << r.passes
+           << PlusMinus(r.tau_fl_mean, r.tau_fl_sd) << "</td><td class=\"n\">"
+           << PlusMinus(r.cycle_mean, r.cycle_sd) << "</td><td class=\"n\">" << r.passes << "</td><td>"
+           << (r.method == "wall" ? "tracer seen at the wall"
+               : r.method.empty() ? "&ndash;"
+                                  : HtmlEscape(r.method))
            << "</td>";
       } else {
-        h_ << "<td colspan=\"3\" class=\"missing\">no residence table</td>";
+        h_ << "<td colspan=\"5\" class=\"missing\">no residence table</td>";
       }
       h_ << "</tr>\n";
     }
@@ -352,7 +357,8 @@ class Page {
       // Solid-body prediction at the equator wall (core geometry): 1/2 + asin(h/r(0))/pi.
       const double r0 = Tumbler(g.tumbler).Radius(0.0);
       h_ << "<tr><td>Solid-body prediction (geometry, at z = 0)</td><td>&ndash;</td><td class=\"n\">"
-         << Num(TauOverT(r0, g.level), "{:.3f}") << "</td><td>0 (neglected)</td><td>&ndash;</td></tr>\n";
+         << Num(TauOverT(r0, g.level), "{:.3f}") << "</td><td>0 (neglected)</td><td class=\"n\">"
+         << Num(TauOverT(r0, g.level), "{:.3f}") << "</td><td>&ndash;</td><td>geometry</td></tr>\n";
     }
     h_ << "</table>\n";
     if (c_.residence) {
@@ -363,7 +369,10 @@ class Page {
          << Num(r.tau_combined_se, "{:.4f}") << "</td>" << Verdict(r.tau_agree) << "</tr>\n"
          << "<tr><td>&tau;<sub>fl</sub>/T</td><td class=\"n\">" << Num(r.tau_fl_difference, "{:+.4f}")
          << "</td><td class=\"n\">" << Num(r.tau_fl_combined_se, "{:.4f}") << "</td>"
-         << Verdict(r.tau_fl_agree) << "</tr>\n</table>\n";
+         << Verdict(r.tau_fl_agree) << "</tr>\n"
+         << "<tr><td>cycle (&tau;+&tau;<sub>fl</sub>)/T</td><td class=\"n\">" << Num(r.cycle_difference, "{:+.4f}")
+         << "</td><td class=\"n\">" << Num(r.cycle_combined_se, "{:.4f}") << "</td>" << Verdict(r.cycle_agree)
+         << "</tr>\n</table>\n";
     } else if (!any) {
       h_ << "<p class=\"missing\">Neither side has residence times.</p>\n";
     }

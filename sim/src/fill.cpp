@@ -229,11 +229,12 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
     Eigen::Vector3d tracer_pos = Eigen::Vector3d::Zero();
     if (tracer) {
       const double y_mid = sites[n_beads / 2].y();
+      const Eigen::Vector3d target = scene.bed.tracer_near.value_or(Eigen::Vector3d(0.0, y_mid, 0.0));
       double best = 1e300;
       const double tmargin = margin + (dt_d - d) / 2.0;
       for (const Eigen::Vector3d& p : sites) {
         if (!InsideBy(t.shape, p, tmargin)) continue;
-        const double dist = Eigen::Vector3d(p.x(), p.y() - y_mid, p.z()).squaredNorm();
+        const double dist = (p - target).squaredNorm();
         if (dist < best) {
           best = dist;
           tracer_pos = p;

@@ -79,10 +79,10 @@ std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& requ
   if (!request.any()) return out;
   std::string why;
   if (!ctx.IsValid(&why)) throw InputError("observers: " + why);
-  if (request.spec.passes) out.push_back(MakePassesObserver(ctx));
+  if (request.spec.passes) out.push_back(MakePassesObserver(ctx, request.spec.passes_options));
   if (request.residence) {
     if (ctx.tracer_id < 0) throw InputError("residence: the run has no tracer (give [particles] tracer_diameter)");
-    out.push_back(MakeResidenceObserver(ctx));
+    out.push_back(MakeResidenceObserver(ctx, request.spec.residence_options));
   }
   if (request.free_surface) out.push_back(MakeFreeSurfaceObserver(ctx));
   if (request.spec.field) out.push_back(MakeFieldObserver(ctx, *request.spec.field));
@@ -91,6 +91,13 @@ std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& requ
   if (unavailable) unavailable->clear();
   return out;
 }
+
+// ---- option names (observe_options.h) -------------------------------------------------------
+
+const char* ToString(ToleranceRadius r) { return r == ToleranceRadius::kMax ? "max" : "local"; }
+const char* ToString(StayZ z) { return z == StayZ::kEntry ? "entry" : z == StayZ::kMean ? "mean" : "exit"; }
+const char* ToString(WallRule w) { return w == WallRule::kBoth ? "both" : "after"; }
+const char* ToString(ResidenceMethod m) { return m == ResidenceMethod::kWall ? "wall" : "solid-body"; }
 
 // ---- StayTracker --------------------------------------------------------------------------
 
@@ -105,6 +112,7 @@ void StayTracker::Add(double t, bool in_bed, double z, bool at_wall) {
         cur_.at_wall = at_wall;
         cur_.wall_entry = at_wall;
         after_last_bed_t_ = -1.0;
+        z_sum_ = 0.0;
       }
     } else if (after_last_bed_t_ >= 0.0) {
       // Back in the bed after a flowing gap: bridge it if short, else close and reopen.
@@ -120,6 +128,7 @@ void StayTracker::Add(double t, bool in_bed, double z, bool at_wall) {
         cur_.z_entry = z;
         cur_.at_wall = at_wall;
         cur_.wall_entry = at_wall;
+        z_sum_ = 0.0;
       }
     } else {
       cur_.at_wall = cur_.at_wall && at_wall;
@@ -128,6 +137,8 @@ void StayTracker::Add(double t, bool in_bed, double z, bool at_wall) {
       last_bed_t_ = t;
       ++cur_.samples;
       if (at_wall) ++cur_.wall_samples;
+      z_sum_ += z;
+      cur_.z_exit = z;
     }
   } else if (open_ && after_last_bed_t_ < 0.0) {
     after_last_bed_t_ = t;
@@ -140,6 +151,7 @@ void StayTracker::Add(double t, bool in_bed, double z, bool at_wall) {
 void StayTracker::Close() {
   if (!open_ || after_last_bed_t_ < 0.0) return;
   cur_.t_end = 0.5 * (last_bed_t_ + after_last_bed_t_);
+  cur_.z_mean = cur_.samples > 0 ? z_sum_ / cur_.samples : cur_.z_entry;
   if (cur_.t_end - cur_.t_begin >= o_.min_stay) stays_.push_back(cur_);
   open_ = false;
   after_last_bed_t_ = -1.0;

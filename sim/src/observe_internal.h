@@ -1,5 +1,6 @@
 #pragma once
 // Shared by the observers (not public): is a particle in solid-body rotation?
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -7,6 +8,7 @@
 #include <vector>
 
 #include "tumbler/core/store.h"
+#include "tumbler/sim/fill.h"
 #include "tumbler/sim/free_surface.h"
 #include "tumbler/sim/observer.h"
 
@@ -52,14 +54,17 @@ class SolidBodyDeviation {
 };
 
 // Is each particle in the fixed bed? In the bed = moving as a solid body (deviation <= tol,
-// m/s) OR deeper than `depth` (m) below the frame's free surface (FitFreeSurface; the
+// m/s, optionally scaled by r(z) / R_max) OR deeper than `depth` (m) below the frame's free surface (FitFreeSurface; the
 // horizontal plane at the geometry's level when the fit has fewer than 10 columns). The depth
 // rule keeps the collisional noise of beads deep in the bed (a tenth of the wall beads' samples
 // deviate by more than 0.25 omega R in a 4 cm sphere) from splitting their stays; the stays'
 // ends near the surface are still set by the velocity.
 class BedClassifier {
  public:
-  BedClassifier(const ObserverContext& ctx, double tol, double depth) : dev_(ctx.omega), tol_(tol), depth_(depth) {
+  // tol: the tolerance at R_max, m/s; local: scale it by r(z) / R_max at the bead's z (the
+  // slice radius, ToleranceRadius::kLocal).
+  BedClassifier(const ObserverContext& ctx, double tol, double depth, bool local = false)
+      : dev_(ctx.omega), tol_(tol), depth_(depth), local_(local), tumbler_(ctx.tumbler) {
     fo_.tumbler = ctx.tumbler;
     fo_.particle_diameter = ctx.particle_diameter;
     fo_.level = ctx.level;
@@ -82,7 +87,7 @@ class BedClassifier {
   bool InBed(std::size_t i, double x, double y, double z) const {
     const double d = (*dev)[i];
     if (std::isnan(d)) return false;
-    if (d <= tol_) return true;
+    if (d <= (local_ ? tol_ * tumbler_.Radius(z) / tumbler_.max_radius() : tol_)) return true;
     return (a_ + b_ * x + c_ * z - y) / norm_ > depth_;
   }
   bool Known(std::size_t i) const { return !std::isnan((*dev)[i]); }
@@ -91,9 +96,29 @@ class BedClassifier {
  private:
   SolidBodyDeviation dev_;
   double tol_, depth_;
+  bool local_;
+  Tumbler tumbler_;
   FreeSurfaceFitOptions fo_;
   double a_ = 0, b_ = 0, c_ = 0, norm_ = 1;
 };
+
+// The distance of the wall the beads touch from the geometric wall, m: for a rough wall (fixed
+// beads, species kSpeciesWall, whose centres sit ON the geometric wall) the median over the
+// fixed beads of (wall distance + radius), the inner surface of the monolayer; 0 for a smooth
+// wall (no fixed beads) or a frame without species.
+inline double RoughWallOffset(const FrameView& f, const ObserverContext& ctx) {
+  const std::size_t n = f.position.size() / 3;
+  if (f.species.size() != n) return 0.0;
+  std::vector<double> inner;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (f.species[i] != kSpeciesWall) continue;
+    const double r = f.diameter.size() == n ? 0.5 * f.diameter[i] : 0.5 * ctx.particle_diameter;
+    inner.push_back(WallDistance(ctx.tumbler, f.position[3 * i], f.position[3 * i + 1], f.position[3 * i + 2]) + r);
+  }
+  if (inner.empty()) return 0.0;
+  std::nth_element(inner.begin(), inner.begin() + inner.size() / 2, inner.end());
+  return std::max(0.0, inner[inner.size() / 2]);
+}
 
 // An owning copy of an observed frame (for observers that measure a frame later): a core
 // Frame, whose view() the measurement modules take.

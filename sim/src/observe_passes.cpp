@@ -1,25 +1,29 @@
-// Passes at the wall (paper Sec. IV B; issue 8 item 1).
+// Passes at the wall (paper Sec. IV B).
 //
 // Every bead's sampled history is split into fixed-bed stays (solid-body rotation: the bead
-// moves with |v - omega x r| <= tolerance * |omega| R_max, or lies deeper than bed_depth * R_max
-// below the frame's fitted free surface; StayTracker, observe_internal.h BedClassifier). A stay is "at the wall"
-// when the bead's centre stays within wall_band * d of the wall through all of it (the paper's
-// surface particles: "centers remain within 1.5 mm (0.75 d) of the tumbler wall"). The wall is
-// the surface the beads touch: for a rough wall (fixed beads, species kSpeciesWall, whose centres
-// sit ON the geometric wall) the inner surface of that monolayer, i.e. the distance from the
-// geometric wall minus the median (wall distance + radius) of the fixed beads (attribute
-// wall_offset; 0 for a smooth wall). Measured from the geometric wall, no bead resting on the
-// monolayer (centre >= ~0.7-0.8 d from it) would count, and a rough-wall run had no passes at all.
-// Between two consecutive stays the bead passed once through the flowing layer; when both are at the wall,
-// one row: z = z at the first stay's entry, dz = z(second entry) - z, n_passes = 1,
-// t_first/t_second = the two stays' starts, id = the particle id, and cycles =
-// (t_second - t_first) / tau with tau = T (tau/T(z1) + tau/T(z2)) / 2 (the number of passes
-// `tumbler track` would infer from the time between the sightings; ~1 here).
+// moves with |v - omega x r| <= tolerance * |omega| R, R = R_max or the local slice radius r(z)
+// per tolerance_radius, or lies deeper than bed_depth * R_max below the frame's fitted free
+// surface; StayTracker, observe_internal.h BedClassifier; stays shorter than min_stay are not
+// stays). A stay is "at the wall" when the bead's centre stays within wall_band * d of the wall
+// through all of it (the paper's surface particles: "centers remain within 1.5 mm (0.75 d) of
+// the tumbler wall"). The wall is the surface the beads touch: for a rough wall (fixed beads,
+// species kSpeciesWall, whose centres sit ON the geometric wall) the inner surface of that
+// monolayer, i.e. the distance from the geometric wall minus the median (wall distance +
+// radius) of the fixed beads (attribute wall_offset; 0 for a smooth wall). Measured from the
+// geometric wall, no bead resting on the monolayer (centre >= ~0.7-0.8 d from it) would count,
+// and a rough-wall run had no passes at all.
+// Between two consecutive stays the bead passed once through the flowing layer; when the stay
+// after the pass is at the wall (and, with wall = "both", the default, the stay before it too),
+// one row: z = the first stay's z (at its entry by default; its mean or exit z per `z`),
+// dz = the second stay's z (same rule) - z, n_passes = 1, t_first/t_second = the two stays'
+// starts, id = the particle id, and cycles = (t_second - t_first) / tau with
+// tau = T (tau/T(z1) + tau/T(z2)) / 2, the geometric stay (not the cycle tau + tau_fl: ~1.3 at
+// 30 rpm). Every choice is an option (observe_options.h) and an attribute of the table.
 // Beside it, table `wall_residence`: per closed stay ENTERED at the wall (first bed sample in the
 // band), tau_over_T (its length / T), tau_fl_over_T (the flowing gap to the next stay / T; NaN
 // when none followed), z, t_begin, id, wall_fraction (its samples in the band): the residence times
-// of the paper's appendix A for every surface particle, not only a tracer. (Selecting stays
-// "within the band throughout", as for the passes, would prefer short stays.)
+// of every surface particle by the solid-body rule. (Selecting stays "within the band
+// throughout", as for the passes, would prefer short stays.)
 #include <algorithm>
 #include <cmath>
 
@@ -42,6 +46,7 @@ bool PassesOptions::IsValid(std::string* why) const {
   if (!(bed_depth > 0)) return fail(fmt::format("passes bed depth: expected > 0 (R), got {}", bed_depth));
   if (!(interval >= 0) || !(coarsest >= 0)) return fail("passes interval/coarsest: expected >= 0 T");
   if (!(min_stay >= 0) || !(min_gap >= 0)) return fail("passes min_stay/min_gap: expected >= 0 T");
+  if (!(coarsest >= interval)) return fail("passes coarsest: expected >= interval (T)");
   return true;
 }
 
@@ -53,7 +58,8 @@ class PassesObserver final : public Observer {
       : ctx_(ctx),
         o_(o),
         tumbler_(ctx.tumbler),
-        bed_(ctx, o.tolerance * std::abs(ctx.omega) * tumbler_.max_radius(), o.bed_depth * tumbler_.max_radius()) {
+        bed_(ctx, o.tolerance * std::abs(ctx.omega) * tumbler_.max_radius(), o.bed_depth * tumbler_.max_radius(),
+             o.tolerance_radius == ToleranceRadius::kLocal) {
     const double T = ctx.period();
     stay_.tolerance = o.tolerance * std::abs(ctx.omega) * tumbler_.max_radius();
     stay_.min_stay = o.min_stay * T;
@@ -68,19 +74,9 @@ class PassesObserver final : public Observer {
     if (tracks_.empty()) {
       tracks_.assign(n, StayTracker(stay_));
       skip_.assign(n, 0);
-      if (f.species.size() == n) {
-        std::vector<double> inner;  // fixed wall beads: wall distance of their inner surface
-        for (std::size_t i = 0; i < n; ++i) {
-          skip_[i] = f.species[i] < 0 ? 1 : 0;
-          if (f.species[i] != kSpeciesWall) continue;
-          const double r = f.diameter.size() == n ? 0.5 * f.diameter[i] : 0.5 * ctx_.particle_diameter;
-          inner.push_back(WallDistance(ctx_.tumbler, f.position[3 * i], f.position[3 * i + 1], f.position[3 * i + 2]) + r);
-        }
-        if (!inner.empty()) {
-          std::nth_element(inner.begin(), inner.begin() + inner.size() / 2, inner.end());
-          wall_offset_ = std::max(0.0, inner[inner.size() / 2]);
-        }
-      }
+      if (f.species.size() == n)
+        for (std::size_t i = 0; i < n; ++i) skip_[i] = f.species[i] < 0 ? 1 : 0;
+      wall_offset_ = observe_detail::RoughWallOffset(f, ctx_);
     }
     if (n != tracks_.size())
       throw InputError(fmt::format("passes: frame at t = {} s holds {} particles, the first held {}", of.time, n,
@@ -121,8 +117,9 @@ class PassesObserver final : public Observer {
           wr_id.push_back(static_cast<std::int64_t>(i));
           wr_frac.push_back(s[k].samples > 0 ? static_cast<double>(s[k].wall_samples) / s[k].samples : 0.0);
         }
-        if (k + 1 >= s.size() || !s[k].at_wall || !s[k + 1].at_wall) continue;
-        const double za = s[k].z_entry, zb = s[k + 1].z_entry;
+        if (k + 1 >= s.size() || !s[k + 1].at_wall) continue;
+        if (o_.wall == WallRule::kBoth && !s[k].at_wall) continue;
+        const double za = StayZOf(s[k]), zb = StayZOf(s[k + 1]);
         z.push_back(za);
         dz.push_back(zb - za);
         np.push_back(1);
@@ -146,7 +143,12 @@ class PassesObserver final : public Observer {
     t.attributes["wall_band"] = fmt::format("{:.17g}", o_.wall_band * ctx_.particle_diameter);
     t.attributes["wall_offset"] = fmt::format("{:.17g}", wall_offset_);
     t.attributes["solid_body_tolerance"] = fmt::format("{:.17g}", stay_.tolerance);
+    t.attributes["solid_body_tolerance_radius"] = ToString(o_.tolerance_radius);
+    t.attributes["bed_depth"] = fmt::format("{:.17g}", o_.bed_depth * tumbler_.max_radius());
     t.attributes["min_stay"] = fmt::format("{:.17g}", stay_.min_stay);
+    t.attributes["min_gap"] = fmt::format("{:.17g}", stay_.min_gap);
+    t.attributes["z_rule"] = ToString(o_.z);
+    t.attributes["wall_rule"] = ToString(o_.wall);
     t.attributes["frames"] = fmt::format("{}", frames_);
     out.tables.push_back(std::move(t));
     ObservationTable wr;
@@ -167,6 +169,9 @@ class PassesObserver final : public Observer {
   }
 
  private:
+  double StayZOf(const Stay& s) const {
+    return o_.z == StayZ::kEntry ? s.z_entry : o_.z == StayZ::kMean ? s.z_mean : s.z_exit;
+  }
   ObserverContext ctx_;
   PassesOptions o_;
   StayOptions stay_;

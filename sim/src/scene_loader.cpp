@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <set>
@@ -270,6 +271,73 @@ TumblerShape ReadShapeName(Section& sec, const std::string& key, const char* cho
   return shape;
 }
 
+
+// [observe] passes = true | { ... } and residence = true | { ... } (observe_options.h).
+template <class Enum>
+Enum Choice(Section& sec, const std::string& key, Enum dflt,
+            std::initializer_list<std::pair<const char*, Enum>> choices) {
+  std::vector<std::string> names;
+  for (const auto& c : choices) names.push_back(std::string("\"") + c.first + "\"");
+  const std::string list = fmt::format("{}", fmt::join(names, " | "));
+  const auto v = sec.String(key, list.c_str());
+  if (!v) return dflt;
+  for (const auto& c : choices)
+    if (*v == c.first) return c.second;
+  sec.FailAt(key, fmt::format("expected {}, got \"{}\"", list, *v));
+}
+
+// true | false | a table of options; returns whether the observer is on.
+bool ObserverSwitch(const std::string& file, Section& obs, const std::string& key,
+                    const std::function<void(Section&)>& read) {
+  const toml::node* n = obs.Get(key);
+  if (!n) return false;
+  if (n->is_boolean()) return n->value<bool>().value();
+  if (!n->is_table())
+    obs.Fail(LineOf(*n), key, fmt::format("expected true, false or a table of options {{ ... }}, got {}", TypeName(*n)));
+  Section sec(file, *n->as_table(), "observe." + key, LineOf(*n));
+  read(sec);
+  sec.Finish();
+  return true;
+}
+
+void ReadPassesObserve(const std::string& file, Section& obs, ObserveSpec* spec) {
+  PassesOptions& o = spec->passes_options;
+  spec->passes = ObserverSwitch(file, obs, "passes", [&](Section& s) {
+    o.wall_band = s.Positive("wall_band", "particle diameters").value_or(o.wall_band);
+    o.tolerance = s.Positive("tolerance", "omega R").value_or(o.tolerance);
+    o.tolerance_radius = Choice(s, "tolerance_radius", o.tolerance_radius,
+                                {{"max", ToleranceRadius::kMax}, {"local", ToleranceRadius::kLocal}});
+    o.bed_depth = s.Positive("bed_depth", "R").value_or(o.bed_depth);
+    o.interval = s.Positive("interval", "T").value_or(o.interval);
+    o.min_stay = s.Checked("min_stay", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_stay);
+    o.min_gap = s.Checked("min_gap", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_gap);
+    o.z = Choice(s, "z", o.z, {{"entry", StayZ::kEntry}, {"mean", StayZ::kMean}, {"exit", StayZ::kExit}});
+    o.wall = Choice(s, "wall", o.wall, {{"both", WallRule::kBoth}, {"after", WallRule::kAfter}});
+    o.coarsest = std::max(o.coarsest, o.interval);
+    std::string why;
+    if (!o.IsValid(&why)) s.Fail(s.line(), "", why);
+  });
+}
+
+void ReadResidenceObserve(const std::string& file, Section& obs, ObserveSpec* spec) {
+  ResidenceOptions& o = spec->residence_options;
+  spec->residence = ObserverSwitch(file, obs, "residence", [&](Section& s) {
+    o.method = Choice(s, "method", o.method,
+                      {{"wall", ResidenceMethod::kWall}, {"solid-body", ResidenceMethod::kSolidBody}});
+    o.wall_band = s.Positive("wall_band", "tracer diameters").value_or(o.wall_band);
+    o.tolerance = s.Positive("tolerance", "omega R").value_or(o.tolerance);
+    o.tolerance_radius = Choice(s, "tolerance_radius", o.tolerance_radius,
+                                {{"max", ToleranceRadius::kMax}, {"local", ToleranceRadius::kLocal}});
+    o.bed_depth = s.Positive("bed_depth", "R").value_or(o.bed_depth);
+    o.interval = s.Positive("interval", "T").value_or(o.interval);
+    o.min_stay = s.Checked("min_stay", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_stay);
+    o.min_gap = s.Checked("min_gap", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_gap);
+    o.coarsest = std::max(o.coarsest, o.interval);
+    std::string why;
+    if (!o.IsValid(&why)) s.Fail(s.line(), "", why);
+  });
+}
+
 }  // namespace
 
 Scene ParseScene(const std::string& text, const std::string& name) {
@@ -359,6 +427,16 @@ Scene ParseScene(const std::string& text, const std::string& name) {
       scene.bed.band_z2 = (*band)[1];
     }
     scene.bed.tracer_diameter = par.Positive("tracer_diameter", "m");
+    scene.bed.tracer_near = par.Vector3("tracer_near", "m, [x, y, z]");
+    if (scene.bed.tracer_near && !scene.bed.tracer_diameter)
+      par.FailAt("tracer_near", "expected a tracer: give tracer_diameter too");
+    if (scene.bed.tracer_near) {
+      const Tumbler tt(spec.shape);
+      const Eigen::Vector3d& q = *scene.bed.tracer_near;
+      if (!(std::abs(q.z()) < tt.half_width() && std::hypot(q.x(), q.y()) < tt.Radius(q.z())))
+        par.FailAt("tracer_near", fmt::format("expected a point inside the tumbler (m), got [{:g}, {:g}, {:g}]", q.x(),
+                                              q.y(), q.z()));
+    }
     par.Finish();
     min_diameter = scene.bed.diameter;
     if (scene.bed.tracer_diameter) min_diameter = std::min(min_diameter, *scene.bed.tracer_diameter);
@@ -501,8 +579,8 @@ Scene ParseScene(const std::string& text, const std::string& name) {
   // --- [observe]
   if (const toml::table* ot = ChildTable(top, "observe")) {
     Section obs(file, *ot, "observe", LineOf(*ot));
-    scene.observe.passes = obs.Bool("passes").value_or(false);
-    scene.observe.residence = obs.Bool("residence").value_or(false);
+    ReadPassesObserve(file, obs, &scene.observe);
+    ReadResidenceObserve(file, obs, &scene.observe);
     scene.observe.repose = obs.Bool("repose").value_or(false);
     if (const toml::node* fn = obs.Get("field")) {
       if (fn->is_boolean()) {

@@ -7,6 +7,7 @@
 
 #include "tumbler/core/band_edges.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/section_band.h"
 
 namespace tumbler::sim {
 namespace {
@@ -99,33 +100,25 @@ std::string SectionCut::BriefReport() const {
 }
 
 ObservationTable MakeSectionCutTable(const std::vector<SectionCut>& cuts) {
-  ObservationTable t;
-  t.name = tables::kSectionBand;
-  std::vector<double> px, depth, left, right, y, level, lf;
-  std::vector<std::int64_t> lw, rw;
+  std::vector<core::SectionBandRow> rows;
+  std::vector<double> lf;
   for (const SectionCut& c : cuts)
     for (const SectionRow& r : c.rows) {
       if (!r.band) continue;
-      px.push_back(c.plane_x);
-      depth.push_back(r.depth);
-      left.push_back(r.left);
-      right.push_back(r.right);
-      lw.push_back(r.left_at_wall);
-      rw.push_back(r.right_at_wall);
-      y.push_back(r.y);
-      level.push_back(r.level);
+      core::SectionBandRow row;
+      row.plane_x = c.plane_x;
+      row.depth = r.depth;
+      row.y = r.y;
+      row.left = r.left;
+      row.right = r.right;
+      row.level = r.level;
+      row.left_at_wall = r.left_at_wall;
+      row.right_at_wall = r.right_at_wall;
+      rows.push_back(row);
       lf.push_back(r.light_fraction);
     }
-  t.AddReal("plane_x", "m", px);
-  t.AddReal("depth", "m", depth);
-  t.AddReal("left", "m", left);
-  t.AddReal("right", "m", right);
-  t.AddInteger("left_at_wall", "1", lw);
-  t.AddInteger("right_at_wall", "1", rw);
-  t.AddReal("y", "m", y);
-  t.AddReal("level", "1", level);
+  ObservationTable t = core::MakeSectionBandTable(rows, "simulation section");
   t.AddReal("light_fraction", "1", lf);
-  t.attributes["source"] = "simulation section";
   return t;
 }
 

@@ -3,6 +3,7 @@
 // output, and the hard cases that need no OpenCV here (PPM image sequences).
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -161,6 +162,58 @@ TEST(TrackCli, BadInputsExitTwoWithOneLine) {
   r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --rpm 10 --fill 0.3");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--wall-camera"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace tumbler::testing
+
+namespace tumbler::testing {
+namespace {
+
+// The cycle that counts the passes (imaging/passes.h): recorded in --json, /meta and the passes
+// table; given in seconds, from a run's residence table, or refused with one line and exit 2.
+TEST(TrackCli, TheCycleIsRecordedAndBadCyclesAreRefused) {
+  const std::string base = "track '" + (kSample / "wall.mp4").string() + "' --wall-camera '" +
+                           (kSample / "wallcam.json").string() + "' --rpm 10 --fill 0.3";
+  // Two intervals only: too few to estimate, so the geometric stay alone, said so.
+  CliResult r = RunCli(base + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["cycle"]["source"], "geometry");
+  EXPECT_NE(j["cycle"]["origin"].get<std::string>().find("no estimate"), std::string::npos) << j["cycle"];
+  EXPECT_DOUBLE_EQ(j["cycle"]["offset"].get<double>(), 0.0);
+  // Given: 10 % longer than the geometric cycle at the equator: the offset is that 10 %.
+  const double geo = j["cycle"]["equator"].get<double>();
+  const fs::path out = fs::path(TUMBLER_TEST_TMP) / "track_cycle.h5";
+  r = RunCli(base + " --cycle " + std::to_string(1.1 * geo) + " --json -o '" + out.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["cycle"]["source"], "given");
+  EXPECT_NEAR(j["cycle"]["offset"].get<double>(), 0.1 * geo, 1e-5 * geo);
+  EXPECT_NEAR(j["cycle"]["equator_over_T"].get<double>(), 1.1 * geo / 6.0, 1e-5);
+  const hid_t file = H5Fopen(out.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  const hid_t meta = H5Gopen(file, "/meta", H5P_DEFAULT);
+  EXPECT_EQ(ReadStringAttribute(meta, "passes.cycle_source"), "given");
+  EXPECT_NEAR(std::stod(ReadStringAttribute(meta, "passes.cycle_offset")), 0.1 * geo, 1e-5 * geo);
+  H5Gclose(meta);
+  const hid_t passes = H5Gopen(file, "/observations/passes", H5P_DEFAULT);
+  EXPECT_EQ(ReadStringAttribute(passes, "cycle_source"), "given");
+  EXPECT_FALSE(ReadStringAttribute(passes, "integer_fraction").empty());
+  H5Gclose(passes);
+  EXPECT_GT(H5Lexists(file, "/observations/residence", H5P_DEFAULT), 0);
+  H5Fclose(file);
+  // Refused: not a time, both options, a file with no complete cycle in its residence table, a
+  // missing file, a cycle without rpm and fill.
+  for (const std::string& bad : {base + " --cycle soon", base + " --cycle -2", base + " --cycle 1 --cycle-from '" +
+                                     out.string() + "'",
+                                 base + " --cycle-from '" + out.string() + "'",
+                                 base + " --cycle-from /nonexistent/run.h5",
+                                 "track '" + (kSample / "wall.mp4").string() + "' --cycle 2"}) {
+    r = RunCli(bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << "\n" << r.err;
+  }
 }
 
 }  // namespace

@@ -244,6 +244,7 @@ TEST(Passes, NumberOfPassesFromTheSolidBodyTime) {
   po.rpm = rpm;
   po.diameter = D;
   po.fill = fill;
+  po.cycle = CycleSource::kGeometry;  // the cycle = the geometric stay (no flowing time here)
   const PassesSummary p = ComputePasses(s, po);
   EXPECT_NEAR(p.level, h, 1e-12);
   EXPECT_EQ(p.pairs, 4);

@@ -1,6 +1,7 @@
 // The renderer on synthetic snapshots with known geometry: truth against the camera models and
 // closed forms, and the imaging code (tracker, band, section segmenter) recovering the truth from
 // the pictures without knowing they are renders.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "tumbler/calibration/outline.h"
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/geometry.h"
 #include "tumbler/core/peak_fit.h"
 #include "tumbler/imaging/band.h"
 #include "tumbler/imaging/section.h"
@@ -343,6 +345,55 @@ TEST(Section, SegmenterRecoversTheLabelMask) {
   EXPECT_GE(iou(3), 0.9);
   EXPECT_GE(iou(2), 0.9);
   EXPECT_NEAR(s.circle.r, r.truth.r_inner_px, 2.0);
+}
+
+// The section-band table: one schema for the photos and the simulation (core/section_band.h).
+// The same planar bed (band between z = -9 and -3 mm, level -0.3 Ri) cut by the simulation and
+// rendered, then segmented by the imaging code: the same columns, units and types, in the same
+// order, before either side's extras, and the same band in metres (the render is the truth).
+TEST(Section, PhotoAndSimulationWriteOneSchemaInMetres) {
+  Frame f;
+  testing::PlanarBed(&f, kRi, kD, 0.0, -0.3 * kRi, -0.009, -0.003);
+  SectionRenderOptions o;
+  o.inner_radius = kRi;
+  o.thickness = 0.002;
+  const SectionRender r = RenderSection(f, o);
+  imaging::SectionOptions so;
+  so.diameter = 2 * kRi;
+  const ObservationTable photo = imaging::MakeSectionBandTable(imaging::SegmentSection(r.image, so), 0.0);
+  sim::SectionCutOptions co;
+  co.tumbler = Tumbler::Sphere(2 * kRi).options();
+  const ObservationTable cut = sim::CutSection(f.view(), co).ToTable();
+  const std::vector<std::pair<const char*, const char*>> schema = {
+      {"plane_x", "m"}, {"depth", "m"}, {"y", "m"}, {"left", "m"}, {"right", "m"},
+      {"level", "1"}, {"left_at_wall", "1"}, {"right_at_wall", "1"}};
+  for (const ObservationTable* t : {&photo, &cut}) {
+    ASSERT_GE(t->columns.size(), schema.size());
+    for (std::size_t i = 0; i < schema.size(); ++i) {
+      EXPECT_EQ(t->columns[i].name, schema[i].first) << t->attributes.at("source");
+      EXPECT_EQ(t->columns[i].unit, schema[i].second) << t->columns[i].name;
+      EXPECT_EQ(t->columns[i].type, photo.columns[i].type) << t->columns[i].name;
+      EXPECT_EQ(t->columns[i].type, cut.columns[i].type) << t->columns[i].name;
+    }
+  }
+  EXPECT_NE(photo.Find("y_px"), nullptr);
+  EXPECT_EQ(cut.Find("y_px"), nullptr);
+  ASSERT_GT(photo.rows(), 10u);
+  ASSERT_GT(cut.rows(), 10u);
+  // Medians of the two sides' rows: the same band in m, and y + depth = the surface height.
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  for (const char* c : {"left", "right"})
+    EXPECT_NEAR(median(photo.Real(c)), median(cut.Real(c)), 0.5 * kD) << c;
+  auto surface = [](const ObservationTable& t) {
+    std::vector<double> s;
+    for (std::size_t i = 0; i < t.rows(); ++i) s.push_back(t.Real("y")[i] + t.Real("depth")[i]);
+    return s;
+  };
+  EXPECT_NEAR(median(surface(photo)), median(surface(cut)), 0.5 * kD);
+  EXPECT_NEAR(median(surface(cut)), -0.3 * kRi + 0.5 * kD, 0.5 * kD);  // the top beads' upper edge
 }
 
 TEST(Video, LosslessMkvRoundTripAndNothingHalfWritten) {

@@ -172,6 +172,48 @@ TEST(Scene, UnknownKeyNamesLineAndKey) {
               HasSubstr("[observe] residence: expected a tracer"));
 }
 
+// [observe] passes / residence: true (the defaults of observe_options.h) or a table of the
+// observers' choices; wrong names and values refused with their line.
+TEST(Scene, ObserverOptionsDefaultsTablesAndBadValues) {
+  const Scene d = ParseScene(kTumbler, "scene.toml");
+  EXPECT_DOUBLE_EQ(d.observe.passes_options.wall_band, 0.75);
+  EXPECT_DOUBLE_EQ(d.observe.passes_options.tolerance, 0.25);
+  EXPECT_EQ(d.observe.passes_options.tolerance_radius, ToleranceRadius::kMax);
+  EXPECT_DOUBLE_EQ(d.observe.passes_options.min_stay, 0.05);
+  EXPECT_EQ(d.observe.passes_options.z, StayZ::kEntry);
+  EXPECT_EQ(d.observe.passes_options.wall, WallRule::kBoth);
+  EXPECT_EQ(d.observe.residence_options.method, ResidenceMethod::kWall);
+  const Scene t = ParseScene(
+      Replace(Replace(kTumbler, "passes = true",
+                      "passes = { wall_band = 1.0, tolerance = 0.4, tolerance_radius = \"local\", min_stay = 0.1, "
+                      "z = \"mean\", wall = \"after\", bed_depth = 0.2, interval = 0.01 }"),
+              "residence = true", "residence = { method = \"solid-body\", wall_band = 0.5 }"),
+      "scene.toml");
+  EXPECT_TRUE(t.observe.passes);
+  EXPECT_DOUBLE_EQ(t.observe.passes_options.wall_band, 1.0);
+  EXPECT_DOUBLE_EQ(t.observe.passes_options.tolerance, 0.4);
+  EXPECT_EQ(t.observe.passes_options.tolerance_radius, ToleranceRadius::kLocal);
+  EXPECT_DOUBLE_EQ(t.observe.passes_options.min_stay, 0.1);
+  EXPECT_EQ(t.observe.passes_options.z, StayZ::kMean);
+  EXPECT_EQ(t.observe.passes_options.wall, WallRule::kAfter);
+  EXPECT_DOUBLE_EQ(t.observe.passes_options.bed_depth, 0.2);
+  EXPECT_DOUBLE_EQ(t.observe.passes_options.interval, 0.01);
+  EXPECT_TRUE(t.observe.residence);
+  EXPECT_EQ(t.observe.residence_options.method, ResidenceMethod::kSolidBody);
+  EXPECT_DOUBLE_EQ(t.observe.residence_options.wall_band, 0.5);
+  EXPECT_FALSE(ParseScene(Replace(kTumbler, "passes = true", "passes = false"), "scene.toml").observe.passes);
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "passes = true", "passes = { z = \"middle\" }")),
+              HasSubstr("[observe.passes] z: expected \"entry\" | \"mean\" | \"exit\", got \"middle\""));
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "passes = true", "passes = { wall_band = -1 }")),
+              HasSubstr("[observe.passes] wall_band: expected a positive number"));
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "passes = true", "passes = { tolerence = 0.3 }")),
+              HasSubstr("[observe.passes] tolerence: unknown key"));
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "passes = true", "passes = 3")),
+              HasSubstr("[observe] passes: expected true, false or a table of options"));
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "residence = true", "residence = { method = \"video\" }")),
+              HasSubstr("[observe.residence] method: expected \"wall\" | \"solid-body\", got \"video\""));
+}
+
 TEST(Scene, RestitutionOutsideRange) {
   EXPECT_EQ(ErrorOf(Replace(kTumbler, "restitution = 0.87", "restitution = 1.3")),
             "scene.toml:5: [material] restitution: expected a number in (0, 1], got 1.3");

@@ -1,64 +1,45 @@
-// Issue 8 item 11: the physics the observers must see, on runs this machine can afford.
+// The axial drift the passes observer must see, on a run this machine can afford, with checks
+// that fail when the drift is wrong.
 //
-// Scene (both runs): D = 4 cm smooth sphere, d = 2 mm, 30 rpm, the paper's material (Table I;
-// k_n, gamma_n from t_c = 1e-4 s and e = 0.87), dt = t_c / 10 (as tests/slow/repose_test.cpp:
-// the one deviation from the paper's t_c / 50, to stay affordable).
+// Scene: scenes.h kDriftScene, the scene of bench/drift_crosscheck.sh with its defaults (D = 4 cm
+// smooth sphere, f = 30 %, d = 2 mm, 30 rpm, the paper's material, dt = t_c / 10 -- the one
+// deviation from the paper's t_c / 50, to stay affordable --, seed 3, 2.5 rotations), the
+// passes (every T/50), free-surface and mean-field observers inline. One run, shared by the tests
+// here (shared_run.h). Passes before 0.5 T (the spin-up) are not used.
 //
-// Drift (f = 30 %, 3 rotations, observers inline: passes every T/50, field every 100 steps):
-//  - Dz(z) of surface particles at the wall (the paper's Sec. IV B, Fig. 8a) binned in 1.25 d;
-//  - antisymmetric about the equator (asserted): the mean Dz sign(z) over 0.2 w < |z| < 0.8 w of
-//    the two halves agree within their 99 % interval, and the equator bin (|z| < 0.625 d) holds
-//    zero within its 95 % interval;
-//  - poleward near the surface (the paper): mean Dz sign(z) > 0 over 0.2 w < |z| < 0.8 w, on
-//    each side; equatorward deeper (Figs. 6, 7: the circulation): in the mean velocity field,
-//    the flowing layer's bins (|<v> - omega x r| > 0.5 omega R, |z| > 1.5 d), split at their
-//    median depth below the fitted free surface, carry <v_z sign z> > 0 in the upper half and
-//    < 0 in the lower half.
-//    DISABLED because it FAILS on this engine at D = 4 cm (D/d = 20; the paper: 10-14 cm): the
-//    drift comes out with the OPPOSITE sign, consistently in both measures. Measured
-//    (2026-12-14, seed 5, 3 rotations): 515 wall passes after the spin-up, Dz sign(z) =
-//    -0.44 +- 0.09 d (z > 0) and -0.60 +- 0.09 d (z < 0), i.e. equatorward, growing toward the
-//    poles; equator bin +0.18 +- 0.37 d; mean field <v_z sign z> -0.52 mm/s in the upper half
-//    of the flowing layer, +0.45 mm/s in the lower half (beta 29.8 deg). (An earlier bed test,
-//    velocity only, gave -0.31 / -0.35 d over 4 rotations.) Antisymmetry and the zero at the
-//    equator hold.
-//    CROSS-CHECK (2026-12-14, bench/drift_crosscheck.sh; seed 3, dt = t_c/10 = 1e-5 s in both
-//    engines -- the machine was loaded, t_c/20 did not fit --, 2.5 rotations, snapshots every
-//    T/50, passes after 0.5 T, both runs through the same `tumbler observe --passes --repose`
-//    and through an independent numpy re-analysis of the snapshots): Dz sign(z) over
-//    0.2 < |z|/w < 0.8 = tumbler -0.66 +- 0.15 d (268 passes; numpy -0.62 +- 0.14),
-//    LIGGGHTS 3.8 (1 rank, same beads, contact numbers and settling via `tumbler export
-//    liggghts`, mesh wall with surface_ang_vel) -0.57 +- 0.15 d (261; numpy -0.59 +- 0.14);
-//    difference -0.09 +- 0.21 d; every |z|/w bin of 0.2 negative in both; angle of repose 30.5
-//    vs 29.8 deg. Mean field from the same snapshots (this test's split): <v_z sign z> upper half
-//    -0.74 (tumbler) / -0.83 (LIGGGHTS) mm/s, lower half -0.04 / +0.22 mm/s. So the equatorward
-//    sign is neither our engine nor our observer: the model/scene gives it. Tumbler only:
-//    D = 6 cm (D/d = 30, 4,860 beads): -0.70 +- 0.13 d (626 passes), 30.8 deg -- no trend
-//    toward the paper's sign from D/d = 20 to 30; rough wall (frozen monolayer, D = 4 cm,
-//    band measured from its inner surface): -0.53 +- 0.15 d, 34.7 deg. Selection variants
-//    (numpy, D = 4 cm): the stay after the pass at the wall only: -0.18 / -0.24 +- 0.13 d
-//    (tumbler / LIGGGHTS), still equatorward. Shared model choices that differ from the paper
-//    and may matter: the tangential law (both engines: Cundall-Strack, F_t = -k_s zeta capped
-//    at mu F_n; the paper's appendix B writes F_t = -min(mu |F_n|, k_s |zeta|) sign(V_s), along
-//    the current slip velocity, weaker static friction -- compare its 23 deg with our 30 deg;
-//    TRIED (2026-12-14, tangential_law = "slip-direction", D = 4 cm, seed 11, 2.5 rotations,
-//    same analysis in numpy over n = 1 passes): Dz sign(z) = -0.53 +- 0.14 d (314 passes),
-//    angle 31.9 deg, against Cundall-Strack's -0.48 +- 0.15 d (267), 29.9 deg on the same
-//    scene: the law is not the cause);
-//    k_n = 2.7e3 N/m from its t_c formula (Table I lists 7.32e4 N/m and gamma_n = 0.206 kg/s,
-//    both 27x the formula's values); and D itself (the paper: 10-14 cm; D = 10 cm has 4.6x the beads of
-//    the D = 6 cm run). Run it with --gtest_also_run_disabled_tests.
-// Residence (f = 50 %, 3 rotations): the fixed-bed stays of the surface particles at the wall
-// (table wall_residence): tau_fl/T well below tau/T (DISABLED: measured half of it, see below);
-// tau/T > 0.5 (paper appendix A, Table II: 0.536, measured with a 3 mm tracer that rides at the
-// wall) and within 0.05 of 0.536 (DISABLED: measured 0.440, see below). The 3 mm
-// tracer's own cycles are printed: over 3 rotations (an earlier run of this test) it gave
-// tau/T = 0.35 +- 0.02, tau_fl/T = 0.29 over 3 cycles -- it starts at the bed's centre, where
-// the flowing layer (several d in a 4 cm sphere) takes a large part of each cycle, and had not
-// migrated to the wall as the paper's tracer does.
-// Passes before 0.5 T (the spin-up) are not used.
+// Measured: Dz(z) of surface particles at the wall (Sec. III B, Fig. 8a) binned in 1.25 d, and
+// D = <dz sign(z)> over 0.2 w < |z| < 0.8 w on each side (> 0: poleward).
+//
+// DriftPhysics.AntisymmetricNonzeroAndZeroAtTheEquator (EvaluateDrift):
+//  - nonzero: on each side |D| > 3 of its standard errors, with the same sign on both (dz is an
+//    odd function of z). A run without drift fails here: shown by
+//    ChecksFailOnTheRunWithItsDriftZeroed, which feeds the same checks this run's passes with the
+//    odd part of dz removed (dz - sign(z) D_side: the same scatter, no drift);
+//  - antisymmetric: the two sides' D agree within their 99 % interval;
+//  - zero at the equator: the equator bin (|z| < 0.625 d) holds zero within its 95 % interval.
+// DriftPhysics.MatchesLiggghtsOnTheSameScene: D (both sides pooled) against LIGGGHTS 3.8 on this
+// scene, measured by bench/drift_crosscheck.sh with its defaults (the same beads, contact numbers
+// and settling through `tumbler export liggghts`, the same `tumbler observe --passes`):
+// kLiggghtsDrift = -0.57 d (261 passes; 95 % half width 0.15 d, so a standard error of 0.077 d;
+// 2026-12-14). Tolerance: 3 x sqrt(s_run^2 + se_L^2), with s_run = kRunSpread the
+// run-to-run standard deviation of one run's D measured over seeds (see kRunSpread). The zeroed
+// run (D = 0) is 0.57 d away: it fails this check too.
+//
+// DISABLED_PolewardAtTheSurfaceEquatorwardDeeper: the paper's sign (poleward at the surface,
+// equatorward deeper; Figs. 6-8). It FAILS on this engine at D = 4 cm (D/d = 20; the paper:
+// 10-14 cm): the drift comes out EQUATORWARD at the wall, consistently in tumbler and in
+// LIGGGHTS (bench/drift_crosscheck.sh, 2026-12-14: tumbler -0.66 +- 0.15 d (268 passes),
+// LIGGGHTS -0.57 +- 0.15 d (261), difference -0.09 +- 0.21 d, every |z|/w bin of 0.2 negative in
+// both; angle of repose 30.5 vs 29.8 deg; mean field <v_z sign z> in the upper half of the
+// flowing layer -0.74 / -0.83 mm/s, lower half -0.04 / +0.22 mm/s). So the equatorward sign is
+// neither our engine nor our observer: the model/scene gives it. Tumbler only: D = 6 cm (D/d =
+// 30): -0.70 +- 0.13 d (626 passes), no trend toward the paper's sign; rough wall: -0.53 +- 0.15 d;
+// appendix B's tangential law read literally (tangential_law = "slip-direction"): -0.53 +- 0.14 d;
+// the stay after the pass at the wall only (passes wall = "after"): -0.18 / -0.24 +- 0.13 d
+// (tumbler / LIGGGHTS), still equatorward. Open: k_n = 2.7e3 N/m from the t_c formula (Table I
+// lists 7.32e4 N/m and gamma_n = 0.206 kg/s, both 27x the formula's values) and D itself
+// (10-14 cm: the lead's paper-scale runs). Run it with --gtest_also_run_disabled_tests.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -68,11 +49,11 @@
 
 #include <gtest/gtest.h>
 
+#include "slow/scenes.h"
+#include "slow/shared_run.h"
 #include "tumbler/core/geometry.h"
 #include "tumbler/core/stats.h"
 #include "tumbler/core/store.h"
-#include "tumbler/sim/run.h"
-#include "tumbler/sim/scene_loader.h"
 #include "tumbler/sim/velocity_field.h"
 
 namespace tumbler::sim {
@@ -81,30 +62,15 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kD = 0.04, kd = 0.002, kOmega = std::numbers::pi, kT = 2.0;
 
-std::string SceneText(double fill, double rotations, const std::string& particles, const std::string& observe) {
-  return "seed = 5\n[material]\ndensity = 1308.0\nfriction = 0.7\nrestitution = 0.87\ncollision_time = 1e-4\n"
-         "[tumbler]\nshape = \"sphere\"\ndiameter = 0.04\nwall = \"smooth\"\nrpm = 30.0\nfill = " +
-         std::to_string(fill) + "\n[particles]\ndiameter = 0.002\n" + particles +
-         "[fill]\nsettle_speed = 0.01\nsettle_max_time = 0.5\n[integration]\nsteps_per_collision = 10\n"
-         "rotations = " + std::to_string(rotations) + "\n[observe]\n" + observe + "[output]\nsnapshot_interval = 1.0\n";
-}
-
-fs::path RunDem(const std::string& name, const std::string& text, RunSummary* sum) {
-  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  RunOptions opt;
-  opt.output = dir / "run.h5";
-  opt.threads = 1;
-  const auto t0 = std::chrono::steady_clock::now();
-  *sum = RunScene(ParseScene(text, name + ".toml"), opt);
-  std::printf("%s: %d beads, %lld steps, %.0f s wall, %.3g particle-steps/s rotating, observe %.2f s, warnings %s\n",
-              name.c_str(), sum->particles, static_cast<long long>(sum->steps),
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-              sum->particle_steps_per_second, sum->timing.observe, sum->warnings.Describe().c_str());
-  for (const std::string& m : sum->warning_messages) std::printf("  %s\n", m.c_str());
-  return opt.output;
-}
+// LIGGGHTS 3.8 on this scene (bench/drift_crosscheck.sh defaults, 2026-12-14), in d, and its
+// standard error.
+constexpr double kLiggghtsDrift = -0.57, kLiggghtsSe = 0.15 / 1.96;
+// Run-to-run spread of one run's D, in d: the sample standard deviation of D over five tumbler
+// runs of this scene that differ only in the seed (the initial lattice jitter; `tumbler sim` on
+// scenes.h kDriftScene with seed = 3..7, D from each run's passes table exactly as here;
+// 2026-12-21). It is twice a run's own standard error (0.08 d): the passes of one run are not
+// independent (the same beads, one flow), so the spread between runs is the honest yardstick.
+constexpr double kRunSpread = 0.15;  // seeds 3-7: -0.653, -0.388, -0.325, -0.442, -0.644 d (each +- 0.08)
 
 struct Mean {
   double mean = 0, se = 0;
@@ -120,59 +86,85 @@ Mean MeanOf(const std::vector<double>& v) {
   return m;
 }
 
-struct DriftResult {
-  RunSummary sum;
-  std::size_t passes = 0;
-  std::vector<core::Bin> bins;
-  Mean pos, neg;             // dz sign(z) over 0.2 w < |z| < 0.8 w, z > 0 and z < 0, m
+// The checks of the file comment on one set of passes (z, dz in m); w: the surface half width.
+struct DriftChecks {
+  Mean pos, neg, both;        // dz sign(z) over 0.2 w < |z| < 0.8 w: z > 0, z < 0, pooled (m)
   bool have_equator = false;
   core::Bin equator;
+  std::vector<core::Bin> bins;
+  bool nonzero = false, antisymmetric = false, equator_zero = false, matches_liggghts = false;
+};
+
+DriftChecks EvaluateDrift(const std::vector<double>& z, const std::vector<double>& dz, double w) {
+  DriftChecks c;
+  core::BinOptions bo;
+  bo.width = 1.25 * kd;
+  bo.origin = -0.625 * kd;
+  c.bins = core::BinByPosition(z, dz, bo);
+  for (const core::Bin& b : c.bins)
+    if (b.index == 0) c.have_equator = true, c.equator = b;
+  std::vector<double> pos, neg, both;
+  for (std::size_t i = 0; i < z.size(); ++i) {
+    const double a = std::abs(z[i]) / w;
+    if (a < 0.2 || a > 0.8) continue;
+    const double s = z[i] > 0 ? dz[i] : -dz[i];
+    (z[i] > 0 ? pos : neg).push_back(s);
+    both.push_back(s);
+  }
+  c.pos = MeanOf(pos);
+  c.neg = MeanOf(neg);
+  c.both = MeanOf(both);
+  c.nonzero = std::abs(c.pos.mean) > 3 * c.pos.se && std::abs(c.neg.mean) > 3 * c.neg.se &&
+              (c.pos.mean > 0) == (c.neg.mean > 0);
+  c.antisymmetric = std::abs(c.pos.mean - c.neg.mean) < 2.576 * std::hypot(c.pos.se, c.neg.se);
+  c.equator_zero = c.have_equator && std::abs(c.equator.mean) < c.equator.ci_half_width;
+  const double tol = 3.0 * std::hypot(kRunSpread, kLiggghtsSe);
+  c.matches_liggghts = std::abs(c.both.mean / kd - kLiggghtsDrift) <= tol;
+  return c;
+}
+
+void Print(const char* what, const DriftChecks& c, double w) {
+  std::printf("%s:\n| z/w | n | mean dz/d | 95%% CI half width /d |\n|---|---|---|---|\n", what);
+  for (const core::Bin& b : c.bins)
+    std::printf("| %+.2f | %d | %+.3f | %.3f |\n", b.mean_position / w, b.count, b.mean / kd, b.ci_half_width / kd);
+  std::printf("dz sign(z) over 0.2 w < |z| < 0.8 w (> 0: poleward): z > 0: %+.3f +- %.3f d (n %d); z < 0: %+.3f +- "
+              "%.3f d (n %d); both %+.3f +- %.3f d\n",
+              c.pos.mean / kd, c.pos.se / kd, c.pos.n, c.neg.mean / kd, c.neg.se / kd, c.neg.n, c.both.mean / kd,
+              c.both.se / kd);
+  if (c.have_equator)
+    std::printf("equator bin: %+.3f +- %.3f d (n %d)\n", c.equator.mean / kd, c.equator.ci_half_width / kd,
+                c.equator.count);
+  std::printf("checks: nonzero %d, antisymmetric %d, zero at the equator %d, LIGGGHTS %+.2f d within %.2f d: %d\n",
+              c.nonzero, c.antisymmetric, c.equator_zero, kLiggghtsDrift, 3.0 * std::hypot(kRunSpread, kLiggghtsSe),
+              c.matches_liggghts);
+}
+
+struct DriftRun {
+  testing::SharedRun run;
+  double w = 0;
+  std::vector<double> z, dz;
   std::size_t layer_bins = 0;
   double upper = 0, lower = 0;  // <v_z sign z> in the flowing layer's upper / lower half, m/s
 };
 
-const DriftResult& Drift() {
-  static const DriftResult r = [] {
-    DriftResult out;
-    const fs::path run =
-        RunDem("drift30", SceneText(0.30, 3.0, "", "passes = true\nrepose = true\nfield = { bin = 1.3, every = 100 }\n"), &out.sum);
-    const StoreReader rd(run);
+const DriftRun& Drift() {
+  static const DriftRun r = [] {
+    DriftRun out;
+    out.run = testing::GetSharedRun(testing::kDriftName, testing::kDriftScene);
+    const StoreReader rd(out.run.file);
     const ObservationTable p = rd.ReadTable("passes");
     const Tumbler tumbler = Tumbler::Sphere(kD);
     FreeSurfaceOptions fo;
     fo.fill = 0.30;
-    const double level = SolveFreeSurface(tumbler, fo).level, w = SurfaceHalfWidth(tumbler, level);
-    std::vector<double> z, dz;
+    const double level = SolveFreeSurface(tumbler, fo).level;
+    out.w = SurfaceHalfWidth(tumbler, level);
     for (std::size_t i = 0; i < p.rows(); ++i) {
       if (p.Real("t_first")[i] < 0.5 * kT) continue;
-      z.push_back(p.Real("z")[i]);
-      dz.push_back(p.Real("dz")[i]);
+      out.z.push_back(p.Real("z")[i]);
+      out.dz.push_back(p.Real("dz")[i]);
     }
-    out.passes = z.size();
-    std::printf("passes: %zu after the spin-up (of %zu); w = %.4f m, level %.4f m\n", z.size(), p.rows(), w, level);
-    core::BinOptions bo;
-    bo.width = 1.25 * kd;
-    bo.origin = -0.625 * kd;
-    out.bins = core::BinByPosition(z, dz, bo);
-    std::printf("| z/w | n | mean dz/d | 95%% CI half width /d |\n|---|---|---|---|\n");
-    for (const core::Bin& b : out.bins) {
-      std::printf("| %+.2f | %d | %+.3f | %.3f |\n", b.mean_position / w, b.count, b.mean / kd, b.ci_half_width / kd);
-      if (b.index == 0) out.have_equator = true, out.equator = b;
-    }
-    std::vector<double> pos, neg;
-    for (std::size_t i = 0; i < z.size(); ++i) {
-      const double a = std::abs(z[i]) / w;
-      if (a < 0.2 || a > 0.8) continue;
-      (z[i] > 0 ? pos : neg).push_back(z[i] > 0 ? dz[i] : -dz[i]);
-    }
-    out.pos = MeanOf(pos);
-    out.neg = MeanOf(neg);
-    std::printf("dz sign(z) over 0.2 w < |z| < 0.8 w (> 0: poleward): z > 0: %+.3f +- %.3f d (n %d); z < 0: %+.3f "
-                "+- %.3f d (n %d)\n",
-                out.pos.mean / kd, out.pos.se / kd, out.pos.n, out.neg.mean / kd, out.neg.se / kd, out.neg.n);
-    if (out.have_equator)
-      std::printf("equator bin: %+.3f +- %.3f d (n %d)\n", out.equator.mean / kd, out.equator.ci_half_width / kd,
-                  out.equator.count);
+    std::printf("passes: %zu after the spin-up (of %zu); w = %.4f m, level %.4f m\n", out.z.size(), p.rows(), out.w,
+                level);
 
     // Deeper: the mean field's flowing layer, upper vs lower half.
     const VelocityField f = VelocityField::FromStored(rd.ReadArray(kFieldVelocityPath),
@@ -223,95 +215,50 @@ const DriftResult& Drift() {
   return r;
 }
 
-TEST(DriftPhysics, AntisymmetricAboutTheEquatorAndZeroThere) {
-  const DriftResult& r = Drift();
-  ASSERT_TRUE(r.sum.completed);
-  EXPECT_EQ(r.sum.warnings.total(), 0) << r.sum.warnings.Describe();
-  ASSERT_GT(r.passes, 200u);
-  ASSERT_GT(r.pos.n, 50);
-  ASSERT_GT(r.neg.n, 50);
-  EXPECT_LT(std::abs(r.pos.mean - r.neg.mean), 2.576 * std::hypot(r.pos.se, r.neg.se)) << "not antisymmetric";
-  ASSERT_TRUE(r.have_equator);
-  EXPECT_LT(std::abs(r.equator.mean), r.equator.ci_half_width) << "drift at the equator";
+TEST(DriftPhysics, AntisymmetricNonzeroAndZeroAtTheEquator) {
+  const DriftRun& r = Drift();
+  EXPECT_EQ(r.run.warnings, 0) << r.run.warnings_text;
+  ASSERT_GT(r.z.size(), 200u);
+  const DriftChecks c = EvaluateDrift(r.z, r.dz, r.w);
+  Print("this run", c, r.w);
+  ASSERT_GT(c.pos.n, 50);
+  ASSERT_GT(c.neg.n, 50);
+  EXPECT_TRUE(c.nonzero) << "no drift";
+  EXPECT_TRUE(c.antisymmetric) << "not antisymmetric";
+  EXPECT_TRUE(c.equator_zero) << "drift at the equator";
+}
+
+TEST(DriftPhysics, MatchesLiggghtsOnTheSameScene) {
+  const DriftRun& r = Drift();
+  const DriftChecks c = EvaluateDrift(r.z, r.dz, r.w);
+  std::printf("D = %+.3f +- %.3f d (n %d); LIGGGHTS %+.2f +- %.3f d; run-to-run spread %.3f d; tolerance %.3f d\n",
+              c.both.mean / kd, c.both.se / kd, c.both.n, kLiggghtsDrift, kLiggghtsSe, kRunSpread,
+              3.0 * std::hypot(kRunSpread, kLiggghtsSe));
+  EXPECT_TRUE(c.matches_liggghts);
+}
+
+// The same checks must fail on a run without drift: this run's passes with the odd part of dz
+// removed on each side (dz - sign(z) D_side over the whole side: the same scatter, zero drift).
+TEST(DriftPhysics, ChecksFailOnTheRunWithItsDriftZeroed) {
+  const DriftRun& r = Drift();
+  const DriftChecks c = EvaluateDrift(r.z, r.dz, r.w);
+  std::vector<double> zeroed = r.dz;
+  for (std::size_t i = 0; i < zeroed.size(); ++i)
+    zeroed[i] -= r.z[i] > 0 ? c.pos.mean : -c.neg.mean;
+  const DriftChecks z = EvaluateDrift(r.z, zeroed, r.w);
+  Print("drift zeroed", z, r.w);
+  EXPECT_FALSE(z.nonzero);
+  EXPECT_FALSE(z.matches_liggghts);
 }
 
 TEST(DriftPhysics, DISABLED_PolewardAtTheSurfaceEquatorwardDeeper) {
-  const DriftResult& r = Drift();
-  EXPECT_GT(r.pos.mean, 1.96 * r.pos.se) << "no poleward drift at z > 0";
-  EXPECT_GT(r.neg.mean, 1.96 * r.neg.se) << "no poleward drift at z < 0";
+  const DriftRun& r = Drift();
+  const DriftChecks c = EvaluateDrift(r.z, r.dz, r.w);
+  EXPECT_GT(c.pos.mean, 1.96 * c.pos.se) << "no poleward drift at z > 0";
+  EXPECT_GT(c.neg.mean, 1.96 * c.neg.se) << "no poleward drift at z < 0";
   ASSERT_GT(r.layer_bins, 10u);
   EXPECT_GT(r.upper, 0.0) << "upper flowing layer not poleward";
   EXPECT_LT(r.lower, 0.0) << "lower flowing layer not equatorward";
-}
-
-struct ResidenceResult {
-  RunSummary sum;
-  Mean tau, tau_fl;
-};
-
-const ResidenceResult& Residence() {
-  static const ResidenceResult out = [] {
-    ResidenceResult r;
-    const fs::path run =
-        RunDem("residence50", SceneText(0.50, 3.0, "tracer_diameter = 0.003\n", "passes = true\nresidence = true\n"), &r.sum);
-    const StoreReader rd(run);
-    // Surface particles at the wall (the paper's tracer rides there): every stay after the spin-up.
-    const ObservationTable w = rd.ReadTable("wall_residence");
-    std::vector<double> tau, tau_fl, tau_strict;
-    int short_gaps = 0;
-    for (std::size_t i = 0; i < w.rows(); ++i) {
-      if (w.Real("t_begin")[i] < 0.5 * kT) continue;
-      tau.push_back(w.Real("tau_over_T")[i]);
-      if (w.Real("wall_fraction")[i] == 1.0) tau_strict.push_back(tau.back());
-      const double fl = w.Real("tau_fl_over_T")[i];
-      if (std::isnan(fl)) continue;  // no stay after it within the run
-      tau_fl.push_back(fl);
-      if (fl < 0.03) ++short_gaps;  // one or two samples (T/50): a split stay?
-    }
-    const Mean ts = MeanOf(tau_strict);
-    r.tau = MeanOf(tau);
-    r.tau_fl = MeanOf(tau_fl);
-    std::printf("wall stays within the band throughout: tau/T = %.3f +- %.3f over %d; flowing gaps < 0.03 T: %d of "
-                "%zu\n",
-                ts.mean, ts.se, ts.n, short_gaps, tau_fl.size());
-    std::printf("wall particles: tau/T = %.3f +- %.3f over %d stays (paper 0.536), tau_fl/T = %.3f +- %.3f over %d\n",
-                r.tau.mean, r.tau.se, r.tau.n, r.tau_fl.mean, r.tau_fl.se, r.tau_fl.n);
-    // The tracer itself (reported; few cycles in 3 rotations, and a 3 mm bead placed at the
-    // bed's centre has not yet migrated to the wall and the top of the layer as in the paper).
-    const ObservationTable t = rd.ReadTable("residence");
-    for (std::size_t i = 0; i < t.rows(); ++i)
-      std::printf("tracer cycle %zu: tau/T %.3f, tau_fl/T %.3f, z %.4f m, t %.2f s\n", i, t.Real("tau_over_T")[i],
-                  t.Real("tau_fl_over_T")[i], t.Real("z")[i], t.Real("t_begin")[i]);
-    return r;
-  }();
-  return out;
-}
-
-// DISABLED: FAILS. Measured (2026-12-14, 3 rotations): tau_fl/T = 0.222 +- 0.001 over 1307 gaps
-// against tau/T = 0.440 +- 0.002, a ratio of 0.5, not the paper's "about an order of magnitude".
-// The engine's summation order of session 4 gave 0.214 +- 0.002 over 1322. It passed before on
-// 1.5 rotations only because that window censored the gaps: only a gap short enough to end in
-// a new stay before the run ended was counted (17 to 38 of them, 0.09 to 0.16 depending on the
-// trajectory). The gap starts where the bead leaves solid-body rotation, below the free surface
-// (see TauOverTAboveOneHalfAtHalfFill), so it holds part of the bed. Open, with that test.
-TEST(DriftPhysics, DISABLED_FlowingLayerPassageShortAgainstTheStay) {
-  const ResidenceResult& r = Residence();
-  ASSERT_TRUE(r.sum.completed);
-  EXPECT_EQ(r.sum.warnings.total(), 0) << r.sum.warnings.Describe();
-  ASSERT_GT(r.tau.n, 100);
-  ASSERT_GT(r.tau_fl.n, 3);
-  EXPECT_LT(r.tau_fl.mean, 0.3 * r.tau.mean);  // appendix A: "about an order of magnitude less"
-}
-
-// DISABLED: FAILS. Measured (2026-12-14, 3 rotations): tau/T = 0.440 +- 0.002 over 1915 wall
-// stays, below the geometric 1/2 and the paper's 0.536. The stay's end is where the bead's
-// velocity leaves solid-body rotation by 0.25 omega R, which at the bed's upper end (a smooth
-// wall, a 4 cm sphere) happens before the bead reaches the free surface; the paper measured a
-// tracer seen at the wall. Open.
-TEST(DriftPhysics, DISABLED_TauOverTAboveOneHalfAtHalfFill) {
-  const ResidenceResult& r = Residence();
-  EXPECT_GT(r.tau.mean - 1.96 * r.tau.se, 0.5);
-  EXPECT_NEAR(r.tau.mean, 0.536, 0.05);
 }
 
 }  // namespace

@@ -12,10 +12,13 @@
 //                 (one row per fixed-bed pass of a particle seen at the wall/surface: z at the
 //                 first sighting, dz = axial drift to the next one)
 //   band:         rotations [1], center [m], sigma [m], center_err [m]
-//   section_band: plane_x [m], depth [m], left [m], right [m]
+//   section_band: plane_x [m], depth [m], y [m], left [m], right [m], level [1], left_at_wall,
+//                 right_at_wall [1] (int) -- core/section_band.h, the one writer of both sides
 //   detections:   frame [1] (int), x [px], y [px], ... (pixels: OpenCV convention, sub-pixel)
 //   sightings:    first_frame [1] (int), last_frame [1] (int), x [px], y [px], ...
-//   residence:    tau_over_T [1], tau_fl_over_T [1]
+//   residence:    tau_over_T [1], tau_fl_over_T [1], z [m], t_begin [s], cycle_over_T [1]
+//                 (one row per cycle of the tracer: the time it is seen at the wall, the time away
+//                 from it, their sum; attribute method = "wall" on both sides by default)
 // Units are strings: SI ("m", "s", "m/s", "rad", "kg"), "1" for dimensionless, "px" for pixels.
 #include <cstddef>
 #include <cstdint>

@@ -96,8 +96,10 @@ struct SectionResult {
 SectionResult SegmentSection(const calibration::Raster& image, const SectionOptions& options,
                              const std::string& what = "image");
 
-// Observation table `section_band` (observations.h): plane_x [m], depth [m], left [m],
-// right [m], plus y_px, left_px, right_px [px], left_at_wall, right_at_wall [1] (int 0/1). Needs surface_found (InputError otherwise).
+// Observation table `section_band` in the one schema of core/section_band.h (plane_x, depth, y,
+// left, right [m], level [1], left_at_wall, right_at_wall [1]; y is the row's height above the
+// axis, the centre of the fitted circle), plus the pixel columns y_px, left_px, right_px [px].
+// Needs surface_found (InputError otherwise).
 ObservationTable MakeSectionBandTable(const SectionResult& result, double plane_x);
 
 // Writes the label image as PNG atomically (cv::imencode to a buffer, then AtomicFile).

@@ -111,6 +111,19 @@ struct ResidenceStats {
   std::size_t passes = 0;
   double tau_mean = 0.0, tau_sd = 0.0;        // tau/T, 1
   double tau_fl_mean = 0.0, tau_fl_sd = 0.0;  // tau_fl/T, 1 (NaN when the column is absent)
+  double cycle_mean = 0.0, cycle_sd = 0.0;    // (tau + tau_fl)/T per cycle, 1 (NaN without tau_fl)
+  double offset_mean = 0.0, offset_se = 0.0;  // (cycle - tau_geom(z))/T (core/cycle.h), 1; NaN if unknown
+  std::string method;  // the table's attribute "method": "wall" (the tracer seen at the wall, both
+                       // sides' default), "solid-body" (simulation), "" (not recorded)
+};
+
+// How a side's passes were counted (the passes table's attributes, imaging/passes.h); absent
+// when the table does not say (the simulation counts passes one by one).
+struct PassCycle {
+  std::string source;              // "estimate" | "given" | "geometry"
+  std::string origin;              // e.g. "fitted to 52 sighting intervals"
+  double offset_over_T = 0.0;      // (cycle - tau_geom)/T, 1
+  double integer_fraction = 0.0;   // of the pairs within 0.25 of an integer number of cycles
 };
 
 // One side, analysed.
@@ -134,6 +147,7 @@ struct SideAnalysis {
   std::vector<SectionPlane> sections;       // ascending plane_x
   std::vector<std::filesystem::path> section_images;  // existing files only
   std::optional<ResidenceStats> residence;
+  std::optional<PassCycle> pass_cycle;
 };
 
 struct BinComparison {
@@ -160,6 +174,9 @@ struct ResidenceComparison {
   bool tau_agree = false;
   double tau_fl_difference = 0.0, tau_fl_combined_se = 0.0;
   bool tau_fl_agree = false;
+  double cycle_difference = 0.0, cycle_combined_se = 0.0;  // (tau + tau_fl)/T
+  bool cycle_agree = false;
+  bool same_method = true;  // both sides cut the stays alike (a warning otherwise)
 };
 
 struct Comparison {

@@ -29,6 +29,7 @@
 #include "tumbler/core/observations.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
+#include "tumbler/sim/observe_options.h"
 #include "tumbler/sim/scene.h"
 
 namespace tumbler::sim {
@@ -122,6 +123,8 @@ struct StayOptions {
 struct Stay {
   double t_begin = 0.0, t_end = 0.0;  // s (midpoint boundaries)
   double z_entry = 0.0;               // m, z at the first bed sample
+  double z_mean = 0.0;                // m, mean z over the bed samples
+  double z_exit = 0.0;                // m, z at the last bed sample
   bool at_wall = true;                // every bed sample within the wall band
   bool wall_entry = false;            // the first bed sample within the wall band
   int samples = 0;                    // bed samples
@@ -146,6 +149,7 @@ class StayTracker {
   Stay cur_;
   double last_bed_t_ = 0.0;         // last bed sample of the open stay
   double after_last_bed_t_ = -1.0;  // first flowing sample after last_bed_t_ (-1: none)
+  double z_sum_ = 0.0;              // sum of z over the open stay's bed samples
   double prev_t_ = 0.0;             // previous sample's time
   bool have_prev_ = false;
   bool prev_in_bed_ = false;
@@ -156,27 +160,10 @@ class StayTracker {
 // cone: the nearer of the lateral wall and the endwalls), m. Negative outside.
 double WallDistance(const TumblerOptions& tumbler, double x, double y, double z);
 
-struct PassesOptions {
-  double wall_band = 0.75;   // in d: centres within this distance of the wall are at the wall
-  double tolerance = 0.25;   // in omega * R_max: |v - omega x r| below it = solid-body rotation
-  double bed_depth = 0.3;    // in R_max: beads deeper below the free surface are in the bed
-  double interval = 0.02;    // in T: sampling interval wanted
-  double coarsest = 0.05;    // in T: coarser sampling degrades the stays (observe warns)
-  double min_stay = 0.05;    // in T
-  double min_gap = 0.0;      // in T (0: one flowing sample ends a stay)
-  bool IsValid(std::string* why) const;
-};
+// Passes at the wall (observe_passes.cpp; options in observe_options.h).
 std::unique_ptr<Observer> MakePassesObserver(const ObserverContext& ctx, const PassesOptions& options = {});
 
-struct ResidenceOptions {
-  double tolerance = 0.25;   // in omega * R_max (as for passes)
-  double bed_depth = 0.3;    // in R_max (as for passes)
-  double interval = 0.005;   // in T
-  double coarsest = 0.02;    // in T
-  double min_stay = 0.05;    // in T
-  double min_gap = 0.0;      // in T
-  bool IsValid(std::string* why) const;
-};
+// Residence times of the tracer (observe_residence.cpp; options in observe_options.h).
 std::unique_ptr<Observer> MakeResidenceObserver(const ObserverContext& ctx, const ResidenceOptions& options = {});
 
 std::unique_ptr<Observer> MakeFreeSurfaceObserver(const ObserverContext& ctx, double interval_T = 0.05);

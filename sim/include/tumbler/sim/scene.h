@@ -17,6 +17,7 @@
 #include "tumbler/core/geometry.h"
 #include "tumbler/sim/contact_params.h"
 #include "tumbler/sim/model.h"
+#include "tumbler/sim/observe_options.h"
 
 namespace tumbler::sim {
 
@@ -68,6 +69,10 @@ struct BedSpec {  // [particles]
   double diameter = 0.0;                  // d, m
   std::optional<double> band_z1, band_z2; // band: beads with z1 < z < z2 at rotation start, m
   std::optional<double> tracer_diameter;  // one tracer bead of this diameter, m
+  // Where the tracer starts: the free site of the initial lattice nearest this point (m);
+  // absent: the middle of the bed (e.g. [0, -R, 0.3 R]: at the wall, as the paper's 3 mm tracer
+  // rides after it has segregated there).
+  std::optional<Eigen::Vector3d> tracer_near;
   bool has_band() const { return band_z1.has_value(); }
 };
 
@@ -90,7 +95,9 @@ struct FieldObserveSpec {
 };
 struct ObserveSpec {  // [observe]: each entry switches an observer on
   bool passes = false;
+  PassesOptions passes_options;        // passes = { ... } (observe_options.h)
   bool residence = false;  // the tracer's tau/T, tau_fl/T (needs a tracer)
+  ResidenceOptions residence_options;  // residence = { ... }
   bool repose = false;     // free surface: dynamic angle of repose vs time
   std::optional<FieldObserveSpec> field;
   std::vector<double> band_rotations;  // rotations at which the band is measured

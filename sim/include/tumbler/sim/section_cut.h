@@ -1,7 +1,7 @@
 #pragma once
 // Simulated gelatin sections (paper Fig. 2; issue 8 item 5): the beads cut by the yz plane
 // x = plane_x, light/dark, and the band's edges per depth below the free surface, in the
-// `section_band` schema `tumbler section` writes (imaging/section.h, MakeSectionBandTable).
+// `section_band` schema of core/section_band.h, which `tumbler section` writes too.
 //
 // CutDisks: every bead whose centre lies at distance s < r from the plane leaves a disk of
 // radius sqrt(r^2 - s^2) at its (y, z) (a plain vector; the renderer draws the same disks).
@@ -89,10 +89,9 @@ struct SectionCut {
   bool surface_found = false;
   double surface_y = 0.0;        // m
   std::vector<SectionRow> rows;  // every sampled row from the surface down
-  // Table "section_band": the rows with a band: plane_x, depth, left, right [m] (the columns
-  // imaging writes and report reads), left_at_wall, right_at_wall [1] (int, as imaging), plus
-  // y [m], level [1], light_fraction [1]. (Imaging's pixel columns y_px, left_px, right_px have
-  // no meaning here and are not written.)
+  // Table "section_band": the rows with a band, in the columns of core/section_band.h (plane_x,
+  // depth, y, left, right [m], level [1], left_at_wall, right_at_wall [1], the photos' schema),
+  // plus light_fraction [1]. (The photos' pixel columns have no meaning here.)
   ObservationTable ToTable() const;
   std::string BriefReport() const;
 };
