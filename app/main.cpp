@@ -19,7 +19,7 @@
 namespace tumbler::app {
 namespace {
 
-// The one table of subcommands (DESIGN.md, "Command-line contract").
+// The one table of subcommands (the command-line contract: README.md, "Commands").
 const Command kCommands[] = {
     {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))",
      AttachGeometry},

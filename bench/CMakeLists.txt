@@ -8,6 +8,5 @@ foreach(src ${TUMBLER_BENCH_SOURCES})
     tumbler::core tumbler::calibration tumbler::imaging tumbler::sim tumbler::report
     benchmark::benchmark fmt::fmt ${OpenCV_LIBS} tumbler_hdf5)
   target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-  target_compile_definitions(${name} PRIVATE TUMBLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                             TUMBLER_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  target_compile_definitions(${name} PRIVATE TUMBLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()

@@ -1,5 +1,5 @@
 // DEM throughput (issue 5): particle-steps per second on a settled rotating bed in a sphere,
-// the peers' scene (shared/peers/BASELINE.md): d = 2 mm, f = 30 %, 15 rpm, dt = 2e-6 s,
+// the peers' scene (bench/peers/): d = 2 mm, f = 30 %, 15 rpm, dt = 2e-6 s,
 // Table I material (k_n from t_c = 1e-4 s, e = 0.87), 10,000 timed steps after a spin-up.
 // Prints wall-clock AND CPU-time rates: the machine is shared, so CPU time per core is the
 // fairer per-core number when other jobs load the cores.

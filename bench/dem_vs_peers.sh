@@ -7,9 +7,10 @@
 #   bash bench/dem_vs_peers.sh            (from a fresh Debian 12 machine, as root)
 #
 # 1. installs the peers through the project's set-up (bash scripts/setup.sh peers) when missing;
-# 2. runs the peers' own decks (../shared/peers: LIGGGHTS fill + spin-up, NPREP = 100,000 steps
-#    at dt = 1e-5 s, then run_baseline.sh's timed runs; LAMMPS from the converted state,
-#    analytic region wall);
+# 2. runs the peers on the decks in bench/peers/ (LIGGGHTS: fill.liggghts pours and spins up the
+#    bed, NPREP = 100,000 steps at dt = 1e-5 s on 1 rank, untimed; rotate.liggghts is the timed
+#    run from its restart; LAMMPS: rotate.lammps from the same bed converted to a data file,
+#    an analytic turning-sphere wall);
 # 3. runs `tumbler sim` on the same bed: the LIGGGHTS spin-up state converted to an explicit
 #    tumbler scene ([[particle]] entries with positions, velocities, spins; a [[wall]] sphere
 #    turning at 15 rpm), axes turned from the peers' (rotation y, gravity -z) to tumbler's
@@ -22,10 +23,9 @@
 #
 # Knobs: W (work dir, default /tmp/tumbler-dem-vs-peers), REPS=3, SIZES="4 8", THREADS="1 2",
 #        NSTEPS=10000, TUMBLER (binary; default build/release/app/tumbler, else build/*/app/tumbler),
-#        PEERS (the peers folder), SKIP_PEERS=1 (reuse $W/peers), NICE=0 (niceness of every run),
+#        SKIP_PEERS=1 (reuse $W/peers), NICE=0 (niceness of every run),
 #        NPREP=100000, DTPREP=1e-5 (the untimed LIGGGHTS fill + spin-up, 1 rank),
 #        PEER_RANKS (default THREADS), PEER_ENGINES="liggghts lammps" (which peer runs to (re)do).
-# Nothing of the peers is copied into the repository: their decks are run where they are.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 W=${W:-/tmp/tumbler-dem-vs-peers}
@@ -37,10 +37,7 @@ NICE=${NICE:-0}
 PY=/usr/bin/python3
 mkdir -p "$W/tumbler"
 
-if [ -z "${PEERS:-}" ]; then
-  for p in "$ROOT/../shared/peers" /work/shared/peers; do [ -f "$p/run_baseline.sh" ] && PEERS="$(cd "$p" && pwd)" && break; done
-fi
-[ -n "${PEERS:-}" ] || { echo "dem_vs_peers: no peers folder (../shared/peers); set PEERS=" >&2; exit 2; }
+DECKS="$ROOT/bench/peers"
 
 # ---- 1. peers installed? -------------------------------------------------------------------
 if ! command -v liggghts >/dev/null || ! command -v lmp >/dev/null || ! command -v mpirun >/dev/null \
@@ -53,40 +50,54 @@ if [ -z "${TUMBLER:-}" ]; then
 fi
 echo "load before: $(cut -d' ' -f1-3 /proc/loadavg)" | tee "$W/versions.txt"
 
-# ---- 2. the peers (their own decks and script: prep, timed runs) ------------------------------
-# The fill + spin-up (not timed) runs here on ONE rank with the peers' prep deck, then
-# run_baseline.sh reuses it (SKIP_PREP=1): on a shared, oversubscribed machine 2 busy-polling
-# MPI ranks slow the untimed prep by orders of magnitude.
+# ---- 2. the peers -----------------------------------------------------------------------------
+# The fill + spin-up (not timed) runs on ONE rank: on a shared machine two busy-polling MPI ranks
+# slow the untimed part by orders of magnitude. Then, per size, engine, rank count and repetition,
+# the timed rotation from the same bed, under /usr/bin/time -v (peak RSS).
+MPIRUN=(mpirun --allow-run-as-root)
 if [ "${SKIP_PEERS:-0}" != 1 ]; then
   mkdir -p "$W/peers"
+  {
+    echo "liggghts: $(dpkg-query -W -f='${Version}' liggghts 2>/dev/null)"
+    echo "lammps:   $(dpkg-query -W -f='${Version}' lammps 2>/dev/null)"
+    echo "cpu:      $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //') x $(nproc)"
+  } >> "$W/versions.txt"
   for S in $SIZES; do
     D=$(awk -v s="$S" 'BEGIN{printf "%.6g", s/100}')
     R=$(awk -v d="$D" 'BEGIN{printf "%.6g", d/2}')
-    N=$(awk -v d="$D" 'BEGIN{printf "%d", 0.30*0.6*(d/0.002)^3 + 0.5}')
-    LEVEL=$(awk -v r="$R" 'BEGIN{l=0; while (1.05*r/2^l > 0.0014) l++; print l}')
-    [ -f "$W/peers/sphere_D$S.stl" ] || $PY "$PEERS/gen_sphere_stl.py" "$R" "$LEVEL" "$W/peers/sphere_D$S.stl"
+    N=$(awk -v d="$D" 'BEGIN{printf "%d", 0.30*0.6*(d/0.002)^3 + 0.5}')   # f * packing * (D/d)^3
+    [ -f "$W/peers/sphere_D$S.stl" ] || $PY "$DECKS/peer_tools.py" stl "$R" "$W/peers/sphere_D$S.stl"
     if [ ! -f "$W/peers/prep_D$S.restart" ]; then
-      echo "-- prep D$S (1 rank, ${NPREP:-100000} steps at ${DTPREP:-1e-5} s)" >&2
-      ( cd "$PEERS" && nice -n "$NICE" liggghts -in liggghts_prep.in -var D "$D" -var N "$N" -var stl "$W/peers/sphere_D$S.stl" \
-          -var rpm 15 -var dtprep "${DTPREP:-1e-5}" -var nprep "${NPREP:-100000}" -var restart "$W/peers/prep_D$S.restart" \
-          -var dumpfile "$W/peers/prep_D$S.dump" -log "$W/peers/prep_D$S.log" > "$W/peers/prep_D$S.out" 2>&1 )
+      echo "-- fill + spin-up D$S: $N beads, ${NPREP:-100000} steps at ${DTPREP:-1e-5} s, 1 rank" >&2
+      ( cd "$DECKS" && nice -n "$NICE" liggghts -in fill.liggghts -var D "$D" -var N "$N" -var stl "$W/peers/sphere_D$S.stl" \
+          -var rpm 15 -var dt "${DTPREP:-1e-5}" -var nsteps "${NPREP:-100000}" -var restart "$W/peers/prep_D$S.restart" \
+          -var state "$W/peers/state_D$S.dump" -log "$W/peers/prep_D$S.log" > "$W/peers/prep_D$S.out" 2>&1 ) \
+        || { echo "dem_vs_peers: LIGGGHTS fill failed (D$S): $W/peers/prep_D$S.out" >&2; continue; }
     fi
+    $PY "$DECKS/peer_tools.py" lmpdata "$W/peers/state_D$S.dump" "$W/peers/state_D$S.data" \
+      "$(awk -v r="$R" 'BEGIN{printf "%.6g", 1.05*r}')"
+    for E in ${PEER_ENGINES:-liggghts lammps}; do
+      for NP in ${PEER_RANKS:-$THREADS}; do
+        for REP in $(seq 1 "$REPS"); do
+          tag="bench_${E}_D${S}_np${NP}_r${REP}"
+          launch=(); [ "$NP" = 1 ] || launch=("${MPIRUN[@]}" -np "$NP")
+          final=(-var dump 0)   # the first 1-rank run also writes its end state (the physics check)
+          if [ "$NP" = 1 ] && [ "$REP" = 1 ]; then final=(-var dump 1 -var final "$W/peers/${E}_end_D$S.dump"); fi
+          if [ "$E" = liggghts ]; then
+            cmd=("${launch[@]}" liggghts -in rotate.liggghts -var restart "$W/peers/prep_D$S.restart"
+                 -var stl "$W/peers/sphere_D$S.stl" -var rpm 15 -var nsteps "$NSTEPS" "${final[@]}" -log "$W/peers/$tag.log")
+          else
+            cmd=("${launch[@]}" lmp -in rotate.lammps -var data "$W/peers/state_D$S.data" -var D "$D"
+                 -var rpm 15 -var nsteps "$NSTEPS" "${final[@]}" -log "$W/peers/$tag.log")
+          fi
+          echo "-- $tag" >&2
+          ( cd "$DECKS" && nice -n "$NICE" /usr/bin/time -v -o "$W/peers/$tag.time" timeout 1800 "${cmd[@]}" \
+              > "$W/peers/$tag.out" 2>&1 ) || echo "   FAILED (see $W/peers/$tag.out)" >&2
+        done
+      done
+    done
   done
-  ( cd "$PEERS" && W="$W/peers" REPS="$REPS" NSTEPS="$NSTEPS" SIZES="$SIZES" RANKS="${PEER_RANKS:-$THREADS}" \
-      ENGINES="${PEER_ENGINES:-liggghts lammps}" SKIP_INSTALL=1 SKIP_PREP=1 \
-      nice -n "$NICE" bash run_baseline.sh ) > "$W/peers.out" 2>&1 || { echo "peers failed: $W/peers.out" >&2; tail -20 "$W/peers.out" >&2; }
 fi
-# LIGGGHTS end state of the timed window (for the surface angle): the bench deck + a final dump.
-for S in $SIZES; do
-  D=$(awk -v s="$S" 'BEGIN{printf "%.6g", s/100}')
-  if [ ! -f "$W/peers/liggghts_end_D$S.dump" ] && [ -f "$W/peers/prep_D$S.restart" ]; then
-    printf 'include liggghts_bench.in\nwrite_dump all custom %s id type x y z vx vy vz omegax omegay omegaz radius\n' \
-      "$W/peers/liggghts_end_D$S.dump" > "$W/peers/bench_with_dump.in"
-    ( cd "$PEERS" && nice -n "$NICE" liggghts -in "$W/peers/bench_with_dump.in" -var D "$D" -var stl "$W/peers/sphere_D$S.stl" \
-        -var rpm 15 -var nbench "$NSTEPS" -var restart "$W/peers/prep_D$S.restart" -log "$W/peers/phys_liggghts_D$S.log" \
-        > "$W/peers/phys_liggghts_D$S.out" 2>&1 ) || echo "liggghts end-state run failed (D$S)" >&2
-  fi
-done
 
 # ---- 3. tumbler on the same bed ---------------------------------------------------------------
 [ -x "${TUMBLER:-}" ] || { echo "dem_vs_peers: no tumbler binary (bash scripts/setup.sh build); set TUMBLER=" >&2; exit 2; }

@@ -49,7 +49,7 @@ struct Dataset {
 
 Problem ReadNist(const std::string& file) {
   Problem p;
-  std::ifstream f(std::string(TUMBLER_SHARED_DIR) + "/reference/nist/" + file);
+  std::ifstream f(std::string(TUMBLER_SOURCE_DIR) + "/tests/data/nist/" + file);
   if (!f) {
     std::fprintf(stderr, "cannot open %s\n", file.c_str());
     std::exit(1);

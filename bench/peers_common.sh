@@ -8,8 +8,6 @@
 #   peers_find_tumbler                         TUMBLER, if unset: build/release/app/tumbler, else
 #                                              the first build/*/app/tumbler (may stay empty)
 #   peers_require_tumbler TAG                  the same, but exit 2 when there is none
-#   peers_find_decks TAG                       PEERS, if unset: ../shared/peers beside the clone,
-#                                              else /work/shared/peers (exit 2 when neither)
 #   peers_table1_material                      prints the scenes' [material] block (Table I:
 #                                              density, friction, restitution; t_c = 1e-4 s)
 #   peers_crosscheck_sphere D WALL             prints the cross-checks' [tumbler], [particles] and
@@ -71,18 +69,6 @@ peers_require_tumbler() {
   peers_find_tumbler
   [ -x "${TUMBLER:-}" ] && return 0
   echo "$1: no tumbler binary${TUMBLER:+ at $TUMBLER} (bash scripts/setup.sh build); set TUMBLER=" >&2
-  exit 2
-}
-
-peers_find_decks() {
-  if [ -z "${PEERS:-}" ]; then
-    local p
-    for p in "$PEERS_ROOT/../shared/peers" /work/shared/peers; do
-      if [ -f "$p/run_baseline.sh" ]; then PEERS="$(cd "$p" && pwd)"; break; fi
-    done
-  fi
-  [ -n "${PEERS:-}" ] && return 0
-  echo "$1: no peers folder (../shared/peers); set PEERS=" >&2
   exit 2
 }
 

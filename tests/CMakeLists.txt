@@ -4,9 +4,6 @@
 # "slow" (physics runs of tens of seconds; not under the sanitizers).
 include(GoogleTest)
 
-set(TUMBLER_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-    "The shared/ folder beside the repository (paper, NIST reference data, peers)")
-
 function(tumbler_test_suite folder label)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT srcs)
@@ -18,7 +15,6 @@ function(tumbler_test_suite folder label)
   target_link_libraries(${target} PRIVATE GTest::gtest GTest::gmock GTest::gtest_main ${ARGN})
   target_compile_definitions(${target} PRIVATE
     TUMBLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    TUMBLER_SHARED_DIR="${TUMBLER_SHARED_DIR}"
     TUMBLER_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${label})

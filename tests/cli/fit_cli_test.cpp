@@ -27,7 +27,7 @@ struct Nist {
 // NIST StRD file: "bK = start1 start2 certified sd" lines, RSS line, data (y then x).
 Nist ReadGauss1() {
   Nist n;
-  std::ifstream f(std::string(TUMBLER_SHARED_DIR) + "/reference/nist/Gauss1.dat");
+  std::ifstream f(std::string(TUMBLER_SOURCE_DIR) + "/tests/data/nist/Gauss1.dat");
   std::string line;
   bool data = false;
   n.cert.assign(8, NAN);

@@ -1,4 +1,4 @@
-// `tumbler sim` end to end: the JSON contract of DESIGN.md on an explicit and a tumbler scene,
+// `tumbler sim` end to end: the JSON contract (README.md, "Commands") on an explicit and a tumbler scene,
 // the physics of the sample collision against e, and a real kill -9 + --resume that ends
 // bitwise identical to an uninterrupted run.
 #include <fcntl.h>

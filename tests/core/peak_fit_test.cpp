@@ -26,7 +26,7 @@ struct NistSet {
 // "Residual Sum of Squares:" and the data block after "Data:   y   x" (columns y then x).
 NistSet ReadNist(const std::string& name) {
   NistSet s;
-  std::ifstream f(std::string(TUMBLER_SHARED_DIR) + "/reference/nist/" + name);
+  std::ifstream f(std::string(TUMBLER_SOURCE_DIR) + "/tests/data/nist/" + name);
   EXPECT_TRUE(f.good()) << name;
   std::string line;
   bool data = false;

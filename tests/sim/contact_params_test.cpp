@@ -48,7 +48,7 @@ TEST(ContactParams, PaperBeadsByHand) {
   EXPECT_NEAR(p.particle.damping, 1392.621, 1e-3);
   EXPECT_NEAR(p.wall.damping, 1392.621, 1e-3);
   // k_n = m/2 [(pi/1e-4)^2 + 1392.621^2] = 2.73947e-6 * (9.869604e8 + 1.939393e6) = 2709.06 N/m
-  // (DESIGN.md: ~2.7e3 N/m, not Table I's 7.32e4)
+  // (appendix B: ~2.7e3 N/m, not Table I's 7.32e4; docs/scenes.md)
   EXPECT_NEAR(p.particle.stiffness, 2709.06, 0.05);
   EXPECT_NEAR(p.wall.stiffness, 2.0 * p.particle.stiffness, 1e-9);
   EXPECT_NEAR(p.particle.tangential_stiffness, 2.0 / 7.0 * p.particle.stiffness, 1e-9);

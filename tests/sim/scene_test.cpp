@@ -1,4 +1,4 @@
-// Scene loader: both DESIGN.md layouts parse into typed values; every mistake is one
+// Scene loader: both scene layouts (docs/scenes.md) parse into typed values; every mistake is one
 // InputError naming file, line, key and what was expected.
 #include <cmath>
 #include <string>
@@ -14,7 +14,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// The explicit scene of DESIGN.md, verbatim.
+// An explicit (validation) scene.
 const char* kExplicit = R"(gravity = [0.0, -9.81, 0.0]
 [material]            # shared by particle–particle and particle–wall contacts unless overridden
 density = 1308.0
@@ -37,7 +37,7 @@ normal = [0.0, 1.0, 0.0]
 snapshot_interval = 1e-4   # s, H5MD snapshots
 )";
 
-// The tumbler scene of DESIGN.md, verbatim.
+// A tumbler scene.
 const char* kTumbler = R"(gravity = [0.0, -9.81, 0.0]
 [material]
 density = 1308.0

@@ -21,7 +21,7 @@
 //   tumbler.equator_diameter, tumbler.pole_diameter, tumbler.width, tumbler.fill,
 //   tumbler.rpm, particles.diameter, particles.band_z1, particles.band_z2
 // or, when those are absent, the scene TOML in /meta source ([tumbler] and [particles] tables as
-// in DESIGN.md). A side that gives no geometry borrows the other side's, with a warning.
+// in docs/scenes.md). A side that gives no geometry borrows the other side's, with a warning.
 #include <cstddef>
 #include <filesystem>
 #include <optional>

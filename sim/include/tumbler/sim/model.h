@@ -5,7 +5,7 @@
 // fills a Model, calls ValidateModel (step.h), builds a State (MakeState) and calls Step.
 //
 // Physics (paper, appendix B; identical to the peers' LIGGGHTS deck
-// `hooke/stiffness tangential history tangential_damping off`, see shared/peers):
+// `hooke/stiffness tangential history tangential_damping off`, see bench/peers/):
 //   normal      F_n = k_n delta - 2 gamma_n m_eff v_n      (along n, repulsive > 0; no clamp)
 //               m_eff = m_i m_j / (m_i + m_j); against a wall or a fixed (rough-wall) particle
 //               m_eff = m of the moving particle (the wall has infinite mass)

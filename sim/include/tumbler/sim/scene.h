@@ -1,5 +1,5 @@
 #pragma once
-// A scene: what to simulate and what to observe (DESIGN.md, "Scenes"), as typed, validated
+// A scene: what to simulate and what to observe (docs/scenes.md), as typed, validated
 // values. The TOML is parsed once, at the edge, by LoadScene (scene_loader.h); nothing below
 // the loader sees text. Two layouts:
 //  - explicit (validation) scenes: [[particle]] entries and [[wall]] entries (plane, sphere,

@@ -1,5 +1,5 @@
 #pragma once
-// Reads a scene TOML (DESIGN.md, "Scenes") into a validated Scene. The only place that parses
+// Reads a scene TOML (docs/scenes.md) into a validated Scene. The only place that parses
 // scene text. Every mistake throws tumbler::InputError with one line naming the file, the
 // line, the key and what was expected, e.g.
 //   "scene.toml:12: [material] restitution: expected a number in (0, 1], got 1.3"
