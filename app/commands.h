@@ -17,6 +17,7 @@ Action AttachBand(CLI::App& cmd, const GlobalFlags& flags);      // commands/ban
 Action AttachSection(CLI::App& cmd, const GlobalFlags& flags);   // commands/section.cpp
 Action AttachRender(CLI::App& cmd, const GlobalFlags& flags);    // commands/render.cpp
 Action AttachObserve(CLI::App& cmd, const GlobalFlags& flags);   // commands/observe.cpp
+Action AttachDrift(CLI::App& cmd, const GlobalFlags& flags);     // commands/drift.cpp
 
 // In `tumbler` (no OpenCV), the imaging commands' entry: the sub-app takes every argument as is
 // and the action re-runs the whole command line in `tumbler-vision` beside /proc/self/exe

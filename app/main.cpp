@@ -29,6 +29,7 @@ const Command kCommands[] = {
     {"sim", "Run a scene (DEM): fill, settle, rotate; H5MD snapshots, checkpoints, --resume", AttachSim},
     {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)", AttachExport},
     {"observe", "(Re)compute a run's observations from its snapshots: passes, residence, free surface, ...", AttachObserve},
+    {"drift", "The paper's drift statistics on passes: bins of 1.25 d, 95 % CIs, weighted cubic, lack-of-fit test, maximum", AttachDrift},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
     {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", TUMBLER_VISION(AttachTrack)},
     {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)", TUMBLER_VISION(AttachCalibrate)},

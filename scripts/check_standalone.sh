@@ -4,12 +4,10 @@
 #   bash scripts/check_standalone.sh
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-# The patterns are split so that this file does not match itself.
-dots='\.\.'
-patterns=("${dots}/shared" "/work/" "shared/(peers|reference|paper)" "DESIGN\\.md" "/home/[a-z]" "/root/")
+patterns=("\.\./shared" "/work/" "shared/(peers|reference|paper)" "DESIGN\\.md" "/home/[a-z]" "/root/")
 found=0
 for p in "${patterns[@]}"; do
-  if git ls-files -z | xargs -0 grep -nIE -- "$p" 2>/dev/null; then found=1; fi
+  if git ls-files -z -- . ':!scripts/check_standalone.sh' | xargs -0 grep -nIE -- "$p" 2>/dev/null; then found=1; fi
 done
 if [ "$found" = 1 ]; then
   echo "check_standalone: the lines above name something outside the repository" >&2

@@ -80,6 +80,8 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
     if (s.settled) {
       j["settled_level"] = Number(s.settled_level);
       j["predicted_level"] = Number(s.predicted_level);
+      j["achieved_fill"] = Number(s.achieved_fill);
+      j["fill_settles"] = s.fill_settles;
       j["settle"] = {{"converged", s.settle_converged}, {"steps", s.settle_steps}, {"time", s.settle_time}};
       j["band_particles"] = s.band_particles;
       j["tracer_id"] = s.tracer_id;

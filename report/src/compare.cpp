@@ -194,8 +194,9 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
       ++dropped;
       continue;
     }
-    side->z_over_w.push_back(z[i] / g.half_width);
-    side->dz_over_d.push_back(dz[i] / g.particle_diameter);
+    const double sign = options.fold && z[i] < 0.0 ? -1.0 : 1.0;
+    side->z_over_w.push_back(sign * z[i] / g.half_width);
+    side->dz_over_d.push_back(sign * dz[i] / g.particle_diameter);
   }
   if (dropped > 0) {
     side->warnings.push_back(fmt::format("{}: /observations/passes: {} rows with NaN/inf skipped",

@@ -13,6 +13,7 @@ namespace tumbler::sim {
 namespace {
 
 constexpr const char* kGroup = "/checkpoint/";
+constexpr std::size_t kScalarsInt = 17, kScalarsReal = 12;  // the scalars' layout (Write/Read below)
 
 Array RealArray(const std::vector<double>& v) {
   Array a;
@@ -67,11 +68,12 @@ void WriteCheckpoint(const std::filesystem::path& path, const std::string& scene
                IntArray({state.n, state.n_moving, state.step, state.rebuilds, state.forces_valid ? 1 : 0,
                          wn.nonfinite, wn.overlap, wn.outside, book.threads, book.rotation_start_step,
                          book.settle_steps, book.settle_converged ? 1 : 0, book.band_count,
-                         book.snapshots, book.checkpoints}));
+                         book.snapshots, book.checkpoints, book.initial_beads, book.fill_settles}));
   w.WriteArray(std::string(kGroup) + "scalars_real",
                RealArray({state.time, state.wall_angle, wn.max_overlap_fraction, book.rotation_start_time,
                           book.settle_time, book.settle_kinetic, book.settle_threshold,
-                          book.settled_level, book.predicted_level}));
+                          book.settled_level, book.predicted_level, book.achieved_fill, book.bead_tops_level,
+                          book.bed_packing}));
   w.WriteArray(std::string(kGroup) + "species", ToArray(book.species));
   w.Commit();
 }
@@ -88,8 +90,8 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
     return r.ReadArray(p);
   };
   const Array si = need("scalars_int"), sr = need("scalars_real");
-  if (si.type != ColumnType::kInt64 || si.integer.size() != 15 || sr.type != ColumnType::kFloat64 ||
-      sr.real.size() != 9)
+  if (si.type != ColumnType::kInt64 || si.integer.size() != kScalarsInt || sr.type != ColumnType::kFloat64 ||
+      sr.real.size() != kScalarsReal)
     throw InputError(fmt::format("{}: /checkpoint scalars: unexpected layout (damaged checkpoint)", path.string()));
   State s;
   const auto& I = si.integer;
@@ -109,6 +111,8 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
   book->band_count = static_cast<int>(I[12]);
   book->snapshots = I[13];
   book->checkpoints = I[14];
+  book->initial_beads = I[15];
+  book->fill_settles = I[16];
   s.time = R[0];
   s.wall_angle = R[1];
   s.warnings.max_overlap_fraction = R[2];
@@ -118,6 +122,9 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
   book->settle_threshold = R[6];
   book->settled_level = R[7];
   book->predicted_level = R[8];
+  book->achieved_fill = R[9];
+  book->bead_tops_level = R[10];
+  book->bed_packing = R[11];
   if (s.n != model.n)
     throw InputError(fmt::format("{}: checkpoint holds {} particles, the scene builds {}", path.string(), s.n, model.n));
   ForEachCheckpointArray(s, [&](const char* name, auto& v) {
@@ -139,6 +146,17 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
     throw InputError(fmt::format("{}: /checkpoint/species: expected {} entries", path.string(), model.n));
   RestoreDerived(model, s);
   *state = std::move(s);
+}
+
+int CheckpointMovingParticles(const std::filesystem::path& path) {
+  StoreReader r(path);
+  const std::string p = std::string(kGroup) + "scalars_int";
+  if (!r.has_array(p)) throw InputError(fmt::format("{}: {}: missing (damaged checkpoint)", path.string(), p));
+  const Array si = r.ReadArray(p);
+  if (si.type != ColumnType::kInt64 || si.integer.size() != kScalarsInt || si.integer[1] < 0 ||
+      si.integer[1] > si.integer[0])
+    throw InputError(fmt::format("{}: /checkpoint scalars: unexpected layout (damaged checkpoint)", path.string()));
+  return static_cast<int>(si.integer[1]);
 }
 
 }  // namespace tumbler::sim

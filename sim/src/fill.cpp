@@ -141,7 +141,7 @@ std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d,
   return sites;
 }
 
-BuiltScene BuildScene(const Scene& scene, int threads) {
+BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t> bead_count) {
   BuiltScene b;
   Model& m = b.model;
   const ContactParams& c = scene.contact;
@@ -218,7 +218,7 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
       b.effects.push_back("smooth_wall");
     }
     m.container = 0;
-    const std::size_t n_beads = BedParticleCount(scene);
+    const std::size_t n_beads = bead_count.value_or(BedParticleCount(scene));
     const bool tracer = scene.bed.tracer_diameter.has_value();
     const double dt_d = tracer ? *scene.bed.tracer_diameter : 0.0;
     // Enough sites for the beads plus the ones the tracer displaces.
@@ -261,6 +261,7 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
     }
     if (tracer) {
       b.tracer_id = AddSphere(m, dt_d, rho, kSpeciesTracer);
+      b.n_tracers = 1;
       for (int k = 0; k < 3; ++k) b.x0.push_back(tracer_pos[k]);
       b.effects.push_back("tracer");
     }

@@ -67,8 +67,10 @@ const char* ToString(RunPhase phase) { return phase == RunPhase::kSettle ? "sett
 
 std::string Progress::Line() const {
   const double pct = end_time > 0 ? 100.0 * std::min(1.0, time / end_time) : 100.0;
-  return fmt::format("sim: {} {:3.0f}% t={:.3f}/{:.3f} s  {:.3g} p-steps/s  ETA {}",
-                     explicit_scene ? "run" : ToString(phase), pct, time, end_time,
+  const std::string what = explicit_scene ? std::string("run")
+                           : phase == RunPhase::kSettle && settle > 1 ? fmt::format("settle {}", settle)
+                                                                      : std::string(ToString(phase));
+  return fmt::format("sim: {} {:3.0f}% t={:.3f}/{:.3f} s  {:.3g} p-steps/s  ETA {}", what, pct, time, end_time,
                      particle_steps_per_second, Hms(eta_seconds));
 }
 
@@ -93,8 +95,8 @@ std::string RunSummary::BriefReport() const {
                               completed ? "done:" : "stopped:", particles, steps, wall_seconds,
                               particle_steps_per_second, warnings.Describe());
   if (settled)
-    s += fmt::format("; settled level {:.4g} m (predicted {:.4g} m, difference {:+.2f} mm)", settled_level,
-                     predicted_level, 1e3 * (settled_level - predicted_level));
+    s += fmt::format("; settled level {:.4g} m (predicted {:.4g} m, difference {:+.2f} mm; achieved fill {:.3f})",
+                     settled_level, predicted_level, 1e3 * (settled_level - predicted_level), achieved_fill);
   return s;
 }
 
@@ -108,19 +110,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   for (const std::string& w : scene.contact.warnings) sum.warning_messages.push_back(w);
 
   BuiltScene built = BuildScene(scene, opt.threads);  // InputError before any file exists
-  Model& model = built.model;
-  sum.particles = built.n_bed;
-  sum.wall_particles = built.n_wall_particles;
-  sum.tracer_id = built.tracer_id;
-  sum.effects = built.effects;
-  if (scene.output.snapshot_interval) sum.effects.push_back("snapshots");
-  if (scene.output.checkpoint_interval) sum.effects.push_back("checkpoints");
-  {
-    const std::vector<std::string> engine = ActiveEffects(model);
-    for (const std::string& e : engine) sum.effects.push_back("engine: " + e);
-  }
-
-  const double dt = model.dt;
+  const double dt = built.model.dt;
   const std::int64_t total_rot = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
   const std::int64_t K = scene.output.snapshot_interval
                              ? std::max<std::int64_t>(1, std::llround(*scene.output.snapshot_interval / dt))
@@ -129,6 +119,103 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
                              ? std::max<std::int64_t>(1, std::llround(*scene.output.checkpoint_interval / dt))
                              : 0;
   const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
+
+  StoreWriterOptions wopt;
+  wopt.resumable = C > 0;
+
+  State state;
+  RunBookkeeping book;
+  book.threads = opt.threads;
+  std::optional<StoreWriter> writer;
+  const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
+  Progress prog;
+  prog.explicit_scene = !scene.tumbler;
+
+  if (have_ckpt) {
+    // A refilled bed (fill.h SettleToFill) has its own bead count: rebuild the model it fits.
+    const int moving = CheckpointMovingParticles(ckpt_path);
+    if (scene.tumbler && moving != built.n_bed && moving >= built.n_tracers)
+      built = BuildScene(scene, opt.threads, static_cast<std::size_t>(moving - built.n_tracers));
+    ReadCheckpoint(ckpt_path, scene.source_text, built.model, &state, &book);
+    Model& model = built.model;
+    book.threads = opt.threads;  // any count resumes bitwise (the engine's sums ignore it)
+    for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
+    model.omega = built.rotation_omega;
+    writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
+    sum.resumed = true;
+  } else {
+    std::error_code ec;
+    std::filesystem::remove(ckpt_path, ec);  // a stale checkpoint of an earlier run
+    book.settled_level = std::nan("");
+    book.predicted_level = std::nan("");
+    book.achieved_fill = std::nan("");
+    book.bead_tops_level = std::nan("");
+    book.bed_packing = std::nan("");
+    if (!scene.tumbler) {
+      state = MakeState(built.model, built.x0, built.v0, built.w0);
+    } else {
+      const auto t_settle = Clock::now();
+      auto t_this = t_settle;  // start of the current settle
+      int current = 0;
+      double last = 0.0;
+      FilledBed bed = SettleToFill(scene, opt.threads, [&](double t, double t_max, int settle, int beads) {
+        if (settle != current) {
+          current = settle;
+          t_this = Clock::now();
+        }
+        if (!opt.progress || Since(t_settle) - last < opt.progress_interval) return;
+        last = Since(t_settle);
+        const double el = Since(t_this);
+        prog.phase = RunPhase::kSettle;
+        prog.settle = settle;
+        prog.time = t;
+        prog.end_time = t_max;
+        prog.step = std::llround(t / dt);
+        prog.particle_steps_per_second = beads * (t / dt) / std::max(1e-9, el);
+        prog.eta_seconds = (t_max - t) / std::max(1e-12, t) * el;  // upper bound (the cap)
+        opt.progress(prog);
+      });
+      built = std::move(bed.built);
+      state = std::move(bed.state);
+      const SettleSummary& ss = bed.settle;
+      book.achieved_fill = bed.fill.achieved_fill;
+      book.bead_tops_level = bed.fill.tops;
+      book.bed_packing = bed.fill.packing;
+      book.initial_beads = static_cast<std::int64_t>(bed.fill.initial_beads);
+      book.fill_settles = bed.fill.settles;
+      book.settle_steps = ss.steps;
+      book.settle_time = ss.time;
+      book.settle_converged = ss.converged;
+      book.settle_kinetic = ss.kinetic_per_particle;
+      book.settle_threshold = ss.threshold;
+      book.settled_level = ss.level;
+      book.predicted_level = ss.predicted_level;
+      if (scene.bed.has_band())
+        book.band_count = AssignBand(built.model, state, *scene.bed.band_z1, *scene.bed.band_z2);
+      built.model.omega = built.rotation_omega;
+    }
+    book.rotation_start_step = state.step;
+    book.rotation_start_time = state.time;
+    writer.emplace(opt.output, wopt);
+  }
+  Model& model = built.model;
+  sum.particles = built.n_bed;
+  sum.wall_particles = built.n_wall_particles;
+  sum.tracer_id = built.tracer_id;
+  sum.effects = built.effects;
+  if (scene.output.snapshot_interval) sum.effects.push_back("snapshots");
+  if (scene.output.checkpoint_interval) sum.effects.push_back("checkpoints");
+  if (scene.tumbler && scene.fill.match_level) sum.effects.push_back("fill: match_level");
+  for (const std::string& e : ActiveEffects(model)) sum.effects.push_back("engine: " + e);
+  if (scene.tumbler && std::isfinite(book.achieved_fill) &&
+      std::abs(book.achieved_fill - scene.tumbler->fill) > 0.01)
+    sum.warning_messages.push_back(fmt::format(
+        "fill: the settled free surface stands at {:.4g} m against the {:.4g} m that fill = {:g} predicts, "
+        "an achieved fill of {:.3f} ({} beads, bulk packing {:.3f}){}",
+        book.settled_level, book.predicted_level, scene.tumbler->fill, book.achieved_fill, built.n_bed,
+        book.bed_packing,
+        scene.fill.match_level ? fmt::format(" after {} settles", book.fill_settles)
+                               : "; [fill] match_level = true refills to the predicted level"));
 
   // Observers (observer.h): only what [observe] asks for. Without checkpoints they sample the
   // run inline at their own interval. With checkpoints (a run that may be resumed) they are
@@ -159,59 +246,6 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
           fmt::join(observers_unavailable, ", ")));
   }
   const bool observe_inline = !observers.empty() && C == 0;
-  StoreWriterOptions wopt;
-  wopt.resumable = C > 0;
-
-  State state;
-  RunBookkeeping book;
-  book.threads = opt.threads;
-  std::optional<StoreWriter> writer;
-  const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
-  Progress prog;
-  prog.explicit_scene = !scene.tumbler;
-
-  if (have_ckpt) {
-    ReadCheckpoint(ckpt_path, scene.source_text, model, &state, &book);
-    book.threads = opt.threads;  // any count resumes bitwise (the engine's sums ignore it)
-    for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
-    model.omega = built.rotation_omega;
-    writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
-    sum.resumed = true;
-  } else {
-    std::error_code ec;
-    std::filesystem::remove(ckpt_path, ec);  // a stale checkpoint of an earlier run
-    state = MakeState(model, built.x0, built.v0, built.w0);
-    book.settled_level = std::nan("");
-    book.predicted_level = std::nan("");
-    if (scene.tumbler) {
-      const auto t_settle = Clock::now();
-      double last = 0.0;
-      SettleSummary ss = Settle(scene, built, state, [&](double t, double t_max) {
-        if (!opt.progress || Since(t_settle) - last < opt.progress_interval) return;
-        last = Since(t_settle);
-        prog.phase = RunPhase::kSettle;
-        prog.time = t;
-        prog.end_time = t_max;
-        prog.step = state.step;
-        prog.particle_steps_per_second = state.n_moving * (t / dt) / std::max(1e-9, last);
-        prog.eta_seconds = (t_max - t) / std::max(1e-12, t) * last;  // upper bound (the cap)
-        opt.progress(prog);
-      });
-      book.settle_steps = ss.steps;
-      book.settle_time = ss.time;
-      book.settle_converged = ss.converged;
-      book.settle_kinetic = ss.kinetic_per_particle;
-      book.settle_threshold = ss.threshold;
-      book.settled_level = ss.level;
-      book.predicted_level = ss.predicted_level;
-      if (scene.bed.has_band())
-        book.band_count = AssignBand(model, state, *scene.bed.band_z1, *scene.bed.band_z2);
-      model.omega = built.rotation_omega;
-    }
-    book.rotation_start_step = state.step;
-    book.rotation_start_time = state.time;
-    writer.emplace(opt.output, wopt);
-  }
   if (!book.settle_converged && scene.tumbler)
     sum.warning_messages.push_back(fmt::format(
         "settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
@@ -237,6 +271,12 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     if (scene.tumbler) {
       m.extra["settled_level"] = fmt::format("{:.17g}", book.settled_level);
       m.extra["predicted_level"] = fmt::format("{:.17g}", book.predicted_level);
+      m.extra["bead_tops_level"] = fmt::format("{:.17g}", book.bead_tops_level);
+      m.extra["requested_fill"] = fmt::format("{:.17g}", scene.tumbler->fill);
+      m.extra["achieved_fill"] = fmt::format("{:.17g}", book.achieved_fill);
+      m.extra["bed_packing"] = fmt::format("{:.17g}", book.bed_packing);
+      m.extra["fill_beads_initial"] = fmt::format("{}", book.initial_beads);
+      m.extra["fill_settles"] = fmt::format("{}", book.fill_settles);
       m.extra["settle_time"] = fmt::format("{:.17g}", book.settle_time);
       m.extra["rotation_start_step"] = fmt::format("{}", book.rotation_start_step);
       m.extra["band_particles"] = fmt::format("{}", book.band_count);
@@ -372,6 +412,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   sum.settle_time = book.settle_time;
   sum.settled_level = book.settled_level;
   sum.predicted_level = book.predicted_level;
+  sum.achieved_fill = book.achieved_fill;
+  sum.fill_settles = static_cast<int>(book.fill_settles);
   sum.band_particles = book.band_count;
   if (final_state) *final_state = std::move(state);
   return sum;

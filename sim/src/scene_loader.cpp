@@ -380,6 +380,15 @@ Scene ParseScene(const std::string& text, const std::string& name) {
               .value_or(scene.fill.packing_fraction);
       scene.fill.settle_speed = fs.Positive("settle_speed", "m/s").value_or(scene.fill.settle_speed);
       scene.fill.settle_max_time = fs.Positive("settle_max_time", "s").value_or(scene.fill.settle_max_time);
+      scene.fill.match_level = fs.Bool("match_level").value_or(scene.fill.match_level);
+      scene.fill.fill_tolerance =
+          fs.Checked("fill_tolerance", "1", [](double v) { return v >= 0.0005 && v <= 0.1; },
+                     "a number in [0.0005, 0.1] (fill fraction)")
+              .value_or(scene.fill.fill_tolerance);
+      if (auto k = fs.Integer("max_settles")) {
+        if (*k < 1 || *k > 10) fs.FailAt("max_settles", fmt::format("expected an integer in [1, 10], got {}", *k));
+        scene.fill.max_settles = static_cast<int>(*k);
+      }
       fs.Finish();
     }
   } else {

@@ -147,5 +147,36 @@ TEST(Fill, SettledBedMatchesGeometryAndBandCounts) {
   EXPECT_GT(expect, 20);
 }
 
+// The free surface the fill fraction means, on beds whose answer is known: a cubic lattice
+// whose top layer's centres sit at y_t has its surface at y_t + d/2 (the layers tile the height,
+// each holding pi/6 of its slab) and a packing of pi/6; the same lattice with every other bead
+// of the top layer taken away holds half a layer less, so its surface is d/2 lower, while its
+// bead tops (MeasureLevel) do not move.
+TEST(Fill, BedLevelOfKnownLattices) {
+  const double d = 0.002, y_top = -0.004;
+  TumblerOptions sphere;
+  sphere.shape = TumblerShape::kSphere;
+  sphere.diameter = 0.042;  // the central column |x|, |z| < R/3 = 3.5 d holds 7 x 7 lattice columns
+  for (bool thinned : {false, true}) {
+    Model m;
+    std::vector<double> x;
+    for (int i = -8; i <= 8; ++i)
+      for (int k = -8; k <= 8; ++k)
+        for (int j = 0; j < 7; ++j) {
+          if (thinned && j == 0 && (i + k) % 2 != 0) continue;
+          AddSphere(m, d, 1000.0);
+          x.insert(x.end(), {i * d, y_top - j * d, k * d});
+        }
+    State s;
+    s.n = s.n_moving = m.n;
+    s.x = x;
+    s.radius = m.radius;
+    const BedLevel bl = MeasureBedLevel(s, s.n_moving, sphere, d, y_top + 0.3 * d);
+    EXPECT_NEAR(bl.packing, kPi / 6.0, 0.02) << thinned;
+    EXPECT_NEAR(bl.level, y_top + d / 2 - (thinned ? d / 2 : 0.0), 0.06 * d) << thinned;
+    EXPECT_NEAR(bl.tops, y_top + d / 2, 1e-15) << thinned;
+  }
+}
+
 }  // namespace
 }  // namespace tumbler::sim

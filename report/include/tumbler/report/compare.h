@@ -40,6 +40,10 @@ struct CompareOptions {
   double lack_of_fit_alpha = 0.01;   // significance level of the lack-of-fit F-test (paper: 1 %)
   std::size_t min_bin_count = 2;     // bins with fewer passes on a side get no CI, not compared
   std::size_t max_points = 20000;    // individual passes drawn per side (all are analysed)
+  // Fold the drift about the equator before analysing it (the paper's Fig. 8b shows the right
+  // hemisphere): z -> |z|, dz -> sign(z) dz, so both hemispheres' passes fill one curve on
+  // 0 <= z/w <= 1 whose poleward drift is positive.
+  bool fold = false;
   // Cross-section photos/renders to show (besides those referenced by the files' section_band
   // table attribute "image"); paths as given.
   std::vector<std::filesystem::path> experiment_section_images;

@@ -29,6 +29,11 @@ struct RunBookkeeping {
   double settle_threshold = 0.0;         // J per particle
   double settled_level = 0.0;            // m (NaN for explicit scenes)
   double predicted_level = 0.0;          // m
+  double achieved_fill = 0.0;            // fill fraction under the measured level (fill.h FillMatch)
+  double bead_tops_level = 0.0;          // m, the bead tops (fill.h MeasureLevel)
+  double bed_packing = 0.0;              // bulk packing of the settled bed
+  std::int64_t initial_beads = 0;        // bed beads from packing_fraction, before any refill
+  std::int64_t fill_settles = 0;         // settles the fill took
   int band_count = 0;                    // beads marked light
   std::int64_t snapshots = 0;            // frames in the output file
   std::int64_t checkpoints = 0;          // checkpoints written so far (this one included)
@@ -47,5 +52,10 @@ void WriteCheckpoint(const std::filesystem::path& path, const std::string& scene
 // the model.
 void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_text,
                     const Model& model, State* state, RunBookkeeping* book);
+
+// The number of moving particles a checkpoint holds (to rebuild the model it fits before
+// ReadCheckpoint: a refilled bed has another bead count than the scene's first guess).
+// Throws InputError if the file is not a readable checkpoint.
+int CheckpointMovingParticles(const std::filesystem::path& path);
 
 }  // namespace tumbler::sim

@@ -13,6 +13,7 @@
 // free-fall time of the lattice height, or until [fill] settle_max_time.
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,7 +35,8 @@ struct BuiltScene {
   std::vector<double> x0;      // (n x 3), m, initial positions in particle-id order
   std::vector<double> v0;      // (n x 3), m/s
   std::vector<double> w0;      // (n x 3), rad/s
-  int n_bed = 0;               // moving beads (tracer included)
+  int n_bed = 0;               // moving beads (tracers included)
+  int n_tracers = 0;           // tracer beads among them (the last ids of the bed)
   int tracer_id = -1;          // particle id of the tracer, -1 if none
   int n_wall_particles = 0;    // fixed rough-wall particles
   double lattice_spacing = 0.0;// m, insertion lattice spacing (tumbler scenes)
@@ -47,8 +49,9 @@ struct BuiltScene {
 
 // Builds the model and initial particles. Throws InputError for what the scene allows but
 // the engine cannot run (e.g. two curved walls turning at different rpm), and whatever
-// ValidateModel refuses. `threads` >= 1.
-BuiltScene BuildScene(const Scene& scene, int threads);
+// ValidateModel refuses. `threads` >= 1. `bead_count` (tumbler scenes): the number of bed beads
+// (tracer not included) instead of BedParticleCount(scene) (SettleToFill's correction).
+BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t> bead_count = {});
 
 // Lattice sites for `count` beads of diameter d inside `shape` (centred at the origin, axis z),
 // at least `margin` (m, from the bead centre) inside the wall, lowest first (see the top of
@@ -73,10 +76,55 @@ struct SettleSummary {
 SettleSummary Settle(const Scene& scene, const BuiltScene& built, State& state,
                      const std::function<void(double, double)>& progress);
 
-// Measured level of a settled bed, m: over the central region |x|, |z| < r/3 (r: tumbler
-// radius at z = 0), in columns of 2d x 2d, the highest bead centre + d/2 of each column; the
-// median over the columns.
+// The tops of a settled bed, m: over the central region |x|, |z| < r/3 (r: tumbler radius at
+// z = 0), in columns of 2d x 2d, the highest bead centre + d/2 of each column; the median over
+// the columns. It overstates the free surface by about a bead radius (the highest bead of a
+// column stands above the mean surface); MeasureBedLevel is the level the fill fraction means.
 double MeasureLevel(const State& state, int n_moving, const TumblerOptions& shape, double d);
+
+// The free-surface level of a settled bed as the paper's fill fraction means it (the volume
+// under the free surface), m: in the central column |x|, |z| < a (a = r/3), the bed's solid
+// volume above a plane y_ref below the surface is spread at the bulk packing of the 3 d slab
+// under y_ref (both from exact sphere-cap volumes of the beads whose centres lie in the
+// column): level = y_ref + V_above / (phi_bulk (2a)^2). The result is the mean over eight
+// planes y_ref = guess - 1.5 d - k d/8 (a layered bed's partial layer at y_ref averages out),
+// done twice, the second time around the first result. The slab stays 1.5 d above the wall.
+struct BedLevel {
+  double level = 0.0;     // m above the axis (NaN if the bed is too shallow to measure)
+  double packing = 0.0;   // phi_bulk of the slab
+  double tops = 0.0;      // MeasureLevel's bead tops, m, for comparison
+  int beads = 0;          // beads in the column
+};
+BedLevel MeasureBedLevel(const State& state, int n_moving, const TumblerOptions& shape, double d,
+                         double guess);
+
+// What the fill became: the level the fill fraction predicts against the one measured.
+struct FillMatch {
+  double requested_fill = 0.0;  // [tumbler] fill
+  double achieved_fill = 0.0;   // FilledVolume(measured level) / Volume
+  double predicted_level = 0.0; // m, core geometry's h for the requested fill
+  double level = 0.0;           // m, MeasureBedLevel of the final settled bed
+  double tops = 0.0;            // m, the bead tops (MeasureLevel), for comparison
+  double packing = 0.0;         // bulk packing fraction of the settled bed
+  std::size_t initial_beads = 0;// BedParticleCount (packing_fraction)
+  std::size_t beads = 0;        // bed beads of the final fill (tracer not included)
+  int settles = 0;              // settles done
+  bool corrected = false;       // [fill] match_level was on
+  bool within_tolerance = false;// |achieved - requested| <= [fill] fill_tolerance
+};
+
+// The settled bed of a tumbler scene: builds, settles and, with [fill] match_level, refills
+// with N' = N V(h_predicted) / V(h_measured) beads and settles again until the achieved fill is
+// within [fill] fill_tolerance (or max_settles). `progress(time, max_time, settle, beads)`: as
+// for Settle, with the settle's number (1, 2, ...) and its moving particles.
+struct FilledBed {
+  BuiltScene built;
+  State state;
+  SettleSummary settle;  // of the last settle
+  FillMatch fill;
+};
+FilledBed SettleToFill(const Scene& scene, int threads,
+                       const std::function<void(double, double, int, int)>& progress);
 
 // Marks beads (not the tracer) with z1 < z < z2 as kSpeciesLight in model.species; returns the
 // count.

@@ -16,7 +16,9 @@
 //                       particles); species: 0 dark, 1 light (band), 2 tracer, -1 wall.
 //   /meta               kind "simulation", the scene text, effects, and extra keys: contact
 //                       (the derived pair and which inputs it came from), contact_warnings,
-//                       settled_level / predicted_level (m), warnings, observers (what ran),
+//                       settled_level / predicted_level / bead_tops_level (m), requested_fill,
+//                       achieved_fill, bed_packing, fill_beads_initial, fill_settles, warnings,
+//                       observers (what ran),
 //                       and the tumbler keys (core/tumbler_keys.h).
 //   /observations/...   the tables of the observers the scene's [observe] asks for (passes,
 //                       residence, repose -> free_surface, field, band_rotations -> band,
@@ -43,12 +45,14 @@ const char* ToString(RunPhase phase);      // "settle" | "rotate" ("run" for exp
 struct Progress {
   RunPhase phase = RunPhase::kRotate;
   bool explicit_scene = false;
+  int settle = 0;           // which settle ([fill] match_level refills and settles again), from 1
   double time = 0.0;        // s simulated in this phase
   double end_time = 0.0;    // s, the phase's length (settling: the cap)
   std::int64_t step = 0;    // engine steps so far
   double particle_steps_per_second = 0.0;  // moving particles x steps / wall second, this phase
   double eta_seconds = 0.0; // wall seconds left in this phase (estimate)
   std::string Line() const; // "sim: rotate 42% t=1.26/3.00 s 2.1e6 p-steps/s ETA 00:01:10"
+                            // ("sim: settle 2 ..." for a refill's settle)
 };
 
 struct RunOptions {
@@ -84,13 +88,16 @@ struct RunSummary {
   std::vector<std::string> warning_messages;  // contact-pair, observers, settling notes
   std::vector<std::string> effects;
   ContactParams contact;
-  // Settling (tumbler scenes): measured level (fill.h MeasureLevel) vs core geometry's h.
+  // Settling (tumbler scenes): the measured free-surface level (fill.h MeasureBedLevel) vs core
+  // geometry's h for the requested fill, and the fill fraction under the measured level.
   bool settled = false;         // a tumbler scene settled (converged or capped)
   bool settle_converged = false;
   std::int64_t settle_steps = 0;
   double settle_time = 0.0;     // s
   double settled_level = 0.0;   // m
   double predicted_level = 0.0; // m
+  double achieved_fill = 0.0;   // FilledVolume(settled_level) / Volume (NaN: not measurable)
+  int fill_settles = 0;         // settles the fill took ([fill] match_level: up to max_settles)
   int band_particles = 0;
   int tracer_id = -1;
   std::int64_t snapshots = 0;

@@ -75,6 +75,15 @@ struct FillSpec {  // [fill]
   double packing_fraction = 0.6;   // phi of the settled bed: N = f phi V / V_particle
   double settle_speed = 0.005;     // settled when KE/particle < m v^2/2 with this v, m/s
   double settle_max_time = 2.0;    // cap on the settling time, s
+  // match_level: after settling, measure where the free surface stands (fill.h MeasureBedLevel)
+  // and, when the fill under it is more than fill_tolerance from the requested fill, refill
+  // with the bead count scaled by the volume ratio and settle again (at most max_settles
+  // settles). Off: N from packing_fraction alone (the achieved fill is still measured,
+  // recorded and warned about).
+  bool match_level = false;
+  double fill_tolerance = 0.01;    // |achieved - requested| fill fraction (bed-to-bed spread of a
+                                   // D = 4 cm bed: ~0.007)
+  int max_settles = 3;
 };
 
 struct IntegrationSpec {

@@ -1,0 +1,99 @@
+// `tumbler drift FILE.h5... [--fold] [--bin-width 1.25] [--json]`: the paper's drift recipe
+// (Sec. III B and its footnote) on one side's passes, without a report: bins of 1.25 d in z/w
+// with means and 95 % confidence intervals, the weighted cubic with sampling weights N/n, its
+// lack-of-fit F-test at 1 %, and the fitted maximum and its position. Several files are one
+// side (their passes pooled), as in `tumbler compare`.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "commands.h"
+#include "output.h"
+#include "tumbler/core/error.h"
+#include "tumbler/report/compare.h"
+
+namespace tumbler::app {
+namespace {
+
+struct DriftArgs {
+  std::vector<std::string> files;
+  bool fold = false;
+  double bin_width = 1.25;
+  int degree = 3;
+};
+
+int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
+  report::CompareOptions o;
+  o.fold = a.fold;
+  o.bin_width_d = a.bin_width;
+  o.fit_degree = a.degree;
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(why);
+  std::vector<std::filesystem::path> paths(a.files.begin(), a.files.end());
+  const std::string role = paths.front().string();
+  const report::SideAnalysis s = report::AnalyzeSide(paths, "simulation", o);
+  if (s.z_over_w.empty())
+    throw InputError(fmt::format("{}: no drift to analyse ({})", role,
+                                 s.missing.empty() ? "no passes" : s.missing.front()));
+  if (flags.json) {
+    nlohmann::json j;
+    j["files"] = a.files;
+    j["tumbler"] = s.tumbler.Describe();
+    j["folded"] = a.fold;
+    j["passes"] = s.z_over_w.size();
+    j["bin_width_d"] = a.bin_width;
+    nlohmann::json bins = nlohmann::json::array();
+    for (const report::DriftBin& b : s.bins)
+      bins.push_back({{"lo", b.lo}, {"hi", b.hi}, {"center", b.center}, {"n", b.n}, {"mean", b.mean},
+                      {"ci_half", b.ci_half}});
+    j["bins"] = bins;  // z/w, dz/d
+    j["fit"] = {{"ok", s.fit.ok},
+                {"degree", s.fit.degree},
+                {"coefficients", s.fit.coefficients},
+                {"f_statistic", s.fit.f_statistic},
+                {"df_lack_of_fit", s.fit.df_lack_of_fit},
+                {"df_pure_error", s.fit.df_pure_error},
+                {"p_value", s.fit.p_value},
+                {"accepted", s.fit.accepted},
+                {"note", s.fit.note}};
+    j["maximum"] = {{"ok", s.master.ok},
+                    {"z_over_w", s.master.z_max_over_w},
+                    {"dz_over_d", s.master.dz_max_over_d},
+                    {"note", s.master.note}};
+    j["warnings"] = s.warnings;
+    PrintJson(j);
+    return 0;
+  }
+  std::printf("%s: %s, %zu passes%s, bins of %g d\n", role.c_str(), s.tumbler.Describe().c_str(), s.z_over_w.size(),
+              a.fold ? " (folded about the equator)" : "", a.bin_width);
+  std::printf("%8s %8s %6s %9s %9s\n", "z/w lo", "z/w hi", "n", "dz/d", "95% CI");
+  for (const report::DriftBin& b : s.bins)
+    std::printf("%8.3f %8.3f %6zu %9.3f %9.3f\n", b.lo, b.hi, b.n, b.mean, b.ci_half);
+  if (s.fit.ok)
+    std::printf("cubic: lack-of-fit F = %.3g (df %d, %d), p = %.3g: %s\n", s.fit.f_statistic, s.fit.df_lack_of_fit,
+                s.fit.df_pure_error, s.fit.p_value, s.fit.accepted ? "accepted at 1 %" : "rejected at 1 %");
+  if (s.master.ok)
+    std::printf("fitted extremum: dz/d = %.3f at z/w = %.3f%s\n", s.master.dz_max_over_d, s.master.z_max_over_w,
+                s.master.note.empty() ? "" : (" (" + s.master.note + ")").c_str());
+  for (const std::string& w : s.warnings) std::printf("note: %s\n", w.c_str());
+  return 0;
+}
+
+}  // namespace
+
+Action AttachDrift(CLI::App& cmd, const GlobalFlags& flags) {
+  auto a = std::make_shared<DriftArgs>();
+  cmd.add_option("FILES", a->files,
+                 "Files with a passes table (RUN.h5 from sim/observe, TRACKS.h5 from track); several are pooled")
+      ->required();
+  cmd.add_flag("--fold", a->fold, "Fold about the equator: z -> |z|, dz -> sign(z) dz (poleward drift > 0)");
+  cmd.add_option("--bin-width", a->bin_width, "Bin width in bead diameters d (the paper: 1.25)")
+      ->check(CLI::Range(0.05, 100.0));
+  cmd.add_option("--degree", a->degree, "Degree of the weighted polynomial (the paper: 3, a cubic)")
+      ->check(CLI::Range(1, 4));
+  return [a, &flags] { return RunDrift(*a, flags); };
+}
+
+}  // namespace tumbler::app
