@@ -50,6 +50,9 @@ int Main(int argc, char** argv) {
   flags.command_line.assign(argv, argv + argc);
   app.add_flag("--json", flags.json, "Print the result as one JSON object on stdout");
   app.add_flag("-q,--quiet", flags.quiet, "No progress lines on stderr");
+  app.add_option("--author", flags.author,
+                 "The person the HDF5 files written name as /h5md/author (default: $TUMBLER_AUTHOR, else the "
+                 "login name)");
 
   Action action;
   for (const Command& c : kCommands) {

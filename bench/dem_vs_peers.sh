@@ -258,8 +258,9 @@ for S in sizes:
     if h5py and os.path.exists(h5):
         with h5py.File(h5, "r") as f:
             v = f["/particles/all/velocity/value"][()]
-            d = f["/particles/all/diameter/value"][()]
             x = f["/particles/all/position/value"][()]
+            d = f["/particles/all/diameter"]  # time-independent (N); per frame in files before it
+            d = d["value"][()] if isinstance(d, h5py.Group) else np.broadcast_to(d[()], x.shape[:2])
         m = RHO * math.pi * d ** 3 / 6.0
         ke = (0.5 * m[:, :, None] * v ** 2).sum(axis=(1, 2))
         ke_t = float(ke.mean())

@@ -122,7 +122,8 @@ def independent_passes(path, tol=0.25, depth=0.3, band=0.75, min_stay=0.05):
         t = f["/particles/all/position/time"][()]
         X = f["/particles/all/position/value"][()]
         V = f["/particles/all/velocity/value"][()]
-        sp = f["/particles/all/species/value"][()]
+        sp = f["/particles/all/species"]  # time-independent (N); per frame in files before it
+        sp = sp["value"][()] if isinstance(sp, h5py.Group) else sp[()]
     mobile = (sp[0] if sp.ndim > 1 else sp) >= 0  # rough wall: its frozen beads have species < 0
     X, V = X[:, mobile], V[:, mobile]
     nf, n = X.shape[0], X.shape[1]

@@ -80,7 +80,8 @@ def frames(path):
         t = f["/particles/all/position/time"][()]
         x = f["/particles/all/position/value"][()]
         v = f["/particles/all/velocity/value"][()]
-        sp = f["/particles/all/species/value"][()]
+        sp = f["/particles/all/species"]  # time-independent (N); per frame in files before it
+        sp = sp["value"][()] if isinstance(sp, h5py.Group) else np.broadcast_to(sp[()], x.shape[:2])
     keep = t >= t_skip - 1e-9
     return t[keep], x[keep], v[keep], sp[keep]
 

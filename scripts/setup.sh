@@ -21,6 +21,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   hdf5-tools ffmpeg opencv-doc
   python3 python3-numpy python3-h5py python3-matplotlib
+  python3-pandas python3-paraview  # tests/cli/files_cli_test.cpp: tables into pandas; a run opened by pvpython
   chromium
   liggghts openmpi-bin   # tests/cli/liggghts_test.cpp runs the exported deck on 2 MPI ranks
 )

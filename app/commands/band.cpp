@@ -123,7 +123,9 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
                        a.output);
     results = std::move(fitted);
     rotations = std::move(fitted_rotations);
-    StoreWriter w(a.output);
+    StoreWriterOptions so;
+    so.author = flags.author;
+    StoreWriter w(a.output, so);
     FileMeta meta;
     meta.kind = FileKind::kExperiment;
     meta.source_name = a.calib;
@@ -131,7 +133,7 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
       std::ifstream in(a.calib);
       meta.source.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
     }
-    meta.extra["diameter_m"] = fmt::format("{}", a.diameter);
+    meta.extra["diameter_m"] = a.diameter;
     w.WriteMeta(meta);
     w.WriteTable(imaging::MakeBandTable(rotations, results));
     w.Commit();

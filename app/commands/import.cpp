@@ -23,6 +23,7 @@ struct ImportArgs {
 
 int RunImportLiggghts(const ImportArgs& a, const GlobalFlags& flags) {
   sim::LiggghtsImportOptions o;
+  o.author = flags.author;
   for (const auto& d : a.dumps) o.dumps.emplace_back(d);
   o.output = a.output;
   o.dt = a.dt;

@@ -30,6 +30,7 @@ struct ObserveArgs {
 int RunObserve(const ObserveArgs& a, const GlobalFlags& flags) {
   sim::ObserveFileOptions o;
   o.input = a.input;
+  o.author = flags.author;
   o.output = a.output;
   o.tracer_id = a.tracer_id;
   o.skip_before = a.skip_before;

@@ -160,12 +160,10 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
   auto meta_num = [&](const char* key, double* v) {
     const auto it = meta.extra.find(key);
     if (it == meta.extra.end()) return false;
-    try {
-      *v = std::stod(it->second);
-      return true;
-    } catch (const std::exception&) {
-      return false;
-    }
+    const std::optional<double> x = it->second.Number();
+    if (!x) return false;
+    *v = *x;
+    return true;
   };
   double start_step = 0, dt = 0;
   const bool have_rot = keys && keys->rpm > 0 && meta_num("rotation_start_step", &start_step) && meta_num("dt", &dt);

@@ -41,11 +41,13 @@ int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
   const imaging::SectionResult r = imaging::SegmentSection(img, o, a.image);
   if (!a.labels.empty()) imaging::WriteLabels(r, a.labels);
   if (!a.observations.empty()) {
-    StoreWriter w(a.observations);
+    StoreWriterOptions so;
+    so.author = flags.author;
+    StoreWriter w(a.observations, so);
     FileMeta meta;
     meta.kind = FileKind::kExperiment;
     meta.source_name = a.image;
-    meta.extra["diameter_m"] = fmt::format("{}", a.diameter);
+    meta.extra["diameter_m"] = a.diameter;
     w.WriteMeta(meta);
     w.WriteTable(imaging::MakeSectionBandTable(r, a.plane_x));
     w.Commit();

@@ -40,6 +40,7 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
   opt.output = a.output;
   opt.threads = a.threads;
   opt.resume = a.resume;
+  opt.author = flags.author;
   opt.progress_interval = a.progress_interval;
   std::string why;
   if (!opt.IsValid(&why)) throw InputError(why);

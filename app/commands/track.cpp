@@ -123,6 +123,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   if (!a.output.empty()) {
     StoreWriterOptions so;
     so.write_xdmf = false;
+    so.author = flags.author;
     StoreWriter w(a.output, so);
     FileMeta meta;
     meta.kind = FileKind::kExperiment;
@@ -132,7 +133,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     if (run.wall_camera) meta.effects.push_back("wall_camera");
     if (run.passes) meta.effects.push_back("passes");
     meta.extra["video"] = a.video;
-    meta.extra["fps"] = fmt::format("{}", r.fps);
+    meta.extra["fps"] = r.fps;
     meta.extra["method"] = imaging::ToString(to.localize.method);
     meta.extra["tracer_color"] =
         r.tracer_found ? fmt::format("{:.1f},{:.1f},{:.1f}", r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]) : "";

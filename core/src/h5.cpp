@@ -117,9 +117,10 @@ std::vector<std::string> ReadStrings(hid_t obj, const std::string& name, bool* s
     for (char* s : buf) out.emplace_back(s != nullptr ? s : "");
     H5Dvlen_reclaim(mtype.get(), space.get(), H5P_DEFAULT, buf.data());
   } else {
+    // Read the bytes as stored (a C string type of the same width would be NUL-terminated and
+    // lose the last character of a NUL-padded string).
     const std::size_t width = H5Tget_size(ftype.get());
-    Handle mtype = Type(H5Tcopy(H5T_C_S1), "H5Tcopy");
-    Check(H5Tset_size(mtype.get(), width), "H5Tset_size");
+    Handle mtype = Type(H5Tcopy(ftype.get()), "H5Tcopy");
     std::vector<char> buf(width * static_cast<std::size_t>(n), '\0');
     Check(H5Aread(a.get(), mtype.get(), buf.data()), "H5Aread(" + name + ")");
     for (hssize_t i = 0; i < n; ++i) {
@@ -236,6 +237,67 @@ void WriteIntAttr(hid_t obj, const std::string& name, const std::vector<std::int
   Handle space = scalar ? Space(H5Screate(H5S_SCALAR), "H5Screate")
                         : Space(H5Screate_simple(1, &n, nullptr), "H5Screate_simple");
   WriteAttrRaw(obj, name, H5T_STD_I32LE, space.get(), v.data());
+}
+
+void WriteFixedStringAttr(hid_t obj, const std::string& name, const std::string& value) {
+  bool ascii = true;
+  for (unsigned char c : value) ascii = ascii && c < 0x80;
+  Handle t = Type(H5Tcopy(H5T_C_S1), "H5Tcopy");
+  Check(H5Tset_size(t.get(), std::max<std::size_t>(1, value.size())), "H5Tset_size");
+  Check(H5Tset_strpad(t.get(), H5T_STR_NULLPAD), "H5Tset_strpad");
+  Check(H5Tset_cset(t.get(), ascii ? H5T_CSET_ASCII : H5T_CSET_UTF8), "H5Tset_cset");
+  std::string buf = value.empty() ? std::string(1, '\0') : value;
+  Handle space = Space(H5Screate(H5S_SCALAR), "H5Screate");
+  WriteAttrRaw(obj, name, t.get(), space.get(), buf.data());
+}
+
+void WriteRealAttr(hid_t obj, const std::string& name, double value) {
+  DeleteAttr(obj, name);
+  Handle space = Space(H5Screate(H5S_SCALAR), "H5Screate");
+  Handle a = Attr(H5Acreate2(obj, name.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                  "H5Acreate2(" + name + ")");
+  Check(H5Awrite(a.get(), H5T_NATIVE_DOUBLE, &value), "H5Awrite(" + name + ")");
+}
+
+void WriteInt64Attr(hid_t obj, const std::string& name, std::int64_t value) {
+  DeleteAttr(obj, name);
+  Handle space = Space(H5Screate(H5S_SCALAR), "H5Screate");
+  Handle a = Attr(H5Acreate2(obj, name.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                  "H5Acreate2(" + name + ")");
+  Check(H5Awrite(a.get(), H5T_NATIVE_INT64, &value), "H5Awrite(" + name + ")");
+}
+
+H5T_class_t AttrClass(hid_t obj, const std::string& name) {
+  Handle a = Attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "H5Aopen(" + name + ")");
+  Handle t = Type(H5Aget_type(a.get()), "H5Aget_type(" + name + ")");
+  return H5Tget_class(t.get());
+}
+
+hssize_t AttrSize(hid_t obj, const std::string& name) {
+  Handle a = Attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "H5Aopen(" + name + ")");
+  Handle space = Space(H5Aget_space(a.get()), "H5Aget_space(" + name + ")");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) throw H5Failure("H5Sget_simple_extent_npoints(" + name + ")");
+  return n;
+}
+
+namespace {
+template <class T>
+T ReadScalarAttr(hid_t obj, const std::string& name, hid_t mem_type) {
+  if (AttrSize(obj, name) != 1) throw H5Failure("attribute " + name + " is not a single value");
+  Handle a = Attr(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "H5Aopen(" + name + ")");
+  T v{};
+  Check(H5Aread(a.get(), mem_type, &v), "H5Aread(" + name + ")");
+  return v;
+}
+}  // namespace
+
+double ReadRealAttr(hid_t obj, const std::string& name) {
+  return ReadScalarAttr<double>(obj, name, H5T_NATIVE_DOUBLE);
+}
+
+std::int64_t ReadInt64Attr(hid_t obj, const std::string& name) {
+  return ReadScalarAttr<std::int64_t>(obj, name, H5T_NATIVE_INT64);
 }
 
 std::string ReadStringAttr(hid_t obj, const std::string& name) {

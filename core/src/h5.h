@@ -112,6 +112,19 @@ void WriteFixedStringArrayAttr(hid_t obj, const std::string& name,
                                const std::vector<std::string>& v);
 void WriteIntAttr(hid_t obj, const std::string& name, const std::vector<std::int32_t>& v,
                   bool scalar);
+// Fixed-length (NUL-padded, width = its length) scalar string, character set ASCII when every
+// byte is, else UTF-8: H5MD's author/creator strings and units.
+void WriteFixedStringAttr(hid_t obj, const std::string& name, const std::string& value);
+// Scalar float64 / int64.
+void WriteRealAttr(hid_t obj, const std::string& name, double value);
+void WriteInt64Attr(hid_t obj, const std::string& name, std::int64_t value);
+// The attribute's datatype class (H5T_STRING, H5T_FLOAT, H5T_INTEGER, ...) and number of
+// elements (1 for a scalar).
+H5T_class_t AttrClass(hid_t obj, const std::string& name);
+hssize_t AttrSize(hid_t obj, const std::string& name);
+// A scalar (or single-element) float / integer attribute, converted to double / int64.
+double ReadRealAttr(hid_t obj, const std::string& name);
+std::int64_t ReadInt64Attr(hid_t obj, const std::string& name);
 // Read strings of either fixed or variable length; scalar or rank-1. Throw H5Failure if the
 // attribute is not a string.
 std::string ReadStringAttr(hid_t obj, const std::string& name);

@@ -2,11 +2,14 @@
 #include "tumbler/core/store.h"
 
 #include <fcntl.h>
+#include <pwd.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -42,15 +45,18 @@ struct FieldSpec {
   bool integer;    // int32 species
   const char* unit;
   const char* xdmf_type;  // XDMF AttributeType
+  bool series;     // stored per frame (value/step/time) in files this writer creates; else once
 };
 
 constexpr std::array<FieldSpec, kFieldCount> kFields = {{
-    {"position", 3, false, "m", ""},
-    {"velocity", 3, false, "m s-1", "Vector"},
-    {"angular_velocity", 3, false, "rad s-1", "Vector"},
-    {"species", 1, true, "", "Scalar"},
-    {"diameter", 1, false, "m", "Scalar"},
+    {"position", 3, false, "m", "", true},
+    {"velocity", 3, false, "m s-1", "Vector", true},
+    {"angular_velocity", 3, false, "rad s-1", "Vector", true},
+    {"species", 1, true, "", "Scalar", false},
+    {"diameter", 1, false, "m", "Scalar", false},
 }};
+
+constexpr const char* kIdPath = "/particles/all/id";
 
 std::string FieldPath(int f) { return std::string(kParticles) + "/" + kFields[f].name; }
 
@@ -76,6 +82,52 @@ const void* SpanData(const FrameView& v, int f) {
 
 hid_t FileType(int f) { return kFields[f].integer ? H5T_STD_I32LE : H5T_IEEE_F64LE; }
 hid_t MemType(int f) { return kFields[f].integer ? H5T_NATIVE_INT32 : H5T_NATIVE_DOUBLE; }
+
+// Which fields a file holds, and how (per frame or once). Fixed by the first frame written, or
+// read back from a file (files before the time-independent layout hold every field per frame).
+struct Layout {
+  std::array<bool, kFieldCount> present{};
+  std::array<bool, kFieldCount> series{};
+  std::size_t n = 0;
+};
+
+// Reads a file's layout (position must be a (frames x N x 3) series). `frames` gets the rows of
+// position/value. Throws std::runtime_error(what) describing the first inconsistency.
+Layout ReadLayout(hid_t f, hsize_t* frames) {
+  Layout l;
+  const std::string pos = FieldPath(kPosition) + "/value";
+  Handle value = h5::OpenDataset(f, pos);
+  const std::vector<hsize_t> dims = h5::Dims(value.get());
+  if (dims.size() != 3 || dims[2] != 3) throw std::runtime_error(pos + ": expected a (frames x N x 3) dataset");
+  *frames = dims[0];
+  l.n = dims[1];
+  for (int i = 0; i < kFieldCount; ++i) {
+    const std::string p = FieldPath(i);
+    const int rank = kFields[i].components == 3 ? 2 : 1;  // without the frame dimension
+    if (h5::IsDataset(f, p + "/value")) {
+      Handle v = h5::OpenDataset(f, p + "/value");
+      const std::vector<hsize_t> d = h5::Dims(v.get());
+      const bool ok = d.size() == static_cast<std::size_t>(rank + 1) && d[0] == dims[0] && d[1] == l.n &&
+                      (rank == 1 || d[2] == 3);
+      if (!ok) throw std::runtime_error(fmt::format("{}/value: expected {} frames of {} particles", p, dims[0], l.n));
+      for (const char* s : {"/step", "/time"}) {
+        if (!h5::IsDataset(f, p + s)) throw std::runtime_error(p + ": no " + (s + 1) + std::string(" dataset (H5MD requires it)"));
+        Handle sd = h5::OpenDataset(f, p + s);
+        const std::vector<hsize_t> sdims = h5::Dims(sd.get());
+        if (sdims.size() != 1 || sdims[0] != dims[0]) throw std::runtime_error(fmt::format("{}{}: expected {} entries", p, s, dims[0]));
+      }
+      l.present[i] = true;
+      l.series[i] = true;
+    } else if (i != kPosition && h5::IsDataset(f, p)) {
+      Handle v = h5::OpenDataset(f, p);
+      const std::vector<hsize_t> d = h5::Dims(v.get());
+      const bool ok = d.size() == static_cast<std::size_t>(rank) && d[0] == l.n && (rank == 1 || d[1] == 3);
+      if (!ok) throw std::runtime_error(fmt::format("{}: expected {} particles (a time-independent element)", p, l.n));
+      l.present[i] = true;
+    }
+  }
+  return l;
+}
 
 // Creates a chunked 1-D dataset (0 rows, unlimited) for step/time.
 Handle CreateSeries(hid_t loc, const std::string& path, hid_t type) {
@@ -114,10 +166,24 @@ void ShrinkRows(hid_t loc, const std::string& path, hsize_t rows) {
   h5::Check(H5Dset_extent(ds.get(), dims.data()), "H5Dset_extent(" + path + ")");
 }
 
-// Writes a whole numeric dataset (table column or array). Chunked + deflate when large.
-void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape,
-                       bool integer, const void* data, std::size_t n, const std::string& unit,
-                       int deflate_level) {
+// The boolean type h5py reads as numpy bool: an enum over int8, FALSE = 0, TRUE = 1.
+Handle BoolType() {
+  Handle t = h5::Type(H5Tenum_create(H5T_NATIVE_INT8), "H5Tenum_create");
+  const std::int8_t no = 0, yes = 1;
+  h5::Check(H5Tenum_insert(t.get(), "FALSE", &no), "H5Tenum_insert");
+  h5::Check(H5Tenum_insert(t.get(), "TRUE", &yes), "H5Tenum_insert");
+  return t;
+}
+
+// A `unit` attribute: fixed-length ASCII (H5MD units module); none when the unit is "".
+void WriteUnit(hid_t obj, const std::string& unit) {
+  if (!unit.empty()) h5::WriteFixedStringAttr(obj, "unit", unit);
+}
+
+// Writes a whole dataset (table column, array, time-independent element) of file type `ftype`
+// from `data` of memory type `mtype`. Chunked + deflate when large.
+void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape, hid_t ftype,
+                       hid_t mtype, const void* data, std::size_t n, const std::string& unit, int deflate_level) {
   Handle space = shape.empty() ? h5::Space(H5Screate(H5S_SCALAR), "H5Screate")
                                : h5::Space(H5Screate_simple(static_cast<int>(shape.size()),
                                                             shape.data(), nullptr),
@@ -134,8 +200,6 @@ void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsi
     dcpl = h5::Plist(H5Pcreate(H5P_DATASET_CREATE), "H5Pcreate(dataset)");
     h5::Check(H5Pset_obj_track_times(dcpl.get(), false), "H5Pset_obj_track_times");
   }
-  const hid_t ftype = integer ? H5T_STD_I64LE : H5T_IEEE_F64LE;
-  const hid_t mtype = integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE;
   Handle lcpl = h5::Plist(H5Pcreate(H5P_LINK_CREATE), "H5Pcreate(link)");
   h5::Check(H5Pset_create_intermediate_group(lcpl.get(), 1), "H5Pset_create_intermediate_group");
   Handle ds = h5::Dataset(H5Dcreate2(loc, path.c_str(), ftype, space.get(), lcpl.get(), dcpl.get(),
@@ -145,7 +209,14 @@ void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsi
     h5::Check(H5Dwrite(ds.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
               "H5Dwrite(" + path + ")");
   }
-  h5::WriteStringAttr(ds.get(), "unit", unit);
+  WriteUnit(ds.get(), unit);
+}
+
+// A float64 or int64 dataset (table column or Array).
+void WriteNumbers(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape, bool integer,
+                  const void* data, std::size_t n, const std::string& unit, int deflate_level) {
+  WriteWholeDataset(loc, path, shape, integer ? H5T_STD_I64LE : H5T_IEEE_F64LE,
+                    integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, data, n, unit, deflate_level);
 }
 
 std::string XmlEscape(const std::string& s) {
@@ -162,41 +233,46 @@ std::string XmlEscape(const std::string& s) {
   return out;
 }
 
-// XDMF 3 text: a temporal collection of Polyvertex grids, one per frame, reading hyperslabs of
-// the H5MD value datasets of `h5_name` (a path relative to the .xdmf file).
-std::string XdmfText(const std::string& h5_name, std::size_t n, const std::vector<double>& times,
-                     const std::array<bool, kFieldCount>& present) {
-  const std::size_t frames = times.size();
+// XDMF 3 text for ParaView's default readers (Xdmf3ReaderS/T): a temporal collection of
+// Polyvertex grids, one per frame. A time series is read with the Xdmf3 hyperslab form of a
+// heavy-data item, "FILE:PATH|start:stride:count:dimensions" (the nested ItemType="HyperSlab"
+// items of XDMF 2 leave Xdmf3 arrays untyped: "Skipping unrecognized array type [None]");
+// time-independent elements are read whole. The cells are the id element (particle i has id
+// i), which makes one vertex per particle. `h5_name` is relative to the .xdmf file.
+std::string XdmfText(const std::string& h5_name, const Layout& l, const std::vector<double>& times) {
+  const std::size_t frames = times.size(), n = l.n;
+  const std::string file = XmlEscape(h5_name);
+  auto item = [&](const std::string& dims, const char* number, const std::string& where) {
+    return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Format=\"HDF\">{}:{}</DataItem>", dims,
+                       number, file, where);
+  };
+  auto field = [&](int f, std::size_t i) {
+    const bool vec = kFields[f].components == 3;
+    const char* number = kFields[f].integer ? "Int\" Precision=\"4" : "Float\" Precision=\"8";
+    const std::string dims = vec ? fmt::format("{} 3", n) : fmt::format("{}", n);
+    if (!l.series[f]) return item(dims, number, FieldPath(f));
+    const std::string slab =
+        vec ? fmt::format("{}/value|{} 0 0:1 1 1:1 {} 3:{} {} 3", FieldPath(f), i, n, frames, n)
+            : fmt::format("{}/value|{} 0:1 1:1 {}:{} {}", FieldPath(f), i, n, frames, n);
+    return item(dims, number, slab);
+  };
+  const std::string ids = item(fmt::format("{}", n), "Int\" Precision=\"8", kIdPath);
   std::string x;
   x += "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n";
   x += "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n <Domain>\n";
   x += "  <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  const std::string file = XmlEscape(h5_name);
-  auto slab = [&](int f, std::size_t i) {
-    const int c = kFields[f].components;
-    const std::string dims = c == 3 ? fmt::format("{} 3", n) : fmt::format("{}", n);
-    const std::string all = c == 3 ? fmt::format("{} {} 3", frames, n) : fmt::format("{} {}", frames, n);
-    const std::string sel = c == 3 ? fmt::format("{} 0 0 1 1 1 1 {} 3", i, n)
-                                   : fmt::format("{} 0 1 1 1 {}", i, n);
-    const char* number = kFields[f].integer ? "Int\" Precision=\"4" : "Float\" Precision=\"8";
-    return fmt::format(
-        "      <DataItem ItemType=\"HyperSlab\" Dimensions=\"{}\" Type=\"HyperSlab\">\n"
-        "       <DataItem Dimensions=\"3 {}\" Format=\"XML\">{}</DataItem>\n"
-        "       <DataItem Dimensions=\"{}\" NumberType=\"{}\" Format=\"HDF\">{}:{}/value</DataItem>\n"
-        "      </DataItem>\n",
-        dims, c == 3 ? 3 : 2, sel, all, number, file, FieldPath(f));
-  };
   for (std::size_t i = 0; i < frames; ++i) {
     x += fmt::format("   <Grid Name=\"frame_{}\" GridType=\"Uniform\">\n", i);
-    x += fmt::format("    <Time Value=\"{:.17g}\"/>\n", times[i]);
-    x += fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
-    x += "    <Geometry GeometryType=\"XYZ\">\n" + slab(kPosition, i) + "    </Geometry>\n";
+    x += fmt::format("    <Time Value=\"{}\"/>\n", ShortestText(times[i]));
+    x += fmt::format("    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n", n);
+    x += "     " + ids + "\n    </Topology>\n";
+    x += "    <Geometry GeometryType=\"XYZ\">\n     " + field(kPosition, i) + "\n    </Geometry>\n";
     for (int f = kVelocity; f < kFieldCount; ++f) {
-      if (!present[f]) continue;
-      x += fmt::format("    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n",
-                       kFields[f].name, kFields[f].xdmf_type);
-      x += slab(f, i) + "    </Attribute>\n";
+      if (!l.present[f]) continue;
+      x += fmt::format("    <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n     {}\n    </Attribute>\n",
+                       kFields[f].name, kFields[f].xdmf_type, field(f, i));
     }
+    x += "    <Attribute Name=\"id\" AttributeType=\"Scalar\" Center=\"Node\">\n     " + ids + "\n    </Attribute>\n";
     x += "   </Grid>\n";
   }
   x += "  </Grid>\n </Domain>\n</Xdmf>\n";
@@ -261,6 +337,20 @@ bool StoreWriterOptions::IsValid(std::string* why) const {
   return true;
 }
 
+std::string DefaultAuthor() {
+  if (const char* a = std::getenv("TUMBLER_AUTHOR"); a != nullptr && a[0] != '\0') return a;
+  std::vector<char> buf(16384);
+  passwd pw{};
+  passwd* found = nullptr;
+  if (getpwuid_r(geteuid(), &pw, buf.data(), buf.size(), &found) == 0 && found != nullptr && found->pw_name != nullptr &&
+      found->pw_name[0] != '\0')
+    return found->pw_name;
+  for (const char* var : {"USER", "LOGNAME"}) {
+    if (const char* u = std::getenv(var); u != nullptr && u[0] != '\0') return u;
+  }
+  return "unknown";
+}
+
 // ------------------------------------------------------------------------------------------
 // Writer
 // ------------------------------------------------------------------------------------------
@@ -274,8 +364,9 @@ struct StoreWriter::Impl {
 
   // Snapshot layout, fixed by the first frame (or read back on Resume).
   bool layout = false;
-  std::array<bool, kFieldCount> present{};
-  std::size_t n = 0;
+  Layout l;
+  std::vector<std::int32_t> fixed_species;  // the time-independent elements, as stored
+  std::vector<double> fixed_diameter;
   std::vector<double> times;  // (frames), s
   std::int64_t last_step = -1;
 
@@ -305,18 +396,38 @@ struct StoreWriter::Impl {
     }
   }
 
+  // /particles/all/id = 0 .. N-1 (time-independent).
+  void WriteIds(hid_t f) const {
+    std::vector<std::int64_t> ids(l.n);
+    for (std::size_t i = 0; i < l.n; ++i) ids[i] = static_cast<std::int64_t>(i);
+    WriteNumbers(f, kIdPath, {static_cast<hsize_t>(l.n)}, true, ids.data(), ids.size(), "", options.deflate_level);
+  }
+
   void CreateLayout(hid_t f, const FrameView& v) {
-    n = v.position.size() / 3;
-    for (int i = 0; i < kFieldCount; ++i) present[i] = SpanSize(v, i) > 0;
+    l.n = v.position.size() / 3;
+    const std::size_t n = l.n;
+    for (int i = 0; i < kFieldCount; ++i) {
+      l.present[i] = SpanSize(v, i) > 0;
+      l.series[i] = kFields[i].series;
+    }
     Handle all = h5::CreateGroup(f, kParticles);
     Handle box = h5::CreateGroup(f, std::string(kParticles) + "/box");
     h5::WriteIntAttr(box.get(), "dimension", {3}, /*scalar=*/true);
     h5::WriteFixedStringArrayAttr(box.get(), "boundary", {"none", "none", "none"});
     for (int i = 0; i < kFieldCount; ++i) {
-      if (!present[i]) continue;
+      if (!l.present[i]) continue;
       const std::string g = FieldPath(i);
-      Handle group = h5::CreateGroup(f, g);
       const int c = kFields[i].components;
+      if (!l.series[i]) {
+        std::vector<hsize_t> shape = {n};
+        if (c == 3) shape.push_back(3);
+        WriteWholeDataset(f, g, shape, FileType(i), MemType(i), SpanData(v, i), SpanSize(v, i), kFields[i].unit,
+                          options.deflate_level);
+        if (i == kSpecies) fixed_species.assign(v.species.begin(), v.species.end());
+        if (i == kDiameter) fixed_diameter.assign(v.diameter.begin(), v.diameter.end());
+        continue;
+      }
+      Handle group = h5::CreateGroup(f, g);
       std::vector<hsize_t> dims = {0, n}, maxdims = {H5S_UNLIMITED, n};
       std::vector<hsize_t> chunk = {options.chunk_frames, std::min<hsize_t>(n, 1u << 18)};
       if (c == 3) {
@@ -330,11 +441,12 @@ struct StoreWriter::Impl {
       Handle value = h5::Dataset(H5Dcreate2(f, (g + "/value").c_str(), FileType(i), space.get(),
                                             H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                                  "H5Dcreate2(" + g + "/value)");
-      if (kFields[i].unit[0] != '\0') h5::WriteStringAttr(value.get(), "unit", kFields[i].unit);
+      WriteUnit(value.get(), kFields[i].unit);
       CreateSeries(f, g + "/step", H5T_STD_I64LE);
       Handle time = CreateSeries(f, g + "/time", H5T_IEEE_F64LE);
-      h5::WriteStringAttr(time.get(), "unit", "s");
+      WriteUnit(time.get(), "s");
     }
+    WriteIds(f);
     layout = true;
   }
 };
@@ -349,6 +461,7 @@ StoreWriter::StoreWriter(fs::path target, StoreWriterOptions options) : impl_(st
   h5::InitHdf5();
   std::string why;
   if (!options.IsValid(&why)) throw InputError(target.string() + ": store options: " + why);
+  if (options.author.empty()) options.author = DefaultAuthor();
   Impl& m = *impl_;
   m.target = target;
   m.options = options;
@@ -371,13 +484,17 @@ StoreWriter::StoreWriter(fs::path target, StoreWriterOptions options) : impl_(st
     Handle h5md = h5::CreateGroup(f, "/h5md");
     h5::WriteIntAttr(h5md.get(), "version", {1, 1}, /*scalar=*/false);
     Handle author = h5::CreateGroup(f, "/h5md/author");
-    h5::WriteStringAttr(author.get(), "name", options.author);
+    h5::WriteFixedStringAttr(author.get(), "name", options.author);
     Handle creator = h5::CreateGroup(f, "/h5md/creator");
-    h5::WriteStringAttr(creator.get(), "name", "tumbler");
-    h5::WriteStringAttr(creator.get(), "version", kVersion);
+    h5::WriteFixedStringAttr(creator.get(), "name", "tumbler");
+    h5::WriteFixedStringAttr(creator.get(), "version", kVersion);
+    Handle units = h5::CreateGroup(f, "/h5md/modules/units");
+    h5::WriteIntAttr(units.get(), "version", {1, 0}, /*scalar=*/false);
+    h5::WriteFixedStringAttr(units.get(), "system", "SI");
     h5md.Reset();
     author.Reset();
     creator.Reset();
+    units.Reset();
     if (options.resumable) m.CloseFile();
   } catch (const h5::H5Failure& e) {
     m.file.Reset();
@@ -418,18 +535,31 @@ StoreWriter StoreWriter::Resume(fs::path target, std::int64_t last_step, StoreWr
     }
     const std::string pos = FieldPath(kPosition);
     if (h5::IsDataset(f, pos + "/value")) {
-      Handle value = h5::OpenDataset(f, pos + "/value");
-      const std::vector<hsize_t> dims = h5::Dims(value.get());
-      if (dims.size() != 3 || dims[2] != 3) {
-        throw InputError(m.temp.string() + ": cannot resume: " + pos + "/value is not (frames x N x 3)");
+      hsize_t frames = 0;
+      try {
+        m.l = ReadLayout(f, &frames);
+      } catch (const h5::H5Failure&) {
+        throw;
+      } catch (const std::runtime_error& e) {
+        throw InputError(m.temp.string() + ": cannot resume: " + e.what());
       }
-      m.n = dims[1];
       m.layout = true;
-      for (int i = 0; i < kFieldCount; ++i) m.present[i] = h5::IsDataset(f, FieldPath(i) + "/value");
+      // The time-independent elements, to check later frames against.
+      if (m.l.present[kSpecies] && !m.l.series[kSpecies]) {
+        Handle ds = h5::OpenDataset(f, FieldPath(kSpecies));
+        m.fixed_species.resize(m.l.n);
+        h5::Check(H5Dread(ds.get(), H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.fixed_species.data()),
+                  "H5Dread(species)");
+      }
+      if (m.l.present[kDiameter] && !m.l.series[kDiameter]) {
+        Handle ds = h5::OpenDataset(f, FieldPath(kDiameter));
+        m.fixed_diameter.resize(m.l.n);
+        h5::Check(H5Dread(ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, m.fixed_diameter.data()),
+                  "H5Dread(diameter)");
+      }
       // Frames to keep: those with step <= last_step (steps increase).
       Handle step_ds = h5::OpenDataset(f, pos + "/step");
       Handle time_ds = h5::OpenDataset(f, pos + "/time");
-      const std::size_t frames = std::min<std::size_t>(dims[0], h5::Dims(step_ds.get())[0]);
       std::vector<std::int64_t> steps(h5::Dims(step_ds.get())[0]);
       std::vector<double> times(h5::Dims(time_ds.get())[0]);
       if (!steps.empty()) {
@@ -442,11 +572,12 @@ StoreWriter StoreWriter::Resume(fs::path target, std::int64_t last_step, StoreWr
       while (keep < frames && keep < times.size() && steps[keep] <= last_step) ++keep;
       step_ds.Reset();
       time_ds.Reset();
-      value.Reset();
       for (int i = 0; i < kFieldCount; ++i) {
-        if (!m.present[i]) continue;
+        if (!m.l.present[i] || !m.l.series[i]) continue;
         for (const char* d : {"/value", "/step", "/time"}) ShrinkRows(f, FieldPath(i) + d, keep);
       }
+      // A file from before the id element gets it (the XDMF sidecar's cells are the ids).
+      if (!h5::IsDataset(f, kIdPath)) m.WriteIds(f);
       m.times.assign(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(keep));
       m.last_step = keep > 0 ? steps[keep - 1] : -1;
     }
@@ -477,7 +608,13 @@ void StoreWriter::WriteMeta(const FileMeta& meta) {
     h5::WriteStringAttr(g.get(), "source_name", meta.source_name);
     h5::WriteStringAttr(g.get(), "tool_version", meta.tool_version.empty() ? kVersion : meta.tool_version);
     h5::WriteStringArrayAttr(g.get(), "effects", meta.effects);
-    for (const auto& [key, value] : meta.extra) h5::WriteStringAttr(g.get(), key, value);
+    for (const auto& [key, value] : meta.extra) {
+      switch (value.kind()) {
+        case MetaValue::Kind::kReal: h5::WriteRealAttr(g.get(), key, value.real()); break;
+        case MetaValue::Kind::kInteger: h5::WriteInt64Attr(g.get(), key, value.integer()); break;
+        default: h5::WriteStringAttr(g.get(), key, value.text());
+      }
+    }
   });
 }
 
@@ -488,13 +625,13 @@ void StoreWriter::AppendFrame(const FrameView& v) {
   }
   const std::size_t n = v.position.size() / 3;
   if (m.layout) {
-    if (n != m.n) {
-      throw std::invalid_argument(fmt::format("StoreWriter::AppendFrame: {} particles, the file has {}", n, m.n));
+    if (n != m.l.n) {
+      throw std::invalid_argument(fmt::format("StoreWriter::AppendFrame: {} particles, the file has {}", n, m.l.n));
     }
     for (int i = 0; i < kFieldCount; ++i) {
-      if ((SpanSize(v, i) > 0) != m.present[i]) {
+      if ((SpanSize(v, i) > 0) != m.l.present[i]) {
         throw std::invalid_argument(std::string("StoreWriter::AppendFrame: field ") + kFields[i].name +
-                                    (m.present[i] ? " missing" : " not in the first frame"));
+                                    (m.l.present[i] ? " missing" : " not in the first frame"));
       }
     }
     if (v.step <= m.last_step) {
@@ -508,10 +645,24 @@ void StoreWriter::AppendFrame(const FrameView& v) {
                                               kFields[i].name, sz, n * kFields[i].components));
     }
   }
+  if (m.layout) {
+    // The time-independent elements are stored once: a frame must repeat them.
+    const bool same_species = !m.l.present[kSpecies] || m.l.series[kSpecies] ||
+                              std::equal(v.species.begin(), v.species.end(), m.fixed_species.begin(), m.fixed_species.end());
+    const bool same_diameter =
+        !m.l.present[kDiameter] || m.l.series[kDiameter] ||
+        (v.diameter.size() == m.fixed_diameter.size() &&
+         std::memcmp(v.diameter.data(), m.fixed_diameter.data(), v.diameter.size() * sizeof(double)) == 0);
+    if (!same_species || !same_diameter) {
+      throw std::invalid_argument(fmt::format("StoreWriter::AppendFrame: step {}: {} differ from the first frame's "
+                                              "(the file stores them once)",
+                                              v.step, !same_species ? "species" : "diameters"));
+    }
+  }
   m.Call("AppendFrame", [&](hid_t f) {
     if (!m.layout) m.CreateLayout(f, v);
     for (int i = 0; i < kFieldCount; ++i) {
-      if (!m.present[i]) continue;
+      if (!m.l.present[i] || !m.l.series[i]) continue;
       const std::string g = FieldPath(i);
       Handle value = h5::OpenDataset(f, g + "/value");
       AppendRow(value.get(), MemType(i), SpanData(v, i), g + "/value");
@@ -526,7 +677,7 @@ void StoreWriter::AppendFrame(const FrameView& v) {
 }
 
 std::size_t StoreWriter::frame_count() const { return impl_->times.size(); }
-std::size_t StoreWriter::particle_count() const { return impl_->n; }
+std::size_t StoreWriter::particle_count() const { return impl_->l.n; }
 std::int64_t StoreWriter::last_step() const { return impl_->last_step; }
 
 void StoreWriter::WriteTable(const ObservationTable& table) {
@@ -542,9 +693,20 @@ void StoreWriter::WriteTable(const ObservationTable& table) {
     std::vector<std::string> names;
     for (const Column& c : table.columns) {
       names.push_back(c.name);
-      const bool integer = c.type == ColumnType::kInt64;
-      const void* data = integer ? static_cast<const void*>(c.integer.data()) : static_cast<const void*>(c.real.data());
-      WriteWholeDataset(g.get(), c.name, {static_cast<hsize_t>(c.size())}, integer, data, c.size(), c.unit, deflate);
+      const std::vector<hsize_t> shape = {static_cast<hsize_t>(c.size())};
+      if (c.type == ColumnType::kBool) {
+        std::vector<std::int8_t> b(c.integer.begin(), c.integer.end());
+        Handle t = BoolType();
+        WriteWholeDataset(g.get(), c.name, shape, t.get(), t.get(), b.data(), b.size(), "", deflate);
+      } else {
+        const bool integer = c.type == ColumnType::kInt64;
+        const void* data = integer ? static_cast<const void*>(c.integer.data()) : static_cast<const void*>(c.real.data());
+        WriteNumbers(g.get(), c.name, shape, integer, data, c.size(), c.unit, deflate);
+      }
+      if (!c.nan_meaning.empty()) {
+        Handle ds = h5::OpenDataset(g.get(), c.name);
+        h5::WriteStringAttr(ds.get(), "nan_meaning", c.nan_meaning);
+      }
     }
     h5::WriteStringArrayAttr(g.get(), "columns", names);
     for (const auto& [key, value] : table.attributes) h5::WriteStringAttr(g.get(), key, value);
@@ -569,7 +731,7 @@ void StoreWriter::WriteArray(const std::string& path, const Array& array) {
     std::vector<hsize_t> shape(array.shape.begin(), array.shape.end());
     const bool integer = array.type == ColumnType::kInt64;
     const void* data = integer ? static_cast<const void*>(array.integer.data()) : static_cast<const void*>(array.real.data());
-    WriteWholeDataset(f, path, shape, integer, data, array.size(), array.unit, deflate);
+    WriteNumbers(f, path, shape, integer, data, array.size(), array.unit, deflate);
   });
 }
 
@@ -608,7 +770,7 @@ void StoreWriter::Commit() {
     xdmf_target.replace_extension(".xdmf");
     xdmf.emplace(xdmf_target);
     std::ofstream out(xdmf->temp_path(), std::ios::binary);
-    out << XdmfText(m.target.filename().string(), m.n, m.times, m.present);
+    out << XdmfText(m.target.filename().string(), m.l, m.times);
     out.close();
     if (!out) throw InputError(xdmf_target.string() + ": cannot write");
   }
@@ -644,14 +806,28 @@ struct StoreReader::Impl {
   Handle file;
   FileMeta meta;
   bool snapshots = false;
-  std::array<bool, kFieldCount> present{};
+  Layout l;
   std::size_t frames = 0;
-  std::size_t n = 0;
+  std::vector<std::int32_t> fixed_species;  // time-independent elements (read at open)
+  std::vector<double> fixed_diameter;
 
   [[noreturn]] void Fail(const std::string& where, const std::string& what) const {
     throw InputError(path.string() + ": " + where + ": " + what);
   }
 };
+
+namespace {
+template <class T>
+std::vector<T> ReadAll(hid_t f, const std::string& path, hid_t mem_type) {
+  Handle ds = h5::OpenDataset(f, path);
+  Handle space = h5::Space(H5Dget_space(ds.get()), "H5Dget_space(" + path + ")");
+  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n < 0) throw h5::H5Failure("H5Sget_simple_extent_npoints(" + path + ")");
+  std::vector<T> v(static_cast<std::size_t>(n));
+  if (n > 0) h5::Check(H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "H5Dread(" + path + ")");
+  return v;
+}
+}  // namespace
 
 StoreReader::StoreReader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
   h5::InitHdf5();
@@ -703,40 +879,35 @@ StoreReader::StoreReader(const fs::path& path) : impl_(std::make_unique<Impl>())
         m.meta.effects = h5::ReadStringArrayAttr(meta.get(), key);
         continue;
       }
-      std::string value;
-      try {
-        value = h5::ReadStringAttr(meta.get(), key);
-      } catch (const h5::H5Failure&) {
-        continue;  // a non-string attribute someone added: not ours to interpret
-      }
-      if (key == "source") m.meta.source = value;
-      else if (key == "source_name") m.meta.source_name = value;
-      else if (key == "tool_version") m.meta.tool_version = value;
+      // Numbers are typed attributes; files written before that hold them as text.
+      const H5T_class_t cls = h5::AttrClass(meta.get(), key);
+      const bool single = h5::AttrSize(meta.get(), key) == 1;
+      MetaValue value;
+      if (cls == H5T_STRING && single) value = h5::ReadStringAttr(meta.get(), key);
+      else if (cls == H5T_FLOAT && single) value = h5::ReadRealAttr(meta.get(), key);
+      else if (cls == H5T_INTEGER && single) value = h5::ReadInt64Attr(meta.get(), key);
+      else continue;  // another kind of attribute someone added: not ours to interpret
+      if (key == "source") m.meta.source = value.ToText();
+      else if (key == "source_name") m.meta.source_name = value.ToText();
+      else if (key == "tool_version") m.meta.tool_version = value.ToText();
       else m.meta.extra[key] = value;
     }
     const std::string pos = FieldPath(kPosition);
     if (h5::IsDataset(f, pos + "/value")) {
-      Handle value = h5::OpenDataset(f, pos + "/value");
-      const std::vector<hsize_t> dims = h5::Dims(value.get());
-      if (dims.size() != 3 || dims[2] != 3) m.Fail(pos + "/value", "expected a (frames x N x 3) dataset");
-      m.snapshots = true;
-      m.frames = dims[0];
-      m.n = dims[1];
-      for (int i = 0; i < kFieldCount; ++i) {
-        const std::string p = FieldPath(i);
-        if (!h5::IsDataset(f, p + "/value")) continue;
-        Handle v = h5::OpenDataset(f, p + "/value");
-        const std::vector<hsize_t> d = h5::Dims(v.get());
-        const bool ok = d.size() == (kFields[i].components == 3 ? 3u : 2u) && d[0] == m.frames && d[1] == m.n;
-        if (!ok) m.Fail(p + "/value", fmt::format("expected {} frames of {} particles", m.frames, m.n));
-        for (const char* s : {"/step", "/time"}) {
-          if (!h5::IsDataset(f, p + s)) m.Fail(p, std::string("no ") + (s + 1) + " dataset (H5MD requires it)");
-          Handle sd = h5::OpenDataset(f, p + s);
-          const std::vector<hsize_t> sdims = h5::Dims(sd.get());
-          if (sdims.size() != 1 || sdims[0] != m.frames) m.Fail(p + s, fmt::format("expected {} entries", m.frames));
-        }
-        m.present[i] = true;
+      hsize_t frames = 0;
+      try {
+        m.l = ReadLayout(f, &frames);
+      } catch (const h5::H5Failure&) {
+        throw;
+      } catch (const std::runtime_error& e) {
+        throw InputError(name + ": " + e.what());
       }
+      m.snapshots = true;
+      m.frames = frames;
+      if (m.l.present[kSpecies] && !m.l.series[kSpecies])
+        m.fixed_species = ReadAll<std::int32_t>(f, FieldPath(kSpecies), H5T_NATIVE_INT32);
+      if (m.l.present[kDiameter] && !m.l.series[kDiameter])
+        m.fixed_diameter = ReadAll<double>(f, FieldPath(kDiameter), H5T_NATIVE_DOUBLE);
     }
   } catch (const h5::H5Failure& e) {
     throw InputError(name + ": unreadable HDF5 structure (" + std::string(e.what()) + ")");
@@ -751,20 +922,8 @@ const fs::path& StoreReader::path() const { return impl_->path; }
 const FileMeta& StoreReader::meta() const { return impl_->meta; }
 bool StoreReader::has_snapshots() const { return impl_->snapshots; }
 std::size_t StoreReader::frame_count() const { return impl_->frames; }
-std::size_t StoreReader::particle_count() const { return impl_->n; }
+std::size_t StoreReader::particle_count() const { return impl_->l.n; }
 
-namespace {
-template <class T>
-std::vector<T> ReadAll(hid_t f, const std::string& path, hid_t mem_type) {
-  Handle ds = h5::OpenDataset(f, path);
-  Handle space = h5::Space(H5Dget_space(ds.get()), "H5Dget_space(" + path + ")");
-  const hssize_t n = H5Sget_simple_extent_npoints(space.get());
-  if (n < 0) throw h5::H5Failure("H5Sget_simple_extent_npoints(" + path + ")");
-  std::vector<T> v(static_cast<std::size_t>(n));
-  if (n > 0) h5::Check(H5Dread(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), "H5Dread(" + path + ")");
-  return v;
-}
-}  // namespace
 
 std::vector<std::int64_t> StoreReader::steps() const {
   if (!impl_->snapshots) return {};
@@ -808,8 +967,13 @@ Frame StoreReader::ReadFrame(std::size_t i) const {
     std::array<std::vector<double>*, kFieldCount> real = {&frame.position, &frame.velocity,
                                                           &frame.angular_velocity, nullptr, &frame.diameter};
     for (int k = 0; k < kFieldCount; ++k) {
-      if (!m.present[k]) continue;
-      const std::size_t count = m.n * static_cast<std::size_t>(kFields[k].components);
+      if (!m.l.present[k]) continue;
+      if (!m.l.series[k]) {  // time-independent: the same for every frame
+        if (k == kSpecies) frame.species = m.fixed_species;
+        if (k == kDiameter) frame.diameter = m.fixed_diameter;
+        continue;
+      }
+      const std::size_t count = m.l.n * static_cast<std::size_t>(kFields[k].components);
       if (kFields[k].integer) {
         frame.species.resize(count);
         read_one(FieldPath(k) + "/value", H5T_NATIVE_INT32, frame.species.data());
@@ -863,15 +1027,20 @@ ObservationTable StoreReader::ReadTable(const std::string& name) const {
       const std::vector<hsize_t> dims = h5::Dims(ds.get());
       if (dims.size() != 1) m.Fail(path + "/" + c, "expected a 1-D column");
       const H5T_class_t cls = h5::TypeClass(ds.get());
-      std::string unit;
-      if (h5::HasAttr(ds.get(), "unit")) unit = h5::ReadStringAttr(ds.get(), "unit");
+      std::string unit, nan_meaning;
+      if (h5::HasAttr(ds.get(), "unit")) unit = UpdatedUnit(h5::ReadStringAttr(ds.get(), "unit"));
+      if (h5::HasAttr(ds.get(), "nan_meaning")) nan_meaning = h5::ReadStringAttr(ds.get(), "nan_meaning");
       ds.Reset();
       if (cls == H5T_INTEGER) {
         table.AddInteger(c, unit, ReadAll<std::int64_t>(g.get(), c, H5T_NATIVE_INT64));
       } else if (cls == H5T_FLOAT) {
-        table.AddReal(c, unit, ReadAll<double>(g.get(), c, H5T_NATIVE_DOUBLE));
+        table.AddReal(c, unit, ReadAll<double>(g.get(), c, H5T_NATIVE_DOUBLE)).nan_meaning = nan_meaning;
+      } else if (cls == H5T_ENUM) {
+        Handle t = BoolType();  // reading converts by member name: FALSE / TRUE only
+        const std::vector<std::int8_t> b = ReadAll<std::int8_t>(g.get(), c, t.get());
+        table.AddBool(c, std::vector<std::int64_t>(b.begin(), b.end()));
       } else {
-        m.Fail(path + "/" + c, "expected a float64 or int64 column");
+        m.Fail(path + "/" + c, "expected a float64, int64 or boolean column");
       }
     }
     for (const std::string& key : h5::ListAttrs(g.get())) {
@@ -886,7 +1055,7 @@ ObservationTable StoreReader::ReadTable(const std::string& name) const {
     m.Fail(path, std::string("cannot read (") + e.what() + ")");
   }
   std::string why;
-  if (!table.IsValid(&why)) m.Fail(path, why);
+  if (!table.HasValidShape(&why)) m.Fail(path, why);
   return table;
 }
 
@@ -903,7 +1072,7 @@ Array StoreReader::ReadArray(const std::string& path) const {
     Handle ds = h5::OpenDataset(f, path);
     for (hsize_t d : h5::Dims(ds.get())) a.shape.push_back(static_cast<std::size_t>(d));
     const H5T_class_t cls = h5::TypeClass(ds.get());
-    if (h5::HasAttr(ds.get(), "unit")) a.unit = h5::ReadStringAttr(ds.get(), "unit");
+    if (h5::HasAttr(ds.get(), "unit")) a.unit = UpdatedUnit(h5::ReadStringAttr(ds.get(), "unit"));
     ds.Reset();
     if (cls == H5T_INTEGER) {
       a.type = ColumnType::kInt64;

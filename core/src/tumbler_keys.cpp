@@ -10,19 +10,17 @@
 namespace tumbler {
 namespace {
 
-void Put(FileMeta* meta, const char* key, double value) {
-  meta->extra[key] = fmt::format("{:.17g}", value);
-}
+void Put(FileMeta* meta, const char* key, double value) { meta->extra[key] = value; }
 
-// The key's number, or `fallback` when the key is absent.
+// The key's number (a float64 attribute, or the text of files written before numbers were
+// typed), or `fallback` when the key is absent or empty text.
 double Get(const FileMeta& meta, const char* key, double fallback) {
   auto it = meta.extra.find(key);
-  if (it == meta.extra.end() || it->second.empty()) return fallback;
-  char* end = nullptr;
-  const double v = std::strtod(it->second.c_str(), &end);
-  if (end == it->second.c_str() || *end != '\0' || !std::isfinite(v))
-    throw InputError(fmt::format("/meta {}: expected a number, got '{}'", key, it->second));
-  return v;
+  if (it == meta.extra.end() || (it->second.is_text() && it->second.text().empty())) return fallback;
+  const std::optional<double> v = it->second.Number();
+  if (!v || !std::isfinite(*v))
+    throw InputError(fmt::format("/meta {}: expected a number, got '{}'", key, it->second.ToText()));
+  return *v;
 }
 
 }  // namespace
@@ -57,9 +55,9 @@ std::optional<TumblerKeys> ReadTumblerKeys(const FileMeta& meta) {
   auto it = meta.extra.find("tumbler.shape");
   if (it == meta.extra.end()) return std::nullopt;
   TumblerKeys k;
-  if (!ParseTumblerShape(it->second, &k.tumbler.shape))
+  if (!ParseTumblerShape(it->second.ToText(), &k.tumbler.shape))
     throw InputError(fmt::format(
-        "/meta tumbler.shape: expected sphere, double-cone or cylinder, got '{}'", it->second));
+        "/meta tumbler.shape: expected sphere, double-cone or cylinder, got '{}'", it->second.ToText()));
   k.tumbler.diameter = Get(meta, "tumbler.diameter", 0.0);
   k.tumbler.equator_diameter = Get(meta, "tumbler.equator_diameter", 0.0);
   k.tumbler.pole_diameter = Get(meta, "tumbler.pole_diameter", 0.0);

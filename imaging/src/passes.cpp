@@ -105,11 +105,11 @@ ObservationTable DetectionsTable(const std::vector<Detection>& dets) {
   t.AddInteger("frame", "1", frame);
   t.AddReal("x", "px", x);
   t.AddReal("y", "px", y);
-  t.AddReal("area", "px^2", area);
+  t.AddReal("area", "px+2", area);
   t.AddReal("amplitude", "1", amp);
-  t.AddInteger("wall_ok", "1", wall);
-  t.AddReal("z", "m", z);
-  t.AddReal("phi", "rad", phi);
+  t.AddBool("wall_ok", wall);
+  t.AddReal("z", "m", z).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("phi", "rad", phi).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
   return t;
 }
 
@@ -136,12 +136,12 @@ ObservationTable SightingsTable(const std::vector<Sighting>& ss) {
   t.AddReal("x", "px", x);
   t.AddReal("y", "px", y);
   t.AddInteger("detections", "1", nd);
-  t.AddReal("vx", "px/frame", vx);
-  t.AddReal("vy", "px/frame", vy);
+  t.AddReal("vx", "px frame-1", vx);
+  t.AddReal("vy", "px frame-1", vy);
   t.AddReal("t_mid", "s", tm);
-  t.AddInteger("wall_ok", "1", wall);
-  t.AddReal("z", "m", z);
-  t.AddReal("phi", "rad", phi);
+  t.AddBool("wall_ok", wall);
+  t.AddReal("z", "m", z).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("phi", "rad", phi).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
   return t;
 }
 

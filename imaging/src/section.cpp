@@ -76,8 +76,8 @@ ObservationTable MakeSectionBandTable(const SectionResult& r, double plane_x) {
   t.AddReal("y_px", "px", y);
   t.AddReal("left_px", "px", lp);
   t.AddReal("right_px", "px", rp);
-  t.AddInteger("left_at_wall", "1", lw);
-  t.AddInteger("right_at_wall", "1", rw);
+  t.AddBool("left_at_wall", lw);
+  t.AddBool("right_at_wall", rw);
   t.attributes["source"] = "tumbler section";
   return t;
 }

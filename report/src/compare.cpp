@@ -109,7 +109,9 @@ class Sources {
     for (std::size_t k = 0; k < t.columns.size(); ++k) {
       Column& a = out->columns[k];
       Column& b = t.columns[k];
-      if (a.name != b.name || a.type != b.type)
+      // int64 and bool columns concatenate (booleans were int64 0 / 1 in older files)
+      const bool both_integer = a.type != ColumnType::kFloat64 && b.type != ColumnType::kFloat64;
+      if (a.name != b.name || (a.type != b.type && !both_integer))
         throw InputError(fmt::format("{}: column {} is '{}', but the side's first file has '{}'",
                                      where, k, b.name, a.name));
       a.real.insert(a.real.end(), b.real.begin(), b.real.end());

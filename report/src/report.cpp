@@ -421,7 +421,7 @@ class Page {
     row("observation tables", esc(join(e.tables)), esc(join(s.tables)));
     auto extras = [](const FileMeta& m) {
       std::string out;
-      for (const auto& [k, v] : m.extra) out += HtmlEscape(k) + " = " + HtmlEscape(v) + "<br>";
+      for (const auto& [k, v] : m.extra) out += HtmlEscape(k) + " = " + HtmlEscape(v.Display()) + "<br>";
       return out.empty() ? std::string("&ndash;") : out;
     };
     row("other /meta", extras(e.meta), extras(s.meta));

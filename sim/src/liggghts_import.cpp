@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/step_time.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/scene_loader.h"
@@ -373,7 +374,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     }
   }
   meta.extra["engine"] = "LIGGGHTS";
-  meta.extra["dt"] = fmt::format("{:.17g}", summary.dt);
+  meta.extra["dt"] = summary.dt;
   // The exported deck resets the timestep to 0 when the rotation starts and prints the
   // settling steps to rotation_start.txt: steps then count from the start of the run and
   // times from the start of rotation, as in `tumbler sim` (run.h).
@@ -387,7 +388,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
   }
   const std::int64_t step_offset = summary.rotation_start_step.value_or(0);
   if (summary.rotation_start_step) {
-    meta.extra["rotation_start_step"] = fmt::format("{}", *summary.rotation_start_step);
+    meta.extra["rotation_start_step"] = *summary.rotation_start_step;
   } else {
     summary.warnings.push_back("no rotation_start.txt beside the dumps: time = LIGGGHTS step * dt");
   }
@@ -395,7 +396,9 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
   const std::vector<DumpFrameRef> refs = IndexDumps(options.dumps);
   meta.extra["dumps"] = fmt::format("{} ({} frames in {} files)", options.dumps.front().filename().string(),
                                     refs.size(), options.dumps.size());
-  StoreWriter writer(options.output);
+  StoreWriterOptions wo;
+  wo.author = options.author;
+  StoreWriter writer(options.output, wo);
   writer.WriteMeta(meta);
 
   std::vector<std::int64_t> ids;  // grain ids of the first frame (wall atoms excluded)
@@ -438,7 +441,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     }
     FrameView view;
     view.step = frame.timestep + step_offset;
-    view.time = static_cast<double>(frame.timestep) * summary.dt;
+    view.time = StepTime(frame.timestep, summary.dt);  // as tumbler sim: the product, exact
     view.position = pos;
     view.velocity = vel;
     view.angular_velocity = omg;

@@ -1,5 +1,7 @@
 // `tumbler observe RUN.h5`: observers over a stored run (observer.h, ObserveFile).
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <system_error>
 
@@ -16,10 +18,8 @@ namespace fs = std::filesystem;
 
 int TracerFromRun(const StoreReader& reader) {
   auto it = reader.meta().extra.find("tracer_id");
-  if (it != reader.meta().extra.end() && !it->second.empty()) {
-    char* end = nullptr;
-    const long v = std::strtol(it->second.c_str(), &end, 10);
-    if (end != it->second.c_str() && *end == '\0') return static_cast<int>(v);
+  if (it != reader.meta().extra.end()) {
+    if (const std::optional<std::int64_t> v = it->second.Integer()) return static_cast<int>(*v);
   }
   const Frame f = reader.ReadFrame(0);
   for (std::size_t i = 0; i < f.species.size(); ++i)
@@ -30,9 +30,39 @@ int TracerFromRun(const StoreReader& reader) {
 double DtFromRun(const StoreReader& reader) {
   auto it = reader.meta().extra.find("dt");
   if (it == reader.meta().extra.end()) return 0.0;
-  char* end = nullptr;
-  const double v = std::strtod(it->second.c_str(), &end);
-  return end != it->second.c_str() && *end == '\0' && v > 0 ? v : 0.0;
+  const std::optional<double> v = it->second.Number();
+  return v && *v > 0 ? *v : 0.0;
+}
+
+bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
+
+// "" when the two tables hold the same columns and values; else what differs first.
+std::string TableDifference(const ObservationTable& stored, const ObservationTable& now) {
+  if (stored.rows() != now.rows()) return fmt::format("{} rows stored, {} from the snapshots", stored.rows(), now.rows());
+  for (const Column& c : now.columns) {
+    const Column* s = stored.Find(c.name);
+    if (s == nullptr) return fmt::format("column {} is not in the stored table", c.name);
+    const bool real = c.type == ColumnType::kFloat64;
+    if (real != (s->type == ColumnType::kFloat64)) return fmt::format("column {} has another type", c.name);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (real ? !SameBits(c.real[i], s->real[i]) : c.integer[i] != s->integer[i])
+        return fmt::format("column {} differs from row {} on", c.name, i);
+    }
+  }
+  return "";
+}
+
+// What /meta says about how a run's observer made its tables ("" when it says nothing).
+std::string HowObserved(const FileMeta& meta, const std::string& observer) {
+  const std::string key = "observer." + observer;
+  const auto from = meta.extra.find(key + ".from"), frames = meta.extra.find(key + ".frames"),
+             unstored = meta.extra.find(key + ".frames_not_stored");
+  if (from == meta.extra.end() || frames == meta.extra.end()) return "";
+  std::string s = fmt::format("computed {} from {} frames", from->second.ToText() == "inline" ? "during the run" : "from the snapshots",
+                              frames->second.ToText());
+  if (unstored != meta.extra.end() && unstored->second.Integer().value_or(0) > 0)
+    s += fmt::format(", {} of which are not stored", unstored->second.ToText());
+  return s;
 }
 
 }  // namespace
@@ -115,8 +145,28 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
   sum.frames_used = rs.frames_used;
   for (const std::string& w : rs.warnings) sum.warnings.push_back(w);
 
+  // A stored table the snapshots do not give again (an observer that ran inline on frames that
+  // were not stored, or with other options) is worth a warning: it is about to be replaced.
+  for (std::size_t j = 0; j < rs.outputs.size(); ++j) {
+    for (const ObservationTable& t : rs.outputs[j].tables) {
+      if (!reader.has_table(t.name)) continue;
+      const std::string diff = TableDifference(reader.ReadTable(t.name), t);
+      if (diff.empty()) continue;
+      const std::string how = HowObserved(reader.meta(), j < rs.names.size() ? rs.names[j] : "");
+      sum.warnings.push_back(fmt::format(
+          "{}: the stored table cannot be reproduced from the {} stored snapshots ({}){}; {}", t.name, sum.frames, diff,
+          how.empty() ? "" : "; it was " + how, o.output.empty() ? "replaced by the recomputed one" : "the output gets the recomputed one"));
+    }
+  }
+
   FileMeta meta = reader.meta();
   WriteTumblerKeys(*keys, &meta);
+  for (std::size_t j = 0; j < rs.names.size() && j < rs.frames_used.size(); ++j) {
+    const std::string key = "observer." + rs.names[j];
+    meta.extra[key + ".from"] = "snapshots";
+    meta.extra[key + ".frames"] = rs.frames_used[j];
+    meta.extra[key + ".frames_not_stored"] = 0;
+  }
   for (const std::string& n : sum.observers) {
     const std::string e = "observer: " + n;
     if (std::find(meta.effects.begin(), meta.effects.end(), e) == meta.effects.end()) meta.effects.push_back(e);
@@ -145,7 +195,9 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
     }
     sum.output = o.input;
   } else {
-    writer.emplace(o.output);
+    StoreWriterOptions wo;
+    wo.author = o.author;
+    writer.emplace(o.output, wo);
     sum.output = o.output;
   }
   try {

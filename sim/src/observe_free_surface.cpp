@@ -2,8 +2,9 @@
 // (FitFreeSurface, free_surface.h). Table `free_surface`: time [s], angle [rad] (> 0 in the
 // sense of the rotation: the bed rises on the side the bottom moves to), height [m] (the plane
 // of the surface beads' centres at x = z = 0, plus d/2: the surface level), columns [1]
-// (surface beads fitted), surface_vx [m/s] (their mean streamwise velocity, signed like the
-// angle: < 0 = downhill), rms [m] (scatter about the plane), ok [1].
+// (surface beads fitted), surface_vx [m s-1] (their mean streamwise velocity, signed like the
+// angle: < 0 = downhill), rms [m] (scatter about the plane), ok (bool: the fit succeeded;
+// angle, height and rms are NaN where it did not).
 #include <cmath>
 
 #include <fmt/format.h>
@@ -41,12 +42,13 @@ class FreeSurfaceObserver final : public Observer {
     ObservationTable t;
     t.name = "free_surface";
     t.AddReal("time", "s", time_);
-    t.AddReal("angle", "rad", angle_);
-    t.AddReal("height", "m", height_);
+    const char* no_fit = "no plane fit on this frame (ok = False: fewer than 3 surface columns, or a singular fit)";
+    t.AddReal("angle", "rad", angle_).nan_meaning = no_fit;
+    t.AddReal("height", "m", height_).nan_meaning = no_fit;
     t.AddInteger("columns", "1", columns_);
-    t.AddReal("surface_vx", "m/s", vx_);
-    t.AddReal("rms", "m", rms_);
-    t.AddInteger("ok", "1", ok_);
+    t.AddReal("surface_vx", "m s-1", vx_).nan_meaning = "no surface column on this frame (columns = 0), or no velocities stored";
+    t.AddReal("rms", "m", rms_).nan_meaning = no_fit;
+    t.AddBool("ok", ok_);
     t.attributes["source"] = "simulation observer: free surface plane fit (sim/free_surface.h)";
     t.attributes["predicted_level"] = fmt::format("{:.17g}", ctx_.level);
     out.tables.push_back(std::move(t));

@@ -141,7 +141,8 @@ class PassesObserver final : public Observer {
     t.AddReal("t_first", "s", t1);
     t.AddReal("t_second", "s", t2);
     t.AddInteger("id", "1", id);
-    t.AddReal("cycles", "1", cyc);
+    t.AddReal("cycles", "1", cyc).nan_meaning =
+        "no predicted fixed-bed time at these z (tau(z) = 0: the free surface does not cut the tumbler there)";
     t.attributes["source"] = "simulation observer: passes at the wall (sim/observer.h)";
     t.attributes["wall_band"] = fmt::format("{:.17g}", o_.wall_band * ctx_.particle_diameter);
     t.attributes["wall_offset"] = fmt::format("{:.17g}", wall_offset_);
@@ -152,7 +153,8 @@ class PassesObserver final : public Observer {
     ObservationTable wr;
     wr.name = "wall_residence";
     wr.AddReal("tau_over_T", "1", wr_tau);
-    wr.AddReal("tau_fl_over_T", "1", wr_fl);
+    wr.AddReal("tau_fl_over_T", "1", wr_fl).nan_meaning =
+        "no later fixed-bed stay of this bead before the run ended: its flowing gap after this stay is unknown";
     wr.AddReal("z", "m", wr_z);
     wr.AddReal("t_begin", "s", wr_t);
     wr.AddInteger("id", "1", wr_id);

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/step_time.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/checkpoint.h"
@@ -122,6 +123,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
 
   StoreWriterOptions wopt;
   wopt.resumable = C > 0;
+  wopt.author = opt.author;
 
   State state;
   RunBookkeeping book;
@@ -224,6 +226,10 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   std::vector<std::unique_ptr<Observer>> observers;
   std::vector<std::string> observer_names, observers_unavailable;
   std::vector<std::int64_t> obs_every;  // steps between inline samples, per observer
+  // Frames each observer saw, and how many of those are not among the stored snapshots (an
+  // inline observer samples at its own interval): /meta observer.<name>.* say so, and
+  // `tumbler observe` knows then why it cannot reproduce the table from the file.
+  std::vector<std::int64_t> obs_frames, obs_unstored;
   if (scene.tumbler && scene.observe.any()) {
     TumblerKeys keys;
     keys.tumbler = scene.tumbler->shape;
@@ -232,6 +238,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     keys.particle_diameter = scene.bed.diameter;
     const ObserverContext ctx = ObserverContext::FromKeys(keys, dt, built.tracer_id);
     observers = MakeObservers(ObserverRequest::FromScene(scene.observe, ctx), ctx, &observers_unavailable);
+    obs_frames.assign(observers.size(), 0);
+    obs_unstored.assign(observers.size(), 0);
     for (const auto& o : observers) {
       observer_names.push_back(o->name());
       sum.effects.push_back("observer: " + o->name());
@@ -262,25 +270,26 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     m.extra["contact"] = scene.contact.Describe();
     m.extra["contact_source"] = ToString(scene.contact.source);
     m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene.contact.warnings, " | "));
-    m.extra["dt"] = fmt::format("{:.17g}", dt);
-    m.extra["seed"] = fmt::format("{}", scene.seed);
-    m.extra["particles"] = fmt::format("{}", built.n_bed);
-    m.extra["wall_particles"] = fmt::format("{}", built.n_wall_particles);
+    m.extra["dt"] = dt;
+    m.extra["seed"] = scene.seed;
+    m.extra["particles"] = built.n_bed;
+    m.extra["wall_particles"] = built.n_wall_particles;
+    m.extra["rotation_start_step"] = book.rotation_start_step;
     m.extra["warnings"] = state.warnings.Describe();
     m.extra["run_notes"] = fmt::format("{}", fmt::join(sum.warning_messages, " | "));
     if (scene.tumbler) {
-      m.extra["settled_level"] = fmt::format("{:.17g}", book.settled_level);
-      m.extra["predicted_level"] = fmt::format("{:.17g}", book.predicted_level);
-      m.extra["bead_tops_level"] = fmt::format("{:.17g}", book.bead_tops_level);
-      m.extra["requested_fill"] = fmt::format("{:.17g}", scene.tumbler->fill);
-      m.extra["achieved_fill"] = fmt::format("{:.17g}", book.achieved_fill);
-      m.extra["bed_packing"] = fmt::format("{:.17g}", book.bed_packing);
-      m.extra["fill_beads_initial"] = fmt::format("{}", book.initial_beads);
-      m.extra["fill_settles"] = fmt::format("{}", book.fill_settles);
-      m.extra["settle_time"] = fmt::format("{:.17g}", book.settle_time);
-      m.extra["rotation_start_step"] = fmt::format("{}", book.rotation_start_step);
-      m.extra["band_particles"] = fmt::format("{}", book.band_count);
-      m.extra["tracer_id"] = fmt::format("{}", built.tracer_id);
+      m.extra["settled_level"] = book.settled_level;
+      m.extra["predicted_level"] = book.predicted_level;
+      m.extra["bead_tops_level"] = book.bead_tops_level;
+      m.extra["requested_fill"] = scene.tumbler->fill;
+      m.extra["achieved_fill"] = book.achieved_fill;
+      m.extra["bed_packing"] = book.bed_packing;
+      m.extra["fill_beads_initial"] = book.initial_beads;
+      m.extra["fill_settles"] = book.fill_settles;
+      m.extra["settle_steps"] = book.settle_steps;
+      m.extra["settle_time"] = StepTime(book.settle_steps, dt);  // s, settle_steps x dt
+      m.extra["band_particles"] = book.band_count;
+      m.extra["tracer_id"] = built.tracer_id;
       TumblerKeys keys;
       keys.tumbler = scene.tumbler->shape;
       keys.fill = scene.tumbler->fill;
@@ -291,6 +300,12 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       WriteTumblerKeys(keys, &m);
     }
     m.extra["observers"] = fmt::format("{}", fmt::join(observer_names, ","));
+    for (std::size_t j = 0; j < observer_names.size(); ++j) {
+      const std::string key = "observer." + observer_names[j];
+      m.extra[key + ".from"] = observe_inline ? "inline" : "snapshots";
+      m.extra[key + ".frames"] = obs_frames[j];
+      m.extra[key + ".frames_not_stored"] = obs_unstored[j];
+    }
     return m;
   };
 
@@ -307,6 +322,11 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     for (std::size_t j = 0; j < observers.size(); ++j)
       if (r_now % obs_every[j] == 0 || r_now == total_rot) due.push_back(j);
     if (due.empty()) return;
+    const bool stored = r_now % K == 0 || r_now == total_rot;  // a snapshot is written here too
+    for (std::size_t j : due) {
+      obs_frames[j] += 1;
+      if (!stored) obs_unstored[j] += 1;
+    }
     const auto t_obs = Clock::now();
     FeedObservers(observers, due, model, state, t_rel);
     tm.observe += Since(t_obs);
@@ -327,9 +347,11 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       for (std::int64_t e : obs_every) next = std::min(next, (r / e + 1) * e);
     StepN(model, state, next - r);
     r = next;
-    observe_due(r, state.time - book.rotation_start_time);
+    // Times are rotation steps x dt (core/step_time.h), the same for inline observers and
+    // snapshots, so a stored time reads back as the literal (300000 x 1e-05 s == 3.0).
+    const double t_rel = StepTime(r, dt);
+    observe_due(r, t_rel);
     t_out = Clock::now();
-    const double t_rel = state.time - book.rotation_start_time;
     if (r % K == 0 || r == total_rot) AppendSnapshot(*writer, model, state, t_rel);
     if (C > 0 && r % C == 0 && r < total_rot) {
       writer->Flush();
@@ -374,6 +396,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       const StoreReader reader(writer->temp_path());
       ObserveRunSummary os = ObserveStore(reader, observers);
       outs = std::move(os.outputs);
+      for (std::size_t j = 0; j < os.frames_used.size() && j < obs_frames.size(); ++j) obs_frames[j] = os.frames_used[j];
       for (const std::string& w : os.warnings) sum.warning_messages.push_back(w);
     }
     tm.observe += Since(t_obs);

@@ -120,8 +120,8 @@ ObservationTable MakeSectionCutTable(const std::vector<SectionCut>& cuts) {
   t.AddReal("depth", "m", depth);
   t.AddReal("left", "m", left);
   t.AddReal("right", "m", right);
-  t.AddInteger("left_at_wall", "1", lw);
-  t.AddInteger("right_at_wall", "1", rw);
+  t.AddBool("left_at_wall", lw);
+  t.AddBool("right_at_wall", rw);
   t.AddReal("y", "m", y);
   t.AddReal("level", "1", level);
   t.AddReal("light_fraction", "1", lf);

@@ -129,7 +129,7 @@ Eigen::Vector3d VelocityField::MeanAt(int i, int j, int k) const {
 Array VelocityField::Mean() const {
   Array a;
   a.shape = {static_cast<std::size_t>(n_[0]), static_cast<std::size_t>(n_[1]), static_cast<std::size_t>(n_[2]), 3};
-  a.unit = "m/s";
+  a.unit = "m s-1";
   a.type = ColumnType::kFloat64;
   a.real.resize(sum_.size());
   for (std::size_t b = 0; b < count_.size(); ++b)

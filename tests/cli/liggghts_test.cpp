@@ -107,7 +107,7 @@ TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
   ASSERT_EQ(r.particle_count(), static_cast<std::size_t>(n_expected));
   const auto times = r.times();
   const auto steps = r.steps();
-  const long settle = std::stol(r.meta().extra.at("rotation_start_step"));
+  const long settle = static_cast<long>(*r.meta().extra.at("rotation_start_step").Integer());
   EXPECT_GT(settle, 0);
   for (std::size_t k = 0; k < times.size(); ++k) {
     EXPECT_NEAR(times[k], k * kSnap, 1e-12);

@@ -123,7 +123,7 @@ TEST(ObserveCli, ImportedLiggghtsDumpObservesLikeTheOriginalRun) {
   fs::copy_file(d / "tiny.toml", dumps / "scene.toml");
   {
     const tumbler::StoreReader rd(run);
-    const std::int64_t start = std::stoll(rd.meta().extra.at("rotation_start_step"));
+    const std::int64_t start = *rd.meta().extra.at("rotation_start_step").Integer();
     std::ofstream(dumps / "tumbler_export.json") << "{\"dt\": " << rd.meta().extra.at("dt") << "}\n";
     std::ofstream(dumps / "rotation_start.txt") << start << "\n";
     std::FILE* f = std::fopen((dumps / "dump.liggghts").c_str(), "w");

@@ -24,6 +24,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 fs::path TempDir(const std::string& name) {
   const fs::path dir = fs::path(TUMBLER_TEST_TMP) / ("store_" + name);
@@ -114,19 +115,53 @@ std::vector<T> RawRead(hid_t file, const char* path, hid_t mem_type) {
   return v;
 }
 
+// A scalar string attribute of either kind: variable-length (the store's /meta text) or
+// fixed-length (H5MD's author/creator strings and units).
 std::string RawStringAttr(hid_t obj, const char* name) {
   const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
   EXPECT_GE(a, 0) << name;
-  const hid_t t = H5Tcopy(H5T_C_S1);
-  H5Tset_size(t, H5T_VARIABLE);
-  H5Tset_cset(t, H5T_CSET_UTF8);  // the store writes UTF-8 variable-length strings
-  char* s = nullptr;
-  EXPECT_GE(H5Aread(a, t, &s), 0);
-  std::string out = s != nullptr ? s : "";
-  H5free_memory(s);
-  H5Tclose(t);
+  const hid_t ft = H5Aget_type(a);
+  std::string out;
+  if (H5Tis_variable_str(ft) > 0) {
+    const hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, H5T_VARIABLE);
+    H5Tset_cset(t, H5T_CSET_UTF8);
+    char* s = nullptr;
+    EXPECT_GE(H5Aread(a, t, &s), 0);
+    out = s != nullptr ? s : "";
+    H5free_memory(s);
+    H5Tclose(t);
+  } else {
+    std::vector<char> buf(H5Tget_size(ft) + 1, '\0');
+    EXPECT_GE(H5Aread(a, ft, buf.data()), 0);
+    out = buf.data();
+  }
+  H5Tclose(ft);
   H5Aclose(a);
   return out;
+}
+
+// The attribute's type: class, and for strings whether fixed-length and ASCII.
+struct RawAttrType {
+  H5T_class_t cls = H5T_NO_CLASS;
+  bool fixed = false, ascii = false, scalar = false;
+};
+RawAttrType RawType(hid_t obj, const char* name) {
+  RawAttrType r;
+  const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  EXPECT_GE(a, 0) << name;
+  const hid_t t = H5Aget_type(a);
+  const hid_t sp = H5Aget_space(a);
+  r.cls = H5Tget_class(t);
+  r.scalar = H5Sget_simple_extent_type(sp) == H5S_SCALAR;
+  if (r.cls == H5T_STRING) {
+    r.fixed = H5Tis_variable_str(t) <= 0;
+    r.ascii = H5Tget_cset(t) == H5T_CSET_ASCII;
+  }
+  H5Sclose(sp);
+  H5Tclose(t);
+  H5Aclose(a);
+  return r;
 }
 
 TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
@@ -149,15 +184,32 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
   EXPECT_EQ(version[1], 1);
   H5Aclose(va);
   H5Gclose(h5md);
+  // author, creator: fixed-length scalar strings (H5MD 1.1 "H5MD metadata").
   const hid_t creator = H5Gopen2(f, "/h5md/creator", H5P_DEFAULT);
   ASSERT_GE(creator, 0);
   EXPECT_EQ(RawStringAttr(creator, "name"), "tumbler");
   EXPECT_EQ(RawStringAttr(creator, "version"), kVersion);
+  for (const char* a : {"name", "version"}) {
+    const RawAttrType t = RawType(creator, a);
+    EXPECT_TRUE(t.cls == H5T_STRING && t.fixed && t.scalar) << a;
+  }
   H5Gclose(creator);
   const hid_t author = H5Gopen2(f, "/h5md/author", H5P_DEFAULT);
   ASSERT_GE(author, 0);
-  EXPECT_FALSE(RawStringAttr(author, "name").empty());
+  EXPECT_EQ(RawStringAttr(author, "name"), DefaultAuthor());
+  EXPECT_TRUE(RawType(author, "name").fixed);
   H5Gclose(author);
+  // The units module: version {1, 0}, system "SI".
+  const hid_t units = H5Gopen2(f, "/h5md/modules/units", H5P_DEFAULT);
+  ASSERT_GE(units, 0);
+  const hid_t uv = H5Aopen(units, "version", H5P_DEFAULT);
+  int uver[2] = {-1, -1};
+  ASSERT_GE(H5Aread(uv, H5T_NATIVE_INT, uver), 0);
+  EXPECT_EQ(uver[0], 1);
+  EXPECT_EQ(uver[1], 0);
+  H5Aclose(uv);
+  EXPECT_EQ(RawStringAttr(units, "system"), "SI");
+  H5Gclose(units);
 
   // /particles/all/box: dimension 3, boundary none x3 (fixed-length strings).
   const hid_t box = H5Gopen2(f, "/particles/all/box", H5P_DEFAULT);
@@ -179,13 +231,30 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
   H5Aclose(ba);
   H5Gclose(box);
 
-  // Shapes of every element; chunked + deflate + unlimited first dim.
+  // Shapes of every element; chunked + deflate + unlimited first dim. Species, diameter and
+  // id are time-independent elements: one dataset of N values.
   EXPECT_EQ(RawDims(f, "/particles/all/position/value"), (std::vector<hsize_t>{4, n, 3}));
   EXPECT_EQ(RawDims(f, "/particles/all/velocity/value"), (std::vector<hsize_t>{4, n, 3}));
   EXPECT_EQ(RawDims(f, "/particles/all/angular_velocity/value"), (std::vector<hsize_t>{4, n, 3}));
-  EXPECT_EQ(RawDims(f, "/particles/all/species/value"), (std::vector<hsize_t>{4, n}));
-  EXPECT_EQ(RawDims(f, "/particles/all/diameter/value"), (std::vector<hsize_t>{4, n}));
-  for (const char* el : {"position", "velocity", "angular_velocity", "species", "diameter"}) {
+  EXPECT_EQ(RawDims(f, "/particles/all/species"), (std::vector<hsize_t>{n}));
+  EXPECT_EQ(RawDims(f, "/particles/all/diameter"), (std::vector<hsize_t>{n}));
+  EXPECT_EQ(RawDims(f, "/particles/all/id"), (std::vector<hsize_t>{n}));
+  const std::vector<long long> ids = RawRead<long long>(f, "/particles/all/id", H5T_NATIVE_LLONG);
+  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(ids[i], static_cast<long long>(i));
+  {
+    const hid_t ds = H5Dopen2(f, "/particles/all/diameter", H5P_DEFAULT);
+    EXPECT_EQ(RawStringAttr(ds, "unit"), "m");
+    const RawAttrType t = RawType(ds, "unit");
+    EXPECT_TRUE(t.fixed && t.ascii && t.scalar);
+    H5Dclose(ds);
+    const hid_t v = H5Dopen2(f, "/particles/all/velocity/value", H5P_DEFAULT);
+    EXPECT_EQ(RawStringAttr(v, "unit"), "m s-1");
+    H5Dclose(v);
+    const hid_t w = H5Dopen2(f, "/particles/all/angular_velocity/value", H5P_DEFAULT);
+    EXPECT_EQ(RawStringAttr(w, "unit"), "rad s-1");
+    H5Dclose(w);
+  }
+  for (const char* el : {"position", "velocity", "angular_velocity"}) {
     const std::string base = std::string("/particles/all/") + el;
     EXPECT_EQ(RawDims(f, (base + "/step").c_str()), (std::vector<hsize_t>{4}));
     EXPECT_EQ(RawDims(f, (base + "/time").c_str()), (std::vector<hsize_t>{4}));
@@ -216,11 +285,11 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
   const std::vector<double> pos = RawRead<double>(f, "/particles/all/position/value", H5T_NATIVE_DOUBLE);
   const Synthetic s2(n, 2);
   for (std::size_t i = 0; i < 3 * n; ++i) ASSERT_EQ(pos[2 * 3 * n + i], s2.pos[i]);
-  const std::vector<int> species = RawRead<int>(f, "/particles/all/species/value", H5T_NATIVE_INT);
-  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(species[3 * n + i], static_cast<int>(i % 3));
+  const std::vector<int> species = RawRead<int>(f, "/particles/all/species", H5T_NATIVE_INT);
+  for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(species[i], static_cast<int>(i % 3));
   EXPECT_EQ(RawRead<long long>(f, "/particles/all/position/step", H5T_NATIVE_LLONG),
             (std::vector<long long>{0, 100, 200, 300}));
-  const std::vector<double> t = RawRead<double>(f, "/particles/all/diameter/time", H5T_NATIVE_DOUBLE);
+  const std::vector<double> t = RawRead<double>(f, "/particles/all/velocity/time", H5T_NATIVE_DOUBLE);
   EXPECT_DOUBLE_EQ(t[3], 0.03);
   // /meta attributes.
   const hid_t meta = H5Gopen2(f, "/meta", H5P_DEFAULT);
@@ -479,11 +548,18 @@ TEST(Store, XdmfSidecarNamesEveryFrameAndAttribute) {
   ss << in.rdbuf();
   const std::string x = ss.str();
   EXPECT_THAT(x, HasSubstr("CollectionType=\"Temporal\""));
-  EXPECT_THAT(x, HasSubstr("run.h5:/particles/all/position/value"));
+  // Xdmf3's hyperslab form for the time series (frame 1 of 3, 7 beads), whole datasets for the
+  // time-independent elements, the ids as the vertex cells.
+  EXPECT_THAT(x, HasSubstr("run.h5:/particles/all/position/value|1 0 0:1 1 1:1 7 3:3 7 3"));
+  EXPECT_THAT(x, Not(HasSubstr("ItemType=\"HyperSlab\"")));
   EXPECT_THAT(x, HasSubstr("Name=\"velocity\""));
   EXPECT_THAT(x, HasSubstr("Name=\"diameter\""));
   EXPECT_THAT(x, HasSubstr("Name=\"species\""));
-  EXPECT_THAT(x, HasSubstr("<Time Value=\"0.02\"/>"));
+  EXPECT_THAT(x, HasSubstr("Name=\"id\""));
+  EXPECT_THAT(x, HasSubstr("run.h5:/particles/all/species</DataItem>"));
+  EXPECT_THAT(x, HasSubstr("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"7\" NodesPerElement=\"1\">\n"
+                           "     <DataItem Dimensions=\"7\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">run.h5:/particles/all/id"));
+  EXPECT_THAT(x, HasSubstr("<Time Value=\"0.02\"/>"));  // the shortest text of the stored double
   int grids = 0;
   for (std::size_t p = x.find("GridType=\"Uniform\""); p != std::string::npos; p = x.find("GridType=\"Uniform\"", p + 1)) ++grids;
   EXPECT_EQ(grids, 3);
@@ -505,6 +581,180 @@ TEST(Store, MisuseIsAProgrammingError) {
   EXPECT_THROW(w.WriteTable(bad), InputError);
   w.Discard();
   EXPECT_TRUE(fs::is_empty(dir));
+}
+
+
+TEST(Store, TimeIndependentElementsAreStoredOnceAndMustNotChange) {
+  const fs::path dir = TempDir("fixed");
+  StoreWriter w(dir / "run.h5");
+  Synthetic s(6, 0);
+  w.AppendFrame(s.View(0, 0.0));
+  Synthetic later(6, 1);  // same species and diameters, other positions: fine
+  w.AppendFrame(later.View(10, 0.1));
+  Synthetic changed(6, 2);
+  changed.species[3] = 7;
+  EXPECT_THROW(w.AppendFrame(changed.View(20, 0.2)), std::invalid_argument);
+  Synthetic grown(6, 2);
+  grown.diam[0] *= 1.0000001;
+  EXPECT_THROW(w.AppendFrame(grown.View(20, 0.2)), std::invalid_argument);
+  w.Commit();
+  StoreReader r(dir / "run.h5");
+  EXPECT_EQ(r.frame_count(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {  // every frame reads the stored ones
+    EXPECT_EQ(r.ReadFrame(i).species, s.species);
+    EXPECT_EQ(r.ReadFrame(i).diameter, s.diam);
+  }
+}
+
+TEST(Store, MetaNumbersAreTypedAttributesAndReadBackExactly) {
+  const fs::path dir = TempDir("meta_types");
+  FileMeta m = SimMeta();
+  m.extra["dt"] = 1e-5;
+  m.extra["diameter"] = 0.04;
+  m.extra["level"] = std::nan("");
+  m.extra["seed"] = std::uint64_t{11};
+  m.extra["big_seed"] = std::uint64_t{18446744073709551615ull};  // beyond int64: kept as text
+  m.extra["particles"] = 2400;
+  {
+    StoreWriter w(dir / "m.h5");
+    w.WriteMeta(m);
+    w.Commit();
+  }
+  const hid_t f = H5Fopen((dir / "m.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hid_t g = H5Gopen2(f, "/meta", H5P_DEFAULT);
+  EXPECT_EQ(RawType(g, "dt").cls, H5T_FLOAT);
+  EXPECT_TRUE(RawType(g, "dt").scalar);
+  EXPECT_EQ(RawType(g, "seed").cls, H5T_INTEGER);
+  EXPECT_EQ(RawType(g, "particles").cls, H5T_INTEGER);
+  EXPECT_EQ(RawType(g, "contact_pair").cls, H5T_STRING);
+  EXPECT_EQ(RawType(g, "big_seed").cls, H5T_STRING);
+  double dt = 0;
+  const hid_t a = H5Aopen(g, "dt", H5P_DEFAULT);
+  ASSERT_GE(H5Aread(a, H5T_NATIVE_DOUBLE, &dt), 0);
+  EXPECT_EQ(dt, 1e-5);
+  H5Aclose(a);
+  H5Gclose(g);
+  H5Fclose(f);
+  StoreReader r(dir / "m.h5");
+  EXPECT_EQ(r.meta().extra, m.extra);  // NaN included (compared bitwise)
+  EXPECT_EQ(r.meta().extra.at("dt").ToText(), "1e-05");
+  EXPECT_EQ(r.meta().extra.at("diameter").ToText(), "0.04");
+  EXPECT_EQ(r.meta().extra.at("big_seed").ToText(), "18446744073709551615");
+  EXPECT_EQ(r.meta().extra.at("particles").Integer(), 2400);
+}
+
+TEST(Store, BooleanAndNanMeaningColumnsRoundTripAndBadUnitsAreRefused) {
+  const fs::path dir = TempDir("columns");
+  ObservationTable t;
+  t.name = "free_surface";
+  t.AddReal("angle", "rad", {0.4, std::nan(""), 0.39}).nan_meaning = "no plane fit on this frame";
+  t.AddBool("ok", {1, 0, 5});
+  t.AddReal("surface_vx", "m s-1", {-0.1, 0.0, -0.2});
+  {
+    StoreWriter w(dir / "t.h5");
+    w.WriteMeta(SimMeta());
+    w.WriteTable(t);
+    ObservationTable bad = t;
+    bad.name = "bad";
+    bad.columns[2].unit = "m/s";
+    EXPECT_THROW(w.WriteTable(bad), InputError);
+    w.Commit();
+  }
+  // The boolean column is an HDF5 enum {FALSE = 0, TRUE = 1} over 8-bit integers (h5py: bool).
+  const hid_t f = H5Fopen((dir / "t.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t ds = H5Dopen2(f, "/observations/free_surface/ok", H5P_DEFAULT);
+  const hid_t type = H5Dget_type(ds);
+  EXPECT_EQ(H5Tget_class(type), H5T_ENUM);
+  EXPECT_EQ(H5Tget_size(type), 1u);
+  EXPECT_EQ(H5Tget_nmembers(type), 2);
+  char name[16];
+  std::int8_t v = 1;
+  ASSERT_GE(H5Tenum_nameof(type, &v, name, sizeof name), 0);
+  EXPECT_STREQ(name, "TRUE");
+  H5Tclose(type);
+  EXPECT_FALSE(H5Aexists(ds, "unit") > 0);
+  H5Dclose(ds);
+  const hid_t angle = H5Dopen2(f, "/observations/free_surface/angle", H5P_DEFAULT);
+  EXPECT_EQ(RawStringAttr(angle, "nan_meaning"), "no plane fit on this frame");
+  EXPECT_TRUE(RawType(angle, "unit").fixed);
+  H5Dclose(angle);
+  H5Fclose(f);
+  StoreReader r(dir / "t.h5");
+  const ObservationTable back = r.ReadTable("free_surface");
+  EXPECT_EQ(back.Find("ok")->type, ColumnType::kBool);
+  EXPECT_EQ(back.Integer("ok"), (std::vector<std::int64_t>{1, 0, 1}));
+  EXPECT_EQ(back.Find("angle")->nan_meaning, "no plane fit on this frame");
+  EXPECT_TRUE(std::isnan(back.Real("angle")[1]));
+  EXPECT_EQ(back.Find("surface_vx")->unit, "m s-1");
+}
+
+TEST(Store, UnitGrammarOfTheH5mdUnitsModule) {
+  for (const char* ok : {"", "m", "s", "m s-1", "rad s-1", "nm+3", "um+2 s-1", "60 s", "10+3 m", "1", "px", "px+2",
+                         "px frame-1", "kg m-3", "0.5 m"})
+    EXPECT_TRUE(IsH5mdUnit(ok)) << ok;
+  for (const char* bad : {"m/s", "px^2", "m2", "m s^-1", " m", "m  s", "m s-0", "m m", "s 60", "1e-3 m", "m_s", "m+"})
+    EXPECT_FALSE(IsH5mdUnit(bad)) << bad;
+  std::string why;
+  EXPECT_FALSE(IsH5mdUnit("m/s", &why));
+  EXPECT_THAT(why, HasSubstr("m/s"));
+}
+
+// A file written by tumbler 0.1.0 before the typed layout (tests/data/store_v1/run.h5, made by
+// `tumbler sim tests/data/store_v1/scene.toml` at that version): species and diameter per frame,
+// no id, /meta numbers as 17-digit text, `ok` as int64.
+fs::path OldRun() { return fs::path(TUMBLER_SOURCE_DIR) / "tests/data/store_v1/run.h5"; }
+
+TEST(Store, ReadsFilesWrittenBeforeTheTypedLayout) {
+  StoreReader r(OldRun());
+  ASSERT_TRUE(r.has_snapshots());
+  EXPECT_EQ(r.frame_count(), 4u);
+  EXPECT_EQ(r.particle_count(), 121u);
+  const Frame f0 = r.ReadFrame(0), f3 = r.ReadFrame(3);
+  EXPECT_EQ(f0.species.size(), 121u);
+  EXPECT_EQ(f0.species, f3.species);
+  EXPECT_EQ(f3.diameter.size(), 121u);
+  const MetaValue& dt = r.meta().extra.at("dt");
+  EXPECT_TRUE(dt.is_text());
+  EXPECT_EQ(dt.text(), "1.0000000000000001e-05");
+  EXPECT_EQ(dt.Number(), 1e-5);
+  EXPECT_EQ(dt.Display(), "1e-05");
+  EXPECT_EQ(r.meta().extra.at("tumbler.diameter").Display(), "0.02");
+  EXPECT_EQ(r.meta().extra.at("tracer_id").Integer(), 120);
+  const ObservationTable fs_t = r.ReadTable("free_surface");
+  EXPECT_EQ(fs_t.Find("ok")->type, ColumnType::kInt64);
+  EXPECT_EQ(fs_t.Find("surface_vx")->unit, "m s-1");  // 'm/s' in the file, read in the grammar
+}
+
+TEST(Store, ResumeContinuesAFileInItsOwnLayout) {
+  const fs::path dir = TempDir("resume_old");
+  const fs::path target = dir / "run.h5";
+  fs::copy_file(OldRun(), StoreWriter::PartialPath(target));
+  std::vector<std::int64_t> steps;
+  Frame last;
+  {
+    const StoreReader old(OldRun());
+    steps = old.steps();
+    last = old.ReadFrame(old.frame_count() - 1);
+  }
+  {
+    StoreWriter w = StoreWriter::Resume(target, steps[2]);  // drop the last frame, then redo it
+    EXPECT_EQ(w.frame_count(), 3u);
+    w.AppendFrame(last.view());
+    w.Commit();
+  }
+  StoreReader r(target);
+  EXPECT_EQ(r.steps(), steps);
+  EXPECT_EQ(r.ReadFrame(3).position, last.position);
+  EXPECT_EQ(r.ReadFrame(3).species, last.species);
+  const hid_t f = H5Fopen(target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_EQ(RawDims(f, "/particles/all/species/value"), (std::vector<hsize_t>{4, 121}));  // still per frame
+  EXPECT_EQ(RawDims(f, "/particles/all/id"), (std::vector<hsize_t>{121}));                 // added
+  H5Fclose(f);
+  std::ifstream in(dir / "run.xdmf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_THAT(ss.str(), HasSubstr("run.h5:/particles/all/species/value|3 0:1 1:1 121:4 121"));
 }
 
 }  // namespace

@@ -168,7 +168,7 @@ TEST(LiggghtsImport, WritesH5mdWithSpeciesTimesAndNoWallAtoms) {
   ASSERT_EQ(r.frame_count(), 2u);
   EXPECT_EQ(r.particle_count(), 3u);
   EXPECT_EQ(r.steps(), (std::vector<std::int64_t>{1600, 2600}));  // settling steps + dump step
-  EXPECT_EQ(r.meta().extra.at("rotation_start_step"), "600");
+  EXPECT_EQ(r.meta().extra.at("rotation_start_step"), tumbler::MetaValue(600));
   EXPECT_DOUBLE_EQ(r.times()[1], 2000 * dt);
   const tumbler::Frame f = r.ReadFrame(1);
   EXPECT_EQ(f.species, (std::vector<std::int32_t>{0, 1, 2}));  // ids 1 (type 1), 2 (type 3), 4 (type 4)

@@ -2,26 +2,35 @@
 // The HDF5 store: one file kind for both sides (experiment TRACKS.h5, simulation RUN.h5).
 // No HDF5 header here (pimpl); the HDF5 C API is used in core/src only.
 //
-// Layout of every file written by StoreWriter (H5MD 1.1 + our groups):
+// Layout of every file written by StoreWriter (H5MD 1.1 + our groups; docs/formats.md):
 //   /h5md                          +version = int32[2] {1, 1}
-//     /author                      +name (string)
+//     /author                      +name: the person (StoreWriterOptions::author)
 //     /creator                     +name = "tumbler", +version = tumbler::kVersion
+//     /modules/units               +version = int32[2] {1, 0}, +system = "SI"
+//                                  (these strings fixed-length, ASCII where they are)
 //   /meta                          +kind = "experiment" | "simulation", +source (string),
 //                                  +source_name, +tool_version, +effects (string[n]),
-//                                  +<extra key> (string) for every FileMeta::extra entry
+//                                  +<extra key> for every FileMeta::extra entry: float64 or
+//                                  int64 scalar for a number, string for text (meta_value.h)
 //   /particles/all                 (only when frames were appended)
 //     /box                         +dimension = 3, +boundary = ["none","none","none"]
 //     /position/{value,step,time}  value float64 (frames x N x 3) m      +unit "m"
-//     /velocity/...                value float64 (frames x N x 3) m/s    +unit "m s-1"
-//     /angular_velocity/...        value float64 (frames x N x 3) rad/s  +unit "s-1"
-//     /species/...                 value int32   (frames x N)     index
-//     /diameter/...                value float64 (frames x N)     m      +unit "m"
-//                                  step int64 (frames), time float64 (frames) s +unit "s"
-//     every value/step/time dataset: chunked, deflate-compressed, unlimited first dimension.
+//     /velocity/...                value float64 (frames x N x 3)        +unit "m s-1"
+//     /angular_velocity/...        value float64 (frames x N x 3)        +unit "rad s-1"
+//                                  step int64 (frames), time float64 (frames) +unit "s"
+//     /species                     int32 (N): time-independent (the first frame's)
+//     /diameter                    float64 (N) +unit "m": time-independent
+//     /id                          int64 (N): particle i has id i (tables' `id` columns)
+//     value/step/time datasets: chunked, deflate-compressed, unlimited first dimension.
+//     Every `unit` is a fixed-length ASCII string in the units module's grammar.
 //   /observations/<table>/<column> see observations.h
 //   /observations/<path>, /<anything>  Arrays written with WriteArray
-// Beside RUN.h5, Commit() writes RUN.xdmf (XDMF 3: a temporal collection of point sets with
-// the per-particle attributes) so ParaView opens the snapshots. Both appear atomically.
+// Files written before this layout (tumbler 0.1.0 up to the H5MD units module) store species
+// and diameter per frame (/species/{value,step,time}), have no /id, and keep /meta numbers as
+// text; StoreReader reads both, and Resume continues a partial file in its own layout.
+// Beside RUN.h5, Commit() writes RUN.xdmf (XDMF 3: a temporal collection of Polyvertex grids,
+// one per frame, with the per-particle attributes) so ParaView's default reader opens the
+// snapshots. Both appear atomically.
 //
 // Thread safety: none (serial HDF5). Call from one thread.
 #include <cstddef>
@@ -33,6 +42,7 @@
 #include <string>
 #include <vector>
 
+#include "tumbler/core/meta_value.h"
 #include "tumbler/core/observations.h"
 
 namespace tumbler {
@@ -47,16 +57,16 @@ struct FileMeta {
   std::string source_name;  // where it came from, e.g. "scene.toml" (may be empty)
   std::string tool_version; // empty on write = tumbler::kVersion; on read: what the file says
   std::vector<std::string> effects;            // what was active, e.g. {"friction", "rough_wall"}
-  std::map<std::string, std::string> extra;    // free key/value strings (keys must not clash
-                                               // with the names above; see IsValid)
+  std::map<std::string, MetaValue> extra;      // free keys: numbers or text (keys must not
+                                               // clash with the names above; see IsValid)
   bool IsValid(std::string* why) const;
 };
 
 // One snapshot to append, non-owning (no copy of the caller's arrays). All spans row-major.
 // A std::vector<Eigen::Vector3d> v passes as std::span<const double>(v.data()->data(), 3 * v.size()).
 // The first frame appended fixes N and which of the optional fields the file stores; every
-// later frame must give the same fields with the same N, and a larger step (a programming
-// mistake otherwise: std::invalid_argument).
+// later frame must give the same fields with the same N, a larger step, and the first frame's
+// species and diameters (stored once; a programming mistake otherwise: std::invalid_argument).
 struct FrameView {
   std::int64_t step = 0;                      // integration step
   double time = 0.0;                          // s
@@ -92,10 +102,14 @@ struct StoreWriterOptions {
   int deflate_level = 4;          // 0 (off) .. 9
   std::size_t chunk_frames = 1;   // frames per chunk along the (unlimited) frame dimension
   bool write_xdmf = true;         // write "<target stem>.xdmf" on Commit when frames exist
-  std::string author = "tumbler"; // /h5md/author name
+  std::string author;             // /h5md/author name: the person; "" = DefaultAuthor()
 
   bool IsValid(std::string* why) const;
 };
+
+// The author a file names when none is given: $TUMBLER_AUTHOR if set and not empty, else the
+// login name of the user running the program, else "unknown".
+std::string DefaultAuthor();
 
 // Writes one store file. Create it (nothing appears at the target), write meta / frames /
 // tables / arrays in any order, then Commit(). Errors writing the file throw InputError

@@ -13,7 +13,8 @@
 //   tumbler.rpm               rev/min
 //   particles.diameter        m
 //   particles.band_z1/_z2     m (the initial colored band), when there is one
-// Numbers are written with 17 significant digits; absent keys are simply not written.
+// Numbers are float64 attributes (text in files written before numbers were typed: both
+// read); absent keys are simply not written.
 #include <optional>
 #include <string>
 

@@ -66,6 +66,7 @@ struct LiggghtsImportOptions {
   // Time step, s: time = step * dt. 0: read it from "tumbler_export.json" beside the dumps
   // (written by `tumbler export liggghts`); an InputError if neither exists.
   double dt = 0.0;
+  std::string author;  // /h5md/author of the output; "" = core DefaultAuthor()
   // The scene the run came from (goes to /meta source). Empty: "scene.toml" beside the dumps
   // (the exporter copies it there) if present.
   std::filesystem::path scene;

@@ -222,6 +222,7 @@ struct ObserveFileOptions {
   std::optional<TumblerKeys> keys;
   int tracer_id = -2;            // -2: /meta tracer_id, else the first frame's species-2 bead
   double skip_before = -1e300;   // s since rotation start: earlier frames are not observed
+  std::string author;            // /h5md/author of a new output file; "" = core DefaultAuthor()
   bool IsValid(std::string* why) const;
 };
 

@@ -10,15 +10,20 @@
 // temporary, renamed when complete):
 //   /particles/all/...  snapshots: the first at the start of rotation (tumbler scenes) or at
 //                       t = 0, then every [output] snapshot_interval, and the final state.
-//                       time = seconds since rotation started (tumbler scenes) / since t = 0;
-//                       step = engine steps since the start of the run (settling included).
+//                       step = engine steps since the start of the run (settling included);
+//                       time = (step - rotation_start_step) x dt, computed as that product
+//                       (core/step_time.h: 300000 x 1e-05 s is 3.0 exactly), i.e. seconds since
+//                       rotation started; rotation_start_step is 0 for an explicit scene.
 //                       Values in particle-id order (beads, then the tracer, then rough-wall
 //                       particles); species: 0 dark, 1 light (band), 2 tracer, -1 wall.
-//   /meta               kind "simulation", the scene text, effects, and extra keys: contact
-//                       (the derived pair and which inputs it came from), contact_warnings,
-//                       settled_level / predicted_level / bead_tops_level (m), requested_fill,
-//                       achieved_fill, bed_packing, fill_beads_initial, fill_settles, warnings,
-//                       observers (what ran),
+//   /meta               kind "simulation", the scene text, effects, and extra keys (numbers
+//                       as float64 / int64 attributes): contact (the derived pair and which
+//                       inputs it came from), contact_warnings, dt, seed, particles,
+//                       rotation_start_step, settled_level / predicted_level / bead_tops_level
+//                       (m), requested_fill, achieved_fill, bed_packing, fill_beads_initial,
+//                       fill_settles, settle_steps, settle_time, warnings, observers (what ran),
+//                       observer.<name>.from ("inline" | "snapshots"), .frames (the frames it
+//                       saw) and .frames_not_stored (of those, frames that are not snapshots),
 //                       and the tumbler keys (core/tumbler_keys.h).
 //   /observations/...   the tables of the observers the scene's [observe] asks for (passes,
 //                       residence, repose -> free_surface, field, band_rotations -> band,
@@ -59,6 +64,7 @@ struct RunOptions {
   std::filesystem::path output;  // RUN.h5 (required); its folder must exist
   int threads = 1;               // OpenMP threads (>= 1)
   bool resume = false;           // continue from RUN.h5.checkpoint if there is one
+  std::string author;            // /h5md/author name; "" = core DefaultAuthor()
   std::function<void(const Progress&)> progress;  // may be empty
   double progress_interval = 1.0;                 // wall seconds between progress calls
   // Testing: return (without committing the output, like a kill -9) right after the k-th
