@@ -157,13 +157,14 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       const auto t_settle = Clock::now();
       auto t_this = t_settle;  // start of the current settle
       int current = 0;
-      double last = 0.0;
+      double last = 0.0, t_first = 0.0;  // t_first: the settle's simulated time at t_this
       FilledBed bed = SettleToFill(scene, opt.threads, [&](double t, double t_max, int settle, int beads) {
         if (settle != current) {
           current = settle;
           t_this = Clock::now();
+          t_first = t;
         }
-        if (!opt.progress || Since(t_settle) - last < opt.progress_interval) return;
+        if (!opt.progress || Since(t_settle) - last < opt.progress_interval || t <= t_first) return;
         last = Since(t_settle);
         const double el = Since(t_this);
         prog.phase = RunPhase::kSettle;
@@ -171,8 +172,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
         prog.time = t;
         prog.end_time = t_max;
         prog.step = std::llround(t / dt);
-        prog.particle_steps_per_second = beads * (t / dt) / std::max(1e-9, el);
-        prog.eta_seconds = (t_max - t) / std::max(1e-12, t) * el;  // upper bound (the cap)
+        prog.particle_steps_per_second = beads * ((t - t_first) / dt) / std::max(1e-9, el);
+        prog.eta_seconds = (t_max - t) / (t - t_first) * el;  // upper bound (the cap)
         opt.progress(prog);
       });
       built = std::move(bed.built);
