@@ -1,4 +1,4 @@
-// [fill] match_level on a real settle (about 10 s on 2 threads, so in the slow suite): a D = 4 cm
+// [fill] match_level on a real settle (about 15 s on one thread, so in the slow suite): a D = 4 cm
 // sphere half full of Table I beads.
 #include <cstdio>
 #include <string>
@@ -22,7 +22,7 @@ TEST(Fill, MatchLevelRefillsToThePredictedLevel) {
       "[integration]\nsteps_per_collision = 10\nduration = 0.01\n[fill]\nsettle_speed = 0.02\n"
       "settle_max_time = 0.4\n";
   const double d = 0.002;
-  const FilledBed plain = SettleToFill(ParseScene(base, "s.toml"), 2, {});
+  const FilledBed plain = SettleToFill(ParseScene(base, "s.toml"), 1, {});
   EXPECT_EQ(plain.fill.settles, 1);
   EXPECT_EQ(plain.fill.beads, plain.fill.initial_beads);
   EXPECT_GT(plain.fill.level - plain.fill.predicted_level, 0.25 * d);  // the bed stands higher
@@ -30,7 +30,7 @@ TEST(Fill, MatchLevelRefillsToThePredictedLevel) {
   EXPECT_LT(plain.fill.packing, 0.6);
   EXPECT_GT(plain.fill.tops, plain.fill.level);  // the bead tops overstate the surface
 
-  const FilledBed matched = SettleToFill(ParseScene(base + "match_level = true\n", "s.toml"), 2, {});
+  const FilledBed matched = SettleToFill(ParseScene(base + "match_level = true\n", "s.toml"), 1, {});
   std::printf("packing count %zu beads: achieved fill %.4f (packing %.3f); matched: %zu beads after %d settles: %.4f\n",
               plain.fill.beads, plain.fill.achieved_fill, plain.fill.packing, matched.fill.beads,
               matched.fill.settles, matched.fill.achieved_fill);
