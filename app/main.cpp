@@ -8,6 +8,7 @@
 
 #include "commands.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/build_commit.h"
 #include "tumbler/core/version.h"
 
 #ifdef TUMBLER_APP_VISION
@@ -43,7 +44,7 @@ int Main(int argc, char** argv) {
       "tumbler: measure granular tumbler experiments, run the matched DEM simulation, compare.\n"
       "All quantities are SI (m, s, kg, rad) unless an option says otherwise.",
       "tumbler"};
-  app.set_version_flag("--version", kVersion);
+  app.set_version_flag("--version", std::string(kVersion) + " (commit " + kCommit + ")");
   app.require_subcommand(1);
   app.fallthrough();
   GlobalFlags flags;

@@ -7,3 +7,11 @@ target_include_directories(tumbler_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/inclu
 target_link_libraries(tumbler_core
   PUBLIC Eigen3::Eigen
   PRIVATE Ceres::ceres tumbler_hdf5 Boost::boost fmt::fmt)
+# The commit the build is from (kCommit in tumbler/core/build_commit.h), checked at every build.
+set(TUMBLER_BUILD_COMMIT_H ${CMAKE_CURRENT_BINARY_DIR}/include/tumbler/core/build_commit.h)
+add_custom_target(tumbler_build_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${TUMBLER_BUILD_COMMIT_H}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/build_commit.cmake
+  BYPRODUCTS ${TUMBLER_BUILD_COMMIT_H}
+  COMMENT "" VERBATIM)
+add_dependencies(tumbler_core tumbler_build_commit)

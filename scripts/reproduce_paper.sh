@@ -28,12 +28,13 @@ OUT="$ROOT/results/paper"
 ORDER=(sphere_D04_f50 sphere_D06_f50 sphere_D08_f50 sphere_D10_f50 sphere_D14_f50 sphere_D14_f30 sphere_D14_f70)
 [ -x "$TUMBLER" ] || { echo "reproduce_paper: no tumbler binary at $TUMBLER (bash scripts/setup.sh build)" >&2; exit 2; }
 mkdir -p "$WORK" "$OUT"
+cd "$ROOT"  # scenes by their path in the repository: /meta names them so
 names=("$@")
 [ ${#names[@]} -gt 0 ] || names=("${ORDER[@]}")
 total_wall=0
 total_cpu=0
 for name in "${names[@]}"; do
-  scene="$ROOT/scenes/paper/$name.toml"
+  scene="scenes/paper/$name.toml"
   [ -f "$scene" ] || { echo "reproduce_paper: $scene: no such scene" >&2; exit 2; }
   run="$WORK/$name.h5"
   if [ -f "$OUT/$name.cost.json" ] && [ -f "$OUT/$name.drift.json" ]; then
@@ -44,16 +45,18 @@ for name in "${names[@]}"; do
       /usr/bin/time -f '%e %U %S %M' -o "$WORK/$name.time" \
         "$TUMBLER" sim "$scene" -o "$run" --threads "$THREADS" --resume --progress-interval 60 --json \
         > "$WORK/$name.sim.json"
-      cp "$WORK/$name.sim.json" "$OUT/$name.sim.json"
+      # the run's JSON without this machine's paths (the output file by its name)
+      /usr/bin/python3 -c "import json,os,sys; j=json.load(open(sys.argv[1])); j['output']=os.path.basename(j.get('output','')); json.dump(j,open(sys.argv[2],'w'),indent=2)" \
+        "$WORK/$name.sim.json" "$OUT/$name.sim.json"
       echo "reproduce_paper: $name: simulated in $(cut -d' ' -f1 "$WORK/$name.time") s" >&2
     fi
     rpm=$(awk -F= '/^rpm/ {gsub(/[ #].*/, "", $2); print $2; exit}' "$scene" | tr -d ' ')
     rpm=${rpm:-30}
     skip_s=$(awk -v r="$rpm" -v k="$SKIP" 'BEGIN{printf "%.6g", k*60/r}')
     "$TUMBLER" observe "$run" -o "$OUT/$name.h5.tmp" --passes --repose --skip-before "$skip_s" --json \
-      > "$OUT/$name.observe.json"
+      > "$WORK/$name.observe.json"
     mv "$OUT/$name.h5.tmp" "$OUT/$name.h5"
-    "$TUMBLER" drift "$OUT/$name.h5" --fold --json > "$OUT/$name.drift.json"
+    "$TUMBLER" drift "$OUT/$name.h5" --fold --region 0.2,0.8 --json > "$OUT/$name.drift.json"
     /usr/bin/python3 - "$WORK/$name.sim.json" "$WORK/$name.time" "$OUT/$name.cost.json" "$SKIP" <<'EOF'
 import json, sys
 sim = json.load(open(sys.argv[1]))
@@ -73,6 +76,6 @@ EOF
   read -r w c < <(/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); print(j['wall_seconds'], j['cpu_seconds'])" "$OUT/$name.cost.json")
   total_wall=$(awk -v a="$total_wall" -v b="$w" 'BEGIN{print a+b}')
   total_cpu=$(awk -v a="$total_cpu" -v b="$c" 'BEGIN{print a+b}')
-  "$TUMBLER" drift "$OUT/$name.h5" --fold | sed "s|^|$name: |" >&2 || true
+  "$TUMBLER" drift "$OUT/$name.h5" --fold --region 0.2,0.8 | sed "s|^|$name: |" >&2 || true
 done
 echo "reproduce_paper: total cost of the scenes above: $total_wall s wall, $total_cpu s CPU" >&2

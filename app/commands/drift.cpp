@@ -3,6 +3,7 @@
 // with means and 95 % confidence intervals, the weighted cubic with sampling weights N/n, its
 // lack-of-fit F-test at 1 %, and the fitted maximum and its position. Several files are one
 // side (their passes pooled), as in `tumbler compare`.
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/stats.h"
 #include "tumbler/report/compare.h"
 
 namespace tumbler::app {
@@ -22,7 +24,27 @@ struct DriftArgs {
   bool fold = false;
   double bin_width = 1.25;
   int degree = 3;
+  std::vector<double> region;  // lo, hi in z/w: the mean drift of the passes there
 };
+
+struct RegionMean {
+  std::size_t n = 0;
+  double mean = 0.0, ci_half = 0.0;  // dz/d and its 95 % Student-t half width
+};
+
+RegionMean MeanIn(const report::SideAnalysis& s, double lo, double hi) {
+  RegionMean r;
+  std::vector<double> v;
+  for (std::size_t i = 0; i < s.z_over_w.size(); ++i)
+    if (s.z_over_w[i] > lo && s.z_over_w[i] < hi) v.push_back(s.dz_over_d[i]);
+  r.n = v.size();
+  if (r.n < 2) return {r.n, std::nan(""), std::nan("")};
+  for (double x : v) r.mean += x / r.n;
+  double ss = 0.0;
+  for (double x : v) ss += (x - r.mean) * (x - r.mean);
+  r.ci_half = core::StudentTQuantile(0.95, r.n - 1) * std::sqrt(ss / (r.n - 1) / r.n);
+  return r;
+}
 
 int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
   report::CompareOptions o;
@@ -62,6 +84,10 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
                     {"z_over_w", s.master.z_max_over_w},
                     {"dz_over_d", s.master.dz_max_over_d},
                     {"note", s.master.note}};
+    if (a.region.size() == 2) {
+      const RegionMean r = MeanIn(s, a.region[0], a.region[1]);
+      j["region"] = {{"lo", a.region[0]}, {"hi", a.region[1]}, {"n", r.n}, {"mean", r.mean}, {"ci_half", r.ci_half}};
+    }
     j["warnings"] = s.warnings;
     PrintJson(j);
     return 0;
@@ -77,6 +103,11 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
   if (s.master.ok)
     std::printf("fitted extremum: dz/d = %.3f at z/w = %.3f%s\n", s.master.dz_max_over_d, s.master.z_max_over_w,
                 s.master.note.empty() ? "" : (" (" + s.master.note + ")").c_str());
+  if (a.region.size() == 2) {
+    const RegionMean r = MeanIn(s, a.region[0], a.region[1]);
+    std::printf("%g < z/w < %g: dz/d = %.3f +- %.3f (95 %%, %zu passes)\n", a.region[0], a.region[1], r.mean, r.ci_half,
+                r.n);
+  }
   for (const std::string& w : s.warnings) std::printf("note: %s\n", w.c_str());
   return 0;
 }
@@ -91,6 +122,9 @@ Action AttachDrift(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_flag("--fold", a->fold, "Fold about the equator: z -> |z|, dz -> sign(z) dz (poleward drift > 0)");
   cmd.add_option("--bin-width", a->bin_width, "Bin width in bead diameters d (the paper: 1.25)")
       ->check(CLI::Range(0.05, 100.0));
+  cmd.add_option("--region", a->region, "LO,HI: also the mean dz/d of the passes with LO < z/w < HI, with its 95 % CI")
+      ->delimiter(',')
+      ->expected(2);
   cmd.add_option("--degree", a->degree, "Degree of the weighted polynomial (the paper: 3, a cubic)")
       ->check(CLI::Range(1, 4));
   return [a, &flags] { return RunDrift(*a, flags); };

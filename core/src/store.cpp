@@ -18,6 +18,7 @@
 #include "h5.h"
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/build_commit.h"
 #include "tumbler/core/version.h"
 
 namespace tumbler {
@@ -31,8 +32,8 @@ using h5::Handle;
 namespace {
 
 constexpr const char* kParticles = "/particles/all";
-constexpr std::array<const char*, 5> kReservedMeta = {"kind", "source", "source_name",
-                                                      "tool_version", "effects"};
+constexpr std::array<const char*, 6> kReservedMeta = {"kind", "source", "source_name",
+                                                      "tool_version", "tool_commit", "effects"};
 
 enum FieldIndex { kPosition = 0, kVelocity, kAngularVelocity, kSpecies, kDiameter, kFieldCount };
 
@@ -477,6 +478,7 @@ void StoreWriter::WriteMeta(const FileMeta& meta) {
     h5::WriteStringAttr(g.get(), "source_name", meta.source_name);
     h5::WriteStringAttr(g.get(), "tool_version", meta.tool_version.empty() ? kVersion : meta.tool_version);
     h5::WriteStringArrayAttr(g.get(), "effects", meta.effects);
+    h5::WriteStringAttr(g.get(), "tool_commit", meta.tool_commit.empty() ? kCommit : meta.tool_commit);
     for (const auto& [key, value] : meta.extra) h5::WriteStringAttr(g.get(), key, value);
   });
 }
@@ -712,6 +714,7 @@ StoreReader::StoreReader(const fs::path& path) : impl_(std::make_unique<Impl>())
       if (key == "source") m.meta.source = value;
       else if (key == "source_name") m.meta.source_name = value;
       else if (key == "tool_version") m.meta.tool_version = value;
+      else if (key == "tool_commit") m.meta.tool_commit = value;
       else m.meta.extra[key] = value;
     }
     const std::string pos = FieldPath(kPosition);

@@ -7,7 +7,8 @@
 //     /author                      +name (string)
 //     /creator                     +name = "tumbler", +version = tumbler::kVersion
 //   /meta                          +kind = "experiment" | "simulation", +source (string),
-//                                  +source_name, +tool_version, +effects (string[n]),
+//                                  +source_name, +tool_version, +tool_commit (the build's git
+//                                  commit, core/build_commit.cmake), +effects (string[n]),
 //                                  +<extra key> (string) for every FileMeta::extra entry
 //   /particles/all                 (only when frames were appended)
 //     /box                         +dimension = 3, +boundary = ["none","none","none"]
@@ -46,6 +47,8 @@ struct FileMeta {
   std::string source;       // the scene TOML text or the calibration JSON text (verbatim)
   std::string source_name;  // where it came from, e.g. "scene.toml" (may be empty)
   std::string tool_version; // empty on write = tumbler::kVersion; on read: what the file says
+  std::string tool_commit;  // empty on write = the build's commit (tumbler::kCommit); on read:
+                            // what the file says ("" for files written before it was kept)
   std::vector<std::string> effects;            // what was active, e.g. {"friction", "rough_wall"}
   std::map<std::string, std::string> extra;    // free key/value strings (keys must not clash
                                                // with the names above; see IsValid)
