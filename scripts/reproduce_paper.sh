@@ -2,9 +2,9 @@
 # Runs the paper's own scenes (scenes/paper/, in the order of what they decide), resumably, and
 # writes the compact results under results/paper/ (observation tables + /meta, no snapshots).
 #
-#   bash scripts/reproduce_paper.sh [NAME ...]     (default: every scene, in ORDER below)
+#   bash scripts/reproduce_paper.sh [NAME ...]     (default: every sphere scene, in ORDER below)
 #
-# Per scene NAME (scenes/paper/NAME.toml):
+# Per scene NAME (scenes/paper/NAME.toml; e.g. causes/D04_dt50 for scenes/paper/causes/):
 #   1. `tumbler sim` into $WORK/NAME.h5 with checkpoints; a run that was stopped continues from
 #      its checkpoint (--resume); a finished run is not run again;
 #   2. `tumbler observe` of the stored snapshots after SKIP rotations (the flow's start-up) into
@@ -37,6 +37,7 @@ for name in "${names[@]}"; do
   scene="scenes/paper/$name.toml"
   [ -f "$scene" ] || { echo "reproduce_paper: $scene: no such scene" >&2; exit 2; }
   run="$WORK/$name.h5"
+  mkdir -p "$(dirname "$run")" "$(dirname "$OUT/$name")"
   if [ -f "$OUT/$name.cost.json" ] && [ -f "$OUT/$name.drift.json" ]; then
     echo "reproduce_paper: $name: done already ($OUT/$name.h5)" >&2
   else

@@ -152,7 +152,10 @@ ContactParams DeriveContact(const ContactInput& in, double reference_mass) {
     ks_ratio = *in.tangential_stiffness / n.stiffness;
   }
   out.particle = MakeLaw(m_pp, t_c, e, in.friction, ks_ratio);
-  out.wall = MakeLaw(reference_mass, t_c, e, in.friction, ks_ratio);
+  if (in.wall_friction && !(*in.wall_friction >= 0.0 && std::isfinite(*in.wall_friction)))
+    throw ContactError("wall_friction",
+                       fmt::format("wall_friction: expected a number >= 0, got {:g}", *in.wall_friction));
+  out.wall = MakeLaw(reference_mass, t_c, e, in.wall_friction.value_or(in.friction), ks_ratio);
   return out;
 }
 
@@ -160,10 +163,11 @@ std::string ContactParams::Describe() const {
   return fmt::format(
       "contact from {}: t_c = {:.4g} s, e = {:.4g}, mu = {:.3g} -> particle-particle (m_eff = "
       "{:.4g} kg) k_n = {:.4g} N/m, gamma_n = {:.4g} 1/s, k_s = {:.4g} N/m; particle-wall (m_eff "
-      "= {:.4g} kg) k_n = {:.4g} N/m, gamma_n = {:.4g} 1/s, k_s = {:.4g} N/m",
+      "= {:.4g} kg) k_n = {:.4g} N/m, gamma_n = {:.4g} 1/s, k_s = {:.4g} N/m{}",
       ToString(source), particle.collision_time, particle.restitution, particle.friction,
       particle.m_eff, particle.stiffness, particle.damping, particle.tangential_stiffness,
-      wall.m_eff, wall.stiffness, wall.damping, wall.tangential_stiffness);
+      wall.m_eff, wall.stiffness, wall.damping, wall.tangential_stiffness,
+      wall.friction != particle.friction ? fmt::format(", mu = {:.3g}", wall.friction) : std::string());
 }
 
 }  // namespace tumbler::sim

@@ -302,6 +302,8 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     ContactInput& c = scene.material.contact;
     c.friction = mat.Checked("friction", "1", [](double v) { return v >= 0.0; },
                              "a number >= 0").value_or(0.0);
+    c.wall_friction = mat.Checked("wall_friction", "1", [](double v) { return v >= 0.0; },
+                                  "a number >= 0 (particle-wall mu; default: friction)");
     c.restitution = mat.Checked("restitution", "1", [](double v) { return v > 0.0 && v <= 1.0; },
                                 "a number in (0, 1]");
     c.collision_time = mat.Positive("collision_time", "s");

@@ -54,6 +54,15 @@ TEST(ContactParams, PaperBeadsByHand) {
   EXPECT_NEAR(p.particle.tangential_stiffness, 2.0 / 7.0 * p.particle.stiffness, 1e-9);
   EXPECT_NEAR(p.wall.tangential_stiffness, 2.0 / 7.0 * p.wall.stiffness, 1e-9);
   EXPECT_DOUBLE_EQ(p.particle.friction, 0.7);
+  EXPECT_DOUBLE_EQ(p.wall.friction, 0.7);  // the wall shares mu unless wall_friction is given
+  ContactInput w = in;
+  w.wall_friction = 0.3;
+  const ContactParams pw = DeriveContact(w, m);
+  EXPECT_DOUBLE_EQ(pw.particle.friction, 0.7);
+  EXPECT_DOUBLE_EQ(pw.wall.friction, 0.3);
+  EXPECT_NE(pw.Describe().find(", mu = 0.3"), std::string::npos);
+  w.wall_friction = -1.0;
+  EXPECT_ANY_THROW(DeriveContact(w, m));
   EXPECT_NEAR(p.particle.m_eff, m / 2, 1e-18);
   EXPECT_NEAR(p.wall.m_eff, m, 1e-18);
   EXPECT_TRUE(p.warnings.empty());

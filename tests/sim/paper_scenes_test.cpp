@@ -1,6 +1,7 @@
-// Every scene under scenes/paper/ loads (the loader's checks, the contact derivation) and is a
-// tumbler scene with the paper's conditions where they are fixed: Table I material, 2 mm beads,
-// 30 rpm, the fill matched, checkpoints on (they run for hours).
+// Every scene under scenes/paper/ (and its causes/ folder) loads (the loader's checks, the
+// contact derivation) and is a tumbler scene with the paper's conditions where they are fixed:
+// Table I density, 2 mm beads, 30 rpm (10 rpm for the Fig. 8a speed check), the fill matched,
+// checkpoints on (they run for hours).
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,16 +17,16 @@ namespace fs = std::filesystem;
 
 TEST(PaperScenes, AllLoadWithThePapersConditions) {
   std::vector<fs::path> scenes;
-  for (const auto& e : fs::directory_iterator(fs::path(TUMBLER_SOURCE_DIR) / "scenes" / "paper"))
+  for (const auto& e : fs::recursive_directory_iterator(fs::path(TUMBLER_SOURCE_DIR) / "scenes" / "paper"))
     if (e.path().extension() == ".toml") scenes.push_back(e.path());
-  ASSERT_GE(scenes.size(), 10u);
+  ASSERT_GE(scenes.size(), 16u);
   for (const fs::path& p : scenes) {
     SCOPED_TRACE(p.filename().string());
     const Scene s = LoadScene(p);
     ASSERT_TRUE(s.tumbler.has_value());
     EXPECT_DOUBLE_EQ(s.material.density, 1308.0);
     EXPECT_DOUBLE_EQ(s.bed.diameter, 0.002);
-    EXPECT_DOUBLE_EQ(s.tumbler->rpm, 30.0);
+    EXPECT_TRUE(s.tumbler->rpm == 30.0 || s.tumbler->rpm == 10.0) << s.tumbler->rpm;
     EXPECT_TRUE(s.fill.match_level);
     EXPECT_TRUE(s.output.checkpoint_interval.has_value());
     EXPECT_TRUE(s.observe.passes);

@@ -30,6 +30,7 @@ struct ContactInput {
   std::optional<double> damping;               // gamma_n, 1/s (appendix B's rate, not kg/s)
   std::optional<double> tangential_stiffness;  // k_s particle-particle, N/m (default 2/7 k_n)
   double friction = 0.0;                       // mu (Coulomb), >= 0
+  std::optional<double> wall_friction;         // mu of particle-wall contacts (default: friction)
 };
 
 // Which pair of inputs fixed the contact.
