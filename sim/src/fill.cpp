@@ -97,6 +97,55 @@ std::vector<Eigen::Vector3d> Sites(const TumblerOptions& s, double a, double mar
   return out;
 }
 
+// Where the tracer beads go among the insertion lattice `sites` (the first `n_beads` of them
+// are the bed). One tracer: the site nearest (0, y_mid, 0), the middle of the bed. Several:
+// tracer k at the lowest site (at the wall) of the slice |z - z_k| <= spacing / 2, with z_k
+// spread evenly over (-0.85, 0.85) x the bed's largest |z|, so each starts as a surface bead at
+// its own place along the axis.
+std::vector<Eigen::Vector3d> PlaceTracers(const Scene& scene, const std::vector<Eigen::Vector3d>& sites,
+                                          std::size_t n_beads, int count, double margin, double spacing) {
+  const TumblerOptions& shape = scene.tumbler->shape;
+  const double d = scene.bed.diameter, dt_d = *scene.bed.tracer_diameter;
+  const double tmargin = margin + (dt_d - d) / 2.0;
+  std::vector<Eigen::Vector3d> out;
+  if (count == 1) {
+    const double y_mid = sites[n_beads / 2].y();
+    double best = 1e300;
+    Eigen::Vector3d pos = Eigen::Vector3d::Zero();
+    for (const Eigen::Vector3d& p : sites) {
+      if (!InsideBy(shape, p, tmargin)) continue;
+      const double dist = Eigen::Vector3d(p.x(), p.y() - y_mid, p.z()).squaredNorm();
+      if (dist < best) {
+        best = dist;
+        pos = p;
+      }
+    }
+    if (best == 1e300)
+      throw InputError(fmt::format("{}: [particles] tracer_diameter: a {:g} m tracer does not fit "
+                                   "into the tumbler", scene.source_name, dt_d));
+    out.push_back(pos);
+    return out;
+  }
+  double zmax = 0;
+  for (std::size_t i = 0; i < n_beads && i < sites.size(); ++i) zmax = std::max(zmax, std::abs(sites[i].z()));
+  for (int k = 0; k < count; ++k) {
+    const double zk = 0.85 * zmax * (2.0 * (k + 0.5) / count - 1.0);
+    const Eigen::Vector3d* best = nullptr;
+    for (std::size_t i = 0; i < n_beads && i < sites.size(); ++i) {
+      const Eigen::Vector3d& p = sites[i];
+      if (std::abs(p.z() - zk) > 0.5 * spacing || !InsideBy(shape, p, tmargin)) continue;
+      bool clear = true;
+      for (const Eigen::Vector3d& q : out) clear &= (p - q).norm() >= 1.001 * dt_d;
+      if (clear && (best == nullptr || p.y() < best->y())) best = &p;
+    }
+    if (best == nullptr)
+      throw InputError(fmt::format("{}: [particles] tracers: no room for tracer {} of {} ({:g} m) near z = {:g} m",
+                                   scene.source_name, k + 1, count, dt_d, zk));
+    out.push_back(*best);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d, double margin,
@@ -219,33 +268,22 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
     }
     m.container = 0;
     const std::size_t n_beads = BedParticleCount(scene);
-    const bool tracer = scene.bed.tracer_diameter.has_value();
-    const double dt_d = tracer ? *scene.bed.tracer_diameter : 0.0;
-    // Enough sites for the beads plus the ones the tracer displaces.
-    const double excl = tracer ? std::pow((dt_d + d) / d, 3.0) : 0.0;
-    const std::size_t want = n_beads + (tracer ? static_cast<std::size_t>(std::ceil(2.0 * excl)) + 8 : 0);
+    const int n_tracers = scene.bed.tracer_diameter ? std::max(1, scene.bed.tracers) : 0;
+    const double dt_d = n_tracers > 0 ? *scene.bed.tracer_diameter : 0.0;
+    // Enough sites for the beads plus the ones the tracers displace.
+    const double excl = n_tracers > 0 ? std::pow((dt_d + d) / d, 3.0) : 0.0;
+    const std::size_t want =
+        n_beads + static_cast<std::size_t>(n_tracers) * (static_cast<std::size_t>(std::ceil(2.0 * excl)) + 8);
     std::vector<Eigen::Vector3d> sites = LatticeSites(t.shape, d, margin, want, scene.seed, &b.lattice_spacing);
     std::vector<Eigen::Vector3d> beads;
-    Eigen::Vector3d tracer_pos = Eigen::Vector3d::Zero();
-    if (tracer) {
-      const double y_mid = sites[n_beads / 2].y();
-      double best = 1e300;
-      const double tmargin = margin + (dt_d - d) / 2.0;
-      for (const Eigen::Vector3d& p : sites) {
-        if (!InsideBy(t.shape, p, tmargin)) continue;
-        const double dist = Eigen::Vector3d(p.x(), p.y() - y_mid, p.z()).squaredNorm();
-        if (dist < best) {
-          best = dist;
-          tracer_pos = p;
-        }
-      }
-      if (best == 1e300)
-        throw InputError(fmt::format("{}: [particles] tracer_diameter: a {:g} m tracer does not fit "
-                                     "into the tumbler", scene.source_name, dt_d));
+    std::vector<Eigen::Vector3d> tracer_pos;
+    if (n_tracers > 0) {
+      tracer_pos = PlaceTracers(scene, sites, n_beads, n_tracers, margin, b.lattice_spacing);
       for (const Eigen::Vector3d& p : sites) {
         if (beads.size() == n_beads) break;
-        if ((p - tracer_pos).norm() < 1.001 * (dt_d + d) / 2.0) continue;
-        beads.push_back(p);
+        bool free = true;
+        for (const Eigen::Vector3d& q : tracer_pos) free &= (p - q).norm() >= 1.001 * (dt_d + d) / 2.0;
+        if (free) beads.push_back(p);
       }
       if (beads.size() < n_beads)
         throw InputError(fmt::format("{}: [tumbler] fill: the beads and the tracer do not fit", scene.source_name));
@@ -259,9 +297,12 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
       ymin = std::min(ymin, p.y());
       ymax = std::max(ymax, p.y());
     }
-    if (tracer) {
-      b.tracer_id = AddSphere(m, dt_d, rho, kSpeciesTracer);
-      for (int k = 0; k < 3; ++k) b.x0.push_back(tracer_pos[k]);
+    for (const Eigen::Vector3d& p : tracer_pos) {
+      b.tracer_ids.push_back(AddSphere(m, dt_d, rho, kSpeciesTracer));
+      for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
+    }
+    if (!tracer_pos.empty()) {
+      b.tracer_id = b.tracer_ids.front();
       b.effects.push_back("tracer");
     }
     b.n_bed = m.n;

@@ -241,6 +241,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       m.extra["rotation_start_step"] = fmt::format("{}", book.rotation_start_step);
       m.extra["band_particles"] = fmt::format("{}", book.band_count);
       m.extra["tracer_id"] = fmt::format("{}", built.tracer_id);
+      m.extra["tracer_ids"] = fmt::format("{}", fmt::join(built.tracer_ids, ","));
       TumblerKeys keys;
       keys.tumbler = scene.tumbler->shape;
       keys.fill = scene.tumbler->fill;

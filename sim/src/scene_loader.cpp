@@ -359,6 +359,16 @@ Scene ParseScene(const std::string& text, const std::string& name) {
       scene.bed.band_z2 = (*band)[1];
     }
     scene.bed.tracer_diameter = par.Positive("tracer_diameter", "m");
+    if (auto n = par.Integer("tracers")) {
+      if (*n < 0 || *n > kMaxTracers)
+        par.FailAt("tracers", fmt::format("expected a number of tracer beads in 0..{}, got {}", kMaxTracers, *n));
+      scene.bed.tracers = static_cast<int>(*n);
+      if (*n == 0 && scene.bed.tracer_diameter)
+        par.FailAt("tracers", "expected >= 1 with tracer_diameter (0 tracers: leave tracer_diameter out)");
+      if (*n > 0 && !scene.bed.tracer_diameter) scene.bed.tracer_diameter = scene.bed.diameter;
+    } else if (scene.bed.tracer_diameter) {
+      scene.bed.tracers = 1;
+    }
     par.Finish();
     min_diameter = scene.bed.diameter;
     if (scene.bed.tracer_diameter) min_diameter = std::min(min_diameter, *scene.bed.tracer_diameter);

@@ -7,7 +7,8 @@
 // tumbler (spacing >= 1.02 d, chosen as loose as the count allows, up to 1.15 d; an FCC
 // lattice when a cubic one cannot hold them), lowest lattice sites first, each jittered by a
 // seeded random offset that keeps every gap open. A tracer, if asked, takes the site nearest
-// (0, y_mid, 0) of the bed and the lattice sites it would overlap are skipped. The bed then
+// (0, y_mid, 0) of the bed; several tracers ([particles] tracers = N) take the lowest sites (at
+// the wall) of N slices spread along z; the lattice sites they would overlap are skipped. The bed then
 // settles under gravity, without rotation, until the kinetic energy per moving particle is
 // below m v_s^2 / 2 (v_s = [fill] settle_speed, m = the bead mass), after at least the
 // free-fall time of the lattice height, or until [fill] settle_max_time.
@@ -35,7 +36,8 @@ struct BuiltScene {
   std::vector<double> v0;      // (n x 3), m/s
   std::vector<double> w0;      // (n x 3), rad/s
   int n_bed = 0;               // moving beads (tracer included)
-  int tracer_id = -1;          // particle id of the tracer, -1 if none
+  int tracer_id = -1;          // particle id of the (first) tracer, -1 if none
+  std::vector<int> tracer_ids; // particle ids of all tracers ([particles] tracers), in id order
   int n_wall_particles = 0;    // fixed rough-wall particles
   double lattice_spacing = 0.0;// m, insertion lattice spacing (tumbler scenes)
   double fall_height = 0.0;    // m, height of the inserted lattice column (tumbler scenes)

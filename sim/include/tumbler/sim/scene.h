@@ -64,10 +64,13 @@ struct TumblerSpec {
   double omega() const;  // rad/s
 };
 
+inline constexpr int kMaxTracers = 8;  // tracer beads a scene may ask for ([particles] tracers)
+
 struct BedSpec {  // [particles]
   double diameter = 0.0;                  // d, m
   std::optional<double> band_z1, band_z2; // band: beads with z1 < z < z2 at rotation start, m
-  std::optional<double> tracer_diameter;  // one tracer bead of this diameter, m
+  std::optional<double> tracer_diameter;  // tracer beads of this diameter, m
+  int tracers = 0;                        // number of tracer beads, 0..8 (with tracer_diameter: >= 1)
   bool has_band() const { return band_z1.has_value(); }
 };
 
