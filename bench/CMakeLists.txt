@@ -5,7 +5,7 @@ foreach(src ${TUMBLER_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE
-    tumbler::core tumbler::calibration tumbler::imaging tumbler::sim tumbler::report
+    tumbler::core tumbler::calibration tumbler::imaging tumbler::render tumbler::sim tumbler::report
     benchmark::benchmark fmt::fmt ${OpenCV_LIBS} tumbler_hdf5)
   target_include_directories(${name} SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
   target_compile_definitions(${name} PRIVATE TUMBLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

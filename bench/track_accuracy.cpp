@@ -13,7 +13,11 @@
 //    with the detection rate: bench/track_throughput);
 //  - bias and pixel locking with their standard errors from 4000 small frames per condition.
 // All times are process CPU time (the machine may be shared), per 640x480 frame.
-// Usage: track_accuracy [--quick] [--bias-only]
+//  - the method table (--methods): per localisation method, against the bead's geometric
+//    centre: RMS and worst-phase bias on clean shaded beads with a highlight
+//    (tests/imaging/phase_bias.h), RMS on motion-blurred noisy MJPG video, RMS on renders through
+//    the curved wall (render/, shading on), and CPU time per localisation.
+// Usage: track_accuracy [--quick] [--bias-only] [--methods]
 #include <sched.h>
 #include <time.h>
 
@@ -28,10 +32,13 @@
 
 #include <Eigen/Dense>
 
+#include "../tests/imaging/phase_bias.h"
 #include "../tests/imaging/synthetic_wall_video.h"
+#include "../tests/render/synthetic_frames.h"
 #include "cpu_clock.h"
 #include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
+#include "tumbler/render/render.h"
 
 namespace {
 
@@ -97,7 +104,7 @@ void Print(const std::vector<Row>& rows) {
 
 TrackerOptions Options(LocalizeMethod m, double min_radius) {
   TrackerOptions o;
-  o.tracer_rgb = kRgb;
+  o.tracer_colors = {kRgb};
   o.localize.method = m;
   o.localize.half_window = 0;
   o.min_radius = min_radius;
@@ -123,7 +130,7 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
     so.velocity = 2.0;
   }
   Tracker tracker(to);
-  const auto w = tracker.channel_weights_bgr();
+  const auto w = tracker.channel_weights_bgr(0);
   const double wnorm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   // SNR = peak (1) / sigma_c, sigma_c = sigma_rgb * |w|.
   so.noise_sigma = std::isinf(snr) ? 0.0 : 1.0 / (snr * wnorm);
@@ -202,7 +209,7 @@ void BiasRows(LocalizeMethod m, double snr, int n, std::uint32_t seed) {
   to.localize.half_window = 5;
   to.localize.sigma_guess = 1.5;
   Tracker tracker(to);
-  const auto w = tracker.channel_weights_bgr();
+  const auto w = tracker.channel_weights_bgr(0);
   const double wnorm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   so.noise_sigma = std::isinf(snr) ? 0.0 : 1.0 / (snr * wnorm);
   std::mt19937 rng(seed);
@@ -288,13 +295,175 @@ void Throughput(const std::string& file, const std::string& label, LocalizeMetho
   rows->push_back(ratio);
 }
 
+
+// --- The method table -------------------------------------------------------------------------
+
+struct MethodRow {
+  LocalizeMethod method;
+  tumbler::testing::PhaseStats clean;  // clean shaded beads with a highlight
+  double rms_blur = NAN;               // motion-blurred (5 px) noisy MJPG, px per axis
+  int blur_found = 0, blur_total = 0;
+  double rms_render = NAN;             // renders through the curved wall, px per axis
+  int render_found = 0, render_total = 0;
+  double us_per_localisation = NAN;    // CPU microseconds per LocalizeSpot call
+};
+
+// RMS per axis of Tracker::Detect against the tracer's centre over the frames of a video file.
+double VideoRms(const std::string& file, const std::vector<cv::Point2d>& truth, LocalizeMethod m, int* found) {
+  TrackerOptions to = Options(m, 3.0);
+  Tracker tracker(to);
+  VideoSource src(file);
+  VideoFrame f;
+  double se = 0;
+  *found = 0;
+  while (src.Next(&f)) {
+    const cv::Point2d t = truth[static_cast<std::size_t>(f.index)];
+    for (const Detection& d : tracker.Detect(f.index, f.image))
+      if (std::hypot(d.x - t.x, d.y - t.y) < 3.0) {
+        se += (d.x - t.x) * (d.x - t.x) + (d.y - t.y) * (d.y - t.y);
+        ++*found;
+        break;
+      }
+  }
+  return *found ? std::sqrt(se / (2.0 * *found)) : NAN;
+}
+
+// Motion-blurred shaded beads with a highlight, blur 5 px along y (the wall's motion), Gaussian
+// blur 0.7 px, noise 3 grey levels, written as MJPG (lossy) and read back.
+std::vector<cv::Point2d> BlurredVideo(const std::string& file, int frames) {
+  SyntheticWallOptions so = tumbler::testing::ShadedBeadsWithHighlight();
+  so.width = 160;
+  so.height = 120;
+  so.supersample = 4;
+  so.motion_blur = 5.0;
+  so.blur_sigma = 0.7;
+  so.noise_sigma = 3.0;
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<cv::Mat> video;
+  std::vector<cv::Point2d> truth;
+  for (int f = 0; f < frames; ++f) {
+    SyntheticTracer t;
+    t.radius = 7;
+    t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
+    t.x = 40 + 80 * u(rng);
+    t.y = 30 + 60 * u(rng);
+    video.push_back(RenderWallFrame(so, f, {t}, &rng));
+    truth.emplace_back(t.x, t.y);
+  }
+  tumbler::testing::WriteVideo(file, "MJPG", 30.0, video);
+  return truth;
+}
+
+// The default wall camera (320 x 240) through the 3 mm shell, beads shaded, the tracer at
+// `n` wall points over the view; RMS against the camera model's pixel of its centre.
+double RenderRms(LocalizeMethod m, int n, int* found) {
+  namespace r = tumbler::render;
+  r::WallViewOptions o;
+  const double ri = 0.02, d = 0.002;
+  o.camera = r::DefaultWallCamera(ri, 0.003, 320, 240);
+  o.effects.shading = true;
+  const r::WallRenderer renderer(o);
+  TrackerOptions to = Options(m, 3.0);
+  to.tracer_colors = {{215, 55, 45}};
+  Tracker tracker(to);
+  double se = 0;
+  *found = 0;
+  for (int k = 0; k < n; ++k) {
+    const double z = -0.008 + 0.016 * ((k * 0.618034) - std::floor(k * 0.618034));
+    const double phi = -0.3 + 0.6 * ((k * 0.754878) - std::floor(k * 0.754878));
+    tumbler::Frame f;
+    r::testing::WallLayer(&f, ri, d, 0.014, 0.9, z, phi);
+    r::TracerTruth t;
+    const tumbler::calibration::Raster img = renderer.Render(f, k, &t);
+    if (!t.visible) continue;
+    const BgrView v{img.width, img.height, static_cast<std::size_t>(img.width) * 3, img.data.data()};
+    for (const Detection& det : tracker.Detect(k, v))
+      if (std::hypot(det.x - t.x, det.y - t.y) < 3.0) {
+        se += (det.x - t.x) * (det.x - t.x) + (det.y - t.y) * (det.y - t.y);
+        ++*found;
+        break;
+      }
+  }
+  return *found ? std::sqrt(se / (2.0 * *found)) : NAN;
+}
+
+// CPU time of LocalizeSpot alone on the tracer channel of a clean shaded bead.
+double MicrosPerLocalisation(LocalizeMethod m, int reps) {
+  SyntheticWallOptions so = tumbler::testing::ShadedBeadsWithHighlight();
+  so.width = 64;
+  so.height = 64;
+  SyntheticTracer t;
+  t.radius = 7;
+  t.bgr = cv::Vec3d(40, 50, 210);
+  t.x = 31.37;
+  t.y = 32.61;
+  std::mt19937 rng(3);
+  const cv::Mat img = RenderWallFrame(so, 0, {t}, &rng);
+  Tracker tracker(Options(m, 3.0));
+  const auto w = tracker.channel_weights_bgr(0);
+  std::vector<float> ch(static_cast<std::size_t>(img.cols) * img.rows);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const std::uint8_t* p = img.ptr<std::uint8_t>(y) + 3 * x;
+      ch[static_cast<std::size_t>(y) * img.cols + x] = static_cast<float>(w[0] * p[0] + w[1] * p[1] + w[2] * p[2]);
+    }
+  const FloatView fv{img.cols, img.rows, img.cols, ch.data()};
+  LocalizeOptions lo;
+  lo.method = m;
+  lo.half_window = 11;  // what the tracker takes for a 14 px bead (half its blob + 3)
+  lo.sigma_guess = 7 / 1.3;
+  double sink = 0;
+  const double a = CpuNow();
+  for (int k = 0; k < reps; ++k) sink += LocalizeSpot(fv, Eigen::Vector2d(31.0 + 0.001 * (k % 7), 33.0), lo).position.x();
+  const double s = CpuNow() - a;
+  if (sink == 1234.5) std::printf(" ");
+  return 1e6 * s / reps;
+}
+
+std::vector<MethodRow> MethodTable(bool quick) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_methods";
+  std::filesystem::create_directories(dir);
+  const std::string blurred = (dir / "blurred.avi").string();
+  const std::vector<cv::Point2d> truth = BlurredVideo(blurred, quick ? 60 : 200);
+  std::vector<MethodRow> rows;
+  for (LocalizeMethod m : {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
+                           LocalizeMethod::kRadialSymmetry}) {
+    MethodRow r;
+    r.method = m;
+    r.clean = tumbler::testing::MeasurePhaseBias(m, tumbler::testing::ShadedBeadsWithHighlight(), 1);
+    r.blur_total = static_cast<int>(truth.size());
+    r.rms_blur = VideoRms(blurred, truth, m, &r.blur_found);
+    r.render_total = quick ? 12 : 40;
+    r.rms_render = RenderRms(m, r.render_total, &r.render_found);
+    r.us_per_localisation = MicrosPerLocalisation(m, quick ? 200 : 2000);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+void PrintMethodTable(const std::vector<MethodRow>& rows) {
+  std::printf("Localisation methods against the bead's geometric centre (one core, process CPU time):\n\n");
+  std::printf("| method | clean shaded + highlight: RMS/axis [px] | worst-phase bias [px] | max error [px] | "
+              "blurred MJPG: RMS/axis [px] (found) | curved-wall render: RMS/axis [px] (found) | us/localisation |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const MethodRow& r : rows)
+    std::printf("| %s | %.4f | %.4f | %.4f | %.4f (%d/%d) | %.4f (%d/%d) | %.1f |\n", ToString(r.method), r.clean.rms,
+                r.clean.worst_bias, r.clean.max_error, r.rms_blur, r.blur_found, r.blur_total, r.rms_render,
+                r.render_found, r.render_total, r.us_per_localisation);
+  std::printf("\nGoals: clean RMS <= 0.06 px and |bias| <= 0.02 px at any phase; blurred lossy RMS <= 0.12 px; "
+              "renders through the wall <= 0.1 px.\n\n");
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, bias_only = false;
+  bool quick = false, bias_only = false, methods_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     if (!std::strcmp(argv[i], "--bias-only")) bias_only = true;
+    if (!std::strcmp(argv[i], "--methods")) methods_only = true;
   }
   // One core for everything (decode threads included).
   cpu_set_t set;
@@ -303,9 +472,14 @@ int main(int argc, char** argv) {
   sched_setaffinity(0, sizeof set, &set);
   cv::setNumThreads(1);
 
+  if (methods_only) {
+    PrintMethodTable(MethodTable(quick));
+    return 0;
+  }
   const int frames = quick ? 60 : 160;
   std::vector<Row> rows;
-  const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
+  const LocalizeMethod methods[] = {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
+                                   LocalizeMethod::kRadialSymmetry};
   if (!bias_only) {
   for (double snr : {double(INFINITY), 50.0, 20.0, 10.0, 6.0, 4.0})
     for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));

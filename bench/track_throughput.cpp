@@ -1,12 +1,17 @@
 // track_throughput: decode-only frame rate vs decode + tracking (TrackVideo) on 640x480 30 fps
-// videos (MJPG .avi, the lossy format a camera records), one core (affinity pinned, OpenCV
-// single-threaded), process CPU time, best of `reps`; with the detection rate against the
-// known tracer positions so a faster tracker cannot pass by losing sightings.
-// Videos (tests/imaging/synthetic_wall_video.h: a grey bead packing moving with the wall):
-//  - "tracer always": the tracer rides the wall through every frame (3 px/frame);
+// videos, one core (affinity pinned, OpenCV single-threaded), process CPU time; decode-only and
+// tracking runs alternate in this process, best of `reps` each, so the ratio comes from one run
+// on one machine state; with the detection rate against the known tracer positions so a faster
+// tracker cannot pass by losing sightings.
+// Videos (tests/imaging/synthetic_wall_video.h: a grey bead packing of shaded beads with a
+// highlight, moving with the wall at 3 px/frame, motion blur 3 px, noise 3 grey levels), each
+// as MJPG .avi (lossy, what a camera records) and FFV1 .mkv (lossless):
+//  - "tracer always": the tracer rides the wall through every frame;
 //  - "tracer 1/3": the tracer is in view one frame in three, in sightings of 25 frames,
 //    entering at a random place (the real experiment: seen now and then);
 //  - "no tracer": only grey beads (most of an experiment's frames).
+// Search: "roi" = the default (while a sighting is open only the window around its predicted
+// position, the whole frame at block resolution otherwise); "full" = the whole frame every frame.
 // Usage: track_throughput [--quick] [--frames N] [--reps N] [--reuse]
 #include <sched.h>
 #include <time.h>
@@ -43,8 +48,11 @@ struct Video {
 
 bool g_reuse = false;  // --reuse: keep videos written by an earlier run with the same --frames
 
-Video MakeVideo(const std::string& label, const std::filesystem::path& file, int frames, int mode, double noise) {
+Video MakeVideo(const std::string& label, const std::filesystem::path& file, const char* fourcc, int frames, int mode,
+                double noise) {
   SyntheticWallOptions so;
+  so.highlight = 0.6;
+  so.motion_blur = 3.0;
   so.width = 640;
   so.height = 480;
   so.bead_radius = 8;
@@ -82,11 +90,11 @@ Video MakeVideo(const std::string& label, const std::filesystem::path& file, int
     if (!reuse) video.push_back(RenderWallFrame(so, f, tr, &rng));
     v.truth.push_back(truth);
   }
-  if (!reuse) tumbler::testing::WriteVideo(v.file, "MJPG", 30.0, video);
+  if (!reuse) tumbler::testing::WriteVideo(v.file, fourcc, 30.0, video);
   return v;
 }
 
-void Run(const Video& v, LocalizeMethod m, int reps) {
+void Run(const Video& v, const char* codec, LocalizeMethod m, bool roi, int reps) {
   double best_decode = 1e30, best_track = 1e30;
   std::int64_t n = 0;
   int hits = 0, visible = 0, wrong = 0;
@@ -96,10 +104,11 @@ void Run(const Video& v, LocalizeMethod m, int reps) {
     {
       VideoSource src(v.file);
       TrackRunOptions o;
-      o.tracker.tracer_rgb = kRgb;
+      o.tracker.tracer_colors = {kRgb};
       o.tracker.localize.method = m;
       o.tracker.localize.half_window = 0;
       o.tracker.min_radius = 3.0;
+      o.tracker.full_scan_every = roi ? 0 : 1;
       const double a = CpuNow();
       const TrackResult r = TrackVideo(src, o);
       best_track = std::min(best_track, CpuNow() - a);
@@ -119,8 +128,9 @@ void Run(const Video& v, LocalizeMethod m, int reps) {
     }
   }
   const double fd = n / best_decode, ft = n / best_track;
-  std::printf("| %-13s | %-15s | %6lld | %8.3f | %8.1f | %8.3f | %8.1f | %5.3f | %s | %5d | %4zu |\n", v.label.c_str(),
-              ToString(m), static_cast<long long>(n), 1e3 * best_decode / n, fd, 1e3 * best_track / n, ft, ft / fd,
+  std::printf("| %-13s | %-5s | %-15s | %-4s | %6lld | %8.3f | %8.1f | %8.3f | %8.1f | %5.3f | %s | %5d | %4zu |\n",
+              v.label.c_str(), codec, ToString(m), roi ? "roi" : "full", static_cast<long long>(n), 1e3 * best_decode / n,
+              fd, 1e3 * best_track / n, ft, ft / fd,
               visible ? (std::to_string(hits) + "/" + std::to_string(visible)).c_str() : "-", wrong, sightings);
   std::fflush(stdout);
 }
@@ -144,13 +154,25 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_throughput";
   std::filesystem::create_directories(dir);
-  const std::vector<Video> videos = {MakeVideo("tracer always", dir / "always.avi", frames, 0, 3),
-                                     MakeVideo("tracer 1/3", dir / "third.avi", frames, 1, 3),
-                                     MakeVideo("no tracer", dir / "none.avi", frames, 2, 3)};
-  std::printf("track_throughput: 640x480 MJPG, 30 fps, one core, process CPU time, best of %d\n\n", reps);
-  std::printf("| video         | method          | frames | decode ms | decode fps | track ms | track fps | ratio | detected | false | sightings |\n");
-  std::printf("|---------------|-----------------|--------|-----------|------------|----------|-----------|-------|----------|-------|-----------|\n");
-  for (const Video& v : videos)
-    for (LocalizeMethod m : {LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry}) Run(v, m, reps);
+  struct Case {
+    const char* codec;
+    Video video;
+  };
+  std::vector<Case> cases;
+  for (const char* codec : {"MJPG", "FFV1"}) {
+    const std::string ext = std::string(codec) == "MJPG" ? ".avi" : ".mkv";
+    cases.push_back({codec, MakeVideo("tracer always", dir / ("always" + ext), codec, frames, 0, 3)});
+    cases.push_back({codec, MakeVideo("tracer 1/3", dir / ("third" + ext), codec, frames, 1, 3)});
+    cases.push_back({codec, MakeVideo("no tracer", dir / ("none" + ext), codec, frames, 2, 3)});
+  }
+  std::printf("track_throughput: 640x480, 30 fps, motion blur 3 px, one core, process CPU time, decode-only and "
+              "tracking alternating, best of %d\n\n", reps);
+  std::printf("| video         | codec | method          | search | frames | decode ms | decode fps | track ms | track fps | ratio | detected | false | sightings |\n");
+  std::printf("|---------------|-------|-----------------|--------|--------|-----------|------------|----------|-----------|-------|----------|-------|-----------|\n");
+  for (const Case& c : cases) {
+    Run(c.video, c.codec, LocalizeMethod::kDisk, true, reps);
+    if (!quick) Run(c.video, c.codec, LocalizeMethod::kDisk, false, reps);
+    if (!quick && std::string(c.video.label) == "tracer always") Run(c.video, c.codec, LocalizeMethod::kGaussian, true, reps);
+  }
   return 0;
 }

@@ -28,7 +28,7 @@ for img in "$S"/sections/section_clean.jpg "$S"/sections/section_uneven.jpg; do
 done
 
 R="$S/rendered"
-step "experiment: the rendered sample pictures (D = 4 cm, data_samples/rendered): tracer video, top views, section"
+step "experiment: the rendered sample pictures (D = 4 cm, data_samples/rendered): 8-tracer video, top views, section"
 "$TUMBLER" track "$R/wall_noisy.mp4" --wall-camera "$R/wall_noisy.mp4.wallcam.json" --rpm 30 --fill 0.3 \
   --particle-diameter 0.002 -o "$OUT/tracks.h5" --json > "$OUT/track.json"
 "$TUMBLER" band "$R"/top_rot_*.png --diameter 0.046 -o "$OUT/band.h5" --json > "$OUT/band.json"

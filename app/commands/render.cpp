@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -58,8 +59,30 @@ struct RenderArgs {
   double fps = 0.0;
   double visible_depth = 0.75;
   unsigned seed = 1;
+  std::vector<std::string> tracer_colors;  // R,G,B per tracer, in tracer order
   std::string output;
 };
+
+// "R,G,B" (0..255 each) as BGR.
+render::Bgr ParseRgb(const std::string& s) {
+  auto bad = [&] { return InputError(fmt::format("--tracer-color: expected R,G,B (three numbers 0..255), got '{}'", s)); };
+  std::stringstream ss(s);
+  std::string item;
+  std::vector<double> v;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double x;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      throw bad();
+    }
+    if (used != item.size() || !(x >= 0 && x <= 255)) throw bad();
+    v.push_back(x);
+  }
+  if (v.size() != 3) throw bad();
+  return {v[2], v[1], v[0]};
+}
 
 void WriteText(const std::string& file, const std::string& text) {
   AtomicFile af(file);
@@ -236,6 +259,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
       cam = render::DefaultWallCamera(ri, a.thickness, a.width, a.height, a.shell_index);
     }
     render::WallViewOptions wo;
+    for (const std::string& c : a.tracer_colors) wo.palette.tracers.push_back(ParseRgb(c));
     wo.camera = cam;
     wo.refraction = a.refraction == "on";
     wo.visible_depth = a.visible_depth;
@@ -258,34 +282,53 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
                                      cam.intrinsics().width, cam.intrinsics().height));
     const render::WallRenderer renderer(wo);
     render::VideoOutput video(a.output, fps, cam.intrinsics().width, cam.intrinsics().height);
+    const std::string run_name = std::filesystem::path(a.run).filename().string();
     std::ostringstream csv;
     csv << "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = WallToPixel of it), image_x_px, "
            "image_y_px (centroid of the tracer's visible coverage in the frame: x, y plus the perspective bias of "
-           "a disk on the curved wall), area_px2; rendered by tumbler render from " << a.run << "\n";
-    csv << "frame,visible,x,y,z,phi,image_x,image_y,area\n";
+           "a disk on the curved wall), area_px2, tracer (k: the k-th tracer bead; one row per frame and tracer); "
+           "rendered by tumbler render from " << run_name << "\n";
+    csv << "frame,visible,x,y,z,phi,image_x,image_y,area,tracer\n";
     int visible = 0;
     std::int64_t tracer_id = -1;
+    std::vector<render::TracerTruth> tracer_info;  // index, id, colour of each tracer seen in a frame
+    std::vector<int> tracer_visible;
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
-      render::TracerTruth t;
-      const calibration::Raster img = timed([&] { return renderer.Render(f, static_cast<std::int64_t>(k), &t); });
+      std::vector<render::TracerTruth> ts;
+      const calibration::Raster img = timed([&] { return renderer.RenderAll(f, static_cast<std::int64_t>(k), &ts); });
       video.Write(img);
-      if (t.present) tracer_id = t.id;
-      visible += t.visible;
-      csv << k << ',' << (t.visible ? 1 : 0) << ','
-          << fmt::format("{:.6f},{:.6f},{:.9g},{:.9g},{:.6f},{:.6f},{:.3f}", t.visible ? t.x : 0.0, t.visible ? t.y : 0.0,
-                         t.visible ? t.z : 0.0, t.visible ? t.phi : 0.0, t.image_area > 0 ? t.image_x : 0.0,
-                         t.image_area > 0 ? t.image_y : 0.0, t.image_area)
-          << '\n';
+      if (!ts.empty()) tracer_id = ts.front().id;
+      if (ts.size() > tracer_info.size()) {
+        tracer_info = ts;
+        tracer_visible.resize(ts.size(), 0);
+      }
+      for (const render::TracerTruth& t : ts) {
+        visible += t.visible && t.index == 0;
+        tracer_visible[static_cast<std::size_t>(t.index)] += t.visible;
+        csv << k << ',' << (t.visible ? 1 : 0) << ','
+            << fmt::format("{:.6f},{:.6f},{:.9g},{:.9g},{:.6f},{:.6f},{:.3f},{}", t.visible ? t.x : 0.0,
+                           t.visible ? t.y : 0.0, t.visible ? t.z : 0.0, t.visible ? t.phi : 0.0,
+                           t.image_area > 0 ? t.image_x : 0.0, t.image_area > 0 ? t.image_y : 0.0, t.image_area,
+                           t.index)
+            << '\n';
+      }
       if ((k + 1) % 100 == 0) PrintProgress(flags, fmt::format("render: {}/{} frames", k + 1, frames.size()));
+    }
+    nlohmann::json tracers_json = nlohmann::json::array();
+    for (std::size_t k = 0; k < tracer_info.size(); ++k) {
+      const render::Bgr& c = tracer_info[k].color;
+      tracers_json.push_back({{"tracer", k}, {"id", tracer_info[k].id}, {"rgb", {c[2], c[1], c[0]}},
+                              {"visible_frames", tracer_visible[k]}});
     }
     const std::string truth_csv = a.output + ".truth.csv", truth_json = a.output + ".truth.json",
                       wallcam = a.output + ".wallcam.json";
-    nlohmann::json tj = {{"generator", "tumbler render --view wall"}, {"run", a.run}, {"frames", frames.size()},
+    const render::Bgr first = wo.palette.TracerColor(0);
+    nlohmann::json tj = {{"generator", "tumbler render --view wall"}, {"run", run_name}, {"frames", frames.size()},
                          {"first_snapshot", frames.front()}, {"last_snapshot", frames.back()}, {"fps", fps},
                          {"width", cam.intrinsics().width}, {"height", cam.intrinsics().height},
                          {"tracer_id", tracer_id}, {"visible_frames", visible},
-                         {"tracer_rgb", {wo.palette.tracer[2], wo.palette.tracer[1], wo.palette.tracer[0]}},
+                         {"tracer_rgb", {first[2], first[1], first[0]}}, {"tracers", tracers_json},
                          {"visible_depth_diameters", a.visible_depth}, {"tumbler", tumbler_json},
                          {"effects", EffectsJson(effects, a)}, {"wall_camera", wallcam}, {"truth_csv", truth_csv}};
     if (keys) {
@@ -306,6 +349,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
     j["height"] = cam.intrinsics().height;
     j["visible_frames"] = visible;
     j["tracer_id"] = tracer_id;
+    j["tracers"] = tracers_json;
     j["wall_camera"] = wallcam;
     j["truth_csv"] = truth_csv;
     j["truth_json"] = truth_json;
@@ -322,7 +366,8 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
       const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
       nlohmann::json e = {{"file", file}, {"snapshot", frames[k]}, {"time", times[frames[k]]},
                           {"rotations", std::isfinite(frame_rot[k]) ? nlohmann::json(frame_rot[k]) : nlohmann::json()}};
-      nlohmann::json tj = {{"generator", "tumbler render --view " + a.view}, {"run", a.run}, {"image", file},
+      nlohmann::json tj = {{"generator", "tumbler render --view " + a.view},
+                           {"run", std::filesystem::path(a.run).filename().string()}, {"image", file},
                            {"snapshot", frames[k]}, {"time", times[frames[k]]}, {"rotations", e["rotations"]},
                            {"tumbler", tumbler_json}, {"effects", EffectsJson(effects, a)}};
       if (a.view == "top") {
@@ -445,6 +490,10 @@ Action AttachRender(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--visible-depth", a->visible_depth, "wall: beads with centres within this many diameters (1) of "
                                                       "the wall are seen")->capture_default_str();
   cmd.add_option("--seed", a->seed, "Noise seed (integer)")->capture_default_str();
+  cmd.add_option("--tracer-color", a->tracer_colors,
+                 "wall: colour R,G,B (0..255) of the next tracer bead (repeat: tracer 0, 1, ... in id order); "
+                 "tracers without one take red, green, blue, yellow, magenta, cyan, orange, violet in turn")
+      ->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd.add_option("-o,--output", a->output, "Output video (.mkv/.avi/.mp4/pattern.png) or image (.png/.jpg); truth "
                                            "files are written beside it as OUT.truth.*")->required();
   return [a, &flags] { return RunRender(*a, flags); };

@@ -1,6 +1,7 @@
-// `tumbler track VIDEO [--tracer-color R,G,B] [--calib CALIB.json] [--wall-camera WALLCAM.json]
+// `tumbler track VIDEO [--tracer-color R,G,B ...] [--calib CALIB.json] [--wall-camera WALLCAM.json]
 //  [--rpm RPM --fill F] [--fps FPS] -o TRACKS.h5 --json`: the tracer at the wall (paper Sec. IV B):
-// detections -> sightings -> (with a wall camera) z on the wall -> (with rpm, fill) passes.
+// detections -> sightings -> (with a wall camera) z on the wall -> (with rpm, fill) passes, for
+// each of up to 8 tracers of distinct colours (tracer id = index of its colour).
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -22,7 +23,7 @@ namespace {
 
 struct TrackArgs {
   std::string video;
-  std::string tracer_color;
+  std::vector<std::string> tracer_colors;  // R,G,B per tracer (repeatable); empty = find them
   std::string calib;
   std::string wall_camera;
   double rpm = 0.0;
@@ -30,7 +31,7 @@ struct TrackArgs {
   double diameter = 0.0;
   double particle_diameter = 0.0;  // m; 0 = not given
   double fps = 0.0;
-  std::string method = "gaussian";
+  std::string method = "disk";
   double min_radius = 3.0;
   double max_radius = 30.0;
   int max_passes = 6;
@@ -73,9 +74,9 @@ nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlo
 int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   imaging::TrackRunOptions run;
   imaging::TrackerOptions& to = run.tracker;
-  if (!a.tracer_color.empty()) to.tracer_rgb = ParseColor(a.tracer_color);
+  for (const std::string& c : a.tracer_colors) to.tracer_colors.push_back(ParseColor(c));
   if (!imaging::ParseLocalizeMethod(a.method, &to.localize.method))
-    throw InputError(fmt::format("--method: expected centroid, gaussian or radial-symmetry, got '{}'", a.method));
+    throw InputError(fmt::format("--method: expected disk, centroid, gaussian or radial-symmetry, got '{}'", a.method));
   to.localize.half_window = 0;
   to.min_radius = a.min_radius;
   to.max_radius = a.max_radius;
@@ -119,6 +120,10 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   run.progress_every = 600;
   const imaging::TrackResult r = imaging::TrackVideo(source, run);
   for (const std::string& w : r.warnings) PrintProgress(flags, "tumbler track: warning: " + w);
+  for (const auto& t : r.tracers)
+    PrintProgress(flags, fmt::format("tumbler track: tracer {}: colour {:.0f},{:.0f},{:.0f} ({}), {} detections, {} sightings",
+                                     t.id, t.rgb[0], t.rgb[1], t.rgb[2], r.tracer_color_auto ? "found" : "given",
+                                     t.detections, t.sightings));
 
   if (!a.output.empty()) {
     StoreWriterOptions so;
@@ -134,9 +139,13 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     meta.extra["video"] = a.video;
     meta.extra["fps"] = fmt::format("{}", r.fps);
     meta.extra["method"] = imaging::ToString(to.localize.method);
-    meta.extra["tracer_color"] =
-        r.tracer_found ? fmt::format("{:.1f},{:.1f},{:.1f}", r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]) : "";
+    std::vector<std::string> colors;
+    for (const auto& t : r.tracers) colors.push_back(fmt::format("{:.1f},{:.1f},{:.1f}", t.rgb[0], t.rgb[1], t.rgb[2]));
+    meta.extra["tracer_color"] = colors.empty() ? "" : colors.front();
+    meta.extra["tracer_colors"] = fmt::format("{}", fmt::join(colors, ";"));
+    meta.extra["tracers"] = fmt::format("{}", r.tracers.size());
     meta.extra["tracer_color_source"] = !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given");
+    meta.extra["warnings"] = fmt::format("{}", fmt::join(r.warnings, " | "));
     if (run.passes) {  // the tumbler this experiment filmed, for `tumbler compare` (keys it reads)
       TumblerKeys keys;
       keys.tumbler.shape = TumblerShape::kSphere;
@@ -170,11 +179,17 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     j["method"] = imaging::ToString(to.localize.method);
     j["tracer"] = {{"found", r.tracer_found},
                    {"source", !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given")}};
-    if (r.tracer_found) j["tracer"]["color"] = {r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]};
+    if (r.tracer_found) j["tracer"]["color"] = {r.tracers[0].rgb[0], r.tracers[0].rgb[1], r.tracers[0].rgb[2]};
+    nlohmann::json tracers = nlohmann::json::array();
+    for (const auto& t : r.tracers)
+      tracers.push_back({{"id", t.id}, {"color", {t.rgb[0], t.rgb[1], t.rgb[2]}}, {"detections", t.detections},
+                         {"sightings", t.sightings}, {"passes", t.passes}});
+    j["tracers"] = tracers;
+    j["chroma_noise"] = r.chroma_noise;
     j["wall_mapping"] = run.wall_camera.has_value();
     nlohmann::json dets = nlohmann::json::array();
     for (const auto& d : r.detections) {
-      nlohmann::json e = {{"frame", d.frame}, {"x", d.x}, {"y", d.y}};
+      nlohmann::json e = {{"frame", d.frame}, {"id", d.id}, {"x", d.x}, {"y", d.y}};
       if (d.wall_ok) {
         e["z"] = d.z;
         e["phi"] = d.phi;
@@ -184,7 +199,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     j["detections"] = dets;
     nlohmann::json sights = nlohmann::json::array();
     for (const auto& s : r.sightings) {
-      nlohmann::json e = {{"first_frame", s.first_frame}, {"last_frame", s.last_frame}, {"x", s.x},
+      nlohmann::json e = {{"id", s.id}, {"first_frame", s.first_frame}, {"last_frame", s.last_frame}, {"x", s.x},
                           {"y", s.y}, {"detections", s.detections}, {"t", s.t_mid}};
       if (s.wall_ok) {
         e["z"] = s.z;
@@ -195,7 +210,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     j["sightings"] = sights;
     nlohmann::json passes = nlohmann::json::array();
     for (const auto& p : r.passes.passes)
-      passes.push_back({{"z", p.z}, {"dz", p.dz}, {"n_passes", p.n_passes}, {"t_first", p.t_first},
+      passes.push_back({{"id", p.id}, {"z", p.z}, {"dz", p.dz}, {"n_passes", p.n_passes}, {"t_first", p.t_first},
                         {"t_second", p.t_second}, {"cycles", Num(p.cycles)}});
     j["passes"] = passes;
     const auto& c = r.counters;
@@ -218,10 +233,10 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     if (!a.output.empty()) j["output"] = a.output;
     PrintJson(j);
   } else {
-    std::printf("%s: %lld frames at %.3g fps (%lld failed to decode), tracer %s; %zu detections, %zu sightings",
+    std::printf("%s: %lld frames at %.3g fps (%lld failed to decode), %zu tracer%s %s; %zu detections, %zu sightings",
                 a.video.c_str(), static_cast<long long>(r.frames), r.fps,
-                static_cast<long long>(r.decode_failures),
-                !r.tracer_found ? "not found" : (r.tracer_color_auto ? "found by colour" : "colour given"),
+                static_cast<long long>(r.decode_failures), r.tracers.size(), r.tracers.size() == 1 ? "" : "s",
+                !r.tracer_found ? "(none found)" : (r.tracer_color_auto ? "found by colour" : "colour given"),
                 r.detections.size(), r.sightings.size());
     if (r.has_passes) std::printf(", %zu passes (<= %d)", r.passes.passes.size(), a.max_passes);
     std::printf("%s%s\n", a.output.empty() ? "" : " -> ", a.output.c_str());
@@ -236,8 +251,11 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("video", a->video,
                  "Video file (AVI/MKV/MP4...) or image sequence ('img_%04d.png' or 'frames/*.png')")
       ->required();
-  cmd.add_option("--tracer-color", a->tracer_color,
-                 "Tracer colour R,G,B (0..255 each); without it the odd-coloured bead is found");
+  cmd.add_option("--tracer-color", a->tracer_colors,
+                 "Tracer colour R,G,B (0..255 each); repeat for several tracers (up to 8; tracer id = the order "
+                 "given); without it the odd-coloured beads are found")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd.add_option("--calib", a->calib, "Camera intrinsics JSON (tumbler calibrate chessboard); overrides the wall camera's");
   cmd.add_option("--wall-camera", a->wall_camera,
                  "Wall camera JSON (intrinsics, cam_from_tumbler pose in m, shell in m): maps detections to z, phi");
@@ -248,7 +266,7 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
                  "Bead diameter d, m (stored with the passes, so `tumbler compare` can scale dz/d)")
       ->check(CLI::PositiveNumber);
   cmd.add_option("--fps", a->fps, "Frame rate override, frames/s (default: the video's; 30 for image sequences)");
-  cmd.add_option("--method", a->method, "Sub-pixel localisation: centroid | gaussian | radial-symmetry")
+  cmd.add_option("--method", a->method, "Sub-pixel localisation: disk (bead coverage centroid) | centroid | gaussian | radial-symmetry")
       ->capture_default_str();
   cmd.add_option("--min-radius", a->min_radius, "Smallest tracer radius in the image, px")->capture_default_str();
   cmd.add_option("--max-radius", a->max_radius, "Largest tracer radius in the image, px")->capture_default_str();

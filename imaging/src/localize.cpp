@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <Eigen/LU>
@@ -14,6 +15,7 @@ const char* ToString(LocalizeMethod m) {
     case LocalizeMethod::kCentroid: return "centroid";
     case LocalizeMethod::kGaussian: return "gaussian";
     case LocalizeMethod::kRadialSymmetry: return "radial-symmetry";
+    case LocalizeMethod::kDisk: return "disk";
   }
   return "unknown";
 }
@@ -22,6 +24,7 @@ bool ParseLocalizeMethod(const std::string& t, LocalizeMethod* m) {
   if (t == "centroid") *m = LocalizeMethod::kCentroid;
   else if (t == "gaussian") *m = LocalizeMethod::kGaussian;
   else if (t == "radial-symmetry" || t == "radial") *m = LocalizeMethod::kRadialSymmetry;
+  else if (t == "disk") *m = LocalizeMethod::kDisk;
   else return false;
   return true;
 }
@@ -95,6 +98,99 @@ SpotEstimate CentroidOnce(const FloatView& im, const Window& w) {
   if (!(s > 0)) return e;
   e.position = {sx / s, sy / s};
   e.ok = true;
+  return e;
+}
+
+SpotEstimate DiskOnce(const FloatView& im, const Window& w) {
+  SpotEstimate e;
+  const int nx = w.nx(), ny = w.ny();
+  e.pixels = nx * ny;
+  std::vector<float> border;
+  border.reserve(2 * (nx + ny));
+  for (int x = w.x0; x <= w.x1; ++x) {
+    border.push_back(im.at(x, w.y0));
+    border.push_back(im.at(x, w.y1));
+  }
+  for (int y = w.y0 + 1; y < w.y1; ++y) {
+    border.push_back(im.at(w.x0, y));
+    border.push_back(im.at(w.x1, y));
+  }
+  const std::size_t mid = border.size() / 2;
+  std::nth_element(border.begin(), border.begin() + mid, border.end());
+  const double bg = border[mid];
+  for (float& v : border) v = std::abs(v - static_cast<float>(bg));
+  std::nth_element(border.begin(), border.begin() + mid, border.end());
+  const double sigma_b = 1.4826 * border[mid];
+  std::vector<float> v(static_cast<std::size_t>(nx) * ny);
+  double vmax = 0;
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      const float a = static_cast<float>(im.at(w.x0 + x, w.y0 + y) - bg);
+      v[static_cast<std::size_t>(y) * nx + x] = a;
+      vmax = std::max(vmax, static_cast<double>(a));
+    }
+  e.background = bg;
+  e.amplitude = vmax;
+  if (!(vmax > 0) || nx < 3 || ny < 3) return e;
+  std::vector<float> upper;
+  upper.reserve(v.size());
+  for (float a : v)
+    if (a > 0.5 * vmax) upper.push_back(a);
+  const std::size_t k = upper.size() * 15 / 100;
+  std::nth_element(upper.begin(), upper.begin() + k, upper.end());
+  const double level = upper[k];  // ~ the bead's limb: the darkest of its fully covered pixels
+  const double t = std::min(2.0 * sigma_b, 0.1 * level);
+  // Pixels below the level that the window border cannot reach through other such pixels
+  // (4-connected) are holes inside the bead (a highlight, noise): they weigh 1.
+  std::vector<std::uint8_t> reach(v.size(), 0);
+  std::vector<int> stack;
+  auto push = [&](int x, int y) {
+    const std::size_t i = static_cast<std::size_t>(y) * nx + x;
+    if (reach[i] || v[i] >= level) return;
+    reach[i] = 1;
+    stack.push_back(static_cast<int>(i));
+  };
+  for (int x = 0; x < nx; ++x) {
+    push(x, 0);
+    push(x, ny - 1);
+  }
+  for (int y = 1; y < ny - 1; ++y) {
+    push(0, y);
+    push(nx - 1, y);
+  }
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    const int x = i % nx, y = i / nx;
+    if (x > 0) push(x - 1, y);
+    if (x + 1 < nx) push(x + 1, y);
+    if (y > 0) push(x, y - 1);
+    if (y + 1 < ny) push(x, y + 1);
+  }
+  const double inv = 1.0 / (level - t);
+  double s = 0, sx = 0, sy = 0;
+  for (int y = 0; y < ny; ++y)
+    for (int x = 0; x < nx; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * nx + x;
+      const double wt = reach[i] ? std::clamp((v[i] - t) * inv, 0.0, 1.0) : 1.0;
+      s += wt;
+      sx += wt * (w.x0 + x);
+      sy += wt * (w.y0 + y);
+    }
+  if (!(s > 0)) return e;
+  e.position = {sx / s, sy / s};
+  e.amplitude = level;
+  e.ok = true;
+  return e;
+}
+
+SpotEstimate Disk(const FloatView& im, const Eigen::Vector2d& start, int h) {
+  SpotEstimate e = DiskOnce(im, MakeWindow(im, start, h));
+  for (int k = 0; k < 2 && e.ok; ++k) {
+    const SpotEstimate f = DiskOnce(im, MakeWindow(im, e.position, h));
+    if (!f.ok) break;
+    e = f;
+  }
   return e;
 }
 
@@ -273,6 +369,7 @@ SpotEstimate LocalizeSpot(const FloatView& image, const Eigen::Vector2d& start,
     case LocalizeMethod::kCentroid: return Centroid(image, start, options.half_window);
     case LocalizeMethod::kGaussian: return Gaussian(image, start, options);
     case LocalizeMethod::kRadialSymmetry: return RadialSymmetry(image, start, options.half_window);
+    case LocalizeMethod::kDisk: return Disk(image, start, options.half_window);
   }
   return {};
 }

@@ -90,10 +90,11 @@ ObservationTable PassesTable(const std::vector<Pass>& passes) {
 ObservationTable DetectionsTable(const std::vector<Detection>& dets) {
   ObservationTable t;
   t.name = tables::kDetections;
-  std::vector<std::int64_t> frame, wall;
+  std::vector<std::int64_t> frame, wall, id;
   std::vector<double> x, y, area, amp, z, phi;
   for (const Detection& d : dets) {
     frame.push_back(d.frame);
+    id.push_back(d.id);
     x.push_back(d.x);
     y.push_back(d.y);
     area.push_back(d.area);
@@ -110,15 +111,17 @@ ObservationTable DetectionsTable(const std::vector<Detection>& dets) {
   t.AddInteger("wall_ok", "1", wall);
   t.AddReal("z", "m", z);
   t.AddReal("phi", "rad", phi);
+  t.AddInteger("id", "1", id);
   return t;
 }
 
 ObservationTable SightingsTable(const std::vector<Sighting>& ss) {
   ObservationTable t;
   t.name = tables::kSightings;
-  std::vector<std::int64_t> f1, f2, nd, wall;
+  std::vector<std::int64_t> f1, f2, nd, wall, id;
   std::vector<double> x, y, vx, vy, tm, z, phi;
   for (const Sighting& s : ss) {
+    id.push_back(s.id);
     f1.push_back(s.first_frame);
     f2.push_back(s.last_frame);
     nd.push_back(s.detections);
@@ -142,6 +145,7 @@ ObservationTable SightingsTable(const std::vector<Sighting>& ss) {
   t.AddInteger("wall_ok", "1", wall);
   t.AddReal("z", "m", z);
   t.AddReal("phi", "rad", phi);
+  t.AddInteger("id", "1", id);
   return t;
 }
 

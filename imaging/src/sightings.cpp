@@ -38,6 +38,7 @@ Eigen::Vector2d SightingLinker::Track::Predict(std::int64_t frame) const {
 void SightingLinker::Close(Track& t) {
   if (static_cast<int>(t.dets.size()) < options_.min_detections) return;
   Sighting s;
+  s.id = t.dets.front().id;
   s.first_frame = t.dets.front().frame;
   s.last_frame = t.dets.back().frame;
   s.detections = static_cast<int>(t.dets.size());
@@ -133,13 +134,25 @@ std::vector<Sighting> SightingLinker::Finish() {
   return out;
 }
 
+void SortSightings(std::vector<Sighting>* s) {
+  std::stable_sort(s->begin(), s->end(), [](const Sighting& a, const Sighting& b) {
+    return a.first_frame < b.first_frame || (a.first_frame == b.first_frame && a.id < b.id);
+  });
+}
+
 std::vector<Sighting> LinkSightings(const std::vector<Detection>& detections,
                                     const LinkOptions& options, double fps) {
-  std::map<std::int64_t, std::vector<Detection>> by_frame;
-  for (const Detection& d : detections) by_frame[d.frame].push_back(d);
-  SightingLinker linker(options, fps);
-  for (const auto& [frame, dets] : by_frame) linker.Add(dets, frame);
-  return linker.Finish();
+  std::map<std::int64_t, std::map<std::int64_t, std::vector<Detection>>> by_id;
+  for (const Detection& d : detections) by_id[d.id][d.frame].push_back(d);
+  std::vector<Sighting> out;
+  for (const auto& [id, by_frame] : by_id) {
+    SightingLinker linker(options, fps);
+    for (const auto& [frame, dets] : by_frame) linker.Add(dets, frame);
+    const std::vector<Sighting> s = linker.Finish();
+    out.insert(out.end(), s.begin(), s.end());
+  }
+  SortSightings(&out);
+  return out;
 }
 
 }  // namespace tumbler::imaging

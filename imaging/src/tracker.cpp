@@ -158,31 +158,112 @@ bool ScanBlocks(int step, const cv::Mat& img, const cv::Rect& blocks, const std:
   }
 }
 
+// The reduced-resolution scan of a whole frame: the pixel at the centre of each S x S block
+// (point samples, no averaging: a few loads per block instead of 3 S^2 adds) -> the tracer LUT
+// -> mask; a bead of radius >= S holds at least ~pi samples. Same outputs as ScanBlocks.
+bool ScanPoints(int step, const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* lut, cv::Mat* mask,
+                cv::Rect* hits) {
+  mask->create(blocks.height, blocks.width, CV_8U);
+  bool any = false;
+  int hx0 = blocks.width, hx1 = -1, hy0 = blocks.height, hy1 = -1;
+  const int off = step / 2;
+  for (int j = 0; j < blocks.height; ++j) {
+    const std::uint8_t* r = img.ptr<std::uint8_t>((blocks.y + j) * step + off) + 3 * (blocks.x * step + off);
+    std::uint8_t* m = mask->ptr<std::uint8_t>(j);
+    std::uint8_t hit = 0;
+    for (int i = 0; i < blocks.width; ++i, r += 3 * step) {
+      m[i] = lut[LutIndex(r)];
+      hit |= m[i];
+    }
+    if (hit) {
+      any = true;
+      hy0 = std::min(hy0, j);
+      hy1 = j;
+      for (int i = 0; i < blocks.width; ++i)
+        if (m[i]) {
+          hx0 = std::min(hx0, i);
+          break;
+        }
+      for (int i = blocks.width - 1; i >= 0; --i)
+        if (m[i]) {
+          hx1 = std::max(hx1, i);
+          break;
+        }
+    }
+  }
+  *hits = any ? cv::Rect(hx0, hy0, hx1 - hx0 + 1, hy1 - hy0 + 1) : cv::Rect();
+  return any;
+}
+
 int GridStep(const TrackerOptions& o) {
   if (o.grid_step > 0) return o.grid_step;
   return std::clamp(static_cast<int>(std::floor(o.min_radius)), 1, 8);
 }
 
+
+// The colour noise of a frame (see the header).
+double ChromaNoiseOf(const cv::Mat& img) {
+  cv::Mat blur;
+  cv::GaussianBlur(img, blur, cv::Size(3, 3), 0.8);
+  const std::vector<cv::Vec2f>& table = AbTable();
+  std::vector<float> d;
+  const int step_y = std::max(1, img.rows / 60);
+  for (int y = 0; y < blur.rows; y += step_y) {
+    const std::uint8_t* p = blur.ptr<std::uint8_t>(y);
+    for (int x = 0; x + 1 < blur.cols; x += 2, p += 6) {
+      if (std::max({p[0], p[1], p[2]}) < 100 || std::max({p[3], p[4], p[5]}) < 100) continue;
+      const cv::Vec2f a = table[LutIndex(p)], b = table[LutIndex(p + 3)];
+      d.push_back(std::abs(a[0] - b[0]));
+      d.push_back(std::abs(a[1] - b[1]));
+    }
+  }
+  if (d.size() < 32) return 0.0;
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  return 1.4826 * d[d.size() / 2] / std::sqrt(2.0);
+}
+
+cv::Vec2f AbOf(const Rgb& c) {
+  std::vector<cv::Vec2f> ab;
+  NormalizedAb({cv::Vec3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]))}, &ab);
+  return ab[0];
+}
+
+std::string RgbText(const Rgb& c) { return fmt::format("{:.0f},{:.0f},{:.0f}", c[0], c[1], c[2]); }
+
 }  // namespace
+
+double ColorDistance(const Rgb& a, const Rgb& b) {
+  const cv::Vec2f x = AbOf(a), y = AbOf(b);
+  return std::hypot(x[0] - y[0], x[1] - y[1]);
+}
+
+double EstimateChromaNoise(const BgrView& image) {
+  if (image.empty()) return 0.0;
+  return ChromaNoiseOf(WrapView(image));
+}
 
 bool TrackerOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
     return false;
   };
-  if (tracer_rgb) {
-    for (double c : *tracer_rgb)
-      if (!(c >= 0 && c <= 255)) return fail("--tracer-color: expected R,G,B each in 0..255");
-  }
+  if (static_cast<int>(tracer_colors.size()) > kMaxTracers)
+    return fail(fmt::format("--tracer-color: at most {} tracer colours, got {}", kMaxTracers, tracer_colors.size()));
+  for (const Rgb& c : tracer_colors)
+    for (double v : c)
+      if (!(v >= 0 && v <= 255)) return fail("--tracer-color: expected R,G,B each in 0..255");
+  if (max_tracers < 1 || max_tracers > kMaxTracers)
+    return fail(fmt::format("max_tracers must be in 1..{}", kMaxTracers));
   if (auto_color_frames < 1) return fail("auto_color_frames must be >= 1");
   if (!(auto_min_chroma > 0)) return fail("auto_min_chroma must be > 0 (Lab units)");
   if (!(color_threshold >= 0)) return fail("color_threshold must be >= 0 (Lab units; 0 = auto)");
+  if (!(min_color_separation >= 0)) return fail("min_color_separation must be >= 0 (Lab units)");
   if (!(min_value >= 0 && min_value < 255)) return fail("min_value must be in [0, 255)");
   if (!(min_radius > 0) || !(max_radius >= min_radius))
     return fail("tracer radius: expected 0 < min_radius <= max_radius (px)");
   if (!(max_axis_ratio >= 1)) return fail("max_axis_ratio must be >= 1");
   if (grid_step < 0 || grid_step > 16) return fail("grid_step must be in [0, 16] px");
-  if (full_scan_every < 1) return fail("full_scan_every must be >= 1 frame");
+  if (full_scan_every < 0) return fail("full_scan_every must be >= 0 frames (0 = only when needed)");
   LocalizeOptions lo = localize;
   if (lo.half_window == 0) lo.half_window = 2;
   if (!lo.IsValid(why)) return false;
@@ -191,34 +272,69 @@ bool TrackerOptions::IsValid(std::string* why) const {
 }
 
 struct Tracker::Impl {
+  struct Color {
+    Rgb rgb{0, 0, 0};
+    std::array<double, 3> w_bgr{0, 0, 0};
+    double threshold = 0;
+  };
   TrackerOptions options;
-  bool has_color = false;
-  std::array<double, 3> rgb{0, 0, 0};
-  std::array<double, 3> w_bgr{0, 0, 0};
-  double threshold = 0;
-  std::vector<std::uint8_t> lut;  // (kLutSize): 1 = tracer-coloured
+  std::vector<Color> colors;
+  std::vector<std::uint8_t> lut;  // (kLutSize): tracer id + 1, 0 = no tracer
   TrackCounters counters;
   int step = 1;
-  cv::Mat small_mask, labels, stats, centroids, roi_blur, roi_mask, roi_labels, roi_stats,
-      roi_centroids;
+  cv::Mat small_mask, labels, stats, centroids, roi_blur, roi_label, roi_mask, roi_labels, roi_stats,
+      roi_centroids, support;
   std::vector<std::uint16_t> acc;
   std::vector<float> patch;
-  std::vector<Eigen::Vector2d> seen;
+  std::vector<std::uint8_t> patch_other;
+  struct Seen {
+    Eigen::Vector2d c;
+    int id;
+  };
+  std::vector<Seen> seen;
 
-  void SetColor(const std::array<double, 3>& c) {
-    std::vector<cv::Vec2f> ab;
-    NormalizedAb({cv::Vec3f(static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]))}, &ab);
-    const double chroma = std::hypot(ab[0][0], ab[0][1]);
-    if (chroma < 10)
-      throw InputError(fmt::format(
-          "--tracer-color {},{},{}: too close to grey (Lab chroma {:.1f} < 10) to tell the tracer "
-          "from grey beads",
-          c[0], c[1], c[2], chroma));
-    rgb = c;
-    threshold = options.color_threshold > 0 ? options.color_threshold : 0.5 * chroma;
+  void SetColors(const std::vector<Rgb>& cs, double noise) {
+    if (static_cast<int>(cs.size()) > kMaxTracers)
+      throw InputError(fmt::format("--tracer-color: at most {} tracer colours, got {}", kMaxTracers, cs.size()));
+    std::vector<cv::Vec2f> ab(cs.size());
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      ab[i] = AbOf(cs[i]);
+      const double chroma = std::hypot(ab[i][0], ab[i][1]);
+      if (chroma < 10)
+        throw InputError(fmt::format(
+            "--tracer-color {}: too close to grey (Lab chroma {:.1f} < 10) to tell the tracer from grey beads",
+            RgbText(cs[i]), chroma));
+    }
+    const double need = std::max(options.min_color_separation, 8.0 * noise);
+    std::vector<double> nearest(cs.size(), 1e30);
+    for (std::size_t i = 0; i < cs.size(); ++i)
+      for (std::size_t j = i + 1; j < cs.size(); ++j) {
+        const double dist = std::hypot(ab[i][0] - ab[j][0], ab[i][1] - ab[j][1]);
+        nearest[i] = std::min(nearest[i], dist);
+        nearest[j] = std::min(nearest[j], dist);
+        if (cs[i] == cs[j])
+          throw InputError(fmt::format("--tracer-color {} is given twice (tracers {} and {})", RgbText(cs[i]), i, j));
+        if (dist < need)
+          throw InputError(fmt::format(
+              "--tracer-color {} and {}: {:.1f} Lab units apart after normalising lightness, too close to tell "
+              "apart (need >= {:.1f}: max({:g}, 8 x this video's colour noise {:.2f}))",
+              RgbText(cs[i]), RgbText(cs[j]), dist, need, options.min_color_separation, noise));
+      }
+    colors.assign(cs.size(), Color{});
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      Color& c = colors[i];
+      c.rgb = cs[i];
+      const double chroma = std::hypot(ab[i][0], ab[i][1]);
+      c.threshold = options.color_threshold > 0 ? options.color_threshold
+                                                : std::min(0.5 * chroma, 0.45 * nearest[i]);
+      // Tracer channel: projection on the chroma direction, grey -> 0, tracer -> 1.
+      const double m = (cs[i][0] + cs[i][1] + cs[i][2]) / 3.0;
+      const double u[3] = {cs[i][2] - m, cs[i][1] - m, cs[i][0] - m};  // BGR
+      const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+      for (int k = 0; k < 3; ++k) c.w_bgr[k] = u[k] / u2;
+    }
     const std::vector<cv::Vec2f>& table = AbTable();
     lut.assign(kLutSize, 0);
-    const float t2 = static_cast<float>(threshold * threshold);
     const int n = 1 << kLutBits;
     for (int r = 0; r < n; ++r)
       for (int g = 0; g < n; ++g)
@@ -226,19 +342,21 @@ struct Tracker::Impl {
           const int i = (r << (2 * kLutBits)) | (g << kLutBits) | b;
           const double mx = (std::max({r, g, b}) + 0.5) * (1 << kLutShift);
           if (mx < options.min_value) continue;
-          const float da = table[i][0] - ab[0][0], db = table[i][1] - ab[0][1];
-          lut[i] = da * da + db * db <= t2 ? 1 : 0;
+          for (std::size_t k = 0; k < colors.size(); ++k) {
+            const float da = table[i][0] - ab[k][0], db = table[i][1] - ab[k][1];
+            if (da * da + db * db <= colors[k].threshold * colors[k].threshold) {
+              lut[i] = static_cast<std::uint8_t>(k + 1);
+              break;
+            }
+          }
         }
-    // Tracer channel: projection on the chroma direction, grey -> 0, tracer -> 1.
-    const double m = (c[0] + c[1] + c[2]) / 3.0;
-    const double u[3] = {c[2] - m, c[1] - m, c[0] - m};  // BGR
-    const double u2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    for (int k = 0; k < 3; ++k) w_bgr[k] = u[k] / u2;
-    has_color = true;
   }
 
   // Scans the block rectangle `blocks` (block units) and appends its detections to `out`.
-  void ScanRect(std::int64_t frame, const cv::Mat& img, const cv::Rect& blocks, std::vector<Detection>* out);
+  void ScanRect(std::int64_t frame, const cv::Mat& img, const cv::Rect& blocks, bool points,
+                std::vector<Detection>* out);
+  // Full-resolution examination of the window `roi` for the tracer `id`.
+  void Examine(std::int64_t frame, const cv::Mat& img, const cv::Rect& roi, int id, std::vector<Detection>* out);
   std::vector<Detection> Detect(std::int64_t frame, const BgrView& view, const std::vector<Eigen::Vector2d>* near,
                                 double radius);
 };
@@ -248,17 +366,20 @@ Tracker::Tracker(const TrackerOptions& options) : impl_(std::make_unique<Impl>()
   if (!options.IsValid(&why)) throw InputError(why);
   impl_->options = options;
   impl_->step = GridStep(options);
-  if (options.tracer_rgb) impl_->SetColor(*options.tracer_rgb);
+  if (!options.tracer_colors.empty()) impl_->SetColors(options.tracer_colors, 0.0);
 }
 Tracker::~Tracker() = default;
 Tracker::Tracker(Tracker&&) noexcept = default;
 Tracker& Tracker::operator=(Tracker&&) noexcept = default;
 
-void Tracker::SetTracerColor(const std::array<double, 3>& rgb) { impl_->SetColor(rgb); }
-bool Tracker::has_color() const { return impl_->has_color; }
-std::array<double, 3> Tracker::tracer_color() const { return impl_->rgb; }
-std::array<double, 3> Tracker::channel_weights_bgr() const { return impl_->w_bgr; }
-double Tracker::threshold() const { return impl_->threshold; }
+void Tracker::SetTracerColors(const std::vector<Rgb>& colors, double noise) { impl_->SetColors(colors, noise); }
+bool Tracker::has_color() const { return !impl_->colors.empty(); }
+int Tracker::tracers() const { return static_cast<int>(impl_->colors.size()); }
+Rgb Tracker::tracer_color(int id) const { return impl_->colors.at(static_cast<std::size_t>(id)).rgb; }
+std::array<double, 3> Tracker::channel_weights_bgr(int id) const {
+  return impl_->colors.at(static_cast<std::size_t>(id)).w_bgr;
+}
+double Tracker::threshold(int id) const { return impl_->colors.at(static_cast<std::size_t>(id)).threshold; }
 const TrackCounters& Tracker::counters() const { return impl_->counters; }
 
 std::vector<Detection> Tracker::Detect(std::int64_t frame, const BgrView& view) {
@@ -274,14 +395,14 @@ std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& 
                                              const std::vector<Eigen::Vector2d>* near, double radius) {
   std::vector<Detection> out;
   ++counters.frames;
-  if (!has_color || view.empty()) return out;
+  if (colors.empty() || view.empty()) return out;
   const cv::Mat img = WrapView(view);
   const int sw = view.width / step, sh = view.height / step;
   if (sw < 1 || sh < 1) return out;
   const cv::Rect all_blocks(0, 0, sw, sh);
   seen.clear();
   if (near == nullptr) {
-    ScanRect(frame, img, all_blocks, &out);
+    ScanRect(frame, img, all_blocks, options.point_scan, &out);
   } else {
     for (const Eigen::Vector2d& p : *near) {
       if (!p.allFinite()) continue;
@@ -290,31 +411,44 @@ std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& 
       const int bx1 = static_cast<int>(std::floor((p.x() + radius) / step)) + 1;
       const int by1 = static_cast<int>(std::floor((p.y() + radius) / step)) + 1;
       const cv::Rect blocks = cv::Rect(bx0, by0, bx1 - bx0, by1 - by0) & all_blocks;
-      if (blocks.area() > 0) ScanRect(frame, img, blocks, &out);
+      if (blocks.area() > 0) ScanRect(frame, img, blocks, false, &out);
     }
   }
+  std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) { return a.id < b.id; });
   counters.detections += static_cast<std::int64_t>(out.size());
-  if (out.size() > 1) ++counters.multi_detection_frames;
+  for (std::size_t i = 1; i < out.size(); ++i)
+    if (out[i].id == out[i - 1].id) {
+      ++counters.multi_detection_frames;
+      break;
+    }
   return out;
 }
 
-void Tracker::Impl::ScanRect(std::int64_t frame, const cv::Mat& img, const cv::Rect& blocks,
-                             std::vector<Detection>* out_ptr) {
-  std::vector<Detection>& out = *out_ptr;
+void Tracker::Impl::ScanRect(std::int64_t frame, const cv::Mat& img, const cv::Rect& blocks, bool points,
+                             std::vector<Detection>* out) {
   const TrackerOptions& o = options;
-  // 1. Coarse scan on block means.
+  // 1. Coarse scan: block centres (a whole frame) or block means (the windows of open sightings).
   cv::Rect hit;  // bounding box of the hit blocks, within `blocks`
-  if (!ScanBlocks(step, img, blocks, lut.data(), &acc, &small_mask, &hit)) return;
-  // Components only over the hits' bounding box (one tracer: a few blocks, not the frame).
-  const int ncomp = cv::connectedComponentsWithStats(small_mask(hit), labels, stats, centroids, 8, CV_32S);
-  const double min_area = 0.5 * std::numbers::pi * o.min_radius * o.min_radius;
-  const double max_area = 2.0 * std::numbers::pi * o.max_radius * o.max_radius;
+  if (points ? !ScanPoints(step, img, blocks, lut.data(), &small_mask, &hit)
+             : !ScanBlocks(step, img, blocks, lut.data(), &acc, &small_mask, &hit))
+    return;
+  // Components only over the hits' bounding box (a few tracers: a few blocks, not the frame).
+  const cv::Mat hits = small_mask(hit);
+  const int ncomp = cv::connectedComponentsWithStats(hits, labels, stats, centroids, 8, CV_32S);
   const cv::Rect full(0, 0, img.cols, img.rows);
   const int grow = static_cast<int>(std::ceil(2 * o.max_radius));
   for (int c = 1; c < ncomp; ++c) {
     const int pad = 2 * step + 3;
     const int l = stats.at<int>(c, cv::CC_STAT_LEFT) + hit.x, t = stats.at<int>(c, cv::CC_STAT_TOP) + hit.y;
     const int w = stats.at<int>(c, cv::CC_STAT_WIDTH), h = stats.at<int>(c, cv::CC_STAT_HEIGHT);
+    // The tracer colours in this component.
+    unsigned present = 0;
+    for (int y = t - hit.y; y < t - hit.y + h; ++y) {
+      const std::uint8_t* m = hits.ptr<std::uint8_t>(y);
+      const int* lab = labels.ptr<int>(y);
+      for (int x = l - hit.x; x < l - hit.x + w; ++x)
+        if (lab[x] == c && m[x] > 0) present |= 1u << (m[x] - 1);
+    }
     int x0 = (blocks.x + l) * step - pad, y0 = (blocks.y + t) * step - pad;
     int x1 = (blocks.x + l + w) * step + pad, y1 = (blocks.y + t + h) * step + pad;
     // A blob cut by the edge of a search square (not the image's): look beyond it.
@@ -325,177 +459,293 @@ void Tracker::Impl::ScanRect(std::int64_t frame, const cv::Mat& img, const cv::R
     cv::Rect roi(x0, y0, x1 - x0, y1 - y0);
     roi &= full;
     if (roi.area() <= 0) continue;
-    // 2. Full resolution around the candidate: colour mask of a lightly smoothed copy.
+    // 2. Full resolution around the candidate: colour labels of a lightly smoothed copy.
     cv::GaussianBlur(img(roi), roi_blur, cv::Size(3, 3), 0.8);
-    roi_mask.create(roi.height, roi.width, CV_8U);
+    roi_label.create(roi.height, roi.width, CV_8U);
     for (int y = 0; y < roi.height; ++y) {
       const std::uint8_t* p = roi_blur.ptr<std::uint8_t>(y);
-      std::uint8_t* m = roi_mask.ptr<std::uint8_t>(y);
-      for (int x = 0; x < roi.width; ++x, p += 3) m[x] = lut[LutIndex(p)] ? 255 : 0;
+      std::uint8_t* m = roi_label.ptr<std::uint8_t>(y);
+      for (int x = 0; x < roi.width; ++x, p += 3) m[x] = lut[LutIndex(p)];
     }
-    const int nb = cv::connectedComponentsWithStats(roi_mask, roi_labels, roi_stats, roi_centroids, 8, CV_32S);
-    for (int b = 1; b < nb; ++b) {
-      const double area = roi_stats.at<int>(b, cv::CC_STAT_AREA);
-      const Eigen::Vector2d cen(roi_centroids.at<double>(b, 0) + roi.x, roi_centroids.at<double>(b, 1) + roi.y);
-      bool dup = false;
-      for (const auto& q : seen) dup |= (q - cen).norm() < 1.5;
-      if (dup) continue;
-      seen.push_back(cen);
-      ++counters.candidates;
-      if (area < min_area || area > max_area) {
-        ++counters.rejected_size;
-        continue;
-      }
-      // Shape: second moments of the blob.
-      const cv::Rect br(roi_stats.at<int>(b, cv::CC_STAT_LEFT), roi_stats.at<int>(b, cv::CC_STAT_TOP),
-                        roi_stats.at<int>(b, cv::CC_STAT_WIDTH), roi_stats.at<int>(b, cv::CC_STAT_HEIGHT));
-      const cv::Mat blob = (roi_labels(br) == b);
-      const cv::Moments mo = cv::moments(blob, true);
-      double ratio = 1.0;
-      if (mo.m00 > 0) {
-        const double a = mo.mu20 / mo.m00, bb = mo.mu02 / mo.m00, cc = mo.mu11 / mo.m00;
-        const double tr = 0.5 * (a + bb), det = std::sqrt(std::max(0.0, 0.25 * (a - bb) * (a - bb) + cc * cc));
-        const double l1 = tr + det, l2 = std::max(tr - det, 1e-9);
-        ratio = std::sqrt(l1 / l2);
-      }
-      if (area >= 9 && ratio > o.max_axis_ratio) {  // tiny blobs have no meaningful shape
-        ++counters.rejected_shape;
-        continue;
-      }
-      // 3. Sub-pixel localisation on the tracer channel.
-      const double r_eq = std::sqrt(area / std::numbers::pi);
-      LocalizeOptions lo = o.localize;
-      if (lo.half_window == 0) lo.half_window = std::clamp(static_cast<int>(std::ceil(r_eq + 3)), 3, 60);
-      if (o.localize.half_window == 0) lo.sigma_guess = std::max(0.7, r_eq / 1.3);
-      const int h = lo.half_window + 2;
-      cv::Rect pr(static_cast<int>(std::lround(cen.x())) - h, static_cast<int>(std::lround(cen.y())) - h,
-                  2 * h + 1, 2 * h + 1);
-      pr &= full;
-      patch.resize(static_cast<std::size_t>(pr.area()));
-      for (int y = 0; y < pr.height; ++y) {
-        const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
-        float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
-        for (int x = 0; x < pr.width; ++x, p += 3)
-          q[x] = static_cast<float>(w_bgr[0] * p[0] + w_bgr[1] * p[1] + w_bgr[2] * p[2]);
-      }
-      const FloatView fv{pr.width, pr.height, pr.width, patch.data()};
-      const SpotEstimate e = LocalizeSpot(fv, cen - Eigen::Vector2d(pr.x, pr.y), lo);
-      if (!e.ok) {
-        ++counters.rejected_fit;
-        continue;
-      }
-      Detection d;
-      d.frame = frame;
-      d.x = e.position.x() + pr.x;
-      d.y = e.position.y() + pr.y;
-      d.area = area;
-      d.amplitude = e.amplitude;
-      d.axis_ratio = ratio;
-      out.push_back(d);
-    }
+    for (int id = 0; id < static_cast<int>(colors.size()); ++id)
+      if (present & (1u << id)) Examine(frame, img, roi, id, out);
   }
 }
 
-std::optional<std::array<double, 3>> FindTracerColor(const std::vector<BgrView>& frames,
-                                                     const TrackerOptions& o) {
-  const int step = GridStep(o);
+void Tracker::Impl::Examine(std::int64_t frame, const cv::Mat& img, const cv::Rect& roi, int id,
+                            std::vector<Detection>* out) {
+  const TrackerOptions& o = options;
+  const double min_area = 0.5 * std::numbers::pi * o.min_radius * o.min_radius;
+  const double max_area = 2.0 * std::numbers::pi * o.max_radius * o.max_radius;
+  const cv::Rect full(0, 0, img.cols, img.rows);
+  cv::compare(roi_label, cv::Scalar(id + 1), roi_mask, cv::CMP_EQ);
+  const int nb = cv::connectedComponentsWithStats(roi_mask, roi_labels, roi_stats, roi_centroids, 8, CV_32S);
+  const Color& col = colors[static_cast<std::size_t>(id)];
+  for (int b = 1; b < nb; ++b) {
+    const double area = roi_stats.at<int>(b, cv::CC_STAT_AREA);
+    const Eigen::Vector2d cen(roi_centroids.at<double>(b, 0) + roi.x, roi_centroids.at<double>(b, 1) + roi.y);
+    bool dup = false;
+    for (const Seen& q : seen) dup |= q.id == id && (q.c - cen).norm() < 1.5;
+    if (dup) continue;
+    seen.push_back({cen, id});
+    ++counters.candidates;
+    if (area < min_area || area > max_area) {
+      ++counters.rejected_size;
+      continue;
+    }
+    // Shape: second moments of the blob.
+    const cv::Rect br(roi_stats.at<int>(b, cv::CC_STAT_LEFT), roi_stats.at<int>(b, cv::CC_STAT_TOP),
+                      roi_stats.at<int>(b, cv::CC_STAT_WIDTH), roi_stats.at<int>(b, cv::CC_STAT_HEIGHT));
+    const cv::Mat blob = (roi_labels(br) == b);
+    const cv::Moments mo = cv::moments(blob, true);
+    double ratio = 1.0;
+    if (mo.m00 > 0) {
+      const double a = mo.mu20 / mo.m00, bb = mo.mu02 / mo.m00, cc = mo.mu11 / mo.m00;
+      const double tr = 0.5 * (a + bb), det = std::sqrt(std::max(0.0, 0.25 * (a - bb) * (a - bb) + cc * cc));
+      const double l1 = tr + det, l2 = std::max(tr - det, 1e-9);
+      ratio = std::sqrt(l1 / l2);
+    }
+    if (area >= 9 && ratio > o.max_axis_ratio) {  // tiny blobs have no meaningful shape
+      ++counters.rejected_shape;
+      continue;
+    }
+    // 3. Sub-pixel localisation on the tracer channel, in a window that holds the whole blob.
+    const double r_eq = std::sqrt(area / std::numbers::pi);
+    LocalizeOptions lo = o.localize;
+    if (lo.half_window == 0)
+      lo.half_window = std::clamp(static_cast<int>(std::ceil(0.5 * std::max(br.width, br.height) + 3)), 3, 60);
+    if (o.localize.half_window == 0) lo.sigma_guess = std::max(0.7, r_eq / 1.3);
+    const int h = lo.half_window + 2;
+    cv::Rect pr(static_cast<int>(std::lround(cen.x())) - h, static_cast<int>(std::lround(cen.y())) - h, 2 * h + 1,
+                2 * h + 1);
+    pr &= full;
+    patch.resize(static_cast<std::size_t>(pr.area()));
+    const auto& w = col.w_bgr;
+    for (int y = 0; y < pr.height; ++y) {
+      const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
+      float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
+      for (int x = 0; x < pr.width; ++x, p += 3) q[x] = static_cast<float>(w[0] * p[0] + w[1] * p[1] + w[2] * p[2]);
+    }
+    if (colors.size() > 1) {
+      // Pixels within 2 px of another tracer's colour carry that tracer's channel, not grey: 0.
+      patch_other.assign(patch.size(), 0);
+      bool any = false;
+      for (int y = 0; y < pr.height; ++y) {
+        const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
+        for (int x = 0; x < pr.width; ++x, p += 3) {
+          const std::uint8_t k = lut[LutIndex(p)];
+          if (k != 0 && k != id + 1) {
+            patch_other[static_cast<std::size_t>(y) * pr.width + x] = 1;
+            any = true;
+          }
+        }
+      }
+      if (any) {
+        for (int y = 0; y < pr.height; ++y)
+          for (int x = 0; x < pr.width; ++x) {
+            bool near_other = false;
+            for (int dy = -2; dy <= 2 && !near_other; ++dy)
+              for (int dx = -2; dx <= 2 && !near_other; ++dx) {
+                const int yy = y + dy, xx = x + dx;
+                near_other = yy >= 0 && yy < pr.height && xx >= 0 && xx < pr.width &&
+                             patch_other[static_cast<std::size_t>(yy) * pr.width + xx];
+              }
+            if (near_other) patch[static_cast<std::size_t>(y) * pr.width + x] = 0.f;
+          }
+      }
+    }
+    if (lo.method == LocalizeMethod::kDisk) {
+      // The bead's support: its colour blob grown by 2 px (its anti-aliased or blurred rim);
+      // outside it the channel is 0, so neighbouring beads' faint tint weighs nothing.
+      cv::dilate(roi_labels == b, support, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+      for (int y = 0; y < pr.height; ++y) {
+        const int ry = pr.y + y - roi.y;
+        float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
+        for (int x = 0; x < pr.width; ++x) {
+          const int rx = pr.x + x - roi.x;
+          if (ry < 0 || ry >= roi.height || rx < 0 || rx >= roi.width || !support.at<std::uint8_t>(ry, rx)) q[x] = 0.f;
+        }
+      }
+    }
+    const FloatView fv{pr.width, pr.height, pr.width, patch.data()};
+    const SpotEstimate e = LocalizeSpot(fv, cen - Eigen::Vector2d(pr.x, pr.y), lo);
+    if (!e.ok) {
+      ++counters.rejected_fit;
+      continue;
+    }
+    Detection d;
+    d.frame = frame;
+    d.id = id;
+    d.x = e.position.x() + pr.x;
+    d.y = e.position.y() + pr.y;
+    d.area = area;
+    d.amplitude = e.amplitude;
+    d.axis_ratio = ratio;
+    out->push_back(d);
+  }
+}
+
+struct ColorFinder::Impl {
+  TrackerOptions o;
+  int step = 1;
   struct Sample {
     double hue, d;
     cv::Vec3f rgb;
     int frame;
   };
-  // Only well-lit blocks: the chroma of dark ones is mostly noise once normalised.
-  const double min_value = std::max(o.min_value, 60.0);
-  int frame_no = -1;
   std::vector<Sample> outliers;
+  int frames = 0;
   cv::Mat small;
-  for (const BgrView& v : frames) {
-    ++frame_no;
-    if (v.empty()) continue;
-    const cv::Mat img = WrapView(v);
-    const int sw = v.width / step, sh = v.height / step;
-    if (sw < 1 || sh < 1) continue;
-    if (step > 1) {
-      cv::resize(img(cv::Rect(0, 0, sw * step, sh * step)), small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
-    } else {
-      small = img;
-    }
-    std::vector<cv::Vec3f> rgb;
-    std::vector<float> spread;  // max - min channel: the raw chroma, 0..255
-    rgb.reserve(static_cast<std::size_t>(sw) * sh);
-    for (int y = 0; y < sh; ++y) {
-      const std::uint8_t* p = small.ptr<std::uint8_t>(y);
-      for (int x = 0; x < sw; ++x, p += 3)
-        if (std::max({p[0], p[1], p[2]}) >= min_value) {
-          rgb.emplace_back(p[2], p[1], p[0]);
-          spread.push_back(static_cast<float>(std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]})));
-        }
-    }
-    if (rgb.size() < 16) continue;
-    // Raw chroma must stand out of the frame's noise (the median spread of grey blocks is
-    // ~1.7 sigma of the block noise), not only the lightness-normalised chroma: a dark block's
-    // normalised chroma is mostly noise.
-    std::vector<float> sp = spread;
-    std::nth_element(sp.begin(), sp.begin() + sp.size() / 2, sp.end());
-    const double min_spread = std::max(20.0, 6.0 * sp[sp.size() / 2]);
-    std::vector<cv::Vec2f> ab;
-    NormalizedAb(rgb, &ab);
-    std::vector<float> a(ab.size()), b(ab.size());
-    for (std::size_t i = 0; i < ab.size(); ++i) {
-      a[i] = ab[i][0];
-      b[i] = ab[i][1];
-    }
-    std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
-    std::nth_element(b.begin(), b.begin() + b.size() / 2, b.end());
-    const double ma = a[a.size() / 2], mb = b[b.size() / 2];
-    for (std::size_t i = 0; i < ab.size(); ++i) {
-      const double da = ab[i][0] - ma, db = ab[i][1] - mb;
-      const double d = std::hypot(da, db);
-      if (d > o.auto_min_chroma && spread[i] > min_spread) outliers.push_back({std::atan2(db, da), d, rgb[i], frame_no});
-    }
+};
+
+ColorFinder::ColorFinder(const TrackerOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->o = options;
+  impl_->step = GridStep(options);
+}
+ColorFinder::~ColorFinder() = default;
+int ColorFinder::frames() const { return impl_->frames; }
+
+void ColorFinder::Add(const BgrView& v) {
+  Impl& m = *impl_;
+  const int frame_no = m.frames++;
+  if (v.empty()) return;
+  const int step = m.step;
+  // Only well-lit blocks: the chroma of dark ones is mostly noise once normalised.
+  const double min_value = std::max(m.o.min_value, 60.0);
+  const cv::Mat img = WrapView(v);
+  const int sw = v.width / step, sh = v.height / step;
+  if (sw < 1 || sh < 1) return;
+  cv::Mat small;
+  if (step > 1) {
+    cv::resize(img(cv::Rect(0, 0, sw * step, sh * step)), m.small, cv::Size(sw, sh), 0, 0, cv::INTER_AREA);
+    small = m.small;
+  } else {
+    small = img;
   }
-  if (outliers.size() < 3) return std::nullopt;
-  constexpr int kBins = 36;
+  std::vector<cv::Vec3f> rgb;
+  std::vector<float> spread;  // max - min channel: the raw chroma, 0..255
+  rgb.reserve(static_cast<std::size_t>(sw) * sh);
+  for (int y = 0; y < sh; ++y) {
+    const std::uint8_t* p = small.ptr<std::uint8_t>(y);
+    for (int x = 0; x < sw; ++x, p += 3)
+      if (std::max({p[0], p[1], p[2]}) >= min_value) {
+        rgb.emplace_back(p[2], p[1], p[0]);
+        spread.push_back(static_cast<float>(std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]})));
+      }
+  }
+  if (rgb.size() < 16) return;
+  // Raw chroma must stand out of the frame's noise (the median spread of grey blocks is
+  // ~1.7 sigma of the block noise), not only the lightness-normalised chroma: a dark block's
+  // normalised chroma is mostly noise.
+  std::vector<float> sp = spread;
+  std::nth_element(sp.begin(), sp.begin() + sp.size() / 2, sp.end());
+  const double min_spread = std::max(20.0, 6.0 * sp[sp.size() / 2]);
+  std::vector<cv::Vec2f> ab;
+  NormalizedAb(rgb, &ab);
+  std::vector<float> a(ab.size()), b(ab.size());
+  for (std::size_t i = 0; i < ab.size(); ++i) {
+    a[i] = ab[i][0];
+    b[i] = ab[i][1];
+  }
+  std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
+  std::nth_element(b.begin(), b.begin() + b.size() / 2, b.end());
+  const double ma = a[a.size() / 2], mb = b[b.size() / 2];
+  for (std::size_t i = 0; i < ab.size(); ++i) {
+    const double da = ab[i][0] - ma, db = ab[i][1] - mb;
+    const double d = std::hypot(da, db);
+    if (d > m.o.auto_min_chroma && spread[i] > min_spread)
+      m.outliers.push_back({std::atan2(ab[i][1], ab[i][0]), d, rgb[i], frame_no});
+  }
+}
+
+std::vector<Rgb> ColorFinder::Colors() const {
+  const Impl& m = *impl_;
+  const TrackerOptions& o = m.o;
+  std::vector<Rgb> out;
+  if (m.outliers.size() < 3) return out;
+  constexpr int kBins = 72;  // 5 degrees of hue
   std::array<int, kBins> hist{};
   auto bin = [&](double hue) {
     return std::clamp(static_cast<int>((hue + std::numbers::pi) / (2 * std::numbers::pi) * kBins), 0, kBins - 1);
   };
-  for (const Sample& s : outliers) ++hist[bin(s.hue)];
-  int best = 0, best_count = -1;
-  for (int i = 0; i < kBins; ++i) {
-    const int c = hist[i] + hist[(i + 1) % kBins] + hist[(i + kBins - 1) % kBins];
-    if (c > best_count) {
-      best_count = c;
-      best = i;
-    }
-  }
-  if (best_count < 3) return std::nullopt;
-  double dmax = 0;
-  auto in_cluster = [&](const Sample& s) {
-    const int k = bin(s.hue);
-    return k == best || k == (best + 1) % kBins || k == (best + kBins - 1) % kBins;
+  for (const auto& s : m.outliers) ++hist[bin(s.hue)];
+  const double bead_blocks = std::numbers::pi * o.min_radius * o.min_radius / (m.step * m.step);
+  std::array<bool, kBins> used{};
+  struct Found {
+    Rgb rgb;
+    int count;
   };
-  // A bead covers several blocks of one frame; scattered single blocks are noise.
-  {
-    std::vector<int> per_frame(frames.size(), 0);
-    int most = 0;
-    for (const Sample& s : outliers)
-      if (in_cluster(s)) most = std::max(most, ++per_frame[static_cast<std::size_t>(s.frame)]);
-    const double bead_blocks = std::numbers::pi * o.min_radius * o.min_radius / (step * step);
-    if (most < std::max(2.0, 0.5 * bead_blocks)) return std::nullopt;
+  std::vector<Found> found;
+  for (int round = 0; round < 4 * kMaxTracers && static_cast<int>(found.size()) < o.max_tracers; ++round) {
+    // The most populated free hue window of 3 bins (15 degrees).
+    int best = -1, best_count = 0;
+    for (int i = 0; i < kBins; ++i) {
+      if (used[i]) continue;
+      int c = 0;
+      for (int k = -1; k <= 1; ++k) {
+        const int j = (i + k + kBins) % kBins;
+        if (!used[j]) c += hist[j];
+      }
+      if (c > best_count) {
+        best_count = c;
+        best = i;
+      }
+    }
+    if (best < 0 || best_count < 3) break;
+    // The cluster: the window grown over the neighbouring bins while they are populated.
+    int lo = best, hi = best;
+    for (int k = 0; k < kBins / 4; ++k) {
+      const int j = (lo - 1 + kBins) % kBins;
+      if (used[j] || hist[j] == 0) break;
+      lo = j;
+    }
+    for (int k = 0; k < kBins / 4; ++k) {
+      const int j = (hi + 1) % kBins;
+      if (used[j] || hist[j] == 0) break;
+      hi = j;
+    }
+    auto in_cluster = [&](const Impl::Sample& s) {
+      const int b = bin(s.hue);
+      return lo <= hi ? (b >= lo && b <= hi) : (b >= lo || b <= hi);
+    };
+    for (int j = lo;; j = (j + 1) % kBins) {
+      used[j] = true;
+      if (j == hi) break;
+    }
+    // A bead covers several blocks of one frame; scattered single blocks are noise.
+    std::vector<int> per_frame(static_cast<std::size_t>(m.frames) + 1, 0);
+    int most = 0, count = 0;
+    double dmax = 0;
+    for (const auto& s : m.outliers)
+      if (in_cluster(s)) {
+        most = std::max(most, ++per_frame[static_cast<std::size_t>(s.frame)]);
+        dmax = std::max(dmax, s.d);
+        ++count;
+      }
+    if (most < std::max(2.0, 0.5 * bead_blocks)) continue;
+    cv::Vec3d sum(0, 0, 0);
+    int n = 0;
+    for (const auto& s : m.outliers) {
+      if (!in_cluster(s) || s.d < 0.6 * dmax) continue;
+      const float mx = std::max({s.rgb[0], s.rgb[1], s.rgb[2]});
+      sum += cv::Vec3d(s.rgb[0], s.rgb[1], s.rgb[2]) * (255.0 / mx);
+      ++n;
+    }
+    if (n == 0) continue;
+    const Rgb c{sum[0] / n, sum[1] / n, sum[2] / n};
+    bool close = false;
+    for (const Found& f : found) close |= ColorDistance(f.rgb, c) < std::max(o.min_color_separation, 1.0);
+    if (!close) found.push_back({c, count});
   }
-  for (const Sample& s : outliers)
-    if (in_cluster(s)) dmax = std::max(dmax, s.d);
-  cv::Vec3d sum(0, 0, 0);
-  int n = 0;
-  for (const Sample& s : outliers) {
-    if (!in_cluster(s) || s.d < 0.6 * dmax) continue;
-    const float mx = std::max({s.rgb[0], s.rgb[1], s.rgb[2]});
-    sum += cv::Vec3d(s.rgb[0], s.rgb[1], s.rgb[2]) * (255.0 / mx);
-    ++n;
-  }
-  if (n == 0) return std::nullopt;
-  return std::array<double, 3>{sum[0] / n, sum[1] / n, sum[2] / n};
+  std::stable_sort(found.begin(), found.end(), [](const Found& a, const Found& b) { return a.count > b.count; });
+  for (const Found& f : found) out.push_back(f.rgb);
+  return out;
+}
+
+std::vector<Rgb> FindTracerColors(const std::vector<BgrView>& frames, const TrackerOptions& options) {
+  ColorFinder finder(options);
+  for (const BgrView& v : frames) finder.Add(v);
+  return finder.Colors();
 }
 
 TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
@@ -509,98 +759,121 @@ TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
 
   TrackResult res;
   res.fps = source.fps();
+  std::vector<Rgb> colors = options.tracker.tracer_colors;
+  VideoFrame f;
+  if (colors.empty()) {
+    // First pass: the odd-coloured beads of the first frames; then from the start again.
+    ColorFinder finder(options.tracker);
+    while (finder.frames() < options.tracker.auto_color_frames && source.Next(&f)) finder.Add(f.image);
+    colors = finder.Colors();
+    res.tracer_color_auto = !colors.empty();
+    if (colors.empty())
+      res.warnings.push_back(fmt::format("no odd-coloured bead (tracer) found in the first {} frames: nothing tracked",
+                                         finder.frames()));
+    source.Rewind();
+  }
   Tracker tracker(options.tracker);
-  SightingLinker linker(options.tracker.link, res.fps);
-  bool size_checked = false;
+  const int nt = static_cast<int>(colors.size());
+  std::vector<SightingLinker> linkers(static_cast<std::size_t>(nt), SightingLinker(options.tracker.link, res.fps));
+  bool first = true;
   std::int64_t last_full_scan = -1000000;
   const double near_radius = options.tracker.link.max_link_distance + options.tracker.max_radius +
                              2.0 * GridStep(options.tracker);
-
-  auto process = [&](std::int64_t index, const BgrView& img) {
-    if (options.wall_camera && !size_checked) {
-      const auto& k = options.wall_camera->intrinsics();
-      if (k.width != img.width || k.height != img.height)
-        throw InputError(fmt::format("--wall-camera: the camera's image size {}x{} does not match the video's {}x{}",
-                                     k.width, k.height, img.width, img.height));
-      size_checked = true;
-    }
-    // While a sighting is open, search around its predicted positions, and the whole frame
-    // every `full_scan_every` frames (another tracer-coloured blob must still be seen).
-    const std::vector<Eigen::Vector2d> predicted = linker.Predictions(index);
-    std::vector<Detection> dets;
-    if (predicted.empty() || index - last_full_scan >= options.tracker.full_scan_every) {
-      dets = tracker.Detect(index, img);
-      last_full_scan = index;
-    } else {
-      dets = tracker.DetectNear(index, img, predicted, near_radius);
-    }
-    if (options.wall_camera) {
-      for (Detection& d : dets) {
-        const calibration::WallHit h = options.wall_camera->PixelToWall({d.x, d.y});
-        d.wall_ok = h.ok();
-        if (h.ok()) {
-          d.z = h.wall.z;
-          d.phi = h.wall.phi;
-        } else {
-          ++res.counters.off_wall;
-        }
-      }
-    }
-    linker.Add(dets, index);
-    res.detections.insert(res.detections.end(), dets.begin(), dets.end());
-  };
-
-  // Buffer of frames kept while the tracer colour is being found (auto mode).
-  std::vector<cv::Mat> buffer;
-  std::vector<std::int64_t> buffer_index;
-  auto try_find = [&]() {
-    std::vector<BgrView> views;
-    for (const cv::Mat& m : buffer) views.push_back({m.cols, m.rows, m.step[0], m.data});
-    const auto color = FindTracerColor(views, options.tracker);
-    if (!color) return false;
-    tracker.SetTracerColor(*color);
-    res.tracer_color_auto = true;
-    for (std::size_t i = 0; i < buffer.size(); ++i) process(buffer_index[i], views[i]);
-    buffer.clear();
-    buffer_index.clear();
-    return true;
-  };
-
-  VideoFrame f;
+  std::vector<std::vector<Detection>> by_id(static_cast<std::size_t>(nt));
+  std::vector<Eigen::Vector2d> predicted;
   std::int64_t done = 0;
   while (source.Next(&f)) {
-    if (tracker.has_color()) {
-      process(f.index, f.image);
-    } else {
-      buffer.push_back(WrapView(f.image).clone());
-      buffer_index.push_back(f.index);
-      if (static_cast<int>(buffer.size()) >= options.tracker.auto_color_frames && !try_find()) {
-        // No odd-coloured bead in these frames: count them as processed and move on.
-        buffer.clear();
-        buffer_index.clear();
+    const BgrView& img = f.image;
+    if (first) {
+      first = false;
+      if (options.wall_camera) {
+        const auto& k = options.wall_camera->intrinsics();
+        if (k.width != img.width || k.height != img.height)
+          throw InputError(fmt::format("--wall-camera: the camera's image size {}x{} does not match the video's {}x{}",
+                                       k.width, k.height, img.width, img.height));
       }
+      res.chroma_noise = EstimateChromaNoise(img);
+      if (nt > 0) tracker.SetTracerColors(colors, res.chroma_noise);
+    }
+    if (nt > 0) {
+      // While every tracer has an open sighting, search around the predicted positions only;
+      // the whole frame (block means first) when one is not in view.
+      predicted.clear();
+      bool all_open = true;
+      for (const SightingLinker& l : linkers) {
+        const std::vector<Eigen::Vector2d> p = l.Predictions(f.index);
+        all_open &= !p.empty();
+        predicted.insert(predicted.end(), p.begin(), p.end());
+      }
+      const int every = options.tracker.full_scan_every;
+      std::vector<Detection> dets;
+      if (!all_open || (every > 0 && f.index - last_full_scan >= every)) {
+        dets = tracker.Detect(f.index, img);
+        last_full_scan = f.index;
+      } else {
+        dets = tracker.DetectNear(f.index, img, predicted, near_radius);
+      }
+      if (options.wall_camera) {
+        for (Detection& d : dets) {
+          const calibration::WallHit h = options.wall_camera->PixelToWall({d.x, d.y});
+          d.wall_ok = h.ok();
+          if (h.ok()) {
+            d.z = h.wall.z;
+            d.phi = h.wall.phi;
+          } else {
+            ++res.counters.off_wall;
+          }
+        }
+      }
+      for (auto& v : by_id) v.clear();
+      for (const Detection& d : dets) by_id[static_cast<std::size_t>(d.id)].push_back(d);
+      for (int k = 0; k < nt; ++k) linkers[static_cast<std::size_t>(k)].Add(by_id[static_cast<std::size_t>(k)], f.index);
+      res.detections.insert(res.detections.end(), dets.begin(), dets.end());
     }
     ++done;
     if (options.progress && options.progress_every > 0 && done % options.progress_every == 0)
       options.progress(done, source.frame_count_hint());
   }
-  if (!tracker.has_color() && !buffer.empty()) try_find();
 
   res.frames = source.frames_read();
   res.decode_failures = source.decode_failures();
-  res.warnings = source.warnings();
-  res.tracer_found = tracker.has_color();
-  if (res.tracer_found) res.tracer_rgb = tracker.tracer_color();
+  for (const std::string& w : source.warnings()) res.warnings.push_back(w);
+  res.tracer_found = nt > 0;
   const std::int64_t off_wall = res.counters.off_wall;
   res.counters = tracker.counters();
   res.counters.off_wall = off_wall;
   res.counters.frames = res.frames;
   res.counters.decode_failures = res.decode_failures;
-  res.sightings = linker.Finish();
-  if (options.passes) {
-    res.passes = ComputePasses(res.sightings, *options.passes);
-    res.has_passes = true;
+  res.tracers.resize(static_cast<std::size_t>(nt));
+  for (int k = 0; k < nt; ++k) {
+    TracerSummary& s = res.tracers[static_cast<std::size_t>(k)];
+    s.id = k;
+    s.rgb = colors[static_cast<std::size_t>(k)];
+    const std::vector<Sighting> sk = linkers[static_cast<std::size_t>(k)].Finish();
+    s.sightings = static_cast<std::int64_t>(sk.size());
+    if (options.passes) {
+      PassOptions po = *options.passes;
+      po.tracer_id = k;
+      const PassesSummary p = ComputePasses(sk, po);
+      res.passes.passes.insert(res.passes.passes.end(), p.passes.begin(), p.passes.end());
+      res.passes.level = p.level;
+      res.passes.period = p.period;
+      res.passes.pairs += p.pairs;
+      res.passes.same_pass += p.same_pass;
+      res.passes.beyond_max += p.beyond_max;
+      s.passes = static_cast<std::int64_t>(p.passes.size());
+    }
+    res.sightings.insert(res.sightings.end(), sk.begin(), sk.end());
   }
+  for (const Detection& d : res.detections) ++res.tracers[static_cast<std::size_t>(d.id)].detections;
+  for (const TracerSummary& s : res.tracers)
+    if (s.detections == 0)
+      res.warnings.push_back(fmt::format("tracer {} (colour {}) never seen in {} frames", s.id, RgbText(s.rgb),
+                                         res.frames));
+  SortSightings(&res.sightings);
+  std::stable_sort(res.passes.passes.begin(), res.passes.passes.end(),
+                   [](const Pass& a, const Pass& b) { return a.t_first < b.t_first; });
+  if (options.passes) res.has_passes = true;
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

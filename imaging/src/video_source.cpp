@@ -212,6 +212,19 @@ VideoSource::VideoSource(const std::string& input, const VideoSourceOptions& opt
 
 VideoSource::~VideoSource() = default;
 
+void VideoSource::Rewind() {
+  auto fresh = std::make_unique<Impl>();
+  fresh->input = impl_->input;
+  fresh->options = impl_->options;
+  fresh->sequence = impl_->sequence;
+  impl_ = std::move(fresh);
+  if (impl_->sequence) {
+    impl_->OpenSequence();
+  } else {
+    impl_->OpenVideo();
+  }
+}
+
 bool VideoSource::Next(VideoFrame* out) {
   const bool ok = impl_->sequence ? impl_->NextSequence() : impl_->NextVideo();
   if (!ok) return false;

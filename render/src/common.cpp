@@ -14,7 +14,7 @@ Bgr Palette::ColorOf(int species) const {
   switch (species) {
     case 0: return dark;
     case 1: return light;
-    case 2: return tracer;
+    case 2: return TracerColor(0);
     default: return species < 0 ? wall_bead : dark;
   }
 }
@@ -29,6 +29,33 @@ bool Effects::IsValid(std::string* why) const {
   if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma))
     return fail("noise: expected a sigma >= 0 (8-bit grey levels)");
   return true;
+}
+
+Bgr Palette::TracerColor(int k) const {
+  if (k >= 0 && k < static_cast<int>(tracers.size())) return tracers[static_cast<std::size_t>(k)];
+  const std::vector<Bgr>& d = DefaultTracerColors();
+  return d[static_cast<std::size_t>(std::max(0, k)) % d.size()];
+}
+
+const std::vector<Bgr>& DefaultTracerColors() {
+  static const std::vector<Bgr> colors = {
+      {45, 55, 215},   // red
+      {60, 170, 40},   // green
+      {215, 90, 40},   // blue
+      {40, 200, 215},  // yellow
+      {190, 50, 200},  // magenta
+      {205, 190, 40},  // cyan
+      {30, 130, 235},  // orange
+      {200, 50, 120},  // violet
+  };
+  return colors;
+}
+
+std::vector<std::int64_t> FindTracers(const Frame& frame) {
+  std::vector<std::int64_t> out;
+  for (std::size_t i = 0; i < frame.species.size(); ++i)
+    if (frame.species[i] == 2) out.push_back(static_cast<std::int64_t>(i));
+  return out;
 }
 
 std::int64_t FindTracer(const Frame& frame) {

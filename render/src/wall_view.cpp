@@ -116,12 +116,22 @@ struct Disk {
   float radius;    // m
   float depth;     // centre's distance from the wall, m (front = small)
   int species;
+  int tracer;      // tracer number k, or -1
   std::int64_t id;
 };
 }  // namespace
 
 calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_index, TracerTruth* truth,
                                          WallFrameStats* stats) const {
+  if (truth == nullptr) return RenderAll(frame, frame_index, nullptr, stats);
+  std::vector<TracerTruth> all;
+  calibration::Raster img = RenderAll(frame, frame_index, &all, stats);
+  *truth = all.empty() ? TracerTruth{} : all.front();
+  return img;
+}
+
+calibration::Raster WallRenderer::RenderAll(const Frame& frame, std::int64_t frame_index,
+                                            std::vector<TracerTruth>* truths, WallFrameStats* stats) const {
   const Impl& m = *impl_;
   const double ri = m.cam.shell().inner_radius;
   const std::size_t np = frame.particles();
@@ -130,6 +140,11 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
                                  "snapshots must store /particles/all/diameter)", frame.step,
                                  frame.diameter.size(), np));
   const bool have_species = frame.species.size() == np;
+  const std::vector<std::int64_t> tracers = FindTracers(frame);
+  auto tracer_of = [&](std::int64_t id) {
+    const auto it = std::lower_bound(tracers.begin(), tracers.end(), id);
+    return it != tracers.end() && *it == id ? static_cast<int>(it - tracers.begin()) : -1;
+  };
   // 1. Disks of the beads near the wall.
   std::vector<Disk> disks;
   double rmax = 0;
@@ -148,6 +163,7 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
     d.depth = static_cast<float>(s);
     d.species = have_species ? frame.species[i] : 0;
     d.id = static_cast<std::int64_t>(i);
+    d.tracer = d.species == 2 ? tracer_of(d.id) : -1;
     disks.push_back(d);
     rmax = std::max(rmax, rad);
   }
@@ -181,8 +197,8 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
     for (std::size_t k = 0; k < disks.size(); ++k) citems[fill[dcell[k]]++] = static_cast<int>(k);
   }
 
-  const std::int64_t tracer = FindTracer(frame);
-  double tw = 0, twx = 0, twy = 0;  // the tracer's visible coverage and its first moments
+  // Each tracer's visible coverage and its first moments.
+  std::vector<double> tw(tracers.size(), 0.0), twx(tracers.size(), 0.0), twy(tracers.size(), 0.0);
   // 3. Per pixel: the disks covering it, composited front to back over the gap colour.
   Canvas canvas(m.w, m.h);
   const Palette& pal = m.o.palette;
@@ -226,7 +242,7 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
               Layer l;
               l.depth = d.depth;
               l.alpha = alpha;
-              l.color = pal.ColorOf(d.species);
+              l.color = d.tracer >= 0 ? pal.TracerColor(d.tracer) : pal.ColorOf(d.species);
               if (shading) l.color = internal::Scale(l.color, internal::SphereShade(std::min(1.0, dist / d.radius)));
               l.label = d.species;
               l.id = d.id;
@@ -236,40 +252,50 @@ calibration::Raster WallRenderer::Render(const Frame& frame, std::int64_t frame_
           }
       layers.Sort();
       canvas.Set(x, y, layers.Composite(pal.gap, 0, nullptr));
-      if (tracer >= 0) {
-        const double w = layers.VisibleWeight(tracer);
-        tw += w;
-        twx += w * x;
-        twy += w * y;
+      for (int k = 0; k < layers.n; ++k) {
+        const std::int64_t id = layers.l[k].id;
+        if (layers.l[k].label != 2) continue;
+        const int t = tracer_of(id);
+        if (t < 0) continue;
+        bool first = true;  // the same tracer twice at a pixel is impossible, but count it once
+        for (int q = 0; q < k; ++q) first &= layers.l[q].id != id;
+        if (!first) continue;
+        const double w = layers.VisibleWeight(id);
+        tw[t] += w;
+        twx[t] += w * x;
+        twy[t] += w * y;
       }
     }
 
-  // 4. The tracer's truth.
-  if (truth) {
-    *truth = TracerTruth{};
-    const std::int64_t t = FindTracer(frame);
-    if (t >= 0) {
-      truth->present = true;
-      truth->id = t;
+  // 4. The tracers' truth.
+  if (truths) {
+    truths->assign(tracers.size(), TracerTruth{});
+    for (std::size_t k = 0; k < tracers.size(); ++k) {
+      TracerTruth& tr = (*truths)[k];
+      const std::int64_t t = tracers[k];
+      tr.index = static_cast<int>(k);
+      tr.color = pal.TracerColor(static_cast<int>(k));
+      tr.present = true;
+      tr.id = t;
       const Eigen::Vector3d c(frame.position[3 * t], frame.position[3 * t + 1], frame.position[3 * t + 2]);
       const double rc = c.norm(), r = 0.5 * frame.diameter[t];
-      truth->depth = ri - rc;
-      truth->image_area = tw;
-      if (tw > 0) {
-        truth->image_x = twx / tw;
-        truth->image_y = twy / tw;
+      tr.depth = ri - rc;
+      tr.image_area = tw[k];
+      if (tw[k] > 0) {
+        tr.image_x = twx[k] / tw[k];
+        tr.image_y = twy[k] / tw[k];
       }
-      if (rc > 0 && truth->depth <= m.o.visible_depth * 2 * r) {
+      if (rc > 0 && tr.depth <= m.o.visible_depth * 2 * r) {
         const Eigen::Vector3d q = c * (ri / rc);
         const double z = q.z(), phi = std::atan2(q.x(), -q.y());
         const calibration::PixelHit ph = m.cam.WallToPixel(z, phi);
         if (ph.ok() && ph.pixel.x() >= 0 && ph.pixel.x() <= m.w - 1 && ph.pixel.y() >= 0 &&
             ph.pixel.y() <= m.h - 1) {
-          truth->visible = true;
-          truth->x = ph.pixel.x();
-          truth->y = ph.pixel.y();
-          truth->z = z;
-          truth->phi = phi;
+          tr.visible = true;
+          tr.x = ph.pixel.x();
+          tr.y = ph.pixel.y();
+          tr.z = z;
+          tr.phi = phi;
         }
       }
     }

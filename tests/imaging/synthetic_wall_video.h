@@ -8,7 +8,9 @@
 // comparison), white Gaussian noise of known sigma per channel, Gaussian blur, motion blur
 // along y (a box of length L px: every bead and the tracer move together, so the blur of the
 // frame is the convolution of the still frame with that box, centred on the exposure middle),
-// uneven illumination (a multiplicative ramp across x), glare spots (saturated white disks).
+// uneven illumination (a multiplicative ramp across x), glare spots (saturated white disks), an
+// off-centre specular highlight on every bead (the colour mixed toward white).
+// The tracer's truth is its disk's geometric centre (x, y).
 // Pixel convention (OpenCV): the centre of pixel (i, j) is (x, y) = (i, j).
 #include <algorithm>
 #include <cmath>
@@ -53,8 +55,23 @@ struct SyntheticWallOptions {
   double blur_sigma = 0.0;         // Gaussian blur, px
   double motion_blur = 0.0;        // box length along y, px
   double illumination_ramp = 0.0;  // brightness x-ramp: factor 1 - ramp/2 at x = 0 .. 1 + ramp/2
+  // Specular highlight on every bead (tracer and grey): the colour mixed toward white by
+  // highlight x exp(-q^2 / (2 highlight_size^2)), q = distance in radii from the point
+  // highlight_offset radii up-left of the centre (the light's reflection; 0 = none).
+  double highlight = 0.0;
+  double highlight_offset = 0.35;  // radii, along (-1, -1) / sqrt(2)
+  double highlight_size = 0.2;     // radii (Gaussian sigma)
   std::vector<Glare> glare;
 };
+
+// A bead's colour `c` at (u, v) radii from its centre, with the specular highlight.
+inline cv::Vec3d Highlight(const SyntheticWallOptions& o, const cv::Vec3d& c, double u, double v) {
+  if (o.highlight <= 0) return c;
+  const double h = o.highlight_offset / std::sqrt(2.0);
+  const double q2 = ((u + h) * (u + h) + (v + h) * (v + h)) / (o.highlight_size * o.highlight_size);
+  const double m = o.highlight * std::exp(-0.5 * q2);
+  return c + (cv::Vec3d(255, 255, 255) - c) * m;
+}
 
 // Renders frame `frame` (the lattice offset is velocity * frame) with the tracers.
 inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame,
@@ -94,7 +111,7 @@ inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame,
               const double r2 = ((px - t.x) * (px - t.x) + (py - t.y) * (py - t.y)) / (t.radius * t.radius);
               if (r2 < 1) {
                 const double shade = 0.55 + 0.45 * std::sqrt(1 - r2);
-                c = t.bgr * shade;
+                c = Highlight(o, t.bgr * shade, (px - t.x) / t.radius, (py - t.y) / t.radius);
                 done = true;
                 break;
               }
@@ -121,7 +138,9 @@ inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame,
               if (r2 < 1) {
                 const double g = o.bead_grey + o.bead_grey_spread * (2 * Hash01(bi, bj) - 1);
                 const double shade = 0.55 + 0.45 * std::sqrt(1 - r2);
-                c = cv::Vec3d(g, g, g) * shade;
+                const double off = (bj & 1) ? a / 2 : 0.0;
+                c = Highlight(o, cv::Vec3d(g, g, g) * shade, (px - (bi * a + off)) / o.bead_radius,
+                              (ly - bj * row) / o.bead_radius);
               }
             } else if (!done) {
               c = cv::Vec3d(o.flat_background, o.flat_background, o.flat_background);

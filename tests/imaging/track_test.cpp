@@ -31,7 +31,7 @@ SyntheticTracer Red(double x, double y, double r = 7.0) {
 
 TrackerOptions Known(LocalizeMethod m = LocalizeMethod::kGaussian) {
   TrackerOptions o;
-  o.tracer_rgb = kRed;
+  o.tracer_colors = {kRed};
   o.localize.method = m;
   o.localize.half_window = 0;  // from the blob size
   return o;
@@ -157,13 +157,14 @@ TEST(Tracker, FindsTheOddColouredBeadByItself) {
   for (int f = 0; f < 5; ++f) frames.push_back(RenderWallFrame(so, f, {Red(100 + 2 * f, 80.5)}, &rng));
   for (const auto& m : frames) views.push_back(View(m));
   TrackerOptions o;
-  const auto color = FindTracerColor(views, o);
-  ASSERT_TRUE(color.has_value());
+  const auto colors = FindTracerColors(views, o);
+  ASSERT_EQ(colors.size(), 1u);
+  const auto* color = &colors[0];
   // Hue of the found colour matches the tracer's: red dominant, G ~ B well below.
   EXPECT_GT((*color)[0], 200);
   EXPECT_LT((*color)[1], 0.45 * (*color)[0]);
   EXPECT_LT((*color)[2], 0.45 * (*color)[0]);
-  o.tracer_rgb = *color;
+  o.tracer_colors = {*color};
   Tracker t(o);
   const auto d = t.Detect(2, views[2]);
   ASSERT_EQ(d.size(), 1u);
@@ -178,14 +179,14 @@ TEST(Tracker, NoOddColourMeansNoTracerNotAnError) {
   std::vector<BgrView> views;
   for (int f = 0; f < 5; ++f) frames.push_back(RenderWallFrame(so, f, {}, &rng));
   for (const auto& m : frames) views.push_back(View(m));
-  EXPECT_FALSE(FindTracerColor(views, TrackerOptions{}).has_value());
+  EXPECT_TRUE(FindTracerColors(views, TrackerOptions{}).empty());
 }
 
 TEST(Tracker, GreyTracerColourIsAnInputError) {
   TrackerOptions o;
-  o.tracer_rgb = std::array<double, 3>{120, 120, 124};
+  o.tracer_colors = {{120, 120, 124}};
   EXPECT_THROW(Tracker t(o), InputError);
-  o.tracer_rgb = std::array<double, 3>{300, 0, 0};
+  o.tracer_colors = {{300, 0, 0}};
   EXPECT_THROW(Tracker t(o), InputError);
 }
 

@@ -62,7 +62,7 @@ fs::path Dir(const std::string& name) {
 
 TrackRunOptions RunOpts(bool known_colour = true) {
   TrackRunOptions o;
-  if (known_colour) o.tracker.tracer_rgb = kRed;
+  if (known_colour) o.tracker.tracer_colors = {kRed};
   o.tracker.localize.half_window = 0;
   return o;
 }

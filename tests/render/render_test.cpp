@@ -108,7 +108,7 @@ TEST(WallView, RefractionMovesTheImage) {
 TEST(WallView, TrackerRecoversTheTruthOnCleanRenders) {
   const WallRenderer renderer(WallOptions(true));
   imaging::TrackerOptions to;
-  to.tracer_rgb = std::array<double, 3>{215, 55, 45};
+  to.tracer_colors = {{215, 55, 45}};
   to.localize.half_window = 0;
   imaging::Tracker tracker(to);
   double sum2 = 0, sum2_img = 0;

@@ -15,6 +15,16 @@
 //    weighted least squares, to the lines through every pixel corner along the local intensity
 //    gradient (Roberts cross, 3x3 smoothing, weights |grad|^2 / distance to the centroid).
 //    Closed form; no iterations.
+//  - kDisk: the centroid of the bead's coverage, for a bead seen as a disk (shaded, with a
+//    highlight, motion-blurred along a line): v = I - b (b = median of the window border,
+//    s_b = 1.4826 x its median absolute deviation); L = the 15th percentile of v over the
+//    pixels above half the window's largest v (about the bead's limb, the darkest of its fully
+//    covered pixels); a pixel weighs clamp((v - t) / (L - t), 0, 1), t = min(2 s_b, L / 10),
+//    except the pixels below L that the window border cannot reach through other such pixels
+//    (holes: a highlight, noise), which weigh 1. Inside the bead the weight is 1 whatever the
+//    shading or a highlight do, on its rim it follows the pixel's coverage (the limb's v times
+//    the covered fraction), outside it is 0: the centroid of the disk's area, its geometric
+//    centre. Re-centred on the estimate twice.
 // The window is a square of half size `half_window` around the rounded start, clipped to the
 // image (a spot on the border keeps the pixels it has).
 #include <string>
@@ -23,8 +33,8 @@
 
 namespace tumbler::imaging {
 
-enum class LocalizeMethod { kCentroid, kGaussian, kRadialSymmetry };
-const char* ToString(LocalizeMethod m);  // "centroid" | "gaussian" | "radial-symmetry"
+enum class LocalizeMethod { kCentroid, kGaussian, kRadialSymmetry, kDisk };
+const char* ToString(LocalizeMethod m);  // "centroid" | "gaussian" | "radial-symmetry" | "disk"
 bool ParseLocalizeMethod(const std::string& text, LocalizeMethod* m);
 
 // A non-owning view of a float image, row-major; pixel (x, y) at data[y * stride + x].
@@ -37,7 +47,7 @@ struct FloatView {
 };
 
 struct LocalizeOptions {
-  LocalizeMethod method = LocalizeMethod::kGaussian;
+  LocalizeMethod method = LocalizeMethod::kDisk;
   int half_window = 6;          // px; the window is (2 h + 1)^2 pixels, clipped to the image
   double sigma_guess = 2.0;     // px; start of the Gaussian width (kGaussian)
   int max_iterations = 30;      // kGaussian

@@ -1,5 +1,5 @@
 #pragma once
-// Detections of the tracer and their linking into sightings.
+// Detections of the tracers and their linking into sightings.
 //
 // A sighting is one stay of the tracer in the camera's view while it rides the fixed bed at
 // the wall: consecutive frames in which it moves with the wall. Detections are linked when the
@@ -22,6 +22,7 @@ struct Detection {
   bool wall_ok = false;         // the wall camera mapped it to the wall
   double z = 0.0;               // m (valid iff wall_ok)
   double phi = 0.0;             // rad (valid iff wall_ok)
+  std::int64_t id = 0;          // tracer id (the index of its colour)
 };
 
 struct Sighting {
@@ -34,6 +35,7 @@ struct Sighting {
   bool wall_ok = false;         // at least one detection mapped to the wall
   double z = 0.0;               // mean z of the mapped detections, m
   double phi = 0.0;             // mean phi, rad
+  std::int64_t id = 0;          // tracer id
 };
 
 struct LinkOptions {
@@ -43,7 +45,8 @@ struct LinkOptions {
   bool IsValid(std::string* why) const;
 };
 
-// Streaming linker: feed detections frame by frame (non-decreasing frames), then Finish().
+// Streaming linker of ONE tracer's detections: feed them frame by frame (non-decreasing
+// frames), then Finish(). Its sightings take the id of their detections.
 class SightingLinker {
  public:
   explicit SightingLinker(LinkOptions options, double fps);
@@ -67,7 +70,10 @@ class SightingLinker {
   std::vector<Sighting> done_;
 };
 
+// Links each tracer id's detections on their own; sightings sorted by first frame, then id.
 std::vector<Sighting> LinkSightings(const std::vector<Detection>& detections,
                                     const LinkOptions& options, double fps);
+// Sorts sightings of several tracers by first frame, then id (stable).
+void SortSightings(std::vector<Sighting>* sightings);
 
 }  // namespace tumbler::imaging

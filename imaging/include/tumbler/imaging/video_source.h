@@ -51,6 +51,8 @@ class VideoSource {
 
   // Decodes the next readable frame; false at the end.
   bool Next(VideoFrame* frame);
+  // Starts again at the first frame (the input is opened anew; counters and warnings reset).
+  void Rewind();
 
   bool is_sequence() const;
   double fps() const;                     // frames per second

@@ -51,7 +51,9 @@ using Bgr = std::array<double, 3>;  // B, G, R in 0..255
 struct Palette {
   Bgr dark{60, 52, 48};          // species 0
   Bgr light{200, 212, 220};      // species 1 (the band)
-  Bgr tracer{45, 55, 215};       // species 2 (red)
+  // Tracer k (the k-th species-2 particle in id order): tracers[k]; tracers beyond the list take
+  // DefaultTracerColors()[k] (the first is red, 45, 55, 215).
+  std::vector<Bgr> tracers;
   Bgr wall_bead{85, 85, 85};     // species -1 (fixed wall particles)
   Bgr gap{28, 28, 28};           // wall view: between the beads (the dark inside of the bed)
   Bgr background{30, 30, 35};    // outside the tumbler
@@ -59,7 +61,12 @@ struct Palette {
   Bgr rim{215, 215, 215};        // top view: the shell's edge between its silhouettes
   Bgr gelatin{70, 150, 200};     // section: gelatin (orange-ish)
   Bgr ColorOf(int species) const;
+  Bgr TracerColor(int k) const;  // tracer k (0-based): tracers[k] if given, else the default k
 };
+
+// Eight tracer colours (BGR) far apart in hue at similar chroma, so `tumbler track` tells them
+// apart after normalising lightness: red, green, blue, yellow, magenta, cyan, orange, violet.
+const std::vector<Bgr>& DefaultTracerColors();
 
 // Post effects, each off by default.
 struct Effects {
@@ -83,7 +90,9 @@ struct WallViewOptions {
 };
 
 struct TracerTruth {
-  bool present = false;   // the frame has a tracer (species 2)
+  int index = 0;          // tracer number k: the k-th species-2 particle in id order
+  Bgr color{0, 0, 0};     // its colour in the picture (BGR)
+  bool present = false;   // the frame has this tracer (species 2)
   bool visible = false;   // near the wall, mapped by the camera, centre inside the image
   std::int64_t id = -1;   // particle index
   double x = 0, y = 0;    // px (OpenCV convention), valid iff visible
@@ -110,9 +119,12 @@ class WallRenderer {
 
   // The camera the frames are rendered with (refraction off: indices 1); what `track` needs.
   const calibration::WallCamera& camera() const;
-  // frame_index only seeds the noise.
+  // frame_index only seeds the noise. `truth`: the first tracer's; RenderAll's `truths`: every tracer's, in
+  // tracer order (one entry per species-2 particle).
   calibration::Raster Render(const Frame& frame, std::int64_t frame_index, TracerTruth* truth = nullptr,
                              WallFrameStats* stats = nullptr) const;
+  calibration::Raster RenderAll(const Frame& frame, std::int64_t frame_index, std::vector<TracerTruth>* truths,
+                                WallFrameStats* stats = nullptr) const;
   // Pixels that see the wall (for tests and stats).
   std::int64_t wall_pixels() const;
 
@@ -196,5 +208,7 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& opti
 
 // The tracer (first species-2 particle), or -1.
 std::int64_t FindTracer(const Frame& frame);
+// All tracers (species-2 particles) in id order.
+std::vector<std::int64_t> FindTracers(const Frame& frame);
 
 }  // namespace tumbler::render
