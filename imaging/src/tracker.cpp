@@ -622,30 +622,38 @@ void ColorFinder::Add(const BgrView& v) {
   } else {
     small = img;
   }
-  std::vector<cv::Vec3f> rgb;
-  std::vector<float> spread;  // max - min channel: the raw chroma, 0..255
+  // The frame's grey statistics come from every block with colour (max channel >= min_value:
+  // the bed, dark beads included, far outnumbers the tracers); candidates only from well-lit ones.
+  std::vector<cv::Vec3f> rgb, all_rgb;
+  std::vector<float> spread, all_spread;  // max - min channel: the raw chroma, 0..255
   rgb.reserve(static_cast<std::size_t>(sw) * sh);
   for (int y = 0; y < sh; ++y) {
     const std::uint8_t* p = small.ptr<std::uint8_t>(y);
-    for (int x = 0; x < sw; ++x, p += 3)
-      if (std::max({p[0], p[1], p[2]}) >= min_value) {
+    for (int x = 0; x < sw; ++x, p += 3) {
+      const std::uint8_t mx = std::max({p[0], p[1], p[2]});
+      if (mx < m.o.min_value) continue;
+      const float sp = static_cast<float>(mx - std::min({p[0], p[1], p[2]}));
+      all_rgb.emplace_back(p[2], p[1], p[0]);
+      all_spread.push_back(sp);
+      if (mx >= min_value) {
         rgb.emplace_back(p[2], p[1], p[0]);
-        spread.push_back(static_cast<float>(std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]})));
+        spread.push_back(sp);
       }
+    }
   }
-  if (rgb.size() < 16) return;
+  if (all_rgb.size() < 16 || rgb.empty()) return;
   // Raw chroma must stand out of the frame's noise (the median spread of grey blocks is
   // ~1.7 sigma of the block noise), not only the lightness-normalised chroma: a dark block's
   // normalised chroma is mostly noise.
-  std::vector<float> sp = spread;
-  std::nth_element(sp.begin(), sp.begin() + sp.size() / 2, sp.end());
-  const double min_spread = std::max(20.0, 6.0 * sp[sp.size() / 2]);
-  std::vector<cv::Vec2f> ab;
+  std::nth_element(all_spread.begin(), all_spread.begin() + all_spread.size() / 2, all_spread.end());
+  const double min_spread = std::max(20.0, 6.0 * all_spread[all_spread.size() / 2]);
+  std::vector<cv::Vec2f> ab, all_ab;
   NormalizedAb(rgb, &ab);
-  std::vector<float> a(ab.size()), b(ab.size());
-  for (std::size_t i = 0; i < ab.size(); ++i) {
-    a[i] = ab[i][0];
-    b[i] = ab[i][1];
+  NormalizedAb(all_rgb, &all_ab);
+  std::vector<float> a(all_ab.size()), b(all_ab.size());
+  for (std::size_t i = 0; i < all_ab.size(); ++i) {
+    a[i] = all_ab[i][0];
+    b[i] = all_ab[i][1];
   }
   std::nth_element(a.begin(), a.begin() + a.size() / 2, a.end());
   std::nth_element(b.begin(), b.begin() + b.size() / 2, b.end());

@@ -113,7 +113,7 @@ TEST(Tracers, EightTracersEachTrackedAgainstItsOwnTruth) {
   ASSERT_EQ(v.truth.front().size(), static_cast<std::size_t>(kTracers));
   const imaging::TrackResult r = Track(Palette8());
   ASSERT_EQ(r.tracers.size(), static_cast<std::size_t>(kTracers));
-  std::vector<double> s2(kTracers, 0);
+  std::vector<double> s2(kTracers, 0), s2_img(kTracers, 0);
   std::vector<int> n(kTracers, 0), expected(kTracers, 0);
   int swapped = 0, unmatched = 0;
   for (int f = 0; f < kFrames; ++f)
@@ -130,17 +130,23 @@ TEST(Tracers, EightTracersEachTrackedAgainstItsOwnTruth) {
     }
     if (own->x < 15 || own->x > 305 || own->y < 15 || own->y > 225) continue;  // cut by the border
     s2[d.id] += std::pow(d.x - own->x, 2) + std::pow(d.y - own->y, 2);
+    s2_img[d.id] += std::pow(d.x - own->image_x, 2) + std::pow(d.y - own->image_y, 2);
     ++n[d.id];
   }
   EXPECT_EQ(swapped, 0);
   EXPECT_EQ(unmatched, 0);
   for (int k = 0; k < kTracers; ++k) {
-    const double rms = n[k] ? std::sqrt(s2[k] / n[k]) : NAN;
-    std::printf("tracer %d (%3.0f,%3.0f,%3.0f): %2d of %2d inner frames detected, RMS %.4f px vs truth\n", k,
-                r.tracers[k].rgb[0], r.tracers[k].rgb[1], r.tracers[k].rgb[2], n[k], expected[k], rms);
+    // Against the camera model's pixel of the centre (x, y) the perspective of a disk on the
+    // curved wall adds up to ~0.2-0.3 px toward the image edge (TracerTruth); against the
+    // centroid of the tracer's visible coverage the tracker's own error remains.
+    const double rms = n[k] ? std::sqrt(s2[k] / n[k]) : NAN, rms_img = n[k] ? std::sqrt(s2_img[k] / n[k]) : NAN;
+    std::printf("tracer %d (%3.0f,%3.0f,%3.0f): %2d of %2d inner frames detected, RMS %.4f px vs the centre's "
+                "pixel, %.4f px vs the coverage centroid\n",
+                k, r.tracers[k].rgb[0], r.tracers[k].rgb[1], r.tracers[k].rgb[2], n[k], expected[k], rms, rms_img);
     EXPECT_GT(expected[k], 10) << k;
     EXPECT_EQ(n[k], expected[k]) << k;
-    EXPECT_LT(rms, 0.1) << k;
+    EXPECT_LT(rms_img, 0.1) << k;
+    EXPECT_LT(rms, 0.3) << k;
     EXPECT_GE(r.tracers[k].sightings, 1) << k;
   }
   for (const imaging::Sighting& s : r.sightings) EXPECT_GE(s.id, 0);
