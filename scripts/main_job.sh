@@ -29,8 +29,12 @@ done
 
 R="$S/rendered"
 step "experiment: the rendered sample pictures (D = 4 cm, data_samples/rendered): 8-tracer video, top views, section"
+# The 8 tracers' colours as the renderer drew them (red, green, blue, yellow, magenta, cyan,
+# orange, violet; tracer id = position in this list).
+TRACERS=(--tracer-color 215,55,45 --tracer-color 40,170,60 --tracer-color 40,90,215 --tracer-color 215,200,40
+         --tracer-color 200,50,190 --tracer-color 40,190,205 --tracer-color 235,130,30 --tracer-color 120,50,200)
 "$TUMBLER" track "$R/wall_noisy.mp4" --wall-camera "$R/wall_noisy.mp4.wallcam.json" --rpm 30 --fill 0.3 \
-  --particle-diameter 0.002 -o "$OUT/tracks.h5" --json > "$OUT/track.json"
+  "${TRACERS[@]}" --particle-diameter 0.002 -o "$OUT/tracks.h5" --json > "$OUT/track.json"
 "$TUMBLER" band "$R"/top_rot_*.png --diameter 0.046 -o "$OUT/band.h5" --json > "$OUT/band.json"
 "$TUMBLER" section "$R/section_x0.png" --diameter 0.04 --plane-x 0 -o "$OUT/section_labels.png" \
   --observations "$OUT/section.h5" --json > "$OUT/section.json"

@@ -44,9 +44,13 @@ q render "$RUN" --view wall --frames "$WALL_FRAMES" --width 320 --height 240 --s
   -o "wall_noisy.mp4" > "results/render_wall_noisy.json"
 RPM=${RPM:-30}
 FILL=${FILL:-0.3}
+# The clean clip: the tracer colours found by the tracker itself; the lossy video: the 8 colours
+# the renderer used (from its truth), as the main job gives them.
 q track "wall.mkv" --wall-camera "wall.mkv.wallcam.json" --rpm "$RPM" --fill "$FILL" -o results/tracks_wall.h5 \
   > "results/track_wall.json"
-q track "wall_noisy.mp4" --wall-camera "wall_noisy.mp4.wallcam.json" --rpm "$RPM" --fill "$FILL" \
+COLORS=$(/usr/bin/env python3 -c "import json,sys; print(' '.join('--tracer-color %g,%g,%g' % tuple(t['rgb']) for t in json.load(open(sys.argv[1]))['tracers']))" "wall_noisy.mp4.truth.json")
+# shellcheck disable=SC2086
+q track "wall_noisy.mp4" --wall-camera "wall_noisy.mp4.wallcam.json" --rpm "$RPM" --fill "$FILL" $COLORS \
   --particle-diameter 0.002 > "results/track_wall_noisy.json"
 
 # (b) top views of the free surface at rotations 0, 1, 2, 5, 10 (file names carry the rotation).
@@ -61,6 +65,8 @@ for X in 0 0.005; do
   q section "section_x$X.png" --diameter "$CUT" --plane-x "$X" -o "results/section_x${X}_segmented.png" \
     > "results/section_x$X.json"
 done
+# No path of this machine in a committed file: the run by its file name.
+sed -i "s|$RUN|$(basename "$RUN")|g" results/*.json
 # Which engine made them: the commit of the checkout (and whether it had local changes).
 COMMIT=$(git -C "$ROOT" rev-parse HEAD 2>/dev/null || echo unknown)
 DIRTY=$( [ -n "$(git -C "$ROOT" status --porcelain -- sim core render imaging app 2>/dev/null)" ] && echo true || echo false)
