@@ -190,7 +190,7 @@ std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d,
   return sites;
 }
 
-BuiltScene BuildScene(const Scene& scene, int threads) {
+BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t> bead_count) {
   BuiltScene b;
   Model& m = b.model;
   const ContactParams& c = scene.contact;
@@ -267,7 +267,7 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
       b.effects.push_back("smooth_wall");
     }
     m.container = 0;
-    const std::size_t n_beads = BedParticleCount(scene);
+    const std::size_t n_beads = bead_count.value_or(BedParticleCount(scene));
     const int n_tracers = scene.bed.tracer_diameter ? std::max(1, scene.bed.tracers) : 0;
     const double dt_d = n_tracers > 0 ? *scene.bed.tracer_diameter : 0.0;
     // Enough sites for the beads plus the ones the tracers displace.
@@ -303,6 +303,7 @@ BuiltScene BuildScene(const Scene& scene, int threads) {
     }
     if (!tracer_pos.empty()) {
       b.tracer_id = b.tracer_ids.front();
+      b.n_tracers = static_cast<int>(tracer_pos.size());
       b.effects.push_back("tracer");
     }
     b.n_bed = m.n;
