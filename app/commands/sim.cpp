@@ -97,7 +97,7 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
 
 Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<SimArgs>();
-  cmd.add_option("SCENE", a->scene, "Scene file (TOML, see DESIGN.md \"Scenes\"; SI units)")->required();
+  cmd.add_option("SCENE", a->scene, "Scene file (TOML, SI units; every table and key: docs/scenes.md)")->required();
   cmd.add_option("-o,--output", a->output, "Output run file RUN.h5 (H5MD snapshots + /meta; RUN.xdmf beside it)")
       ->required();
   cmd.add_option("--threads", a->threads, "OpenMP threads (count, >= 1). A run gives the same bits on any count. Every step waits for "
