@@ -21,7 +21,7 @@
 //   tumbler.equator_diameter, tumbler.pole_diameter, tumbler.width, tumbler.fill,
 //   tumbler.rpm, particles.diameter, particles.band_z1, particles.band_z2
 // or, when those are absent, the scene TOML in /meta source ([tumbler] and [particles] tables as
-// in DESIGN.md). A side that gives no geometry borrows the other side's, with a warning.
+// in docs/scenes.md). A side that gives no geometry borrows the other side's, with a warning.
 #include <cstddef>
 #include <filesystem>
 #include <optional>
@@ -40,6 +40,10 @@ struct CompareOptions {
   double lack_of_fit_alpha = 0.01;   // significance level of the lack-of-fit F-test (paper: 1 %)
   std::size_t min_bin_count = 2;     // bins with fewer passes on a side get no CI, not compared
   std::size_t max_points = 20000;    // individual passes drawn per side (all are analysed)
+  // Fold the drift about the equator before analysing it (the paper's Fig. 8b shows the right
+  // hemisphere): z -> |z|, dz -> sign(z) dz, so both hemispheres' passes fill one curve on
+  // 0 <= z/w <= 1 whose poleward drift is positive.
+  bool fold = false;
   // Cross-section photos/renders to show (besides those referenced by the files' section_band
   // table attribute "image"); paths as given.
   std::vector<std::filesystem::path> experiment_section_images;
