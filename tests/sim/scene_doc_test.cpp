@@ -220,7 +220,7 @@ TEST(SceneDoc, EveryLoaderKeyIsDocumented) {
                                 << "` that the loader accepts";
     }
   }
-  EXPECT_GE(total, 60u);  // 61 today; a probe that stopped seeing keys would show here
+  EXPECT_GE(total, 60u);  // 64 today; a probe that stopped seeing keys would show here
 }
 
 TEST(SceneDoc, NoDocumentedKeyIsUnknownToTheLoader) {
