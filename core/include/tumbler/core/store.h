@@ -9,7 +9,8 @@
 //     /modules/units               +version = int32[2] {1, 0}, +system = "SI"
 //                                  (these strings fixed-length, ASCII where they are)
 //   /meta                          +kind = "experiment" | "simulation", +source (string),
-//                                  +source_name, +tool_version, +effects (string[n]),
+//                                  +source_name, +tool_version, +tool_commit (the build's git
+//                                  commit, core/build_commit.cmake), +effects (string[n]),
 //                                  +<extra key> for every FileMeta::extra entry: float64 or
 //                                  int64 scalar for a number, string for text (meta_value.h)
 //   /particles/all                 (only when frames were appended)
@@ -56,6 +57,8 @@ struct FileMeta {
   std::string source;       // the scene TOML text or the calibration JSON text (verbatim)
   std::string source_name;  // where it came from, e.g. "scene.toml" (may be empty)
   std::string tool_version; // empty on write = tumbler::kVersion; on read: what the file says
+  std::string tool_commit;  // empty on write = the build's commit (tumbler::kCommit); on read:
+                            // what the file says ("" for files written before it was kept)
   std::vector<std::string> effects;            // what was active, e.g. {"friction", "rough_wall"}
   std::map<std::string, MetaValue> extra;      // free keys: numbers or text (keys must not
                                                // clash with the names above; see IsValid)
