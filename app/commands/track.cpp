@@ -144,7 +144,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     for (const auto& t : r.tracers) colors.push_back(fmt::format("{:.1f},{:.1f},{:.1f}", t.rgb[0], t.rgb[1], t.rgb[2]));
     meta.extra["tracer_color"] = colors.empty() ? "" : colors.front();
     meta.extra["tracer_colors"] = fmt::format("{}", fmt::join(colors, ";"));
-    meta.extra["tracers"] = fmt::format("{}", r.tracers.size());
+    meta.extra["tracers"] = r.tracers.size();
     meta.extra["tracer_color_source"] = !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given");
     meta.extra["warnings"] = fmt::format("{}", fmt::join(r.warnings, " | "));
     if (run.passes) {  // the tumbler this experiment filmed, for `tumbler compare` (keys it reads)
