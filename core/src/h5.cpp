@@ -1,19 +1,40 @@
 #include "h5.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 
 namespace tumbler::h5 {
 
-void SilenceHdf5Errors() {
+void InitHdf5() {
   static const bool done = [] {
+    H5dont_atexit();  // before the library initialises itself (any other call)
     H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
     return true;
   }();
   (void)done;
   // Cheap; also covers a library re-initialised after H5close().
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+namespace {
+
+// H5Ewalk2 callback: the first "errno = N" in a description of the stack.
+herr_t FindErrno(unsigned /*n*/, const H5E_error2_t* e, void* out) {
+  int* errnum = static_cast<int*>(out);
+  if (*errnum != 0 || e == nullptr || e->desc == nullptr) return 0;
+  const char* p = std::strstr(e->desc, "errno = ");
+  if (p != nullptr) *errnum = std::atoi(p + 8);
+  return 0;
+}
+
+}  // namespace
+
+std::string SystemReasonOfLastFailure() {
+  int errnum = 0;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_UPWARD, FindErrno, &errnum);
+  return errnum > 0 ? std::strerror(errnum) : "";
 }
 
 void Handle::Close(const char* what) {
@@ -24,12 +45,12 @@ void Handle::Close(const char* what) {
 }
 
 Handle Wrap(hid_t id, Handle::Closer closer, const std::string& what) {
-  if (id < 0) throw H5Failure(what);
+  if (id < 0) throw H5Failure(what, SystemReasonOfLastFailure());
   return Handle(id, closer);
 }
 
 void Check(herr_t status, const std::string& what) {
-  if (status < 0) throw H5Failure(what);
+  if (status < 0) throw H5Failure(what, SystemReasonOfLastFailure());
 }
 
 namespace {

@@ -1,8 +1,10 @@
 #pragma once
 // Internal: RAII handles and small helpers over the HDF5 C API (1.10). Not a public header.
-// Every failing call throws H5Failure (a std::runtime_error saying which call failed); the
-// store turns it into InputError naming the file. HDF5's own error-stack printing is switched
-// off (SilenceHdf5Errors) so users see one line from us, not HDF5's traceback.
+// Every hid_t lives in a Handle and is closed on every path, errors included. Every failing
+// call throws H5Failure (a std::runtime_error saying which call failed and, when the failure
+// came from the operating system, why: "H5Dwrite(/x): No space left on device"); the store
+// turns it into InputError naming the file. InitHdf5 switches off HDF5's own error-stack
+// printing (users see one line from us, not HDF5's traceback) and its exit-time clean-up.
 #include <hdf5.h>
 
 #include <cstdint>
@@ -15,11 +17,27 @@ namespace tumbler::h5 {
 
 class H5Failure : public std::runtime_error {
  public:
-  explicit H5Failure(const std::string& what) : std::runtime_error(what) {}
+  explicit H5Failure(const std::string& what, std::string system_reason = "")
+      : std::runtime_error(system_reason.empty() ? what : what + ": " + system_reason),
+        system_reason_(std::move(system_reason)) {}
+  // strerror of the errno HDF5's file driver reported (e.g. "No space left on device"), or "".
+  const std::string& system_reason() const { return system_reason_; }
+
+ private:
+  std::string system_reason_;
 };
 
-// Turns off HDF5's automatic error printing for the default error stack (idempotent).
-void SilenceHdf5Errors();
+// Call before any other HDF5 function (every store entry point does; idempotent):
+//  - turns off HDF5's automatic error printing for the default error stack;
+//  - turns off HDF5's atexit clean-up (H5dont_atexit). HDF5 1.10 keeps the id of a file whose
+//    H5Fclose failed (a full disk: the final flush fails) after freeing the file, and its
+//    exit-time clean-up then closes it again and crashes. Every handle here is closed by its
+//    Handle, so the clean-up has nothing else to do.
+void InitHdf5();
+
+// The errno the file driver put on HDF5's current error stack, as strerror text ("" if none).
+// Only meaningful right after the failing call (each API call clears the stack).
+std::string SystemReasonOfLastFailure();
 
 // One hid_t with its close function; move-only. Invalid ids (< 0) are never closed.
 class Handle {
@@ -46,7 +64,8 @@ class Handle {
     if (id_ >= 0 && closer_ != nullptr) closer_(id_);
     id_ = H5I_INVALID_HID;
   }
-  // Closes now and reports failure (H5Fclose of a file, where it matters).
+  // Closes now and reports failure (H5Fclose of a file, where it matters). The handle is
+  // invalid afterwards either way (a failed close is not retried).
   void Close(const char* what);
 
  private:

@@ -211,6 +211,15 @@ void FsyncPath(const fs::path& p) {
   }
 }
 
+// The one message of a write that HDF5 could not finish (a full disk, most often), naming the
+// target the user asked for (not the hidden temporary).
+InputError WriteFailure(const fs::path& target, const std::string& call, const h5::H5Failure& e) {
+  const std::string& reason = e.system_reason();
+  if (!reason.empty()) return InputError(fmt::format("{}: cannot finish writing ({})", target.string(), reason));
+  return InputError(fmt::format("{}: cannot finish writing (HDF5 {} failed: {}; disk full?)", target.string(), call,
+                                e.what()));
+}
+
 }  // namespace
 
 const char* ToString(FileKind kind) {
@@ -272,7 +281,7 @@ struct StoreWriter::Impl {
 
   hid_t Open() {
     if (!file) {
-      h5::SilenceHdf5Errors();
+      h5::InitHdf5();
       file = h5::File(H5Fopen(temp.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "H5Fopen(" + temp.string() + ")");
     }
     return file.get();
@@ -289,7 +298,7 @@ struct StoreWriter::Impl {
       if (options.resumable) CloseFile();
     } catch (const h5::H5Failure& e) {
       if (options.resumable) file.Reset();
-      throw InputError(fmt::format("{}: cannot write HDF5 ({}: {})", temp.string(), what, e.what()));
+      throw WriteFailure(target, what, e);
     } catch (...) {
       if (options.resumable) file.Reset();
       throw;
@@ -337,7 +346,7 @@ fs::path StoreWriter::PartialPath(const fs::path& target) {
 StoreWriter::StoreWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 StoreWriter::StoreWriter(fs::path target, StoreWriterOptions options) : impl_(std::make_unique<Impl>()) {
-  h5::SilenceHdf5Errors();
+  h5::InitHdf5();
   std::string why;
   if (!options.IsValid(&why)) throw InputError(target.string() + ": store options: " + why);
   Impl& m = *impl_;
@@ -374,12 +383,12 @@ StoreWriter::StoreWriter(fs::path target, StoreWriterOptions options) : impl_(st
     m.file.Reset();
     std::error_code ec;
     fs::remove(m.temp, ec);
-    throw InputError(fmt::format("{}: cannot create HDF5 file ({})", target.string(), e.what()));
+    throw WriteFailure(target, "H5Fcreate", e);
   }
 }
 
 StoreWriter StoreWriter::Resume(fs::path target, std::int64_t last_step, StoreWriterOptions options) {
-  h5::SilenceHdf5Errors();
+  h5::InitHdf5();
   options.resumable = true;
   std::string why;
   if (!options.IsValid(&why)) throw InputError(target.string() + ": store options: " + why);
@@ -575,8 +584,10 @@ void StoreWriter::Flush() {
   Impl& m = *impl_;
   if (m.done) throw std::logic_error("StoreWriter::Flush after Commit/Discard");
   if (m.file) {
-    if (H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL) < 0) {
-      throw InputError(m.temp.string() + ": cannot write HDF5 (H5Fflush)");
+    try {
+      h5::Check(H5Fflush(m.file.get(), H5F_SCOPE_GLOBAL), "H5Fflush");
+    } catch (const h5::H5Failure& e) {
+      throw WriteFailure(m.target, "H5Fflush", e);
     }
   }
   FsyncPath(m.temp);
@@ -586,9 +597,9 @@ void StoreWriter::Commit() {
   Impl& m = *impl_;
   if (m.done) throw std::logic_error("StoreWriter::Commit twice (or after Discard)");
   try {
-    m.file.Close("H5Fclose");
+    m.file.Close("H5Fclose");  // the final flush: where a full disk shows
   } catch (const h5::H5Failure& e) {
-    throw InputError(m.temp.string() + ": cannot write HDF5 (" + e.what() + ")");
+    throw WriteFailure(m.target, "H5Fclose", e);
   }
   FsyncPath(m.temp);
   std::optional<AtomicFile> xdmf;
@@ -643,7 +654,7 @@ struct StoreReader::Impl {
 };
 
 StoreReader::StoreReader(const fs::path& path) : impl_(std::make_unique<Impl>()) {
-  h5::SilenceHdf5Errors();
+  h5::InitHdf5();
   Impl& m = *impl_;
   m.path = path;
   const std::string name = path.string();
