@@ -3,11 +3,17 @@
 // runs here, OpenCV linked) and into `tumbler`, which links no OpenCV and hands the imaging
 // commands (marked TUMBLER_VISION below) to tumbler-vision beside it (app/vision_forward.cpp).
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <filesystem>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
+#include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/one_line.h"
 #include "tumbler/core/version.h"
 
 #ifdef TUMBLER_APP_VISION
@@ -37,7 +43,21 @@ const Command kCommands[] = {
     {"render", "Render a run's snapshots as the experiment's pictures (wall video, top views, sections) with truth", TUMBLER_VISION(AttachRender)},
 };
 
-int Main(int argc, char** argv) {
+// Every error ends the same way: one line on stderr (OneLine: no library line breaks, no 2 MB
+// value echoed whole) and, with --json, one JSON object on stdout saying the same, so a script
+// reading stdout always gets an object.
+int Fail(const std::string& line, int code, bool json) {
+  const std::string one = OneLine(line);
+  std::fprintf(stderr, "%s\n", one.c_str());
+  std::fflush(stderr);
+  if (json) {
+    std::fputs((nlohmann::json{{"error", one}, {"exit_code", code}}.dump() + "\n").c_str(), stdout);
+    std::fflush(stdout);
+  }
+  return code;
+}
+
+int Main(int argc, char** argv, bool json_asked) {
   CLI::App app{
       "tumbler: measure granular tumbler experiments, run the matched DEM simulation, compare.\n"
       "All quantities are SI (m, s, kg, rad) unless an option says otherwise.",
@@ -68,14 +88,17 @@ int Main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::string where = "tumbler";
     for (const CLI::App* sub : app.get_subcommands()) where += " " + sub->get_name();
-    std::fprintf(stderr, "%s: %s (see --help)\n", where.c_str(), e.what());
-    return 2;
+    return Fail(where + ": " + e.what() + " (see --help)", 2, json_asked || flags.json);
   }
   try {
     return action ? action() : 2;
   } catch (const InputError& e) {
-    std::fprintf(stderr, "tumbler: %s\n", e.what());
-    return 2;
+    return Fail(std::string("tumbler: ") + e.what(), 2, flags.json);
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user gave that the system refuses (too long, no permission, not a folder).
+    std::string what = e.code().message();
+    if (!e.path1().empty()) what = e.path1().string() + ": " + what;
+    return Fail("tumbler: " + what, 2, flags.json);
   }
 }
 
@@ -83,10 +106,12 @@ int Main(int argc, char** argv) {
 }  // namespace tumbler::app
 
 int main(int argc, char** argv) {
+  tumbler::InstallSignalCleanup();  // before any other thread exists (cleanup.h)
+  bool json = false;                // --json anywhere: errors as JSON too, even parse errors
+  for (int i = 1; i < argc; ++i) json = json || std::strcmp(argv[i], "--json") == 0;
   try {
-    return tumbler::app::Main(argc, argv);
+    return tumbler::app::Main(argc, argv, json);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "tumbler: internal error: %s\n", e.what());
-    return 1;
+    return tumbler::app::Fail(std::string("tumbler: internal error: ") + e.what(), 1, json);
   }
 }

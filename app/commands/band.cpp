@@ -18,6 +18,7 @@
 #include "tumbler/calibration/intrinsics.h"
 #include "tumbler/calibration/raster.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/imaging/band.h"
 
@@ -41,6 +42,13 @@ struct BandArgs {
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 int RunBand(const BandArgs& a, const GlobalFlags& flags) {
+  {
+    OutputSet outs;
+    outs.inputs.assign(a.images.begin(), a.images.end());
+    outs.inputs.push_back(a.calib);
+    outs.files = {a.output};
+    CheckOutputs(outs);
+  }
   imaging::BandOptions o;
   if (a.axis == "x") o.axis = calibration::ImageAxis::kX;
   else if (a.axis == "y") o.axis = calibration::ImageAxis::kY;

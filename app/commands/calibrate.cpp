@@ -12,6 +12,7 @@
 #include "output.h"
 #include "tumbler/calibration/chessboard.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 
 namespace tumbler::app {
 namespace {
@@ -37,6 +38,12 @@ void ParsePattern(const std::string& s, calibration::ChessboardOptions* o) {
 }
 
 int RunChessboard(const ChessboardArgs& a, const GlobalFlags& flags) {
+  {
+    OutputSet outs;
+    outs.inputs.assign(a.images.begin(), a.images.end());
+    outs.files = {a.output};
+    CheckOutputs(outs);
+  }
   calibration::ChessboardOptions o;
   ParsePattern(a.pattern, &o);
   o.square_size = a.square;

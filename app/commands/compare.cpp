@@ -9,6 +9,7 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/report/compare.h"
 #include "tumbler/report/report.h"
 
@@ -25,6 +26,17 @@ struct CompareArgs {
 };
 
 int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
+  {
+    OutputSet outs;
+    outs.inputs = {a.experiment, a.simulation, a.bench};
+    for (const auto* v : {&a.exp_files, &a.sim_files, &a.exp_sections, &a.sim_sections})
+      outs.inputs.insert(outs.inputs.end(), v->begin(), v->end());
+    const std::filesystem::path out(a.output);
+    outs.files = {out};
+    outs.folders = {a.figures_dir.empty() ? out.parent_path() / (out.stem().string() + "_figures")
+                                          : std::filesystem::path(a.figures_dir)};
+    CheckOutputs(outs);
+  }
   report::CompareOptions options = a.options;
   for (const auto& p : a.exp_sections) options.experiment_section_images.emplace_back(p);
   for (const auto& p : a.sim_sections) options.simulation_section_images.emplace_back(p);

@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/sim/liggghts_export.h"
 #include "tumbler/sim/scene_loader.h"
 
@@ -24,6 +25,18 @@ struct ExportArgs {
 };
 
 int RunExportLiggghts(const ExportArgs& a, const GlobalFlags& flags) {
+  {
+    OutputSet outs;
+    outs.inputs = {a.scene};
+    outs.folders = {a.output_dir};
+    const std::filesystem::path dir(a.output_dir);
+    for (const char* f : {"in.tumbler", "particles.data", "tumbler_wall.stl", "run.sh", "scene.toml",
+                          "tumbler_export.json"})
+      outs.files.push_back(dir / f);
+    // The files go into DIR, which may not exist yet: only their names are checked then.
+    if (!std::filesystem::is_directory(dir)) outs.files.clear();
+    CheckOutputs(outs);
+  }
   sim::LiggghtsExportOptions o = a.options;
   o.output_dir = a.output_dir;
   std::string why;

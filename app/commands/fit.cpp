@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/input_file.h"
 #include "tumbler/core/peak_fit.h"
 
 namespace tumbler::app {
@@ -32,6 +33,7 @@ struct FitArgs {
 // Reads "x y" lines; blank lines and '#' comments (whole or trailing) are skipped; commas count
 // as separators. Any other line, or a non-finite number, is an InputError naming file:line.
 void ReadTwoColumns(const std::string& path, std::vector<double>* x, std::vector<double>* y) {
+  CheckInputFile(path, "a data file of two columns (x y)");
   std::ifstream f(path);
   if (!f) throw InputError(fmt::format("{}: cannot open the data file", path));
   std::string line;

@@ -10,6 +10,7 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/sim/liggghts_import.h"
 
 namespace tumbler::app {
@@ -22,6 +23,14 @@ struct ImportArgs {
 };
 
 int RunImportLiggghts(const ImportArgs& a, const GlobalFlags& flags) {
+  {
+    OutputSet outs;
+    outs.inputs.assign(a.dumps.begin(), a.dumps.end());
+    outs.inputs.push_back(a.scene);
+    const std::filesystem::path out(a.output);
+    outs.files = {out, std::filesystem::path(out).replace_extension(".xdmf")};
+    CheckOutputs(outs);
+  }
   sim::LiggghtsImportOptions o;
   for (const auto& d : a.dumps) o.dumps.emplace_back(d);
   o.output = a.output;

@@ -2,6 +2,7 @@
 //  [--band-rotations R,...] [--sections X,...] [--shape ... tumbler options] [--json]`:
 // (re)compute the observations of a run from its snapshots (sim/observer.h, ObserveFile).
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/sim/observer.h"
 
 namespace tumbler::app {
@@ -28,6 +30,12 @@ struct ObserveArgs {
 };
 
 int RunObserve(const ObserveArgs& a, const GlobalFlags& flags) {
+  // -o naming the input itself is the in-place mode (as without -o): not an output to check.
+  std::error_code same_ec;
+  if (!a.output.empty() && !std::filesystem::equivalent(a.output, a.input, same_ec)) {
+    const std::filesystem::path out(a.output);
+    CheckOutputs({{a.input}, {out, std::filesystem::path(out).replace_extension(".xdmf")}});
+  }
   sim::ObserveFileOptions o;
   o.input = a.input;
   o.output = a.output;

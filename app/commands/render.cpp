@@ -30,6 +30,7 @@
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/render/render.h"
@@ -60,17 +61,6 @@ struct RenderArgs {
   unsigned seed = 1;
   std::string output;
 };
-
-void WriteText(const std::string& file, const std::string& text) {
-  AtomicFile af(file);
-  {
-    std::ofstream f(af.temp_path());
-    if (!f) throw InputError(file + ": cannot write (folder missing or not writable?)");
-    f << text;
-    if (!f) throw InputError(file + ": write failed");
-  }
-  af.Commit();
-}
 
 // "A:B" (half-open), "A:" (to the end), ":B", "A" (one frame); negative counts from the end.
 std::pair<std::int64_t, std::int64_t> ParseFrames(const std::string& s, std::int64_t n) {
@@ -136,12 +126,29 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
   if (!(a.thickness >= 0)) throw InputError("--shell-thickness: expected >= 0 (m)");
   if (!(a.shell_index >= 1)) throw InputError("--shell-index: expected a refractive index >= 1");
   const render::Effects effects = MakeEffects(a);
+  {
+    OutputSet outs;
+    outs.inputs = {a.run, a.camera};
+    if (a.view == "wall") {
+      outs.files = {a.output, a.output + ".truth.csv", a.output + ".truth.json", a.output + ".wallcam.json"};
+    } else if (a.output.find('%') == std::string::npos) {
+      outs.files = {a.output, a.output + ".truth.json"};
+      if (a.view == "section") outs.files.push_back(a.output + ".labels.png");
+    }
+    if (a.view == "wall" && a.output.find('%') != std::string::npos) outs.files.erase(outs.files.begin());
+    CheckOutputs(outs);
+  }
 
   const StoreReader reader(a.run);
   if (!reader.has_snapshots() || reader.frame_count() == 0)
     throw InputError(a.run + ": /particles/all/position: no snapshots to render");
   const FileMeta& meta = reader.meta();
-  const std::optional<TumblerKeys> keys = ReadTumblerKeys(meta);
+  std::optional<TumblerKeys> keys;
+  try {
+    keys = ReadTumblerKeys(meta);
+  } catch (const InputError& e) {
+    throw InputError(a.run + ": " + e.what());
+  }
   double diameter = a.diameter;
   if (diameter <= 0) {
     if (!keys) throw InputError(a.run + ": /meta has no tumbler keys (tumbler.shape, tumbler.diameter); give --diameter");
@@ -211,6 +218,18 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
     if (keys->band_z2) tumbler_json["band_z2_m"] = *keys->band_z2;
   }
 
+  // Particles with a non-finite position cannot be drawn: said, not silently left out.
+  std::vector<std::string> warnings;
+  std::size_t bad_frames = 0;
+  auto read_frame = [&](std::int64_t i) {
+    Frame f = reader.ReadFrame(static_cast<std::size_t>(i));
+    if (const std::size_t bad = NonFiniteParticles(f); bad > 0 && bad_frames++ == 0)
+      warnings.push_back(fmt::format("{}: snapshot {} holds {} particles with a non-finite position; they are not "
+                                     "drawn", a.run, i, bad));
+    return f;
+  };
+  OutputBatch outputs;  // every file of the command appears at the end, or (an error) none
+
   nlohmann::json j;
   j["view"] = a.view;
   j["run"] = a.run;
@@ -266,7 +285,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
     int visible = 0;
     std::int64_t tracer_id = -1;
     for (std::size_t k = 0; k < frames.size(); ++k) {
-      const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
+      const Frame f = read_frame(frames[k]);
       render::TracerTruth t;
       const calibration::Raster img = timed([&] { return renderer.Render(f, static_cast<std::int64_t>(k), &t); });
       video.Write(img);
@@ -294,10 +313,10 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
       tj["inner_diameter_m"] = diameter;
       tj["bead_diameter_m"] = keys->particle_diameter;
     }
-    WriteText(wallcam, calibration::WallCameraToJson(renderer.camera()) + "\n");
-    WriteText(truth_csv, csv.str());
-    WriteText(truth_json, tj.dump(2) + "\n");
-    video.Commit();
+    outputs.Add(wallcam, calibration::WallCameraToJson(renderer.camera()) + "\n");
+    outputs.Add(truth_csv, csv.str());
+    outputs.Add(truth_json, tj.dump(2) + "\n");
+    video.Commit();  // checks that every frame reached the file
     j["output"] = a.output;
     j["codec"] = video.codec();
     j["lossless"] = video.lossless();
@@ -319,7 +338,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const long long number = !a.rotations.empty() ? std::llround(frame_rot[k]) : frames[k];
       const std::string file = many || a.output.find('%') != std::string::npos ? FormatName(a.output, number) : a.output;
-      const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
+      const Frame f = read_frame(frames[k]);
       nlohmann::json e = {{"file", file}, {"snapshot", frames[k]}, {"time", times[frames[k]]},
                           {"rotations", std::isfinite(frame_rot[k]) ? nlohmann::json(frame_rot[k]) : nlohmann::json()}};
       nlohmann::json tj = {{"generator", "tumbler render --view " + a.view}, {"run", a.run}, {"image", file},
@@ -344,7 +363,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         if (!to.IsValid(&why)) throw InputError("render: " + why);
         render::TopTruth t;
         const calibration::Raster img = timed([&] { return render::RenderTopView(f, to, &t); });
-        render::WriteImage(img, file);
+        outputs.Add(file, render::EncodeImage(img, file));
         tj["axis"] = "x";
         tj["band_found"] = t.band_found;
         tj["band_center_m"] = t.center_m;
@@ -375,8 +394,8 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         if (!so.IsValid(&why)) throw InputError("render: --" + why);
         const render::SectionRender s = timed([&] { return render::RenderSection(f, so); });
         const std::string labels = file + ".labels.png";
-        render::WriteImage(s.image, file);
-        calibration::WritePng(s.labels, labels);
+        outputs.Add(file, render::EncodeImage(s.image, file));
+        outputs.Add(labels, calibration::EncodePng(s.labels, labels));
         tj["plane_x_m"] = a.plane_x;
         tj["labels"] = labels;
         tj["label_values"] = {{"outside", 0}, {"gelatin", 1}, {"dark", 2}, {"light", 3}};
@@ -392,13 +411,17 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         e["cut_diameter_m"] = tj["cut_diameter_m"];
       }
       const std::string truth = file + ".truth.json";
-      WriteText(truth, tj.dump(2) + "\n");
+      outputs.Add(truth, tj.dump(2) + "\n");
       e["truth_json"] = truth;
       images.push_back(e);
       if (!flags.json) std::printf("%s (snapshot %lld)\n", file.c_str(), static_cast<long long>(frames[k]));
     }
     j["images"] = images;
   }
+  outputs.Commit();
+  if (bad_frames > 1) warnings.push_back(fmt::format("{}: {} snapshots hold particles with a non-finite position", a.run, bad_frames));
+  for (const std::string& w : warnings) std::fprintf(stderr, "tumbler render: warning: %s\n", w.c_str());
+  j["warnings"] = warnings;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   j["seconds"] = wall;
   j["ms_per_frame"] = frames.empty() ? 0.0 : 1e3 * render_seconds / frames.size();

@@ -11,6 +11,8 @@
 #include "output.h"
 #include "tumbler/calibration/raster.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/atomic_file.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/imaging/section.h"
 
@@ -28,6 +30,7 @@ struct SectionArgs {
 };
 
 int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
+  CheckOutputs({{a.image}, {a.labels, a.observations}});
   imaging::SectionOptions o;
   o.diameter = a.diameter;
   o.plane_x = a.plane_x;
@@ -39,7 +42,10 @@ int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
   if (!o.IsValid(&why)) throw InputError("section: --" + why);
   const calibration::Raster img = calibration::ReadRaster(a.image);
   const imaging::SectionResult r = imaging::SegmentSection(img, o, a.image);
-  if (!a.labels.empty()) imaging::WriteLabels(r, a.labels);
+  // Both outputs or neither: the labels wait under their temporary name until the observations
+  // are written.
+  OutputBatch labels;
+  if (!a.labels.empty()) labels.Add(a.labels, calibration::EncodePng(r.labels, a.labels));
   if (!a.observations.empty()) {
     StoreWriter w(a.observations);
     FileMeta meta;
@@ -50,6 +56,7 @@ int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
     w.WriteTable(imaging::MakeSectionBandTable(r, a.plane_x));
     w.Commit();
   }
+  labels.Commit();
   if (flags.json) {
     nlohmann::json j;
     j["file"] = a.image;

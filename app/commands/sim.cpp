@@ -8,6 +8,9 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/sim/checkpoint.h"
+#include "tumbler/core/store.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/sim/run.h"
 #include "tumbler/sim/scene_loader.h"
 
@@ -35,6 +38,10 @@ nlohmann::json LawJson(const sim::ContactLaw& l) {
 }
 
 int RunSim(const SimArgs& a, const GlobalFlags& flags) {
+  const std::filesystem::path out(a.output);
+  CheckOutputs({{a.scene},
+                {out, std::filesystem::path(out).replace_extension(".xdmf"), sim::CheckpointPath(out),
+                 StoreWriter::PartialPath(out)}});
   const sim::Scene scene = sim::LoadScene(a.scene);
   sim::RunOptions opt;
   opt.output = a.output;

@@ -13,6 +13,7 @@
 #include "output.h"
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/imaging/tracker.h"
@@ -71,6 +72,7 @@ std::string Slurp(const std::string& path) {
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
+  CheckOutputs({{a.video, a.calib, a.wall_camera}, {a.output}});
   imaging::TrackRunOptions run;
   imaging::TrackerOptions& to = run.tracker;
   if (!a.tracer_color.empty()) to.tracer_rgb = ParseColor(a.tracer_color);
@@ -117,7 +119,10 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
       PrintProgress(flags, fmt::format("track: {} frames", done));
   };
   run.progress_every = 600;
-  const imaging::TrackResult r = imaging::TrackVideo(source, run);
+  imaging::TrackResult r = imaging::TrackVideo(source, run);
+  if (!r.tracer_found)
+    r.warnings.push_back(fmt::format("{}: no tracer found in {} frames: the detections, sightings and passes "
+                                     "are empty", a.video, r.frames));
   for (const std::string& w : r.warnings) PrintProgress(flags, "tumbler track: warning: " + w);
 
   if (!a.output.empty()) {
@@ -137,6 +142,7 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     meta.extra["tracer_color"] =
         r.tracer_found ? fmt::format("{:.1f},{:.1f},{:.1f}", r.tracer_rgb[0], r.tracer_rgb[1], r.tracer_rgb[2]) : "";
     meta.extra["tracer_color_source"] = !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given");
+    meta.extra["warnings"] = fmt::format("{}", fmt::join(r.warnings, " | "));
     if (run.passes) {  // the tumbler this experiment filmed, for `tumbler compare` (keys it reads)
       TumblerKeys keys;
       keys.tumbler.shape = TumblerShape::kSphere;
@@ -246,7 +252,13 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--diameter", a->diameter, "Sphere inner diameter, m (default: 2 x the wall camera's inner radius)");
   cmd.add_option("--particle-diameter", a->particle_diameter,
                  "Bead diameter d, m (stored with the passes, so `tumbler compare` can scale dz/d)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            double d = 0;
+            return CLI::detail::lexical_cast(v, d) && d > 0 && std::isfinite(d) ? std::string()
+                                                                                 : "expected a diameter > 0 (m), got " + v;
+          },
+          "POSITIVE"));
   cmd.add_option("--fps", a->fps, "Frame rate override, frames/s (default: the video's; 30 for image sequences)");
   cmd.add_option("--method", a->method, "Sub-pixel localisation: centroid | gaussian | radial-symmetry")
       ->capture_default_str();

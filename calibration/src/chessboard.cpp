@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tumbler/calibration/image_file.h"
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
 
@@ -98,8 +99,8 @@ ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::pat
   for (size_t i = 0; i < images.size(); ++i) {
     ChessboardView v;
     v.file = images[i].string();
-    const cv::Mat grey = cv::imread(images[i].string(), cv::IMREAD_GRAYSCALE);
-    if (grey.empty()) throw InputError(v.file + ": cannot read image (expected a PNG/JPEG/TIFF photo)");
+    Raster grey_raster = ReadImage(images[i], ImageMode::kGrey);  // InputError naming the file
+    const cv::Mat grey(grey_raster.height, grey_raster.width, CV_8UC1, grey_raster.data.data());
     if (size.width == 0) {
       size = grey.size();
       size_from = v.file;
@@ -192,14 +193,7 @@ ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::pat
 }
 
 void WriteCalibration(const ChessboardCalibration& calibration, const std::filesystem::path& file) {
-  AtomicFile af(file);
-  {
-    std::ofstream f(af.temp_path());
-    if (!f) throw InputError(file.string() + ": cannot write the calibration file (folder missing?)");
-    f << calibration.ToJson();
-    if (!f) throw InputError(file.string() + ": write failed");
-  }
-  af.Commit();
+  WriteFileAtomically(file, calibration.ToJson());
 }
 
 }  // namespace tumbler::calibration

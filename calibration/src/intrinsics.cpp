@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/input_file.h"
 
 namespace tumbler::calibration {
 
@@ -84,6 +85,7 @@ Eigen::Vector3d Intrinsics::Ray(const Eigen::Vector2d& pixel) const {
 }
 
 Intrinsics LoadIntrinsics(const std::filesystem::path& file) {
+  CheckInputFile(file, "a calibration file (JSON from `tumbler calibrate`)");
   std::ifstream in(file);
   if (!in) throw InputError(file.string() + ": cannot open calibration file");
   nlohmann::json j;

@@ -107,7 +107,9 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
   cv::morphologyEx(mask, mask, cv::MORPH_OPEN, k5);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  if (contours.empty()) throw none("the image is uniform");
+  if (contours.empty())
+    throw none(fmt::format("no region stands out from the background along the border, whose own spread is {:.0f} "
+                           "Lab units: a uniform or an all-noise image?", otsu / 2.0));
   size_t best = 0;
   double best_area = 0;
   for (size_t i = 0; i < contours.size(); ++i) {

@@ -6,6 +6,7 @@
 
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/input_file.h"
 
 namespace tumbler::calibration {
 
@@ -33,6 +34,7 @@ Intrinsics IntrinsicsFromJson(const json& j, const std::string& where) {
 }  // namespace
 
 WallCamera LoadWallCamera(const std::string& file) {
+  CheckInputFile(file, "a wall-camera file (JSON)");
   std::ifstream in(file);
   if (!in) throw InputError(file + ": cannot open wall-camera file");
   json j;

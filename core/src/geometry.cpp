@@ -18,7 +18,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-bool PositiveLength(double v) { return std::isfinite(v) && v > 0.0; }
+// Lengths of a tumbler: positive, and within what keeps every volume and area of the formulas
+// finite and meaningful (a 1e308 m diameter overflowed the volume to inf and the level to NaN).
+constexpr double kMinLength = 1e-6, kMaxLength = 1e3;  // m
+bool PositiveLength(double v) { return std::isfinite(v) && v >= kMinLength && v <= kMaxLength; }
+// The most profile points a solve gives (each is a few doubles).
+constexpr std::size_t kMaxPoints = 1000000;
 
 std::string Bad(const char* field, const char* expected, double got) {
   return fmt::format("{}: expected {}, got {}", field, expected, got);
@@ -52,22 +57,22 @@ bool TumblerOptions::IsValid(std::string* why) const {
   std::string m;
   switch (shape) {
     case TumblerShape::kSphere:
-      if (!PositiveLength(diameter)) m = Bad("diameter", "a positive length in m", diameter);
+      if (!PositiveLength(diameter)) m = Bad("diameter", "a positive length in m, in [1e-06, 1000]", diameter);
       break;
     case TumblerShape::kCylinder:
-      if (!PositiveLength(diameter)) m = Bad("diameter", "a positive length in m", diameter);
-      else if (!PositiveLength(width)) m = Bad("width", "a positive length (the cylinder length) in m", width);
+      if (!PositiveLength(diameter)) m = Bad("diameter", "a positive length in m, in [1e-06, 1000]", diameter);
+      else if (!PositiveLength(width)) m = Bad("width", "a positive length (the cylinder length) in m, in [1e-06, 1000]", width);
       break;
     case TumblerShape::kDoubleCone:
       if (!PositiveLength(equator_diameter)) {
-        m = Bad("equator_diameter", "a positive length in m", equator_diameter);
+        m = Bad("equator_diameter", "a positive length in m, in [1e-06, 1000]", equator_diameter);
       } else if (!PositiveLength(pole_diameter)) {
-        m = Bad("pole_diameter", "a positive length in m", pole_diameter);
+        m = Bad("pole_diameter", "a positive length in m, in [1e-06, 1000]", pole_diameter);
       } else if (pole_diameter > equator_diameter) {
         m = fmt::format("pole_diameter: expected at most equator_diameter = {}, got {}", equator_diameter,
                         pole_diameter);
       } else if (!PositiveLength(width)) {
-        m = Bad("width", "a positive length (total axial width 2W) in m", width);
+        m = Bad("width", "a positive length (total axial width 2W) in m, in [1e-06, 1000]", width);
       }
       break;
   }
@@ -229,8 +234,8 @@ bool FreeSurfaceOptions::IsValid(std::string* why) const {
   std::string m;
   if (!std::isfinite(fill) || !(fill > 0.0 && fill < 1.0)) {
     m = Bad("fill", "a volume fraction in (0, 1)", fill);
-  } else if (points < 2) {
-    m = fmt::format("points: expected at least 2, got {}", points);
+  } else if (points < 2 || points > kMaxPoints) {
+    m = fmt::format("points: expected 2 to {}, got {}", kMaxPoints, points);
   }
   if (m.empty()) return true;
   if (why != nullptr) *why = m;

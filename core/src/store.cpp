@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -247,6 +248,13 @@ FrameView Frame::view() const {
   v.species = species;
   v.diameter = diameter;
   return v;
+}
+
+std::size_t NonFiniteParticles(const Frame& frame) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i + 2 < frame.position.size(); i += 3)
+    n += std::isfinite(frame.position[i] + frame.position[i + 1] + frame.position[i + 2]) ? 0 : 1;
+  return n;
 }
 
 bool StoreWriterOptions::IsValid(std::string* why) const {
@@ -607,10 +615,7 @@ void StoreWriter::Commit() {
     fs::path xdmf_target = m.target;
     xdmf_target.replace_extension(".xdmf");
     xdmf.emplace(xdmf_target);
-    std::ofstream out(xdmf->temp_path(), std::ios::binary);
-    out << XdmfText(m.target.filename().string(), m.n, m.times, m.present);
-    out.close();
-    if (!out) throw InputError(xdmf_target.string() + ": cannot write");
+    xdmf->Write(XdmfText(m.target.filename().string(), m.n, m.times, m.present));
   }
   if (m.atomic) {
     m.atomic->Commit();
@@ -892,6 +897,19 @@ ObservationTable StoreReader::ReadTable(const std::string& name) const {
 
 bool StoreReader::has_array(const std::string& path) const {
   return h5::IsDataset(impl_->file.get(), path);
+}
+
+std::vector<std::size_t> StoreReader::ArrayShape(const std::string& path) const {
+  const Impl& m = *impl_;
+  std::vector<std::size_t> shape;
+  try {
+    if (!h5::IsDataset(m.file.get(), path)) m.Fail(path, "no such dataset");
+    Handle ds = h5::OpenDataset(m.file.get(), path);
+    for (hsize_t d : h5::Dims(ds.get())) shape.push_back(static_cast<std::size_t>(d));
+  } catch (const h5::H5Failure& e) {
+    m.Fail(path, std::string("cannot read (") + e.what() + ")");
+  }
+  return shape;
 }
 
 Array StoreReader::ReadArray(const std::string& path) const {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <regex>
 
 #include <fmt/format.h>
@@ -12,6 +13,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
+#include "tumbler/calibration/image_file.h"
+#include "tumbler/core/captured_stderr.h"
 #include "tumbler/core/error.h"
 
 namespace tumbler::imaging {
@@ -60,6 +63,7 @@ struct VideoSource::Impl {
   bool use_list = false;
 
   cv::Mat frame;
+  calibration::Raster raster;    // sequence: the pixels `frame` points into
   std::int64_t position = 0;     // frame number of the next frame to read
   std::int64_t frames_read = 0;
   std::int64_t failures = 0;
@@ -89,9 +93,14 @@ struct VideoSource::Impl {
       for (char c : std::string(m.prefix())) esc_pre += (c == '%') ? std::string("%%") : std::string(1, c);
       for (char c : std::string(m.suffix())) esc_post += (c == '%') ? std::string("%%") : std::string(1, c);
       pattern = (p.parent_path() / (esc_pre + m.str() + esc_post)).string();
+      const std::string digits = m.str().substr(1, m.str().size() - 2);
+      if (!digits.empty() && (digits.size() > 2 || std::stoi(digits) > 20))
+        throw InputError(fmt::format("{}: the image number {} is wider than 20 digits (expected e.g. %04d)", input,
+                                     m.str()));
       next_index = -1;
       for (int i = 0; i <= 1000; ++i) {
-        if (fs::exists(Format(i))) {
+        std::error_code exists_ec;
+        if (fs::exists(Format(i), exists_ec)) {
           next_index = i;
           break;
         }
@@ -118,8 +127,25 @@ struct VideoSource::Impl {
   void OpenVideo() {
     std::error_code ec;
     if (!fs::exists(input, ec)) throw InputError(input + ": no such video file");
-    if (!cap.open(input, cv::CAP_FFMPEG) || !cap.isOpened())
-      throw InputError(input + ": cannot open as a video (expected a container FFmpeg reads: AVI, MKV, MP4, ...)");
+    if (fs::is_directory(input, ec)) throw InputError(input + ": is a folder (expected a video file or an image pattern)");
+    if (!fs::is_regular_file(input, ec))
+      throw InputError(input + ": not a regular file (a FIFO or device?); expected a video file");
+    bool opened = false;
+    std::string ffmpeg_text;
+    {
+      CapturedStderr captured;  // FFmpeg prints its own errors ("moov atom not found")
+      try {
+        opened = cap.open(input, cv::CAP_FFMPEG) && cap.isOpened();
+      } catch (const cv::Exception& e) {
+        opened = false;
+        ffmpeg_text = e.err;
+      }
+      const std::string t = captured.Text();
+      if (!t.empty()) ffmpeg_text = ffmpeg_text.empty() ? t : ffmpeg_text + "; " + t;
+    }
+    if (!opened)
+      throw InputError(input + ": cannot open as a video (expected a container FFmpeg reads: AVI, MKV, MP4, ...)" +
+                       (ffmpeg_text.empty() ? std::string() : " (FFmpeg: " + ffmpeg_text + ")"));
     const double f = cap.get(cv::CAP_PROP_FPS);
     fps = options.fps_override > 0 ? options.fps_override : (f > 0 && std::isfinite(f) ? f : 30.0);
     const double n = cap.get(cv::CAP_PROP_FRAME_COUNT);
@@ -164,7 +190,17 @@ struct VideoSource::Impl {
         if (!fs::exists(file, ec)) return false;
       }
       ++next_index;
-      cv::Mat m = cv::imread(file, cv::IMREAD_COLOR);
+      CheckImagePixels(file);  // an over-large frame is refused, not skipped
+      cv::Mat m;
+      try {
+        raster = calibration::ReadImage(file, calibration::ImageMode::kColor);
+        m = cv::Mat(raster.height, raster.width, CV_8UC3, raster.data.data());
+      } catch (const InputError& e) {
+        ++failures;
+        Warn(std::string(e.what()) + "; frame " + std::to_string(position) + " skipped");
+        ++position;
+        continue;
+      }
       const bool ok = Accept(m, file);
       const std::int64_t here = position++;
       if (!ok) continue;
@@ -177,7 +213,18 @@ struct VideoSource::Impl {
   bool NextVideo() {
     int consecutive = 0;
     for (;;) {
-      const bool got = cap.read(frame);
+      bool got = false;
+      std::string ffmpeg_text;
+      {
+        CapturedStderr captured;  // FFmpeg's own decoder messages
+        try {
+          got = cap.read(frame);
+        } catch (const cv::Exception& e) {
+          got = false;
+          ffmpeg_text = e.err;
+        }
+        if (!got) ffmpeg_text += captured.Text();
+      }
       if (got) {
         const bool ok = Accept(frame, input);
         ++position;
@@ -189,7 +236,8 @@ struct VideoSource::Impl {
       // says more frames follow.
       if (count_hint < 0 || position >= count_hint - 1) return false;
       ++failures;
-      Warn(fmt::format("{}: frame {} failed to decode, skipped", input, position));
+      Warn(fmt::format("{}: frame {} failed to decode, skipped{}", input, position,
+                       ffmpeg_text.empty() ? "" : " (FFmpeg: " + ffmpeg_text + ")"));
       ++position;
       if (++consecutive >= options.max_consecutive_failures) return false;
     }

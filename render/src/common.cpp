@@ -25,7 +25,8 @@ bool Effects::IsValid(std::string* why) const {
     return false;
   };
   if (!(vignetting >= 0 && vignetting < 1)) return fail("vignetting: expected a fraction in [0, 1)");
-  if (!(blur_px >= 0) || !std::isfinite(blur_px)) return fail("blur: expected a Gaussian sigma >= 0 (px)");
+  // A Gaussian kernel is ~6 sigma wide: a sigma of 1e6 px would take hours on any image.
+  if (!(blur_px >= 0 && blur_px <= 100)) return fail("blur: expected a Gaussian sigma in [0, 100] px");
   if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma))
     return fail("noise: expected a sigma >= 0 (8-bit grey levels)");
   return true;

@@ -1,5 +1,7 @@
 #include "tumbler/render/video.h"
 
+#include <sys/statvfs.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "tumbler/core/atomic_file.h"
+#include "tumbler/core/captured_stderr.h"
+#include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
 
 namespace tumbler::render {
@@ -28,7 +32,7 @@ cv::Mat AsMat(const calibration::Raster& r) {
 }
 }  // namespace
 
-void WriteImage(const calibration::Raster& image, const std::string& file) {
+std::string EncodeImage(const calibration::Raster& image, const std::string& file) {
   if (image.empty()) throw InputError(file + ": cannot write an empty image");
   const std::string ext = Lower(fs::path(file).extension().string());
   std::vector<std::uint8_t> buffer;
@@ -37,14 +41,11 @@ void WriteImage(const calibration::Raster& image, const std::string& file) {
   else if (ext == ".png") ok = cv::imencode(".png", AsMat(image), buffer);
   else throw InputError(fmt::format("{}: expected an image name ending in .png or .jpg", file));
   if (!ok) throw InputError(file + ": image encoding failed");
-  AtomicFile af(file);
-  {
-    std::ofstream f(af.temp_path(), std::ios::binary);
-    if (!f) throw InputError(file + ": cannot write (folder missing or not writable?)");
-    f.write(reinterpret_cast<const char*>(buffer.data()), static_cast<std::streamsize>(buffer.size()));
-    if (!f) throw InputError(file + ": write failed");
-  }
-  af.Commit();
+  return std::string(reinterpret_cast<const char*>(buffer.data()), buffer.size());
+}
+
+void WriteImage(const calibration::Raster& image, const std::string& file) {
+  WriteFileAtomically(file, EncodeImage(image, file));
 }
 
 struct VideoOutput::Impl {
@@ -55,6 +56,8 @@ struct VideoOutput::Impl {
   bool lossless = false;
   std::unique_ptr<AtomicFile> atomic;
   fs::path temp;  // the writer's temporary (with the extension FFmpeg needs)
+  ScopedTemporary temp_guard;  // removed if a signal stops the command
+  OutputBatch sequence_files;  // an image sequence: every frame, renamed by Commit()
   cv::VideoWriter writer;
   std::int64_t frames = 0;
   bool committed = false;
@@ -101,9 +104,18 @@ VideoOutput::VideoOutput(const std::string& target, double fps, int width, int h
   m.atomic = std::make_unique<AtomicFile>(target);
   m.temp = m.atomic->temp_path();
   m.temp += ext;  // FFmpeg picks the container from the name
+  m.temp_guard = ScopedTemporary(m.temp);
+  std::string ffmpeg_text;
   for (const std::string& c : codecs) {
-    m.writer.open(m.temp.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc(c[0], c[1], c[2], c[3]), fps,
-                  cv::Size(width, height), true);
+    CapturedStderr captured;  // FFmpeg and OpenCV say why a codec is missing on stderr themselves
+    try {
+      m.writer.open(m.temp.string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc(c[0], c[1], c[2], c[3]), fps,
+                    cv::Size(width, height), true);
+    } catch (const cv::Exception& e) {
+      ffmpeg_text += e.err;
+    }
+    const std::string t = captured.Text();
+    if (!t.empty()) ffmpeg_text += (ffmpeg_text.empty() ? "" : "; ") + t;
     if (m.writer.isOpened()) {
       m.codec = c;
       m.lossless = c == "FFV1";
@@ -111,8 +123,8 @@ VideoOutput::VideoOutput(const std::string& target, double fps, int width, int h
     }
   }
   if (!m.writer.isOpened())
-    throw InputError(fmt::format("{}: cannot open a video writer for {} (OpenCV's FFmpeg backend lacks the codec?)",
-                                 target, fmt::join(codecs, "/")));
+    throw InputError(fmt::format("{}: cannot open a video writer for {} (OpenCV's FFmpeg backend lacks the codec?{})",
+                                 target, fmt::join(codecs, "/"), ffmpeg_text.empty() ? "" : " " + ffmpeg_text));
 }
 
 VideoOutput::~VideoOutput() = default;
@@ -125,8 +137,9 @@ void VideoOutput::Write(const calibration::Raster& frame) {
   if (m.sequence) {
     char name[4096];
     std::snprintf(name, sizeof name, m.target.c_str(), static_cast<int>(m.frames));
-    WriteImage(frame, name);
+    m.sequence_files.Add(name, EncodeImage(frame, name));
   } else {
+    CapturedStderr captured;  // an encoder error would print its own line
     m.writer.write(AsMat(frame));
   }
   ++m.frames;
@@ -134,11 +147,35 @@ void VideoOutput::Write(const calibration::Raster& frame) {
 
 void VideoOutput::Commit() {
   Impl& m = *impl_;
-  if (m.sequence || m.committed) {
+  if (m.committed) return;
+  if (m.sequence) {
+    m.sequence_files.Commit();
     m.committed = true;
     return;
   }
-  m.writer.release();
+  {
+    CapturedStderr captured;
+    m.writer.release();
+  }
+  // OpenCV's writer reports no write error (a full disk leaves a short or empty file): the file
+  // is read back, and every frame must be there.
+  std::int64_t readable = 0;
+  {
+    CapturedStderr captured;
+    cv::VideoCapture check;
+    try {
+      if (check.open(m.temp.string(), cv::CAP_FFMPEG))
+        while (readable <= m.frames && check.grab()) ++readable;
+    } catch (const cv::Exception&) {
+    }
+  }
+  if (readable != m.frames) {
+    struct statvfs sv {};
+    const bool full = ::statvfs(m.temp.parent_path().empty() ? "." : m.temp.parent_path().c_str(), &sv) == 0 &&
+                      sv.f_bavail == 0;
+    throw InputError(fmt::format("{}: cannot finish writing ({}; {} of {} frames readable)", m.target,
+                                 full ? "No space left on device" : "the video writer failed", readable, m.frames));
+  }
   std::error_code ec;
   fs::rename(m.temp, m.atomic->temp_path(), ec);
   if (ec) throw InputError(fmt::format("{}: cannot finish the video: {}", m.target, ec.message()));

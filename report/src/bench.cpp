@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/input_file.h"
 #include "tumbler/report/report.h"
 
 namespace tumbler::report {
@@ -73,6 +74,7 @@ BenchRow Row(const json& o) {
 }  // namespace
 
 BenchResults ReadBench(const std::filesystem::path& path) {
+  CheckInputFile(path, "a benchmark file (JSON)");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw InputError(path.string() + ": cannot read the benchmark file");
   std::stringstream ss;

@@ -13,6 +13,7 @@
 
 #include "drift_stats.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/image_header.h"
 #include "tumbler/core/observations.h"
 
 namespace tumbler::report {
@@ -288,6 +289,7 @@ void ReadSections(const Sources& reader, const std::vector<std::filesystem::path
   for (const auto& p : images) {
     std::error_code ec;
     if (std::filesystem::is_regular_file(p, ec)) {
+      CheckImagePixels(p);  // the figure script decodes it: refuse a huge one up front
       side->section_images.push_back(p);
     } else {
       side->missing.push_back(SideName(*side) + ": cross-section image " + p.string() +

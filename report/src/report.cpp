@@ -45,20 +45,11 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-void WriteFileAtomically(const fs::path& target, const std::string& bytes) {
-  AtomicFile out(target);
-  {
-    std::ofstream f(out.temp_path(), std::ios::binary);
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    f.close();
-    if (!f) throw InputError(target.string() + ": cannot write (" + std::strerror(errno) + ")");
-  }
-  out.Commit();
-}
-
-// Removes a folder tree when it goes out of scope.
+// Removes a folder tree when it goes out of scope (and when a signal stops the command).
 struct ScopedDir {
+  explicit ScopedDir(fs::path p) : path(std::move(p)), registered(path) {}
   fs::path path;
+  ScopedTemporary registered;
   ~ScopedDir() {
     std::error_code ec;
     if (!path.empty()) fs::remove_all(path, ec);
@@ -90,10 +81,19 @@ int Run(const std::vector<std::string>& args, const fs::path& log,
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
   posix_spawn_file_actions_addclose(&actions, 0);
+  // The child starts with the stop signals unblocked (this process blocks them for its clean-up
+  // thread, cleanup.h), and is stopped with us if a signal stops us.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  const sigset_t mask = ChildSignalMask();
+  posix_spawnattr_setsigmask(&attr, &mask);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
+  const int rc = posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attr);
   if (rc != 0) return -1;
+  const ScopedChild child(pid);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) return -1;
@@ -589,23 +589,22 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
   }
   const std::string data = FigureDataJson(c, bench ? &*bench : nullptr);
 
+  OutputBatch out;
   std::map<std::string, Figure> figures;
   std::vector<std::string> problems;
   if (!options.draw_figures) {
     problems.push_back("figures: not drawn (figures switched off)");
   } else {
     // Stage beside the output (same file system), then install each file atomically.
-    ScopedDir staging{dir / fmt::format(".{}.figures-tmp-{}", output.stem().string(), ::getpid())};
+    ScopedDir staging(dir / fmt::format(".{}.figures-tmp-{}", output.stem().string(), ::getpid()));
     fs::remove_all(staging.path, ec);
     if (!fs::create_directories(staging.path, ec)) {
       throw InputError(output.string() + ": cannot create a temporary folder in " + dir.string());
     }
     const fs::path script = options.script.empty() ? staging.path / "figures.py" : options.script;
-    if (options.script.empty()) {
-      std::ofstream(script, std::ios::binary) << EmbeddedFigureScript();
-    }
+    if (options.script.empty()) WriteFileAtomically(script, EmbeddedFigureScript());
     const fs::path json_path = staging.path / "figures.json";
-    std::ofstream(json_path, std::ios::binary) << data;
+    WriteFileAtomically(json_path, data);
     const fs::path out_dir = staging.path / "out";
     const fs::path log = staging.path / "figures.log";
     const int rc = Run({options.python, script.string(), json_path.string(), out_dir.string()}, log,
@@ -625,10 +624,7 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
       problems.push_back(fmt::format("figures: {} {} failed (exit {}): {}", options.python,
                                      script.filename().string(), rc, tail));
     } else {
-      fs::create_directories(figures_dir, ec);
-      if (!fs::is_directory(figures_dir)) {
-        throw InputError(figures_dir.string() + ": cannot create the figures folder");
-      }
+      out.CreateFolder(figures_dir);
       for (const auto& w : manifest.value("warnings", json::array())) {
         problems.push_back("figures: " + w.get<std::string>());
       }
@@ -642,7 +638,7 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
         if (fig.name.empty() || png.empty()) continue;
         fig.png_base64 = Base64Encode(png);
         for (const std::string& file : {fig.png_file, fig.pdf_file}) {
-          WriteFileAtomically(figures_dir / file, Slurp(out_dir / file));
+          out.Add(figures_dir / file, Slurp(out_dir / file));
           summary.figures.push_back(figures_dir / file);
         }
         summary.figure_names.push_back(fig.name);
@@ -650,14 +646,15 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
       }
     }
   }
-  if (fs::is_directory(figures_dir, ec)) WriteFileAtomically(figures_dir / "figures.json", data);
+  if (fs::is_directory(figures_dir, ec)) out.Add(figures_dir / "figures.json", data);
   summary.missing.insert(summary.missing.end(), problems.begin(), problems.end());
 
   const std::string rel = figures_dir.parent_path() == dir || options.figures_dir.empty()
                               ? figures_dir.filename().string()
                               : figures_dir.string();
   Page page(c, options, bench ? &*bench : nullptr, std::move(figures), problems, rel);
-  WriteFileAtomically(output, page.Html());
+  out.Add(output, page.Html());
+  out.Commit();  // the report and its figures appear together, or (an error) neither
   return summary;
 }
 

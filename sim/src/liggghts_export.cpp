@@ -12,6 +12,7 @@
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/geometry.h"
+#include "tumbler/core/one_line.h"
 #include "tumbler/core/version.h"
 #include "tumbler/sim/fill.h"
 #include "tumbler/sim/stl_mesh.h"
@@ -21,20 +22,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void WriteText(const fs::path& path, const std::string& text, bool executable = false) {
-  AtomicFile file(path);
-  {
-    std::ofstream out(file.temp_path(), std::ios::binary);
-    if (!out) throw InputError(fmt::format("{}: cannot write (folder not writable)", path.string()));
-    out << text;
-    out.flush();
-    if (!out) throw InputError(fmt::format("{}: write failed", path.string()));
-  }
-  if (executable) {
-    fs::permissions(file.temp_path(), fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,
-                    fs::perm_options::add);
-  }
-  file.Commit();
+// A value as one POSIX shell word: single-quoted, a quote inside as '\'' (nothing in it is
+// expanded: no $, no backticks, no splitting at spaces).
+std::string ShellQuote(const std::string& v) {
+  std::string out = "'";
+  for (char c : v) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
 }
 
 // "v11 v12 ... v44" of a symmetric per-type-pair table: `wall` where one type is 2.
@@ -79,9 +72,10 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
                                  scene.source_name, ToString(scene.material.tangential_law)));
   }
   const fs::path dir = options.output_dir;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw InputError(fmt::format("-o: cannot create the folder {}", dir.string()));
+  // Every file is made first and they appear together; a folder this export created is removed
+  // again if anything fails.
+  OutputBatch out;
+  out.CreateFolder(dir);
 
   LiggghtsExportSummary sum;
   const BuiltScene built = BuildScene(scene, 1);  // the same initial beads as `tumbler sim`
@@ -102,7 +96,7 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
   mo.edge = options.mesh_edge > 0.0 ? options.mesh_edge : 0.7 * d;
   const TriangleMesh mesh = MeshTumblerWall(tumbler, mo);
   sum.wall_triangles = mesh.triangles.size();
-  WriteAsciiStl(mesh, dir / "tumbler_wall.stl", "tumbler");
+  out.Add(dir / "tumbler_wall.stl", AsciiStlText(mesh, "tumbler"));
   sum.files.push_back(dir / "tumbler_wall.stl");
 
   // ---- particles.data ---------------------------------------------------------------------
@@ -110,13 +104,13 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
   std::string data = fmt::format(
       "LIGGGHTS data file: initial beads of {} (tumbler export liggghts, tumbler {})\n\n{} atoms\n4 atom types\n\n"
       "{:.9g} {:.9g} xlo xhi\n{:.9g} {:.9g} ylo yhi\n{:.9g} {:.9g} zlo zhi\n\nAtoms\n\n",
-      scene.source_name, kVersion, built.n_bed, -hx, hx, -hx, hx, -hz, hz);
+      OneLine(scene.source_name), kVersion, built.n_bed, -hx, hx, -hx, hx, -hz, hz);
   for (int i = 0; i < built.n_bed; ++i) {
     const int type = m.species[i] == kSpeciesTracer ? 4 : 1;
     data += fmt::format("{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", i + 1, type, 2.0 * m.radius[i], rho,
                         built.x0[3 * i], built.x0[3 * i + 1], built.x0[3 * i + 2]);
   }
-  WriteText(dir / "particles.data", data);
+  out.Add(dir / "particles.data", data);
   sum.files.push_back(dir / "particles.data");
 
   // ---- step counts (as run.cpp / fill.cpp) --------------------------------------------------
@@ -141,7 +135,8 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
   const Eigen::Vector3d gdir = scene.gravity.norm() > 0 ? Eigen::Vector3d(scene.gravity / g) : Eigen::Vector3d(0, -1, 0);
   std::string deck;
   auto add = [&deck](const std::string& s) { deck += s; deck += '\n'; };
-  add(fmt::format("# in.tumbler -- LIGGGHTS 3.8 deck for the scene {}, written by `tumbler export liggghts`", scene.source_name));
+  add(fmt::format("# in.tumbler -- LIGGGHTS 3.8 deck for the scene {}, written by `tumbler export liggghts`",
+                  OneLine(scene.source_name)));
   add(fmt::format("# (tumbler {}). Run: bash run.sh   (or: mpirun -np N liggghts -in in.tumbler)", kVersion));
   add("# Tumbler coordinates: rotation axis z through the origin, gravity along -y. SI units.");
   add("# Atom types: 1 dark bead, 2 wall, 3 light (band) bead, 4 tracer.");
@@ -218,7 +213,7 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
   if (sum.rotation_steps % sum.snapshot_every != 0) {
     add(fmt::format("write_dump all custom dump.*.liggghts {} modify sort id", columns));
   }
-  WriteText(dir / "in.tumbler", deck);
+  out.Add(dir / "in.tumbler", deck);
   sum.deck = dir / "in.tumbler";
   sum.files.push_back(sum.deck);
 
@@ -227,11 +222,11 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
                     "#   tumbler import liggghts dump.*.liggghts -o RUN.h5\n"
                     "set -e\ncd \"$(dirname \"$0\")\"\n";
   run += fmt::format("NP=${{NP:-{}}}\nexec mpirun --allow-run-as-root ${{MPIRUN_FLAGS:-}} -np \"$NP\" {} -in in.tumbler \"$@\"\n",
-                     options.ranks, options.liggghts);
-  WriteText(dir / "run.sh", run, true);
+                     options.ranks, ShellQuote(options.liggghts));
+  out.Add(dir / "run.sh", run, /*executable=*/true);
   sum.files.push_back(dir / "run.sh");
 
-  WriteText(dir / "scene.toml", scene.source_text);
+  out.Add(dir / "scene.toml", scene.source_text);
   sum.files.push_back(dir / "scene.toml");
 
   sum.effects = built.effects;
@@ -257,8 +252,9 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
       {"effects", sum.effects},
       {"types", {{"1", "dark"}, {"2", "wall"}, {"3", "light"}, {"4", "tracer"}}},
   };
-  WriteText(dir / "tumbler_export.json", info.dump(2) + "\n");
+  out.Add(dir / "tumbler_export.json", info.dump(2) + "\n");
   sum.files.push_back(dir / "tumbler_export.json");
+  out.Commit();
   return sum;
 }
 

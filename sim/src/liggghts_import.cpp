@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/input_file.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/scene_loader.h"
@@ -296,9 +297,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
   LiggghtsImportSummary summary;
-  for (const auto& d : options.dumps) {
-    if (!fs::exists(d)) throw InputError(fmt::format("{}: no such dump file", d.string()));
-  }
+  for (const auto& d : options.dumps) CheckInputFile(d, "a LIGGGHTS dump file");
   const fs::path folder = fs::absolute(options.dumps.front()).parent_path();
 
   // tumbler_export.json beside the dumps (or one level up: dumps in a subfolder).
@@ -317,6 +316,11 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     } catch (const nlohmann::json::exception& e) {
       throw InputError(fmt::format("{}: not valid JSON ({})", info_path.string(), e.what()));
     }
+    if (!info.is_object())
+      throw InputError(fmt::format("{}: expected a JSON object (what `tumbler export liggghts` writes), got {}",
+                                   info_path.string(), info.type_name()));
+  } else {
+    info = nlohmann::json::object();  // no export information: every key below is absent
   }
   summary.dt = options.dt;
   summary.dt_source = "--dt";
@@ -346,7 +350,9 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     std::stringstream ss;
     ss << in.rdbuf();
     meta.source = ss.str();
-    meta.source_name = info.value("scene_name", scene.filename().string());
+    meta.source_name = info.contains("scene_name") && info["scene_name"].is_string()
+                           ? info["scene_name"].get<std::string>()
+                           : scene.filename().string();
     summary.scene = scene.string();
     // The tumbler the run is about, as /meta keys (core/tumbler_keys.h), for `tumbler observe`.
     try {

@@ -187,6 +187,7 @@ ObserveRunSummary ObserveStore(const StoreReader& reader, std::vector<std::uniqu
   std::vector<double> max_gap(k, 0.0);
   const std::vector<double> times = reader.times();
   const std::vector<std::int64_t> steps = reader.steps();
+  std::size_t bad_frames = 0, first_bad = 0, first_bad_count = 0;  // frames with non-finite positions
   for (std::size_t i = 0; i < times.size(); ++i) {
     if (times[i] < options.skip_before) continue;
     std::vector<std::size_t> due;
@@ -196,6 +197,9 @@ ObserveRunSummary ObserveStore(const StoreReader& reader, std::vector<std::uniqu
     }
     if (due.empty()) continue;
     const Frame f = reader.ReadFrame(i);
+    if (const std::size_t bad = NonFiniteParticles(f); bad > 0) {
+      if (bad_frames++ == 0) first_bad = i, first_bad_count = bad;
+    }
     const auto t0 = Clock::now();
     ObservedFrame of;
     of.time = times[i];
@@ -209,6 +213,10 @@ ObserveRunSummary ObserveStore(const StoreReader& reader, std::vector<std::uniqu
     }
     s.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
+  if (bad_frames > 0)
+    s.warnings.push_back(fmt::format("{}: {} observed frame(s) hold particles with a non-finite position (first: "
+                                     "frame {} at t = {:.4g} s, {} particles); the observers left them out",
+                                     reader.path().string(), bad_frames, first_bad, times[first_bad], first_bad_count));
   const auto t0 = Clock::now();
   for (std::size_t j = 0; j < k; ++j) {
     const Sampling sm = observers[j]->sampling();

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
 #include "tumbler/sim/observer.h"
 #include "tumbler/sim/scene_loader.h"
@@ -62,7 +63,13 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
   sum.frames = reader.frame_count();
 
   std::optional<TumblerKeys> keys = o.keys;
-  if (!keys) keys = ReadTumblerKeys(reader.meta());
+  if (!keys) {
+    try {
+      keys = ReadTumblerKeys(reader.meta());
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: {}", file, e.what()));
+    }
+  }
   if (!keys)
     throw InputError(fmt::format("{}: /meta tumbler.shape: no tumbler keys (give --shape, --diameter, --fill, --rpm "
                                  "and --particle-diameter)",
@@ -123,18 +130,21 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
   }
   meta.extra["observers"] = fmt::format("{}", fmt::join(sum.observers, ","));
   meta.extra["observed_by"] = "tumbler observe";
+  meta.extra["observe_warnings"] = fmt::format("{}", fmt::join(sum.warnings, " | "));
   meta.tool_version.clear();
   const std::int64_t last_step = reader.steps().back();
 
   std::error_code ec;
   const bool in_place = o.output.empty() || fs::weakly_canonical(o.output, ec) == fs::weakly_canonical(o.input, ec);
   std::optional<StoreWriter> writer;
+  ScopedTemporary partial_guard;
   if (in_place) {
     const fs::path partial = StoreWriter::PartialPath(o.input);
     if (fs::exists(partial))
       throw InputError(fmt::format("{}: exists (an interrupted run?); remove it, or write elsewhere with -o",
                                    partial.string()));
     reader_opt.reset();  // close the input before copying it
+    partial_guard = ScopedTemporary(partial);  // removed if a signal stops the command
     fs::copy_file(o.input, partial, ec);
     if (ec) throw InputError(fmt::format("{}: cannot copy to {} ({})", file, partial.string(), ec.message()));
     try {

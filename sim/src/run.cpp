@@ -4,15 +4,19 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <thread>
 
 #include <fmt/format.h>
 
+#include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/geometry.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/checkpoint.h"
 #include "tumbler/sim/fill.h"
 #include "tumbler/sim/observer.h"
+#include "tumbler/sim/state_guard.h"
 #include "tumbler/sim/step.h"
 
 namespace tumbler::sim {
@@ -107,7 +111,14 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   sum.dt = scene.integration.dt;
   for (const std::string& w : scene.contact.warnings) sum.warning_messages.push_back(w);
 
-  BuiltScene built = BuildScene(scene, opt.threads);  // InputError before any file exists
+  // More threads than cores only makes every step wait (and a huge count would start that many
+  // threads): capped at the cores, with a warning. The bits do not depend on the count.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = std::min(opt.threads, cores);
+  if (threads < opt.threads)
+    sum.warning_messages.push_back(fmt::format("--threads {}: more than the {} cores of this machine; ran on {}",
+                                               opt.threads, cores, threads));
+  BuiltScene built = BuildScene(scene, threads);  // InputError before any file exists
   Model& model = built.model;
   sum.particles = built.n_bed;
   sum.wall_particles = built.n_wall_particles;
@@ -121,13 +132,14 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   }
 
   const double dt = model.dt;
+  // Step counts from the scene's times: the loader refused runs of more than 1e10 steps, and an
+  // interval longer than the run is the run (so no conversion overflows).
   const std::int64_t total_rot = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
-  const std::int64_t K = scene.output.snapshot_interval
-                             ? std::max<std::int64_t>(1, std::llround(*scene.output.snapshot_interval / dt))
-                             : total_rot;
-  const std::int64_t C = scene.output.checkpoint_interval
-                             ? std::max<std::int64_t>(1, std::llround(*scene.output.checkpoint_interval / dt))
-                             : 0;
+  auto steps_of = [&](double interval) {
+    return std::max<std::int64_t>(1, std::llround(std::min(interval / dt, static_cast<double>(total_rot))));
+  };
+  const std::int64_t K = scene.output.snapshot_interval ? steps_of(*scene.output.snapshot_interval) : total_rot;
+  const std::int64_t C = scene.output.checkpoint_interval ? steps_of(*scene.output.checkpoint_interval) : 0;
   const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
 
   // Observers (observer.h): only what [observe] asks for. Without checkpoints they sample the
@@ -164,15 +176,27 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
 
   State state;
   RunBookkeeping book;
-  book.threads = opt.threads;
+  book.threads = threads;
   std::optional<StoreWriter> writer;
+  ScopedTemporary partial_until_checkpoint;
   const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
   Progress prog;
   prog.explicit_scene = !scene.tumbler;
+  // The state stays finite and integrable, or the run stops (state_guard.h), keeping the last
+  // good checkpoint: checked after every StepN call, before any snapshot or checkpoint.
+  StateGuard guard(model);
+  auto check_state = [&] {
+    std::error_code ec;
+    const std::string outcome = C > 0 && std::filesystem::exists(ckpt_path, ec)
+                                    ? "; its last good checkpoint " + ckpt_path.string() + " is kept"
+                                    : "; " + opt.output.string() + " was not written";
+    guard.Check(state, scene.source_name, outcome);
+  };
 
   if (have_ckpt) {
     ReadCheckpoint(ckpt_path, scene.source_text, model, &state, &book);
-    book.threads = opt.threads;  // any count resumes bitwise (the engine's sums ignore it)
+    check_state();
+    book.threads = threads;  // any count resumes bitwise (the engine's sums ignore it)
     for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
     model.omega = built.rotation_omega;
     writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
@@ -181,12 +205,14 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     std::error_code ec;
     std::filesystem::remove(ckpt_path, ec);  // a stale checkpoint of an earlier run
     state = MakeState(model, built.x0, built.v0, built.w0);
+    check_state();
     book.settled_level = std::nan("");
     book.predicted_level = std::nan("");
     if (scene.tumbler) {
       const auto t_settle = Clock::now();
       double last = 0.0;
       SettleSummary ss = Settle(scene, built, state, [&](double t, double t_max) {
+        check_state();
         if (!opt.progress || Since(t_settle) - last < opt.progress_interval) return;
         last = Since(t_settle);
         prog.phase = RunPhase::kSettle;
@@ -211,7 +237,15 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     book.rotation_start_step = state.step;
     book.rotation_start_time = state.time;
     writer.emplace(opt.output, wopt);
+    // Until the first checkpoint, RUN.h5.partial is nothing --resume could use: a signal removes it.
+    if (C > 0) partial_until_checkpoint = ScopedTemporary(writer->temp_path());
   }
+  if (scene.tumbler && scene.bed.has_band() && book.band_count == 0)
+    sum.warning_messages.push_back(fmt::format(
+        "[particles] band = [{:g}, {:g}] m: no bead of the settled bed lies in it, the run has no band (the tumbler "
+        "spans z in [{:g}, {:g}] m)",
+        *scene.bed.band_z1, *scene.bed.band_z2, -Tumbler(scene.tumbler->shape).half_width(),
+        Tumbler(scene.tumbler->shape).half_width()));
   if (!book.settle_converged && scene.tumbler)
     sum.warning_messages.push_back(fmt::format(
         "settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
@@ -286,6 +320,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     if (observe_inline)
       for (std::int64_t e : obs_every) next = std::min(next, (r / e + 1) * e);
     StepN(model, state, next - r);
+    check_state();
     r = next;
     observe_due(r, state.time - book.rotation_start_time);
     t_out = Clock::now();
@@ -296,6 +331,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       book.snapshots = static_cast<std::int64_t>(writer->frame_count());
       book.checkpoints += 1;
       book.species = model.species;
+      partial_until_checkpoint.Release();  // first: a checkpoint must never be left without its partial
       WriteCheckpoint(ckpt_path, scene.source_text, state, book);
       if (opt.stop_after_checkpoints >= 0 && book.checkpoints >= opt.stop_after_checkpoints) {
         tm.output += Since(t_out);

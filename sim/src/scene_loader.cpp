@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/input_file.h"
 
 namespace tumbler::sim {
 
@@ -64,6 +65,14 @@ bool ParseTumblerShapeName(const std::string& text, TumblerShape* shape) {
 }
 
 int LineOf(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
+
+// What a scene may ask for: counts derived from its numbers are checked against these (in
+// double, before any conversion to an integer), with the key that makes them so large.
+constexpr double kMaxSteps = 1e10;        // engine steps of a run (the paper's runs: ~2e7)
+constexpr double kMaxBeads = 1e7;         // beads of a tumbler bed (~1 kB of memory each)
+constexpr double kMinBeads = 10;          // fewer cannot form a bed with a free surface
+constexpr double kMaxStepsPerCollision = 1e4;
+constexpr std::uintmax_t kMaxSceneBytes = 64u << 20;
 
 // One table of the scene, with the keys read from it remembered so that Finish() can refuse
 // the unknown ones.
@@ -329,9 +338,11 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     top.Fail(1, "", "expected a [tumbler] table or explicit [[particle]] entries");
 
   double min_diameter = 0.0;
+  int rpm_line = 1;  // where [tumbler] rpm is (or the table), for the check against dt below
   if (has_tumbler) {
     const toml::table* tt = ChildTable(top, "tumbler");
     Section tum(file, *tt, "tumbler", LineOf(*tt));
+    rpm_line = tt->get("rpm") ? LineOf(*tt->get("rpm")) : LineOf(*tt);
     TumblerSpec spec;
     const TumblerShape shape = ReadShapeName(tum, "shape", "\"sphere\", \"double-cone\", \"cylinder\"");
     spec.shape = ReadShape(tum, shape);
@@ -381,6 +392,22 @@ Scene ParseScene(const std::string& text, const std::string& name) {
       scene.fill.settle_speed = fs.Positive("settle_speed", "m/s").value_or(scene.fill.settle_speed);
       scene.fill.settle_max_time = fs.Positive("settle_max_time", "s").value_or(scene.fill.settle_max_time);
       fs.Finish();
+    }
+    // The bed's size, estimated as BedParticleCount does, before anything is built for it.
+    const double d = scene.bed.diameter;
+    const double beads =
+        spec.fill * scene.fill.packing_fraction * ShapeVolume(spec.shape) / (std::numbers::pi * d * d * d / 6.0);
+    if (!(beads <= kMaxBeads))
+      par.FailAt("diameter", fmt::format("the {} of {:.3g} m^3, {:g} full of {:g} m beads, holds {:.3g} beads; at most "
+                                         "{:g} can be simulated here (larger beads, a smaller tumbler, or `tumbler "
+                                         "export liggghts` for a cluster)",
+                                         tumbler::ToString(shape), ShapeVolume(spec.shape), spec.fill, d, beads, kMaxBeads));
+    if (beads < kMinBeads) {
+      const toml::node* fill_node = tt->get("fill");
+      throw InputError(fmt::format("{}:{}: [tumbler] fill: {:g} of the {} holds {:.3g} beads of {:g} m; a bed needs "
+                                   "at least {:g} (a larger fill or smaller beads)",
+                                   file, fill_node ? LineOf(*fill_node) : LineOf(*tt), spec.fill, tumbler::ToString(shape),
+                                   beads, d, kMinBeads));
     }
   } else {
     // --- [[particle]]
@@ -456,6 +483,29 @@ Scene ParseScene(const std::string& text, const std::string& name) {
               file, p.line, p.position.x(), p.position.y(), p.position.z(), ToString(w.kind), w.line));
       }
     }
+    // No two particles at the same place: their contact has no normal (a NaN force at the first
+    // step). Sorted by x, each compared with the ones within the coincidence distance.
+    std::vector<std::size_t> order(scene.particles.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return scene.particles[a].position.x() < scene.particles[b].position.x();
+    });
+    for (std::size_t a = 0; a < order.size(); ++a) {
+      const ParticleSpec& p = scene.particles[order[a]];
+      for (std::size_t b = a + 1; b < order.size(); ++b) {
+        const ParticleSpec& q = scene.particles[order[b]];
+        const double eps = 1e-3 * std::min(p.diameter, q.diameter);
+        if (q.position.x() - p.position.x() > eps) break;
+        if ((q.position - p.position).norm() <= eps) {
+          const ParticleSpec& first = p.line < q.line ? p : q;
+          const ParticleSpec& second = p.line < q.line ? q : p;
+          throw InputError(fmt::format("{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] coincides with the particle "
+                                       "at line {} (centres {:.3g} m apart); particles must not share a place",
+                                       file, second.line, second.position.x(), second.position.y(),
+                                       second.position.z(), first.line, (q.position - p.position).norm()));
+        }
+      }
+    }
   }
   scene.reference_diameter = min_diameter;
 
@@ -473,7 +523,8 @@ Scene ParseScene(const std::string& text, const std::string& name) {
   if (!it) top.Fail(1, "", "missing required table [integration] (dt or steps_per_collision, duration or rotations)");
   Section integ(file, *it, "integration", LineOf(*it));
   auto dt = integ.Positive("dt", "s");
-  auto spc = integ.Checked("steps_per_collision", "1", [](double v) { return v > 5.0; }, "a number > 5");
+  auto spc = integ.Checked("steps_per_collision", "1", [](double v) { return v > 5.0 && v <= kMaxStepsPerCollision; },
+                           "a number in (5, 10000]");
   if (dt && spc) integ.FailAt("steps_per_collision", "give either dt or steps_per_collision, not both");
   if (!dt && !spc) integ.Missing("dt", "s, or steps_per_collision");
   if (dt) {
@@ -496,6 +547,24 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     integ.FailAt("rotations", "expected duration: the tumbler does not rotate (rpm = 0)");
   if (!scene.integration.duration && !scene.integration.rotations)
     integ.Missing("duration", scene.tumbler ? "s, or rotations" : "s");
+  {
+    const char* key = scene.integration.rotations ? "rotations" : "duration";
+    const double steps = scene.run_time() / scene.integration.dt;
+    if (!(steps <= kMaxSteps))
+      integ.FailAt(key, fmt::format("{:g} s of run at dt = {:g} s is {:.3g} steps; at most {:g} steps can run",
+                                    scene.run_time(), scene.integration.dt, steps, kMaxSteps));
+    if (scene.tumbler) {
+      // The wall's rim must move less than half a bead per step, as every bead must.
+      const double rim = scene.tumbler->omega() * 0.5 *
+                         std::max({scene.tumbler->shape.diameter, scene.tumbler->shape.equator_diameter}) *
+                         scene.integration.dt;
+      if (!(rim <= 0.5 * scene.bed.diameter))
+        throw InputError(fmt::format("{}:{}: [tumbler] rpm: expected a rate the time step can follow: at {:g} "
+                                     "rev/min the rim moves {:.3g} bead diameters per step of {:g} s (at most 0.5)",
+                                     file, rpm_line, scene.tumbler->rpm, rim / scene.bed.diameter,
+                                     scene.integration.dt));
+    }
+  }
   integ.Finish();
 
   // --- [observe]
@@ -556,8 +625,14 @@ Scene ParseScene(const std::string& text, const std::string& name) {
 }
 
 Scene LoadScene(const std::filesystem::path& path) {
+  CheckInputFile(path, "a scene file (TOML)");
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec && bytes > kMaxSceneBytes)
+    throw InputError(fmt::format("{}: {} bytes; a scene file is at most {} MB of TOML", path.string(), bytes,
+                                 kMaxSceneBytes >> 20));
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read the scene file (does it exist?)", path.string()));
+  if (!in) throw InputError(fmt::format("{}: cannot read the scene file (permissions?)", path.string()));
   std::stringstream ss;
   ss << in.rdbuf();
   return ParseScene(ss.str(), path.string());
@@ -567,8 +642,8 @@ std::size_t BedParticleCount(const Scene& scene) {
   if (!scene.tumbler) return scene.particles.size();
   const double d = scene.bed.diameter;
   const double vp = std::numbers::pi * d * d * d / 6.0;
-  return static_cast<std::size_t>(
-      std::llround(scene.tumbler->fill * scene.fill.packing_fraction * ShapeVolume(scene.tumbler->shape) / vp));
+  const double n = scene.tumbler->fill * scene.fill.packing_fraction * ShapeVolume(scene.tumbler->shape) / vp;
+  return n <= kMaxBeads ? static_cast<std::size_t>(std::llround(n)) : static_cast<std::size_t>(kMaxBeads);  // ParseScene refused more
 }
 
 }  // namespace tumbler::sim

@@ -247,27 +247,24 @@ TriangleMesh MeshTumblerWall(const Tumbler& tumbler, const WallMeshOptions& opti
   return Revolution(tumbler, options.edge);
 }
 
+std::string AsciiStlText(const TriangleMesh& mesh, std::string_view solid_name) {
+  std::string out = fmt::format("solid {}\n", solid_name);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3d n = mesh.Normal(t);
+    out += fmt::format(" facet normal {:.6e} {:.6e} {:.6e}\n  outer loop\n", n.x(), n.y(), n.z());
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = mesh.vertices[mesh.triangles[t][k]];
+      out += fmt::format("   vertex {:.9e} {:.9e} {:.9e}\n", p.x(), p.y(), p.z());
+    }
+    out += "  endloop\n endfacet\n";
+  }
+  out += fmt::format("endsolid {}\n", solid_name);
+  return out;
+}
+
 void WriteAsciiStl(const TriangleMesh& mesh, const std::filesystem::path& path,
                    std::string_view solid_name) {
-  AtomicFile file(path);
-  {
-    std::ofstream out(file.temp_path());
-    if (!out) throw InputError(fmt::format("{}: cannot write (folder missing or not writable)", path.string()));
-    out << "solid " << solid_name << "\n";
-    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-      const Eigen::Vector3d n = mesh.Normal(t);
-      out << fmt::format(" facet normal {:.6e} {:.6e} {:.6e}\n  outer loop\n", n.x(), n.y(), n.z());
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d& p = mesh.vertices[mesh.triangles[t][k]];
-        out << fmt::format("   vertex {:.9e} {:.9e} {:.9e}\n", p.x(), p.y(), p.z());
-      }
-      out << "  endloop\n endfacet\n";
-    }
-    out << "endsolid " << solid_name << "\n";
-    out.flush();
-    if (!out) throw InputError(fmt::format("{}: write failed", path.string()));
-  }
-  file.Commit();
+  WriteFileAtomically(path, AsciiStlText(mesh, solid_name));
 }
 
 TriangleMesh ReadAsciiStl(const std::filesystem::path& path) {

@@ -92,4 +92,43 @@ TEST(DiskFull, CheckpointedSimEndsWithOneLine) {
     EXPECT_TRUE(name == "run.h5.partial" || name == "run.h5.checkpoint") << name;
 }
 
+// The wall video, its truth files and camera (four files): all or none. OpenCV's video writer
+// reports no write error, so the video is read back before it is committed.
+TEST(DiskFull, RenderWallLeavesNothing) {
+  SmallDisk disk("render", "120k");
+  if (!disk.ok()) GTEST_SKIP() << disk.why();
+  const fs::path d = Dir("disk_full_render");
+  std::ofstream(d / "tiny.toml") << TinyScene(false);
+  ASSERT_EQ(RunCli("sim '" + (d / "tiny.toml").string() + "' -o '" + (d / "run.h5").string() + "' -q").exit_code, 0);
+  for (const char* name : {"w.mkv", "frames_%03d.png"}) {
+    SCOPED_TRACE(name);
+    const auto r = RunCli("render '" + (d / "run.h5").string() + "' --view wall --width 160 --height 120 --noise 8 -o '" +
+                          (disk.dir() / name).string() + "' -q");
+    ExpectCleanFailure(r, disk.dir(), name);
+  }
+}
+
+TEST(DiskFull, ExportAndReportLeaveNothing) {
+  SmallDisk disk("export", "60k");
+  if (!disk.ok()) GTEST_SKIP() << disk.why();
+  const std::string samples = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/";
+  const auto e = RunCli("export liggghts '" + samples + "sphere_sample.toml' -o '" + (disk.dir() / "lig").string() +
+                        "' -q");
+  ExpectCleanFailure(e, disk.dir(), "lig");
+  const fs::path d = Dir("disk_full_report");
+  std::ofstream(d / "tiny.toml") << TinyScene(false);
+  ASSERT_EQ(RunCli("sim '" + (d / "tiny.toml").string() + "' -o '" + (d / "sim.h5").string() + "' -q").exit_code, 0);
+  // Fill the disk, so that the report itself cannot be written.
+  {
+    std::ofstream filler(disk.dir() / "filler", std::ios::binary);
+    for (int i = 0; i < 1000 && filler; ++i) filler << std::string(4096, 'x') << std::flush;
+  }
+  const auto r = RunCli("compare '" + samples + "rendered/results/tracks_wall.h5' '" + (d / "sim.h5").string() +
+                        "' -o '" + (disk.dir() / "rep.html").string() + "' --no-figures -q");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(LineCount(r.err), 1) << r.err;
+  EXPECT_THAT(r.err, ::testing::HasSubstr("No space left on device"));
+  EXPECT_EQ(Joined(Listing(disk.dir())), "filler");
+}
+
 }  // namespace

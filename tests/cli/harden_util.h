@@ -88,10 +88,10 @@ class Background {
       const int e = ::open(err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       dup2(o, 1);
       dup2(e, 2);
-      std::vector<char*> argv{const_cast<char*>(TUMBLER_BIN)};
+      std::vector<char*> argv{const_cast<char*>(TumblerBin())};
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
-      execv(TUMBLER_BIN, argv.data());
+      execv(TumblerBin(), argv.data());
       _exit(127);
     }
   }
@@ -135,7 +135,7 @@ inline CliResult RunCliWithin(int seconds, const std::string& args) {
   const std::filesystem::path dir = TUMBLER_TEST_TMP;
   const std::string tag = std::to_string(::getpid()) + "_t" + std::to_string(counter++);
   const auto out = dir / ("cli_out_" + tag), err = dir / ("cli_err_" + tag);
-  const std::string cmd = "timeout -s KILL " + std::to_string(seconds) + " '" + std::string(TUMBLER_BIN) + "' " +
+  const std::string cmd = "timeout -s KILL " + std::to_string(seconds) + " '" + std::string(TumblerBin()) + "' " +
                           args + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
   const int status = std::system(cmd.c_str());
   CliResult r;

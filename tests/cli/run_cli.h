@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -23,13 +24,20 @@ inline std::string Slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
+// The binary under test: TUMBLER_BIN (the build's), or $TUMBLER_TEST_BIN when set (e.g. to run
+// the suite against another build's binary, to see a test fail there).
+inline const char* TumblerBin() {
+  const char* env = std::getenv("TUMBLER_TEST_BIN");
+  return env != nullptr && *env != '\0' ? env : TUMBLER_BIN;
+}
+
 // `args` is pasted after the binary path into a /bin/sh command line: quote what needs it.
 inline CliResult RunCli(const std::string& args) {
   static int counter = 0;
   const std::filesystem::path dir = TUMBLER_TEST_TMP;
   const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
   const auto out = dir / ("cli_out_" + tag), err = dir / ("cli_err_" + tag);
-  const std::string cmd = std::string("'") + TUMBLER_BIN + "' " + args + " >'" + out.string() +
+  const std::string cmd = std::string("'") + TumblerBin() + "' " + args + " >'" + out.string() +
                           "' 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   CliResult r;

@@ -26,5 +26,7 @@ struct Raster {
 Raster ReadRaster(const std::filesystem::path& file);
 // Encodes as PNG (grey or BGR) and writes atomically (AtomicFile). Throws InputError.
 void WritePng(const Raster& image, const std::filesystem::path& file);
+// The PNG bytes WritePng writes (`file` names the image in an InputError).
+std::string EncodePng(const Raster& image, const std::filesystem::path& file);
 
 }  // namespace tumbler::calibration

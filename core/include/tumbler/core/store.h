@@ -81,6 +81,10 @@ struct Frame {
   FrameView view() const;
 };
 
+// Particles of `frame` whose position is not finite (NaN or inf). Readers of snapshots (observe,
+// render) count them and warn: such particles cannot be measured or drawn and are left out.
+std::size_t NonFiniteParticles(const Frame& frame);
+
 struct StoreWriterOptions {
   // false: the file is written under a unique hidden temporary name (AtomicFile) and removed
   //        if the writer is destroyed without Commit().
@@ -192,6 +196,9 @@ class StoreReader {
 
   bool has_array(const std::string& path) const;
   Array ReadArray(const std::string& path) const;  // InputError when missing / not numeric
+  // The dataset's shape without reading it (check a size before allocating for it);
+  // InputError when missing.
+  std::vector<std::size_t> ArrayShape(const std::string& path) const;
 
  private:
   struct Impl;

@@ -7,7 +7,9 @@
 //   .mkv  FFV1 (lossless)            .avi  MJPG (high-quality JPEG frames)
 //   .mp4  H.264 ('avc1', falls back to 'mp4v' when libx264 is missing; lossy 4:2:0)
 //   a printf pattern with one integer conversion ("frames/img_%04d.png"): one PNG (or .jpg)
-//   per frame, numbered from 0, each written atomically.
+//   per frame, numbered from 0; they all appear at Commit() (or, after an error, none).
+// Commit() reads the video back and throws InputError unless every frame is there (OpenCV's
+// writer reports no write error: a full disk would leave a short file).
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -37,5 +39,7 @@ class VideoOutput {
 
 // Writes one image (PNG, or JPEG for .jpg/.jpeg at quality 95) atomically. Throws InputError.
 void WriteImage(const calibration::Raster& image, const std::string& file);
+// The bytes WriteImage writes (the format from the extension of `file`).
+std::string EncodeImage(const calibration::Raster& image, const std::string& file);
 
 }  // namespace tumbler::render

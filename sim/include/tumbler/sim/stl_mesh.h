@@ -55,6 +55,8 @@ TriangleMesh MeshTumblerWall(const Tumbler& tumbler, const WallMeshOptions& opti
 // digits, written through AtomicFile. Throws InputError if the file cannot be written.
 void WriteAsciiStl(const TriangleMesh& mesh, const std::filesystem::path& path,
                    std::string_view solid_name = "tumbler");
+// The text WriteAsciiStl writes.
+std::string AsciiStlText(const TriangleMesh& mesh, std::string_view solid_name = "tumbler");
 
 // Reads an ASCII STL back (vertices are not merged: 3 per facet). InputError "file:line: ..."
 // on malformed input.
