@@ -13,6 +13,7 @@
 #include "commands.h"
 #include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/build_commit.h"
 #include "tumbler/core/one_line.h"
 #include "tumbler/core/version.h"
 
@@ -25,7 +26,7 @@
 namespace tumbler::app {
 namespace {
 
-// The one table of subcommands (DESIGN.md, "Command-line contract").
+// The one table of subcommands (the command-line contract: README.md, "Commands").
 const Command kCommands[] = {
     {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))",
      AttachGeometry},
@@ -35,6 +36,7 @@ const Command kCommands[] = {
     {"sim", "Run a scene (DEM): fill, settle, rotate; H5MD snapshots, checkpoints, --resume", AttachSim},
     {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)", AttachExport},
     {"observe", "(Re)compute a run's observations from its snapshots: passes, residence, free surface, ...", AttachObserve},
+    {"drift", "The paper's drift statistics on passes: bins of 1.25 d, 95 % CIs, weighted cubic, lack-of-fit test, maximum", AttachDrift},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
     {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", TUMBLER_VISION(AttachTrack)},
     {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)", TUMBLER_VISION(AttachCalibrate)},
@@ -62,7 +64,7 @@ int Main(int argc, char** argv, bool json_asked) {
       "tumbler: measure granular tumbler experiments, run the matched DEM simulation, compare.\n"
       "All quantities are SI (m, s, kg, rad) unless an option says otherwise.",
       "tumbler"};
-  app.set_version_flag("--version", kVersion);
+  app.set_version_flag("--version", std::string(kVersion) + " (commit " + kCommit + ")");
   app.require_subcommand(1);
   app.fallthrough();
   GlobalFlags flags;

@@ -17,6 +17,7 @@ namespace tumbler::sim {
 namespace {
 
 constexpr const char* kGroup = "/checkpoint/";
+constexpr std::size_t kScalarsInt = 17, kScalarsReal = 12;  // the scalars' layout (Write/Read below)
 
 Array RealArray(const std::vector<double>& v) {
   Array a;
@@ -71,11 +72,12 @@ void WriteCheckpoint(const std::filesystem::path& path, const std::string& scene
                IntArray({state.n, state.n_moving, state.step, state.rebuilds, state.forces_valid ? 1 : 0,
                          wn.nonfinite, wn.overlap, wn.outside, book.threads, book.rotation_start_step,
                          book.settle_steps, book.settle_converged ? 1 : 0, book.band_count,
-                         book.snapshots, book.checkpoints}));
+                         book.snapshots, book.checkpoints, book.initial_beads, book.fill_settles}));
   w.WriteArray(std::string(kGroup) + "scalars_real",
                RealArray({state.time, state.wall_angle, wn.max_overlap_fraction, book.rotation_start_time,
                           book.settle_time, book.settle_kinetic, book.settle_threshold,
-                          book.settled_level, book.predicted_level}));
+                          book.settled_level, book.predicted_level, book.achieved_fill, book.bead_tops_level,
+                          book.bed_packing}));
   w.WriteArray(std::string(kGroup) + "species", ToArray(book.species));
   w.Commit();
 }
@@ -143,8 +145,8 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
                                  "it or run without --resume", path.string()));
   const CheckpointCheck check(path, r);
   const std::size_t n = static_cast<std::size_t>(model.n);
-  const Array si = check.Read("scalars_int", 15, 15, ColumnType::kInt64);
-  const Array sr = check.Read("scalars_real", 9, 9, ColumnType::kFloat64);
+  const Array si = check.Read("scalars_int", kScalarsInt, kScalarsInt, ColumnType::kInt64);
+  const Array sr = check.Read("scalars_real", kScalarsReal, kScalarsReal, ColumnType::kFloat64);
   const auto& I = si.integer;
   const auto& R = sr.real;
   auto in_range = [&](int k, std::int64_t lo, std::int64_t hi) {
@@ -175,7 +177,9 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
   book->band_count = static_cast<int>(in_range(12, 0, model.n));
   book->snapshots = in_range(13, 0, s.step + 1);
   book->checkpoints = in_range(14, 0, s.step + 1);
-  // settled_level and predicted_level (R[7], R[8]) are NaN in a scene that does not settle.
+  book->initial_beads = in_range(15, 0, std::numeric_limits<std::int32_t>::max());
+  book->fill_settles = in_range(16, 0, 1 << 16);
+  // settled_level, predicted_level, achieved_fill, bead_tops_level, bed_packing (R[7] to R[11]) are NaN in a scene that does not settle.
   for (int k = 0; k < 7; ++k)
     if (!std::isfinite(R[k])) check.Fail("scalars_real", fmt::format("entry {} is {} (expected a finite number)", k, R[k]));
   s.time = R[0];
@@ -187,6 +191,9 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
   book->settle_threshold = R[6];
   book->settled_level = R[7];
   book->predicted_level = R[8];
+  book->achieved_fill = R[9];
+  book->bead_tops_level = R[10];
+  book->bed_packing = R[11];
 
   const bool history = model.HasFriction();
   WallPrimitive prims[kMaxPrimitives];
@@ -239,6 +246,17 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
   book->species = check.Ints("species", check.Read("species", n, model.n, ColumnType::kInt64).integer, -1, 1000);
   RestoreDerived(model, s);  // the id permutation
   *state = std::move(s);
+}
+
+int CheckpointMovingParticles(const std::filesystem::path& path) {
+  StoreReader r(path);
+  const std::string p = std::string(kGroup) + "scalars_int";
+  if (!r.has_array(p)) throw InputError(fmt::format("{}: {}: missing (damaged checkpoint)", path.string(), p));
+  const Array si = r.ReadArray(p);
+  if (si.type != ColumnType::kInt64 || si.integer.size() != kScalarsInt || si.integer[1] < 0 ||
+      si.integer[1] > si.integer[0])
+    throw InputError(fmt::format("{}: /checkpoint scalars: unexpected layout (damaged checkpoint)", path.string()));
+  return static_cast<int>(si.integer[1]);
 }
 
 }  // namespace tumbler::sim

@@ -311,6 +311,8 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     ContactInput& c = scene.material.contact;
     c.friction = mat.Checked("friction", "1", [](double v) { return v >= 0.0; },
                              "a number >= 0").value_or(0.0);
+    c.wall_friction = mat.Checked("wall_friction", "1", [](double v) { return v >= 0.0; },
+                                  "a number >= 0 (particle-wall mu; default: friction)");
     c.restitution = mat.Checked("restitution", "1", [](double v) { return v > 0.0 && v <= 1.0; },
                                 "a number in (0, 1]");
     c.collision_time = mat.Positive("collision_time", "s");
@@ -370,6 +372,16 @@ Scene ParseScene(const std::string& text, const std::string& name) {
       scene.bed.band_z2 = (*band)[1];
     }
     scene.bed.tracer_diameter = par.Positive("tracer_diameter", "m");
+    if (auto n = par.Integer("tracers")) {
+      if (*n < 0 || *n > kMaxTracers)
+        par.FailAt("tracers", fmt::format("expected a number of tracer beads in 0..{}, got {}", kMaxTracers, *n));
+      scene.bed.tracers = static_cast<int>(*n);
+      if (*n == 0 && scene.bed.tracer_diameter)
+        par.FailAt("tracers", "expected >= 1 with tracer_diameter (0 tracers: leave tracer_diameter out)");
+      if (*n > 0 && !scene.bed.tracer_diameter) scene.bed.tracer_diameter = scene.bed.diameter;
+    } else if (scene.bed.tracer_diameter) {
+      scene.bed.tracers = 1;
+    }
     par.Finish();
     min_diameter = scene.bed.diameter;
     if (scene.bed.tracer_diameter) min_diameter = std::min(min_diameter, *scene.bed.tracer_diameter);
@@ -391,6 +403,15 @@ Scene ParseScene(const std::string& text, const std::string& name) {
               .value_or(scene.fill.packing_fraction);
       scene.fill.settle_speed = fs.Positive("settle_speed", "m/s").value_or(scene.fill.settle_speed);
       scene.fill.settle_max_time = fs.Positive("settle_max_time", "s").value_or(scene.fill.settle_max_time);
+      scene.fill.match_level = fs.Bool("match_level").value_or(scene.fill.match_level);
+      scene.fill.fill_tolerance =
+          fs.Checked("fill_tolerance", "1", [](double v) { return v >= 0.0005 && v <= 0.1; },
+                     "a number in [0.0005, 0.1] (fill fraction)")
+              .value_or(scene.fill.fill_tolerance);
+      if (auto k = fs.Integer("max_settles")) {
+        if (*k < 1 || *k > 10) fs.FailAt("max_settles", fmt::format("expected an integer in [1, 10], got {}", *k));
+        scene.fill.max_settles = static_cast<int>(*k);
+      }
       fs.Finish();
     }
     // The bed's size, estimated as BedParticleCount does, before anything is built for it.

@@ -9,7 +9,7 @@
 namespace tumbler::sim {
 
 void StateGuard::Check(const State& s, const std::string& where, const std::string& outcome) {
-  const double dt = model_.dt;
+  const double dt = dt_;
   double max_speed = 0.0;
   int fastest = -1;
   for (int i = 0; i < s.n_moving; ++i) {
@@ -38,7 +38,7 @@ void StateGuard::Check(const State& s, const std::string& where, const std::stri
     else
       what = fmt::format("speed {:.3g} m/s moves it {:.3g} diameters in one step of {:.3g} s (at most 1 can be "
                          "integrated)", speed, speed * dt / d, dt);
-    const double g = std::hypot(model_.gravity.x(), model_.gravity.y(), model_.gravity.z());
+    const double g = std::hypot(gravity_.x(), gravity_.y(), gravity_.z());
     std::string cause;
     if (!std::isfinite(g) || g * dt * dt > 0.5 * d)
       cause = fmt::format("gravity |g| = {:.3g} m/s^2 alone moves a bead more than its radius per step", g);

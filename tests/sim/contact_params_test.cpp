@@ -48,12 +48,21 @@ TEST(ContactParams, PaperBeadsByHand) {
   EXPECT_NEAR(p.particle.damping, 1392.621, 1e-3);
   EXPECT_NEAR(p.wall.damping, 1392.621, 1e-3);
   // k_n = m/2 [(pi/1e-4)^2 + 1392.621^2] = 2.73947e-6 * (9.869604e8 + 1.939393e6) = 2709.06 N/m
-  // (DESIGN.md: ~2.7e3 N/m, not Table I's 7.32e4)
+  // (appendix B: ~2.7e3 N/m, not Table I's 7.32e4; docs/scenes.md)
   EXPECT_NEAR(p.particle.stiffness, 2709.06, 0.05);
   EXPECT_NEAR(p.wall.stiffness, 2.0 * p.particle.stiffness, 1e-9);
   EXPECT_NEAR(p.particle.tangential_stiffness, 2.0 / 7.0 * p.particle.stiffness, 1e-9);
   EXPECT_NEAR(p.wall.tangential_stiffness, 2.0 / 7.0 * p.wall.stiffness, 1e-9);
   EXPECT_DOUBLE_EQ(p.particle.friction, 0.7);
+  EXPECT_DOUBLE_EQ(p.wall.friction, 0.7);  // the wall shares mu unless wall_friction is given
+  ContactInput w = in;
+  w.wall_friction = 0.3;
+  const ContactParams pw = DeriveContact(w, m);
+  EXPECT_DOUBLE_EQ(pw.particle.friction, 0.7);
+  EXPECT_DOUBLE_EQ(pw.wall.friction, 0.3);
+  EXPECT_NE(pw.Describe().find(", mu = 0.3"), std::string::npos);
+  w.wall_friction = -1.0;
+  EXPECT_ANY_THROW(DeriveContact(w, m));
   EXPECT_NEAR(p.particle.m_eff, m / 2, 1e-18);
   EXPECT_NEAR(p.wall.m_eff, m, 1e-18);
   EXPECT_TRUE(p.warnings.empty());

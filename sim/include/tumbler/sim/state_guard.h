@@ -17,13 +17,15 @@ namespace tumbler::sim {
 
 class StateGuard {
  public:
-  explicit StateGuard(const Model& model) : model_(model) {}
+  // Keeps the model's time step and gravity (the same for every bead count of a refilled bed).
+  explicit StateGuard(const Model& model) : dt_(model.dt), gravity_(model.gravity) {}
   // Throws InputError "<where>: step S: particle P: <what>; cause: <cause>; the run
   // stopped<outcome>" when `state` fails (outcome e.g. "; nothing was written").
   void Check(const State& state, const std::string& where, const std::string& outcome = "");
 
  private:
-  const Model& model_;
+  double dt_;                // s
+  Eigen::Vector3d gravity_;  // m/s^2
   std::int64_t last_step_ = -1;  // step of the last passed check (-1: none yet)
   double last_max_speed_ = 0.0;  // m/s, the largest speed then
   int last_fastest_ = -1;        // particle id that had it
