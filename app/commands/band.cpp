@@ -18,6 +18,8 @@
 #include "tumbler/calibration/intrinsics.h"
 #include "tumbler/calibration/raster.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/image_header.h"
+#include "tumbler/core/input_file.h"
 #include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/imaging/band.h"
@@ -72,6 +74,11 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
   if (!a.calib.empty()) k = calibration::LoadIntrinsics(a.calib);
   if (!a.rotations.empty() && a.rotations.size() != a.images.size())
     throw InputError(fmt::format("--rotations: {} values for {} images", a.rotations.size(), a.images.size()));
+
+  for (const std::string& f : a.images) {  // every image exists and is of a size we read, before any work
+    CheckInputFile(f, "an image file (PNG, JPEG, ...)");
+    CheckImagePixels(f);
+  }
 
   std::vector<imaging::BandResult> results;
   std::vector<double> rotations;

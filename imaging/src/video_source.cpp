@@ -130,6 +130,7 @@ struct VideoSource::Impl {
     if (fs::is_directory(input, ec)) throw InputError(input + ": is a folder (expected a video file or an image pattern)");
     if (!fs::is_regular_file(input, ec))
       throw InputError(input + ": not a regular file (a FIFO or device?); expected a video file");
+    CheckImagePixels(input);  // one image given as the video: its header's size, before FFmpeg decodes it
     bool opened = false;
     std::string ffmpeg_text;
     {

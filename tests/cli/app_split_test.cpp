@@ -68,7 +68,11 @@ TEST(CliAppSplit, ImagingInputErrorsAreOneLineAndExitTwo) {
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
     EXPECT_EQ(LineCount(r.err), 1) << args << "\n" << r.err;
     EXPECT_EQ(r.err.rfind("tumbler", 0), 0u) << r.err;
-    EXPECT_TRUE(r.out.empty()) << r.out;
+    if (args.find("json") == std::string::npos) {
+      EXPECT_TRUE(r.out.empty()) << r.out;
+    } else {  // --json: the error as one object on stdout
+      EXPECT_NE(r.out.find("\"exit_code\":2"), std::string::npos) << r.out;
+    }
   }
   // An unknown option is CLI11's error, named after the subcommand, as for the other commands.
   const auto bad = RunCli("section --no-such-option x.png");

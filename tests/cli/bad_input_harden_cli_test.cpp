@@ -211,7 +211,7 @@ TEST(Overflow, HugeNumbersAreRefusedWithFileLineKey) {
 
 // ---- 10: what is left out is said -------------------------------------------------------------
 
-// A run file whose second frame holds a NaN position (as a run of an older build could).
+// A run file whose first two frames hold a NaN position (as a run of an older build could).
 fs::path RunWithNan(const fs::path& d) {
   std::ofstream(d / "small.toml") << Tiny() + "[output]\nsnapshot_interval = 0.005\n";
   const auto s = RunCli("sim " + Q(d / "small.toml") + " -o " + Q(d / "good.h5") + " -q");
@@ -223,7 +223,7 @@ fs::path RunWithNan(const fs::path& d) {
   const std::size_t frames = std::min<std::size_t>(r.frame_count(), 6);
   for (std::size_t i = 0; i < frames; ++i) {
     tumbler::Frame f = r.ReadFrame(i);
-    if (i == 1) f.position[3] = std::nan("");
+    if (i <= 1) f.position[3] = std::nan("");  // frame 0 is observed by every observer, frame 1 is rendered
     w.AppendFrame(f.view());
   }
   w.Commit();
@@ -262,11 +262,13 @@ TEST(SilentDrops, TrackWithoutATracerWarns) {
   const fs::path d = Dir("silent_track");
   // The section photo as a one-frame "video": there is no tracer bead in it.
   fs::copy_file(kSamples + "sections/section_clean.jpg", d / "frame_0000.jpg");
-  const auto r = RunCli("track " + Q(d / "frame_%04d.jpg") + " -o " + Q(d / "t.h5") + " --json -q");
+  // The tracer's colour is given (green): no bead of that colour is in the photo.
+  const auto r = RunCli("track " + Q(d / "frame_%04d.jpg") + " -o " + Q(d / "t.h5") +
+                        " --tracer-color 0,255,0 --json -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  ASSERT_FALSE(j["tracer"]["found"].get<bool>());
-  EXPECT_THAT(j["warnings"].dump(), HasSubstr("tracer"));
+  EXPECT_EQ(j["counts"]["detections"], 0);
+  EXPECT_THAT(j["warnings"].dump(), HasSubstr("never seen"));
 }
 
 // ---- 11: what cannot be afforded is refused up front, with the estimate ------------------------
@@ -469,7 +471,7 @@ TEST(Messages, MetaErrorsNameTheFile) {
 
 TEST(JsonErrors, ErrorIsOneJsonObjectOnStdout) {
   const fs::path d = Dir("json_errors");
-  for (const std::string& c : {"sim " + Q(d / "missing.toml") + " -o " + Q(d / "r.h5") + " --json",
+  for (const std::string& c : std::vector<std::string>{"sim " + Q(d / "missing.toml") + " -o " + Q(d / "r.h5") + " --json",
                                "band " + Q(d / "missing.png") + " --json", "--json geometry --shape cube --fill 0.3",
                                "sim --json --no-such-option x"}) {
     SCOPED_TRACE(c);

@@ -104,7 +104,8 @@ TEST(DiskFull, RenderWallLeavesNothing) {
     SCOPED_TRACE(name);
     const auto r = RunCli("render '" + (d / "run.h5").string() + "' --view wall --width 160 --height 120 --noise 8 -o '" +
                           (disk.dir() / name).string() + "' -q");
-    ExpectCleanFailure(r, disk.dir(), name);
+    // The message names the file that failed: the video, or the pattern's frame it was writing.
+    ExpectCleanFailure(r, disk.dir(), std::string(name).substr(0, std::string(name).find('%')));
   }
 }
 

@@ -158,7 +158,7 @@ TEST(GeometryCli, BadValuesGiveOneLineAndExitCode2) {
     const auto r = RunCli(args + " --json");
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(LineCount(r.err), 1) << args << "\n" << r.err;
-    EXPECT_TRUE(r.out.empty()) << args << "\n" << r.out;
+    EXPECT_NE(r.out.find("\"exit_code\":2"), std::string::npos) << args << "\n" << r.out;  // --json: the error as JSON
   }
   const auto r = RunCli("geometry --shape double-cone --equator-diameter 0.1 --pole-diameter 0.12 --width 0.15 --fill 0.3");
   EXPECT_NE(r.err.find("--pole-diameter"), std::string::npos) << r.err;

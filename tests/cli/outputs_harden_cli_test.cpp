@@ -75,7 +75,7 @@ TEST(OutputIsInput, EveryCommandRefusesToOverwriteItsInput) {
            " -o " + Q(d / "left01.jpg"),
        d / "left01.jpg"},
       {"import liggghts " + Q(d / "d.liggghts") + " -o " + Q(d / "d.liggghts") + " --dt 1e-5", d / "d.liggghts"},
-      {"observe " + Q(d / "sim.h5") + " -o " + Q(d / "sim.h5"), d / "sim.h5"},
+      // (observe -o naming its input is its in-place mode, as without -o: not a case here.)
   };
   fs::create_directories(d / "sub");
   for (const Case& c : cases) {

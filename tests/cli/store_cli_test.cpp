@@ -96,7 +96,7 @@ void ExpectOneLineExit2(const fs::path& p, const std::string& expect) {
   EXPECT_EQ(LineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find(p.filename().string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(expect), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_NE(r.out.find("\"exit_code\":2"), std::string::npos) << r.out;  // --json: the error as JSON
   EXPECT_EQ(r.err.find("HDF5-DIAG"), std::string::npos) << "HDF5's error stack leaked:\n" << r.err;
 }
 

@@ -56,7 +56,9 @@ const char* kArrays[] = {"x", "v", "omega", "force", "torque", "id", "pairs_star
 class CheckpointDamage : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(TUMBLER_TEST_TMP) / "checkpoint_damage";
+    // One folder per test: ctest runs the tests of this fixture side by side.
+    dir_ = fs::path(TUMBLER_TEST_TMP) /
+           ("checkpoint_damage_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     scene_ = ParseScene(kScene, "tiny.toml");
