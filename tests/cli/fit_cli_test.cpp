@@ -121,7 +121,7 @@ TEST(FitCli, NanOnLine7IsAnInputError) {
   EXPECT_EQ(LineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("with_nan.txt"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(":7"), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.out.find("\"exit_code\":2"), std::string::npos) << r.out;  // --json: the error as JSON
 }
 
 TEST(FitCli, MalformedLineIsAnInputError) {

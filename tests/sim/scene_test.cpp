@@ -204,7 +204,7 @@ TEST(Scene, TimeStepNotBelowCollisionTime) {
   // just below t_c/5 is accepted
   EXPECT_EQ(ErrorOf(Replace(kExplicit, "dt = 2e-6", "dt = 1.9e-5")), "");
   EXPECT_THAT(ErrorOf(Replace(kTumbler, "steps_per_collision = 50", "steps_per_collision = 4")),
-              HasSubstr("[integration] steps_per_collision: expected a number > 5, got 4"));
+              HasSubstr("[integration] steps_per_collision: expected a number in (5, 10000], got 4"));
 }
 
 TEST(Scene, MissingKeysAndWrongTypes) {
