@@ -94,7 +94,7 @@ BedLevel MeasureBedLevel(const State& state, int n_moving, const TumblerOptions&
 }
 
 FilledBed SettleToFill(const Scene& scene, int threads,
-                       const std::function<void(double, double, int, int)>& progress) {
+                       const std::function<void(const State&, double, double, int)>& progress) {
   if (!scene.tumbler) std::abort();  // callers check: explicit scenes do not settle
   const TumblerOptions& shape = scene.tumbler->shape;
   const Tumbler tumbler(shape);
@@ -114,7 +114,7 @@ FilledBed SettleToFill(const Scene& scene, int threads,
     out.built = BuildScene(scene, threads, beads);
     out.state = MakeState(out.built.model, out.built.x0, out.built.v0, out.built.w0);
     std::function<void(double, double)> each;
-    if (progress) each = [&, k](double t, double t_max) { progress(t, t_max, k + 1, out.state.n_moving); };
+    if (progress) each = [&, k](double t, double t_max) { progress(out.state, t, t_max, k + 1); };
     out.settle = Settle(scene, out.built, out.state, each);
     fm.settles = k + 1;
     fm.beads = beads;

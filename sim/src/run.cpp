@@ -4,16 +4,20 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <thread>
 
 #include <fmt/format.h>
 
+#include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/geometry.h"
 #include "tumbler/core/step_time.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/checkpoint.h"
 #include "tumbler/sim/fill.h"
 #include "tumbler/sim/observer.h"
+#include "tumbler/sim/state_guard.h"
 #include "tumbler/sim/step.h"
 
 namespace tumbler::sim {
@@ -110,15 +114,23 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   sum.dt = scene.integration.dt;
   for (const std::string& w : scene.contact.warnings) sum.warning_messages.push_back(w);
 
-  BuiltScene built = BuildScene(scene, opt.threads);  // InputError before any file exists
+  // More threads than cores only makes every step wait (and a huge count would start that many
+  // threads): capped at the cores, with a warning. The bits do not depend on the count.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = std::min(opt.threads, cores);
+  if (threads < opt.threads)
+    sum.warning_messages.push_back(fmt::format("--threads {}: more than the {} cores of this machine; ran on {}",
+                                               opt.threads, cores, threads));
+  BuiltScene built = BuildScene(scene, threads);  // InputError before any file exists
   const double dt = built.model.dt;
+  // Step counts from the scene's times: the loader refused runs of more than 1e10 steps, and an
+  // interval longer than the run is the run (so no conversion overflows).
   const std::int64_t total_rot = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
-  const std::int64_t K = scene.output.snapshot_interval
-                             ? std::max<std::int64_t>(1, std::llround(*scene.output.snapshot_interval / dt))
-                             : total_rot;
-  const std::int64_t C = scene.output.checkpoint_interval
-                             ? std::max<std::int64_t>(1, std::llround(*scene.output.checkpoint_interval / dt))
-                             : 0;
+  auto steps_of = [&](double interval) {
+    return std::max<std::int64_t>(1, std::llround(std::min(interval / dt, static_cast<double>(total_rot))));
+  };
+  const std::int64_t K = scene.output.snapshot_interval ? steps_of(*scene.output.snapshot_interval) : total_rot;
+  const std::int64_t C = scene.output.checkpoint_interval ? steps_of(*scene.output.checkpoint_interval) : 0;
   const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
 
   StoreWriterOptions wopt;
@@ -127,20 +139,32 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
 
   State state;
   RunBookkeeping book;
-  book.threads = opt.threads;
+  book.threads = threads;
   std::optional<StoreWriter> writer;
+  ScopedTemporary partial_until_checkpoint;
   const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
   Progress prog;
   prog.explicit_scene = !scene.tumbler;
+  // The state stays finite and integrable, or the run stops (state_guard.h), keeping the last
+  // good checkpoint: checked after every StepN call, before any snapshot or checkpoint.
+  StateGuard guard(built.model);
+  auto check_state = [&](const State& st) {
+    std::error_code ec;
+    const std::string outcome = C > 0 && std::filesystem::exists(ckpt_path, ec)
+                                    ? "; its last good checkpoint " + ckpt_path.string() + " is kept"
+                                    : "; " + opt.output.string() + " was not written";
+    guard.Check(st, scene.source_name, outcome);
+  };
 
   if (have_ckpt) {
     // A refilled bed (fill.h SettleToFill) has its own bead count: rebuild the model it fits.
     const int moving = CheckpointMovingParticles(ckpt_path);
     if (scene.tumbler && moving != built.n_bed && moving >= built.n_tracers)
-      built = BuildScene(scene, opt.threads, static_cast<std::size_t>(moving - built.n_tracers));
+      built = BuildScene(scene, threads, static_cast<std::size_t>(moving - built.n_tracers));
     ReadCheckpoint(ckpt_path, scene.source_text, built.model, &state, &book);
+    check_state(state);
     Model& model = built.model;
-    book.threads = opt.threads;  // any count resumes bitwise (the engine's sums ignore it)
+    book.threads = threads;  // any count resumes bitwise (the engine's sums ignore it)
     for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
     model.omega = built.rotation_omega;
     writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
@@ -155,12 +179,15 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     book.bed_packing = std::nan("");
     if (!scene.tumbler) {
       state = MakeState(built.model, built.x0, built.v0, built.w0);
+      check_state(state);
     } else {
       const auto t_settle = Clock::now();
       auto t_this = t_settle;  // start of the current settle
       int current = 0;
       double last = 0.0, t_first = 0.0;  // t_first: the settle's simulated time at t_this
-      FilledBed bed = SettleToFill(scene, opt.threads, [&](double t, double t_max, int settle, int beads) {
+      FilledBed bed = SettleToFill(scene, threads, [&](const State& settling, double t, double t_max, int settle) {
+        check_state(settling);
+        const int beads = settling.n_moving;
         if (settle != current) {
           current = settle;
           t_this = Clock::now();
@@ -200,6 +227,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     book.rotation_start_step = state.step;
     book.rotation_start_time = state.time;
     writer.emplace(opt.output, wopt);
+    // Until the first checkpoint, RUN.h5.partial is nothing --resume could use: a signal removes it.
+    if (C > 0) partial_until_checkpoint = ScopedTemporary(writer->temp_path());
   }
   Model& model = built.model;
   sum.particles = built.n_bed;
@@ -255,6 +284,12 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
           fmt::join(observers_unavailable, ", ")));
   }
   const bool observe_inline = !observers.empty() && C == 0;
+  if (scene.tumbler && scene.bed.has_band() && book.band_count == 0)
+    sum.warning_messages.push_back(fmt::format(
+        "[particles] band = [{:g}, {:g}] m: no bead of the settled bed lies in it, the run has no band (the tumbler "
+        "spans z in [{:g}, {:g}] m)",
+        *scene.bed.band_z1, *scene.bed.band_z2, -Tumbler(scene.tumbler->shape).half_width(),
+        Tumbler(scene.tumbler->shape).half_width()));
   if (!book.settle_converged && scene.tumbler)
     sum.warning_messages.push_back(fmt::format(
         "settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
@@ -348,6 +383,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     if (observe_inline)
       for (std::int64_t e : obs_every) next = std::min(next, (r / e + 1) * e);
     StepN(model, state, next - r);
+    check_state(state);
     r = next;
     // Times are rotation steps x dt (core/step_time.h), the same for inline observers and
     // snapshots, so a stored time reads back as the literal (300000 x 1e-05 s == 3.0).
@@ -360,6 +396,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       book.snapshots = static_cast<std::int64_t>(writer->frame_count());
       book.checkpoints += 1;
       book.species = model.species;
+      partial_until_checkpoint.Release();  // first: a checkpoint must never be left without its partial
       WriteCheckpoint(ckpt_path, scene.source_text, state, book);
       if (opt.stop_after_checkpoints >= 0 && book.checkpoints >= opt.stop_after_checkpoints) {
         tm.output += Since(t_out);

@@ -117,8 +117,8 @@ struct FillMatch {
 
 // The settled bed of a tumbler scene: builds, settles and, with [fill] match_level, refills
 // with N' = N V(h_predicted) / V(h_measured) beads and settles again until the achieved fill is
-// within [fill] fill_tolerance (or max_settles). `progress(time, max_time, settle, beads)`: as
-// for Settle, with the settle's number (1, 2, ...) and its moving particles.
+// within [fill] fill_tolerance (or max_settles). `progress(state, time, max_time, settle)`: as
+// for Settle, with the state being settled and the settle's number (1, 2, ...).
 struct FilledBed {
   BuiltScene built;
   State state;
@@ -126,7 +126,7 @@ struct FilledBed {
   FillMatch fill;
 };
 FilledBed SettleToFill(const Scene& scene, int threads,
-                       const std::function<void(double, double, int, int)>& progress);
+                       const std::function<void(const State&, double, double, int)>& progress);
 
 // Marks beads (not the tracer) with z1 < z < z2 as kSpeciesLight in model.species; returns the
 // count.
