@@ -1,5 +1,6 @@
 #include "tumbler/core/meta_value.h"
 
+#include <charconv>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -23,7 +24,14 @@ std::optional<double> ParseWhole(const std::string& s) {
 
 }  // namespace
 
-std::string ShortestText(double x) { return fmt::format("{}", x); }
+std::string ShortestText(double x) {
+  if (std::isnan(x)) return "nan";
+  // std::to_chars without a format: the fewest digits that read back, written in fixed or
+  // scientific notation, whichever is shorter ("0.04", "1e-05", "36886288885918480").
+  char buf[64];
+  const auto res = std::to_chars(buf, buf + sizeof buf, x);
+  return res.ec == std::errc() ? std::string(buf, res.ptr) : fmt::format("{}", x);
+}
 
 std::string MetaValue::ToText() const {
   switch (kind_) {

@@ -238,7 +238,7 @@ TEST(SilentDrops, ObserveAndRenderWarnOfNonFinitePositions) {
   ASSERT_EQ(o.exit_code, 0) << o.err;
   EXPECT_THAT(nlohmann::json::parse(o.out)["warnings"].dump(), HasSubstr("non-finite"));
   tumbler::StoreReader obs(d / "obs.h5");
-  EXPECT_THAT(obs.meta().extra.at("observe_warnings"), HasSubstr("non-finite"));
+  EXPECT_THAT(obs.meta().extra.at("observe_warnings").ToText(), HasSubstr("non-finite"));
   const auto rd = RunCli("render " + Q(run) + " --view top --frames 1 -o " + Q(d / "top.png") + " --json -q");
   ASSERT_EQ(rd.exit_code, 0) << rd.err;
   EXPECT_THAT(nlohmann::json::parse(rd.out)["warnings"].dump(), HasSubstr("non-finite"));

@@ -587,6 +587,7 @@ TEST(Store, MisuseIsAProgrammingError) {
 TEST(Store, TimeIndependentElementsAreStoredOnceAndMustNotChange) {
   const fs::path dir = TempDir("fixed");
   StoreWriter w(dir / "run.h5");
+  w.WriteMeta(SimMeta());
   Synthetic s(6, 0);
   w.AppendFrame(s.View(0, 0.0));
   Synthetic later(6, 1);  // same species and diameters, other positions: fine

@@ -73,7 +73,7 @@ class MetaValue {
   std::int64_t integer_ = 0;
 };
 
-// The shortest decimal text that reads back to exactly `x` (fmt's "{}": "0.04", "1e-05").
+// The shortest decimal text that reads back to exactly `x` (std::to_chars: "0.04", "1e-05").
 std::string ShortestText(double x);
 
 }  // namespace tumbler
