@@ -56,9 +56,12 @@ fs::path Sim(const fs::path& d, const std::string& snapshot) {
   return d / "run.h5";
 }
 
-// One run for the read-only tests (snapshots every 0.02 s: 11 frames of 181 beads).
+// One run for the read-only tests of this process (snapshots every 0.02 s: 11 frames of 181
+// beads), in a folder of the test's own: ctest runs each test in a process of its own, side
+// by side.
 const fs::path& SharedRun() {
-  static const fs::path run = Sim(Dir("files_shared"), "0.02");
+  static const fs::path run =
+      Sim(Dir(std::string("files_run_") + ::testing::UnitTest::GetInstance()->current_test_info()->name()), "0.02");
   return run;
 }
 

@@ -38,6 +38,18 @@ std::map<int, Truth> ReadTruth() {
   return t;
 }
 
+// A /meta number: a float64 scalar attribute (NaN when absent or not a float).
+double ReadRealAttribute(hid_t obj, const char* name) {
+  const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+  if (a < 0) return std::nan("");
+  const hid_t type = H5Aget_type(a);
+  double v = std::nan("");
+  if (H5Tget_class(type) != H5T_FLOAT || H5Aread(a, H5T_NATIVE_DOUBLE, &v) < 0) v = std::nan("");
+  H5Tclose(type);
+  H5Aclose(a);
+  return v;
+}
+
 std::string ReadStringAttribute(hid_t obj, const char* name) {
   const hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
   if (a < 0) return "";
@@ -108,8 +120,8 @@ TEST(TrackCli, SampleWallVideoGivesTheTrueSightingsAndPasses) {
   EXPECT_EQ(ReadStringAttribute(meta, "kind"), "experiment");
   // the filmed tumbler and bead, for compare (core/tumbler_keys.h)
   EXPECT_EQ(ReadStringAttribute(meta, "tumbler.shape"), "sphere");
-  EXPECT_DOUBLE_EQ(std::stod(ReadStringAttribute(meta, "particles.diameter")), 0.003);
-  EXPECT_DOUBLE_EQ(std::stod(ReadStringAttribute(meta, "tumbler.fill")), 0.3);
+  EXPECT_EQ(ReadRealAttribute(meta, "particles.diameter"), 0.003);  // float64 attributes, exact
+  EXPECT_EQ(ReadRealAttribute(meta, "tumbler.fill"), 0.3);
   H5Gclose(meta);
   for (const char* path : {"/observations/passes/z", "/observations/passes/dz", "/observations/passes/n_passes",
                            "/observations/passes/t_first", "/observations/passes/t_second", "/observations/passes/id",

@@ -165,7 +165,7 @@ TEST(CutSection, BandEdgesAndLightFractionPerDepth) {
   }
   for (const char* c : {"left_at_wall", "right_at_wall"}) {
     ASSERT_NE(t.Find(c), nullptr) << c;
-    EXPECT_EQ(t.Find(c)->type, ColumnType::kInt64);
+    EXPECT_EQ(t.Find(c)->type, ColumnType::kBool);
   }
   EXPECT_EQ(t.Real("plane_x")[0], 0.25 * kD);
   const ObservationTable two = MakeSectionCutTable({cut, cut});
