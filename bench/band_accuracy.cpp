@@ -1,7 +1,9 @@
 // Band-centre accuracy vs streamwise averaging and fit model, with time per image, on
 // synthetic top views with known truth (tests/imaging/synthetic_images.h).
-//   band_accuracy [--images N] [--samples DIR]
+//   band_accuracy [--images N] [--samples DIR] [--knobs] [--json FILE]
 // --samples DIR writes the small sample top views of data_samples/topview (and their truth).
+// --json FILE writes the knob file (docs/formats.md): profile bins, loss, start and the
+// streamwise fraction, each against CPU time per image; --knobs runs only those rows.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,7 +15,11 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <fmt/format.h>
+
 #include "../tests/imaging/synthetic_images.h"
+#include "cpu_clock.h"
+#include "knob_file.h"
 #include "tumbler/imaging/band.h"
 
 using namespace tumbler;
@@ -74,15 +80,152 @@ void WriteSamples(const std::filesystem::path& dir) {
   }
 }
 
+// The synthetic top views of one condition: n images, band centres spread over [180, 460] px.
+void MakeImages(const Condition& c, int n_images, std::vector<cv::Mat>* imgs,
+                std::vector<testing::TopViewScene>* scenes) {
+  for (int k = 0; k < n_images; ++k) {
+    testing::TopViewScene s;
+    s.band_center = 180 + 280.0 * (k + 0.5) / n_images;
+    s.seed = 7 + k;
+    s.gradient = c.gradient;
+    s.vignetting = c.vignetting;
+    if (c.glare > 0) {
+      s.glare_amp = c.glare;
+      s.glare_sigma = 18;
+      s.glare_x = s.band_center + 90 * ((k % 2) ? 1 : -1);
+      s.glare_y = 250;
+    }
+    imgs->push_back(testing::RenderTopView(s));
+    scenes->push_back(s);
+  }
+}
+
+struct Score {
+  double mean_d = NAN, worst_d = NAN, cpu_s = NAN;  // centre error in bead d; CPU s per image
+  int ok = 0, n = 0;
+};
+
+Score Evaluate(const std::vector<cv::Mat>& imgs, const std::vector<testing::TopViewScene>& scenes,
+               const imaging::BandOptions& o) {
+  Score sc;
+  double sum = 0, worst = 0, cpu = 0;
+  for (std::size_t k = 0; k < imgs.size(); ++k) {
+    const calibration::Raster r = ToRaster(imgs[k]);
+    const double c0 = tumbler::bench::CpuSeconds();
+    const imaging::BandResult b = imaging::MeasureBand(r, o);
+    cpu += tumbler::bench::CpuSeconds() - c0;
+    ++sc.n;
+    if (!b.peak.ok) continue;
+    ++sc.ok;
+    const double e = std::abs(b.peak.center - scenes[k].band_center) / (2 * scenes[k].bead_r);
+    sum += e;
+    worst = std::max(worst, e);
+  }
+  sc.mean_d = sc.ok ? sum / sc.ok : NAN;
+  sc.worst_d = sc.ok ? worst : NAN;
+  sc.cpu_s = cpu / std::max(1, sc.n);
+  return sc;
+}
+
+// The knob file: each knob's values on the clean, uneven-light and glare images.
+bool WriteKnobs(int n_images, const std::vector<Condition>& conditions, const std::string& path) {
+  std::vector<std::vector<cv::Mat>> imgs(conditions.size());
+  std::vector<std::vector<testing::TopViewScene>> scenes(conditions.size());
+  for (std::size_t c = 0; c < conditions.size(); ++c) MakeImages(conditions[c], n_images, &imgs[c], &scenes[c]);
+  tumbler::bench::KnobFile file(
+      "band_accuracy", fmt::format("{} synthetic 640x640 top views per condition (rim r = 290 px, bead d = "
+                                   "8 px, band sigma 35 px), one thread, CPU time of MeasureBand", n_images));
+  const tumbler::bench::KnobTime time{"CPU time per image (MeasureBand, whole)", "s"};
+  struct Value {
+    std::string label;
+    imaging::BandOptions o;
+    bool is_default = false;
+    std::string note;
+  };
+  auto add = [&](const std::string& key, const std::string& name, const std::string& unit,
+                 const std::vector<Value>& values) {
+    auto& k = file.Add(key, name, unit, time);
+    for (const Condition& c : conditions) {
+      k.AddMetric(c.name, "mean centre error, " + c.name, "d");
+    }
+    std::printf("\nKnob: %s\n\n| value | %s | s/image |\n|---|", name.c_str(),
+                [&] { std::string h; for (const Condition& c : conditions) h += c.name + " err (d) | "; return h; }().c_str());
+    for (std::size_t c = 0; c <= conditions.size(); ++c) std::printf("---|");
+    std::printf("\n");
+    for (const Value& v : values) {
+      double cpu = 0;
+      std::string cells;
+      auto& row = k.Row(v.label, 0.0);
+      for (std::size_t c = 0; c < conditions.size(); ++c) {
+        const Score sc = Evaluate(imgs[c], scenes[c], v.o);
+        cpu += sc.cpu_s / conditions.size();
+        row.Set(conditions[c].name, sc.mean_d).Extra("found_" + conditions[c].name, sc.ok);
+        cells += fmt::format("{:.3f} ({}/{}) | ", sc.mean_d, sc.ok, sc.n);
+      }
+      row.time = cpu;
+      if (v.is_default) row.Default();
+      if (!v.note.empty()) row.Note(v.note);
+      std::printf("| %s | %s%.4f |\n", v.label.c_str(), cells.c_str(), cpu);
+      std::fflush(stdout);
+    }
+  };
+  const imaging::BandOptions d;
+  std::vector<Value> bins;
+  for (int b : {1, 2, 4, 8, 16}) {
+    Value v{std::to_string(b) + " px", d, b == d.bin_px, ""};
+    v.o.bin_px = b;
+    bins.push_back(v);
+  }
+  add("bin_px", "profile bin width", "px", bins);
+  std::vector<Value> loss;
+  for (auto [l, name] : {std::pair{core::RobustLoss::kNone, "none"}, std::pair{core::RobustLoss::kHuber, "huber"},
+                         std::pair{core::RobustLoss::kCauchy, "cauchy"}}) {
+    Value v{name, d, l == d.fit.loss, ""};
+    v.o.fit.loss = l;
+    loss.push_back(v);
+  }
+  add("loss", "loss of the profile fit", "", loss);
+  std::vector<Value> start;
+  start.push_back({"automatic", d, true, "from the smoothed profile, extra starts when poor"});
+  {
+    Value v{"automatic, no extra starts", d, false, ""};
+    v.o.fit.max_extra_starts = 0;
+    start.push_back(v);
+  }
+  {
+    // One fixed user start for every image (the band centres lie in 180..460 px), 40 % too
+    // wide, in the packed order baseline, amplitude, centre, sigma.
+    Value v{"given, fixed", d, false, "baseline 0.1, amplitude 0.5, centre 320 px, sigma 49 px for every image"};
+    v.o.fit.start = {0.1, 0.5, 320.0, 1.4 * 35.0};
+    start.push_back(v);
+  }
+  add("start", "start of the profile fit", "", start);
+  std::vector<Value> frac;
+  for (double f : {0.2, 0.5, 0.8, 1.0}) {
+    Value v{fmt::format("{:.0f} %", 100 * f), d, f == d.streamwise_fraction, ""};
+    v.o.streamwise_fraction = f;
+    frac.push_back(v);
+  }
+  add("streamwise_fraction", "streamwise fraction averaged", "1", frac);
+  return path.empty() || file.Write(path);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int n_images = 6;
+  bool knobs_only = false;
+  std::string json_path;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--images") && i + 1 < argc) n_images = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--knobs")) knobs_only = true;
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
     else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) {
       WriteSamples(argv[++i]);
       return 0;
+    } else {
+      std::fprintf(stderr, "usage: band_accuracy [--images N] [--samples DIR] [--knobs] [--json FILE]\n");
+      return 2;
     }
   }
   const std::vector<Variant> variants = {
@@ -97,6 +240,10 @@ int main(int argc, char** argv) {
   };
   const std::vector<Condition> conditions = {
       {"clean", 0, 0, 0}, {"uneven light", 0.3, 0.15, 0}, {"glare spot", 0, 0, 500}};
+  if (!json_path.empty() || knobs_only) {
+    if (!WriteKnobs(n_images, conditions, json_path)) return 2;
+    if (knobs_only) return 0;
+  }
   std::printf("band_accuracy: %d synthetic 640x640 top views per condition (rim r = 290 px, bead d = 8 px,\n"
               "band sigma 35 px, centre uniform in [180, 460] px); error = |fitted - true centre|\n\n", n_images);
   std::printf("| condition    | method                        | mean err px | mean err (d) | max err (d) | ok  | ms/image |\n");

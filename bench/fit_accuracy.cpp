@@ -2,9 +2,11 @@
 // synthetic band profiles with known truth (Gaussian band on a linear baseline, noise, several
 // seeds; with and without 5 % gross outliers), for each method: analytic vs automatic
 // derivatives, given vs automatic start, with and without a robust (Cauchy) loss.
-// Prints ONE table: parameter error and wall time per fit.
+// Prints ONE table: parameter error and wall time per fit. --json FILE writes the knob file
+// (docs/formats.md): the Jacobian, the loss and the start, each value with the others at their
+// defaults, against CPU time per fit.
 //
-//   build/<dir>/bench/fit_accuracy [repetitions]
+//   build/<dir>/bench/fit_accuracy [repetitions] [--json FILE]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,6 +24,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "knob_file.h"
 #include "tumbler/core/peak_fit.h"
 
 using tumbler::core::Baseline;
@@ -157,8 +160,8 @@ Row Run(const Dataset& d, Derivatives der, bool given, RobustLoss loss, int reps
 
 }  // namespace
 
-// fit_accuracy [REPS] [--json FILE]: FILE gets {"rows": [...]}, the form `tumbler compare
-// --bench FILE` shows as "what accuracy costs in time".
+// fit_accuracy [REPS] [--json FILE]: FILE gets the knob file `tumbler compare --bench FILE`
+// draws as "what accuracy costs in time".
 int main(int argc, char** argv) {
   int reps = 20;
   std::string json_path;
@@ -166,7 +169,6 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
     else reps = std::max(1, std::atoi(argv[a]));
   }
-  nlohmann::json rows = nlohmann::json::array();
   const int seeds = 8;
   std::vector<Dataset> sets;
   sets.push_back({"NIST Gauss1", Baseline::kExponential, 2, {ReadNist("Gauss1.dat")}});
@@ -202,27 +204,58 @@ int main(int argc, char** argv) {
                       d.name.c_str(), der == Derivatives::kAnalytic ? "analytic" : "automatic",
                       given ? "given" : "automatic", loss == RobustLoss::kNone ? "none" : "cauchy",
                       r.converged, r.total, r.max_rel_err, r.center_err, rss, r.ms, r.cpu_ms);
-          rows.push_back({{"name", fmt::format("fit {}: {} jacobian, {} start, loss {}", d.name,
-                                               der == Derivatives::kAnalytic ? "analytic" : "automatic",
-                                               given ? "given" : "automatic",
-                                               loss == RobustLoss::kNone ? "none" : "cauchy")},
-                          {"time_s", r.ms * 1e-3},
-                          {"max_rel_err", r.max_rel_err},
-                          {"converged", r.converged},
-                          {"fits", r.total}});
         }
       }
     }
   }
-  if (!json_path.empty()) {
-    std::ofstream out(json_path);
-    out << nlohmann::json{{"context", "bench/fit_accuracy, " + std::to_string(reps) + " repetitions"},
-                          {"rows", rows}}.dump(1)
-        << "\n";
-    if (!out) {
-      std::fprintf(stderr, "fit_accuracy: cannot write %s\n", json_path.c_str());
-      return 2;
+  // The knob file: each knob's values with the other two at PeakFitOptions' defaults.
+  const PeakFitOptions def;
+  tumbler::bench::KnobFile file(
+      "fit_accuracy", fmt::format("NIST StRD Gauss1/Gauss2 and synthetic bands (8 seeds, 320 points, noise "
+                                  "sigma 3; with 5 % gross outliers), {} repetitions per fit, CPU time",
+                                  reps));
+  const tumbler::bench::KnobTime time{"CPU time per fit, mean over the 4 data sets", "s"};
+  struct Setting {
+    std::string label;
+    Derivatives der;
+    bool given;
+    RobustLoss loss;
+  };
+  auto add = [&](const std::string& key, const std::string& name, const std::vector<Setting>& values) {
+    auto& k = file.Add(key, name, "", time);
+    k.AddMetric("gauss1", "max rel. parameter error, NIST Gauss1", "1")
+        .AddMetric("gauss2", "max rel. parameter error, NIST Gauss2", "1")
+        .AddMetric("band", "centre error, synthetic band (RMS over seeds)", "points")
+        .AddMetric("band_outliers", "centre error, band + 5 % outliers", "points");
+    for (const Setting& v : values) {
+      double cpu = 0;
+      std::vector<Row> r;
+      for (const Dataset& d : sets) {
+        r.push_back(Run(d, v.der, v.given, v.loss, reps));
+        cpu += r.back().cpu_ms * 1e-3 / sets.size();
+      }
+      auto& row = k.Row(v.label, cpu)
+                      .Set("gauss1", r[0].max_rel_err)
+                      .Set("gauss2", r[1].max_rel_err)
+                      .Set("band", r[2].center_err)
+                      .Set("band_outliers", r[3].center_err);
+      int conv = 0, total = 0;
+      for (const Row& x : r) {
+        conv += x.converged;
+        total += x.total;
+      }
+      row.Extra("converged", conv).Extra("fits", total);
+      if (v.der == def.derivatives && v.given == !def.start.empty() && v.loss == def.loss) row.Default();
     }
-  }
+  };
+  const bool gs = !def.start.empty();
+  add("derivatives", "Jacobian", {{"analytic", Derivatives::kAnalytic, gs, def.loss},
+                                  {"automatic (Ceres autodiff)", Derivatives::kAutomatic, gs, def.loss}});
+  add("loss", "loss", {{"none", def.derivatives, gs, RobustLoss::kNone},
+                       {"huber", def.derivatives, gs, RobustLoss::kHuber},
+                       {"cauchy", def.derivatives, gs, RobustLoss::kCauchy}});
+  add("start", "start values", {{"automatic (from the data)", def.derivatives, false, def.loss},
+                                {"given (NIST: start 1; bands: 0.6 sigma off)", def.derivatives, true, def.loss}});
+  if (!json_path.empty() && !file.Write(json_path)) return 2;
   return 0;
 }

@@ -13,11 +13,24 @@
 //   SurfaceBand        err_d   = |fitted centre - (z1 + z2)/2| / d
 //   CutSection         err_d   = max |band edge - z1 or z2| / d over rows away from the wall
 // Run: build/<dir>/bench/observe_cost [--benchmark_filter=...]
+//      build/<dir>/bench/observe_cost --json FILE [--n N]: the knob file (docs/formats.md) instead:
+//      each module's resolution knob (field bin, trajectory step, section raster, band z bin)
+//      against CPU time per frame (per trajectory), next to one engine step of a bed of the same
+//      N beads (the reference), at N = 10000 unless --n.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <cstring>
+#include <functional>
 #include <map>
 #include <random>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cpu_clock.h"
+#include "dem_scene.h"
+#include "knob_file.h"
 
 #include "tumbler/sim/section_cut.h"
 #include "tumbler/sim/surface_band.h"
@@ -156,4 +169,149 @@ BENCHMARK(BM_CutSection)->Arg(1000)->Arg(10000)->Arg(100000)->Unit(benchmark::kM
 
 }  // namespace
 
-BENCHMARK_MAIN();
+namespace {
+
+// CPU seconds per call of f: repeated until 0.2 s of CPU time (at least 2 calls).
+double CpuPerCall(const std::function<void()>& f) {
+  f();
+  int n = 0;
+  const double t0 = tumbler::bench::CpuSeconds();
+  double t = t0;
+  while (n < 2 || t - t0 < 0.2) {
+    f();
+    ++n;
+    t = tumbler::bench::CpuSeconds();
+  }
+  return (t - t0) / n;
+}
+
+// One engine step (1 thread) of the bed's N beads, Table I material, dt = t_c/10, 30 rpm: the
+// lattice spread by 12 % so no two beads overlap.
+double EngineStep(const Bed& b) {
+  const int n = static_cast<int>(b.species.size());
+  ::bench::Model m = ::bench::SphereModel(2 * (1.12 * b.R + kD), n, ::bench::kTc / 10);
+  m.gravity = Eigen::Vector3d(0, -9.81, 0);
+  m.omega = 3.0;
+  m.execution.threads = 1;
+  ValidateModel(m);
+  std::vector<double> x = b.x;
+  for (double& c : x) c *= 1.12;
+  State s = MakeState(m, x);
+  return CpuPerCall([&] { StepN(m, s, 5); }) / 5;
+}
+
+int WriteKnobs(std::int64_t n_target, const std::string& path) {
+  const Bed& b = MakeBed(n_target);
+  const std::size_t n = b.species.size();
+  tumbler::bench::KnobFile file(
+      "observe_cost", fmt::format("synthetic bed of {} beads (d = 2 mm, lower half of a sphere of R = {:.1f} "
+                                  "cm) in solid-body rotation, light beads -6 d < z < 0; 1 thread, CPU time",
+                                  n, b.R * 100));
+  const double step = EngineStep(b);
+  std::printf("engine step, %zu beads, 1 thread: %.3g s\n", n, step);
+  const tumbler::bench::KnobTime per_frame{"CPU time per frame", "s"};
+  {
+    auto& k = file.Add("field_bin", "velocity field: bin edge", "d", per_frame);
+    k.AddMetric("err_rel", "RMS |interpolated - omega x p| / (omega R)", "1");
+    for (double bin : {1.0, 1.3, 2.0, 3.0}) {
+      VelocityFieldOptions o = FieldOptions(b);
+      o.bin = bin * kD;
+      VelocityField field(o);
+      const double t = CpuPerCall([&] { field.Add(b.view()); });
+      std::mt19937_64 rng(2);
+      std::uniform_real_distribution<double> u(-0.6, 0.6);
+      double se = 0;
+      int m = 0;
+      for (int q = 0; q < 400; ++q) {
+        const Eigen::Vector3d p(b.R * u(rng), -b.R * std::abs(u(rng)) - 2 * kD, b.R * u(rng) * 0.5);
+        if (p.norm() > b.R - 3 * kD) continue;
+        Eigen::Vector3d v;
+        if (field.Interpolate(p, &v) != InterpolationStatus::kOk) continue;
+        se += (v - kOmega * Eigen::Vector3d(-p.y(), p.x(), 0)).squaredNorm();
+        ++m;
+      }
+      auto& r = k.Row(fmt::format("{:g} d", bin), t).Set("err_rel", m ? std::sqrt(se / m) / (kOmega * b.R) : NAN);
+      if (bin == 1.3) r.Default().Note("the paper's bin (scenes' [observe] field.bin)");
+      std::printf("field bin %.1f d: %.3g s/frame\n", bin, t);
+    }
+    k.Row("one engine step", step).Reference();
+  }
+  {
+    auto& k = file.Add("trajectory_dt", "mean trajectory: RK2 step (T = rotation period)", "T",
+                       {"CPU time per trajectory (one rotation)", "s"});
+    k.AddMetric("err_rel", "max |r(t) - r0| / r0 along a solid-body orbit", "1");
+    VelocityField field(FieldOptions(b));
+    field.Add(b.view());
+    for (int per : {50, 100, 200, 400}) {
+      TrajectoryOptions o;
+      o.max_time = 2 * M_PI / kOmega;
+      o.dt = o.max_time / per;
+      const Eigen::Vector3d start(0.0, -0.5 * b.R, 0.0);
+      Trajectory t;
+      const double sec = CpuPerCall([&] { t = MeanTrajectory(field, start, o); });
+      double err = 0;
+      for (const Eigen::Vector3d& p : t.x) err = std::max(err, std::abs(std::hypot(p.x(), p.y()) - 0.5 * b.R) / (0.5 * b.R));
+      auto& r = k.Row(fmt::format("T/{}", per), sec).Set("err_rel", t.x.empty() ? NAN : err).Extra("steps", t.steps);
+      if (per == 200) r.Default().Note("this benchmark's usual step");
+    }
+  }
+  {
+    auto& k = file.Add("section_pixel", "section cut: raster cell", "d", per_frame);
+    k.AddMetric("err_d", "max |band edge - z1 or z2| over rows away from the wall", "d");
+    for (double cell : {0.4, 0.2, 0.1}) {
+      SectionCutOptions o;
+      o.plane_x = 0.25 * kD;
+      o.tumbler.shape = TumblerShape::kSphere;
+      o.tumbler.diameter = 2 * b.R;
+      o.pixel = cell * kD;
+      SectionCut c;
+      const double t = CpuPerCall([&] { c = CutSection(b.view(), o); });
+      double err = NAN;
+      for (const SectionRow& r : c.rows) {
+        if (!r.band) continue;
+        const double half = std::sqrt(std::max(0.0, std::pow(b.R - 0.5 * kD, 2) - r.y * r.y));
+        if (half < std::abs(kZ1) + 4 * kD) continue;
+        const double e = std::max(std::abs(r.left - kZ1) / kD, std::abs(r.right - kZ2) / kD);
+        err = std::isfinite(err) ? std::max(err, e) : e;
+      }
+      auto& r = k.Row(fmt::format("d/{:g}", 1.0 / cell), t).Set("err_d", err);
+      if (cell == 0.2) r.Default().Note("pixel = 0: d/5");
+    }
+    k.Row("one engine step", step).Reference();
+  }
+  {
+    auto& k = file.Add("band_z_bin", "surface band: profile bin along z", "d", per_frame);
+    k.AddMetric("err_d", "|fitted centre - (z1 + z2)/2|", "d");
+    for (double zb : {0.5, 1.0, 2.0, 4.0}) {
+      SurfaceBandOptions o;
+      o.z_bin = zb * kD;
+      SurfaceBand r;
+      const double t = CpuPerCall([&] { r = MeasureSurfaceBand(b.view(), o); });
+      auto& row = k.Row(fmt::format("{:g} d", zb), t)
+                      .Set("err_d", r.peak.ok ? std::abs(r.peak.center - 0.5 * (kZ1 + kZ2)) / kD : NAN);
+      if (zb == 1.0) row.Default().Note("z_bin = 0: d");
+    }
+    k.Row("one engine step", step).Reference();
+  }
+  return file.Write(path) ? 0 : 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string json_path;
+  std::int64_t n = 10000;
+  std::vector<char*> rest{argv[0]};
+  for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
+    else if (!std::strcmp(argv[a], "--n") && a + 1 < argc) n = std::max<std::int64_t>(100, std::atoll(argv[++a]));
+    else rest.push_back(argv[a]);
+  }
+  if (!json_path.empty()) return WriteKnobs(n, json_path);
+  int rc = static_cast<int>(rest.size());
+  benchmark::Initialize(&rc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rc, rest.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -8,7 +8,10 @@
 //  - top: RenderTopView; error = |rim radius found by calibration::FindOutline - true silhouette| px;
 //  - section: RenderSection at x = 0; error = light label pixels vs sum of pi rho^2 (closed form), %.
 // Times are process CPU time (the machine may be shared), single thread.
-// Usage: render_cost [--quick]
+// --json FILE writes the knob file (docs/formats.md): per view, the image size against CPU time
+// per frame, next to one engine step of the same bed (the reference: a frame is rendered per
+// snapshot, an engine step runs every dt).
+// Usage: render_cost [--quick] [--json FILE]
 #include <time.h>
 
 #include <cmath>
@@ -18,7 +21,11 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "cpu_clock.h"
+#include "dem_scene.h"
+#include "knob_file.h"
 #include "tumbler/calibration/outline.h"
 #include "tumbler/core/geometry.h"
 #include "tumbler/render/render.h"
@@ -27,7 +34,7 @@
 namespace {
 
 using namespace tumbler;
-using bench::CpuSeconds;
+using tumbler::bench::CpuSeconds;
 
 
 Frame Bed(double ri, double d, double fill, double band_z1, double band_z2) {
@@ -69,22 +76,53 @@ struct Row {
   std::size_t particles;
   double setup_ms, ms, error;
   std::string error_unit;
+  int width = 0;
 };
+
+// CPU seconds of one engine step (1 thread) on the frame's beads in a sphere of radius ri,
+// Table I material, dt = t_c/10, rotating at 30 rpm, 20 steps.
+double EngineStepSeconds(const Frame& f, double ri) {
+  const int n = static_cast<int>(f.particles());
+  ::bench::Model m = ::bench::SphereModel(2 * ri, 0, ::bench::kTc / 10);
+  m.gravity = Eigen::Vector3d(0, -9.81, 0);
+  m.omega = 30.0 * 2 * std::numbers::pi / 60.0;
+  m.execution.threads = 1;
+  m.skin = 0.2 * f.diameter.front();
+  for (int i = 0; i < n; ++i) tumbler::sim::AddSphere(m, f.diameter[i], ::bench::kRho);
+  tumbler::sim::ValidateModel(m);
+  tumbler::sim::State s = tumbler::sim::MakeState(m, f.position);
+  tumbler::sim::StepN(m, s, 2);
+  const double t0 = CpuSeconds();
+  tumbler::sim::StepN(m, s, 20);
+  return (CpuSeconds() - t0) / 20;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  bool quick = false;
+  std::string json_path;
+  for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--quick")) quick = true;
+    else if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
+    else {
+      std::fprintf(stderr, "usage: render_cost [--quick] [--json FILE]\n");
+      return 2;
+    }
+  }
   const int reps = quick ? 1 : 3;
   struct Scene {
     const char* name;
     double ri, d;
   };
-  const std::vector<Scene> scenes = {{"D=4cm d=2mm", 0.02, 0.002}, {"D=14cm d=3mm", 0.07, 0.003}};
+  std::vector<Scene> scenes = {{"D=4cm d=2mm", 0.02, 0.002}, {"D=14cm d=3mm", 0.07, 0.003}};
+  if (quick) scenes.resize(1);
   std::vector<Row> rows;
+  std::vector<double> step_s;
   for (const Scene& s : scenes) {
     const Frame f = Bed(s.ri, s.d, 0.3, -0.2 * s.ri, -0.05 * s.ri);
-    for (const auto& [w, h] : std::vector<std::pair<int, int>>{{320, 240}, {640, 480}}) {
+    step_s.push_back(EngineStepSeconds(f, s.ri));
+    for (const auto& [w, h] : std::vector<std::pair<int, int>>{{320, 240}, {640, 480}, {1280, 960}}) {
       const std::string img = std::to_string(w) + "x" + std::to_string(h);
       {  // wall
         render::WallViewOptions o;
@@ -97,7 +135,7 @@ int main(int argc, char** argv) {
         for (int k = 0; k < reps; ++k) r.Render(f, k, &t);
         const double ms = 1e3 * (CpuSeconds() - t0) / reps;
         const double err = t.visible ? std::hypot(t.image_x - t.x, t.image_y - t.y) : NAN;
-        rows.push_back({"wall", s.name, img, f.particles(), 1e3 * setup, ms, err, "px bias"});
+        rows.push_back({"wall", s.name, img, f.particles(), 1e3 * setup, ms, err, "px bias", w});
       }
       {  // top
         render::TopViewRenderOptions o;
@@ -110,7 +148,7 @@ int main(int argc, char** argv) {
         for (int k = 0; k < reps; ++k) im = render::RenderTopView(f, o, &t);
         const double ms = 1e3 * (CpuSeconds() - t0) / reps;
         const calibration::Outline out = calibration::FindOutline(im, {});
-        rows.push_back({"top", s.name, img, f.particles(), 0.0, ms, std::abs(out.circle.r - t.rim_r_px), "px rim"});
+        rows.push_back({"top", s.name, img, f.particles(), 0.0, ms, std::abs(out.circle.r - t.rim_r_px), "px rim", w});
       }
       {  // section
         render::SectionRenderOptions o;
@@ -126,7 +164,7 @@ int main(int argc, char** argv) {
           if (c.species == 1) area += std::numbers::pi * c.radius * c.radius * sr.truth.px_per_m * sr.truth.px_per_m;
         std::int64_t light = 0;
         for (std::uint8_t v : sr.labels.data) light += v == 3;
-        rows.push_back({"section", s.name, img, f.particles(), 0.0, ms, 100.0 * (light - area) / area, "% light area"});
+        rows.push_back({"section", s.name, img, f.particles(), 0.0, ms, 100.0 * (light - area) / area, "% light area", w});
       }
     }
   }
@@ -137,5 +175,35 @@ int main(int argc, char** argv) {
     std::printf("| %-7s | %-13s | %-7s | %9zu | %8.1f | %8.2f | %8.1f | %10.4f | %-13s |\n", r.view.c_str(),
                 r.scene.c_str(), r.image.c_str(), r.particles, r.setup_ms, r.ms, 1e3 / r.ms, r.error,
                 r.error_unit.c_str());
-  return 0;
+  for (std::size_t i = 0; i < scenes.size(); ++i)
+    std::printf("engine step, %s, %zu beads, 1 thread: %.3f ms\n", scenes[i].name,
+                static_cast<std::size_t>(rows.empty() ? 0 : rows[i * 9].particles), 1e3 * step_s[i]);
+  if (json_path.empty()) return 0;
+  // The knob file: the first scene (the main job's tumbler), one knob per view.
+  const Scene& s0 = scenes.front();
+  tumbler::bench::KnobFile file("render_cost",
+                                fmt::format("{} ({} beads, FCC bed below the f = 30 % level), 1 thread, "
+                                            "CPU time; the engine step on the same beads at dt = t_c/10",
+                                            s0.name, rows.empty() ? 0 : rows.front().particles));
+  const tumbler::bench::KnobTime time{"CPU time per frame", "s"};
+  struct ViewSpec {
+    const char* view;
+    const char* name;
+    const char* metric;
+    const char* unit;
+  };
+  for (const ViewSpec& v : {ViewSpec{"wall", "wall view (video frame): image width", "perspective bias of the tracer: |coverage centroid - camera-model point|", "px"},
+                            ViewSpec{"top", "top view: image width", "|rim radius found - true silhouette|", "px"},
+                            ViewSpec{"section", "section view: image width", "light area vs the closed form", "%"}}) {
+    auto& k = file.Add(v.view, v.name, "px", time);
+    k.AddMetric("error", v.metric, v.unit);
+    for (const Row& r : rows) {
+      if (r.view != v.view || r.scene != s0.name) continue;
+      auto& row = k.Row(r.image, 1e-3 * r.ms).Set("error", std::abs(r.error)).Extra("frames_per_s", 1e3 / r.ms);
+      if (r.setup_ms > 0) row.Extra("setup_s", 1e-3 * r.setup_ms);
+      if (r.width == 640) row.Default().Note("tumbler render's --width/--height");
+    }
+    k.Row("one engine step", step_s.front()).Reference();
+  }
+  return file.Write(json_path) ? 0 : 2;
 }

@@ -1,8 +1,12 @@
 // Cross-section segmentation accuracy (IoU per class) and band-edge error vs image scale and
 // method, with time per image including a 12-megapixel photo, on synthetic sections with a
 // known label mask (tests/imaging/synthetic_images.h).
-//   section_accuracy [--samples DIR]
+//   section_accuracy [--samples DIR] [--knobs] [--quick] [--json FILE]
 // --samples DIR writes the small sample sections of data_samples/sections (and their truth).
+// --json FILE writes the knob file (docs/formats.md): the method, the work copy's side (the
+// scale the segmenter works at) and the photo's size, each as 1 - IoU and band-edge error
+// against CPU time per image; --knobs runs only those rows; --quick takes the work-side knob
+// on a 1600x1280 section instead of the 12 MP one.
 #include <time.h>
 
 #include <chrono>
@@ -16,8 +20,11 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <fmt/format.h>
+
 #include "../tests/imaging/synthetic_images.h"
 #include "cpu_clock.h"
+#include "knob_file.h"
 #include "tumbler/imaging/section.h"
 
 using namespace tumbler;
@@ -81,14 +88,139 @@ struct Method {
   int work_side;
 };
 
+testing::SectionScene TwelveMegapixel() {
+  testing::SectionScene s;
+  s.width = 4000;
+  s.height = 3000;
+  s.cx = 2000;
+  s.cy = 1500;
+  s.r = 1400;
+  s.surface_y = 1500 + 0.35 * 1400;
+  s.bead_r = 10;
+  s.band_left = -0.6 * 1400;
+  s.band_right = -0.25 * 1400;
+  s.drift = 0.06 * 1400;
+  return s;
+}
+
+struct Scored {
+  double iou_light = NAN, iou_dark = NAN, iou_gel = NAN, edge_d = NAN, cpu_s = NAN;
+};
+
+Scored Score(const testing::SectionScene& s, const testing::SectionImage& img, const imaging::SectionOptions& o) {
+  const calibration::Raster raster = ToRaster(img.image);
+  Scored out;
+  const double c0 = CpuNow();
+  imaging::SectionResult r;
+  try {
+    r = imaging::SegmentSection(raster, o, "bench");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "section_accuracy: segmentation failed: %s\n", e.what());
+    return out;
+  }
+  out.cpu_s = CpuNow() - c0;
+  int rows = 0;
+  out.edge_d = EdgeError(r, s, &rows) / (2 * s.bead_r);
+  out.iou_light = LabelIoU(r.labels, img.labels, 3);
+  out.iou_dark = LabelIoU(r.labels, img.labels, 2);
+  out.iou_gel = LabelIoU(r.labels, img.labels, 1);
+  return out;
+}
+
+bool WriteKnobs(bool quick, const std::string& path) {
+  tumbler::bench::KnobFile file("section_accuracy",
+                                "synthetic gelatin sections with an uneven light (gradient 0.25), one "
+                                "thread, CPU time of SegmentSection");
+  const tumbler::bench::KnobTime time{"CPU time per image", "s"};
+  auto metrics = [](tumbler::bench::Knob& k) {
+    k.AddMetric("err_light", "1 - IoU, light beads", "1")
+        .AddMetric("err_dark", "1 - IoU, dark beads", "1")
+        .AddMetric("edge", "band-edge error (rows >= 4 bead radii below the surface)", "d");
+  };
+  auto row = [](tumbler::bench::Knob& k, const std::string& label, const Scored& sc) -> tumbler::bench::KnobRow& {
+    std::printf("| %-26s | %.4f | %.4f | %.4f | %.3f | %.3f |\n", label.c_str(), sc.iou_light, sc.iou_dark,
+                sc.iou_gel, sc.edge_d, sc.cpu_s);
+    std::fflush(stdout);
+    return k.Row(label, sc.cpu_s)
+        .Set("err_light", 1 - sc.iou_light)
+        .Set("err_dark", 1 - sc.iou_dark)
+        .Set("edge", sc.edge_d)
+        .Extra("iou_gelatin", sc.iou_gel);
+  };
+  std::printf("\n| knob value                 | IoU light | IoU dark | IoU gel | edge err (d) | CPU s |\n"
+              "|---|---|---|---|---|---|\n");
+  {
+    auto& k = file.Add("method", "pixel classification", "", time);
+    k.context = "1600x1280 section (circle r = 580 px, bead r = 18 px)";
+    metrics(k);
+    testing::SectionScene s = Scaled(2.0);
+    s.gradient = 0.25;
+    const testing::SectionImage img = testing::RenderSection(s);
+    for (auto [m, name] : {std::pair{imaging::SectionMethod::kTwoStage, "two-stage"},
+                           std::pair{imaging::SectionMethod::kKmeans3, "kmeans3"}}) {
+      imaging::SectionOptions o;
+      o.method = m;
+      auto& r = row(k, name, Score(s, img, o));
+      if (m == imaging::SectionOptions{}.method) r.Default();
+    }
+  }
+  {
+    testing::SectionScene s = quick ? Scaled(2.0) : TwelveMegapixel();
+    s.gradient = 0.25;
+    const testing::SectionImage img = testing::RenderSection(s);
+    auto& k = file.Add("max_work_side_px", "side of the work copy (the scale it segments at)", "px", time);
+    k.context = fmt::format("{}x{} section", s.width, s.height);
+    metrics(k);
+    const int full = std::max(s.width, s.height);
+    for (int side : {400, 800, 1200, 2048, 4000}) {
+      if (side > full && side != 2048) continue;
+      imaging::SectionOptions o;
+      o.max_work_side_px = side;
+      const bool is_default = side == 2048;  // max_work_side_px = 0 means 2048
+      const std::string label = side >= full ? fmt::format("{} px (full size)", side) : fmt::format("{} px", side);
+      auto& r = row(k, label, Score(s, img, o));
+      if (is_default) r.Default().Note("max_work_side_px = 0");
+    }
+  }
+  {
+    auto& k = file.Add("photo_size", "photo size (not a setting: the camera's resolution)", "px", time);
+    k.context = "the same section photographed at each size; two-stage";
+    metrics(k);
+    for (double sc : {0.5, 0.75, 1.0, 2.0}) {
+      testing::SectionScene s = Scaled(sc);
+      s.gradient = 0.25;
+      const testing::SectionImage img = testing::RenderSection(s);
+      auto& r = row(k, fmt::format("{}x{}", s.width, s.height), Score(s, img, imaging::SectionOptions{}));
+      if (sc == 0.75) r.Note("the size of data_samples/sections");
+    }
+  }
+  return path.empty() || file.Write(path);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i)
+  bool knobs_only = false, quick = false;
+  std::string json_path;
+  for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) {
       WriteSamples(argv[++i]);
       return 0;
+    } else if (!std::strcmp(argv[i], "--knobs")) {
+      knobs_only = true;
+    } else if (!std::strcmp(argv[i], "--quick")) {
+      quick = true;
+    } else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) {
+      json_path = argv[++i];
+    } else {
+      std::fprintf(stderr, "usage: section_accuracy [--samples DIR] [--knobs] [--quick] [--json FILE]\n");
+      return 2;
     }
+  }
+  if (!json_path.empty() || knobs_only) {
+    if (!WriteKnobs(quick, json_path)) return 2;
+    if (knobs_only) return 0;
+  }
   const std::vector<Method> methods = {{"two-stage", imaging::SectionMethod::kTwoStage, 0},
                                        {"kmeans3", imaging::SectionMethod::kKmeans3, 0},
                                        {"two-stage @1000px", imaging::SectionMethod::kTwoStage, 1000}};
@@ -107,20 +239,7 @@ int main(int argc, char** argv) {
     std::snprintf(name, sizeof name, "%dx%d", static_cast<int>(800 * k), static_cast<int>(640 * k));
     cases.push_back({name, Scaled(k)});
   }
-  {
-    testing::SectionScene s;
-    s.width = 4000;
-    s.height = 3000;
-    s.cx = 2000;
-    s.cy = 1500;
-    s.r = 1400;
-    s.surface_y = 1500 + 0.35 * 1400;
-    s.bead_r = 10;
-    s.band_left = -0.6 * 1400;
-    s.band_right = -0.25 * 1400;
-    s.drift = 0.06 * 1400;
-    cases.push_back({"4000x3000 (12MP)", s});
-  }
+  cases.push_back({"4000x3000 (12MP)", TwelveMegapixel()});
   for (const Case& c : cases)
     for (double gradient : {0.0, 0.25}) {
       testing::SectionScene s = c.scene;

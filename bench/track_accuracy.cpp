@@ -13,7 +13,10 @@
 //    with the detection rate: bench/track_throughput);
 //  - bias and pixel locking with their standard errors from 4000 small frames per condition.
 // All times are process CPU time (the machine may be shared), per 640x480 frame.
-// Usage: track_accuracy [--quick] [--bias-only]
+// --json FILE writes the knob file (docs/formats.md): the sub-pixel method and the
+// localisation window (the ROI around each blob, half size in px; `tumbler track` takes it from
+// the blob size) against CPU time per frame; --knobs runs only what that file needs.
+// Usage: track_accuracy [--quick] [--bias-only] [--knobs] [--json FILE]
 #include <sched.h>
 #include <time.h>
 
@@ -28,8 +31,11 @@
 
 #include <Eigen/Dense>
 
+#include <fmt/format.h>
+
 #include "../tests/imaging/synthetic_wall_video.h"
 #include "cpu_clock.h"
+#include "knob_file.h"
 #include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
 
@@ -75,6 +81,10 @@ double CramerRao(double s, double sigma) {
 struct Row {
   std::string kase, method, snr;
   double rate = NAN, false_per_frame = NAN, rms = NAN, bx = NAN, by = NAN, lock = NAN, crb = NAN, ms = NAN, fps = NAN;
+  int found = 0;
+  // Larger of |bias x|, |bias y| and its 95 % half width (1.96 RMS / sqrt(found)).
+  double Bias() const { return std::max(std::abs(bx), std::abs(by)); }
+  double BiasCi() const { return found > 1 ? 1.96 * rms / std::sqrt(double(found)) : NAN; }
 };
 
 std::string F(double v, const char* fmt = "%.4f") {
@@ -104,8 +114,11 @@ TrackerOptions Options(LocalizeMethod m, double min_radius) {
   return o;
 }
 
-// One accuracy condition: frames with the tracer at random sub-pixel centres.
-Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, int frames, std::uint32_t seed) {
+// One accuracy condition: frames with the tracer at random sub-pixel centres. half_window:
+// the localisation window (px; 0 = from the blob size; -1 = the case's usual: 5 px for the spot,
+// from the blob size for the disk bead).
+Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, int frames, std::uint32_t seed,
+             int half_window = -1) {
   SyntheticWallOptions so;
   so.width = 640;
   so.height = 480;
@@ -122,6 +135,7 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
     so.bead_radius = 7;
     so.velocity = 2.0;
   }
+  if (half_window >= 0) to.localize.half_window = half_window;
   Tracker tracker(to);
   const auto w = tracker.channel_weights_bgr();
   const double wnorm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
@@ -166,6 +180,7 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
   r.method = ToString(m);
   r.snr = std::isinf(snr) ? "clean" : F(snr, "%.0f");
   r.rate = double(found) / frames;
+  r.found = found;
   r.false_per_frame = double(wrong) / frames;
   if (found > 0) {
     r.rms = std::sqrt(se / found / 2);
@@ -288,13 +303,63 @@ void Throughput(const std::string& file, const std::string& label, LocalizeMetho
   rows->push_back(ratio);
 }
 
+// The knob file: method and localisation window, each row an accuracy condition at SNR 10
+// (the spot and the disk bead) with its CPU time per frame.
+bool WriteKnobs(int frames, const std::string& path) {
+  const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
+  tumbler::bench::KnobFile file(
+      "track_accuracy", fmt::format("{} frames of 640x480 per row (Gaussian spot s = 1.5 px; disk "
+                                    "beads r = 7 px in a moving packing: {} frames), SNR 10, one core, "
+                                    "CPU time of Tracker::Detect", frames, frames / 4));
+  const tumbler::bench::KnobTime time{"CPU time per 640x480 frame (detection + localisation)", "s"};
+  auto& m = file.Add("method", "sub-pixel method", "", time);
+  m.AddMetric("rms_spot", "RMS error per axis, Gaussian spot s = 1.5 px", "px")
+      .AddMetric("bias_spot", "|bias|, the larger axis, Gaussian spot", "px")
+      .AddMetric("rms_disk", "RMS error per axis, disk bead r = 7 px in a packing", "px");
+  std::printf("\nKnob: sub-pixel method (SNR 10)\n\n| method | RMS spot px | bias spot px | RMS disk px | ms/frame |\n|---|---|---|---|---|\n");
+  for (LocalizeMethod me : methods) {
+    const Row sp = Accuracy("spot", me, 10.0, true, frames, 17);
+    const Row dk = Accuracy("disk", me, 10.0, false, frames / 4, 23);
+    auto& r = m.Row(ToString(me), 1e-3 * sp.ms)
+                  .Set("rms_spot", sp.rms).Set("bias_spot", sp.Bias(), sp.BiasCi()).Set("rms_disk", dk.rms)
+                  .Extra("detection_rate_spot", sp.rate).Extra("detection_rate_disk", dk.rate);
+    if (me == LocalizeOptions{}.method) r.Default();
+    std::printf("| %s | %.4f | %.4f +- %.4f | %.4f | %.3f |\n", ToString(me), sp.rms, sp.Bias(), sp.BiasCi(), dk.rms, sp.ms);
+    std::fflush(stdout);
+  }
+  auto& w = file.Add("half_window", "localisation window (ROI) half size, Gaussian fit", "px", time);
+  w.AddMetric("rms_disk", "RMS error per axis, disk bead r = 7 px in a packing", "px")
+      .AddMetric("bias_disk", "|bias|, the larger axis, disk bead", "px")
+      .AddMetric("rms_spot", "RMS error per axis, Gaussian spot s = 1.5 px", "px");
+  std::printf("\nKnob: localisation window, Gaussian (SNR 10)\n\n| half window | RMS disk px | bias disk px | RMS spot px | ms/frame |\n|---|---|---|---|---|\n");
+  for (int h : {3, 4, 6, 8, 12, 0}) {
+    const Row dk = Accuracy("disk", LocalizeMethod::kGaussian, 10.0, false, frames / 4, 23, h);
+    const Row sp = Accuracy("spot", LocalizeMethod::kGaussian, 10.0, true, frames, 17, h);
+    const std::string label = h == 0 ? "from blob size (r + 3)" : std::to_string(h) + " px";
+    auto& r = w.Row(label, 1e-3 * dk.ms)
+                  .Set("rms_disk", dk.rms).Set("bias_disk", dk.Bias(), dk.BiasCi()).Set("rms_spot", sp.rms)
+                  .Extra("detection_rate_disk", dk.rate);
+    if (h == 0) r.Default().Note("what tumbler track uses");
+    std::printf("| %s | %.4f | %.4f +- %.4f | %.4f | %.3f |\n", label.c_str(), dk.rms, dk.Bias(), dk.BiasCi(), sp.rms, dk.ms);
+    std::fflush(stdout);
+  }
+  return path.empty() || file.Write(path);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, bias_only = false;
+  bool quick = false, bias_only = false, knobs_only = false;
+  std::string json_path;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
-    if (!std::strcmp(argv[i], "--bias-only")) bias_only = true;
+    else if (!std::strcmp(argv[i], "--bias-only")) bias_only = true;
+    else if (!std::strcmp(argv[i], "--knobs")) knobs_only = true;
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: track_accuracy [--quick] [--bias-only] [--knobs] [--json FILE]\n");
+      return 2;
+    }
   }
   // One core for everything (decode threads included).
   cpu_set_t set;
@@ -306,6 +371,10 @@ int main(int argc, char** argv) {
   const int frames = quick ? 60 : 160;
   std::vector<Row> rows;
   const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
+  if (!json_path.empty() || knobs_only) {
+    if (!WriteKnobs(frames, json_path)) return 2;
+    if (knobs_only) return 0;
+  }
   if (!bias_only) {
   for (double snr : {double(INFINITY), 50.0, 20.0, 10.0, 6.0, 4.0})
     for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));

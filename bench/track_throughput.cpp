@@ -7,7 +7,10 @@
 //  - "tracer 1/3": the tracer is in view one frame in three, in sightings of 25 frames,
 //    entering at a random place (the real experiment: seen now and then);
 //  - "no tracer": only grey beads (most of an experiment's frames).
-// Usage: track_throughput [--quick] [--frames N] [--reps N] [--reuse]
+// --json FILE writes the knob file (docs/formats.md): the sub-pixel method and the search ROI
+// (full_scan_every: while a sighting is open only windows around its predicted positions are
+// searched, the whole frame every k frames) against CPU time per frame, decode included.
+// Usage: track_throughput [--quick] [--frames N] [--reps N] [--reuse] [--json FILE]
 #include <sched.h>
 #include <time.h>
 
@@ -20,8 +23,11 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
+
 #include "../tests/imaging/synthetic_wall_video.h"
 #include "cpu_clock.h"
+#include "knob_file.h"
 #include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
 
@@ -86,11 +92,19 @@ Video MakeVideo(const std::string& label, const std::filesystem::path& file, int
   return v;
 }
 
-void Run(const Video& v, LocalizeMethod m, int reps) {
-  double best_decode = 1e30, best_track = 1e30;
-  std::int64_t n = 0;
+struct Result {
+  double decode_ms = NAN, track_ms = NAN;  // CPU ms per frame, best of reps
+  double fps_decode = NAN, fps_track = NAN;
   int hits = 0, visible = 0, wrong = 0;
   std::size_t sightings = 0;
+  double rms = NAN;                        // px per axis, detections that match the truth
+  std::int64_t frames = 0;
+};
+
+Result Run(const Video& v, LocalizeMethod m, int reps, int full_scan_every = TrackerOptions{}.full_scan_every) {
+  Result out;
+  double best_decode = 1e30, best_track = 1e30;
+  std::int64_t n = 0;
   for (int rep = 0; rep < reps; ++rep) {
     best_decode = std::min(best_decode, tumbler::bench::DecodeOnlySeconds(v.file, &n));
     {
@@ -100,28 +114,47 @@ void Run(const Video& v, LocalizeMethod m, int reps) {
       o.tracker.localize.method = m;
       o.tracker.localize.half_window = 0;
       o.tracker.min_radius = 3.0;
+      o.tracker.full_scan_every = full_scan_every;
       const double a = CpuNow();
       const TrackResult r = TrackVideo(src, o);
       best_track = std::min(best_track, CpuNow() - a);
       if (rep == 0) {
         std::vector<int> found(v.truth.size(), 0);
+        double se = 0;
+        int matched = 0;
         for (const Detection& d : r.detections) {
           const auto& t = v.truth[static_cast<std::size_t>(d.frame)];
-          if (t && std::hypot(d.x - t->x, d.y - t->y) < 3.0 && !found[d.frame]) found[d.frame] = 1;
-          else ++wrong;
+          if (t && std::hypot(d.x - t->x, d.y - t->y) < 3.0 && !found[d.frame]) {
+            found[d.frame] = 1;
+            se += std::pow(d.x - t->x, 2) + std::pow(d.y - t->y, 2);
+            ++matched;
+          } else {
+            ++out.wrong;
+          }
         }
         for (std::size_t i = 0; i < v.truth.size(); ++i) {
-          visible += v.truth[i].has_value();
-          hits += found[i];
+          out.visible += v.truth[i].has_value();
+          out.hits += found[i];
         }
-        sightings = r.sightings.size();
+        out.sightings = r.sightings.size();
+        out.rms = matched ? std::sqrt(se / matched / 2) : NAN;
       }
     }
   }
-  const double fd = n / best_decode, ft = n / best_track;
-  std::printf("| %-13s | %-15s | %6lld | %8.3f | %8.1f | %8.3f | %8.1f | %5.3f | %s | %5d | %4zu |\n", v.label.c_str(),
-              ToString(m), static_cast<long long>(n), 1e3 * best_decode / n, fd, 1e3 * best_track / n, ft, ft / fd,
-              visible ? (std::to_string(hits) + "/" + std::to_string(visible)).c_str() : "-", wrong, sightings);
+  out.frames = n;
+  out.decode_ms = 1e3 * best_decode / n;
+  out.track_ms = 1e3 * best_track / n;
+  out.fps_decode = n / best_decode;
+  out.fps_track = n / best_track;
+  return out;
+}
+
+void Print(const Video& v, const std::string& what, const Result& r) {
+  std::printf("| %-13s | %-22s | %6lld | %8.3f | %8.1f | %8.3f | %8.1f | %5.3f | %s | %5d | %4zu | %s |\n", v.label.c_str(),
+              what.c_str(), static_cast<long long>(r.frames), r.decode_ms, r.fps_decode, r.track_ms, r.fps_track,
+              r.fps_track / r.fps_decode,
+              r.visible ? (std::to_string(r.hits) + "/" + std::to_string(r.visible)).c_str() : "-", r.wrong, r.sightings,
+              std::isfinite(r.rms) ? fmt::format("{:.3f}", r.rms).c_str() : "-");
   std::fflush(stdout);
 }
 
@@ -130,11 +163,13 @@ void Run(const Video& v, LocalizeMethod m, int reps) {
 int main(int argc, char** argv) {
   bool quick = false;
   int frames = 0, reps = 3;
+  std::string json_path;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--reuse")) g_reuse = true;
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
   }
   if (frames <= 0) frames = quick ? 75 : 300;
   cpu_set_t set;
@@ -148,9 +183,45 @@ int main(int argc, char** argv) {
                                      MakeVideo("tracer 1/3", dir / "third.avi", frames, 1, 3),
                                      MakeVideo("no tracer", dir / "none.avi", frames, 2, 3)};
   std::printf("track_throughput: 640x480 MJPG, 30 fps, one core, process CPU time, best of %d\n\n", reps);
-  std::printf("| video         | method          | frames | decode ms | decode fps | track ms | track fps | ratio | detected | false | sightings |\n");
-  std::printf("|---------------|-----------------|--------|-----------|------------|----------|-----------|-------|----------|-------|-----------|\n");
-  for (const Video& v : videos)
-    for (LocalizeMethod m : {LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry}) Run(v, m, reps);
+  std::printf("| video         | method / full scan     | frames | decode ms | decode fps | track ms | track fps | ratio | detected | false | sightings | RMS px |\n");
+  std::printf("|---------------|------------------------|--------|-----------|------------|----------|-----------|-------|----------|-------|-----------|--------|\n");
+  const int k_default = TrackerOptions{}.full_scan_every;
+  tumbler::bench::KnobFile file("track_throughput",
+                                fmt::format("{} frames of 640x480 MJPG per video, 30 fps, one core "
+                                            "(affinity pinned), CPU time best of {}", frames, reps));
+  const tumbler::bench::KnobTime time{"CPU time per frame, decode + track", "s"};
+  auto& method = file.Add("method", "sub-pixel method (tracer in every frame)", "", time);
+  method.AddMetric("rms", "RMS error per axis against the truth", "px")
+      .AddMetric("missed", "frames with the tracer visible but not detected", "1");
+  auto& roi = file.Add("full_scan_every", "search ROI: the whole frame every k frames while a sighting is open",
+                       "frames", time);
+  roi.AddMetric("rms", "RMS error per axis against the truth", "px")
+      .AddMetric("missed", "frames with the tracer visible but not detected", "1");
+  roi.context = "video: the tracer in view one frame in three (sightings of 25 frames), Gaussian method";
+  for (const Video& v : videos) {
+    for (LocalizeMethod m : {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry}) {
+      const Result r = Run(v, m, reps);
+      Print(v, ToString(m), r);
+      if (&v == &videos[0]) {
+        auto& row = method.Row(ToString(m), 1e-3 * r.track_ms)
+                        .Set("rms", r.rms)
+                        .Set("missed", r.visible ? 1.0 - double(r.hits) / r.visible : NAN)
+                        .Extra("fps_track", r.fps_track).Extra("fps_decode_only", r.fps_decode)
+                        .Extra("false_detections", r.wrong);
+        if (m == LocalizeOptions{}.method) row.Default();
+      }
+    }
+  }
+  for (int k : {1, 2, 4, 8, 16}) {
+    const Result r = Run(videos[1], LocalizeMethod::kGaussian, reps, k);
+    Print(videos[1], "gaussian, full scan /" + std::to_string(k), r);
+    auto& row = roi.Row(std::to_string(k), 1e-3 * r.track_ms)
+                    .Set("rms", r.rms)
+                    .Set("missed", r.visible ? 1.0 - double(r.hits) / r.visible : NAN)
+                    .Extra("fps_track", r.fps_track).Extra("false_detections", r.wrong);
+    if (k == k_default) row.Default();
+    if (k == 1) row.Note("every frame searched whole");
+  }
+  if (!json_path.empty() && !file.Write(json_path)) return 2;
   return 0;
 }

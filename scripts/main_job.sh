@@ -40,23 +40,41 @@ step "simulation: DEM runs (two-sphere collision; the sample tumbler for 2 rotat
 "$TUMBLER" sim "$S/sphere_band.toml" -o "$OUT/sphere_band.h5" --threads "${THREADS:-2}" --json \
   --progress-interval 10 > "$OUT/sphere_band.json"
 
+step "simulation: the same scene with another seed (the spread chance alone gives, the null of the verdicts)"
+"$TUMBLER" sim "$S/sphere_band.toml" -o "$OUT/sphere_band_seed12.h5" --seed 12 --threads "${THREADS:-2}" \
+  --json --progress-interval 10 > "$OUT/sphere_band_seed12.json"
+
 step "simulation: its cross section at x = 0 and its top view, rendered (the side-by-side pictures)"
 "$TUMBLER" render "$OUT/sphere_band.h5" --view section --frames -1 --plane-x 0 \
   -o "$OUT/sim_section_x0.png" --json -q > "$OUT/render_section.json"
 "$TUMBLER" render "$OUT/sphere_band.h5" --view top --frames -1 -o "$OUT/sim_top_end.png" \
   --json -q > "$OUT/render_top.json"
 
-step "what accuracy costs in time: the peak fitter's methods on NIST and synthetic bands"
+step "what accuracy costs in time: every benchmark's knobs at a size of seconds (out/bench_*.json)"
 BENCH_DIR="$(cd "$(dirname "$TUMBLER")/../bench" 2>/dev/null && pwd || true)"
 BENCH_ARGS=()
-if [ -x "$BENCH_DIR/fit_accuracy" ]; then
-  "$BENCH_DIR/fit_accuracy" 3 --json "$OUT/bench_fit.json" > "$OUT/bench_fit.md"
-  BENCH_ARGS=(--bench "$OUT/bench_fit.json")
-fi
+bench() {  # bench NAME ARGS...: runs bench/NAME with --json out/bench_NAME.json, its table in .md
+  local name=$1
+  shift
+  if [ -x "$BENCH_DIR/$name" ]; then
+    "$BENCH_DIR/$name" "$@" --json "$OUT/bench_$name.json" > "$OUT/bench_$name.md"
+    BENCH_ARGS+=(--bench "$OUT/bench_$name.json")
+  else
+    echo "main job: $BENCH_DIR/$name not built: its figure is left out" >&2
+  fi
+}
+bench dem_timestep --quick --threads "${THREADS:-2}"
+bench track_accuracy --quick --knobs
+bench track_throughput --quick --reps 1
+bench band_accuracy --images 3 --knobs
+bench section_accuracy --quick --knobs
+bench fit_accuracy 3
+bench observe_cost --n 1440
+bench render_cost --quick
 
 step "compare: experiment vs simulation report"
 "$TUMBLER" compare "$OUT/tracks.h5" "$OUT/sphere_band.h5" -o "$OUT/report.html" \
-  --exp-file "$OUT/band.h5" --exp-file "$OUT/section.h5" \
+  --exp-file "$OUT/band.h5" --exp-file "$OUT/section.h5" --sim-replica "$OUT/sphere_band_seed12.h5" \
   --exp-section "$R/section_x0.png" --sim-section "$OUT/sim_section_x0.png" \
   "${BENCH_ARGS[@]}" --json > "$OUT/compare.json"
 

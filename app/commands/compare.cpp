@@ -1,5 +1,6 @@
-// `tumbler compare EXP.h5 SIM.h5 -o REPORT.html [--exp-file F.h5]... [--sim-file F.h5]... [--bench FILE.json]`: experiment vs simulation,
-// side by side, in a self-contained HTML report with its figures beside it.
+// `tumbler compare EXP.h5 SIM.h5 -o REPORT.html [--exp-file F.h5]... [--sim-file F.h5]...
+// [--sim-replica RUN2.h5]... [--bench FILE.json]...`: experiment vs simulation, side by side, in
+// a self-contained HTML report with its figures beside it.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -16,9 +17,10 @@ namespace tumbler::app {
 namespace {
 
 struct CompareArgs {
-  std::string experiment, simulation, output, bench, figures_dir;
+  std::string experiment, simulation, output, figures_dir;
+  std::vector<std::string> bench, replicas;
   std::string python = "/usr/bin/python3";
-  bool no_figures = false;
+  bool no_figures = false, no_paper = false;
   std::vector<std::string> exp_sections, sim_sections;
   std::vector<std::string> exp_files, sim_files;  // more files of each side
   report::CompareOptions options;
@@ -28,12 +30,14 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
   report::CompareOptions options = a.options;
   for (const auto& p : a.exp_sections) options.experiment_section_images.emplace_back(p);
   for (const auto& p : a.sim_sections) options.simulation_section_images.emplace_back(p);
+  for (const auto& p : a.replicas) options.simulation_replicas.emplace_back(p);
   std::string why;
   if (!options.IsValid(&why)) throw InputError("compare: " + why);
   report::ReportOptions ro;
   ro.output = a.output;
   ro.figures_dir = a.figures_dir;
-  ro.bench = a.bench;
+  for (const auto& b : a.bench) ro.bench.emplace_back(b);
+  ro.paper = !a.no_paper;
   ro.python = a.python;
   ro.draw_figures = !a.no_figures;
   if (!ro.IsValid(&why)) throw InputError("compare: " + why);
@@ -76,6 +80,17 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
                       {"agree", b.agree}});
     }
     j["bins"] = bins;
+    if (c.spread) {
+      nlohmann::json fam = nlohmann::json::array();
+      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
+      for (const auto& f : c.spread->families) {
+        fam.push_back({{"family", f.family}, {"unit", f.unit}, {"pairs", f.pairs},
+                       {"chance_ratio", num(f.chance_ratio)}, {"inflation", f.inflation},
+                       {"rms_sim_sim", num(f.rms_sim_sim)}, {"rms_exp_sim", num(f.rms_exp_sim)},
+                       {"compared", f.compared}, {"agree", f.agree}, {"agree_null", f.agree_null}});
+      }
+      j["seed_spread"] = fam;
+    }
     PrintJson(j);
   } else {
     std::printf("%s\n", s.summary.c_str());
@@ -102,8 +117,12 @@ Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--sim-file", a->sim_files,
                  "More simulation observation files, merged into the simulation side (repeatable)");
   cmd.add_option("--bench", a->bench,
-                 "Benchmark results (Google Benchmark JSON or {\"rows\": [...]}) to show what "
-                 "accuracy costs in time (times in s)");
+                 "Accuracy-cost benchmark file (the --json FILE of bench/*: docs/formats.md "
+                 "\"Accuracy-cost benchmark files\"; also Google Benchmark JSON or {\"rows\": "
+                 "[...]}); one figure per knob; repeatable");
+  cmd.add_option("--sim-replica", a->replicas,
+                 "The simulation's scene run again with another seed (`tumbler sim --seed N`): "
+                 "its spread is the null the agreement verdicts are judged against; repeatable");
   cmd.add_option("--figures-dir", a->figures_dir, "Folder for the PNG/PDF figures (default: beside the report)");
   cmd.add_option("--bin-width", a->options.bin_width_d,
                  "Drift bin width in particle diameters d (dimensionless; paper: 1.25)");
@@ -116,6 +135,11 @@ Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--sim-section", a->sim_sections, "Cross-section render(s) of the simulation (image files)");
   cmd.add_option("--python", a->python, "Python interpreter with matplotlib (default /usr/bin/python3)");
   cmd.add_flag("--no-figures", a->no_figures, "Write the report without figures (no Python)");
+  cmd.add_flag("--no-paper", a->no_paper,
+               "Do not draw the paper's values (Zaman et al. 2013) as a third series");
+  cmd.add_option("--repose-skip", a->options.repose_skip_rotations,
+                 "Rotations of spin-up left out of the angle of repose (rotations, >= 0)")
+      ->capture_default_str();
   return [a, &flags] { return RunCompare(*a, flags); };
 }
 

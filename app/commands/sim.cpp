@@ -1,6 +1,8 @@
 // `tumbler sim SCENE.toml -o RUN.h5 [--threads N] [--resume] [--json]`: run a scene (DEM).
 #include <cmath>
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -20,6 +22,7 @@ struct SimArgs {
   int threads = 1;
   bool resume = false;
   double progress_interval = 2.0;
+  std::optional<std::int64_t> seed;
 };
 
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
@@ -41,6 +44,10 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
   opt.threads = a.threads;
   opt.resume = a.resume;
   opt.progress_interval = a.progress_interval;
+  if (a.seed) {
+    if (*a.seed < 0) throw InputError(fmt::format("--seed: expected an integer >= 0, got {}", *a.seed));
+    opt.seed = static_cast<std::uint64_t>(*a.seed);
+  }
   std::string why;
   if (!opt.IsValid(&why)) throw InputError(why);
   if (!flags.quiet) {
@@ -105,6 +112,10 @@ Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_flag("--resume", a->resume,
                "Continue an interrupted run from RUN.h5.checkpoint (same scene; any --threads); "
                "ends bitwise identical to an uninterrupted run");
+  cmd.add_option("--seed", a->seed,
+                 "Seed of the initial packing (integer >= 0), instead of the scene's `seed`: the "
+                 "same scene run again with another seed is the spread chance alone gives "
+                 "(`tumbler compare --sim-replica`); /meta seed and seed_source record it");
   cmd.add_option("--progress-interval", a->progress_interval,
                  "Wall seconds between progress lines on stderr (s)")
       ->capture_default_str();

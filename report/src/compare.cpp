@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "drift_stats.h"
+#include "seed_spread.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/observations.h"
 
@@ -327,6 +328,40 @@ void ReadResidence(const Sources& reader, SideAnalysis* side) {
   if (r.passes > 0) side->residence = r;
 }
 
+void ReadRepose(const Sources& reader, const CompareOptions& options, SideAnalysis* side) {
+  const std::string what = "dynamic angle of repose";
+  if (!reader.has_table("free_surface")) return;  // only simulations measure it today
+  auto t = TryTable(reader, "free_surface", what, side);
+  if (!t || !NeedColumns(*t, {"time", "angle"}, what, side)) return;
+  std::vector<double> time, angle, ok;
+  std::string unit;
+  NumericColumn(*t, "time", &time, nullptr);
+  NumericColumn(*t, "angle", &angle, &unit);
+  CheckUnit(unit, "rad", "/observations/free_surface/angle", side);
+  const bool has_ok = NumericColumn(*t, "ok", &ok, nullptr);
+  const double period = side->tumbler.rpm > 0.0 ? 60.0 / side->tumbler.rpm : 0.0;
+  const double from = options.repose_skip_rotations * period;
+  std::vector<double> deg;
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    if (time[i] < from || !std::isfinite(angle[i]) || (has_ok && ok[i] == 0)) continue;
+    deg.push_back(angle[i] * 180.0 / 3.14159265358979323846);
+  }
+  if (deg.empty()) {
+    side->missing.push_back(fmt::format("{}: /observations/free_surface: no fitted frame after {:g} "
+                                        "rotations ({})", SideName(*side),
+                                        options.repose_skip_rotations, what));
+    return;
+  }
+  const detail::Summary s = detail::Summarize(deg);
+  ReposeStats r;
+  r.frames = s.n;
+  r.mean_deg = s.mean;
+  r.sd_deg = s.sd;
+  r.se_deg = s.std_error;
+  r.from_rotations = period > 0.0 ? options.repose_skip_rotations : 0.0;
+  side->repose = r;
+}
+
 // The side's tumbler: from the first of its files that describes one.
 TumblerInfo PeekTumbler(const std::vector<std::filesystem::path>& paths) {
   for (const auto& p : paths) {
@@ -363,6 +398,9 @@ bool CompareOptions::IsValid(std::string* why) const {
   }
   if (min_bin_count < 2) {
     return fail(fmt::format("minimum bin count: expected at least 2, got {}", min_bin_count));
+  }
+  if (!(repose_skip_rotations >= 0.0) || !std::isfinite(repose_skip_rotations)) {
+    return fail(fmt::format("repose spin-up: expected rotations >= 0, got {}", repose_skip_rotations));
   }
   return true;
 }
@@ -430,6 +468,9 @@ SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const 
                                     : options.simulation_section_images,
                &side);
   ReadResidence(reader, &side);
+  ReadRepose(reader, options, &side);
+  auto seed = side.meta.extra.find("seed");
+  if (seed != side.meta.extra.end()) side.seed = seed->second;
   return side;
 }
 
@@ -458,6 +499,27 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
   }
   c.experiment = AnalyzeSide(experiment, "experiment", options, c.bin_width_over_w, &ts);
   c.simulation = AnalyzeSide(simulation, "simulation", options, c.bin_width_over_w, &te);
+  for (const auto& path : options.simulation_replicas) {
+    SideAnalysis r = AnalyzeSide(std::vector<std::filesystem::path>{path}, "simulation", options,
+                                 c.bin_width_over_w, &c.simulation.tumbler);
+    r.role = "replica";
+    const std::string name = FileName(path);
+    std::string diff;
+    if (r.tumbler.known && c.simulation.tumbler.known &&
+        !SameTumbler(r.tumbler, c.simulation.tumbler, 1e-3, &diff)) {
+      c.warnings.push_back("seed replica " + name + " describes another tumbler than the "
+                           "simulation (" + diff + "): its spread is not a null for this run");
+    }
+    if (!r.seed.empty() && r.seed == c.simulation.seed) {
+      c.warnings.push_back("seed replica " + name + " has the simulation's seed (" + r.seed +
+                           "): it repeats the run instead of showing the spread of chance");
+    } else if (r.seed.empty() || c.simulation.seed.empty()) {
+      c.warnings.push_back("seed replica " + name + ": /meta gives no seed for it or for the "
+                           "simulation; assumed to be another seed");
+    }
+    for (const auto& m : r.missing) c.warnings.push_back("seed replica: " + m);
+    c.replicas.push_back(std::move(r));
+  }
 
   if (te.known && ts.known) {
     std::string diff;
@@ -545,6 +607,8 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     c.residence = r;
   }
 
+  detail::ApplySeedSpread(&c);
+
   // The one summary line.
   const int pct = static_cast<int>(std::lround(options.confidence * 100.0));
   std::vector<std::string> parts;
@@ -556,12 +620,20 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     parts.push_back(fmt::format("drift: {} of {} bins agree within {} % (|diff| <= {:.2f} "
                                 "combined SE; largest |diff|/SE = {:.2f})",
                                 c.bins_agree, c.bins.size(), pct, c.agreement_quantile, max_score));
+    if (const SpreadFamily* f = c.spread ? c.spread->Find("drift") : nullptr; f && f->pairs) {
+      parts.push_back(fmt::format("{} of {} within the seed spread (chance ratio {:.2f})",
+                                  f->agree_null, f->compared, f->chance_ratio));
+    }
   } else {
     parts.push_back("drift: no bin compared (see missing)");
   }
   if (!c.band.empty()) {
     const auto n = std::count_if(c.band.begin(), c.band.end(), [](const auto& b) { return b.agree; });
     parts.push_back(fmt::format("band centre: {} of {} rotations agree", n, c.band.size()));
+    if (const SpreadFamily* f = c.spread ? c.spread->Find("band") : nullptr; f && f->pairs) {
+      parts.push_back(fmt::format("{} of {} within the seed spread (chance ratio {:.2f})",
+                                  f->agree_null, f->compared, f->chance_ratio));
+    }
   }
   if (c.residence) {
     parts.push_back(fmt::format("tau/T: diff {:+.3f} +- {:.3f} ({})", c.residence->tau_difference,

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tumbler/report/paper.h"
 #include "tumbler/report/report.h"
 
 namespace tumbler::report {
@@ -17,6 +18,9 @@ constexpr double kCm = 100.0;  // m -> cm
 std::string SideLabel(const SideAnalysis& s) {
   std::string files = s.path.filename().string();
   if (s.paths.size() > 1) files += " + " + std::to_string(s.paths.size() - 1) + " more";
+  if (s.role == "replica") {
+    return "Replica" + (s.seed.empty() ? std::string() : ", seed " + s.seed) + " (" + files + ")";
+  }
   return (s.role == "experiment" ? "Experiment" : "Simulation") + std::string(" (") + files + ")";
 }
 
@@ -99,9 +103,49 @@ json Sections(const SideAnalysis& s) {
   return j;
 }
 
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json KnobJson(const Knob& k, const BenchResults& b, const std::string& figure) {
+  json metrics = json::array();
+  for (const KnobMetric& m : k.metrics) {
+    metrics.push_back({{"key", m.key}, {"label", m.label}, {"unit", m.unit}, {"kind", m.kind}});
+  }
+  json rows = json::array();
+  for (const KnobRow& r : k.rows) {
+    json m = json::object(), ci = json::object();
+    for (const auto& [key, v] : r.metrics) m[key] = Num(v);
+    for (const auto& [key, v] : r.ci) ci[key] = Num(v);
+    rows.push_back({{"value", r.value}, {"time", Num(r.time)}, {"default", r.is_default},
+                    {"reference", r.reference}, {"metrics", m}, {"ci", ci}});
+  }
+  return {{"figure", figure}, {"benchmark", b.benchmark}, {"key", k.key}, {"name", k.name},
+          {"unit", k.unit}, {"time_label", k.time_label}, {"time_unit", k.time_unit},
+          {"metrics", metrics}, {"rows", rows}};
+}
+
+// The paper's conditions and how the run differs, for a legend: "paper (D = 14 cm, ...)".
+json PaperSeries(const PaperConditions& pc, const std::string& source, const TumblerInfo& run,
+                 bool ignore_rpm = false) {
+  const std::vector<std::string> diff = ConditionDifferences(pc, run, ignore_rpm);
+  return {{"label", "paper, " + source + ": " + pc.Describe()},
+          {"conditions", pc.Describe()},
+          {"differs", diff}};
+}
+
 }  // namespace
 
-std::string FigureDataJson(const Comparison& c, const BenchResults* bench) {
+// "knob_2_band_accuracy_bins": the figure of the k-th knob (1-based) over all files.
+std::string KnobFigureName(std::size_t k, const std::string& benchmark, const std::string& key) {
+  std::string s = "knob_" + std::to_string(k) + "_" + benchmark + "_" + key;
+  for (char& ch : s) {
+    const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9');
+    ch = ok ? ch : '_';
+  }
+  return s;
+}
+
+
+std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>& bench, bool paper) {
   json j;
   j["version"] = 1;
   const SideAnalysis* sides[] = {&c.experiment, &c.simulation};
@@ -126,16 +170,48 @@ std::string FigureDataJson(const Comparison& c, const BenchResults* bench) {
   }
   if (!master.empty()) j["master"] = master;
 
+  const TumblerInfo& run = c.simulation.tumbler.known ? c.simulation.tumbler : c.experiment.tumbler;
+  const PaperValues& pv = Paper();
+  if (paper && j.contains("drift")) {
+    json series = PaperSeries(pv.drift.conditions, pv.drift.source, run);
+    json x = json::array(), y = json::array();
+    for (int i = 0; i <= 100; ++i) {
+      const double v = -1.0 + 2.0 * i / 100;
+      x.push_back(v);
+      y.push_back(pv.drift.Evaluate(v));
+    }
+    series["x"] = x;
+    series["y"] = y;
+    j["drift"]["paper"] = series;
+  }
+
   json band;
   for (const SideAnalysis* s : sides) {
     if (!s->band.empty()) band[s->role] = Band(*s);
   }
   if (!band.empty()) {
+    json replicas = json::array();
+    for (const SideAnalysis& r : c.replicas) {
+      if (!r.band.empty()) replicas.push_back(Band(r));
+    }
+    if (!replicas.empty()) band["replicas"] = replicas;
     for (const SideAnalysis* s : {&c.simulation, &c.experiment}) {
       if (s->tumbler.band_z1 != s->tumbler.band_z2) {
         band["initial_cm"] = {s->tumbler.band_z1 * kCm, s->tumbler.band_z2 * kCm};
         break;
       }
+    }
+    // The paper's band centres are lengths in its 14 cm tumbler: drawn only for that diameter.
+    const std::vector<std::string> diff = ConditionDifferences(pv.band.conditions, run);
+    bool same_size = run.known;
+    for (const std::string& d : diff) same_size = same_size && d.rfind("D ", 0) != 0 && d.rfind("shape", 0) != 0;
+    if (paper && same_size) {
+      json series = PaperSeries(pv.band.conditions, pv.band.source, run);
+      json cm = json::array();
+      for (double v : pv.band.center) cm.push_back(v * kCm);
+      series["rotations"] = pv.band.rotations;
+      series["center_cm"] = cm;
+      band["paper"] = series;
     }
     j["band"] = band;
   }
@@ -146,16 +222,92 @@ std::string FigureDataJson(const Comparison& c, const BenchResults* bench) {
   }
   if (!sections.empty()) j["sections"] = sections;
 
-  if (bench != nullptr && !bench->rows.empty()) {
-    json rows = json::array();
-    for (const BenchRow& r : bench->rows) {
-      rows.push_back({{"name", r.name},
-                      {"time_s", std::isfinite(r.time_s) ? json(r.time_s) : json(nullptr)},
-                      {"error", std::isfinite(r.error) ? json(r.error) : json(nullptr)},
-                      {"error_label", r.error_label}});
+  // Dynamic angle of repose: each run's mean with its 95 % interval (1.96 SE), the paper's 23 deg.
+  json repose = json::array();
+  auto add_repose = [&repose](const SideAnalysis& s) {
+    if (!s.repose) return;
+    repose.push_back({{"label", SideLabel(s)}, {"role", s.role}, {"mean_deg", s.repose->mean_deg},
+                      {"ci_deg", Num(1.96 * s.repose->se_deg)}, {"frames", s.repose->frames}});
+  };
+  add_repose(c.experiment);
+  add_repose(c.simulation);
+  for (const SideAnalysis& r : c.replicas) add_repose(r);
+  if (!repose.empty()) {
+    json r = {{"runs", repose}};
+    if (paper) {
+      json series = PaperSeries(pv.repose.conditions, pv.repose.source, run);
+      series["value_deg"] = pv.repose.value;
+      r["paper"] = series;
     }
-    j["bench"] = {{"rows", rows}};
+    j["repose"] = r;
   }
+
+  // Residence times vs rotation speed with Table II.
+  json residence;
+  for (const SideAnalysis* s : sides) {
+    if (!s->residence || !(s->tumbler.rpm > 0)) continue;
+    const ResidenceStats& r = *s->residence;
+    residence[s->role] = {{"label", SideLabel(*s)}, {"rpm", s->tumbler.rpm}, {"tau", r.tau_mean},
+                          {"tau_sd", Num(r.tau_sd)}, {"tau_fl", Num(r.tau_fl_mean)},
+                          {"tau_fl_sd", Num(r.tau_fl_sd)}, {"passes", r.passes}};
+  }
+  if (!residence.empty()) {
+    if (paper) {
+      json series = PaperSeries(pv.residence_conditions, pv.residence_source, run, true);
+      json rows = json::array();
+      for (const PaperResidenceRow& p : pv.residence) {
+        rows.push_back({{"method", p.method}, {"rpm", p.rpm}, {"rough_wall", p.rough_wall},
+                        {"tau", p.tau}, {"tau_sd", p.tau_sd}, {"tau_fl", p.tau_fl},
+                        {"tau_fl_sd", p.tau_fl_sd}});
+      }
+      series["rows"] = rows;
+      residence["paper"] = series;
+    }
+    j["residence"] = residence;
+  }
+
+  // The seed spread: replica - simulation next to simulation - experiment.
+  if (c.spread) {
+    json spread;
+    for (const SpreadFamily& f : c.spread->families) {
+      if (f.family == "repose") continue;  // drawn in the repose figure
+      const double scale = f.family == "band" ? kCm : 1.0;
+      json x = json::array(), es = json::array(), eu = json::array();
+      json ss = json::array(), su = json::array();
+      for (std::size_t k = 0; k < c.replicas.size(); ++k) {
+        ss.push_back(json::array());
+        su.push_back(json::array());
+      }
+      for (const SpreadRow& row : c.spread->rows) {
+        if (row.family != f.family) continue;
+        x.push_back(row.x);
+        es.push_back(Num(row.exp_sim * scale));
+        eu.push_back(Num(row.exp_sim_u * scale));
+        for (std::size_t k = 0; k < c.replicas.size(); ++k) {
+          ss[k].push_back(Num(row.sim_sim[k] * scale));
+          su[k].push_back(Num(row.sim_sim_u[k] * scale));
+        }
+      }
+      json labels = json::array();
+      for (const SideAnalysis& r : c.replicas) labels.push_back(SideLabel(r));
+      spread[f.family] = {{"x", x}, {"exp_sim", es}, {"exp_sim_u", eu}, {"sim_sim", ss},
+                          {"sim_sim_u", su}, {"replica_labels", labels},
+                          {"chance_ratio", Num(f.chance_ratio)}, {"inflation", f.inflation},
+                          {"z", c.agreement_quantile}};
+    }
+    if (!spread.empty()) j["spread"] = spread;
+  }
+
+  json knobs = json::array();
+  std::size_t k = 0;
+  for (const BenchResults& b : bench) {
+    for (const Knob& knob : b.knobs) {
+      ++k;
+      if (knob.rows.empty()) continue;
+      knobs.push_back(KnobJson(knob, b, KnobFigureName(k, b.benchmark, knob.key)));
+    }
+  }
+  if (!knobs.empty()) j["knobs"] = knobs;
   return j.dump(1);
 }
 

@@ -20,17 +20,18 @@
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/version.h"
+#include "tumbler/report/paper.h"
 
 extern char** environ;
 
 namespace tumbler::report {
 namespace {
 
-// The side's files, "a.h5, b.h5".
-std::string Files(const SideAnalysis& side) {
-  if (side.paths.empty()) return side.path.string();
+// The side's files, "a.h5, b.h5", named relative to the report.
+std::string Files(const SideAnalysis& side, const PathNamer& namer) {
+  if (side.paths.empty()) return namer.Name(side.path);
   std::string out;
-  for (const auto& p : side.paths) out += (out.empty() ? "" : ", ") + p.string();
+  for (const auto& p : side.paths) out += (out.empty() ? "" : ", ") + namer.Name(p);
   return out;
 }
 
@@ -123,11 +124,12 @@ struct Figure {
 
 class Page {
  public:
-  Page(const Comparison& c, const ReportOptions& o, const BenchResults* bench,
+  Page(const Comparison& c, const ReportOptions& o, const std::vector<BenchResults>& bench,
        std::map<std::string, Figure> figures, std::vector<std::string> figure_problems,
-       std::string figures_rel)
+       std::string figures_rel, PathNamer namer)
       : c_(c), o_(o), bench_(bench), figures_(std::move(figures)),
-        figure_problems_(std::move(figure_problems)), rel_(std::move(figures_rel)) {}
+        figure_problems_(std::move(figure_problems)), rel_(std::move(figures_rel)),
+        namer_(std::move(namer)) {}
 
   std::string Html() {
     Head();
@@ -137,6 +139,9 @@ class Page {
     BandSection();
     SectionsSection();
     ResidenceSection();
+    ReposeSection();
+    SpreadSection();
+    PaperSection();
     BenchSection();
     InputsSection();
     Tail();
@@ -150,21 +155,30 @@ class Page {
        << "<title>" << HtmlEscape(o_.title) << "</title>\n<style>\n" << kCss << "</style>\n"
        << "</head>\n<body data-images=\"pending\">\n<main>\n"
        << "<h1>" << HtmlEscape(o_.title) << "</h1>\n"
-       << "<p class=\"files\">Experiment: <code>" << HtmlEscape(Files(c_.experiment))
-       << "</code><br>Simulation: <code>" << HtmlEscape(Files(c_.simulation))
-       << "</code><br>Written by tumbler " << HtmlEscape(kVersion)
+       << "<p class=\"files\">Experiment: <code>" << HtmlEscape(Files(c_.experiment, namer_))
+       << "</code><br>Simulation: <code>" << HtmlEscape(Files(c_.simulation, namer_)) << "</code>";
+    if (!c_.replicas.empty()) {
+      std::string r;
+      for (const SideAnalysis& x : c_.replicas) {
+        r += (r.empty() ? "" : ", ") + Files(x, namer_) + (x.seed.empty() ? "" : " (seed " + x.seed + ")");
+      }
+      h_ << "<br>Seed replicas of the simulation: <code>" << HtmlEscape(r) << "</code>";
+    }
+    h_ << "<br>Written by tumbler " << HtmlEscape(kVersion)
        << ". Lengths in the paper's units (cm, particle diameters <i>d</i>, free-surface half "
           "width <i>w</i>); every file holds SI.</p>\n"
        << "<nav><a href=\"#summary\">Summary</a> &middot; <a href=\"#drift\">Axial drift</a> "
           "&middot; <a href=\"#master\">Master curves</a> &middot; <a href=\"#band\">Band "
           "centre</a> &middot; <a href=\"#sections\">Cross sections</a> &middot; <a "
-          "href=\"#residence\">Residence times</a> &middot; <a href=\"#bench\">Benchmarks</a> "
+          "href=\"#residence\">Residence times</a> &middot; <a href=\"#repose\">Angle of "
+          "repose</a> &middot; <a href=\"#spread\">Seed spread</a> &middot; <a "
+          "href=\"#paper\">Paper values</a> &middot; <a href=\"#bench\">Benchmarks</a> "
           "&middot; <a href=\"#inputs\">Inputs</a></nav>\n";
   }
 
   void SummarySection() {
     h_ << "<section id=\"summary\"><h2>Summary</h2>\n<p class=\"summary\">"
-       << HtmlEscape(c_.summary) << "</p>\n";
+       << HtmlEscape(namer_.Scrub(c_.summary)) << "</p>\n";
     if (!c_.same_tumbler) {
       h_ << "<p class=\"alert\">The two files describe <b>different tumblers</b>: "
          << HtmlEscape(c_.experiment.tumbler.Describe()) << " vs "
@@ -176,6 +190,15 @@ class Page {
         "&le; {:.2f} &times; the combined standard uncertainty &radic;(SE<sub>exp</sub><sup>2</sup> "
         "+ SE<sub>sim</sub><sup>2</sup>), the two-sided {} % normal quantile.</p>\n",
         c_.agreement_quantile, static_cast<int>(std::lround(c_.options.confidence * 100)));
+    if (c_.spread) {
+      h_ << "<p>With seed replicas, each family of values also gets a verdict <b>with the "
+            "null</b>: two runs of the same scene with different seeds differ by R times their "
+            "combined uncertainty on average (R, the chance ratio, = &radic;mean((replica "
+            "&minus; simulation)<sup>2</sup>/u<sup>2</sup>)), so an experiment&ndash;simulation "
+            "difference agrees with the null when it is within " << Num(c_.agreement_quantile, "{:.2f}")
+         << " &times; max(1, R) &times; its combined uncertainty (<a href=\"#spread\">Seed "
+            "spread</a>).</p>\n";
+    }
     List("Warnings", c_.warnings, "warn");
     std::vector<std::string> missing = c_.missing;
     missing.insert(missing.end(), figure_problems_.begin(), figure_problems_.end());
@@ -190,7 +213,7 @@ class Page {
   void List(const char* title, const std::vector<std::string>& items, const char* cls) {
     if (items.empty()) return;
     h_ << "<h3>" << title << "</h3>\n<ul class=\"" << cls << "\">\n";
-    for (const auto& i : items) h_ << "<li>" << HtmlEscape(i) << "</li>\n";
+    for (const auto& i : items) h_ << "<li>" << HtmlEscape(namer_.Scrub(i)) << "</li>\n";
     h_ << "</ul>\n";
   }
 
@@ -210,7 +233,7 @@ class Page {
   }
 
   void DriftSection() {
-    h_ << "<section id=\"drift\"><h2>Axial drift per pass (paper Fig. 9a)</h2>\n";
+    h_ << "<section id=\"drift\"><h2>Axial drift per pass (paper Fig. 8a)</h2>\n";
     h_ << fmt::format("<p>&Delta;z/d vs z/w; bins of {} d (width {} in z/w), means with {} % "
                       "confidence intervals (Student t); a weighted polynomial of degree {} with "
                       "sampling weights N/n; lack-of-fit F-test at the {} % level.</p>\n",
@@ -247,10 +270,18 @@ class Page {
       h_ << "<p class=\"missing\">No bin has at least " << c_.options.min_bin_count
          << " passes on both sides: nothing to compare bin by bin.</p>\n";
     } else {
-      h_ << fmt::format("<p><b>{} of {} bins agree.</b></p>\n", c_.bins_agree, c_.bins.size());
+      const SpreadFamily* null = c_.spread ? c_.spread->Find("drift") : nullptr;
+      const bool with_null = null != nullptr && null->pairs > 0;
+      h_ << fmt::format("<p><b>{} of {} bins agree.</b>", c_.bins_agree, c_.bins.size());
+      if (with_null) {
+        h_ << fmt::format(" With the seed null (chance ratio R = {}): <b>{} of {}</b>.",
+                          Num(null->chance_ratio, "{:.2f}"), null->agree_null, null->compared);
+      }
+      h_ << "</p>\n";
       h_ << "<table>\n<tr><th>z/w</th><th>n<sub>exp</sub></th><th>&Delta;z/d exp &plusmn; "
             "SE</th><th>n<sub>sim</sub></th><th>&Delta;z/d sim &plusmn; SE</th><th>difference "
-            "sim&minus;exp</th><th>combined SE</th><th>|diff|/SE</th><th>verdict</th></tr>\n";
+            "sim&minus;exp</th><th>combined SE</th><th>|diff|/SE</th><th>verdict</th>"
+         << (with_null ? "<th>with the null</th>" : "") << "</tr>\n";
       for (const BinComparison& b : c_.bins) {
         h_ << "<tr><td>" << Num(b.lo, "{:.3f}") << " &hellip; " << Num(b.hi, "{:.3f}")
            << "</td><td class=\"n\">" << b.n_experiment << "</td><td class=\"n\">"
@@ -259,7 +290,7 @@ class Page {
            << PlusMinus(b.mean_simulation, b.se_simulation) << "</td><td class=\"n\">"
            << Num(b.difference, "{:+.3f}") << "</td><td class=\"n\">" << Num(b.combined_se, "{:.3f}")
            << "</td><td class=\"n\">" << Num(b.score, "{:.2f}") << "</td>" << Verdict(b.agree)
-           << "</tr>\n";
+           << (with_null ? Verdict(b.agree_null) : "") << "</tr>\n";
       }
       h_ << "</table>\n";
     }
@@ -267,7 +298,7 @@ class Page {
   }
 
   void MasterSection() {
-    h_ << "<section id=\"master\"><h2>Normalised master curves (paper Fig. 13)</h2>\n"
+    h_ << "<section id=\"master\"><h2>Normalised master curves (paper Fig. 12)</h2>\n"
           "<p>&Delta;z/&Delta;z<sub>max</sub> vs z/z<sub>max</sub>, with z<sub>max</sub> and "
           "&Delta;z<sub>max</sub> the position and value of the fitted curve's maximum on "
           "z &gt; 0.</p>\n";
@@ -295,13 +326,23 @@ class Page {
       h_ << "<p class=\"missing\">No rotation number measured on both sides: nothing to compare "
             "point by point.</p>\n";
     } else {
+      const SpreadFamily* null = c_.spread ? c_.spread->Find("band") : nullptr;
+      const bool with_null = null != nullptr && null->pairs > 0;
+      if (with_null) {
+        h_ << fmt::format("<p>{} of {} rotations agree by the fit errors; with the seed null "
+                          "(chance ratio R = {}): <b>{} of {}</b>.</p>\n",
+                          null->agree, null->compared, Num(null->chance_ratio, "{:.2f}"),
+                          null->agree_null, null->compared);
+      }
       h_ << "<table>\n<tr><th>rotations</th><th>centre exp (cm)</th><th>centre sim (cm)</th>"
-            "<th>difference (cm)</th><th>combined error (cm)</th><th>verdict</th></tr>\n";
+            "<th>difference (cm)</th><th>combined error (cm)</th><th>verdict</th>"
+         << (with_null ? "<th>with the null</th>" : "") << "</tr>\n";
       for (const BandComparison& b : c_.band) {
         h_ << "<tr><td class=\"n\">" << Num(b.rotations) << "</td><td class=\"n\">"
            << Cm(b.center_experiment) << "</td><td class=\"n\">" << Cm(b.center_simulation)
            << "</td><td class=\"n\">" << Num(b.difference * 100, "{:+.3f}") << "</td><td class=\"n\">"
-           << Cm(b.combined_err) << "</td>" << Verdict(b.agree) << "</tr>\n";
+           << Cm(b.combined_err) << "</td>" << Verdict(b.agree)
+           << (with_null ? Verdict(b.agree_null) : "") << "</tr>\n";
       }
       h_ << "</table>\n";
     }
@@ -320,7 +361,7 @@ class Page {
         planes += (planes.empty() ? "" : ", ") + Cm(p.plane_x);
         rows += p.depth.size();
       }
-      for (const auto& i : s->section_images) images += HtmlEscape(i.filename().string()) + " ";
+      for (const auto& i : s->section_images) images += HtmlEscape(namer_.Name(i)) + " ";
       h_ << "<tr><td>" << s->role << "</td><td>" << (planes.empty() ? "&ndash;" : planes)
          << "</td><td class=\"n\">" << rows << "</td><td>" << (images.empty() ? "&ndash;" : images)
          << "</td></tr>\n";
@@ -367,34 +408,254 @@ class Page {
     } else if (!any) {
       h_ << "<p class=\"missing\">Neither side has residence times.</p>\n";
     }
+    if (any) {
+      Fig("residence", "residence times vs rotation speed");
+      if (o_.paper) PaperResidenceTable();
+    }
     h_ << "</section>\n";
+  }
+
+  const TumblerInfo& RunTumbler() const {
+    return c_.simulation.tumbler.known ? c_.simulation.tumbler : c_.experiment.tumbler;
+  }
+
+  // "The run's conditions match the paper's." or the list of differences.
+  void Differences(const std::vector<std::string>& diff) {
+    if (diff.empty()) {
+      h_ << "<p class=\"ok-note\">The run's conditions match the paper's.</p>\n";
+      return;
+    }
+    h_ << "<p class=\"warn-note\">The run's conditions differ from the paper's: ";
+    for (std::size_t i = 0; i < diff.size(); ++i) h_ << (i ? "; " : "") << HtmlEscape(diff[i]);
+    h_ << ".</p>\n";
+  }
+
+  void PaperResidenceTable() {
+    const PaperValues& pv = Paper();
+    h_ << "<h3>Paper, " << HtmlEscape(pv.residence_source) << ": "
+       << HtmlEscape(pv.residence_conditions.Describe()) << "</h3>\n";
+    Differences(ConditionDifferences(pv.residence_conditions, RunTumbler(), true));
+    h_ << "<table>\n<tr><th>method</th><th>&omega; (rpm)</th><th>&tau;/T &plusmn; &sigma;</th>"
+          "<th>&tau;<sub>fl</sub>/T &plusmn; &sigma;</th></tr>\n";
+    for (const PaperResidenceRow& r : pv.residence) {
+      h_ << "<tr><td>paper " << r.method << (r.rough_wall ? " (rough wall)" : "")
+         << "</td><td class=\"n\">" << Num(r.rpm) << "</td><td class=\"n\">"
+         << PlusMinus(r.tau, r.tau_sd) << "</td><td class=\"n\">" << PlusMinus(r.tau_fl, r.tau_fl_sd)
+         << "</td></tr>\n";
+    }
+    h_ << "</table>\n";
+  }
+
+  void ReposeSection() {
+    h_ << "<section id=\"repose\"><h2>Dynamic angle of repose</h2>\n";
+    std::vector<const SideAnalysis*> runs;
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) runs.push_back(s);
+    for (const SideAnalysis& r : c_.replicas) runs.push_back(&r);
+    bool any = false;
+    for (const SideAnalysis* s : runs) any = any || s->repose.has_value();
+    if (!any) {
+      h_ << "<p class=\"missing\">No side has a free-surface table (the simulation's "
+            "<code>free_surface</code> observer measures it).</p>\n</section>\n";
+      return;
+    }
+    h_ << fmt::format("<p>Mean angle of the fitted free-surface plane over the frames from {} "
+                      "rotations on (the spin-up from rest left out), with a 95 % interval from "
+                      "the frame-to-frame scatter (frames are correlated: the seed replicas show "
+                      "what the interval misses).</p>\n",
+                      Num(c_.options.repose_skip_rotations));
+    Fig("repose", "dynamic angle of repose");
+    h_ << "<table>\n<tr><th>run</th><th>frames</th><th>&beta; (deg)</th><th>&sigma; over frames "
+          "(deg)</th><th>95 % interval (deg)</th></tr>\n";
+    for (const SideAnalysis* s : runs) {
+      const std::string name = s->role == "replica" ? "replica" + (s->seed.empty() ? "" : ", seed " + s->seed)
+                                                    : s->role + (s->seed.empty() ? "" : ", seed " + s->seed);
+      h_ << "<tr><td>" << HtmlEscape(name) << "</td>";
+      if (!s->repose) {
+        h_ << "<td colspan=\"4\" class=\"missing\">not measured (no free_surface table)</td></tr>\n";
+        continue;
+      }
+      const ReposeStats& r = *s->repose;
+      h_ << "<td class=\"n\">" << r.frames << "</td><td class=\"n\">" << Num(r.mean_deg, "{:.2f}")
+         << "</td><td class=\"n\">" << Num(r.sd_deg, "{:.2f}") << "</td><td class=\"n\">&plusmn; "
+         << Num(1.96 * r.se_deg, "{:.2f}") << "</td></tr>\n";
+    }
+    if (o_.paper) {
+      const PaperValue& p = Paper().repose;
+      h_ << "<tr><td>paper, " << HtmlEscape(p.source) << " (" << HtmlEscape(p.conditions.Describe())
+         << ")</td><td>&ndash;</td><td class=\"n\">" << Num(p.value, "{:.0f}")
+         << "</td><td>&ndash;</td><td>&ndash;</td></tr>\n";
+    }
+    h_ << "</table>\n";
+    if (o_.paper) Differences(ConditionDifferences(Paper().repose.conditions, RunTumbler()));
+    h_ << "</section>\n";
+  }
+
+  void SpreadSection() {
+    h_ << "<section id=\"spread\"><h2>Seed spread: what chance alone gives</h2>\n";
+    if (!c_.spread) {
+      h_ << "<p>No seed replica given (<code>--sim-replica RUN2.h5</code>: the simulation's "
+            "scene run again with another <code>--seed</code>). Without it the verdicts rest on "
+            "the standard errors alone, and a &ldquo;differ&rdquo; cannot be told from "
+            "chance.</p>\n</section>\n";
+      return;
+    }
+    h_ << "<p>The same scene run with other seeds (other initial packings) differs from the "
+          "simulation by chance alone. Each row shows replica &minus; simulation next to "
+          "simulation &minus; experiment, both with their combined uncertainty u. The chance "
+          "ratio R = &radic;mean((replica &minus; simulation)<sup>2</sup>/u<sup>2</sup>) of a "
+          "family is about 1 when its standard errors describe run-to-run scatter, and larger "
+          "when they miss some of it; the verdicts with the null widen the criterion by "
+          "max(1, R).</p>\n";
+    Fig("spread", "seed spread");
+    h_ << "<table>\n<tr><th>quantity</th><th>pairs</th><th>chance ratio R</th><th>RMS "
+          "replica&minus;sim</th><th>RMS sim&minus;exp</th><th>exp&ndash;sim agree (by u)</th>"
+          "<th>agree with the null</th></tr>\n";
+    for (const SpreadFamily& f : c_.spread->families) {
+      const double scale = f.family == "band" ? 100.0 : 1.0;
+      const std::string unit = f.family == "band" ? "cm" : f.unit;
+      const std::string what = f.family == "drift" ? "drift per pass, bins (&Delta;z/d)"
+                               : f.family == "band" ? "band centre (cm)"
+                                                    : "angle of repose (deg)";
+      h_ << "<tr><td>" << what << "</td><td class=\"n\">" << f.pairs << "</td><td class=\"n\">"
+         << Num(f.chance_ratio, "{:.2f}") << "</td><td class=\"n\">"
+         << Num(f.rms_sim_sim * scale, "{:.3g}") << " " << unit << "</td><td class=\"n\">"
+         << Num(f.rms_exp_sim * scale, "{:.3g}") << (std::isfinite(f.rms_exp_sim) ? " " + unit : "")
+         << "</td>";
+      if (f.compared == 0) {
+        h_ << "<td colspan=\"2\" class=\"missing\">the experiment does not measure it</td>";
+      } else {
+        h_ << "<td class=\"n\">" << f.agree << " of " << f.compared << "</td><td class=\"n\">"
+           << f.agree_null << " of " << f.compared << "</td>";
+      }
+      h_ << "</tr>\n";
+    }
+    h_ << "</table>\n<details><summary>Every value: simulation &minus; experiment and replica "
+          "&minus; simulation (&plusmn; u)</summary>\n<table>\n<tr><th>quantity</th><th>where</th>"
+          "<th>sim&minus;exp &plusmn; u</th>";
+    for (const SideAnalysis& r : c_.replicas) {
+      h_ << "<th>replica" << (r.seed.empty() ? "" : " seed " + HtmlEscape(r.seed))
+         << "&minus;sim &plusmn; u</th>";
+    }
+    h_ << "</tr>\n";
+    for (const SpreadRow& row : c_.spread->rows) {
+      const double scale = row.family == "band" ? 100.0 : 1.0;
+      const char* spec = row.family == "band" ? "{:+.3f}" : "{:+.3f}";
+      auto pm = [&](double d, double u) {
+        if (!std::isfinite(d)) return std::string("&ndash;");
+        return Num(d * scale, spec) + " &plusmn; " + Num(u * scale, "{:.3f}");
+      };
+      h_ << "<tr><td>" << (row.family == "drift" ? "&Delta;z/d" : row.family == "band" ? "band centre (cm)" : "&beta; (deg)")
+         << "</td><td>" << HtmlEscape(row.where) << "</td><td class=\"n\">" << pm(row.exp_sim, row.exp_sim_u)
+         << "</td>";
+      for (std::size_t k = 0; k < row.sim_sim.size(); ++k) {
+        h_ << "<td class=\"n\">" << pm(row.sim_sim[k], row.sim_sim_u[k]) << "</td>";
+      }
+      h_ << "</tr>\n";
+    }
+    h_ << "</table>\n</details>\n</section>\n";
+  }
+
+  void PaperSection() {
+    h_ << "<section id=\"paper\"><h2>Paper values</h2>\n";
+    const PaperValues& pv = Paper();
+    if (!o_.paper) {
+      h_ << "<p>Not drawn (<code>--no-paper</code>).</p>\n</section>\n";
+      return;
+    }
+    const TumblerInfo& run = RunTumbler();
+    h_ << "<p>" << HtmlEscape(pv.citation) << ". Where the paper gives a value for what a figure "
+          "shows, the figure draws it as a third series labelled &ldquo;paper&rdquo; with the "
+          "paper's conditions. The run: " << HtmlEscape(run.Describe()) << " (/meta tumbler keys of "
+       << (c_.simulation.tumbler.known ? "the simulation" : "the experiment") << ").</p>\n";
+    h_ << "<table>\n<tr><th>paper value</th><th>where</th><th>conditions</th><th>drawn in</th>"
+          "<th>the run differs in</th></tr>\n";
+    auto row = [&](const std::string& what, const std::string& where, const PaperConditions& pc,
+                   const std::string& drawn, bool ignore_rpm) {
+      const std::vector<std::string> diff = ConditionDifferences(pc, run, ignore_rpm);
+      std::string d;
+      for (const auto& x : diff) d += (d.empty() ? "" : "; ") + HtmlEscape(x);
+      h_ << "<tr><td>" << what << "</td><td>" << HtmlEscape(where) << "</td><td>"
+         << HtmlEscape(pc.Describe()) << "</td><td>" << drawn << "</td>"
+         << (diff.empty() ? "<td class=\"ok\">nothing: same conditions</td>" : "<td class=\"bad\">" + d + "</td>")
+         << "</tr>\n";
+    };
+    auto has = [this](const char* name) { return figures_.count(name) > 0; };
+    row("&Delta;z/d vs z/w: 0 at the equator, max &asymp; 1.2 at z/w &asymp; 0.6, &asymp; &minus;0.2 "
+        "at the pole (a cubic through these; a digitised sketch, not data)",
+        pv.drift.source, pv.drift.conditions, has("drift") ? "axial drift figure" : "&ndash; (no drift data)", false);
+    row("dynamic angle of repose 23&deg;", pv.repose.source, pv.repose.conditions,
+        has("repose") ? "angle of repose figure" : "&ndash; (no free-surface data)", false);
+    row("&tau;/T and &tau;<sub>fl</sub>/T by &omega; (8 rows)", pv.residence_source, pv.residence_conditions,
+        has("residence") ? "residence figure and table" : "&ndash; (no residence data)", true);
+    bool band_drawn = false;
+    {
+      const std::vector<std::string> diff = ConditionDifferences(pv.band.conditions, run);
+      band_drawn = run.known && has("band");
+      for (const auto& x : diff) band_drawn = band_drawn && x.rfind("D ", 0) != 0 && x.rfind("shape", 0) != 0;
+    }
+    row("band centre &minus;3.05, &minus;3.86, &minus;3.00, &minus;2.35 cm after 0, 4, 10, 25 rotations",
+        pv.band.source, pv.band.conditions,
+        band_drawn ? "band figure" : "not drawn: lengths of a 14 cm tumbler (drawn only for that diameter)", false);
+    h_ << "</table>\n</section>\n";
   }
 
   void BenchSection() {
     h_ << "<section id=\"bench\"><h2>Benchmarks: what accuracy costs in time</h2>\n";
-    if (bench_ == nullptr) {
-      h_ << "<p>No benchmark results given (<code>--bench FILE.json</code>).</p>\n</section>\n";
+    if (bench_.empty()) {
+      h_ << "<p>No benchmark results given (<code>--bench FILE.json</code>, repeatable).</p>\n</section>\n";
       return;
     }
-    h_ << "<p>From <code>" << HtmlEscape(bench_->path.string()) << "</code>"
-       << (bench_->context.empty() ? "" : " (" + HtmlEscape(bench_->context) + ")") << ".</p>\n";
-    if (bench_->rows.empty()) {
-      h_ << "<p class=\"missing\">The file holds no benchmark rows this report understands.</p>\n"
-            "</section>\n";
-      return;
+    h_ << "<p>One figure per knob: each of its values as a point of error against time, joined "
+          "in knob order and labelled with the value; the default is the larger ringed point. "
+          "The table beside a figure gives every number (&ndash;: not measured).</p>\n";
+    std::size_t k = 0;
+    for (const BenchResults& b : bench_) {
+      h_ << "<h3>" << HtmlEscape(b.benchmark) << "</h3>\n<p class=\"files\">From <code>"
+         << HtmlEscape(namer_.Name(b.path)) << "</code>"
+         << (b.context.empty() ? "" : ": " + HtmlEscape(namer_.Scrub(b.context))) << ".</p>\n";
+      if (b.knobs.empty()) {
+        h_ << "<p class=\"missing\">The file holds no benchmark rows this report understands.</p>\n";
+      }
+      for (const Knob& knob : b.knobs) {
+        ++k;
+        KnobBlock(b, knob, KnobFigureName(k, b.benchmark, knob.key));
+      }
     }
-    Fig("bench", "error vs wall time");
-    h_ << "<table>\n<tr><th>benchmark</th><th>time (s)</th><th>error</th><th>other counters</th></tr>\n";
-    for (const BenchRow& r : bench_->rows) {
-      std::string other;
-      for (const auto& [k, v] : r.counters) other += HtmlEscape(k) + " = " + Num(v, "{:.4g}") + "; ";
-      h_ << "<tr><td>" << HtmlEscape(r.name) << "</td><td class=\"n\">" << Num(r.time_s, "{:.4g}")
-         << "</td><td class=\"n\">"
-         << (std::isfinite(r.error) ? HtmlEscape(r.error_label) + " = " + Num(r.error, "{:.4g}")
-                                    : "&ndash;")
-         << "</td><td>" << other << "</td></tr>\n";
+    h_ << "</section>\n";
+  }
+
+  void KnobBlock(const BenchResults& b, const Knob& knob, const std::string& figure) {
+    h_ << "<div class=\"knob\" id=\"knob-" << HtmlEscape(figure) << "\">\n<h4>"
+       << HtmlEscape(knob.name) << (knob.unit.empty() ? "" : " (" + HtmlEscape(knob.unit) + ")")
+       << "</h4>\n";
+    if (!knob.context.empty()) h_ << "<p class=\"files\">" << HtmlEscape(namer_.Scrub(knob.context)) << "</p>\n";
+    h_ << "<div class=\"knob-body\"><div class=\"knob-fig\">";
+    Fig(figure, b.benchmark + ": " + knob.name);
+    h_ << "</div><div class=\"knob-table\"><table>\n<tr><th>" << HtmlEscape(knob.name)
+       << "</th><th>" << HtmlEscape(knob.time_label) << " (" << HtmlEscape(knob.time_unit) << ")</th>";
+    for (const KnobMetric& m : knob.metrics) {
+      h_ << "<th>" << HtmlEscape(m.label) << (m.unit.empty() ? "" : " (" + HtmlEscape(m.unit) + ")") << "</th>";
     }
-    h_ << "</table>\n</section>\n";
+    h_ << "</tr>\n";
+    for (const KnobRow& r : knob.rows) {
+      h_ << "<tr" << (r.is_default ? " class=\"default\"" : "") << "><td>" << HtmlEscape(r.value)
+         << (r.is_default ? " <b>(default)</b>" : "") << (r.reference ? " <i>(reference)</i>" : "");
+      if (!r.note.empty()) h_ << "<br><small>" << HtmlEscape(r.note) << "</small>";
+      std::string extra;
+      for (const auto& [name, v] : r.extra) extra += HtmlEscape(name) + " = " + Num(v, "{:.4g}") + "; ";
+      if (!extra.empty()) h_ << "<br><small>" << extra << "</small>";
+      h_ << "</td><td class=\"n\">" << Num(r.time, "{:.4g}") << "</td>";
+      for (const KnobMetric& m : knob.metrics) {
+        auto it = r.metrics.find(m.key);
+        auto ci = r.ci.find(m.key);
+        const double v = it == r.metrics.end() ? std::nan("") : it->second;
+        h_ << "<td class=\"n\">" << Num(v, "{:.4g}");
+        if (ci != r.ci.end() && std::isfinite(v)) h_ << " &plusmn; " << Num(ci->second, "{:.2g}");
+        h_ << "</td>";
+      }
+      h_ << "</tr>\n";
+    }
+    h_ << "</table></div></div>\n</div>\n";
   }
 
   void InputsSection() {
@@ -411,25 +672,26 @@ class Page {
       for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
       return out;
     };
-    row("files", esc(Files(e)), esc(Files(s)));
+    row("files", esc(Files(e, namer_)), esc(Files(s, namer_)));
     row("kind (/meta)", ToString(e.meta.kind), ToString(s.meta.kind));
-    row("source", esc(e.meta.source_name), esc(s.meta.source_name));
+    auto name = [this](const std::string& p) { return p.empty() ? p : namer_.Scrub(p); };
+    row("source", esc(name(e.meta.source_name)), esc(name(s.meta.source_name)));
     row("tool version", esc(e.meta.tool_version), esc(s.meta.tool_version));
-    row("active effects", esc(join(e.meta.effects)), esc(join(s.meta.effects)));
-    row("tumbler", esc(e.tumbler.Describe() + (e.tumbler.from.empty() ? "" : " [" + e.tumbler.from + "]")),
-        esc(s.tumbler.Describe() + (s.tumbler.from.empty() ? "" : " [" + s.tumbler.from + "]")));
+    row("active effects", esc(namer_.Scrub(join(e.meta.effects))), esc(namer_.Scrub(join(s.meta.effects))));
+    row("tumbler", esc(namer_.Scrub(e.tumbler.Describe() + (e.tumbler.from.empty() ? "" : " [" + e.tumbler.from + "]"))),
+        esc(namer_.Scrub(s.tumbler.Describe() + (s.tumbler.from.empty() ? "" : " [" + s.tumbler.from + "]"))));
     row("observation tables", esc(join(e.tables)), esc(join(s.tables)));
-    auto extras = [](const FileMeta& m) {
+    auto extras = [this](const FileMeta& m) {
       std::string out;
-      for (const auto& [k, v] : m.extra) out += HtmlEscape(k) + " = " + HtmlEscape(v) + "<br>";
+      for (const auto& [k, v] : m.extra) out += HtmlEscape(k) + " = " + HtmlEscape(namer_.Scrub(v)) + "<br>";
       return out.empty() ? std::string("&ndash;") : out;
     };
     row("other /meta", extras(e.meta), extras(s.meta));
     h_ << "</table>\n";
     for (const SideAnalysis* x : {&e, &s}) {
       h_ << "<details><summary>" << x->role << ": /meta source text ("
-         << HtmlEscape(x->meta.source_name.empty() ? "unnamed" : x->meta.source_name) << ", "
-         << x->meta.source.size() << " bytes)</summary><pre>" << HtmlEscape(x->meta.source)
+         << HtmlEscape(x->meta.source_name.empty() ? "unnamed" : namer_.Scrub(x->meta.source_name)) << ", "
+         << x->meta.source.size() << " bytes)</summary><pre>" << HtmlEscape(namer_.Scrub(x->meta.source))
          << "</pre></details>\n";
     }
     h_ << "</section>\n";
@@ -442,7 +704,16 @@ class Page {
   static constexpr const char* kCss = R"css(
 body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; color: #1a1a1a; background: #fff;
        margin: 0; line-height: 1.45; }
-main { max-width: 1100px; margin: 0 auto; padding: 1em 1.5em 3em; }
+main { max-width: 1320px; margin: 0 auto; padding: 1em 1.5em 3em; }
+.knob { margin: 1.2em 0 2em; }
+.knob h4 { margin: 0.2em 0; font-size: 1em; }
+.knob-body { display: flex; flex-wrap: wrap; gap: 1em; align-items: flex-start; }
+.knob-fig { flex: 1 1 640px; min-width: 480px; }
+.knob-table { flex: 1 1 380px; overflow-x: auto; }
+.knob-table table { font-size: 0.82em; }
+tr.default td { background: #fff6e0; }
+.ok-note { color: #1e5c1a; }
+.warn-note { color: #7a5200; background: #fdf3dc; padding: 0.3em 0.6em; border-left: 3px solid #d9a00d; }
 h1 { font-size: 1.6em; margin-bottom: 0.2em; }
 h2 { font-size: 1.3em; border-bottom: 2px solid #d9730d; padding-bottom: 0.15em; margin-top: 1.8em; }
 h3 { font-size: 1.05em; margin-bottom: 0.3em; }
@@ -490,10 +761,11 @@ window.addEventListener('load', function () {
 
   const Comparison& c_;
   const ReportOptions& o_;
-  const BenchResults* bench_;
+  const std::vector<BenchResults>& bench_;
   std::map<std::string, Figure> figures_;
   std::vector<std::string> figure_problems_;
   std::string rel_;
+  PathNamer namer_;
   std::ostringstream h_;
 };
 
@@ -580,14 +852,15 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
   summary.bins_agree = c.bins_agree;
   summary.summary = c.summary;
 
-  std::optional<BenchResults> bench;
-  if (!options.bench.empty()) {
-    bench = ReadBench(options.bench);  // InputError when unreadable
-    if (bench->rows.empty()) {
-      summary.missing.push_back(options.bench.string() + ": no benchmark rows recognised");
+  const PathNamer namer(dir);
+  std::vector<BenchResults> bench;
+  for (const fs::path& b : options.bench) {
+    bench.push_back(ReadBench(b));  // InputError when unreadable
+    if (bench.back().knobs.empty()) {
+      summary.missing.push_back(namer.Name(b) + ": no benchmark rows recognised");
     }
   }
-  const std::string data = FigureDataJson(c, bench ? &*bench : nullptr);
+  const std::string data = FigureDataJson(c, bench, options.paper);
 
   std::map<std::string, Figure> figures;
   std::vector<std::string> problems;
@@ -650,13 +923,25 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
       }
     }
   }
-  if (fs::is_directory(figures_dir, ec)) WriteFileAtomically(figures_dir / "figures.json", data);
+  if (fs::is_directory(figures_dir, ec)) {
+    // The stored numbers name the images they drew the way the report does (no absolute path).
+    json stored = json::parse(data);
+    if (stored.contains("sections")) {
+      for (auto& [role, side] : stored["sections"].items()) {
+        if (side.contains("image") && side["image"].is_string()) {
+          side["image"] = namer.Name(side["image"].get<std::string>());
+        }
+      }
+    }
+    WriteFileAtomically(figures_dir / "figures.json", stored.dump(1));
+  }
   summary.missing.insert(summary.missing.end(), problems.begin(), problems.end());
 
-  const std::string rel = figures_dir.parent_path() == dir || options.figures_dir.empty()
-                              ? figures_dir.filename().string()
-                              : figures_dir.string();
-  Page page(c, options, bench ? &*bench : nullptr, std::move(figures), problems, rel);
+  // Links to the figure files, relative to the report (a moved folder keeps them working).
+  std::string rel = fs::absolute(figures_dir).lexically_normal()
+                        .lexically_relative(fs::absolute(dir).lexically_normal()).generic_string();
+  if (rel.empty()) rel = figures_dir.filename().string();
+  Page page(c, options, bench, std::move(figures), problems, rel, namer);
   WriteFileAtomically(output, page.Html());
   return summary;
 }

@@ -98,9 +98,15 @@ std::string RunSummary::BriefReport() const {
   return s;
 }
 
-RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_state) {
+RunSummary RunScene(const Scene& scene_given, const RunOptions& opt, State* final_state) {
   std::string why;
   if (!opt.IsValid(&why)) throw InputError(why);
+  Scene seeded;
+  if (opt.seed) {
+    seeded = scene_given;
+    seeded.seed = *opt.seed;
+  }
+  const Scene& scene = opt.seed ? seeded : scene_given;
   const auto t_start = Clock::now();
   RunSummary sum;
   sum.contact = scene.contact;
@@ -230,6 +236,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene.contact.warnings, " | "));
     m.extra["dt"] = fmt::format("{:.17g}", dt);
     m.extra["seed"] = fmt::format("{}", scene.seed);
+    m.extra["seed_source"] = opt.seed ? fmt::format("command line (--seed; the scene says {})", scene_given.seed)
+                                      : std::string("scene");
     m.extra["particles"] = fmt::format("{}", built.n_bed);
     m.extra["wall_particles"] = fmt::format("{}", built.n_wall_particles);
     m.extra["warnings"] = state.warnings.Describe();

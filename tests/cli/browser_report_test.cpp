@@ -4,6 +4,7 @@
 // at all, and a full-page screenshot whose figure areas are not blank (non-uniform pixels).
 // Negative controls prove each check can fail.
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -25,6 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const char* const kChromium = "/usr/bin/chromium";
 const char* const kPython = "/usr/bin/python3";
@@ -144,6 +146,7 @@ TEST_F(BrowserReport, LoadsEveryFigureWithoutConsoleErrorsAndNonBlankScreenshot)
   std::ofstream(dir / "bench.json")
       << R"({"rows": [{"name": "centroid", "time_s": 1e-5, "rms_px": 0.3},
                       {"name": "gauss fit", "time_s": 2e-4, "rms_px": 0.04}]})";
+  // This pair has residence tables: the residence figure (with Table II) is drawn too.
   const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
                              Q(dir / "report.html") + " --bench " + Q(dir / "bench.json") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -151,8 +154,8 @@ TEST_F(BrowserReport, LoadsEveryFigureWithoutConsoleErrorsAndNonBlankScreenshot)
   const std::string html = Slurp(dir / "report.html");
   int imgs = 0;
   for (std::size_t p = html.find("<img "); p != std::string::npos; p = html.find("<img ", p + 1)) ++imgs;
-  // drift, master, band, section images, section band, bench.
-  ASSERT_EQ(imgs, 6) << summary.dump(1);
+  // drift, master, band, section images, section band, residence, one knob.
+  ASSERT_EQ(imgs, 7) << summary.dump(1);
 
   // 1. DOM after load: every image decoded; no console line at all.
   const Browser dom = RunChromium(dir / "report.html", "--dump-dom", dir);
@@ -181,6 +184,127 @@ TEST_F(BrowserReport, LoadsEveryFigureWithoutConsoleErrorsAndNonBlankScreenshot)
     EXPECT_GT(s["pixels"].get<int>(), 100 * 100) << "figure " << i << " too small: " << rects[i];
     EXPECT_GT(s["std"].get<double>(), 0.02) << "figure " << i << " looks blank";
     EXPECT_GT(s["varied"].get<double>(), 0.01) << "figure " << i << " looks blank";
+  }
+}
+
+// A knob file of one knob whose labels would collide if printed at their points: five values
+// with nearly the same time and error.
+std::string KnobFile(const std::string& benchmark, const std::string& key) {
+  return R"({"format": "tumbler-knobs", "version": 1, "benchmark": ")" + benchmark +
+         R"(", "context": "machine: test; size: tiny", "knobs": [{"key": ")" + key +
+         R"(", "name": "a knob", "unit": "px",
+     "time": {"label": "CPU time per frame", "unit": "s"},
+     "metrics": [{"key": "rms", "label": "RMS error", "unit": "px"},
+                 {"key": "beta", "label": "angle", "unit": "deg", "kind": "value"}],
+     "rows": [{"value": "3 px", "time": 1.00e-3, "metrics": {"rms": 0.300, "beta": 24.0}, "ci": {"beta": 0.5}},
+              {"value": "4 px", "time": 1.01e-3, "metrics": {"rms": 0.301, "beta": 24.1}, "ci": {"beta": 0.5}},
+              {"value": "6 px", "time": 1.02e-3, "metrics": {"rms": 0.302, "beta": 24.2}, "default": true},
+              {"value": "8 px", "time": 1.03e-3, "metrics": {"rms": 0.303, "beta": 24.3}},
+              {"value": "12 px", "time": 3.0e-2, "metrics": {"rms": 0.05, "beta": null}},
+              {"value": "one engine step", "time": 1e-4, "reference": true, "metrics": {}}]}]})";
+}
+
+// The report a researcher would send: a seed replica, two knob files, the paper's conditions
+// (D = 14 cm, f = 50 %, 10 rpm, d = 2 mm, the paper's Fig. 8a), inputs inside and outside the
+// report's folder given by absolute paths. The page has one figure per knob file, the seed
+// spread and the paper series, names every input relative to its folder or by file name, and
+// still works after the folder is moved.
+TEST_F(BrowserReport, SeedSpreadPaperSeriesOneFigurePerKnobAndRelativePathsOnly) {
+  const fs::path root = fs::absolute(Dir("sendable"));
+  const fs::path rep = root / "report", in = rep / "in", out = root / "elsewhere";
+  fs::create_directories(in);
+  fs::create_directories(out);
+  WritePaperLikePair(in / "EXP.h5", in / "SIM.h5");
+  {
+    // The replica: the simulation's tables with other band centres (another seed) and a free
+    // surface on both runs.
+    std::vector<double> z, dz, t, a1, a2;
+    DriftSample(20000, 0.98, 1.1, 3.0, 0.07, 0.002, 12, &z, &dz);
+    for (int k = 0; k <= 40; ++k) {
+      t.push_back(0.3 * k);
+      a1.push_back((24.0 + 0.3 * std::sin(k)) * 3.14159265358979 / 180);
+      a2.push_back((24.6 + 0.3 * std::cos(k)) * 3.14159265358979 / 180);
+    }
+    FileMeta m = SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10.0);
+    m.extra["seed"] = "12";
+    WriteStore(out / "REP.h5", m,
+               {PassesTable(z, dz),
+                BandTable({0, 4, 10, 25}, {-0.0309, -0.0392, -0.0318, -0.0236}, {0.0008, 0.001, 0.0011, 0.0012}),
+                FreeSurfaceTable(t, a2)});
+    FileMeta ms = SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10.0);
+    ms.extra["seed"] = "11";
+    WriteStore(in / "SIMFS.h5", ms, {FreeSurfaceTable(t, a1)});
+  }
+  fs::create_directories(in / "bench");
+  std::ofstream(in / "bench" / "track.json") << KnobFile("track_accuracy", "half_window");
+  std::ofstream(out / "dem.json") << KnobFile("dem_timestep", "dt");
+  const CliResult r = RunCli("compare " + Q(in / "EXP.h5") + " " + Q(in / "SIM.h5") + " --sim-file " +
+                             Q(in / "SIMFS.h5") + " --sim-replica " + Q(out / "REP.h5") + " -o " +
+                             Q(rep / "report.html") + " --bench " + Q(in / "bench" / "track.json") +
+                             " --bench " + Q(out / "dem.json") + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string html = Slurp(rep / "report.html");
+  const auto fig = nlohmann::json::parse(Slurp(rep / "report_figures" / "figures.json"));
+
+  // One figure per knob file given (one knob each), each with its table beside it.
+  int knob_figs = 0;
+  for (std::size_t p = html.find("id=\"fig-knob_"); p != std::string::npos; p = html.find("id=\"fig-knob_", p + 1)) ++knob_figs;
+  EXPECT_EQ(knob_figs, 2);
+  EXPECT_THAT(html, HasSubstr("class=\"knob-table\""));
+  // The seed spread: its section, figure and chance ratios; verdicts with the null.
+  EXPECT_THAT(html, HasSubstr("<section id=\"spread\">"));
+  EXPECT_THAT(html, HasSubstr("id=\"fig-spread\""));
+  EXPECT_THAT(html, HasSubstr("chance ratio R"));
+  EXPECT_THAT(html, HasSubstr("with the null"));
+  ASSERT_TRUE(fig.contains("spread"));
+  EXPECT_TRUE(fig["spread"]["band"]["chance_ratio"].is_number());
+  // The paper series where the paper has the value, and no difference of conditions for Fig. 8a.
+  ASSERT_TRUE(fig["drift"].contains("paper"));
+  EXPECT_TRUE(fig["drift"]["paper"]["differs"].empty()) << fig["drift"]["paper"].dump();
+  EXPECT_NEAR(fig["drift"]["paper"]["y"][80].get<double>(), 1.2, 1e-9);  // z/w = 0.6
+  ASSERT_TRUE(fig["repose"].contains("paper"));
+  EXPECT_EQ(fig["repose"]["paper"]["value_deg"].get<double>(), 23.0);
+  EXPECT_FALSE(fig["repose"]["paper"]["differs"].empty());  // 23 deg is at f = 30 %, 30 rpm
+  ASSERT_TRUE(fig["band"].contains("paper"));                // the same 14 cm tumbler
+  ASSERT_TRUE(fig["residence"].contains("paper"));
+  EXPECT_THAT(html, HasSubstr("id=\"fig-repose\""));
+  EXPECT_THAT(html, HasSubstr("nothing: same conditions"));
+  // Relative paths only: no absolute path of this machine anywhere in the page or its numbers.
+  for (const std::string& text : {html, fig.dump()}) {
+    EXPECT_THAT(text, Not(HasSubstr(root.string()))) << "an absolute path";
+    EXPECT_THAT(text, Not(HasSubstr(std::string(TUMBLER_TEST_TMP))));
+  }
+  EXPECT_THAT(html, HasSubstr("in/EXP.h5"));           // below the report's folder: relative
+  EXPECT_THAT(html, HasSubstr("in/bench/track.json"));
+  EXPECT_THAT(html, HasSubstr("<code>REP.h5"));        // outside it: the file name
+  EXPECT_THAT(html, HasSubstr("<code>dem.json"));
+
+  // Moved: the page still loads every image, and its figure links point at files that exist.
+  const fs::path moved = root / "moved";
+  fs::rename(rep, moved);
+  const Browser dom = RunChromium(moved / "report.html", "--dump-dom", root);
+  ASSERT_EQ(dom.exit_code, 0) << dom.err;
+  EXPECT_EQ(Attr(dom.out, "data-images"), "loaded");
+  EXPECT_THAT(ConsoleLines(dom.err), ::testing::IsEmpty());
+  std::smatch m;
+  const std::regex link("href=\"([^\"#]+\\.pdf)\"");
+  int links = 0;
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), link); it != std::sregex_iterator(); ++it) {
+    EXPECT_TRUE(fs::exists(moved / (*it)[1].str())) << (*it)[1].str();
+    ++links;
+  }
+  EXPECT_GE(links, 8);
+  // Every figure, the knob figures included, has structure in the screenshot.
+  const int height = std::atoi(Attr(dom.out, "data-doc-height").c_str());
+  const auto rects = nlohmann::json::parse(Unescape(Attr(dom.out, "data-figure-rects")));
+  const fs::path shot = fs::path(TUMBLER_TEST_TMP) / "browser_report_sendable.png";
+  const Browser sc = RunChromium(moved / "report.html", "--screenshot=" + shot.string(), root,
+                                 std::min(height, 16000));
+  ASSERT_EQ(sc.exit_code, 0) << sc.err;
+  const auto px = PixelStats(shot, rects, root);
+  ASSERT_TRUE(px.is_object());
+  for (std::size_t i = 0; i < rects.size(); ++i) {
+    EXPECT_GT(px["rects"][i]["std"].get<double>(), 0.02) << "figure " << i << " looks blank";
   }
 }
 

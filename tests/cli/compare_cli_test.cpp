@@ -103,7 +103,7 @@ TEST(CompareCli, WritesSelfContainedReportWithFiguresAndNumbers) {
   EXPECT_THAT(html, Not(HasSubstr("<link")));
   EXPECT_THAT(html, Not(HasSubstr("<script src")));
   // The sections the paper's figures and table need.
-  for (const char* s : {"Fig. 9a", "Fig. 5", "Fig. 2", "Table II", "Fig. 13", "lack-of-fit",
+  for (const char* s : {"Fig. 8a", "Fig. 5", "Fig. 2", "Table II", "Fig. 12", "lack-of-fit",
                         "synthetic.toml", "friction", "Nothing is missing"}) {
     EXPECT_THAT(html, HasSubstr(s)) << s;
   }
@@ -245,6 +245,7 @@ TEST(CompareCli, UnreadableFilesExitTwoWithOneLine) {
 TEST(CompareCli, BenchmarkResultsShowAccuracyAgainstTime) {
   const fs::path dir = Dir("bench");
   WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
+  // The older Google Benchmark form (read as one knob) and a knob file with two knobs.
   std::ofstream(dir / "bench.json") << R"({
     "context": {"num_cpus": 2, "mhz_per_cpu": 2400, "date": "2026-12-14", "library_build_type": "release"},
     "benchmarks": [
@@ -257,16 +258,40 @@ TEST(CompareCli, BenchmarkResultsShowAccuracyAgainstTime) {
       {"name": "BM_GaussFit_stddev", "run_type": "aggregate", "aggregate_name": "stddev",
        "real_time": 5.0, "time_unit": "us", "rms_px": 0.001}
     ]})";
+  std::ofstream(dir / "knobs.json") << R"({"format": "tumbler-knobs", "version": 1, "benchmark": "demo",
+    "context": "size: tiny", "knobs": [
+     {"key": "dt", "name": "time step", "unit": "s", "time": {"label": "CPU per sim s", "unit": "s/s"},
+      "metrics": [{"key": "e", "label": "restitution error", "unit": "%"}],
+      "rows": [{"value": "t_c/10", "time": 4.0, "default": true, "metrics": {"e": 0.6}},
+               {"value": "t_c/50", "time": 20.0, "metrics": {"e": 0.0325}}]},
+     {"key": "m", "name": "method", "unit": "", "time": {"label": "s per frame", "unit": "s"},
+      "metrics": [{"key": "rms", "label": "RMS", "unit": "px"}],
+      "rows": [{"value": "a", "time": 1e-3, "metrics": {"rms": 0.3}},
+               {"value": "b", "time": 2e-3, "metrics": {"rms": 0.1}}]}]})";
   const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                             Q(dir / "r.html") + " --bench " + Q(dir / "bench.json") + " --json");
+                             Q(dir / "r.html") + " --bench " + Q(dir / "bench.json") + " --bench " +
+                             Q(dir / "knobs.json") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string html = Slurp(dir / "r.html");
   EXPECT_THAT(html, HasSubstr("BM_GaussFit"));
-  EXPECT_THAT(html, HasSubstr("rms_px = 0.04"));
-  EXPECT_THAT(html, HasSubstr("0.00024"));  // 240 us in s
+  EXPECT_THAT(html, HasSubstr(">0.04<"));       // its rms_px in the table
+  EXPECT_THAT(html, HasSubstr(">0.00024<"));    // 240 us in s
+  EXPECT_THAT(html, HasSubstr(">0.0325<"));
   EXPECT_THAT(html, Not(HasSubstr("BM_GaussFit_stddev")));
-  EXPECT_TRUE(fs::exists(dir / "r_figures" / "bench.png"));
-  EXPECT_THAT(html, HasSubstr("id=\"fig-bench\""));
+  // One figure per knob: 1 from the Google Benchmark file, 2 from the knob file.
+  EXPECT_EQ(Count(html, "id=\"fig-knob_"), 3);
+  for (const char* f : {"knob_1_bench_bench", "knob_2_demo_dt", "knob_3_demo_m"}) {
+    EXPECT_TRUE(fs::exists(dir / "r_figures" / (std::string(f) + ".png"))) << f;
+    EXPECT_THAT(html, HasSubstr(std::string("id=\"fig-") + f + "\"")) << f;
+  }
+  EXPECT_THAT(html, HasSubstr("(default)"));
+  // A knob file that breaks the format: one line naming it, exit 2, no report.
+  std::ofstream(dir / "bad.json") << R"({"format": "tumbler-knobs", "version": 1, "benchmark": "x", "knobs": [{"key": "k"}]})";
+  const CliResult bad = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                               Q(dir / "bad.html") + " --bench " + Q(dir / "bad.json") + " -q --no-figures");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("bad.json: knobs[0]"));
+  EXPECT_FALSE(fs::exists(dir / "bad.html"));
 }
 
 }  // namespace

@@ -352,6 +352,84 @@ TEST(Compare, NoGeometryOnEitherSideIsMissingNotFatal) {
   EXPECT_TRUE(c.experiment.z_over_w.empty());
 }
 
+// The seed-spread null: replica - simulation gives the chance ratio, and the verdicts with the
+// null widen the criterion by it. Every number below is worked out by hand.
+TEST(Compare, SeedReplicaGivesTheChanceRatioAndTheVerdictsWithTheNull) {
+  const fs::path dir = Dir("seed");
+  const double u = 1e-4;  // every band centre's fit error, m
+  auto meta = [](FileKind kind, const std::string& seed) {
+    FileMeta m = SphereMeta(kind, kD, kFill, kd, 30.0);  // T = 2 s
+    if (!seed.empty()) m.extra["seed"] = seed;
+    return m;
+  };
+  const double deg = M_PI / 180.0;
+  // Free surface: frames at 0, 0.25, ..., 2 s; the first (t < 0.25 T = 0.5 s) are spin-up.
+  std::vector<double> t, a_sim, a_rep;
+  for (int k = 0; k <= 8; ++k) {
+    t.push_back(0.25 * k);
+    a_sim.push_back((k < 2 ? 5.0 : 24.0 + (k % 2 ? 0.5 : -0.5)) * deg);
+    a_rep.push_back((k < 2 ? 5.0 : 25.0 + (k % 2 ? 0.5 : -0.5)) * deg);
+  }
+  WriteStore(dir / "EXP.h5", meta(FileKind::kExperiment, ""),
+             {BandTable({0, 1, 2}, {-0.0050, -0.0060, -0.0070}, {u, u, u})});
+  WriteStore(dir / "SIM.h5", meta(FileKind::kSimulation, "11"),
+             {BandTable({0, 1, 2}, {-0.0050, -0.0066, -0.0078}, {u, u, u}), FreeSurfaceTable(t, a_sim)});
+  WriteStore(dir / "REP.h5", meta(FileKind::kSimulation, "12"),
+             {BandTable({0, 1, 2}, {-0.0052, -0.0058, -0.0085}, {u, u, u}), FreeSurfaceTable(t, a_rep)});
+  report::CompareOptions o;
+  o.simulation_replicas = {dir / "REP.h5"};
+  const Comparison c = Compare(dir / "EXP.h5", dir / "SIM.h5", o);
+  ASSERT_EQ(c.replicas.size(), 1u);
+  ASSERT_TRUE(c.spread.has_value());
+  // Band: sim - exp = 0, -0.6, -0.8 mm with u_c = sqrt(2) 1e-4: |d|/u_c = 0, 4.24, 5.66, so
+  // 1 of 3 agree by the errors. Replica - sim = -0.2, +0.8, -0.7 mm: (d/u_c)^2 = 2, 32, 24.5,
+  // R = sqrt(58.5 / 3) = 4.416; with the null |d| <= 1.96 * 4.416 * 1.414e-4 = 1.22 mm: 3 of 3.
+  const report::SpreadFamily* band = c.spread->Find("band");
+  ASSERT_NE(band, nullptr);
+  EXPECT_EQ(band->pairs, 3u);
+  EXPECT_NEAR(band->chance_ratio, std::sqrt(58.5 / 3.0), 1e-9);
+  EXPECT_NEAR(band->inflation, std::sqrt(58.5 / 3.0), 1e-9);
+  EXPECT_EQ(band->compared, 3u);
+  EXPECT_EQ(band->agree, 1u);
+  EXPECT_EQ(band->agree_null, 3u);
+  EXPECT_NEAR(band->rms_sim_sim, std::sqrt((0.04 + 0.64 + 0.49) / 3.0) * 1e-3, 1e-12);
+  EXPECT_NEAR(band->rms_exp_sim, std::sqrt((0.0 + 0.36 + 0.64) / 3.0) * 1e-3, 1e-12);
+  ASSERT_EQ(c.band.size(), 3u);
+  EXPECT_FALSE(c.band[2].agree);
+  EXPECT_TRUE(c.band[2].agree_null);
+  // Repose: frames from t = 0.5 s on (7 of them) average 24 - 0.5/7 deg (sim) and 25 - 0.5/7
+  // (replica): replica - sim = 1 deg; the experiment has no free surface.
+  ASSERT_TRUE(c.simulation.repose.has_value());
+  EXPECT_EQ(c.simulation.repose->frames, 7u);
+  EXPECT_NEAR(c.simulation.repose->mean_deg, 24.0 - 0.5 / 7, 1e-9);
+  const report::SpreadRow* repose = nullptr;
+  for (const auto& r : c.spread->rows) repose = r.family == "repose" ? &r : repose;
+  ASSERT_NE(repose, nullptr);
+  EXPECT_NEAR(repose->sim_sim[0], 1.0, 1e-9);
+  EXPECT_TRUE(std::isnan(repose->exp_sim));
+  EXPECT_EQ(c.spread->Find("repose")->compared, 0u);
+  EXPECT_THAT(c.summary, HasSubstr("3 of 3 within the seed spread"));
+
+  // Control: a replica equal to the simulation (and with its seed) has R = 0, so the verdicts
+  // with the null are the verdicts by the errors, and the report warns about the seed.
+  WriteStore(dir / "SAME.h5", meta(FileKind::kSimulation, "11"),
+             {BandTable({0, 1, 2}, {-0.0050, -0.0066, -0.0078}, {u, u, u})});
+  o.simulation_replicas = {dir / "SAME.h5"};
+  const Comparison same = Compare(dir / "EXP.h5", dir / "SIM.h5", o);
+  const report::SpreadFamily* b0 = same.spread->Find("band");
+  EXPECT_DOUBLE_EQ(b0->chance_ratio, 0.0);
+  EXPECT_DOUBLE_EQ(b0->inflation, 1.0);
+  EXPECT_EQ(b0->agree_null, 1u);
+  bool warned = false;
+  for (const auto& w : same.warnings) warned = warned || w.find("has the simulation's seed") != std::string::npos;
+  EXPECT_TRUE(warned);
+
+  // Without a replica nothing changes: agree_null = agree, no spread.
+  const Comparison none = Compare(dir / "EXP.h5", dir / "SIM.h5");
+  EXPECT_FALSE(none.spread.has_value());
+  for (const auto& b : none.band) EXPECT_EQ(b.agree_null, b.agree);
+}
+
 TEST(Compare, UnreadableFileThrowsInputErrorNamingIt) {
   const fs::path dir = Dir("bad");
   std::ofstream(dir / "text.h5") << "plain text";

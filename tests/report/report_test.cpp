@@ -2,6 +2,7 @@
 // and WriteReport end to end (figures through Debian's /usr/bin/python3 + matplotlib).
 #include "tumbler/report/report.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -57,7 +58,7 @@ TEST(Report, EmbeddedScriptIsTheSourceFiguresPy) {
             Slurp(fs::path(TUMBLER_SOURCE_DIR) / "report" / "figures.py"));
 }
 
-TEST(Report, ReadsGoogleBenchmarkJsonAndPlainRows) {
+TEST(Report, ReadsGoogleBenchmarkJsonAndPlainRowsAsOneKnob) {
   const fs::path dir = Dir("bench");
   std::ofstream(dir / "gb.json") << R"({"context": {"num_cpus": 2, "date": "today"},
     "benchmarks": [
@@ -68,27 +69,109 @@ TEST(Report, ReadsGoogleBenchmarkJsonAndPlainRows) {
      {"name": "BM_A_stddev", "run_type": "aggregate", "aggregate_name": "stddev",
       "real_time": 2, "time_unit": "s"}]})";
   const report::BenchResults gb = report::ReadBench(dir / "gb.json");
-  ASSERT_EQ(gb.rows.size(), 2u);
-  EXPECT_EQ(gb.rows[0].name, "BM_A");
-  EXPECT_DOUBLE_EQ(gb.rows[0].time_s, 1.5);
-  EXPECT_EQ(gb.rows[0].error_label, "rms_px");
-  EXPECT_DOUBLE_EQ(gb.rows[0].error, 0.2);
-  ASSERT_EQ(gb.rows[0].counters.size(), 1u);
-  EXPECT_EQ(gb.rows[0].counters[0].first, "items_per_second");
-  EXPECT_DOUBLE_EQ(gb.rows[1].time_s, 2.0);
-  EXPECT_EQ(gb.rows[1].error_label, "bias_px");
+  EXPECT_EQ(gb.form, "google-benchmark");
+  ASSERT_EQ(gb.knobs.size(), 1u);
+  const report::Knob& k = gb.knobs[0];
+  ASSERT_EQ(k.rows.size(), 2u);
+  EXPECT_EQ(k.rows[0].value, "BM_A");
+  EXPECT_DOUBLE_EQ(k.rows[0].time, 1.5);
+  EXPECT_DOUBLE_EQ(k.rows[0].metrics.at("rms_px"), 0.2);
+  ASSERT_EQ(k.rows[0].extra.size(), 1u);
+  EXPECT_EQ(k.rows[0].extra[0].first, "items_per_second");
+  EXPECT_DOUBLE_EQ(k.rows[1].time, 2.0);
+  EXPECT_DOUBLE_EQ(k.rows[1].metrics.at("bias_px"), 0.01);
+  ASSERT_EQ(k.metrics.size(), 2u);  // rms_px, bias_px
+  EXPECT_EQ(k.time_unit, "s");
   EXPECT_THAT(gb.context, HasSubstr("2 CPUs"));
 
   std::ofstream(dir / "rows.json") << R"({"rows": [{"method": "dem", "wall_seconds": 3.5, "err_rel": 0.01}]})";
   const report::BenchResults rows = report::ReadBench(dir / "rows.json");
-  ASSERT_EQ(rows.rows.size(), 1u);
-  EXPECT_EQ(rows.rows[0].name, "dem");
-  EXPECT_DOUBLE_EQ(rows.rows[0].time_s, 3.5);
-  EXPECT_DOUBLE_EQ(rows.rows[0].error, 0.01);
+  ASSERT_EQ(rows.knobs.size(), 1u);
+  ASSERT_EQ(rows.knobs[0].rows.size(), 1u);
+  EXPECT_EQ(rows.knobs[0].rows[0].value, "dem");
+  EXPECT_DOUBLE_EQ(rows.knobs[0].rows[0].time, 3.5);
+  EXPECT_DOUBLE_EQ(rows.knobs[0].rows[0].metrics.at("err_rel"), 0.01);
 
   std::ofstream(dir / "bad.json") << "name time\nBM_A 3 ms\n";
   EXPECT_THROW(report::ReadBench(dir / "bad.json"), InputError);
   EXPECT_THROW(report::ReadBench(dir / "absent.json"), InputError);
+}
+
+// A knob file as bench/knob_file.h writes it (docs/formats.md).
+const char* const kKnobFile = R"({"format": "tumbler-knobs", "version": 1, "benchmark": "demo",
+  "context": "machine: test; size: tiny",
+  "knobs": [
+   {"key": "dt", "name": "time step", "unit": "s", "time": {"label": "CPU per sim s", "unit": "s/s"},
+    "metrics": [{"key": "e", "label": "restitution error", "unit": "%", "kind": "error"},
+                {"key": "beta", "label": "repose", "unit": "deg", "kind": "value"}],
+    "rows": [{"value": "t_c/10", "time": 4.0, "default": true, "metrics": {"e": 0.6, "beta": 24.0},
+              "ci": {"beta": 0.5}, "extra": {"dt_s": 1e-5}, "note": "sample"},
+             {"value": "t_c/50", "time": 20.0, "metrics": {"e": 0.03, "beta": null}},
+             {"value": "engine", "time": 1.0, "reference": true, "metrics": {}}]},
+   {"key": "method", "name": "method", "unit": "", "time": {"label": "s per frame", "unit": "s"},
+    "metrics": [{"key": "rms", "label": "RMS", "unit": "px"}],
+    "rows": [{"value": "a", "time": 1e-3, "metrics": {"rms": 0.3}}]}]})";
+
+TEST(Report, ReadsKnobFilesAndNamesTheFaultyPlace) {
+  const fs::path dir = Dir("knobs");
+  std::ofstream(dir / "k.json") << kKnobFile;
+  const report::BenchResults b = report::ReadBench(dir / "k.json");
+  EXPECT_EQ(b.form, "knobs");
+  EXPECT_EQ(b.benchmark, "demo");
+  EXPECT_EQ(b.context, "machine: test; size: tiny");
+  ASSERT_EQ(b.knobs.size(), 2u);
+  const report::Knob& k = b.knobs[0];
+  EXPECT_EQ(k.key, "dt");
+  EXPECT_EQ(k.time_unit, "s/s");
+  ASSERT_EQ(k.metrics.size(), 2u);
+  EXPECT_EQ(k.metrics[1].kind, "value");
+  EXPECT_EQ(k.metrics[0].kind, "error");
+  ASSERT_EQ(k.rows.size(), 3u);
+  EXPECT_TRUE(k.rows[0].is_default);
+  EXPECT_FALSE(k.rows[1].is_default);
+  EXPECT_TRUE(k.rows[2].reference);
+  EXPECT_DOUBLE_EQ(k.rows[0].ci.at("beta"), 0.5);
+  EXPECT_TRUE(std::isnan(k.rows[1].metrics.at("beta")));
+  EXPECT_EQ(k.rows[0].note, "sample");
+  EXPECT_EQ(b.knobs[1].metrics[0].kind, "error");  // the default kind
+
+  auto broken = [&](const std::string& from, const std::string& to, const std::string& where) {
+    std::string text = kKnobFile;
+    const auto p = text.find(from);
+    ASSERT_NE(p, std::string::npos) << from;
+    text.replace(p, from.size(), to);
+    std::ofstream(dir / "broken.json") << text;
+    try {
+      report::ReadBench(dir / "broken.json");
+      ADD_FAILURE() << "accepted: " << to;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("broken.json"));
+      EXPECT_THAT(e.what(), HasSubstr(where)) << e.what();
+    }
+  };
+  broken("\"tumbler-knobs\"", "\"other\"", "format");
+  broken("\"version\": 1", "\"version\": 2", "version");
+  broken("{\"e\": 0.03, \"beta\": null}", "{\"e\": 0.03, \"gamma\": 1}", "knobs[0].rows[1].metrics.gamma");
+  broken("\"time\": 20.0, \"metrics\"", "\"time\": 20.0, \"default\": true, \"metrics\"", "at most one");
+  broken("\"kind\": \"value\"", "\"kind\": \"guess\"", "knobs[0].metrics[1].kind");
+  broken("\"time\": 4.0", "\"time\": \"fast\"", "knobs[0].rows[0].time");
+}
+
+TEST(Report, NamesInputsRelativeToTheReportOrByFileName) {
+  const fs::path dir = Dir("namer");
+  fs::create_directories(dir / "report" / "in");
+  fs::create_directories(dir / "elsewhere");
+  const report::PathNamer namer(dir / "report");
+  EXPECT_EQ(namer.Name(dir / "report" / "in" / "a.h5"), "in/a.h5");
+  EXPECT_EQ(namer.Name(dir / "report" / "b.json"), "b.json");
+  EXPECT_EQ(namer.Name(dir / "elsewhere" / "c.h5"), "c.h5");
+  EXPECT_EQ(namer.Name(dir / "report" / ".." / "elsewhere" / "c.h5"), "c.h5");
+  // In free text: every path of this machine, none of an HDF5 file's datasets or units.
+  const std::string abs = fs::absolute(dir / "elsewhere" / "c.h5").string();
+  EXPECT_EQ(namer.Scrub("cannot read " + abs + ": no such file"), "cannot read c.h5: no such file");
+  EXPECT_EQ(namer.Scrub("file=" + fs::absolute(dir / "report" / "in" / "a.h5").string() + "."), "file=in/a.h5.");
+  EXPECT_EQ(namer.Scrub("tracks.h5: /observations/passes/z: unit 'm/s'"), "tracks.h5: /observations/passes/z: unit 'm/s'");
+  EXPECT_EQ(namer.Scrub("/meta source [tumbler]"), "/meta source [tumbler]");
 }
 
 class WriteReportTest : public ::testing::Test {
@@ -105,7 +188,7 @@ class WriteReportTest : public ::testing::Test {
 };
 
 TEST_F(WriteReportTest, FigureDataCarriesTheComparisonNumbers) {
-  const auto j = nlohmann::json::parse(report::FigureDataJson(comparison_, nullptr));
+  const auto j = nlohmann::json::parse(report::FigureDataJson(comparison_, {}));
   const auto& bins = j["drift"]["experiment"]["bins"];
   ASSERT_EQ(bins["x"].size(), comparison_.experiment.bins.size());
   for (std::size_t i = 0; i < comparison_.experiment.bins.size(); ++i) {

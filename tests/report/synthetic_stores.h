@@ -66,6 +66,16 @@ inline ObservationTable ResidenceTable(const std::vector<double>& tau,
   return t;
 }
 
+// The free surface of a simulation (observer free_surface): time (s), angle (rad), ok.
+inline ObservationTable FreeSurfaceTable(const std::vector<double>& time, const std::vector<double>& angle) {
+  ObservationTable t;
+  t.name = "free_surface";
+  t.AddReal("time", "s", time);
+  t.AddReal("angle", "rad", angle);
+  t.AddInteger("ok", "1", std::vector<std::int64_t>(time.size(), 1));
+  return t;
+}
+
 // Band edges vs depth in two yz planes, the band bent poleward at the top (like Fig. 2).
 inline ObservationTable SectionTable(double shift, const std::string& image) {
   ObservationTable t;

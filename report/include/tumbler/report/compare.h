@@ -1,10 +1,10 @@
 #pragma once
 // Experiment vs simulation. Both observation files are read through the core store and analysed
 // by the SAME code (core statistics), so a difference in the report is a difference in the data:
-//   - axial drift per pass (paper Sec. IV B, Fig. 9a): dz/d vs z/w, bins of 1.25 d with means
+//   - axial drift per pass (paper Sec. III B, Fig. 8a): dz/d vs z/w, bins of 1.25 d with means
 //     and 95 % confidence intervals, the weighted cubic fit (sampling weights N/n) and its
 //     lack-of-fit F-test at the 1 % level;
-//   - normalised master curves dz/dz_max vs z/z_max (Fig. 13), z_max and dz_max from the fit;
+//   - normalised master curves dz/dz_max vs z/z_max (Fig. 12), z_max and dz_max from the fit;
 //   - band centre vs rotations (Fig. 5), band edges vs depth in yz sections (Fig. 2);
 //   - residence times tau/T and tau_fl/T (Table II);
 // then, bin by bin: difference (simulation - experiment) and its combined standard uncertainty
@@ -44,6 +44,11 @@ struct CompareOptions {
   // table attribute "image"); paths as given.
   std::vector<std::filesystem::path> experiment_section_images;
   std::vector<std::filesystem::path> simulation_section_images;
+  // The seed-spread null: runs of the simulation's scene with other seeds (one file each),
+  // analysed like the simulation; replica - simulation is what chance alone gives.
+  std::vector<std::filesystem::path> simulation_replicas;
+  double repose_skip_rotations = 0.25;  // free-surface frames before this many rotations (the
+                                        // spin-up from rest) are left out of the repose angle
 
   bool IsValid(std::string* why) const;
 };
@@ -113,6 +118,16 @@ struct ResidenceStats {
   double tau_fl_mean = 0.0, tau_fl_sd = 0.0;  // tau_fl/T, 1 (NaN when the column is absent)
 };
 
+// The dynamic angle of repose of a side (table free_surface, column angle, frames with ok = 1
+// from options.repose_skip_rotations on).
+struct ReposeStats {
+  std::size_t frames = 0;
+  double mean_deg = 0.0;
+  double sd_deg = 0.0;        // over frames (NaN for < 2)
+  double se_deg = 0.0;        // sd / sqrt(frames): frames are correlated, see the seed spread
+  double from_rotations = 0.0;
+};
+
 // One side, analysed.
 struct SideAnalysis {
   std::string role;                 // "experiment" | "simulation" (its place in the report)
@@ -134,6 +149,8 @@ struct SideAnalysis {
   std::vector<SectionPlane> sections;       // ascending plane_x
   std::vector<std::filesystem::path> section_images;  // existing files only
   std::optional<ResidenceStats> residence;
+  std::optional<ReposeStats> repose;
+  std::string seed;                         // /meta seed (simulation runs), "" if none
 };
 
 struct BinComparison {
@@ -145,6 +162,8 @@ struct BinComparison {
   double combined_se = 0.0;     // sqrt(se_e^2 + se_s^2), dz/d
   double score = 0.0;           // |difference| / combined_se
   bool agree = false;           // score <= z quantile of the confidence level
+  bool agree_null = false;      // |difference| <= z * inflation * combined_se, with the seed
+                                // spread's inflation (= agree without replicas)
 };
 
 struct BandComparison {
@@ -153,6 +172,38 @@ struct BandComparison {
   double difference = 0.0;      // simulation - experiment, m
   double combined_err = 0.0;    // sqrt(err_e^2 + err_s^2), m
   bool agree = false;
+  bool agree_null = false;      // within z * inflation * combined_err (see SeedSpread)
+};
+
+// The seed-spread null. For each quantity both the simulation and a replica measured, the
+// difference replica - simulation and its combined uncertainty u (as for experiment vs
+// simulation). A family's chance ratio R = sqrt(mean (difference / u)^2) over all such pairs
+// says how far chance alone spreads two runs of one scene in units of the uncertainty the
+// statistics claim (R ~ 1: the standard errors hold; R >> 1: runs differ by more than their
+// errors, e.g. a fitted band centre's error ignores which beads happen to sit where). The
+// experiment-simulation verdicts "with the null" widen the criterion by max(1, R): a
+// difference agrees when |diff| <= z * max(1, R) * u.
+struct SpreadRow {
+  std::string family;                 // "drift", "band", "repose"
+  std::string where;                  // "z/w 0.10 ... 0.21", "1 rotations", "whole run"
+  double x = 0.0;                     // bin centre z/w, rotations, or 0
+  double exp_sim = 0.0, exp_sim_u = 0.0;  // simulation - experiment, its u (NaN: not measured)
+  std::vector<double> sim_sim, sim_sim_u; // per replica: replica - simulation, its u (NaN: absent)
+};
+struct SpreadFamily {
+  std::string family;                 // "drift", "band", "repose"
+  std::string unit;                   // of the differences: "d", "m", "deg"
+  std::size_t pairs = 0;              // sim-sim differences with a finite, positive u
+  double chance_ratio = 0.0;          // R (NaN without pairs)
+  double inflation = 1.0;             // max(1, R); 1 without pairs
+  double rms_sim_sim = 0.0;           // RMS of the replica - simulation differences (unit)
+  double rms_exp_sim = 0.0;           // RMS of the simulation - experiment differences (unit)
+  std::size_t compared = 0, agree = 0, agree_null = 0;  // experiment-simulation verdicts
+};
+struct SeedSpread {
+  std::vector<SpreadRow> rows;
+  std::vector<SpreadFamily> families;  // drift, band, repose (those with any row)
+  const SpreadFamily* Find(const std::string& family) const;
 };
 
 struct ResidenceComparison {
@@ -172,6 +223,8 @@ struct Comparison {
   std::size_t bins_agree = 0;
   std::vector<BandComparison> band;  // rotations present on both sides
   std::optional<ResidenceComparison> residence;
+  std::vector<SideAnalysis> replicas;   // options.simulation_replicas, analysed (role "replica")
+  std::optional<SeedSpread> spread;     // with at least one replica
   std::vector<std::string> missing;   // both sides' missing, prefixed with the role
   std::vector<std::string> warnings;  // e.g. different tumblers, borrowed geometry
   std::string summary;                // one line with the numbers

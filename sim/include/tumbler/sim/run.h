@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,9 @@ struct RunOptions {
   // Testing: return (without committing the output, like a kill -9) right after the k-th
   // checkpoint has been written; -1: never.
   int stop_after_checkpoints = -1;
+  // Overrides the scene's seed (`tumbler sim --seed`): the same scene with another initial
+  // packing. /meta seed holds the seed used and seed_source says where it came from.
+  std::optional<std::uint64_t> seed;
   bool IsValid(std::string* why) const;
 };
 
