@@ -87,6 +87,8 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
     if (s.settled) {
       j["settled_level"] = Number(s.settled_level);
       j["predicted_level"] = Number(s.predicted_level);
+      j["achieved_fill"] = Number(s.achieved_fill);
+      j["fill_settles"] = s.fill_settles;
       j["settle"] = {{"converged", s.settle_converged}, {"steps", s.settle_steps}, {"time", s.settle_time}};
       j["band_particles"] = s.band_particles;
       j["tracer_id"] = s.tracer_id;
@@ -104,7 +106,7 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
 
 Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<SimArgs>();
-  cmd.add_option("SCENE", a->scene, "Scene file (TOML, see DESIGN.md \"Scenes\"; SI units)")->required();
+  cmd.add_option("SCENE", a->scene, "Scene file (TOML; every table and key with its unit: docs/scenes.md; SI units)")->required();
   cmd.add_option("-o,--output", a->output, "Output run file RUN.h5 (H5MD snapshots + /meta; RUN.xdmf beside it)")
       ->required();
   cmd.add_option("--threads", a->threads, "OpenMP threads (count, >= 1). A run gives the same bits on any count. Every step waits for "
