@@ -148,7 +148,7 @@ bool WriteKnobs(int n_images, const std::vector<Condition>& conditions, const st
     for (const Condition& c : conditions) {
       k.AddMetric(c.name, "mean centre error, " + c.name, "d");
     }
-    std::printf("\nKnob: %s\n\n| value | %s | s/image |\n|---|", name.c_str(),
+    std::printf("\nKnob: %s\n\n| value | %ss/image |\n|---|", name.c_str(),
                 [&] { std::string h; for (const Condition& c : conditions) h += c.name + " err (d) | "; return h; }().c_str());
     for (std::size_t c = 0; c <= conditions.size(); ++c) std::printf("---|");
     std::printf("\n");

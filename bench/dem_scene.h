@@ -116,6 +116,23 @@ inline Clocks Now() {
   return {wall, cpu};
 }
 
+// CPU seconds of one engine step (1 thread) of the settled bed in the sphere D at f = 30 %
+// (D = 4 cm: the main job's sample tumbler, 1440 beads), dt = t_c/10, rotating at 30 rpm: the
+// reference the observers' and the renderer's costs are set against.
+inline double EngineStepCpuSeconds(double D, int steps = 200) {
+  const int n = BedCount(D, 0.30);
+  Model m = SphereModel(D, n, kTc / 10);
+  m.gravity = Eigen::Vector3d(0, -9.81, 0);
+  m.omega = 30.0 * 2 * std::numbers::pi / 60.0;
+  m.execution.threads = 1;
+  ValidateModel(m);
+  State s = MakeState(m, SettledBed(D, n));
+  StepN(m, s, 20);
+  const double c0 = Now().cpu;
+  StepN(m, s, steps);
+  return (Now().cpu - c0) / steps;
+}
+
 inline double PeakRssMb() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);

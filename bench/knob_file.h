@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <fstream>
 #include <map>
 #include <string>
@@ -98,7 +99,7 @@ struct Knob {
                                  // quantity whose truth is not known (drawn with its CI)
   };
   std::vector<MetricSpec> metrics;
-  std::vector<KnobRow> rows;
+  std::deque<KnobRow> rows;  // a deque: a row stays where it is while more are added
 
   Knob& AddMetric(const std::string& k, const std::string& label, const std::string& u,
                const std::string& kind = "error") {
@@ -129,7 +130,7 @@ class KnobFile {
     k.time = std::move(time);
     return k;
   }
-  std::vector<Knob>& knobs() { return knobs_; }
+  std::deque<Knob>& knobs() { return knobs_; }
   void AddContext(const std::string& more) { more_ += (more_.empty() ? "" : "; ") + more; }
 
   // "machine: ...; load average 1.2 at start, 3.4 at end (2 CPUs: > 2 means shared); size: ..."
@@ -203,7 +204,7 @@ class KnobFile {
  private:
   std::string benchmark_, size_, more_;
   double load_start_;
-  std::vector<Knob> knobs_;
+  std::deque<Knob> knobs_;  // references from Add stay valid
 };
 
 }  // namespace tumbler::bench

@@ -185,21 +185,6 @@ double CpuPerCall(const std::function<void()>& f) {
   return (t - t0) / n;
 }
 
-// One engine step (1 thread) of the bed's N beads, Table I material, dt = t_c/10, 30 rpm: the
-// lattice spread by 12 % so no two beads overlap.
-double EngineStep(const Bed& b) {
-  const int n = static_cast<int>(b.species.size());
-  ::bench::Model m = ::bench::SphereModel(2 * (1.12 * b.R + kD), n, ::bench::kTc / 10);
-  m.gravity = Eigen::Vector3d(0, -9.81, 0);
-  m.omega = 3.0;
-  m.execution.threads = 1;
-  ValidateModel(m);
-  std::vector<double> x = b.x;
-  for (double& c : x) c *= 1.12;
-  State s = MakeState(m, x);
-  return CpuPerCall([&] { StepN(m, s, 5); }) / 5;
-}
-
 int WriteKnobs(std::int64_t n_target, const std::string& path) {
   const Bed& b = MakeBed(n_target);
   const std::size_t n = b.species.size();
@@ -207,8 +192,15 @@ int WriteKnobs(std::int64_t n_target, const std::string& path) {
       "observe_cost", fmt::format("synthetic bed of {} beads (d = 2 mm, lower half of a sphere of R = {:.1f} "
                                   "cm) in solid-body rotation, light beads -6 d < z < 0; 1 thread, CPU time",
                                   n, b.R * 100));
-  const double step = EngineStep(b);
-  std::printf("engine step, %zu beads, 1 thread: %.3g s\n", n, step);
+  // The reference: one step of a settled bed of about N beads (the sphere, to the cm, that holds
+  // N at f = 30 %).
+  const double D = std::round(100 * ::bench::kD * std::cbrt(n / (0.30 * 0.6))) / 100;
+  const double step = ::bench::EngineStepCpuSeconds(D);
+  std::printf("engine step, settled bed in D = %.0f mm (%d beads), 1 thread: %.3g s\n", D * 1e3,
+              ::bench::BedCount(D, 0.30), step);
+  file.AddContext(fmt::format("the reference: one engine step of a settled bed of {} beads in a sphere "
+                              "D = {:g} cm at f = 30 % (dt = t_c/10, 30 rpm, 1 thread)",
+                              ::bench::BedCount(D, 0.30), D * 100));
   const tumbler::bench::KnobTime per_frame{"CPU time per frame", "s"};
   {
     auto& k = file.Add("field_bin", "velocity field: bin edge", "d", per_frame);

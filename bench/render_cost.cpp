@@ -79,24 +79,6 @@ struct Row {
   int width = 0;
 };
 
-// CPU seconds of one engine step (1 thread) on the frame's beads in a sphere of radius ri,
-// Table I material, dt = t_c/10, rotating at 30 rpm, 20 steps.
-double EngineStepSeconds(const Frame& f, double ri) {
-  const int n = static_cast<int>(f.particles());
-  ::bench::Model m = ::bench::SphereModel(2 * ri, 0, ::bench::kTc / 10);
-  m.gravity = Eigen::Vector3d(0, -9.81, 0);
-  m.omega = 30.0 * 2 * std::numbers::pi / 60.0;
-  m.execution.threads = 1;
-  m.skin = 0.2 * f.diameter.front();
-  for (int i = 0; i < n; ++i) tumbler::sim::AddSphere(m, f.diameter[i], ::bench::kRho);
-  tumbler::sim::ValidateModel(m);
-  tumbler::sim::State s = tumbler::sim::MakeState(m, f.position);
-  tumbler::sim::StepN(m, s, 2);
-  const double t0 = CpuSeconds();
-  tumbler::sim::StepN(m, s, 20);
-  return (CpuSeconds() - t0) / 20;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -121,7 +103,7 @@ int main(int argc, char** argv) {
   std::vector<double> step_s;
   for (const Scene& s : scenes) {
     const Frame f = Bed(s.ri, s.d, 0.3, -0.2 * s.ri, -0.05 * s.ri);
-    step_s.push_back(EngineStepSeconds(f, s.ri));
+    step_s.push_back(::bench::EngineStepCpuSeconds(2 * s.ri));
     for (const auto& [w, h] : std::vector<std::pair<int, int>>{{320, 240}, {640, 480}, {1280, 960}}) {
       const std::string img = std::to_string(w) + "x" + std::to_string(h);
       {  // wall
@@ -176,15 +158,17 @@ int main(int argc, char** argv) {
                 r.scene.c_str(), r.image.c_str(), r.particles, r.setup_ms, r.ms, 1e3 / r.ms, r.error,
                 r.error_unit.c_str());
   for (std::size_t i = 0; i < scenes.size(); ++i)
-    std::printf("engine step, %s, %zu beads, 1 thread: %.3f ms\n", scenes[i].name,
-                static_cast<std::size_t>(rows.empty() ? 0 : rows[i * 9].particles), 1e3 * step_s[i]);
+    std::printf("engine step, settled bed of %d beads in D = %.0f cm, f = 30 %%, 1 thread: %.3f ms\n",
+                ::bench::BedCount(2 * scenes[i].ri, 0.30), 200 * scenes[i].ri, 1e3 * step_s[i]);
   if (json_path.empty()) return 0;
   // The knob file: the first scene (the main job's tumbler), one knob per view.
   const Scene& s0 = scenes.front();
   tumbler::bench::KnobFile file("render_cost",
                                 fmt::format("{} ({} beads, FCC bed below the f = 30 % level), 1 thread, "
-                                            "CPU time; the engine step on the same beads at dt = t_c/10",
-                                            s0.name, rows.empty() ? 0 : rows.front().particles));
+                                            "CPU time; the reference: one engine step of a settled bed of {} "
+                                            "beads in the same sphere (dt = t_c/10, 30 rpm)",
+                                            s0.name, rows.empty() ? 0 : rows.front().particles,
+                                            ::bench::BedCount(2 * s0.ri, 0.30)));
   const tumbler::bench::KnobTime time{"CPU time per frame", "s"};
   struct ViewSpec {
     const char* view;

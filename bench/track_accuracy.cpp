@@ -25,6 +25,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
+#include <tuple>
 #include <random>
 #include <string>
 #include <vector>
@@ -117,8 +119,16 @@ TrackerOptions Options(LocalizeMethod m, double min_radius) {
 // One accuracy condition: frames with the tracer at random sub-pixel centres. half_window:
 // the localisation window (px; 0 = from the blob size; -1 = the case's usual: 5 px for the spot,
 // from the blob size for the disk bead).
+// cache: keep the rendered frames of this (case, SNR, frames, seed) for the next call (the knob
+// rows evaluate several methods and windows on the same frames; the frames are the same either
+// way, the random sequence is drawn in the same order).
+struct Rendered {
+  std::vector<cv::Mat> images;
+  std::vector<SyntheticTracer> truth;
+};
 Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, int frames, std::uint32_t seed,
-             int half_window = -1) {
+             int half_window = -1, bool cache = false) {
+  static std::map<std::tuple<bool, double, int, std::uint32_t>, Rendered> rendered;
   SyntheticWallOptions so;
   so.width = 640;
   so.height = 480;
@@ -147,14 +157,27 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
   int found = 0, wrong = 0;
   std::vector<double> bin_sum(10, 0.0);
   std::vector<int> bin_n(10, 0);
+  const auto key = std::make_tuple(spot, snr, frames, seed);
+  const bool have = cache && rendered.count(key) > 0;
+  Rendered& keep = rendered[key];
   for (int f = 0; f < frames; ++f) {
     SyntheticTracer t;
-    t.radius = 7;
-    t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
-    // Sub-pixel phase stratified over the frames (pixel-locking check), position random.
-    t.x = 100 + std::floor(u(rng) * 440) + (f % 10 + u(rng)) / 10.0;
-    t.y = 80 + std::floor(u(rng) * 320) + u(rng);
-    const cv::Mat img = RenderWallFrame(so, f, {t}, &rng);
+    cv::Mat img;
+    if (have) {
+      t = keep.truth[f];
+      img = keep.images[f];
+    } else {
+      t.radius = 7;
+      t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
+      // Sub-pixel phase stratified over the frames (pixel-locking check), position random.
+      t.x = 100 + std::floor(u(rng) * 440) + (f % 10 + u(rng)) / 10.0;
+      t.y = 80 + std::floor(u(rng) * 320) + u(rng);
+      img = RenderWallFrame(so, f, {t}, &rng);
+      if (cache) {
+        keep.truth.push_back(t);
+        keep.images.push_back(img);
+      }
+    }
     const double a = CpuNow();
     const auto dets = tracker.Detect(f, {img.cols, img.rows, img.step[0], img.data});
     time += CpuNow() - a;
@@ -175,6 +198,7 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
     }
     found += ok;
   }
+  if (!cache) rendered.erase(key);
   Row r;
   r.kase = kase;
   r.method = ToString(m);
@@ -318,8 +342,8 @@ bool WriteKnobs(int frames, const std::string& path) {
       .AddMetric("rms_disk", "RMS error per axis, disk bead r = 7 px in a packing", "px");
   std::printf("\nKnob: sub-pixel method (SNR 10)\n\n| method | RMS spot px | bias spot px | RMS disk px | ms/frame |\n|---|---|---|---|---|\n");
   for (LocalizeMethod me : methods) {
-    const Row sp = Accuracy("spot", me, 10.0, true, frames, 17);
-    const Row dk = Accuracy("disk", me, 10.0, false, frames / 4, 23);
+    const Row sp = Accuracy("spot", me, 10.0, true, frames, 17, -1, true);
+    const Row dk = Accuracy("disk", me, 10.0, false, frames / 4, 23, -1, true);
     auto& r = m.Row(ToString(me), 1e-3 * sp.ms)
                   .Set("rms_spot", sp.rms).Set("bias_spot", sp.Bias(), sp.BiasCi()).Set("rms_disk", dk.rms)
                   .Extra("detection_rate_spot", sp.rate).Extra("detection_rate_disk", dk.rate);
@@ -333,8 +357,8 @@ bool WriteKnobs(int frames, const std::string& path) {
       .AddMetric("rms_spot", "RMS error per axis, Gaussian spot s = 1.5 px", "px");
   std::printf("\nKnob: localisation window, Gaussian (SNR 10)\n\n| half window | RMS disk px | bias disk px | RMS spot px | ms/frame |\n|---|---|---|---|---|\n");
   for (int h : {3, 4, 6, 8, 12, 0}) {
-    const Row dk = Accuracy("disk", LocalizeMethod::kGaussian, 10.0, false, frames / 4, 23, h);
-    const Row sp = Accuracy("spot", LocalizeMethod::kGaussian, 10.0, true, frames, 17, h);
+    const Row dk = Accuracy("disk", LocalizeMethod::kGaussian, 10.0, false, frames / 4, 23, h, true);
+    const Row sp = Accuracy("spot", LocalizeMethod::kGaussian, 10.0, true, frames, 17, h, true);
     const std::string label = h == 0 ? "from blob size (r + 3)" : std::to_string(h) + " px";
     auto& r = w.Row(label, 1e-3 * dk.ms)
                   .Set("rms_disk", dk.rms).Set("bias_disk", dk.Bias(), dk.BiasCi()).Set("rms_spot", sp.rms)

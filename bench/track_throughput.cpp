@@ -10,7 +10,8 @@
 // --json FILE writes the knob file (docs/formats.md): the sub-pixel method and the search ROI
 // (full_scan_every: while a sighting is open only windows around its predicted positions are
 // searched, the whole frame every k frames) against CPU time per frame, decode included.
-// Usage: track_throughput [--quick] [--frames N] [--reps N] [--reuse] [--json FILE]
+// --knobs: only the rows of the knob file (two videos instead of three).
+// Usage: track_throughput [--quick] [--frames N] [--reps N] [--reuse] [--knobs] [--json FILE]
 #include <sched.h>
 #include <time.h>
 
@@ -161,7 +162,7 @@ void Print(const Video& v, const std::string& what, const Result& r) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false;
+  bool quick = false, knobs_only = false;
   int frames = 0, reps = 3;
   std::string json_path;
   for (int i = 1; i < argc; ++i) {
@@ -170,6 +171,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--reuse")) g_reuse = true;
     else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--knobs")) knobs_only = true;
   }
   if (frames <= 0) frames = quick ? 75 : 300;
   cpu_set_t set;
@@ -179,9 +181,9 @@ int main(int argc, char** argv) {
   cv::setNumThreads(1);
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_throughput";
   std::filesystem::create_directories(dir);
-  const std::vector<Video> videos = {MakeVideo("tracer always", dir / "always.avi", frames, 0, 3),
-                                     MakeVideo("tracer 1/3", dir / "third.avi", frames, 1, 3),
-                                     MakeVideo("no tracer", dir / "none.avi", frames, 2, 3)};
+  std::vector<Video> videos = {MakeVideo("tracer always", dir / "always.avi", frames, 0, 3),
+                               MakeVideo("tracer 1/3", dir / "third.avi", frames, 1, 3)};
+  if (!knobs_only) videos.push_back(MakeVideo("no tracer", dir / "none.avi", frames, 2, 3));
   std::printf("track_throughput: 640x480 MJPG, 30 fps, one core, process CPU time, best of %d\n\n", reps);
   std::printf("| video         | method / full scan     | frames | decode ms | decode fps | track ms | track fps | ratio | detected | false | sightings | RMS px |\n");
   std::printf("|---------------|------------------------|--------|-----------|------------|----------|-----------|-------|----------|-------|-----------|--------|\n");
@@ -199,6 +201,7 @@ int main(int argc, char** argv) {
       .AddMetric("missed", "frames with the tracer visible but not detected", "1");
   roi.context = "video: the tracer in view one frame in three (sightings of 25 frames), Gaussian method";
   for (const Video& v : videos) {
+    if (knobs_only && &v != &videos[0]) continue;
     for (LocalizeMethod m : {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry}) {
       const Result r = Run(v, m, reps);
       Print(v, ToString(m), r);

@@ -37,8 +37,10 @@ Input layout (all optional except "version"; lengths of parallel lists agree):
 import json
 import os
 import sys
+import textwrap
 
 import matplotlib
+import matplotlib.text
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -380,12 +382,12 @@ def fig_spread(data):
 
 # Label offsets tried around a point (points; near ones first), then farther ones with a
 # leader line.
-_NEAR = [(7, 6), (7, -13), (-7, 6), (-7, -13), (0, 9), (0, -16)]
+_NEAR = [(9, 5), (9, -14), (-9, 5), (-9, -14), (0, 10), (0, -18)]
 _FAR = [(18, 18), (18, -24), (-18, 18), (-18, -24), (0, 26), (0, -32), (34, 4), (-34, 4),
         (30, 30), (30, -36), (-30, 30), (-30, -36), (0, 42), (0, -48)]
 
 
-def _overlaps(bb, boxes, pad=2.0):
+def _overlaps(bb, boxes, pad=1.0):
     for o in boxes:
         if (bb.x0 - pad < o.x1 and bb.x1 + pad > o.x0 and
                 bb.y0 - pad < o.y1 and bb.y1 + pad > o.y0):
@@ -393,7 +395,7 @@ def _overlaps(bb, boxes, pad=2.0):
     return False
 
 
-def place_labels(ax, xs, ys, texts, fontsize=8, obstacles=None):
+def place_labels(ax, xs, ys, texts, fontsize=8, obstacles=None, big=None, segments=None):
     """Labels each point (xs[i], ys[i]) with texts[i] where the label collides with no other
     label, no point and no legend, and stays inside the axes: near offsets first, then farther
     ones with a leader line. A label that fits nowhere is left out (the table beside the figure
@@ -406,12 +408,23 @@ def place_labels(ax, xs, ys, texts, fontsize=8, obstacles=None):
     leg = ax.get_legend()
     if leg is not None:
         boxes.append(leg.get_window_extent(renderer))
-    # Every point is an obstacle (a square of ~5 px around it).
+    # Every point is an obstacle (a square of ~5 px around it), and so is the line joining
+    # them (small squares every few pixels along each segment).
     pts = ax.transData.transform(np.column_stack([xs, ys])) if len(xs) else np.zeros((0, 2))
     from matplotlib.transforms import Bbox
     r = 5.0 * fig.dpi / 100.0
-    for px, py in pts:
-        boxes.append(Bbox([[px - r, py - r], [px + r, py + r]]))
+    for i, (px, py) in enumerate(pts):
+        rr = 1.6 * r if big is not None and big[i] else r
+        boxes.append(Bbox([[px - rr, py - rr], [px + rr, py + rr]]))
+    q = 1.5 * fig.dpi / 100.0
+    lines = list(zip(pts[:-1], pts[1:]))
+    for (a, b) in segments or []:
+        lines.append(tuple(ax.transData.transform(np.array([a, b], dtype=float))))
+    for (x0, y0), (x1, y1) in lines:
+        n = int(np.hypot(x1 - x0, y1 - y0) / (3 * q)) + 1
+        for t in np.linspace(0.0, 1.0, n + 1):
+            cx, cy = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+            boxes.append(Bbox([[cx - q, cy - q], [cx + q, cy + q]]))
     left_out = 0
     for x, y, t in zip(xs, ys, texts):
         placed = False
@@ -427,7 +440,9 @@ def place_labels(ax, xs, ys, texts, fontsize=8, obstacles=None):
                                 bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none",
                                           alpha=0.85), **kw)
                 a.set_in_layout(False)
-                bb = a.get_window_extent(renderer)
+                # The text's own box (an Annotation's extent includes its leader line).
+                a.update_positions(renderer)
+                bb = matplotlib.text.Text.get_window_extent(a, renderer)
                 inside = (bb.x0 >= axbox.x0 + 1 and bb.x1 <= axbox.x1 - 1 and
                           bb.y0 >= axbox.y0 + 1 and bb.y1 <= axbox.y1 - 1)
                 if inside and not _overlaps(bb, boxes):
@@ -439,6 +454,15 @@ def place_labels(ax, xs, ys, texts, fontsize=8, obstacles=None):
                 break
         left_out += 0 if placed else 1
     return left_out
+
+
+def _log_ticks(axis, lo, hi):
+    """Readable ticks on a log axis: 1-2-5 steps as plain numbers when it spans < 3 decades."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+    if lo > 0 and hi / lo < 1e3:
+        axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        axis.set_minor_formatter(NullFormatter())
 
 
 def _finite(v):
@@ -470,6 +494,16 @@ def fig_knob(k):
     vals = [r for r in rows if not r.get("reference")]
     times = [r.get("time") for r in rows if _finite(r.get("time"))]
     xlog = _log_range(times, 8.0)
+    # One time axis for every panel (the same knob values cost the same), with room for labels.
+    xlim = None
+    if times:
+        lo, hi = min(times), max(times)
+        if xlog:
+            f = (hi / lo) ** 0.12
+            xlim = (lo / f, hi * f)
+        else:
+            span = hi - lo if hi > lo else (abs(hi) or 1.0)
+            xlim = (lo - 0.12 * span, hi + 0.12 * span)
     knob_unit = f" [{k['unit']}]" if k.get("unit") else ""
     for i, m in enumerate(metrics):
         ax = axes[i // ncols][i % ncols]
@@ -477,21 +511,22 @@ def fig_knob(k):
         pts = [(r["time"], r["metrics"].get(key), (r.get("ci") or {}).get(key), r)
                for r in vals if _finite(r.get("time")) and _finite(r["metrics"].get(key))]
         munit = f" ({m['unit']})" if m.get("unit") else ""
-        ax.set_title(m.get("label", key) + munit, fontsize=9.5)
-        ax.set_xlabel(tlabel, fontsize=9)
-        ax.set_ylabel(m.get("label", key) + munit, fontsize=9)
+        ax.set_title(textwrap.fill(m.get("label", key) + munit, 60), fontsize=9.5)
+        ax.set_xlabel(textwrap.fill(tlabel, 70), fontsize=9)
+        ax.set_ylabel(("error" if m.get("kind", "error") == "error" else "value") + munit, fontsize=9)
         ax.grid(alpha=0.25, which="both")
         if xlog:
             ax.set_xscale("log")
         for r in refs:
             ax.axvline(r["time"], color="#2b6cb0", ls="--", lw=1.1, zorder=1,
                        label=f"reference: {r['value']}")
+        if xlim:
+            ax.set_xlim(*xlim)
+            if xlog:
+                _log_ticks(ax.xaxis, *xlim)
         if not pts:
             ax.text(0.5, 0.5, "not measured", transform=ax.transAxes, ha="center", va="center",
                     color="0.4")
-            if times:
-                lo, hi = min(times), max(times)
-                ax.set_xlim(lo / 2 if xlog else lo - 0.1 * abs(lo), hi * 2 if xlog else hi + 0.1 * abs(hi) + 1e-12)
             continue
         x = np.array([p[0] for p in pts], dtype=float)
         y = np.array([p[1] for p in pts], dtype=float)
@@ -515,15 +550,26 @@ def fig_knob(k):
                 return lo / (hi / lo) ** 0.14 if hi > lo else lo / 3, hi * (hi / lo) ** 0.14 if hi > lo else hi * 3
             span = hi - lo if hi > lo else (abs(hi) if hi else 1.0)
             return lo - 0.14 * span, hi + 0.14 * span
-        allx = list(x) + [r["time"] for r in refs]
-        ax.set_xlim(*pad(min(allx), max(allx), xlog))
         ylo, yhi = float(np.min(y - ci)), float(np.max(y + ci))
         if ylog:
             ylo, yhi = float(np.min(y)), float(np.max(y))
         ax.set_ylim(*pad(ylo, yhi, ylog))
+        if ylog:
+            _log_ticks(ax.yaxis, *ax.get_ylim())
         if defaults or refs or np.any(ci > 0):
-            ax.legend(fontsize=7.5, loc="best", framealpha=0.9)
-        place_labels(ax, x, y, [p[3]["value"] for p in pts])
+            # Below the axes: the plot area stays free for the points and their labels.
+            ax.legend(fontsize=7.5, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3,
+                      frameon=False)
+        missing = [r["value"] for r in vals if not (_finite(r.get("time")) and _finite(r["metrics"].get(key)))]
+        obstacles = []
+        if missing:
+            t = ax.text(0.99, 0.015, textwrap.fill("not measured: " + ", ".join(missing), 50),
+                        transform=ax.transAxes, ha="right", va="bottom", fontsize=7, color="0.35")
+            fig.canvas.draw()
+            obstacles.append(t.get_window_extent(fig.canvas.get_renderer()))
+        bars = [((p[0], p[1] - c), (p[0], p[1] + c)) for p, c in zip(pts, ci) if c > 0]
+        place_labels(ax, x, y, [p[3]["value"] for p in pts], obstacles=obstacles,
+                     big=[bool(p[3].get("default")) for p in pts], segments=bars)
     for j in range(n, nrows * ncols):
         axes[j // ncols][j % ncols].set_visible(False)
     fig.suptitle(f"{k.get('benchmark', '')}: {k.get('name', '')}{knob_unit}", fontsize=11)

@@ -65,8 +65,8 @@ bench() {  # bench NAME ARGS...: runs bench/NAME with --json out/bench_NAME.json
 }
 bench dem_timestep --quick --threads "${THREADS:-2}"
 bench track_accuracy --quick --knobs
-bench track_throughput --quick --reps 1
-bench band_accuracy --images 3 --knobs
+bench track_throughput --quick --reps 1 --knobs
+bench band_accuracy --images 2 --knobs
 bench section_accuracy --quick --knobs
 bench fit_accuracy 3
 bench observe_cost --n 1440

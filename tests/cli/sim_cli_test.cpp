@@ -115,6 +115,36 @@ TEST(SimCli, TumblerSceneJson) {
   EXPECT_THAT(r.err, ::testing::HasSubstr("contact from collision_time+restitution"));
 }
 
+// --seed replaces the scene's seed: the same seed gives the same packing bit for bit, another
+// seed another packing (the seed-spread null of `tumbler compare --sim-replica`); /meta says
+// which seed was used and where it came from.
+TEST(SimCli, SeedOverrideChangesThePackingAndIsRecorded) {
+  const fs::path d = Dir("sim_cli_seed");
+  std::ofstream(d / "tiny.toml") << Tiny(0.01);
+  const std::string scene = "'" + (d / "tiny.toml").string() + "'";
+  auto run = [&](const std::string& name, const std::string& args) {
+    const auto r = RunCli("sim " + scene + " -o '" + (d / name).string() + "' -q" + args);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return tumbler::StoreReader(d / name);
+  };
+  const tumbler::StoreReader scene_seed = run("a.h5", "");
+  const tumbler::StoreReader same = run("b.h5", " --seed 5");  // the scene's own seed
+  const tumbler::StoreReader other = run("c.h5", " --seed 6");
+  EXPECT_EQ(scene_seed.meta().extra.at("seed"), "5");
+  EXPECT_EQ(scene_seed.meta().extra.at("seed_source"), "scene");
+  EXPECT_EQ(other.meta().extra.at("seed"), "6");
+  EXPECT_THAT(other.meta().extra.at("seed_source"), ::testing::HasSubstr("--seed; the scene says 5"));
+  const auto x0 = scene_seed.ReadFrame(0).position, x5 = same.ReadFrame(0).position,
+             x6 = other.ReadFrame(0).position;
+  ASSERT_EQ(x0.size(), x6.size());
+  EXPECT_EQ(x0, x5);
+  EXPECT_NE(x0, x6);
+  const auto bad = RunCli("sim " + scene + " -o '" + (d / "bad.h5").string() + "' --seed -3 -q");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, ::testing::HasSubstr("--seed"));
+  EXPECT_FALSE(fs::exists(d / "bad.h5"));
+}
+
 // Starts `tumbler sim` in the background, waits for its first checkpoint, kills it with
 // SIGKILL, resumes with --resume, and compares with an uninterrupted run.
 TEST(SimCli, KillNineThenResumeIsBitwise) {

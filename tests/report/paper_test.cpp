@@ -45,7 +45,7 @@ TEST(Paper, TableTwoAndTheReposeAngleAsPrinted) {
   EXPECT_THAT(p.band.center, ElementsAre(-0.0305, -0.0386, -0.0300, -0.0235));
 }
 
-report::TumblerInfo Run(double D, double fill, double rpm, double d) {
+report::TumblerInfo RunTumbler(double D, double fill, double rpm, double d) {
   report::TumblerInfo t;
   t.known = true;
   t.tumbler.shape = TumblerShape::kSphere;
@@ -58,15 +58,15 @@ report::TumblerInfo Run(double D, double fill, double rpm, double d) {
 
 TEST(Paper, ConditionDifferencesNameEachDifferingKey) {
   const report::PaperConditions& c = report::Paper().drift.conditions;
-  EXPECT_THAT(report::ConditionDifferences(c, Run(0.14, 0.50, 10.0, 0.002)), IsEmpty());
-  EXPECT_THAT(report::ConditionDifferences(c, Run(0.1405, 0.502, 10.05, 0.002)), IsEmpty());  // < 1 %
-  const auto diff = report::ConditionDifferences(c, Run(0.04, 0.30, 30.0, 0.002));
+  EXPECT_THAT(report::ConditionDifferences(c, RunTumbler(0.14, 0.50, 10.0, 0.002)), IsEmpty());
+  EXPECT_THAT(report::ConditionDifferences(c, RunTumbler(0.1405, 0.502, 10.05, 0.002)), IsEmpty());  // < 1 %
+  const auto diff = report::ConditionDifferences(c, RunTumbler(0.04, 0.30, 30.0, 0.002));
   ASSERT_EQ(diff.size(), 3u);
   EXPECT_THAT(diff[0], HasSubstr("D 4 cm vs the paper's 14 cm"));
   EXPECT_THAT(diff[1], HasSubstr("f 30 % vs the paper's 50 %"));
   EXPECT_THAT(diff[2], HasSubstr("30 rpm vs the paper's 10 rpm"));
   // Table II is given at several speeds: rpm is not a difference there.
-  EXPECT_THAT(report::ConditionDifferences(report::Paper().residence_conditions, Run(0.14, 0.5, 30.0, 0.002), true),
+  EXPECT_THAT(report::ConditionDifferences(report::Paper().residence_conditions, RunTumbler(0.14, 0.5, 30.0, 0.002), true),
               IsEmpty());
   report::TumblerInfo none;
   EXPECT_THAT(report::ConditionDifferences(c, none), ElementsAre(HasSubstr("unknown")));

@@ -237,6 +237,38 @@ TEST_F(WriteReportTest, WithoutPythonTheReportStillSaysWhatIsMissing) {
   EXPECT_THAT(html, Not(HasSubstr("<img ")));
 }
 
+// A run in the 4 cm sample tumbler at 30 rpm: the paper's drift (14 cm, 50 %, 10 rpm) is still
+// drawn, dimensionless, with the differences named; its band centres (lengths in a 14 cm tumbler)
+// are not; --no-paper draws none.
+TEST(Report, PaperSeriesNamesWhereTheRunsConditionsDiffer) {
+  const fs::path dir = Dir("paper_differs");
+  std::vector<double> z, dz;
+  DriftSample(2000, 0.9, 1.0, 3.0, 0.0183, 0.002, 5, &z, &dz);
+  for (const char* name : {"EXP.h5", "SIM.h5"}) {
+    WriteStore(dir / name,
+               SphereMeta(name[0] == 'E' ? FileKind::kExperiment : FileKind::kSimulation, 0.04, 0.3, 0.002, 30.0),
+               {PassesTable(z, dz), BandTable({0, 1}, {-0.005, -0.006}, {1e-4, 1e-4})});
+  }
+  const report::Comparison c = report::Compare(dir / "EXP.h5", dir / "SIM.h5");
+  const auto j = nlohmann::json::parse(report::FigureDataJson(c, {}));
+  ASSERT_TRUE(j["drift"].contains("paper"));
+  const auto& diff = j["drift"]["paper"]["differs"];
+  ASSERT_EQ(diff.size(), 3u) << diff.dump();
+  EXPECT_THAT(diff[0].get<std::string>(), HasSubstr("D 4 cm vs the paper's 14 cm"));
+  EXPECT_THAT(diff[1].get<std::string>(), HasSubstr("f 30 % vs the paper's 50 %"));
+  EXPECT_THAT(diff[2].get<std::string>(), HasSubstr("30 rpm vs the paper's 10 rpm"));
+  EXPECT_FALSE(j["band"].contains("paper"));
+  report::ReportOptions o;
+  o.output = dir / "r.html";
+  o.draw_figures = false;
+  report::WriteReport(c, o);
+  const std::string html = Slurp(o.output);
+  EXPECT_THAT(html, HasSubstr("D 4 cm vs the paper&#39;s 14 cm"));
+  EXPECT_THAT(html, HasSubstr("not drawn: lengths of a 14 cm tumbler"));
+  const auto none = nlohmann::json::parse(report::FigureDataJson(c, {}, false));
+  EXPECT_FALSE(none["drift"].contains("paper"));
+}
+
 TEST_F(WriteReportTest, RefusesAMissingFolder) {
   report::ReportOptions o;
   o.output = dir_ / "absent" / "r.html";
