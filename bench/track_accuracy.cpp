@@ -13,10 +13,14 @@
 //    with the detection rate: bench/track_throughput);
 //  - bias and pixel locking with their standard errors from 4000 small frames per condition.
 // All times are process CPU time (the machine may be shared), per 640x480 frame.
+//  - the method table (--methods): per localisation method, against the bead's geometric
+//    centre: RMS and worst-phase bias on clean shaded beads with a highlight
+//    (tests/imaging/phase_bias.h), RMS on motion-blurred noisy MJPG video, RMS on renders through
+//    the curved wall (render/, shading on), and CPU time per localisation.
 // --json FILE writes the knob file (docs/formats.md): the sub-pixel method and the
 // localisation window (the ROI around each blob, half size in px; `tumbler track` takes it from
 // the blob size) against CPU time per frame; --knobs runs only what that file needs.
-// Usage: track_accuracy [--quick] [--bias-only] [--knobs] [--json FILE]
+// Usage: track_accuracy [--quick] [--bias-only] [--methods] [--knobs] [--json FILE]
 #include <sched.h>
 #include <time.h>
 
@@ -35,11 +39,14 @@
 
 #include <fmt/format.h>
 
+#include "../tests/imaging/phase_bias.h"
 #include "../tests/imaging/synthetic_wall_video.h"
+#include "../tests/render/synthetic_frames.h"
 #include "cpu_clock.h"
 #include "knob_file.h"
 #include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
+#include "tumbler/render/render.h"
 
 namespace {
 
@@ -109,7 +116,7 @@ void Print(const std::vector<Row>& rows) {
 
 TrackerOptions Options(LocalizeMethod m, double min_radius) {
   TrackerOptions o;
-  o.tracer_rgb = kRgb;
+  o.tracer_colors = {kRgb};
   o.localize.method = m;
   o.localize.half_window = 0;
   o.min_radius = min_radius;
@@ -147,7 +154,7 @@ Row Accuracy(const std::string& kase, LocalizeMethod m, double snr, bool spot, i
   }
   if (half_window >= 0) to.localize.half_window = half_window;
   Tracker tracker(to);
-  const auto w = tracker.channel_weights_bgr();
+  const auto w = tracker.channel_weights_bgr(0);
   const double wnorm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   // SNR = peak (1) / sigma_c, sigma_c = sigma_rgb * |w|.
   so.noise_sigma = std::isinf(snr) ? 0.0 : 1.0 / (snr * wnorm);
@@ -241,7 +248,7 @@ void BiasRows(LocalizeMethod m, double snr, int n, std::uint32_t seed) {
   to.localize.half_window = 5;
   to.localize.sigma_guess = 1.5;
   Tracker tracker(to);
-  const auto w = tracker.channel_weights_bgr();
+  const auto w = tracker.channel_weights_bgr(0);
   const double wnorm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
   so.noise_sigma = std::isinf(snr) ? 0.0 : 1.0 / (snr * wnorm);
   std::mt19937 rng(seed);
@@ -330,7 +337,8 @@ void Throughput(const std::string& file, const std::string& label, LocalizeMetho
 // The knob file: method and localisation window, each row an accuracy condition at SNR 10
 // (the spot and the disk bead) with its CPU time per frame.
 bool WriteKnobs(int frames, const std::string& path) {
-  const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
+  const LocalizeMethod methods[] = {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
+                                   LocalizeMethod::kRadialSymmetry};
   tumbler::bench::KnobFile file(
       "track_accuracy", fmt::format("{} frames of 640x480 per row (Gaussian spot s = 1.5 px; disk "
                                     "beads r = 7 px in a moving packing: {} frames), SNR 10, one core, "
@@ -351,15 +359,17 @@ bool WriteKnobs(int frames, const std::string& path) {
     std::printf("| %s | %.4f | %.4f +- %.4f | %.4f | %.3f |\n", ToString(me), sp.rms, sp.Bias(), sp.BiasCi(), dk.rms, sp.ms);
     std::fflush(stdout);
   }
-  auto& w = file.Add("half_window", "localisation window (ROI) half size, Gaussian fit", "px", time);
+  const LocalizeMethod m_default = LocalizeOptions{}.method;
+  auto& w = file.Add("half_window", fmt::format("localisation window (ROI) half size, {} method", ToString(m_default)),
+                     "px", time);
   w.AddMetric("rms_disk", "RMS error per axis, disk bead r = 7 px in a packing", "px")
       .AddMetric("bias_disk", "|bias|, the larger axis, disk bead", "px")
       .AddMetric("rms_spot", "RMS error per axis, Gaussian spot s = 1.5 px", "px");
-  std::printf("\nKnob: localisation window, Gaussian (SNR 10)\n\n| half window | RMS disk px | bias disk px | RMS spot px | ms/frame |\n|---|---|---|---|---|\n");
+  std::printf("\nKnob: localisation window, %s (SNR 10)\n\n| half window | RMS disk px | bias disk px | RMS spot px | ms/frame |\n|---|---|---|---|---|\n", ToString(m_default));
   for (int h : {3, 4, 6, 8, 12, 0}) {
-    const Row dk = Accuracy("disk", LocalizeMethod::kGaussian, 10.0, false, frames / 4, 23, h, true);
-    const Row sp = Accuracy("spot", LocalizeMethod::kGaussian, 10.0, true, frames, 17, h, true);
-    const std::string label = h == 0 ? "from blob size (r + 3)" : std::to_string(h) + " px";
+    const Row dk = Accuracy("disk", m_default, 10.0, false, frames / 4, 23, h, true);
+    const Row sp = Accuracy("spot", m_default, 10.0, true, frames, 17, h, true);
+    const std::string label = h == 0 ? "from blob size" : std::to_string(h) + " px";
     auto& r = w.Row(label, 1e-3 * dk.ms)
                   .Set("rms_disk", dk.rms).Set("bias_disk", dk.Bias(), dk.BiasCi()).Set("rms_spot", sp.rms)
                   .Extra("detection_rate_disk", dk.rate);
@@ -370,18 +380,179 @@ bool WriteKnobs(int frames, const std::string& path) {
   return path.empty() || file.Write(path);
 }
 
+// --- The method table -------------------------------------------------------------------------
+
+struct MethodRow {
+  LocalizeMethod method;
+  tumbler::testing::PhaseStats clean;  // clean shaded beads with a highlight
+  double rms_blur = NAN;               // motion-blurred (5 px) noisy MJPG, px per axis
+  int blur_found = 0, blur_total = 0;
+  double rms_render = NAN;             // renders through the curved wall, px per axis
+  int render_found = 0, render_total = 0;
+  double us_per_localisation = NAN;    // CPU microseconds per LocalizeSpot call
+};
+
+// RMS per axis of Tracker::Detect against the tracer's centre over the frames of a video file.
+double VideoRms(const std::string& file, const std::vector<cv::Point2d>& truth, LocalizeMethod m, int* found) {
+  TrackerOptions to = Options(m, 3.0);
+  Tracker tracker(to);
+  VideoSource src(file);
+  VideoFrame f;
+  double se = 0;
+  *found = 0;
+  while (src.Next(&f)) {
+    const cv::Point2d t = truth[static_cast<std::size_t>(f.index)];
+    for (const Detection& d : tracker.Detect(f.index, f.image))
+      if (std::hypot(d.x - t.x, d.y - t.y) < 3.0) {
+        se += (d.x - t.x) * (d.x - t.x) + (d.y - t.y) * (d.y - t.y);
+        ++*found;
+        break;
+      }
+  }
+  return *found ? std::sqrt(se / (2.0 * *found)) : NAN;
+}
+
+// Motion-blurred shaded beads with a highlight, blur 5 px along y (the wall's motion), Gaussian
+// blur 0.7 px, noise 3 grey levels, written as MJPG (lossy) and read back.
+std::vector<cv::Point2d> BlurredVideo(const std::string& file, int frames) {
+  SyntheticWallOptions so = tumbler::testing::ShadedBeadsWithHighlight();
+  so.width = 160;
+  so.height = 120;
+  so.supersample = 4;
+  so.motion_blur = 5.0;
+  so.blur_sigma = 0.7;
+  so.noise_sigma = 3.0;
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<cv::Mat> video;
+  std::vector<cv::Point2d> truth;
+  for (int f = 0; f < frames; ++f) {
+    SyntheticTracer t;
+    t.radius = 7;
+    t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
+    t.x = 40 + 80 * u(rng);
+    t.y = 30 + 60 * u(rng);
+    video.push_back(RenderWallFrame(so, f, {t}, &rng));
+    truth.emplace_back(t.x, t.y);
+  }
+  tumbler::testing::WriteVideo(file, "MJPG", 30.0, video);
+  return truth;
+}
+
+// The default wall camera (320 x 240) through the 3 mm shell, beads shaded, the tracer at
+// `n` wall points over the view; RMS against the camera model's pixel of its centre.
+double RenderRms(LocalizeMethod m, int n, int* found) {
+  namespace r = tumbler::render;
+  r::WallViewOptions o;
+  const double ri = 0.02, d = 0.002;
+  o.camera = r::DefaultWallCamera(ri, 0.003, 320, 240);
+  o.effects.shading = true;
+  const r::WallRenderer renderer(o);
+  TrackerOptions to = Options(m, 3.0);
+  to.tracer_colors = {{215, 55, 45}};
+  Tracker tracker(to);
+  double se = 0;
+  *found = 0;
+  for (int k = 0; k < n; ++k) {
+    const double z = -0.008 + 0.016 * ((k * 0.618034) - std::floor(k * 0.618034));
+    const double phi = -0.3 + 0.6 * ((k * 0.754878) - std::floor(k * 0.754878));
+    tumbler::Frame f;
+    r::testing::WallLayer(&f, ri, d, 0.014, 0.9, z, phi);
+    r::TracerTruth t;
+    const tumbler::calibration::Raster img = renderer.Render(f, k, &t);
+    if (!t.visible) continue;
+    const BgrView v{img.width, img.height, static_cast<std::size_t>(img.width) * 3, img.data.data()};
+    for (const Detection& det : tracker.Detect(k, v))
+      if (std::hypot(det.x - t.x, det.y - t.y) < 3.0) {
+        se += (det.x - t.x) * (det.x - t.x) + (det.y - t.y) * (det.y - t.y);
+        ++*found;
+        break;
+      }
+  }
+  return *found ? std::sqrt(se / (2.0 * *found)) : NAN;
+}
+
+// CPU time of LocalizeSpot alone on the tracer channel of a clean shaded bead.
+double MicrosPerLocalisation(LocalizeMethod m, int reps) {
+  SyntheticWallOptions so = tumbler::testing::ShadedBeadsWithHighlight();
+  so.width = 64;
+  so.height = 64;
+  SyntheticTracer t;
+  t.radius = 7;
+  t.bgr = cv::Vec3d(40, 50, 210);
+  t.x = 31.37;
+  t.y = 32.61;
+  std::mt19937 rng(3);
+  const cv::Mat img = RenderWallFrame(so, 0, {t}, &rng);
+  Tracker tracker(Options(m, 3.0));
+  const auto w = tracker.channel_weights_bgr(0);
+  std::vector<float> ch(static_cast<std::size_t>(img.cols) * img.rows);
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const std::uint8_t* p = img.ptr<std::uint8_t>(y) + 3 * x;
+      ch[static_cast<std::size_t>(y) * img.cols + x] = static_cast<float>(w[0] * p[0] + w[1] * p[1] + w[2] * p[2]);
+    }
+  const FloatView fv{img.cols, img.rows, img.cols, ch.data()};
+  LocalizeOptions lo;
+  lo.method = m;
+  lo.half_window = 11;  // what the tracker takes for a 14 px bead (half its blob + 3)
+  lo.sigma_guess = 7 / 1.3;
+  double sink = 0;
+  const double a = CpuNow();
+  for (int k = 0; k < reps; ++k) sink += LocalizeSpot(fv, Eigen::Vector2d(31.0 + 0.001 * (k % 7), 33.0), lo).position.x();
+  const double s = CpuNow() - a;
+  if (sink == 1234.5) std::printf(" ");
+  return 1e6 * s / reps;
+}
+
+std::vector<MethodRow> MethodTable(bool quick) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_methods";
+  std::filesystem::create_directories(dir);
+  const std::string blurred = (dir / "blurred.avi").string();
+  const std::vector<cv::Point2d> truth = BlurredVideo(blurred, quick ? 60 : 200);
+  std::vector<MethodRow> rows;
+  for (LocalizeMethod m : {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
+                           LocalizeMethod::kRadialSymmetry}) {
+    MethodRow r;
+    r.method = m;
+    r.clean = tumbler::testing::MeasurePhaseBias(m, tumbler::testing::ShadedBeadsWithHighlight(), 1);
+    r.blur_total = static_cast<int>(truth.size());
+    r.rms_blur = VideoRms(blurred, truth, m, &r.blur_found);
+    r.render_total = quick ? 12 : 40;
+    r.rms_render = RenderRms(m, r.render_total, &r.render_found);
+    r.us_per_localisation = MicrosPerLocalisation(m, quick ? 200 : 2000);
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+void PrintMethodTable(const std::vector<MethodRow>& rows) {
+  std::printf("Localisation methods against the bead's geometric centre (one core, process CPU time):\n\n");
+  std::printf("| method | clean shaded + highlight: RMS/axis [px] | worst-phase bias [px] | max error [px] | "
+              "blurred MJPG: RMS/axis [px] (found) | curved-wall render: RMS/axis [px] (found) | us/localisation |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const MethodRow& r : rows)
+    std::printf("| %s | %.4f | %.4f | %.4f | %.4f (%d/%d) | %.4f (%d/%d) | %.1f |\n", ToString(r.method), r.clean.rms,
+                r.clean.worst_bias, r.clean.max_error, r.rms_blur, r.blur_found, r.blur_total, r.rms_render,
+                r.render_found, r.render_total, r.us_per_localisation);
+  std::printf("\nGoals: clean RMS <= 0.06 px and |bias| <= 0.02 px at any phase; blurred lossy RMS <= 0.12 px; "
+              "renders through the wall <= 0.1 px.\n\n");
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool quick = false, bias_only = false, knobs_only = false;
+  bool quick = false, bias_only = false, methods_only = false, knobs_only = false;
   std::string json_path;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--quick")) quick = true;
     else if (!std::strcmp(argv[i], "--bias-only")) bias_only = true;
+    else if (!std::strcmp(argv[i], "--methods")) methods_only = true;
     else if (!std::strcmp(argv[i], "--knobs")) knobs_only = true;
     else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
     else {
-      std::fprintf(stderr, "usage: track_accuracy [--quick] [--bias-only] [--knobs] [--json FILE]\n");
+      std::fprintf(stderr, "usage: track_accuracy [--quick] [--bias-only] [--methods] [--knobs] [--json FILE]\n");
       return 2;
     }
   }
@@ -392,9 +563,14 @@ int main(int argc, char** argv) {
   sched_setaffinity(0, sizeof set, &set);
   cv::setNumThreads(1);
 
+  if (methods_only) {
+    PrintMethodTable(MethodTable(quick));
+    return 0;
+  }
   const int frames = quick ? 60 : 160;
   std::vector<Row> rows;
-  const LocalizeMethod methods[] = {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry};
+  const LocalizeMethod methods[] = {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
+                                   LocalizeMethod::kRadialSymmetry};
   if (!json_path.empty() || knobs_only) {
     if (!WriteKnobs(frames, json_path)) return 2;
     if (knobs_only) return 0;

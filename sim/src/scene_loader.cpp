@@ -302,6 +302,8 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     ContactInput& c = scene.material.contact;
     c.friction = mat.Checked("friction", "1", [](double v) { return v >= 0.0; },
                              "a number >= 0").value_or(0.0);
+    c.wall_friction = mat.Checked("wall_friction", "1", [](double v) { return v >= 0.0; },
+                                  "a number >= 0 (particle-wall mu; default: friction)");
     c.restitution = mat.Checked("restitution", "1", [](double v) { return v > 0.0 && v <= 1.0; },
                                 "a number in (0, 1]");
     c.collision_time = mat.Positive("collision_time", "s");
@@ -359,6 +361,16 @@ Scene ParseScene(const std::string& text, const std::string& name) {
       scene.bed.band_z2 = (*band)[1];
     }
     scene.bed.tracer_diameter = par.Positive("tracer_diameter", "m");
+    if (auto n = par.Integer("tracers")) {
+      if (*n < 0 || *n > kMaxTracers)
+        par.FailAt("tracers", fmt::format("expected a number of tracer beads in 0..{}, got {}", kMaxTracers, *n));
+      scene.bed.tracers = static_cast<int>(*n);
+      if (*n == 0 && scene.bed.tracer_diameter)
+        par.FailAt("tracers", "expected >= 1 with tracer_diameter (0 tracers: leave tracer_diameter out)");
+      if (*n > 0 && !scene.bed.tracer_diameter) scene.bed.tracer_diameter = scene.bed.diameter;
+    } else if (scene.bed.tracer_diameter) {
+      scene.bed.tracers = 1;
+    }
     par.Finish();
     min_diameter = scene.bed.diameter;
     if (scene.bed.tracer_diameter) min_diameter = std::min(min_diameter, *scene.bed.tracer_diameter);
