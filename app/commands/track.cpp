@@ -14,6 +14,7 @@
 #include "output.h"
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/imaging/tracker.h"
@@ -72,6 +73,7 @@ std::string Slurp(const std::string& path) {
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
 int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
+  CheckOutputs({{a.video, a.calib, a.wall_camera}, {a.output}});
   imaging::TrackRunOptions run;
   imaging::TrackerOptions& to = run.tracker;
   for (const std::string& c : a.tracer_colors) to.tracer_colors.push_back(ParseColor(c));
@@ -118,7 +120,10 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
       PrintProgress(flags, fmt::format("track: {} frames", done));
   };
   run.progress_every = 600;
-  const imaging::TrackResult r = imaging::TrackVideo(source, run);
+  imaging::TrackResult r = imaging::TrackVideo(source, run);
+  if (!r.tracer_found)
+    r.warnings.push_back(fmt::format("{}: no tracer found in {} frames: the detections, sightings and passes "
+                                     "are empty", a.video, r.frames));
   for (const std::string& w : r.warnings) PrintProgress(flags, "tumbler track: warning: " + w);
   for (const auto& t : r.tracers)
     PrintProgress(flags, fmt::format("tumbler track: tracer {}: colour {:.0f},{:.0f},{:.0f} ({}), {} detections, {} sightings",
@@ -264,7 +269,13 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--diameter", a->diameter, "Sphere inner diameter, m (default: 2 x the wall camera's inner radius)");
   cmd.add_option("--particle-diameter", a->particle_diameter,
                  "Bead diameter d, m (stored with the passes, so `tumbler compare` can scale dz/d)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Validator(
+          [](std::string& v) {
+            double d = 0;
+            return CLI::detail::lexical_cast(v, d) && d > 0 && std::isfinite(d) ? std::string()
+                                                                                 : "expected a diameter > 0 (m), got " + v;
+          },
+          "POSITIVE"));
   cmd.add_option("--fps", a->fps, "Frame rate override, frames/s (default: the video's; 30 for image sequences)");
   cmd.add_option("--method", a->method, "Sub-pixel localisation: disk (bead coverage centroid) | centroid | gaussian | radial-symmetry")
       ->capture_default_str();
