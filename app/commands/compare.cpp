@@ -30,8 +30,8 @@ struct CompareArgs {
 int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
   {
     OutputSet outs;
-    outs.inputs = {a.experiment, a.simulation, a.bench};
-    for (const auto* v : {&a.exp_files, &a.sim_files, &a.exp_sections, &a.sim_sections})
+    outs.inputs = {a.experiment, a.simulation};
+    for (const auto* v : {&a.exp_files, &a.sim_files, &a.exp_sections, &a.sim_sections, &a.bench, &a.replicas})
       outs.inputs.insert(outs.inputs.end(), v->begin(), v->end());
     const std::filesystem::path out(a.output);
     outs.files = {out};
