@@ -105,9 +105,15 @@ std::string RunSummary::BriefReport() const {
   return s;
 }
 
-RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_state) {
+RunSummary RunScene(const Scene& scene_given, const RunOptions& opt, State* final_state) {
   std::string why;
   if (!opt.IsValid(&why)) throw InputError(why);
+  Scene seeded;
+  if (opt.seed) {
+    seeded = scene_given;
+    seeded.seed = *opt.seed;
+  }
+  const Scene& scene = opt.seed ? seeded : scene_given;
   const auto t_start = Clock::now();
   RunSummary sum;
   sum.contact = scene.contact;
@@ -308,6 +314,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene.contact.warnings, " | "));
     m.extra["dt"] = dt;
     m.extra["seed"] = scene.seed;
+    m.extra["seed_source"] = opt.seed ? fmt::format("command line (--seed; the scene says {})", scene_given.seed)
+                                      : std::string("scene");
     m.extra["particles"] = built.n_bed;
     m.extra["wall_particles"] = built.n_wall_particles;
     m.extra["rotation_start_step"] = book.rotation_start_step;
