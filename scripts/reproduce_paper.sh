@@ -57,7 +57,7 @@ for name in "${names[@]}"; do
     "$TUMBLER" observe "$run" -o "$OUT/$name.h5.tmp" --passes --repose --skip-before "$skip_s" --json \
       > "$WORK/$name.observe.json"
     mv "$OUT/$name.h5.tmp" "$OUT/$name.h5"
-    "$TUMBLER" drift "$OUT/$name.h5" --fold --region 0.2,0.8 --json > "$OUT/$name.drift.json"
+    "$TUMBLER" drift "${OUT#"$ROOT"/}/$name.h5" --fold --region 0.2,0.8 --json > "$OUT/$name.drift.json"  # named relative to the repository
     /usr/bin/python3 - "$WORK/$name.sim.json" "$WORK/$name.time" "$OUT/$name.cost.json" "$SKIP" <<'EOF'
 import json, sys
 sim = json.load(open(sys.argv[1]))
