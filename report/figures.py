@@ -493,7 +493,7 @@ def fig_knob(k):
     refs = [r for r in rows if r.get("reference") and _finite(r.get("time"))]
     vals = [r for r in rows if not r.get("reference")]
     times = [r.get("time") for r in rows if _finite(r.get("time"))]
-    xlog = _log_range(times, 8.0)
+    xlog = _log_range(times, 2.0)  # log time axis (the issue: log axes) unless the times lie within 2x
     # One time axis for every panel (the same knob values cost the same), with room for labels.
     xlim = None
     if times:

@@ -130,10 +130,10 @@ TEST(SimCli, SeedOverrideChangesThePackingAndIsRecorded) {
   const tumbler::StoreReader scene_seed = run("a.h5", "");
   const tumbler::StoreReader same = run("b.h5", " --seed 5");  // the scene's own seed
   const tumbler::StoreReader other = run("c.h5", " --seed 6");
-  EXPECT_EQ(scene_seed.meta().extra.at("seed"), "5");
-  EXPECT_EQ(scene_seed.meta().extra.at("seed_source"), "scene");
-  EXPECT_EQ(other.meta().extra.at("seed"), "6");
-  EXPECT_THAT(other.meta().extra.at("seed_source"), ::testing::HasSubstr("--seed; the scene says 5"));
+  EXPECT_EQ(scene_seed.meta().extra.at("seed").Integer(), 5);
+  EXPECT_EQ(scene_seed.meta().extra.at("seed_source").ToText(), "scene");
+  EXPECT_EQ(other.meta().extra.at("seed").Integer(), 6);
+  EXPECT_THAT(other.meta().extra.at("seed_source").ToText(), ::testing::HasSubstr("--seed; the scene says 5"));
   const auto x0 = scene_seed.ReadFrame(0).position, x5 = same.ReadFrame(0).position,
              x6 = other.ReadFrame(0).position;
   ASSERT_EQ(x0.size(), x6.size());
