@@ -139,7 +139,9 @@ TEST(NonRegularOutput, DirectoryFifoAndDeviceAreRefusedBeforeTheRun) {
   }
   EXPECT_TRUE(fs::is_directory(d / "run.h5"));
   EXPECT_TRUE(fs::is_fifo(d / "fifo.h5"));
-  if (device) EXPECT_TRUE(fs::is_character_file(d / "null.h5"));
+  if (device) {
+    EXPECT_TRUE(fs::is_character_file(d / "null.h5"));
+  }
   // Other commands, the same check (render's truth sidecar, band's table, export's folder).
   ASSERT_EQ(::mkfifo((d / "top.h5").c_str(), 0644), 0);
   const auto b = RunCli("band '" + kSamples + "topview/rot_000.jpg' --rotations 0 -o " + Q(d / "top.h5") + " -q");

@@ -143,14 +143,20 @@ TEST(InputFile, FoldersAndFifosAreNamed) {
   EXPECT_THROW(CheckInputFile(d / "none", "x"), InputError);
 }
 
+// The bytes of a literal with embedded NULs (its length from the array, not counted by hand).
+template <std::size_t N>
+std::string Bytes(const char (&s)[N]) {
+  return std::string(s, N - 1);
+}
+
 TEST(ImageHeader, SizesFromPngJpegAndBmpHeaders) {
   const fs::path d = Dir("harden_header");
   // PNG: signature, IHDR length and type, width 20000, height 30000 (CRC not checked).
   std::ofstream(d / "a.png", std::ios::binary)
-      << std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x4e\x20\0\0\x75\x30\x08\0\0\0\0", 29);
+      << Bytes("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x4e\x20\0\0\x75\x30\x08\0\0\0\0");
   // JPEG: SOI, an APP0 of 16 bytes, SOF0 with height 480, width 640.
   std::ofstream(d / "b.jpg", std::ios::binary)
-      << std::string("\xff\xd8\xff\xe0\0\x10JFIF\0\x01\x01\0\0\x01\0\x01\0\0\xff\xc0\0\x11\x08\x01\xe0\x02\x80", 31);
+      << Bytes("\xff\xd8\xff\xe0\0\x10JFIF\0\x01\x01\0\0\x01\0\x01\0\0\xff\xc0\0\x11\x08\x01\xe0\x02\x80");
   const auto a = ReadImageSize(d / "a.png");
   ASSERT_TRUE(a);
   EXPECT_EQ(a->width, 20000);
