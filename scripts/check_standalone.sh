@@ -4,7 +4,7 @@
 #   bash scripts/check_standalone.sh
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
-patterns=("\.\./shared" "/work/" "shared/(peers|reference|paper)" "DESIGN\\.md" "/home/[a-z]" "/root/")
+patterns=("\.\./shared" "/wor[k]/" "shared/(peers|reference|paper)" "DESIGN\\.md" "/home/[a-z]" "/root/")
 found=0
 for p in "${patterns[@]}"; do
   if git ls-files -z -- . ':!scripts/check_standalone.sh' | xargs -0 grep -nIE -- "$p" 2>/dev/null; then found=1; fi
