@@ -4,9 +4,6 @@
 # "slow" (physics runs of tens of seconds; not under the sanitizers).
 include(GoogleTest)
 
-set(TUMBLER_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
-    "The shared/ folder beside the repository (paper, NIST reference data, peers)")
-
 function(tumbler_test_suite folder label)
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
   if(NOT srcs)
@@ -18,7 +15,6 @@ function(tumbler_test_suite folder label)
   target_link_libraries(${target} PRIVATE GTest::gtest GTest::gmock GTest::gtest_main ${ARGN})
   target_compile_definitions(${target} PRIVATE
     TUMBLER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    TUMBLER_SHARED_DIR="${TUMBLER_SHARED_DIR}"
     TUMBLER_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
   file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/tmp)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 120 PROPERTIES LABELS ${label})
@@ -28,7 +24,7 @@ tumbler_test_suite(core unit tumbler::core tumbler_hdf5 fmt::fmt)
 tumbler_test_suite(calibration unit tumbler::calibration ${OpenCV_LIBS} fmt::fmt)
 tumbler_test_suite(imaging unit tumbler::imaging ${OpenCV_LIBS} fmt::fmt)
 tumbler_test_suite(sim unit tumbler::sim tumbler_hdf5 fmt::fmt)
-tumbler_test_suite(report unit tumbler::report fmt::fmt)
+tumbler_test_suite(report unit tumbler::report fmt::fmt nlohmann_json::nlohmann_json)
 tumbler_test_suite(render unit tumbler::render tumbler::sim tumbler::imaging tumbler::core ${OpenCV_LIBS} fmt::fmt)
 tumbler_test_suite(cli cli nlohmann_json::nlohmann_json tumbler_hdf5 tumbler::core)
 if(TARGET tumbler_cli_tests)

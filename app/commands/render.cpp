@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -30,6 +31,7 @@
 #include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/render/render.h"
@@ -58,18 +60,29 @@ struct RenderArgs {
   double fps = 0.0;
   double visible_depth = 0.75;
   unsigned seed = 1;
+  std::vector<std::string> tracer_colors;  // R,G,B per tracer, in tracer order
   std::string output;
 };
 
-void WriteText(const std::string& file, const std::string& text) {
-  AtomicFile af(file);
-  {
-    std::ofstream f(af.temp_path());
-    if (!f) throw InputError(file + ": cannot write (folder missing or not writable?)");
-    f << text;
-    if (!f) throw InputError(file + ": write failed");
+// "R,G,B" (0..255 each) as BGR.
+render::Bgr ParseRgb(const std::string& s) {
+  auto bad = [&] { return InputError(fmt::format("--tracer-color: expected R,G,B (three numbers 0..255), got '{}'", s)); };
+  std::stringstream ss(s);
+  std::string item;
+  std::vector<double> v;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double x;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      throw bad();
+    }
+    if (used != item.size() || !(x >= 0 && x <= 255)) throw bad();
+    v.push_back(x);
   }
-  af.Commit();
+  if (v.size() != 3) throw bad();
+  return {v[2], v[1], v[0]};
 }
 
 // "A:B" (half-open), "A:" (to the end), ":B", "A" (one frame); negative counts from the end.
@@ -136,12 +149,29 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
   if (!(a.thickness >= 0)) throw InputError("--shell-thickness: expected >= 0 (m)");
   if (!(a.shell_index >= 1)) throw InputError("--shell-index: expected a refractive index >= 1");
   const render::Effects effects = MakeEffects(a);
+  {
+    OutputSet outs;
+    outs.inputs = {a.run, a.camera};
+    if (a.view == "wall") {
+      outs.files = {a.output, a.output + ".truth.csv", a.output + ".truth.json", a.output + ".wallcam.json"};
+    } else if (a.output.find('%') == std::string::npos) {
+      outs.files = {a.output, a.output + ".truth.json"};
+      if (a.view == "section") outs.files.push_back(a.output + ".labels.png");
+    }
+    if (a.view == "wall" && a.output.find('%') != std::string::npos) outs.files.erase(outs.files.begin());
+    CheckOutputs(outs);
+  }
 
   const StoreReader reader(a.run);
   if (!reader.has_snapshots() || reader.frame_count() == 0)
     throw InputError(a.run + ": /particles/all/position: no snapshots to render");
   const FileMeta& meta = reader.meta();
-  const std::optional<TumblerKeys> keys = ReadTumblerKeys(meta);
+  std::optional<TumblerKeys> keys;
+  try {
+    keys = ReadTumblerKeys(meta);
+  } catch (const InputError& e) {
+    throw InputError(a.run + ": " + e.what());
+  }
   double diameter = a.diameter;
   if (diameter <= 0) {
     if (!keys) throw InputError(a.run + ": /meta has no tumbler keys (tumbler.shape, tumbler.diameter); give --diameter");
@@ -160,12 +190,10 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
   auto meta_num = [&](const char* key, double* v) {
     const auto it = meta.extra.find(key);
     if (it == meta.extra.end()) return false;
-    try {
-      *v = std::stod(it->second);
-      return true;
-    } catch (const std::exception&) {
-      return false;
-    }
+    const std::optional<double> x = it->second.Number();
+    if (!x) return false;
+    *v = *x;
+    return true;
   };
   double start_step = 0, dt = 0;
   const bool have_rot = keys && keys->rpm > 0 && meta_num("rotation_start_step", &start_step) && meta_num("dt", &dt);
@@ -211,6 +239,18 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
     if (keys->band_z2) tumbler_json["band_z2_m"] = *keys->band_z2;
   }
 
+  // Particles with a non-finite position cannot be drawn: said, not silently left out.
+  std::vector<std::string> warnings;
+  std::size_t bad_frames = 0;
+  auto read_frame = [&](std::int64_t i) {
+    Frame f = reader.ReadFrame(static_cast<std::size_t>(i));
+    if (const std::size_t bad = NonFiniteParticles(f); bad > 0 && bad_frames++ == 0)
+      warnings.push_back(fmt::format("{}: snapshot {} holds {} particles with a non-finite position; they are not "
+                                     "drawn", a.run, i, bad));
+    return f;
+  };
+  OutputBatch outputs;  // every file of the command appears at the end, or (an error) none
+
   nlohmann::json j;
   j["view"] = a.view;
   j["run"] = a.run;
@@ -236,6 +276,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
       cam = render::DefaultWallCamera(ri, a.thickness, a.width, a.height, a.shell_index);
     }
     render::WallViewOptions wo;
+    for (const std::string& c : a.tracer_colors) wo.palette.tracers.push_back(ParseRgb(c));
     wo.camera = cam;
     wo.refraction = a.refraction == "on";
     wo.visible_depth = a.visible_depth;
@@ -258,34 +299,53 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
                                      cam.intrinsics().width, cam.intrinsics().height));
     const render::WallRenderer renderer(wo);
     render::VideoOutput video(a.output, fps, cam.intrinsics().width, cam.intrinsics().height);
+    const std::string run_name = std::filesystem::path(a.run).filename().string();
     std::ostringstream csv;
     csv << "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = WallToPixel of it), image_x_px, "
            "image_y_px (centroid of the tracer's visible coverage in the frame: x, y plus the perspective bias of "
-           "a disk on the curved wall), area_px2; rendered by tumbler render from " << a.run << "\n";
-    csv << "frame,visible,x,y,z,phi,image_x,image_y,area\n";
+           "a disk on the curved wall), area_px2, tracer (k: the k-th tracer bead; one row per frame and tracer); "
+           "rendered by tumbler render from " << run_name << "\n";
+    csv << "frame,visible,x,y,z,phi,image_x,image_y,area,tracer\n";
     int visible = 0;
     std::int64_t tracer_id = -1;
+    std::vector<render::TracerTruth> tracer_info;  // index, id, colour of each tracer seen in a frame
+    std::vector<int> tracer_visible;
     for (std::size_t k = 0; k < frames.size(); ++k) {
-      const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
-      render::TracerTruth t;
-      const calibration::Raster img = timed([&] { return renderer.Render(f, static_cast<std::int64_t>(k), &t); });
+      const Frame f = read_frame(frames[k]);
+      std::vector<render::TracerTruth> ts;
+      const calibration::Raster img = timed([&] { return renderer.RenderAll(f, static_cast<std::int64_t>(k), &ts); });
       video.Write(img);
-      if (t.present) tracer_id = t.id;
-      visible += t.visible;
-      csv << k << ',' << (t.visible ? 1 : 0) << ','
-          << fmt::format("{:.6f},{:.6f},{:.9g},{:.9g},{:.6f},{:.6f},{:.3f}", t.visible ? t.x : 0.0, t.visible ? t.y : 0.0,
-                         t.visible ? t.z : 0.0, t.visible ? t.phi : 0.0, t.image_area > 0 ? t.image_x : 0.0,
-                         t.image_area > 0 ? t.image_y : 0.0, t.image_area)
-          << '\n';
+      if (!ts.empty()) tracer_id = ts.front().id;
+      if (ts.size() > tracer_info.size()) {
+        tracer_info = ts;
+        tracer_visible.resize(ts.size(), 0);
+      }
+      for (const render::TracerTruth& t : ts) {
+        visible += t.visible && t.index == 0;
+        tracer_visible[static_cast<std::size_t>(t.index)] += t.visible;
+        csv << k << ',' << (t.visible ? 1 : 0) << ','
+            << fmt::format("{:.6f},{:.6f},{:.9g},{:.9g},{:.6f},{:.6f},{:.3f},{}", t.visible ? t.x : 0.0,
+                           t.visible ? t.y : 0.0, t.visible ? t.z : 0.0, t.visible ? t.phi : 0.0,
+                           t.image_area > 0 ? t.image_x : 0.0, t.image_area > 0 ? t.image_y : 0.0, t.image_area,
+                           t.index)
+            << '\n';
+      }
       if ((k + 1) % 100 == 0) PrintProgress(flags, fmt::format("render: {}/{} frames", k + 1, frames.size()));
+    }
+    nlohmann::json tracers_json = nlohmann::json::array();
+    for (std::size_t k = 0; k < tracer_info.size(); ++k) {
+      const render::Bgr& c = tracer_info[k].color;
+      tracers_json.push_back({{"tracer", k}, {"id", tracer_info[k].id}, {"rgb", {c[2], c[1], c[0]}},
+                              {"visible_frames", tracer_visible[k]}});
     }
     const std::string truth_csv = a.output + ".truth.csv", truth_json = a.output + ".truth.json",
                       wallcam = a.output + ".wallcam.json";
-    nlohmann::json tj = {{"generator", "tumbler render --view wall"}, {"run", a.run}, {"frames", frames.size()},
+    const render::Bgr first = wo.palette.TracerColor(0);
+    nlohmann::json tj = {{"generator", "tumbler render --view wall"}, {"run", run_name}, {"frames", frames.size()},
                          {"first_snapshot", frames.front()}, {"last_snapshot", frames.back()}, {"fps", fps},
                          {"width", cam.intrinsics().width}, {"height", cam.intrinsics().height},
                          {"tracer_id", tracer_id}, {"visible_frames", visible},
-                         {"tracer_rgb", {wo.palette.tracer[2], wo.palette.tracer[1], wo.palette.tracer[0]}},
+                         {"tracer_rgb", {first[2], first[1], first[0]}}, {"tracers", tracers_json},
                          {"visible_depth_diameters", a.visible_depth}, {"tumbler", tumbler_json},
                          {"effects", EffectsJson(effects, a)}, {"wall_camera", wallcam}, {"truth_csv", truth_csv}};
     if (keys) {
@@ -294,10 +354,10 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
       tj["inner_diameter_m"] = diameter;
       tj["bead_diameter_m"] = keys->particle_diameter;
     }
-    WriteText(wallcam, calibration::WallCameraToJson(renderer.camera()) + "\n");
-    WriteText(truth_csv, csv.str());
-    WriteText(truth_json, tj.dump(2) + "\n");
-    video.Commit();
+    outputs.Add(wallcam, calibration::WallCameraToJson(renderer.camera()) + "\n");
+    outputs.Add(truth_csv, csv.str());
+    outputs.Add(truth_json, tj.dump(2) + "\n");
+    video.Commit();  // checks that every frame reached the file
     j["output"] = a.output;
     j["codec"] = video.codec();
     j["lossless"] = video.lossless();
@@ -306,6 +366,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
     j["height"] = cam.intrinsics().height;
     j["visible_frames"] = visible;
     j["tracer_id"] = tracer_id;
+    j["tracers"] = tracers_json;
     j["wall_camera"] = wallcam;
     j["truth_csv"] = truth_csv;
     j["truth_json"] = truth_json;
@@ -319,10 +380,11 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
     for (std::size_t k = 0; k < frames.size(); ++k) {
       const long long number = !a.rotations.empty() ? std::llround(frame_rot[k]) : frames[k];
       const std::string file = many || a.output.find('%') != std::string::npos ? FormatName(a.output, number) : a.output;
-      const Frame f = reader.ReadFrame(static_cast<std::size_t>(frames[k]));
+      const Frame f = read_frame(frames[k]);
       nlohmann::json e = {{"file", file}, {"snapshot", frames[k]}, {"time", times[frames[k]]},
                           {"rotations", std::isfinite(frame_rot[k]) ? nlohmann::json(frame_rot[k]) : nlohmann::json()}};
-      nlohmann::json tj = {{"generator", "tumbler render --view " + a.view}, {"run", a.run}, {"image", file},
+      nlohmann::json tj = {{"generator", "tumbler render --view " + a.view},
+                           {"run", std::filesystem::path(a.run).filename().string()}, {"image", file},
                            {"snapshot", frames[k]}, {"time", times[frames[k]]}, {"rotations", e["rotations"]},
                            {"tumbler", tumbler_json}, {"effects", EffectsJson(effects, a)}};
       if (a.view == "top") {
@@ -344,7 +406,7 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         if (!to.IsValid(&why)) throw InputError("render: " + why);
         render::TopTruth t;
         const calibration::Raster img = timed([&] { return render::RenderTopView(f, to, &t); });
-        render::WriteImage(img, file);
+        outputs.Add(file, render::EncodeImage(img, file));
         tj["axis"] = "x";
         tj["band_found"] = t.band_found;
         tj["band_center_m"] = t.center_m;
@@ -375,8 +437,8 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         if (!so.IsValid(&why)) throw InputError("render: --" + why);
         const render::SectionRender s = timed([&] { return render::RenderSection(f, so); });
         const std::string labels = file + ".labels.png";
-        render::WriteImage(s.image, file);
-        calibration::WritePng(s.labels, labels);
+        outputs.Add(file, render::EncodeImage(s.image, file));
+        outputs.Add(labels, calibration::EncodePng(s.labels, labels));
         tj["plane_x_m"] = a.plane_x;
         tj["labels"] = labels;
         tj["label_values"] = {{"outside", 0}, {"gelatin", 1}, {"dark", 2}, {"light", 3}};
@@ -392,13 +454,17 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
         e["cut_diameter_m"] = tj["cut_diameter_m"];
       }
       const std::string truth = file + ".truth.json";
-      WriteText(truth, tj.dump(2) + "\n");
+      outputs.Add(truth, tj.dump(2) + "\n");
       e["truth_json"] = truth;
       images.push_back(e);
       if (!flags.json) std::printf("%s (snapshot %lld)\n", file.c_str(), static_cast<long long>(frames[k]));
     }
     j["images"] = images;
   }
+  outputs.Commit();
+  if (bad_frames > 1) warnings.push_back(fmt::format("{}: {} snapshots hold particles with a non-finite position", a.run, bad_frames));
+  for (const std::string& w : warnings) std::fprintf(stderr, "tumbler render: warning: %s\n", w.c_str());
+  j["warnings"] = warnings;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   j["seconds"] = wall;
   j["ms_per_frame"] = frames.empty() ? 0.0 : 1e3 * render_seconds / frames.size();
@@ -445,6 +511,10 @@ Action AttachRender(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--visible-depth", a->visible_depth, "wall: beads with centres within this many diameters (1) of "
                                                       "the wall are seen")->capture_default_str();
   cmd.add_option("--seed", a->seed, "Noise seed (integer)")->capture_default_str();
+  cmd.add_option("--tracer-color", a->tracer_colors,
+                 "wall: colour R,G,B (0..255) of the next tracer bead (repeat: tracer 0, 1, ... in id order); "
+                 "tracers without one take red, green, blue, yellow, magenta, cyan, orange, violet in turn")
+      ->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd.add_option("-o,--output", a->output, "Output video (.mkv/.avi/.mp4/pattern.png) or image (.png/.jpg); truth "
                                            "files are written beside it as OUT.truth.*")->required();
   return [a, &flags] { return RunRender(*a, flags); };

@@ -11,6 +11,8 @@
 #include "output.h"
 #include "tumbler/calibration/raster.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/atomic_file.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/imaging/section.h"
 
@@ -28,6 +30,7 @@ struct SectionArgs {
 };
 
 int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
+  CheckOutputs({{a.image}, {a.labels, a.observations}});
   imaging::SectionOptions o;
   o.diameter = a.diameter;
   o.plane_x = a.plane_x;
@@ -39,17 +42,23 @@ int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
   if (!o.IsValid(&why)) throw InputError("section: --" + why);
   const calibration::Raster img = calibration::ReadRaster(a.image);
   const imaging::SectionResult r = imaging::SegmentSection(img, o, a.image);
-  if (!a.labels.empty()) imaging::WriteLabels(r, a.labels);
+  // Both outputs or neither: the labels wait under their temporary name until the observations
+  // are written.
+  OutputBatch labels;
+  if (!a.labels.empty()) labels.Add(a.labels, calibration::EncodePng(r.labels, a.labels));
   if (!a.observations.empty()) {
-    StoreWriter w(a.observations);
+    StoreWriterOptions so;
+    so.author = flags.author;
+    StoreWriter w(a.observations, so);
     FileMeta meta;
     meta.kind = FileKind::kExperiment;
     meta.source_name = a.image;
-    meta.extra["diameter_m"] = fmt::format("{}", a.diameter);
+    meta.extra["diameter_m"] = a.diameter;
     w.WriteMeta(meta);
     w.WriteTable(imaging::MakeSectionBandTable(r, a.plane_x));
     w.Commit();
   }
+  labels.Commit();
   if (flags.json) {
     nlohmann::json j;
     j["file"] = a.image;

@@ -1,6 +1,8 @@
 // `tumbler sim SCENE.toml -o RUN.h5 [--threads N] [--resume] [--json]`: run a scene (DEM).
 #include <cmath>
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include <fmt/format.h>
@@ -8,6 +10,9 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
+#include "tumbler/sim/checkpoint.h"
+#include "tumbler/core/store.h"
+#include "tumbler/core/outputs.h"
 #include "tumbler/sim/run.h"
 #include "tumbler/sim/scene_loader.h"
 
@@ -20,6 +25,7 @@ struct SimArgs {
   int threads = 1;
   bool resume = false;
   double progress_interval = 2.0;
+  std::optional<std::int64_t> seed;
 };
 
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
@@ -35,12 +41,21 @@ nlohmann::json LawJson(const sim::ContactLaw& l) {
 }
 
 int RunSim(const SimArgs& a, const GlobalFlags& flags) {
+  const std::filesystem::path out(a.output);
+  CheckOutputs({{a.scene},
+                {out, std::filesystem::path(out).replace_extension(".xdmf"), sim::CheckpointPath(out),
+                 StoreWriter::PartialPath(out)}});
   const sim::Scene scene = sim::LoadScene(a.scene);
   sim::RunOptions opt;
   opt.output = a.output;
   opt.threads = a.threads;
   opt.resume = a.resume;
+  opt.author = flags.author;
   opt.progress_interval = a.progress_interval;
+  if (a.seed) {
+    if (*a.seed < 0) throw InputError(fmt::format("--seed: expected an integer >= 0, got {}", *a.seed));
+    opt.seed = static_cast<std::uint64_t>(*a.seed);
+  }
   std::string why;
   if (!opt.IsValid(&why)) throw InputError(why);
   if (!flags.quiet) {
@@ -80,6 +95,8 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
     if (s.settled) {
       j["settled_level"] = Number(s.settled_level);
       j["predicted_level"] = Number(s.predicted_level);
+      j["achieved_fill"] = Number(s.achieved_fill);
+      j["fill_settles"] = s.fill_settles;
       j["settle"] = {{"converged", s.settle_converged}, {"steps", s.settle_steps}, {"time", s.settle_time}};
       j["band_particles"] = s.band_particles;
       j["tracer_id"] = s.tracer_id;
@@ -97,7 +114,7 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
 
 Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<SimArgs>();
-  cmd.add_option("SCENE", a->scene, "Scene file (TOML, see DESIGN.md \"Scenes\"; SI units)")->required();
+  cmd.add_option("SCENE", a->scene, "Scene file (TOML; every table and key with its unit: docs/scenes.md; SI units)")->required();
   cmd.add_option("-o,--output", a->output, "Output run file RUN.h5 (H5MD snapshots + /meta; RUN.xdmf beside it)")
       ->required();
   cmd.add_option("--threads", a->threads, "OpenMP threads (count, >= 1). A run gives the same bits on any count. Every step waits for "
@@ -105,6 +122,10 @@ Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_flag("--resume", a->resume,
                "Continue an interrupted run from RUN.h5.checkpoint (same scene; any --threads); "
                "ends bitwise identical to an uninterrupted run");
+  cmd.add_option("--seed", a->seed,
+                 "Seed of the initial packing (integer >= 0), instead of the scene's `seed`: the "
+                 "same scene run again with another seed is the spread chance alone gives "
+                 "(`tumbler compare --sim-replica`); /meta seed and seed_source record it");
   cmd.add_option("--progress-interval", a->progress_interval,
                  "Wall seconds between progress lines on stderr (s)")
       ->capture_default_str();

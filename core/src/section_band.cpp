@@ -2,6 +2,8 @@
 
 #include <cstdint>
 
+
+
 namespace tumbler::core {
 
 ObservationTable MakeSectionBandTable(const std::vector<SectionBandRow>& rows, const std::string& source) {
@@ -25,8 +27,8 @@ ObservationTable MakeSectionBandTable(const std::vector<SectionBandRow>& rows, c
   t.AddReal("left", "m", left);
   t.AddReal("right", "m", right);
   t.AddReal("level", "1", level);
-  t.AddInteger("left_at_wall", "1", lw);
-  t.AddInteger("right_at_wall", "1", rw);
+  t.AddBool("left_at_wall", lw);
+  t.AddBool("right_at_wall", rw);
   t.attributes["source"] = source;
   return t;
 }

@@ -168,10 +168,11 @@ ObservationTable PassesTable(const std::vector<Pass>& passes) {
 ObservationTable DetectionsTable(const std::vector<Detection>& dets) {
   ObservationTable t;
   t.name = tables::kDetections;
-  std::vector<std::int64_t> frame, wall;
+  std::vector<std::int64_t> frame, wall, id;
   std::vector<double> x, y, area, amp, z, phi;
   for (const Detection& d : dets) {
     frame.push_back(d.frame);
+    id.push_back(d.id);
     x.push_back(d.x);
     y.push_back(d.y);
     area.push_back(d.area);
@@ -183,20 +184,22 @@ ObservationTable DetectionsTable(const std::vector<Detection>& dets) {
   t.AddInteger("frame", "1", frame);
   t.AddReal("x", "px", x);
   t.AddReal("y", "px", y);
-  t.AddReal("area", "px^2", area);
+  t.AddReal("area", "px+2", area);
   t.AddReal("amplitude", "1", amp);
-  t.AddInteger("wall_ok", "1", wall);
-  t.AddReal("z", "m", z);
-  t.AddReal("phi", "rad", phi);
+  t.AddBool("wall_ok", wall);
+  t.AddReal("z", "m", z).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("phi", "rad", phi).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddInteger("id", "1", id);
   return t;
 }
 
 ObservationTable SightingsTable(const std::vector<Sighting>& ss) {
   ObservationTable t;
   t.name = tables::kSightings;
-  std::vector<std::int64_t> f1, f2, nd, wall;
+  std::vector<std::int64_t> f1, f2, nd, wall, id;
   std::vector<double> x, y, vx, vy, tm, z, phi;
   for (const Sighting& s : ss) {
+    id.push_back(s.id);
     f1.push_back(s.first_frame);
     f2.push_back(s.last_frame);
     nd.push_back(s.detections);
@@ -214,12 +217,13 @@ ObservationTable SightingsTable(const std::vector<Sighting>& ss) {
   t.AddReal("x", "px", x);
   t.AddReal("y", "px", y);
   t.AddInteger("detections", "1", nd);
-  t.AddReal("vx", "px/frame", vx);
-  t.AddReal("vy", "px/frame", vy);
+  t.AddReal("vx", "px frame-1", vx);
+  t.AddReal("vy", "px frame-1", vy);
   t.AddReal("t_mid", "s", tm);
-  t.AddInteger("wall_ok", "1", wall);
-  t.AddReal("z", "m", z);
-  t.AddReal("phi", "rad", phi);
+  t.AddBool("wall_ok", wall);
+  t.AddReal("z", "m", z).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("phi", "rad", phi).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddInteger("id", "1", id);
   return t;
 }
 

@@ -1,6 +1,7 @@
 #include "tumbler/imaging/residence.h"
 
 #include <cmath>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -80,6 +81,24 @@ ResidenceFromSightings ResidenceFromSightingsOf(const std::vector<Sighting>& sig
     r.t_begin = static_cast<double>(a.first_frame) / o.fps;
     r.id = o.tracer_id;
     out.rows.push_back(r);
+  }
+  return out;
+}
+
+ResidenceFromSightings ResidenceOfEachTracer(const std::vector<Sighting>& sightings, const PassesSummary& passes,
+                                             const calibration::WallCamera& camera, double diameter,
+                                             const ResidenceFromSightingsOptions& options) {
+  std::map<std::int64_t, std::vector<Sighting>> by_id;
+  for (const Sighting& s : sightings) by_id[s.id].push_back(s);
+  ResidenceFromSightings out;
+  for (const auto& [id, list] : by_id) {
+    ResidenceFromSightingsOptions o = options;
+    o.tracer_id = id;
+    const ResidenceFromSightings r = ResidenceFromSightingsOf(list, passes, camera, diameter, o);
+    out.rows.insert(out.rows.end(), r.rows.begin(), r.rows.end());
+    out.sightings += r.sightings;
+    out.complete += r.complete;
+    out.next_cycle += r.next_cycle;
   }
   return out;
 }

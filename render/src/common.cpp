@@ -14,7 +14,7 @@ Bgr Palette::ColorOf(int species) const {
   switch (species) {
     case 0: return dark;
     case 1: return light;
-    case 2: return tracer;
+    case 2: return TracerColor(0);
     default: return species < 0 ? wall_bead : dark;
   }
 }
@@ -25,10 +25,38 @@ bool Effects::IsValid(std::string* why) const {
     return false;
   };
   if (!(vignetting >= 0 && vignetting < 1)) return fail("vignetting: expected a fraction in [0, 1)");
-  if (!(blur_px >= 0) || !std::isfinite(blur_px)) return fail("blur: expected a Gaussian sigma >= 0 (px)");
+  // A Gaussian kernel is ~6 sigma wide: a sigma of 1e6 px would take hours on any image.
+  if (!(blur_px >= 0 && blur_px <= 100)) return fail("blur: expected a Gaussian sigma in [0, 100] px");
   if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma))
     return fail("noise: expected a sigma >= 0 (8-bit grey levels)");
   return true;
+}
+
+Bgr Palette::TracerColor(int k) const {
+  if (k >= 0 && k < static_cast<int>(tracers.size())) return tracers[static_cast<std::size_t>(k)];
+  const std::vector<Bgr>& d = DefaultTracerColors();
+  return d[static_cast<std::size_t>(std::max(0, k)) % d.size()];
+}
+
+const std::vector<Bgr>& DefaultTracerColors() {
+  static const std::vector<Bgr> colors = {
+      {45, 55, 215},   // red
+      {60, 170, 40},   // green
+      {215, 90, 40},   // blue
+      {40, 200, 215},  // yellow
+      {190, 50, 200},  // magenta
+      {205, 190, 40},  // cyan
+      {30, 130, 235},  // orange
+      {200, 50, 120},  // violet
+  };
+  return colors;
+}
+
+std::vector<std::int64_t> FindTracers(const Frame& frame) {
+  std::vector<std::int64_t> out;
+  for (std::size_t i = 0; i < frame.species.size(); ++i)
+    if (frame.species[i] == 2) out.push_back(static_cast<std::int64_t>(i));
+  return out;
 }
 
 std::int64_t FindTracer(const Frame& frame) {

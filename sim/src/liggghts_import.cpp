@@ -14,6 +14,8 @@
 #include <nlohmann/json.hpp>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/input_file.h"
+#include "tumbler/core/step_time.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/scene_loader.h"
@@ -296,9 +298,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
   LiggghtsImportSummary summary;
-  for (const auto& d : options.dumps) {
-    if (!fs::exists(d)) throw InputError(fmt::format("{}: no such dump file", d.string()));
-  }
+  for (const auto& d : options.dumps) CheckInputFile(d, "a LIGGGHTS dump file");
   const fs::path folder = fs::absolute(options.dumps.front()).parent_path();
 
   // tumbler_export.json beside the dumps (or one level up: dumps in a subfolder).
@@ -317,6 +317,11 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     } catch (const nlohmann::json::exception& e) {
       throw InputError(fmt::format("{}: not valid JSON ({})", info_path.string(), e.what()));
     }
+    if (!info.is_object())
+      throw InputError(fmt::format("{}: expected a JSON object (what `tumbler export liggghts` writes), got {}",
+                                   info_path.string(), info.type_name()));
+  } else {
+    info = nlohmann::json::object();  // no export information: every key below is absent
   }
   summary.dt = options.dt;
   summary.dt_source = "--dt";
@@ -346,7 +351,9 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     std::stringstream ss;
     ss << in.rdbuf();
     meta.source = ss.str();
-    meta.source_name = info.value("scene_name", scene.filename().string());
+    meta.source_name = info.contains("scene_name") && info["scene_name"].is_string()
+                           ? info["scene_name"].get<std::string>()
+                           : scene.filename().string();
     summary.scene = scene.string();
     // The tumbler the run is about, as /meta keys (core/tumbler_keys.h), for `tumbler observe`.
     try {
@@ -373,7 +380,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     }
   }
   meta.extra["engine"] = "LIGGGHTS";
-  meta.extra["dt"] = fmt::format("{:.17g}", summary.dt);
+  meta.extra["dt"] = summary.dt;
   // The exported deck resets the timestep to 0 when the rotation starts and prints the
   // settling steps to rotation_start.txt: steps then count from the start of the run and
   // times from the start of rotation, as in `tumbler sim` (run.h).
@@ -387,7 +394,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
   }
   const std::int64_t step_offset = summary.rotation_start_step.value_or(0);
   if (summary.rotation_start_step) {
-    meta.extra["rotation_start_step"] = fmt::format("{}", *summary.rotation_start_step);
+    meta.extra["rotation_start_step"] = *summary.rotation_start_step;
   } else {
     summary.warnings.push_back("no rotation_start.txt beside the dumps: time = LIGGGHTS step * dt");
   }
@@ -395,7 +402,9 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
   const std::vector<DumpFrameRef> refs = IndexDumps(options.dumps);
   meta.extra["dumps"] = fmt::format("{} ({} frames in {} files)", options.dumps.front().filename().string(),
                                     refs.size(), options.dumps.size());
-  StoreWriter writer(options.output);
+  StoreWriterOptions wo;
+  wo.author = options.author;
+  StoreWriter writer(options.output, wo);
   writer.WriteMeta(meta);
 
   std::vector<std::int64_t> ids;  // grain ids of the first frame (wall atoms excluded)
@@ -438,7 +447,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     }
     FrameView view;
     view.step = frame.timestep + step_offset;
-    view.time = static_cast<double>(frame.timestep) * summary.dt;
+    view.time = StepTime(frame.timestep, summary.dt);  // as tumbler sim: the product, exact
     view.position = pos;
     view.velocity = vel;
     view.angular_velocity = omg;

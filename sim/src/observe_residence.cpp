@@ -3,10 +3,14 @@
 // The tracer's sampled history is split into stays (StayTracker) by the method of
 // ResidenceOptions (observe_options.h):
 //   wall (default, the paper's tracer method): a sample belongs to a stay when the tracer is seen
-//     at the wall in solid-body rotation: its centre within wall_band x its own diameter of the
-//     wall (from the inner surface of a rough wall's monolayer, as for the passes) and in the bed
-//     (|v - omega x r| within the tolerance, or deep below the free surface);
-//   solid-body: in the bed, no wall condition.
+//     at the wall: its centre within wall_band x its own diameter of the wall (from the inner
+//     surface of a rough wall's monolayer, as for the passes), which is what the wall camera
+//     shows (render/ visible_depth, 0.75 d). A stay so includes the slow ends of the flowing
+//     layer where it runs along the wall, which is why tau/T exceeds the geometric 1/2 at
+//     f = 50 % (Table II: 0.586 at 30 rpm);
+//   solid-body: in the bed (|v - omega x r| within the tolerance, or deep below the free
+//     surface), no wall condition: stays end where the tracer leaves solid-body rotation, below
+//     the surface, so tau/T comes out below 1/2.
 // Per cycle, one row: tau_over_T = (stay length) / T, tau_fl_over_T = (the gap to the next stay)
 // / T, cycle_over_T = their sum (stay start to stay start: it does not depend on where a stay
 // is cut), z at the stay's entry and its start time. Stay boundaries sit midway between
@@ -68,9 +72,9 @@ class ResidenceObserver final : public Observer {
     ++frames_;
     if (!bed_.Known(id)) return;
     const double x = f.position[3 * id], y = f.position[3 * id + 1], z = f.position[3 * id + 2];
-    bool in = bed_.InBed(id, x, y, z);
-    if (o_.method == ResidenceMethod::kWall)
-      in = in && WallDistance(ctx_.tumbler, x, y, z) - wall_offset_ <= o_.wall_band * tracer_d_;
+    const bool in = o_.method == ResidenceMethod::kWall
+                        ? WallDistance(ctx_.tumbler, x, y, z) - wall_offset_ <= o_.wall_band * tracer_d_
+                        : bed_.InBed(id, x, y, z);
     track_.Add(of.time, in, z, true);
   }
 

@@ -4,15 +4,20 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <thread>
 
 #include <fmt/format.h>
 
+#include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/geometry.h"
+#include "tumbler/core/step_time.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/checkpoint.h"
 #include "tumbler/sim/fill.h"
 #include "tumbler/sim/observer.h"
+#include "tumbler/sim/state_guard.h"
 #include "tumbler/sim/step.h"
 
 namespace tumbler::sim {
@@ -67,8 +72,10 @@ const char* ToString(RunPhase phase) { return phase == RunPhase::kSettle ? "sett
 
 std::string Progress::Line() const {
   const double pct = end_time > 0 ? 100.0 * std::min(1.0, time / end_time) : 100.0;
-  return fmt::format("sim: {} {:3.0f}% t={:.3f}/{:.3f} s  {:.3g} p-steps/s  ETA {}",
-                     explicit_scene ? "run" : ToString(phase), pct, time, end_time,
+  const std::string what = explicit_scene ? std::string("run")
+                           : phase == RunPhase::kSettle && settle > 1 ? fmt::format("settle {}", settle)
+                                                                      : std::string(ToString(phase));
+  return fmt::format("sim: {} {:3.0f}% t={:.3f}/{:.3f} s  {:.3g} p-steps/s  ETA {}", what, pct, time, end_time,
                      particle_steps_per_second, Hms(eta_seconds));
 }
 
@@ -93,21 +100,142 @@ std::string RunSummary::BriefReport() const {
                               completed ? "done:" : "stopped:", particles, steps, wall_seconds,
                               particle_steps_per_second, warnings.Describe());
   if (settled)
-    s += fmt::format("; settled level {:.4g} m (predicted {:.4g} m, difference {:+.2f} mm)", settled_level,
-                     predicted_level, 1e3 * (settled_level - predicted_level));
+    s += fmt::format("; settled level {:.4g} m (predicted {:.4g} m, difference {:+.2f} mm; achieved fill {:.3f})",
+                     settled_level, predicted_level, 1e3 * (settled_level - predicted_level), achieved_fill);
   return s;
 }
 
-RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_state) {
+RunSummary RunScene(const Scene& scene_given, const RunOptions& opt, State* final_state) {
   std::string why;
   if (!opt.IsValid(&why)) throw InputError(why);
+  Scene seeded;
+  if (opt.seed) {
+    seeded = scene_given;
+    seeded.seed = *opt.seed;
+  }
+  const Scene& scene = opt.seed ? seeded : scene_given;
   const auto t_start = Clock::now();
   RunSummary sum;
   sum.contact = scene.contact;
   sum.dt = scene.integration.dt;
   for (const std::string& w : scene.contact.warnings) sum.warning_messages.push_back(w);
 
-  BuiltScene built = BuildScene(scene, opt.threads);  // InputError before any file exists
+  // More threads than cores only makes every step wait (and a huge count would start that many
+  // threads): capped at the cores, with a warning. The bits do not depend on the count.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = std::min(opt.threads, cores);
+  if (threads < opt.threads)
+    sum.warning_messages.push_back(fmt::format("--threads {}: more than the {} cores of this machine; ran on {}",
+                                               opt.threads, cores, threads));
+  BuiltScene built = BuildScene(scene, threads);  // InputError before any file exists
+  const double dt = built.model.dt;
+  // Step counts from the scene's times: the loader refused runs of more than 1e10 steps, and an
+  // interval longer than the run is the run (so no conversion overflows).
+  const std::int64_t total_rot = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
+  auto steps_of = [&](double interval) {
+    return std::max<std::int64_t>(1, std::llround(std::min(interval / dt, static_cast<double>(total_rot))));
+  };
+  const std::int64_t K = scene.output.snapshot_interval ? steps_of(*scene.output.snapshot_interval) : total_rot;
+  const std::int64_t C = scene.output.checkpoint_interval ? steps_of(*scene.output.checkpoint_interval) : 0;
+  const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
+
+  StoreWriterOptions wopt;
+  wopt.resumable = C > 0;
+  wopt.author = opt.author;
+
+  State state;
+  RunBookkeeping book;
+  book.threads = threads;
+  std::optional<StoreWriter> writer;
+  ScopedTemporary partial_until_checkpoint;
+  const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
+  Progress prog;
+  prog.explicit_scene = !scene.tumbler;
+  // The state stays finite and integrable, or the run stops (state_guard.h), keeping the last
+  // good checkpoint: checked after every StepN call, before any snapshot or checkpoint.
+  StateGuard guard(built.model);
+  auto check_state = [&](const State& st) {
+    std::error_code ec;
+    const std::string outcome = C > 0 && std::filesystem::exists(ckpt_path, ec)
+                                    ? "; its last good checkpoint " + ckpt_path.string() + " is kept"
+                                    : "; " + opt.output.string() + " was not written";
+    guard.Check(st, scene.source_name, outcome);
+  };
+
+  if (have_ckpt) {
+    // A refilled bed (fill.h SettleToFill) has its own bead count: rebuild the model it fits.
+    const int moving = CheckpointMovingParticles(ckpt_path);
+    if (scene.tumbler && moving != built.n_bed && moving >= built.n_tracers)
+      built = BuildScene(scene, threads, static_cast<std::size_t>(moving - built.n_tracers));
+    ReadCheckpoint(ckpt_path, scene.source_text, built.model, &state, &book);
+    check_state(state);
+    Model& model = built.model;
+    book.threads = threads;  // any count resumes bitwise (the engine's sums ignore it)
+    for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
+    model.omega = built.rotation_omega;
+    writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
+    sum.resumed = true;
+  } else {
+    std::error_code ec;
+    std::filesystem::remove(ckpt_path, ec);  // a stale checkpoint of an earlier run
+    book.settled_level = std::nan("");
+    book.predicted_level = std::nan("");
+    book.achieved_fill = std::nan("");
+    book.bead_tops_level = std::nan("");
+    book.bed_packing = std::nan("");
+    if (!scene.tumbler) {
+      state = MakeState(built.model, built.x0, built.v0, built.w0);
+      check_state(state);
+    } else {
+      const auto t_settle = Clock::now();
+      auto t_this = t_settle;  // start of the current settle
+      int current = 0;
+      double last = 0.0, t_first = 0.0;  // t_first: the settle's simulated time at t_this
+      FilledBed bed = SettleToFill(scene, threads, [&](const State& settling, double t, double t_max, int settle) {
+        check_state(settling);
+        const int beads = settling.n_moving;
+        if (settle != current) {
+          current = settle;
+          t_this = Clock::now();
+          t_first = t;
+        }
+        if (!opt.progress || Since(t_settle) - last < opt.progress_interval || t <= t_first) return;
+        last = Since(t_settle);
+        const double el = Since(t_this);
+        prog.phase = RunPhase::kSettle;
+        prog.settle = settle;
+        prog.time = t;
+        prog.end_time = t_max;
+        prog.step = std::llround(t / dt);
+        prog.particle_steps_per_second = beads * ((t - t_first) / dt) / std::max(1e-9, el);
+        prog.eta_seconds = (t_max - t) / (t - t_first) * el;  // upper bound (the cap)
+        opt.progress(prog);
+      });
+      built = std::move(bed.built);
+      state = std::move(bed.state);
+      const SettleSummary& ss = bed.settle;
+      book.achieved_fill = bed.fill.achieved_fill;
+      book.bead_tops_level = bed.fill.tops;
+      book.bed_packing = bed.fill.packing;
+      book.initial_beads = static_cast<std::int64_t>(bed.fill.initial_beads);
+      book.fill_settles = bed.fill.settles;
+      book.settle_steps = ss.steps;
+      book.settle_time = ss.time;
+      book.settle_converged = ss.converged;
+      book.settle_kinetic = ss.kinetic_per_particle;
+      book.settle_threshold = ss.threshold;
+      book.settled_level = ss.level;
+      book.predicted_level = ss.predicted_level;
+      if (scene.bed.has_band())
+        book.band_count = AssignBand(built.model, state, *scene.bed.band_z1, *scene.bed.band_z2);
+      built.model.omega = built.rotation_omega;
+    }
+    book.rotation_start_step = state.step;
+    book.rotation_start_time = state.time;
+    writer.emplace(opt.output, wopt);
+    // Until the first checkpoint, RUN.h5.partial is nothing --resume could use: a signal removes it.
+    if (C > 0) partial_until_checkpoint = ScopedTemporary(writer->temp_path());
+  }
   Model& model = built.model;
   sum.particles = built.n_bed;
   sum.wall_particles = built.n_wall_particles;
@@ -115,20 +243,17 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   sum.effects = built.effects;
   if (scene.output.snapshot_interval) sum.effects.push_back("snapshots");
   if (scene.output.checkpoint_interval) sum.effects.push_back("checkpoints");
-  {
-    const std::vector<std::string> engine = ActiveEffects(model);
-    for (const std::string& e : engine) sum.effects.push_back("engine: " + e);
-  }
-
-  const double dt = model.dt;
-  const std::int64_t total_rot = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
-  const std::int64_t K = scene.output.snapshot_interval
-                             ? std::max<std::int64_t>(1, std::llround(*scene.output.snapshot_interval / dt))
-                             : total_rot;
-  const std::int64_t C = scene.output.checkpoint_interval
-                             ? std::max<std::int64_t>(1, std::llround(*scene.output.checkpoint_interval / dt))
-                             : 0;
-  const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
+  if (scene.tumbler && scene.fill.match_level) sum.effects.push_back("fill: match_level");
+  for (const std::string& e : ActiveEffects(model)) sum.effects.push_back("engine: " + e);
+  if (scene.tumbler && std::isfinite(book.achieved_fill) &&
+      std::abs(book.achieved_fill - scene.tumbler->fill) > 0.01)
+    sum.warning_messages.push_back(fmt::format(
+        "fill: the settled free surface stands at {:.4g} m against the {:.4g} m that fill = {:g} predicts, "
+        "an achieved fill of {:.3f} ({} beads, bulk packing {:.3f}){}",
+        book.settled_level, book.predicted_level, scene.tumbler->fill, book.achieved_fill, built.n_bed,
+        book.bed_packing,
+        scene.fill.match_level ? fmt::format(" after {} settles", book.fill_settles)
+                               : "; [fill] match_level = true refills to the predicted level"));
 
   // Observers (observer.h): only what [observe] asks for. Without checkpoints they sample the
   // run inline at their own interval. With checkpoints (a run that may be resumed) they are
@@ -137,6 +262,10 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   std::vector<std::unique_ptr<Observer>> observers;
   std::vector<std::string> observer_names, observers_unavailable;
   std::vector<std::int64_t> obs_every;  // steps between inline samples, per observer
+  // Frames each observer saw, and how many of those are not among the stored snapshots (an
+  // inline observer samples at its own interval): /meta observer.<name>.* say so, and
+  // `tumbler observe` knows then why it cannot reproduce the table from the file.
+  std::vector<std::int64_t> obs_frames, obs_unstored;
   if (scene.tumbler && scene.observe.any()) {
     TumblerKeys keys;
     keys.tumbler = scene.tumbler->shape;
@@ -145,6 +274,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     keys.particle_diameter = scene.bed.diameter;
     const ObserverContext ctx = ObserverContext::FromKeys(keys, dt, built.tracer_id);
     observers = MakeObservers(ObserverRequest::FromScene(scene.observe, ctx), ctx, &observers_unavailable);
+    obs_frames.assign(observers.size(), 0);
+    obs_unstored.assign(observers.size(), 0);
     for (const auto& o : observers) {
       observer_names.push_back(o->name());
       sum.effects.push_back("observer: " + o->name());
@@ -159,59 +290,12 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
           fmt::join(observers_unavailable, ", ")));
   }
   const bool observe_inline = !observers.empty() && C == 0;
-  StoreWriterOptions wopt;
-  wopt.resumable = C > 0;
-
-  State state;
-  RunBookkeeping book;
-  book.threads = opt.threads;
-  std::optional<StoreWriter> writer;
-  const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
-  Progress prog;
-  prog.explicit_scene = !scene.tumbler;
-
-  if (have_ckpt) {
-    ReadCheckpoint(ckpt_path, scene.source_text, model, &state, &book);
-    book.threads = opt.threads;  // any count resumes bitwise (the engine's sums ignore it)
-    for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
-    model.omega = built.rotation_omega;
-    writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
-    sum.resumed = true;
-  } else {
-    std::error_code ec;
-    std::filesystem::remove(ckpt_path, ec);  // a stale checkpoint of an earlier run
-    state = MakeState(model, built.x0, built.v0, built.w0);
-    book.settled_level = std::nan("");
-    book.predicted_level = std::nan("");
-    if (scene.tumbler) {
-      const auto t_settle = Clock::now();
-      double last = 0.0;
-      SettleSummary ss = Settle(scene, built, state, [&](double t, double t_max) {
-        if (!opt.progress || Since(t_settle) - last < opt.progress_interval) return;
-        last = Since(t_settle);
-        prog.phase = RunPhase::kSettle;
-        prog.time = t;
-        prog.end_time = t_max;
-        prog.step = state.step;
-        prog.particle_steps_per_second = state.n_moving * (t / dt) / std::max(1e-9, last);
-        prog.eta_seconds = (t_max - t) / std::max(1e-12, t) * last;  // upper bound (the cap)
-        opt.progress(prog);
-      });
-      book.settle_steps = ss.steps;
-      book.settle_time = ss.time;
-      book.settle_converged = ss.converged;
-      book.settle_kinetic = ss.kinetic_per_particle;
-      book.settle_threshold = ss.threshold;
-      book.settled_level = ss.level;
-      book.predicted_level = ss.predicted_level;
-      if (scene.bed.has_band())
-        book.band_count = AssignBand(model, state, *scene.bed.band_z1, *scene.bed.band_z2);
-      model.omega = built.rotation_omega;
-    }
-    book.rotation_start_step = state.step;
-    book.rotation_start_time = state.time;
-    writer.emplace(opt.output, wopt);
-  }
+  if (scene.tumbler && scene.bed.has_band() && book.band_count == 0)
+    sum.warning_messages.push_back(fmt::format(
+        "[particles] band = [{:g}, {:g}] m: no bead of the settled bed lies in it, the run has no band (the tumbler "
+        "spans z in [{:g}, {:g}] m)",
+        *scene.bed.band_z1, *scene.bed.band_z2, -Tumbler(scene.tumbler->shape).half_width(),
+        Tumbler(scene.tumbler->shape).half_width()));
   if (!book.settle_converged && scene.tumbler)
     sum.warning_messages.push_back(fmt::format(
         "settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
@@ -228,19 +312,29 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     m.extra["contact"] = scene.contact.Describe();
     m.extra["contact_source"] = ToString(scene.contact.source);
     m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene.contact.warnings, " | "));
-    m.extra["dt"] = fmt::format("{:.17g}", dt);
-    m.extra["seed"] = fmt::format("{}", scene.seed);
-    m.extra["particles"] = fmt::format("{}", built.n_bed);
-    m.extra["wall_particles"] = fmt::format("{}", built.n_wall_particles);
+    m.extra["dt"] = dt;
+    m.extra["seed"] = scene.seed;
+    m.extra["seed_source"] = opt.seed ? fmt::format("command line (--seed; the scene says {})", scene_given.seed)
+                                      : std::string("scene");
+    m.extra["particles"] = built.n_bed;
+    m.extra["wall_particles"] = built.n_wall_particles;
+    m.extra["rotation_start_step"] = book.rotation_start_step;
     m.extra["warnings"] = state.warnings.Describe();
     m.extra["run_notes"] = fmt::format("{}", fmt::join(sum.warning_messages, " | "));
     if (scene.tumbler) {
-      m.extra["settled_level"] = fmt::format("{:.17g}", book.settled_level);
-      m.extra["predicted_level"] = fmt::format("{:.17g}", book.predicted_level);
-      m.extra["settle_time"] = fmt::format("{:.17g}", book.settle_time);
-      m.extra["rotation_start_step"] = fmt::format("{}", book.rotation_start_step);
-      m.extra["band_particles"] = fmt::format("{}", book.band_count);
-      m.extra["tracer_id"] = fmt::format("{}", built.tracer_id);
+      m.extra["settled_level"] = book.settled_level;
+      m.extra["predicted_level"] = book.predicted_level;
+      m.extra["bead_tops_level"] = book.bead_tops_level;
+      m.extra["requested_fill"] = scene.tumbler->fill;
+      m.extra["achieved_fill"] = book.achieved_fill;
+      m.extra["bed_packing"] = book.bed_packing;
+      m.extra["fill_beads_initial"] = book.initial_beads;
+      m.extra["fill_settles"] = book.fill_settles;
+      m.extra["settle_steps"] = book.settle_steps;
+      m.extra["settle_time"] = StepTime(book.settle_steps, dt);  // s, settle_steps x dt
+      m.extra["band_particles"] = book.band_count;
+      m.extra["tracer_id"] = built.tracer_id;
+      m.extra["tracer_ids"] = fmt::format("{}", fmt::join(built.tracer_ids, ","));
       TumblerKeys keys;
       keys.tumbler = scene.tumbler->shape;
       keys.fill = scene.tumbler->fill;
@@ -251,6 +345,12 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       WriteTumblerKeys(keys, &m);
     }
     m.extra["observers"] = fmt::format("{}", fmt::join(observer_names, ","));
+    for (std::size_t j = 0; j < observer_names.size(); ++j) {
+      const std::string key = "observer." + observer_names[j];
+      m.extra[key + ".from"] = observe_inline ? "inline" : "snapshots";
+      m.extra[key + ".frames"] = obs_frames[j];
+      m.extra[key + ".frames_not_stored"] = obs_unstored[j];
+    }
     return m;
   };
 
@@ -267,6 +367,11 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     for (std::size_t j = 0; j < observers.size(); ++j)
       if (r_now % obs_every[j] == 0 || r_now == total_rot) due.push_back(j);
     if (due.empty()) return;
+    const bool stored = r_now % K == 0 || r_now == total_rot;  // a snapshot is written here too
+    for (std::size_t j : due) {
+      obs_frames[j] += 1;
+      if (!stored) obs_unstored[j] += 1;
+    }
     const auto t_obs = Clock::now();
     FeedObservers(observers, due, model, state, t_rel);
     tm.observe += Since(t_obs);
@@ -286,16 +391,20 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
     if (observe_inline)
       for (std::int64_t e : obs_every) next = std::min(next, (r / e + 1) * e);
     StepN(model, state, next - r);
+    check_state(state);
     r = next;
-    observe_due(r, state.time - book.rotation_start_time);
+    // Times are rotation steps x dt (core/step_time.h), the same for inline observers and
+    // snapshots, so a stored time reads back as the literal (300000 x 1e-05 s == 3.0).
+    const double t_rel = StepTime(r, dt);
+    observe_due(r, t_rel);
     t_out = Clock::now();
-    const double t_rel = state.time - book.rotation_start_time;
     if (r % K == 0 || r == total_rot) AppendSnapshot(*writer, model, state, t_rel);
     if (C > 0 && r % C == 0 && r < total_rot) {
       writer->Flush();
       book.snapshots = static_cast<std::int64_t>(writer->frame_count());
       book.checkpoints += 1;
       book.species = model.species;
+      partial_until_checkpoint.Release();  // first: a checkpoint must never be left without its partial
       WriteCheckpoint(ckpt_path, scene.source_text, state, book);
       if (opt.stop_after_checkpoints >= 0 && book.checkpoints >= opt.stop_after_checkpoints) {
         tm.output += Since(t_out);
@@ -334,6 +443,7 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
       const StoreReader reader(writer->temp_path());
       ObserveRunSummary os = ObserveStore(reader, observers);
       outs = std::move(os.outputs);
+      for (std::size_t j = 0; j < os.frames_used.size() && j < obs_frames.size(); ++j) obs_frames[j] = os.frames_used[j];
       for (const std::string& w : os.warnings) sum.warning_messages.push_back(w);
     }
     tm.observe += Since(t_obs);
@@ -372,6 +482,8 @@ RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_stat
   sum.settle_time = book.settle_time;
   sum.settled_level = book.settled_level;
   sum.predicted_level = book.predicted_level;
+  sum.achieved_fill = book.achieved_fill;
+  sum.fill_settles = static_cast<int>(book.fill_settles);
   sum.band_particles = book.band_count;
   if (final_state) *final_state = std::move(state);
   return sum;

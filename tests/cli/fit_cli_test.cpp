@@ -27,7 +27,7 @@ struct Nist {
 // NIST StRD file: "bK = start1 start2 certified sd" lines, RSS line, data (y then x).
 Nist ReadGauss1() {
   Nist n;
-  std::ifstream f(std::string(TUMBLER_SHARED_DIR) + "/reference/nist/Gauss1.dat");
+  std::ifstream f(std::string(TUMBLER_SOURCE_DIR) + "/tests/data/nist/Gauss1.dat");
   std::string line;
   bool data = false;
   n.cert.assign(8, NAN);
@@ -121,7 +121,7 @@ TEST(FitCli, NanOnLine7IsAnInputError) {
   EXPECT_EQ(LineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("with_nan.txt"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find(":7"), std::string::npos) << r.err;
-  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.out.find("\"exit_code\":2"), std::string::npos) << r.out;  // --json: the error as JSON
 }
 
 TEST(FitCli, MalformedLineIsAnInputError) {

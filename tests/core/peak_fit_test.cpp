@@ -26,7 +26,7 @@ struct NistSet {
 // "Residual Sum of Squares:" and the data block after "Data:   y   x" (columns y then x).
 NistSet ReadNist(const std::string& name) {
   NistSet s;
-  std::ifstream f(std::string(TUMBLER_SHARED_DIR) + "/reference/nist/" + name);
+  std::ifstream f(std::string(TUMBLER_SOURCE_DIR) + "/tests/data/nist/" + name);
   EXPECT_TRUE(f.good()) << name;
   std::string line;
   bool data = false;
@@ -303,10 +303,24 @@ TEST(PeakFitHard, FlatData) {
   EXPECT_FALSE(r.covariance_message.empty());
 }
 
+// No peak in the data (amplitude 0, noise 0.1): finite, and the fit must not claim one. Either
+// the amplitude is undetermined (covariance flagged) or it is within 3 of its standard errors
+// of zero; the baseline is the data's level, and the residual variance the noise's (0.01).
 TEST(PeakFitHard, FlatNoisyData) {
   const Synthetic s = Band(3.0, 0.0, 0.0, 25.0, 3.0, 0.1, 5, 50);
   const PeakFitResult r = FitPeaks(s.x, s.y, PeakFitOptions{});
   ExpectFinite(r);
+  ASSERT_EQ(r.peaks.size(), 1u);
+  if (r.covariance_ok) {
+    EXPECT_LT(std::abs(r.peaks[0].amplitude), 3.0 * r.peak_errs[0].amplitude + 1e-12)
+        << "a peak claimed in flat data: A = " << r.peaks[0].amplitude << " +- " << r.peak_errs[0].amplitude;
+  } else {
+    EXPECT_FALSE(r.covariance_message.empty());
+  }
+  EXPECT_NEAR(r.Evaluate(0.0), 3.0, 0.1);
+  EXPECT_NEAR(r.Evaluate(49.0), 3.0, 0.1);
+  EXPECT_GT(r.residual_variance, 0.5 * 0.01);
+  EXPECT_LT(r.residual_variance, 2.0 * 0.01);
 }
 
 TEST(PeakFitHard, PeakNarrowerThanSamplingStep) {

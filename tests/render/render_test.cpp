@@ -110,7 +110,7 @@ TEST(WallView, RefractionMovesTheImage) {
 TEST(WallView, TrackerRecoversTheTruthOnCleanRenders) {
   const WallRenderer renderer(WallOptions(true));
   imaging::TrackerOptions to;
-  to.tracer_rgb = std::array<double, 3>{215, 55, 45};
+  to.tracer_colors = {{215, 55, 45}};
   to.localize.half_window = 0;
   imaging::Tracker tracker(to);
   double sum2 = 0, sum2_img = 0;
@@ -366,7 +366,7 @@ TEST(Section, PhotoAndSimulationWriteOneSchemaInMetres) {
   const ObservationTable cut = sim::CutSection(f.view(), co).ToTable();
   const std::vector<std::pair<const char*, const char*>> schema = {
       {"plane_x", "m"}, {"depth", "m"}, {"y", "m"}, {"left", "m"}, {"right", "m"},
-      {"level", "1"}, {"left_at_wall", "1"}, {"right_at_wall", "1"}};
+      {"level", "1"}, {"left_at_wall", ""}, {"right_at_wall", ""}};
   for (const ObservationTable* t : {&photo, &cut}) {
     ASSERT_GE(t->columns.size(), schema.size());
     for (std::size_t i = 0; i < schema.size(); ++i) {

@@ -3,13 +3,13 @@
 // `tumbler render --view wall` runs), the videos tracked (imaging/: TrackVideo, ComputePasses,
 // ResidenceFromSightingsOf, what `tumbler track` runs), the results against the run.
 //
-// Scene (one run, shared through shared_run.h with the residence tests): scenes.h
+// Scene (one run, computed once per build through shared_run.h): scenes.h
 // kHalfFillTracerScene, D = 3 cm, f = 50 %, d = 2 mm and a 3 mm tracer started at the wall,
 // 30 rpm, 3 rotations, snapshots every 0.02 s (the cameras' 50 frames/s: at 30 rpm the wall moves
 // 0.9 mm, ~8 px of the 160 x 120 default wall camera, per frame).
 // Passes before 0.5 T (the spin-up) are not used.
 //
-// ClosedLoop.PassCountsFromTheWallVideoMatchTheRun: the tracer and the 29 beads with the most
+// ClosedLoop.PassCountsFromTheWallVideoMatchTheRun: the tracer and the 59 beads with the most
 // passes at the wall in the run's own passes table are rendered in turn as "the tracer" through
 // the default camera below the tumbler (160 x 120 px; a bead ~9 px across); the passes are counted from the
 // cycle fitted to all their sighting intervals together (imaging/passes.h
@@ -19,11 +19,16 @@
 // of the pairs within 6 passes; the mean dz per pass from the video within its 95 % interval of
 // the mean truth dz over the same pairs (z of the bead's centre projected radially on the wall,
 // what the camera sees, at the sightings' middle frames, divided by n_true); and the fitted
-// cycle within 0.03 T of the run's (the mean time per 2 pi of azimuth).
+// cycle within 0.03 T of the run's over the same pairs (their summed intervals over their summed
+// azimuth turns / 2 pi: the true mean cycle, no rounding). The check can fail: the same pairs
+// counted from the geometric stay alone (the count before this cycle fit) are right for < 90 %.
 //
-// TableII.TracerMethodVideoMatchesTheSimulation: the 3 mm tracer and nine of the beads above,
-// rendered through two cameras on the rotation axis beyond the poles (each sees the whole
-// latitude circle of the wall on its side for |z| > ~0.25 R: a stay from its start to its end),
+// TableII.TracerMethodVideoMatchesTheSimulation: the 3 mm tracer (started at z = 0.6 R) and, per
+// side, the beads with the most wall passes at 0.45 R < |z| < 0.8 R (ten per side), rendered
+// through a camera on the rotation axis beyond the pole of their side (it sees the whole latitude
+// circle of the wall there, a stay from its start to its end; nearer the equator it would see
+// the wall at a grazing angle through the shell, nearer the pole the slice is so narrow that a
+// bead never leaves the wall),
 // their sightings give tau (seen at the wall), tau_fl (away from it) and the cycle (imaging
 // residence.h); the run's residence observer with its default method "wall" gives the same for
 // the same beads. Both as residence tables into report::Compare (what `tumbler compare` runs):
@@ -64,22 +69,26 @@ namespace {
 
 namespace fs = std::filesystem;
 constexpr double kD = 0.03, kRi = 0.015, kd = 0.002, kRpm = 30.0, kT = 2.0, kFps = 50.0;
-constexpr std::size_t kPassBeads = 30, kResidenceBeads = 10;  // rendered as tracers (the tracer among them)
+constexpr std::size_t kPassBeads = 60, kResidenceBeads = 10;  // rendered as tracers (the tracer among them)
 constexpr double kPi = std::numbers::pi;
 
 
 // The run's frames in memory (positions, species, diameters), once per process.
-struct Run {
+struct SimRun {
   fs::path file;
   std::vector<Frame> frames;
   std::vector<double> times;
   int tracer = -1;
   std::vector<int> beads;  // the beads rendered as tracers (the tracer first)
+  // For the pole cameras: per side (0: z > 0, 1: z < 0) the beads with the most wall passes at
+  // 0.45 R < |z| < 0.8 R on that side (where a pole camera sees the wall at < 65 degrees from its
+  // normal, and a slice is wide enough for a bead to leave the wall), the tracer first if it is one.
+  std::vector<int> side_beads[2];
 };
 
-const Run& TheRun() {
-  static const Run r = [] {
-    Run out;
+const SimRun& TheRun() {
+  static const SimRun r = [] {
+    SimRun out;
     out.file = testing::GetSharedRun(testing::kHalfFillTracerName, testing::kHalfFillTracerScene).file;
     const StoreReader rd(out.file);
     out.times = rd.times();
@@ -89,12 +98,24 @@ const Run& TheRun() {
       f.angular_velocity.clear();
       out.frames.push_back(std::move(f));
     }
-    out.tracer = std::stoi(rd.meta().extra.at("tracer_id"));
+    out.tracer = static_cast<int>(rd.meta().extra.at("tracer_id").Integer().value_or(-1));
     // The beads with the most wall passes after the spin-up (the run's own passes table).
     const ObservationTable p = rd.ReadTable("passes");
-    std::map<std::int64_t, int> count;
-    for (std::size_t i = 0; i < p.rows(); ++i)
-      if (p.Real("t_first")[i] >= 0.5 * kT && p.Integer("id")[i] != out.tracer) ++count[p.Integer("id")[i]];
+    std::map<std::int64_t, int> count, side_count[2];
+    for (std::size_t i = 0; i < p.rows(); ++i) {
+      if (p.Real("t_first")[i] < 0.5 * kT) continue;
+      const std::int64_t id = p.Integer("id")[i];
+      const double zr = p.Real("z")[i] / kRi;
+      if (std::abs(zr) > 0.45 && std::abs(zr) < 0.8) ++side_count[zr > 0 ? 0 : 1][id];
+      if (id != out.tracer) ++count[id];
+    }
+    for (int side = 0; side < 2; ++side) {
+      std::vector<std::pair<int, std::int64_t>> by;
+      for (auto [id, n] : side_count[side]) by.push_back({id == out.tracer ? -1000000 : -n, id});
+      std::sort(by.begin(), by.end());
+      for (std::size_t k = 0; k < by.size() && out.side_beads[side].size() < kResidenceBeads; ++k)
+        out.side_beads[side].push_back(static_cast<int>(by[k].second));
+    }
     std::vector<std::pair<int, std::int64_t>> by;
     for (auto [id, n] : count) by.push_back({-n, id});
     std::sort(by.begin(), by.end());
@@ -113,7 +134,7 @@ const Run& TheRun() {
 const std::array<double, 3> kTracerRgb{215, 55, 45};  // render::Palette::tracer (BGR 45, 55, 215)
 
 // Renders bead `bead` as the tracer through `camera` into `video` and tracks it back.
-imaging::TrackResult RenderAndTrack(const Run& run, int bead, const calibration::WallCamera& camera,
+imaging::TrackResult RenderAndTrack(const SimRun& run, int bead, const calibration::WallCamera& camera,
                                     const fs::path& video, double* render_s, double* track_s) {
   render::WallViewOptions wo;
   wo.camera = camera;
@@ -132,7 +153,7 @@ imaging::TrackResult RenderAndTrack(const Run& run, int bead, const calibration:
   }
   auto t1 = std::chrono::steady_clock::now();
   imaging::TrackRunOptions to;
-  to.tracker.tracer_rgb = kTracerRgb;
+  to.tracker.tracer_colors = {kTracerRgb};
   to.tracker.localize.half_window = 0;
   to.wall_camera = renderer.camera();
   imaging::VideoSource src(video.string());
@@ -157,7 +178,7 @@ imaging::PassOptions Passes(int bead) {
 struct Truth {
   std::vector<double> azimuth, z_wall;
 };
-Truth TruthOf(const Run& run, int bead) {
+Truth TruthOf(const SimRun& run, int bead) {
   Truth t;
   double prev = 0, turns = 0;
   for (std::size_t k = 0; k < run.frames.size(); ++k) {
@@ -188,7 +209,7 @@ Truth TruthOf(const Run& run, int bead) {
 std::size_t FrameOf(double t_mid) { return static_cast<std::size_t>(std::lround(t_mid * kFps)); }
 
 TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
-  const Run& run = TheRun();
+  const SimRun& run = TheRun();
   ASSERT_NEAR(run.times[1] - run.times[0], 1.0 / kFps, 1e-9);
   ASSERT_NEAR(run.times[0], 0.0, 1e-9);
   const calibration::WallCamera cam = render::DefaultWallCamera(kRi, 0.003, 160, 120);
@@ -208,7 +229,7 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
   const core::CycleFit fit = imaging::FitCycleToSightings(all, Passes(0));
   ASSERT_TRUE(fit.ok) << fit.note;
 
-  int pairs = 0, right = 0;
+  int pairs = 0, right = 0, right_geometry = 0;
   double cycle_time = 0, cycle_turns = 0;
   std::vector<double> dz_video, dz_truth;
   for (std::size_t k = 0; k < run.beads.size(); ++k) {
@@ -217,9 +238,9 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
     po.cycle = imaging::CycleSource::kGiven;
     po.cycle_offset = fit.offset;
     const imaging::PassesSummary p = imaging::ComputePasses(sightings[k], po);
+    po.cycle = imaging::CycleSource::kGeometry;  // the old count, tau_geom alone: must be worse
+    const imaging::PassesSummary pg = imaging::ComputePasses(sightings[k], po);
     const Truth truth = TruthOf(run, b);
-    cycle_time += run.times.back() - run.times[FrameOf(0.5 * kT)];
-    cycle_turns += (truth.azimuth.back() - truth.azimuth[FrameOf(0.5 * kT)]) / (2 * kPi);
     // every consecutive pair of mapped sightings within 6 true passes
     std::vector<const imaging::Sighting*> m;
     for (const auto& s : sightings[k])
@@ -229,6 +250,10 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
       const long n_true = std::lround((truth.azimuth[f2] - truth.azimuth[f1]) / (2 * kPi));
       if (n_true < 1 || n_true > 6) continue;
       ++pairs;
+      cycle_time += m[i]->t_mid - m[i - 1]->t_mid;
+      cycle_turns += (truth.azimuth[f2] - truth.azimuth[f1]) / (2 * kPi);
+      for (const imaging::Pass& ps : pg.passes)
+        if (ps.t_first == m[i - 1]->t_mid && ps.n_passes == n_true) ++right_geometry;
       const imaging::Pass* found = nullptr;
       for (const imaging::Pass& ps : p.passes)
         if (ps.t_first == m[i - 1]->t_mid) found = &ps;
@@ -258,11 +283,13 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
               render_s, track_s);
   std::printf("cycle: fitted %.3f T (%d intervals, %.0f %% within 0.25 of an integer); run %.3f T\n",
               cycle_fit / kT, fit.pairs, 100 * fit.fraction, cycle_true / kT);
-  std::printf("pairs within 6 true passes: %d, n right %d (%.1f %%)\n", pairs, right, 100.0 * right / pairs);
+  std::printf("pairs within 6 true passes: %d, n right %d (%.1f %%); counted from tau_geom alone: %d right\n", pairs,
+              right, 100.0 * right / pairs, right_geometry);
   std::printf("dz per pass over the right pairs: video %+.3f +- %.3f d, truth %+.3f +- %.3f d (n %zu)\n", mv / kd,
               1.96 * se_v / kd, mt / kd, 1.96 * se_t / kd, dz_video.size());
   ASSERT_GE(pairs, 30);
   EXPECT_GE(right, 0.95 * pairs);
+  EXPECT_LT(right_geometry, 0.9 * pairs);  // the check can fail: the geometric cycle miscounts
   EXPECT_NEAR(mv, mt, 1.96 * se_v);
   EXPECT_NEAR(cycle_fit / kT, cycle_true / kT, 0.03);
 }
@@ -286,19 +313,25 @@ calibration::WallCamera PoleCamera(double sign) {
 }
 
 TEST(TableII, TracerMethodVideoMatchesTheSimulation) {
-  const Run& run = TheRun();
-  const std::vector<int> beads(run.beads.begin(),
-                               run.beads.begin() + std::min<std::size_t>(kResidenceBeads, run.beads.size()));
-  // Experiment side: both pole cameras, every bead.
+  const SimRun& run = TheRun();
+  std::vector<int> beads;
+  for (const auto& list : run.side_beads) beads.insert(beads.end(), list.begin(), list.end());
+  // Experiment side: each pole camera, the beads of its side.
   double render_s = 0, track_s = 0;
   std::vector<std::vector<imaging::Sighting>> sightings;
   std::vector<imaging::TrackResult> tracks;
   std::vector<int> bead_of;
   for (double side : {+1.0, -1.0}) {
     const calibration::WallCamera cam = PoleCamera(side);
-    for (int b : beads) {
+    for (int b : run.side_beads[side > 0 ? 0 : 1]) {
       tracks.push_back(RenderAndTrack(run, b, cam, fs::path(TUMBLER_TEST_TMP) / fmt::format("table2_{}.mkv", b),
                                       &render_s, &track_s));
+      {
+        int mapped = 0;
+        for (const auto& si : tracks.back().sightings) mapped += si.wall_ok;
+        std::printf("pole camera %+.0f, bead %d: %zu detections, %zu sightings (%d on the wall)\n", side, b,
+                    tracks.back().detections.size(), tracks.back().sightings.size(), mapped);
+      }
       bead_of.push_back(b);
     }
   }
@@ -318,7 +351,7 @@ TEST(TableII, TracerMethodVideoMatchesTheSimulation) {
   std::size_t cam_index = 0;
   for (double side : {+1.0, -1.0}) {
     const calibration::WallCamera cam = PoleCamera(side);
-    for (std::size_t k = 0; k < beads.size(); ++k, ++cam_index) {
+    for (std::size_t k = 0; k < run.side_beads[side > 0 ? 0 : 1].size(); ++k, ++cam_index) {
       imaging::PassOptions po = Passes(bead_of[cam_index]);
       po.cycle = imaging::CycleSource::kGiven;
       po.cycle_offset = fit.offset;

@@ -36,8 +36,8 @@
 // "slip-direction", force along the present slip) gives 31.9 +- 0.2 deg against Cundall-Strack's
 // 29.9 +- 0.3 deg on the same 2.5-rotation D = 4 cm run (2026-12-14, 40 snapshots): not the
 // friction law either. An open discrepancy with the paper (see the run notes of issue 4). Run
-// it with --gtest_also_run_disabled_tests. ReachesContinuousFlow only checks that the angle
-// lies in the band of flowing frictional spheres (15-40 deg).
+// it with --gtest_also_run_disabled_tests. ReachesContinuousFlow asserts continuous flow and
+// the angle of the LIGGGHTS reference on this scene (29.92 deg, within the measured spread).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -161,8 +161,12 @@ TEST(Repose, ReachesContinuousFlow) {
   for (std::size_t i = 0; i < r.angles.size(); ++i)
     EXPECT_LT(r.surface_vx[i], -0.02) << "surface not flowing downhill at t = " << r.times[i];
   EXPECT_LT(r.sd, 3.5) << "angle not steady: not continuous flow";
-  EXPECT_GT(r.mean, 15.0);
-  EXPECT_LT(r.mean, 40.0);
+  // The independent reference (bench/repose_reference.sh, 2026-12-21): LIGGGHTS 3.8 on this
+  // scene, 29.75 and 30.10 deg (seeds 11, 12; mean 29.92); tumbler over seeds 11-15 29.31-30.87,
+  // run-to-run sd 0.57 deg. Tolerance 2.0 deg = 3 x sqrt(0.57^2 + 0.25^2 / 2), the spread of one
+  // run's mean around the reference's: an engine whose angle moved by a third of the gap to the
+  // paper's 23 deg fails.
+  EXPECT_NEAR(r.mean, 29.92, 2.0) << "the LIGGGHTS reference on this scene";
 }
 
 TEST(Repose, DISABLED_AngleNearThePapers23Degrees) {

@@ -4,7 +4,8 @@ namespace tumbler::testing {
 
 // D = 3 cm smooth sphere (D/d = 15: the smallest that keeps a flowing layer over a fixed bed at
 // f = 50 %, ~1,000 beads, affordable in CI), f = 50 %, d = 2 mm beads and one d = 3 mm tracer
-// (appendix A) started at the wall (tracer_near: the bottom, z = R/3; the paper's tracer rides
+// (appendix A) started at the wall (tracer_near: near the bottom of the wall at z = 0.6 R, where the pole cameras of
+// closed_loop_test.cpp see the wall well; the paper's tracer rides
 // there -- started at the bed's centre, a 3 mm tracer in a 4 cm sphere took 3.5 rotations to
 // segregate to the wall), 30 rpm, the paper's material (Table I; k_n, gamma_n from t_c = 1e-4 s and
 // e = 0.87), dt = t_c / 10 (the one deviation from the paper's t_c / 50, to stay affordable),
@@ -26,7 +27,7 @@ fill = 0.5
 [particles]
 diameter = 0.002
 tracer_diameter = 0.003
-tracer_near = [0.0, -0.015, 0.005]
+tracer_near = [0.0, -0.0105, 0.009]
 [fill]
 settle_speed = 0.01
 settle_max_time = 0.5

@@ -7,8 +7,8 @@
 //   y              m    height of the row above the rotation axis (tumbler frame, gravity -y)
 //   left, right    m    the band's edges along z
 //   level          1    the band level of the row (the maximum of its smoothed light fraction)
-//   left_at_wall   1    int: 1 when the band runs into the wall there (the edge is the bed's end)
-//   right_at_wall  1    int
+//   left_at_wall        bool (0/1): 1 when the band runs into the wall there (the edge is the bed's end)
+//   right_at_wall       bool
 // Producers add their own columns after these, never in their place: the photos the pixel
 // positions (y_px, left_px, right_px in px), the simulation the row's light fraction
 // (light_fraction, 1).

@@ -59,6 +59,12 @@ ResidenceFromSightings ResidenceFromSightingsOf(const std::vector<Sighting>& sig
                                                 const calibration::WallCamera& camera, double diameter,
                                                 const ResidenceFromSightingsOptions& options);
 
+// The same for the sightings of several tracers (each Sighting keeps its tracer id): each
+// tracer's own sightings, its rows with its id; the counts summed.
+ResidenceFromSightings ResidenceOfEachTracer(const std::vector<Sighting>& sightings, const PassesSummary& passes,
+                                             const calibration::WallCamera& camera, double diameter,
+                                             const ResidenceFromSightingsOptions& options);
+
 // Table `residence` (core/observations.h): tau_over_T, tau_fl_over_T, z [m], t_begin [s],
 // cycle_over_T, id; attributes method = "wall (camera)", sightings, complete.
 ObservationTable ResidenceTable(const ResidenceFromSightings& r);

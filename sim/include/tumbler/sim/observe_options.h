@@ -45,10 +45,10 @@ struct PassesOptions {
 };
 
 // How the residence observer cuts the tracer's cycles (appendix A).
-//  kWall (default): the paper's tracer method. A stay is the time the tracer is SEEN AT THE WALL
-//    in solid-body rotation: its centre within wall_band x (its own diameter) of the wall (the
-//    wall view's visibility, render/ visible_depth) and in the bed (solid-body rotation or deep,
-//    as for the passes); tau_fl is the time away from it until the next stay.
+//  kWall (default): the paper's tracer method. A stay is the time the tracer is SEEN AT THE WALL:
+//    its centre within wall_band x (its own diameter) of the wall (the wall view's visibility,
+//    render/ visible_depth), whatever its speed; tau_fl is the time away from it until the next
+//    stay. (tolerance, tolerance_radius and bed_depth apply to kSolidBody only.)
 //  kSolidBody: a stay is the time in the bed anywhere (no wall condition); it ends where the
 //    tracer leaves solid-body rotation, which near the surface happens below the free surface.
 // Either way tau + tau_fl is one cycle (stay start to stay start).
