@@ -1,4 +1,4 @@
-// DEM throughput (issue 5): particle-steps per second on a settled rotating bed in a sphere,
+// DEM throughput: particle-steps per second on a settled rotating bed in a sphere,
 // the peers' scene (bench/peers/): d = 2 mm, f = 30 %, 15 rpm, dt = 2e-6 s,
 // Table I material (k_n from t_c = 1e-4 s, e = 0.87), 10,000 timed steps after a spin-up.
 // Prints wall-clock AND CPU-time rates: the machine is shared, so CPU time per core is the

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # dem_vs_peers.sh -- tumbler's DEM engine side by side with LIGGGHTS 3.8 and LAMMPS (GRANULAR)
-# on the paper's rotating sphere (issue 5): D = 4 and 8 cm, d = 2 mm, Table I material with
+# on the paper's rotating sphere: D = 4 and 8 cm, d = 2 mm, Table I material with
 # k_n and damping from t_c = 1e-4 s, e = 0.87 (appendix B), k_t = 2/7 k_n, f = 30 %, 15 rpm,
 # dt = 2e-6 s, 10,000 timed steps from the SAME settled, rotating bed, output off.
 #

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # liggghts_crosscheck.sh -- the same small rotating-sphere scene in tumbler and in LIGGGHTS
-# (issue 10, item 4): `tumbler sim` and `tumbler export liggghts` + Debian's LIGGGHTS 3.8 +
+# (`tumbler sim` and `tumbler export liggghts` + Debian's LIGGGHTS 3.8 +
 # `tumbler import liggghts`, then the same analysis of both H5MD files:
 #   - dynamic angle of repose: free-surface slope in the mid slab |z| < 0.3 R (top bead of each
 #     d-wide x bin over the central 70 % of the surface, least squares), mean over the frames;

@@ -1,4 +1,4 @@
-// What each observation costs (issue 8 item 12): the field, surface-band and section modules
+// What each observation costs: the field, surface-band and section modules
 // per frame vs the number of beads N, with their error on a synthetic bed of known truth in the
 // same table (Google Benchmark counters):
 //   a jittered cubic lattice (spacing d = 2 mm) filling the lower half of a sphere sized for N,

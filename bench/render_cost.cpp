@@ -1,4 +1,4 @@
-// render_cost: the renderer's cost per frame (issue 8 item 12) next to a truth check of each view,
+// render_cost: the renderer's cost per frame next to a truth check of each view,
 // in one table. Scenes: a settled-looking bed (FCC lattice of touching beads below the fill level
 // of a sphere, a band of light beads, one tracer at the wall below the camera) for the paper's
 // D = 4 cm / d = 2 mm and D = 14 cm / d = 3 mm tumblers.

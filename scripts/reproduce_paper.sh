@@ -67,7 +67,10 @@ json.dump({"beads": sim.get("particles"), "steps": sim.get("steps"), "dt": sim.g
            "rotation_seconds_simulated": sim.get("simulated_time"),
            "skip_rotations": float(sys.argv[4]),
            "wall_seconds": wall, "cpu_seconds": user + system, "peak_rss_kb": rss,
-           "particle_steps_per_second": sim.get("particle_steps_per_second"),
+           "particle_steps_per_second": sim.get("particle_steps_per_second"),  # per WALL second, rotation phase
+           # per CPU second over the whole run (settling too): the engine's cost on a shared machine
+           "particle_steps_per_cpu_second": (sim.get("particles") or 0) * (sim.get("steps") or 0) / (user + system)
+                                            if user + system > 0 else float("nan"),
            "achieved_fill": sim.get("achieved_fill"), "fill_settles": sim.get("fill_settles"),
            "warnings": sim.get("warnings", {}).get("messages", [])},
           open(sys.argv[3], "w"), indent=2)

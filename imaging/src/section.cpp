@@ -492,7 +492,7 @@ SectionResult SegmentSection(const calibration::Raster& image, const SectionOpti
     const int y_start = static_cast<int>((res.surface_y + 0.5) * s - 0.5);
     const int step = options.row_step_px > 0 ? std::max(1, cvRound(options.row_step_px * s))
                                              : std::max(1, (y_end - y_start) / 100);
-    std::vector<float> f(Wb);
+    std::vector<float> row_light(Wb);  // light fraction along the row
     for (int y = y_start; y < y_end; y += step) {
       const double dy = y - bcy;
       const double half = std::sqrt(std::max(0.0, brin * brin - dy * dy));
@@ -500,9 +500,9 @@ SectionResult SegmentSection(const calibration::Raster& image, const SectionOpti
       if (x1 - x0 < 8) continue;
       const float* lr = light_f.ptr<float>(y);
       const float* br = bead_f.ptr<float>(y);
-      for (int x = x0; x <= x1; ++x) f[x] = br[x] > 0.2f ? lr[x] / br[x] : 0.f;
+      for (int x = x0; x <= x1; ++x) row_light[x] = br[x] > 0.2f ? lr[x] / br[x] : 0.f;
       // The half-level rule shared with the simulated sections (core/band_edges.h).
-      const core::HalfLevelEdges e = core::FindHalfLevelEdges<float>(f, x0, x1, options.min_band_level);
+      const core::HalfLevelEdges e = core::FindHalfLevelEdges<float>(row_light, x0, x1, options.min_band_level);
       if (!e.found) continue;  // no band in this row, or it runs into the shell
       const int a = e.left_index, b = e.right_index;
       const float level = static_cast<float>(e.level);

@@ -1,4 +1,4 @@
-// The band on the free surface at given rotations (issue 8 item 4), wrapping surface_band.h:
+// The band on the free surface at given rotations, wrapping surface_band.h:
 // for each requested rotation number n the frame nearest to t = n T is measured (the observer
 // keeps the previous frame, so it can pick the nearer of the two frames around n T). Table
 // "band" (MakeSurfaceBandTable): rotations = that frame's t / T.

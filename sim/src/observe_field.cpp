@@ -1,4 +1,4 @@
-// Mean velocity field (paper appendix B: cubic bins of 1.3 d, every 100 steps; issue 8 item 2)
+// Mean velocity field (paper appendix B: cubic bins of 1.3 d, every 100 steps)
 // and mean trajectories through it (Sec. IV A), wrapping velocity_field.h.
 //
 // Stored: the field (kFieldVelocityPath, kFieldCountsPath, table kFieldGridTable) and, in

@@ -1,4 +1,4 @@
-// Simulated gelatin sections (issue 8 item 5), wrapping section_cut.h: the bed of the LAST
+// Simulated gelatin sections, wrapping section_cut.h: the bed of the LAST
 // frame (the gelatin is poured after tumbling) cut by yz planes at the requested x offsets;
 // table "section_band" in the one schema of core/section_band.h (MakeSectionCutTable).
 #include <fmt/format.h>

@@ -309,22 +309,30 @@ bool ObserverSwitch(const std::string& file, Section& obs, const std::string& ke
   return true;
 }
 
+// The keys the passes and residence observers share (how a stay in the bed is cut), then the
+// whole options' check. Options: PassesOptions or ResidenceOptions.
+template <class Options>
+void ReadStayKeys(Section& s, Options* o) {
+  o->tolerance = s.Positive("tolerance", "omega R").value_or(o->tolerance);
+  o->tolerance_radius = Choice(s, "tolerance_radius", o->tolerance_radius,
+                               {{"max", ToleranceRadius::kMax}, {"local", ToleranceRadius::kLocal}});
+  o->bed_depth = s.Positive("bed_depth", "R").value_or(o->bed_depth);
+  o->interval = s.Positive("interval", "T").value_or(o->interval);
+  auto nonneg = [](double v) { return v >= 0; };
+  o->min_stay = s.Checked("min_stay", "T", nonneg, "a number >= 0 (T)").value_or(o->min_stay);
+  o->min_gap = s.Checked("min_gap", "T", nonneg, "a number >= 0 (T)").value_or(o->min_gap);
+  o->coarsest = std::max(o->coarsest, o->interval);
+  std::string why;
+  if (!o->IsValid(&why)) s.Fail(s.line(), "", why);
+}
+
 void ReadPassesObserve(const std::string& file, Section& obs, ObserveSpec* spec) {
   PassesOptions& o = spec->passes_options;
   spec->passes = ObserverSwitch(file, obs, "passes", [&](Section& s) {
     o.wall_band = s.Positive("wall_band", "particle diameters").value_or(o.wall_band);
-    o.tolerance = s.Positive("tolerance", "omega R").value_or(o.tolerance);
-    o.tolerance_radius = Choice(s, "tolerance_radius", o.tolerance_radius,
-                                {{"max", ToleranceRadius::kMax}, {"local", ToleranceRadius::kLocal}});
-    o.bed_depth = s.Positive("bed_depth", "R").value_or(o.bed_depth);
-    o.interval = s.Positive("interval", "T").value_or(o.interval);
-    o.min_stay = s.Checked("min_stay", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_stay);
-    o.min_gap = s.Checked("min_gap", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_gap);
     o.z = Choice(s, "z", o.z, {{"entry", StayZ::kEntry}, {"mean", StayZ::kMean}, {"exit", StayZ::kExit}});
     o.wall = Choice(s, "wall", o.wall, {{"both", WallRule::kBoth}, {"after", WallRule::kAfter}});
-    o.coarsest = std::max(o.coarsest, o.interval);
-    std::string why;
-    if (!o.IsValid(&why)) s.Fail(s.line(), "", why);
+    ReadStayKeys(s, &o);
   });
 }
 
@@ -334,16 +342,7 @@ void ReadResidenceObserve(const std::string& file, Section& obs, ObserveSpec* sp
     o.method = Choice(s, "method", o.method,
                       {{"wall", ResidenceMethod::kWall}, {"solid-body", ResidenceMethod::kSolidBody}});
     o.wall_band = s.Positive("wall_band", "tracer diameters").value_or(o.wall_band);
-    o.tolerance = s.Positive("tolerance", "omega R").value_or(o.tolerance);
-    o.tolerance_radius = Choice(s, "tolerance_radius", o.tolerance_radius,
-                                {{"max", ToleranceRadius::kMax}, {"local", ToleranceRadius::kLocal}});
-    o.bed_depth = s.Positive("bed_depth", "R").value_or(o.bed_depth);
-    o.interval = s.Positive("interval", "T").value_or(o.interval);
-    o.min_stay = s.Checked("min_stay", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_stay);
-    o.min_gap = s.Checked("min_gap", "T", [](double v) { return v >= 0; }, "a number >= 0 (T)").value_or(o.min_gap);
-    o.coarsest = std::max(o.coarsest, o.interval);
-    std::string why;
-    if (!o.IsValid(&why)) s.Fail(s.line(), "", why);
+    ReadStayKeys(s, &o);
   });
 }
 

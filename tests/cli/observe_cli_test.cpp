@@ -111,7 +111,7 @@ TEST(ObserveCli, CoarseSnapshotsAreWarnedAbout) {
   EXPECT_NE(j["warnings"][0].get<std::string>().find("passes: snapshots"), std::string::npos) << j["warnings"];
 }
 
-// Issue 10 item 2: observe works on a LIGGGHTS-imported run unchanged. The "LIGGGHTS" dump is
+// Observe works on a LIGGGHTS-imported run unchanged. The "LIGGGHTS" dump is
 // written here from a tumbler run's own snapshots (%.17g: the same numbers), beside the files
 // `tumbler export liggghts` leaves (scene.toml, tumbler_export.json, rotation_start.txt); the
 // import must carry the tumbler keys and the observations must equal those of the original run.

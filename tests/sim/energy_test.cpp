@@ -1,4 +1,4 @@
-// Elastic frictionless particles in a box of planes conserve energy (issue 4, item 12).
+// Elastic frictionless particles in a box of planes conserve energy.
 #include <cmath>
 #include <cstdio>
 #include <random>

@@ -1,4 +1,4 @@
-// Two-sphere head-on impact (issue 4, item 10): the realised restitution against appendix B's
+// Two-sphere head-on impact: the realised restitution against appendix B's
 // e, convergence as dt -> 0, momentum to round-off; and the extreme restitutions.
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-// Sphere on a plane: oblique impact in gross sliding (issue 4, item 11; Chung & Ooi 2011
+// Sphere on a plane: oblique impact in gross sliding (Chung & Ooi 2011
 // benchmark family). Rigid-body impulse theory with Coulomb friction acting throughout:
 //   v_n' = e v_n,  v_t' = v_t - mu (1 + e) v_n,  omega' = 5 mu (1 + e) v_n / (2 R).
 // Gross sliding holds when v_t / v_n > 7/2 mu (1 + e).

@@ -21,7 +21,7 @@
 // what the camera sees, at the sightings' middle frames, divided by n_true); and the fitted
 // cycle within 0.03 T of the run's over the same pairs (their summed intervals over their summed
 // azimuth turns / 2 pi: the true mean cycle, no rounding). The check can fail: the same pairs
-// counted from the geometric stay alone (the count before this cycle fit) are right for < 90 %.
+// counted from the geometric stay alone (the count before this cycle fit) miss the 95 %.
 //
 // TableII.TracerMethodVideoMatchesTheSimulation: the 3 mm tracer (started at z = 0.6 R) and, per
 // side, the beads with the most wall passes at 0.45 R < |z| < 0.8 R (ten per side), rendered
@@ -283,13 +283,16 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
               render_s, track_s);
   std::printf("cycle: fitted %.3f T (%d intervals, %.0f %% within 0.25 of an integer); run %.3f T\n",
               cycle_fit / kT, fit.pairs, 100 * fit.fraction, cycle_true / kT);
-  std::printf("pairs within 6 true passes: %d, n right %d (%.1f %%); counted from tau_geom alone: %d right\n", pairs,
-              right, 100.0 * right / pairs, right_geometry);
+  std::printf("pairs within 6 true passes: %d, n right %d (%.1f %%); counted from tau_geom alone: %d right (%.1f %%)\n",
+              pairs, right, 100.0 * right / pairs, right_geometry, 100.0 * right_geometry / pairs);
   std::printf("dz per pass over the right pairs: video %+.3f +- %.3f d, truth %+.3f +- %.3f d (n %zu)\n", mv / kd,
               1.96 * se_v / kd, mt / kd, 1.96 * se_t / kd, dz_video.size());
   ASSERT_GE(pairs, 30);
   EXPECT_GE(right, 0.95 * pairs);
-  EXPECT_LT(right_geometry, 0.9 * pairs);  // the check can fail: the geometric cycle miscounts
+  // The check can fail: the same criterion rejects the count from the geometric stay alone (a
+  // cycle of T/2 against ~0.7 T: n = 1 pairs longer than 0.75 T and every n >= 2 pair come out
+  // one too many; 54 of 62 right when this was written).
+  EXPECT_LT(right_geometry, 0.95 * pairs);
   EXPECT_NEAR(mv, mt, 1.96 * se_v);
   EXPECT_NEAR(cycle_fit / kT, cycle_true / kT, 0.03);
 }

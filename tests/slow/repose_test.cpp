@@ -1,4 +1,4 @@
-// Issue 4 item 13: a small rotating sphere reaches continuous flow with a dynamic angle of
+// A small rotating sphere reaches continuous flow with a dynamic angle of
 // repose near the paper's 23 degrees (Sec. IV: "the 23 deg repose angle of the tumbling
 // particles", D = 14 cm, d = 2 mm, f = 30 %, 30 rpm).
 //
@@ -35,7 +35,7 @@
 // not our engine. Appendix B's tangential law read literally ([material] tangential_law =
 // "slip-direction", force along the present slip) gives 31.9 +- 0.2 deg against Cundall-Strack's
 // 29.9 +- 0.3 deg on the same 2.5-rotation D = 4 cm run (2026-12-14, 40 snapshots): not the
-// friction law either. An open discrepancy with the paper (see the run notes of issue 4). Run
+// friction law either. An open discrepancy with the paper (results/paper/README.md has the runs). Run
 // it with --gtest_also_run_disabled_tests. ReachesContinuousFlow asserts continuous flow and
 // the angle of the LIGGGHTS reference on this scene (29.92 deg, within the measured spread).
 #include <chrono>

@@ -1,4 +1,4 @@
-// A settled bed without rotation stays at rest for 1e5 steps (issue 4, item 12): no creep,
+// A settled bed without rotation stays at rest for 1e5 steps: no creep,
 // no energy gain. 300 Table I beads in a sphere of D = 2.4 cm.
 #include <cmath>
 #include <numbers>

@@ -65,8 +65,9 @@ struct Wall {
   bool rotates = true;
 };
 
-// Execution settings (do not change the physics; `threads` changes round-off only: results
-// are bitwise identical for a given thread count).
+// Execution settings (do not change the physics, nor a single bit of the results: the force
+// sums follow the force blocks, not the threads, so any thread count gives the same bits;
+// tests/sim/pair_loop_test.cpp AnyThreadCountGivesTheSameBits).
 struct ExecutionOptions {
   int threads = 1;          // OpenMP threads for the pair, wall and integration loops
   int sort_every = 1;       // re-sort particles by grid cell every k-th neighbour rebuild (0: never)

@@ -1,5 +1,5 @@
 #pragma once
-// Observers: the simulation side's measurements (issue 8), one code path for both places they
+// Observers: the simulation side's measurements, one code path for both places they
 // run:
 //   - inline, inside `tumbler sim` (RunScene feeds them frames at their own interval, in
 //     particle-id order, like snapshots; the final state to all). A run that writes

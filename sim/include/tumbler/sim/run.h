@@ -31,7 +31,7 @@
 //                       the stored snapshots at the end when the run writes checkpoints.
 // Checkpoints every [output] checkpoint_interval of rotation time, to RUN.h5.checkpoint; with
 // resume = true a run continues from it and ends bitwise identical to an uninterrupted run
-// (same scene, same thread count).
+// of the same scene (on any thread count: model.h ExecutionOptions).
 #include <cstdint>
 #include <filesystem>
 #include <functional>

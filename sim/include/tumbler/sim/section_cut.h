@@ -1,5 +1,5 @@
 #pragma once
-// Simulated gelatin sections (paper Fig. 2; issue 8 item 5): the beads cut by the yz plane
+// Simulated gelatin sections (paper Fig. 2): the beads cut by the yz plane
 // x = plane_x, light/dark, and the band's edges per depth below the free surface, in the
 // `section_band` schema of core/section_band.h, which `tumbler section` writes too.
 //

@@ -1,5 +1,5 @@
 #pragma once
-// The band on the free surface (paper Sec. III, Fig. 5; issue 8 item 4): the light-particle
+// The band on the free surface (paper Sec. III, Fig. 5): the light-particle
 // fraction in the top layer of the bed vs z, fitted with the same peak fitter the imaging side
 // uses (core::FitPeaks: one Gaussian + constant baseline), so simulation and experiment give
 // the same numbers for the same bed.

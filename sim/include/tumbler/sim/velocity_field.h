@@ -1,5 +1,5 @@
 #pragma once
-// Mean velocity field and mean trajectories (paper Sec. IV A, issue 8 item 2).
+// Mean velocity field and mean trajectories (paper Sec. IV A).
 //
 // VelocityField: a regular grid of cubic bins of edge `bin` covering a box (normally the
 // tumbler's bounding box, BoxAround). The grid is centred on the box: n_i = ceil(extent_i / bin)
