@@ -98,8 +98,10 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
   for (const report::DriftBin& b : s.bins)
     std::printf("%8.3f %8.3f %6zu %9.3f %9.3f\n", b.lo, b.hi, b.n, b.mean, b.ci_half);
   if (s.fit.ok)
-    std::printf("cubic: lack-of-fit F = %.3g (df %d, %d), p = %.3g: %s\n", s.fit.f_statistic, s.fit.df_lack_of_fit,
-                s.fit.df_pure_error, s.fit.p_value, s.fit.accepted ? "accepted at 1 %" : "rejected at 1 %");
+    std::printf("%s: lack-of-fit F = %.3g (df %d, %d), p = %.3g: %s\n",
+                s.fit.degree == 2 ? "parabola" : s.fit.degree == 3 ? "cubic" : fmt::format("degree {}", s.fit.degree).c_str(),
+                s.fit.f_statistic, s.fit.df_lack_of_fit, s.fit.df_pure_error, s.fit.p_value,
+                s.fit.accepted ? "accepted at 1 %" : "rejected at 1 %");
   if (s.master.ok)
     std::printf("fitted extremum: dz/d = %.3f at z/w = %.3f%s\n", s.master.dz_max_over_d, s.master.z_max_over_w,
                 s.master.note.empty() ? "" : (" (" + s.master.note + ")").c_str());
