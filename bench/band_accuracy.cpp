@@ -251,21 +251,7 @@ int main(int argc, char** argv) {
   for (const Condition& c : conditions) {
     std::vector<cv::Mat> imgs;
     std::vector<testing::TopViewScene> scenes;
-    for (int k = 0; k < n_images; ++k) {
-      testing::TopViewScene s;
-      s.band_center = 180 + 280.0 * (k + 0.5) / n_images;
-      s.seed = 7 + k;
-      s.gradient = c.gradient;
-      s.vignetting = c.vignetting;
-      if (c.glare > 0) {
-        s.glare_amp = c.glare;
-        s.glare_sigma = 18;
-        s.glare_x = s.band_center + 90 * ((k % 2) ? 1 : -1);
-        s.glare_y = 250;
-      }
-      imgs.push_back(testing::RenderTopView(s));
-      scenes.push_back(s);
-    }
+    MakeImages(c, n_images, &imgs, &scenes);
     for (const Variant& v : variants) {
       imaging::BandOptions o;
       o.streamwise_fraction = v.fraction;

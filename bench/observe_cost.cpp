@@ -88,19 +88,9 @@ VelocityFieldOptions FieldOptions(const Bed& b) {
   return o;
 }
 
-void SetCounters(benchmark::State& state, std::size_t beads, const char* err_name, double err) {
-  state.counters["N"] = static_cast<double>(beads);
-  state.counters["per_bead"] = benchmark::Counter(static_cast<double>(beads),
-                                                  benchmark::Counter::kIsIterationInvariantRate |
-                                                      benchmark::Counter::kInvert);
-  state.counters[err_name] = err;
-}
-
-void BM_VelocityFieldAdd(benchmark::State& state) {
-  const Bed& b = MakeBed(state.range(0));
-  VelocityField field(FieldOptions(b));
-  for (auto _ : state) field.Add(b.view());
-  // Error of the interpolated field at interior points of the bed.
+// RMS error of the interpolated field against the bed's solid-body rotation at 400 random
+// interior points, relative to omega R; NaN when no point could be interpolated.
+double FieldError(const VelocityField& field, const Bed& b) {
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<double> u(-0.6, 0.6);
   double se = 0;
@@ -113,7 +103,23 @@ void BM_VelocityFieldAdd(benchmark::State& state) {
     se += (v - kOmega * Eigen::Vector3d(-p.y(), p.x(), 0)).squaredNorm();
     ++m;
   }
-  SetCounters(state, b.species.size(), "err_rel", m ? std::sqrt(se / m) / (kOmega * b.R) : -1);
+  return m ? std::sqrt(se / m) / (kOmega * b.R) : NAN;
+}
+
+void SetCounters(benchmark::State& state, std::size_t beads, const char* err_name, double err) {
+  state.counters["N"] = static_cast<double>(beads);
+  state.counters["per_bead"] = benchmark::Counter(static_cast<double>(beads),
+                                                  benchmark::Counter::kIsIterationInvariantRate |
+                                                      benchmark::Counter::kInvert);
+  state.counters[err_name] = err;
+}
+
+void BM_VelocityFieldAdd(benchmark::State& state) {
+  const Bed& b = MakeBed(state.range(0));
+  VelocityField field(FieldOptions(b));
+  for (auto _ : state) field.Add(b.view());
+  const double err = FieldError(field, b);
+  SetCounters(state, b.species.size(), "err_rel", std::isfinite(err) ? err : -1);
 }
 
 void BM_MeanTrajectory(benchmark::State& state) {
@@ -210,19 +216,7 @@ int WriteKnobs(std::int64_t n_target, const std::string& path) {
       o.bin = bin * kD;
       VelocityField field(o);
       const double t = CpuPerCall([&] { field.Add(b.view()); });
-      std::mt19937_64 rng(2);
-      std::uniform_real_distribution<double> u(-0.6, 0.6);
-      double se = 0;
-      int m = 0;
-      for (int q = 0; q < 400; ++q) {
-        const Eigen::Vector3d p(b.R * u(rng), -b.R * std::abs(u(rng)) - 2 * kD, b.R * u(rng) * 0.5);
-        if (p.norm() > b.R - 3 * kD) continue;
-        Eigen::Vector3d v;
-        if (field.Interpolate(p, &v) != InterpolationStatus::kOk) continue;
-        se += (v - kOmega * Eigen::Vector3d(-p.y(), p.x(), 0)).squaredNorm();
-        ++m;
-      }
-      auto& r = k.Row(fmt::format("{:g} d", bin), t).Set("err_rel", m ? std::sqrt(se / m) / (kOmega * b.R) : NAN);
+      auto& r = k.Row(fmt::format("{:g} d", bin), t).Set("err_rel", FieldError(field, b));
       if (bin == 1.3) r.Default().Note("the paper's bin (scenes' [observe] field.bin)");
       std::printf("field bin %.1f d: %.3g s/frame\n", bin, t);
     }
