@@ -27,31 +27,8 @@ mkdir -p "$W"
 peers_install "repose_reference" liggghts mpirun
 peers_require_tumbler "repose_reference"
 
-scene() {  # the repose test's scene (kScene) with the given seed
-  cat <<EOF
-seed = $1
-[material]
-density = 1308.0
-friction = 0.7
-restitution = 0.87
-collision_time = 1e-4
-[tumbler]
-shape = "sphere"
-diameter = 0.04
-wall = "smooth"
-rpm = 30.0
-fill = 0.30
-[particles]
-diameter = 0.002
-[fill]
-settle_speed = 0.01
-settle_max_time = 0.5
-[integration]
-steps_per_collision = 10
-duration = 1.6
-[output]
-snapshot_interval = 0.1
-EOF
+scene() {  # the repose test's scene (tests/data/repose_scene.toml) with the given seed
+  sed "s/^seed = .*/seed = $1/" "$ROOT/tests/data/repose_scene.toml"
 }
 scene 11 > "$W/scene_11.toml"
 : > "$W/results.txt"

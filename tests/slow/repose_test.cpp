@@ -60,29 +60,8 @@ namespace fs = std::filesystem;
 constexpr double kPi = std::numbers::pi;
 
 constexpr double kDiameter = 0.04;  // m
-const char* kScene = R"(seed = 11
-[material]
-density = 1308.0
-friction = 0.7
-restitution = 0.87
-collision_time = 1e-4
-[tumbler]
-shape = "sphere"
-diameter = 0.04
-wall = "smooth"
-rpm = 30.0
-fill = 0.30
-[particles]
-diameter = 0.002
-[fill]
-settle_speed = 0.01
-settle_max_time = 0.5
-[integration]
-steps_per_collision = 10
-duration = 1.6
-[output]
-snapshot_interval = 0.1
-)";
+// The scene: tests/data/repose_scene.toml (seed 11), the file bench/repose_reference.sh runs.
+const fs::path kScene = fs::path(TUMBLER_SOURCE_DIR) / "tests/data/repose_scene.toml";
 
 struct SurfaceFit {
   double angle_deg = 0.0;
@@ -116,7 +95,7 @@ struct ReposeResult {
 const ReposeResult& Result() {
   static const ReposeResult r = [] {
     ReposeResult out;
-    const Scene scene = ParseScene(kScene, "repose.toml");
+    const Scene scene = LoadScene(kScene);
     const fs::path dir = fs::path(TUMBLER_TEST_TMP) / "repose";
     fs::remove_all(dir);
     fs::create_directories(dir);
