@@ -52,13 +52,7 @@ struct TrackArgs {
 
 // --cycle / --cycle-from -> the passes' cycle (imaging/passes.h).
 void ResolveCycle(const TrackArgs& a, imaging::PassOptions* po) {
-  const Tumbler sphere = Tumbler::Sphere(po->diameter);
-  FreeSurfaceOptions fo;
-  fo.fill = po->fill;
-  fo.points = 2;
-  const double level = SolveFreeSurface(sphere, fo).level;
   const double T = units::RpmToPeriod(po->rpm);
-  const double tau0 = T * TauOverT(sphere.Radius(0.0), level);
   if (!a.cycle_from.empty()) {
     if (a.cycle != "estimate") throw InputError("--cycle and --cycle-from: give one of them");
     const StoreReader run(a.cycle_from);
@@ -96,7 +90,7 @@ void ResolveCycle(const TrackArgs& a, imaging::PassOptions* po) {
     if (used != a.cycle.size() || !(c > 0) || !std::isfinite(c))
       throw InputError(fmt::format("--cycle: expected a cycle time > 0 s, 'estimate' or 'geometry', got '{}'", a.cycle));
     po->cycle = imaging::CycleSource::kGiven;
-    po->cycle_offset = c - tau0;
+    po->cycle_offset = c - imaging::GeometricStay(*po, 0.0);
     po->cycle_origin = fmt::format("--cycle {} s", a.cycle);
   }
 }

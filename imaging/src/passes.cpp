@@ -77,6 +77,12 @@ core::CycleFitOptions FitOptions(const PassOptions& o) {
 
 }  // namespace
 
+double GeometricStay(const PassOptions& o, double z) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(why);
+  return GeometryOf(o).Tau(z);
+}
+
 core::CycleFit FitCycleToSightings(const std::vector<const std::vector<Sighting>*>& tracers, const PassOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError(why);

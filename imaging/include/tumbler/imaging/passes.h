@@ -72,6 +72,10 @@ struct PassesSummary {
   int fraction_pairs = 0;         // those pairs
 };
 
+// The geometric stay at z, tau_geom(z) = T (tau/T)(r(z), h) in s, for the sphere, fill and rpm
+// of `options` (what cycle_offset is added to). Throws InputError if !options.IsValid.
+double GeometricStay(const PassOptions& options, double z);
+
 // Throws InputError if !options.IsValid. Sightings without a wall point are ignored.
 PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const PassOptions& options);
 
