@@ -123,7 +123,15 @@ ScopedChild::ScopedChild(pid_t pid) : pid_(pid) {
   r.children.push_back(pid_);
 }
 
+ScopedChild::ScopedChild(const std::function<pid_t()>& spawn) : pid_(0) {
+  Registry& r = TheRegistry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  pid_ = spawn();
+  if (pid_ > 0) r.children.push_back(pid_);
+}
+
 ScopedChild::~ScopedChild() {
+  if (pid_ <= 0) return;
   Registry& r = TheRegistry();
   std::lock_guard<std::mutex> lock(r.mutex);
   EraseOne(r.children, pid_);

@@ -89,12 +89,16 @@ int Run(const std::vector<std::string>& args, const fs::path& log,
   const sigset_t mask = ChildSignalMask();
   posix_spawnattr_setsigmask(&attr, &mask);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, &attr, argv.data(), envp.data());
+  // Started under the clean-up registry's lock (cleanup.h): a stop signal that arrives meanwhile
+  // stops the child too.
+  const ScopedChild child([&] {
+    pid_t started = 0;
+    return posix_spawn(&started, argv[0], &actions, &attr, argv.data(), envp.data()) == 0 ? started : pid_t{0};
+  });
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
-  if (rc != 0) return -1;
-  const ScopedChild child(pid);
+  if (child.pid() <= 0) return -1;
+  const pid_t pid = child.pid();
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) return -1;

@@ -19,6 +19,7 @@
 #include <sys/types.h>
 
 #include <filesystem>
+#include <functional>
 
 namespace tumbler {
 
@@ -53,9 +54,14 @@ class ScopedTemporary {
 class ScopedChild {
  public:
   explicit ScopedChild(pid_t pid);
+  // Starts the child by calling `spawn` (which returns its pid, or <= 0 if none was started)
+  // under the registry's lock, so a signal that arrives while it starts waits until the child is
+  // registered and then stops it too: no child outlives a stop that raced with its start.
+  explicit ScopedChild(const std::function<pid_t()>& spawn);
   ~ScopedChild();
   ScopedChild(const ScopedChild&) = delete;
   ScopedChild& operator=(const ScopedChild&) = delete;
+  pid_t pid() const { return pid_; }  // <= 0: none was started
 
  private:
   pid_t pid_;
