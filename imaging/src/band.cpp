@@ -117,15 +117,15 @@ ObservationTable MakeBandTable(const std::vector<double>& rotations,
   return t;
 }
 
-BandResult MeasureBand(const calibration::Raster& image, const BandOptions& options,
-                       const calibration::Intrinsics* intrinsics, const std::string& what) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError(what + ": band options: " + why);
-  if (image.empty()) throw InputError(what + ": empty image");
+namespace {
+
+// The image as BGR, undistorted when the intrinsics have distortion (checked against the image
+// size); `raster` holds it when it is not the input itself.
+cv::Mat PrepareImage(const calibration::Raster& image, const calibration::Intrinsics* intrinsics,
+                     const std::string& what, calibration::Raster& raster, const calibration::Raster*& src) {
   cv::Mat bgr = Wrap(image);
   if (image.channels == 1) cv::cvtColor(bgr, bgr, cv::COLOR_GRAY2BGR);
-  calibration::Raster work_raster;
-  const calibration::Raster* src = &image;
+  src = &image;
   if (intrinsics && intrinsics->HasDistortion()) {
     if (intrinsics->width != image.width || intrinsics->height != image.height)
       throw InputError(fmt::format("{}: image is {}x{} px but the calibration is for {}x{}", what,
@@ -136,82 +136,80 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
     cv::Mat und;
     cv::undistort(bgr, und, K, D, K);
     bgr = und;
-    work_raster = ToRaster(bgr);
-    src = &work_raster;
+    raster = ToRaster(bgr);
+    src = &raster;
   } else if (image.channels == 1) {
-    work_raster = ToRaster(bgr);
-    src = &work_raster;
+    raster = ToRaster(bgr);
+    src = &raster;
   }
-  BandResult res;
-  // Rim (for the scale, and the region when no ROI is given). Undistortion is already done.
-  try {
-    const calibration::TopViewResult tv = calibration::CalibrateTopView(*src, options.top_view, nullptr, what);
-    res.rim_found = true;
-    res.rim = tv.view.rim;
-    res.has_scale = true;
-    res.metres_per_px = tv.view.metres_per_px_axial;
-  } catch (const InputError& e) {
-    if (options.roi_width == 0)
-      throw InputError(std::string(e.what()) + "; give the free-surface region with --roi x,y,w,h");
-  }
+  return bgr;
+}
 
-  const int W = bgr.cols, H = bgr.rows;
-  // Brightness: the plain grey level (a weighted sum of the 8-bit channels), not Lab L*: an
-  // illumination factor k scales grey by k (k^(1/gamma) for gamma-encoded values), while L*
-  // = 116 Y^(1/3) - 16 has an offset, so dividing by the illumination would not cancel it.
-  cv::Mat grey;
-  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
-  // Region mask.
+// The free-surface region inside the rim: the largest textured blob (local coefficient of
+// variation of the grey level over ~r/40 above 4 x the smooth shell's, at least 0.04), closed
+// and opened at ~r/25, eroded by the options' margin.
+cv::Mat TexturedRegion(const cv::Mat& grey, const calibration::Circle& rim, const BandOptions& options,
+                       const std::string& what) {
+  const int W = grey.cols, H = grey.rows;
+  const double r = rim.r;
   cv::Mat region = cv::Mat::zeros(H, W, CV_8U);
-  if (options.roi_width > 0) {
-    const cv::Rect roi = cv::Rect(options.roi_x, options.roi_y, options.roi_width, options.roi_height) &
-                         cv::Rect(0, 0, W, H);
-    if (roi.area() == 0) throw InputError(what + ": roi lies outside the image");
-    region(roi).setTo(255);
-  } else {
-    const double r = res.rim.r;
-    cv::Mat inside = cv::Mat::zeros(H, W, CV_8U);
-    cv::circle(inside, cv::Point2d(res.rim.cx, res.rim.cy), static_cast<int>(0.985 * r), 255, cv::FILLED);
-    // Texture: local standard deviation of L over a window of ~r/40.
-    const int win = std::max(3, static_cast<int>(r / 40) | 1);
-    cv::Mat gf, m1, m2;
-    grey.convertTo(gf, CV_32F);
-    cv::boxFilter(gf, m1, CV_32F, cv::Size(win, win));
-    cv::boxFilter(gf.mul(gf), m2, CV_32F, cv::Size(win, win));
-    cv::Mat sd;
-    cv::sqrt(cv::max(m2 - m1.mul(m1), 0.0), sd);
-    // Coefficient of variation (texture relative to brightness: insensitive to illumination).
-    // Threshold: 4 x the median of the smooth shell annulus just inside the rim (noise level),
-    // at least 0.04.
-    cv::Mat cv_map = sd / (m1 + 8.0f);
-    std::vector<double> ann;
-    for (int k = 0; k < 720; ++k) {
-      const double th = 2 * M_PI * k / 720;
-      for (double f : {0.95, 0.965}) {
-        const int x = static_cast<int>(res.rim.cx + f * r * std::cos(th));
-        const int y = static_cast<int>(res.rim.cy + f * r * std::sin(th));
-        if (x >= 0 && y >= 0 && x < W && y < H) ann.push_back(cv_map.at<float>(y, x));
-      }
+  cv::Mat inside = cv::Mat::zeros(H, W, CV_8U);
+  cv::circle(inside, cv::Point2d(rim.cx, rim.cy), static_cast<int>(0.985 * r), 255, cv::FILLED);
+  const int win = std::max(3, static_cast<int>(r / 40) | 1);
+  cv::Mat gf, m1, m2;
+  grey.convertTo(gf, CV_32F);
+  cv::boxFilter(gf, m1, CV_32F, cv::Size(win, win));
+  cv::boxFilter(gf.mul(gf), m2, CV_32F, cv::Size(win, win));
+  cv::Mat sd;
+  cv::sqrt(cv::max(m2 - m1.mul(m1), 0.0), sd);
+  // Coefficient of variation (texture relative to brightness: insensitive to illumination);
+  // the noise level from the median of the smooth shell annulus just inside the rim.
+  cv::Mat cv_map = sd / (m1 + 8.0f);
+  std::vector<double> ann;
+  for (int k = 0; k < 720; ++k) {
+    const double th = 2 * M_PI * k / 720;
+    for (double f : {0.95, 0.965}) {
+      const int x = static_cast<int>(rim.cx + f * r * std::cos(th));
+      const int y = static_cast<int>(rim.cy + f * r * std::sin(th));
+      if (x >= 0 && y >= 0 && x < W && y < H) ann.push_back(cv_map.at<float>(y, x));
     }
-    const double tex_thr = std::max(0.04, 4 * MedianOf(ann));
-    cv::Mat tex = (cv_map > tex_thr) & inside;
-    const int kc = std::max(3, static_cast<int>(r / 25) | 1);
-    cv::morphologyEx(tex, tex, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kc, kc)));
-    cv::morphologyEx(tex, tex, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kc, kc)));
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(tex, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
-    if (contours.empty()) throw InputError(what + ": no free surface (bead texture) found inside the rim");
-    size_t best = 0;
-    for (size_t i = 1; i < contours.size(); ++i)
-      if (cv::contourArea(contours[i]) > cv::contourArea(contours[best])) best = i;
-    cv::drawContours(region, contours, static_cast<int>(best), 255, cv::FILLED);
-    region &= inside;
-    const int me = static_cast<int>(options.margin_fraction * r);
-    if (me > 0)
-      cv::erode(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * me + 1, 2 * me + 1)));
-    if (cv::countNonZero(region) < 100) throw InputError(what + ": free surface region too small");
   }
-  // Glare: saturated pixels, dilated by the largest blob's radius.
+  const double tex_thr = std::max(0.04, 4 * MedianOf(ann));
+  cv::Mat tex = (cv_map > tex_thr) & inside;
+  const int kc = std::max(3, static_cast<int>(r / 25) | 1);
+  cv::morphologyEx(tex, tex, cv::MORPH_CLOSE, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kc, kc)));
+  cv::morphologyEx(tex, tex, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kc, kc)));
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(tex, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+  if (contours.empty()) throw InputError(what + ": no free surface (bead texture) found inside the rim");
+  size_t best = 0;
+  for (size_t i = 1; i < contours.size(); ++i)
+    if (cv::contourArea(contours[i]) > cv::contourArea(contours[best])) best = i;
+  cv::drawContours(region, contours, static_cast<int>(best), 255, cv::FILLED);
+  region &= inside;
+  const int me = static_cast<int>(options.margin_fraction * r);
+  if (me > 0)
+    cv::erode(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * me + 1, 2 * me + 1)));
+  if (cv::countNonZero(region) < 100) throw InputError(what + ": free surface region too small");
+  return region;
+}
+
+// The region to measure: the options' ROI, or the textured free surface inside the rim.
+cv::Mat SurfaceRegion(const cv::Mat& grey, const BandResult& res, const BandOptions& options, const std::string& what) {
+  if (options.roi_width == 0) return TexturedRegion(grey, res.rim, options, what);
+  cv::Mat region = cv::Mat::zeros(grey.rows, grey.cols, CV_8U);
+  const cv::Rect roi =
+      cv::Rect(options.roi_x, options.roi_y, options.roi_width, options.roi_height) & cv::Rect(0, 0, grey.cols, grey.rows);
+  if (roi.area() == 0) throw InputError(what + ": roi lies outside the image");
+  region(roi).setTo(255);
+  return region;
+}
+
+// Glare in the region: saturated blobs larger than a speck, out to twice their radius (the
+// halo). Specks stay: a saturated highlight belongs to a light bead (under uneven light the
+// light beads' highlights saturate on the bright side only; dropping them there would thin the
+// band on that side and pull its centre toward the dark side).
+cv::Mat GlareMask(const cv::Mat& bgr, const cv::Mat& region, const BandResult& res, const BandOptions& options) {
   cv::Mat chmax, sat;
   {
     std::vector<cv::Mat> chs;
@@ -220,62 +218,60 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
   }
   cv::threshold(chmax, sat, options.saturation_level - 1, 255, cv::THRESH_BINARY);
   sat &= region;
-  if (cv::countNonZero(sat) > 0) {
-    // Glare blobs (larger than a speck) are excluded out to twice their radius (the halo).
-    // Specks stay: a saturated highlight belongs to a light bead (under uneven light the light
-    // beads' highlights saturate on the bright side only; dropping them there would thin the
-    // band on that side and pull its centre toward the dark side).
-    const double min_area = res.rim_found ? M_PI * std::pow(0.02 * res.rim.r, 2)
-                                          : 5e-4 * cv::countNonZero(region);
-    cv::Mat labels, stats, cents;
-    const int n = cv::connectedComponentsWithStats(sat, labels, stats, cents);
-    cv::Mat glare = cv::Mat::zeros(sat.size(), CV_8U);
-    for (int i = 1; i < n; ++i) {
-      const double area = stats.at<int>(i, cv::CC_STAT_AREA);
-      if (area < min_area) continue;
-      const double rho = std::sqrt(area / M_PI);
-      glare.setTo(255, labels == i);
-      cv::circle(glare, cv::Point2d(cents.at<double>(i, 0), cents.at<double>(i, 1)),
-                 static_cast<int>(std::ceil(2 * rho + 2)), 255, cv::FILLED);
-    }
-    cv::dilate(glare, sat, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  if (cv::countNonZero(sat) == 0) return sat;
+  const double min_area = res.rim_found ? M_PI * std::pow(0.02 * res.rim.r, 2) : 5e-4 * cv::countNonZero(region);
+  cv::Mat labels, stats, cents;
+  const int n = cv::connectedComponentsWithStats(sat, labels, stats, cents);
+  cv::Mat glare = cv::Mat::zeros(sat.size(), CV_8U);
+  for (int i = 1; i < n; ++i) {
+    const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (area < min_area) continue;
+    const double rho = std::sqrt(area / M_PI);
+    glare.setTo(255, labels == i);
+    cv::circle(glare, cv::Point2d(cents.at<double>(i, 0), cents.at<double>(i, 1)),
+               static_cast<int>(std::ceil(2 * rho + 2)), 255, cv::FILLED);
   }
-  // Bead-scale smoothing of the lightness: each bead's shading (limb, highlight) averages out,
-  // so light and dark beads separate cleanly.
-  {
-    const double sm = options.smoothing_px > 0 ? options.smoothing_px
-                      : res.rim_found ? std::max(1.0, 0.006 * res.rim.r)
-                                      : std::max(1.0, 0.003 * std::max(options.roi_width, options.roi_height));
-    cv::GaussianBlur(grey, grey, cv::Size(0, 0), sm);
-  }
-  cv::Mat valid = region & ~sat;
-  res.glare_pixels = cv::countNonZero(region & sat);
-  const cv::Rect box = cv::boundingRect(valid);
-  if (box.area() == 0) throw InputError(what + ": region fully covered by glare");
-  res.roi_x = box.x;
-  res.roi_y = box.y;
-  res.roi_width = box.width;
-  res.roi_height = box.height;
+  cv::dilate(glare, sat, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  return sat;
+}
 
-  // Illumination model: robust polynomial fit of log(1 + L) over the valid pixels.
-  std::vector<cv::Point> pts;
-  cv::findNonZero(valid, pts);
+// The illumination B(u, v): a polynomial in the box's normalised coordinates fitted to
+// log(1 + grey) of the dark beads (iteratively reweighted: first the pixels below the
+// all-pixel fit, then within -4 .. +2.5 robust sigma of the median residual).
+struct Illumination {
+  int order = 0, nt = 0;
+  double u0 = 0, v0 = 0, us = 1;
+  Eigen::VectorXd coef;
+  double sigma_dark = 0;  // robust spread of the dark beads' log grey about B
+
+  double At(double x, double y, std::vector<double>& mono) const {
+    Monomials(order, (x - u0) / us, (y - v0) / us, mono.data());
+    double bgv = 0;
+    for (int k = 0; k < nt; ++k) bgv += coef[k] * mono[k];
+    return bgv;
+  }
+};
+
+Illumination FitIllumination(const cv::Mat& grey, const std::vector<cv::Point>& pts, const cv::Rect& box, int order) {
+  Illumination ill;
+  ill.order = order;
+  ill.nt = NumTerms(order);
+  const int nt = ill.nt;
   const size_t stride = std::max<size_t>(1, pts.size() / 30000);
-  const double u0 = box.x + 0.5 * box.width, v0 = box.y + 0.5 * box.height;
-  const double us = 0.5 * std::max(box.width, box.height);
-  const int order = options.background_order, nt = NumTerms(order);
+  ill.u0 = box.x + 0.5 * box.width;
+  ill.v0 = box.y + 0.5 * box.height;
+  ill.us = 0.5 * std::max(box.width, box.height);
   std::vector<Eigen::VectorXd> rows;
   std::vector<double> ys;
   for (size_t i = 0; i < pts.size(); i += stride) {
     Eigen::VectorXd m(nt);
-    Monomials(order, (pts[i].x - u0) / us, (pts[i].y - v0) / us, m.data());
+    Monomials(order, (pts[i].x - ill.u0) / ill.us, (pts[i].y - ill.v0) / ill.us, m.data());
     rows.push_back(m);
     ys.push_back(std::log1p(double(grey.at<std::uint8_t>(pts[i]))));
   }
   const size_t ns = rows.size();
   std::vector<char> keep(ns, 1);
-  Eigen::VectorXd coef = Eigen::VectorXd::Zero(nt);
-  double sigma_dark = 0;
+  ill.coef = Eigen::VectorXd::Zero(nt);
   for (int it = 0; it < 8; ++it) {
     Eigen::MatrixXd A(nt, nt);
     A.setZero();
@@ -288,64 +284,47 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
         ++nk;
       }
     if (nk < nt * 4) break;
-    coef = A.selfadjointView<Eigen::Lower>().ldlt().solve(b);
+    ill.coef = A.selfadjointView<Eigen::Lower>().ldlt().solve(b);
     std::vector<double> res_all(ns), res_kept;
     for (size_t i = 0; i < ns; ++i) {
-      res_all[i] = ys[i] - rows[i].dot(coef);
+      res_all[i] = ys[i] - rows[i].dot(ill.coef);
       if (keep[i]) res_kept.push_back(res_all[i]);
     }
     const double med = MedianOf(res_kept);
     std::vector<double> dev;
     for (double r : res_kept) dev.push_back(std::abs(r - med));
-    sigma_dark = 1.4826 * MedianOf(dev) + 1e-6;
-    for (size_t i = 0; i < ns; ++i) {
-      // First pass: the pixels below the all-pixel fit (drops most light beads at once).
-      keep[i] = it == 0 ? res_all[i] < 0 : (res_all[i] - med < 2.5 * sigma_dark && res_all[i] - med > -4 * sigma_dark);
-    }
+    ill.sigma_dark = 1.4826 * MedianOf(dev) + 1e-6;
+    for (size_t i = 0; i < ns; ++i)
+      keep[i] = it == 0 ? res_all[i] < 0
+                        : (res_all[i] - med < 2.5 * ill.sigma_dark && res_all[i] - med > -4 * ill.sigma_dark);
   }
-  // q for every region pixel; threshold.
-  cv::Mat q(H, W, CV_32F, cv::Scalar(0));
-  std::vector<double> mono(nt);
-  std::vector<double> qs;
+  return ill;
+}
+
+// q = log(1 + grey) - B for every valid pixel of the box (0 elsewhere); every 8th pixel along
+// the diagonals is kept in `samples` for the thresholds.
+cv::Mat LogRatioMap(const cv::Mat& grey, const cv::Mat& valid, const cv::Rect& box, const Illumination& ill,
+                    std::vector<double>& samples) {
+  cv::Mat q(grey.rows, grey.cols, CV_32F, cv::Scalar(0));
+  std::vector<double> mono(ill.nt);
   for (int y = box.y; y < box.y + box.height; ++y) {
     const std::uint8_t* vm = valid.ptr<std::uint8_t>(y);
     const std::uint8_t* gl = grey.ptr<std::uint8_t>(y);
     float* qr = q.ptr<float>(y);
-    const double vv = (y - v0) / us;
     for (int x = box.x; x < box.x + box.width; ++x) {
       if (!vm[x]) continue;
-      Monomials(order, (x - u0) / us, vv, mono.data());
-      double bgv = 0;
-      for (int k = 0; k < nt; ++k) bgv += coef[k] * mono[k];
-      qr[x] = static_cast<float>(std::log1p(double(gl[x])) - bgv);
-      if (((x + y) & 7) == 0) qs.push_back(qr[x]);
+      qr[x] = static_cast<float>(std::log1p(double(gl[x])) - ill.At(x, y, mono));
+      if (((x + y) & 7) == 0) samples.push_back(qr[x]);
     }
   }
-  double thr = options.light_threshold;
-  if (thr == 0) {
-    std::vector<double> cand;
-    for (double v : qs)
-      if (v > 4 * sigma_dark) cand.push_back(v);
-    if (cand.size() < std::max<size_t>(5, qs.size() / 2000)) {
-      res.peak.message = "no light beads found in the region";
-      return res;
-    }
-    thr = std::max(0.5 * MedianOf(cand), 4 * sigma_dark);
-  }
-  // Light-bead level: median q of the pixels above the threshold.
-  double light_ratio_m1 = 0;
-  {
-    std::vector<double> above;
-    for (double v : qs)
-      if (v > thr) above.push_back(v);
-    light_ratio_m1 = above.empty() ? std::expm1(2 * thr) : std::expm1(MedianOf(above));
-    if (!(light_ratio_m1 > 0)) light_ratio_m1 = 1.0;
-  }
-  res.light_threshold = thr;
+  return q;
+}
 
-  // Streamwise averaging. a = axial coordinate (column for axis x), s = streamwise.
+// The axial light profile: per axial pixel the (linear) light fraction over the middle
+// streamwise fraction of the region, then in bins of bin_px, keeping bins with enough pixels.
+void AxialProfile(const std::vector<cv::Point>& pts, const cv::Mat& q, double thr, double light_ratio_m1,
+                  int na, const BandOptions& options, BandResult& res) {
   const bool ax = options.axis == ImageAxis::kX;
-  const int na = ax ? W : H;
   std::vector<int> smin(na, 1 << 30), smax(na, -1);
   for (const cv::Point& p : pts) {
     const int a = ax ? p.x : p.y, s = ax ? p.y : p.x;
@@ -368,9 +347,7 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
     total_lit += l;
   }
   res.light_fraction = total ? double(total_lit) / total : 0;
-  // Bins.
-  std::vector<double> bc, bl;
-  std::vector<double> pos;
+  std::vector<double> bc, bl, pos;
   for (int a0 = 0; a0 < na; a0 += options.bin_px) {
     double c = 0, l = 0, m = 0;
     for (int a = a0; a < std::min(na, a0 + options.bin_px); ++a) {
@@ -391,6 +368,85 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
       res.profile.fraction.push_back(bl[i] / bc[i]);
       res.profile.pixels.push_back(bc[i]);
     }
+}
+
+}  // namespace
+
+BandResult MeasureBand(const calibration::Raster& image, const BandOptions& options,
+                       const calibration::Intrinsics* intrinsics, const std::string& what) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(what + ": band options: " + why);
+  if (image.empty()) throw InputError(what + ": empty image");
+  calibration::Raster work_raster;
+  const calibration::Raster* src = nullptr;
+  const cv::Mat bgr = PrepareImage(image, intrinsics, what, work_raster, src);
+  BandResult res;
+  // Rim (for the scale, and the region when no ROI is given). Undistortion is already done.
+  try {
+    const calibration::TopViewResult tv = calibration::CalibrateTopView(*src, options.top_view, nullptr, what);
+    res.rim_found = true;
+    res.rim = tv.view.rim;
+    res.has_scale = true;
+    res.metres_per_px = tv.view.metres_per_px_axial;
+  } catch (const InputError& e) {
+    if (options.roi_width == 0)
+      throw InputError(std::string(e.what()) + "; give the free-surface region with --roi x,y,w,h");
+  }
+
+  // Brightness: the plain grey level (a weighted sum of the 8-bit channels), not Lab L*: an
+  // illumination factor k scales grey by k (k^(1/gamma) for gamma-encoded values), while L*
+  // = 116 Y^(1/3) - 16 has an offset, so dividing by the illumination would not cancel it.
+  cv::Mat grey;
+  cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
+  const cv::Mat region = SurfaceRegion(grey, res, options, what);
+  const cv::Mat sat = GlareMask(bgr, region, res, options);
+  // Bead-scale smoothing of the lightness: each bead's shading (limb, highlight) averages out,
+  // so light and dark beads separate cleanly.
+  {
+    const double sm = options.smoothing_px > 0 ? options.smoothing_px
+                      : res.rim_found ? std::max(1.0, 0.006 * res.rim.r)
+                                      : std::max(1.0, 0.003 * std::max(options.roi_width, options.roi_height));
+    cv::GaussianBlur(grey, grey, cv::Size(0, 0), sm);
+  }
+  cv::Mat valid = region & ~sat;
+  res.glare_pixels = cv::countNonZero(region & sat);
+  const cv::Rect box = cv::boundingRect(valid);
+  if (box.area() == 0) throw InputError(what + ": region fully covered by glare");
+  res.roi_x = box.x;
+  res.roi_y = box.y;
+  res.roi_width = box.width;
+  res.roi_height = box.height;
+
+  std::vector<cv::Point> pts;
+  cv::findNonZero(valid, pts);
+  const Illumination ill = FitIllumination(grey, pts, box, options.background_order);
+  std::vector<double> qs;
+  const cv::Mat q = LogRatioMap(grey, valid, box, ill, qs);
+  double thr = options.light_threshold;
+  if (thr == 0) {  // automatic: half the median of what stands 4 sigma above the dark beads
+    std::vector<double> cand;
+    for (double v : qs)
+      if (v > 4 * ill.sigma_dark) cand.push_back(v);
+    if (cand.size() < std::max<size_t>(5, qs.size() / 2000)) {
+      res.peak.message = "no light beads found in the region";
+      return res;
+    }
+    thr = std::max(0.5 * MedianOf(cand), 4 * ill.sigma_dark);
+  }
+  // Light-bead level: median q of the pixels above the threshold.
+  double light_ratio_m1 = 0;
+  {
+    std::vector<double> above;
+    for (double v : qs)
+      if (v > thr) above.push_back(v);
+    light_ratio_m1 = above.empty() ? std::expm1(2 * thr) : std::expm1(MedianOf(above));
+    if (!(light_ratio_m1 > 0)) light_ratio_m1 = 1.0;
+  }
+  res.light_threshold = thr;
+
+  // Streamwise averaging. a = axial coordinate (column for axis x), s = streamwise.
+  const bool ax = options.axis == ImageAxis::kX;
+  AxialProfile(pts, q, thr, light_ratio_m1, ax ? bgr.cols : bgr.rows, options, res);
   const auto& P = res.profile;
   if (static_cast<int>(P.position_px.size()) < options.fit.NumParameters() + 3) {
     res.peak.message = fmt::format("profile too short ({} points)", P.position_px.size());
