@@ -359,14 +359,7 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
     try {
       const Scene parsed = ParseScene(meta.source, scene.string());
       if (parsed.tumbler) {
-        TumblerKeys keys;
-        keys.tumbler = parsed.tumbler->shape;
-        keys.fill = parsed.tumbler->fill;
-        keys.rpm = parsed.tumbler->rpm;
-        keys.particle_diameter = parsed.bed.diameter;
-        keys.band_z1 = parsed.bed.band_z1;
-        keys.band_z2 = parsed.bed.band_z2;
-        WriteTumblerKeys(keys, &meta);
+        WriteTumblerKeys(parsed.keys(), &meta);
       }
     } catch (const InputError& e) {
       summary.warnings.push_back(std::string("the scene does not parse, no tumbler keys in /meta: ") + e.what());

@@ -105,388 +105,461 @@ std::string RunSummary::BriefReport() const {
   return s;
 }
 
-RunSummary RunScene(const Scene& scene_given, const RunOptions& opt, State* final_state) {
-  std::string why;
-  if (!opt.IsValid(&why)) throw InputError(why);
-  Scene seeded;
-  if (opt.seed) {
-    seeded = scene_given;
-    seeded.seed = *opt.seed;
+namespace {
+
+// One run of a scene: the plain data of the run and its stages, in the order RunScene calls
+// them (start or resume, effects and warnings, observers, rotation loop, observations, commit).
+class SceneRun {
+ public:
+  SceneRun(const Scene& given, const RunOptions& opt) : given_(given), opt_(opt), scene_(given) {
+    if (opt.seed) scene_.seed = *opt.seed;
   }
-  const Scene& scene = opt.seed ? seeded : scene_given;
-  const auto t_start = Clock::now();
-  RunSummary sum;
-  sum.contact = scene.contact;
-  sum.dt = scene.integration.dt;
-  for (const std::string& w : scene.contact.warnings) sum.warning_messages.push_back(w);
 
-  // More threads than cores only makes every step wait (and a huge count would start that many
-  // threads): capped at the cores, with a warning. The bits do not depend on the count.
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int threads = std::min(opt.threads, cores);
-  if (threads < opt.threads)
-    sum.warning_messages.push_back(fmt::format("--threads {}: more than the {} cores of this machine; ran on {}",
-                                               opt.threads, cores, threads));
-  BuiltScene built = BuildScene(scene, threads);  // InputError before any file exists
-  const double dt = built.model.dt;
-  // Step counts from the scene's times: the loader refused runs of more than 1e10 steps, and an
-  // interval longer than the run is the run (so no conversion overflows).
-  const std::int64_t total_rot = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
-  auto steps_of = [&](double interval) {
-    return std::max<std::int64_t>(1, std::llround(std::min(interval / dt, static_cast<double>(total_rot))));
-  };
-  const std::int64_t K = scene.output.snapshot_interval ? steps_of(*scene.output.snapshot_interval) : total_rot;
-  const std::int64_t C = scene.output.checkpoint_interval ? steps_of(*scene.output.checkpoint_interval) : 0;
-  const std::filesystem::path ckpt_path = CheckpointPath(opt.output);
+  RunSummary Run(State* final_state);
 
-  StoreWriterOptions wopt;
-  wopt.resumable = C > 0;
-  wopt.author = opt.author;
+ private:
+  void ChooseThreads();
+  void CountSteps();
+  void CheckState(const State& st);
+  void ResumeFromCheckpoint();
+  void StartFresh();
+  void SettleBed();
+  void NoteEffectsAndWarnings();
+  void MakeObserverSet();
+  FileMeta Meta() const;
+  void ObserveDue(std::int64_t r_now, double t_rel);
+  bool RotateToEnd(State* final_state);  // false: stopped after the asked-for checkpoints
+  void WriteObservations();
+  void Commit(State* final_state);
 
-  State state;
-  RunBookkeeping book;
-  book.threads = threads;
-  std::optional<StoreWriter> writer;
-  ScopedTemporary partial_until_checkpoint;
-  const bool have_ckpt = opt.resume && C > 0 && std::filesystem::exists(ckpt_path);
-  Progress prog;
-  prog.explicit_scene = !scene.tumbler;
-  // The state stays finite and integrable, or the run stops (state_guard.h), keeping the last
-  // good checkpoint: checked after every StepN call, before any snapshot or checkpoint.
-  StateGuard guard(built.model);
-  auto check_state = [&](const State& st) {
-    std::error_code ec;
-    const std::string outcome = C > 0 && std::filesystem::exists(ckpt_path, ec)
-                                    ? "; its last good checkpoint " + ckpt_path.string() + " is kept"
-                                    : "; " + opt.output.string() + " was not written";
-    guard.Check(st, scene.source_name, outcome);
-  };
-
-  if (have_ckpt) {
-    // A refilled bed (fill.h SettleToFill) has its own bead count: rebuild the model it fits.
-    const int moving = CheckpointMovingParticles(ckpt_path);
-    if (scene.tumbler && moving != built.n_bed && moving >= built.n_tracers)
-      built = BuildScene(scene, threads, static_cast<std::size_t>(moving - built.n_tracers));
-    ReadCheckpoint(ckpt_path, scene.source_text, built.model, &state, &book);
-    check_state(state);
-    Model& model = built.model;
-    book.threads = threads;  // any count resumes bitwise (the engine's sums ignore it)
-    for (int i = 0; i < model.n; ++i) model.species[i] = book.species[i];
-    model.omega = built.rotation_omega;
-    writer.emplace(StoreWriter::Resume(opt.output, state.step, wopt));
-    sum.resumed = true;
-  } else {
-    std::error_code ec;
-    std::filesystem::remove(ckpt_path, ec);  // a stale checkpoint of an earlier run
-    book.settled_level = std::nan("");
-    book.predicted_level = std::nan("");
-    book.achieved_fill = std::nan("");
-    book.bead_tops_level = std::nan("");
-    book.bed_packing = std::nan("");
-    if (!scene.tumbler) {
-      state = MakeState(built.model, built.x0, built.v0, built.w0);
-      check_state(state);
-    } else {
-      const auto t_settle = Clock::now();
-      auto t_this = t_settle;  // start of the current settle
-      int current = 0;
-      double last = 0.0, t_first = 0.0;  // t_first: the settle's simulated time at t_this
-      FilledBed bed = SettleToFill(scene, threads, [&](const State& settling, double t, double t_max, int settle) {
-        check_state(settling);
-        const int beads = settling.n_moving;
-        if (settle != current) {
-          current = settle;
-          t_this = Clock::now();
-          t_first = t;
-        }
-        if (!opt.progress || Since(t_settle) - last < opt.progress_interval || t <= t_first) return;
-        last = Since(t_settle);
-        const double el = Since(t_this);
-        prog.phase = RunPhase::kSettle;
-        prog.settle = settle;
-        prog.time = t;
-        prog.end_time = t_max;
-        prog.step = std::llround(t / dt);
-        prog.particle_steps_per_second = beads * ((t - t_first) / dt) / std::max(1e-9, el);
-        prog.eta_seconds = (t_max - t) / (t - t_first) * el;  // upper bound (the cap)
-        opt.progress(prog);
-      });
-      built = std::move(bed.built);
-      state = std::move(bed.state);
-      const SettleSummary& ss = bed.settle;
-      book.achieved_fill = bed.fill.achieved_fill;
-      book.bead_tops_level = bed.fill.tops;
-      book.bed_packing = bed.fill.packing;
-      book.initial_beads = static_cast<std::int64_t>(bed.fill.initial_beads);
-      book.fill_settles = bed.fill.settles;
-      book.settle_steps = ss.steps;
-      book.settle_time = ss.time;
-      book.settle_converged = ss.converged;
-      book.settle_kinetic = ss.kinetic_per_particle;
-      book.settle_threshold = ss.threshold;
-      book.settled_level = ss.level;
-      book.predicted_level = ss.predicted_level;
-      if (scene.bed.has_band())
-        book.band_count = AssignBand(built.model, state, *scene.bed.band_z1, *scene.bed.band_z2);
-      built.model.omega = built.rotation_omega;
-    }
-    book.rotation_start_step = state.step;
-    book.rotation_start_time = state.time;
-    writer.emplace(opt.output, wopt);
-    // Until the first checkpoint, RUN.h5.partial is nothing --resume could use: a signal removes it.
-    if (C > 0) partial_until_checkpoint = ScopedTemporary(writer->temp_path());
-  }
-  Model& model = built.model;
-  sum.particles = built.n_bed;
-  sum.wall_particles = built.n_wall_particles;
-  sum.tracer_id = built.tracer_id;
-  sum.effects = built.effects;
-  if (scene.output.snapshot_interval) sum.effects.push_back("snapshots");
-  if (scene.output.checkpoint_interval) sum.effects.push_back("checkpoints");
-  if (scene.tumbler && scene.fill.match_level) sum.effects.push_back("fill: match_level");
-  for (const std::string& e : ActiveEffects(model)) sum.effects.push_back("engine: " + e);
-  if (scene.tumbler && std::isfinite(book.achieved_fill) &&
-      std::abs(book.achieved_fill - scene.tumbler->fill) > 0.01)
-    sum.warning_messages.push_back(fmt::format(
-        "fill: the settled free surface stands at {:.4g} m against the {:.4g} m that fill = {:g} predicts, "
-        "an achieved fill of {:.3f} ({} beads, bulk packing {:.3f}){}",
-        book.settled_level, book.predicted_level, scene.tumbler->fill, book.achieved_fill, built.n_bed,
-        book.bed_packing,
-        scene.fill.match_level ? fmt::format(" after {} settles", book.fill_settles)
-                               : "; [fill] match_level = true refills to the predicted level"));
-
-  // Observers (observer.h): only what [observe] asks for. Without checkpoints they sample the
-  // run inline at their own interval. With checkpoints (a run that may be resumed) they are
-  // computed at the end from the stored snapshots -- the same frames whether or not the run was
-  // interrupted, so a resumed run's observations are bitwise those of an uninterrupted one.
-  std::vector<std::unique_ptr<Observer>> observers;
-  std::vector<std::string> observer_names, observers_unavailable;
-  std::vector<std::int64_t> obs_every;  // steps between inline samples, per observer
+  const Scene& given_;
+  const RunOptions& opt_;
+  Scene scene_;  // the given scene, with --seed applied
+  const Clock::time_point t_start_ = Clock::now();
+  RunSummary sum_;
+  int threads_ = 1;
+  BuiltScene built_;
+  double dt_ = 0;
+  // Steps of the rotation phase, between snapshots and between checkpoints (0: none).
+  std::int64_t total_rot_ = 1, snap_every_ = 1, ckpt_every_ = 0;
+  std::filesystem::path ckpt_path_;
+  StoreWriterOptions wopt_;
+  State state_;
+  RunBookkeeping book_;
+  std::optional<StoreWriter> writer_;
+  ScopedTemporary partial_until_checkpoint_;
+  bool have_ckpt_ = false;
+  Progress prog_;
+  std::optional<StateGuard> guard_;
+  // Observers (observer.h): only what [observe] asks for.
+  std::vector<std::unique_ptr<Observer>> observers_;
+  std::vector<std::string> observer_names_;
+  std::vector<std::int64_t> obs_every_;  // steps between inline samples, per observer
   // Frames each observer saw, and how many of those are not among the stored snapshots (an
   // inline observer samples at its own interval): /meta observer.<name>.* say so, and
   // `tumbler observe` knows then why it cannot reproduce the table from the file.
-  std::vector<std::int64_t> obs_frames, obs_unstored;
-  if (scene.tumbler && scene.observe.any()) {
-    TumblerKeys keys;
-    keys.tumbler = scene.tumbler->shape;
-    keys.fill = scene.tumbler->fill;
-    keys.rpm = scene.tumbler->rpm;
-    keys.particle_diameter = scene.bed.diameter;
-    const ObserverContext ctx = ObserverContext::FromKeys(keys, dt, built.tracer_id);
-    observers = MakeObservers(ObserverRequest::FromScene(scene.observe, ctx), ctx, &observers_unavailable);
-    obs_frames.assign(observers.size(), 0);
-    obs_unstored.assign(observers.size(), 0);
-    for (const auto& o : observers) {
-      observer_names.push_back(o->name());
-      sum.effects.push_back("observer: " + o->name());
-      const Sampling sm = o->sampling();
-      const double want = C > 0 ? K * dt : sm.interval;  // checkpointed: the snapshots
-      obs_every.push_back(std::max<std::int64_t>(1, std::llround(want / dt)));
+  std::vector<std::int64_t> obs_frames_, obs_unstored_;
+  bool observe_inline_ = false;
+  std::int64_t r_begin_ = 0;  // the rotation step this process started at
+};
+
+// More threads than cores only makes every step wait (and a huge count would start that many
+// threads): capped at the cores, with a warning. The bits do not depend on the count.
+void SceneRun::ChooseThreads() {
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  threads_ = std::min(opt_.threads, cores);
+  if (threads_ < opt_.threads)
+    sum_.warning_messages.push_back(fmt::format("--threads {}: more than the {} cores of this machine; ran on {}",
+                                                opt_.threads, cores, threads_));
+}
+
+// Step counts from the scene's times: the loader refused runs of more than 1e10 steps, and an
+// interval longer than the run is the run (so no conversion overflows).
+void SceneRun::CountSteps() {
+  total_rot_ = std::max<std::int64_t>(1, std::llround(scene_.run_time() / dt_));
+  auto steps_of = [&](double interval) {
+    return std::max<std::int64_t>(1, std::llround(std::min(interval / dt_, static_cast<double>(total_rot_))));
+  };
+  snap_every_ = scene_.output.snapshot_interval ? steps_of(*scene_.output.snapshot_interval) : total_rot_;
+  ckpt_every_ = scene_.output.checkpoint_interval ? steps_of(*scene_.output.checkpoint_interval) : 0;
+}
+
+// The state stays finite and integrable, or the run stops (state_guard.h), keeping the last
+// good checkpoint: checked after every StepN call, before any snapshot or checkpoint.
+void SceneRun::CheckState(const State& st) {
+  std::error_code ec;
+  const std::string outcome = ckpt_every_ > 0 && std::filesystem::exists(ckpt_path_, ec)
+                                  ? "; its last good checkpoint " + ckpt_path_.string() + " is kept"
+                                  : "; " + opt_.output.string() + " was not written";
+  guard_->Check(st, scene_.source_name, outcome);
+}
+
+void SceneRun::ResumeFromCheckpoint() {
+  // A refilled bed (fill.h SettleToFill) has its own bead count: rebuild the model it fits.
+  const int moving = CheckpointMovingParticles(ckpt_path_);
+  if (scene_.tumbler && moving != built_.n_bed && moving >= built_.n_tracers)
+    built_ = BuildScene(scene_, threads_, static_cast<std::size_t>(moving - built_.n_tracers));
+  ReadCheckpoint(ckpt_path_, scene_.source_text, built_.model, &state_, &book_);
+  CheckState(state_);
+  Model& model = built_.model;
+  book_.threads = threads_;  // any count resumes bitwise (the engine's sums ignore it)
+  for (int i = 0; i < model.n; ++i) model.species[i] = book_.species[i];
+  model.omega = built_.rotation_omega;
+  writer_.emplace(StoreWriter::Resume(opt_.output, state_.step, wopt_));
+  sum_.resumed = true;
+}
+
+void SceneRun::StartFresh() {
+  std::error_code ec;
+  std::filesystem::remove(ckpt_path_, ec);  // a stale checkpoint of an earlier run
+  book_.settled_level = std::nan("");
+  book_.predicted_level = std::nan("");
+  book_.achieved_fill = std::nan("");
+  book_.bead_tops_level = std::nan("");
+  book_.bed_packing = std::nan("");
+  if (!scene_.tumbler) {
+    state_ = MakeState(built_.model, built_.x0, built_.v0, built_.w0);
+    CheckState(state_);
+  } else {
+    SettleBed();
+  }
+  book_.rotation_start_step = state_.step;
+  book_.rotation_start_time = state_.time;
+  writer_.emplace(opt_.output, wopt_);
+  // Until the first checkpoint, RUN.h5.partial is nothing --resume could use: a signal removes it.
+  if (ckpt_every_ > 0) partial_until_checkpoint_ = ScopedTemporary(writer_->temp_path());
+}
+
+// Fills and settles the tumbler (fill.h SettleToFill), with progress per settle; the band is
+// marked on the settled bed and the tumbler starts turning.
+void SceneRun::SettleBed() {
+  const auto t_settle = Clock::now();
+  auto t_this = t_settle;  // start of the current settle
+  int current = 0;
+  double last = 0.0, t_first = 0.0;  // t_first: the settle's simulated time at t_this
+  FilledBed bed = SettleToFill(scene_, threads_, [&](const State& settling, double t, double t_max, int settle) {
+    CheckState(settling);
+    const int beads = settling.n_moving;
+    if (settle != current) {
+      current = settle;
+      t_this = Clock::now();
+      t_first = t;
     }
-    if (!observers_unavailable.empty())
-      sum.warning_messages.push_back(fmt::format(
+    if (!opt_.progress || Since(t_settle) - last < opt_.progress_interval || t <= t_first) return;
+    last = Since(t_settle);
+    const double el = Since(t_this);
+    prog_.phase = RunPhase::kSettle;
+    prog_.settle = settle;
+    prog_.time = t;
+    prog_.end_time = t_max;
+    prog_.step = std::llround(t / dt_);
+    prog_.particle_steps_per_second = beads * ((t - t_first) / dt_) / std::max(1e-9, el);
+    prog_.eta_seconds = (t_max - t) / (t - t_first) * el;  // upper bound (the cap)
+    opt_.progress(prog_);
+  });
+  built_ = std::move(bed.built);
+  state_ = std::move(bed.state);
+  const SettleSummary& ss = bed.settle;
+  book_.achieved_fill = bed.fill.achieved_fill;
+  book_.bead_tops_level = bed.fill.tops;
+  book_.bed_packing = bed.fill.packing;
+  book_.initial_beads = static_cast<std::int64_t>(bed.fill.initial_beads);
+  book_.fill_settles = bed.fill.settles;
+  book_.settle_steps = ss.steps;
+  book_.settle_time = ss.time;
+  book_.settle_converged = ss.converged;
+  book_.settle_kinetic = ss.kinetic_per_particle;
+  book_.settle_threshold = ss.threshold;
+  book_.settled_level = ss.level;
+  book_.predicted_level = ss.predicted_level;
+  if (scene_.bed.has_band())
+    book_.band_count = AssignBand(built_.model, state_, *scene_.bed.band_z1, *scene_.bed.band_z2);
+  built_.model.omega = built_.rotation_omega;
+}
+
+// What the run switched on (sum.effects, /meta effects) and what the user must be told about
+// the fill.
+void SceneRun::NoteEffectsAndWarnings() {
+  sum_.particles = built_.n_bed;
+  sum_.wall_particles = built_.n_wall_particles;
+  sum_.tracer_id = built_.tracer_id;
+  sum_.effects = built_.effects;
+  if (scene_.output.snapshot_interval) sum_.effects.push_back("snapshots");
+  if (scene_.output.checkpoint_interval) sum_.effects.push_back("checkpoints");
+  if (scene_.tumbler && scene_.fill.match_level) sum_.effects.push_back("fill: match_level");
+  for (const std::string& e : ActiveEffects(built_.model)) sum_.effects.push_back("engine: " + e);
+  if (scene_.tumbler && std::isfinite(book_.achieved_fill) &&
+      std::abs(book_.achieved_fill - scene_.tumbler->fill) > 0.01)
+    sum_.warning_messages.push_back(fmt::format(
+        "fill: the settled free surface stands at {:.4g} m against the {:.4g} m that fill = {:g} predicts, "
+        "an achieved fill of {:.3f} ({} beads, bulk packing {:.3f}){}",
+        book_.settled_level, book_.predicted_level, scene_.tumbler->fill, book_.achieved_fill, built_.n_bed,
+        book_.bed_packing,
+        scene_.fill.match_level ? fmt::format(" after {} settles", book_.fill_settles)
+                                : "; [fill] match_level = true refills to the predicted level"));
+}
+
+// Without checkpoints the observers sample the run inline at their own interval. With
+// checkpoints (a run that may be resumed) they are computed at the end from the stored
+// snapshots -- the same frames whether or not the run was interrupted, so a resumed run's
+// observations are bitwise those of an uninterrupted one.
+void SceneRun::MakeObserverSet() {
+  std::vector<std::string> unavailable;
+  if (scene_.tumbler && scene_.observe.any()) {
+    const ObserverContext ctx = ObserverContext::FromKeys(scene_.keys(), dt_, built_.tracer_id);
+    observers_ = MakeObservers(ObserverRequest::FromScene(scene_.observe, ctx), ctx, &unavailable);
+    obs_frames_.assign(observers_.size(), 0);
+    obs_unstored_.assign(observers_.size(), 0);
+    for (const auto& o : observers_) {
+      observer_names_.push_back(o->name());
+      sum_.effects.push_back("observer: " + o->name());
+      const Sampling sm = o->sampling();
+      const double want = ckpt_every_ > 0 ? snap_every_ * dt_ : sm.interval;  // checkpointed: the snapshots
+      obs_every_.push_back(std::max<std::int64_t>(1, std::llround(want / dt_)));
+    }
+    if (!unavailable.empty())
+      sum_.warning_messages.push_back(fmt::format(
           "[observe] {}: not computed (their measurement modules are not in this build yet); the snapshots "
           "are stored for `tumbler observe`",
-          fmt::join(observers_unavailable, ", ")));
+          fmt::join(unavailable, ", ")));
   }
-  const bool observe_inline = !observers.empty() && C == 0;
-  if (scene.tumbler && scene.bed.has_band() && book.band_count == 0)
-    sum.warning_messages.push_back(fmt::format(
+  observe_inline_ = !observers_.empty() && ckpt_every_ == 0;
+  if (scene_.tumbler && scene_.bed.has_band() && book_.band_count == 0)
+    sum_.warning_messages.push_back(fmt::format(
         "[particles] band = [{:g}, {:g}] m: no bead of the settled bed lies in it, the run has no band (the tumbler "
         "spans z in [{:g}, {:g}] m)",
-        *scene.bed.band_z1, *scene.bed.band_z2, -Tumbler(scene.tumbler->shape).half_width(),
-        Tumbler(scene.tumbler->shape).half_width()));
-  if (!book.settle_converged && scene.tumbler)
-    sum.warning_messages.push_back(fmt::format(
+        *scene_.bed.band_z1, *scene_.bed.band_z2, -Tumbler(scene_.tumbler->shape).half_width(),
+        Tumbler(scene_.tumbler->shape).half_width()));
+  if (!book_.settle_converged && scene_.tumbler)
+    sum_.warning_messages.push_back(fmt::format(
         "settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
         "particle (threshold {:.3g} J)",
-        scene.fill.settle_max_time, book.settle_kinetic, book.settle_threshold));
+        scene_.fill.settle_max_time, book_.settle_kinetic, book_.settle_threshold));
+}
 
-  // /meta (rewritten at the end with the final counters).
-  auto meta = [&]() {
-    FileMeta m;
-    m.kind = FileKind::kSimulation;
-    m.source = scene.source_text;
-    m.source_name = scene.source_name;
-    m.effects = sum.effects;
-    m.extra["contact"] = scene.contact.Describe();
-    m.extra["contact_source"] = ToString(scene.contact.source);
-    m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene.contact.warnings, " | "));
-    m.extra["dt"] = dt;
-    m.extra["seed"] = scene.seed;
-    m.extra["seed_source"] = opt.seed ? fmt::format("command line (--seed; the scene says {})", scene_given.seed)
-                                      : std::string("scene");
-    m.extra["particles"] = built.n_bed;
-    m.extra["wall_particles"] = built.n_wall_particles;
-    m.extra["rotation_start_step"] = book.rotation_start_step;
-    m.extra["warnings"] = state.warnings.Describe();
-    m.extra["run_notes"] = fmt::format("{}", fmt::join(sum.warning_messages, " | "));
-    if (scene.tumbler) {
-      m.extra["settled_level"] = book.settled_level;
-      m.extra["predicted_level"] = book.predicted_level;
-      m.extra["bead_tops_level"] = book.bead_tops_level;
-      m.extra["requested_fill"] = scene.tumbler->fill;
-      m.extra["achieved_fill"] = book.achieved_fill;
-      m.extra["bed_packing"] = book.bed_packing;
-      m.extra["fill_beads_initial"] = book.initial_beads;
-      m.extra["fill_settles"] = book.fill_settles;
-      m.extra["settle_steps"] = book.settle_steps;
-      m.extra["settle_time"] = StepTime(book.settle_steps, dt);  // s, settle_steps x dt
-      m.extra["band_particles"] = book.band_count;
-      m.extra["tracer_id"] = built.tracer_id;
-      m.extra["tracer_ids"] = fmt::format("{}", fmt::join(built.tracer_ids, ","));
-      TumblerKeys keys;
-      keys.tumbler = scene.tumbler->shape;
-      keys.fill = scene.tumbler->fill;
-      keys.rpm = scene.tumbler->rpm;
-      keys.particle_diameter = scene.bed.diameter;
-      keys.band_z1 = scene.bed.band_z1;
-      keys.band_z2 = scene.bed.band_z2;
-      WriteTumblerKeys(keys, &m);
-    }
-    m.extra["observers"] = fmt::format("{}", fmt::join(observer_names, ","));
-    for (std::size_t j = 0; j < observer_names.size(); ++j) {
-      const std::string key = "observer." + observer_names[j];
-      m.extra[key + ".from"] = observe_inline ? "inline" : "snapshots";
-      m.extra[key + ".frames"] = obs_frames[j];
-      m.extra[key + ".frames_not_stored"] = obs_unstored[j];
-    }
-    return m;
-  };
-
-  RunTiming& tm = sum.timing;
-  auto t_out = Clock::now();
-  if (!have_ckpt) {
-    writer->WriteMeta(meta());
-    AppendSnapshot(*writer, model, state, 0.0);
+// /meta (written at the start, rewritten at the end with the final counters).
+FileMeta SceneRun::Meta() const {
+  FileMeta m;
+  m.kind = FileKind::kSimulation;
+  m.source = scene_.source_text;
+  m.source_name = scene_.source_name;
+  m.effects = sum_.effects;
+  m.extra["contact"] = scene_.contact.Describe();
+  m.extra["contact_source"] = ToString(scene_.contact.source);
+  m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene_.contact.warnings, " | "));
+  m.extra["dt"] = dt_;
+  m.extra["seed"] = scene_.seed;
+  m.extra["seed_source"] = opt_.seed ? fmt::format("command line (--seed; the scene says {})", given_.seed)
+                                     : std::string("scene");
+  m.extra["particles"] = built_.n_bed;
+  m.extra["wall_particles"] = built_.n_wall_particles;
+  m.extra["rotation_start_step"] = book_.rotation_start_step;
+  m.extra["warnings"] = state_.warnings.Describe();
+  m.extra["run_notes"] = fmt::format("{}", fmt::join(sum_.warning_messages, " | "));
+  if (scene_.tumbler) {
+    m.extra["settled_level"] = book_.settled_level;
+    m.extra["predicted_level"] = book_.predicted_level;
+    m.extra["bead_tops_level"] = book_.bead_tops_level;
+    m.extra["requested_fill"] = scene_.tumbler->fill;
+    m.extra["achieved_fill"] = book_.achieved_fill;
+    m.extra["bed_packing"] = book_.bed_packing;
+    m.extra["fill_beads_initial"] = book_.initial_beads;
+    m.extra["fill_settles"] = book_.fill_settles;
+    m.extra["settle_steps"] = book_.settle_steps;
+    m.extra["settle_time"] = StepTime(book_.settle_steps, dt_);  // s, settle_steps x dt
+    m.extra["band_particles"] = book_.band_count;
+    m.extra["tracer_id"] = built_.tracer_id;
+    m.extra["tracer_ids"] = fmt::format("{}", fmt::join(built_.tracer_ids, ","));
+    WriteTumblerKeys(scene_.keys(), &m);
   }
-  tm.output += Since(t_out);
-  auto observe_due = [&](std::int64_t r_now, double t_rel) {
-    if (!observe_inline) return;
-    std::vector<std::size_t> due;
-    for (std::size_t j = 0; j < observers.size(); ++j)
-      if (r_now % obs_every[j] == 0 || r_now == total_rot) due.push_back(j);
-    if (due.empty()) return;
-    const bool stored = r_now % K == 0 || r_now == total_rot;  // a snapshot is written here too
-    for (std::size_t j : due) {
-      obs_frames[j] += 1;
-      if (!stored) obs_unstored[j] += 1;
-    }
-    const auto t_obs = Clock::now();
-    FeedObservers(observers, due, model, state, t_rel);
-    tm.observe += Since(t_obs);
-  };
-  if (!have_ckpt) observe_due(0, 0.0);
+  m.extra["observers"] = fmt::format("{}", fmt::join(observer_names_, ","));
+  for (std::size_t j = 0; j < observer_names_.size(); ++j) {
+    const std::string key = "observer." + observer_names_[j];
+    m.extra[key + ".from"] = observe_inline_ ? "inline" : "snapshots";
+    m.extra[key + ".frames"] = obs_frames_[j];
+    m.extra[key + ".frames_not_stored"] = obs_unstored_[j];
+  }
+  return m;
+}
 
-  // Rotation phase (or the explicit run).
+// Feeds the inline observers whose interval ends at rotation step r_now.
+void SceneRun::ObserveDue(std::int64_t r_now, double t_rel) {
+  if (!observe_inline_) return;
+  std::vector<std::size_t> due;
+  for (std::size_t j = 0; j < observers_.size(); ++j)
+    if (r_now % obs_every_[j] == 0 || r_now == total_rot_) due.push_back(j);
+  if (due.empty()) return;
+  const bool stored = r_now % snap_every_ == 0 || r_now == total_rot_;  // a snapshot is written here too
+  for (std::size_t j : due) {
+    obs_frames_[j] += 1;
+    if (!stored) obs_unstored_[j] += 1;
+  }
+  const auto t_obs = Clock::now();
+  FeedObservers(observers_, due, built_.model, state_, t_rel);
+  sum_.timing.observe += Since(t_obs);
+}
+
+// The rotation phase (or the explicit run): steps in chunks that end at every snapshot,
+// checkpoint and inline observation, with progress on the way.
+bool SceneRun::RotateToEnd(State* final_state) {
+  RunTiming& tm = sum_.timing;
+  Model& model = built_.model;
   const auto t_rot = Clock::now();
-  const std::int64_t r_begin = state.step - book.rotation_start_step;
-  std::int64_t r = r_begin;
+  r_begin_ = state_.step - book_.rotation_start_step;
+  std::int64_t r = r_begin_;
   double last_progress = 0.0;
-  prog.phase = RunPhase::kRotate;
-  prog.end_time = total_rot * dt;
-  while (r < total_rot) {
-    std::int64_t next = std::min<std::int64_t>({total_rot, (r / K + 1) * K, r + 200});
+  prog_.phase = RunPhase::kRotate;
+  prog_.end_time = total_rot_ * dt_;
+  const std::int64_t K = snap_every_, C = ckpt_every_;
+  while (r < total_rot_) {
+    std::int64_t next = std::min<std::int64_t>({total_rot_, (r / K + 1) * K, r + 200});
     if (C > 0) next = std::min(next, (r / C + 1) * C);
-    if (observe_inline)
-      for (std::int64_t e : obs_every) next = std::min(next, (r / e + 1) * e);
-    StepN(model, state, next - r);
-    check_state(state);
+    if (observe_inline_)
+      for (std::int64_t e : obs_every_) next = std::min(next, (r / e + 1) * e);
+    StepN(model, state_, next - r);
+    CheckState(state_);
     r = next;
     // Times are rotation steps x dt (core/step_time.h), the same for inline observers and
     // snapshots, so a stored time reads back as the literal (300000 x 1e-05 s == 3.0).
-    const double t_rel = StepTime(r, dt);
-    observe_due(r, t_rel);
-    t_out = Clock::now();
-    if (r % K == 0 || r == total_rot) AppendSnapshot(*writer, model, state, t_rel);
-    if (C > 0 && r % C == 0 && r < total_rot) {
-      writer->Flush();
-      book.snapshots = static_cast<std::int64_t>(writer->frame_count());
-      book.checkpoints += 1;
-      book.species = model.species;
-      partial_until_checkpoint.Release();  // first: a checkpoint must never be left without its partial
-      WriteCheckpoint(ckpt_path, scene.source_text, state, book);
-      if (opt.stop_after_checkpoints >= 0 && book.checkpoints >= opt.stop_after_checkpoints) {
+    const double t_rel = StepTime(r, dt_);
+    ObserveDue(r, t_rel);
+    auto t_out = Clock::now();
+    if (r % K == 0 || r == total_rot_) AppendSnapshot(*writer_, model, state_, t_rel);
+    if (C > 0 && r % C == 0 && r < total_rot_) {
+      writer_->Flush();
+      book_.snapshots = static_cast<std::int64_t>(writer_->frame_count());
+      book_.checkpoints += 1;
+      book_.species = model.species;
+      partial_until_checkpoint_.Release();  // first: a checkpoint must never be left without its partial
+      WriteCheckpoint(ckpt_path_, scene_.source_text, state_, book_);
+      if (opt_.stop_after_checkpoints >= 0 && book_.checkpoints >= opt_.stop_after_checkpoints) {
         tm.output += Since(t_out);
-        sum.completed = false;
-        sum.steps = state.step;
-        sum.checkpoints = book.checkpoints;
-        sum.warnings = state.warnings;
-        sum.wall_seconds = Since(t_start);
-        if (final_state) *final_state = state;
-        return sum;  // the writer keeps RUN.h5.partial (resumable), like after a kill -9
+        sum_.completed = false;
+        sum_.steps = state_.step;
+        sum_.checkpoints = book_.checkpoints;
+        sum_.warnings = state_.warnings;
+        sum_.wall_seconds = Since(t_start_);
+        if (final_state) *final_state = state_;
+        return false;  // the writer keeps RUN.h5.partial (resumable), like after a kill -9
       }
     }
     tm.output += Since(t_out);
     const double el = Since(t_rot);
-    if (opt.progress && el - last_progress >= opt.progress_interval) {
+    if (opt_.progress && el - last_progress >= opt_.progress_interval) {
       last_progress = el;
-      prog.time = r * dt;
-      prog.step = state.step;
-      prog.particle_steps_per_second = static_cast<double>(state.n_moving) * (r - r_begin) / std::max(1e-9, el);
-      prog.eta_seconds = el / std::max<std::int64_t>(1, r - r_begin) * (total_rot - r);
-      opt.progress(prog);
+      prog_.time = r * dt_;
+      prog_.step = state_.step;
+      prog_.particle_steps_per_second = static_cast<double>(state_.n_moving) * (r - r_begin_) / std::max(1e-9, el);
+      prog_.eta_seconds = el / std::max<std::int64_t>(1, r - r_begin_) * (total_rot_ - r);
+      opt_.progress(prog_);
     }
   }
-  sum.rotation_wall_seconds = Since(t_rot);
-  sum.rotation_steps = total_rot;
-  sum.simulated_time = total_rot * dt;
+  sum_.rotation_wall_seconds = Since(t_rot);
+  sum_.rotation_steps = total_rot_;
+  sum_.simulated_time = total_rot_ * dt_;
+  return true;
+}
 
-  // Observations: finish the inline observers, or compute them from the stored snapshots.
-  if (!observers.empty()) {
-    const auto t_obs = Clock::now();
-    std::vector<Observations> outs;
-    if (observe_inline) {
-      for (auto& o : observers) outs.push_back(o->Finish());
-    } else {
-      writer->Flush();
-      const StoreReader reader(writer->temp_path());
-      ObserveRunSummary os = ObserveStore(reader, observers);
-      outs = std::move(os.outputs);
-      for (std::size_t j = 0; j < os.frames_used.size() && j < obs_frames.size(); ++j) obs_frames[j] = os.frames_used[j];
-      for (const std::string& w : os.warnings) sum.warning_messages.push_back(w);
-    }
-    tm.observe += Since(t_obs);
-    t_out = Clock::now();
-    for (const Observations& o : outs) {
-      for (const ObservationTable& t : o.tables) writer->WriteTable(t);
-      for (const auto& [path, a] : o.arrays) writer->WriteArray(path, a);
-      for (const std::string& n : o.notes) sum.warning_messages.push_back(n);
-    }
-    tm.output += Since(t_out);
+// Finishes the inline observers, or computes them from the stored snapshots, and writes their
+// tables and arrays.
+void SceneRun::WriteObservations() {
+  if (observers_.empty()) return;
+  const auto t_obs = Clock::now();
+  std::vector<Observations> outs;
+  if (observe_inline_) {
+    for (auto& o : observers_) outs.push_back(o->Finish());
+  } else {
+    writer_->Flush();
+    const StoreReader reader(writer_->temp_path());
+    ObserveRunSummary os = ObserveStore(reader, observers_);
+    outs = std::move(os.outputs);
+    for (std::size_t j = 0; j < os.frames_used.size() && j < obs_frames_.size(); ++j) obs_frames_[j] = os.frames_used[j];
+    for (const std::string& w : os.warnings) sum_.warning_messages.push_back(w);
   }
+  sum_.timing.observe += Since(t_obs);
+  const auto t_out = Clock::now();
+  for (const Observations& o : outs) {
+    for (const ObservationTable& t : o.tables) writer_->WriteTable(t);
+    for (const auto& [path, a] : o.arrays) writer_->WriteArray(path, a);
+    for (const std::string& n : o.notes) sum_.warning_messages.push_back(n);
+  }
+  sum_.timing.output += Since(t_out);
+}
 
-  t_out = Clock::now();
-  writer->WriteMeta(meta());
-  sum.snapshots = static_cast<std::int64_t>(writer->frame_count());
-  writer->Commit();
+// The final /meta, the file in place, the checkpoint gone; the summary's counters.
+void SceneRun::Commit(State* final_state) {
+  RunTiming& tm = sum_.timing;
+  const auto t_out = Clock::now();
+  writer_->WriteMeta(Meta());
+  sum_.snapshots = static_cast<std::int64_t>(writer_->frame_count());
+  writer_->Commit();
   std::error_code ec;
-  std::filesystem::remove(ckpt_path, ec);
+  std::filesystem::remove(ckpt_path_, ec);
   tm.output += Since(t_out);
 
-  sum.completed = true;
-  sum.steps = state.step;
-  sum.checkpoints = book.checkpoints;
-  sum.warnings = state.warnings;
-  tm.pair = state.timing.pair;
-  tm.wall = state.timing.wall;
-  tm.integrate = state.timing.integrate;
-  tm.neighbor = state.timing.neighbor;
-  sum.wall_seconds = Since(t_start);
-  const std::int64_t steps_here = total_rot - r_begin;
-  const double secs = scene.tumbler ? sum.rotation_wall_seconds : sum.wall_seconds;
-  sum.particle_steps_per_second = static_cast<double>(state.n_moving) * steps_here / std::max(1e-9, secs);
-  sum.settled = scene.tumbler.has_value();
-  sum.settle_converged = book.settle_converged;
-  sum.settle_steps = book.settle_steps;
-  sum.settle_time = book.settle_time;
-  sum.settled_level = book.settled_level;
-  sum.predicted_level = book.predicted_level;
-  sum.achieved_fill = book.achieved_fill;
-  sum.fill_settles = static_cast<int>(book.fill_settles);
-  sum.band_particles = book.band_count;
-  if (final_state) *final_state = std::move(state);
-  return sum;
+  sum_.completed = true;
+  sum_.steps = state_.step;
+  sum_.checkpoints = book_.checkpoints;
+  sum_.warnings = state_.warnings;
+  tm.pair = state_.timing.pair;
+  tm.wall = state_.timing.wall;
+  tm.integrate = state_.timing.integrate;
+  tm.neighbor = state_.timing.neighbor;
+  sum_.wall_seconds = Since(t_start_);
+  const std::int64_t steps_here = total_rot_ - r_begin_;
+  const double secs = scene_.tumbler ? sum_.rotation_wall_seconds : sum_.wall_seconds;
+  sum_.particle_steps_per_second = static_cast<double>(state_.n_moving) * steps_here / std::max(1e-9, secs);
+  sum_.settled = scene_.tumbler.has_value();
+  sum_.settle_converged = book_.settle_converged;
+  sum_.settle_steps = book_.settle_steps;
+  sum_.settle_time = book_.settle_time;
+  sum_.settled_level = book_.settled_level;
+  sum_.predicted_level = book_.predicted_level;
+  sum_.achieved_fill = book_.achieved_fill;
+  sum_.fill_settles = static_cast<int>(book_.fill_settles);
+  sum_.band_particles = book_.band_count;
+  if (final_state) *final_state = std::move(state_);
+}
+
+RunSummary SceneRun::Run(State* final_state) {
+  sum_.contact = scene_.contact;
+  sum_.dt = scene_.integration.dt;
+  for (const std::string& w : scene_.contact.warnings) sum_.warning_messages.push_back(w);
+  ChooseThreads();
+  built_ = BuildScene(scene_, threads_);  // InputError before any file exists
+  dt_ = built_.model.dt;
+  CountSteps();
+  ckpt_path_ = CheckpointPath(opt_.output);
+  wopt_.resumable = ckpt_every_ > 0;
+  wopt_.author = opt_.author;
+  book_.threads = threads_;
+  have_ckpt_ = opt_.resume && ckpt_every_ > 0 && std::filesystem::exists(ckpt_path_);
+  prog_.explicit_scene = !scene_.tumbler;
+  guard_.emplace(built_.model);
+  if (have_ckpt_) ResumeFromCheckpoint();
+  else StartFresh();
+  NoteEffectsAndWarnings();
+  MakeObserverSet();
+
+  const auto t_out = Clock::now();
+  if (!have_ckpt_) {
+    writer_->WriteMeta(Meta());
+    AppendSnapshot(*writer_, built_.model, state_, 0.0);
+  }
+  sum_.timing.output += Since(t_out);
+  if (!have_ckpt_) ObserveDue(0, 0.0);
+  if (!RotateToEnd(final_state)) return sum_;
+  WriteObservations();
+  Commit(final_state);
+  return sum_;
+}
+
+}  // namespace
+
+RunSummary RunScene(const Scene& scene, const RunOptions& opt, State* final_state) {
+  std::string why;
+  if (!opt.IsValid(&why)) throw InputError(why);
+  return SceneRun(scene, opt).Run(final_state);
 }
 
 }  // namespace tumbler::sim

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <toml++/toml.h>
@@ -38,6 +39,18 @@ double Scene::run_time() const {
   if (integration.rotations && tumbler && tumbler->rpm > 0.0)
     return *integration.rotations * 60.0 / tumbler->rpm;
   return 0.0;
+}
+
+TumblerKeys Scene::keys() const {
+  if (!tumbler) throw std::logic_error("Scene::keys: not a tumbler scene");
+  TumblerKeys k;
+  k.tumbler = tumbler->shape;
+  k.fill = tumbler->fill;
+  k.rpm = tumbler->rpm;
+  k.particle_diameter = bed.diameter;
+  k.band_z1 = bed.band_z1;
+  k.band_z2 = bed.band_z2;
+  return k;
 }
 
 namespace {
@@ -346,277 +359,285 @@ void ReadResidenceObserve(const std::string& file, Section& obs, ObserveSpec* sp
   });
 }
 
-}  // namespace
-
-Scene ParseScene(const std::string& text, const std::string& name) {
-  Scene scene;
-  scene.source_name = name;
-  scene.source_text = text;
-  toml::table root;
-  try {
-    root = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    std::string what(e.description());
-    throw InputError(fmt::format("{}:{}: TOML syntax error: {}", name, e.source().begin.line, what));
-  }
-  const std::string& file = scene.source_name;
-  Section top(file, root, "", 1);
-
-  // --- top level
-  if (auto g = top.Vector3("gravity", "m/s^2")) scene.gravity = *g;
-  if (auto s = top.Integer("seed")) {
-    if (*s < 0) top.FailAt("seed", fmt::format("expected an integer >= 0, got {}", *s));
-    scene.seed = static_cast<std::uint64_t>(*s);
-  }
-
-  // --- [material]
+// --- [material]
+void ReadMaterial(const std::string& file, Section& top, Scene& scene) {
   const toml::table* mat_t = ChildTable(top, "material");
   if (!mat_t) top.Fail(1, "", "missing required table [material] (density, friction, restitution, collision_time)");
   Section mat(file, *mat_t, "material", LineOf(*mat_t));
   scene.material.density = mat.RequiredPositive("density", "kg/m^3");
-  {
-    ContactInput& c = scene.material.contact;
-    c.friction = mat.Checked("friction", "1", [](double v) { return v >= 0.0; },
-                             "a number >= 0").value_or(0.0);
-    c.wall_friction = mat.Checked("wall_friction", "1", [](double v) { return v >= 0.0; },
-                                  "a number >= 0 (particle-wall mu; default: friction)");
-    c.restitution = mat.Checked("restitution", "1", [](double v) { return v > 0.0 && v <= 1.0; },
-                                "a number in (0, 1]");
-    c.collision_time = mat.Positive("collision_time", "s");
-    c.stiffness = mat.Positive("stiffness", "N/m");
-    c.damping = mat.Checked("damping", "1/s", [](double v) { return v >= 0.0; },
-                            "a number >= 0 (1/s)");
-    c.tangential_stiffness = mat.Positive("tangential_stiffness", "N/m");
-  }
+  ContactInput& c = scene.material.contact;
+  c.friction = mat.Checked("friction", "1", [](double v) { return v >= 0.0; },
+                           "a number >= 0").value_or(0.0);
+  c.wall_friction = mat.Checked("wall_friction", "1", [](double v) { return v >= 0.0; },
+                                "a number >= 0 (particle-wall mu; default: friction)");
+  c.restitution = mat.Checked("restitution", "1", [](double v) { return v > 0.0 && v <= 1.0; },
+                              "a number in (0, 1]");
+  c.collision_time = mat.Positive("collision_time", "s");
+  c.stiffness = mat.Positive("stiffness", "N/m");
+  c.damping = mat.Checked("damping", "1/s", [](double v) { return v >= 0.0; },
+                          "a number >= 0 (1/s)");
+  c.tangential_stiffness = mat.Positive("tangential_stiffness", "N/m");
   if (auto law = mat.String("tangential_law", "\"cundall-strack\" or \"slip-direction\"")) {
     if (*law == "cundall-strack") scene.material.tangential_law = TangentialLaw::kCundallStrack;
     else if (*law == "slip-direction") scene.material.tangential_law = TangentialLaw::kSlipDirection;
     else mat.FailAt("tangential_law", fmt::format("expected \"cundall-strack\" or \"slip-direction\", got \"{}\"", *law));
   }
   mat.Finish();
+}
 
-  // --- layout
-  const bool has_tumbler = top.Has("tumbler");
-  const bool has_explicit = top.Has("particle") || top.Has("wall");
-  if (has_tumbler && has_explicit) {
-    const toml::node* n = root.get(top.Has("particle") ? "particle" : "wall");
-    top.Fail(LineOf(*n), top.Has("particle") ? "particle" : "wall",
-             "a scene has either a [tumbler] or explicit [[particle]]/[[wall]] entries, not both");
+// --- [tumbler]; *rpm_line: where rpm is (or the table), for the check against dt.
+TumblerSpec ReadTumbler(const std::string& file, const toml::table& tt, int* rpm_line) {
+  Section tum(file, tt, "tumbler", LineOf(tt));
+  *rpm_line = tt.get("rpm") ? LineOf(*tt.get("rpm")) : LineOf(tt);
+  TumblerSpec spec;
+  const TumblerShape shape = ReadShapeName(tum, "shape", "\"sphere\", \"double-cone\", \"cylinder\"");
+  spec.shape = ReadShape(tum, shape);
+  if (auto w = tum.String("wall", "\"smooth\" or \"rough\"")) {
+    if (*w == "smooth") spec.wall = WallSurface::kSmooth;
+    else if (*w == "rough") spec.wall = WallSurface::kRough;
+    else tum.FailAt("wall", fmt::format("expected \"smooth\" or \"rough\", got \"{}\"", *w));
   }
-  if (!has_tumbler && !has_explicit)
-    top.Fail(1, "", "expected a [tumbler] table or explicit [[particle]] entries");
+  spec.rpm = tum.Checked("rpm", "rev/min", [](double v) { return v >= 0.0; }, "a number >= 0 (rev/min)")
+                 .value_or(0.0);
+  auto fill = tum.Checked("fill", "1", [](double v) { return v > 0.0 && v < 1.0; }, "a number in (0, 1)");
+  if (!fill) tum.Missing("fill", "the fill fraction, a number in (0, 1)");
+  spec.fill = *fill;
+  tum.Finish();
+  return spec;
+}
 
-  double min_diameter = 0.0;
-  int rpm_line = 1;  // where [tumbler] rpm is (or the table), for the check against dt below
-  if (has_tumbler) {
-    const toml::table* tt = ChildTable(top, "tumbler");
-    Section tum(file, *tt, "tumbler", LineOf(*tt));
-    rpm_line = tt->get("rpm") ? LineOf(*tt->get("rpm")) : LineOf(*tt);
-    TumblerSpec spec;
-    const TumblerShape shape = ReadShapeName(tum, "shape", "\"sphere\", \"double-cone\", \"cylinder\"");
-    spec.shape = ReadShape(tum, shape);
-    if (auto w = tum.String("wall", "\"smooth\" or \"rough\"")) {
-      if (*w == "smooth") spec.wall = WallSurface::kSmooth;
-      else if (*w == "rough") spec.wall = WallSurface::kRough;
-      else tum.FailAt("wall", fmt::format("expected \"smooth\" or \"rough\", got \"{}\"", *w));
-    }
-    spec.rpm = tum.Checked("rpm", "rev/min", [](double v) { return v >= 0.0; }, "a number >= 0 (rev/min)")
-                   .value_or(0.0);
-    auto fill = tum.Checked("fill", "1", [](double v) { return v > 0.0 && v < 1.0; }, "a number in (0, 1)");
-    if (!fill) tum.Missing("fill", "the fill fraction, a number in (0, 1)");
-    spec.fill = *fill;
-    tum.Finish();
-    scene.tumbler = spec;
+// --- [particles] of a tumbler scene: the beads, band and tracers; a bead much smaller than
+// the tumbler.
+void ReadBed(Section& par, const TumblerSpec& spec, Scene& scene) {
+  scene.bed.diameter = par.RequiredPositive("diameter", "m");
+  if (auto band = par.Numbers("band", "m, [z1, z2]", 2)) {
+    if (!((*band)[0] < (*band)[1]))
+      par.FailAt("band", fmt::format("expected [z1, z2] with z1 < z2, got [{:g}, {:g}]", (*band)[0], (*band)[1]));
+    scene.bed.band_z1 = (*band)[0];
+    scene.bed.band_z2 = (*band)[1];
+  }
+  scene.bed.tracer_diameter = par.Positive("tracer_diameter", "m");
+  if (auto n = par.Integer("tracers")) {
+    if (*n < 0 || *n > kMaxTracers)
+      par.FailAt("tracers", fmt::format("expected a number of tracer beads in 0..{}, got {}", kMaxTracers, *n));
+    scene.bed.tracers = static_cast<int>(*n);
+    if (*n == 0 && scene.bed.tracer_diameter)
+      par.FailAt("tracers", "expected >= 1 with tracer_diameter (0 tracers: leave tracer_diameter out)");
+    if (*n > 0 && !scene.bed.tracer_diameter) scene.bed.tracer_diameter = scene.bed.diameter;
+  } else if (scene.bed.tracer_diameter) {
+    scene.bed.tracers = 1;
+  }
+  scene.bed.tracer_near = par.Vector3("tracer_near", "m, [x, y, z]");
+  if (scene.bed.tracer_near && scene.bed.tracers != 1)
+    par.FailAt("tracer_near", "expected one tracer: give tracer_diameter (tracers = 1)");
+  if (scene.bed.tracer_near) {
+    const Tumbler tt(spec.shape);
+    const Eigen::Vector3d& q = *scene.bed.tracer_near;
+    if (!(std::abs(q.z()) < tt.half_width() && std::hypot(q.x(), q.y()) < tt.Radius(q.z())))
+      par.FailAt("tracer_near", fmt::format("expected a point inside the tumbler (m), got [{:g}, {:g}, {:g}]", q.x(),
+                                            q.y(), q.z()));
+  }
+  par.Finish();
+  const TumblerShape shape = spec.shape.shape;
+  const double max_d = std::max(scene.bed.diameter, scene.bed.tracer_diameter.value_or(0.0));
+  const double min_size = shape == TumblerShape::kDoubleCone
+                              ? std::min(spec.shape.pole_diameter, spec.shape.width)
+                              : (shape == TumblerShape::kCylinder ? std::min(spec.shape.diameter, spec.shape.width)
+                                                                  : spec.shape.diameter);
+  if (max_d * 4.0 > min_size)
+    par.FailAt(scene.bed.tracer_diameter && *scene.bed.tracer_diameter == max_d ? "tracer_diameter" : "diameter",
+               fmt::format("expected a bead much smaller than the tumbler (at most 1/4 of {:g} m), got {:g} m",
+                           min_size, max_d));
+}
 
-    const toml::table* pt = ChildTable(top, "particles");
-    if (!pt) top.Fail(1, "", "missing required table [particles] (diameter)");
-    Section par(file, *pt, "particles", LineOf(*pt));
-    scene.bed.diameter = par.RequiredPositive("diameter", "m");
-    if (auto band = par.Numbers("band", "m, [z1, z2]", 2)) {
-      if (!((*band)[0] < (*band)[1]))
-        par.FailAt("band", fmt::format("expected [z1, z2] with z1 < z2, got [{:g}, {:g}]", (*band)[0], (*band)[1]));
-      scene.bed.band_z1 = (*band)[0];
-      scene.bed.band_z2 = (*band)[1];
-    }
-    scene.bed.tracer_diameter = par.Positive("tracer_diameter", "m");
-    if (auto n = par.Integer("tracers")) {
-      if (*n < 0 || *n > kMaxTracers)
-        par.FailAt("tracers", fmt::format("expected a number of tracer beads in 0..{}, got {}", kMaxTracers, *n));
-      scene.bed.tracers = static_cast<int>(*n);
-      if (*n == 0 && scene.bed.tracer_diameter)
-        par.FailAt("tracers", "expected >= 1 with tracer_diameter (0 tracers: leave tracer_diameter out)");
-      if (*n > 0 && !scene.bed.tracer_diameter) scene.bed.tracer_diameter = scene.bed.diameter;
-    } else if (scene.bed.tracer_diameter) {
-      scene.bed.tracers = 1;
-    }
-    scene.bed.tracer_near = par.Vector3("tracer_near", "m, [x, y, z]");
-    if (scene.bed.tracer_near && scene.bed.tracers != 1)
-      par.FailAt("tracer_near", "expected one tracer: give tracer_diameter (tracers = 1)");
-    if (scene.bed.tracer_near) {
-      const Tumbler tt(spec.shape);
-      const Eigen::Vector3d& q = *scene.bed.tracer_near;
-      if (!(std::abs(q.z()) < tt.half_width() && std::hypot(q.x(), q.y()) < tt.Radius(q.z())))
-        par.FailAt("tracer_near", fmt::format("expected a point inside the tumbler (m), got [{:g}, {:g}, {:g}]", q.x(),
-                                              q.y(), q.z()));
-    }
-    par.Finish();
-    min_diameter = scene.bed.diameter;
-    if (scene.bed.tracer_diameter) min_diameter = std::min(min_diameter, *scene.bed.tracer_diameter);
-    const double max_d = std::max(scene.bed.diameter, scene.bed.tracer_diameter.value_or(0.0));
-    const double min_size = shape == TumblerShape::kDoubleCone
-                                ? std::min(spec.shape.pole_diameter, spec.shape.width)
-                                : (shape == TumblerShape::kCylinder ? std::min(spec.shape.diameter, spec.shape.width)
-                                                                    : spec.shape.diameter);
-    if (max_d * 4.0 > min_size)
-      par.FailAt(scene.bed.tracer_diameter && *scene.bed.tracer_diameter == max_d ? "tracer_diameter" : "diameter",
-                 fmt::format("expected a bead much smaller than the tumbler (at most 1/4 of {:g} m), got {:g} m",
-                             min_size, max_d));
+// --- [fill] (optional)
+void ReadFill(const std::string& file, Section& top, Scene& scene) {
+  const toml::table* ft = ChildTable(top, "fill");
+  if (!ft) return;
+  Section fs(file, *ft, "fill", LineOf(*ft));
+  scene.fill.packing_fraction =
+      fs.Checked("packing_fraction", "1", [](double v) { return v > 0.0 && v <= 0.74; },
+                 "a number in (0, 0.74]")
+          .value_or(scene.fill.packing_fraction);
+  scene.fill.settle_speed = fs.Positive("settle_speed", "m/s").value_or(scene.fill.settle_speed);
+  scene.fill.settle_max_time = fs.Positive("settle_max_time", "s").value_or(scene.fill.settle_max_time);
+  scene.fill.match_level = fs.Bool("match_level").value_or(scene.fill.match_level);
+  scene.fill.fill_tolerance =
+      fs.Checked("fill_tolerance", "1", [](double v) { return v >= 0.0005 && v <= 0.1; },
+                 "a number in [0.0005, 0.1] (fill fraction)")
+          .value_or(scene.fill.fill_tolerance);
+  if (auto k = fs.Integer("max_settles")) {
+    if (*k < 1 || *k > 10) fs.FailAt("max_settles", fmt::format("expected an integer in [1, 10], got {}", *k));
+    scene.fill.max_settles = static_cast<int>(*k);
+  }
+  fs.Finish();
+}
 
-    if (const toml::table* ft = ChildTable(top, "fill")) {
-      Section fs(file, *ft, "fill", LineOf(*ft));
-      scene.fill.packing_fraction =
-          fs.Checked("packing_fraction", "1", [](double v) { return v > 0.0 && v <= 0.74; },
-                     "a number in (0, 0.74]")
-              .value_or(scene.fill.packing_fraction);
-      scene.fill.settle_speed = fs.Positive("settle_speed", "m/s").value_or(scene.fill.settle_speed);
-      scene.fill.settle_max_time = fs.Positive("settle_max_time", "s").value_or(scene.fill.settle_max_time);
-      scene.fill.match_level = fs.Bool("match_level").value_or(scene.fill.match_level);
-      scene.fill.fill_tolerance =
-          fs.Checked("fill_tolerance", "1", [](double v) { return v >= 0.0005 && v <= 0.1; },
-                     "a number in [0.0005, 0.1] (fill fraction)")
-              .value_or(scene.fill.fill_tolerance);
-      if (auto k = fs.Integer("max_settles")) {
-        if (*k < 1 || *k > 10) fs.FailAt("max_settles", fmt::format("expected an integer in [1, 10], got {}", *k));
-        scene.fill.max_settles = static_cast<int>(*k);
+// The bed's size, estimated as BedParticleCount does, before anything is built for it: between
+// kMinBeads and kMaxBeads.
+void CheckBedSize(const std::string& file, const Section& par, const toml::table& tt, const Scene& scene) {
+  const TumblerSpec& spec = *scene.tumbler;
+  const TumblerShape shape = spec.shape.shape;
+  const double d = scene.bed.diameter;
+  const double beads =
+      spec.fill * scene.fill.packing_fraction * ShapeVolume(spec.shape) / (std::numbers::pi * d * d * d / 6.0);
+  if (!(beads <= kMaxBeads))
+    par.FailAt("diameter", fmt::format("the {} of {:.3g} m^3, {:g} full of {:g} m beads, holds {:.3g} beads; at most "
+                                       "{:g} can be simulated here (larger beads, a smaller tumbler, or `tumbler "
+                                       "export liggghts` for a cluster)",
+                                       tumbler::ToString(shape), ShapeVolume(spec.shape), spec.fill, d, beads, kMaxBeads));
+  if (beads < kMinBeads) {
+    const toml::node* fill_node = tt.get("fill");
+    throw InputError(fmt::format("{}:{}: [tumbler] fill: {:g} of the {} holds {:.3g} beads of {:g} m; a bed needs "
+                                 "at least {:g} (a larger fill or smaller beads)",
+                                 file, fill_node ? LineOf(*fill_node) : LineOf(tt), spec.fill, tumbler::ToString(shape),
+                                 beads, d, kMinBeads));
+  }
+}
+
+// The tumbler layout: [tumbler], [particles], [fill]. Returns the smallest bead diameter.
+double ReadTumblerLayout(const std::string& file, Section& top, Scene& scene, int* rpm_line) {
+  const toml::table* tt = ChildTable(top, "tumbler");
+  scene.tumbler = ReadTumbler(file, *tt, rpm_line);
+  const toml::table* pt = ChildTable(top, "particles");
+  if (!pt) top.Fail(1, "", "missing required table [particles] (diameter)");
+  Section par(file, *pt, "particles", LineOf(*pt));
+  ReadBed(par, *scene.tumbler, scene);
+  double min_diameter = scene.bed.diameter;
+  if (scene.bed.tracer_diameter) min_diameter = std::min(min_diameter, *scene.bed.tracer_diameter);
+  ReadFill(file, top, scene);
+  CheckBedSize(file, par, *tt, scene);
+  return min_diameter;
+}
+
+// --- [[particle]] of an explicit scene
+void ReadParticles(const std::string& file, Section& top, Scene& scene) {
+  if (const toml::node* pn = top.Get("particle")) {
+    if (!pn->is_array_of_tables())
+      top.Fail(LineOf(*pn), "particle", "expected [[particle]] entries (an array of tables)");
+    for (const toml::node& e : *pn->as_array()) {
+      const toml::table& t = *e.as_table();
+      Section ps(file, t, "particle", LineOf(t));
+      ParticleSpec p;
+      p.line = ps.line();
+      auto pos = ps.Vector3("position", "m");
+      if (!pos) ps.Missing("position", "[x, y, z] in m");
+      p.position = *pos;
+      p.velocity = ps.Vector3("velocity", "m/s").value_or(Eigen::Vector3d::Zero());
+      p.angular_velocity = ps.Vector3("angular_velocity", "rad/s").value_or(Eigen::Vector3d::Zero());
+      p.diameter = ps.RequiredPositive("diameter", "m");
+      if (auto s = ps.Integer("species")) {
+        if (*s < 0 || *s > 1000) ps.FailAt("species", fmt::format("expected an integer in [0, 1000], got {}", *s));
+        p.species = static_cast<std::int32_t>(*s);
       }
-      fs.Finish();
-    }
-    // The bed's size, estimated as BedParticleCount does, before anything is built for it.
-    const double d = scene.bed.diameter;
-    const double beads =
-        spec.fill * scene.fill.packing_fraction * ShapeVolume(spec.shape) / (std::numbers::pi * d * d * d / 6.0);
-    if (!(beads <= kMaxBeads))
-      par.FailAt("diameter", fmt::format("the {} of {:.3g} m^3, {:g} full of {:g} m beads, holds {:.3g} beads; at most "
-                                         "{:g} can be simulated here (larger beads, a smaller tumbler, or `tumbler "
-                                         "export liggghts` for a cluster)",
-                                         tumbler::ToString(shape), ShapeVolume(spec.shape), spec.fill, d, beads, kMaxBeads));
-    if (beads < kMinBeads) {
-      const toml::node* fill_node = tt->get("fill");
-      throw InputError(fmt::format("{}:{}: [tumbler] fill: {:g} of the {} holds {:.3g} beads of {:g} m; a bed needs "
-                                   "at least {:g} (a larger fill or smaller beads)",
-                                   file, fill_node ? LineOf(*fill_node) : LineOf(*tt), spec.fill, tumbler::ToString(shape),
-                                   beads, d, kMinBeads));
-    }
-  } else {
-    // --- [[particle]]
-    if (const toml::node* pn = top.Get("particle")) {
-      if (!pn->is_array_of_tables())
-        top.Fail(LineOf(*pn), "particle", "expected [[particle]] entries (an array of tables)");
-      for (const toml::node& e : *pn->as_array()) {
-        const toml::table& t = *e.as_table();
-        Section ps(file, t, "particle", LineOf(t));
-        ParticleSpec p;
-        p.line = ps.line();
-        auto pos = ps.Vector3("position", "m");
-        if (!pos) ps.Missing("position", "[x, y, z] in m");
-        p.position = *pos;
-        p.velocity = ps.Vector3("velocity", "m/s").value_or(Eigen::Vector3d::Zero());
-        p.angular_velocity = ps.Vector3("angular_velocity", "rad/s").value_or(Eigen::Vector3d::Zero());
-        p.diameter = ps.RequiredPositive("diameter", "m");
-        if (auto s = ps.Integer("species")) {
-          if (*s < 0 || *s > 1000) ps.FailAt("species", fmt::format("expected an integer in [0, 1000], got {}", *s));
-          p.species = static_cast<std::int32_t>(*s);
-        }
-        ps.Finish();
-        scene.particles.push_back(p);
-      }
-    }
-    if (scene.particles.empty()) top.Fail(1, "", "expected at least one [[particle]] entry");
-    // --- [[wall]]
-    if (const toml::node* wn = top.Get("wall")) {
-      if (!wn->is_array_of_tables())
-        top.Fail(LineOf(*wn), "wall", "expected [[wall]] entries (an array of tables)");
-      for (const toml::node& e : *wn->as_array()) {
-        const toml::table& t = *e.as_table();
-        Section ws(file, t, "wall", LineOf(t));
-        WallSpec w;
-        w.line = ws.line();
-        auto type = ws.String("type", "\"plane\", \"sphere\", \"cylinder\", \"double-cone\"");
-        if (!type) ws.Missing("type", "\"plane\", \"sphere\", \"cylinder\" or \"double-cone\"");
-        if (*type == "plane") {
-          w.kind = WallKind::kPlane;
-          auto point = ws.Vector3("point", "m");
-          if (!point) ws.Missing("point", "[x, y, z] in m");
-          auto normal = ws.Vector3("normal", "1, toward the particles");
-          if (!normal) ws.Missing("normal", "[nx, ny, nz], toward the particles");
-          if (!(normal->norm() > 0.0)) ws.FailAt("normal", "expected a non-zero vector, got [0, 0, 0]");
-          w.point = *point;
-          w.normal = normal->normalized();
-        } else {
-          TumblerShape shape;
-          if (!ParseTumblerShapeName(*type, &shape))
-            ws.FailAt("type", fmt::format("expected \"plane\", \"sphere\", \"cylinder\" or \"double-cone\", got \"{}\"", *type));
-          w.kind = shape == TumblerShape::kSphere     ? WallKind::kSphere
-                   : shape == TumblerShape::kCylinder ? WallKind::kCylinder
-                                                      : WallKind::kDoubleCone;
-          w.shape = ReadShape(ws, shape);
-          w.center = ws.Vector3("center", "m").value_or(Eigen::Vector3d::Zero());
-          w.rpm = ws.Number("rpm", "rev/min").value_or(0.0);
-        }
-        ws.Finish();
-        scene.walls.push_back(w);
-      }
-    }
-    min_diameter = scene.particles.front().diameter;
-    for (const ParticleSpec& p : scene.particles) min_diameter = std::min(min_diameter, p.diameter);
-    // Every particle centre must be inside every wall.
-    for (const ParticleSpec& p : scene.particles) {
-      for (const WallSpec& w : scene.walls) {
-        bool inside;
-        if (w.kind == WallKind::kPlane) inside = (p.position - w.point).dot(w.normal) >= 0.0;
-        else inside = InsideShape(w.shape, w.center, p.position);
-        if (!inside)
-          throw InputError(fmt::format(
-              "{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] is outside the {} wall given at line {}",
-              file, p.line, p.position.x(), p.position.y(), p.position.z(), ToString(w.kind), w.line));
-      }
-    }
-    // No two particles at the same place: their contact has no normal (a NaN force at the first
-    // step). Sorted by x, each compared with the ones within the coincidence distance.
-    std::vector<std::size_t> order(scene.particles.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return scene.particles[a].position.x() < scene.particles[b].position.x();
-    });
-    for (std::size_t a = 0; a < order.size(); ++a) {
-      const ParticleSpec& p = scene.particles[order[a]];
-      for (std::size_t b = a + 1; b < order.size(); ++b) {
-        const ParticleSpec& q = scene.particles[order[b]];
-        const double eps = 1e-3 * std::min(p.diameter, q.diameter);
-        if (q.position.x() - p.position.x() > eps) break;
-        if ((q.position - p.position).norm() <= eps) {
-          const ParticleSpec& first = p.line < q.line ? p : q;
-          const ParticleSpec& second = p.line < q.line ? q : p;
-          throw InputError(fmt::format("{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] coincides with the particle "
-                                       "at line {} (centres {:.3g} m apart); particles must not share a place",
-                                       file, second.line, second.position.x(), second.position.y(),
-                                       second.position.z(), first.line, (q.position - p.position).norm()));
-        }
-      }
+      ps.Finish();
+      scene.particles.push_back(p);
     }
   }
-  scene.reference_diameter = min_diameter;
+  if (scene.particles.empty()) top.Fail(1, "", "expected at least one [[particle]] entry");
+}
 
-  // --- contact parameters (need the bead mass)
+// --- [[wall]] of an explicit scene
+void ReadWalls(const std::string& file, Section& top, Scene& scene) {
+  const toml::node* wn = top.Get("wall");
+  if (!wn) return;
+  if (!wn->is_array_of_tables())
+    top.Fail(LineOf(*wn), "wall", "expected [[wall]] entries (an array of tables)");
+  for (const toml::node& e : *wn->as_array()) {
+    const toml::table& t = *e.as_table();
+    Section ws(file, t, "wall", LineOf(t));
+    WallSpec w;
+    w.line = ws.line();
+    auto type = ws.String("type", "\"plane\", \"sphere\", \"cylinder\", \"double-cone\"");
+    if (!type) ws.Missing("type", "\"plane\", \"sphere\", \"cylinder\" or \"double-cone\"");
+    if (*type == "plane") {
+      w.kind = WallKind::kPlane;
+      auto point = ws.Vector3("point", "m");
+      if (!point) ws.Missing("point", "[x, y, z] in m");
+      auto normal = ws.Vector3("normal", "1, toward the particles");
+      if (!normal) ws.Missing("normal", "[nx, ny, nz], toward the particles");
+      if (!(normal->norm() > 0.0)) ws.FailAt("normal", "expected a non-zero vector, got [0, 0, 0]");
+      w.point = *point;
+      w.normal = normal->normalized();
+    } else {
+      TumblerShape shape;
+      if (!ParseTumblerShapeName(*type, &shape))
+        ws.FailAt("type", fmt::format("expected \"plane\", \"sphere\", \"cylinder\" or \"double-cone\", got \"{}\"", *type));
+      w.kind = shape == TumblerShape::kSphere     ? WallKind::kSphere
+               : shape == TumblerShape::kCylinder ? WallKind::kCylinder
+                                                  : WallKind::kDoubleCone;
+      w.shape = ReadShape(ws, shape);
+      w.center = ws.Vector3("center", "m").value_or(Eigen::Vector3d::Zero());
+      w.rpm = ws.Number("rpm", "rev/min").value_or(0.0);
+    }
+    ws.Finish();
+    scene.walls.push_back(w);
+  }
+}
+
+// Every particle centre inside every wall, and no two particles at the same place (their
+// contact has no normal: a NaN force at the first step). Sorted by x, each compared with the
+// ones within the coincidence distance.
+void CheckParticlePlaces(const std::string& file, const Scene& scene) {
+  for (const ParticleSpec& p : scene.particles) {
+    for (const WallSpec& w : scene.walls) {
+      bool inside;
+      if (w.kind == WallKind::kPlane) inside = (p.position - w.point).dot(w.normal) >= 0.0;
+      else inside = InsideShape(w.shape, w.center, p.position);
+      if (!inside)
+        throw InputError(fmt::format(
+            "{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] is outside the {} wall given at line {}",
+            file, p.line, p.position.x(), p.position.y(), p.position.z(), ToString(w.kind), w.line));
+    }
+  }
+  std::vector<std::size_t> order(scene.particles.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return scene.particles[a].position.x() < scene.particles[b].position.x();
+  });
+  for (std::size_t a = 0; a < order.size(); ++a) {
+    const ParticleSpec& p = scene.particles[order[a]];
+    for (std::size_t b = a + 1; b < order.size(); ++b) {
+      const ParticleSpec& q = scene.particles[order[b]];
+      const double eps = 1e-3 * std::min(p.diameter, q.diameter);
+      if (q.position.x() - p.position.x() > eps) break;
+      if ((q.position - p.position).norm() <= eps) {
+        const ParticleSpec& first = p.line < q.line ? p : q;
+        const ParticleSpec& second = p.line < q.line ? q : p;
+        throw InputError(fmt::format("{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] coincides with the particle "
+                                     "at line {} (centres {:.3g} m apart); particles must not share a place",
+                                     file, second.line, second.position.x(), second.position.y(),
+                                     second.position.z(), first.line, (q.position - p.position).norm()));
+      }
+    }
+  }
+}
+
+// The explicit layout: [[particle]], [[wall]]. Returns the smallest bead diameter.
+double ReadExplicitLayout(const std::string& file, Section& top, Scene& scene) {
+  ReadParticles(file, top, scene);
+  ReadWalls(file, top, scene);
+  double min_diameter = scene.particles.front().diameter;
+  for (const ParticleSpec& p : scene.particles) min_diameter = std::min(min_diameter, p.diameter);
+  CheckParticlePlaces(file, scene);
+  return min_diameter;
+}
+
+// --- contact parameters (they need the bead mass); errors name the [material] key.
+void DeriveSceneContact(const std::string& file, Section& top, double min_diameter, Scene& scene) {
   try {
     scene.contact = DeriveContact(scene.material.contact, SphereMass(scene.material.density, min_diameter));
   } catch (const ContactError& e) {
+    const toml::table* mat_t = ChildTable(top, "material");
+    const Section mat(file, *mat_t, "material", LineOf(*mat_t));
     if (mat.Has(e.key())) mat.FailAt(e.key(), e.what());
     mat.Fail(mat.line(), "", e.what());
   }
-  const double t_c = scene.contact.particle.collision_time;
+}
 
-  // --- [integration]
+// --- [integration]: the time step (dt or steps per collision) and the run's length.
+void ReadIntegration(const std::string& file, Section& top, int rpm_line, Scene& scene) {
+  const double t_c = scene.contact.particle.collision_time;
   const toml::table* it = ChildTable(top, "integration");
   if (!it) top.Fail(1, "", "missing required table [integration] (dt or steps_per_collision, duration or rotations)");
   Section integ(file, *it, "integration", LineOf(*it));
@@ -645,78 +666,123 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     integ.FailAt("rotations", "expected duration: the tumbler does not rotate (rpm = 0)");
   if (!scene.integration.duration && !scene.integration.rotations)
     integ.Missing("duration", scene.tumbler ? "s, or rotations" : "s");
-  {
-    const char* key = scene.integration.rotations ? "rotations" : "duration";
-    const double steps = scene.run_time() / scene.integration.dt;
-    if (!(steps <= kMaxSteps))
-      integ.FailAt(key, fmt::format("{:g} s of run at dt = {:g} s is {:.3g} steps; at most {:g} steps can run",
-                                    scene.run_time(), scene.integration.dt, steps, kMaxSteps));
-    if (scene.tumbler) {
-      // The wall's rim must move less than half a bead per step, as every bead must.
-      const double rim = scene.tumbler->omega() * 0.5 *
-                         std::max({scene.tumbler->shape.diameter, scene.tumbler->shape.equator_diameter}) *
-                         scene.integration.dt;
-      if (!(rim <= 0.5 * scene.bed.diameter))
-        throw InputError(fmt::format("{}:{}: [tumbler] rpm: expected a rate the time step can follow: at {:g} "
-                                     "rev/min the rim moves {:.3g} bead diameters per step of {:g} s (at most 0.5)",
-                                     file, rpm_line, scene.tumbler->rpm, rim / scene.bed.diameter,
-                                     scene.integration.dt));
-    }
+  const char* key = scene.integration.rotations ? "rotations" : "duration";
+  const double steps = scene.run_time() / scene.integration.dt;
+  if (!(steps <= kMaxSteps))
+    integ.FailAt(key, fmt::format("{:g} s of run at dt = {:g} s is {:.3g} steps; at most {:g} steps can run",
+                                  scene.run_time(), scene.integration.dt, steps, kMaxSteps));
+  if (scene.tumbler) {
+    // The wall's rim must move less than half a bead per step, as every bead must.
+    const double rim = scene.tumbler->omega() * 0.5 *
+                       std::max({scene.tumbler->shape.diameter, scene.tumbler->shape.equator_diameter}) *
+                       scene.integration.dt;
+    if (!(rim <= 0.5 * scene.bed.diameter))
+      throw InputError(fmt::format("{}:{}: [tumbler] rpm: expected a rate the time step can follow: at {:g} "
+                                   "rev/min the rim moves {:.3g} bead diameters per step of {:g} s (at most 0.5)",
+                                   file, rpm_line, scene.tumbler->rpm, rim / scene.bed.diameter,
+                                   scene.integration.dt));
   }
   integ.Finish();
+}
 
-  // --- [observe]
-  if (const toml::table* ot = ChildTable(top, "observe")) {
-    Section obs(file, *ot, "observe", LineOf(*ot));
-    ReadPassesObserve(file, obs, &scene.observe);
-    ReadResidenceObserve(file, obs, &scene.observe);
-    scene.observe.repose = obs.Bool("repose").value_or(false);
-    if (const toml::node* fn = obs.Get("field")) {
-      if (fn->is_boolean()) {
-        if (fn->value<bool>().value()) scene.observe.field = FieldObserveSpec{};
-      } else if (fn->is_table()) {
-        Section fs(file, *fn->as_table(), "observe.field", LineOf(*fn));
-        FieldObserveSpec f;
-        f.bin = fs.Positive("bin", "particle diameters").value_or(f.bin);
-        if (auto ev = fs.Integer("every")) {
-          if (*ev < 1) fs.FailAt("every", fmt::format("expected an integer >= 1 (steps), got {}", *ev));
-          f.every = static_cast<int>(*ev);
-        }
-        fs.Finish();
-        scene.observe.field = f;
-      } else {
-        obs.Fail(LineOf(*fn), "field", fmt::format("expected a table {{ bin = ..., every = ... }} or true, got {}", TypeName(*fn)));
+// --- [observe]: which observers run, and their options.
+void ReadObserve(const std::string& file, Section& top, Scene& scene) {
+  const toml::table* ot = ChildTable(top, "observe");
+  if (!ot) return;
+  Section obs(file, *ot, "observe", LineOf(*ot));
+  ReadPassesObserve(file, obs, &scene.observe);
+  ReadResidenceObserve(file, obs, &scene.observe);
+  scene.observe.repose = obs.Bool("repose").value_or(false);
+  if (const toml::node* fn = obs.Get("field")) {
+    if (fn->is_boolean()) {
+      if (fn->value<bool>().value()) scene.observe.field = FieldObserveSpec{};
+    } else if (fn->is_table()) {
+      Section fs(file, *fn->as_table(), "observe.field", LineOf(*fn));
+      FieldObserveSpec f;
+      f.bin = fs.Positive("bin", "particle diameters").value_or(f.bin);
+      if (auto ev = fs.Integer("every")) {
+        if (*ev < 1) fs.FailAt("every", fmt::format("expected an integer >= 1 (steps), got {}", *ev));
+        f.every = static_cast<int>(*ev);
       }
+      fs.Finish();
+      scene.observe.field = f;
+    } else {
+      obs.Fail(LineOf(*fn), "field", fmt::format("expected a table {{ bin = ..., every = ... }} or true, got {}", TypeName(*fn)));
     }
-    if (auto br = obs.Numbers("band_rotations", "rotations")) {
-      for (double r : *br)
-        if (r < 0) obs.FailAt("band_rotations", fmt::format("expected rotations >= 0, got {:g}", r));
-      scene.observe.band_rotations = *br;
-    }
-    if (auto s = obs.Numbers("sections", "m")) scene.observe.sections = *s;
-    obs.Finish();
-    if (scene.observe.any() && !scene.tumbler)
-      obs.Fail(obs.line(), "", "[observe] needs a [tumbler] scene");
-    if (scene.observe.residence && !scene.bed.tracer_diameter)
-      obs.FailAt("residence", "expected a tracer: give [particles] tracer_diameter");
-    if (!scene.observe.band_rotations.empty() && !scene.bed.has_band())
-      obs.FailAt("band_rotations", "expected a band: give [particles] band = [z1, z2]");
   }
-
-  // --- [output]
-  if (const toml::table* ot = ChildTable(top, "output")) {
-    Section out(file, *ot, "output", LineOf(*ot));
-    scene.output.snapshot_interval = out.Positive("snapshot_interval", "s");
-    scene.output.checkpoint_interval = out.Positive("checkpoint_interval", "s");
-    for (const char* key : {"snapshot_interval", "checkpoint_interval"}) {
-      const auto& v = std::string(key) == "snapshot_interval" ? scene.output.snapshot_interval
-                                                              : scene.output.checkpoint_interval;
-      if (v && *v < scene.integration.dt)
-        out.FailAt(key, fmt::format("expected at least one time step ({:g} s), got {:g} s", scene.integration.dt, *v));
-    }
-    out.Finish();
+  if (auto br = obs.Numbers("band_rotations", "rotations")) {
+    for (double r : *br)
+      if (r < 0) obs.FailAt("band_rotations", fmt::format("expected rotations >= 0, got {:g}", r));
+    scene.observe.band_rotations = *br;
   }
+  if (auto s = obs.Numbers("sections", "m")) scene.observe.sections = *s;
+  obs.Finish();
+  if (scene.observe.any() && !scene.tumbler)
+    obs.Fail(obs.line(), "", "[observe] needs a [tumbler] scene");
+  if (scene.observe.residence && !scene.bed.tracer_diameter)
+    obs.FailAt("residence", "expected a tracer: give [particles] tracer_diameter");
+  if (!scene.observe.band_rotations.empty() && !scene.bed.has_band())
+    obs.FailAt("band_rotations", "expected a band: give [particles] band = [z1, z2]");
+}
 
+// --- [output]: snapshot and checkpoint intervals, at least one time step.
+void ReadOutput(const std::string& file, Section& top, Scene& scene) {
+  const toml::table* ot = ChildTable(top, "output");
+  if (!ot) return;
+  Section out(file, *ot, "output", LineOf(*ot));
+  scene.output.snapshot_interval = out.Positive("snapshot_interval", "s");
+  scene.output.checkpoint_interval = out.Positive("checkpoint_interval", "s");
+  for (const char* key : {"snapshot_interval", "checkpoint_interval"}) {
+    const auto& v = std::string(key) == "snapshot_interval" ? scene.output.snapshot_interval
+                                                            : scene.output.checkpoint_interval;
+    if (v && *v < scene.integration.dt)
+      out.FailAt(key, fmt::format("expected at least one time step ({:g} s), got {:g} s", scene.integration.dt, *v));
+  }
+  out.Finish();
+}
+
+}  // namespace
+
+Scene ParseScene(const std::string& text, const std::string& name) {
+  Scene scene;
+  scene.source_name = name;
+  scene.source_text = text;
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    std::string what(e.description());
+    throw InputError(fmt::format("{}:{}: TOML syntax error: {}", name, e.source().begin.line, what));
+  }
+  const std::string& file = scene.source_name;
+  Section top(file, root, "", 1);
+
+  // --- top level
+  if (auto g = top.Vector3("gravity", "m/s^2")) scene.gravity = *g;
+  if (auto s = top.Integer("seed")) {
+    if (*s < 0) top.FailAt("seed", fmt::format("expected an integer >= 0, got {}", *s));
+    scene.seed = static_cast<std::uint64_t>(*s);
+  }
+  ReadMaterial(file, top, scene);
+
+  // --- layout
+  const bool has_tumbler = top.Has("tumbler");
+  const bool has_explicit = top.Has("particle") || top.Has("wall");
+  if (has_tumbler && has_explicit) {
+    const toml::node* n = root.get(top.Has("particle") ? "particle" : "wall");
+    top.Fail(LineOf(*n), top.Has("particle") ? "particle" : "wall",
+             "a scene has either a [tumbler] or explicit [[particle]]/[[wall]] entries, not both");
+  }
+  if (!has_tumbler && !has_explicit)
+    top.Fail(1, "", "expected a [tumbler] table or explicit [[particle]] entries");
+  int rpm_line = 1;  // where [tumbler] rpm is (or the table), for the check against dt
+  const double min_diameter =
+      has_tumbler ? ReadTumblerLayout(file, top, scene, &rpm_line) : ReadExplicitLayout(file, top, scene);
+  scene.reference_diameter = min_diameter;
+  DeriveSceneContact(file, top, min_diameter, scene);
+  ReadIntegration(file, top, rpm_line, scene);
+  ReadObserve(file, top, scene);
+  ReadOutput(file, top, scene);
   // Unknown top-level keys/tables (a [fill] in an explicit scene is unknown there too).
   top.Finish();
   return scene;

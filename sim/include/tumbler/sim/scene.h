@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 
 #include "tumbler/core/geometry.h"
+#include "tumbler/core/tumbler_keys.h"
 #include "tumbler/sim/contact_params.h"
 #include "tumbler/sim/model.h"
 #include "tumbler/sim/observe_options.h"
@@ -146,6 +147,8 @@ struct Scene {
   bool is_tumbler() const { return tumbler.has_value(); }
   // Rotation phase length, s: duration, or rotations / (rpm / 60).
   double run_time() const;
+  // The /meta tumbler.* keys of a tumbler scene (shape, fill, rpm, bead diameter, band).
+  TumblerKeys keys() const;
 };
 
 }  // namespace tumbler::sim
