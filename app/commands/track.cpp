@@ -26,6 +26,7 @@
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/core/units.h"
 #include "tumbler/imaging/residence.h"
+#include "tumbler/imaging/track_store.h"
 #include "tumbler/imaging/tracker.h"
 
 namespace tumbler::app {
@@ -95,18 +96,6 @@ void ResolveCycle(const TrackArgs& a, imaging::PassOptions* po) {
   }
 }
 
-// The cycle the passes used, as key/value strings (table attributes; /meta under "passes.").
-std::map<std::string, std::string> CycleKeys(const imaging::PassesSummary& p) {
-  return {{"cycle_source", imaging::ToString(p.cycle_source)},
-          {"cycle_origin", p.cycle_origin},
-          {"cycle_offset", fmt::format("{:.17g}", p.cycle_offset)},
-          {"cycle_equator", fmt::format("{:.17g}", p.cycle_equator)},
-          {"cycle_equator_over_T", fmt::format("{:.17g}", p.cycle_equator / p.period)},
-          {"period", fmt::format("{:.17g}", p.period)},
-          {"integer_fraction", fmt::format("{:.17g}", p.integer_fraction)},
-          {"integer_fraction_pairs", fmt::format("{}", p.fraction_pairs)}};
-}
-
 std::array<double, 3> ParseColor(const std::string& s) {
   std::array<double, 3> c{};
   std::stringstream ss(s);
@@ -140,8 +129,9 @@ std::string Slurp(const std::string& path) {
 
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
 
-int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
-  CheckOutputs({{a.video, a.calib, a.wall_camera, a.cycle_from}, {a.output}});
+// The tracker, camera and pass options from the command line; the camera model's text and
+// file for /meta.
+imaging::TrackRunOptions TrackOptionsOf(const TrackArgs& a, std::string* source_text, std::string* source_name) {
   imaging::TrackRunOptions run;
   imaging::TrackerOptions& to = run.tracker;
   for (const std::string& c : a.tracer_colors) to.tracer_colors.push_back(ParseColor(c));
@@ -152,18 +142,16 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   to.max_radius = a.max_radius;
   std::string why;
   if (!to.IsValid(&why)) throw InputError(why);
-
-  std::string source_text, source_name;
   if (!a.wall_camera.empty()) {
     calibration::WallCamera cam = calibration::LoadWallCamera(a.wall_camera);
     if (!a.calib.empty()) cam.set_intrinsics(calibration::LoadIntrinsics(a.calib));
     run.wall_camera = cam;
-    source_text = calibration::WallCameraToJson(cam);
-    source_name = a.wall_camera;
+    *source_text = calibration::WallCameraToJson(cam);
+    *source_name = a.wall_camera;
   } else if (!a.calib.empty()) {
     calibration::LoadIntrinsics(a.calib);  // validated; without a pose there is no wall mapping
-    source_text = Slurp(a.calib);
-    source_name = a.calib;
+    *source_text = Slurp(a.calib);
+    *source_name = a.calib;
   }
   if (a.rpm != 0 || a.fill != 0) {
     if (!run.wall_camera)
@@ -180,7 +168,112 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   } else if (!a.cycle_from.empty() || a.cycle != "estimate") {
     throw InputError("--cycle/--cycle-from: passes need --rpm and --fill");
   }
+  return run;
+}
 
+// --json: the run's counts, every detection, sighting and pass, the cycle and residence.
+nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run, const imaging::TrackResult& r,
+                         const std::optional<imaging::ResidenceFromSightings>& residence) {
+  const imaging::TrackerOptions& to = run.tracker;
+  nlohmann::json j;
+  j["fps"] = r.fps;
+  j["frames"] = r.frames;
+  j["method"] = imaging::ToString(to.localize.method);
+  j["tracer"] = {{"found", r.tracer_found},
+                 {"source", !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given")}};
+  if (r.tracer_found) j["tracer"]["color"] = {r.tracers[0].rgb[0], r.tracers[0].rgb[1], r.tracers[0].rgb[2]};
+  nlohmann::json tracers = nlohmann::json::array();
+  for (const auto& t : r.tracers)
+    tracers.push_back({{"id", t.id}, {"color", {t.rgb[0], t.rgb[1], t.rgb[2]}}, {"detections", t.detections},
+                       {"sightings", t.sightings}, {"passes", t.passes}});
+  j["tracers"] = tracers;
+  j["chroma_noise"] = r.chroma_noise;
+  j["wall_mapping"] = run.wall_camera.has_value();
+  nlohmann::json dets = nlohmann::json::array();
+  for (const auto& d : r.detections) {
+    nlohmann::json e = {{"frame", d.frame}, {"id", d.id}, {"x", d.x}, {"y", d.y}};
+    if (d.wall_ok) {
+      e["z"] = d.z;
+      e["phi"] = d.phi;
+    }
+    dets.push_back(e);
+  }
+  j["detections"] = dets;
+  nlohmann::json sights = nlohmann::json::array();
+  for (const auto& s : r.sightings) {
+    nlohmann::json e = {{"id", s.id}, {"first_frame", s.first_frame}, {"last_frame", s.last_frame}, {"x", s.x},
+                        {"y", s.y}, {"detections", s.detections}, {"t", s.t_mid}};
+    if (s.wall_ok) {
+      e["z"] = s.z;
+      e["phi"] = s.phi;
+    }
+    sights.push_back(e);
+  }
+  j["sightings"] = sights;
+  nlohmann::json passes = nlohmann::json::array();
+  for (const auto& p : r.passes.passes)
+    passes.push_back({{"id", p.id}, {"z", p.z}, {"dz", p.dz}, {"n_passes", p.n_passes}, {"t_first", p.t_first},
+                      {"t_second", p.t_second}, {"cycles", Num(p.cycles)}});
+  j["passes"] = passes;
+  if (residence) {
+    double tau = 0, fl = 0;
+    const std::size_t n = residence->rows.size();
+    for (const auto& row : residence->rows) tau += row.tau_over_T / n, fl += row.tau_fl_over_T / n;
+    j["residence"] = {{"sightings", residence->sightings}, {"complete", residence->complete},
+                      {"cycles", n},
+                      {"tau_over_T", n ? nlohmann::json(tau) : nlohmann::json()},
+                      {"tau_fl_over_T", n ? nlohmann::json(fl) : nlohmann::json()},
+                      {"cycle_over_T", n ? nlohmann::json(tau + fl) : nlohmann::json()}};
+  }
+  if (r.has_passes)
+    j["cycle"] = {{"source", imaging::ToString(r.passes.cycle_source)},
+                  {"origin", r.passes.cycle_origin},
+                  {"offset", r.passes.cycle_offset},
+                  {"equator", r.passes.cycle_equator},
+                  {"equator_over_T", r.passes.cycle_equator / r.passes.period},
+                  {"period", r.passes.period},
+                  {"integer_fraction", Num(r.passes.integer_fraction)},
+                  {"integer_fraction_pairs", r.passes.fraction_pairs}};
+  const auto& c = r.counters;
+  j["counts"] = {{"frames", r.frames},
+                 {"decode_failures", r.decode_failures},
+                 {"candidates", c.candidates},
+                 {"rejected_size", c.rejected_size},
+                 {"rejected_shape", c.rejected_shape},
+                 {"rejected_fit", c.rejected_fit},
+                 {"detections", static_cast<std::int64_t>(r.detections.size())},
+                 {"multi_detection_frames", c.multi_detection_frames},
+                 {"off_wall", c.off_wall},
+                 {"sightings", static_cast<std::int64_t>(r.sightings.size())},
+                 {"passes", static_cast<std::int64_t>(r.passes.passes.size())},
+                 {"pass_pairs", r.passes.pairs},
+                 {"same_pass_pairs", r.passes.same_pass},
+                 {"beyond_max_passes", r.passes.beyond_max}};
+  j["warnings"] = r.warnings;
+  j["seconds"] = r.seconds;
+  if (!a.output.empty()) j["output"] = a.output;
+  return j;
+}
+
+// The one-line summary without --json.
+void PrintTrackSummary(const TrackArgs& a, const imaging::TrackResult& r) {
+  std::printf("%s: %lld frames at %.3g fps (%lld failed to decode), %zu tracer%s %s; %zu detections, %zu sightings",
+              a.video.c_str(), static_cast<long long>(r.frames), r.fps,
+              static_cast<long long>(r.decode_failures), r.tracers.size(), r.tracers.size() == 1 ? "" : "s",
+              !r.tracer_found ? "(none found)" : (r.tracer_color_auto ? "found by colour" : "colour given"),
+              r.detections.size(), r.sightings.size());
+  if (r.has_passes)
+    std::printf(", %zu passes (<= %d; cycle %.4g s = %.3f T, %s; %.0f%% of %d pairs within 0.25 of an integer)",
+                r.passes.passes.size(), a.max_passes, r.passes.cycle_equator, r.passes.cycle_equator / r.passes.period,
+                imaging::ToString(r.passes.cycle_source), 100 * r.passes.integer_fraction, r.passes.fraction_pairs);
+  std::printf("%s%s\n", a.output.empty() ? "" : " -> ", a.output.c_str());
+}
+
+int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
+  CheckOutputs({{a.video, a.calib, a.wall_camera, a.cycle_from}, {a.output}});
+  imaging::TrackSource source_info;
+  imaging::TrackRunOptions run = TrackOptionsOf(a, &source_info.camera_text, &source_info.camera_name);
+  std::string why;
   imaging::VideoSourceOptions vo;
   vo.fps_override = a.fps;
   if (!vo.IsValid(&why)) throw InputError(why);
@@ -211,151 +304,13 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   }
 
   if (!a.output.empty()) {
-    StoreWriterOptions so;
-    so.write_xdmf = false;
-    so.author = flags.author;
-    StoreWriter w(a.output, so);
-    FileMeta meta;
-    meta.kind = FileKind::kExperiment;
-    meta.source = source_text;
-    meta.source_name = source_name;
-    meta.effects = {"tracer_tracking"};
-    if (run.wall_camera) meta.effects.push_back("wall_camera");
-    if (run.passes) meta.effects.push_back("passes");
-    meta.extra["video"] = a.video;
-    meta.extra["fps"] = r.fps;
-    meta.extra["method"] = imaging::ToString(to.localize.method);
-    std::vector<std::string> colors;
-    for (const auto& t : r.tracers) colors.push_back(fmt::format("{:.1f},{:.1f},{:.1f}", t.rgb[0], t.rgb[1], t.rgb[2]));
-    meta.extra["tracer_color"] = colors.empty() ? "" : colors.front();
-    meta.extra["tracer_colors"] = fmt::format("{}", fmt::join(colors, ";"));
-    meta.extra["tracers"] = r.tracers.size();
-    meta.extra["tracer_color_source"] = !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given");
-    meta.extra["warnings"] = fmt::format("{}", fmt::join(r.warnings, " | "));
-    if (run.passes) {  // the tumbler this experiment filmed, for `tumbler compare` (keys it reads)
-      TumblerKeys keys;
-      keys.tumbler.shape = TumblerShape::kSphere;
-      keys.tumbler.diameter = run.passes->diameter;
-      keys.fill = run.passes->fill;
-      keys.rpm = run.passes->rpm;
-      keys.particle_diameter = a.particle_diameter;
-      WriteTumblerKeys(keys, &meta);
-      for (const auto& [k, v] : CycleKeys(r.passes)) meta.extra["passes." + k] = v;
-    }
-    w.WriteMeta(meta);
-    ObservationTable det = imaging::DetectionsTable(r.detections);
-    det.attributes["fps"] = fmt::format("{}", r.fps);
-    w.WriteTable(det);
-    w.WriteTable(imaging::SightingsTable(r.sightings));
-    ObservationTable passes = imaging::PassesTable(r.passes.passes);
-    passes.attributes["source"] = "experiment";
-    if (r.has_passes) {
-      passes.attributes["rpm"] = fmt::format("{}", run.passes->rpm);
-      passes.attributes["fill"] = fmt::format("{}", run.passes->fill);
-      passes.attributes["diameter"] = fmt::format("{}", run.passes->diameter);
-      passes.attributes["level"] = fmt::format("{}", r.passes.level);
-      for (const auto& [k, v] : CycleKeys(r.passes)) passes.attributes[k] = v;
-    }
-    w.WriteTable(passes);
-    if (residence) {
-      ObservationTable res = imaging::ResidenceTable(*residence);
-      res.attributes["period"] = fmt::format("{:.17g}", r.passes.period);
-      w.WriteTable(res);
-    }
-    w.Commit();
+    source_info.video = a.video;
+    source_info.author = flags.author;
+    source_info.particle_diameter = a.particle_diameter;
+    imaging::WriteTrackStore(a.output, run, r, residence, source_info);
   }
-
-  if (flags.json) {
-    nlohmann::json j;
-    j["fps"] = r.fps;
-    j["frames"] = r.frames;
-    j["method"] = imaging::ToString(to.localize.method);
-    j["tracer"] = {{"found", r.tracer_found},
-                   {"source", !r.tracer_found ? "none" : (r.tracer_color_auto ? "auto" : "given")}};
-    if (r.tracer_found) j["tracer"]["color"] = {r.tracers[0].rgb[0], r.tracers[0].rgb[1], r.tracers[0].rgb[2]};
-    nlohmann::json tracers = nlohmann::json::array();
-    for (const auto& t : r.tracers)
-      tracers.push_back({{"id", t.id}, {"color", {t.rgb[0], t.rgb[1], t.rgb[2]}}, {"detections", t.detections},
-                         {"sightings", t.sightings}, {"passes", t.passes}});
-    j["tracers"] = tracers;
-    j["chroma_noise"] = r.chroma_noise;
-    j["wall_mapping"] = run.wall_camera.has_value();
-    nlohmann::json dets = nlohmann::json::array();
-    for (const auto& d : r.detections) {
-      nlohmann::json e = {{"frame", d.frame}, {"id", d.id}, {"x", d.x}, {"y", d.y}};
-      if (d.wall_ok) {
-        e["z"] = d.z;
-        e["phi"] = d.phi;
-      }
-      dets.push_back(e);
-    }
-    j["detections"] = dets;
-    nlohmann::json sights = nlohmann::json::array();
-    for (const auto& s : r.sightings) {
-      nlohmann::json e = {{"id", s.id}, {"first_frame", s.first_frame}, {"last_frame", s.last_frame}, {"x", s.x},
-                          {"y", s.y}, {"detections", s.detections}, {"t", s.t_mid}};
-      if (s.wall_ok) {
-        e["z"] = s.z;
-        e["phi"] = s.phi;
-      }
-      sights.push_back(e);
-    }
-    j["sightings"] = sights;
-    nlohmann::json passes = nlohmann::json::array();
-    for (const auto& p : r.passes.passes)
-      passes.push_back({{"id", p.id}, {"z", p.z}, {"dz", p.dz}, {"n_passes", p.n_passes}, {"t_first", p.t_first},
-                        {"t_second", p.t_second}, {"cycles", Num(p.cycles)}});
-    j["passes"] = passes;
-    if (residence) {
-      double tau = 0, fl = 0;
-      const std::size_t n = residence->rows.size();
-      for (const auto& row : residence->rows) tau += row.tau_over_T / n, fl += row.tau_fl_over_T / n;
-      j["residence"] = {{"sightings", residence->sightings}, {"complete", residence->complete},
-                        {"cycles", n},
-                        {"tau_over_T", n ? nlohmann::json(tau) : nlohmann::json()},
-                        {"tau_fl_over_T", n ? nlohmann::json(fl) : nlohmann::json()},
-                        {"cycle_over_T", n ? nlohmann::json(tau + fl) : nlohmann::json()}};
-    }
-    if (r.has_passes)
-      j["cycle"] = {{"source", imaging::ToString(r.passes.cycle_source)},
-                    {"origin", r.passes.cycle_origin},
-                    {"offset", r.passes.cycle_offset},
-                    {"equator", r.passes.cycle_equator},
-                    {"equator_over_T", r.passes.cycle_equator / r.passes.period},
-                    {"period", r.passes.period},
-                    {"integer_fraction", Num(r.passes.integer_fraction)},
-                    {"integer_fraction_pairs", r.passes.fraction_pairs}};
-    const auto& c = r.counters;
-    j["counts"] = {{"frames", r.frames},
-                   {"decode_failures", r.decode_failures},
-                   {"candidates", c.candidates},
-                   {"rejected_size", c.rejected_size},
-                   {"rejected_shape", c.rejected_shape},
-                   {"rejected_fit", c.rejected_fit},
-                   {"detections", static_cast<std::int64_t>(r.detections.size())},
-                   {"multi_detection_frames", c.multi_detection_frames},
-                   {"off_wall", c.off_wall},
-                   {"sightings", static_cast<std::int64_t>(r.sightings.size())},
-                   {"passes", static_cast<std::int64_t>(r.passes.passes.size())},
-                   {"pass_pairs", r.passes.pairs},
-                   {"same_pass_pairs", r.passes.same_pass},
-                   {"beyond_max_passes", r.passes.beyond_max}};
-    j["warnings"] = r.warnings;
-    j["seconds"] = r.seconds;
-    if (!a.output.empty()) j["output"] = a.output;
-    PrintJson(j);
-  } else {
-    std::printf("%s: %lld frames at %.3g fps (%lld failed to decode), %zu tracer%s %s; %zu detections, %zu sightings",
-                a.video.c_str(), static_cast<long long>(r.frames), r.fps,
-                static_cast<long long>(r.decode_failures), r.tracers.size(), r.tracers.size() == 1 ? "" : "s",
-                !r.tracer_found ? "(none found)" : (r.tracer_color_auto ? "found by colour" : "colour given"),
-                r.detections.size(), r.sightings.size());
-    if (r.has_passes)
-      std::printf(", %zu passes (<= %d; cycle %.4g s = %.3f T, %s; %.0f%% of %d pairs within 0.25 of an integer)",
-                  r.passes.passes.size(), a.max_passes, r.passes.cycle_equator, r.passes.cycle_equator / r.passes.period,
-                  imaging::ToString(r.passes.cycle_source), 100 * r.passes.integer_fraction, r.passes.fraction_pairs);
-    std::printf("%s%s\n", a.output.empty() ? "" : " -> ", a.output.c_str());
-  }
+  if (flags.json) PrintJson(TrackJson(a, run, r, residence));
+  else PrintTrackSummary(a, r);
   return 0;
 }
 
