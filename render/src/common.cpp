@@ -7,15 +7,16 @@
 #include <opencv2/imgproc.hpp>
 
 #include "internal.h"
+#include "tumbler/core/species.h"
 
 namespace tumbler::render {
 
 Bgr Palette::ColorOf(int species) const {
   switch (species) {
-    case 0: return dark;
-    case 1: return light;
-    case 2: return TracerColor(0);
-    default: return species < 0 ? wall_bead : dark;
+    case kSpeciesDark: return dark;
+    case kSpeciesLight: return light;
+    case kSpeciesTracer: return TracerColor(0);
+    default: return IsWallSpecies(species) ? wall_bead : dark;
   }
 }
 
@@ -55,13 +56,13 @@ const std::vector<Bgr>& DefaultTracerColors() {
 std::vector<std::int64_t> FindTracers(const Frame& frame) {
   std::vector<std::int64_t> out;
   for (std::size_t i = 0; i < frame.species.size(); ++i)
-    if (frame.species[i] == 2) out.push_back(static_cast<std::int64_t>(i));
+    if (frame.species[i] == kSpeciesTracer) out.push_back(static_cast<std::int64_t>(i));
   return out;
 }
 
 std::int64_t FindTracer(const Frame& frame) {
   for (std::size_t i = 0; i < frame.species.size(); ++i)
-    if (frame.species[i] == 2) return static_cast<std::int64_t>(i);
+    if (frame.species[i] == kSpeciesTracer) return static_cast<std::int64_t>(i);
   return -1;
 }
 

@@ -6,6 +6,7 @@
 
 #include "internal.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/species.h"
 #include "tumbler/sim/section_cut.h"
 
 namespace tumbler::render {
@@ -75,7 +76,7 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
         Layer l;
         l.depth = -d.radius;  // the larger cut in front where two overlap
         l.alpha = alpha;
-        const int sp = d.species == 1 ? 1 : (d.species < 0 ? -1 : 0);  // tracer drawn and labelled dark
+        const int sp = d.species == kSpeciesLight ? kSpeciesLight : (IsWallSpecies(d.species) ? kSpeciesWall : kSpeciesDark);  // tracer drawn and labelled dark
         l.color = pal.ColorOf(sp);
         if (o.effects.shading) l.color = internal::Scale(l.color, 0.8 + 0.2 * std::sqrt(std::max(0.0, 1 - (dist / d.radius) * (dist / d.radius))));
         l.label = sp == 1 ? 3 : 2;
@@ -97,7 +98,7 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
   t.r_inner_px = ric * s;
   t.r_outer_px = roc * s;
   t.px_per_m = s;
-  for (const sim::SectionDisk& d : disks) (d.species == 1 ? t.disks_light : t.disks_dark) += 1;
+  for (const sim::SectionDisk& d : disks) (d.species == kSpeciesLight ? t.disks_light : t.disks_dark) += 1;
   const double tot = static_cast<double>(n_light + n_dark + n_gel);
   if (tot > 0) {
     t.fraction_light = n_light / tot;

@@ -7,6 +7,7 @@
 
 #include "internal.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/species.h"
 
 namespace tumbler::render {
 
@@ -163,7 +164,7 @@ calibration::Raster WallRenderer::RenderAll(const Frame& frame, std::int64_t fra
     d.depth = static_cast<float>(s);
     d.species = have_species ? frame.species[i] : 0;
     d.id = static_cast<std::int64_t>(i);
-    d.tracer = d.species == 2 ? tracer_of(d.id) : -1;
+    d.tracer = d.species == kSpeciesTracer ? tracer_of(d.id) : -1;
     disks.push_back(d);
     rmax = std::max(rmax, rad);
   }

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/species.h"
 
 namespace tumbler::sim {
 
@@ -44,7 +45,7 @@ FreeSurfaceFit FitFreeSurface(const FrameView& f, const FreeSurfaceFitOptions& o
   const bool has_v = f.velocity.size() == 3 * n;
   std::vector<long> top(static_cast<std::size_t>(nx) * nz, -1);
   for (std::size_t i = 0; i < n; ++i) {
-    if (has_species && f.species[i] < 0) continue;
+    if (has_species && IsWallSpecies(f.species[i])) continue;
     const double x = f.position[3 * i], y = f.position[3 * i + 1], z = f.position[3 * i + 2];
     if (!(std::abs(z) < zlim) || !(std::abs(x) < R)) continue;
     const double r = tumbler.Radius(z);

@@ -9,6 +9,7 @@
 
 #include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/species.h"
 #include "tumbler/sim/observer.h"
 #include "tumbler/sim/scene_loader.h"
 
@@ -24,7 +25,7 @@ int TracerFromRun(const StoreReader& reader) {
   }
   const Frame f = reader.ReadFrame(0);
   for (std::size_t i = 0; i < f.species.size(); ++i)
-    if (f.species[i] == 2) return static_cast<int>(i);
+    if (f.species[i] == kSpeciesTracer) return static_cast<int>(i);
   return -1;
 }
 

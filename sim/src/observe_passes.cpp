@@ -31,6 +31,7 @@
 
 #include "observe_internal.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/species.h"
 #include "tumbler/sim/fill.h"
 #include "tumbler/sim/observer.h"
 
@@ -75,7 +76,7 @@ class PassesObserver final : public Observer {
       tracks_.assign(n, StayTracker(stay_));
       skip_.assign(n, 0);
       if (f.species.size() == n)
-        for (std::size_t i = 0; i < n; ++i) skip_[i] = f.species[i] < 0 ? 1 : 0;
+        for (std::size_t i = 0; i < n; ++i) skip_[i] = IsWallSpecies(f.species[i]) ? 1 : 0;
       wall_offset_ = observe_detail::RoughWallOffset(f, ctx_);
     }
     if (n != tracks_.size())

@@ -8,12 +8,11 @@
 #include "tumbler/core/band_edges.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/section_band.h"
+#include "tumbler/core/species.h"
 
 namespace tumbler::sim {
 namespace {
 
-constexpr std::int32_t kLightSpecies = 1;
-constexpr std::int32_t kWallSpecies = -1;
 enum Label : std::uint8_t { kOutside = 0, kGelatin = 1, kDark = 2, kLight = 3 };
 
 bool Fail(std::string* why, const std::string& m) {
@@ -55,7 +54,7 @@ std::vector<SectionDisk> CutDisks(const FrameView& frame, double plane_x, double
   std::vector<SectionDisk> disks;
   for (std::size_t p = 0; p < n; ++p) {
     const std::int32_t sp = has_species ? frame.species[p] : 0;
-    if (sp == kWallSpecies && !include_wall_particles) continue;
+    if (sp == kSpeciesWall && !include_wall_particles) continue;
     const double r = 0.5 * (has_diam ? frame.diameter[p] : diameter);
     const double s = frame.position[3 * p] - plane_x;
     if (!(std::abs(s) < r)) continue;
@@ -182,7 +181,7 @@ SectionCut CutSection(const FrameView& frame, const SectionCutOptions& options) 
       }
   if (row_first < 0) throw InputError("section: the tumbler's section is smaller than one cell; use a smaller pixel");
   for (const SectionDisk& k : res.disks) {
-    const std::uint8_t v = k.species == kLightSpecies ? kLight : kDark;
+    const std::uint8_t v = k.species == kSpeciesLight ? kLight : kDark;
     const int j0 = std::max(0, static_cast<int>(std::floor((ytop - k.y - k.radius) / p - 0.5)));
     const int j1 = std::min(ny - 1, static_cast<int>(std::ceil((ytop - k.y + k.radius) / p - 0.5)));
     const int c0 = std::max(0, static_cast<int>(std::floor((k.z - k.radius - z0) / p - 0.5)));

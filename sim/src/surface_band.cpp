@@ -11,11 +11,11 @@
 
 #include "tumbler/core/band_peak.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/species.h"
 
 namespace tumbler::sim {
 namespace {
 
-constexpr std::int32_t kLightSpecies = 1;
 
 bool Fail(std::string* why, const std::string& m) {
   if (why) *why = m;
@@ -101,7 +101,7 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
   res.rotations = options.rotations;
   std::vector<std::size_t> beads;
   for (std::size_t p = 0; p < n; ++p)
-    if (frame.species[p] >= 0) beads.push_back(p);
+    if (!IsWallSpecies(frame.species[p])) beads.push_back(p);
   if (beads.empty()) {
     res.peak.message = "no moving beads in the frame";
     return res;
@@ -202,7 +202,7 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
     const double surf = a + b * X(p, 0) + c * X(p, 2);
     if (X(p, 1) < surf - depth) continue;
     ++res.layer_beads;
-    if (frame.species[p] == kLightSpecies) ++res.light_beads;
+    if (frame.species[p] == kSpeciesLight) ++res.light_beads;
     Bin& bin = bins[static_cast<std::int64_t>(std::floor(X(p, 2) / zb))];
     bin.members.push_back(p);
     bin.xmin = std::min(bin.xmin, X(p, 0));
@@ -221,7 +221,7 @@ SurfaceBand MeasureSurfaceBand(const FrameView& frame, const SurfaceBandOptions&
       if (std::abs(X(p, 0) - mid) > half + 1e-12 * d) continue;
       const double dd = has_diam ? frame.diameter[p] : d;
       area += dd * dd;
-      if (frame.species[p] == kLightSpecies) light += dd * dd;
+      if (frame.species[p] == kSpeciesLight) light += dd * dd;
       zsum += X(p, 2);
       ++cnt;
     }

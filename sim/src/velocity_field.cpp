@@ -6,11 +6,11 @@
 #include <fmt/format.h>
 
 #include "tumbler/core/error.h"
+#include "tumbler/core/species.h"
 
 namespace tumbler::sim {
 namespace {
 
-constexpr std::int32_t kWallSpecies = -1;
 
 bool Fail(std::string* why, const std::string& m) {
   if (why) *why = m;
@@ -83,7 +83,7 @@ void VelocityField::Add(const FrameView& frame) {
   const bool has_species = frame.species.size() == n;
   const double inv = 1.0 / options_.bin;
   for (std::size_t p = 0; p < n; ++p) {
-    if (has_species && frame.species[p] == kWallSpecies) continue;
+    if (has_species && frame.species[p] == kSpeciesWall) continue;
     const double* x = &frame.position[3 * p];
     const double* v = &frame.velocity[3 * p];
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {

@@ -18,17 +18,12 @@
 #include <string>
 #include <vector>
 
+#include "tumbler/core/species.h"
 #include "tumbler/sim/model.h"
 #include "tumbler/sim/scene.h"
 #include "tumbler/sim/state.h"
 
 namespace tumbler::sim {
-
-// Species indices.
-inline constexpr std::int32_t kSpeciesDark = 0;    // bed beads
-inline constexpr std::int32_t kSpeciesLight = 1;   // band beads (z1 < z < z2 at rotation start)
-inline constexpr std::int32_t kSpeciesTracer = 2;  // the tracer bead
-inline constexpr std::int32_t kSpeciesWall = -1;   // rough-wall (fixed) particles
 
 struct BuiltScene {
   Model model;                 // omega = 0 for tumbler scenes until rotation starts (settling)
