@@ -513,31 +513,11 @@ SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const 
   return side;
 }
 
-Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
-                   const CompareOptions& options) {
-  return Compare(std::vector<std::filesystem::path>{experiment},
-                 std::vector<std::filesystem::path>{simulation}, options);
-}
+namespace {
 
-Comparison Compare(const std::vector<std::filesystem::path>& experiment,
-                   const std::vector<std::filesystem::path>& simulation,
-                   const CompareOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("compare: " + why);
-  Comparison c;
-  c.options = options;
-  c.agreement_quantile = detail::TwoSidedNormalQuantile(options.confidence);
-
-  const TumblerInfo te = PeekTumbler(experiment);
-  const TumblerInfo ts = PeekTumbler(simulation);
-  // One bin grid for both sides, in z/w: 1.25 d / w of the simulation (else the experiment).
-  const TumblerInfo& ref = (ts.known && ts.particle_diameter > 0.0) ? ts : te;
-  const TumblerInfo* ref_d = ts.particle_diameter > 0.0 ? &ts : (te.particle_diameter > 0.0 ? &te : nullptr);
-  if (ref.known && ref_d != nullptr) {
-    c.bin_width_over_w = options.bin_width_d * ref_d->particle_diameter / ref.half_width;
-  }
-  c.experiment = AnalyzeSide(experiment, "experiment", options, c.bin_width_over_w, &ts);
-  c.simulation = AnalyzeSide(simulation, "simulation", options, c.bin_width_over_w, &te);
+// The seed replicas of the simulation: analysed like it, with a warning when one is not a
+// replica (another tumbler, the same seed, no seed recorded).
+void AddReplicas(const CompareOptions& options, Comparison& c) {
   for (const auto& path : options.simulation_replicas) {
     SideAnalysis r = AnalyzeSide(std::vector<std::filesystem::path>{path}, "simulation", options,
                                  c.bin_width_over_w, &c.simulation.tumbler);
@@ -559,7 +539,12 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     for (const auto& m : r.missing) c.warnings.push_back("seed replica: " + m);
     c.replicas.push_back(std::move(r));
   }
+}
 
+// Warnings when the two sides describe different tumblers, beads or rotation speeds, or are
+// of one kind; the sides' own missing items and warnings.
+void CheckSides(const std::vector<std::filesystem::path>& experiment, const std::vector<std::filesystem::path>& simulation,
+                const TumblerInfo& te, const TumblerInfo& ts, Comparison& c) {
   if (te.known && ts.known) {
     std::string diff;
     if (!SameTumbler(te, ts, 1e-3, &diff)) {
@@ -588,7 +573,10 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     for (const auto& w : s->warnings) c.warnings.push_back(s->role + ": " + w);
   }
 
-  // Drift, bin by bin (both sides use the same edges: match by the bin's lower edge).
+}
+
+// Drift, bin by bin (both sides use the same edges: match by the bin's lower edge).
+void CompareDrift(const CompareOptions& options, Comparison& c) {
   const double tol = 1e-6 * std::max(c.bin_width_over_w, 1e-12);
   for (const DriftBin& be : c.experiment.bins) {
     for (const DriftBin& bs : c.simulation.bins) {
@@ -616,7 +604,10 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     }
   }
 
-  // Band centre at the rotation numbers both sides measured.
+}
+
+// Band centre at the rotation numbers both sides measured.
+void CompareBand(Comparison& c) {
   for (const BandPoint& pe : c.experiment.band) {
     for (const BandPoint& ps : c.simulation.band) {
       if (std::abs(pe.rotations - ps.rotations) > 1e-6) continue;
@@ -632,29 +623,36 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     }
   }
 
-  if (c.experiment.residence && c.simulation.residence) {
-    const ResidenceStats& e = *c.experiment.residence;
-    const ResidenceStats& s = *c.simulation.residence;
-    auto se = [](double sd, std::size_t n) { return n > 0 ? sd / std::sqrt(double(n)) : kNaN; };
-    ResidenceComparison r;
-    r.tau_difference = s.tau_mean - e.tau_mean;
-    r.tau_combined_se = std::hypot(se(e.tau_sd, e.passes), se(s.tau_sd, s.passes));
-    r.tau_agree = Agree(r.tau_difference, r.tau_combined_se, c.agreement_quantile);
-    r.tau_fl_difference = s.tau_fl_mean - e.tau_fl_mean;
-    r.tau_fl_combined_se = std::hypot(se(e.tau_fl_sd, e.passes), se(s.tau_fl_sd, s.passes));
-    r.tau_fl_agree = Agree(r.tau_fl_difference, r.tau_fl_combined_se, c.agreement_quantile);
-    r.cycle_difference = s.cycle_mean - e.cycle_mean;
-    r.cycle_combined_se = std::hypot(se(e.cycle_sd, e.passes), se(s.cycle_sd, s.passes));
-    r.cycle_agree = Agree(r.cycle_difference, r.cycle_combined_se, c.agreement_quantile);
-    r.same_method = e.method == s.method;
-    if (!r.same_method)
-      c.warnings.push_back(fmt::format(
-          "residence: the sides cut the stays differently (experiment method '{}', simulation '{}'): tau/T and "
-          "tau_fl/T are not comparable, their sum (the cycle) is",
-          e.method.empty() ? "unrecorded" : e.method, s.method.empty() ? "unrecorded" : s.method));
-    c.residence = r;
-  }
-  // The experiment's passes were counted with a cycle; the simulation's tracer measured one.
+}
+
+// Residence times: tau/T, tau_fl/T and the cycle, with the combined standard errors.
+void CompareResidence(Comparison& c) {
+  if (!c.experiment.residence || !c.simulation.residence) return;
+  const ResidenceStats& e = *c.experiment.residence;
+  const ResidenceStats& s = *c.simulation.residence;
+  auto se = [](double sd, std::size_t n) { return n > 0 ? sd / std::sqrt(double(n)) : kNaN; };
+  ResidenceComparison r;
+  r.tau_difference = s.tau_mean - e.tau_mean;
+  r.tau_combined_se = std::hypot(se(e.tau_sd, e.passes), se(s.tau_sd, s.passes));
+  r.tau_agree = Agree(r.tau_difference, r.tau_combined_se, c.agreement_quantile);
+  r.tau_fl_difference = s.tau_fl_mean - e.tau_fl_mean;
+  r.tau_fl_combined_se = std::hypot(se(e.tau_fl_sd, e.passes), se(s.tau_fl_sd, s.passes));
+  r.tau_fl_agree = Agree(r.tau_fl_difference, r.tau_fl_combined_se, c.agreement_quantile);
+  r.cycle_difference = s.cycle_mean - e.cycle_mean;
+  r.cycle_combined_se = std::hypot(se(e.cycle_sd, e.passes), se(s.cycle_sd, s.passes));
+  r.cycle_agree = Agree(r.cycle_difference, r.cycle_combined_se, c.agreement_quantile);
+  r.same_method = e.method == s.method;
+  if (!r.same_method)
+    c.warnings.push_back(fmt::format(
+        "residence: the sides cut the stays differently (experiment method '{}', simulation '{}'): tau/T and "
+        "tau_fl/T are not comparable, their sum (the cycle) is",
+        e.method.empty() ? "unrecorded" : e.method, s.method.empty() ? "unrecorded" : s.method));
+  c.residence = r;
+}
+
+// The experiment's passes were counted with a cycle; the simulation's tracer measured one: a
+// warning when they differ by more than 0.02 T (or 3 standard errors).
+void CheckPassCycle(Comparison& c) {
   if (c.experiment.pass_cycle && c.simulation.residence && std::isfinite(c.simulation.residence->offset_mean)) {
     const PassCycle& pc = *c.experiment.pass_cycle;
     const ResidenceStats& s = *c.simulation.residence;
@@ -668,9 +666,10 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
           pc.offset_over_T, pc.source, s.offset_mean));
   }
 
-  detail::ApplySeedSpread(&c);
+}
 
-  // The one summary line.
+// The one summary line.
+std::string SummaryLine(const CompareOptions& options, const Comparison& c) {
   const int pct = static_cast<int>(std::lround(options.confidence * 100.0));
   std::vector<std::string> parts;
   if (!c.bins.empty()) {
@@ -707,7 +706,44 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
   if (!c.missing.empty()) parts.push_back(fmt::format("{} items missing", c.missing.size()));
   std::string line;
   for (std::size_t i = 0; i < parts.size(); ++i) line += (i ? "; " : "") + parts[i];
-  c.summary = line;
+  return line;
+}
+
+}  // namespace
+
+Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
+                   const CompareOptions& options) {
+  return Compare(std::vector<std::filesystem::path>{experiment},
+                 std::vector<std::filesystem::path>{simulation}, options);
+}
+
+Comparison Compare(const std::vector<std::filesystem::path>& experiment,
+                   const std::vector<std::filesystem::path>& simulation,
+                   const CompareOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError("compare: " + why);
+  Comparison c;
+  c.options = options;
+  c.agreement_quantile = detail::TwoSidedNormalQuantile(options.confidence);
+
+  const TumblerInfo te = PeekTumbler(experiment);
+  const TumblerInfo ts = PeekTumbler(simulation);
+  // One bin grid for both sides, in z/w: 1.25 d / w of the simulation (else the experiment).
+  const TumblerInfo& ref = (ts.known && ts.particle_diameter > 0.0) ? ts : te;
+  const TumblerInfo* ref_d = ts.particle_diameter > 0.0 ? &ts : (te.particle_diameter > 0.0 ? &te : nullptr);
+  if (ref.known && ref_d != nullptr) {
+    c.bin_width_over_w = options.bin_width_d * ref_d->particle_diameter / ref.half_width;
+  }
+  c.experiment = AnalyzeSide(experiment, "experiment", options, c.bin_width_over_w, &ts);
+  c.simulation = AnalyzeSide(simulation, "simulation", options, c.bin_width_over_w, &te);
+  AddReplicas(options, c);
+  CheckSides(experiment, simulation, te, ts, c);
+  CompareDrift(options, c);
+  CompareBand(c);
+  CompareResidence(c);
+  CheckPassCycle(c);
+  detail::ApplySeedSpread(&c);
+  c.summary = SummaryLine(options, c);
   return c;
 }
 
