@@ -53,15 +53,15 @@ bool LiggghtsExportOptions::IsValid(std::string* why) const {
   return true;
 }
 
-LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError(why);
+namespace {
+
+// Only tumbler scenes with a smooth wall and the Cundall-Strack law have a LIGGGHTS twin.
+void CheckExportable(const Scene& scene) {
   if (!scene.tumbler) {
     throw InputError(fmt::format("{}: export liggghts: expected a tumbler scene ([tumbler] table); explicit "
                                  "[[particle]]/[[wall]] scenes are not exported", scene.source_name));
   }
-  const TumblerSpec& t = *scene.tumbler;
-  if (t.wall == WallSurface::kRough) {
+  if (scene.tumbler->wall == WallSurface::kRough) {
     throw InputError(fmt::format("{}: [tumbler] wall: export liggghts supports \"smooth\" walls (a LIGGGHTS mesh "
                                  "wall is smooth; the frozen monolayer of a rough wall is not exported), got "
                                  "\"rough\"", scene.source_name));
@@ -71,35 +71,12 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
                                  "(LIGGGHTS `tangential history`); LIGGGHTS has no \"{}\" law",
                                  scene.source_name, ToString(scene.material.tangential_law)));
   }
-  const fs::path dir = options.output_dir;
-  // Every file is made first and they appear together; a folder this export created is removed
-  // again if anything fails.
-  OutputBatch out;
-  out.CreateFolder(dir);
+}
 
-  LiggghtsExportSummary sum;
-  const BuiltScene built = BuildScene(scene, 1);  // the same initial beads as `tumbler sim`
+// particles.data: the initial beads, the same as `tumbler sim` builds (tracers are type 4).
+std::string DataFileText(const Scene& scene, const BuiltScene& built, double r_max, double W) {
   const Model& m = built.model;
-  const double d = scene.bed.diameter;
   const double rho = scene.material.density;
-  const double dt = scene.integration.dt;
-  const Tumbler tumbler(t.shape);
-  const double r_max = tumbler.max_radius(), W = tumbler.half_width();
-  sum.particles = built.n_bed;
-  sum.dt = dt;
-  sum.omega = t.omega();
-  sum.contact = scene.contact.Describe();
-  sum.warnings = scene.contact.warnings;
-
-  // ---- wall mesh --------------------------------------------------------------------------
-  WallMeshOptions mo;
-  mo.edge = options.mesh_edge > 0.0 ? options.mesh_edge : 0.7 * d;
-  const TriangleMesh mesh = MeshTumblerWall(tumbler, mo);
-  sum.wall_triangles = mesh.triangles.size();
-  out.Add(dir / "tumbler_wall.stl", AsciiStlText(mesh, "tumbler"));
-  sum.files.push_back(dir / "tumbler_wall.stl");
-
-  // ---- particles.data ---------------------------------------------------------------------
   const double hx = 1.05 * r_max, hz = 1.05 * W;
   std::string data = fmt::format(
       "LIGGGHTS data file: initial beads of {} (tumbler export liggghts, tumbler {})\n\n{} atoms\n4 atom types\n\n"
@@ -110,10 +87,15 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
     data += fmt::format("{} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", i + 1, type, 2.0 * m.radius[i], rho,
                         built.x0[3 * i], built.x0[3 * i + 1], built.x0[3 * i + 2]);
   }
-  out.Add(dir / "particles.data", data);
-  sum.files.push_back(dir / "particles.data");
+  return data;
+}
 
-  // ---- step counts (as run.cpp / fill.cpp) --------------------------------------------------
+// Settling chunks and thresholds, rotation and snapshot steps, as run.cpp / fill.cpp count
+// them; returns the settling threshold (J per particle).
+double CountSteps(const Scene& scene, const BuiltScene& built, LiggghtsExportSummary& sum) {
+  const double d = scene.bed.diameter;
+  const double rho = scene.material.density;
+  const double dt = scene.integration.dt;
   const double g = std::max(1e-12, scene.gravity.norm());
   sum.settle_chunk_steps = std::max<std::int64_t>(1, std::llround(0.01 / dt));
   const double chunk_time = static_cast<double>(sum.settle_chunk_steps) * dt;
@@ -129,7 +111,15 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
                            ? std::max<std::int64_t>(1, std::llround(*scene.output.snapshot_interval / dt))
                            : sum.rotation_steps;
 
-  // ---- in.tumbler ---------------------------------------------------------------------------
+  return threshold;
+}
+
+// in.tumbler: the LIGGGHTS 3.8 deck (contact tables, mesh wall, settling loop, band, rotation).
+std::string DeckText(const Scene& scene, const BuiltScene& built, const LiggghtsExportSummary& sum, double threshold) {
+  const TumblerSpec& t = *scene.tumbler;
+  const Model& m = built.model;
+  const double dt = scene.integration.dt;
+  const double g = std::max(1e-12, scene.gravity.norm());
   const ContactLaw& pp = scene.contact.particle;
   const ContactLaw& pw = scene.contact.wall;
   const Eigen::Vector3d gdir = scene.gravity.norm() > 0 ? Eigen::Vector3d(scene.gravity / g) : Eigen::Vector3d(0, -1, 0);
@@ -213,19 +203,57 @@ LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOpt
   if (sum.rotation_steps % sum.snapshot_every != 0) {
     add(fmt::format("write_dump all custom dump.*.liggghts {} modify sort id", columns));
   }
-  out.Add(dir / "in.tumbler", deck);
-  sum.deck = dir / "in.tumbler";
-  sum.files.push_back(sum.deck);
+  return deck;
+}
 
-  // ---- run.sh ---------------------------------------------------------------------------------
+// run.sh: LIGGGHTS under MPI with the options' ranks and binary.
+std::string RunScriptText(const LiggghtsExportOptions& options) {
   std::string run = "#!/bin/sh\n# Runs the exported scene with LIGGGHTS under MPI; then, from this folder:\n"
                     "#   tumbler import liggghts dump.*.liggghts -o RUN.h5\n"
                     "set -e\ncd \"$(dirname \"$0\")\"\n";
   run += fmt::format("NP=${{NP:-{}}}\nexec mpirun --allow-run-as-root ${{MPIRUN_FLAGS:-}} -np \"$NP\" {} -in in.tumbler \"$@\"\n",
                      options.ranks, ShellQuote(options.liggghts));
-  out.Add(dir / "run.sh", run, /*executable=*/true);
-  sum.files.push_back(dir / "run.sh");
+  return run;
+}
 
+}  // namespace
+
+LiggghtsExportSummary ExportLiggghts(const Scene& scene, const LiggghtsExportOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  CheckExportable(scene);
+  const TumblerSpec& t = *scene.tumbler;
+  const fs::path dir = options.output_dir;
+  // Every file is made first and they appear together; a folder this export created is removed
+  // again if anything fails.
+  OutputBatch out;
+  out.CreateFolder(dir);
+
+  LiggghtsExportSummary sum;
+  const BuiltScene built = BuildScene(scene, 1);  // the same initial beads as `tumbler sim`
+  const double d = scene.bed.diameter;
+  const double dt = scene.integration.dt;
+  const Tumbler tumbler(t.shape);
+  sum.particles = built.n_bed;
+  sum.dt = dt;
+  sum.omega = t.omega();
+  sum.contact = scene.contact.Describe();
+  sum.warnings = scene.contact.warnings;
+
+  WallMeshOptions mo;
+  mo.edge = options.mesh_edge > 0.0 ? options.mesh_edge : 0.7 * d;
+  const TriangleMesh mesh = MeshTumblerWall(tumbler, mo);
+  sum.wall_triangles = mesh.triangles.size();
+  out.Add(dir / "tumbler_wall.stl", AsciiStlText(mesh, "tumbler"));
+  sum.files.push_back(dir / "tumbler_wall.stl");
+  out.Add(dir / "particles.data", DataFileText(scene, built, tumbler.max_radius(), tumbler.half_width()));
+  sum.files.push_back(dir / "particles.data");
+  const double threshold = CountSteps(scene, built, sum);
+  out.Add(dir / "in.tumbler", DeckText(scene, built, sum, threshold));
+  sum.deck = dir / "in.tumbler";
+  sum.files.push_back(sum.deck);
+  out.Add(dir / "run.sh", RunScriptText(options), /*executable=*/true);
+  sum.files.push_back(dir / "run.sh");
   out.Add(dir / "scene.toml", scene.source_text);
   sum.files.push_back(dir / "scene.toml");
 
