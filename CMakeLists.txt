@@ -17,7 +17,12 @@ option(TUMBLER_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(TUMBLER_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(TUMBLER_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
-add_compile_options(-Wall -Wextra)
+option(TUMBLER_WERROR "Treat compiler warnings as errors (the test and CI builds)" OFF)
+
+add_compile_options(-Wall -Wextra -Wshadow -Wpedantic)
+if(TUMBLER_WERROR)
+  add_compile_options(-Werror)
+endif()
 if(TUMBLER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -4,7 +4,22 @@
 #   tumbler-vision  every command, OpenCV linked; `tumbler` execs it (same command line) for
 #                   the imaging commands below, so users only ever call `tumbler`.
 set(TUMBLER_VISION_COMMANDS track calibrate band section render)
-file(GLOB TUMBLER_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
+set(TUMBLER_COMMAND_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/band.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/calibrate.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/compare.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/drift.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/export.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/fit.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/geometry.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/import.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/info.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/observe.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/render.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/section.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/sim.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/track.cpp
+)
 set(TUMBLER_VISION_COMMAND_SOURCES)
 foreach(c ${TUMBLER_VISION_COMMANDS})
   list(APPEND TUMBLER_VISION_COMMAND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/commands/${c}.cpp)

@@ -13,9 +13,9 @@ namespace tumbler::app {
 // Flags every subcommand shares (given before or after the subcommand name), and the command
 // line they came from.
 struct GlobalFlags {
-  bool json = false;   // print one JSON object on stdout
-  bool quiet = false;  // no progress on stderr
-  std::string author;  // /h5md/author of the HDF5 files written; "" = core DefaultAuthor()
+  bool json = false;                      // print one JSON object on stdout
+  bool quiet = false;                     // no progress on stderr
+  std::string author;                     // /h5md/author of the HDF5 files written; "" = core DefaultAuthor()
   std::vector<std::string> command_line;  // argv as given, argv[0] first (main() fills it before
                                           // attaching; `tumbler` hands it to tumbler-vision)
 };

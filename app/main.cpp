@@ -11,9 +11,9 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "tumbler/core/build_commit.h"
 #include "tumbler/core/cleanup.h"
 #include "tumbler/core/error.h"
-#include "tumbler/core/build_commit.h"
 #include "tumbler/core/one_line.h"
 #include "tumbler/core/version.h"
 
@@ -28,21 +28,29 @@ namespace {
 
 // The one table of subcommands (the command-line contract: README.md, "Commands").
 const Command kCommands[] = {
-    {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))",
-     AttachGeometry},
+    {"geometry", "Free-surface geometry of a partly filled tumbler (level, half width, tau/T(z))", AttachGeometry},
     {"info", "What a tumbler HDF5 file holds: meta, snapshot frames, observation tables", AttachInfo},
     {"fit", "Fit Gaussian peaks on a baseline to a two-column text file (x y)", AttachFit},
     {"compare", "Experiment vs simulation: a self-contained HTML report with figures", AttachCompare},
     {"sim", "Run a scene (DEM): fill, settle, rotate; H5MD snapshots, checkpoints, --resume", AttachSim},
-    {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)", AttachExport},
-    {"observe", "(Re)compute a run's observations from its snapshots: passes, residence, free surface, ...", AttachObserve},
-    {"drift", "The paper's drift statistics on passes: bins of 1.25 d, 95 % CIs, weighted cubic, lack-of-fit test, maximum", AttachDrift},
+    {"export", "Export a scene to another engine: `export liggghts` (LIGGGHTS deck, STL wall, mpirun script)",
+     AttachExport},
+    {"observe", "(Re)compute a run's observations from its snapshots: passes, residence, free surface, ...",
+     AttachObserve},
+    {"drift",
+     "The paper's drift statistics on passes: bins of 1.25 d, 95 % CIs, weighted cubic, lack-of-fit test, maximum",
+     AttachDrift},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
-    {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)", TUMBLER_VISION(AttachTrack)},
-    {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)", TUMBLER_VISION(AttachCalibrate)},
-    {"band", "Band of light beads on the free surface (top views): Gaussian centre, width, vs rotations", TUMBLER_VISION(AttachBand)},
-    {"section", "Segment a gelatin cross-section photo: light/dark beads, gelatin, band edges per row", TUMBLER_VISION(AttachSection)},
-    {"render", "Render a run's snapshots as the experiment's pictures (wall video, top views, sections) with truth", TUMBLER_VISION(AttachRender)},
+    {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)",
+     TUMBLER_VISION(AttachTrack)},
+    {"calibrate", "Camera calibration: `calibrate chessboard` (intrinsics from chessboard photos)",
+     TUMBLER_VISION(AttachCalibrate)},
+    {"band", "Band of light beads on the free surface (top views): Gaussian centre, width, vs rotations",
+     TUMBLER_VISION(AttachBand)},
+    {"section", "Segment a gelatin cross-section photo: light/dark beads, gelatin, band edges per row",
+     TUMBLER_VISION(AttachSection)},
+    {"render", "Render a run's snapshots as the experiment's pictures (wall video, top views, sections) with truth",
+     TUMBLER_VISION(AttachRender)},
 };
 
 // Every error ends the same way: one line on stderr (OneLine: no library line breaks, no 2 MB

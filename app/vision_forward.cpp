@@ -1,8 +1,6 @@
 // `tumbler` links no OpenCV (its start-up and memory stay small for `tumbler sim`); the imaging
 // commands run in `tumbler-vision`, built from the same main.cpp and command sources, and this
 // file hands them over: the whole command line, unchanged, through execv().
-#include <unistd.h>
-
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -10,6 +8,8 @@
 #include <string>
 #include <system_error>
 #include <vector>
+
+#include <unistd.h>
 
 #include "commands.h"
 

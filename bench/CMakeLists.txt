@@ -1,6 +1,18 @@
 # Benchmarks: Google Benchmark programs (bench/*.cpp, one executable each) and side-by-side
 # scripts (bench/*.sh). Accuracy knobs print error and time together. Never run as tests.
-file(GLOB TUMBLER_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(TUMBLER_BENCH_SOURCES
+  band_accuracy.cpp
+  dem_throughput.cpp
+  dem_timestep.cpp
+  fit_accuracy.cpp
+  make_wall_video.cpp
+  observe_cost.cpp
+  passes_sensitivity.cpp
+  render_cost.cpp
+  section_accuracy.cpp
+  track_accuracy.cpp
+  track_throughput.cpp
+)
 foreach(src ${TUMBLER_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})

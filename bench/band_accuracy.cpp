@@ -13,9 +13,8 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "../tests/imaging/synthetic_images.h"
 #include "cpu_clock.h"
@@ -75,8 +74,8 @@ void WriteSamples(const std::filesystem::path& dir) {
     char name[64];
     std::snprintf(name, sizeof name, "rot_%03d.jpg", rots[i]);
     cv::imwrite((dir / name).string(), testing::RenderTopView(s), {cv::IMWRITE_JPEG_QUALITY, 92});
-    truth << name << ", " << s.band_center << ", " << s.band_sigma << ", " << s.cx << ", " << s.cy << ", "
-          << s.rim_r << ", " << s.bead_r << "\n";
+    truth << name << ", " << s.band_center << ", " << s.band_sigma << ", " << s.cx << ", " << s.cy << ", " << s.rim_r
+          << ", " << s.bead_r << "\n";
   }
 }
 
@@ -132,9 +131,10 @@ bool WriteKnobs(int n_images, const std::vector<Condition>& conditions, const st
   std::vector<std::vector<cv::Mat>> imgs(conditions.size());
   std::vector<std::vector<testing::TopViewScene>> scenes(conditions.size());
   for (std::size_t c = 0; c < conditions.size(); ++c) MakeImages(conditions[c], n_images, &imgs[c], &scenes[c]);
-  tumbler::bench::KnobFile file(
-      "band_accuracy", fmt::format("{} synthetic 640x640 top views per condition (rim r = 290 px, bead d = "
-                                   "8 px, band sigma 35 px), one thread, CPU time of MeasureBand", n_images));
+  tumbler::bench::KnobFile file("band_accuracy",
+                                fmt::format("{} synthetic 640x640 top views per condition (rim r = 290 px, bead d = "
+                                            "8 px, band sigma 35 px), one thread, CPU time of MeasureBand",
+                                            n_images));
   const tumbler::bench::KnobTime time{"CPU time per image (MeasureBand, whole)", "s"};
   struct Value {
     std::string label;
@@ -149,7 +149,12 @@ bool WriteKnobs(int n_images, const std::vector<Condition>& conditions, const st
       k.AddMetric(c.name, "mean centre error, " + c.name, "d");
     }
     std::printf("\nKnob: %s\n\n| value | %ss/image |\n|---|", name.c_str(),
-                [&] { std::string h; for (const Condition& c : conditions) h += c.name + " err (d) | "; return h; }().c_str());
+                [&] {
+                  std::string h;
+                  for (const Condition& c : conditions) h += c.name + " err (d) | ";
+                  return h;
+                }()
+                    .c_str());
     for (std::size_t c = 0; c <= conditions.size(); ++c) std::printf("---|");
     std::printf("\n");
     for (const Value& v : values) {
@@ -217,9 +222,12 @@ int main(int argc, char** argv) {
   bool knobs_only = false;
   std::string json_path;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--images") && i + 1 < argc) n_images = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--knobs")) knobs_only = true;
-    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    if (!std::strcmp(argv[i], "--images") && i + 1 < argc)
+      n_images = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--knobs"))
+      knobs_only = true;
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
+      json_path = argv[++i];
     else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) {
       WriteSamples(argv[++i]);
       return 0;
@@ -244,10 +252,14 @@ int main(int argc, char** argv) {
     if (!WriteKnobs(n_images, conditions, json_path)) return 2;
     if (knobs_only) return 0;
   }
-  std::printf("band_accuracy: %d synthetic 640x640 top views per condition (rim r = 290 px, bead d = 8 px,\n"
-              "band sigma 35 px, centre uniform in [180, 460] px); error = |fitted - true centre|\n\n", n_images);
-  std::printf("| condition    | method                        | mean err px | mean err (d) | max err (d) | ok  | ms/image |\n");
-  std::printf("|--------------|-------------------------------|-------------|--------------|-------------|-----|----------|\n");
+  std::printf(
+      "band_accuracy: %d synthetic 640x640 top views per condition (rim r = 290 px, bead d = 8 px,\n"
+      "band sigma 35 px, centre uniform in [180, 460] px); error = |fitted - true centre|\n\n",
+      n_images);
+  std::printf(
+      "| condition    | method                        | mean err px | mean err (d) | max err (d) | ok  | ms/image |\n");
+  std::printf(
+      "|--------------|-------------------------------|-------------|--------------|-------------|-----|----------|\n");
   for (const Condition& c : conditions) {
     std::vector<cv::Mat> imgs;
     std::vector<testing::TopViewScene> scenes;
@@ -291,7 +303,8 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     const imaging::BandResult b = imaging::MeasureBand(r, imaging::BandOptions{});
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("| %4dx%-4d   | %14.3f | %8.1f |\n", s.width, s.height, std::abs(b.peak.center - s.band_center) / (2 * s.bead_r), ms);
+    std::printf("| %4dx%-4d   | %14.3f | %8.1f |\n", s.width, s.height,
+                std::abs(b.peak.center - s.band_center) / (2 * s.bead_r), ms);
   }
   return 0;
 }

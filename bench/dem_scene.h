@@ -5,8 +5,6 @@
 // Fill: N = round(f phi V / V_bead) with phi = 0.6 on a jittered cubic lattice (spacing 1.1 d)
 // from the bottom up, settled under gravity with a heavily damped contact (e = 0.3, dt =
 // t_c/20) for 0.15 s; the settled positions are cached in /tmp so reruns skip the settling.
-#include <sys/resource.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +13,8 @@
 #include <random>
 #include <string>
 #include <vector>
+
+#include <sys/resource.h>
 
 #include "tumbler/sim/model.h"
 #include "tumbler/sim/state.h"
@@ -38,8 +38,7 @@ inline ContactCoefficients Coefficients(double m_eff, double tc, double e, doubl
 }
 
 // The rotating sphere of diameter D with N beads; omega = 0 (set it to rotate).
-inline Model SphereModel(double D, int n, double dt, double e = 0.87, double mu = 0.7,
-                         double tc = kTc) {
+inline Model SphereModel(double D, int n, double dt, double e = 0.87, double mu = 0.7, double tc = kTc) {
   Model m;
   m.particle_particle = Coefficients(0.5 * BeadMass(), tc, e, mu);
   m.particle_wall = Coefficients(BeadMass(), tc, e, mu);
@@ -68,11 +67,9 @@ inline std::vector<double> Lattice(double R, int n, unsigned seed) {
     for (int iy = -k; iy <= k; ++iy)
       for (int iz = -k; iz <= k; ++iz) {
         const double p[3] = {ix * a, iy * a, iz * a};
-        if (std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) < R - 0.6 * kD)
-          sites.push_back({p[0], p[1], p[2]});
+        if (std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) < R - 0.6 * kD) sites.push_back({p[0], p[1], p[2]});
       }
-  std::stable_sort(sites.begin(), sites.end(),
-                   [](const auto& u, const auto& v) { return u[1] < v[1]; });
+  std::stable_sort(sites.begin(), sites.end(), [](const auto& u, const auto& v) { return u[1] < v[1]; });
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> j(-0.04 * kD, 0.04 * kD);
   std::vector<double> x;
@@ -83,15 +80,14 @@ inline std::vector<double> Lattice(double R, int n, unsigned seed) {
 
 // Settled positions (n x 3, id order) of a bed of n beads in the sphere D (cached).
 inline std::vector<double> SettledBed(double D, int n) {
-  const std::string cache = "/tmp/tumbler_bench_bed_D" + std::to_string(static_cast<int>(
-                                std::lround(D * 1000))) + "mm_n" + std::to_string(n) + ".bin";
+  const std::string cache = "/tmp/tumbler_bench_bed_D" + std::to_string(static_cast<int>(std::lround(D * 1000))) +
+                            "mm_n" + std::to_string(n) + ".bin";
   std::vector<double> x(3 * static_cast<std::size_t>(n));
   {
     std::ifstream in(cache, std::ios::binary);
     if (in.read(reinterpret_cast<char*>(x.data()), x.size() * sizeof(double))) return x;
   }
-  std::fprintf(stderr, "settling %d beads in D = %.0f cm (cached in %s) ...\n", n, D * 100,
-               cache.c_str());
+  std::fprintf(stderr, "settling %d beads in D = %.0f cm (cached in %s) ...\n", n, D * 100, cache.c_str());
   Model m = SphereModel(D, n, kTc / 20, 0.3, 0.7);
   ValidateModel(m);
   State s = MakeState(m, Lattice(0.5 * D, n, 1));
@@ -109,10 +105,8 @@ struct Clocks {
 inline Clocks Now() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  const double cpu = u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec +
-                     1e-6 * u.ru_stime.tv_usec;
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const double cpu = u.ru_utime.tv_sec + 1e-6 * u.ru_utime.tv_usec + u.ru_stime.tv_sec + 1e-6 * u.ru_stime.tv_usec;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   return {wall, cpu};
 }
 

@@ -30,12 +30,10 @@ int main(int argc, char** argv) {
   for (int a = 1; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--threads") && a + 1 < argc) {
       threads.clear();
-      for (char* t = std::strtok(argv[++a], ","); t; t = std::strtok(nullptr, ","))
-        threads.push_back(std::atoi(t));
+      for (char* t = std::strtok(argv[++a], ","); t; t = std::strtok(nullptr, ",")) threads.push_back(std::atoi(t));
     } else if (!std::strcmp(argv[a], "--skin") && a + 1 < argc) {
       skins.clear();
-      for (char* t = std::strtok(argv[++a], ","); t; t = std::strtok(nullptr, ","))
-        skins.push_back(std::atof(t));
+      for (char* t = std::strtok(argv[++a], ","); t; t = std::strtok(nullptr, ",")) skins.push_back(std::atof(t));
     } else if (!std::strcmp(argv[a], "--steps") && a + 1 < argc) {
       steps = std::atol(argv[++a]);
     } else if (!std::strcmp(argv[a], "--spinup") && a + 1 < argc) {
@@ -45,39 +43,40 @@ int main(int argc, char** argv) {
     }
   }
   if (diameters.empty()) diameters = {0.04, 0.08};
-  std::printf("| D (cm) | grains | skin (d) | threads | steps | wall s | p-steps/s (wall) | per core (wall) | "
-              "p-steps/s (CPU) | per core (CPU) | neigh/grain | contacts/grain | rebuilds | "
-              "pair/wall/integ/neigh s | peak RSS MB | warnings | x hash |\n");
+  std::printf(
+      "| D (cm) | grains | skin (d) | threads | steps | wall s | p-steps/s (wall) | per core (wall) | "
+      "p-steps/s (CPU) | per core (CPU) | neigh/grain | contacts/grain | rebuilds | "
+      "pair/wall/integ/neigh s | peak RSS MB | warnings | x hash |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (double D : diameters) {
     const int n = bench::BedCount(D, 0.30);
     const std::vector<double> x = bench::SettledBed(D, n);
     for (double skin : skins)
-    for (int t : threads) {
-      tumbler::sim::Model m = bench::SphereModel(D, n, 2e-6);
-      m.skin = skin * bench::kD;
-      m.omega = 15.0 * 2.0 * std::numbers::pi / 60.0;
-      m.execution.threads = t;
-      tumbler::sim::ValidateModel(m);
-      tumbler::sim::State s = tumbler::sim::MakeState(m, x);
-      tumbler::sim::StepN(m, s, spinup);
-      s.timing = {};
-      const long r0 = s.rebuilds;
-      const bench::Clocks c0 = bench::Now();
-      tumbler::sim::StepN(m, s, steps);
-      const bench::Clocks c1 = bench::Now();
-      const double wall = c1.wall - c0.wall, cpu = c1.cpu - c0.cpu;
-      const double ps = static_cast<double>(n) * steps;
-      const double neigh = static_cast<double>(s.pairs.partner.size()) / n;
-      const double contacts = static_cast<double>(tumbler::sim::CountContacts(m, s)) / n;
-      std::printf("| %.0f | %d | %.3g | %d | %ld | %.2f | %.2f M | %.2f M | %.2f M | %.2f M | %.2f | %.2f | "
-                  "%ld | %.2f/%.2f/%.2f/%.2f | %.0f | %lld | %016llx |\n",
-                  D * 100, n, skin, t, steps, wall, ps / wall / 1e6, ps / wall / t / 1e6, ps / cpu * t / 1e6,
-                  ps / cpu / 1e6, neigh, contacts, s.rebuilds - r0, s.timing.pair, s.timing.wall,
-                  s.timing.integrate, s.timing.neighbor, bench::PeakRssMb(),
-                  static_cast<long long>(s.warnings.total()), HashById(s));
-      std::fflush(stdout);
-    }
+      for (int t : threads) {
+        tumbler::sim::Model m = bench::SphereModel(D, n, 2e-6);
+        m.skin = skin * bench::kD;
+        m.omega = 15.0 * 2.0 * std::numbers::pi / 60.0;
+        m.execution.threads = t;
+        tumbler::sim::ValidateModel(m);
+        tumbler::sim::State s = tumbler::sim::MakeState(m, x);
+        tumbler::sim::StepN(m, s, spinup);
+        s.timing = {};
+        const long r0 = s.rebuilds;
+        const bench::Clocks c0 = bench::Now();
+        tumbler::sim::StepN(m, s, steps);
+        const bench::Clocks c1 = bench::Now();
+        const double wall = c1.wall - c0.wall, cpu = c1.cpu - c0.cpu;
+        const double ps = static_cast<double>(n) * steps;
+        const double neigh = static_cast<double>(s.pairs.partner.size()) / n;
+        const double contacts = static_cast<double>(tumbler::sim::CountContacts(m, s)) / n;
+        std::printf(
+            "| %.0f | %d | %.3g | %d | %ld | %.2f | %.2f M | %.2f M | %.2f M | %.2f M | %.2f | %.2f | "
+            "%ld | %.2f/%.2f/%.2f/%.2f | %.0f | %lld | %016llx |\n",
+            D * 100, n, skin, t, steps, wall, ps / wall / 1e6, ps / wall / t / 1e6, ps / cpu * t / 1e6, ps / cpu / 1e6,
+            neigh, contacts, s.rebuilds - r0, s.timing.pair, s.timing.wall, s.timing.integrate, s.timing.neighbor,
+            bench::PeakRssMb(), static_cast<long long>(s.warnings.total()), HashById(s));
+        std::fflush(stdout);
+      }
   }
   return 0;
 }

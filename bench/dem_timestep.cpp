@@ -16,12 +16,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <span>
-
-#include <cstring>
-#include <limits>
 #include <string>
 
 #include <fmt/format.h>
@@ -49,14 +48,15 @@ double HeadOnE(double e, double dt, double phase) {
   AddSphere(m, kD, kRho);
   AddSphere(m, kD, kRho);
   const double v0 = 0.5, gap = 0.25 * kD + phase * 2 * v0 * dt;
-  State s = MakeState(m, {-(0.5 * kD + 0.5 * gap), 0, 0, 0.5 * kD + 0.5 * gap, 0, 0},
-                      {v0, 0, 0, -v0, 0, 0});
+  State s = MakeState(m, {-(0.5 * kD + 0.5 * gap), 0, 0, 0.5 * kD + 0.5 * gap, 0, 0}, {v0, 0, 0, -v0, 0, 0});
   bool touched = false;
   for (int k = 0; k < 10000000; ++k) {
     Step(m, s);
     const double sep = (ById(s, s.x, 1) - ById(s, s.x, 0)).x();
-    if (sep < kD) touched = true;
-    else if (touched) break;
+    if (sep < kD)
+      touched = true;
+    else if (touched)
+      break;
   }
   return (ById(s, s.v, 1) - ById(s, s.v, 0)).x() / (2 * v0);
 }
@@ -98,8 +98,8 @@ double BoxEnergyDrift(double dt) {
     double e = KineticEnergy(m, s);
     for (int i = 0; i < s.n; ++i) {
       for (int j = i + 1; j < s.n; ++j) {
-        const double r = std::hypot(s.x[3 * i] - s.x[3 * j], s.x[3 * i + 1] - s.x[3 * j + 1],
-                                    s.x[3 * i + 2] - s.x[3 * j + 2]);
+        const double r =
+            std::hypot(s.x[3 * i] - s.x[3 * j], s.x[3 * i + 1] - s.x[3 * j + 1], s.x[3 * i + 2] - s.x[3 * j + 2]);
         const double d = kD - r;
         if (d > 0) e += 0.5 * m.particle_particle.k_n * d * d;
       }
@@ -120,7 +120,7 @@ struct TumblerStats {
   double repose_deg = NAN, repose_ci = NAN;  // deg
   double drift = NAN, drift_ci = NAN;        // mean sign(z) dz/d, 0.2 < |z|/w < 0.8
   int frames = 0, passes = 0, passes_used = 0;
-  double cpu = NAN;                          // s, the whole run (all threads)
+  double cpu = NAN;  // s, the whole run (all threads)
 };
 
 double Mean(const std::vector<double>& v, double* ci95) {
@@ -136,8 +136,7 @@ const tumbler::Column* Find(const tumbler::ObservationTable& t, const char* name
 
 // The sphere D with its settled bed, rotating at 30 rpm for `rotations`, observed by the
 // passes and free-surface observers at their own sampling intervals.
-TumblerStats RunTumbler(double D, int n, const std::vector<double>& bed, double dt, double rotations,
-                        int threads) {
+TumblerStats RunTumbler(double D, int n, const std::vector<double>& bed, double dt, double rotations, int threads) {
   const double omega = 30.0 * 2 * std::numbers::pi / 60.0, T = 2 * std::numbers::pi / omega;
   Model m = bench::SphereModel(D, n, dt);
   m.gravity = Eigen::Vector3d(0, -9.81, 0);
@@ -236,9 +235,12 @@ int main(int argc, char** argv) {
   int threads = 1;
   std::string json_path;
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--quick")) quick = true;
-    else if (!std::strcmp(argv[a], "--threads") && a + 1 < argc) threads = std::max(1, std::atoi(argv[++a]));
-    else if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
+    if (!std::strcmp(argv[a], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[a], "--threads") && a + 1 < argc)
+      threads = std::max(1, std::atoi(argv[++a]));
+    else if (!std::strcmp(argv[a], "--json") && a + 1 < argc)
+      json_path = argv[++a];
     else {
       std::fprintf(stderr, "usage: dem_timestep [--quick] [--threads N] [--json FILE]\n");
       return 2;
@@ -251,20 +253,22 @@ int main(int argc, char** argv) {
   const int n = bench::BedCount(D, 0.30);
   const std::vector<double> bed = bench::SettledBed(D, n);
 
-  tumbler::bench::KnobFile file(
-      "dem_timestep", fmt::format("impacts: 2 beads d = 2 mm, 16 contact phases; box: 40 elastic beads, "
-                                  "0.05 s; tumbler: sphere D = {:g} cm, f = 30 %, {} beads, 30 rpm, {:g} "
-                                  "rotations from a settled bed on {} thread(s)",
-                                  D * 100, n, rotations, threads));
+  tumbler::bench::KnobFile file("dem_timestep",
+                                fmt::format("impacts: 2 beads d = 2 mm, 16 contact phases; box: 40 elastic beads, "
+                                            "0.05 s; tumbler: sphere D = {:g} cm, f = 30 %, {} beads, 30 rpm, {:g} "
+                                            "rotations from a settled bed on {} thread(s)",
+                                            D * 100, n, rotations, threads));
   auto& knob = file.Add("dt", "DEM time step dt = t_c/k (t_c = 1e-4 s)", "s",
                         {"CPU time per simulated second of the tumbler, 1 thread", "s/s"});
   knob.AddMetric("e_err", "restitution error, RMS over 16 contact phases", "%")
       .AddMetric("energy_drift", "energy drift of elastic beads in a box over 0.05 s", "1")
       .AddMetric("repose", "dynamic angle of repose", "deg", "value")
       .AddMetric("drift", "drift per pass: mean sign(z) dz/d, 0.2 < |z|/w < 0.8", "d", "value");
-  std::printf("| dt | e realised (mean of 16 phases) | e error RMS / worst phase | elastic box energy drift "
-              "(0.05 s) | repose angle D=%gcm (deg, 95 %% CI) | drift per pass (d, 95 %% CI; passes) | "
-              "tumbler CPU s per simulated s (1 thread) |\n", D * 100);
+  std::printf(
+      "| dt | e realised (mean of 16 phases) | e error RMS / worst phase | elastic box energy drift "
+      "(0.05 s) | repose angle D=%gcm (deg, 95 %% CI) | drift per pass (d, 95 %% CI; passes) | "
+      "tumbler CPU s per simulated s (1 thread) |\n",
+      D * 100);
   std::printf("|---|---|---|---|---|---|---|\n");
   std::vector<TumblerStats> runs;
   for (int k : steps_per_tc) {
@@ -285,9 +289,10 @@ int main(int argc, char** argv) {
       t = RunTumbler(D, n, bed, dt, rotations, threads);
       runs.push_back(t);
     }
-    std::printf("| t_c/%d = %.1e s | %.5f | %.3f %% / %.3f %% | %.2e | %.2f +- %.2f | %+.2f +- %.2f (%d of %d) | %.3g |\n",
-                k, dt, mean, 100 * rms, 100 * worst, drift, t.repose_deg,
-                t.repose_ci, t.drift, t.drift_ci, t.passes_used, t.passes, cost);
+    std::printf(
+        "| t_c/%d = %.1e s | %.5f | %.3f %% / %.3f %% | %.2e | %.2f +- %.2f | %+.2f +- %.2f (%d of %d) | %.3g |\n", k,
+        dt, mean, 100 * rms, 100 * worst, drift, t.repose_deg, t.repose_ci, t.drift, t.drift_ci, t.passes_used,
+        t.passes, cost);
     std::fflush(stdout);
     auto& row = knob.Row(fmt::format("t_c/{}", k), cost)
                     .Set("e_err", 100 * rms)
@@ -299,8 +304,10 @@ int main(int argc, char** argv) {
                     .Extra("e_worst_phase_pct", 100 * worst);
     if (run) row.Extra("repose_frames", t.frames).Extra("passes_used", t.passes_used).Extra("tumbler_cpu_s", t.cpu);
     if (k == 10) row.Default().Note("the sample scenes' dt (data_samples/*.toml)");
-    if (k == 50) row.Note(run ? "the paper's dt" : "the paper's dt; tumbler not run at this size");
-    else if (!run) row.Note("tumbler not run at this size");
+    if (k == 50)
+      row.Note(run ? "the paper's dt" : "the paper's dt; tumbler not run at this size");
+    else if (!run)
+      row.Note("tumbler not run at this size");
   }
   // Is the drift per pass resolved at this size? Its rows differ by no more than their
   // combined 95 % intervals, or the intervals are as wide as the paper's whole signal (~1 d).
@@ -315,9 +322,10 @@ int main(int argc, char** argv) {
     }
   }
   if (!runs.empty() && (!resolved || !(widest < 0.5))) {
-    file.AddContext(fmt::format("drift per pass at this size is noise: {} or more passes per row, 95 % "
-                                "intervals up to +-{:.2f} d{}", fewest, widest,
-                                resolved ? "" : ", every row within the others' intervals"));
+    file.AddContext(
+        fmt::format("drift per pass at this size is noise: {} or more passes per row, 95 % "
+                    "intervals up to +-{:.2f} d{}",
+                    fewest, widest, resolved ? "" : ", every row within the others' intervals"));
   }
   if (!json_path.empty() && !file.Write(json_path)) return 2;
   return 0;

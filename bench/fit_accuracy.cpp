@@ -20,7 +20,6 @@
 #include <string>
 #include <vector>
 
-
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -81,8 +80,7 @@ Problem ReadNist(const std::string& file) {
       cert[b[1] - '1'] = d;
     }
     const std::string key = "Residual Sum of Squares:";
-    if (line.find(key) != std::string::npos)
-      p.cert_rss = std::stod(line.substr(line.find(key) + key.size()));
+    if (line.find(key) != std::string::npos) p.cert_rss = std::stod(line.substr(line.find(key) + key.size()));
   }
   auto ours = [](const double* b) {
     const double r2 = std::sqrt(2.0);
@@ -112,11 +110,11 @@ Problem Band(unsigned seed, bool outliers) {
 }
 
 struct Row {
-  double max_rel_err = 0;   // mean over problems of max_i |p_i - t_i| / |t_i|
-  double center_err = 0;    // RMS over problems of max_k |mu_k - mu_k,true| (x units)
-  double rss_rel = 0;       // NIST: max |rss / certified - 1|
-  double ms = 0;            // wall time per fit
-  double cpu_ms = 0;        // CPU time per fit (the machine is shared: wall time is noisy)
+  double max_rel_err = 0;  // mean over problems of max_i |p_i - t_i| / |t_i|
+  double center_err = 0;   // RMS over problems of max_k |mu_k - mu_k,true| (x units)
+  double rss_rel = 0;      // NIST: max |rss / certified - 1|
+  double ms = 0;           // wall time per fit
+  double cpu_ms = 0;       // CPU time per fit (the machine is shared: wall time is noisy)
   int converged = 0, total = 0;
 };
 
@@ -149,8 +147,7 @@ Row Run(const Dataset& d, Derivatives der, bool given, RobustLoss loss, int reps
     for (int k = 0; k < d.peaks; ++k)
       cw = std::max(cw, std::abs(r.parameters[b + 3 * k + 1] - pr.truth[b + 3 * k + 1]));
     ce2 += cw * cw / d.problems.size();
-    if (pr.cert_rss > 0)
-      row.rss_rel = std::max(row.rss_rel, std::abs(r.rss / pr.cert_rss - 1.0));
+    if (pr.cert_rss > 0) row.rss_rel = std::max(row.rss_rel, std::abs(r.rss / pr.cert_rss - 1.0));
   }
   row.ms /= d.problems.size();
   row.cpu_ms /= d.problems.size();
@@ -166,8 +163,10 @@ int main(int argc, char** argv) {
   int reps = 20;
   std::string json_path;
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
-    else reps = std::max(1, std::atoi(argv[a]));
+    if (!std::strcmp(argv[a], "--json") && a + 1 < argc)
+      json_path = argv[++a];
+    else
+      reps = std::max(1, std::atoi(argv[a]));
   }
   const int seeds = 8;
   std::vector<Dataset> sets;
@@ -182,38 +181,42 @@ int main(int argc, char** argv) {
   sets.push_back(band);
   sets.push_back(band_out);
 
-  std::printf("fit_accuracy: %d repetitions per fit; truth = NIST certified values, or the "
-              "generating parameters of the synthetic bands (noise sigma 3, 320 points).\n",
-              reps);
-  std::printf("max rel err = mean over seeds of max_i |p_i - truth_i|/|truth_i|; center err = "
-              "RMS over seeds of |mu - mu_true| (x units); rss rel = |rss/rss_cert - 1|.\n\n");
-  std::printf("| %-17s | %-9s | %-9s | %-6s | %-5s | %-12s | %-11s | %-9s | %-9s | %-9s |\n",
-              "data set", "jacobian", "start", "loss", "conv", "max rel err", "center err",
-              "rss rel", "wall ms", "cpu ms");
-  std::printf("|-------------------|-----------|-----------|--------|-------|--------------|-------"
-              "------|-----------|-----------|-----------|\n");
+  std::printf(
+      "fit_accuracy: %d repetitions per fit; truth = NIST certified values, or the "
+      "generating parameters of the synthetic bands (noise sigma 3, 320 points).\n",
+      reps);
+  std::printf(
+      "max rel err = mean over seeds of max_i |p_i - truth_i|/|truth_i|; center err = "
+      "RMS over seeds of |mu - mu_true| (x units); rss rel = |rss/rss_cert - 1|.\n\n");
+  std::printf("| %-17s | %-9s | %-9s | %-6s | %-5s | %-12s | %-11s | %-9s | %-9s | %-9s |\n", "data set", "jacobian",
+              "start", "loss", "conv", "max rel err", "center err", "rss rel", "wall ms", "cpu ms");
+  std::printf(
+      "|-------------------|-----------|-----------|--------|-------|--------------|-------"
+      "------|-----------|-----------|-----------|\n");
   for (const Dataset& d : sets) {
     for (RobustLoss loss : {RobustLoss::kNone, RobustLoss::kCauchy}) {
       for (bool given : {true, false}) {
         for (Derivatives der : {Derivatives::kAnalytic, Derivatives::kAutomatic}) {
           const Row r = Run(d, der, given, loss, reps);
           char rss[32];
-          if (d.problems[0].cert_rss > 0) std::snprintf(rss, sizeof rss, "%.2e", r.rss_rel);
-          else std::snprintf(rss, sizeof rss, "-");
+          if (d.problems[0].cert_rss > 0)
+            std::snprintf(rss, sizeof rss, "%.2e", r.rss_rel);
+          else
+            std::snprintf(rss, sizeof rss, "-");
           std::printf("| %-17s | %-9s | %-9s | %-6s | %2d/%-2d | %12.3e | %11.3e | %-9s | %9.3f | %9.3f |\n",
                       d.name.c_str(), der == Derivatives::kAnalytic ? "analytic" : "automatic",
-                      given ? "given" : "automatic", loss == RobustLoss::kNone ? "none" : "cauchy",
-                      r.converged, r.total, r.max_rel_err, r.center_err, rss, r.ms, r.cpu_ms);
+                      given ? "given" : "automatic", loss == RobustLoss::kNone ? "none" : "cauchy", r.converged,
+                      r.total, r.max_rel_err, r.center_err, rss, r.ms, r.cpu_ms);
         }
       }
     }
   }
   // The knob file: each knob's values with the other two at PeakFitOptions' defaults.
   const PeakFitOptions def;
-  tumbler::bench::KnobFile file(
-      "fit_accuracy", fmt::format("NIST StRD Gauss1/Gauss2 and synthetic bands (8 seeds, 320 points, noise "
-                                  "sigma 3; with 5 % gross outliers), {} repetitions per fit, CPU time",
-                                  reps));
+  tumbler::bench::KnobFile file("fit_accuracy",
+                                fmt::format("NIST StRD Gauss1/Gauss2 and synthetic bands (8 seeds, 320 points, noise "
+                                            "sigma 3; with 5 % gross outliers), {} repetitions per fit, CPU time",
+                                            reps));
   const tumbler::bench::KnobTime time{"CPU time per fit, mean over the 4 data sets", "s"};
   struct Setting {
     std::string label;
@@ -249,13 +252,16 @@ int main(int argc, char** argv) {
     }
   };
   const bool gs = !def.start.empty();
-  add("derivatives", "Jacobian", {{"analytic", Derivatives::kAnalytic, gs, def.loss},
-                                  {"automatic (Ceres autodiff)", Derivatives::kAutomatic, gs, def.loss}});
-  add("loss", "loss", {{"none", def.derivatives, gs, RobustLoss::kNone},
-                       {"huber", def.derivatives, gs, RobustLoss::kHuber},
-                       {"cauchy", def.derivatives, gs, RobustLoss::kCauchy}});
-  add("start", "start values", {{"automatic (from the data)", def.derivatives, false, def.loss},
-                                {"given (NIST: start 1; bands: 0.6 sigma off)", def.derivatives, true, def.loss}});
+  add("derivatives", "Jacobian",
+      {{"analytic", Derivatives::kAnalytic, gs, def.loss},
+       {"automatic (Ceres autodiff)", Derivatives::kAutomatic, gs, def.loss}});
+  add("loss", "loss",
+      {{"none", def.derivatives, gs, RobustLoss::kNone},
+       {"huber", def.derivatives, gs, RobustLoss::kHuber},
+       {"cauchy", def.derivatives, gs, RobustLoss::kCauchy}});
+  add("start", "start values",
+      {{"automatic (from the data)", def.derivatives, false, def.loss},
+       {"given (NIST: start 1; bands: 0.6 sigma off)", def.derivatives, true, def.loss}});
   if (!json_path.empty() && !file.Write(json_path)) return 2;
   return 0;
 }

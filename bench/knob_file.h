@@ -9,8 +9,6 @@
 //   k.AddMetric("e_err", "restitution error, mean of 16 phases", "%");
 //   k.Row("t_c/10", 12.3).Set("e_err", 0.1).Default();
 //   f.Write(path);  // false + a line on stderr when it cannot be written
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -20,13 +18,12 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
 namespace tumbler::bench {
 
 // A number for JSON: null when not finite (not measured, or nothing to measure).
-inline nlohmann::json JsonNumber(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
-}
+inline nlohmann::json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 // "model name" of /proc/cpuinfo and the online CPU count, e.g. "AMD EPYC 7B13 (2 CPUs)".
 inline std::string MachineName() {
@@ -51,15 +48,15 @@ inline double LoadAverage() {
 }
 
 struct KnobRow {
-  std::string value;             // the knob's value as a label, e.g. "t_c/10", "gaussian"
-  double time = NAN;             // the knob's time metric (KnobTime::unit); NaN = not measured
-  bool is_default = false;       // the value the project uses unless told otherwise
-  bool reference = false;        // not a knob value: the cost the others are compared to (e.g.
-                                 // one engine step); drawn as a line, no error
+  std::string value;                      // the knob's value as a label, e.g. "t_c/10", "gaussian"
+  double time = NAN;                      // the knob's time metric (KnobTime::unit); NaN = not measured
+  bool is_default = false;                // the value the project uses unless told otherwise
+  bool reference = false;                 // not a knob value: the cost the others are compared to (e.g.
+                                          // one engine step); drawn as a line, no error
   std::map<std::string, double> metrics;  // metric key -> value (absent/NaN = not measured)
   std::map<std::string, double> ci;       // metric key -> 95 % half width (optional)
   std::map<std::string, double> extra;    // further numbers for the table (name -> value)
-  std::string note;              // one short remark (optional)
+  std::string note;                       // one short remark (optional)
 
   KnobRow& Set(const std::string& key, double v, double ci95 = NAN) {
     metrics[key] = v;
@@ -92,7 +89,7 @@ struct KnobTime {
 struct Knob {
   std::string key, name, unit;  // e.g. "dt", "time step", "s" (unit "" for a choice of method)
   KnobTime time;
-  std::string context;          // this knob's conditions (size, data), beside the file's
+  std::string context;  // this knob's conditions (size, data), beside the file's
   struct MetricSpec {
     std::string key, label, unit;
     std::string kind = "error";  // "error": >= 0, smaller is better; "value": a measured
@@ -102,7 +99,7 @@ struct Knob {
   std::deque<KnobRow> rows;  // a deque: a row stays where it is while more are added
 
   Knob& AddMetric(const std::string& k, const std::string& label, const std::string& u,
-               const std::string& kind = "error") {
+                  const std::string& kind = "error") {
     metrics.push_back({k, label, u, kind});
     return *this;
   }
@@ -120,8 +117,7 @@ class KnobFile {
   KnobFile(std::string benchmark, std::string size)
       : benchmark_(std::move(benchmark)), size_(std::move(size)), load_start_(LoadAverage()) {}
 
-  Knob& Add(const std::string& key, const std::string& name, const std::string& unit,
-            KnobTime time) {
+  Knob& Add(const std::string& key, const std::string& name, const std::string& unit, KnobTime time) {
     knobs_.push_back({});
     Knob& k = knobs_.back();
     k.key = key;
@@ -136,8 +132,7 @@ class KnobFile {
   // "machine: ...; load average 1.2 at start, 3.4 at end (2 CPUs: > 2 means shared); size: ..."
   std::string Context() const {
     char load[160];
-    std::snprintf(load, sizeof load, "load average %.2f at start, %.2f at end", load_start_,
-                  LoadAverage());
+    std::snprintf(load, sizeof load, "load average %.2f at start, %.2f at end", load_start_, LoadAverage());
     std::string c = "machine: " + MachineName() + "; " + load + "; size: " + size_;
     if (!more_.empty()) c += "; " + more_;
     return c;
@@ -166,12 +161,9 @@ class KnobFile {
         if (!r.note.empty()) jr["note"] = r.note;
         rows.push_back(jr);
       }
-      json jk = {{"key", k.key},
-                 {"name", k.name},
-                 {"unit", k.unit},
-                 {"time", {{"label", k.time.label}, {"unit", k.time.unit}}},
-                 {"metrics", metrics},
-                 {"rows", rows}};
+      json jk = {{"key", k.key},       {"name", k.name},
+                 {"unit", k.unit},     {"time", {{"label", k.time.label}, {"unit", k.time.unit}}},
+                 {"metrics", metrics}, {"rows", rows}};
       if (!k.context.empty()) jk["context"] = k.context;
       knobs.push_back(jk);
     }

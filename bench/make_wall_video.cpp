@@ -34,10 +34,10 @@
 
 namespace {
 
+using tumbler::Hash01;
 using tumbler::calibration::Intrinsics;
 using tumbler::calibration::Shell;
 using tumbler::calibration::WallCamera;
-using tumbler::Hash01;
 
 constexpr double kPi = std::numbers::pi;
 
@@ -65,9 +65,7 @@ int main(int argc, char** argv) {
   const tumbler::FreeSurface surf =
       tumbler::SolveFreeSurface(tumbler::Tumbler::Sphere(2 * Ri), tumbler::FreeSurfaceOptions{fill, 2});
   const double h = surf.level;
-  auto tau = [&](double z) {
-    return T * (0.5 + std::asin(h / std::sqrt(Ri * Ri - z * z)) / kPi);
-  };
+  auto tau = [&](double z) { return T * (0.5 + std::asin(h / std::sqrt(Ri * Ri - z * z)) / kPi); };
 
   // Tracer history: axial position in each cycle; seen in some cycles only.
   const std::vector<double> z_cycle = {-0.0100, -0.0080, -0.0050, -0.0040, -0.0010, 0.0};
@@ -95,8 +93,8 @@ int main(int argc, char** argv) {
 
   const double a = bead_d * 1.03, row = a * std::sqrt(3.0) / 2, rb = bead_d / 2;
   // H.264 (lossy, 4:2:0 chroma: what many cameras write) keeps the sample under 2 MB.
-  cv::VideoWriter writer((out / "wall.mp4").string(), cv::CAP_FFMPEG,
-                         cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, cv::Size(W, H), true);
+  cv::VideoWriter writer((out / "wall.mp4").string(), cv::CAP_FFMPEG, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps,
+                         cv::Size(W, H), true);
   if (!writer.isOpened()) {
     std::fprintf(stderr, "make_wall_video: cannot open the H.264 writer (FFmpeg with libx264)\n");
     return 1;
@@ -158,7 +156,8 @@ int main(int argc, char** argv) {
               }
             }
             // Uneven light: brighter in the middle of the image.
-            const double ill = 1.0 - 0.25 * ((x - W / 2.0) * (x - W / 2.0) + (y - H / 2.0) * (y - H / 2.0)) / (W * W / 4.0);
+            const double ill =
+                1.0 - 0.25 * ((x - W / 2.0) * (x - W / 2.0) + (y - H / 2.0) * (y - H / 2.0)) / (W * W / 4.0);
             c *= ill;
           }
           sum += c;
@@ -172,7 +171,8 @@ int main(int argc, char** argv) {
     Eigen::Vector2d px(0, 0);
     if (in_bed) {
       const auto back = cam.WallToPixel(zt, phit);
-      if (back.ok() && back.pixel.x() >= 0 && back.pixel.x() <= W - 1 && back.pixel.y() >= 0 && back.pixel.y() <= H - 1) {
+      if (back.ok() && back.pixel.x() >= 0 && back.pixel.x() <= W - 1 && back.pixel.y() >= 0 &&
+          back.pixel.y() <= H - 1) {
         vis = true;
         px = back.pixel;
         ++visible_frames;
@@ -207,7 +207,7 @@ int main(int argc, char** argv) {
     prev = static_cast<int>(c);
   }
   js << "]\n}\n";
-  std::printf("make_wall_video: %d frames, tracer visible in %d, level h = %.5f m -> %s\n", kFrames,
-              visible_frames, h, out.string().c_str());
+  std::printf("make_wall_video: %d frames, tracer visible in %d, level h = %.5f m -> %s\n", kFrames, visible_frames, h,
+              out.string().c_str());
   return 0;
 }

@@ -17,8 +17,6 @@
 //      each module's resolution knob (field bin, trajectory step, section raster, band z bin)
 //      against CPU time per frame (per trajectory), next to one engine step of a bed of the same
 //      N beads (the reference), at N = 10000 unless --n.
-#include <benchmark/benchmark.h>
-
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -26,12 +24,12 @@
 #include <random>
 #include <string>
 
+#include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
 #include "cpu_clock.h"
 #include "dem_scene.h"
 #include "knob_file.h"
-
 #include "tumbler/sim/section_cut.h"
 #include "tumbler/sim/surface_band.h"
 #include "tumbler/sim/velocity_field.h"
@@ -108,9 +106,8 @@ double FieldError(const VelocityField& field, const Bed& b) {
 
 void SetCounters(benchmark::State& state, std::size_t beads, const char* err_name, double err) {
   state.counters["N"] = static_cast<double>(beads);
-  state.counters["per_bead"] = benchmark::Counter(static_cast<double>(beads),
-                                                  benchmark::Counter::kIsIterationInvariantRate |
-                                                      benchmark::Counter::kInvert);
+  state.counters["per_bead"] = benchmark::Counter(
+      static_cast<double>(beads), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters[err_name] = err;
 }
 
@@ -134,10 +131,11 @@ void BM_MeanTrajectory(benchmark::State& state) {
   for (auto _ : state) t = MeanTrajectory(field, start, o);
   state.counters["steps"] = t.steps;
   double err = 0;
-  for (const Eigen::Vector3d& p : t.x) err = std::max(err, std::abs(std::hypot(p.x(), p.y()) - 0.5 * b.R) / (0.5 * b.R));
+  for (const Eigen::Vector3d& p : t.x)
+    err = std::max(err, std::abs(std::hypot(p.x(), p.y()) - 0.5 * b.R) / (0.5 * b.R));
   state.counters["err_rel"] = t.x.empty() ? -1 : err;
-  state.counters["per_step"] = benchmark::Counter(std::max(1, t.steps), benchmark::Counter::kIsIterationInvariantRate |
-                                                                          benchmark::Counter::kInvert);
+  state.counters["per_step"] = benchmark::Counter(
+      std::max(1, t.steps), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["N"] = static_cast<double>(b.species.size());
 }
 
@@ -194,19 +192,20 @@ double CpuPerCall(const std::function<void()>& f) {
 int WriteKnobs(std::int64_t n_target, const std::string& path) {
   const Bed& b = MakeBed(n_target);
   const std::size_t n = b.species.size();
-  tumbler::bench::KnobFile file(
-      "observe_cost", fmt::format("synthetic bed of {} beads (d = 2 mm, lower half of a sphere of R = {:.1f} "
-                                  "cm) in solid-body rotation, light beads -6 d < z < 0; 1 thread, CPU time",
-                                  n, b.R * 100));
+  tumbler::bench::KnobFile file("observe_cost",
+                                fmt::format("synthetic bed of {} beads (d = 2 mm, lower half of a sphere of R = {:.1f} "
+                                            "cm) in solid-body rotation, light beads -6 d < z < 0; 1 thread, CPU time",
+                                            n, b.R * 100));
   // The reference: one step of a settled bed of about N beads (the sphere, to the cm, that holds
   // N at f = 30 %).
   const double D = std::round(100 * ::bench::kD * std::cbrt(n / (0.30 * 0.6))) / 100;
   const double step = ::bench::EngineStepCpuSeconds(D);
   std::printf("engine step, settled bed in D = %.0f mm (%d beads), 1 thread: %.3g s\n", D * 1e3,
               ::bench::BedCount(D, 0.30), step);
-  file.AddContext(fmt::format("the reference: one engine step of a settled bed of {} beads in a sphere "
-                              "D = {:g} cm at f = 30 % (dt = t_c/10, 30 rpm, 1 thread)",
-                              ::bench::BedCount(D, 0.30), D * 100));
+  file.AddContext(
+      fmt::format("the reference: one engine step of a settled bed of {} beads in a sphere "
+                  "D = {:g} cm at f = 30 % (dt = t_c/10, 30 rpm, 1 thread)",
+                  ::bench::BedCount(D, 0.30), D * 100));
   const tumbler::bench::KnobTime per_frame{"CPU time per frame", "s"};
   {
     auto& k = file.Add("field_bin", "velocity field: bin edge", "d", per_frame);
@@ -236,7 +235,8 @@ int WriteKnobs(std::int64_t n_target, const std::string& path) {
       Trajectory t;
       const double sec = CpuPerCall([&] { t = MeanTrajectory(field, start, o); });
       double err = 0;
-      for (const Eigen::Vector3d& p : t.x) err = std::max(err, std::abs(std::hypot(p.x(), p.y()) - 0.5 * b.R) / (0.5 * b.R));
+      for (const Eigen::Vector3d& p : t.x)
+        err = std::max(err, std::abs(std::hypot(p.x(), p.y()) - 0.5 * b.R) / (0.5 * b.R));
       auto& r = k.Row(fmt::format("T/{}", per), sec).Set("err_rel", t.x.empty() ? NAN : err).Extra("steps", t.steps);
       if (per == 200) r.Default().Note("this benchmark's usual step");
     }
@@ -289,9 +289,12 @@ int main(int argc, char** argv) {
   std::int64_t n = 10000;
   std::vector<char*> rest{argv[0]};
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
-    else if (!std::strcmp(argv[a], "--n") && a + 1 < argc) n = std::max<std::int64_t>(100, std::atoll(argv[++a]));
-    else rest.push_back(argv[a]);
+    if (!std::strcmp(argv[a], "--json") && a + 1 < argc)
+      json_path = argv[++a];
+    else if (!std::strcmp(argv[a], "--n") && a + 1 < argc)
+      n = std::max<std::int64_t>(100, std::atoll(argv[++a]));
+    else
+      rest.push_back(argv[a]);
   }
   if (!json_path.empty()) return WriteKnobs(n, json_path);
   int rc = static_cast<int>(rest.size());

@@ -122,10 +122,10 @@ int Run(int argc, char** argv) {
     cols.push_back(c);
   }
 
-  std::printf("Run %s: %s D = %.3g m, f = %.2f, %.3g rpm, d = %.3g m; w = %.4g m; passes from t >= %.3g s; "
-              "bins of 1.25 d; mean dz/d (bins with >= %d passes)\n\n",
-              argv[1], ToString(ctx.tumbler.shape), 2 * tumbler.max_radius(), ctx.fill, keys->rpm, d, w, skip,
-              min_count);
+  std::printf(
+      "Run %s: %s D = %.3g m, f = %.2f, %.3g rpm, d = %.3g m; w = %.4g m; passes from t >= %.3g s; "
+      "bins of 1.25 d; mean dz/d (bins with >= %d passes)\n\n",
+      argv[1], ToString(ctx.tumbler.shape), 2 * tumbler.max_radius(), ctx.fill, keys->rpm, d, w, skip, min_count);
   std::printf("| z/w |");
   for (const Variant& v : variants) std::printf(" %s |", v.name.c_str());
   std::printf("\n|---|");

@@ -12,8 +12,6 @@
 // per frame, next to one engine step of the same bed (the reference: a frame is rendered per
 // snapshot, an engine step runs every dt).
 // Usage: render_cost [--quick] [--json FILE]
-#include <time.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -22,6 +20,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <time.h>
 
 #include "cpu_clock.h"
 #include "dem_scene.h"
@@ -35,7 +34,6 @@ namespace {
 
 using namespace tumbler;
 using tumbler::bench::CpuSeconds;
-
 
 Frame Bed(double ri, double d, double fill, double band_z1, double band_z2) {
   const double h = SolveFreeSurface(Tumbler::Sphere(2 * ri), FreeSurfaceOptions{fill, 2}).level;
@@ -85,8 +83,10 @@ int main(int argc, char** argv) {
   bool quick = false;
   std::string json_path;
   for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--quick")) quick = true;
-    else if (!std::strcmp(argv[a], "--json") && a + 1 < argc) json_path = argv[++a];
+    if (!std::strcmp(argv[a], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[a], "--json") && a + 1 < argc)
+      json_path = argv[++a];
     else {
       std::fprintf(stderr, "usage: render_cost [--quick] [--json FILE]\n");
       return 2;
@@ -146,13 +146,18 @@ int main(int argc, char** argv) {
           if (c.species == 1) area += std::numbers::pi * c.radius * c.radius * sr.truth.px_per_m * sr.truth.px_per_m;
         std::int64_t light = 0;
         for (std::uint8_t v : sr.labels.data) light += v == 3;
-        rows.push_back({"section", s.name, img, f.particles(), 0.0, ms, 100.0 * (light - area) / area, "% light area", w});
+        rows.push_back(
+            {"section", s.name, img, f.particles(), 0.0, ms, 100.0 * (light - area) / area, "% light area", w});
       }
     }
   }
   std::printf("render_cost: renderer cost per frame (process CPU time, 1 thread) and a truth check per view\n");
-  std::printf("| view    | scene         | image   | particles | setup ms | ms/frame | frames/s | error      | error is      |\n");
-  std::printf("|---------|---------------|---------|-----------|----------|----------|----------|------------|---------------|\n");
+  std::printf(
+      "| view    | scene         | image   | particles | setup ms | ms/frame | frames/s | error      | error is      "
+      "|\n");
+  std::printf(
+      "|---------|---------------|---------|-----------|----------|----------|----------|------------|---------------|"
+      "\n");
   for (const Row& r : rows)
     std::printf("| %-7s | %-13s | %-7s | %9zu | %8.1f | %8.2f | %8.1f | %10.4f | %-13s |\n", r.view.c_str(),
                 r.scene.c_str(), r.image.c_str(), r.particles, r.setup_ms, r.ms, 1e3 / r.ms, r.error,
@@ -163,12 +168,12 @@ int main(int argc, char** argv) {
   if (json_path.empty()) return 0;
   // The knob file: the first scene (the main job's tumbler), one knob per view.
   const Scene& s0 = scenes.front();
-  tumbler::bench::KnobFile file("render_cost",
-                                fmt::format("{} ({} beads, FCC bed below the f = 30 % level), 1 thread, "
-                                            "CPU time; the reference: one engine step of a settled bed of {} "
-                                            "beads in the same sphere (dt = t_c/10, 30 rpm)",
-                                            s0.name, rows.empty() ? 0 : rows.front().particles,
-                                            ::bench::BedCount(2 * s0.ri, 0.30)));
+  tumbler::bench::KnobFile file(
+      "render_cost",
+      fmt::format("{} ({} beads, FCC bed below the f = 30 % level), 1 thread, "
+                  "CPU time; the reference: one engine step of a settled bed of {} "
+                  "beads in the same sphere (dt = t_c/10, 30 rpm)",
+                  s0.name, rows.empty() ? 0 : rows.front().particles, ::bench::BedCount(2 * s0.ri, 0.30)));
   const tumbler::bench::KnobTime time{"CPU time per frame", "s"};
   struct ViewSpec {
     const char* view;
@@ -176,7 +181,8 @@ int main(int argc, char** argv) {
     const char* metric;
     const char* unit;
   };
-  for (const ViewSpec& v : {ViewSpec{"wall", "wall view (video frame): image width", "perspective bias of the tracer: |coverage centroid - camera-model point|", "px"},
+  for (const ViewSpec& v : {ViewSpec{"wall", "wall view (video frame): image width",
+                                     "perspective bias of the tracer: |coverage centroid - camera-model point|", "px"},
                             ViewSpec{"top", "top view: image width", "|rim radius found - true silhouette|", "px"},
                             ViewSpec{"section", "section view: image width", "light area vs the closed form", "%"}}) {
     auto& k = file.Add(v.view, v.name, "px", time);

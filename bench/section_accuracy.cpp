@@ -7,8 +7,6 @@
 // scale the segmenter works at) and the photo's size, each as 1 - IoU and band-edge error
 // against CPU time per image; --knobs runs only those rows; --quick takes the work-side knob
 // on a 1600x1280 section instead of the 12 MP one.
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <time.h>
 
 #include "../tests/imaging/synthetic_images.h"
 #include "cpu_clock.h"
@@ -31,16 +29,22 @@ using namespace tumbler;
 
 namespace {
 
-using testing::ToRaster;
 using testing::LabelIoU;
+using testing::ToRaster;
 
 double EdgeError(const imaging::SectionResult& r, const testing::SectionScene& s, int* rows) {
   double sum = 0;
   int n = 0;
   for (const auto& b : r.band) {
     if (b.y < s.surface_y + 4 * s.bead_r) continue;
-    if (!b.left_at_wall) { sum += std::abs(b.left - s.Left(b.y)); ++n; }
-    if (!b.right_at_wall) { sum += std::abs(b.right - s.Right(b.y)); ++n; }
+    if (!b.left_at_wall) {
+      sum += std::abs(b.left - s.Left(b.y));
+      ++n;
+    }
+    if (!b.right_at_wall) {
+      sum += std::abs(b.right - s.Right(b.y));
+      ++n;
+    }
   }
   *rows = n;
   return n ? sum / n : NAN;
@@ -138,8 +142,8 @@ bool WriteKnobs(bool quick, const std::string& path) {
         .AddMetric("edge", "band-edge error (rows >= 4 bead radii below the surface)", "d");
   };
   auto row = [](tumbler::bench::Knob& k, const std::string& label, const Scored& sc) -> tumbler::bench::KnobRow& {
-    std::printf("| %-26s | %.4f | %.4f | %.4f | %.3f | %.3f |\n", label.c_str(), sc.iou_light, sc.iou_dark,
-                sc.iou_gel, sc.edge_d, sc.cpu_s);
+    std::printf("| %-26s | %.4f | %.4f | %.4f | %.3f | %.3f |\n", label.c_str(), sc.iou_light, sc.iou_dark, sc.iou_gel,
+                sc.edge_d, sc.cpu_s);
     std::fflush(stdout);
     return k.Row(label, sc.cpu_s)
         .Set("err_light", 1 - sc.iou_light)
@@ -147,8 +151,9 @@ bool WriteKnobs(bool quick, const std::string& path) {
         .Set("edge", sc.edge_d)
         .Extra("iou_gelatin", sc.iou_gel);
   };
-  std::printf("\n| knob value                 | IoU light | IoU dark | IoU gel | edge err (d) | CPU s |\n"
-              "|---|---|---|---|---|---|\n");
+  std::printf(
+      "\n| knob value                 | IoU light | IoU dark | IoU gel | edge err (d) | CPU s |\n"
+      "|---|---|---|---|---|---|\n");
   {
     auto& k = file.Add("method", "pixel classification", "", time);
     k.context = "1600x1280 section (circle r = 580 px, bead r = 18 px)";
@@ -224,11 +229,16 @@ int main(int argc, char** argv) {
   const std::vector<Method> methods = {{"two-stage", imaging::SectionMethod::kTwoStage, 0},
                                        {"kmeans3", imaging::SectionMethod::kKmeans3, 0},
                                        {"two-stage @1000px", imaging::SectionMethod::kTwoStage, 1000}};
-  std::printf("section_accuracy: synthetic gelatin sections (circle r = 290 px x scale, bead r = 9 px x scale;\n"
-              "12 MP: 4000x3000, r = 1400 px, bead r = 10 px as 1-mm beads in a 14-cm tumbler).\n"
-              "Band-edge error: mean |measured - true| over rows >= 4 bead radii below the surface, px and bead d.\n\n");
-  std::printf("| image            | light  | method            | IoU light | IoU dark | IoU gel | edge err px | edge err (d) | ms/image | CPU ms |\n");
-  std::printf("|------------------|--------|-------------------|-----------|----------|---------|-------------|--------------|----------|--------|\n");
+  std::printf(
+      "section_accuracy: synthetic gelatin sections (circle r = 290 px x scale, bead r = 9 px x scale;\n"
+      "12 MP: 4000x3000, r = 1400 px, bead r = 10 px as 1-mm beads in a 14-cm tumbler).\n"
+      "Band-edge error: mean |measured - true| over rows >= 4 bead radii below the surface, px and bead d.\n\n");
+  std::printf(
+      "| image            | light  | method            | IoU light | IoU dark | IoU gel | edge err px | edge err (d) | "
+      "ms/image | CPU ms |\n");
+  std::printf(
+      "|------------------|--------|-------------------|-----------|----------|---------|-------------|--------------|-"
+      "---------|--------|\n");
   struct Case {
     std::string name;
     testing::SectionScene scene;
@@ -267,9 +277,10 @@ int main(int argc, char** argv) {
         if (!ok) continue;
         int rows = 0;
         const double ee = EdgeError(r, s, &rows);
-        std::printf("| %-16s | %-6s | %-17s | %9.3f | %8.3f | %7.3f | %11.2f | %12.3f | %8.1f | %6.0f |\n", c.name.c_str(),
-                    gradient > 0 ? "uneven" : "even", m.name.c_str(), LabelIoU(r.labels, img.labels, 3),
-                    LabelIoU(r.labels, img.labels, 2), LabelIoU(r.labels, img.labels, 1), ee, ee / (2 * s.bead_r), ms, cpu_ms);
+        std::printf("| %-16s | %-6s | %-17s | %9.3f | %8.3f | %7.3f | %11.2f | %12.3f | %8.1f | %6.0f |\n",
+                    c.name.c_str(), gradient > 0 ? "uneven" : "even", m.name.c_str(), LabelIoU(r.labels, img.labels, 3),
+                    LabelIoU(r.labels, img.labels, 2), LabelIoU(r.labels, img.labels, 1), ee, ee / (2 * s.bead_r), ms,
+                    cpu_ms);
         std::fflush(stdout);
       }
     }

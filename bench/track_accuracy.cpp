@@ -21,32 +21,30 @@
 // localisation window (the ROI around each blob, half size in px; `tumbler track` takes it from
 // the blob size) against CPU time per frame; --knobs runs only what that file needs.
 // Usage: track_accuracy [--quick] [--bias-only] [--methods] [--knobs] [--json FILE]
-#include <sched.h>
-#include <time.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
-#include <tuple>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Dense>
-
 #include <fmt/format.h>
+#include <sched.h>
+#include <time.h>
 
 #include "../tests/imaging/phase_bias.h"
 #include "../tests/imaging/synthetic_wall_video.h"
 #include "../tests/render/synthetic_frames.h"
 #include "cpu_clock.h"
 #include "knob_file.h"
-#include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
 #include "tumbler/render/render.h"
+#include "video_decode.h"
 
 namespace {
 
@@ -104,13 +102,16 @@ std::string F(double v, const char* fmt = "%.4f") {
 }
 
 void Print(const std::vector<Row>& rows) {
-  std::printf("| case | method | SNR | det. rate | false/frame | RMS/axis [px] | bias x [px] | bias y [px] | lock [px] | CRB/axis [px] | RMS/CRB | ms/frame | fps |\n");
+  std::printf(
+      "| case | method | SNR | det. rate | false/frame | RMS/axis [px] | bias x [px] | bias y [px] | lock [px] | "
+      "CRB/axis [px] | RMS/CRB | ms/frame | fps |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
-    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", r.kase.c_str(), r.method.c_str(),
-                r.snr.c_str(), F(r.rate, "%.3f").c_str(), F(r.false_per_frame, "%.3f").c_str(), F(r.rms).c_str(),
-                F(r.bx, "%+.4f").c_str(), F(r.by, "%+.4f").c_str(), F(r.lock).c_str(), F(r.crb).c_str(),
-                F(std::isnan(r.crb) ? NAN : r.rms / r.crb, "%.2f").c_str(), F(r.ms, "%.3f").c_str(), F(r.fps, "%.1f").c_str());
+    std::printf("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |\n", r.kase.c_str(),
+                r.method.c_str(), r.snr.c_str(), F(r.rate, "%.3f").c_str(), F(r.false_per_frame, "%.3f").c_str(),
+                F(r.rms).c_str(), F(r.bx, "%+.4f").c_str(), F(r.by, "%+.4f").c_str(), F(r.lock).c_str(),
+                F(r.crb).c_str(), F(std::isnan(r.crb) ? NAN : r.rms / r.crb, "%.2f").c_str(), F(r.ms, "%.3f").c_str(),
+                F(r.fps, "%.1f").c_str());
   }
 }
 
@@ -274,10 +275,10 @@ void BiasRows(LocalizeMethod m, double snr, int n, std::uint32_t seed) {
   auto mean_se = [](const std::vector<double>& v, double* se) {
     double s = 0, s2 = 0;
     for (double x : v) s += x;
-    const double m = s / v.size();
-    for (double x : v) s2 += (x - m) * (x - m);
+    const double mean = s / v.size();
+    for (double x : v) s2 += (x - mean) * (x - mean);
     *se = std::sqrt(s2 / (v.size() - 1) / v.size());
-    return m;
+    return mean;
   };
   double sex = 0, sey = 0;
   const double bx = mean_se(ex, &sex), by = mean_se(ey, &sey);
@@ -293,8 +294,9 @@ void BiasRows(LocalizeMethod m, double snr, int n, std::uint32_t seed) {
   const double res2 = (A * c - b).squaredNorm() / std::max<Eigen::Index>(1, A.rows() - 3);
   const Eigen::Matrix3d cov = res2 * (A.transpose() * A).inverse();
   const double amp = std::hypot(c[1], c[2]);
-  const double amp_se = amp > 0 ? std::sqrt((c[1] * c[1] * cov(1, 1) + c[2] * c[2] * cov(2, 2) + 2 * c[1] * c[2] * cov(1, 2))) / amp
-                                : std::sqrt(cov(1, 1));
+  const double amp_se =
+      amp > 0 ? std::sqrt((c[1] * c[1] * cov(1, 1) + c[2] * c[2] * cov(2, 2) + 2 * c[1] * c[2] * cov(1, 2))) / amp
+              : std::sqrt(cov(1, 1));
   std::printf("| %s | %s | %d | %.3f | %+.4f +- %.4f | %+.4f +- %.4f | %.4f +- %.4f |\n", ToString(m),
               std::isinf(snr) ? "clean" : F(snr, "%.0f").c_str(), n, double(found) / n, bx, sex, by, sey, amp, amp_se);
   std::fflush(stdout);
@@ -338,25 +340,32 @@ void Throughput(const std::string& file, const std::string& label, LocalizeMetho
 // (the spot and the disk bead) with its CPU time per frame.
 bool WriteKnobs(int frames, const std::string& path) {
   const LocalizeMethod methods[] = {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
-                                   LocalizeMethod::kRadialSymmetry};
-  tumbler::bench::KnobFile file(
-      "track_accuracy", fmt::format("{} frames of 640x480 per row (Gaussian spot s = 1.5 px; disk "
-                                    "beads r = 7 px in a moving packing: {} frames), SNR 10, one core, "
-                                    "CPU time of Tracker::Detect", frames, frames / 4));
+                                    LocalizeMethod::kRadialSymmetry};
+  tumbler::bench::KnobFile file("track_accuracy",
+                                fmt::format("{} frames of 640x480 per row (Gaussian spot s = 1.5 px; disk "
+                                            "beads r = 7 px in a moving packing: {} frames), SNR 10, one core, "
+                                            "CPU time of Tracker::Detect",
+                                            frames, frames / 4));
   const tumbler::bench::KnobTime time{"CPU time per 640x480 frame (detection + localisation)", "s"};
   auto& m = file.Add("method", "sub-pixel method", "", time);
   m.AddMetric("rms_spot", "RMS error per axis, Gaussian spot s = 1.5 px", "px")
       .AddMetric("bias_spot", "|bias|, the larger axis, Gaussian spot", "px")
       .AddMetric("rms_disk", "RMS error per axis, disk bead r = 7 px in a packing", "px");
-  std::printf("\nKnob: sub-pixel method (SNR 10)\n\n| method | RMS spot px | bias spot px | RMS disk px | ms/frame |\n|---|---|---|---|---|\n");
+  std::printf(
+      "\nKnob: sub-pixel method (SNR 10)\n\n| method | RMS spot px | bias spot px | RMS disk px | ms/frame "
+      "|\n|---|---|---|---|---|\n");
   for (LocalizeMethod me : methods) {
     const Row sp = Accuracy("spot", me, 10.0, true, frames, 17, -1, true);
     const Row dk = Accuracy("disk", me, 10.0, false, frames / 4, 23, -1, true);
     auto& r = m.Row(ToString(me), 1e-3 * sp.ms)
-                  .Set("rms_spot", sp.rms).Set("bias_spot", sp.Bias(), sp.BiasCi()).Set("rms_disk", dk.rms)
-                  .Extra("detection_rate_spot", sp.rate).Extra("detection_rate_disk", dk.rate);
+                  .Set("rms_spot", sp.rms)
+                  .Set("bias_spot", sp.Bias(), sp.BiasCi())
+                  .Set("rms_disk", dk.rms)
+                  .Extra("detection_rate_spot", sp.rate)
+                  .Extra("detection_rate_disk", dk.rate);
     if (me == LocalizeOptions{}.method) r.Default();
-    std::printf("| %s | %.4f | %.4f +- %.4f | %.4f | %.3f |\n", ToString(me), sp.rms, sp.Bias(), sp.BiasCi(), dk.rms, sp.ms);
+    std::printf("| %s | %.4f | %.4f +- %.4f | %.4f | %.3f |\n", ToString(me), sp.rms, sp.Bias(), sp.BiasCi(), dk.rms,
+                sp.ms);
     std::fflush(stdout);
   }
   const LocalizeMethod m_default = LocalizeOptions{}.method;
@@ -365,16 +374,22 @@ bool WriteKnobs(int frames, const std::string& path) {
   w.AddMetric("rms_disk", "RMS error per axis, disk bead r = 7 px in a packing", "px")
       .AddMetric("bias_disk", "|bias|, the larger axis, disk bead", "px")
       .AddMetric("rms_spot", "RMS error per axis, Gaussian spot s = 1.5 px", "px");
-  std::printf("\nKnob: localisation window, %s (SNR 10)\n\n| half window | RMS disk px | bias disk px | RMS spot px | ms/frame |\n|---|---|---|---|---|\n", ToString(m_default));
+  std::printf(
+      "\nKnob: localisation window, %s (SNR 10)\n\n| half window | RMS disk px | bias disk px | RMS spot px | ms/frame "
+      "|\n|---|---|---|---|---|\n",
+      ToString(m_default));
   for (int h : {3, 4, 6, 8, 12, 0}) {
     const Row dk = Accuracy("disk", m_default, 10.0, false, frames / 4, 23, h, true);
     const Row sp = Accuracy("spot", m_default, 10.0, true, frames, 17, h, true);
     const std::string label = h == 0 ? "from blob size" : std::to_string(h) + " px";
     auto& r = w.Row(label, 1e-3 * dk.ms)
-                  .Set("rms_disk", dk.rms).Set("bias_disk", dk.Bias(), dk.BiasCi()).Set("rms_spot", sp.rms)
+                  .Set("rms_disk", dk.rms)
+                  .Set("bias_disk", dk.Bias(), dk.BiasCi())
+                  .Set("rms_spot", sp.rms)
                   .Extra("detection_rate_disk", dk.rate);
     if (h == 0) r.Default().Note("what tumbler track uses");
-    std::printf("| %s | %.4f | %.4f +- %.4f | %.4f | %.3f |\n", label.c_str(), dk.rms, dk.Bias(), dk.BiasCi(), sp.rms, dk.ms);
+    std::printf("| %s | %.4f | %.4f +- %.4f | %.4f | %.3f |\n", label.c_str(), dk.rms, dk.Bias(), dk.BiasCi(), sp.rms,
+                dk.ms);
     std::fflush(stdout);
   }
   return path.empty() || file.Write(path);
@@ -387,9 +402,9 @@ struct MethodRow {
   tumbler::testing::PhaseStats clean;  // clean shaded beads with a highlight
   double rms_blur = NAN;               // motion-blurred (5 px) noisy MJPG, px per axis
   int blur_found = 0, blur_total = 0;
-  double rms_render = NAN;             // renders through the curved wall, px per axis
+  double rms_render = NAN;  // renders through the curved wall, px per axis
   int render_found = 0, render_total = 0;
-  double us_per_localisation = NAN;    // CPU microseconds per LocalizeSpot call
+  double us_per_localisation = NAN;  // CPU microseconds per LocalizeSpot call
 };
 
 // RMS per axis of Tracker::Detect against the tracer's centre over the frames of a video file.
@@ -499,7 +514,8 @@ double MicrosPerLocalisation(LocalizeMethod m, int reps) {
   lo.sigma_guess = 7 / 1.3;
   double sink = 0;
   const double a = CpuNow();
-  for (int k = 0; k < reps; ++k) sink += LocalizeSpot(fv, Eigen::Vector2d(31.0 + 0.001 * (k % 7), 33.0), lo).position.x();
+  for (int k = 0; k < reps; ++k)
+    sink += LocalizeSpot(fv, Eigen::Vector2d(31.0 + 0.001 * (k % 7), 33.0), lo).position.x();
   const double s = CpuNow() - a;
   if (sink == 1234.5) std::printf(" ");
   return 1e6 * s / reps;
@@ -511,8 +527,8 @@ std::vector<MethodRow> MethodTable(bool quick) {
   const std::string blurred = (dir / "blurred.avi").string();
   const std::vector<cv::Point2d> truth = BlurredVideo(blurred, quick ? 60 : 200);
   std::vector<MethodRow> rows;
-  for (LocalizeMethod m : {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
-                           LocalizeMethod::kRadialSymmetry}) {
+  for (LocalizeMethod m :
+       {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry}) {
     MethodRow r;
     r.method = m;
     r.clean = tumbler::testing::MeasurePhaseBias(m, tumbler::testing::ShadedBeadsWithHighlight(), 1);
@@ -528,15 +544,17 @@ std::vector<MethodRow> MethodTable(bool quick) {
 
 void PrintMethodTable(const std::vector<MethodRow>& rows) {
   std::printf("Localisation methods against the bead's geometric centre (one core, process CPU time):\n\n");
-  std::printf("| method | clean shaded + highlight: RMS/axis [px] | worst-phase bias [px] | max error [px] | "
-              "blurred MJPG: RMS/axis [px] (found) | curved-wall render: RMS/axis [px] (found) | us/localisation |\n");
+  std::printf(
+      "| method | clean shaded + highlight: RMS/axis [px] | worst-phase bias [px] | max error [px] | "
+      "blurred MJPG: RMS/axis [px] (found) | curved-wall render: RMS/axis [px] (found) | us/localisation |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (const MethodRow& r : rows)
     std::printf("| %s | %.4f | %.4f | %.4f | %.4f (%d/%d) | %.4f (%d/%d) | %.1f |\n", ToString(r.method), r.clean.rms,
                 r.clean.worst_bias, r.clean.max_error, r.rms_blur, r.blur_found, r.blur_total, r.rms_render,
                 r.render_found, r.render_total, r.us_per_localisation);
-  std::printf("\nGoals: clean RMS <= 0.06 px and |bias| <= 0.02 px at any phase; blurred lossy RMS <= 0.12 px; "
-              "renders through the wall <= 0.1 px.\n\n");
+  std::printf(
+      "\nGoals: clean RMS <= 0.06 px and |bias| <= 0.02 px at any phase; blurred lossy RMS <= 0.12 px; "
+      "renders through the wall <= 0.1 px.\n\n");
   std::fflush(stdout);
 }
 
@@ -546,11 +564,16 @@ int main(int argc, char** argv) {
   bool quick = false, bias_only = false, methods_only = false, knobs_only = false;
   std::string json_path;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--quick")) quick = true;
-    else if (!std::strcmp(argv[i], "--bias-only")) bias_only = true;
-    else if (!std::strcmp(argv[i], "--methods")) methods_only = true;
-    else if (!std::strcmp(argv[i], "--knobs")) knobs_only = true;
-    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
+    if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[i], "--bias-only"))
+      bias_only = true;
+    else if (!std::strcmp(argv[i], "--methods"))
+      methods_only = true;
+    else if (!std::strcmp(argv[i], "--knobs"))
+      knobs_only = true;
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
+      json_path = argv[++i];
     else {
       std::fprintf(stderr, "usage: track_accuracy [--quick] [--bias-only] [--methods] [--knobs] [--json FILE]\n");
       return 2;
@@ -570,46 +593,47 @@ int main(int argc, char** argv) {
   const int frames = quick ? 60 : 160;
   std::vector<Row> rows;
   const LocalizeMethod methods[] = {LocalizeMethod::kDisk, LocalizeMethod::kCentroid, LocalizeMethod::kGaussian,
-                                   LocalizeMethod::kRadialSymmetry};
+                                    LocalizeMethod::kRadialSymmetry};
   if (!json_path.empty() || knobs_only) {
     if (!WriteKnobs(frames, json_path)) return 2;
     if (knobs_only) return 0;
   }
   if (!bias_only) {
-  for (double snr : {double(INFINITY), 50.0, 20.0, 10.0, 6.0, 4.0})
-    for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));
-  for (double snr : {double(INFINITY), 10.0})
-    for (LocalizeMethod m : methods) rows.push_back(Accuracy("disk bead r=7px in packing", m, snr, false, frames / 4, 23));
+    for (double snr : {double(INFINITY), 50.0, 20.0, 10.0, 6.0, 4.0})
+      for (LocalizeMethod m : methods) rows.push_back(Accuracy("gaussian spot s=1.5px", m, snr, true, frames, 17));
+    for (double snr : {double(INFINITY), 10.0})
+      for (LocalizeMethod m : methods)
+        rows.push_back(Accuracy("disk bead r=7px in packing", m, snr, false, frames / 4, 23));
 
-  // Throughput videos.
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_bench";
-  std::filesystem::create_directories(dir);
-  SyntheticWallOptions so;
-  so.width = 640;
-  so.height = 480;
-  so.bead_radius = 8;
-  so.supersample = 2;
-  so.velocity = 3.0;
-  so.noise_sigma = 3;
-  const int nf = quick ? 60 : 150;
-  std::vector<cv::Mat> video;
-  std::mt19937 rng(5);
-  for (int f = 0; f < nf; ++f) {
-    SyntheticTracer t;
-    t.radius = 8;
-    t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
-    t.x = 320.3;
-    t.y = 20 + 3.0 * (f % 140);
-    video.push_back(RenderWallFrame(so, f, {t}, &rng));
-  }
-  const std::string mjpg = (dir / "bench.avi").string(), ffv1 = (dir / "bench.mkv").string();
-  tumbler::testing::WriteVideo(mjpg, "MJPG", 30.0, video);
-  tumbler::testing::WriteVideo(ffv1, "FFV1", 30.0, video);
-  video.clear();
-  Throughput(mjpg, "MJPG", LocalizeMethod::kGaussian, 3, &rows);
-  Throughput(mjpg, "MJPG", LocalizeMethod::kRadialSymmetry, 3, &rows);
-  Throughput(ffv1, "FFV1", LocalizeMethod::kGaussian, 3, &rows);
-  Print(rows);
+    // Throughput videos.
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "tumbler_track_bench";
+    std::filesystem::create_directories(dir);
+    SyntheticWallOptions so;
+    so.width = 640;
+    so.height = 480;
+    so.bead_radius = 8;
+    so.supersample = 2;
+    so.velocity = 3.0;
+    so.noise_sigma = 3;
+    const int nf = quick ? 60 : 150;
+    std::vector<cv::Mat> video;
+    std::mt19937 rng(5);
+    for (int f = 0; f < nf; ++f) {
+      SyntheticTracer t;
+      t.radius = 8;
+      t.bgr = cv::Vec3d(kRgb[2], kRgb[1], kRgb[0]);
+      t.x = 320.3;
+      t.y = 20 + 3.0 * (f % 140);
+      video.push_back(RenderWallFrame(so, f, {t}, &rng));
+    }
+    const std::string mjpg = (dir / "bench.avi").string(), ffv1 = (dir / "bench.mkv").string();
+    tumbler::testing::WriteVideo(mjpg, "MJPG", 30.0, video);
+    tumbler::testing::WriteVideo(ffv1, "FFV1", 30.0, video);
+    video.clear();
+    Throughput(mjpg, "MJPG", LocalizeMethod::kGaussian, 3, &rows);
+    Throughput(mjpg, "MJPG", LocalizeMethod::kRadialSymmetry, 3, &rows);
+    Throughput(ffv1, "FFV1", LocalizeMethod::kGaussian, 3, &rows);
+    Print(rows);
   }
   std::printf("\nBias and pixel locking (48x48 frames, Gaussian spot s = 1.5 px, phases stratified):\n\n");
   std::printf("| method | SNR | frames | det. rate | bias x [px] | bias y [px] | locking amplitude x [px] |\n");

@@ -18,9 +18,6 @@
 // RMS error against the truth and the fraction of visible frames missed.
 // --knobs: only the knob file's rows (the MJPG videos with a tracer, no table of codecs).
 // Usage: track_throughput [--quick] [--frames N] [--reps N] [--reuse] [--knobs] [--json FILE]
-#include <sched.h>
-#include <time.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -31,12 +28,14 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <sched.h>
+#include <time.h>
 
 #include "../tests/imaging/synthetic_wall_video.h"
 #include "cpu_clock.h"
 #include "knob_file.h"
-#include "video_decode.h"
 #include "tumbler/imaging/tracker.h"
+#include "video_decode.h"
 
 namespace {
 
@@ -107,7 +106,7 @@ struct Result {
   double fps_decode = NAN, fps_track = NAN;
   int hits = 0, visible = 0, wrong = 0;
   std::size_t sightings = 0;
-  double rms = NAN;                        // px per axis, detections that match the truth
+  double rms = NAN;  // px per axis, detections that match the truth
   std::int64_t frames = 0;
 };
 
@@ -161,11 +160,12 @@ Result Run(const Video& v, LocalizeMethod m, int full_scan_every, int reps) {
 }
 
 void Print(const Video& v, const char* codec, LocalizeMethod m, const std::string& search, const Result& r) {
-  std::printf("| %-13s | %-5s | %-15s | %-6s | %6lld | %8.3f | %8.1f | %8.3f | %8.1f | %5.3f | %s | %5d | %4zu | %s |\n",
-              v.label.c_str(), codec, ToString(m), search.c_str(), static_cast<long long>(r.frames), r.decode_ms,
-              r.fps_decode, r.track_ms, r.fps_track, r.fps_track / r.fps_decode,
-              r.visible ? (std::to_string(r.hits) + "/" + std::to_string(r.visible)).c_str() : "-", r.wrong,
-              r.sightings, std::isfinite(r.rms) ? fmt::format("{:.3f}", r.rms).c_str() : "-");
+  std::printf(
+      "| %-13s | %-5s | %-15s | %-6s | %6lld | %8.3f | %8.1f | %8.3f | %8.1f | %5.3f | %s | %5d | %4zu | %s |\n",
+      v.label.c_str(), codec, ToString(m), search.c_str(), static_cast<long long>(r.frames), r.decode_ms, r.fps_decode,
+      r.track_ms, r.fps_track, r.fps_track / r.fps_decode,
+      r.visible ? (std::to_string(r.hits) + "/" + std::to_string(r.visible)).c_str() : "-", r.wrong, r.sightings,
+      std::isfinite(r.rms) ? fmt::format("{:.3f}", r.rms).c_str() : "-");
   std::fflush(stdout);
 }
 
@@ -180,12 +180,18 @@ int main(int argc, char** argv) {
   int frames = 0, reps = 3;
   std::string json_path;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--quick")) quick = true;
-    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc) frames = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc) reps = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--reuse")) g_reuse = true;
-    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc) json_path = argv[++i];
-    else if (!std::strcmp(argv[i], "--knobs")) knobs_only = true;
+    if (!std::strcmp(argv[i], "--quick"))
+      quick = true;
+    else if (!std::strcmp(argv[i], "--frames") && i + 1 < argc)
+      frames = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--reps") && i + 1 < argc)
+      reps = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--reuse"))
+      g_reuse = true;
+    else if (!std::strcmp(argv[i], "--json") && i + 1 < argc)
+      json_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--knobs"))
+      knobs_only = true;
   }
   if (frames <= 0) frames = quick ? 75 : 300;
   cpu_set_t set;
@@ -207,10 +213,16 @@ int main(int argc, char** argv) {
     cases.push_back({codec, MakeVideo("tracer 1/3", dir / ("third" + ext), codec, frames, 1, 3)});
     if (!knobs_only) cases.push_back({codec, MakeVideo("no tracer", dir / ("none" + ext), codec, frames, 2, 3)});
   }
-  std::printf("track_throughput: 640x480, 30 fps, motion blur 3 px, one core, process CPU time, decode-only and "
-              "tracking alternating, best of %d\n\n", reps);
-  std::printf("| video         | codec | method          | search | frames | decode ms | decode fps | track ms | track fps | ratio | detected | false | sightings | RMS px |\n");
-  std::printf("|---------------|-------|-----------------|--------|--------|-----------|------------|----------|-----------|-------|----------|-------|-----------|--------|\n");
+  std::printf(
+      "track_throughput: 640x480, 30 fps, motion blur 3 px, one core, process CPU time, decode-only and "
+      "tracking alternating, best of %d\n\n",
+      reps);
+  std::printf(
+      "| video         | codec | method          | search | frames | decode ms | decode fps | track ms | track fps | "
+      "ratio | detected | false | sightings | RMS px |\n");
+  std::printf(
+      "|---------------|-------|-----------------|--------|--------|-----------|------------|----------|-----------|---"
+      "----|----------|-------|-----------|--------|\n");
   if (!knobs_only) {
     for (const Case& c : cases) {
       Print(c.video, c.codec, LocalizeMethod::kDisk, "roi", Run(c.video, LocalizeMethod::kDisk, 0, reps));
@@ -225,13 +237,14 @@ int main(int argc, char** argv) {
   const int k_default = TrackerOptions{}.full_scan_every;
   tumbler::bench::KnobFile file("track_throughput",
                                 fmt::format("{} frames of 640x480 MJPG per video, 30 fps, motion blur 3 px, one "
-                                            "core (affinity pinned), CPU time best of {}", frames, reps));
+                                            "core (affinity pinned), CPU time best of {}",
+                                            frames, reps));
   const tumbler::bench::KnobTime time{"CPU time per frame, decode + track", "s"};
   auto& method = file.Add("method", "sub-pixel method (tracer in every frame)", "", time);
   method.AddMetric("rms", "RMS error per axis against the truth", "px")
       .AddMetric("missed", "frames with the tracer visible but not detected", "1");
-  for (LocalizeMethod m : {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry,
-                           LocalizeMethod::kDisk}) {
+  for (LocalizeMethod m :
+       {LocalizeMethod::kCentroid, LocalizeMethod::kGaussian, LocalizeMethod::kRadialSymmetry, LocalizeMethod::kDisk}) {
     const Result r = Run(cases[0].video, m, k_default, reps);
     Print(cases[0].video, cases[0].codec, m, Search(k_default), r);
     auto& row = method.Row(ToString(m), 1e-3 * r.track_ms)
@@ -242,8 +255,10 @@ int main(int argc, char** argv) {
                     .Extra("false_detections", r.wrong);
     if (m == m_default) row.Default();
   }
-  auto& roi = file.Add("full_scan_every", "search ROI: the whole frame every k frames while a sighting is open "
-                       "(0 = only when needed)", "frames", time);
+  auto& roi = file.Add("full_scan_every",
+                       "search ROI: the whole frame every k frames while a sighting is open "
+                       "(0 = only when needed)",
+                       "frames", time);
   roi.AddMetric("rms", "RMS error per axis against the truth", "px")
       .AddMetric("missed", "frames with the tracer visible but not detected", "1");
   roi.context = fmt::format("video: the tracer in view one frame in three (sightings of 25 frames), {} method",

@@ -1,6 +1,27 @@
 # tumbler::core — units, tumbler geometry, peak fitter, statistics, HDF5/H5MD store.
 # Public headers include Eigen at most; Ceres, HDF5 and Boost stay private.
-file(GLOB TUMBLER_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(TUMBLER_CORE_SOURCES
+  src/atomic_file.cpp
+  src/band_peak.cpp
+  src/captured_stderr.cpp
+  src/cleanup.cpp
+  src/cycle.cpp
+  src/geometry.cpp
+  src/h5.cpp
+  src/image_header.cpp
+  src/input_file.cpp
+  src/meta_value.cpp
+  src/observations.cpp
+  src/one_line.cpp
+  src/outputs.cpp
+  src/peak_fit.cpp
+  src/peak_fit_start.cpp
+  src/section_band.cpp
+  src/stats.cpp
+  src/step_time.cpp
+  src/store.cpp
+  src/tumbler_keys.cpp
+)
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/tumbler/core/version.h @ONLY)
 tumbler_library(core SOURCES ${TUMBLER_CORE_SOURCES})
 target_include_directories(tumbler_core PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/include)

@@ -1,6 +1,16 @@
 # tumbler::imaging — tracer detection/localisation/linking/passes, band profile fit,
 # cross-section segmentation.
-file(GLOB TUMBLER_IMAGING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(TUMBLER_IMAGING_SOURCES
+  src/band.cpp
+  src/localize.cpp
+  src/passes.cpp
+  src/residence.cpp
+  src/section.cpp
+  src/sightings.cpp
+  src/track_store.cpp
+  src/tracker.cpp
+  src/video_source.cpp
+)
 tumbler_library(imaging SOURCES ${TUMBLER_IMAGING_SOURCES})
 target_link_libraries(tumbler_imaging
   PUBLIC tumbler::core tumbler::calibration

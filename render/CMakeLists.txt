@@ -1,6 +1,12 @@
 # tumbler::render — DEM snapshots -> the experiment's pictures (wall video, top views, section
 # photos) through the calibration camera models, each with its ground truth. OpenCV in src/ only.
-file(GLOB TUMBLER_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(TUMBLER_RENDER_SOURCES
+  src/common.cpp
+  src/section_view.cpp
+  src/top_view.cpp
+  src/video.cpp
+  src/wall_view.cpp
+)
 tumbler_library(render SOURCES ${TUMBLER_RENDER_SOURCES})
 target_link_libraries(tumbler_render
   PUBLIC tumbler::core tumbler::calibration

@@ -1,5 +1,15 @@
 # tumbler::report — experiment-vs-simulation comparison, figures, HTML report.
-file(GLOB TUMBLER_REPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(TUMBLER_REPORT_SOURCES
+  src/bench.cpp
+  src/compare.cpp
+  src/drift_stats.cpp
+  src/figure_data.cpp
+  src/paper_values.cpp
+  src/path_namer.cpp
+  src/report.cpp
+  src/seed_spread.cpp
+  src/tumbler_meta.cpp
+)
 # figures.py is compiled into the library (EmbeddedFigureScript) so the binary needs no source tree.
 set(TUMBLER_FIGURE_SCRIPT_CPP ${CMAKE_CURRENT_BINARY_DIR}/figures_script.cpp)
 add_custom_command(

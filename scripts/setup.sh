@@ -24,6 +24,7 @@ PACKAGES=(
   python3-pandas python3-paraview  # tests/cli/files_cli_test.cpp: tables into pandas; a run opened by pvpython
   chromium
   liggghts openmpi-bin   # tests/cli/liggghts_test.cpp runs the exported deck on 2 MPI ranks
+  clang-format-14        # the Style.ClangFormat test (scripts/check_format.sh)
 )
 if [ "$MODE" = peers ]; then PACKAGES+=(liggghts lammps openmpi-bin time); fi
 
@@ -59,7 +60,7 @@ case "$MODE" in
     ;;
   *)
     BUILD_DIR="${BUILD_DIR:-$ROOT/build/release}"
-    build "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release
+    build "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release -DTUMBLER_WERROR=ON
     case "$MODE" in
       main) TUMBLER="$BUILD_DIR/app/tumbler" bash "$ROOT/scripts/main_job.sh" ;;
       test) ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" --timeout 1200 ;;

@@ -1,6 +1,36 @@
 # tumbler::sim — the DEM engine (model, state, step), scenes, observers.
 # No OpenCV, no calibration: `tumbler sim` maps neither (app/CMakeLists.txt).
-file(GLOB TUMBLER_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+set(TUMBLER_SIM_SOURCES
+  src/checkpoint.cpp
+  src/contact_params.cpp
+  src/fill.cpp
+  src/fill_match.cpp
+  src/force_blocks.cpp
+  src/free_surface.cpp
+  src/liggghts_export.cpp
+  src/liggghts_import.cpp
+  src/model.cpp
+  src/neighbor_grid.cpp
+  src/observe_band.cpp
+  src/observe_common.cpp
+  src/observe_field.cpp
+  src/observe_file.cpp
+  src/observe_free_surface.cpp
+  src/observe_passes.cpp
+  src/observe_residence.cpp
+  src/observe_sections.cpp
+  src/pair_kernel_avx2.cpp
+  src/reference_forces.cpp
+  src/rough_wall.cpp
+  src/run.cpp
+  src/scene_loader.cpp
+  src/section_cut.cpp
+  src/state_guard.cpp
+  src/step.cpp
+  src/stl_mesh.cpp
+  src/surface_band.cpp
+  src/velocity_field.cpp
+)
 tumbler_library(sim SOURCES ${TUMBLER_SIM_SOURCES})
 target_link_libraries(tumbler_sim
   PUBLIC tumbler::core

@@ -1,6 +1,8 @@
 // `tumbler band IMG... [--axis x|y] [--calib CALIB.json] [--roi x,y,w,h] [-o BAND.h5] [--json]`
 // The band of light beads on the free surface: Gaussian centre per image and, for many
 // images, centre vs rotations as observations (imaging/band.h).
+#include "tumbler/imaging/band.h"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -22,7 +24,6 @@
 #include "tumbler/core/input_file.h"
 #include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
-#include "tumbler/imaging/band.h"
 
 namespace tumbler::app {
 namespace {
@@ -52,9 +53,12 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
     CheckOutputs(outs);
   }
   imaging::BandOptions o;
-  if (a.axis == "x") o.axis = calibration::ImageAxis::kX;
-  else if (a.axis == "y") o.axis = calibration::ImageAxis::kY;
-  else throw InputError(fmt::format("--axis: expected x or y (image direction of the rotation axis), got '{}'", a.axis));
+  if (a.axis == "x")
+    o.axis = calibration::ImageAxis::kX;
+  else if (a.axis == "y")
+    o.axis = calibration::ImageAxis::kY;
+  else
+    throw InputError(fmt::format("--axis: expected x or y (image direction of the rotation axis), got '{}'", a.axis));
   o.top_view.axis = o.axis;
   o.top_view.diameter = a.diameter;
   o.fit.num_peaks = a.peaks;
@@ -89,8 +93,10 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
     const calibration::Raster img = calibration::ReadRaster(f);
     imaging::BandResult r = imaging::MeasureBand(img, o, k ? &*k : nullptr, f);
     double rot = NAN;
-    if (!a.rotations.empty()) rot = a.rotations[i];
-    else imaging::RotationsFromFileName(f, &rot);
+    if (!a.rotations.empty())
+      rot = a.rotations[i];
+    else
+      imaging::RotationsFromFileName(f, &rot);
     nlohmann::json e;
     e["file"] = f;
     e["ok"] = r.peak.ok;
@@ -111,8 +117,7 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
     e["glare_pixels"] = r.glare_pixels;
     e["message"] = r.peak.message;
     imgs.push_back(e);
-    if (!flags.json)
-      std::printf("%s: %s\n", f.c_str(), r.BriefReport().c_str());
+    if (!flags.json) std::printf("%s: %s\n", f.c_str(), r.BriefReport().c_str());
     results.push_back(std::move(r));
     rotations.push_back(rot);
   }
@@ -126,16 +131,16 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
         throw InputError(a.images[i] + ": no rotation number in the file name; give --rotations");
       if (!results[i].peak.ok) {
         if (!flags.quiet)
-          std::fprintf(stderr, "band: %s: no band fitted, left out of %s (%s)\n", a.images[i].c_str(),
-                       a.output.c_str(), results[i].peak.message.c_str());
+          std::fprintf(stderr, "band: %s: no band fitted, left out of %s (%s)\n", a.images[i].c_str(), a.output.c_str(),
+                       results[i].peak.message.c_str());
         continue;
       }
       fitted.push_back(results[i]);
       fitted_rotations.push_back(rotations[i]);
     }
     if (fitted.empty())
-      throw InputError(a.images.front() + ": no band fitted in any image (" + results.front().peak.message + "); not writing " +
-                       a.output);
+      throw InputError(a.images.front() + ": no band fitted in any image (" + results.front().peak.message +
+                       "); not writing " + a.output);
     results = std::move(fitted);
     rotations = std::move(fitted_rotations);
     StoreWriterOptions so;
@@ -174,11 +179,14 @@ Action AttachBand(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--calib", a->calib, "Camera calibration (JSON from `tumbler calibrate`): undistort first");
   cmd.add_option("--roi", a->roi, "Free-surface region x,y,w,h (px); default: found inside the rim");
   cmd.add_option("--diameter", a->diameter, "Tumbler (rim) diameter for the metre scale (m)")->capture_default_str();
-  cmd.add_option("--rotations", a->rotations, "Rotations of each image (1), instead of from the file names")->delimiter(',');
+  cmd.add_option("--rotations", a->rotations, "Rotations of each image (1), instead of from the file names")
+      ->delimiter(',');
   cmd.add_option("--peaks", a->peaks, "Gaussian peaks in the profile fit (count)")->capture_default_str();
-  cmd.add_option("--baseline", a->baseline, "Profile baseline: none, constant, linear or exponential")->capture_default_str();
+  cmd.add_option("--baseline", a->baseline, "Profile baseline: none, constant, linear or exponential")
+      ->capture_default_str();
   cmd.add_option("--streamwise-fraction", a->streamwise_fraction,
-                 "Central fraction of the surface's streamwise extent averaged (1)")->capture_default_str();
+                 "Central fraction of the surface's streamwise extent averaged (1)")
+      ->capture_default_str();
   cmd.add_option("--bin", a->bin, "Image columns per profile point (px)")->capture_default_str();
   cmd.add_option("-o,--output", a->output, "Write centre vs rotations as observations (HDF5, table band)");
   return [a, &flags] { return RunBand(*a, flags); };

@@ -54,8 +54,8 @@ int RunChessboard(const ChessboardArgs& a, const GlobalFlags& flags) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError("calibrate chessboard: --" + why);
   std::vector<std::filesystem::path> files(a.images.begin(), a.images.end());
-  PrintProgress(flags, fmt::format("calibrate: detecting a {}x{} board in {} image(s)", o.pattern_cols,
-                                   o.pattern_rows, files.size()));
+  PrintProgress(flags, fmt::format("calibrate: detecting a {}x{} board in {} image(s)", o.pattern_cols, o.pattern_rows,
+                                   files.size()));
   const calibration::ChessboardCalibration c = calibration::CalibrateChessboard(files, o);
   calibration::WriteCalibration(c, a.output);
   if (flags.json) {

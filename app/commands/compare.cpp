@@ -1,6 +1,8 @@
 // `tumbler compare EXP.h5 SIM.h5 -o REPORT.html [--exp-file F.h5]... [--sim-file F.h5]...
 // [--sim-replica RUN2.h5]... [--bench FILE.json]...`: experiment vs simulation, side by side, in
 // a self-contained HTML report with its figures beside it.
+#include "tumbler/report/compare.h"
+
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -12,7 +14,6 @@
 #include "output.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/outputs.h"
-#include "tumbler/report/compare.h"
 #include "tumbler/report/report.h"
 
 namespace tumbler::app {
@@ -58,8 +59,7 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
   std::vector<std::filesystem::path> exp{a.experiment}, sim{a.simulation};
   exp.insert(exp.end(), a.exp_files.begin(), a.exp_files.end());
   sim.insert(sim.end(), a.sim_files.begin(), a.sim_files.end());
-  PrintProgress(flags, fmt::format("compare: reading {} experiment and {} simulation file(s)",
-                                   exp.size(), sim.size()));
+  PrintProgress(flags, fmt::format("compare: reading {} experiment and {} simulation file(s)", exp.size(), sim.size()));
   const report::Comparison c = report::Compare(exp, sim, options);
   PrintProgress(flags, "compare: drawing figures and writing " + a.output);
   const report::ReportSummary s = report::WriteReport(c, ro);
@@ -85,11 +85,16 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
     nlohmann::json bins = nlohmann::json::array();
     for (const auto& b : c.bins) {
       auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-      bins.push_back({{"lo", b.lo}, {"hi", b.hi}, {"n_experiment", b.n_experiment},
-                      {"n_simulation", b.n_simulation}, {"mean_experiment", num(b.mean_experiment)},
+      bins.push_back({{"lo", b.lo},
+                      {"hi", b.hi},
+                      {"n_experiment", b.n_experiment},
+                      {"n_simulation", b.n_simulation},
+                      {"mean_experiment", num(b.mean_experiment)},
                       {"mean_simulation", num(b.mean_simulation)},
-                      {"se_experiment", num(b.se_experiment)}, {"se_simulation", num(b.se_simulation)},
-                      {"difference", num(b.difference)}, {"combined_se", num(b.combined_se)},
+                      {"se_experiment", num(b.se_experiment)},
+                      {"se_simulation", num(b.se_simulation)},
+                      {"difference", num(b.difference)},
+                      {"combined_se", num(b.combined_se)},
                       {"agree", b.agree}});
     }
     j["bins"] = bins;
@@ -98,44 +103,58 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
     for (const report::SideAnalysis* side : {&c.experiment, &c.simulation}) {
       if (!side->residence) continue;
       const report::ResidenceStats& r = *side->residence;
-      res[side->role] = {{"cycles", r.passes},          {"method", r.method},
-                         {"tau_over_T", num(r.tau_mean)}, {"tau_over_T_sd", num(r.tau_sd)},
-                         {"tau_fl_over_T", num(r.tau_fl_mean)}, {"tau_fl_over_T_sd", num(r.tau_fl_sd)},
-                         {"cycle_over_T", num(r.cycle_mean)}, {"cycle_over_T_sd", num(r.cycle_sd)},
+      res[side->role] = {{"cycles", r.passes},
+                         {"method", r.method},
+                         {"tau_over_T", num(r.tau_mean)},
+                         {"tau_over_T_sd", num(r.tau_sd)},
+                         {"tau_fl_over_T", num(r.tau_fl_mean)},
+                         {"tau_fl_over_T_sd", num(r.tau_fl_sd)},
+                         {"cycle_over_T", num(r.cycle_mean)},
+                         {"cycle_over_T_sd", num(r.cycle_sd)},
                          {"cycle_offset_over_T", num(r.offset_mean)}};
     }
     if (c.residence) {
       const report::ResidenceComparison& r = *c.residence;
       res["comparison"] = {{"same_method", r.same_method},
-                           {"tau_difference", num(r.tau_difference)}, {"tau_combined_se", num(r.tau_combined_se)},
+                           {"tau_difference", num(r.tau_difference)},
+                           {"tau_combined_se", num(r.tau_combined_se)},
                            {"tau_agree", r.tau_agree},
                            {"tau_fl_difference", num(r.tau_fl_difference)},
-                           {"tau_fl_combined_se", num(r.tau_fl_combined_se)}, {"tau_fl_agree", r.tau_fl_agree},
+                           {"tau_fl_combined_se", num(r.tau_fl_combined_se)},
+                           {"tau_fl_agree", r.tau_fl_agree},
                            {"cycle_difference", num(r.cycle_difference)},
-                           {"cycle_combined_se", num(r.cycle_combined_se)}, {"cycle_agree", r.cycle_agree}};
+                           {"cycle_combined_se", num(r.cycle_combined_se)},
+                           {"cycle_agree", r.cycle_agree}};
     }
     if (!res.is_null()) j["residence"] = res;
     if (c.experiment.pass_cycle) {
       const report::PassCycle& pc = *c.experiment.pass_cycle;
-      j["experiment_pass_cycle"] = {{"source", pc.source}, {"origin", pc.origin},
+      j["experiment_pass_cycle"] = {{"source", pc.source},
+                                    {"origin", pc.origin},
                                     {"offset_over_T", num(pc.offset_over_T)},
                                     {"integer_fraction", num(pc.integer_fraction)}};
     }
     if (c.spread) {
       nlohmann::json fam = nlohmann::json::array();
       for (const auto& f : c.spread->families) {
-        fam.push_back({{"family", f.family}, {"unit", f.unit}, {"pairs", f.pairs},
-                       {"chance_ratio", num(f.chance_ratio)}, {"inflation", f.inflation},
-                       {"rms_sim_sim", num(f.rms_sim_sim)}, {"rms_exp_sim", num(f.rms_exp_sim)},
-                       {"compared", f.compared}, {"agree", f.agree}, {"agree_null", f.agree_null}});
+        fam.push_back({{"family", f.family},
+                       {"unit", f.unit},
+                       {"pairs", f.pairs},
+                       {"chance_ratio", num(f.chance_ratio)},
+                       {"inflation", f.inflation},
+                       {"rms_sim_sim", num(f.rms_sim_sim)},
+                       {"rms_exp_sim", num(f.rms_exp_sim)},
+                       {"compared", f.compared},
+                       {"agree", f.agree},
+                       {"agree_null", f.agree_null}});
       }
       j["seed_spread"] = fam;
     }
     PrintJson(j);
   } else {
     std::printf("%s\n", s.summary.c_str());
-    std::printf("report: %s (%zu figure files in %s)\n", s.report.string().c_str(),
-                s.figures.size(), s.figures_dir.string().c_str());
+    std::printf("report: %s (%zu figure files in %s)\n", s.report.string().c_str(), s.figures.size(),
+                s.figures_dir.string().c_str());
   }
   return 0;
 }
@@ -144,10 +163,8 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
 
 Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<CompareArgs>();
-  cmd.add_option("experiment", a->experiment, "Experiment observations (HDF5 store, e.g. TRACKS.h5)")
-      ->required();
-  cmd.add_option("simulation", a->simulation, "Simulation observations (HDF5 store, e.g. RUN.h5)")
-      ->required();
+  cmd.add_option("experiment", a->experiment, "Experiment observations (HDF5 store, e.g. TRACKS.h5)")->required();
+  cmd.add_option("simulation", a->simulation, "Simulation observations (HDF5 store, e.g. RUN.h5)")->required();
   cmd.add_option("-o,--output", a->output,
                  "The HTML report to write; figures go to <name>_figures/ beside it (PNG, PDF)")
       ->required();
@@ -175,8 +192,7 @@ Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--sim-section", a->sim_sections, "Cross-section render(s) of the simulation (image files)");
   cmd.add_option("--python", a->python, "Python interpreter with matplotlib (default /usr/bin/python3)");
   cmd.add_flag("--no-figures", a->no_figures, "Write the report without figures (no Python)");
-  cmd.add_flag("--no-paper", a->no_paper,
-               "Do not draw the paper's values (Zaman et al. 2013) as a third series");
+  cmd.add_flag("--no-paper", a->no_paper, "Do not draw the paper's values (Zaman et al. 2013) as a third series");
   cmd.add_option("--repose-skip", a->options.repose_skip_rotations,
                  "Rotations of spin-up left out of the angle of repose (rotations, >= 0)")
       ->capture_default_str();

@@ -57,8 +57,8 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
   const std::string role = paths.front().string();
   const report::SideAnalysis s = report::AnalyzeSide(paths, "simulation", o);
   if (s.z_over_w.empty())
-    throw InputError(fmt::format("{}: no drift to analyse ({})", role,
-                                 s.missing.empty() ? "no passes" : s.missing.front()));
+    throw InputError(
+        fmt::format("{}: no drift to analyse ({})", role, s.missing.empty() ? "no passes" : s.missing.front()));
   if (flags.json) {
     nlohmann::json j;
     j["files"] = a.files;
@@ -68,8 +68,8 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
     j["bin_width_d"] = a.bin_width;
     nlohmann::json bins = nlohmann::json::array();
     for (const report::DriftBin& b : s.bins)
-      bins.push_back({{"lo", b.lo}, {"hi", b.hi}, {"center", b.center}, {"n", b.n}, {"mean", b.mean},
-                      {"ci_half", b.ci_half}});
+      bins.push_back(
+          {{"lo", b.lo}, {"hi", b.hi}, {"center", b.center}, {"n", b.n}, {"mean", b.mean}, {"ci_half", b.ci_half}});
     j["bins"] = bins;  // z/w, dz/d
     j["fit"] = {{"ok", s.fit.ok},
                 {"degree", s.fit.degree},
@@ -99,7 +99,9 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
     std::printf("%8.3f %8.3f %6zu %9.3f %9.3f\n", b.lo, b.hi, b.n, b.mean, b.ci_half);
   if (s.fit.ok)
     std::printf("%s: lack-of-fit F = %.3g (df %d, %d), p = %.3g: %s\n",
-                s.fit.degree == 2 ? "parabola" : s.fit.degree == 3 ? "cubic" : fmt::format("degree {}", s.fit.degree).c_str(),
+                s.fit.degree == 2   ? "parabola"
+                : s.fit.degree == 3 ? "cubic"
+                                    : fmt::format("degree {}", s.fit.degree).c_str(),
                 s.fit.f_statistic, s.fit.df_lack_of_fit, s.fit.df_pure_error, s.fit.p_value,
                 s.fit.accepted ? "accepted at 1 %" : "rejected at 1 %");
   if (s.master.ok)

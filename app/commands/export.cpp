@@ -30,8 +30,8 @@ int RunExportLiggghts(const ExportArgs& a, const GlobalFlags& flags) {
     outs.inputs = {a.scene};
     outs.folders = {a.output_dir};
     const std::filesystem::path dir(a.output_dir);
-    for (const char* f : {"in.tumbler", "particles.data", "tumbler_wall.stl", "run.sh", "scene.toml",
-                          "tumbler_export.json"})
+    for (const char* f :
+         {"in.tumbler", "particles.data", "tumbler_wall.stl", "run.sh", "scene.toml", "tumbler_export.json"})
       outs.files.push_back(dir / f);
     // The files go into DIR, which may not exist yet: only their names are checked then.
     if (!std::filesystem::is_directory(dir)) outs.files.clear();
@@ -62,11 +62,12 @@ int RunExportLiggghts(const ExportArgs& a, const GlobalFlags& flags) {
                {"effects", s.effects},
                {"warnings", s.warnings}});
   } else {
-    std::printf("export liggghts: %s -> %s (%d beads, wall %zu triangles, dt %g s, %lld rotation steps, "
-                "dump every %lld steps)\n  run: bash %s/run.sh   then: tumbler import liggghts %s/dump.*.liggghts -o RUN.h5\n",
-                a.scene.c_str(), s.deck.string().c_str(), s.particles, s.wall_triangles, s.dt,
-                static_cast<long long>(s.rotation_steps), static_cast<long long>(s.snapshot_every),
-                a.output_dir.c_str(), a.output_dir.c_str());
+    std::printf(
+        "export liggghts: %s -> %s (%d beads, wall %zu triangles, dt %g s, %lld rotation steps, "
+        "dump every %lld steps)\n  run: bash %s/run.sh   then: tumbler import liggghts %s/dump.*.liggghts -o RUN.h5\n",
+        a.scene.c_str(), s.deck.string().c_str(), s.particles, s.wall_triangles, s.dt,
+        static_cast<long long>(s.rotation_steps), static_cast<long long>(s.snapshot_every), a.output_dir.c_str(),
+        a.output_dir.c_str());
     for (const auto& w : s.warnings) std::printf("  warning: %s\n", w.c_str());
   }
   return 0;
@@ -77,7 +78,8 @@ int RunExportLiggghts(const ExportArgs& a, const GlobalFlags& flags) {
 Action AttachExport(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.require_subcommand(1);
   auto a = std::make_shared<ExportArgs>();
-  CLI::App* lig = cmd.add_subcommand("liggghts", "A LIGGGHTS 3.8 (MPI) run of a tumbler scene: deck, beads, STL wall, run.sh");
+  CLI::App* lig =
+      cmd.add_subcommand("liggghts", "A LIGGGHTS 3.8 (MPI) run of a tumbler scene: deck, beads, STL wall, run.sh");
   lig->fallthrough();
   lig->add_option("SCENE", a->scene, "Scene file (TOML; a tumbler scene with a smooth wall; SI units)")->required();
   lig->add_option("-o,--output", a->output_dir, "Output folder DIR (created if missing; its files are replaced)")

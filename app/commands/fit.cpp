@@ -59,15 +59,13 @@ void ReadTwoColumns(const std::string& path, std::vector<double>* x, std::vector
         break;
       }
       if (!std::isfinite(d))
-        throw InputError(fmt::format("{}:{}: expected finite numbers (x y), got '{}'", path,
-                                     lineno, line));
+        throw InputError(fmt::format("{}:{}: expected finite numbers (x y), got '{}'", path, lineno, line));
       if (got < 2) v[got] = d;
       ++got;
       p = end;
     }
     if (bad || got != 2)
-      throw InputError(fmt::format("{}:{}: expected two numbers (x y), got '{}'", path, lineno,
-                                   line));
+      throw InputError(fmt::format("{}:{}: expected two numbers (x y), got '{}'", path, lineno, line));
     x->push_back(v[0]);
     y->push_back(v[1]);
   }
@@ -80,17 +78,21 @@ int RunFit(const FitArgs& a, const GlobalFlags& flags) {
   core::PeakFitOptions o;
   o.num_peaks = a.peaks;
   if (!core::ParseBaseline(a.baseline, &o.baseline))
-    throw InputError(fmt::format(
-        "--baseline: expected none, constant, linear or exponential, got '{}'", a.baseline));
-  if (a.loss == "none") o.loss = core::RobustLoss::kNone;
-  else if (a.loss == "huber") o.loss = core::RobustLoss::kHuber;
-  else if (a.loss == "cauchy") o.loss = core::RobustLoss::kCauchy;
-  else throw InputError(fmt::format("--loss: expected none, huber or cauchy, got '{}'", a.loss));
-  if (a.derivatives == "analytic") o.derivatives = core::Derivatives::kAnalytic;
-  else if (a.derivatives == "automatic") o.derivatives = core::Derivatives::kAutomatic;
+    throw InputError(fmt::format("--baseline: expected none, constant, linear or exponential, got '{}'", a.baseline));
+  if (a.loss == "none")
+    o.loss = core::RobustLoss::kNone;
+  else if (a.loss == "huber")
+    o.loss = core::RobustLoss::kHuber;
+  else if (a.loss == "cauchy")
+    o.loss = core::RobustLoss::kCauchy;
   else
-    throw InputError(
-        fmt::format("--derivatives: expected analytic or automatic, got '{}'", a.derivatives));
+    throw InputError(fmt::format("--loss: expected none, huber or cauchy, got '{}'", a.loss));
+  if (a.derivatives == "analytic")
+    o.derivatives = core::Derivatives::kAnalytic;
+  else if (a.derivatives == "automatic")
+    o.derivatives = core::Derivatives::kAutomatic;
+  else
+    throw InputError(fmt::format("--derivatives: expected analytic or automatic, got '{}'", a.derivatives));
   o.loss_scale = a.loss_scale;
   o.start = a.start;
   o.max_iterations = a.max_iterations;
@@ -110,10 +112,10 @@ int RunFit(const FitArgs& a, const GlobalFlags& flags) {
   std::vector<double> x, y;
   ReadTwoColumns(a.data, &x, &y);
   if (static_cast<int>(x.size()) < o.NumParameters())
-    throw InputError(fmt::format(
-        "{}: {} data points, but {} peak(s) on a {} baseline have {} parameters: need at least "
-        "as many points as parameters",
-        a.data, x.size(), o.num_peaks, core::BaselineName(o.baseline), o.NumParameters()));
+    throw InputError(
+        fmt::format("{}: {} data points, but {} peak(s) on a {} baseline have {} parameters: need at least "
+                    "as many points as parameters",
+                    a.data, x.size(), o.num_peaks, core::BaselineName(o.baseline), o.NumParameters()));
 
   const core::PeakFitResult r = core::FitPeaks(x, y, o);
 
@@ -152,12 +154,11 @@ int RunFit(const FitArgs& a, const GlobalFlags& flags) {
     std::printf("%s\n", r.BriefReport().c_str());
     const auto names = core::BaselineParameterNames(r.baseline_kind);
     for (size_t i = 0; i < names.size(); ++i)
-      std::printf("  baseline %s = %.10g +- %.3g\n", names[i].c_str(), r.baseline[i],
-                  r.baseline_err[i]);
+      std::printf("  baseline %s = %.10g +- %.3g\n", names[i].c_str(), r.baseline[i], r.baseline_err[i]);
     for (size_t k = 0; k < r.peaks.size(); ++k)
-      std::printf("  peak %zu: amplitude %.10g +- %.3g, center %.10g +- %.3g, sigma %.10g +- %.3g\n",
-                  k + 1, r.peaks[k].amplitude, r.peak_errs[k].amplitude, r.peaks[k].center,
-                  r.peak_errs[k].center, r.peaks[k].sigma, r.peak_errs[k].sigma);
+      std::printf("  peak %zu: amplitude %.10g +- %.3g, center %.10g +- %.3g, sigma %.10g +- %.3g\n", k + 1,
+                  r.peaks[k].amplitude, r.peak_errs[k].amplitude, r.peaks[k].center, r.peak_errs[k].center,
+                  r.peaks[k].sigma, r.peak_errs[k].sigma);
   }
   return 0;
 }
@@ -166,11 +167,9 @@ int RunFit(const FitArgs& a, const GlobalFlags& flags) {
 
 Action AttachFit(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<FitArgs>();
-  cmd.add_option("DATA", a->data,
-                 "Two-column text file: x y per line ('#' comments); units are the file's own")
+  cmd.add_option("DATA", a->data, "Two-column text file: x y per line ('#' comments); units are the file's own")
       ->required();
-  cmd.add_option("--peaks", a->peaks, "Number of Gaussian peaks K (count, >= 1)")
-      ->capture_default_str();
+  cmd.add_option("--peaks", a->peaks, "Number of Gaussian peaks K (count, >= 1)")->capture_default_str();
   cmd.add_option("--baseline", a->baseline,
                  "Baseline: none | constant (c) | linear (c0 + c1 x) | exponential "
                  "(scale exp(-rate x)); units of y, y/x, 1/x")
@@ -180,15 +179,11 @@ Action AttachFit(CLI::App& cmd, const GlobalFlags& flags) {
                  "keys, then amplitude (y units), center (x units), sigma (x units) per peak")
       ->delimiter(',');
   cmd.add_option("--loss", a->loss, "Robust loss: none | huber | cauchy")->capture_default_str();
-  cmd.add_option("--loss-scale", a->loss_scale,
-                 "Robust loss scale (y units); 0 = 2x the noise estimated from the data")
+  cmd.add_option("--loss-scale", a->loss_scale, "Robust loss scale (y units); 0 = 2x the noise estimated from the data")
       ->capture_default_str();
-  cmd.add_option("--derivatives", a->derivatives, "Jacobian: analytic | automatic")
-      ->capture_default_str();
-  cmd.add_option("--max-iterations", a->max_iterations, "LM iterations per start (count)")
-      ->capture_default_str();
-  cmd.add_option("--extra-starts", a->extra_starts,
-                 "Extra starts tried when a solve fails or fits poorly (count)")
+  cmd.add_option("--derivatives", a->derivatives, "Jacobian: analytic | automatic")->capture_default_str();
+  cmd.add_option("--max-iterations", a->max_iterations, "LM iterations per start (count)")->capture_default_str();
+  cmd.add_option("--extra-starts", a->extra_starts, "Extra starts tried when a solve fails or fits poorly (count)")
       ->capture_default_str();
   return [a, &flags] { return RunFit(*a, flags); };
 }

@@ -2,9 +2,11 @@
 // `tumbler geometry --shape double-cone --equator-diameter DE --pole-diameter DP --width 2W --fill F`
 // `tumbler geometry --shape cylinder --diameter D --length L --fill F`
 // Free-surface geometry of a partly filled tumbler (core/geometry.h).
+#include "tumbler/core/geometry.h"
+
 #include <cmath>
-#include <numbers>
 #include <memory>
+#include <numbers>
 #include <optional>
 #include <string>
 
@@ -13,7 +15,6 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
-#include "tumbler/core/geometry.h"
 
 namespace tumbler::app {
 namespace {
@@ -118,8 +119,8 @@ int RunGeometry(const GeometryArgs& a, const GlobalFlags& flags) {
     return 0;
   }
   std::printf("%s, fill %.4g: level h = %.6g m (h/R = %.5f), half width w = %.6g m of W = %.6g m%s\n",
-              ToString(t.shape), s.fill, s.level, s.level / tumbler.max_radius(), s.half_width,
-              tumbler.half_width(), s.reaches_endwalls ? " (surface meets the endwalls)" : "");
+              ToString(t.shape), s.fill, s.level, s.level / tumbler.max_radius(), s.half_width, tumbler.half_width(),
+              s.reaches_endwalls ? " (surface meets the endwalls)" : "");
   std::printf("volume %.6g m^3", tumbler.Volume());
   if (constant_slope) std::printf(", wall slope %.2f deg", tumbler.WallSlope(0.0) * kDeg);
   std::printf("\n%12s %12s %14s %10s\n", "z [m]", "r(z) [m]", "L(z) [m]", "tau/T");

@@ -39,18 +39,19 @@ int RunImportLiggghts(const ImportArgs& a, const GlobalFlags& flags) {
   o.scene = a.scene;
   const sim::LiggghtsImportSummary s = sim::ImportLiggghts(o);
   if (flags.json) {
-    PrintJson({{"output", a.output},
-               {"frames", s.frames},
-               {"particles", s.particles},
-               {"first_step", s.first_step},
-               {"last_step", s.last_step},
-               {"first_time", s.first_time},
-               {"last_time", s.last_time},
-               {"dt", s.dt},
-               {"dt_source", s.dt_source},
-               {"scene", s.scene},
-               {"rotation_start_step", s.rotation_start_step ? nlohmann::json(*s.rotation_start_step) : nlohmann::json()},
-               {"warnings", s.warnings}});
+    PrintJson(
+        {{"output", a.output},
+         {"frames", s.frames},
+         {"particles", s.particles},
+         {"first_step", s.first_step},
+         {"last_step", s.last_step},
+         {"first_time", s.first_time},
+         {"last_time", s.last_time},
+         {"dt", s.dt},
+         {"dt_source", s.dt_source},
+         {"scene", s.scene},
+         {"rotation_start_step", s.rotation_start_step ? nlohmann::json(*s.rotation_start_step) : nlohmann::json()},
+         {"warnings", s.warnings}});
   } else {
     std::printf("import liggghts: %zu frames x %zu particles (t = %g .. %g s, dt %g s) -> %s\n", s.frames, s.particles,
                 s.first_time, s.last_time, s.dt, a.output.c_str());

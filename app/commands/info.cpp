@@ -24,17 +24,23 @@ struct InfoArgs {
 
 const char* TypeName(ColumnType t) {
   switch (t) {
-    case ColumnType::kInt64: return "int64";
-    case ColumnType::kBool: return "bool";
-    default: return "float64";
+    case ColumnType::kInt64:
+      return "int64";
+    case ColumnType::kBool:
+      return "bool";
+    default:
+      return "float64";
   }
 }
 
 nlohmann::json MetaJson(const MetaValue& v) {
   switch (v.kind()) {
-    case MetaValue::Kind::kReal: return v.real();  // NaN -> null
-    case MetaValue::Kind::kInteger: return v.integer();
-    default: return v.text();
+    case MetaValue::Kind::kReal:
+      return v.real();  // NaN -> null
+    case MetaValue::Kind::kInteger:
+      return v.integer();
+    default:
+      return v.text();
   }
 }
 
@@ -42,8 +48,10 @@ nlohmann::json MetaJson(const MetaValue& v) {
 // exponent so pandas keeps the column float ("1.0", not "1"); NaN "nan"; booleans True/False.
 std::string Cell(const Column& c, std::size_t i) {
   switch (c.type) {
-    case ColumnType::kInt64: return fmt::format("{}", c.integer[i]);
-    case ColumnType::kBool: return c.integer[i] != 0 ? "True" : "False";
+    case ColumnType::kInt64:
+      return fmt::format("{}", c.integer[i]);
+    case ColumnType::kBool:
+      return c.integer[i] != 0 ? "True" : "False";
     default: {
       std::string s = ShortestText(c.real[i]);
       if (s.find_first_of(".eni") == std::string::npos) s += ".0";
@@ -70,8 +78,10 @@ int PrintTable(const StoreReader& r, const InfoArgs& a, const GlobalFlags& flags
     for (const Column& c : t.columns) {
       nlohmann::json col = {{"name", c.name}, {"unit", c.unit}, {"type", TypeName(c.type)}};
       if (!c.nan_meaning.empty()) col["nan_meaning"] = c.nan_meaning;
-      if (c.type == ColumnType::kFloat64) col["values"] = c.real;
-      else if (c.type == ColumnType::kInt64) col["values"] = c.integer;
+      if (c.type == ColumnType::kFloat64)
+        col["values"] = c.real;
+      else if (c.type == ColumnType::kInt64)
+        col["values"] = c.integer;
       else {
         std::vector<bool> b;
         for (std::int64_t v : c.integer) b.push_back(v != 0);
@@ -79,7 +89,8 @@ int PrintTable(const StoreReader& r, const InfoArgs& a, const GlobalFlags& flags
       }
       cols.push_back(col);
     }
-    PrintJson({{"file", a.path}, {"table", t.name}, {"rows", t.rows()}, {"columns", cols}, {"attributes", t.attributes}});
+    PrintJson(
+        {{"file", a.path}, {"table", t.name}, {"rows", t.rows()}, {"columns", cols}, {"attributes", t.attributes}});
     return 0;
   }
   std::printf("%s: table %s, %zu rows\n", a.path.c_str(), t.name.c_str(), t.rows());
@@ -88,7 +99,8 @@ int PrintTable(const StoreReader& r, const InfoArgs& a, const GlobalFlags& flags
     std::printf("  %s%s %s%s\n", c.name.c_str(), unit.c_str(), TypeName(c.type),
                 c.nan_meaning.empty() ? "" : ("; NaN: " + c.nan_meaning).c_str());
   }
-  for (const auto& [k, v] : t.attributes) std::printf("  attribute %s = %s\n", k.c_str(), MetaValue(v).Display().c_str());
+  for (const auto& [k, v] : t.attributes)
+    std::printf("  attribute %s = %s\n", k.c_str(), MetaValue(v).Display().c_str());
   return 0;
 }
 
@@ -119,7 +131,8 @@ int RunInfo(const InfoArgs& a, const GlobalFlags& flags) {
     for (const std::string& name : r.table_names()) {
       const ObservationTable t = r.ReadTable(name);
       nlohmann::json cols = nlohmann::json::array();
-      for (const Column& c : t.columns) cols.push_back({{"name", c.name}, {"unit", c.unit}, {"type", TypeName(c.type)}});
+      for (const Column& c : t.columns)
+        cols.push_back({{"name", c.name}, {"unit", c.unit}, {"type", TypeName(c.type)}});
       tables.push_back({{"name", name}, {"rows", t.rows()}, {"columns", cols}});
     }
     j["tables"] = tables;
@@ -152,8 +165,7 @@ int RunInfo(const InfoArgs& a, const GlobalFlags& flags) {
 
 Action AttachInfo(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<InfoArgs>();
-  cmd.add_option("FILE", a->path, "A tumbler HDF5 file (RUN.h5 from `sim`, TRACKS.h5 from `track`, ...)")
-      ->required();
+  cmd.add_option("FILE", a->path, "A tumbler HDF5 file (RUN.h5 from `sim`, TRACKS.h5 from `track`, ...)")->required();
   cmd.add_option("--table", a->table,
                  "One observation table (e.g. passes): its columns, units and what a NaN means; with --json "
                  "also its values");

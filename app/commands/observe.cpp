@@ -42,8 +42,8 @@ int RunObserve(const ObserveArgs& a, const GlobalFlags& flags) {
   o.output = a.output;
   o.tracer_id = a.tracer_id;
   o.skip_before = a.skip_before;
-  const bool asked = a.passes || a.residence || a.repose || !a.field.empty() || !a.band_rotations.empty() ||
-                     !a.sections.empty();
+  const bool asked =
+      a.passes || a.residence || a.repose || !a.field.empty() || !a.band_rotations.empty() || !a.sections.empty();
   if (asked) {
     sim::ObserverRequest r;
     r.spec.passes = a.passes;
@@ -51,8 +51,9 @@ int RunObserve(const ObserveArgs& a, const GlobalFlags& flags) {
     r.free_surface = a.repose;
     if (!a.field.empty()) {
       if (a.field.size() != 2 || !(a.field[0] > 0) || !(a.field[1] >= 1) || a.field[1] != std::floor(a.field[1]))
-        throw InputError("--field: expected BIN,EVERY (bin width in particle diameters > 0, sampling interval "
-                         "in steps, an integer >= 1)");
+        throw InputError(
+            "--field: expected BIN,EVERY (bin width in particle diameters > 0, sampling interval "
+            "in steps, an integer >= 1)");
       r.spec.field = sim::FieldObserveSpec{a.field[0], static_cast<int>(a.field[1])};
     }
     r.spec.band_rotations = a.band_rotations;
@@ -92,8 +93,8 @@ int RunObserve(const ObserveArgs& a, const GlobalFlags& flags) {
                {"warnings", s.warnings},
                {"notes", s.notes}});
   } else {
-    std::printf("observe: %zu frames, observers %s -> %s\n", s.frames, fmt::format("{}", fmt::join(s.observers, ", ")).c_str(),
-                s.output.string().c_str());
+    std::printf("observe: %zu frames, observers %s -> %s\n", s.frames,
+                fmt::format("{}", fmt::join(s.observers, ", ")).c_str(), s.output.string().c_str());
     for (const auto& [name, rows] : s.tables) std::printf("  /observations/%s: %zu rows\n", name.c_str(), rows);
     for (const auto& n : s.notes) std::printf("  %s\n", n.c_str());
     for (const auto& w : s.warnings) std::printf("  warning: %s\n", w.c_str());
@@ -115,7 +116,8 @@ Action AttachObserve(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--field", a->field, "Mean velocity field: BIN,EVERY (bin width in particle diameters, steps)")
       ->delimiter(',')
       ->expected(2);
-  cmd.add_option("--band-rotations", a->band_rotations, "Band on the free surface at these rotations (1), comma-separated")
+  cmd.add_option("--band-rotations", a->band_rotations,
+                 "Band on the free surface at these rotations (1), comma-separated")
       ->delimiter(',');
   cmd.add_option("--sections", a->sections, "x offsets of yz section planes (m), comma-separated")->delimiter(',');
   cmd.add_option("--shape", a->shape,

@@ -11,6 +11,8 @@
 //            the rotation number with --rotations, else the frame index), OUT.truth.json (band
 //            centre in m and px, rim);
 //   section: OUT image, OUT.labels.png (0 outside, 1 gelatin, 2 dark, 3 light), OUT.truth.json.
+#include "tumbler/render/render.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -34,7 +36,6 @@
 #include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
-#include "tumbler/render/render.h"
 #include "tumbler/render/video.h"
 
 namespace tumbler::app {
@@ -66,7 +67,9 @@ struct RenderArgs {
 
 // "R,G,B" (0..255 each) as BGR.
 render::Bgr ParseRgb(const std::string& s) {
-  auto bad = [&] { return InputError(fmt::format("--tracer-color: expected R,G,B (three numbers 0..255), got '{}'", s)); };
+  auto bad = [&] {
+    return InputError(fmt::format("--tracer-color: expected R,G,B (three numbers 0..255), got '{}'", s));
+  };
   std::stringstream ss(s);
   std::string item;
   std::vector<double> v;
@@ -88,8 +91,10 @@ render::Bgr ParseRgb(const std::string& s) {
 // "A:B" (half-open), "A:" (to the end), ":B", "A" (one frame); negative counts from the end.
 std::pair<std::int64_t, std::int64_t> ParseFrames(const std::string& s, std::int64_t n) {
   auto bad = [&] {
-    return InputError(fmt::format("--frames: expected A:B, A: or A (snapshot indices, 0-based, B exclusive; the run "
-                                  "has {} frames), got '{}'", n, s));
+    return InputError(
+        fmt::format("--frames: expected A:B, A: or A (snapshot indices, 0-based, B exclusive; the run "
+                    "has {} frames), got '{}'",
+                    n, s));
   };
   auto num = [&](const std::string& t, std::int64_t dflt) -> std::int64_t {
     if (t.empty()) return dflt;
@@ -135,8 +140,9 @@ render::Effects MakeEffects(const RenderArgs& a) {
 }
 
 nlohmann::json EffectsJson(const render::Effects& e, const RenderArgs& a) {
-  return {{"shading", e.shading}, {"noise_sigma", e.noise_sigma}, {"blur_px", e.blur_px},
-          {"vignetting", e.vignetting}, {"seed", e.seed}, {"refraction", a.refraction == "on"}};
+  return {{"shading", e.shading}, {"noise_sigma", e.noise_sigma},
+          {"blur_px", e.blur_px}, {"vignetting", e.vignetting},
+          {"seed", e.seed},       {"refraction", a.refraction == "on"}};
 }
 
 // Refuses bad arguments and outputs that cannot be written, before anything is read.
@@ -165,7 +171,8 @@ void CheckRenderArgs(const RenderArgs& a) {
 // One render command: the run, the frames chosen, what the renderers need, and what they
 // made (files in one batch, warnings, the JSON summary).
 struct RenderJob {
-  RenderJob(const RenderArgs& args, const GlobalFlags& gf) : a(args), flags(gf), effects(MakeEffects(args)), reader(args.run) {}
+  RenderJob(const RenderArgs& args, const GlobalFlags& gf)
+      : a(args), flags(gf), effects(MakeEffects(args)), reader(args.run) {}
 
   void ReadRun();
   void ChooseFrames();
@@ -180,8 +187,10 @@ struct RenderJob {
   Frame ReadFrame(std::int64_t i) {
     Frame f = reader.ReadFrame(static_cast<std::size_t>(i));
     if (const std::size_t bad = NonFiniteParticles(f); bad > 0 && bad_frames++ == 0)
-      warnings.push_back(fmt::format("{}: snapshot {} holds {} particles with a non-finite position; they are not "
-                                     "drawn", a.run, i, bad));
+      warnings.push_back(
+          fmt::format("{}: snapshot {} holds {} particles with a non-finite position; they are not "
+                      "drawn",
+                      a.run, i, bad));
     return f;
   }
   template <class Fn>
@@ -201,7 +210,7 @@ struct RenderJob {
   std::vector<std::int64_t> steps;
   std::vector<double> times;
   double start_step = 0, dt = 0;
-  bool have_rot = false;        // rotations of the snapshots are known (rpm, dt, rotation start)
+  bool have_rot = false;  // rotations of the snapshots are known (rpm, dt, rotation start)
   std::vector<std::int64_t> frames;
   std::vector<double> frame_rot;
   nlohmann::json tumbler_json;
@@ -228,7 +237,8 @@ void RenderJob::ReadRun() {
   }
   diameter = a.diameter;
   if (diameter <= 0) {
-    if (!keys) throw InputError(a.run + ": /meta has no tumbler keys (tumbler.shape, tumbler.diameter); give --diameter");
+    if (!keys)
+      throw InputError(a.run + ": /meta has no tumbler keys (tumbler.shape, tumbler.diameter); give --diameter");
     if (keys->tumbler.shape != TumblerShape::kSphere)
       throw InputError(fmt::format("{}: /meta tumbler.shape: the renderer models spherical tumblers only, got {}",
                                    a.run, ToString(keys->tumbler.shape)));
@@ -265,13 +275,15 @@ void RenderJob::ChooseFrames() {
   if (!a.rotations.empty()) {
     if (!a.frames.empty()) throw InputError("--frames and --rotations: give one of them");
     if (!have_rot)
-      throw InputError(a.run + ": /meta lacks rotation_start_step, dt or tumbler.rpm: use --frames instead of --rotations");
+      throw InputError(a.run +
+                       ": /meta lacks rotation_start_step, dt or tumbler.rpm: use --frames instead of --rotations");
     for (double want : a.rotations) {
       std::int64_t best = 0;
       for (std::int64_t i = 1; i < n; ++i)
         if (std::abs(RotationsOf(i) - want) < std::abs(RotationsOf(best) - want)) best = i;
       const double spacing = n > 1 ? std::abs(RotationsOf(std::min<std::int64_t>(n - 1, best + 1)) -
-                                              RotationsOf(std::max<std::int64_t>(0, best - 1))) : 0.0;
+                                              RotationsOf(std::max<std::int64_t>(0, best - 1)))
+                                   : 0.0;
       if (std::abs(RotationsOf(best) - want) > std::max(0.05, spacing))
         throw InputError(fmt::format("--rotations: no snapshot near {} rotations (the run covers {:.3g} to {:.3g})",
                                      want, RotationsOf(0), RotationsOf(n - 1)));
@@ -335,7 +347,8 @@ void RenderJob::RenderWallVideo() {
   csv << "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = WallToPixel of it), image_x_px, "
          "image_y_px (centroid of the tracer's visible coverage in the frame: x, y plus the perspective bias of "
          "a disk on the curved wall), area_px2, tracer (k: the k-th tracer bead; one row per frame and tracer); "
-         "rendered by tumbler render from " << run_name << "\n";
+         "rendered by tumbler render from "
+      << run_name << "\n";
   csv << "frame,visible,x,y,z,phi,image_x,image_y,area,tracer\n";
   int visible = 0;
   std::int64_t tracer_id = -1;
@@ -357,8 +370,7 @@ void RenderJob::RenderWallVideo() {
       csv << k << ',' << (t.visible ? 1 : 0) << ','
           << fmt::format("{:.6f},{:.6f},{:.9g},{:.9g},{:.6f},{:.6f},{:.3f},{}", t.visible ? t.x : 0.0,
                          t.visible ? t.y : 0.0, t.visible ? t.z : 0.0, t.visible ? t.phi : 0.0,
-                         t.image_area > 0 ? t.image_x : 0.0, t.image_area > 0 ? t.image_y : 0.0, t.image_area,
-                         t.index)
+                         t.image_area > 0 ? t.image_x : 0.0, t.image_area > 0 ? t.image_y : 0.0, t.image_area, t.index)
           << '\n';
     }
     if ((k + 1) % 100 == 0) PrintProgress(flags, fmt::format("render: {}/{} frames", k + 1, frames.size()));
@@ -366,19 +378,29 @@ void RenderJob::RenderWallVideo() {
   nlohmann::json tracers_json = nlohmann::json::array();
   for (std::size_t k = 0; k < tracer_info.size(); ++k) {
     const render::Bgr& c = tracer_info[k].color;
-    tracers_json.push_back({{"tracer", k}, {"id", tracer_info[k].id}, {"rgb", {c[2], c[1], c[0]}},
-                            {"visible_frames", tracer_visible[k]}});
+    tracers_json.push_back(
+        {{"tracer", k}, {"id", tracer_info[k].id}, {"rgb", {c[2], c[1], c[0]}}, {"visible_frames", tracer_visible[k]}});
   }
   const std::string truth_csv = a.output + ".truth.csv", truth_json = a.output + ".truth.json",
                     wallcam = a.output + ".wallcam.json";
   const render::Bgr first = wo.palette.TracerColor(0);
-  nlohmann::json tj = {{"generator", "tumbler render --view wall"}, {"run", run_name}, {"frames", frames.size()},
-                       {"first_snapshot", frames.front()}, {"last_snapshot", frames.back()}, {"fps", fps},
-                       {"width", cam.intrinsics().width}, {"height", cam.intrinsics().height},
-                       {"tracer_id", tracer_id}, {"visible_frames", visible},
-                       {"tracer_rgb", {first[2], first[1], first[0]}}, {"tracers", tracers_json},
-                       {"visible_depth_diameters", a.visible_depth}, {"tumbler", tumbler_json},
-                       {"effects", EffectsJson(effects, a)}, {"wall_camera", wallcam}, {"truth_csv", truth_csv}};
+  nlohmann::json tj = {{"generator", "tumbler render --view wall"},
+                       {"run", run_name},
+                       {"frames", frames.size()},
+                       {"first_snapshot", frames.front()},
+                       {"last_snapshot", frames.back()},
+                       {"fps", fps},
+                       {"width", cam.intrinsics().width},
+                       {"height", cam.intrinsics().height},
+                       {"tracer_id", tracer_id},
+                       {"visible_frames", visible},
+                       {"tracer_rgb", {first[2], first[1], first[0]}},
+                       {"tracers", tracers_json},
+                       {"visible_depth_diameters", a.visible_depth},
+                       {"tumbler", tumbler_json},
+                       {"effects", EffectsJson(effects, a)},
+                       {"wall_camera", wallcam},
+                       {"truth_csv", truth_csv}};
   if (keys) {
     tj["rpm"] = keys->rpm;
     tj["fill"] = keys->fill;
@@ -463,13 +485,12 @@ void RenderJob::RenderSectionImage(const Frame& f, const std::string& file, nloh
   tj["plane_x_m"] = a.plane_x;
   tj["labels"] = labels;
   tj["label_values"] = {{"outside", 0}, {"gelatin", 1}, {"dark", 2}, {"light", 3}};
-  tj["circle"] = {{"cx", s.truth.cx}, {"cy", s.truth.cy}, {"r", s.truth.r_inner_px},
-                  {"r_outer", s.truth.r_outer_px}};
+  tj["circle"] = {{"cx", s.truth.cx}, {"cy", s.truth.cy}, {"r", s.truth.r_inner_px}, {"r_outer", s.truth.r_outer_px}};
   tj["cut_diameter_m"] = 2 * std::sqrt(ri * ri - a.plane_x * a.plane_x);
   tj["px_per_m"] = s.truth.px_per_m;
   tj["disks"] = {{"light", s.truth.disks_light}, {"dark", s.truth.disks_dark}};
-  tj["fractions"] = {{"light", s.truth.fraction_light}, {"dark", s.truth.fraction_dark},
-                     {"gelatin", s.truth.fraction_gelatin}};
+  tj["fractions"] = {
+      {"light", s.truth.fraction_light}, {"dark", s.truth.fraction_dark}, {"gelatin", s.truth.fraction_gelatin}};
   e["labels"] = labels;
   e["fractions"] = tj["fractions"];
   e["cut_diameter_m"] = tj["cut_diameter_m"];
@@ -479,21 +500,31 @@ void RenderJob::RenderSectionImage(const Frame& f, const std::string& file, nloh
 void RenderJob::RenderStills() {
   const bool many = frames.size() > 1;
   if (many && a.output.find('%') == std::string::npos)
-    throw InputError(fmt::format("-o {}: several frames need a printf pattern such as top_%03d.png "
-                                 "(filled with the rotation number with --rotations, else the frame index)", a.output));
+    throw InputError(
+        fmt::format("-o {}: several frames need a printf pattern such as top_%03d.png "
+                    "(filled with the rotation number with --rotations, else the frame index)",
+                    a.output));
   nlohmann::json images = nlohmann::json::array();
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const long long number = !a.rotations.empty() ? std::llround(frame_rot[k]) : frames[k];
     const std::string file = many || a.output.find('%') != std::string::npos ? FormatName(a.output, number) : a.output;
     const Frame f = ReadFrame(frames[k]);
-    nlohmann::json e = {{"file", file}, {"snapshot", frames[k]}, {"time", times[frames[k]]},
+    nlohmann::json e = {{"file", file},
+                        {"snapshot", frames[k]},
+                        {"time", times[frames[k]]},
                         {"rotations", std::isfinite(frame_rot[k]) ? nlohmann::json(frame_rot[k]) : nlohmann::json()}};
     nlohmann::json tj = {{"generator", "tumbler render --view " + a.view},
-                         {"run", std::filesystem::path(a.run).filename().string()}, {"image", file},
-                         {"snapshot", frames[k]}, {"time", times[frames[k]]}, {"rotations", e["rotations"]},
-                         {"tumbler", tumbler_json}, {"effects", EffectsJson(effects, a)}};
-    if (a.view == "top") RenderTop(f, file, tj, e);
-    else RenderSectionImage(f, file, tj, e);
+                         {"run", std::filesystem::path(a.run).filename().string()},
+                         {"image", file},
+                         {"snapshot", frames[k]},
+                         {"time", times[frames[k]]},
+                         {"rotations", e["rotations"]},
+                         {"tumbler", tumbler_json},
+                         {"effects", EffectsJson(effects, a)}};
+    if (a.view == "top")
+      RenderTop(f, file, tj, e);
+    else
+      RenderSectionImage(f, file, tj, e);
     const std::string truth = file + ".truth.json";
     outputs.Add(truth, tj.dump(2) + "\n");
     e["truth_json"] = truth;
@@ -506,7 +537,8 @@ void RenderJob::RenderStills() {
 // Every file in place, the warnings on stderr, the summary on stdout.
 void RenderJob::Finish(std::chrono::steady_clock::time_point t0) {
   outputs.Commit();
-  if (bad_frames > 1) warnings.push_back(fmt::format("{}: {} snapshots hold particles with a non-finite position", a.run, bad_frames));
+  if (bad_frames > 1)
+    warnings.push_back(fmt::format("{}: {} snapshots hold particles with a non-finite position", a.run, bad_frames));
   for (const std::string& w : warnings) std::fprintf(stderr, "tumbler render: warning: %s\n", w.c_str());
   j["warnings"] = warnings;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -532,8 +564,10 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
   job.j["frames"] = static_cast<std::int64_t>(job.frames.size());
   job.j["effects"] = EffectsJson(job.effects, a);
   const auto t0 = std::chrono::steady_clock::now();
-  if (a.view == "wall") job.RenderWallVideo();
-  else job.RenderStills();
+  if (a.view == "wall")
+    job.RenderWallVideo();
+  else
+    job.RenderStills();
   job.Finish(t0);
   return 0;
 }
@@ -543,18 +577,25 @@ int RunRender(const RenderArgs& a, const GlobalFlags& flags) {
 Action AttachRender(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<RenderArgs>();
   cmd.add_option("run", a->run, "Simulation store with snapshots (RUN.h5 from tumbler sim)")->required();
-  cmd.add_option("--view", a->view, "wall (camera below, through the shell: video), top (free surface from above) "
-                                    "or section (gelatin cut at --plane-x)")->required();
-  cmd.add_option("--frames", a->frames, "Snapshot indices A:B (0-based, B exclusive; A: to the end; A one frame); "
-                                        "default: all (wall) or the last (top, section)");
-  cmd.add_option("--rotations", a->rotations, "Rotation counts (1) of the snapshots to render (top, section), "
-                                              "e.g. 0,1,2,5,10")->delimiter(',');
-  cmd.add_option("--camera", a->camera, "wall: WALLCAM.json (intrinsics px, pose m, shell m); top: CALIB.json "
-                                        "intrinsics (px). Default wall camera: below the sphere, see OUT.wallcam.json");
+  cmd.add_option("--view", a->view,
+                 "wall (camera below, through the shell: video), top (free surface from above) "
+                 "or section (gelatin cut at --plane-x)")
+      ->required();
+  cmd.add_option("--frames", a->frames,
+                 "Snapshot indices A:B (0-based, B exclusive; A: to the end; A one frame); "
+                 "default: all (wall) or the last (top, section)");
+  cmd.add_option("--rotations", a->rotations,
+                 "Rotation counts (1) of the snapshots to render (top, section), "
+                 "e.g. 0,1,2,5,10")
+      ->delimiter(',');
+  cmd.add_option("--camera", a->camera,
+                 "wall: WALLCAM.json (intrinsics px, pose m, shell m); top: CALIB.json "
+                 "intrinsics (px). Default wall camera: below the sphere, see OUT.wallcam.json");
   cmd.add_option("--width", a->width, "Image width, px (ignored with --camera)")->capture_default_str();
   cmd.add_option("--height", a->height, "Image height, px (ignored with --camera)")->capture_default_str();
   cmd.add_option("--plane-x", a->plane_x, "section: x offset of the cut plane, m")->capture_default_str();
-  cmd.add_option("--noise", a->noise, "Sensor noise sigma per channel, 8-bit grey levels (0 = off)")->capture_default_str();
+  cmd.add_option("--noise", a->noise, "Sensor noise sigma per channel, 8-bit grey levels (0 = off)")
+      ->capture_default_str();
   cmd.add_option("--blur", a->blur, "Gaussian blur sigma, px (0 = off)")->capture_default_str();
   cmd.add_option("--vignetting", a->vignetting, "Brightness loss at the image corners, fraction in [0, 1) (0 = off)")
       ->capture_default_str();
@@ -564,18 +605,26 @@ Action AttachRender(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--shell-thickness", a->thickness, "Shell (acrylic) thickness, m")->capture_default_str();
   cmd.add_option("--shell-index", a->shell_index, "Shell refractive index (1) of the default wall camera")
       ->capture_default_str();
-  cmd.add_option("--camera-height", a->camera_height, "top: camera centre above the axis, m (0 = 20 x the outer radius)")
+  cmd.add_option("--camera-height", a->camera_height,
+                 "top: camera centre above the axis, m (0 = 20 x the outer radius)")
       ->capture_default_str();
-  cmd.add_option("--fps", a->fps, "wall: video frame rate, frames/s (default: from the snapshot times, rounded to a whole number within 0.05 %)");
-  cmd.add_option("--visible-depth", a->visible_depth, "wall: beads with centres within this many diameters (1) of "
-                                                      "the wall are seen")->capture_default_str();
+  cmd.add_option(
+      "--fps", a->fps,
+      "wall: video frame rate, frames/s (default: from the snapshot times, rounded to a whole number within 0.05 %)");
+  cmd.add_option("--visible-depth", a->visible_depth,
+                 "wall: beads with centres within this many diameters (1) of "
+                 "the wall are seen")
+      ->capture_default_str();
   cmd.add_option("--seed", a->seed, "Noise seed (integer)")->capture_default_str();
   cmd.add_option("--tracer-color", a->tracer_colors,
                  "wall: colour R,G,B (0..255) of the next tracer bead (repeat: tracer 0, 1, ... in id order); "
                  "tracers without one take red, green, blue, yellow, magenta, cyan, orange, violet in turn")
-      ->expected(1)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cmd.add_option("-o,--output", a->output, "Output video (.mkv/.avi/.mp4/pattern.png) or image (.png/.jpg); truth "
-                                           "files are written beside it as OUT.truth.*")->required();
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd.add_option("-o,--output", a->output,
+                 "Output video (.mkv/.avi/.mp4/pattern.png) or image (.png/.jpg); truth "
+                 "files are written beside it as OUT.truth.*")
+      ->required();
   return [a, &flags] { return RunRender(*a, flags); };
 }
 

@@ -1,5 +1,7 @@
 // `tumbler section IMG [-o LABELS.png] [--observations OBS.h5] [--json]`
 // Segment a gelatin cross-section photo (imaging/section.h).
+#include "tumbler/imaging/section.h"
+
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -10,11 +12,10 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/calibration/raster.h"
-#include "tumbler/core/error.h"
 #include "tumbler/core/atomic_file.h"
+#include "tumbler/core/error.h"
 #include "tumbler/core/outputs.h"
 #include "tumbler/core/store.h"
-#include "tumbler/imaging/section.h"
 
 namespace tumbler::app {
 namespace {
@@ -35,9 +36,12 @@ int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
   o.diameter = a.diameter;
   o.plane_x = a.plane_x;
   o.row_step_px = a.row_step;
-  if (a.method == "two-stage") o.method = imaging::SectionMethod::kTwoStage;
-  else if (a.method == "kmeans3") o.method = imaging::SectionMethod::kKmeans3;
-  else throw InputError(fmt::format("--method: expected two-stage or kmeans3, got '{}'", a.method));
+  if (a.method == "two-stage")
+    o.method = imaging::SectionMethod::kTwoStage;
+  else if (a.method == "kmeans3")
+    o.method = imaging::SectionMethod::kKmeans3;
+  else
+    throw InputError(fmt::format("--method: expected two-stage or kmeans3, got '{}'", a.method));
   std::string why;
   if (!o.IsValid(&why)) throw InputError("section: --" + why);
   const calibration::Raster img = calibration::ReadRaster(a.image);
@@ -69,8 +73,12 @@ int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
     j["metres_per_px"] = r.metres_per_px;
     nlohmann::json band = nlohmann::json::array();
     for (const auto& b : r.band)
-      band.push_back({{"y", b.y}, {"left", b.left}, {"right", b.right}, {"level", b.level},
-                      {"left_at_wall", b.left_at_wall}, {"right_at_wall", b.right_at_wall}});
+      band.push_back({{"y", b.y},
+                      {"left", b.left},
+                      {"right", b.right},
+                      {"level", b.level},
+                      {"left_at_wall", b.left_at_wall},
+                      {"right_at_wall", b.right_at_wall}});
     j["band"] = band;
     if (!a.labels.empty()) j["labels"] = a.labels;
     if (!a.observations.empty()) j["observations"] = a.observations;
@@ -90,10 +98,13 @@ Action AttachSection(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("image", a->image, "Cross-section photo (PNG/JPEG/...)")->required();
   cmd.add_option("-o,--output", a->labels, "Label image to write (PNG: 0 outside, 1 gelatin, 2 dark, 3 light)");
   cmd.add_option("--observations", a->observations, "Write band edges vs depth (HDF5, table section_band)");
-  cmd.add_option("--diameter", a->diameter, "Tumbler diameter of the cut circle, for metres (m)")->capture_default_str();
-  cmd.add_option("--plane-x", a->plane_x, "x offset of the cut plane (m), stored with the observations")->capture_default_str();
+  cmd.add_option("--diameter", a->diameter, "Tumbler diameter of the cut circle, for metres (m)")
+      ->capture_default_str();
+  cmd.add_option("--plane-x", a->plane_x, "x offset of the cut plane (m), stored with the observations")
+      ->capture_default_str();
   cmd.add_option("--method", a->method, "Pixel classification: two-stage or kmeans3")->capture_default_str();
-  cmd.add_option("--row-step", a->row_step, "Rows between band samples (px; 0 = about 100 rows)")->capture_default_str();
+  cmd.add_option("--row-step", a->row_step, "Rows between band samples (px; 0 = about 100 rows)")
+      ->capture_default_str();
   return [a, &flags] { return RunSection(*a, flags); };
 }
 

@@ -10,9 +10,9 @@
 #include "commands.h"
 #include "output.h"
 #include "tumbler/core/error.h"
-#include "tumbler/sim/checkpoint.h"
-#include "tumbler/core/store.h"
 #include "tumbler/core/outputs.h"
+#include "tumbler/core/store.h"
+#include "tumbler/sim/checkpoint.h"
 #include "tumbler/sim/run.h"
 #include "tumbler/sim/scene_loader.h"
 
@@ -72,9 +72,8 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
     j["wall_seconds"] = s.wall_seconds;
     j["particle_steps_per_second"] = s.particle_steps_per_second;
     j["particle_steps_per_second_phase"] = scene.is_tumbler() ? "rotation" : "whole run";
-    j["timing"] = {{"pair", s.timing.pair},           {"wall", s.timing.wall},
-                   {"integrate", s.timing.integrate}, {"neighbor", s.timing.neighbor},
-                   {"observe", s.timing.observe},     {"output", s.timing.output}};
+    j["timing"] = {{"pair", s.timing.pair},         {"wall", s.timing.wall},       {"integrate", s.timing.integrate},
+                   {"neighbor", s.timing.neighbor}, {"observe", s.timing.observe}, {"output", s.timing.output}};
     j["warnings"] = {{"total", s.warnings.total()},
                      {"nonfinite", s.warnings.nonfinite},
                      {"overlap", s.warnings.overlap},
@@ -114,11 +113,14 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
 
 Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<SimArgs>();
-  cmd.add_option("SCENE", a->scene, "Scene file (TOML; every table and key with its unit: docs/scenes.md; SI units)")->required();
+  cmd.add_option("SCENE", a->scene, "Scene file (TOML; every table and key with its unit: docs/scenes.md; SI units)")
+      ->required();
   cmd.add_option("-o,--output", a->output, "Output run file RUN.h5 (H5MD snapshots + /meta; RUN.xdmf beside it)")
       ->required();
-  cmd.add_option("--threads", a->threads, "OpenMP threads (count, >= 1). A run gives the same bits on any count. Every step waits for "
-                 "every thread: give no more threads than cores that are free of other work, or it runs far slower")->capture_default_str();
+  cmd.add_option("--threads", a->threads,
+                 "OpenMP threads (count, >= 1). A run gives the same bits on any count. Every step waits for "
+                 "every thread: give no more threads than cores that are free of other work, or it runs far slower")
+      ->capture_default_str();
   cmd.add_flag("--resume", a->resume,
                "Continue an interrupted run from RUN.h5.checkpoint (same scene; any --threads); "
                "ends bitwise identical to an uninterrupted run");
@@ -126,8 +128,7 @@ Action AttachSim(CLI::App& cmd, const GlobalFlags& flags) {
                  "Seed of the initial packing (integer >= 0), instead of the scene's `seed`: the "
                  "same scene run again with another seed is the spread chance alone gives "
                  "(`tumbler compare --sim-replica`); /meta seed and seed_source record it");
-  cmd.add_option("--progress-interval", a->progress_interval,
-                 "Wall seconds between progress lines on stderr (s)")
+  cmd.add_option("--progress-interval", a->progress_interval, "Wall seconds between progress lines on stderr (s)")
       ->capture_default_str();
   return [a, &flags] { return RunSim(*a, flags); };
 }

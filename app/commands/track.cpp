@@ -58,7 +58,8 @@ void ResolveCycle(const TrackArgs& a, imaging::PassOptions* po) {
     if (a.cycle != "estimate") throw InputError("--cycle and --cycle-from: give one of them");
     const StoreReader run(a.cycle_from);
     if (!run.has_table(tables::kResidence))
-      throw InputError(a.cycle_from + ": /observations/residence: no such table (run the simulation with [observe] "
+      throw InputError(a.cycle_from +
+                       ": /observations/residence: no such table (run the simulation with [observe] "
                        "residence = true, or `tumbler observe --residence`)");
     const std::optional<TumblerKeys> keys = ReadTumblerKeys(run.meta());
     if (!keys || !(keys->fill > 0 && keys->fill < 1))
@@ -89,7 +90,8 @@ void ResolveCycle(const TrackArgs& a, imaging::PassOptions* po) {
       used = 0;
     }
     if (used != a.cycle.size() || !(c > 0) || !std::isfinite(c))
-      throw InputError(fmt::format("--cycle: expected a cycle time > 0 s, 'estimate' or 'geometry', got '{}'", a.cycle));
+      throw InputError(
+          fmt::format("--cycle: expected a cycle time > 0 s, 'estimate' or 'geometry', got '{}'", a.cycle));
     po->cycle = imaging::CycleSource::kGiven;
     po->cycle_offset = c - imaging::GeometricStay(*po, 0.0);
     po->cycle_origin = fmt::format("--cycle {} s", a.cycle);
@@ -184,8 +186,11 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
   if (r.tracer_found) j["tracer"]["color"] = {r.tracers[0].rgb[0], r.tracers[0].rgb[1], r.tracers[0].rgb[2]};
   nlohmann::json tracers = nlohmann::json::array();
   for (const auto& t : r.tracers)
-    tracers.push_back({{"id", t.id}, {"color", {t.rgb[0], t.rgb[1], t.rgb[2]}}, {"detections", t.detections},
-                       {"sightings", t.sightings}, {"passes", t.passes}});
+    tracers.push_back({{"id", t.id},
+                       {"color", {t.rgb[0], t.rgb[1], t.rgb[2]}},
+                       {"detections", t.detections},
+                       {"sightings", t.sightings},
+                       {"passes", t.passes}});
   j["tracers"] = tracers;
   j["chroma_noise"] = r.chroma_noise;
   j["wall_mapping"] = run.wall_camera.has_value();
@@ -201,8 +206,13 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
   j["detections"] = dets;
   nlohmann::json sights = nlohmann::json::array();
   for (const auto& s : r.sightings) {
-    nlohmann::json e = {{"id", s.id}, {"first_frame", s.first_frame}, {"last_frame", s.last_frame}, {"x", s.x},
-                        {"y", s.y}, {"detections", s.detections}, {"t", s.t_mid}};
+    nlohmann::json e = {{"id", s.id},
+                        {"first_frame", s.first_frame},
+                        {"last_frame", s.last_frame},
+                        {"x", s.x},
+                        {"y", s.y},
+                        {"detections", s.detections},
+                        {"t", s.t_mid}};
     if (s.wall_ok) {
       e["z"] = s.z;
       e["phi"] = s.phi;
@@ -212,14 +222,20 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
   j["sightings"] = sights;
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : r.passes.passes)
-    passes.push_back({{"id", p.id}, {"z", p.z}, {"dz", p.dz}, {"n_passes", p.n_passes}, {"t_first", p.t_first},
-                      {"t_second", p.t_second}, {"cycles", Num(p.cycles)}});
+    passes.push_back({{"id", p.id},
+                      {"z", p.z},
+                      {"dz", p.dz},
+                      {"n_passes", p.n_passes},
+                      {"t_first", p.t_first},
+                      {"t_second", p.t_second},
+                      {"cycles", Num(p.cycles)}});
   j["passes"] = passes;
   if (residence) {
     double tau = 0, fl = 0;
     const std::size_t n = residence->rows.size();
     for (const auto& row : residence->rows) tau += row.tau_over_T / n, fl += row.tau_fl_over_T / n;
-    j["residence"] = {{"sightings", residence->sightings}, {"complete", residence->complete},
+    j["residence"] = {{"sightings", residence->sightings},
+                      {"complete", residence->complete},
                       {"cycles", n},
                       {"tau_over_T", n ? nlohmann::json(tau) : nlohmann::json()},
                       {"tau_fl_over_T", n ? nlohmann::json(fl) : nlohmann::json()},
@@ -258,8 +274,8 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
 // The one-line summary without --json.
 void PrintTrackSummary(const TrackArgs& a, const imaging::TrackResult& r) {
   std::printf("%s: %lld frames at %.3g fps (%lld failed to decode), %zu tracer%s %s; %zu detections, %zu sightings",
-              a.video.c_str(), static_cast<long long>(r.frames), r.fps,
-              static_cast<long long>(r.decode_failures), r.tracers.size(), r.tracers.size() == 1 ? "" : "s",
+              a.video.c_str(), static_cast<long long>(r.frames), r.fps, static_cast<long long>(r.decode_failures),
+              r.tracers.size(), r.tracers.size() == 1 ? "" : "s",
               !r.tracer_found ? "(none found)" : (r.tracer_color_auto ? "found by colour" : "colour given"),
               r.detections.size(), r.sightings.size());
   if (r.has_passes)
@@ -287,13 +303,16 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   run.progress_every = 600;
   imaging::TrackResult r = imaging::TrackVideo(source, run);
   if (!r.tracer_found)
-    r.warnings.push_back(fmt::format("{}: no tracer found in {} frames: the detections, sightings and passes "
-                                     "are empty", a.video, r.frames));
+    r.warnings.push_back(
+        fmt::format("{}: no tracer found in {} frames: the detections, sightings and passes "
+                    "are empty",
+                    a.video, r.frames));
   for (const std::string& w : r.warnings) PrintProgress(flags, "tumbler track: warning: " + w);
   for (const auto& t : r.tracers)
-    PrintProgress(flags, fmt::format("tumbler track: tracer {}: colour {:.0f},{:.0f},{:.0f} ({}), {} detections, {} sightings",
-                                     t.id, t.rgb[0], t.rgb[1], t.rgb[2], r.tracer_color_auto ? "found" : "given",
-                                     t.detections, t.sightings));
+    PrintProgress(
+        flags,
+        fmt::format("tumbler track: tracer {}: colour {:.0f},{:.0f},{:.0f} ({}), {} detections, {} sightings", t.id,
+                    t.rgb[0], t.rgb[1], t.rgb[2], r.tracer_color_auto ? "found" : "given", t.detections, t.sightings));
   // The tracers' residence times (appendix A): their sightings at the wall and the gaps between.
   std::optional<imaging::ResidenceFromSightings> residence;
   if (r.has_passes) {
@@ -309,8 +328,10 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
     source_info.particle_diameter = a.particle_diameter;
     imaging::WriteTrackStore(a.output, run, r, residence, source_info);
   }
-  if (flags.json) PrintJson(TrackJson(a, run, r, residence));
-  else PrintTrackSummary(a, r);
+  if (flags.json)
+    PrintJson(TrackJson(a, run, r, residence));
+  else
+    PrintTrackSummary(a, r);
   return 0;
 }
 
@@ -318,15 +339,15 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
 
 Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<TrackArgs>();
-  cmd.add_option("video", a->video,
-                 "Video file (AVI/MKV/MP4...) or image sequence ('img_%04d.png' or 'frames/*.png')")
+  cmd.add_option("video", a->video, "Video file (AVI/MKV/MP4...) or image sequence ('img_%04d.png' or 'frames/*.png')")
       ->required();
   cmd.add_option("--tracer-color", a->tracer_colors,
                  "Tracer colour R,G,B (0..255 each); repeat for several tracers (up to 8; tracer id = the order "
                  "given); without it the odd-coloured beads are found")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cmd.add_option("--calib", a->calib, "Camera intrinsics JSON (tumbler calibrate chessboard); overrides the wall camera's");
+  cmd.add_option("--calib", a->calib,
+                 "Camera intrinsics JSON (tumbler calibrate chessboard); overrides the wall camera's");
   cmd.add_option("--wall-camera", a->wall_camera,
                  "Wall camera JSON (intrinsics, cam_from_tumbler pose in m, shell in m): maps detections to z, phi");
   cmd.add_option("--rpm", a->rpm, "Tumbler speed, rev/min (with --fill and --wall-camera: passes)");
@@ -337,12 +358,14 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
       ->check(CLI::Validator(
           [](std::string& v) {
             double d = 0;
-            return CLI::detail::lexical_cast(v, d) && d > 0 && std::isfinite(d) ? std::string()
-                                                                                 : "expected a diameter > 0 (m), got " + v;
+            return CLI::detail::lexical_cast(v, d) && d > 0 && std::isfinite(d)
+                       ? std::string()
+                       : "expected a diameter > 0 (m), got " + v;
           },
           "POSITIVE"));
   cmd.add_option("--fps", a->fps, "Frame rate override, frames/s (default: the video's; 30 for image sequences)");
-  cmd.add_option("--method", a->method, "Sub-pixel localisation: disk (bead coverage centroid) | centroid | gaussian | radial-symmetry")
+  cmd.add_option("--method", a->method,
+                 "Sub-pixel localisation: disk (bead coverage centroid) | centroid | gaussian | radial-symmetry")
       ->capture_default_str();
   cmd.add_option("--min-radius", a->min_radius, "Smallest tracer radius in the image, px")->capture_default_str();
   cmd.add_option("--max-radius", a->max_radius, "Largest tracer radius in the image, px")->capture_default_str();
@@ -353,8 +376,9 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
                  "a time in s (the cycle at the equator; the geometric stay's z dependence is kept), or "
                  "'geometry' (the geometric stay alone, no flowing time)")
       ->capture_default_str();
-  cmd.add_option("--cycle-from", a->cycle_from,
-                 "Take the cycle from a matched simulation RUN.h5 (its /observations/residence: the tracer's tau + tau_fl)");
+  cmd.add_option(
+      "--cycle-from", a->cycle_from,
+      "Take the cycle from a matched simulation RUN.h5 (its /observations/residence: the tracer's tau + tau_fl)");
   cmd.add_option("-o,--output", a->output, "Output HDF5 (detections, sightings, passes under /observations)");
   return [a, &flags] { return RunTrack(*a, flags); };
 }

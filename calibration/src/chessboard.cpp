@@ -36,8 +36,7 @@ bool ChessboardOptions::IsValid(std::string* why) const {
     return false;
   };
   if (pattern_cols < 2 || pattern_rows < 2) return fail("pattern: expected at least 2x2 inner corners");
-  if (pattern_cols == pattern_rows)
-    return fail("pattern: a square pattern is ambiguous in orientation; use e.g. 9x6");
+  if (pattern_cols == pattern_rows) return fail("pattern: a square pattern is ambiguous in orientation; use e.g. 9x6");
   if (!(square_size > 0) || !std::isfinite(square_size)) return fail("square: expected a size > 0 (m)");
   if (!(outlier_factor == 0 || outlier_factor > 1) || !std::isfinite(outlier_factor))
     return fail("outlier factor: expected 0 (off) or a number > 1");
@@ -74,10 +73,10 @@ std::string ChessboardCalibration::ToJson() const {
 
 std::string ChessboardCalibration::BriefReport() const {
   const Intrinsics& k = intrinsics;
-  return fmt::format("calibrate chessboard: {}/{} views used, rms {:.3f} px, fx {:.2f} fy {:.2f} "
-                     "cx {:.2f} cy {:.2f} px, k1 {:.4f} k2 {:.4f}",
-                     views_used, views.size(), rms, k.fx, k.fy, k.cx, k.cy, k.distortion[0],
-                     k.distortion[1]);
+  return fmt::format(
+      "calibrate chessboard: {}/{} views used, rms {:.3f} px, fx {:.2f} fy {:.2f} "
+      "cx {:.2f} cy {:.2f} px, k1 {:.4f} k2 {:.4f}",
+      views_used, views.size(), rms, k.fx, k.fy, k.cx, k.cy, k.distortion[0], k.distortion[1]);
 }
 
 ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::path>& images,
@@ -105,16 +104,16 @@ ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::pat
       size = grey.size();
       size_from = v.file;
     } else if (grey.size() != size) {
-      throw InputError(fmt::format("{}: image is {}x{} px but {} is {}x{}; all views must come from "
-                                   "the same camera setting", v.file, grey.cols, grey.rows, size_from,
-                                   size.width, size.height));
+      throw InputError(
+          fmt::format("{}: image is {}x{} px but {} is {}x{}; all views must come from "
+                      "the same camera setting",
+                      v.file, grey.cols, grey.rows, size_from, size.width, size.height));
     }
     std::vector<cv::Point2f> corners;
-    const bool found = cv::findChessboardCorners(
-        grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    const bool found =
+        cv::findChessboardCorners(grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
     if (found) {
-      cv::cornerSubPix(grey, corners, cv::Size(options.subpix_window, options.subpix_window),
-                       cv::Size(-1, -1),
+      cv::cornerSubPix(grey, corners, cv::Size(options.subpix_window, options.subpix_window), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
       v.found = true;
       detected.push_back({i, std::move(corners)});
@@ -144,8 +143,7 @@ ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::pat
       throw InputError(fmt::format(
           "calibrate chessboard: only {} usable view(s) of {} image(s) ({} with a {}x{} board found, "
           "{} dropped as outliers); need at least {}",
-          idx.size(), images.size(), found, pattern.width, pattern.height, found - int(idx.size()),
-          options.min_views));
+          idx.size(), images.size(), found, pattern.width, pattern.height, found - int(idx.size()), options.min_views));
     }
     K = cv::Mat::eye(3, 3, CV_64F);
     D = cv::Mat::zeros(5, 1, CV_64F);
@@ -170,9 +168,8 @@ ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::pat
       if (errors[v] > options.outlier_factor * med) {
         use[idx[v]] = 0;
         dropped = true;
-        out.views[detected[idx[v]].view].reason =
-            fmt::format("outlier: reprojection error {:.3f} px > {:g} x median {:.3f} px", errors[v],
-                        options.outlier_factor, med);
+        out.views[detected[idx[v]].view].reason = fmt::format(
+            "outlier: reprojection error {:.3f} px > {:g} x median {:.3f} px", errors[v], options.outlier_factor, med);
       }
     if (!dropped) break;
   }

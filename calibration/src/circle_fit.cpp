@@ -14,9 +14,12 @@ namespace {
 
 ceres::LossFunction* MakeLoss(const CircleFitOptions& o) {
   switch (o.loss) {
-    case RobustKind::kHuber: return new ceres::HuberLoss(o.loss_scale_px);
-    case RobustKind::kCauchy: return new ceres::CauchyLoss(o.loss_scale_px);
-    case RobustKind::kNone: break;
+    case RobustKind::kHuber:
+      return new ceres::HuberLoss(o.loss_scale_px);
+    case RobustKind::kCauchy:
+      return new ceres::CauchyLoss(o.loss_scale_px);
+    case RobustKind::kNone:
+      break;
   }
   return nullptr;
 }
@@ -63,8 +66,7 @@ void Solve(ceres::Problem& problem, int max_iterations, CircleFitResult* out) {
 }
 
 template <typename F>
-void CountInliers(std::span<const Eigen::Vector2d> pts, double inlier_px, F residual,
-                  CircleFitResult* out) {
+void CountInliers(std::span<const Eigen::Vector2d> pts, double inlier_px, F residual, CircleFitResult* out) {
   double ss = 0;
   int n = 0;
   for (const auto& p : pts) {
@@ -93,10 +95,11 @@ bool CircleFitOptions::IsValid(std::string* why) const {
 }
 
 std::string CircleFitResult::BriefReport() const {
-  return fmt::format("FitCircle: {}, centre ({:.2f}, {:.2f}) px, r = {:.2f} px, inliers {}/{}, "
-                     "rms {:.3f} px",
-                     converged ? "converged" : "not converged", circle.cx, circle.cy, circle.r,
-                     num_inliers, num_points, rms_inliers_px);
+  return fmt::format(
+      "FitCircle: {}, centre ({:.2f}, {:.2f}) px, r = {:.2f} px, inliers {}/{}, "
+      "rms {:.3f} px",
+      converged ? "converged" : "not converged", circle.cx, circle.cy, circle.r, num_inliers, num_points,
+      rms_inliers_px);
 }
 
 double CircleResidual(const Circle& c, const Eigen::Vector2d& p) {
@@ -112,8 +115,7 @@ double EllipseResidual(const Ellipse& e, const Eigen::Vector2d& p) {
 }
 
 Circle FitCircleAlgebraic(std::span<const Eigen::Vector2d> pts) {
-  if (pts.size() < 3) throw InputError("circle fit: need at least 3 edge points, got " +
-                                       std::to_string(pts.size()));
+  if (pts.size() < 3) throw InputError("circle fit: need at least 3 edge points, got " + std::to_string(pts.size()));
   // Centre the data for conditioning; solve x^2 + y^2 + D x + E y + F = 0.
   Eigen::Vector2d mean = Eigen::Vector2d::Zero();
   for (const auto& p : pts) mean += p;
@@ -143,27 +145,25 @@ CircleFitResult FitCircle(std::span<const Eigen::Vector2d> pts, const CircleFitO
   double c[3] = {start.cx, start.cy, start.r};
   ceres::Problem problem;
   for (const auto& p : pts)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CircleCost, 1, 3>(new CircleCost(p)),
-                             MakeLoss(options), c);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<CircleCost, 1, 3>(new CircleCost(p)), MakeLoss(options),
+                             c);
   CircleFitResult out;
   Solve(problem, options.max_iterations, &out);
   out.circle = {c[0], c[1], std::abs(c[2])};
   out.ellipse = {c[0], c[1], std::abs(c[2]), std::abs(c[2]), 0.0};
-  CountInliers(pts, options.inlier_px, [&](const Eigen::Vector2d& p) {
-    return CircleResidual(out.circle, p); }, &out);
+  CountInliers(
+      pts, options.inlier_px, [&](const Eigen::Vector2d& p) { return CircleResidual(out.circle, p); }, &out);
   return out;
 }
 
 CircleFitResult FitEllipse(std::span<const Eigen::Vector2d> pts, const CircleFitOptions& options) {
-  if (pts.size() < 5) throw InputError("ellipse fit: need at least 5 edge points, got " +
-                                       std::to_string(pts.size()));
+  if (pts.size() < 5) throw InputError("ellipse fit: need at least 5 edge points, got " + std::to_string(pts.size()));
   const CircleFitResult circle = FitCircle(pts, options);
   // Start: the circle, with the axes from the second moments of the inlier points.
   Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
   int n = 0;
   for (const auto& p : pts) {
-    if (std::abs(CircleResidual(circle.circle, p)) > 4 * options.inlier_px + 0.1 * circle.circle.r)
-      continue;
+    if (std::abs(CircleResidual(circle.circle, p)) > 4 * options.inlier_px + 0.1 * circle.circle.r) continue;
     const Eigen::Vector2d d(p.x() - circle.circle.cx, p.y() - circle.circle.cy);
     cov += d * d.transpose();
     ++n;
@@ -180,8 +180,8 @@ CircleFitResult FitEllipse(std::span<const Eigen::Vector2d> pts, const CircleFit
   double e[5] = {circle.circle.cx, circle.circle.cy, std::log(ra), std::log(rb), angle};
   ceres::Problem problem;
   for (const auto& p : pts)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EllipseCost, 1, 5>(new EllipseCost(p)),
-                             MakeLoss(options), e);
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<EllipseCost, 1, 5>(new EllipseCost(p)), MakeLoss(options),
+                             e);
   CircleFitResult out;
   Solve(problem, options.max_iterations, &out);
   out.circle = circle.circle;
@@ -193,8 +193,8 @@ CircleFitResult FitEllipse(std::span<const Eigen::Vector2d> pts, const CircleFit
   el.angle = std::remainder(el.angle, M_PI);  // (-pi/2, pi/2]
   if (el.angle <= -M_PI / 2) el.angle += M_PI;
   out.ellipse = el;
-  CountInliers(pts, options.inlier_px, [&](const Eigen::Vector2d& p) {
-    return EllipseResidual(out.ellipse, p); }, &out);
+  CountInliers(
+      pts, options.inlier_px, [&](const Eigen::Vector2d& p) { return EllipseResidual(out.ellipse, p); }, &out);
   return out;
 }
 

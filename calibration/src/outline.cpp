@@ -61,11 +61,17 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
                       "); expected the tumbler as a round region against a plain background");
   };
   cv::Mat full = Wrap(image), bgr;
-  if (image.channels == 1) cv::cvtColor(full, bgr, cv::COLOR_GRAY2BGR); else bgr = full;
+  if (image.channels == 1)
+    cv::cvtColor(full, bgr, cv::COLOR_GRAY2BGR);
+  else
+    bgr = full;
   const int long_side = std::max(image.width, image.height);
   const double s = std::min(1.0, double(options.max_side_px) / long_side);
   cv::Mat small;
-  if (s < 1) cv::resize(bgr, small, cv::Size(), s, s, cv::INTER_AREA); else small = bgr;
+  if (s < 1)
+    cv::resize(bgr, small, cv::Size(), s, s, cv::INTER_AREA);
+  else
+    small = bgr;
   cv::Mat lab;
   cv::cvtColor(small, lab, cv::COLOR_BGR2Lab);
 
@@ -108,8 +114,10 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   if (contours.empty())
-    throw none(fmt::format("no region stands out from the background along the border, whose own spread is {:.0f} "
-                           "Lab units: a uniform or an all-noise image?", otsu / 2.0));
+    throw none(
+        fmt::format("no region stands out from the background along the border, whose own spread is {:.0f} "
+                    "Lab units: a uniform or an all-noise image?",
+                    otsu / 2.0));
   size_t best = 0;
   double best_area = 0;
   for (size_t i = 0; i < contours.size(); ++i) {
@@ -121,8 +129,7 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
   }
   const double min_side = std::min(image.width, image.height);
   std::vector<Eigen::Vector2d> cpts;
-  for (const cv::Point& p : contours[best])
-    cpts.emplace_back((p.x + 0.5) / s - 0.5, (p.y + 0.5) / s - 0.5);
+  for (const cv::Point& p : contours[best]) cpts.emplace_back((p.x + 0.5) / s - 0.5, (p.y + 0.5) / s - 0.5);
   if (cpts.size() < 16) throw none("foreground too small");
   CircleFitOptions first = options.fit;
   first.loss_scale_px = std::max(first.loss_scale_px, 2.0 / s);
@@ -132,13 +139,14 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
   const double area_full = best_area / (s * s);
   const double round = area_full / (M_PI * g.r * g.r);
   if (!(g.r >= options.min_radius_fraction * min_side))
-    throw none(fmt::format("largest region has radius {:.0f} px < {:.0f} px", g.r,
-                           options.min_radius_fraction * min_side));
+    throw none(
+        fmt::format("largest region has radius {:.0f} px < {:.0f} px", g.r, options.min_radius_fraction * min_side));
   if (round < 0.7 || round > 1.2 || c0.inlier_fraction() < options.min_inlier_fraction)
-    throw none(fmt::format("largest region is not round: area / (pi r^2) = {:.2f}, {:.0f}% of its "
-                           "contour on a circle", round, 100 * c0.inlier_fraction()));
-  if (g.cx < 0 || g.cy < 0 || g.cx > image.width || g.cy > image.height)
-    throw none("circle centre outside the image");
+    throw none(
+        fmt::format("largest region is not round: area / (pi r^2) = {:.2f}, {:.0f}% of its "
+                    "contour on a circle",
+                    round, 100 * c0.inlier_fraction()));
+  if (g.cx < 0 || g.cy < 0 || g.cx > image.width || g.cy > image.height) throw none("circle centre outside the image");
 
   // Sub-pixel edge points along rays at full resolution, on the grey image smoothed (sigma 1 px)
   // only in the tiles the search annulus crosses (a 12-megapixel photo needs a fifth of it).
@@ -159,7 +167,10 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
         if (std::hypot(nx, ny) > t1 + 2 || std::hypot(fx, fy) < t0 - 2) continue;
         const cv::Rect padded = cv::Rect(tile.x - kPad, tile.y - kPad, tile.width + 2 * kPad, tile.height + 2 * kPad) &
                                 cv::Rect(0, 0, full.cols, full.rows);
-        if (image.channels == 3) cv::cvtColor(full(padded), grey, cv::COLOR_BGR2GRAY); else grey = full(padded);
+        if (image.channels == 3)
+          cv::cvtColor(full(padded), grey, cv::COLOR_BGR2GRAY);
+        else
+          grey = full(padded);
         grey.convertTo(gf, CV_32F);
         // Border pixels of the image as before (reflect 101); inside, the pad supplies real pixels.
         cv::GaussianBlur(gf, gb, cv::Size(9, 9), 1.0);
@@ -207,8 +218,8 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
   }
   out.fit = options.ellipse ? FitEllipse(out.points, options.fit) : FitCircle(out.points, options.fit);
   if (out.fit.inlier_fraction() < options.min_inlier_fraction)
-    throw none(fmt::format("only {:.0f}% of the edge points lie on one {}",
-                           100 * out.fit.inlier_fraction(), options.ellipse ? "ellipse" : "circle"));
+    throw none(fmt::format("only {:.0f}% of the edge points lie on one {}", 100 * out.fit.inlier_fraction(),
+                           options.ellipse ? "ellipse" : "circle"));
   out.circle = out.fit.circle;
   out.ellipse = out.fit.ellipse;
   if (options.ellipse) {  // the circle of equal area, centred on the ellipse
@@ -218,4 +229,3 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
 }
 
 }  // namespace tumbler::calibration
-

@@ -59,8 +59,7 @@ std::string EncodePng(const Raster& image, const std::filesystem::path& file) {
   if (image.empty() || (image.channels != 1 && image.channels != 3) ||
       image.data.size() != static_cast<size_t>(image.width) * image.height * image.channels)
     throw InputError(file.string() + ": cannot write an empty or malformed image");
-  const cv::Mat m(image.height, image.width, CV_8UC(image.channels),
-                  const_cast<std::uint8_t*>(image.data.data()));
+  const cv::Mat m(image.height, image.width, CV_8UC(image.channels), const_cast<std::uint8_t*>(image.data.data()));
   std::vector<std::uint8_t> buffer;
   if (!cv::imencode(".png", m, buffer)) throw InputError(file.string() + ": PNG encoding failed");
   return std::string(reinterpret_cast<const char*>(buffer.data()), buffer.size());

@@ -54,14 +54,15 @@ Eigen::Vector2d TopView::PixelFromSurface(const Eigen::Vector2d& xz) const {
 }
 
 std::string TopViewResult::BriefReport() const {
-  return fmt::format("top view: rim centre ({:.2f}, {:.2f}) px, r = {:.2f} px, {:.4g} mm/px along "
-                     "the axis, {}/{} edge points on the rim",
-                     view.rim.cx, view.rim.cy, view.rim.r, 1e3 * view.metres_per_px_axial,
-                     outline.fit.num_inliers, outline.fit.num_points);
+  return fmt::format(
+      "top view: rim centre ({:.2f}, {:.2f}) px, r = {:.2f} px, {:.4g} mm/px along "
+      "the axis, {}/{} edge points on the rim",
+      view.rim.cx, view.rim.cy, view.rim.r, 1e3 * view.metres_per_px_axial, outline.fit.num_inliers,
+      outline.fit.num_points);
 }
 
-TopViewResult CalibrateTopView(const Raster& image, const TopViewOptions& options,
-                               const Intrinsics* intrinsics, const std::string& what) {
+TopViewResult CalibrateTopView(const Raster& image, const TopViewOptions& options, const Intrinsics* intrinsics,
+                               const std::string& what) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(what + ": top view: " + why);
   TopViewResult r;

@@ -16,13 +16,20 @@ namespace tumbler::calibration {
 
 const char* ToString(WallStatus s) {
   switch (s) {
-    case WallStatus::kOk: return "ok";
-    case WallStatus::kMissesShell: return "misses_shell";
-    case WallStatus::kGrazing: return "grazing";
-    case WallStatus::kMissesWall: return "misses_wall";
-    case WallStatus::kTotalInternalReflection: return "total_internal_reflection";
-    case WallStatus::kNotVisible: return "not_visible";
-    case WallStatus::kCameraInsideShell: return "camera_inside_shell";
+    case WallStatus::kOk:
+      return "ok";
+    case WallStatus::kMissesShell:
+      return "misses_shell";
+    case WallStatus::kGrazing:
+      return "grazing";
+    case WallStatus::kMissesWall:
+      return "misses_wall";
+    case WallStatus::kTotalInternalReflection:
+      return "total_internal_reflection";
+    case WallStatus::kNotVisible:
+      return "not_visible";
+    case WallStatus::kCameraInsideShell:
+      return "camera_inside_shell";
   }
   return "unknown";
 }
@@ -51,8 +58,7 @@ Pose Pose::Inverse() const {
 Pose Pose::FromAngleAxis(const Eigen::Vector3d& aa, const Eigen::Vector3d& t) {
   Pose p;
   const double angle = aa.norm();
-  p.rotation = angle > 0 ? Eigen::AngleAxisd(angle, aa / angle).toRotationMatrix()
-                         : Eigen::Matrix3d::Identity();
+  p.rotation = angle > 0 ? Eigen::AngleAxisd(angle, aa / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
   p.translation = t;
   return p;
 }
@@ -97,8 +103,8 @@ bool WallCamera::IsValid(std::string* why) const {
   if (!intrinsics_.IsValid(why)) return false;
   if (!shell_.IsValid(why)) return false;
   if (!cam_from_tumbler_.rotation.allFinite() || !cam_from_tumbler_.translation.allFinite() ||
-      (cam_from_tumbler_.rotation * cam_from_tumbler_.rotation.transpose() -
-       Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
+      (cam_from_tumbler_.rotation * cam_from_tumbler_.rotation.transpose() - Eigen::Matrix3d::Identity()).norm() >
+          1e-6 ||
       cam_from_tumbler_.rotation.determinant() < 0) {
     if (why) *why = "cam_from_tumbler rotation must be a proper rotation matrix";
     return false;
@@ -203,8 +209,7 @@ bool PoseFitOptions::IsValid(std::string* why) const {
 
 std::string PoseFitSummary::BriefReport() const {
   return fmt::format("pose fit: {} after {} iterations, {} marks, reprojection RMS {:.4f} px ({})",
-                     converged ? "converged" : "NOT converged", iterations, marks_used, rms_px,
-                     message);
+                     converged ? "converged" : "NOT converged", iterations, marks_used, rms_px, message);
 }
 
 namespace {
@@ -212,7 +217,7 @@ struct MarkResidual {
   Eigen::Vector3d ray;     // unit ray in the camera frame
   Eigen::Vector3d target;  // wall point, m
   Shell shell;
-  double scale;            // 1 / inner radius
+  double scale;  // 1 / inner radius
 
   template <typename T>
   bool operator()(const T* aa, const T* t, T* residual) const {
@@ -231,23 +236,19 @@ struct MarkResidual {
 };
 }  // namespace
 
-PoseFitSummary FitPose(const Intrinsics& intrinsics, const Shell& shell,
-                       const std::vector<WallMark>& marks, const Pose& start,
-                       const PoseFitOptions& options) {
+PoseFitSummary FitPose(const Intrinsics& intrinsics, const Shell& shell, const std::vector<WallMark>& marks,
+                       const Pose& start, const PoseFitOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("pose fit: " + why);
   if (!shell.IsValid(&why)) throw InputError("pose fit: " + why);
-  if (marks.size() < 3)
-    throw InputError(fmt::format("pose fit: need at least 3 wall marks, got {}", marks.size()));
+  if (marks.size() < 3) throw InputError(fmt::format("pose fit: need at least 3 wall marks, got {}", marks.size()));
   Eigen::Vector3d aa = start.AngleAxis();
   Eigen::Vector3d t = start.translation;
   ceres::Problem problem;
   for (const WallMark& m : marks) {
-    auto* f = new MarkResidual{intrinsics.Ray(m.pixel),
-                               MakeWallPoint(shell.inner_radius, m.z, m.phi).point_in_tumbler,
+    auto* f = new MarkResidual{intrinsics.Ray(m.pixel), MakeWallPoint(shell.inner_radius, m.z, m.phi).point_in_tumbler,
                                shell, 1.0 / shell.inner_radius};
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MarkResidual, 3, 3, 3>(f), nullptr,
-                             aa.data(), t.data());
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<MarkResidual, 3, 3, 3>(f), nullptr, aa.data(), t.data());
   }
   ceres::Solver::Options so;
   so.max_num_iterations = options.max_iterations;

@@ -27,8 +27,8 @@ bool Refract(const Eigen::Matrix<T, 3, 1>& d, const Eigen::Matrix<T, 3, 1>& n, d
 // Traces a ray (origin o outside the shell, unit direction d, tumbler frame) to the inner
 // wall. On kOk writes the wall point.
 template <typename T>
-WallStatus TraceToWall(const Eigen::Matrix<T, 3, 1>& o, const Eigen::Matrix<T, 3, 1>& d,
-                       const Shell& shell, Eigen::Matrix<T, 3, 1>* wall) {
+WallStatus TraceToWall(const Eigen::Matrix<T, 3, 1>& o, const Eigen::Matrix<T, 3, 1>& d, const Shell& shell,
+                       Eigen::Matrix<T, 3, 1>* wall) {
   const double ro = shell.outer_radius(), ri = shell.inner_radius;
   const T c_outer = o.squaredNorm() - T(ro * ro);
   if (!(c_outer > T(0.0))) return WallStatus::kCameraInsideShell;

@@ -1,14 +1,14 @@
 #include "tumbler/core/atomic_file.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <string>
 #include <system_error>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "tumbler/core/error.h"
 
@@ -32,8 +32,8 @@ std::filesystem::path TempName(const std::filesystem::path& target) {
   if (!std::filesystem::is_directory(dir, ec)) {
     throw InputError(target.string() + ": output folder '" + dir.string() + "' does not exist");
   }
-  return dir / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                std::to_string(g_counter++));
+  return dir /
+         ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(g_counter++));
 }
 }  // namespace
 
@@ -58,9 +58,7 @@ AtomicFile::~AtomicFile() {
 }
 
 void AtomicFile::Write(std::string_view bytes) {
-  auto fail = [&](int err) {
-    throw InputError(target_.string() + ": cannot write (" + std::strerror(err) + ")");
-  };
+  auto fail = [&](int err) { throw InputError(target_.string() + ": cannot write (" + std::strerror(err) + ")"); };
   const int fd = ::open(temp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0) fail(errno);
   std::size_t done = 0;
@@ -119,10 +117,10 @@ void OutputBatch::Add(const std::filesystem::path& target, std::string_view byte
   f.Write(bytes);
   if (executable) {
     std::error_code ec;
-    std::filesystem::permissions(f.temp_path(),
-                                 std::filesystem::perms::owner_exec | std::filesystem::perms::group_exec |
-                                     std::filesystem::perms::others_exec,
-                                 std::filesystem::perm_options::add, ec);
+    std::filesystem::permissions(
+        f.temp_path(),
+        std::filesystem::perms::owner_exec | std::filesystem::perms::group_exec | std::filesystem::perms::others_exec,
+        std::filesystem::perm_options::add, ec);
     if (ec) throw InputError(target.string() + ": cannot make it executable (" + ec.message() + ")");
   }
 }

@@ -36,18 +36,22 @@ BandPeak SelectBandPeak(const PeakFitResult& f, std::span<const double> x) {
   const double span = *hi - *lo;
   if (!(b.center > *lo && b.center < *hi)) {
     b.ok = false;
-    b.message = fmt::format("no band: the fitted centre {:.6g} lies outside the measured profile [{:.6g}, {:.6g}] "
-                            "(band dispersed?); {}", b.center, *lo, *hi, b.message);
+    b.message = fmt::format(
+        "no band: the fitted centre {:.6g} lies outside the measured profile [{:.6g}, {:.6g}] "
+        "(band dispersed?); {}",
+        b.center, *lo, *hi, b.message);
   } else if (!(b.sigma < 0.5 * span)) {
     b.ok = false;
-    b.message = fmt::format("no band: the fitted width sigma = {:.6g} is over half the measured profile ({:.6g}) "
-                            "(band dispersed?); {}", b.sigma, span, b.message);
+    b.message = fmt::format(
+        "no band: the fitted width sigma = {:.6g} is over half the measured profile ({:.6g}) "
+        "(band dispersed?); {}",
+        b.sigma, span, b.message);
   }
   return b;
 }
 
-BandFit FitBandProfile(std::span<const double> x, std::span<const double> fraction,
-                       std::span<const double> counts, const PeakFitOptions& options) {
+BandFit FitBandProfile(std::span<const double> x, std::span<const double> fraction, std::span<const double> counts,
+                       const PeakFitOptions& options) {
   std::vector<double> w(counts.size());
   const double mean = std::accumulate(counts.begin(), counts.end(), 0.0) / counts.size();
   for (std::size_t i = 0; i < w.size(); ++i) w[i] = counts[i] / mean;

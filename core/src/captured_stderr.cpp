@@ -1,10 +1,10 @@
 #include "tumbler/core/captured_stderr.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace tumbler {
 
@@ -56,8 +56,10 @@ std::string CapturedStderr::Text() {
     line.clear();
   };
   for (char c : raw) {
-    if (c == '\n') flush_line();
-    else line += c;
+    if (c == '\n')
+      flush_line();
+    else
+      line += c;
   }
   flush_line();
   return out;

@@ -2,9 +2,6 @@
 // for SIGTERM, SIGINT and SIGHUP.
 #include "tumbler/core/cleanup.h"
 
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +11,9 @@
 #include <system_error>
 #include <thread>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace tumbler {
 namespace {
@@ -51,8 +51,7 @@ void EraseOne(std::vector<T>& v, const T& x) {
   for (pid_t pid : r.children) kill(pid, SIGTERM);
   const auto t0 = std::chrono::steady_clock::now();
   for (pid_t pid : r.children) {
-    while (waitpid(pid, nullptr, WNOHANG) == 0 &&
-           std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2))
+    while (waitpid(pid, nullptr, WNOHANG) == 0 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2))
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     kill(pid, SIGKILL);
     waitpid(pid, nullptr, WNOHANG);

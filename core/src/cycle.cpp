@@ -16,9 +16,12 @@ bool CycleFitOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!std::isfinite(min_offset) || !std::isfinite(max_offset) || !(max_offset > min_offset))
-    return fail(fmt::format("cycle fit: expected min_offset < max_offset (in T), got {} and {}", min_offset, max_offset));
-  if (!(step > 0) || !std::isfinite(step)) return fail(fmt::format("cycle fit: expected a step > 0 (in T), got {}", step));
-  if (!(window > 0 && window < 0.5)) return fail(fmt::format("cycle fit: expected a window in (0, 0.5), got {}", window));
+    return fail(
+        fmt::format("cycle fit: expected min_offset < max_offset (in T), got {} and {}", min_offset, max_offset));
+  if (!(step > 0) || !std::isfinite(step))
+    return fail(fmt::format("cycle fit: expected a step > 0 (in T), got {}", step));
+  if (!(window > 0 && window < 0.5))
+    return fail(fmt::format("cycle fit: expected a window in (0, 0.5), got {}", window));
   if (max_passes < 1) return fail(fmt::format("cycle fit: expected max_passes >= 1, got {}", max_passes));
   if (min_pairs < 1) return fail(fmt::format("cycle fit: expected min_pairs >= 1, got {}", min_pairs));
   if (refine_iterations < 0) return fail("cycle fit: expected refine_iterations >= 0");
@@ -60,7 +63,8 @@ CycleFit FitCycleOffset(std::span<const double> dt, std::span<const double> tau_
   if (!o.IsValid(&why)) throw InputError(why);
   if (dt.size() != tau_geom.size())
     throw InputError(fmt::format("cycle fit: {} intervals but {} stays", dt.size(), tau_geom.size()));
-  if (!(period > 0) || !std::isfinite(period)) throw InputError(fmt::format("cycle fit: expected a period > 0 s, got {}", period));
+  if (!(period > 0) || !std::isfinite(period))
+    throw InputError(fmt::format("cycle fit: expected a period > 0 s, got {}", period));
 
   // Grid search: the best fraction (ties: more matched intervals), and the widest run of
   // consecutive grid points that reach it (a plateau's middle is the most robust choice).

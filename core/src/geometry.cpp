@@ -33,9 +33,12 @@ std::string Bad(const char* field, const char* expected, double got) {
 
 const char* ToString(TumblerShape shape) {
   switch (shape) {
-    case TumblerShape::kSphere: return "sphere";
-    case TumblerShape::kDoubleCone: return "double-cone";
-    case TumblerShape::kCylinder: return "cylinder";
+    case TumblerShape::kSphere:
+      return "sphere";
+    case TumblerShape::kDoubleCone:
+      return "double-cone";
+    case TumblerShape::kCylinder:
+      return "cylinder";
   }
   return "?";
 }
@@ -60,8 +63,10 @@ bool TumblerOptions::IsValid(std::string* why) const {
       if (!PositiveLength(diameter)) m = Bad("diameter", "a positive length in m, in [1e-06, 1000]", diameter);
       break;
     case TumblerShape::kCylinder:
-      if (!PositiveLength(diameter)) m = Bad("diameter", "a positive length in m, in [1e-06, 1000]", diameter);
-      else if (!PositiveLength(width)) m = Bad("width", "a positive length (the cylinder length) in m, in [1e-06, 1000]", width);
+      if (!PositiveLength(diameter))
+        m = Bad("diameter", "a positive length in m, in [1e-06, 1000]", diameter);
+      else if (!PositiveLength(width))
+        m = Bad("width", "a positive length (the cylinder length) in m, in [1e-06, 1000]", width);
       break;
     case TumblerShape::kDoubleCone:
       if (!PositiveLength(equator_diameter)) {

@@ -92,8 +92,7 @@ Handle Utf8VarString() {
 
 void WriteAttrRaw(hid_t obj, const std::string& name, hid_t type, hid_t space, const void* buf) {
   DeleteAttr(obj, name);
-  Handle a = Attr(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT),
-                  "H5Acreate2(" + name + ")");
+  Handle a = Attr(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), "H5Acreate2(" + name + ")");
   Check(H5Awrite(a.get(), type, buf), "H5Awrite(" + name + ")");
 }
 
@@ -146,12 +145,8 @@ bool Exists(hid_t loc, const std::string& path) {
   return true;
 }
 
-bool IsGroup(hid_t loc, const std::string& path) {
-  return path == "/" || ObjectType(loc, path) == H5O_TYPE_GROUP;
-}
-bool IsDataset(hid_t loc, const std::string& path) {
-  return ObjectType(loc, path) == H5O_TYPE_DATASET;
-}
+bool IsGroup(hid_t loc, const std::string& path) { return path == "/" || ObjectType(loc, path) == H5O_TYPE_GROUP; }
+bool IsDataset(hid_t loc, const std::string& path) { return ObjectType(loc, path) == H5O_TYPE_DATASET; }
 
 Handle OpenGroup(hid_t loc, const std::string& path) {
   return Group(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), "H5Gopen2(" + path + ")");
@@ -164,8 +159,7 @@ Handle CreateGroup(hid_t loc, const std::string& path) {
   Handle lcpl = Plist(H5Pcreate(H5P_LINK_CREATE), "H5Pcreate(link)");
   Check(H5Pset_create_intermediate_group(lcpl.get(), 1), "H5Pset_create_intermediate_group");
   Handle gcpl = NoTimesGcpl();
-  return Group(H5Gcreate2(loc, path.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT),
-               "H5Gcreate2(" + path + ")");
+  return Group(H5Gcreate2(loc, path.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), "H5Gcreate2(" + path + ")");
 }
 
 Handle RequireGroup(hid_t loc, const std::string& path) {
@@ -182,12 +176,10 @@ std::vector<std::string> ListChildren(hid_t group) {
   Check(H5Gget_info(group, &info), "H5Gget_info");
   std::vector<std::string> names;
   for (hsize_t i = 0; i < info.nlinks; ++i) {
-    const ssize_t len = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
-                                           H5P_DEFAULT);
+    const ssize_t len = H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
     if (len < 0) throw H5Failure("H5Lget_name_by_idx");
     std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(),
-                       H5P_DEFAULT);
+    H5Lget_name_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
     name.resize(static_cast<std::size_t>(len));
     names.push_back(name);
   }
@@ -217,8 +209,7 @@ void WriteStringArrayAttr(hid_t obj, const std::string& name, const std::vector<
   WriteAttrRaw(obj, name, t.get(), space.get(), ptrs.empty() ? &dummy : ptrs.data());
 }
 
-void WriteFixedStringArrayAttr(hid_t obj, const std::string& name,
-                               const std::vector<std::string>& v) {
+void WriteFixedStringArrayAttr(hid_t obj, const std::string& name, const std::vector<std::string>& v) {
   std::size_t width = 1;
   for (const std::string& s : v) width = std::max(width, s.size());
   Handle t = Type(H5Tcopy(H5T_C_S1), "H5Tcopy");
@@ -231,11 +222,10 @@ void WriteFixedStringArrayAttr(hid_t obj, const std::string& name,
   WriteAttrRaw(obj, name, t.get(), space.get(), buf.data());
 }
 
-void WriteIntAttr(hid_t obj, const std::string& name, const std::vector<std::int32_t>& v,
-                  bool scalar) {
+void WriteIntAttr(hid_t obj, const std::string& name, const std::vector<std::int32_t>& v, bool scalar) {
   const hsize_t n = v.size();
-  Handle space = scalar ? Space(H5Screate(H5S_SCALAR), "H5Screate")
-                        : Space(H5Screate_simple(1, &n, nullptr), "H5Screate_simple");
+  Handle space =
+      scalar ? Space(H5Screate(H5S_SCALAR), "H5Screate") : Space(H5Screate_simple(1, &n, nullptr), "H5Screate_simple");
   WriteAttrRaw(obj, name, H5T_STD_I32LE, space.get(), v.data());
 }
 
@@ -292,9 +282,7 @@ T ReadScalarAttr(hid_t obj, const std::string& name, hid_t mem_type) {
 }
 }  // namespace
 
-double ReadRealAttr(hid_t obj, const std::string& name) {
-  return ReadScalarAttr<double>(obj, name, H5T_NATIVE_DOUBLE);
-}
+double ReadRealAttr(hid_t obj, const std::string& name) { return ReadScalarAttr<double>(obj, name, H5T_NATIVE_DOUBLE); }
 
 std::int64_t ReadInt64Attr(hid_t obj, const std::string& name) {
   return ReadScalarAttr<std::int64_t>(obj, name, H5T_NATIVE_INT64);
@@ -329,12 +317,10 @@ std::vector<std::string> ListAttrs(hid_t obj) {
   Check(H5Oget_info(obj, &info), "H5Oget_info");
   std::vector<std::string> names;
   for (hsize_t i = 0; i < info.num_attrs; ++i) {
-    const ssize_t len = H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0,
-                                           H5P_DEFAULT);
+    const ssize_t len = H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, nullptr, 0, H5P_DEFAULT);
     if (len < 0) throw H5Failure("H5Aget_name_by_idx");
     std::string name(static_cast<std::size_t>(len) + 1, '\0');
-    H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(),
-                       H5P_DEFAULT);
+    H5Aget_name_by_idx(obj, ".", H5_INDEX_NAME, H5_ITER_INC, i, name.data(), name.size(), H5P_DEFAULT);
     name.resize(static_cast<std::size_t>(len));
     names.push_back(name);
   }

@@ -5,13 +5,13 @@
 // came from the operating system, why: "H5Dwrite(/x): No space left on device"); the store
 // turns it into InputError naming the file. InitHdf5 switches off HDF5's own error-stack
 // printing (users see one line from us, not HDF5's traceback) and its exit-time clean-up.
-#include <hdf5.h>
-
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <hdf5.h>
 
 namespace tumbler::h5 {
 
@@ -108,10 +108,8 @@ void DeleteAttr(hid_t obj, const std::string& name);  // no-op if absent
 void WriteStringAttr(hid_t obj, const std::string& name, const std::string& value);
 void WriteStringArrayAttr(hid_t obj, const std::string& name, const std::vector<std::string>& v);
 // Fixed-length (NUL-padded, width = longest) string array: H5MD's `boundary`.
-void WriteFixedStringArrayAttr(hid_t obj, const std::string& name,
-                               const std::vector<std::string>& v);
-void WriteIntAttr(hid_t obj, const std::string& name, const std::vector<std::int32_t>& v,
-                  bool scalar);
+void WriteFixedStringArrayAttr(hid_t obj, const std::string& name, const std::vector<std::string>& v);
+void WriteIntAttr(hid_t obj, const std::string& name, const std::vector<std::int32_t>& v, bool scalar);
 // Fixed-length (NUL-padded, width = its length) scalar string, character set ASCII when every
 // byte is, else UTF-8: H5MD's author/creator strings and units.
 void WriteFixedStringAttr(hid_t obj, const std::string& name, const std::string& value);

@@ -61,16 +61,16 @@ std::optional<ImageSize> ReadImageSize(const std::filesystem::path& file) {
   return std::nullopt;
 }
 
-
 void CheckImagePixels(const std::filesystem::path& file) {
   const std::optional<ImageSize> size = ReadImageSize(file);
   if (!size) return;
   const double pixels = static_cast<double>(size->width) * static_cast<double>(size->height);
   if (pixels > static_cast<double>(kMaxImagePixels))
-    throw InputError(fmt::format("{}: the {} header declares {} x {} = {:.4g} million pixels (about {:.3g} GB "
-                                 "decoded); images of at most {} million pixels are read",
-                                 file.string(), size->format, size->width, size->height, pixels / 1e6,
-                                 3.0 * pixels / 1e9, kMaxImagePixels / 1000000));
+    throw InputError(
+        fmt::format("{}: the {} header declares {} x {} = {:.4g} million pixels (about {:.3g} GB "
+                    "decoded); images of at most {} million pixels are read",
+                    file.string(), size->format, size->width, size->height, pixels / 1e6, 3.0 * pixels / 1e9,
+                    kMaxImagePixels / 1000000));
 }
 
 }  // namespace tumbler

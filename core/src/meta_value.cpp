@@ -1,7 +1,7 @@
 #include "tumbler/core/meta_value.h"
 
-#include <charconv>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -35,9 +35,12 @@ std::string ShortestText(double x) {
 
 std::string MetaValue::ToText() const {
   switch (kind_) {
-    case Kind::kReal: return ShortestText(real_);
-    case Kind::kInteger: return fmt::format("{}", integer_);
-    default: return text_;
+    case Kind::kReal:
+      return ShortestText(real_);
+    case Kind::kInteger:
+      return fmt::format("{}", integer_);
+    default:
+      return text_;
   }
 }
 
@@ -50,9 +53,12 @@ std::string MetaValue::Display() const {
 
 std::optional<double> MetaValue::Number() const {
   switch (kind_) {
-    case Kind::kReal: return real_;
-    case Kind::kInteger: return static_cast<double>(integer_);
-    default: return ParseWhole(text_);
+    case Kind::kReal:
+      return real_;
+    case Kind::kInteger:
+      return static_cast<double>(integer_);
+    default:
+      return ParseWhole(text_);
   }
 }
 
@@ -66,9 +72,12 @@ std::optional<std::int64_t> MetaValue::Integer() const {
 bool operator==(const MetaValue& a, const MetaValue& b) {
   if (a.kind_ != b.kind_) return false;
   switch (a.kind_) {
-    case MetaValue::Kind::kReal: return std::memcmp(&a.real_, &b.real_, sizeof(double)) == 0;
-    case MetaValue::Kind::kInteger: return a.integer_ == b.integer_;
-    default: return a.text_ == b.text_;
+    case MetaValue::Kind::kReal:
+      return std::memcmp(&a.real_, &b.real_, sizeof(double)) == 0;
+    case MetaValue::Kind::kInteger:
+      return a.integer_ == b.integer_;
+    default:
+      return a.text_ == b.text_;
   }
 }
 

@@ -65,8 +65,7 @@ bool IsH5mdUnit(const std::string& unit, std::string* why) {
   }
 }
 
-Column& ObservationTable::AddReal(std::string column_name, std::string unit,
-                                  std::vector<double> values) {
+Column& ObservationTable::AddReal(std::string column_name, std::string unit, std::vector<double> values) {
   Column c;
   c.name = std::move(column_name);
   c.unit = std::move(unit);
@@ -76,8 +75,7 @@ Column& ObservationTable::AddReal(std::string column_name, std::string unit,
   return columns.back();
 }
 
-Column& ObservationTable::AddInteger(std::string column_name, std::string unit,
-                                     std::vector<std::int64_t> values) {
+Column& ObservationTable::AddInteger(std::string column_name, std::string unit, std::vector<std::int64_t> values) {
   Column c;
   c.name = std::move(column_name);
   c.unit = std::move(unit);
@@ -166,8 +164,8 @@ bool ObservationTable::HasValidShape(std::string* why) const {
     }
     if (!seen.insert(c.name).second) return fail(name + ": column '" + c.name + "' appears twice");
     if (c.size() != rows()) {
-      return fail(name + ": column '" + c.name + "' has " + std::to_string(c.size()) +
-                  " rows, expected " + std::to_string(rows()) + " like '" + columns.front().name + "'");
+      return fail(name + ": column '" + c.name + "' has " + std::to_string(c.size()) + " rows, expected " +
+                  std::to_string(rows()) + " like '" + columns.front().name + "'");
     }
   }
   for (const auto& [key, value] : attributes) {
@@ -187,8 +185,8 @@ bool Array::IsValid(std::string* why) const {
   for (std::size_t d : shape) n *= d;
   if (n != size()) {
     if (why != nullptr) {
-      *why = "array of " + std::to_string(size()) + " values does not match its shape (" +
-             std::to_string(n) + " values)";
+      *why =
+          "array of " + std::to_string(size()) + " values does not match its shape (" + std::to_string(n) + " values)";
     }
     return false;
   }

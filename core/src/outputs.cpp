@@ -1,8 +1,8 @@
 #include "tumbler/core/outputs.h"
 
-#include <sys/stat.h>
-
 #include <system_error>
+
+#include <sys/stat.h>
 
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
@@ -15,7 +15,8 @@ namespace fs = std::filesystem;
 // The same file: the same inode (links of any kind), or the same normalised path (a file
 // that does not exist yet).
 bool SameFile(const fs::path& a, const fs::path& b) {
-  struct stat sa {}, sb {};
+  struct stat sa {
+  }, sb{};
   if (::stat(a.c_str(), &sa) == 0 && ::stat(b.c_str(), &sb) == 0)
     return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
   std::error_code ea, eb;

@@ -46,8 +46,7 @@ const char* BaselineName(Baseline b) {
 }
 
 bool ParseBaseline(std::string_view name, Baseline* out) {
-  for (Baseline b : {Baseline::kNone, Baseline::kConstant, Baseline::kLinear,
-                     Baseline::kExponential}) {
+  for (Baseline b : {Baseline::kNone, Baseline::kConstant, Baseline::kLinear, Baseline::kExponential}) {
     if (name == BaselineName(b)) {
       *out = b;
       return true;
@@ -80,26 +79,22 @@ bool PeakFitOptions::IsValid(std::string* why) const {
     return fail(fmt::format("loss_scale: expected a finite number >= 0, got {}", loss_scale));
   if (!start.empty()) {
     if (static_cast<int>(start.size()) != NumParameters())
-      return fail(fmt::format("start: expected {} values ({} baseline, then amplitude, center, "
-                              "sigma per peak), got {}",
-                              NumParameters(), BaselineParameterCount(baseline), start.size()));
+      return fail(
+          fmt::format("start: expected {} values ({} baseline, then amplitude, center, "
+                      "sigma per peak), got {}",
+                      NumParameters(), BaselineParameterCount(baseline), start.size()));
     for (size_t i = 0; i < start.size(); ++i)
-      if (!std::isfinite(start[i]))
-        return fail(fmt::format("start: value {} is not finite", i + 1));
+      if (!std::isfinite(start[i])) return fail(fmt::format("start: value {} is not finite", i + 1));
     const int o = BaselineParameterCount(baseline);
     for (int k = 0; k < num_peaks; ++k)
       if (!(start[o + 3 * k + 2] > 0))
-        return fail(fmt::format("start: sigma of peak {} must be > 0, got {}", k + 1,
-                                start[o + 3 * k + 2]));
+        return fail(fmt::format("start: sigma of peak {} must be > 0, got {}", k + 1, start[o + 3 * k + 2]));
   }
-  if (max_iterations < 1)
-    return fail(fmt::format("max_iterations: expected >= 1, got {}", max_iterations));
+  if (max_iterations < 1) return fail(fmt::format("max_iterations: expected >= 1, got {}", max_iterations));
   if (!(function_tolerance > 0) || !(gradient_tolerance > 0) || !(parameter_tolerance > 0))
     return fail("function_tolerance, gradient_tolerance, parameter_tolerance: expected > 0");
-  if (max_extra_starts < 0)
-    return fail(fmt::format("max_extra_starts: expected >= 0, got {}", max_extra_starts));
-  if (!(poor_fit_ratio >= 1))
-    return fail(fmt::format("poor_fit_ratio: expected >= 1, got {}", poor_fit_ratio));
+  if (max_extra_starts < 0) return fail(fmt::format("max_extra_starts: expected >= 0, got {}", max_extra_starts));
+  if (!(poor_fit_ratio >= 1)) return fail(fmt::format("poor_fit_ratio: expected >= 1, got {}", poor_fit_ratio));
   if (smoothing_half_width < 0)
     return fail(fmt::format("smoothing_half_width: expected >= 0, got {}", smoothing_half_width));
   return true;
@@ -139,11 +134,11 @@ std::string PeakFitResult::BriefReport() const {
   const char* kind = termination == FitTermination::kConverged       ? "converged"
                      : termination == FitTermination::kNoConvergence ? "NOT converged"
                                                                      : "FAILED";
-  return fmt::format("FitPeaks: {}, K={} {} baseline, n={}, p={}, rss={:.10g}, iterations={}, "
-                     "starts={}, errors {} ({})",
-                     kind, peaks.size(), BaselineName(baseline_kind), num_points, num_parameters,
-                     rss, iterations, starts_tried, covariance_ok ? "ok" : "undetermined",
-                     covariance_ok ? message : covariance_message);
+  return fmt::format(
+      "FitPeaks: {}, K={} {} baseline, n={}, p={}, rss={:.10g}, iterations={}, "
+      "starts={}, errors {} ({})",
+      kind, peaks.size(), BaselineName(baseline_kind), num_points, num_parameters, rss, iterations, starts_tried,
+      covariance_ok ? "ok" : "undetermined", covariance_ok ? message : covariance_message);
 }
 
 namespace {
@@ -196,8 +191,7 @@ class AnalyticResidual final : public ceres::CostFunction {
     set_num_residuals(1);
     mutable_parameter_block_sizes()->push_back(BaselineParameterCount(baseline) + 3 * num_peaks);
   }
-  bool Evaluate(double const* const* params, double* residual,
-                double** jacobians) const override {
+  bool Evaluate(double const* const* params, double* residual, double** jacobians) const override {
     const double* t = params[0];
     double* J = (jacobians && jacobians[0]) ? jacobians[0] : nullptr;
     double f = 0.0;
@@ -251,11 +245,9 @@ class AnalyticResidual final : public ceres::CostFunction {
   double x_, y_, sw_;
 };
 
-ceres::CostFunction* MakeResidual(Derivatives d, Baseline baseline, int num_peaks, double x,
-                                  double y, double sw) {
+ceres::CostFunction* MakeResidual(Derivatives d, Baseline baseline, int num_peaks, double x, double y, double sw) {
   if (d == Derivatives::kAnalytic) return new AnalyticResidual(baseline, num_peaks, x, y, sw);
-  auto* cf = new ceres::DynamicAutoDiffCostFunction<AutoResidual, 8>(
-      new AutoResidual{baseline, num_peaks, x, y, sw});
+  auto* cf = new ceres::DynamicAutoDiffCostFunction<AutoResidual, 8>(new AutoResidual{baseline, num_peaks, x, y, sw});
   cf->AddParameterBlock(BaselineParameterCount(baseline) + 3 * num_peaks);
   cf->SetNumResiduals(1);
   return cf;
@@ -264,8 +256,8 @@ ceres::CostFunction* MakeResidual(Derivatives d, Baseline baseline, int num_peak
 struct Data {
   std::vector<double> xn, yn, sw;  // normalised, sorted by x; sqrt(weights)
   Normalisation nz;
-  int n_eff = 0;                   // points with positive weight
-  double noise_sigma = 0.0;        // normalised units
+  int n_eff = 0;             // points with positive weight
+  double noise_sigma = 0.0;  // normalised units
   double mean_weight = 1.0;
 };
 
@@ -277,8 +269,7 @@ struct Solve {
   bool finite = false;
 };
 
-double RssInternal(const Data& d, Baseline baseline, int num_peaks,
-                   const std::vector<double>& t) {
+double RssInternal(const Data& d, Baseline baseline, int num_peaks, const std::vector<double>& t) {
   double s = 0.0;
   for (size_t i = 0; i < d.xn.size(); ++i) {
     const double r = d.sw[i] * (d.yn[i] - ModelInternal(baseline, num_peaks, t.data(), d.xn[i]));
@@ -288,20 +279,17 @@ double RssInternal(const Data& d, Baseline baseline, int num_peaks,
 }
 
 // Builds the Ceres problem on `theta` (owned by the caller; must outlive the problem).
-std::unique_ptr<ceres::Problem> BuildProblem(const Data& d, const PeakFitOptions& o,
-                                             std::vector<double>& theta) {
+std::unique_ptr<ceres::Problem> BuildProblem(const Data& d, const PeakFitOptions& o, std::vector<double>& theta) {
   auto problem = std::make_unique<ceres::Problem>();
   const double loss_scale =
-      o.loss_scale > 0 ? o.loss_scale / d.nz.ys
-                       : 2.0 * std::max(d.noise_sigma, 1e-12) * std::sqrt(d.mean_weight);
+      o.loss_scale > 0 ? o.loss_scale / d.nz.ys : 2.0 * std::max(d.noise_sigma, 1e-12) * std::sqrt(d.mean_weight);
   for (size_t i = 0; i < d.xn.size(); ++i) {
     if (!(d.sw[i] > 0)) continue;
     ceres::LossFunction* loss = nullptr;
     if (o.loss == RobustLoss::kHuber) loss = new ceres::HuberLoss(loss_scale);
     if (o.loss == RobustLoss::kCauchy) loss = new ceres::CauchyLoss(loss_scale);
-    problem->AddResidualBlock(
-        MakeResidual(o.derivatives, o.baseline, o.num_peaks, d.xn[i], d.yn[i], d.sw[i]), loss,
-        theta.data());
+    problem->AddResidualBlock(MakeResidual(o.derivatives, o.baseline, o.num_peaks, d.xn[i], d.yn[i], d.sw[i]), loss,
+                              theta.data());
   }
   // Keep peaks in a sane box (normalised units: the data span [-1, 1]).
   const int b = BaselineParameterCount(o.baseline);
@@ -366,8 +354,7 @@ bool IsGood(const Solve& s, const Data& d, const PeakFitOptions& o) {
   r2.reserve(d.xn.size());
   for (size_t i = 0; i < d.xn.size(); ++i) {
     if (!(d.sw[i] > 0)) continue;
-    const double r =
-        d.sw[i] * (d.yn[i] - ModelInternal(o.baseline, o.num_peaks, s.theta.data(), d.xn[i]));
+    const double r = d.sw[i] * (d.yn[i] - ModelInternal(o.baseline, o.num_peaks, s.theta.data(), d.xn[i]));
     r2.push_back(r * r);
   }
   const size_t keep = std::max<size_t>(1, static_cast<size_t>(0.9 * r2.size()));
@@ -389,8 +376,7 @@ bool Better(const Solve& a, const Solve& b) {
 }
 
 // Alternative starts derived from a base start and the best solve so far.
-std::vector<std::vector<double>> ExtraStarts(const Data& d, const PeakFitOptions& o,
-                                             const std::vector<double>& base,
+std::vector<std::vector<double>> ExtraStarts(const Data& d, const PeakFitOptions& o, const std::vector<double>& base,
                                              const std::vector<double>& best) {
   const int b = BaselineParameterCount(o.baseline), K = o.num_peaks;
   const int n = static_cast<int>(d.xn.size());
@@ -398,8 +384,7 @@ std::vector<std::vector<double>> ExtraStarts(const Data& d, const PeakFitOptions
   // 1. Replace the weakest peak of the best solve by one at the largest smoothed residual.
   {
     std::vector<double> r(n);
-    for (int i = 0; i < n; ++i)
-      r[i] = d.yn[i] - ModelInternal(o.baseline, K, best.data(), d.xn[i]);
+    for (int i = 0; i < n; ++i) r[i] = d.yn[i] - ModelInternal(o.baseline, K, best.data(), d.xn[i]);
     const int h = o.smoothing_half_width > 0 ? o.smoothing_half_width : std::max(1, n / 100);
     r = peak_fit_detail::MovingAverage(r, h);
     int imax = 0;
@@ -452,33 +437,30 @@ std::vector<std::vector<double>> ExtraStarts(const Data& d, const PeakFitOptions
   return out;
 }
 
-Data Prepare(std::span<const double> x, std::span<const double> y,
-             const PeakFitOptions& options, std::span<const double> weights) {
+Data Prepare(std::span<const double> x, std::span<const double> y, const PeakFitOptions& options,
+             std::span<const double> weights) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("peak fit options: " + why);
   if (x.size() != y.size())
-    throw InputError(fmt::format("peak fit: x and y: expected the same length, got {} and {}",
-                                 x.size(), y.size()));
+    throw InputError(fmt::format("peak fit: x and y: expected the same length, got {} and {}", x.size(), y.size()));
   if (!weights.empty() && weights.size() != x.size())
-    throw InputError(fmt::format("peak fit: weights: expected {} values (one per point), got {}",
-                                 x.size(), weights.size()));
+    throw InputError(
+        fmt::format("peak fit: weights: expected {} values (one per point), got {}", x.size(), weights.size()));
   for (size_t i = 0; i < x.size(); ++i) {
     if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
-      throw InputError(fmt::format("peak fit: point {}: expected finite x and y, got {} {}", i + 1,
-                                   x[i], y[i]));
+      throw InputError(fmt::format("peak fit: point {}: expected finite x and y, got {} {}", i + 1, x[i], y[i]));
     if (!weights.empty() && !(weights[i] >= 0 && std::isfinite(weights[i])))
-      throw InputError(fmt::format("peak fit: weight {}: expected a finite number >= 0, got {}",
-                                   i + 1, weights[i]));
+      throw InputError(fmt::format("peak fit: weight {}: expected a finite number >= 0, got {}", i + 1, weights[i]));
   }
   Data d;
-  d.n_eff = weights.empty() ? static_cast<int>(x.size())
-                            : static_cast<int>(std::count_if(weights.begin(), weights.end(),
-                                                             [](double w) { return w > 0; }));
+  d.n_eff = weights.empty()
+                ? static_cast<int>(x.size())
+                : static_cast<int>(std::count_if(weights.begin(), weights.end(), [](double w) { return w > 0; }));
   if (d.n_eff < options.NumParameters())
-    throw InputError(fmt::format(
-        "peak fit: {} data points (with positive weight) for {} parameters ({} peak(s), {} "
-        "baseline): need at least as many points as parameters",
-        d.n_eff, options.NumParameters(), options.num_peaks, BaselineName(options.baseline)));
+    throw InputError(
+        fmt::format("peak fit: {} data points (with positive weight) for {} parameters ({} peak(s), {} "
+                    "baseline): need at least as many points as parameters",
+                    d.n_eff, options.NumParameters(), options.num_peaks, BaselineName(options.baseline)));
   std::vector<size_t> order(x.size());
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return x[a] < x[b]; });
@@ -555,8 +537,7 @@ void ComputeCovariance(const Data& d, const PeakFitOptions& o, Solve& best, Peak
   }
   std::vector<double> jac;
   peak_fit_detail::ToOriginal(o.baseline, o.num_peaks, d.nz, theta, &jac);
-  Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> T(
-      jac.data(), p, p);
+  Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> T(jac.data(), p, p);
   const double s2 = best.rss_n / dof;  // residual variance, normalised units
   Eigen::MatrixXd full = T * (c * s2) * T.transpose();
   if (!full.allFinite()) {
@@ -575,28 +556,25 @@ std::vector<double> AutomaticPeakStart(std::span<const double> x, std::span<cons
   PeakFitOptions o = options;
   o.start.clear();
   const Data d = Prepare(x, y, o, {});
-  const auto t = peak_fit_detail::StartFromData(o.baseline, o.num_peaks, o.smoothing_half_width,
-                                                d.xn, d.yn);
+  const auto t = peak_fit_detail::StartFromData(o.baseline, o.num_peaks, o.smoothing_half_width, d.xn, d.yn);
   return peak_fit_detail::ToOriginal(o.baseline, o.num_peaks, d.nz, t, nullptr);
 }
 
-PeakFitResult FitPeaks(std::span<const double> x, std::span<const double> y,
-                       const PeakFitOptions& options, std::span<const double> weights) {
+PeakFitResult FitPeaks(std::span<const double> x, std::span<const double> y, const PeakFitOptions& options,
+                       std::span<const double> weights) {
   const Data d = Prepare(x, y, options, weights);
   const PeakFitOptions& o = options;
   const int p = o.NumParameters(), b = BaselineParameterCount(o.baseline), K = o.num_peaks;
 
-  std::vector<double> base =
-      o.start.empty()
-          ? peak_fit_detail::StartFromData(o.baseline, K, o.smoothing_half_width, d.xn, d.yn)
-          : peak_fit_detail::ToInternal(o.baseline, K, d.nz, o.start);
+  std::vector<double> base = o.start.empty()
+                                 ? peak_fit_detail::StartFromData(o.baseline, K, o.smoothing_half_width, d.xn, d.yn)
+                                 : peak_fit_detail::ToInternal(o.baseline, K, d.nz, o.start);
   Solve best = RunSolve(d, o, base);
   int tried = 1;
   if (!IsGood(best, d, o) && o.max_extra_starts > 0) {
     std::vector<std::vector<double>> extra;
     if (!o.start.empty())  // a user start that failed: try the automatic one first
-      extra.push_back(
-          peak_fit_detail::StartFromData(o.baseline, K, o.smoothing_half_width, d.xn, d.yn));
+      extra.push_back(peak_fit_detail::StartFromData(o.baseline, K, o.smoothing_half_width, d.xn, d.yn));
     for (auto& s : ExtraStarts(d, o, base, best.theta)) extra.push_back(std::move(s));
     for (size_t i = 0; i < extra.size() && tried <= o.max_extra_starts; ++i) {
       Solve s = RunSolve(d, o, extra[i]);
@@ -681,10 +659,8 @@ double MaxJacobianMismatch(Baseline baseline, int num_peaks, std::span<const dou
   const int p = static_cast<int>(t.size());
   double worst = 0.0;
   for (double xi : x) {
-    std::unique_ptr<ceres::CostFunction> a(
-        MakeResidual(Derivatives::kAnalytic, baseline, num_peaks, xi, 0.0, 1.0));
-    std::unique_ptr<ceres::CostFunction> au(
-        MakeResidual(Derivatives::kAutomatic, baseline, num_peaks, xi, 0.0, 1.0));
+    std::unique_ptr<ceres::CostFunction> a(MakeResidual(Derivatives::kAnalytic, baseline, num_peaks, xi, 0.0, 1.0));
+    std::unique_ptr<ceres::CostFunction> au(MakeResidual(Derivatives::kAutomatic, baseline, num_peaks, xi, 0.0, 1.0));
     std::vector<double> ja(p), jb(p);
     double ra = 0, rb = 0;
     const double* pp[] = {t.data()};
@@ -693,8 +669,7 @@ double MaxJacobianMismatch(Baseline baseline, int num_peaks, std::span<const dou
     a->Evaluate(pp, &ra, jpa);
     au->Evaluate(pp, &rb, jpb);
     worst = std::max(worst, std::abs(ra - rb) / std::max(1.0, std::abs(rb)));
-    for (int i = 0; i < p; ++i)
-      worst = std::max(worst, std::abs(ja[i] - jb[i]) / std::max(1.0, std::abs(jb[i])));
+    for (int i = 0; i < p; ++i) worst = std::max(worst, std::abs(ja[i] - jb[i]) / std::max(1.0, std::abs(jb[i])));
   }
   return worst;
 }

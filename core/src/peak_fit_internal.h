@@ -15,16 +15,15 @@ struct Normalisation {
   double xc = 0.0, xs = 1.0, yc = 0.0, ys = 1.0;
 };
 
-Normalisation MakeNormalisation(Baseline baseline, std::span<const double> x,
-                                std::span<const double> y);
+Normalisation MakeNormalisation(Baseline baseline, std::span<const double> x, std::span<const double> y);
 
 // Original packed parameters -> internal theta (sigma must be > 0).
 std::vector<double> ToInternal(Baseline baseline, int num_peaks, const Normalisation& nz,
                                std::span<const double> params);
 // Internal theta -> original packed parameters; `jacobian` (p x p, row-major, optional) gets
 // d(original)/d(theta).
-std::vector<double> ToOriginal(Baseline baseline, int num_peaks, const Normalisation& nz,
-                               std::span<const double> theta, std::vector<double>* jacobian);
+std::vector<double> ToOriginal(Baseline baseline, int num_peaks, const Normalisation& nz, std::span<const double> theta,
+                               std::vector<double>* jacobian);
 
 // Robust noise level of y (sorted by x): 1.4826 * median |second difference| / sqrt(6).
 double NoiseSigma(std::span<const double> y_sorted);

@@ -23,8 +23,7 @@ double Median(std::vector<double> v) {
 bool HasConstantTerm(Baseline b) { return b == Baseline::kConstant || b == Baseline::kLinear; }
 
 // Baseline estimate (internal units) from the two ends of the profile.
-std::vector<double> BaselineFromEnds(Baseline baseline, std::span<const double> xn,
-                                     std::span<const double> yn) {
+std::vector<double> BaselineFromEnds(Baseline baseline, std::span<const double> xn, std::span<const double> yn) {
   const int n = static_cast<int>(xn.size());
   const int m = std::max(2, n / 10);
   std::vector<double> xl, yl, xr, yr;
@@ -96,8 +95,7 @@ double BaselineAt(Baseline baseline, std::span<const double> b, double x) {
 
 }  // namespace
 
-Normalisation MakeNormalisation(Baseline baseline, std::span<const double> x,
-                                std::span<const double> y) {
+Normalisation MakeNormalisation(Baseline baseline, std::span<const double> x, std::span<const double> y) {
   Normalisation nz;
   const auto [xmin_it, xmax_it] = std::minmax_element(x.begin(), x.end());
   const auto [ymin_it, ymax_it] = std::minmax_element(y.begin(), y.end());
@@ -118,8 +116,7 @@ Normalisation MakeNormalisation(Baseline baseline, std::span<const double> x,
   return nz;
 }
 
-std::vector<double> ToInternal(Baseline baseline, int num_peaks, const Normalisation& nz,
-                               std::span<const double> p) {
+std::vector<double> ToInternal(Baseline baseline, int num_peaks, const Normalisation& nz, std::span<const double> p) {
   std::vector<double> t(p.begin(), p.end());
   int o = 0;
   switch (baseline) {
@@ -149,8 +146,8 @@ std::vector<double> ToInternal(Baseline baseline, int num_peaks, const Normalisa
   return t;
 }
 
-std::vector<double> ToOriginal(Baseline baseline, int num_peaks, const Normalisation& nz,
-                               std::span<const double> t, std::vector<double>* jac) {
+std::vector<double> ToOriginal(Baseline baseline, int num_peaks, const Normalisation& nz, std::span<const double> t,
+                               std::vector<double>* jac) {
   const int np = static_cast<int>(t.size());
   std::vector<double> p(t.begin(), t.end());
   if (jac) jac->assign(static_cast<size_t>(np) * np, 0.0);
@@ -248,10 +245,8 @@ std::vector<double> StartFromData(Baseline baseline, int num_peaks, int smoothin
     double a = r[imax];
     double mu = xn[imax];
     // Log-parabola through the top three points (all on the peak's side of zero).
-    if (imax > 0 && imax + 1 < n && sign * r[imax - 1] > 0 && sign * r[imax + 1] > 0 &&
-        sign * a > 0) {
-      const double l0 = std::log(sign * r[imax - 1]), l1 = std::log(sign * a),
-                   l2 = std::log(sign * r[imax + 1]);
+    if (imax > 0 && imax + 1 < n && sign * r[imax - 1] > 0 && sign * r[imax + 1] > 0 && sign * a > 0) {
+      const double l0 = std::log(sign * r[imax - 1]), l1 = std::log(sign * a), l2 = std::log(sign * r[imax + 1]);
       const double x0 = xn[imax - 1], x1 = xn[imax], x2 = xn[imax + 1];
       // Vertex of the parabola through (x0,l0), (x1,l1), (x2,l2).
       const double d01 = (l1 - l0) / (x1 - x0), d12 = (l2 - l1) / (x2 - x1);
@@ -279,10 +274,14 @@ std::vector<double> StartFromData(Baseline baseline, int num_peaks, int smoothin
       }
     }
     double hwhm;
-    if (std::isfinite(left) && std::isfinite(right)) hwhm = 0.5 * (right - left);
-    else if (std::isfinite(left)) hwhm = xn[imax] - left;
-    else if (std::isfinite(right)) hwhm = right - xn[imax];
-    else hwhm = 0.25 * range / num_peaks;
+    if (std::isfinite(left) && std::isfinite(right))
+      hwhm = 0.5 * (right - left);
+    else if (std::isfinite(left))
+      hwhm = xn[imax] - left;
+    else if (std::isfinite(right))
+      hwhm = right - xn[imax];
+    else
+      hwhm = 0.25 * range / num_peaks;
     double sig_s2 = hwhm * hwhm / (2.0 * std::log(2.0));
     double sig2 = std::max(sig_s2 - box_var, 0.25 * dx * dx);
     double sigma = std::sqrt(sig2);

@@ -2,8 +2,6 @@
 
 #include <cstdint>
 
-
-
 namespace tumbler::core {
 
 ObservationTable MakeSectionBandTable(const std::vector<SectionBandRow>& rows, const std::string& source) {

@@ -23,15 +23,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void CheckSameLength(std::span<const double> a, std::span<const double> b, const char* what) {
   if (a.size() != b.size())
-    throw InputError(fmt::format("{}: expected arrays of the same length, got {} and {}", what,
-                                 a.size(), b.size()));
+    throw InputError(fmt::format("{}: expected arrays of the same length, got {} and {}", what, a.size(), b.size()));
 }
 
 void CheckFinite(std::span<const double> v, const char* what, const char* name) {
   for (size_t i = 0; i < v.size(); ++i)
     if (!std::isfinite(v[i]))
-      throw InputError(fmt::format("{}: {}[{}]: expected a finite number, got {}", what, name, i,
-                                   v[i]));
+      throw InputError(fmt::format("{}: {}[{}]: expected a finite number, got {}", what, name, i, v[i]));
 }
 
 double Binomial(int n, int k) {
@@ -74,8 +72,7 @@ double FisherFUpperTail(double f, double d1, double d2) {
   return boost::math::cdf(boost::math::complement(dist, f));
 }
 
-std::vector<Bin> BinByPosition(std::span<const double> position, std::span<const double> value,
-                               const BinOptions& o) {
+std::vector<Bin> BinByPosition(std::span<const double> position, std::span<const double> value, const BinOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError("binning: " + why);
   CheckSameLength(position, value, "binning");
@@ -146,8 +143,7 @@ Eigen::VectorXd PolynomialFit::CoefficientsAbout(double x0) const {
   Eigen::VectorXd c = Eigen::VectorXd::Zero(degree + 1);
   for (int j = 0; j <= degree; ++j) {
     double sum = 0.0;
-    for (int k = j; k <= degree; ++k)
-      sum += scaled_coefficients(k) * Binomial(k, j) * std::pow(d, k - j);
+    for (int k = j; k <= degree; ++k) sum += scaled_coefficients(k) * Binomial(k, j) * std::pow(d, k - j);
     c(j) = sum / std::pow(x_scale, j);
   }
   return c;
@@ -163,8 +159,8 @@ double PolynomialFit::StandardError(double x) const {
 }
 
 std::string PolynomialFit::BriefReport() const {
-  return fmt::format("FitPolynomial: degree {}, n={}, dof={}, rss={:.6g}, rank {}/{}", degree,
-                     num_points, dof, rss, rank, degree + 1);
+  return fmt::format("FitPolynomial: degree {}, n={}, dof={}, rss={:.6g}, rank {}/{}", degree, num_points, dof, rss,
+                     rank, degree + 1);
 }
 
 PolynomialFit FitPolynomial(std::span<const double> x, std::span<const double> y, int degree,
@@ -179,8 +175,7 @@ PolynomialFit FitPolynomial(std::span<const double> x, std::span<const double> y
   std::vector<size_t> used;
   for (size_t i = 0; i < x.size(); ++i) {
     const double w = weights.empty() ? 1.0 : weights[i];
-    if (w < 0)
-      throw InputError(fmt::format("polynomial fit: weight[{}]: expected >= 0, got {}", i, w));
+    if (w < 0) throw InputError(fmt::format("polynomial fit: weight[{}]: expected >= 0, got {}", i, w));
     if (w > 0) used.push_back(i);
   }
   const int p = degree + 1;
@@ -189,9 +184,10 @@ PolynomialFit FitPolynomial(std::span<const double> x, std::span<const double> y
   std::sort(xs.begin(), xs.end());
   const long distinct = std::unique(xs.begin(), xs.end()) - xs.begin();
   if (distinct < p)
-    throw InputError(fmt::format("polynomial fit: degree {} needs at least {} distinct x with "
-                                 "positive weight, got {}",
-                                 degree, p, distinct));
+    throw InputError(
+        fmt::format("polynomial fit: degree {} needs at least {} distinct x with "
+                    "positive weight, got {}",
+                    degree, p, distinct));
   PolynomialFit f;
   f.degree = degree;
   f.num_points = static_cast<int>(used.size());
@@ -219,22 +215,21 @@ PolynomialFit FitPolynomial(std::span<const double> x, std::span<const double> y
 
   // (A^T A)^{-1} = P R^{-1} R^{-T} P^T from A P = Q R.
   const Eigen::MatrixXd R = qr.matrixR().topLeftCorner(p, p).triangularView<Eigen::Upper>();
-  const Eigen::MatrixXd Rinv =
-      R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
+  const Eigen::MatrixXd Rinv = R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(p, p));
   const Eigen::MatrixXd P = qr.colsPermutation();
   Eigen::MatrixXd unscaled = P * (Rinv * Rinv.transpose()) * P.transpose();
-  if (f.dof > 0 && f.full_rank) f.scaled_covariance = unscaled * f.residual_variance;
-  else f.scaled_covariance = Eigen::MatrixXd::Constant(p, p, kInf);
+  if (f.dof > 0 && f.full_rank)
+    f.scaled_covariance = unscaled * f.residual_variance;
+  else
+    f.scaled_covariance = Eigen::MatrixXd::Constant(p, p, kInf);
 
   // Power basis in x: ((x - c)/h)^k = sum_j C(k, j) x^j (-c)^(k-j) / h^k.
   Eigen::MatrixXd T = Eigen::MatrixXd::Zero(p, p);
   for (int k = 0; k < p; ++k)
-    for (int j = 0; j <= k; ++j)
-      T(j, k) = Binomial(k, j) * std::pow(-f.x_center, k - j) / std::pow(f.x_scale, k);
+    for (int j = 0; j <= k; ++j) T(j, k) = Binomial(k, j) * std::pow(-f.x_center, k - j) / std::pow(f.x_scale, k);
   f.coefficients = T * f.scaled_coefficients;
-  f.covariance = f.scaled_covariance.allFinite()
-                     ? Eigen::MatrixXd(T * f.scaled_covariance * T.transpose())
-                     : Eigen::MatrixXd::Constant(p, p, kInf);
+  f.covariance = f.scaled_covariance.allFinite() ? Eigen::MatrixXd(T * f.scaled_covariance * T.transpose())
+                                                 : Eigen::MatrixXd::Constant(p, p, kInf);
   return f;
 }
 
@@ -242,21 +237,18 @@ PolynomialFit FitPolynomial(std::span<const double> x, std::span<const double> y
 
 std::string LackOfFitTest::BriefReport() const {
   if (!valid) return "LackOfFit: not testable (" + message + ")";
-  return fmt::format("LackOfFit: F({}, {}) = {:.4g}, p = {:.4g}: {} at the {:g} % level",
-                     df_lack_of_fit, df_pure_error, f_statistic, p_value,
-                     fit_accepted ? "fit accepted (no significant lack of fit)"
-                                  : "fit rejected (significant lack of fit)",
-                     100 * alpha);
+  return fmt::format(
+      "LackOfFit: F({}, {}) = {:.4g}, p = {:.4g}: {} at the {:g} % level", df_lack_of_fit, df_pure_error, f_statistic,
+      p_value, fit_accepted ? "fit accepted (no significant lack of fit)" : "fit rejected (significant lack of fit)",
+      100 * alpha);
 }
 
-LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
-                            std::span<const double> y, std::span<const double> weights,
-                            std::span<const long> group, double alpha) {
+LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x, std::span<const double> y,
+                            std::span<const double> weights, std::span<const long> group, double alpha) {
   CheckSameLength(x, y, "lack-of-fit test");
   if (!weights.empty()) CheckSameLength(x, weights, "lack-of-fit test (weights)");
   if (group.size() != x.size())
-    throw InputError(fmt::format("lack-of-fit test: groups: expected {} labels, got {}", x.size(),
-                                 group.size()));
+    throw InputError(fmt::format("lack-of-fit test: groups: expected {} labels, got {}", x.size(), group.size()));
   if (!(alpha > 0 && alpha < 1))
     throw InputError(fmt::format("lack-of-fit test: alpha: expected (0, 1), got {}", alpha));
   CheckFinite(x, "lack-of-fit test", "x");
@@ -287,8 +279,8 @@ LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
   t.df_lack_of_fit = t.groups - (fit.degree + 1);
   t.ss_lack_of_fit = std::max(0.0, t.sse - t.ss_pure_error);
   if (t.df_lack_of_fit < 1) {
-    t.message = fmt::format("{} groups for {} coefficients: no degrees of freedom for lack of fit",
-                            t.groups, fit.degree + 1);
+    t.message =
+        fmt::format("{} groups for {} coefficients: no degrees of freedom for lack of fit", t.groups, fit.degree + 1);
     return t;
   }
   if (t.df_pure_error < 1) {
@@ -309,8 +301,8 @@ LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
 
 // ---- master curves -----------------------------------------------------------------------
 
-MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
-                               std::span<const double> z, std::span<const double> dz) {
+MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi, std::span<const double> z,
+                               std::span<const double> dz) {
   CheckSameLength(z, dz, "master curve");
   if (!(lo < hi) || !std::isfinite(lo) || !std::isfinite(hi))
     throw InputError(fmt::format("master curve: range: expected lo < hi, got [{}, {}]", lo, hi));
@@ -331,8 +323,8 @@ MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
     double zb = lo + step * best;
     *at_boundary = best == 0 || best == N;
     if (!*at_boundary) {
-      const auto r = boost::math::tools::brent_find_minima(
-          [&fit, sign](double zz) { return -sign * fit.Evaluate(zz); }, zb - step, zb + step, 52);
+      const auto r = boost::math::tools::brent_find_minima([&fit, sign](double zz) { return -sign * fit.Evaluate(zz); },
+                                                           zb - step, zb + step, 52);
       if (-r.second >= best_v) {
         zb = r.first;
         best_v = -r.second;
@@ -348,10 +340,10 @@ MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
   m.dz_max = m.by_minimum ? v_lo : v_hi;
   m.at_boundary = m.by_minimum ? min_edge : max_edge;
   m.valid = std::isfinite(m.z_max) && std::isfinite(m.dz_max) && m.z_max != 0.0 && m.dz_max != 0.0;
-  m.message = !m.valid ? "z_max or dz_max is zero: cannot normalise"
-              : m.by_minimum ? (m.at_boundary ? "normalised by the minimum (the curve lies below zero), "
-                                                "at an end of the range"
-                                              : "normalised by the minimum (the curve lies below zero)")
+  m.message = !m.valid        ? "z_max or dz_max is zero: cannot normalise"
+              : m.by_minimum  ? (m.at_boundary ? "normalised by the minimum (the curve lies below zero), "
+                                                 "at an end of the range"
+                                               : "normalised by the minimum (the curve lies below zero)")
               : m.at_boundary ? "maximum at an end of the range"
                               : "ok";
   if (m.valid) {
@@ -379,13 +371,11 @@ bool DriftAnalysisOptions::IsValid(std::string* why) const {
 }
 
 std::string DriftAnalysis::BriefReport() const {
-  return fmt::format("{} bins; {}; {}; z_max = {:.6g}, dz_max = {:.6g} ({})", bins.size(),
-                     fit.BriefReport(), lack_of_fit.BriefReport(), master.z_max, master.dz_max,
-                     master.message);
+  return fmt::format("{} bins; {}; {}; z_max = {:.6g}, dz_max = {:.6g} ({})", bins.size(), fit.BriefReport(),
+                     lack_of_fit.BriefReport(), master.z_max, master.dz_max, master.message);
 }
 
-DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz,
-                           const DriftAnalysisOptions& o) {
+DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz, const DriftAnalysisOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError("drift analysis: " + why);
   CheckSameLength(z, dz, "drift analysis");

@@ -1,10 +1,6 @@
 // The HDF5/H5MD store (see store.h for the layout). HDF5 C API through the RAII helpers in h5.h.
 #include "tumbler/core/store.h"
 
-#include <fcntl.h>
-#include <pwd.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,12 +13,15 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <pwd.h>
+#include <unistd.h>
 
 #include "h5.h"
 #include "tumbler/core/atomic_file.h"
-#include "tumbler/core/error.h"
 #include "tumbler/core/build_commit.h"
+#include "tumbler/core/error.h"
 #include "tumbler/core/version.h"
 
 namespace tumbler {
@@ -36,7 +35,7 @@ using h5::Handle;
 namespace {
 
 constexpr const char* kParticles = "/particles/all";
-constexpr std::array<const char*, 6> kReservedMeta = {"kind", "source", "source_name",
+constexpr std::array<const char*, 6> kReservedMeta = {"kind",         "source",      "source_name",
                                                       "tool_version", "tool_commit", "effects"};
 
 enum FieldIndex { kPosition = 0, kVelocity, kAngularVelocity, kSpecies, kDiameter, kFieldCount };
@@ -47,7 +46,7 @@ struct FieldSpec {
   bool integer;    // int32 species
   const char* unit;
   const char* xdmf_type;  // XDMF AttributeType
-  bool series;     // stored per frame (value/step/time) in files this writer creates; else once
+  bool series;            // stored per frame (value/step/time) in files this writer creates; else once
 };
 
 constexpr std::array<FieldSpec, kFieldCount> kFields = {{
@@ -64,21 +63,31 @@ std::string FieldPath(int f) { return std::string(kParticles) + "/" + kFields[f]
 
 std::size_t SpanSize(const FrameView& v, int f) {
   switch (f) {
-    case kPosition: return v.position.size();
-    case kVelocity: return v.velocity.size();
-    case kAngularVelocity: return v.angular_velocity.size();
-    case kSpecies: return v.species.size();
-    default: return v.diameter.size();
+    case kPosition:
+      return v.position.size();
+    case kVelocity:
+      return v.velocity.size();
+    case kAngularVelocity:
+      return v.angular_velocity.size();
+    case kSpecies:
+      return v.species.size();
+    default:
+      return v.diameter.size();
   }
 }
 
 const void* SpanData(const FrameView& v, int f) {
   switch (f) {
-    case kPosition: return v.position.data();
-    case kVelocity: return v.velocity.data();
-    case kAngularVelocity: return v.angular_velocity.data();
-    case kSpecies: return v.species.data();
-    default: return v.diameter.data();
+    case kPosition:
+      return v.position.data();
+    case kVelocity:
+      return v.velocity.data();
+    case kAngularVelocity:
+      return v.angular_velocity.data();
+    case kSpecies:
+      return v.species.data();
+    default:
+      return v.diameter.data();
   }
 }
 
@@ -109,14 +118,16 @@ Layout ReadLayout(hid_t f, hsize_t* frames) {
     if (h5::IsDataset(f, p + "/value")) {
       Handle v = h5::OpenDataset(f, p + "/value");
       const std::vector<hsize_t> d = h5::Dims(v.get());
-      const bool ok = d.size() == static_cast<std::size_t>(rank + 1) && d[0] == dims[0] && d[1] == l.n &&
-                      (rank == 1 || d[2] == 3);
+      const bool ok =
+          d.size() == static_cast<std::size_t>(rank + 1) && d[0] == dims[0] && d[1] == l.n && (rank == 1 || d[2] == 3);
       if (!ok) throw std::runtime_error(fmt::format("{}/value: expected {} frames of {} particles", p, dims[0], l.n));
       for (const char* s : {"/step", "/time"}) {
-        if (!h5::IsDataset(f, p + s)) throw std::runtime_error(p + ": no " + (s + 1) + std::string(" dataset (H5MD requires it)"));
+        if (!h5::IsDataset(f, p + s))
+          throw std::runtime_error(p + ": no " + (s + 1) + std::string(" dataset (H5MD requires it)"));
         Handle sd = h5::OpenDataset(f, p + s);
         const std::vector<hsize_t> sdims = h5::Dims(sd.get());
-        if (sdims.size() != 1 || sdims[0] != dims[0]) throw std::runtime_error(fmt::format("{}{}: expected {} entries", p, s, dims[0]));
+        if (sdims.size() != 1 || sdims[0] != dims[0])
+          throw std::runtime_error(fmt::format("{}{}: expected {} entries", p, s, dims[0]));
       }
       l.present[i] = true;
       l.series[i] = true;
@@ -136,8 +147,7 @@ Handle CreateSeries(hid_t loc, const std::string& path, hid_t type) {
   const hsize_t dims = 0, maxdims = H5S_UNLIMITED, chunk = 256;
   Handle space = h5::Space(H5Screate_simple(1, &dims, &maxdims), "H5Screate_simple");
   Handle dcpl = h5::ChunkedDcpl({chunk}, 0);
-  return h5::Dataset(H5Dcreate2(loc, path.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(),
-                                H5P_DEFAULT),
+  return h5::Dataset(H5Dcreate2(loc, path.c_str(), type, space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
                      "H5Dcreate2(" + path + ")");
 }
 
@@ -151,13 +161,11 @@ void AppendRow(hid_t ds, hid_t mem_type, const void* buf, const std::string& wha
   std::vector<hsize_t> start(dims.size(), 0), count = dims;
   start[0] = row;
   count[0] = 1;
-  h5::Check(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(),
-                                nullptr),
+  h5::Check(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
             "H5Sselect_hyperslab(" + what + ")");
-  Handle mspace = h5::Space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
-                            "H5Screate_simple");
-  h5::Check(H5Dwrite(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, buf),
-            "H5Dwrite(" + what + ")");
+  Handle mspace =
+      h5::Space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), "H5Screate_simple");
+  h5::Check(H5Dwrite(ds, mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, buf), "H5Dwrite(" + what + ")");
 }
 
 void ShrinkRows(hid_t loc, const std::string& path, hsize_t rows) {
@@ -184,11 +192,10 @@ void WriteUnit(hid_t obj, const std::string& unit) {
 
 // Writes a whole dataset (table column, array, time-independent element) of file type `ftype`
 // from `data` of memory type `mtype`. Chunked + deflate when large.
-void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape, hid_t ftype,
-                       hid_t mtype, const void* data, std::size_t n, const std::string& unit, int deflate_level) {
+void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape, hid_t ftype, hid_t mtype,
+                       const void* data, std::size_t n, const std::string& unit, int deflate_level) {
   Handle space = shape.empty() ? h5::Space(H5Screate(H5S_SCALAR), "H5Screate")
-                               : h5::Space(H5Screate_simple(static_cast<int>(shape.size()),
-                                                            shape.data(), nullptr),
+                               : h5::Space(H5Screate_simple(static_cast<int>(shape.size()), shape.data(), nullptr),
                                            "H5Screate_simple");
   Handle dcpl;
   if (!shape.empty() && n >= 1024 && deflate_level > 0) {
@@ -204,19 +211,17 @@ void WriteWholeDataset(hid_t loc, const std::string& path, const std::vector<hsi
   }
   Handle lcpl = h5::Plist(H5Pcreate(H5P_LINK_CREATE), "H5Pcreate(link)");
   h5::Check(H5Pset_create_intermediate_group(lcpl.get(), 1), "H5Pset_create_intermediate_group");
-  Handle ds = h5::Dataset(H5Dcreate2(loc, path.c_str(), ftype, space.get(), lcpl.get(), dcpl.get(),
-                                     H5P_DEFAULT),
+  Handle ds = h5::Dataset(H5Dcreate2(loc, path.c_str(), ftype, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT),
                           "H5Dcreate2(" + path + ")");
   if (n > 0) {
-    h5::Check(H5Dwrite(ds.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
-              "H5Dwrite(" + path + ")");
+    h5::Check(H5Dwrite(ds.get(), mtype, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "H5Dwrite(" + path + ")");
   }
   WriteUnit(ds.get(), unit);
 }
 
 // A float64 or int64 dataset (table column or Array).
-void WriteNumbers(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape, bool integer,
-                  const void* data, std::size_t n, const std::string& unit, int deflate_level) {
+void WriteNumbers(hid_t loc, const std::string& path, const std::vector<hsize_t>& shape, bool integer, const void* data,
+                  std::size_t n, const std::string& unit, int deflate_level) {
   WriteWholeDataset(loc, path, shape, integer ? H5T_STD_I64LE : H5T_IEEE_F64LE,
                     integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, data, n, unit, deflate_level);
 }
@@ -225,11 +230,20 @@ std::string XmlEscape(const std::string& s) {
   std::string out;
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -245,17 +259,16 @@ std::string XdmfText(const std::string& h5_name, const Layout& l, const std::vec
   const std::size_t frames = times.size(), n = l.n;
   const std::string file = XmlEscape(h5_name);
   auto item = [&](const std::string& dims, const char* number, const std::string& where) {
-    return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Format=\"HDF\">{}:{}</DataItem>", dims,
-                       number, file, where);
+    return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Format=\"HDF\">{}:{}</DataItem>", dims, number,
+                       file, where);
   };
   auto field = [&](int f, std::size_t i) {
     const bool vec = kFields[f].components == 3;
     const char* number = kFields[f].integer ? "Int\" Precision=\"4" : "Float\" Precision=\"8";
     const std::string dims = vec ? fmt::format("{} 3", n) : fmt::format("{}", n);
     if (!l.series[f]) return item(dims, number, FieldPath(f));
-    const std::string slab =
-        vec ? fmt::format("{}/value|{} 0 0:1 1 1:1 {} 3:{} {} 3", FieldPath(f), i, n, frames, n)
-            : fmt::format("{}/value|{} 0:1 1:1 {}:{} {}", FieldPath(f), i, n, frames, n);
+    const std::string slab = vec ? fmt::format("{}/value|{} 0 0:1 1 1:1 {} 3:{} {} 3", FieldPath(f), i, n, frames, n)
+                                 : fmt::format("{}/value|{} 0:1 1:1 {}:{} {}", FieldPath(f), i, n, frames, n);
     return item(dims, number, slab);
   };
   const std::string ids = item(fmt::format("{}", n), "Int\" Precision=\"8", kIdPath);
@@ -294,15 +307,13 @@ void FsyncPath(const fs::path& p) {
 InputError WriteFailure(const fs::path& target, const std::string& call, const h5::H5Failure& e) {
   const std::string& reason = e.system_reason();
   if (!reason.empty()) return InputError(fmt::format("{}: cannot finish writing ({})", target.string(), reason));
-  return InputError(fmt::format("{}: cannot finish writing (HDF5 {} failed: {}; disk full?)", target.string(), call,
-                                e.what()));
+  return InputError(
+      fmt::format("{}: cannot finish writing (HDF5 {} failed: {}; disk full?)", target.string(), call, e.what()));
 }
 
 }  // namespace
 
-const char* ToString(FileKind kind) {
-  return kind == FileKind::kExperiment ? "experiment" : "simulation";
-}
+const char* ToString(FileKind kind) { return kind == FileKind::kExperiment ? "experiment" : "simulation"; }
 
 bool FileMeta::IsValid(std::string* why) const {
   for (const auto& [key, value] : extra) {
@@ -351,8 +362,8 @@ std::string DefaultAuthor() {
   std::vector<char> buf(16384);
   passwd pw{};
   passwd* found = nullptr;
-  if (getpwuid_r(geteuid(), &pw, buf.data(), buf.size(), &found) == 0 && found != nullptr && found->pw_name != nullptr &&
-      found->pw_name[0] != '\0')
+  if (getpwuid_r(geteuid(), &pw, buf.data(), buf.size(), &found) == 0 && found != nullptr &&
+      found->pw_name != nullptr && found->pw_name[0] != '\0')
     return found->pw_name;
   for (const char* var : {"USER", "LOGNAME"}) {
     if (const char* u = std::getenv(var); u != nullptr && u[0] != '\0') return u;
@@ -444,12 +455,12 @@ struct StoreWriter::Impl {
         maxdims.push_back(3);
         chunk.push_back(3);
       }
-      Handle space = h5::Space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()),
-                               "H5Screate_simple");
+      Handle space =
+          h5::Space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), maxdims.data()), "H5Screate_simple");
       Handle dcpl = h5::ChunkedDcpl(chunk, options.deflate_level);
-      Handle value = h5::Dataset(H5Dcreate2(f, (g + "/value").c_str(), FileType(i), space.get(),
-                                            H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
-                                 "H5Dcreate2(" + g + "/value)");
+      Handle value = h5::Dataset(
+          H5Dcreate2(f, (g + "/value").c_str(), FileType(i), space.get(), H5P_DEFAULT, dcpl.get(), H5P_DEFAULT),
+          "H5Dcreate2(" + g + "/value)");
       WriteUnit(value.get(), kFields[i].unit);
       CreateSeries(f, g + "/step", H5T_STD_I64LE);
       Handle time = CreateSeries(f, g + "/time", H5T_IEEE_F64LE);
@@ -460,9 +471,7 @@ struct StoreWriter::Impl {
   }
 };
 
-fs::path StoreWriter::PartialPath(const fs::path& target) {
-  return fs::path(target.string() + ".partial");
-}
+fs::path StoreWriter::PartialPath(const fs::path& target) { return fs::path(target.string() + ".partial"); }
 
 StoreWriter::StoreWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
@@ -572,10 +581,12 @@ StoreWriter StoreWriter::Resume(fs::path target, std::int64_t last_step, StoreWr
       std::vector<std::int64_t> steps(h5::Dims(step_ds.get())[0]);
       std::vector<double> times(h5::Dims(time_ds.get())[0]);
       if (!steps.empty()) {
-        h5::Check(H5Dread(step_ds.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data()), "H5Dread(step)");
+        h5::Check(H5Dread(step_ds.get(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, steps.data()),
+                  "H5Dread(step)");
       }
       if (!times.empty()) {
-        h5::Check(H5Dread(time_ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, times.data()), "H5Dread(time)");
+        h5::Check(H5Dread(time_ds.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, times.data()),
+                  "H5Dread(time)");
       }
       std::size_t keep = 0;
       while (keep < frames && keep < times.size() && steps[keep] <= last_step) ++keep;
@@ -620,9 +631,14 @@ void StoreWriter::WriteMeta(const FileMeta& meta) {
     h5::WriteStringAttr(g.get(), "tool_commit", meta.tool_commit.empty() ? kCommit : meta.tool_commit);
     for (const auto& [key, value] : meta.extra) {
       switch (value.kind()) {
-        case MetaValue::Kind::kReal: h5::WriteRealAttr(g.get(), key, value.real()); break;
-        case MetaValue::Kind::kInteger: h5::WriteInt64Attr(g.get(), key, value.integer()); break;
-        default: h5::WriteStringAttr(g.get(), key, value.text());
+        case MetaValue::Kind::kReal:
+          h5::WriteRealAttr(g.get(), key, value.real());
+          break;
+        case MetaValue::Kind::kInteger:
+          h5::WriteInt64Attr(g.get(), key, value.integer());
+          break;
+        default:
+          h5::WriteStringAttr(g.get(), key, value.text());
       }
     }
   });
@@ -657,16 +673,18 @@ void StoreWriter::AppendFrame(const FrameView& v) {
   }
   if (m.layout) {
     // The time-independent elements are stored once: a frame must repeat them.
-    const bool same_species = !m.l.present[kSpecies] || m.l.series[kSpecies] ||
-                              std::equal(v.species.begin(), v.species.end(), m.fixed_species.begin(), m.fixed_species.end());
+    const bool same_species =
+        !m.l.present[kSpecies] || m.l.series[kSpecies] ||
+        std::equal(v.species.begin(), v.species.end(), m.fixed_species.begin(), m.fixed_species.end());
     const bool same_diameter =
         !m.l.present[kDiameter] || m.l.series[kDiameter] ||
         (v.diameter.size() == m.fixed_diameter.size() &&
          std::memcmp(v.diameter.data(), m.fixed_diameter.data(), v.diameter.size() * sizeof(double)) == 0);
     if (!same_species || !same_diameter) {
-      throw std::invalid_argument(fmt::format("StoreWriter::AppendFrame: step {}: {} differ from the first frame's "
-                                              "(the file stores them once)",
-                                              v.step, !same_species ? "species" : "diameters"));
+      throw std::invalid_argument(
+          fmt::format("StoreWriter::AppendFrame: step {}: {} differ from the first frame's "
+                      "(the file stores them once)",
+                      v.step, !same_species ? "species" : "diameters"));
     }
   }
   m.Call("AppendFrame", [&](hid_t f) {
@@ -710,7 +728,8 @@ void StoreWriter::WriteTable(const ObservationTable& table) {
         WriteWholeDataset(g.get(), c.name, shape, t.get(), t.get(), b.data(), b.size(), "", deflate);
       } else {
         const bool integer = c.type == ColumnType::kInt64;
-        const void* data = integer ? static_cast<const void*>(c.integer.data()) : static_cast<const void*>(c.real.data());
+        const void* data =
+            integer ? static_cast<const void*>(c.integer.data()) : static_cast<const void*>(c.real.data());
         WriteNumbers(g.get(), c.name, shape, integer, data, c.size(), c.unit, deflate);
       }
       if (!c.nan_meaning.empty()) {
@@ -740,7 +759,8 @@ void StoreWriter::WriteArray(const std::string& path, const Array& array) {
     h5::RemoveLink(f, path);
     std::vector<hsize_t> shape(array.shape.begin(), array.shape.end());
     const bool integer = array.type == ColumnType::kInt64;
-    const void* data = integer ? static_cast<const void*>(array.integer.data()) : static_cast<const void*>(array.real.data());
+    const void* data =
+        integer ? static_cast<const void*>(array.integer.data()) : static_cast<const void*>(array.real.data());
     WriteNumbers(f, path, shape, integer, data, array.size(), array.unit, deflate);
   });
 }
@@ -855,8 +875,9 @@ StoreReader::StoreReader(const fs::path& path) : impl_(std::make_unique<Impl>())
   try {
     const hid_t f = m.file.get();
     if (!h5::IsGroup(f, "/h5md") || !h5::HasAttr(h5::OpenGroup(f, "/h5md").get(), "version")) {
-      throw InputError(name + ": not a tumbler file: HDF5 without an /h5md group with a version "
-                              "attribute (expected H5MD 1.1 with /meta, written by tumbler)");
+      throw InputError(name +
+                       ": not a tumbler file: HDF5 without an /h5md group with a version "
+                       "attribute (expected H5MD 1.1 with /meta, written by tumbler)");
     }
     {
       Handle h5md = h5::OpenGroup(f, "/h5md");
@@ -890,15 +911,24 @@ StoreReader::StoreReader(const fs::path& path) : impl_(std::make_unique<Impl>())
       const H5T_class_t cls = h5::AttrClass(meta.get(), key);
       const bool single = h5::AttrSize(meta.get(), key) == 1;
       MetaValue value;
-      if (cls == H5T_STRING && single) value = h5::ReadStringAttr(meta.get(), key);
-      else if (cls == H5T_FLOAT && single) value = h5::ReadRealAttr(meta.get(), key);
-      else if (cls == H5T_INTEGER && single) value = h5::ReadInt64Attr(meta.get(), key);
-      else continue;  // another kind of attribute someone added: not ours to interpret
-      if (key == "source") m.meta.source = value.ToText();
-      else if (key == "source_name") m.meta.source_name = value.ToText();
-      else if (key == "tool_version") m.meta.tool_version = value.ToText();
-      else if (key == "tool_commit") m.meta.tool_commit = value.ToText();
-      else m.meta.extra[key] = value;
+      if (cls == H5T_STRING && single)
+        value = h5::ReadStringAttr(meta.get(), key);
+      else if (cls == H5T_FLOAT && single)
+        value = h5::ReadRealAttr(meta.get(), key);
+      else if (cls == H5T_INTEGER && single)
+        value = h5::ReadInt64Attr(meta.get(), key);
+      else
+        continue;  // another kind of attribute someone added: not ours to interpret
+      if (key == "source")
+        m.meta.source = value.ToText();
+      else if (key == "source_name")
+        m.meta.source_name = value.ToText();
+      else if (key == "tool_version")
+        m.meta.tool_version = value.ToText();
+      else if (key == "tool_commit")
+        m.meta.tool_commit = value.ToText();
+      else
+        m.meta.extra[key] = value;
     }
     const std::string pos = FieldPath(kPosition);
     if (h5::IsDataset(f, pos + "/value")) {
@@ -932,7 +962,6 @@ bool StoreReader::has_snapshots() const { return impl_->snapshots; }
 std::size_t StoreReader::frame_count() const { return impl_->frames; }
 std::size_t StoreReader::particle_count() const { return impl_->l.n; }
 
-
 std::vector<std::int64_t> StoreReader::steps() const {
   if (!impl_->snapshots) return {};
   try {
@@ -953,7 +982,8 @@ std::vector<double> StoreReader::times() const {
 
 Frame StoreReader::ReadFrame(std::size_t i) const {
   const Impl& m = *impl_;
-  if (i >= m.frames) m.Fail("frame " + std::to_string(i), fmt::format("out of range (the file has {} frames)", m.frames));
+  if (i >= m.frames)
+    m.Fail("frame " + std::to_string(i), fmt::format("out of range (the file has {} frames)", m.frames));
   Frame frame;
   const hid_t f = m.file.get();
   const std::string pos = FieldPath(kPosition);
@@ -967,13 +997,14 @@ Frame StoreReader::ReadFrame(std::size_t i) const {
       Handle fspace = h5::Space(H5Dget_space(ds.get()), "H5Dget_space");
       h5::Check(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
                 "H5Sselect_hyperslab(" + path + ")");
-      Handle mspace = h5::Space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), "H5Screate_simple");
+      Handle mspace =
+          h5::Space(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), "H5Screate_simple");
       h5::Check(H5Dread(ds.get(), mem_type, mspace.get(), fspace.get(), H5P_DEFAULT, buf), "H5Dread(" + path + ")");
     };
     read_one(pos + "/step", H5T_NATIVE_INT64, &frame.step);
     read_one(pos + "/time", H5T_NATIVE_DOUBLE, &frame.time);
-    std::array<std::vector<double>*, kFieldCount> real = {&frame.position, &frame.velocity,
-                                                          &frame.angular_velocity, nullptr, &frame.diameter};
+    std::array<std::vector<double>*, kFieldCount> real = {&frame.position, &frame.velocity, &frame.angular_velocity,
+                                                          nullptr, &frame.diameter};
     for (int k = 0; k < kFieldCount; ++k) {
       if (!m.l.present[k]) continue;
       if (!m.l.series[k]) {  // time-independent: the same for every frame
@@ -1025,7 +1056,8 @@ ObservationTable StoreReader::ReadTable(const std::string& name) const {
   ObservationTable table;
   table.name = name;
   try {
-    if (!h5::IsGroup(f, path)) m.Fail(path, "no such table (tables: " + fmt::format("{}", fmt::join(table_names(), ", ")) + ")");
+    if (!h5::IsGroup(f, path))
+      m.Fail(path, "no such table (tables: " + fmt::format("{}", fmt::join(table_names(), ", ")) + ")");
     Handle g = h5::OpenGroup(f, path);
     if (!h5::HasAttr(g.get(), "columns")) m.Fail(path, "no 'columns' attribute (not an observation table)");
     const std::vector<std::string> columns = h5::ReadStringArrayAttr(g.get(), "columns");
@@ -1067,9 +1099,7 @@ ObservationTable StoreReader::ReadTable(const std::string& name) const {
   return table;
 }
 
-bool StoreReader::has_array(const std::string& path) const {
-  return h5::IsDataset(impl_->file.get(), path);
-}
+bool StoreReader::has_array(const std::string& path) const { return h5::IsDataset(impl_->file.get(), path); }
 
 std::vector<std::size_t> StoreReader::ArrayShape(const std::string& path) const {
   const Impl& m = *impl_;

@@ -56,8 +56,8 @@ std::optional<TumblerKeys> ReadTumblerKeys(const FileMeta& meta) {
   if (it == meta.extra.end()) return std::nullopt;
   TumblerKeys k;
   if (!ParseTumblerShape(it->second.ToText(), &k.tumbler.shape))
-    throw InputError(fmt::format(
-        "/meta tumbler.shape: expected sphere, double-cone or cylinder, got '{}'", it->second.ToText()));
+    throw InputError(
+        fmt::format("/meta tumbler.shape: expected sphere, double-cone or cylinder, got '{}'", it->second.ToText()));
   k.tumbler.diameter = Get(meta, "tumbler.diameter", 0.0);
   k.tumbler.equator_diameter = Get(meta, "tumbler.equator_diameter", 0.0);
   k.tumbler.pole_diameter = Get(meta, "tumbler.pole_diameter", 0.0);

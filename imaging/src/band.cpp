@@ -1,9 +1,9 @@
 #include "tumbler/imaging/band.h"
 
 #include <algorithm>
-#include <utility>
 #include <cmath>
 #include <regex>
+#include <utility>
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
@@ -70,11 +70,10 @@ bool BandOptions::IsValid(std::string* why) const {
 
 std::string BandResult::BriefReport() const {
   if (!peak.ok) return "band: not measured: " + peak.message;
-  std::string s = fmt::format("band: centre {:.2f} +- {:.2f} px, sigma {:.2f} px", peak.center,
-                              peak.center_err, peak.sigma);
+  std::string s =
+      fmt::format("band: centre {:.2f} +- {:.2f} px, sigma {:.2f} px", peak.center, peak.center_err, peak.sigma);
   if (has_scale)
-    s += fmt::format(" (z = {:.2f} +- {:.2f} mm, sigma {:.2f} mm)", 1e3 * center_m, 1e3 * center_err_m,
-                     1e3 * sigma_m);
+    s += fmt::format(" (z = {:.2f} +- {:.2f} mm, sigma {:.2f} mm)", 1e3 * center_m, 1e3 * center_err_m, 1e3 * sigma_m);
   return s;
 }
 
@@ -89,11 +88,9 @@ bool RotationsFromFileName(const std::string& path, double* rotations) {
   return true;
 }
 
-ObservationTable MakeBandTable(const std::vector<double>& rotations,
-                               const std::vector<BandResult>& results) {
+ObservationTable MakeBandTable(const std::vector<double>& rotations, const std::vector<BandResult>& results) {
   if (rotations.size() != results.size())
-    throw InputError(fmt::format("band table: {} rotation values for {} images", rotations.size(),
-                                 results.size()));
+    throw InputError(fmt::format("band table: {} rotation values for {} images", rotations.size(), results.size()));
   ObservationTable t;
   t.name = tables::kBand;
   std::vector<double> c, s, e, cp, sp, ep;
@@ -128,10 +125,10 @@ cv::Mat PrepareImage(const calibration::Raster& image, const calibration::Intrin
   src = &image;
   if (intrinsics && intrinsics->HasDistortion()) {
     if (intrinsics->width != image.width || intrinsics->height != image.height)
-      throw InputError(fmt::format("{}: image is {}x{} px but the calibration is for {}x{}", what,
-                                   image.width, image.height, intrinsics->width, intrinsics->height));
-    const cv::Mat K = (cv::Mat_<double>(3, 3) << intrinsics->fx, 0, intrinsics->cx, 0, intrinsics->fy,
-                       intrinsics->cy, 0, 0, 1);
+      throw InputError(fmt::format("{}: image is {}x{} px but the calibration is for {}x{}", what, image.width,
+                                   image.height, intrinsics->width, intrinsics->height));
+    const cv::Mat K =
+        (cv::Mat_<double>(3, 3) << intrinsics->fx, 0, intrinsics->cx, 0, intrinsics->fy, intrinsics->cy, 0, 0, 1);
     const cv::Mat D(1, 5, CV_64F, const_cast<double*>(intrinsics->distortion.data()));
     cv::Mat und;
     cv::undistort(bgr, und, K, D, K);
@@ -188,8 +185,7 @@ cv::Mat TexturedRegion(const cv::Mat& grey, const calibration::Circle& rim, cons
   cv::drawContours(region, contours, static_cast<int>(best), 255, cv::FILLED);
   region &= inside;
   const int me = static_cast<int>(options.margin_fraction * r);
-  if (me > 0)
-    cv::erode(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * me + 1, 2 * me + 1)));
+  if (me > 0) cv::erode(region, region, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * me + 1, 2 * me + 1)));
   if (cv::countNonZero(region) < 100) throw InputError(what + ": free surface region too small");
   return region;
 }
@@ -198,8 +194,8 @@ cv::Mat TexturedRegion(const cv::Mat& grey, const calibration::Circle& rim, cons
 cv::Mat SurfaceRegion(const cv::Mat& grey, const BandResult& res, const BandOptions& options, const std::string& what) {
   if (options.roi_width == 0) return TexturedRegion(grey, res.rim, options, what);
   cv::Mat region = cv::Mat::zeros(grey.rows, grey.cols, CV_8U);
-  const cv::Rect roi =
-      cv::Rect(options.roi_x, options.roi_y, options.roi_width, options.roi_height) & cv::Rect(0, 0, grey.cols, grey.rows);
+  const cv::Rect roi = cv::Rect(options.roi_x, options.roi_y, options.roi_width, options.roi_height) &
+                       cv::Rect(0, 0, grey.cols, grey.rows);
   if (roi.area() == 0) throw InputError(what + ": roi lies outside the image");
   region(roi).setTo(255);
   return region;
@@ -322,8 +318,8 @@ cv::Mat LogRatioMap(const cv::Mat& grey, const cv::Mat& valid, const cv::Rect& b
 
 // The axial light profile: per axial pixel the (linear) light fraction over the middle
 // streamwise fraction of the region, then in bins of bin_px, keeping bins with enough pixels.
-void AxialProfile(const std::vector<cv::Point>& pts, const cv::Mat& q, double thr, double light_ratio_m1,
-                  int na, const BandOptions& options, BandResult& res) {
+void AxialProfile(const std::vector<cv::Point>& pts, const cv::Mat& q, double thr, double light_ratio_m1, int na,
+                  const BandOptions& options, BandResult& res) {
   const bool ax = options.axis == ImageAxis::kX;
   std::vector<int> smin(na, 1 << 30), smax(na, -1);
   for (const cv::Point& p : pts) {
@@ -404,8 +400,8 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
   // so light and dark beads separate cleanly.
   {
     const double sm = options.smoothing_px > 0 ? options.smoothing_px
-                      : res.rim_found ? std::max(1.0, 0.006 * res.rim.r)
-                                      : std::max(1.0, 0.003 * std::max(options.roi_width, options.roi_height));
+                      : res.rim_found          ? std::max(1.0, 0.006 * res.rim.r)
+                                               : std::max(1.0, 0.003 * std::max(options.roi_width, options.roi_height));
     cv::GaussianBlur(grey, grey, cv::Size(0, 0), sm);
   }
   cv::Mat valid = region & ~sat;
@@ -467,4 +463,3 @@ BandResult MeasureBand(const calibration::Raster& image, const BandOptions& opti
 }
 
 }  // namespace tumbler::imaging
-

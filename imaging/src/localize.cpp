@@ -12,20 +12,29 @@ namespace tumbler::imaging {
 
 const char* ToString(LocalizeMethod m) {
   switch (m) {
-    case LocalizeMethod::kCentroid: return "centroid";
-    case LocalizeMethod::kGaussian: return "gaussian";
-    case LocalizeMethod::kRadialSymmetry: return "radial-symmetry";
-    case LocalizeMethod::kDisk: return "disk";
+    case LocalizeMethod::kCentroid:
+      return "centroid";
+    case LocalizeMethod::kGaussian:
+      return "gaussian";
+    case LocalizeMethod::kRadialSymmetry:
+      return "radial-symmetry";
+    case LocalizeMethod::kDisk:
+      return "disk";
   }
   return "unknown";
 }
 
 bool ParseLocalizeMethod(const std::string& t, LocalizeMethod* m) {
-  if (t == "centroid") *m = LocalizeMethod::kCentroid;
-  else if (t == "gaussian") *m = LocalizeMethod::kGaussian;
-  else if (t == "radial-symmetry" || t == "radial") *m = LocalizeMethod::kRadialSymmetry;
-  else if (t == "disk") *m = LocalizeMethod::kDisk;
-  else return false;
+  if (t == "centroid")
+    *m = LocalizeMethod::kCentroid;
+  else if (t == "gaussian")
+    *m = LocalizeMethod::kGaussian;
+  else if (t == "radial-symmetry" || t == "radial")
+    *m = LocalizeMethod::kRadialSymmetry;
+  else if (t == "disk")
+    *m = LocalizeMethod::kDisk;
+  else
+    return false;
   return true;
 }
 
@@ -362,14 +371,17 @@ SpotEstimate RadialSymmetry(const FloatView& im, const Eigen::Vector2d& start, i
 
 }  // namespace
 
-SpotEstimate LocalizeSpot(const FloatView& image, const Eigen::Vector2d& start,
-                          const LocalizeOptions& options) {
+SpotEstimate LocalizeSpot(const FloatView& image, const Eigen::Vector2d& start, const LocalizeOptions& options) {
   if (image.data == nullptr || image.width < 3 || image.height < 3) return {};
   switch (options.method) {
-    case LocalizeMethod::kCentroid: return Centroid(image, start, options.half_window);
-    case LocalizeMethod::kGaussian: return Gaussian(image, start, options);
-    case LocalizeMethod::kRadialSymmetry: return RadialSymmetry(image, start, options.half_window);
-    case LocalizeMethod::kDisk: return Disk(image, start, options.half_window);
+    case LocalizeMethod::kCentroid:
+      return Centroid(image, start, options.half_window);
+    case LocalizeMethod::kGaussian:
+      return Gaussian(image, start, options);
+    case LocalizeMethod::kRadialSymmetry:
+      return RadialSymmetry(image, start, options.half_window);
+    case LocalizeMethod::kDisk:
+      return Disk(image, start, options.half_window);
   }
   return {};
 }

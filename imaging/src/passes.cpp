@@ -12,9 +12,12 @@ namespace tumbler::imaging {
 
 const char* ToString(CycleSource source) {
   switch (source) {
-    case CycleSource::kEstimate: return "estimate";
-    case CycleSource::kGiven: return "given";
-    case CycleSource::kGeometry: return "geometry";
+    case CycleSource::kEstimate:
+      return "estimate";
+    case CycleSource::kGiven:
+      return "given";
+    case CycleSource::kGeometry:
+      return "geometry";
   }
   return "?";
 }
@@ -25,7 +28,8 @@ bool PassOptions::IsValid(std::string* why) const {
     return false;
   };
   if (!(rpm > 0) || !std::isfinite(rpm)) return fail(fmt::format("--rpm: expected a speed > 0 (rev/min), got {}", rpm));
-  if (!(diameter > 0) || !std::isfinite(diameter)) return fail(fmt::format("diameter: expected > 0 (m), got {}", diameter));
+  if (!(diameter > 0) || !std::isfinite(diameter))
+    return fail(fmt::format("diameter: expected > 0 (m), got {}", diameter));
   if (!(fill > 0 && fill < 1)) return fail(fmt::format("--fill: expected a fraction in (0, 1), got {}", fill));
   if (max_passes < 1) return fail(fmt::format("max_passes: expected >= 1, got {}", max_passes));
   if (!std::isfinite(cycle_offset)) return fail("cycle offset: expected a finite time (s)");
@@ -193,8 +197,10 @@ ObservationTable DetectionsTable(const std::vector<Detection>& dets) {
   t.AddReal("area", "px+2", area);
   t.AddReal("amplitude", "1", amp);
   t.AddBool("wall_ok", wall);
-  t.AddReal("z", "m", z).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
-  t.AddReal("phi", "rad", phi).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("z", "m", z).nan_meaning =
+      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("phi", "rad", phi).nan_meaning =
+      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
   t.AddInteger("id", "1", id);
   return t;
 }
@@ -227,8 +233,10 @@ ObservationTable SightingsTable(const std::vector<Sighting>& ss) {
   t.AddReal("vy", "px frame-1", vy);
   t.AddReal("t_mid", "s", tm);
   t.AddBool("wall_ok", wall);
-  t.AddReal("z", "m", z).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
-  t.AddReal("phi", "rad", phi).nan_meaning = "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("z", "m", z).nan_meaning =
+      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+  t.AddReal("phi", "rad", phi).nan_meaning =
+      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
   t.AddInteger("id", "1", id);
   return t;
 }

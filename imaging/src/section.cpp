@@ -46,11 +46,11 @@ bool SectionOptions::IsValid(std::string* why) const {
 }
 
 std::string SectionResult::BriefReport() const {
-  return fmt::format("section: circle ({:.1f}, {:.1f}) r {:.1f} px; light {:.3f}, dark {:.3f}, "
-                     "gelatin {:.3f}; free surface {}; band on {} rows",
-                     circle.cx, circle.cy, circle.r, fraction_light, fraction_dark, fraction_gelatin,
-                     surface_found ? fmt::format("at y = {:.1f} px", surface_y) : std::string("not found"),
-                     band.size());
+  return fmt::format(
+      "section: circle ({:.1f}, {:.1f}) r {:.1f} px; light {:.3f}, dark {:.3f}, "
+      "gelatin {:.3f}; free surface {}; band on {} rows",
+      circle.cx, circle.cy, circle.r, fraction_light, fraction_dark, fraction_gelatin,
+      surface_found ? fmt::format("at y = {:.1f} px", surface_y) : std::string("not found"), band.size());
 }
 
 ObservationTable MakeSectionBandTable(const SectionResult& r, double plane_x) {
@@ -99,9 +99,9 @@ const cv::Mat& BinLab() {
     for (int i = 0; i < kQSize; ++i) {
       const int b = i >> (2 * kQ), g = (i >> kQ) & ((1 << kQ) - 1), r = i & ((1 << kQ) - 1);
       const int half = 1 << (kQShift - 1);
-      bgr.at<cv::Vec3b>(0, i) = cv::Vec3b(static_cast<std::uint8_t>((b << kQShift) + half),
-                                          static_cast<std::uint8_t>((g << kQShift) + half),
-                                          static_cast<std::uint8_t>((r << kQShift) + half));
+      bgr.at<cv::Vec3b>(0, i) =
+          cv::Vec3b(static_cast<std::uint8_t>((b << kQShift) + half), static_cast<std::uint8_t>((g << kQShift) + half),
+                    static_cast<std::uint8_t>((r << kQShift) + half));
     }
     cv::Mat out;
     cv::cvtColor(bgr, out, cv::COLOR_BGR2Lab);
@@ -130,7 +130,10 @@ DiskSpans InsideSpans(int W, int H, double cx, double cy, double rin, const std:
     const double half = std::sqrt(h2);
     d.x_lo[y] = std::max(0, static_cast<int>(std::ceil(cx - half)));
     d.x_hi[y] = std::min(W, static_cast<int>(std::floor(cx + half)) + 1);
-    if (d.x_hi[y] <= d.x_lo[y]) { d.x_hi[y] = d.x_lo[y]; continue; }
+    if (d.x_hi[y] <= d.x_lo[y]) {
+      d.x_hi[y] = d.x_lo[y];
+      continue;
+    }
     y_first = std::min(y_first, y);
     y_last = y;
     bx0 = std::min(bx0, d.x_lo[y]);
@@ -146,9 +149,9 @@ DiskSpans InsideSpans(int W, int H, double cx, double cy, double rin, const std:
 // the lightness map: its blurred Lab and its inside mask.
 struct WorkCopy {
   int f = 1;
-  cv::Rect wbox;  // work px
-  cv::Mat lab;    // 8-bit Lab, blurred
-  cv::Mat inside; // 255 inside the rim
+  cv::Rect wbox;   // work px
+  cv::Mat lab;     // 8-bit Lab, blurred
+  cv::Mat inside;  // 255 inside the rim
 };
 
 WorkCopy MakeWorkCopy(const cv::Mat& full, const cv::Rect& box, double cx, double cy, double rin,
@@ -159,13 +162,15 @@ WorkCopy MakeWorkCopy(const cv::Mat& full, const cv::Rect& box, double cx, doubl
   const int f = w.f;
   w.wbox = cv::Rect(box.x / f, box.y / f, box.width / f, box.height / f);
   cv::Mat wbgr;
-  if (f > 1) cv::resize(full(cv::Rect(w.wbox.x * f, w.wbox.y * f, w.wbox.width * f, w.wbox.height * f)), wbgr,
-                        w.wbox.size(), 0, 0, cv::INTER_AREA);
-  else wbgr = full(box);
+  if (f > 1)
+    cv::resize(full(cv::Rect(w.wbox.x * f, w.wbox.y * f, w.wbox.width * f, w.wbox.height * f)), wbgr, w.wbox.size(), 0,
+               0, cv::INTER_AREA);
+  else
+    wbgr = full(box);
   const double wcx = (cx + 0.5) / f - 0.5 - w.wbox.x, wcy = (cy + 0.5) / f - 0.5 - w.wbox.y, wrin = rin / f;
   w.inside = cv::Mat::zeros(w.wbox.size(), CV_8U);
-  cv::circle(w.inside, cv::Point(cvRound(wcx * 16), cvRound(wcy * 16)), cvRound(wrin * 16), 255, cv::FILLED,
-             cv::LINE_8, 4);
+  cv::circle(w.inside, cv::Point(cvRound(wcx * 16), cvRound(wcy * 16)), cvRound(wrin * 16), 255, cv::FILLED, cv::LINE_8,
+             4);
   cv::cvtColor(wbgr, w.lab, cv::COLOR_BGR2Lab);
   const double blur_w = options.blur_px > 0 ? options.blur_px / f : 0.7;
   cv::GaussianBlur(w.lab, w.lab, cv::Size(0, 0), blur_w);
@@ -196,7 +201,10 @@ inline int NearestCentre(float L, float a, float b, const Centres& cen) {
   for (int k = 0; k < 3; ++k) {
     const float d0 = L - cen[k][0], d1 = a - cen[k][1], d2 = b - cen[k][2];
     const float d = d0 * d0 + d1 * d1 + d2 * d2;
-    if (d < best) { best = d; bc = k; }
+    if (d < best) {
+      best = d;
+      bc = k;
+    }
   }
   return bc;
 }
@@ -219,10 +227,10 @@ struct ColourModel {
   bool two_stage = false;
   bool three_means_fitted = false;
   float gel_ab[2] = {0, 0}, bead_ab[2] = {0, 0};  // two-stage chroma centres (weighted)
-  cv::Mat sample_labels;                           // two-stage: the 2-means label of each sample
-  int gel_label = 0;                               // which of the two is gelatin
+  cv::Mat sample_labels;                          // two-stage: the 2-means label of each sample
+  int gel_label = 0;                              // which of the two is gelatin
   Centres cen = {};
-  std::vector<std::uint8_t> is_gel, bin_cls;       // per colour bin
+  std::vector<std::uint8_t> is_gel, bin_cls;  // per colour bin
 
   bool BeadByChroma(float a, float b) const {
     const float dg = (a - gel_ab[0]) * (a - gel_ab[0]) + (b - gel_ab[1]) * (b - gel_ab[1]);
@@ -262,7 +270,8 @@ ColourModel FitColourModel(const cv::Mat& samples, const cv::TermCriteria& crit,
     auto chroma = [&](int k) { return std::hypot(c2.at<float>(k, 0) / cw - 128, c2.at<float>(k, 1) / cw - 128); };
     const int g = chroma(0) > chroma(1) ? 0 : 1;
     m.gel_label = g;
-    const double sep = std::hypot(c2.at<float>(0, 0) - c2.at<float>(1, 0), c2.at<float>(0, 1) - c2.at<float>(1, 1)) / cw;
+    const double sep =
+        std::hypot(c2.at<float>(0, 0) - c2.at<float>(1, 0), c2.at<float>(0, 1) - c2.at<float>(1, 1)) / cw;
     int n_bead = 0;
     for (int i = 0; i < samples.rows; ++i) n_bead += m.sample_labels.at<int>(i) != g;
     if (sep < 8 || n_bead < 50) {
@@ -348,11 +357,19 @@ float SplitLightness(const WorkCopy& w, const cv::Mat& wbead, const cv::Mat& wls
     double gl = 0;
     int ng = 0;
     for (int i = 0; i < ns; ++i)
-      if (m.sample_labels.at<int>(i) == m.gel_label) { gl += samples.at<float>(i, 0); ++ng; }
+      if (m.sample_labels.at<int>(i) == m.gel_label) {
+        gl += samples.at<float>(i, 0);
+        ++ng;
+      }
     m.cen[0][0] = static_cast<float>(ng ? gl / ng : 0);
-    m.cen[0][1] = m.gel_ab[0]; m.cen[0][2] = m.gel_ab[1];
-    m.cen[1][0] = lo; m.cen[1][1] = m.bead_ab[0]; m.cen[1][2] = m.bead_ab[1];
-    m.cen[2][0] = hi; m.cen[2][1] = m.bead_ab[0]; m.cen[2][2] = m.bead_ab[1];
+    m.cen[0][1] = m.gel_ab[0];
+    m.cen[0][2] = m.gel_ab[1];
+    m.cen[1][0] = lo;
+    m.cen[1][1] = m.bead_ab[0];
+    m.cen[1][2] = m.bead_ab[1];
+    m.cen[2][0] = hi;
+    m.cen[2][1] = m.bead_ab[0];
+    m.cen[2][2] = m.bead_ab[1];
   } else if (m.two_stage) {
     m.two_stage = false;  // too few bead pixels for a split; classes from the 3-means below
   }
@@ -382,8 +399,10 @@ cv::Mat ClassPerPixel(const cv::Mat& full, const DiskSpans& d, const WorkCopy& w
       std::uint8_t* c = cls.ptr<std::uint8_t>(y) - box.x;
       for (int X = d.x_lo[Y]; X < d.x_hi[Y]; ++X) {
         const int q = QIndex(p + 3 * X);
-        if (m.two_stage) c[X] = m.is_gel[q] ? 0 : (lw[wcol[X]] ? 2 : 1);
-        else c[X] = m.bin_cls[q];
+        if (m.two_stage)
+          c[X] = m.is_gel[q] ? 0 : (lw[wcol[X]] ? 2 : 1);
+        else
+          c[X] = m.bin_cls[q];
       }
     }
   });
@@ -498,8 +517,8 @@ void BlockFractions(const cv::Mat& labels, const DiskSpans& d, int gf, cv::Mat& 
 // Band per row below the surface: smoothed light fraction among bead pixels, on light/bead
 // maps reduced by an integer factor (block means) so that the smoothing is a few map pixels
 // wide; edges by the half-level rule shared with the simulated sections (core/band_edges.h).
-std::vector<SectionBandRow> FindBandRows(const cv::Mat& labels, const DiskSpans& d, double cx, double cy,
-                                         double r, double rin, double surface_y, const SectionOptions& options) {
+std::vector<SectionBandRow> FindBandRows(const cv::Mat& labels, const DiskSpans& d, double cx, double cy, double r,
+                                         double rin, double surface_y, const SectionOptions& options) {
   const double sm_full = options.smoothing_px > 0 ? options.smoothing_px : std::max(1.0, r / 40);
   const int gf = std::max(1, static_cast<int>(sm_full / 4));
   const double s = 1.0 / gf;
@@ -512,8 +531,8 @@ std::vector<SectionBandRow> FindBandRows(const cv::Mat& labels, const DiskSpans&
   const double bcx = (cx + 0.5) * s - 0.5, bcy = (cy + 0.5) * s - 0.5, brin = rin * s;
   const int y_end = std::min(Hb, static_cast<int>(bcy + brin));
   const int y_start = static_cast<int>((surface_y + 0.5) * s - 0.5);
-  const int step = options.row_step_px > 0 ? std::max(1, cvRound(options.row_step_px * s))
-                                           : std::max(1, (y_end - y_start) / 100);
+  const int step =
+      options.row_step_px > 0 ? std::max(1, cvRound(options.row_step_px * s)) : std::max(1, (y_end - y_start) / 100);
   std::vector<SectionBandRow> band;
   std::vector<float> row_light(Wb);  // light fraction along the row
   for (int y = y_start; y < y_end; y += step) {
@@ -546,8 +565,7 @@ std::vector<SectionBandRow> FindBandRows(const cv::Mat& labels, const DiskSpans&
 
 }  // namespace
 
-SectionResult SegmentSection(const calibration::Raster& image, const SectionOptions& options,
-                             const std::string& what) {
+SectionResult SegmentSection(const calibration::Raster& image, const SectionOptions& options, const std::string& what) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(what + ": section options: " + why);
   if (image.empty()) throw InputError(what + ": empty image");

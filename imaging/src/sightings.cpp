@@ -140,8 +140,7 @@ void SortSightings(std::vector<Sighting>* s) {
   });
 }
 
-std::vector<Sighting> LinkSightings(const std::vector<Detection>& detections,
-                                    const LinkOptions& options, double fps) {
+std::vector<Sighting> LinkSightings(const std::vector<Detection>& detections, const LinkOptions& options, double fps) {
   std::map<std::int64_t, std::map<std::int64_t, std::vector<Detection>>> by_id;
   for (const Detection& d : detections) by_id[d.id][d.frame].push_back(d);
   std::vector<Sighting> out;

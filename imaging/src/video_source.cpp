@@ -1,7 +1,5 @@
 #include "tumbler/imaging/video_source.h"
 
-#include <fnmatch.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +7,7 @@
 #include <regex>
 
 #include <fmt/format.h>
+#include <fnmatch.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
@@ -58,13 +57,13 @@ struct VideoSource::Impl {
   cv::VideoCapture cap;
   // Sequence: either a printf pattern (next index) or a sorted list of names.
   std::string pattern;
-  std::int64_t next_index = 0;   // printf: file index; list: position in files
+  std::int64_t next_index = 0;  // printf: file index; list: position in files
   std::vector<std::string> files;
   bool use_list = false;
 
   cv::Mat frame;
-  calibration::Raster raster;    // sequence: the pixels `frame` points into
-  std::int64_t position = 0;     // frame number of the next frame to read
+  calibration::Raster raster;  // sequence: the pixels `frame` points into
+  std::int64_t position = 0;   // frame number of the next frame to read
   std::int64_t frames_read = 0;
   std::int64_t failures = 0;
   std::int64_t count_hint = -1;
@@ -95,8 +94,8 @@ struct VideoSource::Impl {
       pattern = (p.parent_path() / (esc_pre + m.str() + esc_post)).string();
       const std::string digits = m.str().substr(1, m.str().size() - 2);
       if (!digits.empty() && (digits.size() > 2 || std::stoi(digits) > 20))
-        throw InputError(fmt::format("{}: the image number {} is wider than 20 digits (expected e.g. %04d)", input,
-                                     m.str()));
+        throw InputError(
+            fmt::format("{}: the image number {} is wider than 20 digits (expected e.g. %04d)", input, m.str()));
       next_index = -1;
       for (int i = 0; i <= 1000; ++i) {
         std::error_code exists_ec;
@@ -105,8 +104,7 @@ struct VideoSource::Impl {
           break;
         }
       }
-      if (next_index < 0)
-        throw InputError(input + ": no image of the sequence exists (tried indices 0..1000)");
+      if (next_index < 0) throw InputError(input + ": no image of the sequence exists (tried indices 0..1000)");
       count_hint = -1;
     } else {
       use_list = true;
@@ -127,7 +125,8 @@ struct VideoSource::Impl {
   void OpenVideo() {
     std::error_code ec;
     if (!fs::exists(input, ec)) throw InputError(input + ": no such video file");
-    if (fs::is_directory(input, ec)) throw InputError(input + ": is a folder (expected a video file or an image pattern)");
+    if (fs::is_directory(input, ec))
+      throw InputError(input + ": is a folder (expected a video file or an image pattern)");
     if (!fs::is_regular_file(input, ec))
       throw InputError(input + ": not a regular file (a FIFO or device?); expected a video file");
     CheckImagePixels(input);  // one image given as the video: its header's size, before FFmpeg decodes it
@@ -172,8 +171,8 @@ struct VideoSource::Impl {
       height = m.rows;
     } else if (m.cols != width || m.rows != height) {
       ++failures;
-      Warn(fmt::format("{}: frame {} is {}x{}, expected {}x{}; skipped", what, position, m.cols,
-                       m.rows, width, height));
+      Warn(
+          fmt::format("{}: frame {} is {}x{}, expected {}x{}; skipped", what, position, m.cols, m.rows, width, height));
       return false;
     }
     return true;

@@ -13,10 +13,14 @@ namespace tumbler::render {
 
 Bgr Palette::ColorOf(int species) const {
   switch (species) {
-    case kSpeciesDark: return dark;
-    case kSpeciesLight: return light;
-    case kSpeciesTracer: return TracerColor(0);
-    default: return IsWallSpecies(species) ? wall_bead : dark;
+    case kSpeciesDark:
+      return dark;
+    case kSpeciesLight:
+      return light;
+    case kSpeciesTracer:
+      return TracerColor(0);
+    default:
+      return IsWallSpecies(species) ? wall_bead : dark;
   }
 }
 

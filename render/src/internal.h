@@ -35,11 +35,11 @@ inline Bgr Scale(const Bgr& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}
 
 // One covering object at a pixel.
 struct Layer {
-  double depth = 0;   // smaller = in front
-  double alpha = 0;   // coverage, (0, 1]
+  double depth = 0;  // smaller = in front
+  double alpha = 0;  // coverage, (0, 1]
   Bgr color{0, 0, 0};
-  int label = 0;      // species (or label) of the object
-  std::int64_t id = -1;  // particle index
+  int label = 0;               // species (or label) of the object
+  std::int64_t id = -1;        // particle index
   bool centre_inside = false;  // the pixel centre lies inside the object
 };
 

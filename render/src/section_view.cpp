@@ -21,8 +21,7 @@ bool SectionRenderOptions::IsValid(std::string* why) const {
     if (why) *why = m;
     return false;
   };
-  if (std::string m = internal::CheckImageAndShell(width, height, inner_radius, thickness); !m.empty())
-    return fail(m);
+  if (std::string m = internal::CheckImageAndShell(width, height, inner_radius, thickness); !m.empty()) return fail(m);
   if (!(std::abs(plane_x) < 0.98 * inner_radius))
     return fail(fmt::format("plane x: expected |x| < 0.98 x the inner radius {} m, got {} m", inner_radius, plane_x));
   if (!(px_per_m >= 0) || !std::isfinite(px_per_m)) return fail("scale: expected >= 0 px/m (0 = automatic)");
@@ -76,9 +75,14 @@ SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& o) {
         Layer l;
         l.depth = -d.radius;  // the larger cut in front where two overlap
         l.alpha = alpha;
-        const int sp = d.species == kSpeciesLight ? kSpeciesLight : (IsWallSpecies(d.species) ? kSpeciesWall : kSpeciesDark);  // tracer drawn and labelled dark
+        const int sp =
+            d.species == kSpeciesLight
+                ? kSpeciesLight
+                : (IsWallSpecies(d.species) ? kSpeciesWall : kSpeciesDark);  // tracer drawn and labelled dark
         l.color = pal.ColorOf(sp);
-        if (o.effects.shading) l.color = internal::Scale(l.color, 0.8 + 0.2 * std::sqrt(std::max(0.0, 1 - (dist / d.radius) * (dist / d.radius))));
+        if (o.effects.shading)
+          l.color =
+              internal::Scale(l.color, 0.8 + 0.2 * std::sqrt(std::max(0.0, 1 - (dist / d.radius) * (dist / d.radius))));
         l.label = sp == 1 ? 3 : 2;
         l.centre_inside = dist < d.radius;
         layers.Add(l);

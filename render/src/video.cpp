@@ -1,7 +1,5 @@
 #include "tumbler/render/video.h"
 
-#include <sys/statvfs.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +8,7 @@
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
+#include <sys/statvfs.h>
 
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/captured_stderr.h"
@@ -37,9 +36,12 @@ std::string EncodeImage(const calibration::Raster& image, const std::string& fil
   const std::string ext = Lower(fs::path(file).extension().string());
   std::vector<std::uint8_t> buffer;
   bool ok;
-  if (ext == ".jpg" || ext == ".jpeg") ok = cv::imencode(".jpg", AsMat(image), buffer, {cv::IMWRITE_JPEG_QUALITY, 95});
-  else if (ext == ".png") ok = cv::imencode(".png", AsMat(image), buffer);
-  else throw InputError(fmt::format("{}: expected an image name ending in .png or .jpg", file));
+  if (ext == ".jpg" || ext == ".jpeg")
+    ok = cv::imencode(".jpg", AsMat(image), buffer, {cv::IMWRITE_JPEG_QUALITY, 95});
+  else if (ext == ".png")
+    ok = cv::imencode(".png", AsMat(image), buffer);
+  else
+    throw InputError(fmt::format("{}: expected an image name ending in .png or .jpg", file));
   if (!ok) throw InputError(file + ": image encoding failed");
   return std::string(reinterpret_cast<const char*>(buffer.data()), buffer.size());
 }
@@ -55,7 +57,7 @@ struct VideoOutput::Impl {
   std::string codec;
   bool lossless = false;
   std::unique_ptr<AtomicFile> atomic;
-  fs::path temp;  // the writer's temporary (with the extension FFmpeg needs)
+  fs::path temp;               // the writer's temporary (with the extension FFmpeg needs)
   ScopedTemporary temp_guard;  // removed if a signal stops the command
   OutputBatch sequence_files;  // an image sequence: every frame, renamed by Commit()
   cv::VideoWriter writer;
@@ -93,12 +95,17 @@ VideoOutput::VideoOutput(const std::string& target, double fps, int width, int h
   const fs::path p(target);
   const std::string ext = Lower(p.extension().string());
   std::vector<std::string> codecs;
-  if (ext == ".mkv") codecs = {"FFV1"};
-  else if (ext == ".avi") codecs = {"MJPG"};
-  else if (ext == ".mp4") codecs = {"avc1", "mp4v"};
+  if (ext == ".mkv")
+    codecs = {"FFV1"};
+  else if (ext == ".avi")
+    codecs = {"MJPG"};
+  else if (ext == ".mp4")
+    codecs = {"avc1", "mp4v"};
   else
-    throw InputError(fmt::format("{}: expected a video name ending in .mkv (FFV1, lossless), .avi (MJPG) or "
-                                 ".mp4 (H.264), or an image pattern like frames_%04d.png", target));
+    throw InputError(
+        fmt::format("{}: expected a video name ending in .mkv (FFV1, lossless), .avi (MJPG) or "
+                    ".mp4 (H.264), or an image pattern like frames_%04d.png",
+                    target));
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   if (!fs::is_directory(dir)) throw InputError(fmt::format("{}: folder {} does not exist", target, dir.string()));
   m.atomic = std::make_unique<AtomicFile>(target);
@@ -171,8 +178,8 @@ void VideoOutput::Commit() {
   }
   if (readable != m.frames) {
     struct statvfs sv {};
-    const bool full = ::statvfs(m.temp.parent_path().empty() ? "." : m.temp.parent_path().c_str(), &sv) == 0 &&
-                      sv.f_bavail == 0;
+    const bool full =
+        ::statvfs(m.temp.parent_path().empty() ? "." : m.temp.parent_path().c_str(), &sv) == 0 && sv.f_bavail == 0;
     throw InputError(fmt::format("{}: cannot finish writing ({}; {} of {} frames readable)", m.target,
                                  full ? "No space left on device" : "the video writer failed", readable, m.frames));
   }

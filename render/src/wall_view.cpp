@@ -43,7 +43,7 @@ struct WallRenderer::Impl {
   std::vector<float> p, ju, jv;
   std::vector<std::uint8_t> ok;
   Eigen::Vector3d lo{0, 0, 0}, hi{0, 0, 0};  // bounding box of the seen wall points, m
-  double max_mpp = 0;                         // largest metres per pixel on the wall
+  double max_mpp = 0;                        // largest metres per pixel on the wall
   std::int64_t wall_pixels = 0;
 };
 
@@ -81,15 +81,23 @@ WallRenderer::WallRenderer(const WallViewOptions& options) : impl_(std::make_uni
       if (!trace(x, y, &c)) continue;
       Eigen::Vector3d dx, dy;
       const bool xa = trace(x + hd, y, &a), xb = trace(x - hd, y, &b);
-      if (xa && xb) dx = (a - b) / (2 * hd);
-      else if (xa) dx = (a - c) / hd;
-      else if (xb) dx = (c - b) / hd;
-      else continue;
+      if (xa && xb)
+        dx = (a - b) / (2 * hd);
+      else if (xa)
+        dx = (a - c) / hd;
+      else if (xb)
+        dx = (c - b) / hd;
+      else
+        continue;
       const bool ya = trace(x, y + hd, &a), yb = trace(x, y - hd, &b);
-      if (ya && yb) dy = (a - b) / (2 * hd);
-      else if (ya) dy = (a - c) / hd;
-      else if (yb) dy = (c - b) / hd;
-      else continue;
+      if (ya && yb)
+        dy = (a - b) / (2 * hd);
+      else if (ya)
+        dy = (a - c) / hd;
+      else if (yb)
+        dy = (c - b) / hd;
+      else
+        continue;
       const std::size_t i = static_cast<std::size_t>(y) * m.w + x;
       for (int k = 0; k < 3; ++k) {
         m.p[3 * i + k] = static_cast<float>(c[k]);
@@ -113,11 +121,11 @@ std::int64_t WallRenderer::wall_pixels() const { return impl_->wall_pixels; }
 
 namespace {
 struct Disk {
-  float q[3];      // centre on the wall, m
-  float radius;    // m
-  float depth;     // centre's distance from the wall, m (front = small)
+  float q[3];    // centre on the wall, m
+  float radius;  // m
+  float depth;   // centre's distance from the wall, m (front = small)
   int species;
-  int tracer;      // tracer number k, or -1
+  int tracer;  // tracer number k, or -1
   std::int64_t id;
 };
 }  // namespace
@@ -137,9 +145,10 @@ calibration::Raster WallRenderer::RenderAll(const Frame& frame, std::int64_t fra
   const double ri = m.cam.shell().inner_radius;
   const std::size_t np = frame.particles();
   if (frame.diameter.size() != np)
-    throw InputError(fmt::format("render wall view: frame at step {}: {} diameters for {} particles (the "
-                                 "snapshots must store /particles/all/diameter)", frame.step,
-                                 frame.diameter.size(), np));
+    throw InputError(
+        fmt::format("render wall view: frame at step {}: {} diameters for {} particles (the "
+                    "snapshots must store /particles/all/diameter)",
+                    frame.step, frame.diameter.size(), np));
   const bool have_species = frame.species.size() == np;
   const std::vector<std::int64_t> tracers = FindTracers(frame);
   auto tracer_of = [&](std::int64_t id) {
@@ -290,8 +299,7 @@ calibration::Raster WallRenderer::RenderAll(const Frame& frame, std::int64_t fra
         const Eigen::Vector3d q = c * (ri / rc);
         const double z = q.z(), phi = std::atan2(q.x(), -q.y());
         const calibration::PixelHit ph = m.cam.WallToPixel(z, phi);
-        if (ph.ok() && ph.pixel.x() >= 0 && ph.pixel.x() <= m.w - 1 && ph.pixel.y() >= 0 &&
-            ph.pixel.y() <= m.h - 1) {
+        if (ph.ok() && ph.pixel.x() >= 0 && ph.pixel.x() <= m.w - 1 && ph.pixel.y() >= 0 && ph.pixel.y() <= m.h - 1) {
           tr.visible = true;
           tr.x = ph.pixel.x();
           tr.y = ph.pixel.y();

@@ -82,7 +82,8 @@ class KnobReader {
       km.label = String(m, "label", w, true);
       km.unit = String(m, "unit", w, false);
       km.kind = m.contains("kind") ? String(m, "kind", w, true) : "error";
-      if (km.kind != "error" && km.kind != "value") Fail(w + ".kind", "expected \"error\" or \"value\", got \"" + km.kind + "\"");
+      if (km.kind != "error" && km.kind != "value")
+        Fail(w + ".kind", "expected \"error\" or \"value\", got \"" + km.kind + "\"");
       out.metrics.push_back(km);
     }
     if (!k.contains("rows") || !k["rows"].is_array()) Fail(where + ".rows", "expected a list");
@@ -116,7 +117,8 @@ class KnobReader {
       }
       out.rows.push_back(std::move(row));
     }
-    if (defaults > 1) Fail(where + ".rows", fmt::format("{} rows say \"default\": true, expected at most one", defaults));
+    if (defaults > 1)
+      Fail(where + ".rows", fmt::format("{} rows say \"default\": true, expected at most one", defaults));
     return out;
   }
 
@@ -153,9 +155,11 @@ OldRow ReadOldRow(const json& o) {
     r.time_s = o["real_time"].get<double>() * UnitSeconds(unit);
   }
   static const char* const kStandard[] = {
-      "name", "method", "run_name", "run_type", "repetitions", "repetition_index", "threads",
-      "iterations", "real_time", "cpu_time", "time_unit", "time_s", "seconds", "wall_seconds",
-      "family_index", "per_family_instance_index", "aggregate_name", "aggregate_unit"};
+      "name",           "method",           "run_name",     "run_type",
+      "repetitions",    "repetition_index", "threads",      "iterations",
+      "real_time",      "cpu_time",         "time_unit",    "time_s",
+      "seconds",        "wall_seconds",     "family_index", "per_family_instance_index",
+      "aggregate_name", "aggregate_unit"};
   for (const auto& [key, value] : o.items()) {
     if (!value.is_number()) continue;
     bool standard = false;
@@ -259,8 +263,7 @@ BenchResults ReadBench(const std::filesystem::path& path) {
     if (!o.is_object()) continue;
     // Google Benchmark aggregates (mean/median/stddev) repeat the runs: keep plain iterations
     // and means only.
-    if (o.value("run_type", std::string()) == "aggregate" &&
-        o.value("aggregate_name", std::string()) != "mean") {
+    if (o.value("run_type", std::string()) == "aggregate" && o.value("aggregate_name", std::string()) != "mean") {
       continue;
     }
     rows.push_back(ReadOldRow(o));

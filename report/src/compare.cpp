@@ -12,8 +12,8 @@
 #include <fmt/format.h>
 
 #include "drift_stats.h"
-#include "tumbler/core/cycle.h"
 #include "seed_spread.h"
+#include "tumbler/core/cycle.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/image_header.h"
 #include "tumbler/core/observations.h"
@@ -31,13 +31,10 @@ std::string Names(const std::vector<std::filesystem::path>& paths) {
   for (const auto& p : paths) s += (s.empty() ? "" : " + ") + FileName(p);
   return s;
 }
-std::string SideName(const SideAnalysis& side) {
-  return side.paths.empty() ? FileName(side.path) : Names(side.paths);
-}
+std::string SideName(const SideAnalysis& side) { return side.paths.empty() ? FileName(side.path) : Names(side.paths); }
 
 // A numeric column as doubles (float64 or int64); nullptr-equivalent: false when absent.
-bool NumericColumn(const ObservationTable& t, const std::string& name, std::vector<double>* out,
-                   std::string* unit) {
+bool NumericColumn(const ObservationTable& t, const std::string& name, std::vector<double>* out, std::string* unit) {
   const Column* c = t.Find(name);
   if (c == nullptr) return false;
   if (c->type == ColumnType::kFloat64) {
@@ -59,8 +56,7 @@ class Sources {
   }
   const std::vector<StoreReader>& readers() const { return readers_; }
   bool has_table(const std::string& name) const {
-    return std::any_of(readers_.begin(), readers_.end(),
-                       [&](const StoreReader& r) { return r.has_table(name); });
+    return std::any_of(readers_.begin(), readers_.end(), [&](const StoreReader& r) { return r.has_table(name); });
   }
   std::vector<std::string> table_names() const {
     std::vector<std::string> names;
@@ -107,16 +103,16 @@ class Sources {
   static void Append(const std::filesystem::path& file, ObservationTable t, ObservationTable* out) {
     const std::string where = FileName(file) + ": /observations/" + t.name;
     if (t.columns.size() != out->columns.size())
-      throw InputError(fmt::format("{}: {} columns, but the side's first file has {}", where,
-                                   t.columns.size(), out->columns.size()));
+      throw InputError(fmt::format("{}: {} columns, but the side's first file has {}", where, t.columns.size(),
+                                   out->columns.size()));
     for (std::size_t k = 0; k < t.columns.size(); ++k) {
       Column& a = out->columns[k];
       Column& b = t.columns[k];
       // int64 and bool columns concatenate (booleans were int64 0 / 1 in older files)
       const bool both_integer = a.type != ColumnType::kFloat64 && b.type != ColumnType::kFloat64;
       if (a.name != b.name || (a.type != b.type && !both_integer))
-        throw InputError(fmt::format("{}: column {} is '{}', but the side's first file has '{}'",
-                                     where, k, b.name, a.name));
+        throw InputError(
+            fmt::format("{}: column {} is '{}', but the side's first file has '{}'", where, k, b.name, a.name));
       a.real.insert(a.real.end(), b.real.begin(), b.real.end());
       a.integer.insert(a.integer.end(), b.integer.begin(), b.integer.end());
     }
@@ -124,8 +120,7 @@ class Sources {
       auto it = out->attributes.find(key);
       if (it == out->attributes.end()) {
         out->attributes[key] = value;
-      } else if (it->second != value && (key == "image" || key == "images" || key == "photo" ||
-                                         key == "render")) {
+      } else if (it->second != value && (key == "image" || key == "images" || key == "photo" || key == "render")) {
         it->second += ";" + value;
       }
     }
@@ -135,8 +130,8 @@ class Sources {
 };
 
 // Reads a table, recording why it cannot be used. nullopt when absent or malformed.
-std::optional<ObservationTable> TryTable(const Sources& reader, const std::string& name,
-                                         const std::string& what, SideAnalysis* side) {
+std::optional<ObservationTable> TryTable(const Sources& reader, const std::string& name, const std::string& what,
+                                         SideAnalysis* side) {
   const std::string where = SideName(*side) + ": /observations/" + name;
   if (!reader.has_table(name)) {
     side->missing.push_back(where + ": no such table (" + what + ")");
@@ -156,35 +151,35 @@ std::optional<ObservationTable> TryTable(const Sources& reader, const std::strin
 }
 
 // Checks that the named columns exist; records the first that does not.
-bool NeedColumns(const ObservationTable& t, std::initializer_list<const char*> names,
-                 const std::string& what, SideAnalysis* side) {
+bool NeedColumns(const ObservationTable& t, std::initializer_list<const char*> names, const std::string& what,
+                 SideAnalysis* side) {
   for (const char* n : names) {
     if (t.Find(n) == nullptr) {
-      side->missing.push_back(SideName(*side) + ": /observations/" + t.name + "/" + n +
-                              ": no such dataset (" + what + ")");
+      side->missing.push_back(SideName(*side) + ": /observations/" + t.name + "/" + n + ": no such dataset (" + what +
+                              ")");
       return false;
     }
   }
   return true;
 }
 
-void CheckUnit(const std::string& unit, const std::string& expected, const std::string& dataset,
-               SideAnalysis* side) {
+void CheckUnit(const std::string& unit, const std::string& expected, const std::string& dataset, SideAnalysis* side) {
   if (!unit.empty() && unit != expected) {
-    side->warnings.push_back(SideName(*side) + ": " + dataset + ": unit '" + unit +
-                             "', expected '" + expected + "'; values used as " + expected);
+    side->warnings.push_back(SideName(*side) + ": " + dataset + ": unit '" + unit + "', expected '" + expected +
+                             "'; values used as " + expected);
   }
 }
 
-void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_width,
-               SideAnalysis* side) {
+void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_width, SideAnalysis* side) {
   const std::string what = "axial drift, Figs. 9a and 13";
   auto t = TryTable(reader, tables::kPasses, what, side);
   if (!t || !NeedColumns(*t, {"z", "dz"}, what, side)) return;
   const TumblerInfo& g = side->tumbler;
   if (!g.known || g.particle_diameter <= 0.0) {
-    side->missing.push_back(SideName(*side) + ": /meta: no tumbler geometry and particle "
-                            "diameter (needed for z/w and dz/d; " + what + ")");
+    side->missing.push_back(SideName(*side) +
+                            ": /meta: no tumbler geometry and particle "
+                            "diameter (needed for z/w and dz/d; " +
+                            what + ")");
     return;
   }
   if (auto src = t->attributes.find("cycle_source"); src != t->attributes.end()) {
@@ -221,12 +216,11 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
     side->dz_over_d.push_back(sign * dz[i] / g.particle_diameter);
   }
   if (dropped > 0) {
-    side->warnings.push_back(fmt::format("{}: /observations/passes: {} rows with NaN/inf skipped",
-                                         SideName(*side), dropped));
+    side->warnings.push_back(
+        fmt::format("{}: /observations/passes: {} rows with NaN/inf skipped", SideName(*side), dropped));
   }
   if (side->z_over_w.empty()) {
-    side->missing.push_back(SideName(*side) + ": /observations/passes: no finite rows (" +
-                            what + ")");
+    side->missing.push_back(SideName(*side) + ": /observations/passes: no finite rows (" + what + ")");
     return;
   }
   if (!(bin_width > 0.0)) bin_width = options.bin_width_d * g.particle_diameter / g.half_width;
@@ -235,12 +229,10 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
   side->fit = std::move(s.fit);
   side->master = std::move(s.master);
   if (!side->fit.ok) {
-    side->missing.push_back(SideName(*side) + ": weighted fit not computed: " +
-                            side->fit.note);
+    side->missing.push_back(SideName(*side) + ": weighted fit not computed: " + side->fit.note);
   }
   if (!side->master.ok) {
-    side->missing.push_back(SideName(*side) + ": master curve not computed: " +
-                            side->master.note);
+    side->missing.push_back(SideName(*side) + ": master curve not computed: " + side->master.note);
   } else if (!side->master.note.empty()) {
     side->warnings.push_back(SideName(*side) + ": master curve: " + side->master.note);
   }
@@ -275,8 +267,7 @@ void ReadBand(const Sources& reader, SideAnalysis* side) {
                    [](const BandPoint& a, const BandPoint& b) { return a.rotations < b.rotations; });
 }
 
-void ReadSections(const Sources& reader, const std::vector<std::filesystem::path>& extra_images,
-                  SideAnalysis* side) {
+void ReadSections(const Sources& reader, const std::vector<std::filesystem::path>& extra_images, SideAnalysis* side) {
   const std::string what = "band edges vs depth in yz sections, Fig. 2";
   std::vector<std::filesystem::path> images = extra_images;
   auto t = TryTable(reader, tables::kSectionBand, what, side);
@@ -314,8 +305,7 @@ void ReadSections(const Sources& reader, const std::vector<std::filesystem::path
       CheckImagePixels(p);  // the figure script decodes it: refuse a huge one up front
       side->section_images.push_back(p);
     } else {
-      side->missing.push_back(SideName(*side) + ": cross-section image " + p.string() +
-                              ": no such file (Fig. 2)");
+      side->missing.push_back(SideName(*side) + ": cross-section image " + p.string() + ": no such file (Fig. 2)");
     }
   }
 }
@@ -353,8 +343,7 @@ void ReadResidence(const Sources& reader, SideAnalysis* side) {
   } else {
     r.tau_fl_mean = r.tau_fl_sd = kNaN;
     r.cycle_mean = r.cycle_sd = kNaN;
-    side->missing.push_back(SideName(*side) +
-                            ": /observations/residence/tau_fl_over_T: no such dataset (Table II)");
+    side->missing.push_back(SideName(*side) + ": /observations/residence/tau_fl_over_T: no such dataset (Table II)");
   }
   r.offset_mean = r.offset_se = kNaN;
   if (side->tumbler.known && has_fl && t->Find("z") != nullptr) {
@@ -386,9 +375,10 @@ void ReadRepose(const Sources& reader, const CompareOptions& options, SideAnalys
     deg.push_back(angle[i] * 180.0 / 3.14159265358979323846);
   }
   if (deg.empty()) {
-    side->missing.push_back(fmt::format("{}: /observations/free_surface: no fitted frame after {:g} "
-                                        "rotations ({})", SideName(*side),
-                                        options.repose_skip_rotations, what));
+    side->missing.push_back(
+        fmt::format("{}: /observations/free_surface: no fitted frame after {:g} "
+                    "rotations ({})",
+                    SideName(*side), options.repose_skip_rotations, what));
     return;
   }
   const detail::Summary s = detail::Summarize(deg);
@@ -410,7 +400,6 @@ TumblerInfo PeekTumbler(const std::vector<std::filesystem::path>& paths) {
   }
   return TumblerInfo{};
 }
-
 
 bool Agree(double diff, double combined, double z) {
   return std::isfinite(diff) && std::isfinite(combined) && std::abs(diff) <= z * combined;
@@ -450,16 +439,13 @@ double DriftFit::Evaluate(double x) const {
   return y;
 }
 
-SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& role,
-                         const CompareOptions& options, double bin_width_over_w,
-                         const TumblerInfo* fallback_tumbler) {
-  return AnalyzeSide(std::vector<std::filesystem::path>{path}, role, options, bin_width_over_w,
-                     fallback_tumbler);
+SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& role, const CompareOptions& options,
+                         double bin_width_over_w, const TumblerInfo* fallback_tumbler) {
+  return AnalyzeSide(std::vector<std::filesystem::path>{path}, role, options, bin_width_over_w, fallback_tumbler);
 }
 
 SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const std::string& role,
-                         const CompareOptions& options, double bin_width_over_w,
-                         const TumblerInfo* fallback_tumbler) {
+                         const CompareOptions& options, double bin_width_over_w, const TumblerInfo* fallback_tumbler) {
   if (paths.empty()) throw InputError("compare: no " + role + " file given");
   const Sources reader(paths);  // InputError: unreadable / not a tumbler store
   SideAnalysis side;
@@ -481,30 +467,35 @@ SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const 
       side.tumbler = t;
       side.meta = m;  // the file that describes the tumbler speaks for the side
     } else if (!SameTumbler(side.tumbler, t, 1e-3, &diff)) {
-      side.warnings.push_back(FileName(r.path()) + ": describes another tumbler than the side's "
-                              "other files (" + diff + "); the first one is used");
+      side.warnings.push_back(FileName(r.path()) +
+                              ": describes another tumbler than the side's "
+                              "other files (" +
+                              diff + "); the first one is used");
     }
   }
   if (!side.tumbler.known && fallback_tumbler != nullptr && fallback_tumbler->known) {
     side.tumbler = *fallback_tumbler;
-    side.warnings.push_back(Names(paths) + ": /meta gives no tumbler geometry; using the other "
-                            "side's (" + side.tumbler.Describe() + ")");
+    side.warnings.push_back(Names(paths) +
+                            ": /meta gives no tumbler geometry; using the other "
+                            "side's (" +
+                            side.tumbler.Describe() + ")");
     side.tumbler.from = "borrowed from the other side";
-  } else if (side.tumbler.known && side.tumbler.particle_diameter <= 0.0 &&
-             fallback_tumbler != nullptr && fallback_tumbler->particle_diameter > 0.0) {
+  } else if (side.tumbler.known && side.tumbler.particle_diameter <= 0.0 && fallback_tumbler != nullptr &&
+             fallback_tumbler->particle_diameter > 0.0) {
     side.tumbler.particle_diameter = fallback_tumbler->particle_diameter;
-    side.warnings.push_back(Names(paths) + ": /meta gives no particle diameter; using the other "
+    side.warnings.push_back(Names(paths) +
+                            ": /meta gives no particle diameter; using the other "
                             "side's");
   }
   if (side.tables.empty()) {
-    side.missing.push_back(Names(paths) + ": /observations: no observation tables at all (an "
-                           "empty " + role + " side)");
+    side.missing.push_back(Names(paths) +
+                           ": /observations: no observation tables at all (an "
+                           "empty " +
+                           role + " side)");
   }
   ReadDrift(reader, options, bin_width_over_w, &side);
   ReadBand(reader, &side);
-  ReadSections(reader,
-               role == "experiment" ? options.experiment_section_images
-                                    : options.simulation_section_images,
+  ReadSections(reader, role == "experiment" ? options.experiment_section_images : options.simulation_section_images,
                &side);
   ReadResidence(reader, &side);
   ReadRepose(reader, options, &side);
@@ -519,21 +510,23 @@ namespace {
 // replica (another tumbler, the same seed, no seed recorded).
 void AddReplicas(const CompareOptions& options, Comparison& c) {
   for (const auto& path : options.simulation_replicas) {
-    SideAnalysis r = AnalyzeSide(std::vector<std::filesystem::path>{path}, "simulation", options,
-                                 c.bin_width_over_w, &c.simulation.tumbler);
+    SideAnalysis r = AnalyzeSide(std::vector<std::filesystem::path>{path}, "simulation", options, c.bin_width_over_w,
+                                 &c.simulation.tumbler);
     r.role = "replica";
     const std::string name = FileName(path);
     std::string diff;
-    if (r.tumbler.known && c.simulation.tumbler.known &&
-        !SameTumbler(r.tumbler, c.simulation.tumbler, 1e-3, &diff)) {
-      c.warnings.push_back("seed replica " + name + " describes another tumbler than the "
-                           "simulation (" + diff + "): its spread is not a null for this run");
+    if (r.tumbler.known && c.simulation.tumbler.known && !SameTumbler(r.tumbler, c.simulation.tumbler, 1e-3, &diff)) {
+      c.warnings.push_back("seed replica " + name +
+                           " describes another tumbler than the "
+                           "simulation (" +
+                           diff + "): its spread is not a null for this run");
     }
     if (!r.seed.empty() && r.seed == c.simulation.seed) {
       c.warnings.push_back("seed replica " + name + " has the simulation's seed (" + r.seed +
                            "): it repeats the run instead of showing the spread of chance");
     } else if (r.seed.empty() || c.simulation.seed.empty()) {
-      c.warnings.push_back("seed replica " + name + ": /meta gives no seed for it or for the "
+      c.warnings.push_back("seed replica " + name +
+                           ": /meta gives no seed for it or for the "
                            "simulation; assumed to be another seed");
     }
     for (const auto& m : r.missing) c.warnings.push_back("seed replica: " + m);
@@ -543,36 +536,37 @@ void AddReplicas(const CompareOptions& options, Comparison& c) {
 
 // Warnings when the two sides describe different tumblers, beads or rotation speeds, or are
 // of one kind; the sides' own missing items and warnings.
-void CheckSides(const std::vector<std::filesystem::path>& experiment, const std::vector<std::filesystem::path>& simulation,
-                const TumblerInfo& te, const TumblerInfo& ts, Comparison& c) {
+void CheckSides(const std::vector<std::filesystem::path>& experiment,
+                const std::vector<std::filesystem::path>& simulation, const TumblerInfo& te, const TumblerInfo& ts,
+                Comparison& c) {
   if (te.known && ts.known) {
     std::string diff;
     if (!SameTumbler(te, ts, 1e-3, &diff)) {
       c.same_tumbler = false;
-      c.warnings.push_back("DIFFERENT TUMBLERS: " + Names(experiment) + " and " +
-                           Names(simulation) + " differ in " + diff +
-                           "; drift is compared in normalised units (z/w, dz/d) only");
+      c.warnings.push_back("DIFFERENT TUMBLERS: " + Names(experiment) + " and " + Names(simulation) + " differ in " +
+                           diff + "; drift is compared in normalised units (z/w, dz/d) only");
     }
     if (te.particle_diameter > 0.0 && ts.particle_diameter > 0.0 &&
         std::abs(te.particle_diameter - ts.particle_diameter) > 1e-3 * ts.particle_diameter) {
-      c.warnings.push_back(fmt::format("bead diameters differ: experiment d = {:.3g} mm, simulation "
-                                       "d = {:.3g} mm (drift is compared as dz/d)",
-                                       te.particle_diameter * 1e3, ts.particle_diameter * 1e3));
+      c.warnings.push_back(
+          fmt::format("bead diameters differ: experiment d = {:.3g} mm, simulation "
+                      "d = {:.3g} mm (drift is compared as dz/d)",
+                      te.particle_diameter * 1e3, ts.particle_diameter * 1e3));
     }
     if (te.rpm > 0.0 && ts.rpm > 0.0 && std::abs(te.rpm - ts.rpm) > 1e-3 * ts.rpm) {
-      c.warnings.push_back(fmt::format("rotation speeds differ: experiment {:.3g} rpm, simulation "
-                                       "{:.3g} rpm", te.rpm, ts.rpm));
+      c.warnings.push_back(
+          fmt::format("rotation speeds differ: experiment {:.3g} rpm, simulation "
+                      "{:.3g} rpm",
+                      te.rpm, ts.rpm));
     }
   }
   if (c.experiment.meta.kind == c.simulation.meta.kind) {
-    c.warnings.push_back(std::string("both files are of kind '") + ToString(c.experiment.meta.kind) +
-                         "' in /meta");
+    c.warnings.push_back(std::string("both files are of kind '") + ToString(c.experiment.meta.kind) + "' in /meta");
   }
   for (const SideAnalysis* s : {&c.experiment, &c.simulation}) {
     for (const auto& m : s->missing) c.missing.push_back(s->role + ": " + m);
     for (const auto& w : s->warnings) c.warnings.push_back(s->role + ": " + w);
   }
-
 }
 
 // Drift, bin by bin (both sides use the same edges: match by the bin's lower edge).
@@ -595,15 +589,13 @@ void CompareDrift(const CompareOptions& options, Comparison& c) {
       b.difference = bs.mean - be.mean;
       b.combined_se = std::sqrt(be.std_error * be.std_error + bs.std_error * bs.std_error);
       if (!std::isfinite(b.combined_se)) break;
-      b.score = b.combined_se > 0.0 ? std::abs(b.difference) / b.combined_se
-                                    : (b.difference == 0.0 ? 0.0 : kNaN);
+      b.score = b.combined_se > 0.0 ? std::abs(b.difference) / b.combined_se : (b.difference == 0.0 ? 0.0 : kNaN);
       b.agree = Agree(b.difference, b.combined_se, c.agreement_quantile);
       c.bins_agree += b.agree ? 1 : 0;
       c.bins.push_back(b);
       break;
     }
   }
-
 }
 
 // Band centre at the rotation numbers both sides measured.
@@ -622,7 +614,6 @@ void CompareBand(Comparison& c) {
       break;
     }
   }
-
 }
 
 // Residence times: tau/T, tau_fl/T and the cycle, with the combined standard errors.
@@ -665,7 +656,6 @@ void CheckPassCycle(Comparison& c) {
           "--cycle-from` the simulation file",
           pc.offset_over_T, pc.source, s.offset_mean));
   }
-
 }
 
 // The one summary line.
@@ -677,12 +667,13 @@ std::string SummaryLine(const CompareOptions& options, const Comparison& c) {
     for (const auto& b : c.bins) {
       if (std::isfinite(b.score)) max_score = std::max(max_score, b.score);
     }
-    parts.push_back(fmt::format("drift: {} of {} bins agree within {} % (|diff| <= {:.2f} "
-                                "combined SE; largest |diff|/SE = {:.2f})",
-                                c.bins_agree, c.bins.size(), pct, c.agreement_quantile, max_score));
+    parts.push_back(
+        fmt::format("drift: {} of {} bins agree within {} % (|diff| <= {:.2f} "
+                    "combined SE; largest |diff|/SE = {:.2f})",
+                    c.bins_agree, c.bins.size(), pct, c.agreement_quantile, max_score));
     if (const SpreadFamily* f = c.spread ? c.spread->Find("drift") : nullptr; f && f->pairs) {
-      parts.push_back(fmt::format("{} of {} within the seed spread (chance ratio {:.2f})",
-                                  f->agree_null, f->compared, f->chance_ratio));
+      parts.push_back(fmt::format("{} of {} within the seed spread (chance ratio {:.2f})", f->agree_null, f->compared,
+                                  f->chance_ratio));
     }
   } else {
     parts.push_back("drift: no bin compared (see missing)");
@@ -691,14 +682,13 @@ std::string SummaryLine(const CompareOptions& options, const Comparison& c) {
     const auto n = std::count_if(c.band.begin(), c.band.end(), [](const auto& b) { return b.agree; });
     parts.push_back(fmt::format("band centre: {} of {} rotations agree", n, c.band.size()));
     if (const SpreadFamily* f = c.spread ? c.spread->Find("band") : nullptr; f && f->pairs) {
-      parts.push_back(fmt::format("{} of {} within the seed spread (chance ratio {:.2f})",
-                                  f->agree_null, f->compared, f->chance_ratio));
+      parts.push_back(fmt::format("{} of {} within the seed spread (chance ratio {:.2f})", f->agree_null, f->compared,
+                                  f->chance_ratio));
     }
   }
   if (c.residence) {
     parts.push_back(fmt::format("tau/T: diff {:+.3f} +- {:.3f} ({})", c.residence->tau_difference,
-                                c.residence->tau_combined_se,
-                                c.residence->tau_agree ? "agree" : "differ"));
+                                c.residence->tau_combined_se, c.residence->tau_agree ? "agree" : "differ"));
     parts.push_back(fmt::format("cycle/T: diff {:+.3f} +- {:.3f} ({})", c.residence->cycle_difference,
                                 c.residence->cycle_combined_se, c.residence->cycle_agree ? "agree" : "differ"));
   }
@@ -713,13 +703,12 @@ std::string SummaryLine(const CompareOptions& options, const Comparison& c) {
 
 Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
                    const CompareOptions& options) {
-  return Compare(std::vector<std::filesystem::path>{experiment},
-                 std::vector<std::filesystem::path>{simulation}, options);
+  return Compare(std::vector<std::filesystem::path>{experiment}, std::vector<std::filesystem::path>{simulation},
+                 options);
 }
 
 Comparison Compare(const std::vector<std::filesystem::path>& experiment,
-                   const std::vector<std::filesystem::path>& simulation,
-                   const CompareOptions& options) {
+                   const std::vector<std::filesystem::path>& simulation, const CompareOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError("compare: " + why);
   Comparison c;

@@ -18,8 +18,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 }  // namespace
 
-DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>& y,
-                        double bin_width, const CompareOptions& options) {
+DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>& y, double bin_width,
+                        const CompareOptions& options) {
   DriftStats out;
   core::BinOptions bo;
   bo.width = bin_width;
@@ -46,11 +46,9 @@ DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>&
     fit = core::FitPolynomial(x, y, options.fit_degree, weights);
     std::vector<long> group(x.size());
     for (std::size_t i = 0; i < x.size(); ++i) group[i] = core::BinIndex(x[i], bo);
-    const core::LackOfFitTest lof =
-        core::TestLackOfFit(fit, x, y, weights, group, options.lack_of_fit_alpha);
+    const core::LackOfFitTest lof = core::TestLackOfFit(fit, x, y, weights, group, options.lack_of_fit_alpha);
     out.fit.ok = true;
-    out.fit.coefficients.assign(fit.coefficients.data(),
-                                fit.coefficients.data() + fit.coefficients.size());
+    out.fit.coefficients.assign(fit.coefficients.data(), fit.coefficients.data() + fit.coefficients.size());
     out.fit.f_statistic = lof.f_statistic;
     out.fit.df_lack_of_fit = lof.df_lack_of_fit;
     out.fit.df_pure_error = lof.df_pure_error;
@@ -98,14 +96,16 @@ DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>&
   }
   const char* extremum = m.by_minimum ? "minimum" : "maximum";
   if (m.by_minimum) {
-    out.master.note = fmt::format("the drift is mostly negative (toward the equator on z > 0): normalised by the "
-                                  "fitted minimum, dz/d = {:.3f} at z/w = {:.3f}",
-                                  m.dz_max, m.z_max);
+    out.master.note = fmt::format(
+        "the drift is mostly negative (toward the equator on z > 0): normalised by the "
+        "fitted minimum, dz/d = {:.3f} at z/w = {:.3f}",
+        m.dz_max, m.z_max);
   }
   if (m.at_boundary) {
-    out.master.note += fmt::format("{}the fitted {} lies at the end of the measured range "
-                                   "(z/w = {:.3f}): z_max is a bound, not a peak",
-                                   out.master.note.empty() ? "" : "; ", extremum, m.z_max);
+    out.master.note += fmt::format(
+        "{}the fitted {} lies at the end of the measured range "
+        "(z/w = {:.3f}): z_max is a bound, not a peak",
+        out.master.note.empty() ? "" : "; ", extremum, m.z_max);
   }
   return out;
 }

@@ -69,9 +69,14 @@ json Drift(const SideAnalysis& s, std::size_t max_points) {
 
 json Master(const SideAnalysis& s) {
   const MasterCurve& m = s.master;
-  return {{"label", SideLabel(s)}, {"x", m.x},         {"y", m.y},
-          {"ci_half", m.ci_half},  {"fit_x", m.fit_x}, {"fit_y", m.fit_y},
-          {"z_max_over_w", m.z_max_over_w}, {"dz_max_over_d", m.dz_max_over_d}};
+  return {{"label", SideLabel(s)},
+          {"x", m.x},
+          {"y", m.y},
+          {"ci_half", m.ci_half},
+          {"fit_x", m.fit_x},
+          {"fit_y", m.fit_y},
+          {"z_max_over_w", m.z_max_over_w},
+          {"dz_max_over_d", m.dz_max_over_d}};
 }
 
 json Band(const SideAnalysis& s) {
@@ -98,8 +103,8 @@ json Sections(const SideAnalysis& s) {
                       {"right_cm", cm(p.right)}});
   }
   json j = {{"label", SideLabel(s)}, {"planes", planes}};
-  j["image"] = s.section_images.empty() ? json(nullptr)
-                                        : json(std::filesystem::absolute(s.section_images.front()).string());
+  j["image"] =
+      s.section_images.empty() ? json(nullptr) : json(std::filesystem::absolute(s.section_images.front()).string());
   return j;
 }
 
@@ -115,21 +120,23 @@ json KnobJson(const Knob& k, const BenchResults& b, const std::string& figure) {
     json m = json::object(), ci = json::object();
     for (const auto& [key, v] : r.metrics) m[key] = Num(v);
     for (const auto& [key, v] : r.ci) ci[key] = Num(v);
-    rows.push_back({{"value", r.value}, {"time", Num(r.time)}, {"default", r.is_default},
-                    {"reference", r.reference}, {"metrics", m}, {"ci", ci}});
+    rows.push_back({{"value", r.value},
+                    {"time", Num(r.time)},
+                    {"default", r.is_default},
+                    {"reference", r.reference},
+                    {"metrics", m},
+                    {"ci", ci}});
   }
-  return {{"figure", figure}, {"benchmark", b.benchmark}, {"key", k.key}, {"name", k.name},
-          {"unit", k.unit}, {"time_label", k.time_label}, {"time_unit", k.time_unit},
-          {"metrics", metrics}, {"rows", rows}};
+  return {{"figure", figure},         {"benchmark", b.benchmark}, {"key", k.key},
+          {"name", k.name},           {"unit", k.unit},           {"time_label", k.time_label},
+          {"time_unit", k.time_unit}, {"metrics", metrics},       {"rows", rows}};
 }
 
 // The paper's conditions and how the run differs, for a legend: "paper (D = 14 cm, ...)".
 json PaperSeries(const PaperConditions& pc, const std::string& source, const TumblerInfo& run,
                  bool ignore_rpm = false) {
   const std::vector<std::string> diff = ConditionDifferences(pc, run, ignore_rpm);
-  return {{"label", "paper, " + source + ": " + pc.Describe()},
-          {"conditions", pc.Describe()},
-          {"differs", diff}};
+  return {{"label", "paper, " + source + ": " + pc.Describe()}, {"conditions", pc.Describe()}, {"differs", diff}};
 }
 
 }  // namespace
@@ -143,7 +150,6 @@ std::string KnobFigureName(std::size_t k, const std::string& benchmark, const st
   }
   return s;
 }
-
 
 std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>& bench, bool paper) {
   json j;
@@ -226,8 +232,11 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
   json repose = json::array();
   auto add_repose = [&repose](const SideAnalysis& s) {
     if (!s.repose) return;
-    repose.push_back({{"label", SideLabel(s)}, {"role", s.role}, {"mean_deg", s.repose->mean_deg},
-                      {"ci_deg", Num(1.96 * s.repose->se_deg)}, {"frames", s.repose->frames}});
+    repose.push_back({{"label", SideLabel(s)},
+                      {"role", s.role},
+                      {"mean_deg", s.repose->mean_deg},
+                      {"ci_deg", Num(1.96 * s.repose->se_deg)},
+                      {"frames", s.repose->frames}});
   };
   add_repose(c.experiment);
   add_repose(c.simulation);
@@ -247,17 +256,21 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
   for (const SideAnalysis* s : sides) {
     if (!s->residence || !(s->tumbler.rpm > 0)) continue;
     const ResidenceStats& r = *s->residence;
-    residence[s->role] = {{"label", SideLabel(*s)}, {"rpm", s->tumbler.rpm}, {"tau", r.tau_mean},
-                          {"tau_sd", Num(r.tau_sd)}, {"tau_fl", Num(r.tau_fl_mean)},
-                          {"tau_fl_sd", Num(r.tau_fl_sd)}, {"passes", r.passes}};
+    residence[s->role] = {{"label", SideLabel(*s)},  {"rpm", s->tumbler.rpm},        {"tau", r.tau_mean},
+                          {"tau_sd", Num(r.tau_sd)}, {"tau_fl", Num(r.tau_fl_mean)}, {"tau_fl_sd", Num(r.tau_fl_sd)},
+                          {"passes", r.passes}};
   }
   if (!residence.empty()) {
     if (paper) {
       json series = PaperSeries(pv.residence_conditions, pv.residence_source, run, true);
       json rows = json::array();
       for (const PaperResidenceRow& p : pv.residence) {
-        rows.push_back({{"method", p.method}, {"rpm", p.rpm}, {"rough_wall", p.rough_wall},
-                        {"tau", p.tau}, {"tau_sd", p.tau_sd}, {"tau_fl", p.tau_fl},
+        rows.push_back({{"method", p.method},
+                        {"rpm", p.rpm},
+                        {"rough_wall", p.rough_wall},
+                        {"tau", p.tau},
+                        {"tau_sd", p.tau_sd},
+                        {"tau_fl", p.tau_fl},
                         {"tau_fl_sd", p.tau_fl_sd}});
       }
       series["rows"] = rows;
@@ -290,9 +303,14 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
       }
       json labels = json::array();
       for (const SideAnalysis& r : c.replicas) labels.push_back(SideLabel(r));
-      spread[f.family] = {{"x", x}, {"exp_sim", es}, {"exp_sim_u", eu}, {"sim_sim", ss},
-                          {"sim_sim_u", su}, {"replica_labels", labels},
-                          {"chance_ratio", Num(f.chance_ratio)}, {"inflation", f.inflation},
+      spread[f.family] = {{"x", x},
+                          {"exp_sim", es},
+                          {"exp_sim_u", eu},
+                          {"sim_sim", ss},
+                          {"sim_sim_u", su},
+                          {"replica_labels", labels},
+                          {"chance_ratio", Num(f.chance_ratio)},
+                          {"inflation", f.inflation},
                           {"z", c.agreement_quantile}};
     }
     if (!spread.empty()) j["spread"] = spread;

@@ -1,11 +1,11 @@
 // The paper's values (report/include/tumbler/report/paper.h): Zaman, Umbanhowar, Ottino,
 // Lueptow, Phys. Rev. E 88, 012208 (2013), "Slow axial drift in three-dimensional granular
 // tumbler flow". Every number below is copied from the paper's text or Table II.
-#include "tumbler/report/paper.h"
-
 #include <cmath>
 
 #include <fmt/format.h>
+
+#include "tumbler/report/paper.h"
 
 namespace tumbler::report {
 namespace {
@@ -34,14 +34,10 @@ PaperValues Make() {
   p.residence_conditions = {"sphere", 0.14, 0.50, 0.0, 0.002};
   p.residence_source = "Table II (d = 3 mm tracer)";
   p.residence = {
-      {"simulation", 3, false, 0.537, 0.006, 0.066, 0.007},
-      {"simulation", 5, false, 0.536, 0.006, 0.072, 0.007},
-      {"simulation", 15, false, 0.556, 0.005, 0.101, 0.005},
-      {"simulation", 30, false, 0.586, 0.009, 0.129, 0.006},
-      {"simulation", 30, true, 0.576, 0.009, 0.128, 0.005},
-      {"experiment", 1, false, 0.535, 0.009, 0.066, 0.007},
-      {"experiment", 2, false, 0.531, 0.071, 0.065, 0.015},
-      {"experiment", 3, false, 0.540, 0.023, 0.072, 0.014},
+      {"simulation", 3, false, 0.537, 0.006, 0.066, 0.007},  {"simulation", 5, false, 0.536, 0.006, 0.072, 0.007},
+      {"simulation", 15, false, 0.556, 0.005, 0.101, 0.005}, {"simulation", 30, false, 0.586, 0.009, 0.129, 0.006},
+      {"simulation", 30, true, 0.576, 0.009, 0.128, 0.005},  {"experiment", 1, false, 0.535, 0.009, 0.066, 0.007},
+      {"experiment", 2, false, 0.531, 0.071, 0.065, 0.015},  {"experiment", 3, false, 0.540, 0.023, 0.072, 0.014},
   };
 
   // Sec. II (Fig. 5): band centres z = -3.05, -3.86, -3.00, -2.35 cm after 0, 4, 10, 25
@@ -77,8 +73,7 @@ std::string PaperConditions::Describe() const {
   return s;
 }
 
-std::vector<std::string> ConditionDifferences(const PaperConditions& paper, const TumblerInfo& run,
-                                              bool ignore_rpm) {
+std::vector<std::string> ConditionDifferences(const PaperConditions& paper, const TumblerInfo& run, bool ignore_rpm) {
   std::vector<std::string> out;
   if (!run.known) {
     out.push_back("the run's tumbler is unknown (no /meta tumbler keys)");
@@ -88,8 +83,8 @@ std::vector<std::string> ConditionDifferences(const PaperConditions& paper, cons
   const std::string shape = ToString(run.tumbler.shape);
   if (shape != paper.shape) out.push_back("shape " + shape + " vs the paper's " + paper.shape);
   if (paper.diameter > 0) {
-    const double d = run.tumbler.shape == TumblerShape::kDoubleCone ? run.tumbler.equator_diameter
-                                                                    : run.tumbler.diameter;
+    const double d =
+        run.tumbler.shape == TumblerShape::kDoubleCone ? run.tumbler.equator_diameter : run.tumbler.diameter;
     if (differ(d, paper.diameter)) out.push_back("D " + Cm(d) + " vs the paper's " + Cm(paper.diameter));
   }
   if (paper.fill > 0 && differ(run.fill, paper.fill)) {

@@ -17,8 +17,22 @@ fs::path Normal(const fs::path& p) {
 // Characters that end a path token in free text.
 bool Ends(char c) {
   switch (c) {
-    case ' ': case '\t': case '\n': case '\r': case '"': case '\'': case '<': case '>':
-    case ',': case ';': case '|': case '(': case ')': case '[': case ']': case '`':
+    case ' ':
+    case '\t':
+    case '\n':
+    case '\r':
+    case '"':
+    case '\'':
+    case '<':
+    case '>':
+    case ',':
+    case ';':
+    case '|':
+    case '(':
+    case ')':
+    case '[':
+    case ']':
+    case '`':
       return true;
     default:
       return false;
@@ -59,8 +73,7 @@ std::string PathNamer::Scrub(const std::string& text) const {
       // dataset in an HDF5 file, not a file.
       std::error_code ec;
       const fs::path tp(token);
-      if (token.find('/', 1) != std::string::npos &&
-          (fs::exists(tp, ec) || fs::is_directory(tp.parent_path(), ec))) {
+      if (token.find('/', 1) != std::string::npos && (fs::exists(tp, ec) || fs::is_directory(tp.parent_path(), ec))) {
         out += Name(token) + tail;
         i = j;
         continue;

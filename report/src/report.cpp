@@ -2,11 +2,6 @@
 // both sides; one self-contained file written atomically, figures beside it.
 #include "tumbler/report/report.h"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -14,8 +9,12 @@
 #include <map>
 #include <sstream>
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
@@ -34,7 +33,6 @@ std::string Files(const SideAnalysis& side, const PathNamer& namer) {
   for (const auto& p : side.paths) out += (out.empty() ? "" : ", ") + namer.Name(p);
   return out;
 }
-
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -58,14 +56,13 @@ struct ScopedDir {
 };
 
 // Runs argv with stdout+stderr to `log`; returns the exit status (-1 when it could not start).
-int Run(const std::vector<std::string>& args, const fs::path& log,
-        const std::vector<std::string>& extra_env) {
+int Run(const std::vector<std::string>& args, const fs::path& log, const std::vector<std::string>& extra_env) {
   std::vector<std::string> env;
   for (char** e = environ; *e != nullptr; ++e) {
     const std::string kv(*e);
     // The interpreter must see Debian's own modules, not a PATH python's.
-    if (kv.rfind("PYTHONPATH=", 0) == 0 || kv.rfind("PYTHONHOME=", 0) == 0 ||
-        kv.rfind("MPLBACKEND=", 0) == 0 || kv.rfind("MPLCONFIGDIR=", 0) == 0) {
+    if (kv.rfind("PYTHONPATH=", 0) == 0 || kv.rfind("PYTHONHOME=", 0) == 0 || kv.rfind("MPLBACKEND=", 0) == 0 ||
+        kv.rfind("MPLCONFIGDIR=", 0) == 0) {
       continue;
     }
     env.push_back(kv);
@@ -118,9 +115,7 @@ std::string PlusMinus(double v, double e, const char* spec = "{:.3f}") {
 }
 std::string Cm(double m) { return Num(m * 100.0, "{:.3f}"); }
 
-std::string Verdict(bool agree) {
-  return agree ? "<td class=\"ok\">agree</td>" : "<td class=\"bad\">differ</td>";
-}
+std::string Verdict(bool agree) { return agree ? "<td class=\"ok\">agree</td>" : "<td class=\"bad\">differ</td>"; }
 
 struct Figure {
   std::string name, caption, png_base64, png_file, pdf_file;
@@ -129,10 +124,14 @@ struct Figure {
 class Page {
  public:
   Page(const Comparison& c, const ReportOptions& o, const std::vector<BenchResults>& bench,
-       std::map<std::string, Figure> figures, std::vector<std::string> figure_problems,
-       std::string figures_rel, PathNamer namer)
-      : c_(c), o_(o), bench_(bench), figures_(std::move(figures)),
-        figure_problems_(std::move(figure_problems)), rel_(std::move(figures_rel)),
+       std::map<std::string, Figure> figures, std::vector<std::string> figure_problems, std::string figures_rel,
+       PathNamer namer)
+      : c_(c),
+        o_(o),
+        bench_(bench),
+        figures_(std::move(figures)),
+        figure_problems_(std::move(figure_problems)),
+        rel_(std::move(figures_rel)),
         namer_(std::move(namer)) {}
 
   std::string Html() {
@@ -156,7 +155,8 @@ class Page {
   void Head() {
     h_ << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
        << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-       << "<title>" << HtmlEscape(o_.title) << "</title>\n<style>\n" << kCss << "</style>\n"
+       << "<title>" << HtmlEscape(o_.title) << "</title>\n<style>\n"
+       << kCss << "</style>\n"
        << "</head>\n<body data-images=\"pending\">\n<main>\n"
        << "<h1>" << HtmlEscape(o_.title) << "</h1>\n"
        << "<p class=\"files\">Experiment: <code>" << HtmlEscape(Files(c_.experiment, namer_))
@@ -181,12 +181,11 @@ class Page {
   }
 
   void SummarySection() {
-    h_ << "<section id=\"summary\"><h2>Summary</h2>\n<p class=\"summary\">"
-       << HtmlEscape(namer_.Scrub(c_.summary)) << "</p>\n";
+    h_ << "<section id=\"summary\"><h2>Summary</h2>\n<p class=\"summary\">" << HtmlEscape(namer_.Scrub(c_.summary))
+       << "</p>\n";
     if (!c_.same_tumbler) {
       h_ << "<p class=\"alert\">The two files describe <b>different tumblers</b>: "
-         << HtmlEscape(c_.experiment.tumbler.Describe()) << " vs "
-         << HtmlEscape(c_.simulation.tumbler.Describe())
+         << HtmlEscape(c_.experiment.tumbler.Describe()) << " vs " << HtmlEscape(c_.simulation.tumbler.Describe())
          << ". The drift is compared in normalised units only.</p>\n";
     }
     h_ << fmt::format(
@@ -199,7 +198,8 @@ class Page {
             "null</b>: two runs of the same scene with different seeds differ by R times their "
             "combined uncertainty on average (R, the chance ratio, = &radic;mean((replica "
             "&minus; simulation)<sup>2</sup>/u<sup>2</sup>)), so an experiment&ndash;simulation "
-            "difference agrees with the null when it is within " << Num(c_.agreement_quantile, "{:.2f}")
+            "difference agrees with the null when it is within "
+         << Num(c_.agreement_quantile, "{:.2f}")
          << " &times; max(1, R) &times; its combined uncertainty (<a href=\"#spread\">Seed "
             "spread</a>).</p>\n";
     }
@@ -229,43 +229,40 @@ class Page {
       return;
     }
     const Figure& f = it->second;
-    h_ << "<figure><img id=\"fig-" << f.name << "\" class=\"figure\" alt=\""
-       << HtmlEscape(f.caption) << "\" src=\"data:image/png;base64," << f.png_base64
-       << "\">\n<figcaption>" << HtmlEscape(f.caption) << " <span class=\"dl\">Files: <a href=\""
-       << HtmlEscape(rel_ + "/" + f.pdf_file) << "\">PDF</a>, <a href=\""
+    h_ << "<figure><img id=\"fig-" << f.name << "\" class=\"figure\" alt=\"" << HtmlEscape(f.caption)
+       << "\" src=\"data:image/png;base64," << f.png_base64 << "\">\n<figcaption>" << HtmlEscape(f.caption)
+       << " <span class=\"dl\">Files: <a href=\"" << HtmlEscape(rel_ + "/" + f.pdf_file) << "\">PDF</a>, <a href=\""
        << HtmlEscape(rel_ + "/" + f.png_file) << "\">PNG</a></span></figcaption></figure>\n";
   }
 
   void DriftSection() {
     h_ << "<section id=\"drift\"><h2>Axial drift per pass (paper Fig. 8a)</h2>\n";
-    h_ << fmt::format("<p>&Delta;z/d vs z/w; bins of {} d (width {} in z/w), means with {} % "
-                      "confidence intervals (Student t); a weighted polynomial of degree {} with "
-                      "sampling weights N/n; lack-of-fit F-test at the {} % level.</p>\n",
-                      Num(c_.options.bin_width_d), Num(c_.bin_width_over_w, "{:.4f}"),
-                      Num(c_.options.confidence * 100, "{:.0f}"), c_.options.fit_degree,
-                      Num(c_.options.lack_of_fit_alpha * 100, "{:.3g}"));
+    h_ << fmt::format(
+        "<p>&Delta;z/d vs z/w; bins of {} d (width {} in z/w), means with {} % "
+        "confidence intervals (Student t); a weighted polynomial of degree {} with "
+        "sampling weights N/n; lack-of-fit F-test at the {} % level.</p>\n",
+        Num(c_.options.bin_width_d), Num(c_.bin_width_over_w, "{:.4f}"), Num(c_.options.confidence * 100, "{:.0f}"),
+        c_.options.fit_degree, Num(c_.options.lack_of_fit_alpha * 100, "{:.3g}"));
     Fig("drift", "axial drift per pass");
     h_ << "<h3>Weighted fit and lack-of-fit F-test</h3>\n<table>\n<tr><th>side</th><th>passes</th>"
           "<th>bins</th><th>coefficients c<sub>0</sub>, c<sub>1</sub>, &hellip; (&Delta;z/d = "
           "&Sigma; c<sub>k</sub> (z/w)<sup>k</sup>)</th><th>F (df<sub>LOF</sub>, "
           "df<sub>PE</sub>)</th><th>p</th><th>decision</th></tr>\n";
     for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
-      h_ << "<tr><td>" << s->role << "</td><td class=\"n\">" << s->z_over_w.size()
-         << "</td><td class=\"n\">" << s->bins.size() << "</td>";
+      h_ << "<tr><td>" << s->role << "</td><td class=\"n\">" << s->z_over_w.size() << "</td><td class=\"n\">"
+         << s->bins.size() << "</td>";
       if (!s->fit.ok) {
-        h_ << "<td colspan=\"4\" class=\"missing\">"
-           << HtmlEscape(s->fit.note.empty() ? "no data" : s->fit.note) << "</td></tr>\n";
+        h_ << "<td colspan=\"4\" class=\"missing\">" << HtmlEscape(s->fit.note.empty() ? "no data" : s->fit.note)
+           << "</td></tr>\n";
         continue;
       }
       std::string coef;
       for (std::size_t k = 0; k < s->fit.coefficients.size(); ++k) {
         coef += (k ? ", " : "") + Num(s->fit.coefficients[k], "{:.4g}");
       }
-      h_ << "<td>" << coef << "</td><td class=\"n\">" << Num(s->fit.f_statistic) << " ("
-         << s->fit.df_lack_of_fit << ", " << s->fit.df_pure_error << ")</td><td class=\"n\">"
-         << Num(s->fit.p_value) << "</td>"
-         << (s->fit.accepted ? "<td class=\"ok\">accepted</td>" : "<td class=\"bad\">rejected</td>")
-         << "</tr>\n";
+      h_ << "<td>" << coef << "</td><td class=\"n\">" << Num(s->fit.f_statistic) << " (" << s->fit.df_lack_of_fit
+         << ", " << s->fit.df_pure_error << ")</td><td class=\"n\">" << Num(s->fit.p_value) << "</td>"
+         << (s->fit.accepted ? "<td class=\"ok\">accepted</td>" : "<td class=\"bad\">rejected</td>") << "</tr>\n";
     }
     h_ << "</table>\n";
 
@@ -287,14 +284,13 @@ class Page {
             "sim&minus;exp</th><th>combined SE</th><th>|diff|/SE</th><th>verdict</th>"
          << (with_null ? "<th>with the null</th>" : "") << "</tr>\n";
       for (const BinComparison& b : c_.bins) {
-        h_ << "<tr><td>" << Num(b.lo, "{:.3f}") << " &hellip; " << Num(b.hi, "{:.3f}")
-           << "</td><td class=\"n\">" << b.n_experiment << "</td><td class=\"n\">"
-           << PlusMinus(b.mean_experiment, b.se_experiment) << "</td><td class=\"n\">"
-           << b.n_simulation << "</td><td class=\"n\">"
-           << PlusMinus(b.mean_simulation, b.se_simulation) << "</td><td class=\"n\">"
-           << Num(b.difference, "{:+.3f}") << "</td><td class=\"n\">" << Num(b.combined_se, "{:.3f}")
-           << "</td><td class=\"n\">" << Num(b.score, "{:.2f}") << "</td>" << Verdict(b.agree)
-           << (with_null ? Verdict(b.agree_null) : "") << "</tr>\n";
+        h_ << "<tr><td>" << Num(b.lo, "{:.3f}") << " &hellip; " << Num(b.hi, "{:.3f}") << "</td><td class=\"n\">"
+           << b.n_experiment << "</td><td class=\"n\">" << PlusMinus(b.mean_experiment, b.se_experiment)
+           << "</td><td class=\"n\">" << b.n_simulation << "</td><td class=\"n\">"
+           << PlusMinus(b.mean_simulation, b.se_simulation) << "</td><td class=\"n\">" << Num(b.difference, "{:+.3f}")
+           << "</td><td class=\"n\">" << Num(b.combined_se, "{:.3f}") << "</td><td class=\"n\">"
+           << Num(b.score, "{:.2f}") << "</td>" << Verdict(b.agree) << (with_null ? Verdict(b.agree_null) : "")
+           << "</tr>\n";
       }
       h_ << "</table>\n";
     }
@@ -333,20 +329,19 @@ class Page {
       const SpreadFamily* null = c_.spread ? c_.spread->Find("band") : nullptr;
       const bool with_null = null != nullptr && null->pairs > 0;
       if (with_null) {
-        h_ << fmt::format("<p>{} of {} rotations agree by the fit errors; with the seed null "
-                          "(chance ratio R = {}): <b>{} of {}</b>.</p>\n",
-                          null->agree, null->compared, Num(null->chance_ratio, "{:.2f}"),
-                          null->agree_null, null->compared);
+        h_ << fmt::format(
+            "<p>{} of {} rotations agree by the fit errors; with the seed null "
+            "(chance ratio R = {}): <b>{} of {}</b>.</p>\n",
+            null->agree, null->compared, Num(null->chance_ratio, "{:.2f}"), null->agree_null, null->compared);
       }
       h_ << "<table>\n<tr><th>rotations</th><th>centre exp (cm)</th><th>centre sim (cm)</th>"
             "<th>difference (cm)</th><th>combined error (cm)</th><th>verdict</th>"
          << (with_null ? "<th>with the null</th>" : "") << "</tr>\n";
       for (const BandComparison& b : c_.band) {
-        h_ << "<tr><td class=\"n\">" << Num(b.rotations) << "</td><td class=\"n\">"
-           << Cm(b.center_experiment) << "</td><td class=\"n\">" << Cm(b.center_simulation)
-           << "</td><td class=\"n\">" << Num(b.difference * 100, "{:+.3f}") << "</td><td class=\"n\">"
-           << Cm(b.combined_err) << "</td>" << Verdict(b.agree)
-           << (with_null ? Verdict(b.agree_null) : "") << "</tr>\n";
+        h_ << "<tr><td class=\"n\">" << Num(b.rotations) << "</td><td class=\"n\">" << Cm(b.center_experiment)
+           << "</td><td class=\"n\">" << Cm(b.center_simulation) << "</td><td class=\"n\">"
+           << Num(b.difference * 100, "{:+.3f}") << "</td><td class=\"n\">" << Cm(b.combined_err) << "</td>"
+           << Verdict(b.agree) << (with_null ? Verdict(b.agree_null) : "") << "</tr>\n";
       }
       h_ << "</table>\n";
     }
@@ -366,9 +361,8 @@ class Page {
         rows += p.depth.size();
       }
       for (const auto& i : s->section_images) images += HtmlEscape(namer_.Name(i)) + " ";
-      h_ << "<tr><td>" << s->role << "</td><td>" << (planes.empty() ? "&ndash;" : planes)
-         << "</td><td class=\"n\">" << rows << "</td><td>" << (images.empty() ? "&ndash;" : images)
-         << "</td></tr>\n";
+      h_ << "<tr><td>" << s->role << "</td><td>" << (planes.empty() ? "&ndash;" : planes) << "</td><td class=\"n\">"
+         << rows << "</td><td>" << (images.empty() ? "&ndash;" : images) << "</td></tr>\n";
     }
     h_ << "</table>\n</section>\n";
   }
@@ -386,8 +380,8 @@ class Page {
         any = true;
         const ResidenceStats& r = *s->residence;
         h_ << "<td class=\"n\">" << PlusMinus(r.tau_mean, r.tau_sd) << "</td><td class=\"n\">"
-           << PlusMinus(r.tau_fl_mean, r.tau_fl_sd) << "</td><td class=\"n\">"
-           << PlusMinus(r.cycle_mean, r.cycle_sd) << "</td><td class=\"n\">" << r.passes << "</td><td>"
+           << PlusMinus(r.tau_fl_mean, r.tau_fl_sd) << "</td><td class=\"n\">" << PlusMinus(r.cycle_mean, r.cycle_sd)
+           << "</td><td class=\"n\">" << r.passes << "</td><td>"
            << (r.method == "wall" ? "tracer seen at the wall"
                : r.method.empty() ? "&ndash;"
                                   : HtmlEscape(r.method))
@@ -410,11 +404,11 @@ class Page {
       const ResidenceComparison& r = *c_.residence;
       h_ << "<table>\n<tr><th>quantity</th><th>difference sim&minus;exp</th><th>combined SE</th>"
             "<th>verdict</th></tr>\n<tr><td>&tau;/T</td><td class=\"n\">"
-         << Num(r.tau_difference, "{:+.4f}") << "</td><td class=\"n\">"
-         << Num(r.tau_combined_se, "{:.4f}") << "</td>" << Verdict(r.tau_agree) << "</tr>\n"
+         << Num(r.tau_difference, "{:+.4f}") << "</td><td class=\"n\">" << Num(r.tau_combined_se, "{:.4f}") << "</td>"
+         << Verdict(r.tau_agree) << "</tr>\n"
          << "<tr><td>&tau;<sub>fl</sub>/T</td><td class=\"n\">" << Num(r.tau_fl_difference, "{:+.4f}")
-         << "</td><td class=\"n\">" << Num(r.tau_fl_combined_se, "{:.4f}") << "</td>"
-         << Verdict(r.tau_fl_agree) << "</tr>\n"
+         << "</td><td class=\"n\">" << Num(r.tau_fl_combined_se, "{:.4f}") << "</td>" << Verdict(r.tau_fl_agree)
+         << "</tr>\n"
          << "<tr><td>cycle (&tau;+&tau;<sub>fl</sub>)/T</td><td class=\"n\">" << Num(r.cycle_difference, "{:+.4f}")
          << "</td><td class=\"n\">" << Num(r.cycle_combined_se, "{:.4f}") << "</td>" << Verdict(r.cycle_agree)
          << "</tr>\n</table>\n";
@@ -445,16 +439,15 @@ class Page {
 
   void PaperResidenceTable() {
     const PaperValues& pv = Paper();
-    h_ << "<h3>Paper, " << HtmlEscape(pv.residence_source) << ": "
-       << HtmlEscape(pv.residence_conditions.Describe()) << "</h3>\n";
+    h_ << "<h3>Paper, " << HtmlEscape(pv.residence_source) << ": " << HtmlEscape(pv.residence_conditions.Describe())
+       << "</h3>\n";
     Differences(ConditionDifferences(pv.residence_conditions, RunTumbler(), true));
     h_ << "<table>\n<tr><th>method</th><th>&omega; (rpm)</th><th>&tau;/T &plusmn; &sigma;</th>"
           "<th>&tau;<sub>fl</sub>/T &plusmn; &sigma;</th></tr>\n";
     for (const PaperResidenceRow& r : pv.residence) {
-      h_ << "<tr><td>paper " << r.method << (r.rough_wall ? " (rough wall)" : "")
-         << "</td><td class=\"n\">" << Num(r.rpm) << "</td><td class=\"n\">"
-         << PlusMinus(r.tau, r.tau_sd) << "</td><td class=\"n\">" << PlusMinus(r.tau_fl, r.tau_fl_sd)
-         << "</td></tr>\n";
+      h_ << "<tr><td>paper " << r.method << (r.rough_wall ? " (rough wall)" : "") << "</td><td class=\"n\">"
+         << Num(r.rpm) << "</td><td class=\"n\">" << PlusMinus(r.tau, r.tau_sd) << "</td><td class=\"n\">"
+         << PlusMinus(r.tau_fl, r.tau_fl_sd) << "</td></tr>\n";
     }
     h_ << "</table>\n";
   }
@@ -471,11 +464,12 @@ class Page {
             "<code>free_surface</code> observer measures it).</p>\n</section>\n";
       return;
     }
-    h_ << fmt::format("<p>Mean angle of the fitted free-surface plane over the frames from {} "
-                      "rotations on (the spin-up from rest left out), with a 95 % interval from "
-                      "the frame-to-frame scatter (frames are correlated: the seed replicas show "
-                      "what the interval misses).</p>\n",
-                      Num(c_.options.repose_skip_rotations));
+    h_ << fmt::format(
+        "<p>Mean angle of the fitted free-surface plane over the frames from {} "
+        "rotations on (the spin-up from rest left out), with a 95 % interval from "
+        "the frame-to-frame scatter (frames are correlated: the seed replicas show "
+        "what the interval misses).</p>\n",
+        Num(c_.options.repose_skip_rotations));
     Fig("repose", "dynamic angle of repose");
     h_ << "<table>\n<tr><th>run</th><th>frames</th><th>&beta; (deg)</th><th>&sigma; over frames "
           "(deg)</th><th>95 % interval (deg)</th></tr>\n";
@@ -526,19 +520,18 @@ class Page {
     for (const SpreadFamily& f : c_.spread->families) {
       const double scale = f.family == "band" ? 100.0 : 1.0;
       const std::string unit = f.family == "band" ? "cm" : f.unit;
-      const std::string what = f.family == "drift" ? "drift per pass, bins (&Delta;z/d)"
+      const std::string what = f.family == "drift"  ? "drift per pass, bins (&Delta;z/d)"
                                : f.family == "band" ? "band centre (cm)"
                                                     : "angle of repose (deg)";
       h_ << "<tr><td>" << what << "</td><td class=\"n\">" << f.pairs << "</td><td class=\"n\">"
-         << Num(f.chance_ratio, "{:.2f}") << "</td><td class=\"n\">"
-         << Num(f.rms_sim_sim * scale, "{:.3g}") << " " << unit << "</td><td class=\"n\">"
-         << Num(f.rms_exp_sim * scale, "{:.3g}") << (std::isfinite(f.rms_exp_sim) ? " " + unit : "")
-         << "</td>";
+         << Num(f.chance_ratio, "{:.2f}") << "</td><td class=\"n\">" << Num(f.rms_sim_sim * scale, "{:.3g}") << " "
+         << unit << "</td><td class=\"n\">" << Num(f.rms_exp_sim * scale, "{:.3g}")
+         << (std::isfinite(f.rms_exp_sim) ? " " + unit : "") << "</td>";
       if (f.compared == 0) {
         h_ << "<td colspan=\"2\" class=\"missing\">the experiment does not measure it</td>";
       } else {
-        h_ << "<td class=\"n\">" << f.agree << " of " << f.compared << "</td><td class=\"n\">"
-           << f.agree_null << " of " << f.compared << "</td>";
+        h_ << "<td class=\"n\">" << f.agree << " of " << f.compared << "</td><td class=\"n\">" << f.agree_null << " of "
+           << f.compared << "</td>";
       }
       h_ << "</tr>\n";
     }
@@ -546,8 +539,7 @@ class Page {
           "&minus; simulation (&plusmn; u)</summary>\n<table>\n<tr><th>quantity</th><th>where</th>"
           "<th>sim&minus;exp &plusmn; u</th>";
     for (const SideAnalysis& r : c_.replicas) {
-      h_ << "<th>replica" << (r.seed.empty() ? "" : " seed " + HtmlEscape(r.seed))
-         << "&minus;sim &plusmn; u</th>";
+      h_ << "<th>replica" << (r.seed.empty() ? "" : " seed " + HtmlEscape(r.seed)) << "&minus;sim &plusmn; u</th>";
     }
     h_ << "</tr>\n";
     for (const SpreadRow& row : c_.spread->rows) {
@@ -557,7 +549,10 @@ class Page {
         if (!std::isfinite(d)) return std::string("&ndash;");
         return Num(d * scale, spec) + " &plusmn; " + Num(u * scale, "{:.3f}");
       };
-      h_ << "<tr><td>" << (row.family == "drift" ? "&Delta;z/d" : row.family == "band" ? "band centre (cm)" : "&beta; (deg)")
+      h_ << "<tr><td>"
+         << (row.family == "drift"  ? "&Delta;z/d"
+             : row.family == "band" ? "band centre (cm)"
+                                    : "&beta; (deg)")
          << "</td><td>" << HtmlEscape(row.where) << "</td><td class=\"n\">" << pm(row.exp_sim, row.exp_sim_u)
          << "</td>";
       for (std::size_t k = 0; k < row.sim_sim.size(); ++k) {
@@ -576,9 +571,11 @@ class Page {
       return;
     }
     const TumblerInfo& run = RunTumbler();
-    h_ << "<p>" << HtmlEscape(pv.citation) << ". Where the paper gives a value for what a figure "
+    h_ << "<p>" << HtmlEscape(pv.citation)
+       << ". Where the paper gives a value for what a figure "
           "shows, the figure draws it as a third series labelled &ldquo;paper&rdquo; with the "
-          "paper's conditions. The run: " << HtmlEscape(run.Describe()) << " (/meta tumbler keys of "
+          "paper's conditions. The run: "
+       << HtmlEscape(run.Describe()) << " (/meta tumbler keys of "
        << (c_.simulation.tumbler.known ? "the simulation" : "the experiment") << ").</p>\n";
     h_ << "<table>\n<tr><th>paper value</th><th>where</th><th>conditions</th><th>drawn in</th>"
           "<th>the run differs in</th></tr>\n";
@@ -587,8 +584,8 @@ class Page {
       const std::vector<std::string> diff = ConditionDifferences(pc, run, ignore_rpm);
       std::string d;
       for (const auto& x : diff) d += (d.empty() ? "" : "; ") + HtmlEscape(x);
-      h_ << "<tr><td>" << what << "</td><td>" << HtmlEscape(where) << "</td><td>"
-         << HtmlEscape(pc.Describe()) << "</td><td>" << drawn << "</td>"
+      h_ << "<tr><td>" << what << "</td><td>" << HtmlEscape(where) << "</td><td>" << HtmlEscape(pc.Describe())
+         << "</td><td>" << drawn << "</td>"
          << (diff.empty() ? "<td class=\"ok\">nothing: same conditions</td>" : "<td class=\"bad\">" + d + "</td>")
          << "</tr>\n";
     };
@@ -638,14 +635,13 @@ class Page {
   }
 
   void KnobBlock(const BenchResults& b, const Knob& knob, const std::string& figure) {
-    h_ << "<div class=\"knob\" id=\"knob-" << HtmlEscape(figure) << "\">\n<h4>"
-       << HtmlEscape(knob.name) << (knob.unit.empty() ? "" : " (" + HtmlEscape(knob.unit) + ")")
-       << "</h4>\n";
+    h_ << "<div class=\"knob\" id=\"knob-" << HtmlEscape(figure) << "\">\n<h4>" << HtmlEscape(knob.name)
+       << (knob.unit.empty() ? "" : " (" + HtmlEscape(knob.unit) + ")") << "</h4>\n";
     if (!knob.context.empty()) h_ << "<p class=\"files\">" << HtmlEscape(namer_.Scrub(knob.context)) << "</p>\n";
     h_ << "<div class=\"knob-body\"><div class=\"knob-fig\">";
     Fig(figure, b.benchmark + ": " + knob.name);
-    h_ << "</div><div class=\"knob-table\"><table>\n<tr><th>" << HtmlEscape(knob.name)
-       << "</th><th>" << HtmlEscape(knob.time_label) << " (" << HtmlEscape(knob.time_unit) << ")</th>";
+    h_ << "</div><div class=\"knob-table\"><table>\n<tr><th>" << HtmlEscape(knob.name) << "</th><th>"
+       << HtmlEscape(knob.time_label) << " (" << HtmlEscape(knob.time_unit) << ")</th>";
     for (const KnobMetric& m : knob.metrics) {
       h_ << "<th>" << HtmlEscape(m.label) << (m.unit.empty() ? "" : " (" + HtmlEscape(m.unit) + ")") << "</th>";
     }
@@ -691,7 +687,8 @@ class Page {
     row("source", esc(name(e.meta.source_name)), esc(name(s.meta.source_name)));
     row("tool version", esc(e.meta.tool_version), esc(s.meta.tool_version));
     row("active effects", esc(namer_.Scrub(join(e.meta.effects))), esc(namer_.Scrub(join(s.meta.effects))));
-    row("tumbler", esc(namer_.Scrub(e.tumbler.Describe() + (e.tumbler.from.empty() ? "" : " [" + e.tumbler.from + "]"))),
+    row("tumbler",
+        esc(namer_.Scrub(e.tumbler.Describe() + (e.tumbler.from.empty() ? "" : " [" + e.tumbler.from + "]"))),
         esc(namer_.Scrub(s.tumbler.Describe() + (s.tumbler.from.empty() ? "" : " [" + s.tumbler.from + "]"))));
     row("observation tables", esc(join(e.tables)), esc(join(s.tables)));
     auto extras = [this](const FileMeta& m) {
@@ -710,9 +707,7 @@ class Page {
     h_ << "</section>\n";
   }
 
-  void Tail() {
-    h_ << "</main>\n<script>\n" << kScript << "</script>\n</body>\n</html>\n";
-  }
+  void Tail() { h_ << "</main>\n<script>\n" << kScript << "</script>\n</body>\n</html>\n"; }
 
   static constexpr const char* kCss = R"css(
 body { font-family: "DejaVu Sans", Helvetica, Arial, sans-serif; color: #1a1a1a; background: #fff;
@@ -785,14 +780,12 @@ window.addEventListener('load', function () {
 }  // namespace
 
 std::string Base64Encode(const std::string& bytes) {
-  static const char* const kAlphabet =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static const char* const kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   out.reserve((bytes.size() + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
-                       (static_cast<unsigned char>(bytes[i + 1]) << 8) |
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (static_cast<unsigned char>(bytes[i + 1]) << 8) |
                        static_cast<unsigned char>(bytes[i + 2]);
     out += kAlphabet[(v >> 18) & 63];
     out += kAlphabet[(v >> 12) & 63];
@@ -805,8 +798,7 @@ std::string Base64Encode(const std::string& bytes) {
     out += kAlphabet[(v >> 12) & 63];
     out += "==";
   } else if (i + 2 == bytes.size()) {
-    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) |
-                       (static_cast<unsigned char>(bytes[i + 1]) << 8);
+    const unsigned v = (static_cast<unsigned char>(bytes[i]) << 16) | (static_cast<unsigned char>(bytes[i + 1]) << 8);
     out += kAlphabet[(v >> 18) & 63];
     out += kAlphabet[(v >> 12) & 63];
     out += kAlphabet[(v >> 6) & 63];
@@ -820,12 +812,23 @@ std::string HtmlEscape(const std::string& text) {
   out.reserve(text.size());
   for (char ch : text) {
     switch (ch) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += ch;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += ch;
     }
   }
   return out;
@@ -907,8 +910,8 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
       std::string tail = Slurp(log);
       if (tail.size() > 400) tail = "..." + tail.substr(tail.size() - 400);
       for (auto& ch : tail) ch = (ch == '\n') ? ' ' : ch;
-      problems.push_back(fmt::format("figures: {} {} failed (exit {}): {}", options.python,
-                                     script.filename().string(), rc, tail));
+      problems.push_back(
+          fmt::format("figures: {} {} failed (exit {}): {}", options.python, script.filename().string(), rc, tail));
     } else {
       out.CreateFolder(figures_dir);
       for (const auto& w : manifest.value("warnings", json::array())) {
@@ -947,8 +950,10 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
   summary.missing.insert(summary.missing.end(), problems.begin(), problems.end());
 
   // Links to the figure files, relative to the report (a moved folder keeps them working).
-  std::string rel = fs::absolute(figures_dir).lexically_normal()
-                        .lexically_relative(fs::absolute(dir).lexically_normal()).generic_string();
+  std::string rel = fs::absolute(figures_dir)
+                        .lexically_normal()
+                        .lexically_relative(fs::absolute(dir).lexically_normal())
+                        .generic_string();
   if (rel.empty()) rel = figures_dir.filename().string();
   Page page(c, options, bench, std::move(figures), problems, rel, namer);
   out.Add(output, page.Html());

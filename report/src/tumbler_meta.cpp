@@ -68,8 +68,8 @@ std::string TumblerInfo::Describe() const {
       s = "sphere D = " + Cm(tumbler.diameter);
       break;
     case TumblerShape::kDoubleCone:
-      s = "double cone De = " + Cm(tumbler.equator_diameter) + ", Dp = " +
-          Cm(tumbler.pole_diameter) + ", 2W = " + Cm(tumbler.width);
+      s = "double cone De = " + Cm(tumbler.equator_diameter) + ", Dp = " + Cm(tumbler.pole_diameter) +
+          ", 2W = " + Cm(tumbler.width);
       break;
     case TumblerShape::kCylinder:
       s = "cylinder D = " + Cm(tumbler.diameter) + ", length " + Cm(tumbler.width);
@@ -92,8 +92,7 @@ bool SameTumbler(const TumblerInfo& a, const TumblerInfo& b, double rel_tol, std
   };
   if (!a.known || !b.known) return fail("tumbler geometry unknown");
   if (a.tumbler.shape != b.tumbler.shape) {
-    return fail(std::string("shape ") + ToString(a.tumbler.shape) + " vs " +
-                ToString(b.tumbler.shape));
+    return fail(std::string("shape ") + ToString(a.tumbler.shape) + " vs " + ToString(b.tumbler.shape));
   }
   const TumblerOptions& x = a.tumbler;
   const TumblerOptions& y = b.tumbler;

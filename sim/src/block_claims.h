@@ -43,7 +43,7 @@ class BlockClaims {
   }
 
  private:
-  struct alignas(64) Tag {  // one cache line each: a claim never stalls the other walker
+  struct alignas(64) Tag {               // one cache line each: a claim never stalls the other walker
     std::atomic<std::int64_t> epoch{0};  // of the evaluation that last took the block
   };
   std::unique_ptr<Tag[]> taken_;

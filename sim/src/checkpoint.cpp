@@ -52,8 +52,8 @@ std::filesystem::path CheckpointPath(const std::filesystem::path& run) {
   return p;
 }
 
-void WriteCheckpoint(const std::filesystem::path& path, const std::string& scene_text,
-                     const State& state_in, const RunBookkeeping& book) {
+void WriteCheckpoint(const std::filesystem::path& path, const std::string& scene_text, const State& state_in,
+                     const RunBookkeeping& book) {
   StoreWriterOptions opt;
   opt.write_xdmf = false;
   opt.deflate_level = 1;
@@ -64,20 +64,18 @@ void WriteCheckpoint(const std::filesystem::path& path, const std::string& scene
   meta.source_name = "checkpoint";
   w.WriteMeta(meta);
   State& state = const_cast<State&>(state_in);  // ForEachCheckpointArray takes State&; read only
-  ForEachCheckpointArray(state, [&](const char* name, auto& v) {
-    w.WriteArray(std::string(kGroup) + name, ToArray(v));
-  });
+  ForEachCheckpointArray(state,
+                         [&](const char* name, auto& v) { w.WriteArray(std::string(kGroup) + name, ToArray(v)); });
   const Warnings& wn = state.warnings;
   w.WriteArray(std::string(kGroup) + "scalars_int",
-               IntArray({state.n, state.n_moving, state.step, state.rebuilds, state.forces_valid ? 1 : 0,
-                         wn.nonfinite, wn.overlap, wn.outside, book.threads, book.rotation_start_step,
-                         book.settle_steps, book.settle_converged ? 1 : 0, book.band_count,
-                         book.snapshots, book.checkpoints, book.initial_beads, book.fill_settles}));
+               IntArray({state.n, state.n_moving, state.step, state.rebuilds, state.forces_valid ? 1 : 0, wn.nonfinite,
+                         wn.overlap, wn.outside, book.threads, book.rotation_start_step, book.settle_steps,
+                         book.settle_converged ? 1 : 0, book.band_count, book.snapshots, book.checkpoints,
+                         book.initial_beads, book.fill_settles}));
   w.WriteArray(std::string(kGroup) + "scalars_real",
                RealArray({state.time, state.wall_angle, wn.max_overlap_fraction, book.rotation_start_time,
-                          book.settle_time, book.settle_kinetic, book.settle_threshold,
-                          book.settled_level, book.predicted_level, book.achieved_fill, book.bead_tops_level,
-                          book.bed_packing}));
+                          book.settle_time, book.settle_kinetic, book.settle_threshold, book.settled_level,
+                          book.predicted_level, book.achieved_fill, book.bead_tops_level, book.bed_packing}));
   w.WriteArray(std::string(kGroup) + "species", ToArray(book.species));
   w.Commit();
 }
@@ -137,12 +135,14 @@ class CheckpointCheck {
 
 }  // namespace
 
-void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_text,
-                    const Model& model, State* state, RunBookkeeping* book) {
+void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_text, const Model& model, State* state,
+                    RunBookkeeping* book) {
   StoreReader r(path);
   if (r.meta().source != scene_text)
-    throw InputError(fmt::format("{}: checkpoint of another scene (the scene text differs); remove "
-                                 "it or run without --resume", path.string()));
+    throw InputError(
+        fmt::format("{}: checkpoint of another scene (the scene text differs); remove "
+                    "it or run without --resume",
+                    path.string()));
   const CheckpointCheck check(path, r);
   const std::size_t n = static_cast<std::size_t>(model.n);
   const Array si = check.Read("scalars_int", kScalarsInt, kScalarsInt, ColumnType::kInt64);
@@ -155,7 +155,8 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
     return I[k];
   };
   if (I[0] != model.n)
-    throw InputError(fmt::format("{}: checkpoint holds {} particles, the scene builds {}", path.string(), I[0], model.n));
+    throw InputError(
+        fmt::format("{}: checkpoint holds {} particles, the scene builds {}", path.string(), I[0], model.n));
   int n_moving_model = 0;
   for (int i = 0; i < model.n; ++i) n_moving_model += model.fixed[i] ? 0 : 1;
   State s;
@@ -179,9 +180,11 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
   book->checkpoints = in_range(14, 0, s.step + 1);
   book->initial_beads = in_range(15, 0, std::numeric_limits<std::int32_t>::max());
   book->fill_settles = in_range(16, 0, 1 << 16);
-  // settled_level, predicted_level, achieved_fill, bead_tops_level, bed_packing (R[7] to R[11]) are NaN in a scene that does not settle.
+  // settled_level, predicted_level, achieved_fill, bead_tops_level, bed_packing (R[7] to R[11]) are NaN in a scene that
+  // does not settle.
   for (int k = 0; k < 7; ++k)
-    if (!std::isfinite(R[k])) check.Fail("scalars_real", fmt::format("entry {} is {} (expected a finite number)", k, R[k]));
+    if (!std::isfinite(R[k]))
+      check.Fail("scalars_real", fmt::format("entry {} is {} (expected a finite number)", k, R[k]));
   s.time = R[0];
   s.wall_angle = R[1];
   s.warnings.max_overlap_fraction = R[2];
@@ -213,19 +216,19 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
   reals("torque", n3, 3 * n, &s.torque);
   reals("x_at_build", n3, 3 * n, &s.x_at_build);
   s.id = check.Ints("id", check.Read("id", n, model.n, ColumnType::kInt64).integer, 0, model.n - 1);
-  s.pairs.start =
-      check.Ints("pairs_start", check.Read("pairs_start", n + 1, model.n + 1, ColumnType::kInt64).integer, 0,
-                 static_cast<std::int64_t>(max_pairs));
+  s.pairs.start = check.Ints("pairs_start", check.Read("pairs_start", n + 1, model.n + 1, ColumnType::kInt64).integer,
+                             0, static_cast<std::int64_t>(max_pairs));
   const std::size_t n_pairs = static_cast<std::size_t>(s.pairs.start[n]);
-  s.pairs.partner = check.Ints(
-      "pairs_partner",
-      check.Read("pairs_partner", max_pairs, static_cast<long long>(n_pairs), ColumnType::kInt64).integer, 0,
-      model.n - 1);
+  s.pairs.partner =
+      check.Ints("pairs_partner",
+                 check.Read("pairs_partner", max_pairs, static_cast<long long>(n_pairs), ColumnType::kInt64).integer, 0,
+                 model.n - 1);
   reals("pairs_zeta", history ? 3 * static_cast<long long>(n_pairs) : 0, 3 * max_pairs, &s.pairs.zeta);
   if (s.pairs.start[0] != 0) check.Fail("pairs_start", "expected 0 first");
   for (std::size_t i = 0; i < n; ++i) {
     if (s.pairs.start[i + 1] < s.pairs.start[i])
-      check.Fail("pairs_start", fmt::format("entry {} decreases ({} after {})", i + 1, s.pairs.start[i + 1], s.pairs.start[i]));
+      check.Fail("pairs_start",
+                 fmt::format("entry {} decreases ({} after {})", i + 1, s.pairs.start[i + 1], s.pairs.start[i]));
     for (std::int32_t k = s.pairs.start[i]; k < s.pairs.start[i + 1]; ++k) {
       const std::int32_t j = s.pairs.partner[k];
       if (j <= static_cast<std::int32_t>(i) || (k > s.pairs.start[i] && j <= s.pairs.partner[k - 1]))
@@ -238,8 +241,7 @@ void ReadCheckpoint(const std::filesystem::path& path, const std::string& scene_
       "wall_primitive",
       check.Read("wall_primitive", max_wall, static_cast<long long>(wall_slot.size()), ColumnType::kInt64).integer, 0,
       n_prims - 1);
-  reals("wall_zeta", history ? 3 * static_cast<long long>(wall_slot.size()) : 0, 3 * max_wall,
-        &s.wall_contacts.zeta);
+  reals("wall_zeta", history ? 3 * static_cast<long long>(wall_slot.size()) : 0, 3 * max_wall, &s.wall_contacts.zeta);
   for (std::size_t k = 1; k < s.wall_contacts.slot.size(); ++k)
     if (s.wall_contacts.slot[k] < s.wall_contacts.slot[k - 1])
       check.Fail("wall_slot", fmt::format("entry {} = {}: expected ascending slots", k, s.wall_contacts.slot[k]));

@@ -18,8 +18,7 @@ void CheckPositive(const char* key, double v, const char* unit) {
 }
 void CheckRestitution(double e) {
   if (!(e > 0.0 && e <= 1.0))
-    throw ContactError("restitution",
-                       fmt::format("restitution: expected a number in (0, 1], got {:g}", e));
+    throw ContactError("restitution", fmt::format("restitution: expected a number in (0, 1], got {:g}", e));
 }
 
 ContactLaw MakeLaw(double m_eff, double t_c, double e, double friction, double ks_ratio) {
@@ -39,16 +38,17 @@ ContactLaw MakeLaw(double m_eff, double t_c, double e, double friction, double k
 
 const char* ToString(ContactSource source) {
   switch (source) {
-    case ContactSource::kCollisionTimeRestitution: return "collision_time+restitution";
-    case ContactSource::kStiffnessDamping: return "stiffness+damping";
-    case ContactSource::kStiffnessRestitution: return "stiffness+restitution";
+    case ContactSource::kCollisionTimeRestitution:
+      return "collision_time+restitution";
+    case ContactSource::kStiffnessDamping:
+      return "stiffness+damping";
+    case ContactSource::kStiffnessRestitution:
+      return "stiffness+restitution";
   }
   return "?";
 }
 
-double SphereMass(double density, double diameter) {
-  return density * kPi * diameter * diameter * diameter / 6.0;
-}
+double SphereMass(double density, double diameter) { return density * kPi * diameter * diameter * diameter / 6.0; }
 
 NormalPair NormalFromCollision(double m_eff, double collision_time, double restitution) {
   CheckPositive("mass", m_eff, "kg");
@@ -65,14 +65,12 @@ CollisionPair CollisionFromNormal(double m_eff, double stiffness, double damping
   CheckPositive("mass", m_eff, "kg");
   CheckPositive("stiffness", stiffness, "N/m");
   if (!(damping >= 0.0) || !std::isfinite(damping))
-    throw ContactError("damping",
-                       fmt::format("damping: expected a number >= 0 (1/s), got {:g}", damping));
+    throw ContactError("damping", fmt::format("damping: expected a number >= 0 (1/s), got {:g}", damping));
   const double w2 = stiffness / m_eff - damping * damping;
   if (!(w2 > 0.0))
-    throw ContactError(
-        "damping", fmt::format("damping: {:g} 1/s is overdamped for stiffness {:g} N/m (needs "
-                               "damping^2 < stiffness/m_eff = {:g} 1/s^2)",
-                               damping, stiffness, stiffness / m_eff));
+    throw ContactError("damping", fmt::format("damping: {:g} 1/s is overdamped for stiffness {:g} N/m (needs "
+                                              "damping^2 < stiffness/m_eff = {:g} 1/s^2)",
+                                              damping, stiffness, stiffness / m_eff));
   CollisionPair c;
   c.collision_time = kPi / std::sqrt(w2);
   c.restitution = std::exp(-damping * c.collision_time);
@@ -91,8 +89,7 @@ double CollisionTimeFromStiffness(double m_eff, double stiffness, double restitu
 ContactParams DeriveContact(const ContactInput& in, double reference_mass) {
   CheckPositive("mass", reference_mass, "kg");
   if (!(in.friction >= 0.0) || !std::isfinite(in.friction))
-    throw ContactError("friction",
-                       fmt::format("friction: expected a number >= 0, got {:g}", in.friction));
+    throw ContactError("friction", fmt::format("friction: expected a number >= 0, got {:g}", in.friction));
   const double m_pp = reference_mass / 2.0;
   ContactParams out;
   out.reference_mass = reference_mass;
@@ -105,40 +102,40 @@ ContactParams DeriveContact(const ContactInput& in, double reference_mass) {
     e = *in.restitution;
     const NormalPair n = NormalFromCollision(m_pp, t_c, e);
     if (in.stiffness && !Close(*in.stiffness, n.stiffness))
-      out.warnings.push_back(fmt::format(
-          "[material] gives both stiffness = {:g} N/m and collision_time = {:g} s: they disagree "
-          "(collision_time and restitution give k_n = {:.4g} N/m for m_eff = {:.4g} kg); the "
-          "stiffness is ignored",
-          *in.stiffness, t_c, n.stiffness, m_pp));
+      out.warnings.push_back(
+          fmt::format("[material] gives both stiffness = {:g} N/m and collision_time = {:g} s: they disagree "
+                      "(collision_time and restitution give k_n = {:.4g} N/m for m_eff = {:.4g} kg); the "
+                      "stiffness is ignored",
+                      *in.stiffness, t_c, n.stiffness, m_pp));
     if (in.damping && !Close(*in.damping, n.damping))
-      out.warnings.push_back(fmt::format(
-          "[material] gives both damping = {:g} 1/s and restitution = {:g}: they disagree "
-          "(collision_time and restitution give gamma_n = {:.4g} 1/s); the damping is ignored",
-          *in.damping, e, n.damping));
+      out.warnings.push_back(
+          fmt::format("[material] gives both damping = {:g} 1/s and restitution = {:g}: they disagree "
+                      "(collision_time and restitution give gamma_n = {:.4g} 1/s); the damping is ignored",
+                      *in.damping, e, n.damping));
   } else if (in.stiffness && in.damping) {
     out.source = ContactSource::kStiffnessDamping;
     const CollisionPair c = CollisionFromNormal(m_pp, *in.stiffness, *in.damping);
     t_c = c.collision_time;
     e = c.restitution;
     if (in.restitution && !Close(*in.restitution, e))
-      out.warnings.push_back(fmt::format(
-          "[material] gives stiffness, damping and restitution = {:g}: they disagree (stiffness and "
-          "damping give e = {:.6g}); the restitution is ignored",
-          *in.restitution, e));
+      out.warnings.push_back(
+          fmt::format("[material] gives stiffness, damping and restitution = {:g}: they disagree (stiffness and "
+                      "damping give e = {:.6g}); the restitution is ignored",
+                      *in.restitution, e));
     if (in.collision_time && !Close(*in.collision_time, t_c))
-      out.warnings.push_back(fmt::format(
-          "[material] gives stiffness, damping and collision_time = {:g} s: they disagree "
-          "(stiffness and damping give t_c = {:.6g} s); the collision_time is ignored",
-          *in.collision_time, t_c));
+      out.warnings.push_back(
+          fmt::format("[material] gives stiffness, damping and collision_time = {:g} s: they disagree "
+                      "(stiffness and damping give t_c = {:.6g} s); the collision_time is ignored",
+                      *in.collision_time, t_c));
   } else if (in.stiffness && in.restitution) {
     out.source = ContactSource::kStiffnessRestitution;
     e = *in.restitution;
     t_c = CollisionTimeFromStiffness(m_pp, *in.stiffness, e);
     if (in.collision_time && !Close(*in.collision_time, t_c))
-      out.warnings.push_back(fmt::format(
-          "[material] gives stiffness, restitution and collision_time = {:g} s: they disagree "
-          "(stiffness and restitution give t_c = {:.6g} s); the collision_time is ignored",
-          *in.collision_time, t_c));
+      out.warnings.push_back(
+          fmt::format("[material] gives stiffness, restitution and collision_time = {:g} s: they disagree "
+                      "(stiffness and restitution give t_c = {:.6g} s); the collision_time is ignored",
+                      *in.collision_time, t_c));
   } else {
     const char* key = !in.restitution ? "restitution" : "collision_time";
     throw ContactError(key,
@@ -164,9 +161,9 @@ std::string ContactParams::Describe() const {
       "contact from {}: t_c = {:.4g} s, e = {:.4g}, mu = {:.3g} -> particle-particle (m_eff = "
       "{:.4g} kg) k_n = {:.4g} N/m, gamma_n = {:.4g} 1/s, k_s = {:.4g} N/m; particle-wall (m_eff "
       "= {:.4g} kg) k_n = {:.4g} N/m, gamma_n = {:.4g} 1/s, k_s = {:.4g} N/m{}",
-      ToString(source), particle.collision_time, particle.restitution, particle.friction,
-      particle.m_eff, particle.stiffness, particle.damping, particle.tangential_stiffness,
-      wall.m_eff, wall.stiffness, wall.damping, wall.tangential_stiffness,
+      ToString(source), particle.collision_time, particle.restitution, particle.friction, particle.m_eff,
+      particle.stiffness, particle.damping, particle.tangential_stiffness, wall.m_eff, wall.stiffness, wall.damping,
+      wall.tangential_stiffness,
       wall.friction != particle.friction ? fmt::format(", mu = {:.3g}", wall.friction) : std::string());
 }
 

@@ -8,8 +8,7 @@ namespace tumbler::sim::detail {
 
 // Rebuilds the cell grid, the pair and wall lists (carrying the contact histories over), the
 // warning checks (nonfinite, outside) and, when `sort` is true, re-sorts the slots by cell.
-void RebuildLists(const Model& model, State& state, const WallPrimitive* prims, int n_prims,
-                  bool sort);
+void RebuildLists(const Model& model, State& state, const WallPrimitive* prims, int n_prims, bool sort);
 
 // The force blocks (neighbor.h) of the current pair list, when it changed since they were cut:
 // about kEntriesPerBlock list entries each, so their count depends on the list alone, never on

@@ -41,9 +41,12 @@ Wall WallFromShape(const TumblerOptions& s) {
 
 const char* ShapeEffect(TumblerShape s) {
   switch (s) {
-    case TumblerShape::kSphere: return "tumbler:sphere";
-    case TumblerShape::kCylinder: return "tumbler:cylinder";
-    case TumblerShape::kDoubleCone: return "tumbler:double-cone";
+    case TumblerShape::kSphere:
+      return "tumbler:sphere";
+    case TumblerShape::kCylinder:
+      return "tumbler:cylinder";
+    case TumblerShape::kDoubleCone:
+      return "tumbler:double-cone";
   }
   return "tumbler";
 }
@@ -52,7 +55,8 @@ const char* ShapeEffect(TumblerShape s) {
 bool InsideBy(const TumblerOptions& s, const Eigen::Vector3d& p, double margin) {
   const double r = std::hypot(p.x(), p.y());
   switch (s.shape) {
-    case TumblerShape::kSphere: return p.norm() <= s.diameter / 2.0 - margin;
+    case TumblerShape::kSphere:
+      return p.norm() <= s.diameter / 2.0 - margin;
     case TumblerShape::kCylinder:
       return r <= s.diameter / 2.0 - margin && std::abs(p.z()) <= s.width / 2.0 - margin;
     case TumblerShape::kDoubleCone: {
@@ -86,12 +90,11 @@ std::vector<Eigen::Vector3d> Sites(const TumblerOptions& s, double a, double mar
   const int nb = fcc ? 4 : 1;
   (void)nx;
   (void)nz;
-  for (int j = -mx; j <= mx; ++j)      // y slowest: lowest layers first after the sort anyway
+  for (int j = -mx; j <= mx; ++j)  // y slowest: lowest layers first after the sort anyway
     for (int k = -mz; k <= mz; ++k)
       for (int i = -mx; i <= mx; ++i)
         for (int b = 0; b < nb; ++b) {
-          const Eigen::Vector3d p((i + kBasis[b][0]) * cell, (j + kBasis[b][1]) * cell,
-                                  (k + kBasis[b][2]) * cell);
+          const Eigen::Vector3d p((i + kBasis[b][0]) * cell, (j + kBasis[b][1]) * cell, (k + kBasis[b][2]) * cell);
           if (InsideBy(s, p, margin)) out.push_back(p);
         }
   return out;
@@ -122,8 +125,10 @@ std::vector<Eigen::Vector3d> PlaceTracers(const Scene& scene, const std::vector<
       }
     }
     if (best == 1e300)
-      throw InputError(fmt::format("{}: [particles] tracer_diameter: a {:g} m tracer does not fit "
-                                   "into the tumbler", scene.source_name, dt_d));
+      throw InputError(
+          fmt::format("{}: [particles] tracer_diameter: a {:g} m tracer does not fit "
+                      "into the tumbler",
+                      scene.source_name, dt_d));
     out.push_back(pos);
     return out;
   }
@@ -149,9 +154,8 @@ std::vector<Eigen::Vector3d> PlaceTracers(const Scene& scene, const std::vector<
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d, double margin,
-                                          std::size_t count, std::uint64_t jitter_seed,
-                                          double* spacing) {
+std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d, double margin, std::size_t count,
+                                          std::uint64_t jitter_seed, double* spacing) {
   std::vector<Eigen::Vector3d> sites;
   double a = 0.0;
   bool ok = false;
@@ -167,10 +171,10 @@ std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d,
     ok = sites.size() >= count;
   }
   if (!ok)
-    throw InputError(fmt::format(
-        "[tumbler] fill: {} beads of diameter {:g} m do not fit into the tumbler without overlap "
-        "(at most {}); lower fill or [fill] packing_fraction",
-        count, d, sites.size()));
+    throw InputError(
+        fmt::format("[tumbler] fill: {} beads of diameter {:g} m do not fit into the tumbler without overlap "
+                    "(at most {}); lower fill or [fill] packing_fraction",
+                    count, d, sites.size()));
   // Lowest first; ties (one lattice layer) in a fixed order (x, then z).
   std::stable_sort(sites.begin(), sites.end(), [](const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
     if (p.y() != q.y()) return p.y() < q.y();
@@ -229,15 +233,18 @@ BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t
         w.rotates = false;
       } else {
         if (ws.center.norm() != 0.0)
-          throw InputError(fmt::format(
-              "{}:{}: [[wall]] center: the engine's curved walls are centred at the origin, got "
-              "[{:g}, {:g}, {:g}]", scene.source_name, ws.line, ws.center.x(), ws.center.y(), ws.center.z()));
+          throw InputError(
+              fmt::format("{}:{}: [[wall]] center: the engine's curved walls are centred at the origin, got "
+                          "[{:g}, {:g}, {:g}]",
+                          scene.source_name, ws.line, ws.center.x(), ws.center.y(), ws.center.z()));
         w = WallFromShape(ws.shape);
         w.rotates = ws.rpm != 0.0;
         if (ws.rpm != 0.0) {
           if (rpm != 0.0 && rpm != ws.rpm)
-            throw InputError(fmt::format("{}:{}: [[wall]] rpm: all rotating walls turn together; "
-                                         "expected {:g}, got {:g}", scene.source_name, ws.line, rpm, ws.rpm));
+            throw InputError(
+                fmt::format("{}:{}: [[wall]] rpm: all rotating walls turn together; "
+                            "expected {:g}, got {:g}",
+                            scene.source_name, ws.line, rpm, ws.rpm));
           rpm = ws.rpm;
         }
         if (m.container < 0) m.container = static_cast<int>(m.walls.size());

@@ -25,8 +25,8 @@ double VolumeAbove(double c, double r, double a) {
 }
 
 struct Column {
-  double half = 0.0;    // a, m
-  double floor = 0.0;   // lowest y the slab may reach (1.5 d above the wall at the column corner)
+  double half = 0.0;   // a, m
+  double floor = 0.0;  // lowest y the slab may reach (1.5 d above the wall at the column corner)
 };
 
 Column CentralColumn(const TumblerOptions& shape, double d) {
@@ -83,8 +83,7 @@ double PredictedLevel(const TumblerOptions& shape, double fill) {
 
 }  // namespace
 
-BedLevel MeasureBedLevel(const State& state, int n_moving, const TumblerOptions& shape, double d,
-                         double guess) {
+BedLevel MeasureBedLevel(const State& state, int n_moving, const TumblerOptions& shape, double d, double guess) {
   const Column col = CentralColumn(shape, d);
   BedLevel first = LevelAround(state, n_moving, col, d, guess);
   BedLevel out = std::isfinite(first.level) ? LevelAround(state, n_moving, col, d, first.level) : first;
@@ -132,8 +131,8 @@ FilledBed SettleToFill(const Scene& scene, int threads,
     // through the last two fills (the looser packing along the wall makes N(V) not proportional).
     double next = double(beads) * target_volume / measured_volume;
     if (k > 0 && measured_volume != prev_volume)
-      next = double(beads) + (target_volume - measured_volume) * (double(beads) - double(prev_beads)) /
-                                 (measured_volume - prev_volume);
+      next = double(beads) +
+             (target_volume - measured_volume) * (double(beads) - double(prev_beads)) / (measured_volume - prev_volume);
     prev_beads = beads;
     prev_volume = measured_volume;
     const auto rounded = static_cast<std::size_t>(std::llround(std::max(1.0, next)));

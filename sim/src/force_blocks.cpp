@@ -27,8 +27,7 @@ void BuildForceBlocks(State& s) {
   const std::vector<std::int32_t>& wslot = s.wall_contacts.slot;
   fb.wall_begin.resize(blocks + 1);
   for (int b = 0; b <= blocks; ++b)
-    fb.wall_begin[b] =
-        static_cast<int>(std::lower_bound(wslot.begin(), wslot.end(), fb.rows[b]) - wslot.begin());
+    fb.wall_begin[b] = static_cast<int>(std::lower_bound(wslot.begin(), wslot.end(), fb.rows[b]) - wslot.begin());
 
   // scratch rows: one per (block, foreign partner), in block order, then partner order of first use
   fb.scratch_row.assign(entries, 0);
@@ -60,10 +59,9 @@ void BuildForceBlocks(State& s) {
   int b = 0;
   for (int g = 0; g < g_count; ++g) {
     const int j = folds[g].first;
-    const int owner =
-        j >= nm ? blocks - 1
-                : static_cast<int>(std::upper_bound(fb.rows.begin(), fb.rows.end(), j) -
-                                   fb.rows.begin()) - 1;
+    const int owner = j >= nm
+                          ? blocks - 1
+                          : static_cast<int>(std::upper_bound(fb.rows.begin(), fb.rows.end(), j) - fb.rows.begin()) - 1;
     for (; b <= owner; ++b) fb.fold_begin[b] = g;
     fb.fold_slot[g] = j;
     fb.fold_row[g] = folds[g].second;

@@ -58,18 +58,23 @@ namespace {
 // Only tumbler scenes with a smooth wall and the Cundall-Strack law have a LIGGGHTS twin.
 void CheckExportable(const Scene& scene) {
   if (!scene.tumbler) {
-    throw InputError(fmt::format("{}: export liggghts: expected a tumbler scene ([tumbler] table); explicit "
-                                 "[[particle]]/[[wall]] scenes are not exported", scene.source_name));
+    throw InputError(
+        fmt::format("{}: export liggghts: expected a tumbler scene ([tumbler] table); explicit "
+                    "[[particle]]/[[wall]] scenes are not exported",
+                    scene.source_name));
   }
   if (scene.tumbler->wall == WallSurface::kRough) {
-    throw InputError(fmt::format("{}: [tumbler] wall: export liggghts supports \"smooth\" walls (a LIGGGHTS mesh "
-                                 "wall is smooth; the frozen monolayer of a rough wall is not exported), got "
-                                 "\"rough\"", scene.source_name));
+    throw InputError(
+        fmt::format("{}: [tumbler] wall: export liggghts supports \"smooth\" walls (a LIGGGHTS mesh "
+                    "wall is smooth; the frozen monolayer of a rough wall is not exported), got "
+                    "\"rough\"",
+                    scene.source_name));
   }
   if (scene.material.tangential_law != TangentialLaw::kCundallStrack) {
-    throw InputError(fmt::format("{}: [material] tangential_law: export liggghts supports \"cundall-strack\" "
-                                 "(LIGGGHTS `tangential history`); LIGGGHTS has no \"{}\" law",
-                                 scene.source_name, ToString(scene.material.tangential_law)));
+    throw InputError(
+        fmt::format("{}: [material] tangential_law: export liggghts supports \"cundall-strack\" "
+                    "(LIGGGHTS `tangential history`); LIGGGHTS has no \"{}\" law",
+                    scene.source_name, ToString(scene.material.tangential_law)));
   }
 }
 
@@ -102,8 +107,8 @@ double CountSteps(const Scene& scene, const BuiltScene& built, LiggghtsExportSum
   const double t_min = std::sqrt(2.0 * (built.fall_height + d) / g);
   const double t_max = std::max(scene.fill.settle_max_time, t_min);
   sum.settle_min_chunks = std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(t_min / chunk_time - 1e-9)));
-  sum.settle_max_chunks = std::max<std::int64_t>(sum.settle_min_chunks,
-                                                 static_cast<std::int64_t>(std::ceil(t_max / chunk_time - 1e-9)));
+  sum.settle_max_chunks =
+      std::max<std::int64_t>(sum.settle_min_chunks, static_cast<std::int64_t>(std::ceil(t_max / chunk_time - 1e-9)));
   const double bead_mass = SphereMass(rho, d);
   const double threshold = 0.5 * bead_mass * scene.fill.settle_speed * scene.fill.settle_speed;
   sum.rotation_steps = std::max<std::int64_t>(1, std::llround(scene.run_time() / dt));
@@ -122,9 +127,13 @@ std::string DeckText(const Scene& scene, const BuiltScene& built, const Liggghts
   const double g = std::max(1e-12, scene.gravity.norm());
   const ContactLaw& pp = scene.contact.particle;
   const ContactLaw& pw = scene.contact.wall;
-  const Eigen::Vector3d gdir = scene.gravity.norm() > 0 ? Eigen::Vector3d(scene.gravity / g) : Eigen::Vector3d(0, -1, 0);
+  const Eigen::Vector3d gdir =
+      scene.gravity.norm() > 0 ? Eigen::Vector3d(scene.gravity / g) : Eigen::Vector3d(0, -1, 0);
   std::string deck;
-  auto add = [&deck](const std::string& s) { deck += s; deck += '\n'; };
+  auto add = [&deck](const std::string& s) {
+    deck += s;
+    deck += '\n';
+  };
   add(fmt::format("# in.tumbler -- LIGGGHTS 3.8 deck for the scene {}, written by `tumbler export liggghts`",
                   OneLine(scene.source_name)));
   add(fmt::format("# (tumbler {}). Run: bash run.sh   (or: mpirun -np N liggghts -in in.tumbler)", kVersion));
@@ -147,7 +156,8 @@ std::string DeckText(const Scene& scene, const BuiltScene& built, const Liggghts
   add(fmt::format("fix m1 all property/global kn peratomtypepair 4{}", PairTable(pp.stiffness, pw.stiffness)));
   add(fmt::format("fix m2 all property/global kt peratomtypepair 4{}",
                   PairTable(pp.tangential_stiffness, pw.tangential_stiffness)));
-  add(fmt::format("fix m3 all property/global gamman peratomtypepair 4{}", PairTable(2.0 * pp.damping, 2.0 * pw.damping)));
+  add(fmt::format("fix m3 all property/global gamman peratomtypepair 4{}",
+                  PairTable(2.0 * pp.damping, 2.0 * pw.damping)));
   add(fmt::format("fix m4 all property/global gammat peratomtypepair 4{}", PairTable(0.0, 0.0)));
   add(fmt::format("fix m5 all property/global coefficientFriction peratomtypepair 4{}",
                   PairTable(pp.friction, pw.friction)));
@@ -155,9 +165,11 @@ std::string DeckText(const Scene& scene, const BuiltScene& built, const Liggghts
   add("pair_coeff * *");
   add(fmt::format("fix grav all gravity {:.10g} vector {:.10g} {:.10g} {:.10g}", g, gdir.x(), gdir.y(), gdir.z()));
   add("");
-  add(fmt::format("# the wall: {} ({} triangles), still during the settling", ToString(t.shape.shape), sum.wall_triangles));
+  add(fmt::format("# the wall: {} ({} triangles), still during the settling", ToString(t.shape.shape),
+                  sum.wall_triangles));
   add("fix tumbler all mesh/surface file tumbler_wall.stl type 2");
-  add("fix wall all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes tumbler tangential_damping off");
+  add("fix wall all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes tumbler "
+      "tangential_damping off");
   add("fix integr all nve/sphere");
   add("compute rke all erotate/sphere");
   add("thermo_style  custom step atoms ke c_rke cpu");
@@ -170,7 +182,8 @@ std::string DeckText(const Scene& scene, const BuiltScene& built, const Liggghts
   add(fmt::format("variable ic loop {}", sum.settle_max_chunks));
   add("label settle");
   add(fmt::format("run {}", sum.settle_chunk_steps));
-  add(fmt::format("if \"${{ic}} >= {} && ${{kepp}} < {:.10g}\" then \"jump SELF settled\"", sum.settle_min_chunks, threshold));
+  add(fmt::format("if \"${{ic}} >= {} && ${{kepp}} < {:.10g}\" then \"jump SELF settled\"", sum.settle_min_chunks,
+                  threshold));
   add("next ic");
   add("jump SELF settle");
   add("label settled");
@@ -178,24 +191,29 @@ std::string DeckText(const Scene& scene, const BuiltScene& built, const Liggghts
   add("print \"${settle_steps}\" file rotation_start.txt");
   if (scene.bed.has_band()) {
     add("");
-    add(fmt::format("# ---- the band: dark beads with {:.10g} < z < {:.10g} m become light (type 3)", *scene.bed.band_z1,
+    add(fmt::format("# ---- the band: dark beads with {:.10g} < z < {:.10g} m become light (type 3)",
+                    *scene.bed.band_z1, *scene.bed.band_z2));
+    add(fmt::format("region band block INF INF INF INF {:.10g} {:.10g} units box", *scene.bed.band_z1,
                     *scene.bed.band_z2));
-    add(fmt::format("region band block INF INF INF INF {:.10g} {:.10g} units box", *scene.bed.band_z1, *scene.bed.band_z2));
     add("group inband region band");
     add("group dark type 1");
     add("group light intersect inband dark");
     add("set group light type 3");
   }
   add("");
-  add(fmt::format("# ---- rotation: {:.10g} rpm about +z for {:.10g} s ({} steps); dumps every {} steps",
-                  t.rpm, scene.run_time(), sum.rotation_steps, sum.snapshot_every));
+  add(fmt::format("# ---- rotation: {:.10g} rpm about +z for {:.10g} s ({} steps); dumps every {} steps", t.rpm,
+                  scene.run_time(), sum.rotation_steps, sum.snapshot_every));
   add("unfix wall");
   add("unfix tumbler");
-  add(fmt::format("fix tumbler all mesh/surface file tumbler_wall.stl type 2 surface_ang_vel origin 0. 0. 0. axis 0. 0. 1. omega {:.10g}",
+  add(
+      fmt::format("fix tumbler all mesh/surface file tumbler_wall.stl type 2 surface_ang_vel origin 0. 0. 0. axis 0. "
+                  "0. 1. omega {:.10g}",
                   sum.omega));
-  add("fix wall all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes tumbler tangential_damping off");
+  add("fix wall all wall/gran model hooke/stiffness tangential history mesh n_meshes 1 meshes tumbler "
+      "tangential_damping off");
   add("reset_timestep 0");
-  add(fmt::format("thermo        {}", std::max<std::int64_t>(1, std::min(sum.rotation_steps, sum.settle_chunk_steps * 10))));
+  add(fmt::format("thermo        {}",
+                  std::max<std::int64_t>(1, std::min(sum.rotation_steps, sum.settle_chunk_steps * 10))));
   const std::string columns = "id type x y z vx vy vz omegax omegay omegaz radius";
   add(fmt::format("dump snap all custom {} dump.*.liggghts {}", sum.snapshot_every, columns));
   add("dump_modify snap sort id");
@@ -208,11 +226,13 @@ std::string DeckText(const Scene& scene, const BuiltScene& built, const Liggghts
 
 // run.sh: LIGGGHTS under MPI with the options' ranks and binary.
 std::string RunScriptText(const LiggghtsExportOptions& options) {
-  std::string run = "#!/bin/sh\n# Runs the exported scene with LIGGGHTS under MPI; then, from this folder:\n"
-                    "#   tumbler import liggghts dump.*.liggghts -o RUN.h5\n"
-                    "set -e\ncd \"$(dirname \"$0\")\"\n";
-  run += fmt::format("NP=${{NP:-{}}}\nexec mpirun --allow-run-as-root ${{MPIRUN_FLAGS:-}} -np \"$NP\" {} -in in.tumbler \"$@\"\n",
-                     options.ranks, ShellQuote(options.liggghts));
+  std::string run =
+      "#!/bin/sh\n# Runs the exported scene with LIGGGHTS under MPI; then, from this folder:\n"
+      "#   tumbler import liggghts dump.*.liggghts -o RUN.h5\n"
+      "set -e\ncd \"$(dirname \"$0\")\"\n";
+  run += fmt::format(
+      "NP=${{NP:-{}}}\nexec mpirun --allow-run-as-root ${{MPIRUN_FLAGS:-}} -np \"$NP\" {} -in in.tumbler \"$@\"\n",
+      options.ranks, ShellQuote(options.liggghts));
   return run;
 }
 

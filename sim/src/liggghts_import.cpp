@@ -143,11 +143,16 @@ int FindColumn(const std::vector<std::string>& cols, std::initializer_list<const
 
 std::int32_t SpeciesOfLiggghtsType(int type) {
   switch (type) {
-    case 1: return 0;
-    case 2: return -1;
-    case 3: return 1;
-    case 4: return 2;
-    default: return type - 2;
+    case 1:
+      return 0;
+    case 2:
+      return -1;
+    case 3:
+      return 1;
+    case 4:
+      return 2;
+    default:
+      return type - 2;
   }
 }
 
@@ -237,8 +242,10 @@ DumpFrame ReadDumpFrame(const DumpFrameRef& ref) {
       throw r.Error(fmt::format("column type: expected an integer >= 1, got '{}'", f[c_type]));
     }
     for (int a = 0; a < 3; ++a) x[3 * k + a] = num(c_x[a]);
-    if (has_v) for (int a = 0; a < 3; ++a) v[3 * k + a] = num(c_v[a]);
-    if (has_w) for (int a = 0; a < 3; ++a) w[3 * k + a] = num(c_w[a]);
+    if (has_v)
+      for (int a = 0; a < 3; ++a) v[3 * k + a] = num(c_v[a]);
+    if (has_w)
+      for (int a = 0; a < 3; ++a) w[3 * k + a] = num(c_w[a]);
     if (has_r) rad[k] = c_r >= 0 ? num(c_r) : 0.5 * num(c_d);
   }
   // Sort by id.
@@ -327,8 +334,10 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
   summary.dt_source = "--dt";
   if (summary.dt == 0.0) {
     if (info_path.empty() || !info.contains("dt") || !info["dt"].is_number() || !(info["dt"].get<double>() > 0.0)) {
-      throw InputError(fmt::format("--dt: not given, and no tumbler_export.json with \"dt\" beside {} "
-                                   "(give the LIGGGHTS timestep in s)", options.dumps.front().string()));
+      throw InputError(
+          fmt::format("--dt: not given, and no tumbler_export.json with \"dt\" beside {} "
+                      "(give the LIGGGHTS timestep in s)",
+                      options.dumps.front().string()));
     }
     summary.dt = info["dt"].get<double>();
     summary.dt_source = info_path.string();
@@ -417,9 +426,10 @@ LiggghtsImportSummary ImportLiggghts(const LiggghtsImportOptions& options) {
       bool same = keep.size() == ids.size();
       for (std::size_t k = 0; same && k < keep.size(); ++k) same = frame.id[keep[k]] == ids[k];
       if (!same) {
-        throw InputError(fmt::format("{}: timestep {} holds {} grains with other ids than the first frame's {} "
-                                     "(the snapshots need a fixed set of particles: dump after the filling)",
-                                     Where(frame.file, frame.line), frame.timestep, keep.size(), ids.size()));
+        throw InputError(
+            fmt::format("{}: timestep {} holds {} grains with other ids than the first frame's {} "
+                        "(the snapshots need a fixed set of particles: dump after the filling)",
+                        Where(frame.file, frame.line), frame.timestep, keep.size(), ids.size()));
       }
     }
     const std::size_t n = keep.size();

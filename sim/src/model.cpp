@@ -1,4 +1,6 @@
 // Model helpers, validation and wall primitives (model.h, walls.h, step.h).
+#include "tumbler/sim/model.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -8,7 +10,6 @@
 #include <fmt/format.h>
 
 #include "tumbler/core/error.h"
-#include "tumbler/sim/model.h"
 #include "tumbler/sim/state.h"
 #include "tumbler/sim/step.h"
 #include "tumbler/sim/walls.h"
@@ -17,10 +18,14 @@ namespace tumbler::sim {
 
 const char* ToString(WallGeometry geometry) {
   switch (geometry) {
-    case WallGeometry::kPlane: return "plane";
-    case WallGeometry::kSphere: return "sphere";
-    case WallGeometry::kCylinder: return "cylinder";
-    case WallGeometry::kDoubleCone: return "double-cone";
+    case WallGeometry::kPlane:
+      return "plane";
+    case WallGeometry::kSphere:
+      return "sphere";
+    case WallGeometry::kCylinder:
+      return "cylinder";
+    case WallGeometry::kDoubleCone:
+      return "double-cone";
   }
   return "?";
 }
@@ -43,8 +48,7 @@ int AddSphere(Model& model, double diameter, double density, std::int32_t specie
   return model.n++;
 }
 
-int AddFixedSphere(Model& model, double diameter, const Eigen::Vector3d& x_ref,
-                   std::int32_t species) {
+int AddFixedSphere(Model& model, double diameter, const Eigen::Vector3d& x_ref, std::int32_t species) {
   if (model.x_ref.size() < static_cast<std::size_t>(3 * model.n))
     model.x_ref.resize(3 * static_cast<std::size_t>(model.n), 0.0);
   model.radius.push_back(0.5 * diameter);
@@ -68,10 +72,14 @@ double Restitution(const ContactCoefficients& c, double m_eff) {
 
 int PrimitiveCount(const Wall& wall) {
   switch (wall.geometry) {
-    case WallGeometry::kPlane: return 1;
-    case WallGeometry::kSphere: return 1;
-    case WallGeometry::kCylinder: return 3;
-    case WallGeometry::kDoubleCone: return 4;
+    case WallGeometry::kPlane:
+      return 1;
+    case WallGeometry::kSphere:
+      return 1;
+    case WallGeometry::kCylinder:
+      return 3;
+    case WallGeometry::kDoubleCone:
+      return 4;
   }
   return 0;
 }
@@ -161,12 +169,12 @@ void CheckCoefficients(const char* name, const ContactCoefficients& c) {
 void ValidateModel(const Model& m) {
   const std::size_t n = static_cast<std::size_t>(m.n);
   if (m.n < 0) Fail("n: expected a particle count >= 0");
-  if (m.radius.size() != n || m.inv_mass.size() != n || m.inv_inertia.size() != n ||
-      m.species.size() != n || m.fixed.size() != n)
-    Fail(fmt::format("per-particle arrays: expected {} entries each (radius {}, inv_mass {}, "
-                     "inv_inertia {}, species {}, fixed {})",
-                     n, m.radius.size(), m.inv_mass.size(), m.inv_inertia.size(),
-                     m.species.size(), m.fixed.size()));
+  if (m.radius.size() != n || m.inv_mass.size() != n || m.inv_inertia.size() != n || m.species.size() != n ||
+      m.fixed.size() != n)
+    Fail(
+        fmt::format("per-particle arrays: expected {} entries each (radius {}, inv_mass {}, "
+                    "inv_inertia {}, species {}, fixed {})",
+                    n, m.radius.size(), m.inv_mass.size(), m.inv_inertia.size(), m.species.size(), m.fixed.size()));
   bool any_fixed = false;
   double min_mass = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -178,23 +186,20 @@ void ValidateModel(const Model& m) {
     }
     if (!(m.inv_mass[i] > 0.0) || !(m.inv_inertia[i] > 0.0) || !std::isfinite(m.inv_mass[i]) ||
         !std::isfinite(m.inv_inertia[i]))
-      Fail(fmt::format("particle {}: a moving particle needs a positive finite mass and moment "
-                       "of inertia (inv_mass {:g}, inv_inertia {:g})",
-                       i, m.inv_mass[i], m.inv_inertia[i]));
+      Fail(
+          fmt::format("particle {}: a moving particle needs a positive finite mass and moment "
+                      "of inertia (inv_mass {:g}, inv_inertia {:g})",
+                      i, m.inv_mass[i], m.inv_inertia[i]));
     const double mass = 1.0 / m.inv_mass[i];
     if (min_mass == 0.0 || mass < min_mass) min_mass = mass;
   }
   if (any_fixed && m.x_ref.size() != 3 * n)
-    Fail(fmt::format("x_ref: expected {} values (n x 3) with fixed particles, got {}", 3 * n,
-                     m.x_ref.size()));
-  if (!(m.dt > 0.0) || !std::isfinite(m.dt))
-    Fail(fmt::format("dt: expected a positive time step (s), got {:g}", m.dt));
+    Fail(fmt::format("x_ref: expected {} values (n x 3) with fixed particles, got {}", 3 * n, m.x_ref.size()));
+  if (!(m.dt > 0.0) || !std::isfinite(m.dt)) Fail(fmt::format("dt: expected a positive time step (s), got {:g}", m.dt));
   if (!(m.skin > 0.0) || !std::isfinite(m.skin))
     Fail(fmt::format("skin: expected a positive neighbour skin (m), got {:g}", m.skin));
-  if (m.execution.threads < 1)
-    Fail(fmt::format("threads: expected >= 1, got {}", m.execution.threads));
-  if (m.execution.sort_every < 0)
-    Fail(fmt::format("sort_every: expected >= 0, got {}", m.execution.sort_every));
+  if (m.execution.threads < 1) Fail(fmt::format("threads: expected >= 1, got {}", m.execution.threads));
+  if (m.execution.sort_every < 0) Fail(fmt::format("sort_every: expected >= 0, got {}", m.execution.sort_every));
   if (!std::isfinite(m.omega)) Fail("omega: expected a finite rotation rate (rad/s)");
   if (!m.gravity.allFinite()) Fail("gravity: expected finite components (m/s^2)");
   if (!(m.overlap_warn_fraction > 0.0))
@@ -212,29 +217,29 @@ void ValidateModel(const Model& m) {
           Fail(fmt::format("wall {} (plane): expected a finite point and a nonzero normal", wi));
         break;
       case WallGeometry::kSphere:
-        if (!(w.radius > 0.0))
-          Fail(fmt::format("wall {} (sphere): radius must be positive, got {:g} m", wi, w.radius));
+        if (!(w.radius > 0.0)) Fail(fmt::format("wall {} (sphere): radius must be positive, got {:g} m", wi, w.radius));
         break;
       case WallGeometry::kCylinder:
         if (!(w.radius > 0.0) || !(w.half_width > 0.0))
-          Fail(fmt::format("wall {} (cylinder): radius and half_width must be positive, got "
-                           "{:g} m, {:g} m", wi, w.radius, w.half_width));
+          Fail(
+              fmt::format("wall {} (cylinder): radius and half_width must be positive, got "
+                          "{:g} m, {:g} m",
+                          wi, w.radius, w.half_width));
         break;
       case WallGeometry::kDoubleCone:
-        if (!(w.radius > 0.0) || !(w.half_width > 0.0) || !(w.pole_radius > 0.0) ||
-            !(w.pole_radius <= w.radius))
-          Fail(fmt::format("wall {} (double-cone): expected 0 < pole_radius <= radius and "
-                           "half_width > 0, got radius {:g} m, pole_radius {:g} m, half_width "
-                           "{:g} m", wi, w.radius, w.pole_radius, w.half_width));
+        if (!(w.radius > 0.0) || !(w.half_width > 0.0) || !(w.pole_radius > 0.0) || !(w.pole_radius <= w.radius))
+          Fail(
+              fmt::format("wall {} (double-cone): expected 0 < pole_radius <= radius and "
+                          "half_width > 0, got radius {:g} m, pole_radius {:g} m, half_width "
+                          "{:g} m",
+                          wi, w.radius, w.pole_radius, w.half_width));
         break;
     }
   }
   if (primitives > kMaxPrimitives)
-    Fail(fmt::format("walls: at most {} wall primitives supported, got {}", kMaxPrimitives,
-                     primitives));
+    Fail(fmt::format("walls: at most {} wall primitives supported, got {}", kMaxPrimitives, primitives));
   if (m.container >= static_cast<int>(m.walls.size()) || m.container < -1)
-    Fail(fmt::format("container: expected -1 or a wall index below {}, got {}", m.walls.size(),
-                     m.container));
+    Fail(fmt::format("container: expected -1 or a wall index below {}, got {}", m.walls.size(), m.container));
 
   // dt against the shortest collision time of the contact kinds present.
   if (min_mass > 0.0) {
@@ -250,26 +255,30 @@ void ValidateModel(const Model& m) {
       if (k == 1 && !has_wall) continue;
       const double tc = CollisionTime(*kinds[k].c, kinds[k].m_eff);
       if (!(tc > 0.0))
-        Fail(fmt::format("{} contact is overdamped for the lightest particle (k_n {:g} N/m, "
-                         "gamma_n {:g} 1/s, m_eff {:g} kg): no collision time",
-                         kinds[k].name, kinds[k].c->k_n, kinds[k].c->gamma_n, kinds[k].m_eff));
+        Fail(
+            fmt::format("{} contact is overdamped for the lightest particle (k_n {:g} N/m, "
+                        "gamma_n {:g} 1/s, m_eff {:g} kg): no collision time",
+                        kinds[k].name, kinds[k].c->k_n, kinds[k].c->gamma_n, kinds[k].m_eff));
       if (m.dt >= tc / 5.0)
-        Fail(fmt::format("dt = {:g} s is not below t_c / 5 = {:g} s ({} t_c = {:g} s for the "
-                         "lightest particle); use a smaller dt",
-                         m.dt, tc / 5.0, kinds[k].name, tc));
+        Fail(
+            fmt::format("dt = {:g} s is not below t_c / 5 = {:g} s ({} t_c = {:g} s for the "
+                        "lightest particle); use a smaller dt",
+                        m.dt, tc / 5.0, kinds[k].name, tc));
     }
   }
 }
 
 std::string Warnings::Describe() const {
-  return fmt::format("nonfinite {}, overlap {} (max {:.3g} d), outside {}", nonfinite, overlap,
-                     max_overlap_fraction, outside);
+  return fmt::format("nonfinite {}, overlap {} (max {:.3g} d), outside {}", nonfinite, overlap, max_overlap_fraction,
+                     outside);
 }
 
 const char* ToString(TangentialLaw law) {
   switch (law) {
-    case TangentialLaw::kCundallStrack: return "cundall-strack";
-    case TangentialLaw::kSlipDirection: return "slip-direction";
+    case TangentialLaw::kCundallStrack:
+      return "cundall-strack";
+    case TangentialLaw::kSlipDirection:
+      return "slip-direction";
   }
   return "?";
 }
@@ -285,8 +294,7 @@ std::vector<std::string> ActiveEffects(const Model& m) {
     out.push_back("tangential: none (mu = 0)");
   if (m.gravity.squaredNorm() > 0.0) out.push_back("gravity");
   for (const Wall& w : m.walls)
-    out.push_back(fmt::format("wall: {}{}", ToString(w.geometry),
-                              (w.rotates && m.omega != 0.0) ? " (rotating)" : ""));
+    out.push_back(fmt::format("wall: {}{}", ToString(w.geometry), (w.rotates && m.omega != 0.0) ? " (rotating)" : ""));
   int fixed = 0;
   for (int i = 0; i < m.n; ++i) fixed += m.fixed[i] ? 1 : 0;
   if (fixed > 0) out.push_back(fmt::format("rough wall: {} fixed particles", fixed));

@@ -12,8 +12,7 @@ namespace tumbler::sim::detail {
 namespace {
 
 template <class T>
-void Permute(std::vector<T>& a, int comps, const std::vector<std::int32_t>& perm,
-             std::vector<T>& scratch) {
+void Permute(std::vector<T>& a, int comps, const std::vector<std::int32_t>& perm, std::vector<T>& scratch) {
   if (a.empty()) return;
   scratch.resize(a.size());
   const int n = static_cast<int>(perm.size());
@@ -45,8 +44,7 @@ bool FindOldZeta(const PairList& old, int oa, int ob, double* out) {
 
 }  // namespace
 
-void RebuildLists(const Model& model, State& s, const WallPrimitive* prims, int n_prims,
-                  bool sort) {
+void RebuildLists(const Model& model, State& s, const WallPrimitive* prims, int n_prims, bool sort) {
   const int n = s.n;
   const int nm = s.n_moving;
   const bool history = model.HasFriction();
@@ -61,8 +59,8 @@ void RebuildLists(const Model& model, State& s, const WallPrimitive* prims, int 
   for (int i = 0; i < n; ++i) {
     bool finite = true;
     for (int c = 0; c < 3; ++c)
-      finite = finite && std::isfinite(s.x[3 * i + c]) && std::isfinite(s.v[3 * i + c]) &&
-               std::isfinite(s.omega[3 * i + c]);
+      finite =
+          finite && std::isfinite(s.x[3 * i + c]) && std::isfinite(s.v[3 * i + c]) && std::isfinite(s.omega[3 * i + c]);
     if (!finite) {
       ok[i] = 0;
       ++s.warnings.nonfinite;
@@ -124,8 +122,7 @@ void RebuildLists(const Model& model, State& s, const WallPrimitive* prims, int 
         key[i] = ~0ULL;
         continue;
       }
-      const int cx = c % g.dims[0], cy = (c / g.dims[0]) % g.dims[1],
-                cz = c / (g.dims[0] * g.dims[1]);
+      const int cx = c % g.dims[0], cy = (c / g.dims[0]) % g.dims[1], cz = c / (g.dims[0] * g.dims[1]);
       key[i] = spread(cx) | spread(cy) << 1 | spread(cz) << 2;
     }
     auto by_cell = [&](int a, int b) { return key[a] < key[b]; };
@@ -188,8 +185,7 @@ void RebuildLists(const Model& model, State& s, const WallPrimitive* prims, int 
           for (int k = g.cell_start[cc]; k < g.cell_start[cc + 1]; ++k) {
             const int j = g.order[k];
             if (j <= i) continue;
-            const double ddx = xi - s.x[3 * j], ddy = yi - s.x[3 * j + 1],
-                         ddz = zi - s.x[3 * j + 2];
+            const double ddx = xi - s.x[3 * j], ddy = yi - s.x[3 * j + 1], ddz = zi - s.x[3 * j + 2];
             const double cut = ri + s.radius[j] + skin;
             if (ddx * ddx + ddy * ddy + ddz * ddz < cut * cut) pl.partner.push_back(j);
           }

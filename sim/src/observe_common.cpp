@@ -23,8 +23,8 @@ ObserverContext ObserverContext::FromKeys(const TumblerKeys& keys, double dt, in
   if (!(keys.rpm != 0.0) || !std::isfinite(keys.rpm))
     throw InputError(fmt::format("/meta tumbler.rpm: expected a nonzero rotation rate (rev/min), got {}", keys.rpm));
   if (!(keys.particle_diameter > 0))
-    throw InputError(fmt::format("/meta particles.diameter: expected the bead diameter > 0 m, got {}",
-                                 keys.particle_diameter));
+    throw InputError(
+        fmt::format("/meta particles.diameter: expected the bead diameter > 0 m, got {}", keys.particle_diameter));
   ObserverContext c;
   c.tumbler = keys.tumbler;
   c.fill = keys.fill;
@@ -226,19 +226,20 @@ ObserveRunSummary ObserveStore(const StoreReader& reader, std::vector<std::uniqu
     s.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
   }
   if (bad_frames > 0)
-    s.warnings.push_back(fmt::format("{}: {} observed frame(s) hold particles with a non-finite position (first: "
-                                     "frame {} at t = {:.4g} s, {} particles); the observers left them out",
-                                     reader.path().string(), bad_frames, first_bad, times[first_bad], first_bad_count));
+    s.warnings.push_back(
+        fmt::format("{}: {} observed frame(s) hold particles with a non-finite position (first: "
+                    "frame {} at t = {:.4g} s, {} particles); the observers left them out",
+                    reader.path().string(), bad_frames, first_bad, times[first_bad], first_bad_count));
   const auto t0 = Clock::now();
   for (std::size_t j = 0; j < k; ++j) {
     const Sampling sm = observers[j]->sampling();
     s.names.push_back(observers[j]->name());
     if (sm.coarsest > 0 && max_gap[j] > sm.coarsest * (1 + 1e-6))
-      s.warnings.push_back(fmt::format("{}: snapshots up to {:.4g} s apart, coarser than the {:.4g} s it needs "
-                                       "(it wants {:.4g} s; rerun with a finer [output] snapshot_interval)",
-                                       observers[j]->name(), max_gap[j], sm.coarsest, sm.interval));
-    if (s.frames_used[j] == 0)
-      s.warnings.push_back(fmt::format("{}: no frame to observe", observers[j]->name()));
+      s.warnings.push_back(
+          fmt::format("{}: snapshots up to {:.4g} s apart, coarser than the {:.4g} s it needs "
+                      "(it wants {:.4g} s; rerun with a finer [output] snapshot_interval)",
+                      observers[j]->name(), max_gap[j], sm.coarsest, sm.interval));
+    if (s.frames_used[j] == 0) s.warnings.push_back(fmt::format("{}: no frame to observe", observers[j]->name()));
     s.outputs.push_back(observers[j]->Finish());
   }
   s.seconds += std::chrono::duration<double>(Clock::now() - t0).count();

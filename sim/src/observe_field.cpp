@@ -73,8 +73,8 @@ class FieldObserver final : public Observer {
 
 std::unique_ptr<Observer> MakeFieldObserver(const ObserverContext& ctx, const FieldObserveSpec& spec) {
   if (!(spec.bin > 0) || spec.every < 1)
-    throw InputError(fmt::format("field: expected bin > 0 diameters and every >= 1 steps, got {} and {}", spec.bin,
-                                 spec.every));
+    throw InputError(
+        fmt::format("field: expected bin > 0 diameters and every >= 1 steps, got {} and {}", spec.bin, spec.every));
   return std::make_unique<FieldObserver>(ctx, spec);
 }
 

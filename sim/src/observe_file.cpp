@@ -1,8 +1,8 @@
 // `tumbler observe RUN.h5`: observers over a stored run (observer.h, ObserveFile).
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -40,7 +40,8 @@ bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 ||
 
 // "" when the two tables hold the same columns and values; else what differs first.
 std::string TableDifference(const ObservationTable& stored, const ObservationTable& now) {
-  if (stored.rows() != now.rows()) return fmt::format("{} rows stored, {} from the snapshots", stored.rows(), now.rows());
+  if (stored.rows() != now.rows())
+    return fmt::format("{} rows stored, {} from the snapshots", stored.rows(), now.rows());
   for (const Column& c : now.columns) {
     const Column* s = stored.Find(c.name);
     if (s == nullptr) return fmt::format("column {} is not in the stored table", c.name);
@@ -60,8 +61,9 @@ std::string HowObserved(const FileMeta& meta, const std::string& observer) {
   const auto from = meta.extra.find(key + ".from"), frames = meta.extra.find(key + ".frames"),
              unstored = meta.extra.find(key + ".frames_not_stored");
   if (from == meta.extra.end() || frames == meta.extra.end()) return "";
-  std::string s = fmt::format("computed {} from {} frames", from->second.ToText() == "inline" ? "during the run" : "from the snapshots",
-                              frames->second.ToText());
+  std::string s =
+      fmt::format("computed {} from {} frames",
+                  from->second.ToText() == "inline" ? "during the run" : "from the snapshots", frames->second.ToText());
   if (unstored != meta.extra.end() && unstored->second.Integer().value_or(0) > 0)
     s += fmt::format(", {} of which are not stored", unstored->second.ToText());
   return s;
@@ -102,9 +104,10 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
     }
   }
   if (!keys)
-    throw InputError(fmt::format("{}: /meta tumbler.shape: no tumbler keys (give --shape, --diameter, --fill, --rpm "
-                                 "and --particle-diameter)",
-                                 file));
+    throw InputError(
+        fmt::format("{}: /meta tumbler.shape: no tumbler keys (give --shape, --diameter, --fill, --rpm "
+                    "and --particle-diameter)",
+                    file));
   const int tracer = o.tracer_id >= -1 ? o.tracer_id : TracerFromRun(reader);
   ObserverContext ctx;
   try {
@@ -118,9 +121,10 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
     request = *o.request;
   } else {
     if (reader.meta().source.empty())
-      throw InputError(fmt::format("{}: /meta source: no scene stored, so no [observe]: say what to observe "
-                                   "(--passes, --residence, --repose, ...)",
-                                   file));
+      throw InputError(
+          fmt::format("{}: /meta source: no scene stored, so no [observe]: say what to observe "
+                      "(--passes, --residence, --repose, ...)",
+                      file));
     Scene scene;
     try {
       scene = ParseScene(reader.meta().source, reader.meta().source_name.empty() ? "scene" : reader.meta().source_name);
@@ -129,9 +133,10 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
     }
     request = ObserverRequest::FromScene(scene.observe, ctx);
     if (!request.any())
-      throw InputError(fmt::format("{}: /meta source: the scene has no [observe]: say what to observe "
-                                   "(--passes, --residence, --repose, ...)",
-                                   file));
+      throw InputError(
+          fmt::format("{}: /meta source: the scene has no [observe]: say what to observe "
+                      "(--passes, --residence, --repose, ...)",
+                      file));
   }
   if (!request.any()) throw InputError(fmt::format("{}: nothing to observe", file));
 
@@ -161,9 +166,10 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
       const std::string diff = TableDifference(reader.ReadTable(t.name), t);
       if (diff.empty()) continue;
       const std::string how = HowObserved(reader.meta(), j < rs.names.size() ? rs.names[j] : "");
-      sum.warnings.push_back(fmt::format(
-          "{}: the stored table cannot be reproduced from the {} stored snapshots ({}){}; {}", t.name, sum.frames, diff,
-          how.empty() ? "" : "; it was " + how, o.output.empty() ? "replaced by the recomputed one" : "the output gets the recomputed one"));
+      sum.warnings.push_back(
+          fmt::format("{}: the stored table cannot be reproduced from the {} stored snapshots ({}){}; {}", t.name,
+                      sum.frames, diff, how.empty() ? "" : "; it was " + how,
+                      o.output.empty() ? "replaced by the recomputed one" : "the output gets the recomputed one"));
     }
   }
 
@@ -192,9 +198,9 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
   if (in_place) {
     const fs::path partial = StoreWriter::PartialPath(o.input);
     if (fs::exists(partial))
-      throw InputError(fmt::format("{}: exists (an interrupted run?); remove it, or write elsewhere with -o",
-                                   partial.string()));
-    reader_opt.reset();  // close the input before copying it
+      throw InputError(
+          fmt::format("{}: exists (an interrupted run?); remove it, or write elsewhere with -o", partial.string()));
+    reader_opt.reset();                        // close the input before copying it
     partial_guard = ScopedTemporary(partial);  // removed if a signal stops the command
     fs::copy_file(o.input, partial, ec);
     if (ec) throw InputError(fmt::format("{}: cannot copy to {} ({})", file, partial.string(), ec.message()));

@@ -46,7 +46,8 @@ class FreeSurfaceObserver final : public Observer {
     t.AddReal("angle", "rad", angle_).nan_meaning = no_fit;
     t.AddReal("height", "m", height_).nan_meaning = no_fit;
     t.AddInteger("columns", "1", columns_);
-    t.AddReal("surface_vx", "m s-1", vx_).nan_meaning = "no surface column on this frame (columns = 0), or no velocities stored";
+    t.AddReal("surface_vx", "m s-1", vx_).nan_meaning =
+        "no surface column on this frame (columns = 0), or no velocities stored";
     t.AddReal("rms", "m", rms_).nan_meaning = no_fit;
     t.AddBool("ok", ok_);
     t.attributes["source"] = "simulation observer: free surface plane fit (sim/free_surface.h)";

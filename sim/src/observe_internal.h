@@ -54,11 +54,10 @@ class SolidBodyDeviation {
 };
 
 // Is each particle in the fixed bed? In the bed = moving as a solid body (deviation <= tol,
-// m/s, optionally scaled by r(z) / R_max) OR deeper than `depth` (m) below the frame's free surface (FitFreeSurface; the
-// horizontal plane at the geometry's level when the fit has fewer than 10 columns). The depth
-// rule keeps the collisional noise of beads deep in the bed (a tenth of the wall beads' samples
-// deviate by more than 0.25 omega R in a 4 cm sphere) from splitting their stays; the stays'
-// ends near the surface are still set by the velocity.
+// m/s, optionally scaled by r(z) / R_max) OR deeper than `depth` (m) below the frame's free surface (FitFreeSurface;
+// the horizontal plane at the geometry's level when the fit has fewer than 10 columns). The depth rule keeps the
+// collisional noise of beads deep in the bed (a tenth of the wall beads' samples deviate by more than 0.25 omega R in a
+// 4 cm sphere) from splitting their stays; the stays' ends near the surface are still set by the velocity.
 class BedClassifier {
  public:
   // tol: the tolerance at R_max, m/s; local: scale it by r(z) / R_max at the bead's z (the

@@ -80,8 +80,8 @@ class PassesObserver final : public Observer {
       wall_offset_ = observe_detail::RoughWallOffset(f, ctx_);
     }
     if (n != tracks_.size())
-      throw InputError(fmt::format("passes: frame at t = {} s holds {} particles, the first held {}", of.time, n,
-                                   tracks_.size()));
+      throw InputError(
+          fmt::format("passes: frame at t = {} s holds {} particles, the first held {}", of.time, n, tracks_.size()));
     bed_.Frame(f, of.time);
     const double band = o_.wall_band * ctx_.particle_diameter;
     for (std::size_t i = 0; i < n; ++i) {
@@ -127,7 +127,8 @@ class PassesObserver final : public Observer {
         t1.push_back(s[k].t_begin);
         t2.push_back(s[k + 1].t_begin);
         id.push_back(static_cast<std::int64_t>(i));
-        const double tau = 0.5 * T * (TauOverT(tumbler_.Radius(za), ctx_.level) + TauOverT(tumbler_.Radius(zb), ctx_.level));
+        const double tau =
+            0.5 * T * (TauOverT(tumbler_.Radius(za), ctx_.level) + TauOverT(tumbler_.Radius(zb), ctx_.level));
         cyc.push_back(tau > 0 ? (s[k + 1].t_begin - s[k].t_begin) / tau : std::nan(""));
       }
     }

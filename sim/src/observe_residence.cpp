@@ -34,7 +34,8 @@ bool ResidenceOptions::IsValid(std::string* why) const {
   if (!(bed_depth > 0)) return fail(fmt::format("residence bed depth: expected > 0 (R), got {}", bed_depth));
   if (!(interval >= 0) || !(coarsest >= 0)) return fail("residence interval/coarsest: expected >= 0 T");
   if (!(min_stay >= 0) || !(min_gap >= 0)) return fail("residence min_stay/min_gap: expected >= 0 T");
-  if (!(wall_band > 0)) return fail(fmt::format("residence wall band: expected > 0 tracer diameters, got {}", wall_band));
+  if (!(wall_band > 0))
+    return fail(fmt::format("residence wall band: expected > 0 tracer diameters, got {}", wall_band));
   if (!(coarsest >= interval)) return fail("residence coarsest: expected >= interval (T)");
   return true;
 }
@@ -115,9 +116,10 @@ class ResidenceObserver final : public Observer {
       mean += tau[k] / tau.size();
       mean_fl += tau_fl[k] / tau.size();
     }
-    out.notes.push_back(fmt::format("residence ({}): {} cycles of the tracer, mean tau/T {:.3f}, tau_fl/T {:.3f}, "
-                                    "cycle {:.3f} T",
-                                    ToString(o_.method), tau.size(), mean, mean_fl, mean + mean_fl));
+    out.notes.push_back(
+        fmt::format("residence ({}): {} cycles of the tracer, mean tau/T {:.3f}, tau_fl/T {:.3f}, "
+                    "cycle {:.3f} T",
+                    ToString(o_.method), tau.size(), mean, mean_fl, mean + mean_fl));
     return out;
   }
 

@@ -8,8 +8,8 @@
 namespace tumbler::sim::detail {
 
 template <class Normal, class Tangential>
-int EvaluateBatchAvx2(ContactBatch& b, const typename Normal::Params* np,
-                      const typename Tangential::Params* tp, double dt) {
+int EvaluateBatchAvx2(ContactBatch& b, const typename Normal::Params* np, const typename Tangential::Params* tp,
+                      double dt) {
   int q = 0;
   for (; q + 3 < b.n; q += 4) {
     const int k = b.kind[q];
@@ -19,9 +19,8 @@ int EvaluateBatchAvx2(ContactBatch& b, const typename Normal::Params* np,
   return q;
 }
 
-#define TUMBLER_AVX2_LAWS(N, T)                                                          \
-  template int EvaluateBatchAvx2<N, T>(ContactBatch&, const N::Params*, const T::Params*, \
-                                       double);
+#define TUMBLER_AVX2_LAWS(N, T) \
+  template int EvaluateBatchAvx2<N, T>(ContactBatch&, const N::Params*, const T::Params*, double);
 TUMBLER_AVX2_LAWS(LinearSpringDashpot, Frictionless)
 TUMBLER_AVX2_LAWS(LinearSpringDashpot, CundallStrackSpring)
 TUMBLER_AVX2_LAWS(LinearSpringDashpot, SlipDirectionSpring)

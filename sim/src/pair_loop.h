@@ -89,14 +89,14 @@ inline void EvaluateLanes(ContactBatch& b, int q, const typename Normal::Params&
 // of one kind; returns how many it evaluated (pair_kernel_avx2.cpp: call only where the processor
 // has AVX2). Instantiated for the law pairs of step.cpp's WithLaws.
 template <class Normal, class Tangential>
-int EvaluateBatchAvx2(ContactBatch& b, const typename Normal::Params* np,
-                      const typename Tangential::Params* tp, double dt);
+int EvaluateBatchAvx2(ContactBatch& b, const typename Normal::Params* np, const typename Tangential::Params* tp,
+                      double dt);
 
 // The laws on every contact of the batch: four at a time with AVX2 (`avx2`), then two at a time
 // where both are of one kind, then one.
 template <class Normal, class Tangential>
-inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np,
-                          const typename Tangential::Params* tp, double dt, bool avx2) {
+inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np, const typename Tangential::Params* tp,
+                          double dt, bool avx2) {
   const int nb = b.n;
   int q = avx2 ? EvaluateBatchAvx2<Normal, Tangential>(b, np, tp, dt) : 0;
   for (; q + 1 < nb; q += 2) {
@@ -121,8 +121,8 @@ inline void EvaluateBatch(ContactBatch& b, const typename Normal::Params* np,
 // bits as one (measured: the same position hashes in bench/dem_throughput; at D = 8 cm on one
 // core SSE2 lanes were 12-14 % faster than the plain loop, AVX2 lanes a further 5-22 %).
 template <class Normal, class Tangential>
-void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end, double* bf,
-              double* bt, double* scratch, const std::int32_t* scratch_row, OverlapCount& warn) {
+void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end, double* bf, double* bt,
+              double* scratch, const std::int32_t* scratch_row, OverlapCount& warn) {
   constexpr bool kHistory = Tangential::kHasHistory;
   const int nm = s.n_moving;
   const double* x = s.x.data();
@@ -133,10 +133,8 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
   const std::int32_t* start = s.pairs.start.data();
   const std::int32_t* partner = s.pairs.partner.data();
   double* zeta = kHistory ? s.pairs.zeta.data() : nullptr;
-  const typename Normal::Params np[2] = {Normal::Make(m.particle_particle),
-                                         Normal::Make(m.particle_wall)};
-  const typename Tangential::Params tp[2] = {Tangential::Make(m.particle_particle),
-                                             Tangential::Make(m.particle_wall)};
+  const typename Normal::Params np[2] = {Normal::Make(m.particle_particle), Normal::Make(m.particle_wall)};
+  const typename Tangential::Params tp[2] = {Tangential::Make(m.particle_particle), Tangential::Make(m.particle_wall)};
   const double dt = m.dt;
   const double warn2 = 2.0 * m.overlap_warn_fraction;
   static const bool cpu_avx2 = __builtin_cpu_supports("avx2");  // a property of the processor
@@ -274,8 +272,8 @@ void PairRows(const Model& m, State& s, int row_begin, int row_end, int own_end,
 
 // Wall entries [e_begin, e_end) (their slots are owned by the caller: straight into bf, bt).
 template <class Normal, class Tangential>
-void WallEntries(const Model& m, State& s, const WallPrimitive* prims, int e_begin, int e_end,
-                 double* bf, double* bt, OverlapCount& warn) {
+void WallEntries(const Model& m, State& s, const WallPrimitive* prims, int e_begin, int e_end, double* bf, double* bt,
+                 OverlapCount& warn) {
   const double* x = s.x.data();
   const double* v = s.v.data();
   const double* w = s.omega.data();
@@ -321,8 +319,7 @@ void WallEntries(const Model& m, State& s, const WallPrimitive* prims, int e_beg
     }
     if constexpr (Tangential::kHasHistory) {
       const double Wx = ri * w[3 * i], Wy = ri * w[3 * i + 1], Wz = ri * w[3 * i + 2];
-      const double vt[3] = {vrx - vn * nx - (Wy * nz - Wz * ny),
-                            vry - vn * ny - (Wz * nx - Wx * nz),
+      const double vt[3] = {vrx - vn * nx - (Wy * nz - Wz * ny), vry - vn * ny - (Wz * nx - Wx * nz),
                             vrz - vn * nz - (Wx * ny - Wy * nx)};
       double ft[3];
       Tangential::Evaluate(tp, nvec, vt, fn, dt, zeta + 3 * e, ft);

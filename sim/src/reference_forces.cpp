@@ -34,15 +34,13 @@ void WallZeta(const State& s, int slot, int p, double z[3]) {
       for (int c = 0; c < 3; ++c) z[c] = s.wall_contacts.zeta[3 * e + c];
 }
 
-Eigen::Vector3d V3(const std::vector<double>& a, int i) {
-  return {a[3 * i], a[3 * i + 1], a[3 * i + 2]};
-}
+Eigen::Vector3d V3(const std::vector<double>& a, int i) { return {a[3 * i], a[3 * i + 1], a[3 * i + 2]}; }
 
 // Force and torque on a (moving) from one contact with normal n (toward a), overlap delta,
 // slip velocity vt, normal relative velocity vn.
-void Contact(const ContactCoefficients& cc, double delta, double vn, double m_eff,
-             const Eigen::Vector3d& n, const Eigen::Vector3d& vt, double dt, double zeta[3],
-             bool friction, TangentialLaw law, Eigen::Vector3d& f, Eigen::Vector3d& ft) {
+void Contact(const ContactCoefficients& cc, double delta, double vn, double m_eff, const Eigen::Vector3d& n,
+             const Eigen::Vector3d& vt, double dt, double zeta[3], bool friction, TangentialLaw law, Eigen::Vector3d& f,
+             Eigen::Vector3d& ft) {
   const double fn = LinearSpringDashpot::Evaluate(LinearSpringDashpot::Make(cc), delta, vn, m_eff);
   f = fn * n;
   ft.setZero();
@@ -58,8 +56,7 @@ void Contact(const ContactCoefficients& cc, double delta, double vn, double m_ef
 
 }  // namespace
 
-void ReferenceForces(const Model& m, const State& s, std::vector<double>& force,
-                     std::vector<double>& torque) {
+void ReferenceForces(const Model& m, const State& s, std::vector<double>& force, std::vector<double>& torque) {
   const int n = s.n;
   force.assign(3 * static_cast<std::size_t>(n), 0.0);
   torque.assign(3 * static_cast<std::size_t>(n), 0.0);
@@ -112,8 +109,7 @@ void ReferenceForces(const Model& m, const State& s, std::vector<double>& force,
       double z[3];
       WallZeta(s, i, p, z);
       Eigen::Vector3d fnv, ft;
-      Contact(m.particle_wall, ri - gap, vn, 1.0 / s.inv_mass[i], nn, vt, m.dt, z, friction, m.tangential_law,
-              fnv, ft);
+      Contact(m.particle_wall, ri - gap, vn, 1.0 / s.inv_mass[i], nn, vt, m.dt, z, friction, m.tangential_law, fnv, ft);
       add(force, i, fnv + ft);
       add(torque, i, -ri * nn.cross(ft));
     }

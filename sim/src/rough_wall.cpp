@@ -1,4 +1,6 @@
 // Rough walls: a monolayer of fixed particles on a wall of revolution (rough_wall.h).
+#include "tumbler/sim/rough_wall.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -7,7 +9,6 @@
 #include <fmt/format.h>
 
 #include "tumbler/core/error.h"
-#include "tumbler/sim/rough_wall.h"
 
 namespace tumbler::sim {
 namespace {

@@ -72,7 +72,7 @@ const char* ToString(RunPhase phase) { return phase == RunPhase::kSettle ? "sett
 
 std::string Progress::Line() const {
   const double pct = end_time > 0 ? 100.0 * std::min(1.0, time / end_time) : 100.0;
-  const std::string what = explicit_scene ? std::string("run")
+  const std::string what = explicit_scene                             ? std::string("run")
                            : phase == RunPhase::kSettle && settle > 1 ? fmt::format("settle {}", settle)
                                                                       : std::string(ToString(phase));
   return fmt::format("sim: {} {:3.0f}% t={:.3f}/{:.3f} s  {:.3g} p-steps/s  ETA {}", what, pct, time, end_time,
@@ -169,8 +169,8 @@ void SceneRun::ChooseThreads() {
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   threads_ = std::min(opt_.threads, cores);
   if (threads_ < opt_.threads)
-    sum_.warning_messages.push_back(fmt::format("--threads {}: more than the {} cores of this machine; ran on {}",
-                                                opt_.threads, cores, threads_));
+    sum_.warning_messages.push_back(
+        fmt::format("--threads {}: more than the {} cores of this machine; ran on {}", opt_.threads, cores, threads_));
 }
 
 // Step counts from the scene's times: the loader refused runs of more than 1e10 steps, and an
@@ -290,13 +290,13 @@ void SceneRun::NoteEffectsAndWarnings() {
   for (const std::string& e : ActiveEffects(built_.model)) sum_.effects.push_back("engine: " + e);
   if (scene_.tumbler && std::isfinite(book_.achieved_fill) &&
       std::abs(book_.achieved_fill - scene_.tumbler->fill) > 0.01)
-    sum_.warning_messages.push_back(fmt::format(
-        "fill: the settled free surface stands at {:.4g} m against the {:.4g} m that fill = {:g} predicts, "
-        "an achieved fill of {:.3f} ({} beads, bulk packing {:.3f}){}",
-        book_.settled_level, book_.predicted_level, scene_.tumbler->fill, book_.achieved_fill, built_.n_bed,
-        book_.bed_packing,
-        scene_.fill.match_level ? fmt::format(" after {} settles", book_.fill_settles)
-                                : "; [fill] match_level = true refills to the predicted level"));
+    sum_.warning_messages.push_back(
+        fmt::format("fill: the settled free surface stands at {:.4g} m against the {:.4g} m that fill = {:g} predicts, "
+                    "an achieved fill of {:.3f} ({} beads, bulk packing {:.3f}){}",
+                    book_.settled_level, book_.predicted_level, scene_.tumbler->fill, book_.achieved_fill, built_.n_bed,
+                    book_.bed_packing,
+                    scene_.fill.match_level ? fmt::format(" after {} settles", book_.fill_settles)
+                                            : "; [fill] match_level = true refills to the predicted level"));
 }
 
 // Without checkpoints the observers sample the run inline at their own interval. With
@@ -318,10 +318,10 @@ void SceneRun::MakeObserverSet() {
       obs_every_.push_back(std::max<std::int64_t>(1, std::llround(want / dt_)));
     }
     if (!unavailable.empty())
-      sum_.warning_messages.push_back(fmt::format(
-          "[observe] {}: not computed (their measurement modules are not in this build yet); the snapshots "
-          "are stored for `tumbler observe`",
-          fmt::join(unavailable, ", ")));
+      sum_.warning_messages.push_back(
+          fmt::format("[observe] {}: not computed (their measurement modules are not in this build yet); the snapshots "
+                      "are stored for `tumbler observe`",
+                      fmt::join(unavailable, ", ")));
   }
   observe_inline_ = !observers_.empty() && ckpt_every_ == 0;
   if (scene_.tumbler && scene_.bed.has_band() && book_.band_count == 0)
@@ -331,10 +331,10 @@ void SceneRun::MakeObserverSet() {
         *scene_.bed.band_z1, *scene_.bed.band_z2, -Tumbler(scene_.tumbler->shape).half_width(),
         Tumbler(scene_.tumbler->shape).half_width()));
   if (!book_.settle_converged && scene_.tumbler)
-    sum_.warning_messages.push_back(fmt::format(
-        "settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
-        "particle (threshold {:.3g} J)",
-        scene_.fill.settle_max_time, book_.settle_kinetic, book_.settle_threshold));
+    sum_.warning_messages.push_back(
+        fmt::format("settling stopped at the cap [fill] settle_max_time = {:g} s with kinetic energy {:.3g} J per "
+                    "particle (threshold {:.3g} J)",
+                    scene_.fill.settle_max_time, book_.settle_kinetic, book_.settle_threshold));
 }
 
 // /meta (written at the start, rewritten at the end with the final counters).
@@ -349,8 +349,8 @@ FileMeta SceneRun::Meta() const {
   m.extra["contact_warnings"] = fmt::format("{}", fmt::join(scene_.contact.warnings, " | "));
   m.extra["dt"] = dt_;
   m.extra["seed"] = scene_.seed;
-  m.extra["seed_source"] = opt_.seed ? fmt::format("command line (--seed; the scene says {})", given_.seed)
-                                     : std::string("scene");
+  m.extra["seed_source"] =
+      opt_.seed ? fmt::format("command line (--seed; the scene says {})", given_.seed) : std::string("scene");
   m.extra["particles"] = built_.n_bed;
   m.extra["wall_particles"] = built_.n_wall_particles;
   m.extra["rotation_start_step"] = book_.rotation_start_step;
@@ -473,7 +473,8 @@ void SceneRun::WriteObservations() {
     const StoreReader reader(writer_->temp_path());
     ObserveRunSummary os = ObserveStore(reader, observers_);
     outs = std::move(os.outputs);
-    for (std::size_t j = 0; j < os.frames_used.size() && j < obs_frames_.size(); ++j) obs_frames_[j] = os.frames_used[j];
+    for (std::size_t j = 0; j < os.frames_used.size() && j < obs_frames_.size(); ++j)
+      obs_frames_[j] = os.frames_used[j];
     for (const std::string& w : os.warnings) sum_.warning_messages.push_back(w);
   }
   sum_.timing.observe += Since(t_obs);
@@ -536,8 +537,10 @@ RunSummary SceneRun::Run(State* final_state) {
   have_ckpt_ = opt_.resume && ckpt_every_ > 0 && std::filesystem::exists(ckpt_path_);
   prog_.explicit_scene = !scene_.tumbler;
   guard_.emplace(built_.model);
-  if (have_ckpt_) ResumeFromCheckpoint();
-  else StartFresh();
+  if (have_ckpt_)
+    ResumeFromCheckpoint();
+  else
+    StartFresh();
   NoteEffectsAndWarnings();
   MakeObserverSet();
 

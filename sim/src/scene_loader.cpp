@@ -20,24 +20,25 @@ namespace tumbler::sim {
 
 const char* ToString(WallKind kind) {
   switch (kind) {
-    case WallKind::kPlane: return "plane";
-    case WallKind::kSphere: return "sphere";
-    case WallKind::kCylinder: return "cylinder";
-    case WallKind::kDoubleCone: return "double-cone";
+    case WallKind::kPlane:
+      return "plane";
+    case WallKind::kSphere:
+      return "sphere";
+    case WallKind::kCylinder:
+      return "cylinder";
+    case WallKind::kDoubleCone:
+      return "double-cone";
   }
   return "?";
 }
 
-const char* ToString(WallSurface surface) {
-  return surface == WallSurface::kRough ? "rough" : "smooth";
-}
+const char* ToString(WallSurface surface) { return surface == WallSurface::kRough ? "rough" : "smooth"; }
 
 double TumblerSpec::omega() const { return rpm * 2.0 * std::numbers::pi / 60.0; }
 
 double Scene::run_time() const {
   if (integration.duration) return *integration.duration;
-  if (integration.rotations && tumbler && tumbler->rpm > 0.0)
-    return *integration.rotations * 60.0 / tumbler->rpm;
+  if (integration.rotations && tumbler && tumbler->rpm > 0.0) return *integration.rotations * 60.0 / tumbler->rpm;
   return 0.0;
 }
 
@@ -57,24 +58,38 @@ namespace {
 
 const char* TypeName(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
 bool ParseTumblerShapeName(const std::string& text, TumblerShape* shape) {
-  if (text == "sphere") *shape = TumblerShape::kSphere;
-  else if (text == "double-cone" || text == "double_cone" || text == "cone") *shape = TumblerShape::kDoubleCone;
-  else if (text == "cylinder") *shape = TumblerShape::kCylinder;
-  else return false;
+  if (text == "sphere")
+    *shape = TumblerShape::kSphere;
+  else if (text == "double-cone" || text == "double_cone" || text == "cone")
+    *shape = TumblerShape::kDoubleCone;
+  else if (text == "cylinder")
+    *shape = TumblerShape::kCylinder;
+  else
+    return false;
   return true;
 }
 
@@ -82,9 +97,9 @@ int LineOf(const toml::node& n) { return static_cast<int>(n.source().begin.line)
 
 // What a scene may ask for: counts derived from its numbers are checked against these (in
 // double, before any conversion to an integer), with the key that makes them so large.
-constexpr double kMaxSteps = 1e10;        // engine steps of a run (the paper's runs: ~2e7)
-constexpr double kMaxBeads = 1e7;         // beads of a tumbler bed (~1 kB of memory each)
-constexpr double kMinBeads = 10;          // fewer cannot form a bed with a free surface
+constexpr double kMaxSteps = 1e10;  // engine steps of a run (the paper's runs: ~2e7)
+constexpr double kMaxBeads = 1e7;   // beads of a tumbler bed (~1 kB of memory each)
+constexpr double kMinBeads = 10;    // fewer cannot form a bed with a free surface
 constexpr double kMaxStepsPerCollision = 1e4;
 constexpr std::uintmax_t kMaxSceneBytes = 64u << 20;
 
@@ -98,8 +113,7 @@ class Section {
   [[noreturn]] void Fail(int line, const std::string& key, const std::string& what) const {
     std::string place = name_.empty() ? "" : "[" + name_ + "]";
     if (!key.empty()) place += (place.empty() ? "" : " ") + key;
-    throw InputError(fmt::format("{}:{}: {}{}{}", file_, line, place, place.empty() ? "" : ": ",
-                                 what));
+    throw InputError(fmt::format("{}:{}: {}{}{}", file_, line, place, place.empty() ? "" : ": ", what));
   }
   [[noreturn]] void FailAt(const std::string& key, const std::string& what) const {
     const toml::node* n = table_.get(key);
@@ -118,8 +132,7 @@ class Section {
   std::optional<double> Number(const std::string& key, const char* unit) {
     const toml::node* n = Get(key);
     if (!n) return std::nullopt;
-    if (!n->is_number())
-      Fail(LineOf(*n), key, fmt::format("expected a number ({}), got {}", unit, TypeName(*n)));
+    if (!n->is_number()) Fail(LineOf(*n), key, fmt::format("expected a number ({}), got {}", unit, TypeName(*n)));
     const double v = n->value<double>().value();
     if (!std::isfinite(v)) Fail(LineOf(*n), key, fmt::format("expected a finite number, got {}", v));
     return v;
@@ -131,15 +144,14 @@ class Section {
   }
   // Number with a range check: `ok(v)` false -> "expected <expected>, got v".
   template <class Ok>
-  std::optional<double> Checked(const std::string& key, const char* unit, Ok ok,
-                                const char* expected) {
+  std::optional<double> Checked(const std::string& key, const char* unit, Ok ok, const char* expected) {
     auto v = Number(key, unit);
     if (v && !ok(*v)) FailAt(key, fmt::format("expected {}, got {:g}", expected, *v));
     return v;
   }
   std::optional<double> Positive(const std::string& key, const char* unit) {
-    return Checked(key, unit, [](double v) { return v > 0.0; },
-                   fmt::format("a positive number ({})", unit).c_str());
+    return Checked(
+        key, unit, [](double v) { return v > 0.0; }, fmt::format("a positive number ({})", unit).c_str());
   }
   double RequiredPositive(const std::string& key, const char* unit) {
     auto v = Positive(key, unit);
@@ -149,38 +161,31 @@ class Section {
   std::optional<std::int64_t> Integer(const std::string& key) {
     const toml::node* n = Get(key);
     if (!n) return std::nullopt;
-    if (!n->is_integer())
-      Fail(LineOf(*n), key, fmt::format("expected an integer, got {}", TypeName(*n)));
+    if (!n->is_integer()) Fail(LineOf(*n), key, fmt::format("expected an integer, got {}", TypeName(*n)));
     return n->value<std::int64_t>().value();
   }
   std::optional<bool> Bool(const std::string& key) {
     const toml::node* n = Get(key);
     if (!n) return std::nullopt;
-    if (!n->is_boolean())
-      Fail(LineOf(*n), key, fmt::format("expected true or false, got {}", TypeName(*n)));
+    if (!n->is_boolean()) Fail(LineOf(*n), key, fmt::format("expected true or false, got {}", TypeName(*n)));
     return n->value<bool>().value();
   }
   std::optional<std::string> String(const std::string& key, const char* choices) {
     const toml::node* n = Get(key);
     if (!n) return std::nullopt;
-    if (!n->is_string())
-      Fail(LineOf(*n), key, fmt::format("expected a string ({}), got {}", choices, TypeName(*n)));
+    if (!n->is_string()) Fail(LineOf(*n), key, fmt::format("expected a string ({}), got {}", choices, TypeName(*n)));
     return n->value<std::string>().value();
   }
-  std::optional<std::vector<double>> Numbers(const std::string& key, const char* unit,
-                                             std::size_t exact_size = 0) {
+  std::optional<std::vector<double>> Numbers(const std::string& key, const char* unit, std::size_t exact_size = 0) {
     const toml::node* n = Get(key);
     if (!n) return std::nullopt;
-    const std::string expected =
-        exact_size ? fmt::format("an array of {} numbers ({})", exact_size, unit)
-                   : fmt::format("an array of numbers ({})", unit);
-    if (!n->is_array())
-      Fail(LineOf(*n), key, fmt::format("expected {}, got {}", expected, TypeName(*n)));
+    const std::string expected = exact_size ? fmt::format("an array of {} numbers ({})", exact_size, unit)
+                                            : fmt::format("an array of numbers ({})", unit);
+    if (!n->is_array()) Fail(LineOf(*n), key, fmt::format("expected {}, got {}", expected, TypeName(*n)));
     std::vector<double> out;
     for (const toml::node& e : *n->as_array()) {
       if (!e.is_number())
-        Fail(LineOf(e), key, fmt::format("expected {}, got an element that is {}", expected,
-                                         TypeName(e)));
+        Fail(LineOf(e), key, fmt::format("expected {}, got an element that is {}", expected, TypeName(e)));
       const double v = e.value<double>().value();
       if (!std::isfinite(v)) Fail(LineOf(e), key, fmt::format("expected finite numbers, got {}", v));
       out.push_back(v);
@@ -197,8 +202,7 @@ class Section {
   const toml::table* SubTable(const std::string& key) {
     const toml::node* n = Get(key);
     if (!n) return nullptr;
-    if (!n->is_table())
-      Fail(LineOf(*n), key, fmt::format("expected a table, got {}", TypeName(*n)));
+    if (!n->is_table()) Fail(LineOf(*n), key, fmt::format("expected a table, got {}", TypeName(*n)));
     return n->as_table();
   }
 
@@ -227,17 +231,17 @@ class Section {
 };
 
 // The table `key` of `parent` (or nullptr), checking its type.
-const toml::table* ChildTable(Section& parent, const std::string& key) {
-  return parent.SubTable(key);
-}
+const toml::table* ChildTable(Section& parent, const std::string& key) { return parent.SubTable(key); }
 
 // Center of particle inside a curved wall of shape `s` centred at `c` (axis z)?
 bool InsideShape(const TumblerOptions& s, const Eigen::Vector3d& c, const Eigen::Vector3d& p) {
   const Eigen::Vector3d q = p - c;
   const double r = std::hypot(q.x(), q.y());
   switch (s.shape) {
-    case TumblerShape::kSphere: return q.norm() <= s.diameter / 2.0;
-    case TumblerShape::kCylinder: return r <= s.diameter / 2.0 && std::abs(q.z()) <= s.width / 2.0;
+    case TumblerShape::kSphere:
+      return q.norm() <= s.diameter / 2.0;
+    case TumblerShape::kCylinder:
+      return r <= s.diameter / 2.0 && std::abs(q.z()) <= s.width / 2.0;
     case TumblerShape::kDoubleCone: {
       const double w = s.width / 2.0;
       if (std::abs(q.z()) > w) return false;
@@ -251,8 +255,10 @@ bool InsideShape(const TumblerOptions& s, const Eigen::Vector3d& c, const Eigen:
 double ShapeVolume(const TumblerOptions& s) {
   const double pi = std::numbers::pi;
   switch (s.shape) {
-    case TumblerShape::kSphere: return pi * s.diameter * s.diameter * s.diameter / 6.0;
-    case TumblerShape::kCylinder: return pi * s.diameter * s.diameter / 4.0 * s.width;
+    case TumblerShape::kSphere:
+      return pi * s.diameter * s.diameter * s.diameter / 6.0;
+    case TumblerShape::kCylinder:
+      return pi * s.diameter * s.diameter / 4.0 * s.width;
     case TumblerShape::kDoubleCone: {
       const double re = s.equator_diameter / 2.0, rp = s.pole_diameter / 2.0, w = s.width / 2.0;
       return 2.0 * pi * w / 3.0 * (re * re + re * rp + rp * rp);
@@ -267,7 +273,9 @@ TumblerOptions ReadShape(Section& sec, TumblerShape shape) {
   TumblerOptions o;
   o.shape = shape;
   switch (shape) {
-    case TumblerShape::kSphere: o.diameter = sec.RequiredPositive("diameter", "m"); break;
+    case TumblerShape::kSphere:
+      o.diameter = sec.RequiredPositive("diameter", "m");
+      break;
     case TumblerShape::kCylinder:
       o.diameter = sec.RequiredPositive("diameter", "m");
       o.width = sec.RequiredPositive("width", "m, the axial length");
@@ -293,7 +301,6 @@ TumblerShape ReadShapeName(Section& sec, const std::string& key, const char* cho
   return shape;
 }
 
-
 // [observe] passes = true | { ... } and residence = true | { ... } (observe_options.h).
 template <class Enum>
 Enum Choice(Section& sec, const std::string& key, Enum dflt,
@@ -315,7 +322,8 @@ bool ObserverSwitch(const std::string& file, Section& obs, const std::string& ke
   if (!n) return false;
   if (n->is_boolean()) return n->value<bool>().value();
   if (!n->is_table())
-    obs.Fail(LineOf(*n), key, fmt::format("expected true, false or a table of options {{ ... }}, got {}", TypeName(*n)));
+    obs.Fail(LineOf(*n), key,
+             fmt::format("expected true, false or a table of options {{ ... }}, got {}", TypeName(*n)));
   Section sec(file, *n->as_table(), "observe." + key, LineOf(*n));
   read(sec);
   sec.Finish();
@@ -352,8 +360,8 @@ void ReadPassesObserve(const std::string& file, Section& obs, ObserveSpec* spec)
 void ReadResidenceObserve(const std::string& file, Section& obs, ObserveSpec* spec) {
   ResidenceOptions& o = spec->residence_options;
   spec->residence = ObserverSwitch(file, obs, "residence", [&](Section& s) {
-    o.method = Choice(s, "method", o.method,
-                      {{"wall", ResidenceMethod::kWall}, {"solid-body", ResidenceMethod::kSolidBody}});
+    o.method =
+        Choice(s, "method", o.method, {{"wall", ResidenceMethod::kWall}, {"solid-body", ResidenceMethod::kSolidBody}});
     o.wall_band = s.Positive("wall_band", "tracer diameters").value_or(o.wall_band);
     ReadStayKeys(s, &o);
   });
@@ -366,21 +374,25 @@ void ReadMaterial(const std::string& file, Section& top, Scene& scene) {
   Section mat(file, *mat_t, "material", LineOf(*mat_t));
   scene.material.density = mat.RequiredPositive("density", "kg/m^3");
   ContactInput& c = scene.material.contact;
-  c.friction = mat.Checked("friction", "1", [](double v) { return v >= 0.0; },
-                           "a number >= 0").value_or(0.0);
-  c.wall_friction = mat.Checked("wall_friction", "1", [](double v) { return v >= 0.0; },
-                                "a number >= 0 (particle-wall mu; default: friction)");
-  c.restitution = mat.Checked("restitution", "1", [](double v) { return v > 0.0 && v <= 1.0; },
-                              "a number in (0, 1]");
+  c.friction = mat.Checked(
+                      "friction", "1", [](double v) { return v >= 0.0; }, "a number >= 0")
+                   .value_or(0.0);
+  c.wall_friction = mat.Checked(
+      "wall_friction", "1", [](double v) { return v >= 0.0; }, "a number >= 0 (particle-wall mu; default: friction)");
+  c.restitution = mat.Checked(
+      "restitution", "1", [](double v) { return v > 0.0 && v <= 1.0; }, "a number in (0, 1]");
   c.collision_time = mat.Positive("collision_time", "s");
   c.stiffness = mat.Positive("stiffness", "N/m");
-  c.damping = mat.Checked("damping", "1/s", [](double v) { return v >= 0.0; },
-                          "a number >= 0 (1/s)");
+  c.damping = mat.Checked(
+      "damping", "1/s", [](double v) { return v >= 0.0; }, "a number >= 0 (1/s)");
   c.tangential_stiffness = mat.Positive("tangential_stiffness", "N/m");
   if (auto law = mat.String("tangential_law", "\"cundall-strack\" or \"slip-direction\"")) {
-    if (*law == "cundall-strack") scene.material.tangential_law = TangentialLaw::kCundallStrack;
-    else if (*law == "slip-direction") scene.material.tangential_law = TangentialLaw::kSlipDirection;
-    else mat.FailAt("tangential_law", fmt::format("expected \"cundall-strack\" or \"slip-direction\", got \"{}\"", *law));
+    if (*law == "cundall-strack")
+      scene.material.tangential_law = TangentialLaw::kCundallStrack;
+    else if (*law == "slip-direction")
+      scene.material.tangential_law = TangentialLaw::kSlipDirection;
+    else
+      mat.FailAt("tangential_law", fmt::format("expected \"cundall-strack\" or \"slip-direction\", got \"{}\"", *law));
   }
   mat.Finish();
 }
@@ -393,13 +405,18 @@ TumblerSpec ReadTumbler(const std::string& file, const toml::table& tt, int* rpm
   const TumblerShape shape = ReadShapeName(tum, "shape", "\"sphere\", \"double-cone\", \"cylinder\"");
   spec.shape = ReadShape(tum, shape);
   if (auto w = tum.String("wall", "\"smooth\" or \"rough\"")) {
-    if (*w == "smooth") spec.wall = WallSurface::kSmooth;
-    else if (*w == "rough") spec.wall = WallSurface::kRough;
-    else tum.FailAt("wall", fmt::format("expected \"smooth\" or \"rough\", got \"{}\"", *w));
+    if (*w == "smooth")
+      spec.wall = WallSurface::kSmooth;
+    else if (*w == "rough")
+      spec.wall = WallSurface::kRough;
+    else
+      tum.FailAt("wall", fmt::format("expected \"smooth\" or \"rough\", got \"{}\"", *w));
   }
-  spec.rpm = tum.Checked("rpm", "rev/min", [](double v) { return v >= 0.0; }, "a number >= 0 (rev/min)")
+  spec.rpm = tum.Checked(
+                    "rpm", "rev/min", [](double v) { return v >= 0.0; }, "a number >= 0 (rev/min)")
                  .value_or(0.0);
-  auto fill = tum.Checked("fill", "1", [](double v) { return v > 0.0 && v < 1.0; }, "a number in (0, 1)");
+  auto fill = tum.Checked(
+      "fill", "1", [](double v) { return v > 0.0 && v < 1.0; }, "a number in (0, 1)");
   if (!fill) tum.Missing("fill", "the fill fraction, a number in (0, 1)");
   spec.fill = *fill;
   tum.Finish();
@@ -434,16 +451,16 @@ void ReadBed(Section& par, const TumblerSpec& spec, Scene& scene) {
     const Tumbler tt(spec.shape);
     const Eigen::Vector3d& q = *scene.bed.tracer_near;
     if (!(std::abs(q.z()) < tt.half_width() && std::hypot(q.x(), q.y()) < tt.Radius(q.z())))
-      par.FailAt("tracer_near", fmt::format("expected a point inside the tumbler (m), got [{:g}, {:g}, {:g}]", q.x(),
-                                            q.y(), q.z()));
+      par.FailAt("tracer_near",
+                 fmt::format("expected a point inside the tumbler (m), got [{:g}, {:g}, {:g}]", q.x(), q.y(), q.z()));
   }
   par.Finish();
   const TumblerShape shape = spec.shape.shape;
   const double max_d = std::max(scene.bed.diameter, scene.bed.tracer_diameter.value_or(0.0));
-  const double min_size = shape == TumblerShape::kDoubleCone
-                              ? std::min(spec.shape.pole_diameter, spec.shape.width)
-                              : (shape == TumblerShape::kCylinder ? std::min(spec.shape.diameter, spec.shape.width)
-                                                                  : spec.shape.diameter);
+  const double min_size =
+      shape == TumblerShape::kDoubleCone
+          ? std::min(spec.shape.pole_diameter, spec.shape.width)
+          : (shape == TumblerShape::kCylinder ? std::min(spec.shape.diameter, spec.shape.width) : spec.shape.diameter);
   if (max_d * 4.0 > min_size)
     par.FailAt(scene.bed.tracer_diameter && *scene.bed.tracer_diameter == max_d ? "tracer_diameter" : "diameter",
                fmt::format("expected a bead much smaller than the tumbler (at most 1/4 of {:g} m), got {:g} m",
@@ -456,16 +473,16 @@ void ReadFill(const std::string& file, Section& top, Scene& scene) {
   if (!ft) return;
   Section fs(file, *ft, "fill", LineOf(*ft));
   scene.fill.packing_fraction =
-      fs.Checked("packing_fraction", "1", [](double v) { return v > 0.0 && v <= 0.74; },
-                 "a number in (0, 0.74]")
+      fs.Checked(
+            "packing_fraction", "1", [](double v) { return v > 0.0 && v <= 0.74; }, "a number in (0, 0.74]")
           .value_or(scene.fill.packing_fraction);
   scene.fill.settle_speed = fs.Positive("settle_speed", "m/s").value_or(scene.fill.settle_speed);
   scene.fill.settle_max_time = fs.Positive("settle_max_time", "s").value_or(scene.fill.settle_max_time);
   scene.fill.match_level = fs.Bool("match_level").value_or(scene.fill.match_level);
-  scene.fill.fill_tolerance =
-      fs.Checked("fill_tolerance", "1", [](double v) { return v >= 0.0005 && v <= 0.1; },
-                 "a number in [0.0005, 0.1] (fill fraction)")
-          .value_or(scene.fill.fill_tolerance);
+  scene.fill.fill_tolerance = fs.Checked(
+                                    "fill_tolerance", "1", [](double v) { return v >= 0.0005 && v <= 0.1; },
+                                    "a number in [0.0005, 0.1] (fill fraction)")
+                                  .value_or(scene.fill.fill_tolerance);
   if (auto k = fs.Integer("max_settles")) {
     if (*k < 1 || *k > 10) fs.FailAt("max_settles", fmt::format("expected an integer in [1, 10], got {}", *k));
     scene.fill.max_settles = static_cast<int>(*k);
@@ -482,16 +499,17 @@ void CheckBedSize(const std::string& file, const Section& par, const toml::table
   const double beads =
       spec.fill * scene.fill.packing_fraction * ShapeVolume(spec.shape) / (std::numbers::pi * d * d * d / 6.0);
   if (!(beads <= kMaxBeads))
-    par.FailAt("diameter", fmt::format("the {} of {:.3g} m^3, {:g} full of {:g} m beads, holds {:.3g} beads; at most "
-                                       "{:g} can be simulated here (larger beads, a smaller tumbler, or `tumbler "
-                                       "export liggghts` for a cluster)",
-                                       tumbler::ToString(shape), ShapeVolume(spec.shape), spec.fill, d, beads, kMaxBeads));
+    par.FailAt("diameter",
+               fmt::format("the {} of {:.3g} m^3, {:g} full of {:g} m beads, holds {:.3g} beads; at most "
+                           "{:g} can be simulated here (larger beads, a smaller tumbler, or `tumbler "
+                           "export liggghts` for a cluster)",
+                           tumbler::ToString(shape), ShapeVolume(spec.shape), spec.fill, d, beads, kMaxBeads));
   if (beads < kMinBeads) {
     const toml::node* fill_node = tt.get("fill");
-    throw InputError(fmt::format("{}:{}: [tumbler] fill: {:g} of the {} holds {:.3g} beads of {:g} m; a bed needs "
-                                 "at least {:g} (a larger fill or smaller beads)",
-                                 file, fill_node ? LineOf(*fill_node) : LineOf(tt), spec.fill, tumbler::ToString(shape),
-                                 beads, d, kMinBeads));
+    throw InputError(fmt::format(
+        "{}:{}: [tumbler] fill: {:g} of the {} holds {:.3g} beads of {:g} m; a bed needs "
+        "at least {:g} (a larger fill or smaller beads)",
+        file, fill_node ? LineOf(*fill_node) : LineOf(tt), spec.fill, tumbler::ToString(shape), beads, d, kMinBeads));
   }
 }
 
@@ -541,8 +559,7 @@ void ReadParticles(const std::string& file, Section& top, Scene& scene) {
 void ReadWalls(const std::string& file, Section& top, Scene& scene) {
   const toml::node* wn = top.Get("wall");
   if (!wn) return;
-  if (!wn->is_array_of_tables())
-    top.Fail(LineOf(*wn), "wall", "expected [[wall]] entries (an array of tables)");
+  if (!wn->is_array_of_tables()) top.Fail(LineOf(*wn), "wall", "expected [[wall]] entries (an array of tables)");
   for (const toml::node& e : *wn->as_array()) {
     const toml::table& t = *e.as_table();
     Section ws(file, t, "wall", LineOf(t));
@@ -562,7 +579,8 @@ void ReadWalls(const std::string& file, Section& top, Scene& scene) {
     } else {
       TumblerShape shape;
       if (!ParseTumblerShapeName(*type, &shape))
-        ws.FailAt("type", fmt::format("expected \"plane\", \"sphere\", \"cylinder\" or \"double-cone\", got \"{}\"", *type));
+        ws.FailAt("type",
+                  fmt::format("expected \"plane\", \"sphere\", \"cylinder\" or \"double-cone\", got \"{}\"", *type));
       w.kind = shape == TumblerShape::kSphere     ? WallKind::kSphere
                : shape == TumblerShape::kCylinder ? WallKind::kCylinder
                                                   : WallKind::kDoubleCone;
@@ -582,12 +600,14 @@ void CheckParticlePlaces(const std::string& file, const Scene& scene) {
   for (const ParticleSpec& p : scene.particles) {
     for (const WallSpec& w : scene.walls) {
       bool inside;
-      if (w.kind == WallKind::kPlane) inside = (p.position - w.point).dot(w.normal) >= 0.0;
-      else inside = InsideShape(w.shape, w.center, p.position);
+      if (w.kind == WallKind::kPlane)
+        inside = (p.position - w.point).dot(w.normal) >= 0.0;
+      else
+        inside = InsideShape(w.shape, w.center, p.position);
       if (!inside)
-        throw InputError(fmt::format(
-            "{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] is outside the {} wall given at line {}",
-            file, p.line, p.position.x(), p.position.y(), p.position.z(), ToString(w.kind), w.line));
+        throw InputError(
+            fmt::format("{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] is outside the {} wall given at line {}",
+                        file, p.line, p.position.x(), p.position.y(), p.position.z(), ToString(w.kind), w.line));
     }
   }
   std::vector<std::size_t> order(scene.particles.size());
@@ -604,10 +624,11 @@ void CheckParticlePlaces(const std::string& file, const Scene& scene) {
       if ((q.position - p.position).norm() <= eps) {
         const ParticleSpec& first = p.line < q.line ? p : q;
         const ParticleSpec& second = p.line < q.line ? q : p;
-        throw InputError(fmt::format("{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] coincides with the particle "
-                                     "at line {} (centres {:.3g} m apart); particles must not share a place",
-                                     file, second.line, second.position.x(), second.position.y(),
-                                     second.position.z(), first.line, (q.position - p.position).norm()));
+        throw InputError(
+            fmt::format("{}:{}: [[particle]] position: [{:g}, {:g}, {:g}] coincides with the particle "
+                        "at line {} (centres {:.3g} m apart); particles must not share a place",
+                        file, second.line, second.position.x(), second.position.y(), second.position.z(), first.line,
+                        (q.position - p.position).norm()));
       }
     }
   }
@@ -642,8 +663,9 @@ void ReadIntegration(const std::string& file, Section& top, int rpm_line, Scene&
   if (!it) top.Fail(1, "", "missing required table [integration] (dt or steps_per_collision, duration or rotations)");
   Section integ(file, *it, "integration", LineOf(*it));
   auto dt = integ.Positive("dt", "s");
-  auto spc = integ.Checked("steps_per_collision", "1", [](double v) { return v > 5.0 && v <= kMaxStepsPerCollision; },
-                           "a number in (5, 10000]");
+  auto spc = integ.Checked(
+      "steps_per_collision", "1", [](double v) { return v > 5.0 && v <= kMaxStepsPerCollision; },
+      "a number in (5, 10000]");
   if (dt && spc) integ.FailAt("steps_per_collision", "give either dt or steps_per_collision, not both");
   if (!dt && !spc) integ.Missing("dt", "s, or steps_per_collision");
   if (dt) {
@@ -677,10 +699,10 @@ void ReadIntegration(const std::string& file, Section& top, int rpm_line, Scene&
                        std::max({scene.tumbler->shape.diameter, scene.tumbler->shape.equator_diameter}) *
                        scene.integration.dt;
     if (!(rim <= 0.5 * scene.bed.diameter))
-      throw InputError(fmt::format("{}:{}: [tumbler] rpm: expected a rate the time step can follow: at {:g} "
-                                   "rev/min the rim moves {:.3g} bead diameters per step of {:g} s (at most 0.5)",
-                                   file, rpm_line, scene.tumbler->rpm, rim / scene.bed.diameter,
-                                   scene.integration.dt));
+      throw InputError(
+          fmt::format("{}:{}: [tumbler] rpm: expected a rate the time step can follow: at {:g} "
+                      "rev/min the rim moves {:.3g} bead diameters per step of {:g} s (at most 0.5)",
+                      file, rpm_line, scene.tumbler->rpm, rim / scene.bed.diameter, scene.integration.dt));
   }
   integ.Finish();
 }
@@ -707,7 +729,8 @@ void ReadObserve(const std::string& file, Section& top, Scene& scene) {
       fs.Finish();
       scene.observe.field = f;
     } else {
-      obs.Fail(LineOf(*fn), "field", fmt::format("expected a table {{ bin = ..., every = ... }} or true, got {}", TypeName(*fn)));
+      obs.Fail(LineOf(*fn), "field",
+               fmt::format("expected a table {{ bin = ..., every = ... }} or true, got {}", TypeName(*fn)));
     }
   }
   if (auto br = obs.Numbers("band_rotations", "rotations")) {
@@ -717,8 +740,7 @@ void ReadObserve(const std::string& file, Section& top, Scene& scene) {
   }
   if (auto s = obs.Numbers("sections", "m")) scene.observe.sections = *s;
   obs.Finish();
-  if (scene.observe.any() && !scene.tumbler)
-    obs.Fail(obs.line(), "", "[observe] needs a [tumbler] scene");
+  if (scene.observe.any() && !scene.tumbler) obs.Fail(obs.line(), "", "[observe] needs a [tumbler] scene");
   if (scene.observe.residence && !scene.bed.tracer_diameter)
     obs.FailAt("residence", "expected a tracer: give [particles] tracer_diameter");
   if (!scene.observe.band_rotations.empty() && !scene.bed.has_band())
@@ -733,8 +755,8 @@ void ReadOutput(const std::string& file, Section& top, Scene& scene) {
   scene.output.snapshot_interval = out.Positive("snapshot_interval", "s");
   scene.output.checkpoint_interval = out.Positive("checkpoint_interval", "s");
   for (const char* key : {"snapshot_interval", "checkpoint_interval"}) {
-    const auto& v = std::string(key) == "snapshot_interval" ? scene.output.snapshot_interval
-                                                            : scene.output.checkpoint_interval;
+    const auto& v =
+        std::string(key) == "snapshot_interval" ? scene.output.snapshot_interval : scene.output.checkpoint_interval;
     if (v && *v < scene.integration.dt)
       out.FailAt(key, fmt::format("expected at least one time step ({:g} s), got {:g} s", scene.integration.dt, *v));
   }
@@ -773,8 +795,7 @@ Scene ParseScene(const std::string& text, const std::string& name) {
     top.Fail(LineOf(*n), top.Has("particle") ? "particle" : "wall",
              "a scene has either a [tumbler] or explicit [[particle]]/[[wall]] entries, not both");
   }
-  if (!has_tumbler && !has_explicit)
-    top.Fail(1, "", "expected a [tumbler] table or explicit [[particle]] entries");
+  if (!has_tumbler && !has_explicit) top.Fail(1, "", "expected a [tumbler] table or explicit [[particle]] entries");
   int rpm_line = 1;  // where [tumbler] rpm is (or the table), for the check against dt
   const double min_diameter =
       has_tumbler ? ReadTumblerLayout(file, top, scene, &rpm_line) : ReadExplicitLayout(file, top, scene);
@@ -793,8 +814,8 @@ Scene LoadScene(const std::filesystem::path& path) {
   std::error_code ec;
   const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
   if (!ec && bytes > kMaxSceneBytes)
-    throw InputError(fmt::format("{}: {} bytes; a scene file is at most {} MB of TOML", path.string(), bytes,
-                                 kMaxSceneBytes >> 20));
+    throw InputError(
+        fmt::format("{}: {} bytes; a scene file is at most {} MB of TOML", path.string(), bytes, kMaxSceneBytes >> 20));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot read the scene file (permissions?)", path.string()));
   std::stringstream ss;
@@ -807,7 +828,8 @@ std::size_t BedParticleCount(const Scene& scene) {
   const double d = scene.bed.diameter;
   const double vp = std::numbers::pi * d * d * d / 6.0;
   const double n = scene.tumbler->fill * scene.fill.packing_fraction * ShapeVolume(scene.tumbler->shape) / vp;
-  return n <= kMaxBeads ? static_cast<std::size_t>(std::llround(n)) : static_cast<std::size_t>(kMaxBeads);  // ParseScene refused more
+  return n <= kMaxBeads ? static_cast<std::size_t>(std::llround(n))
+                        : static_cast<std::size_t>(kMaxBeads);  // ParseScene refused more
 }
 
 }  // namespace tumbler::sim

@@ -91,11 +91,11 @@ std::string SectionCut::BriefReport() const {
   if (!ok) return "section: " + message;
   int band = 0;
   for (const SectionRow& r : rows) band += r.band;
-  return fmt::format("section x = {:.4g} m: {} disks; light {:.3f}, dark {:.3f}, gelatin {:.3f}; free surface {}; "
-                     "band on {} of {} rows",
-                     plane_x, disks.size(), fraction_light, fraction_dark, fraction_gelatin,
-                     surface_found ? fmt::format("at y = {:.4g} m", surface_y) : std::string("not found"), band,
-                     rows.size());
+  return fmt::format(
+      "section x = {:.4g} m: {} disks; light {:.3f}, dark {:.3f}, gelatin {:.3f}; free surface {}; "
+      "band on {} of {} rows",
+      plane_x, disks.size(), fraction_light, fraction_dark, fraction_gelatin,
+      surface_found ? fmt::format("at y = {:.4g} m", surface_y) : std::string("not found"), band, rows.size());
 }
 
 ObservationTable MakeSectionCutTable(const std::vector<SectionCut>& cuts) {
@@ -128,9 +128,9 @@ namespace {
 // The label raster of a section: nz columns along the axis (z) by ny rows (y, top down), cells
 // of `p` metres; the inside of the tumbler is gelatin unless a cut disk covers the cell.
 struct SectionRaster {
-  double p = 0;                 // cell size, m
+  double p = 0;  // cell size, m
   int nz = 0, ny = 0;
-  double z0 = 0, ytop = 0;      // z of the left edge, y of the top edge, m
+  double z0 = 0, ytop = 0;            // z of the left edge, y of the top edge, m
   int row_first = -1, row_last = -1;  // the rows with an inside cell
   std::vector<std::uint8_t> lab;
 
@@ -232,8 +232,12 @@ double FindSurfaceRow(const SectionRaster& g, const SectionCutOptions& options, 
 class ZSmoothedRows {
  public:
   ZSmoothedRows(const SectionRaster& g, double sm)
-      : g_(g), kz_(GaussianTaps(sm)), rz_(static_cast<int>(kz_.size()) / 2),
-        lz_(static_cast<std::size_t>(g.ny) * g.nz), bz_(lz_.size()), done_(g.ny, 0) {}
+      : g_(g),
+        kz_(GaussianTaps(sm)),
+        rz_(static_cast<int>(kz_.size()) / 2),
+        lz_(static_cast<std::size_t>(g.ny) * g.nz),
+        bz_(lz_.size()),
+        done_(g.ny, 0) {}
 
   // The row jj (reflected into the raster); returns its index.
   int Ensure(int jj) {
@@ -330,8 +334,8 @@ SectionCut CutSection(const FrameView& frame, const SectionCutOptions& options) 
   const Tumbler tumbler(options.tumbler);
   const double R = tumbler.max_radius();
   if (!(std::abs(options.plane_x) < R))
-    throw InputError(fmt::format("section: plane_x = {:g} m lies outside the tumbler (radius {:g} m)",
-                                 options.plane_x, R));
+    throw InputError(
+        fmt::format("section: plane_x = {:g} m lies outside the tumbler (radius {:g} m)", options.plane_x, R));
   SectionCut res;
   res.plane_x = options.plane_x;
   res.section_radius = std::sqrt((R - options.plane_x) * (R + options.plane_x));
@@ -360,8 +364,9 @@ SectionCut CutSection(const FrameView& frame, const SectionCutOptions& options) 
   int band = 0;
   for (const SectionRow& r : res.rows) band += r.band;
   res.message = band ? fmt::format("band on {} of {} sampled rows", band, res.rows.size())
-                     : std::string("no band on any row (no light beads cut, or the smoothed light fraction "
-                                   "stays below min_band_level)");
+                     : std::string(
+                           "no band on any row (no light beads cut, or the smoothed light fraction "
+                           "stays below min_band_level)");
   return res;
 }
 

@@ -40,20 +40,61 @@ inline Double2 Min(Double2 a, Double2 b) { return {_mm_min_pd(a.v, b.v)}; }
 // plain double on either side of an operator is broadcast, += and -=, and the lane loads and
 // stores of the pair loop.
 template <class P>
-concept Pack = requires { P::kLanes; };
+concept Pack = requires {
+  P::kLanes;
+};
 
-template <Pack P> P operator+(double a, P b) { return P(a) + b; }
-template <Pack P> P operator-(double a, P b) { return P(a) - b; }
-template <Pack P> P operator*(double a, P b) { return P(a) * b; }
-template <Pack P> P operator/(double a, P b) { return P(a) / b; }
-template <Pack P> P operator+(P a, double b) { return a + P(b); }
-template <Pack P> P operator-(P a, double b) { return a - P(b); }
-template <Pack P> P operator*(P a, double b) { return a * P(b); }
-template <Pack P> P operator/(P a, double b) { return a / P(b); }
-template <Pack P> P& operator+=(P& a, P b) { return a = a + b; }
-template <Pack P> P& operator-=(P& a, P b) { return a = a - b; }
-template <Pack P> auto operator>(P a, double b) { return a > P(b); }
-template <Pack P> P LoadLanes(const double* p, P) { return P::Load(p); }
-template <Pack P> void StoreLanes(double* p, P v) { v.Store(p); }
+template <Pack P>
+P operator+(double a, P b) {
+  return P(a) + b;
+}
+template <Pack P>
+P operator-(double a, P b) {
+  return P(a) - b;
+}
+template <Pack P>
+P operator*(double a, P b) {
+  return P(a) * b;
+}
+template <Pack P>
+P operator/(double a, P b) {
+  return P(a) / b;
+}
+template <Pack P>
+P operator+(P a, double b) {
+  return a + P(b);
+}
+template <Pack P>
+P operator-(P a, double b) {
+  return a - P(b);
+}
+template <Pack P>
+P operator*(P a, double b) {
+  return a * P(b);
+}
+template <Pack P>
+P operator/(P a, double b) {
+  return a / P(b);
+}
+template <Pack P>
+P& operator+=(P& a, P b) {
+  return a = a + b;
+}
+template <Pack P>
+P& operator-=(P& a, P b) {
+  return a = a - b;
+}
+template <Pack P>
+auto operator>(P a, double b) {
+  return a > P(b);
+}
+template <Pack P>
+P LoadLanes(const double* p, P) {
+  return P::Load(p);
+}
+template <Pack P>
+void StoreLanes(double* p, P v) {
+  v.Store(p);
+}
 
 }  // namespace tumbler::sim::simd

@@ -36,8 +36,10 @@ void StateGuard::Check(const State& s, const std::string& where, const std::stri
     else if (!finite)
       what = fmt::format("angular velocity is [{:g}, {:g}, {:g}] rad/s", w[0], w[1], w[2]);
     else
-      what = fmt::format("speed {:.3g} m/s moves it {:.3g} diameters in one step of {:.3g} s (at most 1 can be "
-                         "integrated)", speed, speed * dt / d, dt);
+      what = fmt::format(
+          "speed {:.3g} m/s moves it {:.3g} diameters in one step of {:.3g} s (at most 1 can be "
+          "integrated)",
+          speed, speed * dt / d, dt);
     const double g = std::hypot(gravity_.x(), gravity_.y(), gravity_.z());
     std::string cause;
     if (!std::isfinite(g) || g * dt * dt > 0.5 * d)
@@ -48,7 +50,8 @@ void StateGuard::Check(const State& s, const std::string& where, const std::stri
     else if (finite)
       cause = "velocity: a huge velocity, or dt far too large";
     else if (s.warnings.max_overlap_fraction > 0.5)
-      cause = fmt::format("overlap: particles interpenetrated by up to {:.3g} diameters", s.warnings.max_overlap_fraction);
+      cause =
+          fmt::format("overlap: particles interpenetrated by up to {:.3g} diameters", s.warnings.max_overlap_fraction);
     else
       cause = "force: a contact force overflowed (check the scene's material numbers and dt)";
     const std::string since =

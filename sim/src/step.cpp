@@ -1,11 +1,12 @@
 // Velocity-Verlet stepping, state construction and the observables of step.h.
+#include "tumbler/sim/step.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 
 #include <fmt/format.h>
-
 #include <omp.h>
 
 #include "block_claims.h"
@@ -13,15 +14,12 @@
 #include "pair_loop.h"
 #include "simd_pack.h"
 #include "tumbler/core/error.h"
-#include "tumbler/sim/step.h"
 
 namespace tumbler::sim {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
+double Seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
 void FillDerived(const Model& m, State& s) {
   const int n = s.n;
@@ -69,8 +67,7 @@ void PlaceFixed(const Model& m, State& s) {
 State MakeState(const Model& m, const std::vector<double>& x, const std::vector<double>& v,
                 const std::vector<double>& w) {
   const std::size_t n3 = 3 * static_cast<std::size_t>(m.n);
-  if (x.size() != n3)
-    throw InputError(fmt::format("MakeState: x: expected {} values (n x 3), got {}", n3, x.size()));
+  if (x.size() != n3) throw InputError(fmt::format("MakeState: x: expected {} values (n x 3), got {}", n3, x.size()));
   if (!v.empty() && v.size() != n3)
     throw InputError(fmt::format("MakeState: v: expected {} values (n x 3), got {}", n3, v.size()));
   if (!w.empty() && w.size() != n3)
@@ -104,15 +101,14 @@ State MakeState(const Model& m, const std::vector<double>& x, const std::vector<
 
 void RestoreDerived(const Model& m, State& s) {
   const std::size_t n = static_cast<std::size_t>(m.n);
-  if (s.n != m.n || s.id.size() != n || s.x.size() != 3 * n || s.v.size() != 3 * n ||
-      s.omega.size() != 3 * n || s.force.size() != 3 * n || s.torque.size() != 3 * n ||
-      s.x_at_build.size() != 3 * n || s.pairs.start.size() != n + 1)
+  if (s.n != m.n || s.id.size() != n || s.x.size() != 3 * n || s.v.size() != 3 * n || s.omega.size() != 3 * n ||
+      s.force.size() != 3 * n || s.torque.size() != 3 * n || s.x_at_build.size() != 3 * n ||
+      s.pairs.start.size() != n + 1)
     throw InputError(fmt::format("checkpoint: state arrays do not fit the model ({} particles)", n));
   std::vector<std::uint8_t> seen(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
     const int id = s.id[k];
-    if (id < 0 || id >= m.n || seen[id])
-      throw InputError("checkpoint: id: expected a permutation of the particle ids");
+    if (id < 0 || id >= m.n || seen[id]) throw InputError("checkpoint: id: expected a permutation of the particle ids");
     seen[id] = 1;
   }
   FillDerived(m, s);
@@ -211,8 +207,8 @@ enum class Kick { kNone, kClose, kCloseOpen };
 // (fixed slots: 0) and their torque at 0, its scratch rows at 0 (neighbor.h ForceBlocks).
 // Adds the time of the wall entries to *wall_s (when not null).
 template <class Normal, class Tangential>
-void BlockForces(const Model& m, State& s, const WallPrimitive* prims, int b,
-                 detail::OverlapCount& warn, double* wall_s) {
+void BlockForces(const Model& m, State& s, const WallPrimitive* prims, int b, detail::OverlapCount& warn,
+                 double* wall_s) {
   ForceBlocks& fb = s.blocks;
   const int rb = fb.rows[b], re = fb.rows[b + 1];
   const int own_end = b + 1 == fb.count() ? s.n : re;
@@ -232,11 +228,9 @@ void BlockForces(const Model& m, State& s, const WallPrimitive* prims, int b,
     std::fill(fb.scratch.begin() + 6 * static_cast<std::size_t>(fb.scratch_begin[b]),
               fb.scratch.begin() + 6 * static_cast<std::size_t>(fb.scratch_begin[b + 1]), 0.0);
   }
-  detail::PairRows<Normal, Tangential>(m, s, rb, re, own_end, f, tq, fb.scratch.data(),
-                                       fb.scratch_row.data(), warn);
+  detail::PairRows<Normal, Tangential>(m, s, rb, re, own_end, f, tq, fb.scratch.data(), fb.scratch_row.data(), warn);
   const auto c1 = wall_s ? Clock::now() : Clock::time_point();
-  detail::WallEntries<Normal, Tangential>(m, s, prims, fb.wall_begin[b], fb.wall_begin[b + 1], f,
-                                          tq, warn);
+  detail::WallEntries<Normal, Tangential>(m, s, prims, fb.wall_begin[b], fb.wall_begin[b + 1], f, tq, warn);
   if (wall_s) *wall_s += Seconds(c1, Clock::now());
 }
 
@@ -291,9 +285,8 @@ void ForcesOnly(const Model& m, State& s, const WallPrimitive* prims) {
     const int t = omp_get_thread_num(), nt = omp_get_num_threads();
     detail::OverlapCount warn;
     std::vector<int> mine;
-    claims.Take(t, nt, 1, mine, [&](int b) {
-      BlockForces<Normal, Tangential>(m, s, prims, b, warn, t == 0 ? &times.wall : nullptr);
-    });
+    claims.Take(t, nt, 1, mine,
+                [&](int b) { BlockForces<Normal, Tangential>(m, s, prims, b, warn, t == 0 ? &times.wall : nullptr); });
     if (nt > 1) {
 #pragma omp barrier
     }
@@ -319,8 +312,7 @@ void ForcesOnly(const Model& m, State& s, const WallPrimitive* prims) {
 // blocks; wall = its blocks' wall entries; integrate = the folds, kicks and drifts, the wait for
 // the other threads' kicks and the master's bookkeeping; neighbor = the rebuilds.
 template <class Normal, class Tangential>
-void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims,
-               std::int64_t steps) {
+void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims, std::int64_t steps) {
   detail::BuildForceBlocks(s);
   const int threads = std::max(1, m.execution.threads);
   detail::BlockClaims claims;
@@ -397,8 +389,7 @@ void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims
       const Kick kick = step + 1 < steps ? Kick::kCloseOpen : Kick::kClose;
       double local = 0.0;
       mine.clear();
-      claims.Take(t, nt, 2 * step + 2, mine,
-                  [&](int b) { local = std::max(local, FoldAndKick(m, s, b, kick)); });
+      claims.Take(t, nt, 2 * step + 2, mine, [&](int b) { local = std::max(local, FoldAndKick(m, s, b, kick)); });
       moved[t].value = local;
     }
     if (t == 0) times.integrate += Seconds(c0, Clock::now());
@@ -414,8 +405,7 @@ void StepsImpl(const Model& m, State& s, const WallPrimitive* prims, int n_prims
 
 bool ListsMissing(const Model& m, const State& s) {
   return s.pairs.start.size() != static_cast<std::size_t>(s.n) + 1 ||
-         (m.HasFriction() && s.pairs.zeta.size() != 3 * s.pairs.partner.size()) ||
-         s.x_at_build.size() != s.x.size();
+         (m.HasFriction() && s.pairs.zeta.size() != 3 * s.pairs.partner.size()) || s.x_at_build.size() != s.x.size();
 }
 
 }  // namespace
@@ -453,9 +443,7 @@ void StepN(const Model& m, State& s, std::int64_t steps) {
   if (!s.forces_valid || ListsMissing(m, s)) ComputeForces(m, s);
   WallPrimitive prims[kMaxPrimitives];
   const int np = BuildPrimitives(m, prims);
-  WithLaws(m, [&]<class Normal, class Tangential>() {
-    StepsImpl<Normal, Tangential>(m, s, prims, np, steps);
-  });
+  WithLaws(m, [&]<class Normal, class Tangential>() { StepsImpl<Normal, Tangential>(m, s, prims, np, steps); });
 }
 
 void Step(const Model& m, State& s) { StepN(m, s, 1); }
@@ -512,8 +500,7 @@ std::vector<double> GatherById(const State& s, const std::vector<double>& per_sl
   if (s.n == 0) return out;
   const std::size_t comps = per_slot.size() / static_cast<std::size_t>(s.n);
   for (int slot = 0; slot < s.n; ++slot)
-    for (std::size_t c = 0; c < comps; ++c)
-      out[comps * s.id[slot] + c] = per_slot[comps * slot + c];
+    for (std::size_t c = 0; c < comps; ++c) out[comps * s.id[slot] + c] = per_slot[comps * slot + c];
   return out;
 }
 

@@ -123,8 +123,10 @@ TriangleMesh Revolution(const Tumbler& tumbler, double edge) {
   const int half_rings = std::max(1, static_cast<int>(std::ceil(meridian / step)));
   const double est = 2.0 * half_rings * segments;
   if (est > kMaxTriangles) {
-    throw InputError(fmt::format("wall mesh: edge {:g} m is too small for a tumbler of half width "
-                                 "{:g} m (> {} triangles)", edge, W, kMaxTriangles));
+    throw InputError(
+        fmt::format("wall mesh: edge {:g} m is too small for a tumbler of half width "
+                    "{:g} m (> {} triangles)",
+                    edge, W, kMaxTriangles));
   }
   TriangleMesh mesh;
   std::vector<Ring> rings;
@@ -190,9 +192,8 @@ bool WallMeshOptions::IsValid(std::string* why) const {
 
 TriangleMesh Icosphere(double radius, int level) {
   const double t = (1.0 + std::sqrt(5.0)) / 2.0;
-  std::vector<Eigen::Vector3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0},
-                                    {0, -1, t}, {0, 1, t}, {0, -1, -t}, {0, 1, -t},
-                                    {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+  std::vector<Eigen::Vector3d> v = {{-1, t, 0},  {1, t, 0},  {-1, -t, 0}, {1, -t, 0}, {0, -1, t},  {0, 1, t},
+                                    {0, -1, -t}, {0, 1, -t}, {t, 0, -1},  {t, 0, 1},  {-t, 0, -1}, {-t, 0, 1}};
   for (auto& p : v) p.normalize();
   std::vector<std::array<int, 3>> f = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
                                        {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
@@ -239,8 +240,10 @@ TriangleMesh MeshTumblerWall(const Tumbler& tumbler, const WallMeshOptions& opti
     int level = 0;
     while (1.05 * R / std::ldexp(1.0, level) > options.edge) ++level;
     if (20.0 * std::pow(4.0, level) > kMaxTriangles) {
-      throw InputError(fmt::format("wall mesh: edge {:g} m is too small for a sphere of radius "
-                                   "{:g} m (> {} triangles)", options.edge, R, kMaxTriangles));
+      throw InputError(
+          fmt::format("wall mesh: edge {:g} m is too small for a sphere of radius "
+                      "{:g} m (> {} triangles)",
+                      options.edge, R, kMaxTriangles));
     }
     return Icosphere(R, level);
   }
@@ -262,8 +265,7 @@ std::string AsciiStlText(const TriangleMesh& mesh, std::string_view solid_name) 
   return out;
 }
 
-void WriteAsciiStl(const TriangleMesh& mesh, const std::filesystem::path& path,
-                   std::string_view solid_name) {
+void WriteAsciiStl(const TriangleMesh& mesh, const std::filesystem::path& path, std::string_view solid_name) {
   WriteFileAtomically(path, AsciiStlText(mesh, solid_name));
 }
 

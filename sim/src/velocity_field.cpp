@@ -11,7 +11,6 @@
 namespace tumbler::sim {
 namespace {
 
-
 bool Fail(std::string* why, const std::string& m) {
   if (why) *why = m;
   return false;
@@ -44,21 +43,30 @@ void BoxAround(const Tumbler& tumbler, double margin, Eigen::Vector3d* box_min, 
 
 const char* ToString(InterpolationStatus s) {
   switch (s) {
-    case InterpolationStatus::kOk: return "ok";
-    case InterpolationStatus::kOutsideGrid: return "outside grid";
-    case InterpolationStatus::kUnsampled: return "unsampled";
+    case InterpolationStatus::kOk:
+      return "ok";
+    case InterpolationStatus::kOutsideGrid:
+      return "outside grid";
+    case InterpolationStatus::kUnsampled:
+      return "unsampled";
   }
   return "?";
 }
 
 const char* ToString(TrajectoryStop s) {
   switch (s) {
-    case TrajectoryStop::kMaxTime: return "max time";
-    case TrajectoryStop::kLeftSampled: return "left sampled region";
-    case TrajectoryStop::kLeftTumbler: return "left tumbler";
-    case TrajectoryStop::kStalled: return "stalled";
-    case TrajectoryStop::kStartOutside: return "start outside";
-    case TrajectoryStop::kMaxPoints: return "max points";
+    case TrajectoryStop::kMaxTime:
+      return "max time";
+    case TrajectoryStop::kLeftSampled:
+      return "left sampled region";
+    case TrajectoryStop::kLeftTumbler:
+      return "left tumbler";
+    case TrajectoryStop::kStalled:
+      return "stalled";
+    case TrajectoryStop::kStartOutside:
+      return "start outside";
+    case TrajectoryStop::kMaxPoints:
+      return "max points";
   }
   return "?";
 }
@@ -184,11 +192,11 @@ VelocityField VelocityField::FromStored(const Array& mean, const Array& counts, 
   const std::vector<std::size_t> s4 = {std::size_t(n[0]), std::size_t(n[1]), std::size_t(n[2]), 3};
   const std::vector<std::size_t> s3 = {std::size_t(n[0]), std::size_t(n[1]), std::size_t(n[2])};
   if (mean.shape != s4 || mean.type != ColumnType::kFloat64 || mean.real.size() != f.sum_.size())
-    throw InputError(fmt::format("velocity field: {}: expected float64 ({} x {} x {} x 3)", kFieldVelocityPath,
-                                 n[0], n[1], n[2]));
+    throw InputError(
+        fmt::format("velocity field: {}: expected float64 ({} x {} x {} x 3)", kFieldVelocityPath, n[0], n[1], n[2]));
   if (counts.shape != s3 || counts.type != ColumnType::kInt64 || counts.integer.size() != f.count_.size())
-    throw InputError(fmt::format("velocity field: {}: expected int64 ({} x {} x {})", kFieldCountsPath, n[0],
-                                 n[1], n[2]));
+    throw InputError(
+        fmt::format("velocity field: {}: expected int64 ({} x {} x {})", kFieldCountsPath, n[0], n[1], n[2]));
   f.count_ = counts.integer;
   for (std::size_t b = 0; b < f.count_.size(); ++b)
     for (int c = 0; c < 3; ++c) f.sum_[3 * b + c] = mean.real[3 * b + c] * static_cast<double>(f.count_[b]);

@@ -1,6 +1,8 @@
 // Chessboard intrinsics on OpenCV's own sample photos (opencv-doc), against the reference
 // left_intrinsics.yml shipped beside them (OpenCV's calibration sample, 13 views, flags =
 // CALIB_FIX_ASPECT_RATIO, aspect 1).
+#include "tumbler/calibration/chessboard.h"
+
 #include <filesystem>
 #include <fstream>
 
@@ -10,7 +12,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "tumbler/calibration/chessboard.h"
 #include "tumbler/core/error.h"
 
 namespace tumbler::calibration {
@@ -71,8 +72,7 @@ TEST_F(Chessboard, MatchesOpenCvReferenceOnSampleViews) {
   EXPECT_NEAR(c.intrinsics.distortion[0], ref.D.at<double>(0), 0.02);
   EXPECT_NEAR(c.rms, ref.avg, 0.05);
   // Per-view errors: the reference's worst view (left02, 1.18 px) is ours too.
-  for (int v = 0; v < 13; ++v)
-    EXPECT_NEAR(c.views[v].error_px, ref.per_view.at<float>(v), 0.1) << c.views[v].file;
+  for (int v = 0; v < 13; ++v) EXPECT_NEAR(c.views[v].error_px, ref.per_view.at<float>(v), 0.1) << c.views[v].file;
 }
 
 // Default outlier rule (3 x median): the reference's own per-view errors flag left02

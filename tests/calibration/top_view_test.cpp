@@ -1,9 +1,10 @@
 // Rim finding and the top-view mapping on synthetic top views with a known rim.
+#include "tumbler/calibration/top_view.h"
+
 #include <gtest/gtest.h>
 
 #include "imaging/synthetic_images.h"
 #include "tumbler/calibration/circle_fit.h"
-#include "tumbler/calibration/top_view.h"
 #include "tumbler/core/error.h"
 
 namespace tumbler::calibration {
@@ -65,7 +66,8 @@ TEST(TopView, RimAndScaleFromSyntheticTopView) {
   const Eigen::Vector2d xz(0.01, -0.03);
   EXPECT_NEAR((r.view.SurfaceFromPixel(r.view.PixelFromSurface(xz)) - xz).norm(), 0, 1e-12);
   // z runs along image x (axis x): 100 px right of the centre is +100 * scale.
-  EXPECT_NEAR(r.view.SurfaceFromPixel({r.view.rim.cx + 100, r.view.rim.cy}).y(), 100 * r.view.metres_per_px_axial, 1e-12);
+  EXPECT_NEAR(r.view.SurfaceFromPixel({r.view.rim.cx + 100, r.view.rim.cy}).y(), 100 * r.view.metres_per_px_axial,
+              1e-12);
 }
 
 // With distortion: the image is warped by a known lens; the rim fitted in undistorted pixels is

@@ -3,6 +3,8 @@
 // checked on the traced segments, and the impact-parameter criterion for total internal
 // reflection (a ray with impact parameter b about the centre: b < n_m Ri reaches the medium,
 // n_m Ri < b < Ro is totally reflected at the inner wall, b > Ro misses the tumbler).
+#include "tumbler/calibration/wall_camera.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,7 +14,6 @@
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
-#include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/error.h"
 
 namespace tumbler::calibration {
@@ -35,9 +36,7 @@ Intrinsics Camera(bool distorted) {
 }
 
 // Distance of the line {o + s d} from the origin.
-double ImpactParameter(const Eigen::Vector3d& o, const Eigen::Vector3d& d) {
-  return (o - o.dot(d) * d).norm();
-}
+double ImpactParameter(const Eigen::Vector3d& o, const Eigen::Vector3d& d) { return (o - o.dot(d) * d).norm(); }
 
 TEST(WallCamera, PrincipalRayHitsTheBottomOfTheSphereUndeflected) {
   const WallCamera cam = WallCamera::BelowSphere(Camera(false), PaperShell(), 0.05);
@@ -67,8 +66,7 @@ TEST(WallCamera, ZeroThicknessIndexOneShellIsTheStraightRaySphereIntersection) {
   const Eigen::Vector3d o = cam.cam_from_tumbler().Center();
   for (double u = 0; u < 640; u += 37.3) {
     for (double v = 0; v < 480; v += 41.7) {
-      const Eigen::Vector3d d =
-          cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray({u, v});
+      const Eigen::Vector3d d = cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray({u, v});
       const double b = o.dot(d), c = o.squaredNorm() - s.inner_radius * s.inner_radius;
       const double disc = b * b - c;
       const WallHit h = cam.PixelToWall({u, v});
@@ -92,8 +90,7 @@ TEST(WallCamera, SnellsLawHoldsAtTheOuterSurface) {
     for (double v = 5; v < 480; v += 59) {
       const WallHit h = cam.PixelToWall({u, v});
       if (!h.ok()) continue;
-      const Eigen::Vector3d d =
-          cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray({u, v});
+      const Eigen::Vector3d d = cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray({u, v});
       // Outer hit by hand.
       const double ro = s.outer_radius();
       const double b = o.dot(d), disc = b * b - (o.squaredNorm() - ro * ro);
@@ -235,9 +232,9 @@ TEST(WallCamera, RefractionMovesTheImageOfAWallPoint) {
 TEST(WallCamera, PoseFitRecoversThePoseFromWallMarks) {
   const Shell s = PaperShell();
   WallCamera truth = WallCamera::BelowSphere(Camera(true), s, 0.04);
-  const Pose true_pose = Pose::FromAngleAxis(
-      truth.cam_from_tumbler().AngleAxis() + Eigen::Vector3d(0.03, 0.02, -0.04),
-      truth.cam_from_tumbler().translation + Eigen::Vector3d(0.002, -0.003, 0.001));
+  const Pose true_pose =
+      Pose::FromAngleAxis(truth.cam_from_tumbler().AngleAxis() + Eigen::Vector3d(0.03, 0.02, -0.04),
+                          truth.cam_from_tumbler().translation + Eigen::Vector3d(0.002, -0.003, 0.001));
   truth.set_cam_from_tumbler(true_pose);
   std::vector<WallMark> marks;
   for (double z = -0.03; z <= 0.03; z += 0.01) {

@@ -1,14 +1,13 @@
 // End to end: `tumbler` maps no OpenCV (the imaging commands run in `tumbler-vision`, which
 // `tumbler` execs with the same command line), and the hand-over is invisible to the user:
 // help, exit codes, one-line errors, global flags before or after the subcommand.
-#include <unistd.h>
-
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "cli/run_cli.h"
 

@@ -1,8 +1,6 @@
 // Bad input, tried as a hostile tester would: every command ends with one line and exit code 2
 // (never 1, a signal or a hang), says what it left out instead of silently dropping it, refuses
 // what it cannot afford before trying, and quotes what it writes into shell scripts.
-#include <sys/stat.h>
-
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -13,6 +11,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
 
 #include "cli/harden_util.h"
 #include "cli/run_cli.h"
@@ -82,8 +81,8 @@ TEST(ExportQuoting, RunShQuotesEveryValue) {
   const fs::path d = Dir("export quoting dir");  // a space in the folder name too
   const fs::path out = d / "run lig";
   const std::string hostile = "my liggghts $(touch PWNED) `touch PWNED2` \"q\" 'q'";
-  const auto r = RunCli("export liggghts '" + kSamples + "sphere_sample.toml' -o " + Q(out) + " --liggghts " +
-                        "\"" + std::string("my liggghts \\$(touch PWNED) \\`touch PWNED2\\` \\\"q\\\" 'q'") + "\" -q");
+  const auto r = RunCli("export liggghts '" + kSamples + "sphere_sample.toml' -o " + Q(out) + " --liggghts " + "\"" +
+                        std::string("my liggghts \\$(touch PWNED) \\`touch PWNED2\\` \\\"q\\\" 'q'") + "\" -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_TRUE(fs::exists(out / "run.sh"));
   EXPECT_EQ(std::system(("sh -n " + Q(out / "run.sh")).c_str()), 0);
@@ -92,7 +91,8 @@ TEST(ExportQuoting, RunShQuotesEveryValue) {
   std::ofstream(d / "bin" / "mpirun") << "#!/bin/sh\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done\n";
   fs::permissions(d / "bin" / "mpirun", fs::perms::owner_all);
   const fs::path args = d / "args.txt";
-  const std::string cmd = "cd " + Q(d) + " && PATH=" + Q(d / "bin") + ":$PATH sh " + Q(out / "run.sh") + " > " + Q(args);
+  const std::string cmd =
+      "cd " + Q(d) + " && PATH=" + Q(d / "bin") + ":$PATH sh " + Q(out / "run.sh") + " > " + Q(args);
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   const std::string got = Slurp(args);
   EXPECT_THAT(got, HasSubstr("\n" + hostile + "\n")) << got;  // one argument, unchanged
@@ -263,8 +263,8 @@ TEST(SilentDrops, TrackWithoutATracerWarns) {
   // The section photo as a one-frame "video": there is no tracer bead in it.
   fs::copy_file(kSamples + "sections/section_clean.jpg", d / "frame_0000.jpg");
   // The tracer's colour is given (green): no bead of that colour is in the photo.
-  const auto r = RunCli("track " + Q(d / "frame_%04d.jpg") + " -o " + Q(d / "t.h5") +
-                        " --tracer-color 0,255,0 --json -q");
+  const auto r =
+      RunCli("track " + Q(d / "frame_%04d.jpg") + " -o " + Q(d / "t.h5") + " --tracer-color 0,255,0 --json -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["counts"]["detections"], 0);
@@ -285,9 +285,7 @@ std::uint32_t Crc32(const unsigned char* p, std::size_t n, std::uint32_t crc = 0
 void WriteHugePng(const fs::path& file, std::uint32_t width, std::uint32_t height) {
   std::string png = "\x89PNG\r\n\x1a\n";
   auto chunk = [&](const std::string& type, const std::string& data) {
-    auto be = [](std::uint32_t v) {
-      return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
-    };
+    auto be = [](std::uint32_t v) { return std::string{char(v >> 24), char(v >> 16), char(v >> 8), char(v)}; };
     png += be(static_cast<std::uint32_t>(data.size()));
     const std::string body = type + data;
     png += body;
@@ -338,8 +336,8 @@ TEST(Limits, HugeCountsAreRefusedWithTheEstimate) {
   EXPECT_TRUE(IsUserError(g));
   EXPECT_THAT(g.err, HasSubstr("--points"));
   ASSERT_EQ(RunCli("sim '" + kSamples + "two_spheres.toml' -o " + Q(d / "two.h5") + " -q").exit_code, 0);
-  const auto b = RunCliWithin(60, "render " + Q(d / "two.h5") + " --diameter 0.04 --view top --blur 1e6 -o " +
-                                      Q(d / "top.png") + " -q");
+  const auto b = RunCliWithin(
+      60, "render " + Q(d / "two.h5") + " --diameter 0.04 --view top --blur 1e6 -o " + Q(d / "top.png") + " -q");
   EXPECT_TRUE(IsUserError(b));
   EXPECT_THAT(b.err, HasSubstr("blur"));
   const auto t = RunCli("sim '" + kSamples + "two_spheres.toml' -o " + Q(d / "t.h5") + " --threads 512 --json -q");
@@ -355,8 +353,8 @@ TEST(UserMistakes, AreOneLineExitTwo) {
                                           "-0.02 0.02\n-0.02 0.02\n-0.02 0.02\nITEM: ATOMS id type x y z radius\n"
                                           "1 1 0 0 0 0.001\n";
   std::ofstream(d / "s.toml") << Tiny();
-  const auto im = RunCli("import liggghts " + Q(d / "dump.0.liggghts") + " -o " + Q(d / "o.h5") + " --dt 1e-5 --scene " +
-                         Q(d / "s.toml") + " -q");
+  const auto im = RunCli("import liggghts " + Q(d / "dump.0.liggghts") + " -o " + Q(d / "o.h5") +
+                         " --dt 1e-5 --scene " + Q(d / "s.toml") + " -q");
   EXPECT_EQ(im.exit_code, 0) << im.err;
   EXPECT_THAT(im.err, Not(HasSubstr("internal error")));
   EXPECT_TRUE(IsUserError(RunCli("track " + Q(d / "img_%99999999d.png") + " -q")));
@@ -471,9 +469,10 @@ TEST(Messages, MetaErrorsNameTheFile) {
 
 TEST(JsonErrors, ErrorIsOneJsonObjectOnStdout) {
   const fs::path d = Dir("json_errors");
-  for (const std::string& c : std::vector<std::string>{"sim " + Q(d / "missing.toml") + " -o " + Q(d / "r.h5") + " --json",
-                               "band " + Q(d / "missing.png") + " --json", "--json geometry --shape cube --fill 0.3",
-                               "sim --json --no-such-option x"}) {
+  for (const std::string& c :
+       std::vector<std::string>{"sim " + Q(d / "missing.toml") + " -o " + Q(d / "r.h5") + " --json",
+                                "band " + Q(d / "missing.png") + " --json", "--json geometry --shape cube --fill 0.3",
+                                "sim --json --no-such-option x"}) {
     SCOPED_TRACE(c);
     const auto r = RunCli(c);
     EXPECT_EQ(r.exit_code, 2) << r.err;

@@ -26,7 +26,8 @@ TEST(CliCalibrate, ChessboardOnOpenCvSamples) {
     imgs += " '" + (kOpenCv / (std::string(n) + ".jpg")).string() + "'";
   const fs::path out = kTmp / "cli_calib.json";
   fs::remove(out);
-  const auto r = RunCli("calibrate chessboard" + imgs + " --pattern 9x6 --square 0.025 -o '" + out.string() + "' --json");
+  const auto r =
+      RunCli("calibrate chessboard" + imgs + " --pattern 9x6 --square 0.025 -o '" + out.string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["views_used"], 12);  // left02 dropped as an outlier (1.2 px vs median 0.2 px)
@@ -42,12 +43,13 @@ TEST(CliCalibrate, TooFewViewsAndBadPattern) {
   if (!fs::exists(kOpenCv / "left01.jpg")) GTEST_SKIP();
   const fs::path out = kTmp / "cli_calib_bad.json";
   fs::remove(out);
-  auto r = RunCli("calibrate chessboard '" + (kOpenCv / "left01.jpg").string() + "' '" + (kOpenCv / "baboon.jpg").string() +
-                  "' -o '" + out.string() + "'");
+  auto r = RunCli("calibrate chessboard '" + (kOpenCv / "left01.jpg").string() + "' '" +
+                  (kOpenCv / "baboon.jpg").string() + "' -o '" + out.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("tumbler: "), std::string::npos);
   EXPECT_FALSE(fs::exists(out));
-  r = RunCli("calibrate chessboard '" + (kOpenCv / "left01.jpg").string() + "' --pattern 9by6 -o '" + out.string() + "'");
+  r = RunCli("calibrate chessboard '" + (kOpenCv / "left01.jpg").string() + "' --pattern 9by6 -o '" + out.string() +
+             "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--pattern"), std::string::npos);
 }
@@ -120,7 +122,8 @@ TEST(CliBand, DispersedBandIsLeftOutOfTheTableAndNamed) {
   }
   // Only the dispersed image: nothing fitted, nothing written, one line, exit 2.
   fs::remove(h5);
-  const auto none = RunCli("band '" + (dir / "top_rot_010.png").string() + "' --diameter 0.046 -q -o '" + h5.string() + "'");
+  const auto none =
+      RunCli("band '" + (dir / "top_rot_010.png").string() + "' --diameter 0.046 -q -o '" + h5.string() + "'");
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_NE(none.err.find("no band fitted in any image"), std::string::npos) << none.err;
   EXPECT_FALSE(fs::exists(h5));
@@ -140,7 +143,8 @@ TEST(CliSection, SampleSectionLabelsAndBand) {
   const fs::path labels = kTmp / "cli_labels.png", obs = kTmp / "cli_section.h5";
   fs::remove(labels);
   fs::remove(obs);
-  const auto r = RunCli("section '" + img.string() + "' -o '" + labels.string() + "' --observations '" + obs.string() + "' --json");
+  const auto r = RunCli("section '" + img.string() + "' -o '" + labels.string() + "' --observations '" + obs.string() +
+                        "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   // truth.csv: cx 300, cy 240, r 217.5 (+3 px shell)

@@ -11,8 +11,8 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -46,20 +46,18 @@ struct Browser {
 };
 
 // One headless Chromium run on a local file; `mode` is "--dump-dom" or "--screenshot=PATH".
-Browser RunChromium(const fs::path& page, const std::string& mode, const fs::path& work,
-                    int height = 3000) {
+Browser RunChromium(const fs::path& page, const std::string& mode, const fs::path& work, int height = 3000) {
   const fs::path profile = work / "profile";
   fs::remove_all(profile);
   fs::create_directories(profile);
   const fs::path out = work / "chromium.out", err = work / "chromium.err";
-  const std::string cmd =
-      std::string("timeout 120 ") + kChromium +
-      " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
-      " --disable-background-networking --disable-component-update --disable-sync"
-      " --disable-extensions --hide-scrollbars --force-device-scale-factor=1"
-      " --enable-logging=stderr --v=0 --user-data-dir=" + Q(profile) +
-      " --window-size=1200," + std::to_string(height) + " " + mode + " " +
-      Q("file://" + fs::absolute(page).string()) + " >" + Q(out) + " 2>" + Q(err);
+  const std::string cmd = std::string("timeout 120 ") + kChromium +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+                          " --disable-background-networking --disable-component-update --disable-sync"
+                          " --disable-extensions --hide-scrollbars --force-device-scale-factor=1"
+                          " --enable-logging=stderr --v=0 --user-data-dir=" +
+                          Q(profile) + " --window-size=1200," + std::to_string(height) + " " + mode + " " +
+                          Q("file://" + fs::absolute(page).string()) + " >" + Q(out) + " 2>" + Q(err);
   const int status = std::system(cmd.c_str());
   Browser b;
   b.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -118,8 +116,8 @@ for x, y, w, h in rects:
                 "pixels": int(keys.size)})
 json.dump({"height": img.shape[0], "width": img.shape[1], "rects": out}, open(sys.argv[3], "w"))
 )py";
-  const std::string cmd = std::string(kPython) + " " + Q(script) + " " + Q(png) + " " +
-                          Q(rects.dump()) + " " + Q(result);
+  const std::string cmd =
+      std::string(kPython) + " " + Q(script) + " " + Q(png) + " " + Q(rects.dump()) + " " + Q(result);
   if (std::system(cmd.c_str()) != 0) return nlohmann::json();
   return nlohmann::json::parse(Slurp(result));
 }
@@ -135,16 +133,20 @@ class BrowserReport : public ::testing::Test {
 TEST_F(BrowserReport, LoadsEveryFigureWithoutConsoleErrorsAndNonBlankScreenshot) {
   const fs::path dir = Dir("report");
   // Section "photo" and "render" for Fig. 2, drawn with matplotlib.
-  const std::string make_images = std::string(kPython) + " -c \"import numpy as np, matplotlib;"
+  const std::string make_images =
+      std::string(kPython) +
+      " -c \"import numpy as np, matplotlib;"
       "matplotlib.use('Agg'); import matplotlib.pyplot as plt;"
       "y, x = np.mgrid[0:120, 0:160]; r = np.hypot(x - 80, y - 40);"
       "img = np.where(r < 70, np.where((x > 30) & (x < 70 + 10 * np.exp(-y / 20)), 0.9, 0.25), 0.6);"
-      "plt.imsave('" + (dir / "photo.png").string() + "', img, cmap='gray');"
-      "plt.imsave('" + (dir / "render.png").string() + "', img[:, ::-1], cmap='copper')\"";
+      "plt.imsave('" +
+      (dir / "photo.png").string() +
+      "', img, cmap='gray');"
+      "plt.imsave('" +
+      (dir / "render.png").string() + "', img[:, ::-1], cmap='copper')\"";
   ASSERT_EQ(std::system(make_images.c_str()), 0);
   WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5", "photo.png", "render.png");
-  std::ofstream(dir / "bench.json")
-      << R"({"rows": [{"name": "centroid", "time_s": 1e-5, "rms_px": 0.3},
+  std::ofstream(dir / "bench.json") << R"({"rows": [{"name": "centroid", "time_s": 1e-5, "rms_px": 0.3},
                       {"name": "gauss fit", "time_s": 2e-4, "rms_px": 0.04}]})";
   // This pair has residence tables: the residence figure (with Table II) is drawn too.
   const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
@@ -171,8 +173,7 @@ TEST_F(BrowserReport, LoadsEveryFigureWithoutConsoleErrorsAndNonBlankScreenshot)
   // 2. Full-page screenshot: every figure area has structure (not one flat colour).
   const fs::path shot = fs::path(TUMBLER_TEST_TMP) / "browser_report_screenshot.png";
   fs::remove(shot);
-  const Browser sc = RunChromium(dir / "report.html", "--screenshot=" + shot.string(), dir,
-                                 std::min(height, 16000));
+  const Browser sc = RunChromium(dir / "report.html", "--screenshot=" + shot.string(), dir, std::min(height, 16000));
   ASSERT_EQ(sc.exit_code, 0) << sc.err;
   ASSERT_TRUE(fs::exists(shot));
   EXPECT_THAT(ConsoleLines(sc.err), ::testing::IsEmpty());
@@ -238,17 +239,18 @@ TEST_F(BrowserReport, SeedSpreadPaperSeriesOneFigurePerKnobAndRelativePathsOnly)
   fs::create_directories(in / "bench");
   std::ofstream(in / "bench" / "track.json") << KnobFile("track_accuracy", "half_window");
   std::ofstream(out / "dem.json") << KnobFile("dem_timestep", "dt");
-  const CliResult r = RunCli("compare " + Q(in / "EXP.h5") + " " + Q(in / "SIM.h5") + " --sim-file " +
-                             Q(in / "SIMFS.h5") + " --sim-replica " + Q(out / "REP.h5") + " -o " +
-                             Q(rep / "report.html") + " --bench " + Q(in / "bench" / "track.json") +
-                             " --bench " + Q(out / "dem.json") + " --json");
+  const CliResult r =
+      RunCli("compare " + Q(in / "EXP.h5") + " " + Q(in / "SIM.h5") + " --sim-file " + Q(in / "SIMFS.h5") +
+             " --sim-replica " + Q(out / "REP.h5") + " -o " + Q(rep / "report.html") + " --bench " +
+             Q(in / "bench" / "track.json") + " --bench " + Q(out / "dem.json") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string html = Slurp(rep / "report.html");
   const auto fig = nlohmann::json::parse(Slurp(rep / "report_figures" / "figures.json"));
 
   // One figure per knob file given (one knob each), each with its table beside it.
   int knob_figs = 0;
-  for (std::size_t p = html.find("id=\"fig-knob_"); p != std::string::npos; p = html.find("id=\"fig-knob_", p + 1)) ++knob_figs;
+  for (std::size_t p = html.find("id=\"fig-knob_"); p != std::string::npos; p = html.find("id=\"fig-knob_", p + 1))
+    ++knob_figs;
   EXPECT_EQ(knob_figs, 2);
   EXPECT_THAT(html, HasSubstr("class=\"knob-table\""));
   // The seed spread: its section, figure and chance ratios; verdicts with the null.
@@ -265,7 +267,7 @@ TEST_F(BrowserReport, SeedSpreadPaperSeriesOneFigurePerKnobAndRelativePathsOnly)
   ASSERT_TRUE(fig["repose"].contains("paper"));
   EXPECT_EQ(fig["repose"]["paper"]["value_deg"].get<double>(), 23.0);
   EXPECT_FALSE(fig["repose"]["paper"]["differs"].empty());  // 23 deg is at f = 30 %, 30 rpm
-  ASSERT_TRUE(fig["band"].contains("paper"));                // the same 14 cm tumbler
+  ASSERT_TRUE(fig["band"].contains("paper"));               // the same 14 cm tumbler
   ASSERT_TRUE(fig["residence"].contains("paper"));
   EXPECT_THAT(html, HasSubstr("id=\"fig-repose\""));
   EXPECT_THAT(html, HasSubstr("nothing: same conditions"));
@@ -274,9 +276,9 @@ TEST_F(BrowserReport, SeedSpreadPaperSeriesOneFigurePerKnobAndRelativePathsOnly)
     EXPECT_THAT(text, Not(HasSubstr(root.string()))) << "an absolute path";
     EXPECT_THAT(text, Not(HasSubstr(std::string(TUMBLER_TEST_TMP))));
   }
-  EXPECT_THAT(html, HasSubstr("in/EXP.h5"));           // below the report's folder: relative
+  EXPECT_THAT(html, HasSubstr("in/EXP.h5"));  // below the report's folder: relative
   EXPECT_THAT(html, HasSubstr("in/bench/track.json"));
-  EXPECT_THAT(html, HasSubstr("<code>REP.h5"));        // outside it: the file name
+  EXPECT_THAT(html, HasSubstr("<code>REP.h5"));  // outside it: the file name
   EXPECT_THAT(html, HasSubstr("<code>dem.json"));
 
   // Moved: the page still loads every image, and its figure links point at files that exist.
@@ -298,8 +300,7 @@ TEST_F(BrowserReport, SeedSpreadPaperSeriesOneFigurePerKnobAndRelativePathsOnly)
   const int height = std::atoi(Attr(dom.out, "data-doc-height").c_str());
   const auto rects = nlohmann::json::parse(Unescape(Attr(dom.out, "data-figure-rects")));
   const fs::path shot = fs::path(TUMBLER_TEST_TMP) / "browser_report_sendable.png";
-  const Browser sc = RunChromium(moved / "report.html", "--screenshot=" + shot.string(), root,
-                                 std::min(height, 16000));
+  const Browser sc = RunChromium(moved / "report.html", "--screenshot=" + shot.string(), root, std::min(height, 16000));
   ASSERT_EQ(sc.exit_code, 0) << sc.err;
   const auto px = PixelStats(shot, rects, root);
   ASSERT_TRUE(px.is_object());
@@ -313,16 +314,19 @@ TEST_F(BrowserReport, SeedSpreadPaperSeriesOneFigurePerKnobAndRelativePathsOnly)
 TEST_F(BrowserReport, ChecksCatchBrokenImagesConsoleErrorsAndBlankFigures) {
   const fs::path dir = Dir("controls");
   // A valid 1x1 PNG, an invalid one, and a large flat-white PNG.
-  const std::string white = std::string(kPython) + " -c \"import numpy as np, matplotlib;"
-      "matplotlib.use('Agg'); import matplotlib.pyplot as plt;"
-      "plt.imsave('" + (dir / "white.png").string() + "', np.ones((300, 400, 3)))\"";
+  const std::string white = std::string(kPython) +
+                            " -c \"import numpy as np, matplotlib;"
+                            "matplotlib.use('Agg'); import matplotlib.pyplot as plt;"
+                            "plt.imsave('" +
+                            (dir / "white.png").string() + "', np.ones((300, 400, 3)))\"";
   ASSERT_EQ(std::system(white.c_str()), 0);
   const std::string b64 = [&] {
     // base64 of white.png through the report's own page would be circular: use Python's.
     const fs::path out = dir / "white.b64";
-    const std::string cmd = std::string(kPython) + " -c \"import base64,sys;sys.stdout.write("
-                            "base64.b64encode(open('" + (dir / "white.png").string() +
-                            "','rb').read()).decode())\" > " + Q(out);
+    const std::string cmd = std::string(kPython) +
+                            " -c \"import base64,sys;sys.stdout.write("
+                            "base64.b64encode(open('" +
+                            (dir / "white.png").string() + "','rb').read()).decode())\" > " + Q(out);
     return std::system(cmd.c_str()) == 0 ? Slurp(out) : std::string();
   }();
   ASSERT_FALSE(b64.empty());
@@ -340,12 +344,14 @@ window.addEventListener('load', function () {
 </script>)";
   std::ofstream(dir / "broken.html")
       << "<!DOCTYPE html><html><body data-images=\"pending\"><img src=\"data:image/png;base64,"
-         "AAAAnotapng\">" << script << "</body></html>";
+         "AAAAnotapng\">"
+      << script << "</body></html>";
   std::ofstream(dir / "console.html")
       << "<!DOCTYPE html><html><body><script>console.error('boom');</script></body></html>";
   std::ofstream(dir / "blank.html")
       << "<!DOCTYPE html><html><body style=\"margin:0;background:#fff\" data-images=\"pending\">"
-         "<img src=\"data:image/png;base64," << b64 << "\">" << script << "</body></html>";
+         "<img src=\"data:image/png;base64,"
+      << b64 << "\">" << script << "</body></html>";
 
   const Browser broken = RunChromium(dir / "broken.html", "--dump-dom", dir);
   ASSERT_EQ(broken.exit_code, 0) << broken.err;
@@ -365,7 +371,7 @@ window.addEventListener('load', function () {
   ASSERT_EQ(RunChromium(dir / "blank.html", "--screenshot=" + shot.string(), dir, 600).exit_code, 0);
   const auto px = PixelStats(shot, rects, dir);
   ASSERT_TRUE(px.is_object());
-  EXPECT_LT(px["rects"][0]["std"].get<double>(), 0.02);     // the check above would fail
+  EXPECT_LT(px["rects"][0]["std"].get<double>(), 0.02);  // the check above would fail
   EXPECT_LT(px["rects"][0]["varied"].get<double>(), 0.01);
 }
 

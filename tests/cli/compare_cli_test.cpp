@@ -40,17 +40,14 @@ TEST(CompareCli, ExperimentSideFromSeveralFiles) {
   const fs::path dir = Dir("multi");
   std::vector<double> z, dz;
   DriftSample(400, 0.9, 1.0, 3.0, 0.07, 0.002, 5, &z, &dz);
-  WriteStore(dir / "tracks.h5", SphereMeta(FileKind::kExperiment, 0.14, 0.5, 0.002, 10.0),
-             {PassesTable(z, dz)});
+  WriteStore(dir / "tracks.h5", SphereMeta(FileKind::kExperiment, 0.14, 0.5, 0.002, 10.0), {PassesTable(z, dz)});
   FileMeta band_meta;
   band_meta.kind = FileKind::kExperiment;
-  WriteStore(dir / "band.h5", band_meta,
-             {BandTable({0, 4}, {-0.0305, -0.0386}, {0.001, 0.001})});
+  WriteStore(dir / "band.h5", band_meta, {BandTable({0, 4}, {-0.0305, -0.0386}, {0.001, 0.001})});
   WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10.0),
              {PassesTable(z, dz), BandTable({0, 4}, {-0.0305, -0.0380}, {0.001, 0.001})});
-  const CliResult r = RunCli("compare " + Q(dir / "tracks.h5") + " " + Q(dir / "SIM.h5") +
-                             " --exp-file " + Q(dir / "band.h5") + " -o " + Q(dir / "r.html") +
-                             " --no-figures --json");
+  const CliResult r = RunCli("compare " + Q(dir / "tracks.h5") + " " + Q(dir / "SIM.h5") + " --exp-file " +
+                             Q(dir / "band.h5") + " -o " + Q(dir / "r.html") + " --no-figures --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["same_tumbler"].get<bool>());
@@ -63,8 +60,8 @@ TEST(CompareCli, ExperimentSideFromSeveralFiles) {
   EXPECT_THAT(html, HasSubstr("band.h5"));
   EXPECT_THAT(html, HasSubstr("tracks.h5"));
   // A missing extra file: one line naming it, exit 2, no report.
-  const CliResult bad = RunCli("compare " + Q(dir / "tracks.h5") + " " + Q(dir / "SIM.h5") +
-                               " --exp-file " + Q(dir / "nope.h5") + " -o " + Q(dir / "bad.html") + " -q");
+  const CliResult bad = RunCli("compare " + Q(dir / "tracks.h5") + " " + Q(dir / "SIM.h5") + " --exp-file " +
+                               Q(dir / "nope.h5") + " -o " + Q(dir / "bad.html") + " -q");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("nope.h5"));
   EXPECT_FALSE(fs::exists(dir / "bad.html"));
@@ -73,8 +70,8 @@ TEST(CompareCli, ExperimentSideFromSeveralFiles) {
 TEST(CompareCli, WritesSelfContainedReportWithFiguresAndNumbers) {
   const fs::path dir = Dir("e2e");
   WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
-  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                             Q(dir / "report.html") + " --json");
+  const CliResult r =
+      RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "report.html") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["report"], (dir / "report.html").string());
@@ -103,8 +100,8 @@ TEST(CompareCli, WritesSelfContainedReportWithFiguresAndNumbers) {
   EXPECT_THAT(html, Not(HasSubstr("<link")));
   EXPECT_THAT(html, Not(HasSubstr("<script src")));
   // The sections the paper's figures and table need.
-  for (const char* s : {"Fig. 8a", "Fig. 5", "Fig. 2", "Table II", "Fig. 12", "lack-of-fit",
-                        "synthetic.toml", "friction", "Nothing is missing"}) {
+  for (const char* s : {"Fig. 8a", "Fig. 5", "Fig. 2", "Table II", "Fig. 12", "lack-of-fit", "synthetic.toml",
+                        "friction", "Nothing is missing"}) {
     EXPECT_THAT(html, HasSubstr(s)) << s;
   }
 
@@ -120,8 +117,7 @@ TEST(CompareCli, WritesSelfContainedReportWithFiguresAndNumbers) {
     EXPECT_NEAR(b["difference"].get<double>(), diff, 1e-12);
     EXPECT_NEAR(b["combined_se"].get<double>(),
                 std::hypot(b["se_experiment"].get<double>(), b["se_simulation"].get<double>()), 1e-12);
-    EXPECT_EQ(b["agree"].get<bool>(),
-              std::abs(diff) <= 1.959963984540054 * b["combined_se"].get<double>());
+    EXPECT_EQ(b["agree"].get<bool>(), std::abs(diff) <= 1.959963984540054 * b["combined_se"].get<double>());
   }
   EXPECT_THAT(j["summary"].get<std::string>(), HasSubstr("bins agree"));
   EXPECT_TRUE(j["same_tumbler"].get<bool>());
@@ -134,8 +130,8 @@ TEST(CompareCli, WritesSelfContainedReportWithFiguresAndNumbers) {
 TEST(CompareCli, HumanSummaryNamesTheReport) {
   const fs::path dir = Dir("human");
   WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
-  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                             Q(dir / "out.html") + " --no-figures -q");
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "out.html") +
+                             " --no-figures -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("bins agree"));
   EXPECT_THAT(r.out, HasSubstr("out.html"));
@@ -152,8 +148,8 @@ TEST(CompareCli, MissingTableAndDatasetAreReportedNotFatal) {
   passes.name = tables::kPasses;
   passes.AddReal("z", "m", {0.01, 0.02, 0.03});
   WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10), {passes});
-  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                             Q(dir / "r.html") + " --json");
+  const CliResult r =
+      RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "r.html") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("EXP.h5: /observations/passes: no such table"));
   EXPECT_THAT(r.err, HasSubstr("SIM.h5: /observations/passes/dz: no such dataset"));
@@ -172,12 +168,10 @@ TEST(CompareCli, DifferentTumblersAreFlagged) {
   const fs::path dir = Dir("different");
   std::vector<double> z, dz;
   DriftSample(500, 0.5, 1.0, 3.0, 0.05, 0.002, 5, &z, &dz);
-  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, 0.10, 0.5, 0.002, 10),
-             {PassesTable(z, dz)});
-  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10),
-             {PassesTable(z, dz)});
-  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                             Q(dir / "r.html") + " --json --no-figures");
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, 0.10, 0.5, 0.002, 10), {PassesTable(z, dz)});
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10), {PassesTable(z, dz)});
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "r.html") +
+                             " --json --no-figures");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("DIFFERENT TUMBLERS"));
   EXPECT_THAT(r.err, HasSubstr("diameter 10 cm vs 14 cm"));
@@ -191,10 +185,9 @@ TEST(CompareCli, EmptySideIsReported) {
   WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, 0.14, 0.5, 0.002, 10), {});
   std::vector<double> z, dz;
   DriftSample(2000, 0.9, 1.0, 3.0, 0.07, 0.002, 5, &z, &dz);
-  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10),
-             {PassesTable(z, dz)});
-  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                             Q(dir / "r.html") + " --json");
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 10), {PassesTable(z, dz)});
+  const CliResult r =
+      RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "r.html") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("EXP.h5: /observations: no observation tables at all"));
   EXPECT_THAT(Slurp(dir / "r.html"), HasSubstr("empty experiment side"));
@@ -207,36 +200,35 @@ TEST(CompareCli, UnreadableFilesExitTwoWithOneLine) {
   WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");
   std::ofstream(dir / "text.h5") << "not an HDF5 file\n";
   {
-    const CliResult r = RunCli("compare " + Q(dir / "text.h5") + " " + Q(dir / "SIM.h5") +
-                               " -o " + Q(dir / "r.html") + " -q");
+    const CliResult r =
+        RunCli("compare " + Q(dir / "text.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "r.html") + " -q");
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_EQ(LineCount(r.err), 1) << r.err;
     EXPECT_THAT(r.err, HasSubstr("text.h5"));
     EXPECT_FALSE(fs::exists(dir / "r.html"));
   }
   {
-    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "nope.h5") +
-                               " -o " + Q(dir / "r.html"));
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "nope.h5") + " -o " + Q(dir / "r.html"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_THAT(r.err, HasSubstr("nope.h5"));
     EXPECT_FALSE(fs::exists(dir / "r.html"));
   }
   {
-    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") +
-                               " -o " + Q(dir / "no_such_folder" / "r.html"));
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
+                               Q(dir / "no_such_folder" / "r.html"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_THAT(r.err, HasSubstr("does not exist"));
   }
   {
-    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") +
-                               " -o " + Q(dir / "r.html") + " --bench " + Q(dir / "nobench.json"));
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "r.html") +
+                               " --bench " + Q(dir / "nobench.json"));
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_THAT(r.err, HasSubstr("nobench.json"));
     EXPECT_FALSE(fs::exists(dir / "r.html"));
   }
   {
-    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") +
-                               " -o " + Q(dir / "r.html") + " --confidence 1.5");
+    const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "r.html") +
+                               " --confidence 1.5");
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_THAT(r.err, HasSubstr("confidence"));
   }
@@ -268,14 +260,13 @@ TEST(CompareCli, BenchmarkResultsShowAccuracyAgainstTime) {
       "metrics": [{"key": "rms", "label": "RMS", "unit": "px"}],
       "rows": [{"value": "a", "time": 1e-3, "metrics": {"rms": 0.3}},
                {"value": "b", "time": 2e-3, "metrics": {"rms": 0.1}}]}]})";
-  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                             Q(dir / "r.html") + " --bench " + Q(dir / "bench.json") + " --bench " +
-                             Q(dir / "knobs.json") + " --json");
+  const CliResult r = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "r.html") +
+                             " --bench " + Q(dir / "bench.json") + " --bench " + Q(dir / "knobs.json") + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string html = Slurp(dir / "r.html");
   EXPECT_THAT(html, HasSubstr("BM_GaussFit"));
-  EXPECT_THAT(html, HasSubstr(">0.04<"));       // its rms_px in the table
-  EXPECT_THAT(html, HasSubstr(">0.00024<"));    // 240 us in s
+  EXPECT_THAT(html, HasSubstr(">0.04<"));     // its rms_px in the table
+  EXPECT_THAT(html, HasSubstr(">0.00024<"));  // 240 us in s
   EXPECT_THAT(html, HasSubstr(">0.0325<"));
   EXPECT_THAT(html, Not(HasSubstr("BM_GaussFit_stddev")));
   // One figure per knob: 1 from the Google Benchmark file, 2 from the knob file.
@@ -286,9 +277,10 @@ TEST(CompareCli, BenchmarkResultsShowAccuracyAgainstTime) {
   }
   EXPECT_THAT(html, HasSubstr("(default)"));
   // A knob file that breaks the format: one line naming it, exit 2, no report.
-  std::ofstream(dir / "bad.json") << R"({"format": "tumbler-knobs", "version": 1, "benchmark": "x", "knobs": [{"key": "k"}]})";
-  const CliResult bad = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " +
-                               Q(dir / "bad.html") + " --bench " + Q(dir / "bad.json") + " -q --no-figures");
+  std::ofstream(dir / "bad.json")
+      << R"({"format": "tumbler-knobs", "version": 1, "benchmark": "x", "knobs": [{"key": "k"}]})";
+  const CliResult bad = RunCli("compare " + Q(dir / "EXP.h5") + " " + Q(dir / "SIM.h5") + " -o " + Q(dir / "bad.html") +
+                               " --bench " + Q(dir / "bad.json") + " -q --no-figures");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("bad.json: knobs[0]"));
   EXPECT_FALSE(fs::exists(dir / "bad.html"));

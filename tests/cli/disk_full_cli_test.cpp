@@ -102,8 +102,9 @@ TEST(DiskFull, RenderWallLeavesNothing) {
   ASSERT_EQ(RunCli("sim '" + (d / "tiny.toml").string() + "' -o '" + (d / "run.h5").string() + "' -q").exit_code, 0);
   for (const char* name : {"w.mkv", "frames_%03d.png"}) {
     SCOPED_TRACE(name);
-    const auto r = RunCli("render '" + (d / "run.h5").string() + "' --view wall --width 160 --height 120 --noise 8 -o '" +
-                          (disk.dir() / name).string() + "' -q");
+    const auto r =
+        RunCli("render '" + (d / "run.h5").string() + "' --view wall --width 160 --height 120 --noise 8 -o '" +
+               (disk.dir() / name).string() + "' -q");
     // The message names the file that failed: the video, or the pattern's frame it was writing.
     ExpectCleanFailure(r, disk.dir(), std::string(name).substr(0, std::string(name).find('%')));
   }
@@ -113,8 +114,8 @@ TEST(DiskFull, ExportAndReportLeaveNothing) {
   SmallDisk disk("export", "60k");
   if (!disk.ok()) GTEST_SKIP() << disk.why();
   const std::string samples = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/";
-  const auto e = RunCli("export liggghts '" + samples + "sphere_sample.toml' -o '" + (disk.dir() / "lig").string() +
-                        "' -q");
+  const auto e =
+      RunCli("export liggghts '" + samples + "sphere_sample.toml' -o '" + (disk.dir() / "lig").string() + "' -q");
   ExpectCleanFailure(e, disk.dir(), "lig");
   const fs::path d = Dir("disk_full_report");
   std::ofstream(d / "tiny.toml") << TinyScene(false);

@@ -4,8 +4,6 @@
 // times as steps x dt, a NaN's meaning on every column that has one, `tumbler observe` warning
 // about a table it cannot reproduce, and files written by tumbler 0.1.0 (before this layout)
 // still read by info, observe and compare.
-#include <sys/stat.h>
-
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -15,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/stat.h>
 
 #include "cli/run_cli.h"
 #include "tumbler/core/step_time.h"
@@ -46,7 +45,8 @@ std::string Scene(const std::string& snapshot) {
          "[integration]\nsteps_per_collision = 10\nduration = 0.2\n"
          "[observe]\npasses = true\nresidence = true\nrepose = true\nfield = { bin = 1.3, every = 100 }\n"
          "band_rotations = [0, 0.1]\nsections = [0.0]\n"
-         "[output]\nsnapshot_interval = " + snapshot + "\n";
+         "[output]\nsnapshot_interval = " +
+         snapshot + "\n";
 }
 
 fs::path Sim(const fs::path& d, const std::string& snapshot) {
@@ -79,10 +79,13 @@ Shell Sh(const std::string& cmd) {
   return s;
 }
 
-std::string Py(const std::string& script) { return "/usr/bin/python3 '" + (kSource / "tests/cli" / script).string() + "'"; }
+std::string Py(const std::string& script) {
+  return "/usr/bin/python3 '" + (kSource / "tests/cli" / script).string() + "'";
+}
 
 TEST(FilesCli, RunOpensInParaViewWithTheDefaultReader) {
-  if (!fs::exists("/usr/bin/pvpython")) GTEST_SKIP() << "no /usr/bin/pvpython (scripts/setup.sh installs python3-paraview)";
+  if (!fs::exists("/usr/bin/pvpython"))
+    GTEST_SKIP() << "no /usr/bin/pvpython (scripts/setup.sh installs python3-paraview)";
   const fs::path run = fs::absolute(SharedRun());
   fs::path xdmf = run;
   xdmf.replace_extension(".xdmf");
@@ -91,15 +94,16 @@ TEST(FilesCli, RunOpensInParaViewWithTheDefaultReader) {
   EXPECT_EQ(s.code, 0) << s.out;
   EXPECT_THAT(s.out, HasSubstr("PASS default reader (Xdmf3ReaderS): 11 steps, 181 beads"));
   EXPECT_THAT(s.out, HasSubstr("PASS Xdmf3ReaderT"));
-  for (const char* warning : {"Skipping", "Warning", "ERR", "HDF5-DIAG", "FAIL"}) EXPECT_THAT(s.out, Not(HasSubstr(warning))) << s.out;
+  for (const char* warning : {"Skipping", "Warning", "ERR", "HDF5-DIAG", "FAIL"})
+    EXPECT_THAT(s.out, Not(HasSubstr(warning))) << s.out;
 }
 
 TEST(FilesCli, RunIsH5md11AsTheSpecificationSays) {
   const Shell s = Sh(Py("h5md_conformance.py") + " '" + SharedRun().string() + "'");
   EXPECT_EQ(s.code, 0) << s.out;
   EXPECT_THAT(s.out, HasSubstr(", 0 failed"));
-  for (const char* code : {"H1", "H2", "H3", "M1", "U1", "U2", "U3", "U4", "B1", "B2", "B3", "T1", "T2", "T3", "P1", "P2", "P3",
-                           "P4"})
+  for (const char* code :
+       {"H1", "H2", "H3", "M1", "U1", "U2", "U3", "U4", "B1", "B2", "B3", "T1", "T2", "T3", "P1", "P2", "P3", "P4"})
     EXPECT_THAT(s.out, HasSubstr(std::string("PASS ") + code)) << s.out;
   // The checker fails where a file is not: tumbler 0.1.0 wrote units without the units module,
   // as variable-length strings, one of them 'm/s'.
@@ -114,7 +118,8 @@ TEST(FilesCli, RunIsH5md11AsTheSpecificationSays) {
 TEST(FilesCli, EveryTableLoadsInPandasByTheHelperAndByCsv) {
   const Shell s = Sh(Py("pandas_tables.py") + " '" + std::string(TUMBLER_BIN) + "' '" + SharedRun().string() + "'");
   EXPECT_EQ(s.code, 0) << s.out;
-  for (const char* t : {"passes", "wall_residence", "residence", "free_surface", "field_grid", "trajectory_0", "section_band", "band"})
+  for (const char* t :
+       {"passes", "wall_residence", "residence", "free_surface", "field_grid", "trajectory_0", "section_band", "band"})
     EXPECT_THAT(s.out, HasSubstr(std::string("PASS ") + t + ":")) << s.out;
   EXPECT_THAT(s.out, HasSubstr("ok:bool"));
   EXPECT_THAT(s.out, HasSubstr("left_at_wall:bool"));
@@ -140,8 +145,8 @@ TEST(FilesCli, EveryTableLoadsInPandasByTheHelperAndByCsv) {
     "x": {"dtype": "float64", "values": [0.1, -0.0, 4.9e-324, 1.0]},
     "z": {"dtype": "float64", "values": [null, 1e300, -2.5, 3.0]},
     "wall_ok": {"dtype": "bool", "values": [false, true, true, false]}}})";
-  const Shell k = Sh(Py("pandas_tables.py") + " '" + std::string(TUMBLER_BIN) + "' '" + (d / "known.h5").string() + "' '" +
-                     (d / "known.json").string() + "'");
+  const Shell k = Sh(Py("pandas_tables.py") + " '" + std::string(TUMBLER_BIN) + "' '" + (d / "known.h5").string() +
+                     "' '" + (d / "known.json").string() + "'");
   EXPECT_EQ(k.code, 0) << k.out;
   EXPECT_THAT(k.out, HasSubstr("PASS detections: the known values, bitwise, through both"));
 }
@@ -193,9 +198,10 @@ TEST(FilesCli, TimesAreStepsTimesDtAndMetaNumbersAreTyped) {
   // The author is the person: --author, else $TUMBLER_AUTHOR, else the login name.
   const fs::path d = Dir("files_author");
   std::ofstream(d / "scene.toml") << Scene("0.1");
-  ASSERT_EQ(RunCli("--author 'Ada Lovelace' sim '" + (d / "scene.toml").string() + "' -o '" + (d / "a.h5").string() + "' -q")
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunCli("--author 'Ada Lovelace' sim '" + (d / "scene.toml").string() + "' -o '" + (d / "a.h5").string() + "' -q")
+          .exit_code,
+      0);
   EXPECT_THAT(Sh("h5dump -a /h5md/author/name '" + (d / "a.h5").string() + "'").out, HasSubstr("\"Ada Lovelace\""));
 }
 
@@ -252,7 +258,8 @@ TEST(FilesCli, FilesWrittenBeforeThisLayoutStillWork) {
   fs::path xdmf = d / "old.xdmf";
   EXPECT_TRUE(fs::exists(xdmf));  // the Xdmf3 sidecar is written for it too
   // compare: an old run against a new one.
-  r = RunCli("compare '" + kOldRun.string() + "' '" + SharedRun().string() + "' -o '" + (d / "report.html").string() + "' -q");
+  r = RunCli("compare '" + kOldRun.string() + "' '" + SharedRun().string() + "' -o '" + (d / "report.html").string() +
+             "' -q");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(tumbler::testing::Slurp(d / "report.html"), HasSubstr("tumbler.diameter = 0.02<br>"));
 }

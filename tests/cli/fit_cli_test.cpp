@@ -1,6 +1,4 @@
 // `tumbler fit` end to end: NIST Gauss1 converted to two columns, the JSON contract, bad input.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -8,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_cli.h"
@@ -47,11 +46,9 @@ Nist ReadGauss1() {
     }
     std::string b, eq;
     double s1, s2, c;
-    if (ss >> b >> eq >> s1 >> s2 >> c && b.size() == 2 && b[0] == 'b' && eq == "=")
-      n.cert[b[1] - '1'] = c;
+    if (ss >> b >> eq >> s1 >> s2 >> c && b.size() == 2 && b[0] == 'b' && eq == "=") n.cert[b[1] - '1'] = c;
     const std::string key = "Residual Sum of Squares:";
-    if (line.find(key) != std::string::npos)
-      n.rss = std::stod(line.substr(line.find(key) + key.size()));
+    if (line.find(key) != std::string::npos) n.rss = std::stod(line.substr(line.find(key) + key.size()));
   }
   return n;
 }
@@ -69,8 +66,7 @@ TEST(FitCli, Gauss1TwoColumnsJsonContract) {
   const auto r = RunCli("fit '" + path.string() + "' --peaks 2 --baseline exponential --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* k : {"converged", "rss", "iterations", "baseline", "peaks"})
-    EXPECT_TRUE(j.contains(k)) << k;
+  for (const char* k : {"converged", "rss", "iterations", "baseline", "peaks"}) EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_GT(j["iterations"].get<int>(), 0);
   EXPECT_NEAR(j["rss"].get<double>(), n.rss, 1e-6 * n.rss);
@@ -79,13 +75,11 @@ TEST(FitCli, Gauss1TwoColumnsJsonContract) {
   ASSERT_EQ(j["peaks"].size(), 2u);
   for (int k = 0; k < 2; ++k) {
     const auto& p = j["peaks"][k];
-    for (const char* key :
-         {"amplitude", "center", "sigma", "amplitude_err", "center_err", "sigma_err"})
+    for (const char* key : {"amplitude", "center", "sigma", "amplitude_err", "center_err", "sigma_err"})
       EXPECT_TRUE(p.contains(key) && p[key].is_number()) << key;
     EXPECT_NEAR(p["amplitude"].get<double>(), n.cert[2 + 3 * k], 1e-6 * n.cert[2 + 3 * k]);
     EXPECT_NEAR(p["center"].get<double>(), n.cert[3 + 3 * k], 1e-6 * n.cert[3 + 3 * k]);
-    EXPECT_NEAR(p["sigma"].get<double>(), n.cert[4 + 3 * k] / std::sqrt(2.0),
-                1e-6 * n.cert[4 + 3 * k]);
+    EXPECT_NEAR(p["sigma"].get<double>(), n.cert[4 + 3 * k] / std::sqrt(2.0), 1e-6 * n.cert[4 + 3 * k]);
   }
 }
 
@@ -111,9 +105,9 @@ TEST(FitCli, NanOnLine7IsAnInputError) {
   const auto path = kTmp / "with_nan.txt";
   {
     std::ofstream f(path);
-    f << "# x y\n";                                     // line 1
+    f << "# x y\n";                                                // line 1
     for (int i = 0; i < 5; ++i) f << i << " " << 1.0 + i << "\n";  // lines 2-6
-    f << "5 nan\n";                                      // line 7
+    f << "5 nan\n";                                                // line 7
     for (int i = 6; i < 20; ++i) f << i << " 1.0\n";
   }
   const auto r = RunCli("fit '" + path.string() + "' --peaks 1 --baseline constant --json");

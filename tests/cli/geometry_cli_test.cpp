@@ -80,8 +80,8 @@ nlohmann::json RunJson(const std::string& args) {
 }
 
 // Checks the profile against the definitions, given the true level and r(z).
-void CheckProfile(const nlohmann::json& j, double h, double w, const std::function<double(double)>& radius,
-                  double R, std::size_t points, const std::string& what) {
+void CheckProfile(const nlohmann::json& j, double h, double w, const std::function<double(double)>& radius, double R,
+                  std::size_t points, const std::string& what) {
   const auto& profile = j.at("profile");
   ASSERT_EQ(profile.size(), points) << what;
   for (std::size_t i = 0; i < points; ++i) {
@@ -108,8 +108,8 @@ TEST(GeometryCli, SphereAgreesWithSphericalCapTo1e4OfR) {
     const double w = std::sqrt(R * R - truth * truth);
     EXPECT_NEAR(j.at("level").get<double>(), truth, 1e-4 * R) << "f " << f;
     EXPECT_NEAR(j.at("half_width").get<double>(), w, 1e-4 * R) << "f " << f;
-    CheckProfile(j, truth, w, [&](double z) { return std::sqrt(std::max(0.0, R * R - z * z)); }, R, 9,
-                 "sphere f " + N(f));
+    CheckProfile(
+        j, truth, w, [&](double z) { return std::sqrt(std::max(0.0, R * R - z * z)); }, R, 9, "sphere f " + N(f));
   }
 }
 
@@ -130,7 +130,8 @@ TEST(GeometryCli, DoubleConesAgreeWithHorizontalSlicing) {
       EXPECT_NEAR(j.at("level").get<double>(), truth, 1e-4 * R) << what;
       EXPECT_NEAR(j.at("half_width").get<double>(), w, 1e-4 * R) << what;
       EXPECT_NEAR(j.at("wall_slope_deg").get<double>(), std::atan((c.De - c.Dp) / c.width) * 180 / kPi, 1e-9);
-      CheckProfile(j, truth, w, [&](double z) { return R - (R - rp) * std::abs(z) / W; }, R, 7, what);
+      CheckProfile(
+          j, truth, w, [&](double z) { return R - (R - rp) * std::abs(z) / W; }, R, 7, what);
     }
   }
 }
@@ -160,7 +161,8 @@ TEST(GeometryCli, BadValuesGiveOneLineAndExitCode2) {
     EXPECT_EQ(LineCount(r.err), 1) << args << "\n" << r.err;
     EXPECT_NE(r.out.find("\"exit_code\":2"), std::string::npos) << args << "\n" << r.out;  // --json: the error as JSON
   }
-  const auto r = RunCli("geometry --shape double-cone --equator-diameter 0.1 --pole-diameter 0.12 --width 0.15 --fill 0.3");
+  const auto r =
+      RunCli("geometry --shape double-cone --equator-diameter 0.1 --pole-diameter 0.12 --width 0.15 --fill 0.3");
   EXPECT_NE(r.err.find("--pole-diameter"), std::string::npos) << r.err;
   const auto f = RunCli("geometry --shape sphere --diameter 0.14 --fill 1.5");
   EXPECT_NE(f.err.find("--fill"), std::string::npos) << f.err;

@@ -1,12 +1,6 @@
 #pragma once
 // Helpers of the hardening tests (tests/cli/*harden*): a small full-able disk, running
 // `tumbler` in the background to send it signals, the files left in a folder.
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/mount.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -16,7 +10,12 @@
 #include <thread>
 #include <vector>
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "cli/run_cli.h"
 

@@ -29,8 +29,8 @@ bool Have(const char* program) {
   return std::system((std::string("command -v ") + program + " >/dev/null 2>&1").c_str()) == 0;
 }
 
-constexpr double kD = 0.025;     // tumbler diameter, m
-constexpr double kd = 0.002;     // bead diameter, m
+constexpr double kD = 0.025;  // tumbler diameter, m
+constexpr double kd = 0.002;  // bead diameter, m
 constexpr double kFill = 0.30;
 constexpr double kPhi = 0.6;
 constexpr double kRpm = 30.0;
@@ -85,7 +85,8 @@ TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
   EXPECT_NEAR(ej["dt"].get<double>(), 1e-5, 1e-18);
   EXPECT_EQ(ej["rotation_steps"].get<long>(), 10000);
   EXPECT_EQ(ej["snapshot_every"].get<long>(), 2500);
-  for (const char* f : {"in.tumbler", "particles.data", "tumbler_wall.stl", "run.sh", "scene.toml", "tumbler_export.json"})
+  for (const char* f :
+       {"in.tumbler", "particles.data", "tumbler_wall.stl", "run.sh", "scene.toml", "tumbler_export.json"})
     EXPECT_TRUE(fs::exists(dir / "run" / f)) << f;
 
   const std::string run = "cd '" + (dir / "run").string() +
@@ -194,13 +195,13 @@ TEST(LiggghtsCli, ExportRefusesExplicitScenesAndImportNamesTheFile) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ofstream(dir / "bad.dump") << "ITEM: TIMESTEP\n10\nITEM: NUMBER OF ATOMS\nx\n";
-  const auto im = RunCli("import liggghts '" + (dir / "bad.dump").string() + "' -o '" + (dir / "o.h5").string() +
-                         "' --dt 1e-5");
+  const auto im =
+      RunCli("import liggghts '" + (dir / "bad.dump").string() + "' -o '" + (dir / "o.h5").string() + "' --dt 1e-5");
   EXPECT_EQ(im.exit_code, 2);
   EXPECT_NE(im.err.find("bad.dump:4: expected the number of atoms"), std::string::npos) << im.err;
   EXPECT_FALSE(fs::exists(dir / "o.h5"));
-  const auto ex = RunCli("export liggghts '" + std::string(TUMBLER_SOURCE_DIR) + "/data_samples/two_spheres.toml' -o '" +
-                         (dir / "x").string() + "'");
+  const auto ex = RunCli("export liggghts '" + std::string(TUMBLER_SOURCE_DIR) +
+                         "/data_samples/two_spheres.toml' -o '" + (dir / "x").string() + "'");
   EXPECT_EQ(ex.exit_code, 2);
   EXPECT_NE(ex.err.find("expected a tumbler scene"), std::string::npos) << ex.err;
 }

@@ -70,7 +70,7 @@ TEST(ObserveCli, OptionsInPlaceThenTheScenesObserveToAnotherFile) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["frames"].get<int>(), 11);
   EXPECT_EQ(j["observers"].size(), 3u);
-  EXPECT_EQ(j["frames_used"]["residence"].get<int>(), 11);  // wants T/200: every snapshot
+  EXPECT_EQ(j["frames_used"]["residence"].get<int>(), 11);    // wants T/200: every snapshot
   EXPECT_EQ(j["frames_used"]["free_surface"].get<int>(), 3);  // T/20 = 0.1 s over 0.2 s
   // residence wants T/200 = 0.01 s at most T/50 = 0.04 s apart: 0.02 s is fine -> no warning
   for (const auto& w : j["warnings"]) EXPECT_EQ(w.get<std::string>().find("residence"), std::string::npos) << w;
@@ -146,8 +146,8 @@ TEST(ObserveCli, ImportedLiggghtsDumpObservesLikeTheOriginalRun) {
     }
     std::fclose(f);
   }
-  auto r = RunCli("import liggghts '" + (dumps / "dump.liggghts").string() + "' -o '" + (d / "imp.h5").string() +
-                  "' -q");
+  auto r =
+      RunCli("import liggghts '" + (dumps / "dump.liggghts").string() + "' -o '" + (d / "imp.h5").string() + "' -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   {
     const tumbler::StoreReader ri(d / "imp.h5");
@@ -159,9 +159,9 @@ TEST(ObserveCli, ImportedLiggghtsDumpObservesLikeTheOriginalRun) {
     EXPECT_EQ(keys->particle_diameter, 0.002);
   }
   const std::string what = " --passes --residence --repose -q -o ";
-  ASSERT_EQ(RunCli("observe '" + (d / "imp.h5").string() + "'" + what + "'" + (d / "imp_obs.h5").string() + "'")
-                .exit_code,
-            0);
+  ASSERT_EQ(
+      RunCli("observe '" + (d / "imp.h5").string() + "'" + what + "'" + (d / "imp_obs.h5").string() + "'").exit_code,
+      0);
   ASSERT_EQ(RunCli("observe '" + run.string() + "'" + what + "'" + (d / "run_obs.h5").string() + "'").exit_code, 0);
   const tumbler::StoreReader a(d / "imp_obs.h5"), b(d / "run_obs.h5");
   for (const char* name : {"passes", "residence", "free_surface"}) {

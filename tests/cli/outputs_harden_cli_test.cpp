@@ -1,10 +1,6 @@
 // Outputs never destroy anything: an output that is (or resolves to) one of the command's
 // inputs is refused before any work, and so is an output that exists and is not a regular file
 // (a directory, a FIFO, a device node), with one line and exit code 2; the input is unchanged.
-#include <sys/stat.h>
-#include <sys/sysmacros.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +8,9 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
+#include <unistd.h>
 
 #include "cli/harden_util.h"
 #include "cli/run_cli.h"
@@ -51,8 +50,7 @@ TEST(OutputIsInput, EveryCommandRefusesToOverwriteItsInput) {
   fs::copy_file(kSamples + "rendered/results/tracks_wall.h5", d / "exp.h5");
   fs::copy_file(kSamples + "topview/rot_000.jpg", d / "top.jpg");
   fs::copy_file(kSamples + "sections/section_clean.jpg", d / "sec.jpg");
-  for (const char* v : {"left01.jpg", "left03.jpg", "left05.jpg"})
-    fs::copy_file(kSamples + "chessboard/" + v, d / v);
+  for (const char* v : {"left01.jpg", "left03.jpg", "left05.jpg"}) fs::copy_file(kSamples + "chessboard/" + v, d / v);
   std::ofstream(d / "d.liggghts") << "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS ff ff ff\n"
                                      "-0.02 0.02\n-0.02 0.02\n-0.02 0.02\nITEM: ATOMS id type x y z radius\n"
                                      "1 1 0 0 0 0.001\n";
@@ -66,13 +64,12 @@ TEST(OutputIsInput, EveryCommandRefusesToOverwriteItsInput) {
       {"sim " + Q(d / "s.toml") + " -o " + Q(d / "s.toml"), d / "s.toml"},
       {"sim " + Q(d / "s.toml") + " -o " + Q(d / "sub/../s.toml"), d / "s.toml"},  // through ".."
       {"track " + Q(d / "v.mkv") + " -o " + Q(d / "v.mkv"), d / "v.mkv"},
-      {"compare " + Q(d / "exp.h5") + " " + Q(d / "sim.h5") + " -o " + Q(d / "exp.h5") + " --no-figures",
-       d / "exp.h5"},
+      {"compare " + Q(d / "exp.h5") + " " + Q(d / "sim.h5") + " -o " + Q(d / "exp.h5") + " --no-figures", d / "exp.h5"},
       {"band " + Q(d / "top.jpg") + " -o " + Q(d / "top.jpg") + " --rotations 0", d / "top.jpg"},
       {"section " + Q(d / "sec.jpg") + " --observations " + Q(d / "sec.jpg"), d / "sec.jpg"},
       {"section " + Q(d / "sec.jpg") + " -o " + Q(d / "sec.jpg"), d / "sec.jpg"},
-      {"calibrate chessboard " + Q(d / "left01.jpg") + " " + Q(d / "left03.jpg") + " " + Q(d / "left05.jpg") +
-           " -o " + Q(d / "left01.jpg"),
+      {"calibrate chessboard " + Q(d / "left01.jpg") + " " + Q(d / "left03.jpg") + " " + Q(d / "left05.jpg") + " -o " +
+           Q(d / "left01.jpg"),
        d / "left01.jpg"},
       {"import liggghts " + Q(d / "d.liggghts") + " -o " + Q(d / "d.liggghts") + " --dt 1e-5", d / "d.liggghts"},
       // (observe -o naming its input is its in-place mode, as without -o: not a case here.)

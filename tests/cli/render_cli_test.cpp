@@ -123,8 +123,8 @@ TEST(RenderCli, WallVideoTrackRecoversTheTracerTruth) {
   const std::map<int, TruthRow> truth = ReadTruth(video.string() + ".truth.csv");
   ASSERT_GT(truth.size(), 20u);
 
-  const auto tj = Json(RunCli("track '" + video.string() + "' --wall-camera '" + video.string() +
-                              ".wallcam.json' --json -q"));
+  const auto tj =
+      Json(RunCli("track '" + video.string() + "' --wall-camera '" + video.string() + ".wallcam.json' --json -q"));
   ASSERT_TRUE(tj["tracer"]["found"].get<bool>());  // the odd-coloured bead found by itself
   double s2 = 0, s2_img = 0, dz_max = 0;
   int n = 0;
@@ -142,8 +142,10 @@ TEST(RenderCli, WallVideoTrackRecoversTheTracerTruth) {
   }
   ASSERT_GT(n, 15);
   const double rms = std::sqrt(s2 / n), rms_img = std::sqrt(s2_img / n);
-  std::printf("render -> track: %d detections, RMS %.4f px vs WallToPixel truth, %.4f px vs the coverage centroid, "
-              "max |dz| %.2e m\n", n, rms, rms_img, dz_max);
+  std::printf(
+      "render -> track: %d detections, RMS %.4f px vs WallToPixel truth, %.4f px vs the coverage centroid, "
+      "max |dz| %.2e m\n",
+      n, rms, rms_img, dz_max);
   EXPECT_LT(rms, 0.1);
   EXPECT_LT(rms_img, 0.1);
   EXPECT_LT(dz_max, 0.02 * kD);
@@ -159,15 +161,16 @@ TEST(RenderCli, TopViewBandRecoversTheCentre) {
   const fs::path run = Tmp("top_run.h5");
   WriteRun(run, {f, g});
   const std::string pattern = Tmp("top_rot_%02d.png").string();
-  const auto rj = Json(RunCli("render '" + run.string() + "' --view top --rotations 0,1 -o '" + pattern + "' --json -q"));
+  const auto rj =
+      Json(RunCli("render '" + run.string() + "' --view top --rotations 0,1 -o '" + pattern + "' --json -q"));
   ASSERT_EQ(rj["images"].size(), 2u);
   const std::string img = rj["images"][1]["file"];
   EXPECT_EQ(fs::path(img).filename().string(), "top_rot_01.png");
   std::ifstream tf(img + ".truth.json");
   const nlohmann::json truth = nlohmann::json::parse(tf);
   ASSERT_TRUE(truth["band_found"].get<bool>());
-  const auto bj = Json(RunCli("band '" + img + "' --diameter " + Num(truth["rim_diameter_m"].get<double>()) +
-                              " --json -q"));
+  const auto bj =
+      Json(RunCli("band '" + img + "' --diameter " + Num(truth["rim_diameter_m"].get<double>()) + " --json -q"));
   const auto& b = bj["images"][0];
   ASSERT_TRUE(b["ok"].get<bool>()) << b["message"];
   std::printf("render -> band: centre %.3f mm (truth %.3f mm), %.2f px (truth %.2f px)\n",
@@ -183,16 +186,15 @@ TEST(RenderCli, SectionSegmenterRecoversTheLabels) {
   render::testing::PlanarBed(&f, kRi, kD, 0.002, -0.25 * kRi, -0.008, -0.002);
   const fs::path run = Tmp("section_run.h5"), img = Tmp("section.png"), labels = Tmp("section_seg.png");
   WriteRun(run, {f});
-  const auto rj = Json(RunCli("render '" + run.string() + "' --view section --plane-x 0.002 -o '" + img.string() +
-                              "' --json -q"));
+  const auto rj =
+      Json(RunCli("render '" + run.string() + "' --view section --plane-x 0.002 -o '" + img.string() + "' --json -q"));
   const double cut = rj["images"][0]["cut_diameter_m"];
   EXPECT_NEAR(cut, 2 * std::sqrt(kRi * kRi - 4e-6), 1e-12);
-  Json(RunCli("section '" + img.string() + "' --diameter " + Num(cut) + " -o '" + labels.string() +
-              "' --json -q"));
+  Json(RunCli("section '" + img.string() + "' --diameter " + Num(cut) + " -o '" + labels.string() + "' --json -q"));
   auto raw = [](const fs::path& png) {
     const fs::path out = png.string() + ".raw";
-    const std::string cmd = "ffmpeg -loglevel error -y -i '" + png.string() + "' -f rawvideo -pix_fmt gray '" +
-                            out.string() + "'";
+    const std::string cmd =
+        "ffmpeg -loglevel error -y -i '" + png.string() + "' -f rawvideo -pix_fmt gray '" + out.string() + "'";
     EXPECT_EQ(std::system(cmd.c_str()), 0);
     return testing::Slurp(out);
   };

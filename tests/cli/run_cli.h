@@ -1,13 +1,13 @@
 #pragma once
 // Runs the built `tumbler` binary for end-to-end tests: exit code, stdout and stderr.
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+
+#include <sys/wait.h>
 
 namespace tumbler::testing {
 
@@ -37,8 +37,8 @@ inline CliResult RunCli(const std::string& args) {
   const std::filesystem::path dir = TUMBLER_TEST_TMP;
   const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(counter++);
   const auto out = dir / ("cli_out_" + tag), err = dir / ("cli_err_" + tag);
-  const std::string cmd = std::string("'") + TumblerBin() + "' " + args + " >'" + out.string() +
-                          "' 2>'" + err.string() + "'";
+  const std::string cmd =
+      std::string("'") + TumblerBin() + "' " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
   const int status = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -1,16 +1,15 @@
 // SIGTERM, SIGINT and SIGHUP (what `timeout`, Ctrl-C and a closed terminal send) sent to a
 // running command: it exits with 128 + the signal, removes its temporaries, stops its child
 // processes, and keeps only what `tumbler sim --resume` needs.
-#include <dirent.h>
-#include <signal.h>
-#include <sys/wait.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include <dirent.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
 
 #include "cli/harden_util.h"
 #include "cli/run_cli.h"
@@ -52,7 +51,8 @@ settle_speed = 0.02
 settle_max_time = 0.05
 [integration]
 steps_per_collision = 10
-duration = )" + std::to_string(duration) + "\n[output]\nsnapshot_interval = " + std::to_string(snapshot_interval) + "\n";
+duration = )" + std::to_string(duration) +
+                  "\n[output]\nsnapshot_interval = " + std::to_string(snapshot_interval) + "\n";
   if (checkpoint_interval > 0) s += "checkpoint_interval = " + std::to_string(checkpoint_interval) + "\n";
   return s;
 }

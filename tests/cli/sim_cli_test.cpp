@@ -1,11 +1,6 @@
 // `tumbler sim` end to end: the JSON contract (README.md, "Commands") on an explicit and a tumbler scene,
 // the physics of the sample collision against e, and a real kill -9 + --resume that ends
 // bitwise identical to an uninterrupted run.
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -13,9 +8,13 @@
 #include <string>
 #include <thread>
 
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "cli/run_cli.h"
 #include "tumbler/core/store.h"
@@ -33,8 +32,8 @@ fs::path Dir(const std::string& name) {
 }
 
 void ExpectContractKeys(const nlohmann::json& j) {
-  for (const char* k : {"steps", "particles", "wall_seconds", "particle_steps_per_second", "timing",
-                        "warnings", "effects", "contact"})
+  for (const char* k :
+       {"steps", "particles", "wall_seconds", "particle_steps_per_second", "timing", "warnings", "effects", "contact"})
     EXPECT_TRUE(j.contains(k)) << k;
   for (const char* k : {"pair", "wall", "integrate", "neighbor", "observe", "output"})
     EXPECT_TRUE(j["timing"].contains(k)) << k;
@@ -90,7 +89,8 @@ settle_speed = 0.02
 settle_max_time = 0.05
 [integration]
 steps_per_collision = 10
-duration = )" + std::to_string(duration) + R"(
+duration = )" +
+         std::to_string(duration) + R"(
 [output]
 snapshot_interval = 0.01
 checkpoint_interval = 0.01
@@ -134,8 +134,7 @@ TEST(SimCli, SeedOverrideChangesThePackingAndIsRecorded) {
   EXPECT_EQ(scene_seed.meta().extra.at("seed_source").ToText(), "scene");
   EXPECT_EQ(other.meta().extra.at("seed").Integer(), 6);
   EXPECT_THAT(other.meta().extra.at("seed_source").ToText(), ::testing::HasSubstr("--seed; the scene says 5"));
-  const auto x0 = scene_seed.ReadFrame(0).position, x5 = same.ReadFrame(0).position,
-             x6 = other.ReadFrame(0).position;
+  const auto x0 = scene_seed.ReadFrame(0).position, x5 = same.ReadFrame(0).position, x6 = other.ReadFrame(0).position;
   ASSERT_EQ(x0.size(), x6.size());
   EXPECT_EQ(x0, x5);
   EXPECT_NE(x0, x6);
@@ -173,7 +172,8 @@ TEST(SimCli, KillNineThenResumeIsBitwise) {
     std::error_code ec;
     if (fs::exists(ckpt, ec)) {
       const auto t = fs::last_write_time(ckpt, ec);
-      if (!ec && first == fs::file_time_type{}) first = t;
+      if (!ec && first == fs::file_time_type{})
+        first = t;
       else if (!ec && t != first) {
         kill(pid, SIGKILL);
         killed = true;
@@ -205,8 +205,8 @@ TEST(SimCli, KillNineThenResumeIsBitwise) {
     ASSERT_EQ(fa.position.size(), fb.position.size());
     EXPECT_EQ(std::memcmp(fa.position.data(), fb.position.data(), fa.position.size() * 8), 0) << i;
     EXPECT_EQ(std::memcmp(fa.velocity.data(), fb.velocity.data(), fa.velocity.size() * 8), 0) << i;
-    EXPECT_EQ(std::memcmp(fa.angular_velocity.data(), fb.angular_velocity.data(),
-                          fa.angular_velocity.size() * 8), 0) << i;
+    EXPECT_EQ(std::memcmp(fa.angular_velocity.data(), fb.angular_velocity.data(), fa.angular_velocity.size() * 8), 0)
+        << i;
   }
 }
 

@@ -1,14 +1,13 @@
 // `tumbler info FILE.h5`: bad HDF5 files (missing, not HDF5, truncated, foreign) give one
 // clear line naming the file, exit code 2 and no stdout; a file in the store's layout written
 // here with the plain HDF5 C API (not tumbler's writer) is read.
-#include <hdf5.h>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_cli.h"

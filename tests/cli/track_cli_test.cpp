@@ -1,8 +1,6 @@
 // `tumbler track` end to end: the sample wall video of data_samples/wall_video (rendered through
 // the refracting shell by bench/make_wall_video.cpp, truth in truth.csv / truth.json), HDF5
 // output, and the hard cases that need no OpenCV here (PPM image sequences).
-#include <hdf5.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -11,6 +9,7 @@
 #include <sstream>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 #include <nlohmann/json.hpp>
 
 #include "cli/run_cli.h"
@@ -79,9 +78,9 @@ TEST(TrackCli, SampleWallVideoGivesTheTrueSightingsAndPasses) {
   ASSERT_TRUE(fs::exists(kSample / "wall.mp4")) << kSample;
   const fs::path out = fs::path(TUMBLER_TEST_TMP) / "track_sample.h5";
   fs::remove(out);
-  const CliResult r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --wall-camera '" +
-                             (kSample / "wallcam.json").string() + "' --rpm 10 --fill 0.3 --particle-diameter 0.003 -o '" +
-                             out.string() + "' --json");
+  const CliResult r =
+      RunCli("track '" + (kSample / "wall.mp4").string() + "' --wall-camera '" + (kSample / "wallcam.json").string() +
+             "' --rpm 10 --fill 0.3 --particle-diameter 0.003 -o '" + out.string() + "' --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   std::ifstream tf(kSample / "truth.json");
@@ -217,11 +216,10 @@ TEST(TrackCli, TheCycleIsRecordedAndBadCyclesAreRefused) {
   H5Fclose(file);
   // Refused: not a time, both options, a file with no complete cycle in its residence table, a
   // missing file, a cycle without rpm and fill.
-  for (const std::string& bad : {base + " --cycle soon", base + " --cycle -2", base + " --cycle 1 --cycle-from '" +
-                                     out.string() + "'",
-                                 base + " --cycle-from '" + out.string() + "'",
-                                 base + " --cycle-from /nonexistent/run.h5",
-                                 "track '" + (kSample / "wall.mp4").string() + "' --cycle 2"}) {
+  for (const std::string& bad :
+       {base + " --cycle soon", base + " --cycle -2", base + " --cycle 1 --cycle-from '" + out.string() + "'",
+        base + " --cycle-from '" + out.string() + "'", base + " --cycle-from /nonexistent/run.h5",
+        "track '" + (kSample / "wall.mp4").string() + "' --cycle 2"}) {
     r = RunCli(bad);
     EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << bad << "\n" << r.err;

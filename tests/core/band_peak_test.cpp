@@ -1,11 +1,11 @@
 // The band rule shared by both band measurements (core/band_peak.h), on fits of synthetic
 // profiles with known answers.
+#include "tumbler/core/band_peak.h"
+
 #include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
-
-#include "tumbler/core/band_peak.h"
 
 namespace tumbler::core {
 namespace {

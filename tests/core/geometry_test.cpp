@@ -115,8 +115,8 @@ TEST(Geometry, DoubleConeAndCylinderMatchHorizontalSlicing) {
     double De, Dp, width;
   };
   // The paper's cones (Sec. V) and a cylinder-like cone, in m.
-  const std::vector<Case> cones = {{0.08, 0.025, 0.15}, {0.10, 0.025, 0.15}, {0.12, 0.025, 0.15},
-                                   {0.14, 0.025, 0.15}, {0.14, 0.065, 0.15}};
+  const std::vector<Case> cones = {
+      {0.08, 0.025, 0.15}, {0.10, 0.025, 0.15}, {0.12, 0.025, 0.15}, {0.14, 0.025, 0.15}, {0.14, 0.065, 0.15}};
   for (const Case& c : cones) {
     const Tumbler t = Tumbler::DoubleCone(c.De, c.Dp, c.width);
     const double R = c.De / 2, rp = c.Dp / 2, W = c.width / 2;
@@ -171,7 +171,8 @@ TEST(Geometry, PaperWallSlopes) {
 }
 
 TEST(Geometry, TauOverTIsOneHalfEverywhereAtHalfFill) {
-  for (const Tumbler& t : {Tumbler::Sphere(0.14), Tumbler::DoubleCone(0.12, 0.025, 0.15), Tumbler::Cylinder(0.1, 0.3)}) {
+  for (const Tumbler& t :
+       {Tumbler::Sphere(0.14), Tumbler::DoubleCone(0.12, 0.025, 0.15), Tumbler::Cylinder(0.1, 0.3)}) {
     FreeSurfaceOptions o;
     o.fill = 0.5;
     o.points = 41;
@@ -215,7 +216,8 @@ TEST(Geometry, TauOverTTrendFollowsTheGeometryNotThePaperSentence) {
 }
 
 TEST(Geometry, ExtremeFillsAreFinite) {
-  for (const Tumbler& t : {Tumbler::Sphere(0.14), Tumbler::DoubleCone(0.14, 0.025, 0.15), Tumbler::Cylinder(0.1, 0.3)}) {
+  for (const Tumbler& t :
+       {Tumbler::Sphere(0.14), Tumbler::DoubleCone(0.14, 0.025, 0.15), Tumbler::Cylinder(0.1, 0.3)}) {
     for (double f : {1e-6, 1 - 1e-6}) {
       FreeSurfaceOptions o;
       o.fill = f;

@@ -2,9 +2,6 @@
 // CheckOutputs (an output never replaces an input or a non-file), AtomicFile / OutputBatch
 // (all or nothing, every write checked), CapturedStderr (library lines folded into ours),
 // CheckImagePixels (the image header before decoding).
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +9,8 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/captured_stderr.h"
@@ -65,9 +64,9 @@ TEST(CheckOutputs, RefusesInputsLinksAndNonFiles) {
   EXPECT_THROW(CheckOutputs({{d / "in.txt"}, {d / "in.txt"}}), InputError);
   EXPECT_THROW(CheckOutputs({{d / "in.txt"}, {d / "sub" / ".." / "in.txt"}}), InputError);
   EXPECT_THROW(CheckOutputs({{d / "in.txt"}, {d / "link.txt"}}), InputError);
-  EXPECT_THROW(CheckOutputs({{}, {d / "sub"}}), InputError);                   // a folder
-  EXPECT_THROW(CheckOutputs({{}, {d / "nowhere" / "x.h5"}}), InputError);      // no such folder
-  EXPECT_THROW(CheckOutputs({{}, {}, {d / "in.txt"}}), InputError);           // a file as the folder
+  EXPECT_THROW(CheckOutputs({{}, {d / "sub"}}), InputError);               // a folder
+  EXPECT_THROW(CheckOutputs({{}, {d / "nowhere" / "x.h5"}}), InputError);  // no such folder
+  EXPECT_THROW(CheckOutputs({{}, {}, {d / "in.txt"}}), InputError);        // a file as the folder
   ASSERT_EQ(::mkfifo((d / "fifo").c_str(), 0644), 0);
   try {
     CheckOutputs({{}, {d / "fifo"}});

@@ -2,14 +2,14 @@
 // truths, derivative check, and the hard cases (finite results or a flagged failure).
 #include "tumbler/core/peak_fit.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "tumbler/core/error.h"
 
@@ -51,13 +51,10 @@ NistSet ReadNist(const std::string& name) {
     std::istringstream ss(line);
     std::string b;
     if (ss >> b && b.size() == 2 && b[0] == 'b' && (k = b[1] - '1') >= 0 && k < 8) {
-      if (ss >> eq && eq == '=' &&
-          ss >> s.start1[k] >> s.start2[k] >> s.cert[k] >> s.sd[k])
-        ++got;
+      if (ss >> eq && eq == '=' && ss >> s.start1[k] >> s.start2[k] >> s.cert[k] >> s.sd[k]) ++got;
     }
     const std::string key = "Residual Sum of Squares:";
-    if (line.find(key) != std::string::npos)
-      s.rss = std::stod(line.substr(line.find(key) + key.size()));
+    if (line.find(key) != std::string::npos) s.rss = std::stod(line.substr(line.find(key) + key.size()));
   }
   EXPECT_EQ(got, 8);
   EXPECT_EQ(s.x.size(), 250u);
@@ -137,8 +134,8 @@ TEST(PeakFit, AnalyticJacobianMatchesAutomatic) {
 struct Synthetic {
   std::vector<double> x, y;
 };
-Synthetic Band(double c0, double c1, double a, double mu, double sigma, double noise,
-               unsigned seed, int n = 200, double x0 = 0.0, double dx = 1.0) {
+Synthetic Band(double c0, double c1, double a, double mu, double sigma, double noise, unsigned seed, int n = 200,
+               double x0 = 0.0, double dx = 1.0) {
   Synthetic s;
   std::mt19937 gen(seed);
   std::normal_distribution<double> nd(0.0, 1.0);
@@ -200,8 +197,7 @@ TEST(PeakFit, RobustLossResistsOutliers) {
   EXPECT_NEAR(robust.peaks[0].center, 100.0, 0.3);
   EXPECT_NEAR(robust.peaks[0].sigma, 8.0, 0.3);
   EXPECT_NEAR(robust.peaks[0].amplitude, 40.0, 1.5);
-  EXPECT_LT(std::abs(robust.peaks[0].amplitude - 40.0),
-            std::abs(plain.peaks[0].amplitude - 40.0));
+  EXPECT_LT(std::abs(robust.peaks[0].amplitude - 40.0), std::abs(plain.peaks[0].amplitude - 40.0));
   o.loss = RobustLoss::kHuber;
   const PeakFitResult huber = FitPeaks(s.x, s.y, o);
   EXPECT_NEAR(huber.peaks[0].center, 100.0, 0.3);
@@ -256,8 +252,7 @@ TEST(PeakFit, MultiStartEscapesABadUserStart) {
   for (int i = 0; i < 200; ++i) {
     const double u1 = (i - 50.0) / 6.0, u2 = (i - 140.0) / 9.0;
     x.push_back(i);
-    y.push_back(2.0 + 30.0 * std::exp(-0.5 * u1 * u1) + 20.0 * std::exp(-0.5 * u2 * u2) +
-                nd(gen));
+    y.push_back(2.0 + 30.0 * std::exp(-0.5 * u1 * u1) + 20.0 * std::exp(-0.5 * u2 * u2) + nd(gen));
   }
   PeakFitOptions o;
   o.num_peaks = 2;

@@ -3,12 +3,12 @@
 // via Student t with 3 dof; reject a line on a cubic, accept the cubic), master curves.
 #include "tumbler/core/stats.h"
 
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <numbers>
 #include <random>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "tumbler/core/error.h"
 
@@ -151,8 +151,7 @@ TEST(Polynomial, WeightsActAsReplication) {
   const PolynomialFit a = FitPolynomial(x, y, 2, w), b = FitPolynomial(xr, yr, 2);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(a.coefficients(k), b.coefficients(k), 1e-12);
   EXPECT_NEAR(a.rss, b.rss, 1e-12);
-  EXPECT_THROW(FitPolynomial(std::vector<double>{1, 1, 1}, std::vector<double>{1, 2, 3}, 1),
-               InputError);
+  EXPECT_THROW(FitPolynomial(std::vector<double>{1, 1, 1}, std::vector<double>{1, 2, 3}, 1), InputError);
   EXPECT_THROW(FitPolynomial(x, y, 5), InputError);
 }
 
@@ -185,7 +184,7 @@ TEST(LackOfFit, HandComputedSmallSet) {
   const double s = std::sqrt(50.0 / 3.0), th = std::atan(s / std::sqrt(3.0));
   const double p = 1.0 - (2.0 / std::numbers::pi) * (th + std::sin(th) * std::cos(th));
   EXPECT_NEAR(t.p_value, p, 1e-10);
-  EXPECT_TRUE(t.fit_accepted);   // p ~ 0.027 > 0.01
+  EXPECT_TRUE(t.fit_accepted);  // p ~ 0.027 > 0.01
   const LackOfFitTest t5 = TestLackOfFit(f, x, y, {}, g, 0.05);
   EXPECT_FALSE(t5.fit_accepted);  // ... but < 0.05
 }

@@ -34,7 +34,8 @@ double Decimal(std::int64_t steps, double dt) {
   bool point = false;
   std::size_t i = 0;
   for (; i < shortest.size() && shortest[i] != 'e'; ++i) {
-    if (shortest[i] == '.') point = true;
+    if (shortest[i] == '.')
+      point = true;
     else {
       digits += shortest[i];
       if (point) ++frac;

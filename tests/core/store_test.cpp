@@ -3,8 +3,6 @@
 // rejection of non-HDF5, truncated and foreign files.
 #include "tumbler/core/store.h"
 
-#include <hdf5.h>
-
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +13,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/version.h"
@@ -226,7 +225,8 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
   const std::size_t width = H5Tget_size(bt);
   std::vector<char> buf(3 * width);
   ASSERT_GE(H5Aread(ba, bt, buf.data()), 0);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(std::string(buf.data() + i * width, strnlen(buf.data() + i * width, width)), "none");
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(std::string(buf.data() + i * width, strnlen(buf.data() + i * width, width)), "none");
   H5Tclose(bt);
   H5Aclose(ba);
   H5Gclose(box);
@@ -558,10 +558,13 @@ TEST(Store, XdmfSidecarNamesEveryFrameAndAttribute) {
   EXPECT_THAT(x, HasSubstr("Name=\"id\""));
   EXPECT_THAT(x, HasSubstr("run.h5:/particles/all/species</DataItem>"));
   EXPECT_THAT(x, HasSubstr("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"7\" NodesPerElement=\"1\">\n"
-                           "     <DataItem Dimensions=\"7\" NumberType=\"Int\" Precision=\"8\" Format=\"HDF\">run.h5:/particles/all/id"));
+                           "     <DataItem Dimensions=\"7\" NumberType=\"Int\" Precision=\"8\" "
+                           "Format=\"HDF\">run.h5:/particles/all/id"));
   EXPECT_THAT(x, HasSubstr("<Time Value=\"0.02\"/>"));  // the shortest text of the stored double
   int grids = 0;
-  for (std::size_t p = x.find("GridType=\"Uniform\""); p != std::string::npos; p = x.find("GridType=\"Uniform\"", p + 1)) ++grids;
+  for (std::size_t p = x.find("GridType=\"Uniform\""); p != std::string::npos;
+       p = x.find("GridType=\"Uniform\"", p + 1))
+    ++grids;
   EXPECT_EQ(grids, 3);
 }
 
@@ -582,7 +585,6 @@ TEST(Store, MisuseIsAProgrammingError) {
   w.Discard();
   EXPECT_TRUE(fs::is_empty(dir));
 }
-
 
 TEST(Store, TimeIndependentElementsAreStoredOnceAndMustNotChange) {
   const fs::path dir = TempDir("fixed");
@@ -750,7 +752,7 @@ TEST(Store, ResumeContinuesAFileInItsOwnLayout) {
   EXPECT_EQ(r.ReadFrame(3).species, last.species);
   const hid_t f = H5Fopen(target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   EXPECT_EQ(RawDims(f, "/particles/all/species/value"), (std::vector<hsize_t>{4, 121}));  // still per frame
-  EXPECT_EQ(RawDims(f, "/particles/all/id"), (std::vector<hsize_t>{121}));                 // added
+  EXPECT_EQ(RawDims(f, "/particles/all/id"), (std::vector<hsize_t>{121}));                // added
   H5Fclose(f);
   std::ifstream in(dir / "run.xdmf");
   std::stringstream ss;

@@ -1,9 +1,10 @@
 // Band centre on synthetic top views with known truth (tests/imaging/synthetic_images.h).
+#include "tumbler/imaging/band.h"
+
 #include <gtest/gtest.h>
 
 #include "imaging/synthetic_images.h"
 #include "tumbler/core/error.h"
-#include "tumbler/imaging/band.h"
 
 namespace tumbler::imaging {
 namespace {
@@ -55,7 +56,7 @@ TEST(Band, FollowsTheBandAlongEitherAxis) {
 // measured bias ~3 px (0.4 d) with the quadratic illumination model; tolerance half a bead.
 TEST(Band, UnevenIllumination) {
   TopViewScene s;
-  s.gradient = 0.3;   // brightness 0.7 .. 1.3 across the tumbler
+  s.gradient = 0.3;  // brightness 0.7 .. 1.3 across the tumbler
   s.vignetting = 0.15;
   s.band_center = 420;
   const BandResult r = Measure(s);

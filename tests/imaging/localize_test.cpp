@@ -1,11 +1,11 @@
 // Sub-pixel localisation on analytic spots of known centre.
+#include "tumbler/imaging/localize.h"
+
 #include <cmath>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
-
-#include "tumbler/imaging/localize.h"
 
 namespace tumbler::imaging {
 namespace {
@@ -50,8 +50,7 @@ TEST_P(LocalizeClean, RecoversSubPixelCentre) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Methods, LocalizeClean,
-                         ::testing::Values(Case{LocalizeMethod::kCentroid, 0.1},
-                                           Case{LocalizeMethod::kGaussian, 0.01},
+                         ::testing::Values(Case{LocalizeMethod::kCentroid, 0.1}, Case{LocalizeMethod::kGaussian, 0.01},
                                            Case{LocalizeMethod::kRadialSymmetry, 0.05}));
 
 TEST(Localize, GaussianFitRecoversWidthAndAmplitudeOfAPointSampledSpot) {
@@ -60,7 +59,8 @@ TEST(Localize, GaussianFitRecoversWidthAndAmplitudeOfAPointSampledSpot) {
   std::vector<float> im(w * h);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
-      im[y * w + x] = static_cast<float>(0.1 + 2.0 * std::exp(-((x - 12.3) * (x - 12.3) + (y - 11.8) * (y - 11.8)) / (2 * 1.7 * 1.7)));
+      im[y * w + x] = static_cast<float>(
+          0.1 + 2.0 * std::exp(-((x - 12.3) * (x - 12.3) + (y - 11.8) * (y - 11.8)) / (2 * 1.7 * 1.7)));
   LocalizeOptions o;
   o.method = LocalizeMethod::kGaussian;
   const SpotEstimate e = LocalizeSpot({w, h, w, im.data()}, {12, 12}, o);

@@ -108,10 +108,11 @@ TEST_P(CycleFromIntervals, NRightForAtLeast98PercentOfPairsWithinSixPasses) {
     const PassesSummary pg = ComputePasses(s.sightings, geo);
     int pg_pairs = 0;
     const double right_geo = RightFraction(s, pg, &pg_pairs);
-    std::printf("f %.1f tau_fl/T %.2f: %d pairs, n right %.4f (geometry alone %.3f); offset %.4f T (truth %.4f T); "
-                "within 0.25: %.3f (geometry %.3f)\n",
-                fill, tau_fl, pairs, right, right_geo, p.cycle_offset / kT, s.mean_offset / kT, p.integer_fraction,
-                pg.integer_fraction);
+    std::printf(
+        "f %.1f tau_fl/T %.2f: %d pairs, n right %.4f (geometry alone %.3f); offset %.4f T (truth %.4f T); "
+        "within 0.25: %.3f (geometry %.3f)\n",
+        fill, tau_fl, pairs, right, right_geo, p.cycle_offset / kT, s.mean_offset / kT, p.integer_fraction,
+        pg.integer_fraction);
     EXPECT_LT(right_geo, 0.9) << "f " << fill << " tau_fl/T " << tau_fl;
     EXPECT_LT(pg.integer_fraction, p.integer_fraction);
   }

@@ -1,5 +1,7 @@
 // Cross-section segmentation on synthetic gelatin sections with a known label mask and known
 // band edges (tests/imaging/synthetic_images.h).
+#include "tumbler/imaging/section.h"
+
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -7,7 +9,6 @@
 
 #include "imaging/synthetic_images.h"
 #include "tumbler/core/error.h"
-#include "tumbler/imaging/section.h"
 
 namespace tumbler::imaging {
 namespace {
@@ -15,8 +16,8 @@ namespace {
 using testing::RenderSection;
 using testing::SectionScene;
 
-using testing::ToRaster;
 using testing::LabelIoU;
+using testing::ToRaster;
 struct EdgeError {
   double mean_abs = 0;
   int rows = 0;
@@ -117,7 +118,10 @@ TEST(Section, LabelsWrittenAtomicallyAndReadBack) {
   ASSERT_EQ(back.cols, s.width);
   EXPECT_EQ(back.at<std::uint8_t>(0, 0), 0);
   EXPECT_EQ(back.at<std::uint8_t>(cvRound(s.cy - 0.5 * s.r), cvRound(s.cx)), 1);  // gelatin above the bed
-  EXPECT_EQ(cv::countNonZero(back != cv::Mat(back.rows, back.cols, CV_8U, r.labels.data.data() ? const_cast<std::uint8_t*>(r.labels.data.data()) : nullptr)), 0);
+  EXPECT_EQ(cv::countNonZero(back !=
+                             cv::Mat(back.rows, back.cols, CV_8U,
+                                     r.labels.data.data() ? const_cast<std::uint8_t*>(r.labels.data.data()) : nullptr)),
+            0);
 }
 
 TEST(Section, NoTumblerIsAClearError) {

@@ -51,19 +51,19 @@ inline double LabelIoU(const calibration::Raster& got, const cv::Mat& truth, int
 }
 
 struct TopViewScene {
-  int width = 640, height = 640;         // px
-  double cx = 320, cy = 320, rim_r = 290; // rim circle, px
-  double surface_axial = 0.92;  // free-surface semi-axis along the rotation axis / rim_r
-  double surface_stream = 0.78; // free-surface semi-axis streamwise / rim_r
-  bool axis_x = true;           // rotation axis along image x (else y)
-  double bead_r = 4.0;          // bead radius, px
-  double band_center = 230;     // image coordinate along the axis, px
-  double band_sigma = 35;       // px
+  int width = 640, height = 640;              // px
+  double cx = 320, cy = 320, rim_r = 290;     // rim circle, px
+  double surface_axial = 0.92;                // free-surface semi-axis along the rotation axis / rim_r
+  double surface_stream = 0.78;               // free-surface semi-axis streamwise / rim_r
+  bool axis_x = true;                         // rotation axis along image x (else y)
+  double bead_r = 4.0;                        // bead radius, px
+  double band_center = 230;                   // image coordinate along the axis, px
+  double band_sigma = 35;                     // px
   double band_peak = 0.95, band_floor = 0.0;  // light probability at the centre / far away
-  double gradient = 0.0;        // illumination: factor 1 + gradient * (x - cx) / rim_r (plus vignetting)
-  double vignetting = 0.0;      // factor 1 - vignetting * (rho / rim_r)^2
+  double gradient = 0.0;                      // illumination: factor 1 + gradient * (x - cx) / rim_r (plus vignetting)
+  double vignetting = 0.0;                    // factor 1 - vignetting * (rho / rim_r)^2
   double glare_amp = 0.0, glare_x = 0, glare_y = 0, glare_sigma = 20;  // additive Gaussian glare
-  double noise = 3.0;           // grey levels (Gaussian)
+  double noise = 3.0;                                                  // grey levels (Gaussian)
   unsigned seed = 1;
   cv::Vec3d light{190, 205, 215}, dark{60, 52, 48};  // BGR
   cv::Vec3d background{35, 30, 30}, shell{95, 90, 85}, rim_color{210, 210, 210};
@@ -71,7 +71,7 @@ struct TopViewScene {
   // so the realised light fraction follows the Gaussian closely and its centre is the truth);
   // true = independent random draws (the realised centre scatters by ~sigma / sqrt(N_light)).
   bool random_assignment = false;
-  int light_beads = -1;         // out: number of light beads drawn
+  int light_beads = -1;  // out: number of light beads drawn
 };
 
 inline cv::Mat Shade(const cv::Mat& img, const TopViewScene& s, std::mt19937& rng) {
@@ -105,15 +105,17 @@ inline void DrawBead(cv::Mat& img, double x, double y, double r, const cv::Vec3d
   cv::Vec3d hi;
   for (int k = 0; k < 3; ++k) hi[k] = c[k] + 0.45 * (245 - c[k]);
   cv::circle(img, P(x, y), R(r), cv::Scalar(limb[0], limb[1], limb[2]), cv::FILLED, cv::LINE_AA, sh);
-  cv::circle(img, P(x - 0.08 * r, y - 0.08 * r), R(0.78 * r), cv::Scalar(c[0], c[1], c[2]), cv::FILLED, cv::LINE_AA, sh);
-  cv::circle(img, P(x - 0.3 * r, y - 0.3 * r), R(0.28 * r), cv::Scalar(hi[0], hi[1], hi[2]), cv::FILLED, cv::LINE_AA, sh);
+  cv::circle(img, P(x - 0.08 * r, y - 0.08 * r), R(0.78 * r), cv::Scalar(c[0], c[1], c[2]), cv::FILLED, cv::LINE_AA,
+             sh);
+  cv::circle(img, P(x - 0.3 * r, y - 0.3 * r), R(0.28 * r), cv::Scalar(hi[0], hi[1], hi[2]), cv::FILLED, cv::LINE_AA,
+             sh);
 }
 
 // Hexagonal packing with jitter inside `inside(x, y)`; calls draw(x, y) per bead centre.
 // draw(x, y, row, col): col counts half-spacings from x0 (so beads of one lattice column share it).
 template <typename Inside, typename Draw>
-void PackBeads(double x0, double y0, double x1, double y1, double r, double spacing_factor,
-               std::mt19937& rng, Inside inside, Draw draw) {
+void PackBeads(double x0, double y0, double x1, double y1, double r, double spacing_factor, std::mt19937& rng,
+               Inside inside, Draw draw) {
   const double dx = spacing_factor * r, dy = dx * std::sqrt(3.0) / 2;
   std::uniform_real_distribution<double> jit(-0.12 * r, 0.12 * r);
   int row = 0;
@@ -132,8 +134,10 @@ inline cv::Mat RenderTopView(TopViewScene& s) {
   const int sh = 4;  // sub-pixel bits for cv::circle
   auto P = [&](double x, double y) { return cv::Point(cvRound(x * (1 << sh)), cvRound(y * (1 << sh))); };
   auto R = [&](double r) { return cvRound(r * (1 << sh)); };
-  cv::circle(img, P(s.cx, s.cy), R(s.rim_r), cv::Scalar(s.shell[0], s.shell[1], s.shell[2]), cv::FILLED, cv::LINE_AA, sh);
-  cv::circle(img, P(s.cx, s.cy), R(s.rim_r - 2), cv::Scalar(s.rim_color[0], s.rim_color[1], s.rim_color[2]), 4, cv::LINE_AA, sh);
+  cv::circle(img, P(s.cx, s.cy), R(s.rim_r), cv::Scalar(s.shell[0], s.shell[1], s.shell[2]), cv::FILLED, cv::LINE_AA,
+             sh);
+  cv::circle(img, P(s.cx, s.cy), R(s.rim_r - 2), cv::Scalar(s.rim_color[0], s.rim_color[1], s.rim_color[2]), 4,
+             cv::LINE_AA, sh);
   const double aa = s.surface_axial * s.rim_r, bb = s.surface_stream * s.rim_r;
   const double ea = s.axis_x ? aa : bb, eb = s.axis_x ? bb : aa;  // semi-axes along image x, y
   // Interstitial shade of the bed.
@@ -147,28 +151,29 @@ inline cv::Mat RenderTopView(TopViewScene& s) {
   };
   PackBeads(s.cx - ea, s.cy - eb, s.cx + ea, s.cy + eb, s.bead_r, 2.1, rng, inside,
             [&](double x, double y, int row, int col) {
-    const double a = s.axis_x ? x : y;
-    const double d = (a - s.band_center) / s.band_sigma;
-    const double p = s.band_floor + (s.band_peak - s.band_floor) * std::exp(-0.5 * d * d);
-    // Stratified along the streamwise index of each lattice column (row for axis x).
-    const int stream = s.axis_x ? row : col, axial = s.axis_x ? col : row;
-    const double u = s.random_assignment ? u01(rng)
-                                         : std::fmod(0.5 + stream * 0.6180339887498949 + axial * 0.7548776662466927, 1.0);
-    const bool light = u < p;
-    s.light_beads += light;
-    DrawBead(img, x, y, s.bead_r, (light ? s.light : s.dark) * shade(rng));
-  });
+              const double a = s.axis_x ? x : y;
+              const double d = (a - s.band_center) / s.band_sigma;
+              const double p = s.band_floor + (s.band_peak - s.band_floor) * std::exp(-0.5 * d * d);
+              // Stratified along the streamwise index of each lattice column (row for axis x).
+              const int stream = s.axis_x ? row : col, axial = s.axis_x ? col : row;
+              const double u = s.random_assignment
+                                   ? u01(rng)
+                                   : std::fmod(0.5 + stream * 0.6180339887498949 + axial * 0.7548776662466927, 1.0);
+              const bool light = u < p;
+              s.light_beads += light;
+              DrawBead(img, x, y, s.bead_r, (light ? s.light : s.dark) * shade(rng));
+            });
   return Shade(img, s, rng);
 }
 
 struct SectionScene {
-  int width = 800, height = 640;           // px
-  double cx = 400, cy = 320, r = 290;      // cut shell circle, px
-  double surface_y = 420;                  // free-surface row, px (beads below)
-  double bead_r = 9.0;                     // px
+  int width = 800, height = 640;              // px
+  double cx = 400, cy = 320, r = 290;         // cut shell circle, px
+  double surface_y = 420;                     // free-surface row, px (beads below)
+  double bead_r = 9.0;                        // px
   double band_left = -180, band_right = -70;  // band edges at the surface, px from cx
-  double drift = 18;                       // px: edges shifted by drift * cos(pi * depth / depth_max)
-  double gradient = 0.0;                   // illumination factor 1 + gradient * (x - cx) / r
+  double drift = 18;                          // px: edges shifted by drift * cos(pi * depth / depth_max)
+  double gradient = 0.0;                      // illumination factor 1 + gradient * (x - cx) / r
   double noise = 4.0;
   unsigned seed = 3;
   cv::Vec3d gelatin{70, 150, 200}, light{225, 232, 236}, dark{55, 48, 45}, background{25, 25, 25};
@@ -176,8 +181,8 @@ struct SectionScene {
 
   double DepthMax() const { return cy + r - surface_y; }
   double Shift(double y) const { return drift * std::cos(M_PI * (y - surface_y) / DepthMax()); }
-  double Left(double y) const { return cx + band_left + Shift(y); }   // true left edge at row y, px
-  double Right(double y) const { return cx + band_right + Shift(y); } // true right edge at row y, px
+  double Left(double y) const { return cx + band_left + Shift(y); }    // true left edge at row y, px
+  double Right(double y) const { return cx + band_right + Shift(y); }  // true right edge at row y, px
 };
 
 struct SectionImage {
@@ -193,8 +198,10 @@ inline SectionImage RenderSection(const SectionScene& s) {
   const int sh = 4;
   auto P = [&](double x, double y) { return cv::Point(cvRound(x * (1 << sh)), cvRound(y * (1 << sh))); };
   auto R = [&](double r) { return cvRound(r * (1 << sh)); };
-  cv::circle(out.image, P(s.cx, s.cy), R(s.r + 3), cv::Scalar(s.shell[0], s.shell[1], s.shell[2]), cv::FILLED, cv::LINE_AA, sh);
-  cv::circle(out.image, P(s.cx, s.cy), R(s.r), cv::Scalar(s.gelatin[0], s.gelatin[1], s.gelatin[2]), cv::FILLED, cv::LINE_AA, sh);
+  cv::circle(out.image, P(s.cx, s.cy), R(s.r + 3), cv::Scalar(s.shell[0], s.shell[1], s.shell[2]), cv::FILLED,
+             cv::LINE_AA, sh);
+  cv::circle(out.image, P(s.cx, s.cy), R(s.r), cv::Scalar(s.gelatin[0], s.gelatin[1], s.gelatin[2]), cv::FILLED,
+             cv::LINE_AA, sh);
   cv::circle(out.labels, P(s.cx, s.cy), R(s.r), cv::Scalar(1), cv::FILLED, cv::LINE_8, sh);
   std::uniform_real_distribution<double> shade(0.92, 1.08);
   auto inside = [&](double x, double y) {

@@ -28,8 +28,8 @@
 namespace tumbler::testing {
 
 struct SyntheticTracer {
-  double x = 0, y = 0;       // centre, px (OpenCV convention)
-  double radius = 7.0;       // disk radius, px
+  double x = 0, y = 0;         // centre, px (OpenCV convention)
+  double radius = 7.0;         // disk radius, px
   cv::Vec3d bgr{40, 50, 210};  // colour at full brightness (B, G, R)
 };
 
@@ -74,8 +74,8 @@ inline cv::Vec3d Highlight(const SyntheticWallOptions& o, const cv::Vec3d& c, do
 }
 
 // Renders frame `frame` (the lattice offset is velocity * frame) with the tracers.
-inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame,
-                               const std::vector<SyntheticTracer>& tracers, std::mt19937* rng) {
+inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame, const std::vector<SyntheticTracer>& tracers,
+                               std::mt19937* rng) {
   cv::Mat acc(o.height, o.width, CV_64FC3, cv::Scalar::all(0));
   const double a = o.spacing * o.bead_radius;  // lattice constant along x
   const double row = a * std::sqrt(3.0) / 2;   // row spacing along y
@@ -169,7 +169,8 @@ inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame,
       for (int x = 0; x < o.width; ++x)
         acc.at<cv::Vec3d>(y, x) *= 1 + o.illumination_ramp * (x / double(o.width - 1) - 0.5);
   }
-  for (const Glare& g : o.glare) cv::circle(acc, cv::Point(int(g.x), int(g.y)), int(g.radius), cv::Scalar::all(255), -1, cv::LINE_AA);
+  for (const Glare& g : o.glare)
+    cv::circle(acc, cv::Point(int(g.x), int(g.y)), int(g.radius), cv::Scalar::all(255), -1, cv::LINE_AA);
   if (o.noise_sigma > 0 && rng) {
     std::normal_distribution<double> n(0, o.noise_sigma);
     for (int y = 0; y < o.height; ++y)
@@ -189,8 +190,8 @@ struct TracerPass {
   double x = 0, y0 = 0;  // position at frame `first`, px
 };
 
-inline std::vector<SyntheticTracer> TracersAt(const std::vector<TracerPass>& passes, int frame,
-                                             double velocity, const SyntheticTracer& look) {
+inline std::vector<SyntheticTracer> TracersAt(const std::vector<TracerPass>& passes, int frame, double velocity,
+                                              const SyntheticTracer& look) {
   std::vector<SyntheticTracer> out;
   for (const TracerPass& p : passes) {
     if (frame < p.first || frame > p.last) continue;
@@ -206,8 +207,7 @@ inline std::vector<SyntheticTracer> TracersAt(const std::vector<TracerPass>& pas
 inline bool WriteVideo(const std::string& path, const std::string& fourcc, double fps,
                        const std::vector<cv::Mat>& frames) {
   if (frames.empty()) return false;
-  cv::VideoWriter w(path, cv::CAP_FFMPEG,
-                    cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]), fps,
+  cv::VideoWriter w(path, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]), fps,
                     frames[0].size(), true);
   if (!w.isOpened()) return false;
   for (const cv::Mat& f : frames) w.write(f);

@@ -268,8 +268,8 @@ TEST(Passes, NumberOfPassesFromTheSolidBodyTime) {
 TEST(Sightings, GapsOfTwoFramesAreBridgedThreeAreNot) {
   std::vector<Detection> d;
   for (int f = 0; f < 30; ++f) {
-    if (f == 5 || f == 6) continue;            // gap of 2: bridged
-    if (f >= 15 && f <= 17) continue;          // gap of 3: a new sighting
+    if (f == 5 || f == 6) continue;    // gap of 2: bridged
+    if (f >= 15 && f <= 17) continue;  // gap of 3: a new sighting
     d.push_back({f, 10.0, 2.0 * f});
   }
   const auto s = LinkSightings(d, LinkOptions{}, 30.0);

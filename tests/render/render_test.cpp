@@ -1,6 +1,8 @@
 // The renderer on synthetic snapshots with known geometry: truth against the camera models and
 // closed forms, and the imaging code (tracker, band, section segmenter) recovering the truth from
 // the pictures without knowing they are renders.
+#include "tumbler/render/render.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -21,9 +23,8 @@
 #include "tumbler/imaging/section.h"
 #include "tumbler/imaging/tracker.h"
 #include "tumbler/imaging/video_source.h"
-#include "tumbler/render/render.h"
-#include "tumbler/sim/section_cut.h"
 #include "tumbler/render/video.h"
+#include "tumbler/sim/section_cut.h"
 
 namespace tumbler::render {
 namespace {
@@ -86,8 +87,10 @@ TEST(WallView, TracerTruthIsTheCameraModelsPixelAndTheImageCentroid) {
       Dump(img, fmt::format("wall_{}_{}", refraction, zt));
       const Eigen::Vector2d c = RedCentroid(img, t.x, t.y, 20);
       worst = std::max(worst, std::hypot(c.x() - t.image_x, c.y() - t.image_y));
-      std::printf("wall view (refraction %d): tracer at z %.4f phi %.3f: camera-model truth (%.3f, %.3f), renderer's coverage centroid (%.3f, %.3f), measured centroid (%.3f, %.3f)\n",
-                  refraction, zt, phit, t.x, t.y, t.image_x, t.image_y, c.x(), c.y());
+      std::printf(
+          "wall view (refraction %d): tracer at z %.4f phi %.3f: camera-model truth (%.3f, %.3f), renderer's coverage "
+          "centroid (%.3f, %.3f), measured centroid (%.3f, %.3f)\n",
+          refraction, zt, phit, t.x, t.y, t.image_x, t.image_y, c.x(), c.y());
       // The perspective bias of a disk on the curved wall is small but not zero.
       EXPECT_LT(std::hypot(t.image_x - t.x, t.image_y - t.y), 0.5);
     }
@@ -129,8 +132,8 @@ TEST(WallView, TrackerRecoversTheTruthOnCleanRenders) {
     ++n;
   }
   const double rms = std::sqrt(sum2 / n), rms_img = std::sqrt(sum2_img / n);
-  std::printf("wall view: tracker vs camera-model truth RMS %.4f px, vs coverage centroid %.4f px (%d frames)\n",
-              rms, rms_img, n);
+  std::printf("wall view: tracker vs camera-model truth RMS %.4f px, vs coverage centroid %.4f px (%d frames)\n", rms,
+              rms_img, n);
   EXPECT_LT(rms, 0.1);
   EXPECT_LT(rms_img, 0.1);
 }
@@ -365,8 +368,8 @@ TEST(Section, PhotoAndSimulationWriteOneSchemaInMetres) {
   co.tumbler = Tumbler::Sphere(2 * kRi).options();
   const ObservationTable cut = sim::CutSection(f.view(), co).ToTable();
   const std::vector<std::pair<const char*, const char*>> schema = {
-      {"plane_x", "m"}, {"depth", "m"}, {"y", "m"}, {"left", "m"}, {"right", "m"},
-      {"level", "1"}, {"left_at_wall", ""}, {"right_at_wall", ""}};
+      {"plane_x", "m"}, {"depth", "m"}, {"y", "m"},           {"left", "m"},
+      {"right", "m"},   {"level", "1"}, {"left_at_wall", ""}, {"right_at_wall", ""}};
   for (const ObservationTable* t : {&photo, &cut}) {
     ASSERT_GE(t->columns.size(), schema.size());
     for (std::size_t i = 0; i < schema.size(); ++i) {
@@ -385,8 +388,7 @@ TEST(Section, PhotoAndSimulationWriteOneSchemaInMetres) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
-  for (const char* c : {"left", "right"})
-    EXPECT_NEAR(median(photo.Real(c)), median(cut.Real(c)), 0.5 * kD) << c;
+  for (const char* c : {"left", "right"}) EXPECT_NEAR(median(photo.Real(c)), median(cut.Real(c)), 0.5 * kD) << c;
   auto surface = [](const ObservationTable& t) {
     std::vector<double> s;
     for (std::size_t i = 0; i < t.rows(); ++i) s.push_back(t.Real("y")[i] + t.Real("depth")[i]);
@@ -411,7 +413,8 @@ TEST(Video, LosslessMkvRoundTripAndNothingHalfWritten) {
     EXPECT_FALSE(fs::exists(target));  // not before Commit
   }
   EXPECT_FALSE(fs::exists(target));
-  for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   VideoOutput v(target, 30.0, 160, 120);
   for (int k = 0; k < 3; ++k) v.Write(img);
   v.Commit();

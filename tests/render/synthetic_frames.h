@@ -29,8 +29,8 @@ inline Eigen::Vector3d OnSphere(double rho, double z, double phi) {
 // |z| <= z_max, |phi| <= phi_max (spacing `spacing` d); the tracer's centre lies on the same
 // sphere at (z_t, phi_t) in WALL coordinates (its radial projection on the wall), and beads closer
 // than one spacing to it are left out. Returns the tracer index.
-inline std::int64_t WallLayer(Frame* f, double ri, double d, double z_max, double phi_max, double z_t,
-                              double phi_t, double spacing = 1.04, int species = 0, bool tracer = true) {
+inline std::int64_t WallLayer(Frame* f, double ri, double d, double z_max, double phi_max, double z_t, double phi_t,
+                              double spacing = 1.04, int species = 0, bool tracer = true) {
   const double rc = ri - 0.5 * d, a = spacing * d, row = a * std::sqrt(3.0) / 2;
   const Eigen::Vector3d t = OnSphere(ri, z_t, phi_t).normalized() * rc;
   int j = 0;

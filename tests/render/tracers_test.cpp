@@ -43,7 +43,8 @@ Frame EightTracerLayer() {
     std::size_t best = 0;
     double bd = 1e30;
     for (std::size_t i = 0; i < f.particles(); ++i) {
-      const double d = (Eigen::Vector3d(f.position[3 * i], f.position[3 * i + 1], f.position[3 * i + 2]) - target).norm();
+      const double d =
+          (Eigen::Vector3d(f.position[3 * i], f.position[3 * i + 1], f.position[3 * i + 2]) - target).norm();
       if (f.species[i] == 0 && d < bd) {
         bd = d;
         best = i;
@@ -140,9 +141,10 @@ TEST(Tracers, EightTracersEachTrackedAgainstItsOwnTruth) {
     // curved wall adds up to ~0.2-0.3 px toward the image edge (TracerTruth); against the
     // centroid of the tracer's visible coverage the tracker's own error remains.
     const double rms = n[k] ? std::sqrt(s2[k] / n[k]) : NAN, rms_img = n[k] ? std::sqrt(s2_img[k] / n[k]) : NAN;
-    std::printf("tracer %d (%3.0f,%3.0f,%3.0f): %2d of %2d inner frames detected, RMS %.4f px vs the centre's "
-                "pixel, %.4f px vs the coverage centroid\n",
-                k, r.tracers[k].rgb[0], r.tracers[k].rgb[1], r.tracers[k].rgb[2], n[k], expected[k], rms, rms_img);
+    std::printf(
+        "tracer %d (%3.0f,%3.0f,%3.0f): %2d of %2d inner frames detected, RMS %.4f px vs the centre's "
+        "pixel, %.4f px vs the coverage centroid\n",
+        k, r.tracers[k].rgb[0], r.tracers[k].rgb[1], r.tracers[k].rgb[2], n[k], expected[k], rms, rms_img);
     EXPECT_GT(expected[k], 10) << k;
     EXPECT_EQ(n[k], expected[k]) << k;
     // The two tracers near the image's left edge (z = -8.5 mm) are seen most obliquely: there the
@@ -199,7 +201,8 @@ TEST(Tracers, AColourNeverSeenIsAWarningNotASilentEmptyResult) {
   EXPECT_GT(r.tracers[0].detections, 10);
   EXPECT_EQ(r.tracers[1].detections, 0);
   bool warned = false;
-  for (const std::string& w : r.warnings) warned |= w.find("tracer 1") != std::string::npos && w.find("never seen") != std::string::npos;
+  for (const std::string& w : r.warnings)
+    warned |= w.find("tracer 1") != std::string::npos && w.find("never seen") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 

@@ -1,8 +1,6 @@
 // VideoOutput on a full disk: OpenCV's video writer reports no write error, so Commit() reads the
 // video back and refuses a short one (before: a truncated video was committed). On a tmpfs the
 // test mounts; skipped where mounting is not permitted.
-#include <sys/mount.h>
-
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -11,6 +9,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/mount.h>
 
 #include "tumbler/core/error.h"
 #include "tumbler/render/video.h"

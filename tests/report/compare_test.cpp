@@ -26,7 +26,7 @@ using ::testing::HasSubstr;
 
 // Sphere D = 14 cm at f = 50 %: the surface is the equatorial plane, w = R = 7 cm exactly.
 constexpr double kD = 0.14, kFill = 0.5, kW = 0.07, kd = 0.002;
-constexpr double kBin = 1.25 * kd / kW;  // bin width in z/w
+constexpr double kBin = 1.25 * kd / kW;     // bin width in z/w
 constexpr double kZ95 = 1.959963984540054;  // two-sided 95 % normal quantile
 constexpr double kT95_4 = 2.776445105;      // Student t_{0.975, 4} (table)
 
@@ -39,8 +39,8 @@ fs::path Dir(const std::string& name) {
 
 // Five values per bin for bins k = -6..5, all at the bin centre: base_k + s_k * {-2,-1,0,1,2}.
 struct BinnedData {
-  std::vector<double> z, dz;              // m
-  std::vector<double> base, spread;       // per bin, dz/d
+  std::vector<double> z, dz;         // m
+  std::vector<double> base, spread;  // per bin, dz/d
   std::vector<int> k;
 };
 BinnedData FiveEach(double base_scale, double spread_scale) {
@@ -92,7 +92,7 @@ TEST(Compare, BinMeansErrorsAndDifferencesMatchAnIndependentComputation) {
     agree += std::abs(diff) <= kZ95 * comb;
   }
   EXPECT_EQ(c.bins_agree, agree);
-  EXPECT_GT(agree, 0u);             // the data are built so that both verdicts occur
+  EXPECT_GT(agree, 0u);  // the data are built so that both verdicts occur
   EXPECT_LT(agree, e.k.size());
   EXPECT_THAT(c.summary, HasSubstr(std::to_string(agree) + " of 12 bins agree"));
   EXPECT_TRUE(c.same_tumbler);
@@ -206,8 +206,7 @@ TEST(Compare, BandAndResidenceDifferencesWithCombinedUncertainty) {
   EXPECT_EQ(c.experiment.residence->passes, 5u);
   ASSERT_TRUE(c.residence);
   EXPECT_NEAR(c.residence->tau_difference, mean(tau_s) - mean(tau_e), 1e-12);
-  EXPECT_NEAR(c.residence->tau_combined_se,
-              std::hypot(sd(tau_e) / std::sqrt(5.0), sd(tau_s) / std::sqrt(3.0)), 1e-12);
+  EXPECT_NEAR(c.residence->tau_combined_se, std::hypot(sd(tau_e) / std::sqrt(5.0), sd(tau_s) / std::sqrt(3.0)), 1e-12);
   EXPECT_FALSE(c.residence->tau_agree);
 }
 
@@ -235,10 +234,9 @@ TEST(Compare, SeveralFilesMakeOneSideTablesConcatenated) {
   EXPECT_TRUE(c.same_tumbler);
 
   // A file describing another tumbler is named; mismatched columns are an InputError naming it.
-  WriteStore(dir / "other.h5", SphereMeta(FileKind::kExperiment, 0.10, kFill, kd, 10),
-             {PassesTable({0.0}, {0.0})});
-  const Comparison c2 = Compare(std::vector<fs::path>{dir / "video1.h5", dir / "other.h5"},
-                                std::vector<fs::path>{dir / "SIM.h5"});
+  WriteStore(dir / "other.h5", SphereMeta(FileKind::kExperiment, 0.10, kFill, kd, 10), {PassesTable({0.0}, {0.0})});
+  const Comparison c2 =
+      Compare(std::vector<fs::path>{dir / "video1.h5", dir / "other.h5"}, std::vector<fs::path>{dir / "SIM.h5"});
   std::string all;
   for (const auto& w : c2.warnings) all += w + "\n";
   EXPECT_THAT(all, HasSubstr("other.h5: describes another tumbler"));
@@ -248,8 +246,8 @@ TEST(Compare, SeveralFilesMakeOneSideTablesConcatenated) {
   odd.AddReal("dz", "m", {0.0});
   WriteStore(dir / "odd.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 10), {odd});
   // (like any malformed table: the report says what is missing instead of failing)
-  const Comparison c3 = Compare(std::vector<fs::path>{dir / "video1.h5", dir / "odd.h5"},
-                                std::vector<fs::path>{dir / "SIM.h5"});
+  const Comparison c3 =
+      Compare(std::vector<fs::path>{dir / "video1.h5", dir / "odd.h5"}, std::vector<fs::path>{dir / "SIM.h5"});
   EXPECT_TRUE(c3.experiment.z_over_w.empty());
   all.clear();
   for (const auto& m : c3.missing) all += m + "\n";

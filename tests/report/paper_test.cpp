@@ -66,8 +66,9 @@ TEST(Paper, ConditionDifferencesNameEachDifferingKey) {
   EXPECT_THAT(diff[1], HasSubstr("f 30 % vs the paper's 50 %"));
   EXPECT_THAT(diff[2], HasSubstr("30 rpm vs the paper's 10 rpm"));
   // Table II is given at several speeds: rpm is not a difference there.
-  EXPECT_THAT(report::ConditionDifferences(report::Paper().residence_conditions, RunTumbler(0.14, 0.5, 30.0, 0.002), true),
-              IsEmpty());
+  EXPECT_THAT(
+      report::ConditionDifferences(report::Paper().residence_conditions, RunTumbler(0.14, 0.5, 30.0, 0.002), true),
+      IsEmpty());
   report::TumblerInfo none;
   EXPECT_THAT(report::ConditionDifferences(c, none), ElementsAre(HasSubstr("unknown")));
 }

@@ -49,13 +49,11 @@ TEST(Report, Base64MatchesRfc4648TestVectors) {
 }
 
 TEST(Report, HtmlEscapeNeutralisesMarkup) {
-  EXPECT_EQ(report::HtmlEscape("<a href=\"x\">&'</a>"),
-            "&lt;a href=&quot;x&quot;&gt;&amp;&#39;&lt;/a&gt;");
+  EXPECT_EQ(report::HtmlEscape("<a href=\"x\">&'</a>"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;&lt;/a&gt;");
 }
 
 TEST(Report, EmbeddedScriptIsTheSourceFiguresPy) {
-  EXPECT_EQ(report::EmbeddedFigureScript(),
-            Slurp(fs::path(TUMBLER_SOURCE_DIR) / "report" / "figures.py"));
+  EXPECT_EQ(report::EmbeddedFigureScript(), Slurp(fs::path(TUMBLER_SOURCE_DIR) / "report" / "figures.py"));
 }
 
 TEST(Report, ReadsGoogleBenchmarkJsonAndPlainRowsAsOneKnob) {
@@ -170,7 +168,8 @@ TEST(Report, NamesInputsRelativeToTheReportOrByFileName) {
   const std::string abs = fs::absolute(dir / "elsewhere" / "c.h5").string();
   EXPECT_EQ(namer.Scrub("cannot read " + abs + ": no such file"), "cannot read c.h5: no such file");
   EXPECT_EQ(namer.Scrub("file=" + fs::absolute(dir / "report" / "in" / "a.h5").string() + "."), "file=in/a.h5.");
-  EXPECT_EQ(namer.Scrub("tracks.h5: /observations/passes/z: unit 'm/s'"), "tracks.h5: /observations/passes/z: unit 'm/s'");
+  EXPECT_EQ(namer.Scrub("tracks.h5: /observations/passes/z: unit 'm/s'"),
+            "tracks.h5: /observations/passes/z: unit 'm/s'");
   EXPECT_EQ(namer.Scrub("/meta source [tumbler]"), "/meta source [tumbler]");
 }
 
@@ -178,8 +177,7 @@ class WriteReportTest : public ::testing::Test {
  protected:
   void SetUp() override {
     // One folder per test: ctest runs the tests of a suite in parallel processes.
-    dir_ = Dir(std::string("write_") +
-               ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = Dir(std::string("write_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     WritePaperLikePair(dir_ / "EXP.h5", dir_ / "SIM.h5");
     comparison_ = report::Compare(dir_ / "EXP.h5", dir_ / "SIM.h5");
   }

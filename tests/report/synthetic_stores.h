@@ -21,8 +21,8 @@ inline FileMeta SphereMeta(FileKind kind, double diameter, double fill, double d
   m.source = kind == FileKind::kSimulation ? "# synthetic scene\n[tumbler]\nshape = \"sphere\"\n"
                                            : "{\"synthetic\": \"calibration\"}";
   m.source_name = kind == FileKind::kSimulation ? "synthetic.toml" : "calib.json";
-  m.effects = kind == FileKind::kSimulation ? std::vector<std::string>{"friction", "smooth_wall"}
-                                            : std::vector<std::string>{};
+  m.effects =
+      kind == FileKind::kSimulation ? std::vector<std::string>{"friction", "smooth_wall"} : std::vector<std::string>{};
   m.extra["tumbler.shape"] = "sphere";
   m.extra["tumbler.diameter"] = std::to_string(diameter);
   m.extra["tumbler.fill"] = std::to_string(fill);
@@ -45,8 +45,7 @@ inline ObservationTable PassesTable(const std::vector<double>& z, const std::vec
   return t;
 }
 
-inline ObservationTable BandTable(const std::vector<double>& rotations,
-                                  const std::vector<double>& center,
+inline ObservationTable BandTable(const std::vector<double>& rotations, const std::vector<double>& center,
                                   const std::vector<double>& err) {
   ObservationTable t;
   t.name = tables::kBand;
@@ -57,8 +56,7 @@ inline ObservationTable BandTable(const std::vector<double>& rotations,
   return t;
 }
 
-inline ObservationTable ResidenceTable(const std::vector<double>& tau,
-                                       const std::vector<double>& tau_fl) {
+inline ObservationTable ResidenceTable(const std::vector<double>& tau, const std::vector<double>& tau_fl) {
   ObservationTable t;
   t.name = tables::kResidence;
   t.AddReal("tau_over_T", "1", tau);
@@ -111,8 +109,8 @@ inline void WriteStore(const std::filesystem::path& path, const FileMeta& meta,
 
 // A drift curve like the paper's Fig. 9a: dz/d = 3 x - 2.778 x^3 (max ~1.2 at z/w ~ 0.6) plus
 // Gaussian scatter of width `noise` (in d); positions uniform in [-x_max, x_max] (z/w).
-inline void DriftSample(std::size_t n, double x_max, double scale, double noise, double w,
-                        double d, unsigned seed, std::vector<double>* z, std::vector<double>* dz) {
+inline void DriftSample(std::size_t n, double x_max, double scale, double noise, double w, double d, unsigned seed,
+                        std::vector<double>* z, std::vector<double>* dz) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> ux(-x_max, x_max);
   std::normal_distribution<double> nz(0.0, noise);
@@ -133,8 +131,7 @@ inline void WritePaperLikePair(const std::filesystem::path& exp, const std::file
   DriftSample(900, 0.5, 1.0, 3.0, w, d, 7, &ze, &dze);
   DriftSample(20000, 0.98, 1.1, 3.0, w, d, 11, &zs, &dzs);
   std::mt19937_64 rng(3);
-  std::normal_distribution<double> te(0.535, 0.009), tfe(0.066, 0.007), ts(0.537, 0.006),
-      tfs(0.066, 0.007);
+  std::normal_distribution<double> te(0.535, 0.009), tfe(0.066, 0.007), ts(0.537, 0.006), tfs(0.066, 0.007);
   std::vector<double> tau_e, tau_fl_e, tau_s, tau_fl_s;
   for (int i = 0; i < 20; ++i) {
     tau_e.push_back(te(rng));

@@ -2,8 +2,6 @@
 // any of its values is used or sized for: out-of-range pair partners and counts (a segfault
 // before), NaN positions (a NaN run before), a dataset declaring 2^40 values (a huge
 // allocation before), and inconsistent scalars.
-#include <hdf5.h>
-
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -12,6 +10,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/store.h"
@@ -49,9 +48,10 @@ snapshot_interval = 0.004
 checkpoint_interval = 0.005
 )";
 
-const char* kArrays[] = {"x", "v", "omega", "force", "torque", "id", "pairs_start", "pairs_partner", "pairs_zeta",
-                         "wall_slot", "wall_primitive", "wall_zeta", "x_at_build", "scalars_int", "scalars_real",
-                         "species"};
+const char* kArrays[] = {"x",          "v",           "omega",          "force",
+                         "torque",     "id",          "pairs_start",    "pairs_partner",
+                         "pairs_zeta", "wall_slot",   "wall_primitive", "wall_zeta",
+                         "x_at_build", "scalars_int", "scalars_real",   "species"};
 
 class CheckpointDamage : public ::testing::Test {
  protected:
@@ -117,8 +117,7 @@ TEST_F(CheckpointDamage, GoodCheckpointIsRead) {
 }
 
 TEST_F(CheckpointDamage, PartnerOutOfRange) {
-  ExpectRefused(Damaged("pairs_partner", [](Array& a) { a.integer[a.integer.size() / 2] = 1 << 30; }),
-                "pairs_partner");
+  ExpectRefused(Damaged("pairs_partner", [](Array& a) { a.integer[a.integer.size() / 2] = 1 << 30; }), "pairs_partner");
 }
 
 TEST_F(CheckpointDamage, PartnerBelowItsRow) {
@@ -137,10 +136,13 @@ TEST_F(CheckpointDamage, NanPositionIsRefused) {
 }
 
 TEST_F(CheckpointDamage, WallPrimitiveOutOfRange) {
-  ExpectRefused(Damaged("wall_primitive", [](Array& a) {
-                  if (!a.integer.empty()) a.integer[0] = 99;
-                  else a.integer = {99}, a.shape = {1};
-                }),
+  ExpectRefused(Damaged("wall_primitive",
+                        [](Array& a) {
+                          if (!a.integer.empty())
+                            a.integer[0] = 99;
+                          else
+                            a.integer = {99}, a.shape = {1};
+                        }),
                 "wall_");
 }
 

@@ -1,11 +1,11 @@
 // The two tangential laws (contact_laws.h) on one contact, against what each formula says:
 // Cundall-Strack (F_t = -k_s zeta, capped) and appendix B as printed
 // (F_t = -min(mu |F_n|, k_s |zeta|) v_t / |v_t|).
+#include "tumbler/sim/contact_laws.h"
+
 #include <cmath>
 
 #include <gtest/gtest.h>
-
-#include "tumbler/sim/contact_laws.h"
 
 namespace tumbler::sim {
 namespace {

@@ -1,11 +1,11 @@
 // Contact parameters both ways (appendix B), against hand computation and against an
 // independent numerical integration of the contact's equation of motion.
+#include "tumbler/sim/contact_params.h"
+
 #include <cmath>
 #include <numbers>
 
 #include <gtest/gtest.h>
-
-#include "tumbler/sim/contact_params.h"
 
 namespace tumbler::sim {
 namespace {

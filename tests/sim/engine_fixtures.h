@@ -58,8 +58,7 @@ inline Wall SphereWall(double radius) {
 
 // n beads of diameter kD at random non-overlapping positions inside a sphere of radius R
 // (centres at least `margin` from the wall), in particle-id order (n x 3).
-inline std::vector<double> RandomInSphere(int n, double R, double margin, unsigned seed,
-                                          double min_dist = kD) {
+inline std::vector<double> RandomInSphere(int n, double R, double margin, unsigned seed, double min_dist = kD) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-R, R);
   std::vector<double> x;

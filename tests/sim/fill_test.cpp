@@ -1,5 +1,7 @@
 // Filling: N from f, phi and the volumes; sites without overlaps inside the tumbler; tracer,
 // band, rough wall only when asked; a settled bed's level against core geometry.
+#include "tumbler/sim/fill.h"
+
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -8,7 +10,6 @@
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/geometry.h"
-#include "tumbler/sim/fill.h"
 #include "tumbler/sim/scene_loader.h"
 #include "tumbler/sim/step.h"
 
@@ -17,12 +18,12 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::string Scene2cm(const std::string& extra_particles = "", const std::string& wall = "smooth",
-                     double mu = 0.7) {
+std::string Scene2cm(const std::string& extra_particles = "", const std::string& wall = "smooth", double mu = 0.7) {
   return "seed = 2\n[material]\ndensity = 1308.0\nfriction = " + std::to_string(mu) +
          "\nrestitution = 0.87\ncollision_time = 1e-4\n[tumbler]\nshape = \"sphere\"\ndiameter = "
-         "0.02\nrpm = 30.0\nfill = 0.3\nwall = \"" + wall + "\"\n[particles]\ndiameter = 0.002\n" +
-         extra_particles + "[fill]\nsettle_speed = 0.01\nsettle_max_time = 0.3\n[integration]\n"
+         "0.02\nrpm = 30.0\nfill = 0.3\nwall = \"" +
+         wall + "\"\n[particles]\ndiameter = 0.002\n" + extra_particles +
+         "[fill]\nsettle_speed = 0.01\nsettle_max_time = 0.3\n[integration]\n"
          "steps_per_collision = 10\nduration = 0.01\n";
 }
 

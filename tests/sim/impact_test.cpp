@@ -74,8 +74,8 @@ TEST(ImpactTest, RealisesRestitutionWithinHalfPercentAtTcOver50) {
   const PhaseStats st = OverPhases(0.87, kTc / 50);
   EXPECT_LT(st.mean_error, 0.005);
   EXPECT_LT(st.max_error, 0.01);
-  std::printf("[ impact ] dt = t_c/50: e error mean over phases %.3f %%, worst phase %.3f %%\n",
-              100 * st.mean_error, 100 * st.max_error);
+  std::printf("[ impact ] dt = t_c/50: e error mean over phases %.3f %%, worst phase %.3f %%\n", 100 * st.mean_error,
+              100 * st.max_error);
   const Impact r = HeadOn(0.87, kTc / 50);
   EXPECT_NEAR(r.contact_time, kTc, 2.0 * kTc / 50);
   EXPECT_EQ(r.warnings.total(), 0);

@@ -1,5 +1,7 @@
 // LIGGGHTS text dumps: columns by name, frames ordered by timestep (several per file or one
 // file per frame), atoms by id, clear file:line errors, and the H5MD store written from them.
+#include "tumbler/sim/liggghts_import.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +13,6 @@
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/store.h"
-#include "tumbler/sim/liggghts_import.h"
 
 namespace tumbler::sim {
 namespace {
@@ -37,8 +38,8 @@ std::string DumpText(long step, const std::vector<Atom>& atoms) {
   s += "ITEM: BOX BOUNDS ff ff ff\n-0.02 0.02\n-0.02 0.02\n-0.02 0.02\n";
   s += "ITEM: ATOMS radius z y x type id vx vy vz omegax omegay omegaz \n";
   for (const Atom& a : atoms) {
-    s += fmt::format("{} {} {} {} {} {} {} {} {} {} {} {} \n", a.r, a.z, a.y, a.x, a.type, a.id, a.vx, a.vy, a.vz,
-                     a.wx, a.wy, a.wz);
+    s += fmt::format("{} {} {} {} {} {} {} {} {} {} {} {} \n", a.r, a.z, a.y, a.x, a.type, a.id, a.vx, a.vy, a.vz, a.wx,
+                     a.wy, a.wz);
   }
   return s;
 }

@@ -31,8 +31,8 @@ Measured Observe(double fill, ResidenceMethod method, double* truth, double* dt_
   const int n = 3, tracer = 1;
   const ObserverContext ctx = Context(fill, tracer);
   const double t_end = 6 * kT, t_fl = 0.08 * kT, gap = 0.5 * kd;
-  const synthetic::Path path =
-      synthetic::MakePath(kR, ctx.level, kOmega, 0.004, 0.0, gap, t_fl, [](double) { return 0.0; }, t_end);
+  const synthetic::Path path = synthetic::MakePath(
+      kR, ctx.level, kOmega, 0.004, 0.0, gap, t_fl, [](double) { return 0.0; }, t_end);
   const double rho = std::sqrt((kR - gap) * (kR - gap) - 0.004 * 0.004);
   *truth = TauOverT(rho, ctx.level);
   ResidenceOptions ro;
@@ -54,7 +54,10 @@ Measured Observe(double fill, ResidenceMethod method, double* truth, double* dt_
     obs->Observe(f);
   }
   const Observations out = obs->Finish();
-  if (out.tables.size() != 1u) { ADD_FAILURE() << "expected one table"; return {}; }
+  if (out.tables.size() != 1u) {
+    ADD_FAILURE() << "expected one table";
+    return {};
+  }
   const ObservationTable& t = out.tables[0];
   EXPECT_EQ(t.name, "residence");
   EXPECT_EQ(t.Find("tau_over_T")->unit, "1");
@@ -99,9 +102,7 @@ TEST(ObserveResidence, HalfFillTauOverTIsOneHalfAtTheEquatorSlice) { Check(0.5);
 TEST(ObserveResidence, ThirtyPercentFillMatchesTheBedArc) { Check(0.3); }
 TEST(ObserveResidence, SeventyPercentFillMatchesTheBedArc) { Check(0.7); }
 
-TEST(ObserveResidence, NoTracerIsAnInputError) {
-  EXPECT_THROW(MakeResidenceObserver(Context(0.5, -1)), InputError);
-}
+TEST(ObserveResidence, NoTracerIsAnInputError) { EXPECT_THROW(MakeResidenceObserver(Context(0.5, -1)), InputError); }
 
 }  // namespace
 }  // namespace tumbler::sim

@@ -84,9 +84,10 @@ TEST(ObserveRun, PassesResidenceReposeAskedBuildThoseThree) {
 }
 
 TEST(ObserveRun, EveryObserverAskedWritesItsTables) {
-  std::string text = TinyScene("[observe]\nfield = { bin = 1.3, every = 100 }\nband_rotations = [0.05]\n"
-                               "sections = [0.0, 0.003]\n",
-                               "");
+  std::string text = TinyScene(
+      "[observe]\nfield = { bin = 1.3, every = 100 }\nband_rotations = [0.05]\n"
+      "sections = [0.0, 0.003]\n",
+      "");
   text.replace(text.find("tracer_diameter = 0.003\n"), 24, "band = [-0.004, 0.002]\n");
   const Scene scene = ParseScene(text, "tiny.toml");
   RunOptions opt;
@@ -94,7 +95,7 @@ TEST(ObserveRun, EveryObserverAskedWritesItsTables) {
   const RunSummary s = RunScene(scene, opt);
   ASSERT_TRUE(s.completed);
   const StoreReader rd(opt.output);
-  EXPECT_FALSE(rd.has_table("passes"));     // not asked
+  EXPECT_FALSE(rd.has_table("passes"));        // not asked
   EXPECT_FALSE(rd.has_table("residence"));     // not asked (and no tracer)
   EXPECT_FALSE(rd.has_table("free_surface"));  // not asked
   ASSERT_TRUE(rd.has_table("field_grid"));

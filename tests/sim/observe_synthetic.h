@@ -23,7 +23,7 @@ namespace tumbler::sim::synthetic {
 struct Segment {
   bool stay = true;
   double t0 = 0, t1 = 0;
-  double z = 0, rho = 0, phi0 = 0;  // stay: phi(t) = phi0 + omega (t - t0)
+  double z = 0, rho = 0, phi0 = 0;                                             // stay: phi(t) = phi0 + omega (t - t0)
   Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();  // flow: p0 -> p1
 };
 
@@ -58,8 +58,8 @@ struct Path {
 };
 
 // wall_gap: distance of the bead centre from the sphere wall (R - |p|), m; level: h, m.
-inline Path MakePath(double R, double level, double omega, double z0, double phi_start, double wall_gap,
-                     double t_fl, const std::function<double(double)>& dz, double t_end) {
+inline Path MakePath(double R, double level, double omega, double z0, double phi_start, double wall_gap, double t_fl,
+                     const std::function<double(double)>& dz, double t_end) {
   Path path;
   path.omega = omega;
   auto rho_of = [&](double z) { return std::sqrt((R - wall_gap) * (R - wall_gap) - z * z); };

@@ -76,8 +76,7 @@ TEST(PairLoopTest, MatchesReferenceOnRandomPackings) {
     // after some steps the springs carry history (and the lists were rebuilt/re-sorted)
     StepN(p.model, s, 300);
     ExpectForcesMatchReference(p.model, s, 1e-12);
-    EXPECT_TRUE(std::any_of(s.pairs.zeta.begin(), s.pairs.zeta.end(),
-                            [](double z) { return z != 0.0; }));
+    EXPECT_TRUE(std::any_of(s.pairs.zeta.begin(), s.pairs.zeta.end(), [](double z) { return z != 0.0; }));
   }
 }
 
@@ -146,10 +145,8 @@ TEST(PairLoopTest, AnyThreadCountGivesTheSameBits) {
       ASSERT_EQ(a.x.size(), one.x.size());
       EXPECT_EQ(std::memcmp(a.x.data(), one.x.data(), a.x.size() * sizeof(double)), 0) << threads << rough;
       EXPECT_EQ(std::memcmp(a.v.data(), one.v.data(), a.v.size() * sizeof(double)), 0) << threads << rough;
-      EXPECT_EQ(std::memcmp(a.omega.data(), one.omega.data(), a.omega.size() * sizeof(double)), 0)
-          << threads << rough;
-      EXPECT_EQ(std::memcmp(a.force.data(), one.force.data(), a.force.size() * sizeof(double)), 0)
-          << threads << rough;
+      EXPECT_EQ(std::memcmp(a.omega.data(), one.omega.data(), a.omega.size() * sizeof(double)), 0) << threads << rough;
+      EXPECT_EQ(std::memcmp(a.force.data(), one.force.data(), a.force.size() * sizeof(double)), 0) << threads << rough;
     }
   }
 }

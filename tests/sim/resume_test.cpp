@@ -25,7 +25,8 @@ std::string TinyScene(const char* wall, const char* friction = "0.7") {
   return std::string(R"(seed = 3
 [material]
 density = 1308.0
-friction = )") + friction + R"(
+friction = )") +
+         friction + R"(
 restitution = 0.87
 collision_time = 1e-4
 [tumbler]
@@ -33,7 +34,8 @@ shape = "sphere"
 diameter = 0.02
 rpm = 30.0
 fill = 0.3
-wall = ")" + wall + R"("
+wall = ")" +
+         wall + R"("
 [particles]
 diameter = 0.002
 band = [-0.003, 0.001]
@@ -68,8 +70,8 @@ void ExpectSameFrames(const fs::path& a, const fs::path& b) {
 
 void RunResumeCase(const char* wall, const char* friction = "0.7", int resume_threads = 1) {
   const Scene scene = ParseScene(TinyScene(wall, friction), "tiny.toml");
-  const fs::path dir = fs::path(TUMBLER_TEST_TMP) /
-                       (std::string("resume_") + wall + friction + "_" + std::to_string(resume_threads));
+  const fs::path dir =
+      fs::path(TUMBLER_TEST_TMP) / (std::string("resume_") + wall + friction + "_" + std::to_string(resume_threads));
   fs::remove_all(dir);
   fs::create_directories(dir);
 
@@ -89,7 +91,7 @@ void RunResumeCase(const char* wall, const char* friction = "0.7", int resume_th
   State cut;
   const RunSummary sb = RunScene(scene, part, &cut);
   ASSERT_FALSE(sb.completed);
-  EXPECT_FALSE(fs::exists(part.output));                      // nothing committed
+  EXPECT_FALSE(fs::exists(part.output));  // nothing committed
   EXPECT_TRUE(fs::exists(StoreWriter::PartialPath(part.output)));
   EXPECT_TRUE(fs::exists(CheckpointPath(part.output)));
   EXPECT_LT(cut.step, a.step);

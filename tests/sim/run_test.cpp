@@ -1,5 +1,7 @@
 // RunScene on tiny inline scenes: the collision realises e, snapshots land where asked, /meta
 // says what was active and which contact pair was used, bad options leave nothing behind.
+#include "tumbler/sim/run.h"
+
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -8,7 +10,6 @@
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/store.h"
-#include "tumbler/sim/run.h"
 #include "tumbler/sim/scene_loader.h"
 #include "tumbler/sim/step.h"
 
@@ -18,8 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TwoSpheres(double friction) {
-  return "gravity = [0.0, 0.0, 0.0]\n[material]\ndensity = 1308.0\nfriction = " +
-         std::to_string(friction) +
+  return "gravity = [0.0, 0.0, 0.0]\n[material]\ndensity = 1308.0\nfriction = " + std::to_string(friction) +
          "\nrestitution = 0.87\ncollision_time = 1e-4\n[integration]\nsteps_per_collision = 50\n"
          "duration = 0.004\n[[particle]]\nposition = [-0.0015, 0.0, 0.0]\nvelocity = [0.5, 0.0, 0.0]\n"
          "diameter = 0.002\n[[particle]]\nposition = [0.0015, 0.0, 0.0]\nvelocity = [-0.5, 0.0, 0.0]\n"

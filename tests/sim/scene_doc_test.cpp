@@ -115,8 +115,8 @@ std::set<std::string> KeysListed(const std::string& text, const std::string& wha
   const std::regex re(std::string(kProbeKey) + R"(: unknown key \(expected one of: ([^)]*)\))");
   std::smatch m;
   if (!std::regex_search(msg, m, re)) {
-    ADD_FAILURE() << what << ": the loader did not refuse the probe key with its list of keys; it said: '"
-                  << msg << "'";
+    ADD_FAILURE() << what << ": the loader did not refuse the probe key with its list of keys; it said: '" << msg
+                  << "'";
     return {};
   }
   std::set<std::string> keys;
@@ -157,7 +157,8 @@ std::map<std::string, std::set<std::string>> LoaderKeys() {
   }
   add("## Top-level keys", Plant(kExplicitProbe, ""), "top level (explicit scene)");
   add("## `[[particle]]`", Plant(kExplicitProbe, "[[particle]]\n"), "[[particle]]");
-  for (int w = 0; w < 4; ++w) add("## `[[wall]]`", Plant(kExplicitProbe, "[[wall]]\n", w), "[[wall]] #" + std::to_string(w));
+  for (int w = 0; w < 4; ++w)
+    add("## `[[wall]]`", Plant(kExplicitProbe, "[[wall]]\n", w), "[[wall]] #" + std::to_string(w));
   return out;
 }
 

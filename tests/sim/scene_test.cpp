@@ -163,8 +163,7 @@ TEST(Scene, UnknownKeyNamesLineAndKey) {
   const std::string top = ErrorOf(std::string(kExplicit) + "colour = \"red\"\n");
   EXPECT_THAT(top, HasSubstr("colour: unknown key"));
   // [fill] belongs to tumbler scenes only
-  EXPECT_THAT(ErrorOf(std::string(kExplicit) + "[fill]\npacking_fraction = 0.5\n"),
-              HasSubstr("fill: unknown key"));
+  EXPECT_THAT(ErrorOf(std::string(kExplicit) + "[fill]\npacking_fraction = 0.5\n"), HasSubstr("fill: unknown key"));
   EXPECT_THAT(ErrorOf(Replace(kTumbler, "passes = true", "passes = true\npasses2 = 1")),
               HasSubstr("[observe] passes2: unknown key"));
   // an observer that needs what the scene lacks: named, with its line
@@ -225,10 +224,12 @@ TEST(Scene, RestitutionOutsideRange) {
 // (recorded in the built scene's effects), anything else refused with its line.
 TEST(Scene, TangentialLawDefaultChoiceAndBadValue) {
   EXPECT_EQ(ParseScene(kTumbler, "scene.toml").material.tangential_law, TangentialLaw::kCundallStrack);
-  const std::string sd = Replace(kTumbler, "collision_time = 1e-4", "collision_time = 1e-4\ntangential_law = \"slip-direction\"");
+  const std::string sd =
+      Replace(kTumbler, "collision_time = 1e-4", "collision_time = 1e-4\ntangential_law = \"slip-direction\"");
   EXPECT_EQ(ParseScene(sd, "scene.toml").material.tangential_law, TangentialLaw::kSlipDirection);
-  EXPECT_EQ(ErrorOf(Replace(kTumbler, "collision_time = 1e-4", "collision_time = 1e-4\ntangential_law = \"coulomb\"")),
-            "scene.toml:7: [material] tangential_law: expected \"cundall-strack\" or \"slip-direction\", got \"coulomb\"");
+  EXPECT_EQ(
+      ErrorOf(Replace(kTumbler, "collision_time = 1e-4", "collision_time = 1e-4\ntangential_law = \"coulomb\"")),
+      "scene.toml:7: [material] tangential_law: expected \"cundall-strack\" or \"slip-direction\", got \"coulomb\"");
 }
 
 TEST(Scene, NegativeDiameter) {
@@ -252,8 +253,7 @@ TEST(Scene, TimeStepNotBelowCollisionTime) {
 TEST(Scene, MissingKeysAndWrongTypes) {
   EXPECT_THAT(ErrorOf(Replace(kTumbler, "density = 1308.0\n", "")),
               HasSubstr("scene.toml:2: [material]: missing required key 'density'"));
-  EXPECT_THAT(ErrorOf(Replace(kTumbler, "fill = 0.30 ", "#")),
-              HasSubstr("[tumbler]: missing required key 'fill'"));
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "fill = 0.30 ", "#")), HasSubstr("[tumbler]: missing required key 'fill'"));
   EXPECT_THAT(ErrorOf(Replace(kTumbler, "rpm = 30.0", "rpm = \"fast\"")),
               HasSubstr("scene.toml:11: [tumbler] rpm: expected a number (rev/min), got a string"));
   EXPECT_THAT(ErrorOf(Replace(kExplicit, "position = [0.0, 0.0, 0.0]", "position = [0.0, 0.0]")),
@@ -262,8 +262,7 @@ TEST(Scene, MissingKeysAndWrongTypes) {
               HasSubstr("scene.toml:8: [tumbler] shape: expected one of"));
   EXPECT_THAT(ErrorOf(Replace(kTumbler, "wall = \"smooth\"", "wall = \"sticky\"")),
               HasSubstr("[tumbler] wall: expected \"smooth\" or \"rough\""));
-  EXPECT_THAT(ErrorOf(Replace(kTumbler, "collision_time = 1e-4\n", "")),
-              HasSubstr("[material]"));
+  EXPECT_THAT(ErrorOf(Replace(kTumbler, "collision_time = 1e-4\n", "")), HasSubstr("[material]"));
   EXPECT_THAT(ErrorOf(Replace(kTumbler, "rotations = 3.0", "duration = 1.0\nrotations = 3.0")),
               HasSubstr("give either duration or rotations"));
   EXPECT_THAT(ErrorOf(Replace(kExplicit, "duration = 0.01", "rotations = 2")),
@@ -284,9 +283,9 @@ TEST(Scene, ParticleOutsideTheWalls) {
 }
 
 TEST(Scene, InconsistentContactPairIsWarnedNotRefused) {
-  const Scene s = ParseScene(Replace(kTumbler, "collision_time = 1e-4",
-                                     "collision_time = 1e-4\nstiffness = 7.32e4\ndamping = 0.206"),
-                             "scene.toml");
+  const Scene s = ParseScene(
+      Replace(kTumbler, "collision_time = 1e-4", "collision_time = 1e-4\nstiffness = 7.32e4\ndamping = 0.206"),
+      "scene.toml");
   EXPECT_EQ(s.contact.warnings.size(), 2u);
   EXPECT_EQ(s.contact.source, ContactSource::kCollisionTimeRestitution);
   // stiffness + damping alone: t_c and e follow; dt must be below the derived t_c / 5
@@ -304,9 +303,7 @@ TEST(Scene, NoLayoutOrBoth) {
               HasSubstr("not both"));
 }
 
-TEST(Scene, MissingFileIsAnInputError) {
-  EXPECT_THROW(LoadScene("/nonexistent/scene.toml"), InputError);
-}
+TEST(Scene, MissingFileIsAnInputError) { EXPECT_THROW(LoadScene("/nonexistent/scene.toml"), InputError); }
 
 }  // namespace
 }  // namespace tumbler::sim

@@ -17,9 +17,9 @@
 namespace tumbler::sim {
 namespace {
 
-constexpr double kD = 0.002;   // m (a = d)
-constexpr double kR = 0.05;    // m
-constexpr double kTop = -0.0095;  // m: lattice beads with centre y < kTop
+constexpr double kD = 0.002;                 // m (a = d)
+constexpr double kR = 0.05;                  // m
+constexpr double kTop = -0.0095;             // m: lattice beads with centre y < kTop
 constexpr double kZ1 = -10 * kD, kZ2 = 0.0;  // band between these mid-planes
 
 using Bed = Frame;  // position, species, diameter
@@ -127,7 +127,8 @@ TEST(CutSection, BandEdgesAndLightFractionPerDepth) {
     const int hw = std::max(1, static_cast<int>(f.section_radius / p / 100));
     auto coverage = [&](double y) {
       double beads = 0;
-      for (const SectionDisk& k : f.disks) beads += 2 * std::sqrt(std::max(0.0, k.radius * k.radius - (y - k.y) * (y - k.y)));
+      for (const SectionDisk& k : f.disks)
+        beads += 2 * std::sqrt(std::max(0.0, k.radius * k.radius - (y - k.y) * (y - k.y)));
       return beads / (2 * std::sqrt(rin * rin - y * y));
     };
     double y_truth = 0;
@@ -246,11 +247,10 @@ TEST(HalfLevelEdges, LinearRampsAndEnds) {
   EXPECT_FALSE(e.found);
 }
 
-
 // The rule as imaging/src/section.cpp had it inline before it moved to core (verbatim, for
 // the equivalence check below): returns false where the row gave no band.
-bool InlineRule(const std::vector<float>& f, int x0, int x1, double min_band_level, double* left_out,
-                double* right_out, int* a_out, int* b_out, float* level_out) {
+bool InlineRule(const std::vector<float>& f, int x0, int x1, double min_band_level, double* left_out, double* right_out,
+                int* a_out, int* b_out, float* level_out) {
   int xm = -1;
   float level = 0;
   for (int x = x0; x <= x1; ++x) {

@@ -32,8 +32,10 @@ Rebound Oblique(double e, double mu, double vn0, double vt0, double dt,
   for (int k = 0; k < 1000000; ++k) {
     Step(m, s);
     const double y = ById(s, s.x, 0).y();
-    if (y < R) touched = true;
-    else if (touched) break;
+    if (y < R)
+      touched = true;
+    else if (touched)
+      break;
   }
   const Eigen::Vector3d v = ById(s, s.v, 0);
   const Eigen::Vector3d w = ById(s, s.omega, 0);
@@ -58,8 +60,8 @@ TEST(SlidingTest, GrossSlidingReboundMatchesImpulseTheory) {
   const Rebound r = Oblique(e, mu, vn, vt, kTc / 50);
   ExpectGrossSlidingRebound(r, e, mu, vn, vt);
   const double spin = 5.0 * mu * (1 + e) * vn / kD;
-  std::printf("[ sliding ] v_n' %.5f (theory %.5f), v_t' %.5f (%.5f), spin %.3f (%.3f) rad/s\n",
-              r.vn, e * vn, r.vt, vt - mu * (1 + e) * vn, -r.spin, spin);
+  std::printf("[ sliding ] v_n' %.5f (theory %.5f), v_t' %.5f (%.5f), spin %.3f (%.3f) rad/s\n", r.vn, e * vn, r.vt,
+              vt - mu * (1 + e) * vn, -r.spin, spin);
 }
 
 // Appendix B's slip-direction law gives the same gross-sliding rebound (the force is mu |F_n|

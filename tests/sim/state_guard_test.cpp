@@ -1,5 +1,7 @@
 // StateGuard (state_guard.h): passes ordinary states, and names the step, the particle and the
 // cause of the first non-finite or non-integrable one.
+#include "tumbler/sim/state_guard.h"
+
 #include <cmath>
 #include <string>
 
@@ -8,7 +10,6 @@
 
 #include "engine_fixtures.h"
 #include "tumbler/core/error.h"
-#include "tumbler/sim/state_guard.h"
 
 namespace tumbler::sim {
 namespace {

@@ -1,5 +1,7 @@
 // Wall meshes for LIGGGHTS: closed, outward-oriented, on the wall, and enclosing the tumbler's
 // volume (closed forms: 4/3 pi R^3, pi R^2 L, two frusta) within the polygon-inscription bound.
+#include "tumbler/sim/stl_mesh.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +13,6 @@
 
 #include "tumbler/core/error.h"
 #include "tumbler/core/geometry.h"
-#include "tumbler/sim/stl_mesh.h"
 
 namespace tumbler::sim {
 namespace {

@@ -17,8 +17,8 @@
 namespace tumbler::sim {
 namespace {
 
-constexpr double kD = 0.002;    // m
-constexpr double kR = 0.05;     // m, sphere radius
+constexpr double kD = 0.002;      // m
+constexpr double kR = 0.05;       // m, sphere radius
 constexpr double kLevel = -0.01;  // m, surface height at x = 0
 
 using Bed = Frame;  // position, species, diameter

@@ -33,10 +33,10 @@ struct Cloud {
   }
 };
 
-constexpr double kR = 0.05;       // m, radius of the sampled cylinder (axis z)
-constexpr double kHalfZ = 0.03;   // m
-constexpr double kBin = 0.0026;   // m (1.3 d for d = 2 mm)
-constexpr double kOmega = 3.0;    // rad/s
+constexpr double kR = 0.05;      // m, radius of the sampled cylinder (axis z)
+constexpr double kHalfZ = 0.03;  // m
+constexpr double kBin = 0.0026;  // m (1.3 d for d = 2 mm)
+constexpr double kOmega = 3.0;   // rad/s
 
 VelocityFieldOptions Options() {
   VelocityFieldOptions o;

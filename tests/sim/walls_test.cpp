@@ -1,5 +1,7 @@
 // Walls: geometry of the primitives against closed forms, a bead dragged by a rotating sphere
 // (the belt result v = 2/7 U), rough-wall placement, model validation (dt >= t_c/5 refused).
+#include "tumbler/sim/walls.h"
+
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -9,7 +11,6 @@
 #include "engine_fixtures.h"
 #include "tumbler/core/error.h"
 #include "tumbler/sim/rough_wall.h"
-#include "tumbler/sim/walls.h"
 
 namespace tumbler::sim {
 namespace {
@@ -34,8 +35,8 @@ TEST(WallsTest, DoubleConeAndCylinderGapsMatchClosedForms) {
   const double expected = (0.06 - s * 0.02 - 0.04) / std::sqrt(1 + s * s);
   EXPECT_NEAR(WallGap(p[0], x, n), expected, 1e-15);
   EXPECT_NEAR(n[0] * n[0] + n[1] * n[1] + n[2] * n[2], 1.0, 1e-15);
-  EXPECT_LT(n[1], 0.0);  // points back toward the axis
-  EXPECT_LT(n[2], 0.0);  // and toward the equator (the z > 0 nappe narrows with z)
+  EXPECT_LT(n[1], 0.0);                                   // points back toward the axis
+  EXPECT_LT(n[2], 0.0);                                   // and toward the equator (the z > 0 nappe narrows with z)
   EXPECT_NEAR(WallGap(p[2], x, n), 0.075 - 0.02, 1e-15);  // endwall z = W
   EXPECT_NEAR(WallGap(p[3], x, n), 0.075 + 0.02, 1e-15);  // endwall z = -W
 
@@ -74,8 +75,8 @@ TEST(WallsTest, RotatingSphereDragsARestingBeadToTwoSeventhsOfTheWallSpeed) {
   StepN(turning, s, static_cast<int>(1.5 * t_star / m.dt));
   const Eigen::Vector3d v = ById(s, s.v, 0);
   const Eigen::Vector3d w = ById(s, s.omega, 0);
-  std::printf("[ rotating wall ] v %.5f m/s (2U/7 = %.5f), spin %.3f rad/s (5U/7r = %.3f)\n",
-              v.x(), 2 * U / 7, w.z(), 5 * U / (7 * r));
+  std::printf("[ rotating wall ] v %.5f m/s (2U/7 = %.5f), spin %.3f rad/s (5U/7r = %.3f)\n", v.x(), 2 * U / 7, w.z(),
+              5 * U / (7 * r));
   EXPECT_NEAR(v.x(), 2.0 * U / 7.0, 0.03 * 2.0 * U / 7.0);
   EXPECT_NEAR(w.z(), 5.0 * U / (7.0 * r), 0.03 * 5.0 * U / (7.0 * r));
   EXPECT_EQ(s.warnings.total(), 0) << s.warnings.Describe();

@@ -72,7 +72,6 @@ constexpr double kD = 0.03, kRi = 0.015, kd = 0.002, kRpm = 30.0, kT = 2.0, kFps
 constexpr std::size_t kPassBeads = 60, kResidenceBeads = 10;  // rendered as tracers (the tracer among them)
 constexpr double kPi = std::numbers::pi;
 
-
 // The run's frames in memory (positions, species, diameters), once per process.
 struct SimRun {
   fs::path file;
@@ -216,9 +215,8 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
   double render_s = 0, track_s = 0;
   std::vector<std::vector<imaging::Sighting>> sightings;
   for (int b : run.beads) {
-    const imaging::TrackResult r =
-        RenderAndTrack(run, b, cam, fs::path(TUMBLER_TEST_TMP) / fmt::format("closed_loop_{}.mkv", b), &render_s,
-                       &track_s);
+    const imaging::TrackResult r = RenderAndTrack(
+        run, b, cam, fs::path(TUMBLER_TEST_TMP) / fmt::format("closed_loop_{}.mkv", b), &render_s, &track_s);
     std::vector<imaging::Sighting> s;
     for (const imaging::Sighting& si : r.sightings)
       if (si.t_mid >= 0.5 * kT) s.push_back(si);
@@ -281,8 +279,8 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
   const double mv = mean_se(dz_video, &se_v), mt = mean_se(dz_truth, &se_t);
   std::printf("closed loop: %zu beads; rendering %.0f s, tracking %.0f s (measured under load)\n", run.beads.size(),
               render_s, track_s);
-  std::printf("cycle: fitted %.3f T (%d intervals, %.0f %% within 0.25 of an integer); run %.3f T\n",
-              cycle_fit / kT, fit.pairs, 100 * fit.fraction, cycle_true / kT);
+  std::printf("cycle: fitted %.3f T (%d intervals, %.0f %% within 0.25 of an integer); run %.3f T\n", cycle_fit / kT,
+              fit.pairs, 100 * fit.fraction, cycle_true / kT);
   std::printf("pairs within 6 true passes: %d, n right %d (%.1f %%); counted from tau_geom alone: %d right (%.1f %%)\n",
               pairs, right, 100.0 * right / pairs, right_geometry, 100.0 * right_geometry / pairs);
   std::printf("dz per pass over the right pairs: video %+.3f +- %.3f d, truth %+.3f +- %.3f d (n %zu)\n", mv / kd,
@@ -370,9 +368,10 @@ TEST(TableII, TracerMethodVideoMatchesTheSimulation) {
       pooled.next_cycle += r.next_cycle;
     }
   }
-  std::printf("table II video: %zu bead-camera videos; rendering %.0f s, tracking %.0f s (measured under load); "
-              "%d sightings, %d complete, %zu cycles\n",
-              tracks.size(), render_s, track_s, pooled.sightings, pooled.complete, pooled.rows.size());
+  std::printf(
+      "table II video: %zu bead-camera videos; rendering %.0f s, tracking %.0f s (measured under load); "
+      "%d sightings, %d complete, %zu cycles\n",
+      tracks.size(), render_s, track_s, pooled.sightings, pooled.complete, pooled.rows.size());
 
   // Simulation side: the residence observer on the same beads, both methods.
   const StoreReader rd(run.file);
@@ -427,8 +426,7 @@ TEST(TableII, TracerMethodVideoMatchesTheSimulation) {
                 x == &c ? "video (tracer seen at the wall)" : "video", e.tau_mean, e.tau_sd, e.passes, e.tau_fl_mean,
                 e.tau_fl_sd, e.cycle_mean, e.cycle_sd);
     std::printf("| simulation (%s) | tau/T %.3f +- %.3f (%zu) | tau_fl/T %.3f +- %.3f | cycle %.3f +- %.3f |\n",
-                s.method.c_str(), s.tau_mean, s.tau_sd, s.passes, s.tau_fl_mean, s.tau_fl_sd, s.cycle_mean,
-                s.cycle_sd);
+                s.method.c_str(), s.tau_mean, s.tau_sd, s.passes, s.tau_fl_mean, s.tau_fl_sd, s.cycle_mean, s.cycle_sd);
     std::printf("  differences: tau %+.4f +- %.4f, tau_fl %+.4f +- %.4f, cycle %+.4f +- %.4f\n",
                 x->residence->tau_difference, x->residence->tau_combined_se, x->residence->tau_fl_difference,
                 x->residence->tau_fl_combined_se, x->residence->cycle_difference, x->residence->cycle_combined_se);

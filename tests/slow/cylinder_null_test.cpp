@@ -99,10 +99,11 @@ TEST(CylinderNull, NoDriftInTheMiddleHalf) {
     }
   }
   const Drift mid = MeanDrift(signed_dz), plain = MeanDrift(plain_dz), ends = MeanDrift(end_dz);
-  std::printf("cylinder: %d beads (achieved fill %.3f), %zu passes; middle half: dz sign(z) = %+.3f +- %.3f d (99 %%, "
-              "%d passes), dz = %+.3f +- %.3f d; within 2.5 d of the endwalls: dz sign(z) = %+.3f +- %.3f d (%d)\n",
-              sum.particles, sum.achieved_fill, z.size(), mid.mean, mid.half_99, mid.n, plain.mean, plain.half_99,
-              ends.mean, ends.half_99, ends.n);
+  std::printf(
+      "cylinder: %d beads (achieved fill %.3f), %zu passes; middle half: dz sign(z) = %+.3f +- %.3f d (99 %%, "
+      "%d passes), dz = %+.3f +- %.3f d; within 2.5 d of the endwalls: dz sign(z) = %+.3f +- %.3f d (%d)\n",
+      sum.particles, sum.achieved_fill, z.size(), mid.mean, mid.half_99, mid.n, plain.mean, plain.half_99, ends.mean,
+      ends.half_99, ends.n);
   ASSERT_GE(mid.n, 60) << "too few passes in the middle half for the test to see a drift";
   EXPECT_TRUE(mid.zero()) << mid.mean << " +- " << mid.half_99;
   EXPECT_TRUE(plain.zero()) << plain.mean << " +- " << plain.half_99;

@@ -88,7 +88,7 @@ Mean MeanOf(const std::vector<double>& v) {
 
 // The checks of the file comment on one set of passes (z, dz in m); w: the surface half width.
 struct DriftChecks {
-  Mean pos, neg, both;        // dz sign(z) over 0.2 w < |z| < 0.8 w: z > 0, z < 0, pooled (m)
+  Mean pos, neg, both;  // dz sign(z) over 0.2 w < |z| < 0.8 w: z > 0, z < 0, pooled (m)
   bool have_equator = false;
   core::Bin equator;
   std::vector<core::Bin> bins;
@@ -127,10 +127,11 @@ void Print(const char* what, const DriftChecks& c, double w) {
   std::printf("%s:\n| z/w | n | mean dz/d | 95%% CI half width /d |\n|---|---|---|---|\n", what);
   for (const core::Bin& b : c.bins)
     std::printf("| %+.2f | %d | %+.3f | %.3f |\n", b.mean_position / w, b.count, b.mean / kd, b.ci_half_width / kd);
-  std::printf("dz sign(z) over 0.2 w < |z| < 0.8 w (> 0: poleward): z > 0: %+.3f +- %.3f d (n %d); z < 0: %+.3f +- "
-              "%.3f d (n %d); both %+.3f +- %.3f d\n",
-              c.pos.mean / kd, c.pos.se / kd, c.pos.n, c.neg.mean / kd, c.neg.se / kd, c.neg.n, c.both.mean / kd,
-              c.both.se / kd);
+  std::printf(
+      "dz sign(z) over 0.2 w < |z| < 0.8 w (> 0: poleward): z > 0: %+.3f +- %.3f d (n %d); z < 0: %+.3f +- "
+      "%.3f d (n %d); both %+.3f +- %.3f d\n",
+      c.pos.mean / kd, c.pos.se / kd, c.pos.n, c.neg.mean / kd, c.neg.se / kd, c.neg.n, c.both.mean / kd,
+      c.both.se / kd);
   if (c.have_equator)
     std::printf("equator bin: %+.3f +- %.3f d (n %d)\n", c.equator.mean / kd, c.equator.ci_half_width / kd,
                 c.equator.count);
@@ -167,8 +168,8 @@ const DriftRun& Drift() {
                 level);
 
     // Deeper: the mean field's flowing layer, upper vs lower half.
-    const VelocityField f = VelocityField::FromStored(rd.ReadArray(kFieldVelocityPath),
-                                                      rd.ReadArray(kFieldCountsPath), rd.ReadTable(kFieldGridTable));
+    const VelocityField f = VelocityField::FromStored(rd.ReadArray(kFieldVelocityPath), rd.ReadArray(kFieldCountsPath),
+                                                      rd.ReadTable(kFieldGridTable));
     const ObservationTable fs_t = rd.ReadTable("free_surface");
     std::vector<double> ang, hgt;
     for (std::size_t i = 0; i < fs_t.rows(); ++i)
@@ -202,14 +203,17 @@ const DriftRun& Drift() {
     const double median = depths[depths.size() / 2];
     double up = 0, upn = 0, lo = 0, lon = 0;
     for (const Cell& c : layer) {
-      if (c.depth < median) up += c.vz_pole * c.n, upn += c.n;
-      else lo += c.vz_pole * c.n, lon += c.n;
+      if (c.depth < median)
+        up += c.vz_pole * c.n, upn += c.n;
+      else
+        lo += c.vz_pole * c.n, lon += c.n;
     }
     out.upper = up / upn;
     out.lower = lo / lon;
-    std::printf("mean field: beta %.1f deg, %zu flowing-layer bins, median depth %.2f d; <v_z sign z> upper half "
-                "%+.2f mm/s, lower half %+.2f mm/s (> 0: poleward)\n",
-                beta * 180 / std::numbers::pi, layer.size(), median / kd, 1e3 * out.upper, 1e3 * out.lower);
+    std::printf(
+        "mean field: beta %.1f deg, %zu flowing-layer bins, median depth %.2f d; <v_z sign z> upper half "
+        "%+.2f mm/s, lower half %+.2f mm/s (> 0: poleward)\n",
+        beta * 180 / std::numbers::pi, layer.size(), median / kd, 1e3 * out.upper, 1e3 * out.lower);
     return out;
   }();
   return r;
@@ -243,8 +247,7 @@ TEST(DriftPhysics, ChecksFailOnTheRunWithItsDriftZeroed) {
   const DriftRun& r = Drift();
   const DriftChecks c = EvaluateDrift(r.z, r.dz, r.w);
   std::vector<double> zeroed = r.dz;
-  for (std::size_t i = 0; i < zeroed.size(); ++i)
-    zeroed[i] -= r.z[i] > 0 ? c.pos.mean : -c.neg.mean;
+  for (std::size_t i = 0; i < zeroed.size(); ++i) zeroed[i] -= r.z[i] > 0 ? c.pos.mean : -c.neg.mean;
   const DriftChecks z = EvaluateDrift(r.z, zeroed, r.w);
   Print("drift zeroed", z, r.w);
   EXPECT_FALSE(z.nonzero);

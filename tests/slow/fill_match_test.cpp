@@ -32,8 +32,8 @@ TEST(Fill, MatchLevelRefillsToThePredictedLevel) {
 
   const FilledBed matched = SettleToFill(ParseScene(base + "match_level = true\n", "s.toml"), 1, {});
   std::printf("packing count %zu beads: achieved fill %.4f (packing %.3f); matched: %zu beads after %d settles: %.4f\n",
-              plain.fill.beads, plain.fill.achieved_fill, plain.fill.packing, matched.fill.beads,
-              matched.fill.settles, matched.fill.achieved_fill);
+              plain.fill.beads, plain.fill.achieved_fill, plain.fill.packing, matched.fill.beads, matched.fill.settles,
+              matched.fill.achieved_fill);
   EXPECT_TRUE(matched.fill.within_tolerance);
   EXPECT_GE(matched.fill.settles, 2);
   EXPECT_LT(matched.fill.beads, matched.fill.initial_beads);

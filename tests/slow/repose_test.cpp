@@ -110,8 +110,8 @@ const ReposeResult& Result() {
     for (std::size_t i = 0; i < rd.frame_count(); ++i) {
       if (times[i] < 0.6 - 1e-9) continue;
       const SurfaceFit fit = FitSurface(rd.ReadFrame(i), R, d, out.summary.predicted_level);
-      std::printf("t = %.2f s: angle %.2f deg over %d columns, surface v_x %.3f m/s\n", times[i],
-                  fit.angle_deg, fit.columns, fit.mean_vx);
+      std::printf("t = %.2f s: angle %.2f deg over %d columns, surface v_x %.3f m/s\n", times[i], fit.angle_deg,
+                  fit.columns, fit.mean_vx);
       out.times.push_back(times[i]);
       out.angles.push_back(fit.angle_deg);
       out.surface_vx.push_back(fit.mean_vx);
@@ -120,12 +120,12 @@ const ReposeResult& Result() {
     out.mean /= std::max<std::size_t>(1, out.angles.size());
     for (double a : out.angles) out.sd += (a - out.mean) * (a - out.mean);
     out.sd = std::sqrt(out.sd / std::max<std::size_t>(1, out.angles.size() - 1));
-    std::printf("dynamic angle of repose %.2f +- %.2f deg (sd over %zu snapshots); settled level "
-                "%.4f m vs predicted %.4f m; %d beads; %.0f s wall (%.3g particle-steps/s "
-                "rotating)\n",
-                out.mean, out.sd, out.angles.size(), out.summary.settled_level,
-                out.summary.predicted_level, out.summary.particles, out.wall_seconds,
-                out.summary.particle_steps_per_second);
+    std::printf(
+        "dynamic angle of repose %.2f +- %.2f deg (sd over %zu snapshots); settled level "
+        "%.4f m vs predicted %.4f m; %d beads; %.0f s wall (%.3g particle-steps/s "
+        "rotating)\n",
+        out.mean, out.sd, out.angles.size(), out.summary.settled_level, out.summary.predicted_level,
+        out.summary.particles, out.wall_seconds, out.summary.particle_steps_per_second);
     return out;
   }();
   return r;

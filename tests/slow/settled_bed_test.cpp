@@ -23,8 +23,7 @@ TEST(SettledBedTest, StaysAtRestForOneHundredThousandSteps) {
     for (int iy = -6; iy <= 6; ++iy)
       for (int iz = -6; iz <= 6; ++iz) {
         const double p[3] = {ix * a, iy * a, iz * a};
-        if (std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) < R - 0.6 * kD)
-          sites.push_back({p[0], p[1], p[2]});
+        if (std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) < R - 0.6 * kD) sites.push_back({p[0], p[1], p[2]});
       }
   std::stable_sort(sites.begin(), sites.end(), [](auto& u, auto& v) { return u[1] < v[1]; });
   ASSERT_GE(sites.size(), static_cast<std::size_t>(n));
@@ -70,8 +69,8 @@ TEST(SettledBedTest, StaysAtRestForOneHundredThousandSteps) {
   EXPECT_LT(ke_max, std::max(ke0, threshold)) << "kinetic energy grew";
   EXPECT_LE(KineticEnergy(m, s), std::max(ke0, threshold));
   EXPECT_EQ(s.warnings.total(), 0) << s.warnings.Describe();
-  std::printf("[ settled bed ] KE start %.3g J, max %.3g J, end %.3g J; largest displacement %.3g d\n",
-              ke0, ke_max, KineticEnergy(m, s), creep / kD);
+  std::printf("[ settled bed ] KE start %.3g J, max %.3g J, end %.3g J; largest displacement %.3g d\n", ke0, ke_max,
+              KineticEnergy(m, s), creep / kD);
 }
 
 }  // namespace

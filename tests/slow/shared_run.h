@@ -5,11 +5,6 @@
 // run is redone when its scene text or this test binary changed (a rebuild may change the
 // engine), and an exclusive lock on <name>.lock keeps two tests started together by ctest -j
 // from computing it twice.
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -17,21 +12,26 @@
 #include <sstream>
 #include <string>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "tumbler/sim/run.h"
 #include "tumbler/sim/scene_loader.h"
 
 namespace tumbler::testing {
 
 struct SharedRun {
-  std::filesystem::path file;   // the run
-  bool computed = false;        // this process ran it
-  double seconds = 0.0;         // wall seconds of the run (when computed)
-  long long warnings = 0;       // the run's engine warnings (RunSummary::warnings.total())
-  std::string warnings_text;    // and their description
+  std::filesystem::path file;  // the run
+  bool computed = false;       // this process ran it
+  double seconds = 0.0;        // wall seconds of the run (when computed)
+  long long warnings = 0;      // the run's engine warnings (RunSummary::warnings.total())
+  std::string warnings_text;   // and their description
 };
 
 inline std::string BinaryStamp() {
-  struct stat st{};
+  struct stat st {};
   if (::stat("/proc/self/exe", &st) != 0) return "unknown";
   return std::to_string(static_cast<long long>(st.st_mtim.tv_sec)) + "." +
          std::to_string(static_cast<long long>(st.st_mtim.tv_nsec)) + "/" + std::to_string(st.st_size);

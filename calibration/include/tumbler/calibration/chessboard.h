@@ -24,14 +24,14 @@
 namespace tumbler::calibration {
 
 struct ChessboardOptions {
-  int pattern_cols = 9;          // inner corners per row
-  int pattern_rows = 6;          // inner corners per column
-  double square_size = 0.025;    // side of one square, m
-  double outlier_factor = 3.0;   // drop views with error > factor x median (0 = keep all)
-  int min_views = 3;             // fewer usable views is an error
-  bool fix_aspect_ratio = false; // fx = fy (OpenCV CALIB_FIX_ASPECT_RATIO with ratio 1)
-  bool zero_tangential = false;  // p1 = p2 = 0 (CALIB_ZERO_TANGENT_DIST)
-  int subpix_window = 11;        // cornerSubPix window half size, px (OpenCV winSize; >= 2)
+  int pattern_cols = 9;           // inner corners per row
+  int pattern_rows = 6;           // inner corners per column
+  double square_size = 0.025;     // side of one square, m
+  double outlier_factor = 3.0;    // drop views with error > factor x median (0 = keep all)
+  int min_views = 3;              // fewer usable views is an error
+  bool fix_aspect_ratio = false;  // fx = fy (OpenCV CALIB_FIX_ASPECT_RATIO with ratio 1)
+  bool zero_tangential = false;   // p1 = p2 = 0 (CALIB_ZERO_TANGENT_DIST)
+  int subpix_window = 11;         // cornerSubPix window half size, px (OpenCV winSize; >= 2)
   bool IsValid(std::string* why) const;
 };
 
@@ -45,10 +45,10 @@ struct ChessboardView {
 
 struct ChessboardCalibration {
   Intrinsics intrinsics;
-  double rms = 0.0;                  // px, over the used views' corners
+  double rms = 0.0;  // px, over the used views' corners
   int views_used = 0;
-  std::vector<ChessboardView> views; // one per input file, in input order
-  ChessboardOptions options;         // as used
+  std::vector<ChessboardView> views;  // one per input file, in input order
+  ChessboardOptions options;          // as used
   // The calibration file text (JSON, format above).
   std::string ToJson() const;
   // "calibrate chessboard: 12/13 views used, rms 0.21 px, fx 536.1 fy 536.1 cx ... ".

@@ -40,8 +40,8 @@ struct Ellipse {
 
 struct CircleFitResult {
   bool converged = false;
-  Circle circle;              // the circle fit (also set for an ellipse fit: its start)
-  Ellipse ellipse;            // the ellipse fit (a = b = r for a circle fit)
+  Circle circle;    // the circle fit (also set for an ellipse fit: its start)
+  Ellipse ellipse;  // the ellipse fit (a = b = r for a circle fit)
   int num_points = 0;
   int num_inliers = 0;        // |residual| <= inlier_px
   double rms_inliers_px = 0;  // RMS residual over inliers, px

@@ -21,10 +21,10 @@
 namespace tumbler::calibration {
 
 struct Intrinsics {
-  int width = 0;                                  // pixels
-  int height = 0;                                 // pixels
-  double fx = 1.0, fy = 1.0;                      // focal lengths, pixels
-  double cx = 0.0, cy = 0.0;                      // principal point, pixels
+  int width = 0;                                    // pixels
+  int height = 0;                                   // pixels
+  double fx = 1.0, fy = 1.0;                        // focal lengths, pixels
+  double cx = 0.0, cy = 0.0;                        // principal point, pixels
   std::array<double, 5> distortion{0, 0, 0, 0, 0};  // k1, k2, p1, p2, k3
 
   // An ideal camera (no distortion) of the given size and focal length.

@@ -27,27 +27,27 @@
 namespace tumbler::calibration {
 
 struct OutlineOptions {
-  int max_side_px = 1000;        // size of the copy used for the first estimate, px
-  int rays = 360;                // radial lines for the sub-pixel edge points
-  double search_fraction = 0.06; // search band along each ray, fraction of the first radius
-  bool ellipse = false;          // fit an ellipse (oblique view) instead of a circle
+  int max_side_px = 1000;            // size of the copy used for the first estimate, px
+  int rays = 360;                    // radial lines for the sub-pixel edge points
+  double search_fraction = 0.06;     // search band along each ray, fraction of the first radius
+  bool ellipse = false;              // fit an ellipse (oblique view) instead of a circle
   double min_inlier_fraction = 0.5;  // fewer inliers of the fit -> "no tumbler outline"
   double min_radius_fraction = 0.1;  // outline radius >= this x the image's shorter side
-  CircleFitOptions fit;          // robust loss of the final fit
+  CircleFitOptions fit;              // robust loss of the final fit
   bool IsValid(std::string* why) const;
 };
 
 struct Outline {
-  Circle circle;                       // px (undistorted when intrinsics were given)
-  Ellipse ellipse;                     // px; a = b = r for a circle fit
+  Circle circle;    // px (undistorted when intrinsics were given)
+  Ellipse ellipse;  // px; a = b = r for a circle fit
   CircleFitResult fit;
-  std::vector<Eigen::Vector2d> points; // the edge points used (undistorted when applicable)
+  std::vector<Eigen::Vector2d> points;  // the edge points used (undistorted when applicable)
   bool undistorted = false;
 };
 
 // Throws InputError("<what>: no tumbler outline found: ...") when there is none.
-Outline FindOutline(const Raster& image, const OutlineOptions& options,
-                    const Intrinsics* intrinsics = nullptr, const std::string& what = "image");
+Outline FindOutline(const Raster& image, const OutlineOptions& options, const Intrinsics* intrinsics = nullptr,
+                    const std::string& what = "image");
 
 // Distorted pixel -> undistorted pixel of the same camera matrix (identity without distortion).
 Eigen::Vector2d UndistortPixel(const Intrinsics& k, const Eigen::Vector2d& pixel);

@@ -10,16 +10,14 @@
 namespace tumbler::calibration {
 
 struct Raster {
-  int width = 0;                    // px
-  int height = 0;                   // px
-  int channels = 0;                 // 1 (grey) or 3 (BGR)
-  std::vector<std::uint8_t> data;   // (height x width x channels)
+  int width = 0;                   // px
+  int height = 0;                  // px
+  int channels = 0;                // 1 (grey) or 3 (BGR)
+  std::vector<std::uint8_t> data;  // (height x width x channels)
 
   bool empty() const { return width == 0 || height == 0; }
   std::uint8_t* row(int y) { return data.data() + static_cast<size_t>(y) * width * channels; }
-  const std::uint8_t* row(int y) const {
-    return data.data() + static_cast<size_t>(y) * width * channels;
-  }
+  const std::uint8_t* row(int y) const { return data.data() + static_cast<size_t>(y) * width * channels; }
 };
 
 // Reads an image file as BGR (any format OpenCV reads). Throws InputError naming the file.

@@ -25,7 +25,7 @@ namespace tumbler::calibration {
 enum class ImageAxis { kX, kY };  // image direction of the rotation axis
 
 struct TopViewOptions {
-  double diameter = 0.14;        // tumbler (rim) diameter, m
+  double diameter = 0.14;  // tumbler (rim) diameter, m
   ImageAxis axis = ImageAxis::kX;
   double surface_height = 0.0;   // free-surface height relative to the axis, m (< 0 below)
   double camera_distance = 0.0;  // camera to the axis, m; 0 = distant camera (orthographic)
@@ -36,10 +36,10 @@ struct TopViewOptions {
 
 // The mapping (a value: copy it freely).
 struct TopView {
-  Circle rim;                    // px, undistorted when has_intrinsics
+  Circle rim;  // px, undistorted when has_intrinsics
   ImageAxis axis = ImageAxis::kX;
-  double metres_per_px_axial = 0.0;      // along z on the free surface, m/px
-  double metres_per_px_streamwise = 0.0; // along x on the free surface, m/px
+  double metres_per_px_axial = 0.0;       // along z on the free surface, m/px
+  double metres_per_px_streamwise = 0.0;  // along x on the free surface, m/px
   bool has_intrinsics = false;
   Intrinsics intrinsics;
 
@@ -48,9 +48,7 @@ struct TopView {
   // (x, z) on the free surface, m -> recorded pixel.
   Eigen::Vector2d PixelFromSurface(const Eigen::Vector2d& xz) const;
   // Axial pixel offset along the axis direction from the rim centre (undistorted px) -> z, m.
-  double AxialMetres(double axial_px_from_centre) const {
-    return axial_px_from_centre * metres_per_px_axial;
-  }
+  double AxialMetres(double axial_px_from_centre) const { return axial_px_from_centre * metres_per_px_axial; }
 };
 
 struct TopViewResult {
@@ -61,11 +59,9 @@ struct TopViewResult {
 
 // Finds the rim and builds the mapping. Throws InputError when there is no rim.
 TopViewResult CalibrateTopView(const Raster& image, const TopViewOptions& options,
-                               const Intrinsics* intrinsics = nullptr,
-                               const std::string& what = "image");
+                               const Intrinsics* intrinsics = nullptr, const std::string& what = "image");
 
 // Builds the mapping from a known rim circle (undistorted px when intrinsics are given).
-TopView MakeTopView(const Circle& rim, const TopViewOptions& options,
-                    const Intrinsics* intrinsics = nullptr);
+TopView MakeTopView(const Circle& rim, const TopViewOptions& options, const Intrinsics* intrinsics = nullptr);
 
 }  // namespace tumbler::calibration

@@ -64,24 +64,24 @@ struct Pose {
 
 enum class WallStatus {
   kOk,
-  kMissesShell,               // the ray passes beside the tumbler
-  kGrazing,                   // incidence too close to tangent (see Shell::min_cos_incidence)
-  kMissesWall,                // the ray crosses the shell only, never meets the inner wall
-  kTotalInternalReflection,   // cannot leave the shell into the medium at the inner wall
-  kNotVisible,                // (inverse) no ray through the shell reaches this wall point first
-  kCameraInsideShell,         // invalid pose: the camera centre is not outside the shell
+  kMissesShell,              // the ray passes beside the tumbler
+  kGrazing,                  // incidence too close to tangent (see Shell::min_cos_incidence)
+  kMissesWall,               // the ray crosses the shell only, never meets the inner wall
+  kTotalInternalReflection,  // cannot leave the shell into the medium at the inner wall
+  kNotVisible,               // (inverse) no ray through the shell reaches this wall point first
+  kCameraInsideShell,        // invalid pose: the camera centre is not outside the shell
 };
 const char* ToString(WallStatus status);
 
 struct WallPoint {
-  double z = 0.0;                                   // m
-  double phi = 0.0;                                 // rad, (-pi, pi]
+  double z = 0.0;                                              // m
+  double phi = 0.0;                                            // rad, (-pi, pi]
   Eigen::Vector3d point_in_tumbler = Eigen::Vector3d::Zero();  // m, on the inner surface
 };
 
 struct WallHit {
   WallStatus status = WallStatus::kMissesShell;
-  WallPoint wall;              // valid iff status == kOk
+  WallPoint wall;  // valid iff status == kOk
   bool ok() const { return status == WallStatus::kOk; }
 };
 
@@ -129,9 +129,9 @@ class WallCamera {
 // --- Pose from marks of known wall position ------------------------------------------------
 
 struct WallMark {
-  double z = 0.0;                                  // m
-  double phi = 0.0;                                // rad
-  Eigen::Vector2d pixel = Eigen::Vector2d::Zero(); // where it is seen, px
+  double z = 0.0;                                   // m
+  double phi = 0.0;                                 // rad
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  // where it is seen, px
 };
 
 struct PoseFitOptions {
@@ -142,11 +142,11 @@ struct PoseFitOptions {
 
 struct PoseFitSummary {
   bool converged = false;
-  Pose cam_from_tumbler;           // the fitted pose
-  double rms_px = 0.0;             // reprojection RMS over the marks that project, px
-  int marks_used = 0;              // marks whose pixel ray meets the wall at the solution
+  Pose cam_from_tumbler;  // the fitted pose
+  double rms_px = 0.0;    // reprojection RMS over the marks that project, px
+  int marks_used = 0;     // marks whose pixel ray meets the wall at the solution
   int iterations = 0;
-  std::string message;             // Ceres' termination message
+  std::string message;  // Ceres' termination message
   std::string BriefReport() const;
 };
 
@@ -154,9 +154,8 @@ struct PoseFitSummary {
 // minimising the distance on the wall between each mark and the wall point its pixel sees;
 // the summary reports the reprojection RMS in pixels. Needs >= 3 marks and a start pose
 // (e.g. BelowSphere). Throws InputError on too few marks or invalid options.
-PoseFitSummary FitPose(const Intrinsics& intrinsics, const Shell& shell,
-                       const std::vector<WallMark>& marks, const Pose& start,
-                       const PoseFitOptions& options = {});
+PoseFitSummary FitPose(const Intrinsics& intrinsics, const Shell& shell, const std::vector<WallMark>& marks,
+                       const Pose& start, const PoseFitOptions& options = {});
 
 // --- Files -------------------------------------------------------------------------------
 // WALLCAM.json:

@@ -18,14 +18,14 @@
 namespace tumbler::core {
 
 struct HalfLevelEdges {
-  bool level_ok = false;   // some sample > 0 and level >= min_level
-  bool found = false;      // level_ok and both half-level crossings inside [first, last]
-  int peak = -1;           // index of the first maximum (-1 when no sample > 0)
-  double level = 0.0;      // the maximum
-  int left_index = 0;      // a: first index left of the peak below half the level
-  int right_index = 0;     // b: first index right of the peak below half the level
-  double left = 0.0;       // fractional index of the left crossing
-  double right = 0.0;      // fractional index of the right crossing
+  bool level_ok = false;  // some sample > 0 and level >= min_level
+  bool found = false;     // level_ok and both half-level crossings inside [first, last]
+  int peak = -1;          // index of the first maximum (-1 when no sample > 0)
+  double level = 0.0;     // the maximum
+  int left_index = 0;     // a: first index left of the peak below half the level
+  int right_index = 0;    // b: first index right of the peak below half the level
+  double left = 0.0;      // fractional index of the left crossing
+  double right = 0.0;     // fractional index of the right crossing
 };
 
 template <typename T>

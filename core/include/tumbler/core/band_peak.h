@@ -19,8 +19,8 @@ namespace tumbler::core {
 
 struct BandPeak {
   bool ok = false;
-  std::size_t index = 0;  // into fit.peaks (valid when the fit has peaks)
-  double center = 0.0, sigma = 0.0, amplitude = 0.0;  // units of x, x, y
+  std::size_t index = 0;                                        // into fit.peaks (valid when the fit has peaks)
+  double center = 0.0, sigma = 0.0, amplitude = 0.0;            // units of x, x, y
   double center_err = std::numeric_limits<double>::infinity();  // standard errors (+inf when
   double sigma_err = std::numeric_limits<double>::infinity();   // undetermined)
   std::string message;  // the fit's BriefReport, prefixed "no band: <why>; " when !ok
@@ -36,7 +36,7 @@ struct BandFit {
   PeakFitResult fit;
   BandPeak peak;
 };
-BandFit FitBandProfile(std::span<const double> x, std::span<const double> fraction,
-                       std::span<const double> counts, const PeakFitOptions& options);
+BandFit FitBandProfile(std::span<const double> x, std::span<const double> fraction, std::span<const double> counts,
+                       const PeakFitOptions& options);
 
 }  // namespace tumbler::core

@@ -15,11 +15,11 @@
 // (ChildSignalMask()).
 //
 // AtomicFile registers its temporary for its lifetime; other writers use ScopedTemporary.
-#include <signal.h>
-#include <sys/types.h>
-
 #include <filesystem>
 #include <functional>
+
+#include <signal.h>
+#include <sys/types.h>
 
 namespace tumbler {
 

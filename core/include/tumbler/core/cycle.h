@@ -27,23 +27,23 @@
 namespace tumbler::core {
 
 struct CycleFitOptions {
-  double min_offset = -0.1;    // search range of the offset, in T
-  double max_offset = 0.4;     // in T (> min_offset)
-  double step = 0.0005;        // grid step, in T (> 0)
-  double window = 0.25;        // |dt / cycle - n| <= window: n is determined (paper-independent choice)
-  int max_passes = 6;          // intervals of more cycles than this (+1/2) do not vote
-  int min_pairs = 5;           // fewer voting intervals: no estimate (ok = false)
-  int refine_iterations = 3;   // least-squares passes after the grid search
+  double min_offset = -0.1;   // search range of the offset, in T
+  double max_offset = 0.4;    // in T (> min_offset)
+  double step = 0.0005;       // grid step, in T (> 0)
+  double window = 0.25;       // |dt / cycle - n| <= window: n is determined (paper-independent choice)
+  int max_passes = 6;         // intervals of more cycles than this (+1/2) do not vote
+  int min_pairs = 5;          // fewer voting intervals: no estimate (ok = false)
+  int refine_iterations = 3;  // least-squares passes after the grid search
   bool IsValid(std::string* why) const;
 };
 
 struct CycleFit {
-  bool ok = false;             // false: too few intervals (see note)
-  double offset = 0.0;         // s: cycle(z) = tau_geom(z) + offset
-  double fraction = 0.0;       // of the voting intervals within `window` of an integer >= 1 at `offset`
-  int pairs = 0;               // voting intervals at `offset`
-  int matched = 0;             // of which within the window (n >= 1)
-  std::string note;            // why not ok, else ""
+  bool ok = false;        // false: too few intervals (see note)
+  double offset = 0.0;    // s: cycle(z) = tau_geom(z) + offset
+  double fraction = 0.0;  // of the voting intervals within `window` of an integer >= 1 at `offset`
+  int pairs = 0;          // voting intervals at `offset`
+  int matched = 0;        // of which within the window (n >= 1)
+  std::string note;       // why not ok, else ""
 };
 
 // dt[i]: interval between two sightings (s); tau_geom[i]: the geometric stay at those sightings
@@ -55,15 +55,15 @@ CycleFit FitCycleOffset(std::span<const double> dt, std::span<const double> tau_
 // The fraction of the intervals with 1/2 < dt / (tau_geom + offset) <= max_passes + 1/2 whose
 // dt / cycle lies within `window` of an integer (how well n is determined at that offset);
 // *pairs gets the number of such intervals (may be null). NaN when there are none.
-double IntegerFraction(std::span<const double> dt, std::span<const double> tau_geom, double offset,
-                       double window, int max_passes, int* pairs = nullptr);
+double IntegerFraction(std::span<const double> dt, std::span<const double> tau_geom, double offset, double window,
+                       int max_passes, int* pairs = nullptr);
 
 // The offset of a matched run from its residence table (core/observations.h `residence`: one row
 // per cycle of its tracer, tau_over_T, tau_fl_over_T, z in m): the mean over the cycles of
 // (tau + tau_fl)/T - (tau/T)_geom(z) in the run's tumbler at free-surface level `level`, in T.
 // Rows with a non-finite value are skipped.
 struct ResidenceCycle {
-  bool ok = false;             // at least one complete cycle
+  bool ok = false;  // at least one complete cycle
   int cycles = 0;
   double offset_over_T = 0.0;  // mean offset, in T
   double se_over_T = 0.0;      // its standard error, in T (NaN for one cycle)

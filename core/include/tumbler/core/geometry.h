@@ -82,8 +82,8 @@ double ChordLength(double r, double h);
 double TauOverT(double r, double h);
 
 struct FreeSurfaceOptions {
-  double fill = 0.3;             // fraction of the tumbler volume occupied by the bed, in (0, 1)
-  std::size_t points = 101;      // profile points from z = -w to z = +w (>= 2)
+  double fill = 0.3;         // fraction of the tumbler volume occupied by the bed, in (0, 1)
+  std::size_t points = 101;  // profile points from z = -w to z = +w (>= 2)
   bool IsValid(std::string* why) const;
 };
 
@@ -95,13 +95,13 @@ struct FreeSurfacePoint {
 };
 
 struct FreeSurface {
-  double fill = 0.0;            // as asked
-  double level = 0.0;           // h: free-surface height above the axis, m (< 0 for f < 1/2)
-  double half_width = 0.0;      // w: the surface spans |z| <= w, m (w = W at the endwalls)
-  bool reaches_endwalls = false;// true when w = W (the surface meets the flat endwalls)
-  double filled_volume = 0.0;   // FilledVolume(level), m^3
-  double volume_error = 0.0;    // |FilledVolume(level) - fill*Volume()| / Volume()
-  int iterations = 0;           // root finder iterations
+  double fill = 0.0;                      // as asked
+  double level = 0.0;                     // h: free-surface height above the axis, m (< 0 for f < 1/2)
+  double half_width = 0.0;                // w: the surface spans |z| <= w, m (w = W at the endwalls)
+  bool reaches_endwalls = false;          // true when w = W (the surface meets the flat endwalls)
+  double filled_volume = 0.0;             // FilledVolume(level), m^3
+  double volume_error = 0.0;              // |FilledVolume(level) - fill*Volume()| / Volume()
+  int iterations = 0;                     // root finder iterations
   std::vector<FreeSurfacePoint> profile;  // (points), z from -w to +w
 };
 

@@ -22,12 +22,11 @@ class MetaValue {
  public:
   enum class Kind { kText, kReal, kInteger };
 
-  MetaValue() = default;  // empty text
-  MetaValue(std::string text) : text_(std::move(text)) {}  // NOLINT: implicit on purpose
-  MetaValue(const char* text) : text_(text) {}             // NOLINT
+  MetaValue() = default;                                         // empty text
+  MetaValue(std::string text) : text_(std::move(text)) {}        // NOLINT: implicit on purpose
+  MetaValue(const char* text) : text_(text) {}                   // NOLINT
   MetaValue(double value) : kind_(Kind::kReal), real_(value) {}  // NOLINT
-  template <class I, std::enable_if_t<std::is_integral_v<I> && !std::is_same_v<I, bool> &&
-                                          !std::is_same_v<I, char>,
+  template <class I, std::enable_if_t<std::is_integral_v<I> && !std::is_same_v<I, bool> && !std::is_same_v<I, char>,
                                       int> = 0>
   MetaValue(I value) {  // NOLINT; an unsigned value beyond int64 is kept as its decimal text
     if constexpr (std::is_unsigned_v<I> && sizeof(I) >= sizeof(std::int64_t)) {
@@ -45,8 +44,8 @@ class MetaValue {
   bool is_text() const { return kind_ == Kind::kText; }
   bool is_number() const { return kind_ != Kind::kText; }
   const std::string& text() const { return text_; }  // the text ("" for a number)
-  double real() const { return real_; }               // kReal only
-  std::int64_t integer() const { return integer_; }   // kInteger only
+  double real() const { return real_; }              // kReal only
+  std::int64_t integer() const { return integer_; }  // kInteger only
 
   // Text as stored; a number as the shortest text that reads back to the same value
   // ("0.04", "1e-05", "2400", "nan").

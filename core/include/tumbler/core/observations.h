@@ -54,7 +54,7 @@ struct Column {
   std::vector<double> real;           // (rows), in `unit`; used when type == kFloat64
   std::vector<std::int64_t> integer;  // (rows), in `unit`; used when type == kInt64, and
                                       // 0 / 1 when type == kBool
-  std::string nan_meaning;  // float64: what a NaN in this column means ("" = it holds none)
+  std::string nan_meaning;            // float64: what a NaN in this column means ("" = it holds none)
 
   std::size_t size() const { return type == ColumnType::kFloat64 ? real.size() : integer.size(); }
 };
@@ -76,8 +76,9 @@ struct ObservationTable {
   const Column* Find(const std::string& column_name) const;
   // The column's values; throw InputError "<table>: no column '<name>' of type float64/int64"
   // when it is absent or of another type (a boolean column reads as Integer, 0 / 1, so files
-  // written before booleans were typed, with int64 0 / 1, read alike). On a temporary table (`reader.ReadTable(t).Real(c)`)
-  // the column is moved out and returned by value, so a range-for over it cannot dangle.
+  // written before booleans were typed, with int64 0 / 1, read alike). On a temporary table
+  // (`reader.ReadTable(t).Real(c)`) the column is moved out and returned by value, so a range-for over it cannot
+  // dangle.
   const std::vector<double>& Real(const std::string& column_name) const&;
   const std::vector<std::int64_t>& Integer(const std::string& column_name) const&;
   std::vector<double> Real(const std::string& column_name) &&;
@@ -104,11 +105,11 @@ std::string UpdatedUnit(const std::string& unit);
 // An n-dimensional array of numbers that is not a table (e.g. a mean velocity field
 // (nx x ny x nz x 3), a checkpoint's state arrays). Stored as one dataset at any path.
 struct Array {
-  std::vector<std::size_t> shape;     // row-major (C order); empty = scalar
-  std::string unit;                   // as for columns
+  std::vector<std::size_t> shape;          // row-major (C order); empty = scalar
+  std::string unit;                        // as for columns
   ColumnType type = ColumnType::kFloat64;  // kFloat64 or kInt64
-  std::vector<double> real;           // (prod(shape)), used when type == kFloat64
-  std::vector<std::int64_t> integer;  // (prod(shape)), used when type == kInt64
+  std::vector<double> real;                // (prod(shape)), used when type == kFloat64
+  std::vector<std::int64_t> integer;       // (prod(shape)), used when type == kInt64
 
   std::size_t size() const { return type == ColumnType::kFloat64 ? real.size() : integer.size(); }
   // size() equals the product of shape (1 for a scalar); the unit in the H5MD grammar.

@@ -44,19 +44,19 @@ bool ParseBaseline(std::string_view name, Baseline* out);
 std::vector<std::string> BaselineParameterNames(Baseline b);
 
 struct PeakFitOptions {
-  int num_peaks = 1;                         // K >= 1 Gaussian peaks
-  Baseline baseline = Baseline::kConstant;   // baseline model
+  int num_peaks = 1;                                 // K >= 1 Gaussian peaks
+  Baseline baseline = Baseline::kConstant;           // baseline model
   Derivatives derivatives = Derivatives::kAnalytic;  // hand-written or Ceres autodiff Jacobian
-  RobustLoss loss = RobustLoss::kNone;       // optional robust loss for outliers
+  RobustLoss loss = RobustLoss::kNone;               // optional robust loss for outliers
   // Scale of the robust loss, in units of y (residual size beyond which a point counts as an
   // outlier). 0 = automatic: 2 x the noise level estimated from successive differences.
   double loss_scale = 0.0;
   // Start values (packed order above). Empty = automatic start from the data.
   std::vector<double> start;
-  int max_iterations = 500;        // per start
-  double function_tolerance = 1e-15;  // Ceres relative cost change
-  double gradient_tolerance = 1e-15;  // Ceres max-norm of the scaled gradient
-  double parameter_tolerance = 1e-13; // Ceres relative step size
+  int max_iterations = 500;            // per start
+  double function_tolerance = 1e-15;   // Ceres relative cost change
+  double gradient_tolerance = 1e-15;   // Ceres max-norm of the scaled gradient
+  double parameter_tolerance = 1e-13;  // Ceres relative step size
   // Extra starts tried when a solve does not converge or its residual variance exceeds
   // `poor_fit_ratio` x the noise variance estimated from the data (0 = never multi-start).
   int max_extra_starts = 6;
@@ -78,28 +78,28 @@ struct GaussianPeak {
 };
 
 enum class FitTermination {
-  kConverged,        // Ceres reported convergence
-  kNoConvergence,    // iteration limit reached; parameters are the last (finite) iterate
-  kFailure,          // the solver failed (non-finite cost, ...); parameters are the start
+  kConverged,      // Ceres reported convergence
+  kNoConvergence,  // iteration limit reached; parameters are the last (finite) iterate
+  kFailure,        // the solver failed (non-finite cost, ...); parameters are the start
 };
 
 struct PeakFitResult {
   bool converged = false;
   FitTermination termination = FitTermination::kFailure;
-  std::string message;        // Ceres' termination message of the chosen solve
-  int iterations = 0;         // iterations of the chosen solve
-  int starts_tried = 0;       // number of starts solved (1 + extra starts)
-  int num_points = 0;         // n
-  int num_parameters = 0;     // p
-  double rss = 0.0;           // sum_i w_i (y_i - f(x_i))^2, units of y^2 (not robustified)
+  std::string message;             // Ceres' termination message of the chosen solve
+  int iterations = 0;              // iterations of the chosen solve
+  int starts_tried = 0;            // number of starts solved (1 + extra starts)
+  int num_points = 0;              // n
+  int num_parameters = 0;          // p
+  double rss = 0.0;                // sum_i w_i (y_i - f(x_i))^2, units of y^2 (not robustified)
   double residual_variance = 0.0;  // rss / (n - p); 0 when n == p
   Baseline baseline_kind = Baseline::kConstant;
-  std::vector<double> baseline;      // baseline parameters (names: BaselineParameterNames)
-  std::vector<double> baseline_err;  // their standard errors
-  std::vector<GaussianPeak> peaks;   // sorted by center
+  std::vector<double> baseline;         // baseline parameters (names: BaselineParameterNames)
+  std::vector<double> baseline_err;     // their standard errors
+  std::vector<GaussianPeak> peaks;      // sorted by center
   std::vector<GaussianPeak> peak_errs;  // standard errors of each field
-  std::vector<double> parameters;    // packed (p)
-  std::vector<double> start_used;    // packed start of the chosen solve (p)
+  std::vector<double> parameters;       // packed (p)
+  std::vector<double> start_used;       // packed start of the chosen solve (p)
   // Standard errors are valid only when covariance_ok; otherwise they are +inf (undetermined,
   // e.g. a flat profile, n == p, or a rank-deficient Jacobian) and covariance_message says why.
   bool covariance_ok = false;
@@ -114,8 +114,8 @@ struct PeakFitResult {
 
 // Fits the model to (x, y) with optional non-negative weights w (residual i is
 // sqrt(w_i) (y_i - f(x_i))). x need not be sorted. Throws InputError on bad input.
-PeakFitResult FitPeaks(std::span<const double> x, std::span<const double> y,
-                       const PeakFitOptions& options, std::span<const double> weights = {});
+PeakFitResult FitPeaks(std::span<const double> x, std::span<const double> y, const PeakFitOptions& options,
+                       std::span<const double> weights = {});
 
 // The automatic start (packed order) the fitter would use for this data: baseline from the
 // ends of the profile, peaks by smoothing, peak stripping, a log-parabola through the top of
@@ -124,12 +124,10 @@ std::vector<double> AutomaticPeakStart(std::span<const double> x, std::span<cons
                                        const PeakFitOptions& options);
 
 // The model at x for packed parameters (original units).
-double EvaluatePeakModel(Baseline baseline, int num_peaks, std::span<const double> params,
-                         double x);
+double EvaluatePeakModel(Baseline baseline, int num_peaks, std::span<const double> params, double x);
 
 // For tests: largest |analytic - automatic| entry of the residual Jacobian (w.r.t. the internal,
 // normalised parameters) over the given x and packed parameters, relative to max(1, |entry|).
-double MaxJacobianMismatch(Baseline baseline, int num_peaks, std::span<const double> params,
-                           std::span<const double> x);
+double MaxJacobianMismatch(Baseline baseline, int num_peaks, std::span<const double> params, std::span<const double> x);
 
 }  // namespace tumbler::core

@@ -18,20 +18,20 @@
 namespace tumbler::core {
 
 struct BinOptions {
-  double width = 0.0;       // bin width, units of the position (e.g. 1.25 d in m); > 0
-  double origin = 0.0;      // a bin edge; bin k covers [origin + k width, origin + (k+1) width)
-  double confidence = 0.95; // two-sided confidence level of the interval on the mean, in (0,1)
+  double width = 0.0;        // bin width, units of the position (e.g. 1.25 d in m); > 0
+  double origin = 0.0;       // a bin edge; bin k covers [origin + k width, origin + (k+1) width)
+  double confidence = 0.95;  // two-sided confidence level of the interval on the mean, in (0,1)
   bool IsValid(std::string* why) const;
 };
 
 struct Bin {
-  long index = 0;           // k
+  long index = 0;                                 // k
   double lower = 0.0, upper = 0.0, center = 0.0;  // edges and middle, position units
-  int count = 0;            // n
-  double mean_position = 0.0;  // mean of the positions in the bin
-  double mean = 0.0;        // mean of the values
-  double std_dev = 0.0;     // sample standard deviation (n - 1); 0 when n == 1
-  double std_error = 0.0;   // std_dev / sqrt(n)
+  int count = 0;                                  // n
+  double mean_position = 0.0;                     // mean of the positions in the bin
+  double mean = 0.0;                              // mean of the values
+  double std_dev = 0.0;                           // sample standard deviation (n - 1); 0 when n == 1
+  double std_error = 0.0;                         // std_dev / sqrt(n)
   // Half width of the Student-t interval t_{(1+c)/2, n-1} * std_error; +inf when n == 1
   // (no interval from one value), so mean +- ci_half_width is always a valid statement.
   double ci_half_width = 0.0;
@@ -52,7 +52,7 @@ double StudentTQuantile(double confidence, double dof);
 
 struct PolynomialFit {
   int degree = 0;
-  int num_points = 0;        // points with positive weight
+  int num_points = 0;  // points with positive weight
   // The fit is held in the scaled variable s = (x - x_center) / x_scale: p(x) = sum_k a_k s^k.
   double x_center = 0.0, x_scale = 1.0;
   Eigen::VectorXd scaled_coefficients;  // a_0..a_degree
@@ -62,10 +62,10 @@ struct PolynomialFit {
   // CoefficientsAbout() there.
   Eigen::VectorXd coefficients;
   Eigen::MatrixXd covariance;
-  double rss = 0.0;          // weighted residual sum of squares sum w_i r_i^2
-  int dof = 0;               // num_points - (degree + 1)
+  double rss = 0.0;                // weighted residual sum of squares sum w_i r_i^2
+  int dof = 0;                     // num_points - (degree + 1)
   double residual_variance = 0.0;  // rss / dof (0 when dof == 0)
-  int rank = 0;              // numerical rank of the design matrix
+  int rank = 0;                    // numerical rank of the design matrix
   bool full_rank = false;
 
   double Evaluate(double x) const;
@@ -84,17 +84,17 @@ PolynomialFit FitPolynomial(std::span<const double> x, std::span<const double> y
                             std::span<const double> weights = {});
 
 struct LackOfFitTest {
-  double sse = 0.0;        // weighted residual sum of squares of the fit
+  double sse = 0.0;             // weighted residual sum of squares of the fit
   double ss_pure_error = 0.0;   // sum over groups of w (y - weighted group mean)^2
   double ss_lack_of_fit = 0.0;  // sse - ss_pure_error
-  int groups = 0;          // c, number of replicate groups
-  int df_pure_error = 0;   // n - c
-  int df_lack_of_fit = 0;  // c - p
+  int groups = 0;               // c, number of replicate groups
+  int df_pure_error = 0;        // n - c
+  int df_lack_of_fit = 0;       // c - p
   double f_statistic = 0.0;     // (SSLF / df_LF) / (SSPE / df_PE)
-  double p_value = 1.0;    // P(F >= f_statistic) under F(df_LF, df_PE)
-  double alpha = 0.01;     // significance level used
-  bool valid = false;      // false when df_LF < 1, df_PE < 1 or SSPE == 0 (see message)
-  bool fit_accepted = false;  // no significant lack of fit at level alpha (p_value >= alpha)
+  double p_value = 1.0;         // P(F >= f_statistic) under F(df_LF, df_PE)
+  double alpha = 0.01;          // significance level used
+  bool valid = false;           // false when df_LF < 1, df_PE < 1 or SSPE == 0 (see message)
+  bool fit_accepted = false;    // no significant lack of fit at level alpha (p_value >= alpha)
   std::string message;
   std::string BriefReport() const;
 };
@@ -105,20 +105,19 @@ struct LackOfFitTest {
 // strongly uneven bin counts they inflate the lack-of-fit mean square (by about
 // mean(1/n_b) * mean(n_b)) and bias the test toward rejection; with nearly even counts (the
 // paper's simulation, ~5000 per bin) the test is as stated.
-LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
-                            std::span<const double> y, std::span<const double> weights,
-                            std::span<const long> group, double alpha = 0.01);
+LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x, std::span<const double> y,
+                            std::span<const double> weights, std::span<const long> group, double alpha = 0.01);
 
 // Upper tail of the Fisher F distribution, P(F >= f) for F(d1, d2) (Boost.Math).
 double FisherFUpperTail(double f, double d1, double d2);
 
 struct MasterCurve {
-  double z_max = 0.0;    // position of the fitted curve's extremum on [lo, hi] (see by_minimum)
-  double dz_max = 0.0;   // the fitted curve's value there (< 0 when by_minimum)
-  bool at_boundary = false;  // the extremum is at an end of the range (no interior one)
-  bool by_minimum = false;   // the curve's largest excursion is negative (drift the other way):
-                             // normalised by its minimum, so the master curve keeps its shape
-  bool valid = false;    // z_max != 0 and dz_max != 0 (else nothing can be normalised)
+  double z_max = 0.0;                 // position of the fitted curve's extremum on [lo, hi] (see by_minimum)
+  double dz_max = 0.0;                // the fitted curve's value there (< 0 when by_minimum)
+  bool at_boundary = false;           // the extremum is at an end of the range (no interior one)
+  bool by_minimum = false;            // the curve's largest excursion is negative (drift the other way):
+                                      // normalised by its minimum, so the master curve keeps its shape
+  bool valid = false;                 // z_max != 0 and dz_max != 0 (else nothing can be normalised)
   std::vector<double> z_normalised;   // z / z_max for each input point
   std::vector<double> dz_normalised;  // dz / dz_max
   std::string message;
@@ -127,8 +126,8 @@ struct MasterCurve {
 // Finds the fitted polynomial's maximum on [lo, hi] and normalises (z, dz) by (z_max, dz_max).
 // When the minimum is larger in magnitude than the maximum (a curve below zero: the drift goes
 // the other way), the minimum is used instead and `by_minimum` says so.
-MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi,
-                               std::span<const double> z, std::span<const double> dz);
+MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi, std::span<const double> z,
+                               std::span<const double> dz);
 
 // The paper's whole recipe for a drift curve: bins (means, 95 % CIs, counts), sampling weights
 // N/n, weighted polynomial fit, lack-of-fit F-test with replicates = points sharing a bin, and
@@ -145,12 +144,11 @@ struct DriftAnalysis {
   std::vector<double> weights;  // sampling weights per point
   PolynomialFit fit;
   LackOfFitTest lack_of_fit;
-  MasterCurve master;           // normalised on [min z, max z]
+  MasterCurve master;  // normalised on [min z, max z]
   std::string BriefReport() const;
 };
 
 // z: axial positions, dz: drift per pass (same units). Throws InputError on bad input.
-DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz,
-                           const DriftAnalysisOptions& options);
+DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz, const DriftAnalysisOptions& options);
 
 }  // namespace tumbler::core

@@ -54,14 +54,14 @@ const char* ToString(FileKind kind);  // "experiment" | "simulation"
 // The /meta group.
 struct FileMeta {
   FileKind kind = FileKind::kSimulation;
-  std::string source;       // the scene TOML text or the calibration JSON text (verbatim)
-  std::string source_name;  // where it came from, e.g. "scene.toml" (may be empty)
-  std::string tool_version; // empty on write = tumbler::kVersion; on read: what the file says
-  std::string tool_commit;  // empty on write = the build's commit (tumbler::kCommit); on read:
-                            // what the file says ("" for files written before it was kept)
-  std::vector<std::string> effects;            // what was active, e.g. {"friction", "rough_wall"}
-  std::map<std::string, MetaValue> extra;      // free keys: numbers or text (keys must not
-                                               // clash with the names above; see IsValid)
+  std::string source;                      // the scene TOML text or the calibration JSON text (verbatim)
+  std::string source_name;                 // where it came from, e.g. "scene.toml" (may be empty)
+  std::string tool_version;                // empty on write = tumbler::kVersion; on read: what the file says
+  std::string tool_commit;                 // empty on write = the build's commit (tumbler::kCommit); on read:
+                                           // what the file says ("" for files written before it was kept)
+  std::vector<std::string> effects;        // what was active, e.g. {"friction", "rough_wall"}
+  std::map<std::string, MetaValue> extra;  // free keys: numbers or text (keys must not
+                                           // clash with the names above; see IsValid)
   bool IsValid(std::string* why) const;
 };
 
@@ -71,24 +71,24 @@ struct FileMeta {
 // later frame must give the same fields with the same N, a larger step, and the first frame's
 // species and diameters (stored once; a programming mistake otherwise: std::invalid_argument).
 struct FrameView {
-  std::int64_t step = 0;                      // integration step
-  double time = 0.0;                          // s
-  std::span<const double> position;           // (N x 3), m          required
-  std::span<const double> velocity;           // (N x 3), m/s        optional (empty = absent)
-  std::span<const double> angular_velocity;   // (N x 3), rad/s      optional
-  std::span<const std::int32_t> species;      // (N), index          optional
-  std::span<const double> diameter;           // (N), m              optional
+  std::int64_t step = 0;                     // integration step
+  double time = 0.0;                         // s
+  std::span<const double> position;          // (N x 3), m          required
+  std::span<const double> velocity;          // (N x 3), m/s        optional (empty = absent)
+  std::span<const double> angular_velocity;  // (N x 3), rad/s      optional
+  std::span<const std::int32_t> species;     // (N), index          optional
+  std::span<const double> diameter;          // (N), m              optional
 };
 
 // One snapshot read back (owning). Absent fields are empty.
 struct Frame {
   std::int64_t step = 0;
-  double time = 0.0;                   // s
-  std::vector<double> position;        // (N x 3), m
-  std::vector<double> velocity;        // (N x 3), m/s
-  std::vector<double> angular_velocity;// (N x 3), rad/s
-  std::vector<std::int32_t> species;   // (N)
-  std::vector<double> diameter;        // (N), m
+  double time = 0.0;                     // s
+  std::vector<double> position;          // (N x 3), m
+  std::vector<double> velocity;          // (N x 3), m/s
+  std::vector<double> angular_velocity;  // (N x 3), rad/s
+  std::vector<std::int32_t> species;     // (N)
+  std::vector<double> diameter;          // (N), m
 
   std::size_t particles() const { return position.size() / 3; }
   FrameView view() const;
@@ -106,10 +106,10 @@ struct StoreWriterOptions {
   //        writer is destroyed without Commit(), so StoreWriter::Resume can continue it.
   //        Call Discard() to remove it explicitly.
   bool resumable = false;
-  int deflate_level = 4;          // 0 (off) .. 9
-  std::size_t chunk_frames = 1;   // frames per chunk along the (unlimited) frame dimension
-  bool write_xdmf = true;         // write "<target stem>.xdmf" on Commit when frames exist
-  std::string author;             // /h5md/author name: the person; "" = DefaultAuthor()
+  int deflate_level = 4;         // 0 (off) .. 9
+  std::size_t chunk_frames = 1;  // frames per chunk along the (unlimited) frame dimension
+  bool write_xdmf = true;        // write "<target stem>.xdmf" on Commit when frames exist
+  std::string author;            // /h5md/author name: the person; "" = DefaultAuthor()
 
   bool IsValid(std::string* why) const;
 };
@@ -136,8 +136,7 @@ class StoreWriter {
   // tables and arrays already in the file stay (rewrite them to replace them).
   // options.resumable is forced true. Throws InputError if there is no partial file, or it is
   // damaged, or not a tumbler store.
-  static StoreWriter Resume(std::filesystem::path target, std::int64_t last_step,
-                            StoreWriterOptions options = {});
+  static StoreWriter Resume(std::filesystem::path target, std::int64_t last_step, StoreWriterOptions options = {});
 
   ~StoreWriter();
   StoreWriter(StoreWriter&&) noexcept;
@@ -151,8 +150,8 @@ class StoreWriter {
   // Appends one snapshot to /particles/all/*/{value,step,time}.
   void AppendFrame(const FrameView& frame);
   std::size_t frame_count() const;
-  std::size_t particle_count() const;     // 0 before the first frame
-  std::int64_t last_step() const;         // step of the last frame; -1 when there is none
+  std::size_t particle_count() const;  // 0 before the first frame
+  std::int64_t last_step() const;      // step of the last frame; -1 when there is none
 
   // (Re)writes /observations/<table.name> (an existing group of that name is replaced).
   // Throws InputError if !table.IsValid.
@@ -198,9 +197,9 @@ class StoreReader {
   const std::filesystem::path& path() const;
   const FileMeta& meta() const;
 
-  bool has_snapshots() const;             // /particles/all/position exists
-  std::size_t frame_count() const;        // 0 without snapshots
-  std::size_t particle_count() const;     // N; 0 without snapshots
+  bool has_snapshots() const;               // /particles/all/position exists
+  std::size_t frame_count() const;          // 0 without snapshots
+  std::size_t particle_count() const;       // N; 0 without snapshots
   std::vector<std::int64_t> steps() const;  // (frames)
   std::vector<double> times() const;        // (frames), s
   // Frame i (0-based, i < frame_count(); else InputError). Fields the file lacks stay empty.

@@ -24,10 +24,10 @@
 namespace tumbler {
 
 struct TumblerKeys {
-  TumblerOptions tumbler;          // shape and size, m
-  double fill = 0.0;               // (0, 1); 0 = not given
-  double rpm = 0.0;                // rev/min; 0 = not given
-  double particle_diameter = 0.0;  // d, m; 0 = not given
+  TumblerOptions tumbler;                  // shape and size, m
+  double fill = 0.0;                       // (0, 1); 0 = not given
+  double rpm = 0.0;                        // rev/min; 0 = not given
+  double particle_diameter = 0.0;          // d, m; 0 = not given
   std::optional<double> band_z1, band_z2;  // m
 };
 

@@ -41,17 +41,17 @@ struct BandOptions {
   calibration::ImageAxis axis = calibration::ImageAxis::kX;  // image direction of the axis
   // Region of interest, px. roi_width = 0: automatic (the free surface inside the rim).
   int roi_x = 0, roi_y = 0, roi_width = 0, roi_height = 0;
-  double streamwise_fraction = 0.8;  // central fraction of the streamwise extent averaged, (0, 1]
-  int bin_px = 1;                    // columns per profile point
-  int saturation_level = 250;        // 8-bit level from which a pixel counts as glare
-  int background_order = 2;          // polynomial order of the illumination model, 0..3
-  double light_threshold = 0.0;      // threshold on q (log lightness ratio); 0 = automatic
-  bool binary_map = false;           // thresholded light map instead of the linear one
-  double smoothing_px = 0.0;          // Gaussian sigma on the lightness before classification, px
-                                     // (0 = automatic: 0.006 x the rim radius, about a bead radius)
-  double margin_fraction = 0.015;    // region eroded by this x the rim radius (px) at its edge
-  double min_column_fraction = 0.1;  // columns with fewer pixels than this x the most are dropped
-  core::PeakFitOptions fit;          // Gaussian(s) + baseline of the profile
+  double streamwise_fraction = 0.8;      // central fraction of the streamwise extent averaged, (0, 1]
+  int bin_px = 1;                        // columns per profile point
+  int saturation_level = 250;            // 8-bit level from which a pixel counts as glare
+  int background_order = 2;              // polynomial order of the illumination model, 0..3
+  double light_threshold = 0.0;          // threshold on q (log lightness ratio); 0 = automatic
+  bool binary_map = false;               // thresholded light map instead of the linear one
+  double smoothing_px = 0.0;             // Gaussian sigma on the lightness before classification, px
+                                         // (0 = automatic: 0.006 x the rim radius, about a bead radius)
+  double margin_fraction = 0.015;        // region eroded by this x the rim radius (px) at its edge
+  double min_column_fraction = 0.1;      // columns with fewer pixels than this x the most are dropped
+  core::PeakFitOptions fit;              // Gaussian(s) + baseline of the profile
   calibration::TopViewOptions top_view;  // rim detection and scale (diameter, corrections)
   bool IsValid(std::string* why) const;
 };
@@ -69,15 +69,15 @@ struct BandResult {
   // report; peak.center, sigma, center_err, sigma_err in px (errors +inf when undetermined);
   // peak.amplitude = light fraction at the peak above the baseline, 1.
   core::BandPeak peak;
-  bool has_scale = false;   // the rim was found: metres available
+  bool has_scale = false;                                               // the rim was found: metres available
   double center_m = 0, sigma_m = 0, center_err_m = 0, sigma_err_m = 0;  // z on the surface, m
-  double metres_per_px = 0; // along the axis, m/px
+  double metres_per_px = 0;                                             // along the axis, m/px
   bool rim_found = false;
-  calibration::Circle rim;  // px
+  calibration::Circle rim;                                  // px
   int roi_x = 0, roi_y = 0, roi_width = 0, roi_height = 0;  // bounding box of the region, px
-  double light_threshold = 0;  // threshold used on q
-  double light_fraction = 0;   // of the region's valid pixels
-  long long glare_pixels = 0;  // excluded as glare
+  double light_threshold = 0;                               // threshold used on q
+  double light_fraction = 0;                                // of the region's valid pixels
+  long long glare_pixels = 0;                               // excluded as glare
   core::PeakFitResult fit;
   BandProfile profile;
   std::string BriefReport() const;
@@ -86,8 +86,7 @@ struct BandResult {
 // Throws InputError for bad options, or when there is neither a rim nor an ROI. A region with no
 // light beads gives ok = false with a message.
 BandResult MeasureBand(const calibration::Raster& image, const BandOptions& options,
-                       const calibration::Intrinsics* intrinsics = nullptr,
-                       const std::string& what = "image");
+                       const calibration::Intrinsics* intrinsics = nullptr, const std::string& what = "image");
 
 // The number of rotations from a file name: the last group of digits in the stem
 // ("rot_004.png" -> 4, "band-25rot.jpg" -> 25). False when there is none.
@@ -96,7 +95,6 @@ bool RotationsFromFileName(const std::string& path, double* rotations);
 // Observation table `band` (observations.h): rotations [1], center [m], sigma [m],
 // center_err [m], plus center_px, sigma_px, center_err_px [px]. Needs has_scale for every
 // result (InputError otherwise).
-ObservationTable MakeBandTable(const std::vector<double>& rotations,
-                               const std::vector<BandResult>& results);
+ObservationTable MakeBandTable(const std::vector<double>& rotations, const std::vector<BandResult>& results);
 
 }  // namespace tumbler::imaging

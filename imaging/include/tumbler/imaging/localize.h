@@ -48,23 +48,22 @@ struct FloatView {
 
 struct LocalizeOptions {
   LocalizeMethod method = LocalizeMethod::kDisk;
-  int half_window = 6;          // px; the window is (2 h + 1)^2 pixels, clipped to the image
-  double sigma_guess = 2.0;     // px; start of the Gaussian width (kGaussian)
-  int max_iterations = 30;      // kGaussian
+  int half_window = 6;       // px; the window is (2 h + 1)^2 pixels, clipped to the image
+  double sigma_guess = 2.0;  // px; start of the Gaussian width (kGaussian)
+  int max_iterations = 30;   // kGaussian
   bool IsValid(std::string* why) const;
 };
 
 struct SpotEstimate {
-  bool ok = false;                  // false: too few pixels, singular system, fit diverged
-  Eigen::Vector2d position{0, 0};   // px, OpenCV convention
-  double amplitude = 0.0;           // A (kGaussian) or peak above background (others)
-  double sigma = 0.0;               // s, px (kGaussian; 0 otherwise)
-  double background = 0.0;          // b
-  int iterations = 0;               // solver iterations (kGaussian)
-  int pixels = 0;                   // pixels in the window
+  bool ok = false;                 // false: too few pixels, singular system, fit diverged
+  Eigen::Vector2d position{0, 0};  // px, OpenCV convention
+  double amplitude = 0.0;          // A (kGaussian) or peak above background (others)
+  double sigma = 0.0;              // s, px (kGaussian; 0 otherwise)
+  double background = 0.0;         // b
+  int iterations = 0;              // solver iterations (kGaussian)
+  int pixels = 0;                  // pixels in the window
 };
 
-SpotEstimate LocalizeSpot(const FloatView& image, const Eigen::Vector2d& start,
-                          const LocalizeOptions& options);
+SpotEstimate LocalizeSpot(const FloatView& image, const Eigen::Vector2d& start, const LocalizeOptions& options);
 
 }  // namespace tumbler::imaging

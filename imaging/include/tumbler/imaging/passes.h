@@ -32,44 +32,44 @@ enum class CycleSource {
 const char* ToString(CycleSource source);  // "estimate" | "given" | "geometry"
 
 struct PassOptions {
-  double rpm = 0.0;         // tumbler speed, rev/min (> 0)
-  double diameter = 0.0;    // sphere inner diameter D, m (> 0)
-  double fill = 0.0;        // fill fraction by volume, (0, 1)
-  int max_passes = 6;       // pairs with 1 <= n <= max_passes are kept (paper: 6)
+  double rpm = 0.0;            // tumbler speed, rev/min (> 0)
+  double diameter = 0.0;       // sphere inner diameter D, m (> 0)
+  double fill = 0.0;           // fill fraction by volume, (0, 1)
+  int max_passes = 6;          // pairs with 1 <= n <= max_passes are kept (paper: 6)
   std::int64_t tracer_id = 0;  // the `id` column
   CycleSource cycle = CycleSource::kEstimate;
-  double cycle_offset = 0.0;   // s, cycle(z) - tau_geom(z); used with kGiven
-  std::string cycle_origin;    // where a given offset came from (recorded, e.g. "--cycle 1.31 s")
+  double cycle_offset = 0.0;        // s, cycle(z) - tau_geom(z); used with kGiven
+  std::string cycle_origin;         // where a given offset came from (recorded, e.g. "--cycle 1.31 s")
   core::CycleFitOptions cycle_fit;  // for kEstimate (its max_passes is set to max_passes)
-  double window = 0.25;        // |dt / cycle - n| within this: n determined (integer_fraction)
+  double window = 0.25;             // |dt / cycle - n| within this: n determined (integer_fraction)
   bool IsValid(std::string* why) const;
 };
 
 struct Pass {
-  double z = 0.0;           // m, at the first sighting
-  double dz = 0.0;          // m per pass
+  double z = 0.0;   // m, at the first sighting
+  double dz = 0.0;  // m per pass
   int n_passes = 0;
-  double t_first = 0.0;     // s
-  double t_second = 0.0;    // s
-  double cycles = 0.0;      // (t2 - t1) / cycle before rounding (how well n is determined)
+  double t_first = 0.0;   // s
+  double t_second = 0.0;  // s
+  double cycles = 0.0;    // (t2 - t1) / cycle before rounding (how well n is determined)
   std::int64_t id = 0;
 };
 
 struct PassesSummary {
   std::vector<Pass> passes;
-  double level = 0.0;             // free-surface level h, m
-  double period = 0.0;            // T, s
-  int pairs = 0;                  // consecutive pairs of wall-mapped sightings considered
-  int same_pass = 0;              // pairs with n = 0 (one stay split by a long gap)
-  int beyond_max = 0;             // pairs with n > max_passes (dropped)
+  double level = 0.0;   // free-surface level h, m
+  double period = 0.0;  // T, s
+  int pairs = 0;        // consecutive pairs of wall-mapped sightings considered
+  int same_pass = 0;    // pairs with n = 0 (one stay split by a long gap)
+  int beyond_max = 0;   // pairs with n > max_passes (dropped)
   // The cycle used: cycle(z) = tau_geom(z) + cycle_offset.
   CycleSource cycle_source = CycleSource::kEstimate;  // kGeometry also when an estimate failed
-  std::string cycle_origin;       // the given offset's origin, or the estimate's note
-  double cycle_offset = 0.0;      // s
-  double cycle_equator = 0.0;     // s, cycle(0) (the cycle at every z for f = 50 %)
-  double integer_fraction = 0.0;  // of the pairs with 1/2 < dt / cycle <= max_passes + 1/2: within
-                                  // `window` of an integer (NaN when there are none)
-  int fraction_pairs = 0;         // those pairs
+  std::string cycle_origin;                           // the given offset's origin, or the estimate's note
+  double cycle_offset = 0.0;                          // s
+  double cycle_equator = 0.0;                         // s, cycle(0) (the cycle at every z for f = 50 %)
+  double integer_fraction = 0.0;                      // of the pairs with 1/2 < dt / cycle <= max_passes + 1/2: within
+                                                      // `window` of an integer (NaN when there are none)
+  int fraction_pairs = 0;                             // those pairs
 };
 
 // The geometric stay at z, tau_geom(z) = T (tau/T)(r(z), h) in s, for the sphere, fill and rpm

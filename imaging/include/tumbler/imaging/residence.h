@@ -28,12 +28,12 @@
 namespace tumbler::imaging {
 
 struct ResidenceFromSightingsOptions {
-  double fps = 0.0;           // frames per second of the video (> 0)
-  double omega = 0.0;         // rotation rate about +z, rad/s (sign: phi grows for omega > 0; != 0)
-  int margin_frames = 2;      // look this many frames before/after a sighting for the view's edge
-  double edge_px = 3.0;       // a wall point closer than this to the image border is not seen
-  int min_detections = 3;     // shorter sightings give no residence
-  std::int64_t tracer_id = 0; // the `id` column
+  double fps = 0.0;            // frames per second of the video (> 0)
+  double omega = 0.0;          // rotation rate about +z, rad/s (sign: phi grows for omega > 0; != 0)
+  int margin_frames = 2;       // look this many frames before/after a sighting for the view's edge
+  double edge_px = 3.0;        // a wall point closer than this to the image border is not seen
+  int min_detections = 3;      // shorter sightings give no residence
+  std::int64_t tracer_id = 0;  // the `id` column
   bool IsValid(std::string* why) const;
 };
 
@@ -48,9 +48,9 @@ struct ResidenceRow {
 
 struct ResidenceFromSightings {
   std::vector<ResidenceRow> rows;
-  int sightings = 0;           // wall-mapped sightings of >= min_detections
-  int complete = 0;            // of which the camera saw both ends
-  int next_cycle = 0;          // complete ones followed by a sighting one cycle later whose start it saw
+  int sightings = 0;   // wall-mapped sightings of >= min_detections
+  int complete = 0;    // of which the camera saw both ends
+  int next_cycle = 0;  // complete ones followed by a sighting one cycle later whose start it saw
 };
 
 // `passes` gives the cycle (PassesSummary::cycle_offset, level, period) that decides n = 1.

@@ -51,24 +51,24 @@ enum class SectionMethod { kTwoStage, kKmeans3 };
 
 struct SectionOptions {
   SectionMethod method = SectionMethod::kTwoStage;  // pixel classification (see above)
-  calibration::OutlineOptions outline;  // tumbler outline detection
-  double diameter = 0.14;       // tumbler diameter (of the cut circle), m
-  double rim_margin_px = 0.0;   // inside = distance < r - margin; 0 = automatic (r / 150 + 1)
-  int kmeans_samples = 20000;   // pixels sampled for k-means
+  calibration::OutlineOptions outline;              // tumbler outline detection
+  double diameter = 0.14;                           // tumbler diameter (of the cut circle), m
+  double rim_margin_px = 0.0;                       // inside = distance < r - margin; 0 = automatic (r / 150 + 1)
+  int kmeans_samples = 20000;                       // pixels sampled for k-means
   int kmeans_attempts = 3;
-  unsigned seed = 12345;        // sampling seed (results are deterministic)
-  double blur_px = 0.0;         // Gaussian sigma of the work copy's Lab before clustering, px
-                                // (full-resolution px); 0 = automatic (0.7 work px)
-  double lightness_blur_px = 0; // sigma of the bead lightness used for dark vs light (kTwoStage),
-                                // full-resolution px; 0 = automatic (0.35 x the estimated bead radius)
-  double chroma_weight = 2.0;   // weight of Lab a, b against L in the clustering distance
-  int mode_px = 0;              // mode filter size, px (odd); 0 = automatic (3)
-  double surface_coverage = 0.4;// bead coverage that marks the free surface, 1
-  double smoothing_px = 0.0;    // light-fraction smoothing sigma along rows, px; 0 = automatic (r / 40)
-  double min_band_level = 0.3;  // rows whose smoothed light fraction never reaches this: no band
-  int row_step_px = 0;          // rows between band samples; 0 = automatic (about 100 rows)
-  double plane_x = 0.0;         // x offset of the cut plane, m (for the observations)
-  int max_work_side_px = 0;     // longer side of the work copy (clustering, lightness), px; 0 = 2048
+  unsigned seed = 12345;          // sampling seed (results are deterministic)
+  double blur_px = 0.0;           // Gaussian sigma of the work copy's Lab before clustering, px
+                                  // (full-resolution px); 0 = automatic (0.7 work px)
+  double lightness_blur_px = 0;   // sigma of the bead lightness used for dark vs light (kTwoStage),
+                                  // full-resolution px; 0 = automatic (0.35 x the estimated bead radius)
+  double chroma_weight = 2.0;     // weight of Lab a, b against L in the clustering distance
+  int mode_px = 0;                // mode filter size, px (odd); 0 = automatic (3)
+  double surface_coverage = 0.4;  // bead coverage that marks the free surface, 1
+  double smoothing_px = 0.0;      // light-fraction smoothing sigma along rows, px; 0 = automatic (r / 40)
+  double min_band_level = 0.3;    // rows whose smoothed light fraction never reaches this: no band
+  int row_step_px = 0;            // rows between band samples; 0 = automatic (about 100 rows)
+  double plane_x = 0.0;           // x offset of the cut plane, m (for the observations)
+  int max_work_side_px = 0;       // longer side of the work copy (clustering, lightness), px; 0 = 2048
   bool IsValid(std::string* why) const;
 };
 
@@ -80,15 +80,15 @@ struct SectionBandRow {
 };
 
 struct SectionResult {
-  calibration::Circle circle;         // px
+  calibration::Circle circle;                                          // px
   double fraction_light = 0, fraction_dark = 0, fraction_gelatin = 0;  // of the inside pixels
   bool surface_found = false;
-  double surface_y = 0;               // px
+  double surface_y = 0;  // px
   double metres_per_px = 0;
-  std::vector<SectionBandRow> band;   // from the surface down
-  calibration::Raster labels;         // 1 channel: 0 outside, 1 gelatin, 2 dark, 3 light
-  double class_lab[3][3] = {};        // cluster centres (gelatin, dark, light) in 8-bit Lab
-  double bead_radius_px = 0;          // bead radius estimated from the bead runs (mean chord = pi R / 2), px
+  std::vector<SectionBandRow> band;  // from the surface down
+  calibration::Raster labels;        // 1 channel: 0 outside, 1 gelatin, 2 dark, 3 light
+  double class_lab[3][3] = {};       // cluster centres (gelatin, dark, light) in 8-bit Lab
+  double bead_radius_px = 0;         // bead radius estimated from the bead runs (mean chord = pi R / 2), px
   std::string BriefReport() const;
 };
 

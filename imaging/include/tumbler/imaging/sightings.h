@@ -15,27 +15,27 @@ namespace tumbler::imaging {
 
 struct Detection {
   std::int64_t frame = 0;
-  double x = 0.0, y = 0.0;      // px, sub-pixel, OpenCV convention
-  double area = 0.0;            // px^2 of the colour blob
-  double amplitude = 0.0;       // spot amplitude in the tracer channel (1 = the tracer colour)
-  double axis_ratio = 1.0;      // major/minor axis of the blob
-  bool wall_ok = false;         // the wall camera mapped it to the wall
-  double z = 0.0;               // m (valid iff wall_ok)
-  double phi = 0.0;             // rad (valid iff wall_ok)
-  std::int64_t id = 0;          // tracer id (the index of its colour)
+  double x = 0.0, y = 0.0;  // px, sub-pixel, OpenCV convention
+  double area = 0.0;        // px^2 of the colour blob
+  double amplitude = 0.0;   // spot amplitude in the tracer channel (1 = the tracer colour)
+  double axis_ratio = 1.0;  // major/minor axis of the blob
+  bool wall_ok = false;     // the wall camera mapped it to the wall
+  double z = 0.0;           // m (valid iff wall_ok)
+  double phi = 0.0;         // rad (valid iff wall_ok)
+  std::int64_t id = 0;      // tracer id (the index of its colour)
 };
 
 struct Sighting {
   std::int64_t first_frame = 0;
   std::int64_t last_frame = 0;
-  int detections = 0;           // frames with a detection (<= last - first + 1)
-  double x = 0.0, y = 0.0;      // mean position, px
-  double vx = 0.0, vy = 0.0;    // mean velocity, px/frame (0 for a single detection)
-  double t_mid = 0.0;           // middle time (first + last) / 2 / fps, s
-  bool wall_ok = false;         // at least one detection mapped to the wall
-  double z = 0.0;               // mean z of the mapped detections, m
-  double phi = 0.0;             // mean phi, rad
-  std::int64_t id = 0;          // tracer id
+  int detections = 0;         // frames with a detection (<= last - first + 1)
+  double x = 0.0, y = 0.0;    // mean position, px
+  double vx = 0.0, vy = 0.0;  // mean velocity, px/frame (0 for a single detection)
+  double t_mid = 0.0;         // middle time (first + last) / 2 / fps, s
+  bool wall_ok = false;       // at least one detection mapped to the wall
+  double z = 0.0;             // mean z of the mapped detections, m
+  double phi = 0.0;           // mean phi, rad
+  std::int64_t id = 0;        // tracer id
 };
 
 struct LinkOptions {
@@ -71,8 +71,7 @@ class SightingLinker {
 };
 
 // Links each tracer id's detections on their own; sightings sorted by first frame, then id.
-std::vector<Sighting> LinkSightings(const std::vector<Detection>& detections,
-                                    const LinkOptions& options, double fps);
+std::vector<Sighting> LinkSightings(const std::vector<Detection>& detections, const LinkOptions& options, double fps);
 // Sorts sightings of several tracers by first frame, then id (stable).
 void SortSightings(std::vector<Sighting>* sightings);
 

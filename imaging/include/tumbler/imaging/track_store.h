@@ -14,11 +14,11 @@ namespace tumbler::imaging {
 
 // What the file says about where the measurement came from.
 struct TrackSource {
-  std::string video;              // the video, as given
-  std::string camera_text;        // the camera model the wall mapping used (JSON), or ""
-  std::string camera_name;        // its file, or ""
-  std::string author;             // /h5md/author; "" = core DefaultAuthor()
-  double particle_diameter = 0.0; // m, the beads' diameter for the tumbler keys; 0 = not given
+  std::string video;               // the video, as given
+  std::string camera_text;         // the camera model the wall mapping used (JSON), or ""
+  std::string camera_name;         // its file, or ""
+  std::string author;              // /h5md/author; "" = core DefaultAuthor()
+  double particle_diameter = 0.0;  // m, the beads' diameter for the tumbler keys; 0 = not given
 };
 
 // The cycle the passes used, as key/value strings (table attributes; /meta under "passes.").

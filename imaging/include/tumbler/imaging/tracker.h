@@ -14,18 +14,16 @@
 // Detection: a whole frame is first read at reduced resolution (the centre pixel of every
 // grid_step x grid_step block; point_scan = false: block means, a box filter that also lifts the
 // SNR), the windows around open sightings as block means (row sums with SIMD, no per-frame
-// allocation); blocks within a colour threshold form candidates; each candidate is re-examined at full resolution in its neighbourhood (colour
-// labels on a lightly smoothed copy, one mask per tracer colour present), and rejected by size
-// (area vs min/max radius), shape (axis ratio of the second moments) and colour. Localisation
-// runs on the tracer's channel: the projection of the pixel's colour on the tracer's chroma
-// direction (grey -> 0, the tracer colour -> 1; linear in the mixing fraction, so an
-// anti-aliased or blurred edge keeps its sub-pixel information); pixels near another tracer's
-// colour are set to 0 first, so a neighbouring tracer does not pull the estimate; for the disk
-// method (the default) so are the pixels more than 2 px outside the tracer's colour blob.
-// Without given colours the tracers are found as the odd-coloured beads (ColorFinder): over the
-// first `auto_color_frames` frames, blocks whose chroma lies far from the frame's median chroma
-// are collected, and every well-populated hue among them that a bead's worth of blocks shows in
-// one frame is a tracer colour (none: no tracer, an empty result with a warning, not an error).
+// allocation); blocks within a colour threshold form candidates; each candidate is re-examined at full resolution in
+// its neighbourhood (colour labels on a lightly smoothed copy, one mask per tracer colour present), and rejected by
+// size (area vs min/max radius), shape (axis ratio of the second moments) and colour. Localisation runs on the tracer's
+// channel: the projection of the pixel's colour on the tracer's chroma direction (grey -> 0, the tracer colour -> 1;
+// linear in the mixing fraction, so an anti-aliased or blurred edge keeps its sub-pixel information); pixels near
+// another tracer's colour are set to 0 first, so a neighbouring tracer does not pull the estimate; for the disk method
+// (the default) so are the pixels more than 2 px outside the tracer's colour blob. Without given colours the tracers
+// are found as the odd-coloured beads (ColorFinder): over the first `auto_color_frames` frames, blocks whose chroma
+// lies far from the frame's median chroma are collected, and every well-populated hue among them that a bead's worth of
+// blocks shows in one frame is a tracer colour (none: no tracer, an empty result with a warning, not an error).
 // TrackVideo makes this a first pass over those frames and then rewinds the source.
 #include <array>
 #include <cstdint>
@@ -43,49 +41,49 @@
 
 namespace tumbler::imaging {
 
-using Rgb = std::array<double, 3>;         // R, G, B in 0..255
-inline constexpr int kMaxTracers = 8;      // tracer colours one tracker follows
+using Rgb = std::array<double, 3>;     // R, G, B in 0..255
+inline constexpr int kMaxTracers = 8;  // tracer colours one tracker follows
 
 struct TrackerOptions {
-  std::vector<Rgb> tracer_colors;   // one per tracer (id = index); empty = find them
-  int max_tracers = kMaxTracers;    // colours found at most (auto mode), 1..kMaxTracers
-  int auto_color_frames = 300;      // frames examined to find the tracer colours
-  double auto_min_chroma = 18.0;    // Lab chroma distance from the median that counts as odd
-  double color_threshold = 0.0;     // Lab chroma distance to a tracer colour for its pixels;
-                                    // 0 = min(half its chroma, 0.45 x the distance to the
-                                    // nearest other tracer colour)
+  std::vector<Rgb> tracer_colors;      // one per tracer (id = index); empty = find them
+  int max_tracers = kMaxTracers;       // colours found at most (auto mode), 1..kMaxTracers
+  int auto_color_frames = 300;         // frames examined to find the tracer colours
+  double auto_min_chroma = 18.0;       // Lab chroma distance from the median that counts as odd
+  double color_threshold = 0.0;        // Lab chroma distance to a tracer colour for its pixels;
+                                       // 0 = min(half its chroma, 0.45 x the distance to the
+                                       // nearest other tracer colour)
   double min_color_separation = 12.0;  // Lab chroma units: tracer colours closer than this, or
                                        // than 8 x the video's chroma noise, are an error
-  double min_value = 25.0;          // pixels darker than this (max channel, 0..255) have no colour
-  double min_radius = 2.0;          // px, smallest tracer blob (area >= pi r^2 / 2)
-  double max_radius = 30.0;         // px, largest tracer blob (area <= 2 pi r^2)
-  double max_axis_ratio = 3.0;      // blob elongation limit (motion blur elongates)
-  int grid_step = 0;                // px, block size of the coarse scan; 0 = from min_radius
-  int full_scan_every = 0;          // frames; while every tracer has an open sighting
-                                    // (TrackVideo) only the windows around their predicted
-                                    // positions are searched; > 0: the whole frame too every
-                                    // this many frames; with a tracer not in view, every frame
-                                    // is searched whole (block means first, full resolution
-                                    // only around candidates)
-  bool point_scan = true;           // a whole frame's coarse scan reads one pixel per block
-                                    // (its centre) instead of the block mean: ~3x cheaper,
-                                    // noisier; false = block means everywhere
-  LocalizeOptions localize;         // method and window (half_window 0 = from the blob size)
+  double min_value = 25.0;             // pixels darker than this (max channel, 0..255) have no colour
+  double min_radius = 2.0;             // px, smallest tracer blob (area >= pi r^2 / 2)
+  double max_radius = 30.0;            // px, largest tracer blob (area <= 2 pi r^2)
+  double max_axis_ratio = 3.0;         // blob elongation limit (motion blur elongates)
+  int grid_step = 0;                   // px, block size of the coarse scan; 0 = from min_radius
+  int full_scan_every = 0;             // frames; while every tracer has an open sighting
+                                       // (TrackVideo) only the windows around their predicted
+                                       // positions are searched; > 0: the whole frame too every
+                                       // this many frames; with a tracer not in view, every frame
+                                       // is searched whole (block means first, full resolution
+                                       // only around candidates)
+  bool point_scan = true;              // a whole frame's coarse scan reads one pixel per block
+                                       // (its centre) instead of the block mean: ~3x cheaper,
+                                       // noisier; false = block means everywhere
+  LocalizeOptions localize;            // method and window (half_window 0 = from the blob size)
   LinkOptions link;
   bool IsValid(std::string* why) const;
 };
 
 // Counters of one run (numerical trouble and what was rejected; never thrown).
 struct TrackCounters {
-  std::int64_t frames = 0;              // frames processed
-  std::int64_t decode_failures = 0;     // frames that failed to decode (skipped)
-  std::int64_t candidates = 0;          // colour blobs examined
+  std::int64_t frames = 0;           // frames processed
+  std::int64_t decode_failures = 0;  // frames that failed to decode (skipped)
+  std::int64_t candidates = 0;       // colour blobs examined
   std::int64_t rejected_size = 0;
   std::int64_t rejected_shape = 0;
-  std::int64_t rejected_fit = 0;        // localisation failed
+  std::int64_t rejected_fit = 0;  // localisation failed
   std::int64_t detections = 0;
   std::int64_t multi_detection_frames = 0;  // frames with more than one tracer-coloured blob
-  std::int64_t off_wall = 0;            // detections the wall camera could not map
+  std::int64_t off_wall = 0;                // detections the wall camera could not map
 };
 
 // Frame-by-frame tracker (streaming). Construct with known colours, or set them later (e.g.
@@ -102,8 +100,8 @@ class Tracker {
   // two are closer than max(min_color_separation, 8 x chroma_noise) (chroma_noise: the video's
   // colour noise per Lab axis, EstimateChromaNoise; 0 = unknown).
   void SetTracerColors(const std::vector<Rgb>& colors, double chroma_noise = 0.0);
-  bool has_color() const;       // at least one tracer colour
-  int tracers() const;          // number of tracer colours
+  bool has_color() const;  // at least one tracer colour
+  int tracers() const;     // number of tracer colours
   Rgb tracer_color(int id) const;
   // Tracer id's channel is c = w . (B, G, R) (grey -> 0, the tracer colour -> 1): w in BGR order.
   std::array<double, 3> channel_weights_bgr(int id = 0) const;
@@ -161,23 +159,23 @@ struct TrackResult {
   double fps = 0.0;
   std::int64_t frames = 0;
   std::int64_t decode_failures = 0;
-  std::vector<std::string> warnings;         // undecodable frames, tracers never seen, no colour found
-  bool tracer_found = false;                 // a colour was given or found
-  bool tracer_color_auto = false;            // the colours were found (not given)
-  std::vector<TracerSummary> tracers;        // per tracer id: colour and counts
-  double chroma_noise = 0.0;                 // EstimateChromaNoise of the first frame
-  std::vector<Detection> detections;         // by frame, then id
-  std::vector<Sighting> sightings;           // by first frame, then id
-  bool has_passes = false;                   // wall camera + rpm + fill were given
-  PassesSummary passes;                      // all tracers' passes (each keeps its id), by t_first
+  std::vector<std::string> warnings;   // undecodable frames, tracers never seen, no colour found
+  bool tracer_found = false;           // a colour was given or found
+  bool tracer_color_auto = false;      // the colours were found (not given)
+  std::vector<TracerSummary> tracers;  // per tracer id: colour and counts
+  double chroma_noise = 0.0;           // EstimateChromaNoise of the first frame
+  std::vector<Detection> detections;   // by frame, then id
+  std::vector<Sighting> sightings;     // by first frame, then id
+  bool has_passes = false;             // wall camera + rpm + fill were given
+  PassesSummary passes;                // all tracers' passes (each keeps its id), by t_first
   TrackCounters counters;
-  double seconds = 0.0;                      // wall time of the run
+  double seconds = 0.0;  // wall time of the run
 };
 
 struct TrackRunOptions {
   TrackerOptions tracker;
   std::optional<calibration::WallCamera> wall_camera;  // maps detections to (z, phi)
-  std::optional<PassOptions> passes;                    // needs the wall camera
+  std::optional<PassOptions> passes;                   // needs the wall camera
   // Called every `progress_every` frames with (frames done, frame count hint or -1).
   std::function<void(std::int64_t, std::int64_t)> progress;
   std::int64_t progress_every = 300;

@@ -23,7 +23,7 @@ namespace tumbler::imaging {
 struct BgrView {
   int width = 0;
   int height = 0;
-  std::size_t stride = 0;          // bytes per row
+  std::size_t stride = 0;  // bytes per row
   const std::uint8_t* data = nullptr;
   bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
 };
@@ -34,8 +34,8 @@ struct VideoFrame {
 };
 
 struct VideoSourceOptions {
-  double fps_override = 0.0;        // > 0: use this frame rate (1/s) instead of the container's
-  double sequence_fps = 30.0;       // frame rate of an image sequence (1/s) unless overridden
+  double fps_override = 0.0;          // > 0: use this frame rate (1/s) instead of the container's
+  double sequence_fps = 30.0;         // frame rate of an image sequence (1/s) unless overridden
   int max_consecutive_failures = 25;  // a video stops after this many undecodable frames in a row
   bool IsValid(std::string* why) const;
 };
@@ -59,8 +59,8 @@ class VideoSource {
   std::int64_t frame_count_hint() const;  // container's frame count; -1 when unknown
   int width() const;
   int height() const;
-  std::int64_t frames_read() const;       // frames delivered so far
-  std::int64_t decode_failures() const;   // frames skipped because they failed to decode
+  std::int64_t frames_read() const;                  // frames delivered so far
+  std::int64_t decode_failures() const;              // frames skipped because they failed to decode
   const std::vector<std::string>& warnings() const;  // one line per skipped frame (capped)
 
  private:

@@ -49,17 +49,17 @@ using Bgr = std::array<double, 3>;  // B, G, R in 0..255
 
 // Colours (BGR, 0..255).
 struct Palette {
-  Bgr dark{60, 52, 48};          // species 0
-  Bgr light{200, 212, 220};      // species 1 (the band)
+  Bgr dark{60, 52, 48};      // species 0
+  Bgr light{200, 212, 220};  // species 1 (the band)
   // Tracer k (the k-th species-2 particle in id order): tracers[k]; tracers beyond the list take
   // DefaultTracerColors()[k] (the first is red, 45, 55, 215).
   std::vector<Bgr> tracers;
-  Bgr wall_bead{85, 85, 85};     // species -1 (fixed wall particles)
-  Bgr gap{28, 28, 28};           // wall view: between the beads (the dark inside of the bed)
-  Bgr background{30, 30, 35};    // outside the tumbler
-  Bgr shell{95, 90, 85};         // top view: the empty inside of the shell; section: the shell ring
-  Bgr rim{215, 215, 215};        // top view: the shell's edge between its silhouettes
-  Bgr gelatin{70, 150, 200};     // section: gelatin (orange-ish)
+  Bgr wall_bead{85, 85, 85};   // species -1 (fixed wall particles)
+  Bgr gap{28, 28, 28};         // wall view: between the beads (the dark inside of the bed)
+  Bgr background{30, 30, 35};  // outside the tumbler
+  Bgr shell{95, 90, 85};       // top view: the empty inside of the shell; section: the shell ring
+  Bgr rim{215, 215, 215};      // top view: the shell's edge between its silhouettes
+  Bgr gelatin{70, 150, 200};   // section: gelatin (orange-ish)
   Bgr ColorOf(int species) const;
   Bgr TracerColor(int k) const;  // tracer k (0-based): tracers[k] if given, else the default k
 };
@@ -70,11 +70,11 @@ const std::vector<Bgr>& DefaultTracerColors();
 
 // Post effects, each off by default.
 struct Effects {
-  bool shading = false;     // beads as shaded spheres (brightness 0.55 + 0.45 cos) instead of flat
-  double vignetting = 0.0;  // brightness x (1 - vignetting (rho / rho_corner)^2), in [0, 1)
-  double blur_px = 0.0;     // Gaussian blur sigma, px (0 = off)
-  double noise_sigma = 0.0; // white Gaussian sensor noise per channel, 8-bit grey levels (0 = off)
-  unsigned seed = 1;        // noise seed (frame k uses seed + k)
+  bool shading = false;      // beads as shaded spheres (brightness 0.55 + 0.45 cos) instead of flat
+  double vignetting = 0.0;   // brightness x (1 - vignetting (rho / rho_corner)^2), in [0, 1)
+  double blur_px = 0.0;      // Gaussian blur sigma, px (0 = off)
+  double noise_sigma = 0.0;  // white Gaussian sensor noise per channel, 8-bit grey levels (0 = off)
+  unsigned seed = 1;         // noise seed (frame k uses seed + k)
   bool IsValid(std::string* why) const;
 };
 
@@ -106,7 +106,7 @@ struct TracerTruth {
 };
 
 struct WallFrameStats {
-  int beads_drawn = 0;    // disks on the wall in view
+  int beads_drawn = 0;  // disks on the wall in view
 };
 
 // Renders wall-camera frames. The pixel -> wall map is traced once at construction.
@@ -143,11 +143,11 @@ calibration::WallCamera DefaultWallCamera(double inner_radius, double thickness,
 // --- (b) top view ------------------------------------------------------------------------------
 
 struct TopViewRenderOptions {
-  int width = 640, height = 480;   // px
-  double inner_radius = 0.02;      // Ri, m
-  double thickness = 0.003;        // shell, m (the rim ring between the silhouettes)
-  double camera_height = 0.0;      // camera centre above the axis, m; 0 = 10 x 2 Ro
-  double focal_px = 0.0;           // 0 = the outer rim fills 90 % of the shorter image side
+  int width = 640, height = 480;                    // px
+  double inner_radius = 0.02;                       // Ri, m
+  double thickness = 0.003;                         // shell, m (the rim ring between the silhouettes)
+  double camera_height = 0.0;                       // camera centre above the axis, m; 0 = 10 x 2 Ro
+  double focal_px = 0.0;                            // 0 = the outer rim fills 90 % of the shorter image side
   std::array<double, 5> distortion{0, 0, 0, 0, 0};  // k1, k2, p1, p2, k3
   Effects effects;
   Palette palette;
@@ -157,39 +157,38 @@ struct TopViewRenderOptions {
 };
 
 struct TopTruth {
-  bool band_found = false;   // a Gaussian was fitted to the light fraction
-  double center_m = 0, sigma_m = 0;     // along z, m (z of the visible bead surface points)
-  double center_px = 0, sigma_px = 0;   // along image x, px
+  bool band_found = false;                      // a Gaussian was fitted to the light fraction
+  double center_m = 0, sigma_m = 0;             // along z, m (z of the visible bead surface points)
+  double center_px = 0, sigma_px = 0;           // along image x, px
   double rim_cx = 0, rim_cy = 0, rim_r_px = 0;  // the outer silhouette (pinhole, no distortion), px
-  double rim_diameter_m = 0;            // 2 Ro: pass it as the band's rim diameter
+  double rim_diameter_m = 0;                    // 2 Ro: pass it as the band's rim diameter
   double camera_height_m = 0;
-  double light_fraction = 0;            // of the bead pixels
+  double light_fraction = 0;                   // of the bead pixels
   double light_mean_m = 0, light_mean_px = 0;  // mean z (m) / image x (px) of the light bead pixels
                                                // (defined also when no Gaussian fits)
   std::int64_t bead_pixels = 0;
-  std::string message;                  // the fit's brief report
+  std::string message;  // the fit's brief report
 };
 
-calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions& options,
-                                  TopTruth* truth = nullptr);
+calibration::Raster RenderTopView(const Frame& frame, const TopViewRenderOptions& options, TopTruth* truth = nullptr);
 
 // --- (c) section -------------------------------------------------------------------------------
 
 struct SectionRenderOptions {
-  int width = 640, height = 480;   // px
-  double plane_x = 0.0;            // the cut plane x = plane_x, m
-  double inner_radius = 0.02;      // Ri, m
-  double thickness = 0.003;        // shell, m
-  double px_per_m = 0.0;           // scale; 0 = the cut circle fills 92 % of the shorter side
-  bool draw_shell = false;         // draw the cut shell ring (thickness); off: the gelatin block
-                                   // taken out of the tumbler, as photographed in the paper
+  int width = 640, height = 480;  // px
+  double plane_x = 0.0;           // the cut plane x = plane_x, m
+  double inner_radius = 0.02;     // Ri, m
+  double thickness = 0.003;       // shell, m
+  double px_per_m = 0.0;          // scale; 0 = the cut circle fills 92 % of the shorter side
+  bool draw_shell = false;        // draw the cut shell ring (thickness); off: the gelatin block
+                                  // taken out of the tumbler, as photographed in the paper
   Effects effects;
   Palette palette;
   bool IsValid(std::string* why) const;
 };
 
 struct SectionTruth {
-  double cx = 0, cy = 0;           // centre of the cut circle (the axis), px
+  double cx = 0, cy = 0;  // centre of the cut circle (the axis), px
   double r_inner_px = 0, r_outer_px = 0;
   double px_per_m = 0;
   int disks_light = 0, disks_dark = 0;

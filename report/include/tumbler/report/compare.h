@@ -34,12 +34,12 @@
 namespace tumbler::report {
 
 struct CompareOptions {
-  double bin_width_d = 1.25;         // drift bin width in particle diameters (paper: 1.25)
-  double confidence = 0.95;          // level of the bin confidence intervals, in (0, 1)
-  int fit_degree = 3;                // weighted polynomial degree, 1..4 (paper: cubic)
-  double lack_of_fit_alpha = 0.01;   // significance level of the lack-of-fit F-test (paper: 1 %)
-  std::size_t min_bin_count = 2;     // bins with fewer passes on a side get no CI, not compared
-  std::size_t max_points = 20000;    // individual passes drawn per side (all are analysed)
+  double bin_width_d = 1.25;        // drift bin width in particle diameters (paper: 1.25)
+  double confidence = 0.95;         // level of the bin confidence intervals, in (0, 1)
+  int fit_degree = 3;               // weighted polynomial degree, 1..4 (paper: cubic)
+  double lack_of_fit_alpha = 0.01;  // significance level of the lack-of-fit F-test (paper: 1 %)
+  std::size_t min_bin_count = 2;    // bins with fewer passes on a side get no CI, not compared
+  std::size_t max_points = 20000;   // individual passes drawn per side (all are analysed)
   // Fold the drift about the equator before analysing it (the paper's Fig. 8b shows the right
   // hemisphere): z -> |z|, dz -> sign(z) dz, so both hemispheres' passes fill one curve on
   // 0 <= z/w <= 1 whose poleward drift is positive.
@@ -59,60 +59,60 @@ struct CompareOptions {
 
 // What a file says about its tumbler.
 struct TumblerInfo {
-  bool known = false;              // shape, size and fill found and valid
-  TumblerOptions tumbler;          // shape and size, m
-  double fill = 0.0;               // fraction of the volume, (0, 1)
-  double particle_diameter = 0.0;  // d, m; 0 = not given
-  double rpm = 0.0;                // rotation speed, rev/min; 0 = not given
-  double level = 0.0;              // free-surface level h, m (when known)
-  double half_width = 0.0;         // free-surface half width w, m (when known)
+  bool known = false;                   // shape, size and fill found and valid
+  TumblerOptions tumbler;               // shape and size, m
+  double fill = 0.0;                    // fraction of the volume, (0, 1)
+  double particle_diameter = 0.0;       // d, m; 0 = not given
+  double rpm = 0.0;                     // rotation speed, rev/min; 0 = not given
+  double level = 0.0;                   // free-surface level h, m (when known)
+  double half_width = 0.0;              // free-surface half width w, m (when known)
   double band_z1 = 0.0, band_z2 = 0.0;  // initial colored band z1 < z < z2, m (both 0: none)
-  std::string from;                // where it was found ("/meta extra", "/meta source [tumbler]",
-                                   // "borrowed from <other file>")
-  std::string Describe() const;    // e.g. "sphere D = 14 cm, f = 30 %, d = 2 mm, 30 rpm"
+  std::string from;                     // where it was found ("/meta extra", "/meta source [tumbler]",
+                                        // "borrowed from <other file>")
+  std::string Describe() const;         // e.g. "sphere D = 14 cm, f = 30 %, d = 2 mm, 30 rpm"
 };
 
 struct DriftBin {
-  double lo = 0.0, hi = 0.0;       // bin edges, z/w
-  double center = 0.0;             // (lo + hi)/2, z/w
-  std::size_t n = 0;               // passes in the bin
-  double mean = 0.0;               // mean dz/d
-  double std_error = 0.0;          // standard error of the mean, dz/d (NaN for n < 2)
-  double ci_half = 0.0;            // half width of the confidence interval (Student t), dz/d
+  double lo = 0.0, hi = 0.0;  // bin edges, z/w
+  double center = 0.0;        // (lo + hi)/2, z/w
+  std::size_t n = 0;          // passes in the bin
+  double mean = 0.0;          // mean dz/d
+  double std_error = 0.0;     // standard error of the mean, dz/d (NaN for n < 2)
+  double ci_half = 0.0;       // half width of the confidence interval (Student t), dz/d
 };
 
 struct DriftFit {
-  bool ok = false;                 // false: too few distinct bins/passes (see note)
+  bool ok = false;  // false: too few distinct bins/passes (see note)
   int degree = 3;
   std::vector<double> coefficients;  // dz/d = sum c_k (z/w)^k, k = 0..degree
-  double f_statistic = 0.0;        // lack-of-fit F
-  int df_lack_of_fit = 0;          // numerator degrees of freedom (bins - parameters)
-  int df_pure_error = 0;           // denominator degrees of freedom (passes - bins)
+  double f_statistic = 0.0;          // lack-of-fit F
+  int df_lack_of_fit = 0;            // numerator degrees of freedom (bins - parameters)
+  int df_pure_error = 0;             // denominator degrees of freedom (passes - bins)
   double p_value = 0.0;
-  bool accepted = false;           // p >= alpha: the polynomial is an adequate fit
-  std::string note;                // why not ok, or "" 
+  bool accepted = false;  // p >= alpha: the polynomial is an adequate fit
+  std::string note;       // why not ok, or ""
   double Evaluate(double x) const;
 };
 
 struct MasterCurve {
   bool ok = false;
-  double z_max_over_w = 0.0;       // position of the fitted maximum on z > 0 (minimum when the
-                                   // drift is mostly negative: see note), z/w
-  double dz_max_over_d = 0.0;      // fitted maximum, dz/d
+  double z_max_over_w = 0.0;          // position of the fitted maximum on z > 0 (minimum when the
+                                      // drift is mostly negative: see note), z/w
+  double dz_max_over_d = 0.0;         // fitted maximum, dz/d
   std::vector<double> x, y, ci_half;  // bin means normalised: z/z_max, dz/dz_max (z > 0 bins)
   std::vector<double> fit_x, fit_y;   // the fit normalised the same way
   std::string note;
 };
 
 struct BandPoint {
-  double rotations = 0.0;          // 1
-  double center = 0.0;             // m
-  double sigma = 0.0;              // m
-  double center_err = 0.0;         // m (standard error of the fitted centre)
+  double rotations = 0.0;   // 1
+  double center = 0.0;      // m
+  double sigma = 0.0;       // m
+  double center_err = 0.0;  // m (standard error of the fitted centre)
 };
 
 struct SectionPlane {
-  double plane_x = 0.0;            // m
+  double plane_x = 0.0;                    // m
   std::vector<double> depth, left, right;  // (rows), m
 };
 
@@ -129,10 +129,10 @@ struct ResidenceStats {
 // How a side's passes were counted (the passes table's attributes, imaging/passes.h); absent
 // when the table does not say (the simulation counts passes one by one).
 struct PassCycle {
-  std::string source;              // "estimate" | "given" | "geometry"
-  std::string origin;              // e.g. "fitted to 52 sighting intervals"
-  double offset_over_T = 0.0;      // (cycle - tau_geom)/T, 1
-  double integer_fraction = 0.0;   // of the pairs within 0.25 of an integer number of cycles
+  std::string source;             // "estimate" | "given" | "geometry"
+  std::string origin;             // e.g. "fitted to 52 sighting intervals"
+  double offset_over_T = 0.0;     // (cycle - tau_geom)/T, 1
+  double integer_fraction = 0.0;  // of the pairs within 0.25 of an integer number of cycles
 };
 
 // The dynamic angle of repose of a side (table free_surface, column angle, frames with ok = 1
@@ -140,21 +140,21 @@ struct PassCycle {
 struct ReposeStats {
   std::size_t frames = 0;
   double mean_deg = 0.0;
-  double sd_deg = 0.0;        // over frames (NaN for < 2)
-  double se_deg = 0.0;        // sd / sqrt(frames): frames are correlated, see the seed spread
+  double sd_deg = 0.0;  // over frames (NaN for < 2)
+  double se_deg = 0.0;  // sd / sqrt(frames): frames are correlated, see the seed spread
   double from_rotations = 0.0;
 };
 
 // One side, analysed.
 struct SideAnalysis {
-  std::string role;                 // "experiment" | "simulation" (its place in the report)
+  std::string role;                          // "experiment" | "simulation" (its place in the report)
   std::filesystem::path path;                // the side's first file
   std::vector<std::filesystem::path> paths;  // all its files (tables of the same name merged)
   FileMeta meta;                             // of the first file that describes the tumbler
   TumblerInfo tumbler;
-  std::vector<std::string> tables;  // observation tables present in the file
-  std::vector<std::string> missing; // what the report cannot show for this side, and why
-  std::vector<std::string> warnings;// shown, but worth a look (borrowed geometry, odd units)
+  std::vector<std::string> tables;    // observation tables present in the file
+  std::vector<std::string> missing;   // what the report cannot show for this side, and why
+  std::vector<std::string> warnings;  // shown, but worth a look (borrowed geometry, odd units)
 
   // Axial drift (empty when passes are missing or the geometry is unknown).
   std::vector<double> z_over_w, dz_over_d;  // (passes)
@@ -162,13 +162,13 @@ struct SideAnalysis {
   DriftFit fit;
   MasterCurve master;
 
-  std::vector<BandPoint> band;              // ascending rotations
-  std::vector<SectionPlane> sections;       // ascending plane_x
+  std::vector<BandPoint> band;                        // ascending rotations
+  std::vector<SectionPlane> sections;                 // ascending plane_x
   std::vector<std::filesystem::path> section_images;  // existing files only
   std::optional<ResidenceStats> residence;
   std::optional<PassCycle> pass_cycle;
   std::optional<ReposeStats> repose;
-  std::string seed;                         // /meta seed (simulation runs), "" if none
+  std::string seed;  // /meta seed (simulation runs), "" if none
 };
 
 struct BinComparison {
@@ -176,21 +176,21 @@ struct BinComparison {
   std::size_t n_experiment = 0, n_simulation = 0;
   double mean_experiment = 0.0, mean_simulation = 0.0;  // dz/d
   double se_experiment = 0.0, se_simulation = 0.0;      // dz/d
-  double difference = 0.0;      // mean_simulation - mean_experiment, dz/d
-  double combined_se = 0.0;     // sqrt(se_e^2 + se_s^2), dz/d
-  double score = 0.0;           // |difference| / combined_se
-  bool agree = false;           // score <= z quantile of the confidence level
-  bool agree_null = false;      // |difference| <= z * inflation * combined_se, with the seed
-                                // spread's inflation (= agree without replicas)
+  double difference = 0.0;                              // mean_simulation - mean_experiment, dz/d
+  double combined_se = 0.0;                             // sqrt(se_e^2 + se_s^2), dz/d
+  double score = 0.0;                                   // |difference| / combined_se
+  bool agree = false;                                   // score <= z quantile of the confidence level
+  bool agree_null = false;                              // |difference| <= z * inflation * combined_se, with the seed
+                                                        // spread's inflation (= agree without replicas)
 };
 
 struct BandComparison {
   double rotations = 0.0;
   double center_experiment = 0.0, center_simulation = 0.0;  // m
-  double difference = 0.0;      // simulation - experiment, m
-  double combined_err = 0.0;    // sqrt(err_e^2 + err_s^2), m
+  double difference = 0.0;                                  // simulation - experiment, m
+  double combined_err = 0.0;                                // sqrt(err_e^2 + err_s^2), m
   bool agree = false;
-  bool agree_null = false;      // within z * inflation * combined_err (see SeedSpread)
+  bool agree_null = false;  // within z * inflation * combined_err (see SeedSpread)
 };
 
 // The seed-spread null. For each quantity both the simulation and a replica measured, the
@@ -202,20 +202,20 @@ struct BandComparison {
 // experiment-simulation verdicts "with the null" widen the criterion by max(1, R): a
 // difference agrees when |diff| <= z * max(1, R) * u.
 struct SpreadRow {
-  std::string family;                 // "drift", "band", "repose"
-  std::string where;                  // "z/w 0.10 ... 0.21", "1 rotations", "whole run"
-  double x = 0.0;                     // bin centre z/w, rotations, or 0
-  double exp_sim = 0.0, exp_sim_u = 0.0;  // simulation - experiment, its u (NaN: not measured)
-  std::vector<double> sim_sim, sim_sim_u; // per replica: replica - simulation, its u (NaN: absent)
+  std::string family;                      // "drift", "band", "repose"
+  std::string where;                       // "z/w 0.10 ... 0.21", "1 rotations", "whole run"
+  double x = 0.0;                          // bin centre z/w, rotations, or 0
+  double exp_sim = 0.0, exp_sim_u = 0.0;   // simulation - experiment, its u (NaN: not measured)
+  std::vector<double> sim_sim, sim_sim_u;  // per replica: replica - simulation, its u (NaN: absent)
 };
 struct SpreadFamily {
-  std::string family;                 // "drift", "band", "repose"
-  std::string unit;                   // of the differences: "d", "m", "deg"
-  std::size_t pairs = 0;              // sim-sim differences with a finite, positive u
-  double chance_ratio = 0.0;          // R (NaN without pairs)
-  double inflation = 1.0;             // max(1, R); 1 without pairs
-  double rms_sim_sim = 0.0;           // RMS of the replica - simulation differences (unit)
-  double rms_exp_sim = 0.0;           // RMS of the simulation - experiment differences (unit)
+  std::string family;                                   // "drift", "band", "repose"
+  std::string unit;                                     // of the differences: "d", "m", "deg"
+  std::size_t pairs = 0;                                // sim-sim differences with a finite, positive u
+  double chance_ratio = 0.0;                            // R (NaN without pairs)
+  double inflation = 1.0;                               // max(1, R); 1 without pairs
+  double rms_sim_sim = 0.0;                             // RMS of the replica - simulation differences (unit)
+  double rms_exp_sim = 0.0;                             // RMS of the simulation - experiment differences (unit)
   std::size_t compared = 0, agree = 0, agree_null = 0;  // experiment-simulation verdicts
 };
 struct SeedSpread {
@@ -237,18 +237,18 @@ struct ResidenceComparison {
 struct Comparison {
   CompareOptions options;
   SideAnalysis experiment, simulation;
-  double bin_width_over_w = 0.0;   // common bin width, z/w
-  double agreement_quantile = 0.0; // z: agree when |diff| <= z * combined_se
-  bool same_tumbler = true;        // false when both sides give a geometry and they differ
+  double bin_width_over_w = 0.0;    // common bin width, z/w
+  double agreement_quantile = 0.0;  // z: agree when |diff| <= z * combined_se
+  bool same_tumbler = true;         // false when both sides give a geometry and they differ
   std::vector<BinComparison> bins;  // bins with >= min_bin_count passes on both sides
   std::size_t bins_agree = 0;
   std::vector<BandComparison> band;  // rotations present on both sides
   std::optional<ResidenceComparison> residence;
-  std::vector<SideAnalysis> replicas;   // options.simulation_replicas, analysed (role "replica")
-  std::optional<SeedSpread> spread;     // with at least one replica
-  std::vector<std::string> missing;   // both sides' missing, prefixed with the role
-  std::vector<std::string> warnings;  // e.g. different tumblers, borrowed geometry
-  std::string summary;                // one line with the numbers
+  std::vector<SideAnalysis> replicas;  // options.simulation_replicas, analysed (role "replica")
+  std::optional<SeedSpread> spread;    // with at least one replica
+  std::vector<std::string> missing;    // both sides' missing, prefixed with the role
+  std::vector<std::string> warnings;   // e.g. different tumblers, borrowed geometry
+  std::string summary;                 // one line with the numbers
 
   std::size_t bins_compared() const { return bins.size(); }
 };
@@ -256,9 +256,8 @@ struct Comparison {
 // Reads and analyses one file. Throws InputError if the file cannot be opened as a tumbler
 // store (missing, not HDF5, damaged, foreign). `role` is "experiment" or "simulation".
 // `bin_width_over_w` <= 0: derived from the side's own d and w (options.bin_width_d * d / w).
-SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& role,
-                         const CompareOptions& options, double bin_width_over_w = 0.0,
-                         const TumblerInfo* fallback_tumbler = nullptr);
+SideAnalysis AnalyzeSide(const std::filesystem::path& path, const std::string& role, const CompareOptions& options,
+                         double bin_width_over_w = 0.0, const TumblerInfo* fallback_tumbler = nullptr);
 
 // Several files as one side: tables of the same name are concatenated (their columns must
 // match), the tumbler comes from the first file that describes one (a warning when another
@@ -273,8 +272,7 @@ SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const 
 Comparison Compare(const std::filesystem::path& experiment, const std::filesystem::path& simulation,
                    const CompareOptions& options = {});
 Comparison Compare(const std::vector<std::filesystem::path>& experiment,
-                   const std::vector<std::filesystem::path>& simulation,
-                   const CompareOptions& options = {});
+                   const std::vector<std::filesystem::path>& simulation, const CompareOptions& options = {});
 
 // The tumbler described by a file's /meta (see the header comment); known = false if absent.
 TumblerInfo TumblerFromMeta(const FileMeta& meta);

@@ -25,8 +25,8 @@ struct PaperConditions {
 // the cubic through those points, odd in z. A digitised sketch, not data.
 struct PaperDriftSketch {
   PaperConditions conditions;
-  std::string source;              // where in the paper
-  double c1 = 0, c2 = 0, c3 = 0;   // dz/d = sign(x) (c1 |x| + c2 x^2 + c3 |x|^3), x = z/w
+  std::string source;             // where in the paper
+  double c1 = 0, c2 = 0, c3 = 0;  // dz/d = sign(x) (c1 |x| + c2 x^2 + c3 |x|^3), x = z/w
   double Evaluate(double z_over_w) const;
 };
 
@@ -40,7 +40,7 @@ struct PaperValue {
 
 // One row of Table II: tau/T and tau_fl/T of a d = 3 mm tracer at the wall.
 struct PaperResidenceRow {
-  std::string method;   // "simulation" | "experiment"
+  std::string method;  // "simulation" | "experiment"
   double rpm = 0.0;
   bool rough_wall = false;
   double tau = 0.0, tau_sd = 0.0;        // tau/T +- sigma
@@ -58,7 +58,7 @@ struct PaperBand {
 struct PaperValues {
   std::string citation;  // the paper
   PaperDriftSketch drift;
-  PaperValue repose;     // 23 deg
+  PaperValue repose;                     // 23 deg
   PaperConditions residence_conditions;  // Table II's tumbler (rpm per row)
   std::string residence_source;
   std::vector<PaperResidenceRow> residence;

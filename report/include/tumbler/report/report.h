@@ -33,12 +33,12 @@ struct KnobMetric {
 };
 
 struct KnobRow {
-  std::string value;          // the knob's value as a label ("t_c/10", "gaussian")
-  double time = 0.0;          // in Knob::time_unit; NaN = not measured
-  bool is_default = false;    // the project's default
-  bool reference = false;     // the cost the values are compared to (e.g. one engine step)
-  std::map<std::string, double> metrics;  // metric key -> value (NaN = not measured)
-  std::map<std::string, double> ci;       // metric key -> 95 % half width
+  std::string value;                                  // the knob's value as a label ("t_c/10", "gaussian")
+  double time = 0.0;                                  // in Knob::time_unit; NaN = not measured
+  bool is_default = false;                            // the project's default
+  bool reference = false;                             // the cost the values are compared to (e.g. one engine step)
+  std::map<std::string, double> metrics;              // metric key -> value (NaN = not measured)
+  std::map<std::string, double> ci;                   // metric key -> 95 % half width
   std::vector<std::pair<std::string, double>> extra;  // more numbers for the table
   std::string note;
 };
@@ -48,7 +48,7 @@ struct Knob {
   std::string time_label, time_unit;  // e.g. "CPU time per simulated second", "s/s"
   std::string context;                // the knob's own conditions (optional)
   std::vector<KnobMetric> metrics;
-  std::vector<KnobRow> rows;          // in knob order
+  std::vector<KnobRow> rows;  // in knob order
 };
 
 struct BenchResults {
@@ -85,28 +85,28 @@ class PathNamer {
 };
 
 struct ReportOptions {
-  std::filesystem::path output;        // the HTML file
-  std::filesystem::path figures_dir;   // empty: "<output stem>_figures" beside the output
+  std::filesystem::path output;              // the HTML file
+  std::filesystem::path figures_dir;         // empty: "<output stem>_figures" beside the output
   std::vector<std::filesystem::path> bench;  // benchmark files (ReadBench), one figure per knob
-  bool paper = true;                   // draw the paper's values as a third series where the
-                                       // paper has them (report/src/paper_values.cpp)
-  std::string python = "/usr/bin/python3";  // interpreter with matplotlib, numpy
-  std::filesystem::path script;        // empty: the figures.py embedded in the library
-  bool draw_figures = true;            // false: no Python; the report says figures are off
+  bool paper = true;                         // draw the paper's values as a third series where the
+                                             // paper has them (report/src/paper_values.cpp)
+  std::string python = "/usr/bin/python3";   // interpreter with matplotlib, numpy
+  std::filesystem::path script;              // empty: the figures.py embedded in the library
+  bool draw_figures = true;                  // false: no Python; the report says figures are off
   std::string title = "tumbler: experiment vs simulation";
 
   bool IsValid(std::string* why) const;
 };
 
 struct ReportSummary {
-  std::filesystem::path report;                  // the HTML written
+  std::filesystem::path report;  // the HTML written
   std::filesystem::path figures_dir;
-  std::vector<std::filesystem::path> figures;    // every PNG and PDF written
-  std::vector<std::string> figure_names;         // e.g. "drift", "band"
-  std::vector<std::string> missing;              // what the report could not show
-  std::vector<std::string> warnings;             // comparison + figure warnings
+  std::vector<std::filesystem::path> figures;  // every PNG and PDF written
+  std::vector<std::string> figure_names;       // e.g. "drift", "band"
+  std::vector<std::string> missing;            // what the report could not show
+  std::vector<std::string> warnings;           // comparison + figure warnings
   std::size_t bins_compared = 0, bins_agree = 0;
-  std::string summary;                           // the comparison's one line
+  std::string summary;  // the comparison's one line
 };
 
 // Draws the figures, assembles the HTML and writes everything. Throws InputError when the
@@ -117,8 +117,7 @@ ReportSummary WriteReport(const Comparison& comparison, const ReportOptions& opt
 std::string Base64Encode(const std::string& bytes);
 std::string HtmlEscape(const std::string& text);
 // The JSON figures.py reads (see its docstring), as text. `paper`: add the paper's series.
-std::string FigureDataJson(const Comparison& comparison, const std::vector<BenchResults>& bench,
-                           bool paper = true);
+std::string FigureDataJson(const Comparison& comparison, const std::vector<BenchResults>& bench, bool paper = true);
 // The name of the figure of the k-th knob (1-based, counted over all benchmark files in order),
 // e.g. "knob_2_band_accuracy_bins".
 std::string KnobFigureName(std::size_t k, const std::string& benchmark, const std::string& key);

@@ -66,8 +66,7 @@ struct CundallStrackSpring {
   // n: unit normal (j to i); vt: tangential slip velocity at the contact, m/s; f_n: normal
   // force, N; zeta: history in/out, m; ft: tangential force on i, N.
   template <class T>
-  static void Evaluate(const Params& p, const T n[3], const T vt[3], T f_n, double dt, T zeta[3],
-                       T ft[3]) {
+  static void Evaluate(const Params& p, const T n[3], const T vt[3], T f_n, double dt, T zeta[3], T ft[3]) {
     AdvanceHistory(n, vt, dt, zeta);
     const T f0 = -p.k_s * zeta[0], f1 = -p.k_s * zeta[1], f2 = -p.k_s * zeta[2];
     const T ft2 = f0 * f0 + f1 * f1 + f2 * f2;
@@ -97,8 +96,7 @@ struct SlipDirectionSpring {
   using Params = CundallStrackSpring::Params;
   static Params Make(const ContactCoefficients& c) { return {c.k_s, c.mu}; }
   template <class T>
-  static void Evaluate(const Params& p, const T n[3], const T vt[3], T f_n, double dt, T zeta[3],
-                       T ft[3]) {
+  static void Evaluate(const Params& p, const T n[3], const T vt[3], T f_n, double dt, T zeta[3], T ft[3]) {
     AdvanceHistory(n, vt, dt, zeta);
     const T z0 = zeta[0], z1 = zeta[1], z2 = zeta[2];
     const T v2 = vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2];

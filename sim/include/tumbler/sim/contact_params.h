@@ -43,13 +43,13 @@ const char* ToString(ContactSource source);  // "collision_time+restitution", ..
 
 // One contact law's numbers (for particle-particle or particle-wall).
 struct ContactLaw {
-  double m_eff = 0.0;           // reduced mass the numbers were derived for, kg
-  double stiffness = 0.0;       // k_n, N/m
-  double damping = 0.0;         // gamma_n, 1/s (force -2 gamma_n m_eff v_n)
+  double m_eff = 0.0;                 // reduced mass the numbers were derived for, kg
+  double stiffness = 0.0;             // k_n, N/m
+  double damping = 0.0;               // gamma_n, 1/s (force -2 gamma_n m_eff v_n)
   double tangential_stiffness = 0.0;  // k_s, N/m
-  double friction = 0.0;        // mu
-  double collision_time = 0.0;  // t_c, s
-  double restitution = 0.0;     // e
+  double friction = 0.0;              // mu
+  double collision_time = 0.0;        // t_c, s
+  double restitution = 0.0;           // e
 };
 
 struct ContactParams {
@@ -87,8 +87,7 @@ double SphereMass(double density, double diameter);
 // A bad contact input; `key` names the [material] key at fault (for the loader's line number).
 class ContactError : public std::invalid_argument {
  public:
-  ContactError(std::string key, const std::string& message)
-      : std::invalid_argument(message), key_(std::move(key)) {}
+  ContactError(std::string key, const std::string& message) : std::invalid_argument(message), key_(std::move(key)) {}
   const std::string& key() const { return key_; }
 
  private:

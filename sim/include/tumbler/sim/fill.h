@@ -26,18 +26,18 @@
 namespace tumbler::sim {
 
 struct BuiltScene {
-  Model model;                 // omega = 0 for tumbler scenes until rotation starts (settling)
-  double rotation_omega = 0.0; // rad/s, set into model.omega when rotation starts
-  std::vector<double> x0;      // (n x 3), m, initial positions in particle-id order
-  std::vector<double> v0;      // (n x 3), m/s
-  std::vector<double> w0;      // (n x 3), rad/s
-  int n_bed = 0;               // moving beads (tracers included)
-  int n_tracers = 0;           // tracer beads among them (the last ids of the bed)
-  int tracer_id = -1;          // particle id of the (first) tracer, -1 if none
-  std::vector<int> tracer_ids; // particle ids of all tracers ([particles] tracers), in id order
-  int n_wall_particles = 0;    // fixed rough-wall particles
-  double lattice_spacing = 0.0;// m, insertion lattice spacing (tumbler scenes)
-  double fall_height = 0.0;    // m, height of the inserted lattice column (tumbler scenes)
+  Model model;                   // omega = 0 for tumbler scenes until rotation starts (settling)
+  double rotation_omega = 0.0;   // rad/s, set into model.omega when rotation starts
+  std::vector<double> x0;        // (n x 3), m, initial positions in particle-id order
+  std::vector<double> v0;        // (n x 3), m/s
+  std::vector<double> w0;        // (n x 3), rad/s
+  int n_bed = 0;                 // moving beads (tracers included)
+  int n_tracers = 0;             // tracer beads among them (the last ids of the bed)
+  int tracer_id = -1;            // particle id of the (first) tracer, -1 if none
+  std::vector<int> tracer_ids;   // particle ids of all tracers ([particles] tracers), in id order
+  int n_wall_particles = 0;      // fixed rough-wall particles
+  double lattice_spacing = 0.0;  // m, insertion lattice spacing (tumbler scenes)
+  double fall_height = 0.0;      // m, height of the inserted lattice column (tumbler scenes)
   // What this scene switched on (the run's /meta effects, besides the engine's own list):
   // "tumbler:sphere", "smooth_wall" | "rough_wall", "rotation", "band", "tracer",
   // "tangential_history", "settling", ...
@@ -54,18 +54,17 @@ BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t
 // at least `margin` (m, from the bead centre) inside the wall, lowest first (see the top of
 // this file). `jitter_seed` seeds the jitter. Throws InputError if the tumbler cannot hold
 // them. Returns (count) positions; *spacing gets the lattice spacing used.
-std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d, double margin,
-                                          std::size_t count, std::uint64_t jitter_seed,
-                                          double* spacing);
+std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d, double margin, std::size_t count,
+                                          std::uint64_t jitter_seed, double* spacing);
 
 struct SettleSummary {
   std::int64_t steps = 0;
-  double time = 0.0;                 // s simulated
-  double kinetic_per_particle = 0.0; // J, at the end
-  double threshold = 0.0;            // J per particle
-  bool converged = false;            // false: stopped at settle_max_time
-  double level = 0.0;                // measured free-surface level above the axis, m
-  double predicted_level = 0.0;      // core geometry's h for the fill fraction, m
+  double time = 0.0;                  // s simulated
+  double kinetic_per_particle = 0.0;  // J, at the end
+  double threshold = 0.0;             // J per particle
+  bool converged = false;             // false: stopped at settle_max_time
+  double level = 0.0;                 // measured free-surface level above the axis, m
+  double predicted_level = 0.0;       // core geometry's h for the fill fraction, m
 };
 
 // Settles `state` under gravity (model.omega must be 0). `progress(time, max_time)` is called
@@ -87,27 +86,26 @@ double MeasureLevel(const State& state, int n_moving, const TumblerOptions& shap
 // planes y_ref = guess - 1.5 d - k d/8 (a layered bed's partial layer at y_ref averages out),
 // done twice, the second time around the first result. The slab stays 1.5 d above the wall.
 struct BedLevel {
-  double level = 0.0;     // m above the axis (NaN if the bed is too shallow to measure)
-  double packing = 0.0;   // phi_bulk of the slab
-  double tops = 0.0;      // MeasureLevel's bead tops, m, for comparison
-  int beads = 0;          // beads in the column
+  double level = 0.0;    // m above the axis (NaN if the bed is too shallow to measure)
+  double packing = 0.0;  // phi_bulk of the slab
+  double tops = 0.0;     // MeasureLevel's bead tops, m, for comparison
+  int beads = 0;         // beads in the column
 };
-BedLevel MeasureBedLevel(const State& state, int n_moving, const TumblerOptions& shape, double d,
-                         double guess);
+BedLevel MeasureBedLevel(const State& state, int n_moving, const TumblerOptions& shape, double d, double guess);
 
 // What the fill became: the level the fill fraction predicts against the one measured.
 struct FillMatch {
-  double requested_fill = 0.0;  // [tumbler] fill
-  double achieved_fill = 0.0;   // FilledVolume(measured level) / Volume
-  double predicted_level = 0.0; // m, core geometry's h for the requested fill
-  double level = 0.0;           // m, MeasureBedLevel of the final settled bed
-  double tops = 0.0;            // m, the bead tops (MeasureLevel), for comparison
-  double packing = 0.0;         // bulk packing fraction of the settled bed
-  std::size_t initial_beads = 0;// BedParticleCount (packing_fraction)
-  std::size_t beads = 0;        // bed beads of the final fill (tracer not included)
-  int settles = 0;              // settles done
-  bool corrected = false;       // [fill] match_level was on
-  bool within_tolerance = false;// |achieved - requested| <= [fill] fill_tolerance
+  double requested_fill = 0.0;    // [tumbler] fill
+  double achieved_fill = 0.0;     // FilledVolume(measured level) / Volume
+  double predicted_level = 0.0;   // m, core geometry's h for the requested fill
+  double level = 0.0;             // m, MeasureBedLevel of the final settled bed
+  double tops = 0.0;              // m, the bead tops (MeasureLevel), for comparison
+  double packing = 0.0;           // bulk packing fraction of the settled bed
+  std::size_t initial_beads = 0;  // BedParticleCount (packing_fraction)
+  std::size_t beads = 0;          // bed beads of the final fill (tracer not included)
+  int settles = 0;                // settles done
+  bool corrected = false;         // [fill] match_level was on
+  bool within_tolerance = false;  // |achieved - requested| <= [fill] fill_tolerance
 };
 
 // The settled bed of a tumbler scene: builds, settles and, with [fill] match_level, refills

@@ -16,24 +16,24 @@
 namespace tumbler::sim {
 
 struct FreeSurfaceFitOptions {
-  TumblerOptions tumbler;         // shape (for the half chord r(z)^2 - h^2), centred at the origin
-  double particle_diameter = 0.0; // d, m (> 0)
-  double level = 0.0;             // expected free-surface level h above the axis, m
-  double cell = 2.0;              // column width, in d
-  double axial_fraction = 0.5;    // |z| < axial_fraction * W (W: half width of the tumbler)
-  double chord_fraction = 0.6;    // |x| < chord_fraction * sqrt(r(z)^2 - h^2)
+  TumblerOptions tumbler;          // shape (for the half chord r(z)^2 - h^2), centred at the origin
+  double particle_diameter = 0.0;  // d, m (> 0)
+  double level = 0.0;              // expected free-surface level h above the axis, m
+  double cell = 2.0;               // column width, in d
+  double axial_fraction = 0.5;     // |z| < axial_fraction * W (W: half width of the tumbler)
+  double chord_fraction = 0.6;     // |x| < chord_fraction * sqrt(r(z)^2 - h^2)
   bool IsValid(std::string* why) const;
 };
 
 struct FreeSurfaceFit {
-  bool ok = false;         // at least 3 columns and a non-singular fit
-  double angle = 0.0;      // beta = atan(b), rad (signed; > 0 when the bed rises toward +x)
-  double slope_x = 0.0;    // b
-  double slope_z = 0.0;    // c (0 for a surface level along the axis)
-  double height = 0.0;     // a: the plane of the surface beads' centres at x = z = 0, m
-  double rms = 0.0;        // rms residual of the centres about the plane, m
-  int columns = 0;         // surface beads used
-  double mean_vx = 0.0;    // mean x velocity of the surface beads, m/s (NaN without velocities)
+  bool ok = false;       // at least 3 columns and a non-singular fit
+  double angle = 0.0;    // beta = atan(b), rad (signed; > 0 when the bed rises toward +x)
+  double slope_x = 0.0;  // b
+  double slope_z = 0.0;  // c (0 for a surface level along the axis)
+  double height = 0.0;   // a: the plane of the surface beads' centres at x = z = 0, m
+  double rms = 0.0;      // rms residual of the centres about the plane, m
+  int columns = 0;       // surface beads used
+  double mean_vx = 0.0;  // mean x velocity of the surface beads, m/s (NaN without velocities)
 };
 
 // Throws InputError if !options.IsValid.

@@ -42,26 +42,26 @@
 namespace tumbler::sim {
 
 struct LiggghtsExportOptions {
-  std::filesystem::path output_dir;  // DIR (created if missing; files in it are replaced)
-  int ranks = 2;                     // MPI ranks in run.sh (>= 1)
-  double mesh_edge = 0.0;            // wall facet edge, m; 0: 0.7 d (the peers' 1.4 mm at d = 2 mm)
-  std::string liggghts = "liggghts"; // the LIGGGHTS binary run.sh calls
+  std::filesystem::path output_dir;   // DIR (created if missing; files in it are replaced)
+  int ranks = 2;                      // MPI ranks in run.sh (>= 1)
+  double mesh_edge = 0.0;             // wall facet edge, m; 0: 0.7 d (the peers' 1.4 mm at d = 2 mm)
+  std::string liggghts = "liggghts";  // the LIGGGHTS binary run.sh calls
   bool IsValid(std::string* why) const;
 };
 
 struct LiggghtsExportSummary {
-  std::filesystem::path deck;              // DIR/in.tumbler
+  std::filesystem::path deck;                // DIR/in.tumbler
   std::vector<std::filesystem::path> files;  // everything written
-  int particles = 0;                       // beads + tracer
+  int particles = 0;                         // beads + tracer
   std::size_t wall_triangles = 0;
-  double dt = 0.0;                         // s
-  std::int64_t settle_chunk_steps = 0;     // steps per settling check (0.01 s)
+  double dt = 0.0;                      // s
+  std::int64_t settle_chunk_steps = 0;  // steps per settling check (0.01 s)
   std::int64_t settle_min_chunks = 0, settle_max_chunks = 0;
-  std::int64_t rotation_steps = 0;         // after settling
-  std::int64_t snapshot_every = 0;         // steps between dumps
-  double omega = 0.0;                      // rad/s about +z
-  std::string contact;                     // ContactParams::Describe()
-  std::vector<std::string> effects;        // what the deck switches on
+  std::int64_t rotation_steps = 0;   // after settling
+  std::int64_t snapshot_every = 0;   // steps between dumps
+  double omega = 0.0;                // rad/s about +z
+  std::string contact;               // ContactParams::Describe()
+  std::vector<std::string> effects;  // what the deck switches on
   std::vector<std::string> warnings;
 };
 

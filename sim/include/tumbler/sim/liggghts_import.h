@@ -27,15 +27,15 @@ std::int32_t SpeciesOfLiggghtsType(int type);
 // One frame of a dump, atoms sorted by id.
 struct DumpFrame {
   std::int64_t timestep = 0;
-  std::filesystem::path file;  // where it came from
-  int line = 0;                // line of its "ITEM: TIMESTEP"
+  std::filesystem::path file;                   // where it came from
+  int line = 0;                                 // line of its "ITEM: TIMESTEP"
   double box[3][2] = {{0, 0}, {0, 0}, {0, 0}};  // BOX BOUNDS lo/hi per axis, m
-  std::vector<std::int64_t> id;        // (n), ascending
-  std::vector<int> type;               // (n)
-  std::vector<double> position;        // (n x 3), m
-  std::vector<double> velocity;        // (n x 3), m/s; empty if the dump lacks vx vy vz
-  std::vector<double> angular_velocity;// (n x 3), rad/s; empty if it lacks omegax..z
-  std::vector<double> radius;          // (n), m; empty if it lacks radius/diameter
+  std::vector<std::int64_t> id;                 // (n), ascending
+  std::vector<int> type;                        // (n)
+  std::vector<double> position;                 // (n x 3), m
+  std::vector<double> velocity;                 // (n x 3), m/s; empty if the dump lacks vx vy vz
+  std::vector<double> angular_velocity;         // (n x 3), rad/s; empty if it lacks omegax..z
+  std::vector<double> radius;                   // (n), m; empty if it lacks radius/diameter
   std::size_t size() const { return id.size(); }
 };
 
@@ -75,12 +75,12 @@ struct LiggghtsImportOptions {
 
 struct LiggghtsImportSummary {
   std::size_t frames = 0;
-  std::size_t particles = 0;       // per frame (wall atoms excluded)
+  std::size_t particles = 0;  // per frame (wall atoms excluded)
   std::int64_t first_step = 0, last_step = 0;
   double first_time = 0.0, last_time = 0.0;  // s
-  double dt = 0.0;                 // s, as used
-  std::string dt_source;           // "--dt" | "<dir>/tumbler_export.json"
-  std::string scene;               // path of the scene stored in /meta ("" if none found)
+  double dt = 0.0;                           // s, as used
+  std::string dt_source;                     // "--dt" | "<dir>/tumbler_export.json"
+  std::string scene;                         // path of the scene stored in /meta ("" if none found)
   // Settling steps before the rotation (rotation_start.txt, written by the exported deck).
   std::optional<std::int64_t> rotation_start_step;
   std::vector<std::string> warnings;

@@ -36,8 +36,8 @@ struct ContactCoefficients {
 // The tangential force law (contact_laws.h). kCundallStrack is the peers' (LIGGGHTS `tangential
 // history`, LAMMPS `tangential linear_history`); kSlipDirection is appendix B's formula as printed.
 enum class TangentialLaw {
-  kCundallStrack,   // F_t = -k_s zeta, capped at mu |F_n| (zeta rescaled to the cap)
-  kSlipDirection,   // F_t = -min(mu |F_n|, k_s |zeta|) sign(v_t); zeta = integral of v_t, uncapped
+  kCundallStrack,  // F_t = -k_s zeta, capped at mu |F_n| (zeta rescaled to the cap)
+  kSlipDirection,  // F_t = -min(mu |F_n|, k_s |zeta|) sign(v_t); zeta = integral of v_t, uncapped
 };
 const char* ToString(TangentialLaw law);  // "cundall-strack" | "slip-direction"
 
@@ -57,9 +57,9 @@ struct Wall {
   WallGeometry geometry = WallGeometry::kPlane;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  // plane: a point on it, m
   Eigen::Vector3d normal{0.0, 1.0, 0.0};            // plane: unit normal toward the particles
-  double radius = 0.0;       // sphere radius / cylinder radius / double-cone equator radius, m
-  double pole_radius = 0.0;  // double cone: radius at the endwalls, m
-  double half_width = 0.0;   // cylinder, double cone: endwalls at z = +-half_width, m
+  double radius = 0.0;                              // sphere radius / cylinder radius / double-cone equator radius, m
+  double pole_radius = 0.0;                         // double cone: radius at the endwalls, m
+  double half_width = 0.0;                          // cylinder, double cone: endwalls at z = +-half_width, m
   // Whether the wall turns with the tumbler: its surface velocity omega z^ x r enters each
   // contact (the shape itself stays put). Plane walls may rotate too (velocity omega z^ x r).
   bool rotates = true;
@@ -69,10 +69,10 @@ struct Wall {
 // sums follow the force blocks, not the threads, so any thread count gives the same bits;
 // tests/sim/pair_loop_test.cpp AnyThreadCountGivesTheSameBits).
 struct ExecutionOptions {
-  int threads = 1;          // OpenMP threads for the pair, wall and integration loops
-  int sort_every = 1;       // re-sort particles by grid cell every k-th neighbour rebuild (0: never)
-  bool avx2 = true;         // evaluate the contact laws four contacts at a time where the processor
-                            // has AVX2 (false: two at a time, SSE2); both give the same bits
+  int threads = 1;     // OpenMP threads for the pair, wall and integration loops
+  int sort_every = 1;  // re-sort particles by grid cell every k-th neighbour rebuild (0: never)
+  bool avx2 = true;    // evaluate the contact laws four contacts at a time where the processor
+                       // has AVX2 (false: two at a time, SSE2); both give the same bits
 };
 
 struct Model {
@@ -101,16 +101,16 @@ struct Model {
   // The closed wall (index into walls) that defines "inside the tumbler" for the warning
   // "particle outside the tumbler"; -1: none (explicit scenes with planes only).
   int container = -1;
-  double omega = 0.0;                              // rotation rate about +z, rad/s
-  Eigen::Vector3d gravity{0.0, -9.81, 0.0};        // m/s^2
-  double dt = 0.0;                                 // time step, s
-  double skin = 0.0;                               // neighbour-list skin, m (e.g. 0.2 d)
+  double omega = 0.0;                        // rotation rate about +z, rad/s
+  Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2
+  double dt = 0.0;                           // time step, s
+  double skin = 0.0;                         // neighbour-list skin, m (e.g. 0.2 d)
   ExecutionOptions execution;
   TangentialLaw tangential_law = TangentialLaw::kCundallStrack;  // used when HasFriction()
 
   // Helpers.
   double Mass(int i) const { return inv_mass[i] > 0.0 ? 1.0 / inv_mass[i] : 0.0; }  // kg (0: fixed)
-  int NumMoving() const;      // particles with fixed == 0
+  int NumMoving() const;                                                            // particles with fixed == 0
   bool HasFriction() const { return particle_particle.mu > 0.0 || particle_wall.mu > 0.0; }
 };
 
@@ -118,7 +118,6 @@ struct Model {
 // radius d/2, m = rho pi d^3 / 6, I = 2/5 m r^2.
 int AddSphere(Model& model, double diameter, double density, std::int32_t species = 0);
 // Adds one fixed (rough-wall) particle at x_ref (its position at wall_angle = 0), returns its id.
-int AddFixedSphere(Model& model, double diameter, const Eigen::Vector3d& x_ref,
-                   std::int32_t species = -1);
+int AddFixedSphere(Model& model, double diameter, const Eigen::Vector3d& x_ref, std::int32_t species = -1);
 
 }  // namespace tumbler::sim

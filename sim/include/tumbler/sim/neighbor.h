@@ -44,11 +44,11 @@ struct ForceBlocks {
   std::vector<std::int32_t> scratch_row;    // (pair entries) the scratch row of an entry whose
                                             // partner another block owns (0 otherwise)
   // the folds, one per scratch row, sorted by slot, then by scratch row (= block order)
-  std::vector<std::int32_t> fold_begin;     // (B + 1) the folds into each block's slots
-  std::vector<std::int32_t> fold_slot;      // (scratch rows) the slot a fold adds to
-  std::vector<std::int32_t> fold_row;       // (scratch rows) the scratch row it adds
-  std::vector<double> scratch;              // (scratch rows x 6), N and N m
-  std::int64_t rebuild = -1;                // value of State::rebuilds they were made for
+  std::vector<std::int32_t> fold_begin;  // (B + 1) the folds into each block's slots
+  std::vector<std::int32_t> fold_slot;   // (scratch rows) the slot a fold adds to
+  std::vector<std::int32_t> fold_row;    // (scratch rows) the scratch row it adds
+  std::vector<double> scratch;           // (scratch rows x 6), N and N m
+  std::int64_t rebuild = -1;             // value of State::rebuilds they were made for
   int count() const { return rows.empty() ? 0 : static_cast<int>(rows.size()) - 1; }
 };
 

@@ -30,16 +30,16 @@ enum class WallRule { kBoth, kAfter };
 const char* ToString(WallRule w);  // "both" | "after"
 
 struct PassesOptions {
-  double wall_band = 0.75;   // in d: centres within this distance of the wall are at the wall (paper)
-  double tolerance = 0.25;   // in omega * R (R per tolerance_radius): |v - omega x r| below it =
-                             // solid-body rotation
+  double wall_band = 0.75;  // in d: centres within this distance of the wall are at the wall (paper)
+  double tolerance = 0.25;  // in omega * R (R per tolerance_radius): |v - omega x r| below it =
+                            // solid-body rotation
   ToleranceRadius tolerance_radius = ToleranceRadius::kMax;
-  double bed_depth = 0.3;    // in R_max: beads deeper below the free surface are in the bed
-  double interval = 0.02;    // in T: sampling interval wanted
-  double coarsest = 0.05;    // in T: coarser sampling degrades the stays (observe warns)
-  double min_stay = 0.05;    // in T: shorter runs of bed samples are not stays
-  double min_gap = 0.0;      // in T (0: one flowing sample ends a stay)
-  StayZ z = StayZ::kEntry;   // where a stay's z is taken
+  double bed_depth = 0.3;   // in R_max: beads deeper below the free surface are in the bed
+  double interval = 0.02;   // in T: sampling interval wanted
+  double coarsest = 0.05;   // in T: coarser sampling degrades the stays (observe warns)
+  double min_stay = 0.05;   // in T: shorter runs of bed samples are not stays
+  double min_gap = 0.0;     // in T (0: one flowing sample ends a stay)
+  StayZ z = StayZ::kEntry;  // where a stay's z is taken
   WallRule wall = WallRule::kBoth;
   bool IsValid(std::string* why) const;
 };
@@ -57,14 +57,14 @@ const char* ToString(ResidenceMethod m);  // "wall" | "solid-body"
 
 struct ResidenceOptions {
   ResidenceMethod method = ResidenceMethod::kWall;
-  double wall_band = 0.75;   // in the tracer's diameters (kWall)
-  double tolerance = 0.25;   // in omega * R (as for passes)
+  double wall_band = 0.75;  // in the tracer's diameters (kWall)
+  double tolerance = 0.25;  // in omega * R (as for passes)
   ToleranceRadius tolerance_radius = ToleranceRadius::kMax;
-  double bed_depth = 0.3;    // in R_max (as for passes)
-  double interval = 0.005;   // in T
-  double coarsest = 0.02;    // in T
-  double min_stay = 0.05;    // in T
-  double min_gap = 0.0;      // in T
+  double bed_depth = 0.3;   // in R_max (as for passes)
+  double interval = 0.005;  // in T
+  double coarsest = 0.02;   // in T
+  double min_stay = 0.05;   // in T
+  double min_gap = 0.0;     // in T
   bool IsValid(std::string* why) const;
 };
 

@@ -52,10 +52,10 @@ struct ObserverContext {
 
 // One frame as an observer sees it.
 struct ObservedFrame {
-  double time = 0.0;       // s since the rotation started
-  std::int64_t step = 0;   // engine step
-  FrameView frame;         // positions (N x 3) in particle-id order; velocity, species, diameter
-                           // as stored (species 0 dark, 1 light, 2 tracer, -1 wall particle)
+  double time = 0.0;      // s since the rotation started
+  std::int64_t step = 0;  // engine step
+  FrameView frame;        // positions (N x 3) in particle-id order; velocity, species, diameter
+                          // as stored (species 0 dark, 1 light, 2 tracer, -1 wall particle)
 };
 
 // What an observer hands back: tables under /observations/<name>, arrays at absolute paths,
@@ -76,7 +76,7 @@ struct Sampling {
 class Observer {
  public:
   virtual ~Observer() = default;
-  virtual std::string name() const = 0;     // "passes", "residence", "free_surface", ...
+  virtual std::string name() const = 0;  // "passes", "residence", "free_surface", ...
   virtual Sampling sampling() const = 0;
   // Frames come in increasing time.
   virtual void Observe(const ObservedFrame& frame) = 0;
@@ -87,9 +87,9 @@ class Observer {
 // Which observers to build: the scene's [observe] plus the observers that have no scene key
 // (yet): residence of the tracer, and the free surface's dynamic angle of repose.
 struct ObserverRequest {
-  ObserveSpec spec;          // passes, field, band_rotations, sections
-  bool residence = false;    // tracer residence times tau/T, tau_fl/T (appendix A)
-  bool free_surface = false; // dynamic angle of repose beta vs time
+  ObserveSpec spec;           // passes, field, band_rotations, sections
+  bool residence = false;     // tracer residence times tau/T, tau_fl/T (appendix A)
+  bool free_surface = false;  // dynamic angle of repose beta vs time
   // From a scene's [observe]: residence is on with `passes` when the run has a tracer (the
   // wall-camera experiment the tracer serves); free_surface is on whenever [observe] asks for
   // anything (its cost is negligible, and every comparison needs the run's angle of repose).
@@ -103,8 +103,7 @@ struct ObserverRequest {
 // field, band, sections). Throws InputError if the context cannot serve one (e.g. residence
 // without a tracer). `*unavailable` lists requested observers this build cannot make (none
 // today; kept for observers that need optional modules).
-std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& request,
-                                                     const ObserverContext& ctx,
+std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& request, const ObserverContext& ctx,
                                                      std::vector<std::string>* unavailable = nullptr);
 
 // ---- the observers (each in sim/src/observe_<name>.cpp) -------------------------------------
@@ -145,7 +144,7 @@ class StayTracker {
  private:
   StayOptions o_;
   std::vector<Stay> stays_;
-  bool open_ = false;               // inside a stay whose start was seen
+  bool open_ = false;  // inside a stay whose start was seen
   Stay cur_;
   double last_bed_t_ = 0.0;         // last bed sample of the open stay
   double after_last_bed_t_ = -1.0;  // first flowing sample after last_bed_t_ (-1: none)
@@ -185,8 +184,8 @@ struct ObserveRunSummary {
   std::vector<Observations> outputs;  // per observer, in build order
   std::vector<std::string> names;
   std::vector<std::int64_t> frames_used;  // per observer
-  std::vector<std::string> warnings;  // e.g. "passes: snapshots 0.1 s apart, coarser than 0.1 s"
-  double seconds = 0.0;               // wall seconds observing (reading excluded)
+  std::vector<std::string> warnings;      // e.g. "passes: snapshots 0.1 s apart, coarser than 0.1 s"
+  double seconds = 0.0;                   // wall seconds observing (reading excluded)
 };
 // Feeds the store's snapshot frames to the observers, each at its sampling interval (a frame
 // is used when at least `interval` after the last one used, within 1e-9 s; the last frame is
@@ -198,7 +197,7 @@ ObserveRunSummary ObserveStore(const StoreReader& reader, std::vector<std::uniqu
 // ---- `tumbler observe RUN.h5`: observe a stored run ------------------------------------------
 
 struct ObserveFileOptions {
-  std::filesystem::path input;   // RUN.h5 (a `tumbler sim` run or a `tumbler import liggghts` one)
+  std::filesystem::path input;  // RUN.h5 (a `tumbler sim` run or a `tumbler import liggghts` one)
   // Empty: the observation tables are added to the input itself, atomically (a copy
   // "<input>.partial" gets them and is renamed over the input; refused if that name exists).
   // Else: a new file with the input's /meta and the tables only (no snapshots).
@@ -207,21 +206,21 @@ struct ObserveFileOptions {
   std::optional<ObserverRequest> request;
   // The tumbler; absent: the /meta tumbler keys (InputError when neither).
   std::optional<TumblerKeys> keys;
-  int tracer_id = -2;            // -2: /meta tracer_id, else the first frame's species-2 bead
-  double skip_before = -1e300;   // s since rotation start: earlier frames are not observed
-  std::string author;            // /h5md/author of a new output file; "" = core DefaultAuthor()
+  int tracer_id = -2;           // -2: /meta tracer_id, else the first frame's species-2 bead
+  double skip_before = -1e300;  // s since rotation start: earlier frames are not observed
+  std::string author;           // /h5md/author of a new output file; "" = core DefaultAuthor()
   bool IsValid(std::string* why) const;
 };
 
 struct ObserveFileSummary {
-  std::filesystem::path output;            // the file written
-  std::vector<std::string> observers;      // built, in order
-  std::vector<std::string> unavailable;    // requested but not in this build
+  std::filesystem::path output;                             // the file written
+  std::vector<std::string> observers;                       // built, in order
+  std::vector<std::string> unavailable;                     // requested but not in this build
   std::vector<std::pair<std::string, std::size_t>> tables;  // written: name, rows
-  std::vector<std::int64_t> frames_used;   // per observer
-  std::size_t frames = 0;                  // snapshot frames in the input
+  std::vector<std::int64_t> frames_used;                    // per observer
+  std::size_t frames = 0;                                   // snapshot frames in the input
   std::vector<std::string> warnings, notes;
-  double seconds = 0.0;                    // wall seconds observing
+  double seconds = 0.0;  // wall seconds observing
 };
 
 // Reads the run, builds the observers, feeds them the snapshots (ObserveStore) and writes the

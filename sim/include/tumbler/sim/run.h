@@ -51,21 +51,21 @@ const char* ToString(RunPhase phase);      // "settle" | "rotate" ("run" for exp
 struct Progress {
   RunPhase phase = RunPhase::kRotate;
   bool explicit_scene = false;
-  int settle = 0;           // which settle ([fill] match_level refills and settles again), from 1
-  double time = 0.0;        // s simulated in this phase
-  double end_time = 0.0;    // s, the phase's length (settling: the cap)
-  std::int64_t step = 0;    // engine steps so far
+  int settle = 0;                          // which settle ([fill] match_level refills and settles again), from 1
+  double time = 0.0;                       // s simulated in this phase
+  double end_time = 0.0;                   // s, the phase's length (settling: the cap)
+  std::int64_t step = 0;                   // engine steps so far
   double particle_steps_per_second = 0.0;  // moving particles x steps / wall second, this phase
-  double eta_seconds = 0.0; // wall seconds left in this phase (estimate)
-  std::string Line() const; // "sim: rotate 42% t=1.26/3.00 s 2.1e6 p-steps/s ETA 00:01:10"
-                            // ("sim: settle 2 ..." for a refill's settle)
+  double eta_seconds = 0.0;                // wall seconds left in this phase (estimate)
+  std::string Line() const;                // "sim: rotate 42% t=1.26/3.00 s 2.1e6 p-steps/s ETA 00:01:10"
+                                           // ("sim: settle 2 ..." for a refill's settle)
 };
 
 struct RunOptions {
-  std::filesystem::path output;  // RUN.h5 (required); its folder must exist
-  int threads = 1;               // OpenMP threads (>= 1)
-  bool resume = false;           // continue from RUN.h5.checkpoint if there is one
-  std::string author;            // /h5md/author name; "" = core DefaultAuthor()
+  std::filesystem::path output;                   // RUN.h5 (required); its folder must exist
+  int threads = 1;                                // OpenMP threads (>= 1)
+  bool resume = false;                            // continue from RUN.h5.checkpoint if there is one
+  std::string author;                             // /h5md/author name; "" = core DefaultAuthor()
   std::function<void(const Progress&)> progress;  // may be empty
   double progress_interval = 1.0;                 // wall seconds between progress calls
   // Testing: return (without committing the output, like a kill -9) right after the k-th
@@ -82,32 +82,32 @@ struct RunTiming {  // wall seconds (the `timing` JSON)
 };
 
 struct RunSummary {
-  bool completed = false;       // false: stopped by stop_after_checkpoints
-  bool resumed = false;         // continued from a checkpoint
-  std::int64_t steps = 0;       // engine steps of the whole run (settling included)
+  bool completed = false;  // false: stopped by stop_after_checkpoints
+  bool resumed = false;    // continued from a checkpoint
+  std::int64_t steps = 0;  // engine steps of the whole run (settling included)
   std::int64_t rotation_steps = 0;
-  int particles = 0;            // moving particles
-  int wall_particles = 0;       // fixed rough-wall particles
-  double wall_seconds = 0.0;    // this process, whole run
+  int particles = 0;          // moving particles
+  int wall_particles = 0;     // fixed rough-wall particles
+  double wall_seconds = 0.0;  // this process, whole run
   double rotation_wall_seconds = 0.0;
   double particle_steps_per_second = 0.0;  // rotation phase (tumbler scenes), whole run otherwise
-  double dt = 0.0;              // s
-  double simulated_time = 0.0;  // s of rotation (or of the explicit run)
+  double dt = 0.0;                         // s
+  double simulated_time = 0.0;             // s of rotation (or of the explicit run)
   RunTiming timing;
-  Warnings warnings;            // engine counters
+  Warnings warnings;                          // engine counters
   std::vector<std::string> warning_messages;  // contact-pair, observers, settling notes
   std::vector<std::string> effects;
   ContactParams contact;
   // Settling (tumbler scenes): the measured free-surface level (fill.h MeasureBedLevel) vs core
   // geometry's h for the requested fill, and the fill fraction under the measured level.
-  bool settled = false;         // a tumbler scene settled (converged or capped)
+  bool settled = false;  // a tumbler scene settled (converged or capped)
   bool settle_converged = false;
   std::int64_t settle_steps = 0;
-  double settle_time = 0.0;     // s
-  double settled_level = 0.0;   // m
-  double predicted_level = 0.0; // m
-  double achieved_fill = 0.0;   // FilledVolume(settled_level) / Volume (NaN: not measurable)
-  int fill_settles = 0;         // settles the fill took ([fill] match_level: up to max_settles)
+  double settle_time = 0.0;      // s
+  double settled_level = 0.0;    // m
+  double predicted_level = 0.0;  // m
+  double achieved_fill = 0.0;    // FilledVolume(settled_level) / Volume (NaN: not measurable)
+  int fill_settles = 0;          // settles the fill took ([fill] match_level: up to max_settles)
   int band_particles = 0;
   int tracer_id = -1;
   std::int64_t snapshots = 0;

@@ -47,11 +47,11 @@ const char* ToString(WallKind kind);  // "plane" | "sphere" | "cylinder" | "doub
 // through `center`, and they may rotate about that axis.
 struct WallSpec {
   WallKind kind = WallKind::kPlane;
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();      // plane: a point on it, m
-  Eigen::Vector3d normal{0.0, 1.0, 0.0};                // plane: unit normal toward the particles
-  Eigen::Vector3d center = Eigen::Vector3d::Zero();     // curved walls: centre, m
-  TumblerOptions shape;                                 // curved walls: the shape (geometry.h)
-  double rpm = 0.0;                                     // rotation about the z axis, rev/min
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // plane: a point on it, m
+  Eigen::Vector3d normal{0.0, 1.0, 0.0};             // plane: unit normal toward the particles
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // curved walls: centre, m
+  TumblerOptions shape;                              // curved walls: the shape (geometry.h)
+  double rpm = 0.0;                                  // rotation about the z axis, rev/min
   int line = 0;
 };
 
@@ -68,11 +68,11 @@ struct TumblerSpec {
 
 inline constexpr int kMaxTracers = 8;  // tracer beads a scene may ask for ([particles] tracers)
 
-struct BedSpec {  // [particles]
-  double diameter = 0.0;                  // d, m
-  std::optional<double> band_z1, band_z2; // band: beads with z1 < z < z2 at rotation start, m
-  std::optional<double> tracer_diameter;  // tracer beads of this diameter, m
-  int tracers = 0;                        // number of tracer beads, 0..8 (with tracer_diameter: >= 1)
+struct BedSpec {                           // [particles]
+  double diameter = 0.0;                   // d, m
+  std::optional<double> band_z1, band_z2;  // band: beads with z1 < z < z2 at rotation start, m
+  std::optional<double> tracer_diameter;   // tracer beads of this diameter, m
+  int tracers = 0;                         // number of tracer beads, 0..8 (with tracer_diameter: >= 1)
   // Where a single tracer starts: the free site of the initial lattice nearest this point (m);
   // absent: the middle of the bed (e.g. [0, -R, 0.3 R]: at the wall, as the paper's 3 mm tracer
   // rides after it has segregated there).
@@ -80,26 +80,26 @@ struct BedSpec {  // [particles]
   bool has_band() const { return band_z1.has_value(); }
 };
 
-struct FillSpec {  // [fill]
-  double packing_fraction = 0.6;   // phi of the settled bed: N = f phi V / V_particle
-  double settle_speed = 0.005;     // settled when KE/particle < m v^2/2 with this v, m/s
-  double settle_max_time = 2.0;    // cap on the settling time, s
+struct FillSpec {                 // [fill]
+  double packing_fraction = 0.6;  // phi of the settled bed: N = f phi V / V_particle
+  double settle_speed = 0.005;    // settled when KE/particle < m v^2/2 with this v, m/s
+  double settle_max_time = 2.0;   // cap on the settling time, s
   // match_level: after settling, measure where the free surface stands (fill.h MeasureBedLevel)
   // and, when the fill under it is more than fill_tolerance from the requested fill, refill
   // with the bead count scaled by the volume ratio and settle again (at most max_settles
   // settles). Off: N from packing_fraction alone (the achieved fill is still measured,
   // recorded and warned about).
   bool match_level = false;
-  double fill_tolerance = 0.01;    // |achieved - requested| fill fraction (bed-to-bed spread of a
-                                   // D = 4 cm bed: ~0.007)
+  double fill_tolerance = 0.01;  // |achieved - requested| fill fraction (bed-to-bed spread of a
+                                 // D = 4 cm bed: ~0.007)
   int max_settles = 3;
 };
 
 struct IntegrationSpec {
-  double dt = 0.0;                   // s (given, or t_c / steps_per_collision)
+  double dt = 0.0;                            // s (given, or t_c / steps_per_collision)
   std::optional<double> steps_per_collision;  // as given
-  std::optional<double> duration;    // s (after settling for tumbler scenes)
-  std::optional<double> rotations;   // tumbler scenes: rotations after settling
+  std::optional<double> duration;             // s (after settling for tumbler scenes)
+  std::optional<double> rotations;            // tumbler scenes: rotations after settling
 };
 
 struct FieldObserveSpec {
@@ -109,15 +109,13 @@ struct FieldObserveSpec {
 struct ObserveSpec {  // [observe]: each entry switches an observer on
   bool passes = false;
   PassesOptions passes_options;        // passes = { ... } (observe_options.h)
-  bool residence = false;  // the tracer's tau/T, tau_fl/T (needs a tracer)
+  bool residence = false;              // the tracer's tau/T, tau_fl/T (needs a tracer)
   ResidenceOptions residence_options;  // residence = { ... }
-  bool repose = false;     // free surface: dynamic angle of repose vs time
+  bool repose = false;                 // free surface: dynamic angle of repose vs time
   std::optional<FieldObserveSpec> field;
   std::vector<double> band_rotations;  // rotations at which the band is measured
   std::vector<double> sections;        // x offsets of yz cut planes, m
-  bool any() const {
-    return passes || residence || repose || field || !band_rotations.empty() || !sections.empty();
-  }
+  bool any() const { return passes || residence || repose || field || !band_rotations.empty() || !sections.empty(); }
 };
 
 struct OutputSpec {
@@ -126,23 +124,23 @@ struct OutputSpec {
 };
 
 struct Scene {
-  std::string source_name;  // file name (as given)
-  std::string source_text;  // the TOML text, verbatim (goes to /meta)
+  std::string source_name;                   // file name (as given)
+  std::string source_text;                   // the TOML text, verbatim (goes to /meta)
   Eigen::Vector3d gravity{0.0, -9.81, 0.0};  // m/s^2
-  std::uint64_t seed = 1;   // RNG seed (filling)
+  std::uint64_t seed = 1;                    // RNG seed (filling)
   MaterialSpec material;
-  ContactParams contact;    // derived (contact_params.h), for the reference bead
+  ContactParams contact;            // derived (contact_params.h), for the reference bead
   double reference_diameter = 0.0;  // the bead the contact was derived for, m
   IntegrationSpec integration;
   OutputSpec output;
   ObserveSpec observe;
 
   // Exactly one of these two layouts:
-  std::optional<TumblerSpec> tumbler;  // tumbler scene
-  BedSpec bed;                         // tumbler scene only
-  FillSpec fill;                       // tumbler scene only
-  std::vector<ParticleSpec> particles; // explicit scene
-  std::vector<WallSpec> walls;         // explicit scene
+  std::optional<TumblerSpec> tumbler;   // tumbler scene
+  BedSpec bed;                          // tumbler scene only
+  FillSpec fill;                        // tumbler scene only
+  std::vector<ParticleSpec> particles;  // explicit scene
+  std::vector<WallSpec> walls;          // explicit scene
 
   bool is_tumbler() const { return tumbler.has_value(); }
   // Rotation phase length, s: duration, or rotations / (rpm / 60).

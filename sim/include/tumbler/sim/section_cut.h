@@ -54,36 +54,36 @@ std::vector<SectionDisk> CutDisks(const FrameView& frame, double plane_x, double
                                   bool include_wall_particles = false);
 
 struct SectionCutOptions {
-  double plane_x = 0.0;            // x of the cut plane, m (|plane_x| < the tumbler's radius)
-  TumblerOptions tumbler;          // the tumbler, centred at the origin, axis z (required)
-  double diameter = 0.0;           // bead diameter when the frame has none, m (0 = from the frame)
-  double pixel = 0.0;              // raster cell, m; 0 = d / 5
-  double rim_margin = 0.0;         // inside = this far inside the wall, m; 0 = r / 150 + 1 cell (as imaging)
-  double surface_coverage = 0.4;   // bead coverage of a row that marks the free surface, (0, 1)
+  double plane_x = 0.0;                 // x of the cut plane, m (|plane_x| < the tumbler's radius)
+  TumblerOptions tumbler;               // the tumbler, centred at the origin, axis z (required)
+  double diameter = 0.0;                // bead diameter when the frame has none, m (0 = from the frame)
+  double pixel = 0.0;                   // raster cell, m; 0 = d / 5
+  double rim_margin = 0.0;              // inside = this far inside the wall, m; 0 = r / 150 + 1 cell (as imaging)
+  double surface_coverage = 0.4;        // bead coverage of a row that marks the free surface, (0, 1)
   std::optional<double> surface_level;  // y of the free surface, m; absent = found (step 2)
-  double smoothing = 0.0;          // light-fraction smoothing sigma along z, m; 0 = r / 40
-  double min_band_level = 0.3;     // rows whose smoothed light fraction never reaches this: no band
-  double depth_step = 0.0;         // m between sampled rows; 0 = automatic (about 100 rows)
+  double smoothing = 0.0;               // light-fraction smoothing sigma along z, m; 0 = r / 40
+  double min_band_level = 0.3;          // rows whose smoothed light fraction never reaches this: no band
+  double depth_step = 0.0;              // m between sampled rows; 0 = automatic (about 100 rows)
   bool include_wall_particles = false;  // cut fixed wall particles too (drawn dark)
   bool IsValid(std::string* why) const;
 };
 
 struct SectionRow {
-  double depth = 0.0;            // below the free surface, m (>= 0)
-  double y = 0.0;                // height of the row, m
-  double light_fraction = 0.0;   // light / (light + dark) bead area along the whole row (unsmoothed), 1
-  bool band = false;             // a band was found on this row (the fields below are set)
-  double level = 0.0;            // band level (max smoothed light fraction), 1
+  double depth = 0.0;              // below the free surface, m (>= 0)
+  double y = 0.0;                  // height of the row, m
+  double light_fraction = 0.0;     // light / (light + dark) bead area along the whole row (unsmoothed), 1
+  bool band = false;               // a band was found on this row (the fields below are set)
+  double level = 0.0;              // band level (max smoothed light fraction), 1
   double left = 0.0, right = 0.0;  // band edges, z in m
   bool left_at_wall = false, right_at_wall = false;
 };
 
 struct SectionCut {
-  bool ok = false;               // at least one bead cut by the plane
-  std::string message;           // one line: what was found, or why not
-  double plane_x = 0.0;          // m
-  double section_radius = 0.0;   // r: half height of the tumbler's section (sphere sqrt(R^2 - x^2)), m
-  double pixel = 0.0;            // raster cell used, m
+  bool ok = false;              // at least one bead cut by the plane
+  std::string message;          // one line: what was found, or why not
+  double plane_x = 0.0;         // m
+  double section_radius = 0.0;  // r: half height of the tumbler's section (sphere sqrt(R^2 - x^2)), m
+  double pixel = 0.0;           // raster cell used, m
   std::vector<SectionDisk> disks;
   double fraction_light = 0.0, fraction_dark = 0.0, fraction_gelatin = 0.0;  // of the inside area
   bool surface_found = false;

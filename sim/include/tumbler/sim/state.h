@@ -18,12 +18,12 @@ namespace tumbler::sim {
 
 // Numerical trouble, counted (never thrown). A test fixture fails on any nonzero counter.
 struct Warnings {
-  std::int64_t nonfinite = 0;   // particles found with a NaN/inf position or velocity (checked
-                                // at every neighbour rebuild; such a particle is left out of
-                                // the grid, so it meets no contacts, and is never fixed up)
-  std::int64_t overlap = 0;     // contact evaluations with overlap > overlap_warn_fraction * d
-  std::int64_t outside = 0;     // particles found outside the container wall at a rebuild
-                                // (centre beyond the wall by more than its radius)
+  std::int64_t nonfinite = 0;         // particles found with a NaN/inf position or velocity (checked
+                                      // at every neighbour rebuild; such a particle is left out of
+                                      // the grid, so it meets no contacts, and is never fixed up)
+  std::int64_t overlap = 0;           // contact evaluations with overlap > overlap_warn_fraction * d
+  std::int64_t outside = 0;           // particles found outside the container wall at a rebuild
+                                      // (centre beyond the wall by more than its radius)
   double max_overlap_fraction = 0.0;  // largest overlap / smaller diameter seen
   std::int64_t total() const { return nonfinite + overlap + outside; }
   std::string Describe() const;  // "nonfinite 0, overlap 3 (max 0.12 d), outside 0"
@@ -68,12 +68,12 @@ struct State {
   ForceBlocks blocks;              // scratch: the work units of a force evaluation
 
   // ---- clocks and counters ------------------------------------------------------------
-  std::int64_t step = 0;        // steps taken
-  double time = 0.0;            // s, simulated time (step * dt when dt never changed)
-  double wall_angle = 0.0;      // rad, rotation of the walls about +z so far (sum of omega dt)
-  std::int64_t rebuilds = 0;    // neighbour-list rebuilds so far
-  bool forces_valid = false;    // force/torque hold the forces of the current x, v (set by
-                                // the first Step or by MakeState)
+  std::int64_t step = 0;      // steps taken
+  double time = 0.0;          // s, simulated time (step * dt when dt never changed)
+  double wall_angle = 0.0;    // rad, rotation of the walls about +z so far (sum of omega dt)
+  std::int64_t rebuilds = 0;  // neighbour-list rebuilds so far
+  bool forces_valid = false;  // force/torque hold the forces of the current x, v (set by
+                              // the first Step or by MakeState)
   Warnings warnings;
   Timing timing;
 };

@@ -24,8 +24,8 @@ class StateGuard {
   void Check(const State& state, const std::string& where, const std::string& outcome = "");
 
  private:
-  double dt_;                // s
-  Eigen::Vector3d gravity_;  // m/s^2
+  double dt_;                    // s
+  Eigen::Vector3d gravity_;      // m/s^2
   std::int64_t last_step_ = -1;  // step of the last passed check (-1: none yet)
   double last_max_speed_ = 0.0;  // m/s, the largest speed then
   int last_fastest_ = -1;        // particle id that had it

@@ -39,8 +39,8 @@ double Restitution(const ContactCoefficients& c, double m_eff);
 // A State for `model` at rest in time (step 0, wall_angle 0). x, v, w: (n x 3) in particle-id
 // order (v, w may be empty: zero). Fixed particles take x = x_ref, v = omega z^ x x, w = omega
 // z^ whatever is passed for them. Builds the neighbour lists and evaluates the forces.
-State MakeState(const Model& model, const std::vector<double>& x,
-                const std::vector<double>& v = {}, const std::vector<double>& w = {});
+State MakeState(const Model& model, const std::vector<double>& x, const std::vector<double>& v = {},
+                const std::vector<double>& w = {});
 
 // After a checkpoint's arrays (ForEachCheckpointArray) and scalars were restored into `state`:
 // rebuilds slot_of, the per-slot property copies and the scratch. Throws InputError if the
@@ -60,8 +60,7 @@ void ComputeForces(const Model& model, State& state);
 // The same forces by a plain O(n^2) loop over all pairs and all walls, with the contact
 // histories of the state looked up per pair (no lists, no threads): the reference the
 // optimised loop is tested against. force, torque: (n x 3) in slot order.
-void ReferenceForces(const Model& model, const State& state, std::vector<double>& force,
-                     std::vector<double>& torque);
+void ReferenceForces(const Model& model, const State& state, std::vector<double>& force, std::vector<double>& torque);
 
 // Kinetic energy of the moving particles (translation + rotation), J.
 double KineticEnergy(const Model& model, const State& state);

@@ -25,14 +25,14 @@
 namespace tumbler::sim {
 
 struct TriangleMesh {
-  std::vector<Eigen::Vector3d> vertices;         // (n_vertices), m
-  std::vector<std::array<int, 3>> triangles;     // (n_triangles) vertex indices, outward normal
+  std::vector<Eigen::Vector3d> vertices;      // (n_vertices), m
+  std::vector<std::array<int, 3>> triangles;  // (n_triangles) vertex indices, outward normal
 
-  Eigen::Vector3d Normal(std::size_t t) const;   // unit normal of triangle t
-  double Area(std::size_t t) const;              // m^2
-  double EnclosedVolume() const;                 // signed volume (divergence theorem), m^3
-  double MaxEdge() const;                        // longest edge, m
-  double MinEdge() const;                        // shortest edge, m
+  Eigen::Vector3d Normal(std::size_t t) const;  // unit normal of triangle t
+  double Area(std::size_t t) const;             // m^2
+  double EnclosedVolume() const;                // signed volume (divergence theorem), m^3
+  double MaxEdge() const;                       // longest edge, m
+  double MinEdge() const;                       // shortest edge, m
 };
 
 struct WallMeshOptions {

@@ -42,17 +42,17 @@ enum class SurfaceMode {
 };
 
 struct SurfaceBandOptions {
-  double diameter = 0.0;          // bead diameter d, m; 0 = median of the frame's moving beads
+  double diameter = 0.0;  // bead diameter d, m; 0 = median of the frame's moving beads
   SurfaceMode surface = SurfaceMode::kFit;
-  double level = 0.0;             // kGiven: free-surface height y, m
-  double layer_depth = 0.0;       // top layer: centres less than this below the surface, m; 0 = 1 d
-  double column = 0.0;            // column width for the surface fit, m; 0 = 2 d
-  int min_column_beads = 3;       // columns with fewer beads are not used for the fit, >= 1
-  double z_bin = 0.0;             // profile bin width along z, m; 0 = d
+  double level = 0.0;                // kGiven: free-surface height y, m
+  double layer_depth = 0.0;          // top layer: centres less than this below the surface, m; 0 = 1 d
+  double column = 0.0;               // column width for the surface fit, m; 0 = 2 d
+  int min_column_beads = 3;          // columns with fewer beads are not used for the fit, >= 1
+  double z_bin = 0.0;                // profile bin width along z, m; 0 = d
   double streamwise_fraction = 0.8;  // central fraction of the x extent averaged, (0, 1]
-  double min_bin_fraction = 0.1;  // bins with fewer beads than this x the fullest are dropped, [0, 1)
-  double rotations = 0.0;         // the rotation number this frame is at (copied to the table), 1
-  core::PeakFitOptions fit;       // one Gaussian + constant baseline by default (as imaging)
+  double min_bin_fraction = 0.1;     // bins with fewer beads than this x the fullest are dropped, [0, 1)
+  double rotations = 0.0;            // the rotation number this frame is at (copied to the table), 1
+  core::PeakFitOptions fit;          // one Gaussian + constant baseline by default (as imaging)
   bool IsValid(std::string* why) const;
 };
 
@@ -68,16 +68,16 @@ struct SurfaceBand {
   // band centre on the surface and its width, m; peak.center_err, sigma_err = their standard
   // errors, m (+inf when undetermined); peak.amplitude = light fraction above the baseline, 1.
   core::BandPeak peak;
-  double rotations = 0.0;        // from the options, 1
-  double baseline = 0.0;         // constant baseline (first baseline parameter), 1
+  double rotations = 0.0;  // from the options, 1
+  double baseline = 0.0;   // constant baseline (first baseline parameter), 1
   // Surface plane y = a + b x + c z (m, 1, 1); for kGiven a = level, b = c = 0.
   double surface_a = 0.0, surface_b = 0.0, surface_c = 0.0;
-  int surface_columns = 0;       // column tops used in the final plane fit
-  double diameter = 0.0;         // d used, m
-  int layer_beads = 0;           // beads in the top layer
-  int light_beads = 0;           // of which light (species 1)
+  int surface_columns = 0;  // column tops used in the final plane fit
+  double diameter = 0.0;    // d used, m
+  int layer_beads = 0;      // beads in the top layer
+  int light_beads = 0;      // of which light (species 1)
   SurfaceProfile profile;
-  core::PeakFitResult fit;       // the full fit (when one was made)
+  core::PeakFitResult fit;  // the full fit (when one was made)
   // Table "band" (observations.h): rotations [1], center [m], sigma [m], center_err [m],
   // plus sigma_err [m], amplitude [1], layer_beads [1] (int); one row (none if !ok: see
   // MakeSurfaceBandTable).

@@ -45,16 +45,15 @@ inline constexpr const char* kTrajectoryTable = "trajectory";
 struct VelocityFieldOptions {
   Eigen::Vector3d box_min = Eigen::Vector3d::Zero();  // m, corner of the box to cover
   Eigen::Vector3d box_max = Eigen::Vector3d::Zero();  // m, > box_min on every axis
-  double bin = 0.0;        // cubic bin edge, m (> 0; scenes give 1.3 d)
-  int min_count = 1;       // samples a bin needs to take part in the interpolation, >= 1
-  double min_weight = 0.5; // trilinear weight of the sampled corners needed, (0, 1]
-  std::int64_t max_bins = 50'000'000;  // refuse grids larger than this
+  double bin = 0.0;                                   // cubic bin edge, m (> 0; scenes give 1.3 d)
+  int min_count = 1;                                  // samples a bin needs to take part in the interpolation, >= 1
+  double min_weight = 0.5;                            // trilinear weight of the sampled corners needed, (0, 1]
+  std::int64_t max_bins = 50'000'000;                 // refuse grids larger than this
   bool IsValid(std::string* why) const;
 };
 
 // Bounding box of a tumbler centred at the origin (axis z), grown by `margin` (m) on every side.
-void BoxAround(const Tumbler& tumbler, double margin, Eigen::Vector3d* box_min,
-               Eigen::Vector3d* box_max);
+void BoxAround(const Tumbler& tumbler, double margin, Eigen::Vector3d* box_min, Eigen::Vector3d* box_max);
 
 enum class InterpolationStatus { kOk, kOutsideGrid, kUnsampled };
 const char* ToString(InterpolationStatus s);  // "ok" | "outside grid" | "unsampled"
@@ -80,7 +79,7 @@ class VelocityField {
   std::int64_t outside_samples() const { return outside_; }  // moving particles off the grid
   Eigen::Vector3d BinCenter(int i, int j, int k) const;      // m
   std::int64_t Count(int i, int j, int k) const;
-  Eigen::Vector3d MeanAt(int i, int j, int k) const;         // m/s; 0 when Count = 0
+  Eigen::Vector3d MeanAt(int i, int j, int k) const;  // m/s; 0 when Count = 0
 
   // (nx x ny x nz x 3), m/s, row-major (i slowest). Unsampled bins hold 0.
   Array Mean() const;
@@ -91,58 +90,55 @@ class VelocityField {
   ObservationTable GridTable() const;
   // Rebuilds a field from what Mean/Counts/GridTable stored (min_weight from the argument).
   // Throws InputError when the shapes do not match the grid.
-  static VelocityField FromStored(const Array& mean, const Array& counts,
-                                  const ObservationTable& grid, double min_weight = 0.5);
+  static VelocityField FromStored(const Array& mean, const Array& counts, const ObservationTable& grid,
+                                  double min_weight = 0.5);
 
   // Interpolated mean velocity at p (m) into *v (m/s); *v untouched unless kOk.
   InterpolationStatus Interpolate(const Eigen::Vector3d& p, Eigen::Vector3d* v) const;
 
  private:
-  std::int64_t Index(int i, int j, int k) const {
-    return (static_cast<std::int64_t>(i) * n_[1] + j) * n_[2] + k;
-  }
+  std::int64_t Index(int i, int j, int k) const { return (static_cast<std::int64_t>(i) * n_[1] + j) * n_[2] + k; }
   VelocityFieldOptions options_;
   int n_[3] = {0, 0, 0};
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
-  std::vector<double> sum_;            // (bins x 3), m/s
-  std::vector<std::int64_t> count_;    // (bins)
+  std::vector<double> sum_;          // (bins x 3), m/s
+  std::vector<std::int64_t> count_;  // (bins)
   std::int64_t frames_ = 0, samples_ = 0, outside_ = 0;
 };
 
 struct TrajectoryOptions {
-  double dt = 0.0;             // integration step, s (> 0)
-  double max_time = 0.0;       // s (> 0)
+  double dt = 0.0;                        // integration step, s (> 0)
+  double max_time = 0.0;                  // s (> 0)
   std::optional<TumblerOptions> tumbler;  // if set: stop when leaving it (centred at origin)
-  double wall_margin = 0.0;    // m: "inside" = at least this far inside the tumbler wall (>= 0)
-  double min_speed = 0.0;      // m/s: stop when |v| falls below (0 = never)
-  int boundary_refinements = 12;  // dt halvings of the last step at a boundary, 0..40
-  std::size_t max_points = 10'000'000;  // safety cap on stored points
+  double wall_margin = 0.0;               // m: "inside" = at least this far inside the tumbler wall (>= 0)
+  double min_speed = 0.0;                 // m/s: stop when |v| falls below (0 = never)
+  int boundary_refinements = 12;          // dt halvings of the last step at a boundary, 0..40
+  std::size_t max_points = 10'000'000;    // safety cap on stored points
   bool IsValid(std::string* why) const;
 };
 
 enum class TrajectoryStop {
-  kMaxTime,          // reached max_time
-  kLeftSampled,      // the next step would use an unsampled / off-grid point
-  kLeftTumbler,      // the next step would leave the tumbler
-  kStalled,          // |v| < min_speed
-  kStartOutside,     // the start point itself is unsampled, off the grid or outside the tumbler
-  kMaxPoints,        // max_points reached
+  kMaxTime,       // reached max_time
+  kLeftSampled,   // the next step would use an unsampled / off-grid point
+  kLeftTumbler,   // the next step would leave the tumbler
+  kStalled,       // |v| < min_speed
+  kStartOutside,  // the start point itself is unsampled, off the grid or outside the tumbler
+  kMaxPoints,     // max_points reached
 };
 const char* ToString(TrajectoryStop s);  // "max time" | "left sampled region" | ...
 
 struct Trajectory {
-  std::vector<double> t;               // (points), s, from 0
-  std::vector<Eigen::Vector3d> x;      // (points), m; x[0] = start (if inside)
+  std::vector<double> t;           // (points), s, from 0
+  std::vector<Eigen::Vector3d> x;  // (points), m; x[0] = start (if inside)
   TrajectoryStop stop = TrajectoryStop::kStartOutside;
   InterpolationStatus last_status = InterpolationStatus::kOk;  // why the field said no
-  int steps = 0;                       // accepted steps (refined ones included)
-  std::string message;                 // one line
+  int steps = 0;                                               // accepted steps (refined ones included)
+  std::string message;                                         // one line
   // Table kTrajectoryTable: t [s], x, y, z [m]; attributes "stop" (ToString(stop)), "dt".
   ObservationTable ToTable() const;
 };
 
 // Throws InputError if !options.IsValid or start is not finite.
-Trajectory MeanTrajectory(const VelocityField& field, const Eigen::Vector3d& start,
-                          const TrajectoryOptions& options);
+Trajectory MeanTrajectory(const VelocityField& field, const Eigen::Vector3d& start, const TrajectoryOptions& options);
 
 }  // namespace tumbler::sim
