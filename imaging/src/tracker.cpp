@@ -18,13 +18,12 @@ namespace tumbler::imaging {
 
 namespace {
 
-constexpr int kLutBits = 6;                 // 64^3 entries
+constexpr int kLutBits = 6;  // 64^3 entries
 constexpr int kLutSize = 1 << (3 * kLutBits);
 constexpr int kLutShift = 8 - kLutBits;
 
 inline int LutIndex(const std::uint8_t* bgr) {
-  return ((bgr[2] >> kLutShift) << (2 * kLutBits)) | ((bgr[1] >> kLutShift) << kLutBits) |
-         (bgr[0] >> kLutShift);
+  return ((bgr[2] >> kLutShift) << (2 * kLutBits)) | ((bgr[1] >> kLutShift) << kLutBits) | (bgr[0] >> kLutShift);
 }
 
 // Lab (a*, b*) after normalising the lightness (max channel -> 255) of n RGB colours (0..255).
@@ -54,8 +53,7 @@ const std::vector<cv::Vec2f>& AbTable() {
       for (int g = 0; g < n; ++g)
         for (int b = 0; b < n; ++b) {
           const float w = static_cast<float>(1 << kLutShift);
-          rgb[(r << (2 * kLutBits)) | (g << kLutBits) | b] =
-              cv::Vec3f((r + 0.5f) * w, (g + 0.5f) * w, (b + 0.5f) * w);
+          rgb[(r << (2 * kLutBits)) | (g << kLutBits) | b] = cv::Vec3f((r + 0.5f) * w, (g + 0.5f) * w, (b + 0.5f) * w);
         }
     std::vector<cv::Vec2f> ab;
     NormalizedAb(rgb, &ab);
@@ -141,22 +139,38 @@ bool ScanBlocks(const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* 
 bool ScanBlocks(int step, const cv::Mat& img, const cv::Rect& blocks, const std::uint8_t* lut,
                 std::vector<std::uint16_t>* acc, cv::Mat* mask, cv::Rect* hits) {
   switch (step) {
-    case 1: return ScanBlocks<1>(img, blocks, lut, acc, mask, hits);
-    case 2: return ScanBlocks<2>(img, blocks, lut, acc, mask, hits);
-    case 3: return ScanBlocks<3>(img, blocks, lut, acc, mask, hits);
-    case 4: return ScanBlocks<4>(img, blocks, lut, acc, mask, hits);
-    case 5: return ScanBlocks<5>(img, blocks, lut, acc, mask, hits);
-    case 6: return ScanBlocks<6>(img, blocks, lut, acc, mask, hits);
-    case 7: return ScanBlocks<7>(img, blocks, lut, acc, mask, hits);
-    case 8: return ScanBlocks<8>(img, blocks, lut, acc, mask, hits);
-    case 9: return ScanBlocks<9>(img, blocks, lut, acc, mask, hits);
-    case 10: return ScanBlocks<10>(img, blocks, lut, acc, mask, hits);
-    case 11: return ScanBlocks<11>(img, blocks, lut, acc, mask, hits);
-    case 12: return ScanBlocks<12>(img, blocks, lut, acc, mask, hits);
-    case 13: return ScanBlocks<13>(img, blocks, lut, acc, mask, hits);
-    case 14: return ScanBlocks<14>(img, blocks, lut, acc, mask, hits);
-    case 15: return ScanBlocks<15>(img, blocks, lut, acc, mask, hits);
-    default: return ScanBlocks<16>(img, blocks, lut, acc, mask, hits);
+    case 1:
+      return ScanBlocks<1>(img, blocks, lut, acc, mask, hits);
+    case 2:
+      return ScanBlocks<2>(img, blocks, lut, acc, mask, hits);
+    case 3:
+      return ScanBlocks<3>(img, blocks, lut, acc, mask, hits);
+    case 4:
+      return ScanBlocks<4>(img, blocks, lut, acc, mask, hits);
+    case 5:
+      return ScanBlocks<5>(img, blocks, lut, acc, mask, hits);
+    case 6:
+      return ScanBlocks<6>(img, blocks, lut, acc, mask, hits);
+    case 7:
+      return ScanBlocks<7>(img, blocks, lut, acc, mask, hits);
+    case 8:
+      return ScanBlocks<8>(img, blocks, lut, acc, mask, hits);
+    case 9:
+      return ScanBlocks<9>(img, blocks, lut, acc, mask, hits);
+    case 10:
+      return ScanBlocks<10>(img, blocks, lut, acc, mask, hits);
+    case 11:
+      return ScanBlocks<11>(img, blocks, lut, acc, mask, hits);
+    case 12:
+      return ScanBlocks<12>(img, blocks, lut, acc, mask, hits);
+    case 13:
+      return ScanBlocks<13>(img, blocks, lut, acc, mask, hits);
+    case 14:
+      return ScanBlocks<14>(img, blocks, lut, acc, mask, hits);
+    case 15:
+      return ScanBlocks<15>(img, blocks, lut, acc, mask, hits);
+    default:
+      return ScanBlocks<16>(img, blocks, lut, acc, mask, hits);
   }
 }
 
@@ -201,7 +215,6 @@ int GridStep(const TrackerOptions& o) {
   if (o.grid_step > 0) return o.grid_step;
   return std::clamp(static_cast<int>(std::floor(o.min_radius)), 1, 8);
 }
-
 
 // The colour noise of a frame (see the header).
 double ChromaNoiseOf(const cv::Mat& img) {
@@ -284,8 +297,8 @@ struct Tracker::Impl {
   std::vector<std::uint8_t> lut;  // (kLutSize): tracer id + 1, 0 = no tracer
   TrackCounters counters;
   int step = 1;
-  cv::Mat small_mask, labels, stats, centroids, roi_blur, roi_label, roi_mask, roi_labels, roi_stats,
-      roi_centroids, support;
+  cv::Mat small_mask, labels, stats, centroids, roi_blur, roi_label, roi_mask, roi_labels, roi_stats, roi_centroids,
+      support;
   std::vector<std::uint16_t> acc;
   std::vector<float> patch;
   std::vector<std::uint8_t> patch_other;
@@ -327,8 +340,7 @@ struct Tracker::Impl {
       Color& c = colors[i];
       c.rgb = cs[i];
       const double chroma = std::hypot(ab[i][0], ab[i][1]);
-      c.threshold = options.color_threshold > 0 ? options.color_threshold
-                                                : std::min(0.5 * chroma, 0.45 * nearest[i]);
+      c.threshold = options.color_threshold > 0 ? options.color_threshold : std::min(0.5 * chroma, 0.45 * nearest[i]);
       // Tracer channel: projection on the chroma direction, grey -> 0, tracer -> 1.
       const double m = (cs[i][0] + cs[i][1] + cs[i][2]) / 3.0;
       const double u[3] = {cs[i][2] - m, cs[i][1] - m, cs[i][0] - m};  // BGR
@@ -758,122 +770,157 @@ std::vector<Rgb> FindTracerColors(const std::vector<BgrView>& frames, const Trac
   return finder.Colors();
 }
 
-TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
-  const auto t0 = std::chrono::steady_clock::now();
-  std::string why;
-  if (!options.tracker.IsValid(&why)) throw InputError(why);
-  if (options.passes && !options.wall_camera)
-    throw InputError("passes need a wall camera (--wall-camera WALLCAM.json) to map sightings to z");
-  if (options.passes && !options.passes->IsValid(&why)) throw InputError(why);
-  if (options.wall_camera && !options.wall_camera->IsValid(&why)) throw InputError("--wall-camera: " + why);
+namespace {
 
-  TrackResult res;
-  res.fps = source.fps();
+// The tracer colours: as given, or found in the first frames (then the video starts again).
+std::vector<Rgb> TracerColors(VideoSource& source, const TrackRunOptions& options, TrackResult& res) {
   std::vector<Rgb> colors = options.tracker.tracer_colors;
+  if (!colors.empty()) return colors;
   VideoFrame f;
-  if (colors.empty()) {
-    // First pass: the odd-coloured beads of the first frames; then from the start again.
-    ColorFinder finder(options.tracker);
-    while (finder.frames() < options.tracker.auto_color_frames && source.Next(&f)) finder.Add(f.image);
-    colors = finder.Colors();
-    res.tracer_color_auto = !colors.empty();
-    if (colors.empty())
-      res.warnings.push_back(fmt::format("no odd-coloured bead (tracer) found in the first {} frames: nothing tracked",
-                                         finder.frames()));
-    source.Rewind();
+  ColorFinder finder(options.tracker);
+  while (finder.frames() < options.tracker.auto_color_frames && source.Next(&f)) finder.Add(f.image);
+  colors = finder.Colors();
+  res.tracer_color_auto = !colors.empty();
+  if (colors.empty())
+    res.warnings.push_back(
+        fmt::format("no odd-coloured bead (tracer) found in the first {} frames: nothing tracked", finder.frames()));
+  source.Rewind();
+  return colors;
+}
+
+// Every frame: detections (around the predicted positions while every tracer has an open
+// sighting, else the whole frame), mapped to the wall, linked into each tracer's sightings.
+class FrameLoop {
+ public:
+  FrameLoop(const TrackRunOptions& options, const std::vector<Rgb>& colors, TrackResult& res)
+      : options_(options),
+        colors_(colors),
+        res_(res),
+        tracker_(options.tracker),
+        nt_(static_cast<int>(colors.size())),
+        linkers_(static_cast<std::size_t>(nt_), SightingLinker(options.tracker.link, res.fps)),
+        near_radius_(options.tracker.link.max_link_distance + options.tracker.max_radius +
+                     2.0 * GridStep(options.tracker)),
+        by_id_(static_cast<std::size_t>(nt_)) {}
+
+  void Run(VideoSource& source) {
+    VideoFrame f;
+    std::int64_t done = 0;
+    while (source.Next(&f)) {
+      Frame(f);
+      ++done;
+      if (options_.progress && options_.progress_every > 0 && done % options_.progress_every == 0)
+        options_.progress(done, source.frame_count_hint());
+    }
   }
-  Tracker tracker(options.tracker);
-  const int nt = static_cast<int>(colors.size());
-  std::vector<SightingLinker> linkers(static_cast<std::size_t>(nt), SightingLinker(options.tracker.link, res.fps));
-  bool first = true;
-  std::int64_t last_full_scan = -1000000;
-  const double near_radius = options.tracker.link.max_link_distance + options.tracker.max_radius +
-                             2.0 * GridStep(options.tracker);
-  std::vector<std::vector<Detection>> by_id(static_cast<std::size_t>(nt));
-  std::vector<Eigen::Vector2d> predicted;
-  std::int64_t done = 0;
-  while (source.Next(&f)) {
-    const BgrView& img = f.image;
-    if (first) {
-      first = false;
-      if (options.wall_camera) {
-        const auto& k = options.wall_camera->intrinsics();
-        if (k.width != img.width || k.height != img.height)
-          throw InputError(fmt::format("--wall-camera: the camera's image size {}x{} does not match the video's {}x{}",
-                                       k.width, k.height, img.width, img.height));
-      }
-      res.chroma_noise = EstimateChromaNoise(img);
-      if (nt > 0) tracker.SetTracerColors(colors, res.chroma_noise);
-    }
-    if (nt > 0) {
-      // While every tracer has an open sighting, search around the predicted positions only;
-      // the whole frame (block means first) when one is not in view.
-      predicted.clear();
-      bool all_open = true;
-      for (const SightingLinker& l : linkers) {
-        const std::vector<Eigen::Vector2d> p = l.Predictions(f.index);
-        all_open &= !p.empty();
-        predicted.insert(predicted.end(), p.begin(), p.end());
-      }
-      const int every = options.tracker.full_scan_every;
-      std::vector<Detection> dets;
-      if (!all_open || (every > 0 && f.index - last_full_scan >= every)) {
-        dets = tracker.Detect(f.index, img);
-        last_full_scan = f.index;
-      } else {
-        dets = tracker.DetectNear(f.index, img, predicted, near_radius);
-      }
-      if (options.wall_camera) {
-        for (Detection& d : dets) {
-          const calibration::WallHit h = options.wall_camera->PixelToWall({d.x, d.y});
-          d.wall_ok = h.ok();
-          if (h.ok()) {
-            d.z = h.wall.z;
-            d.phi = h.wall.phi;
-          } else {
-            ++res.counters.off_wall;
-          }
-        }
-      }
-      for (auto& v : by_id) v.clear();
-      for (const Detection& d : dets) by_id[static_cast<std::size_t>(d.id)].push_back(d);
-      for (int k = 0; k < nt; ++k) linkers[static_cast<std::size_t>(k)].Add(by_id[static_cast<std::size_t>(k)], f.index);
-      res.detections.insert(res.detections.end(), dets.begin(), dets.end());
-    }
-    ++done;
-    if (options.progress && options.progress_every > 0 && done % options.progress_every == 0)
-      options.progress(done, source.frame_count_hint());
+  const Tracker& tracker() const { return tracker_; }
+  std::vector<std::vector<Sighting>> FinishSightings() {
+    std::vector<std::vector<Sighting>> per_tracer(static_cast<std::size_t>(nt_));
+    for (int k = 0; k < nt_; ++k)
+      per_tracer[static_cast<std::size_t>(k)] = linkers_[static_cast<std::size_t>(k)].Finish();
+    return per_tracer;
   }
 
-  res.frames = source.frames_read();
-  res.decode_failures = source.decode_failures();
-  for (const std::string& w : source.warnings()) res.warnings.push_back(w);
-  res.tracer_found = nt > 0;
-  const std::int64_t off_wall = res.counters.off_wall;
-  res.counters = tracker.counters();
-  res.counters.off_wall = off_wall;
-  res.counters.frames = res.frames;
-  res.counters.decode_failures = res.decode_failures;
-  res.tracers.resize(static_cast<std::size_t>(nt));
-  std::vector<std::vector<Sighting>> per_tracer(static_cast<std::size_t>(nt));
-  for (int k = 0; k < nt; ++k) per_tracer[static_cast<std::size_t>(k)] = linkers[static_cast<std::size_t>(k)].Finish();
-  // One tumbler, one cycle: with kEstimate every tracer's intervals vote in one fit, and each
-  // tracer's passes are counted with it (imaging/passes.h FitCycleToSightings).
-  std::optional<PassOptions> pass_options = options.passes;
-  std::string fitted_origin;
-  if (pass_options && pass_options->cycle == CycleSource::kEstimate) {
-    std::vector<const std::vector<Sighting>*> all;
-    for (const auto& sk : per_tracer) all.push_back(&sk);
-    const core::CycleFit fit = FitCycleToSightings(all, *pass_options);
-    if (fit.ok) {
-      pass_options->cycle = CycleSource::kGiven;
-      pass_options->cycle_offset = fit.offset;
-      fitted_origin = fmt::format("fitted to {} sighting intervals of {} tracer{}", fit.pairs, nt, nt == 1 ? "" : "s");
-    } else {
-      pass_options->cycle = CycleSource::kGeometry;
-      fitted_origin = "no estimate (" + fit.note + "): the geometric stay alone";
+ private:
+  void Frame(const VideoFrame& f) {
+    const BgrView& img = f.image;
+    if (first_) FirstFrame(img);
+    if (nt_ == 0) return;
+    std::vector<Detection> dets = Detect(f.index, img);
+    if (options_.wall_camera) MapToWall(dets);
+    for (auto& v : by_id_) v.clear();
+    for (const Detection& d : dets) by_id_[static_cast<std::size_t>(d.id)].push_back(d);
+    for (int k = 0; k < nt_; ++k)
+      linkers_[static_cast<std::size_t>(k)].Add(by_id_[static_cast<std::size_t>(k)], f.index);
+    res_.detections.insert(res_.detections.end(), dets.begin(), dets.end());
+  }
+
+  // The camera must match the video; the chroma noise (for the colour tolerances) from it.
+  void FirstFrame(const BgrView& img) {
+    first_ = false;
+    if (options_.wall_camera) {
+      const auto& k = options_.wall_camera->intrinsics();
+      if (k.width != img.width || k.height != img.height)
+        throw InputError(fmt::format("--wall-camera: the camera's image size {}x{} does not match the video's {}x{}",
+                                     k.width, k.height, img.width, img.height));
+    }
+    res_.chroma_noise = EstimateChromaNoise(img);
+    if (nt_ > 0) tracker_.SetTracerColors(colors_, res_.chroma_noise);
+  }
+
+  // While every tracer has an open sighting, search around the predicted positions only; the
+  // whole frame (block means first) when one is not in view, or every full_scan_every frames.
+  std::vector<Detection> Detect(std::int64_t index, const BgrView& img) {
+    predicted_.clear();
+    bool all_open = true;
+    for (const SightingLinker& l : linkers_) {
+      const std::vector<Eigen::Vector2d> p = l.Predictions(index);
+      all_open &= !p.empty();
+      predicted_.insert(predicted_.end(), p.begin(), p.end());
+    }
+    const int every = options_.tracker.full_scan_every;
+    if (!all_open || (every > 0 && index - last_full_scan_ >= every)) {
+      last_full_scan_ = index;
+      return tracker_.Detect(index, img);
+    }
+    return tracker_.DetectNear(index, img, predicted_, near_radius_);
+  }
+
+  void MapToWall(std::vector<Detection>& dets) {
+    for (Detection& d : dets) {
+      const calibration::WallHit h = options_.wall_camera->PixelToWall({d.x, d.y});
+      d.wall_ok = h.ok();
+      if (h.ok()) {
+        d.z = h.wall.z;
+        d.phi = h.wall.phi;
+      } else {
+        ++res_.counters.off_wall;
+      }
     }
   }
+
+  const TrackRunOptions& options_;
+  const std::vector<Rgb>& colors_;
+  TrackResult& res_;
+  Tracker tracker_;
+  const int nt_;
+  std::vector<SightingLinker> linkers_;
+  const double near_radius_;
+  std::vector<std::vector<Detection>> by_id_;
+  std::vector<Eigen::Vector2d> predicted_;
+  bool first_ = true;
+  std::int64_t last_full_scan_ = -1000000;
+};
+
+// One tumbler, one cycle: with kEstimate every tracer's intervals vote in one fit, and each
+// tracer's passes are counted with it (imaging/passes.h FitCycleToSightings). *origin says
+// where the cycle came from.
+std::optional<PassOptions> PassOptionsWithCycle(const TrackRunOptions& options,
+                                                const std::vector<std::vector<Sighting>>& per_tracer,
+                                                std::string* origin) {
+  std::optional<PassOptions> pass_options = options.passes;
+  if (!pass_options || pass_options->cycle != CycleSource::kEstimate) return pass_options;
+  const int nt = static_cast<int>(per_tracer.size());
+  std::vector<const std::vector<Sighting>*> all;
+  for (const auto& sk : per_tracer) all.push_back(&sk);
+  const core::CycleFit fit = FitCycleToSightings(all, *pass_options);
+  if (fit.ok) {
+    pass_options->cycle = CycleSource::kGiven;
+    pass_options->cycle_offset = fit.offset;
+    *origin = fmt::format("fitted to {} sighting intervals of {} tracer{}", fit.pairs, nt, nt == 1 ? "" : "s");
+  } else {
+    pass_options->cycle = CycleSource::kGeometry;
+    *origin = "no estimate (" + fit.note + "): the geometric stay alone";
+  }
+  return pass_options;
+}
+
+// Each tracer's summary, sightings and (with pass options) passes, pooled into the result.
+void PoolTracers(const TrackRunOptions& options, const std::vector<Rgb>& colors,
+                 const std::vector<std::vector<Sighting>>& per_tracer, const std::optional<PassOptions>& pass_options,
+                 const std::string& fitted_origin, TrackResult& res) {
+  const int nt = static_cast<int>(colors.size());
+  res.tracers.resize(static_cast<std::size_t>(nt));
   int fraction_pairs = 0;
   double fraction_matched = 0.0;
   for (int k = 0; k < nt; ++k) {
@@ -906,19 +953,52 @@ TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
   }
   if (pass_options) {
     if (options.passes->cycle == CycleSource::kEstimate) {
-      res.passes.cycle_source = pass_options->cycle == CycleSource::kGiven ? CycleSource::kEstimate
-                                                                           : CycleSource::kGeometry;
+      res.passes.cycle_source =
+          pass_options->cycle == CycleSource::kGiven ? CycleSource::kEstimate : CycleSource::kGeometry;
       res.passes.cycle_origin = fitted_origin;
     }
     res.passes.fraction_pairs = fraction_pairs;
     res.passes.integer_fraction =
         fraction_pairs > 0 ? fraction_matched / fraction_pairs : std::numeric_limits<double>::quiet_NaN();
   }
+}
+
+}  // namespace
+
+TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string why;
+  if (!options.tracker.IsValid(&why)) throw InputError(why);
+  if (options.passes && !options.wall_camera)
+    throw InputError("passes need a wall camera (--wall-camera WALLCAM.json) to map sightings to z");
+  if (options.passes && !options.passes->IsValid(&why)) throw InputError(why);
+  if (options.wall_camera && !options.wall_camera->IsValid(&why)) throw InputError("--wall-camera: " + why);
+
+  TrackResult res;
+  res.fps = source.fps();
+  const std::vector<Rgb> colors = TracerColors(source, options, res);
+  const int nt = static_cast<int>(colors.size());
+  FrameLoop loop(options, colors, res);
+  loop.Run(source);
+
+  res.frames = source.frames_read();
+  res.decode_failures = source.decode_failures();
+  for (const std::string& w : source.warnings()) res.warnings.push_back(w);
+  res.tracer_found = nt > 0;
+  const std::int64_t off_wall = res.counters.off_wall;
+  res.counters = loop.tracker().counters();
+  res.counters.off_wall = off_wall;
+  res.counters.frames = res.frames;
+  res.counters.decode_failures = res.decode_failures;
+  const std::vector<std::vector<Sighting>> per_tracer = loop.FinishSightings();
+  std::string fitted_origin;
+  const std::optional<PassOptions> pass_options = PassOptionsWithCycle(options, per_tracer, &fitted_origin);
+  PoolTracers(options, colors, per_tracer, pass_options, fitted_origin, res);
   for (const Detection& d : res.detections) ++res.tracers[static_cast<std::size_t>(d.id)].detections;
   for (const TracerSummary& s : res.tracers)
     if (s.detections == 0)
-      res.warnings.push_back(fmt::format("tracer {} (colour {}) never seen in {} frames", s.id, RgbText(s.rgb),
-                                         res.frames));
+      res.warnings.push_back(
+          fmt::format("tracer {} (colour {}) never seen in {} frames", s.id, RgbText(s.rgb), res.frames));
   SortSightings(&res.sightings);
   std::stable_sort(res.passes.passes.begin(), res.passes.passes.end(),
                    [](const Pass& a, const Pass& b) { return a.t_first < b.t_first; });
