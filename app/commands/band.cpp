@@ -23,7 +23,6 @@
 #include "tumbler/core/image_header.h"
 #include "tumbler/core/input_file.h"
 #include "tumbler/core/outputs.h"
-#include "tumbler/core/store.h"
 
 namespace tumbler::app {
 namespace {
@@ -44,14 +43,8 @@ struct BandArgs {
 
 nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-int RunBand(const BandArgs& a, const GlobalFlags& flags) {
-  {
-    OutputSet outs;
-    outs.inputs.assign(a.images.begin(), a.images.end());
-    outs.inputs.push_back(a.calib);
-    outs.files = {a.output};
-    CheckOutputs(outs);
-  }
+// The band options from the command line (axis, scale, fit, ROI).
+imaging::BandOptions BandOptionsOf(const BandArgs& a) {
   imaging::BandOptions o;
   if (a.axis == "x")
     o.axis = calibration::ImageAxis::kX;
@@ -74,11 +67,79 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
   }
   std::string why;
   if (!o.IsValid(&why)) throw InputError("band: " + why);
+  return o;
+}
+
+// One image's entry of the --json output.
+nlohmann::json BandImageJson(const std::string& f, const imaging::BandResult& r, double rot) {
+  nlohmann::json e;
+  e["file"] = f;
+  e["ok"] = r.peak.ok;
+  e["center_px"] = Num(r.peak.center);
+  e["sigma_px"] = Num(r.peak.sigma);
+  e["center_err_px"] = Num(r.peak.center_err);
+  e["sigma_err_px"] = Num(r.peak.sigma_err);
+  e["amplitude"] = Num(r.peak.amplitude);
+  if (r.has_scale) {
+    e["center_m"] = Num(r.center_m);
+    e["sigma_m"] = Num(r.sigma_m);
+    e["center_err_m"] = Num(r.center_err_m);
+    e["sigma_err_m"] = Num(r.sigma_err_m);
+    e["metres_per_px"] = r.metres_per_px;
+  }
+  if (r.rim_found) e["rim"] = {{"cx", r.rim.cx}, {"cy", r.rim.cy}, {"r", r.rim.r}};
+  e["rotations"] = Num(rot);
+  e["glare_pixels"] = r.glare_pixels;
+  e["message"] = r.peak.message;
+  return e;
+}
+
+// The experiment file holds the images with a fitted band; the others are named on stderr (and
+// in the JSON with ok = false). With none fitted, nothing is written.
+void WriteFittedBands(const BandArgs& a, const GlobalFlags& flags, const std::vector<imaging::BandResult>& results,
+                      const std::vector<double>& rotations) {
+  std::vector<imaging::BandResult> fitted;
+  std::vector<double> fitted_rotations;
+  for (size_t i = 0; i < results.size(); ++i) {
+    if (!std::isfinite(rotations[i]))
+      throw InputError(a.images[i] + ": no rotation number in the file name; give --rotations");
+    if (!results[i].peak.ok) {
+      if (!flags.quiet)
+        std::fprintf(stderr, "band: %s: no band fitted, left out of %s (%s)\n", a.images[i].c_str(), a.output.c_str(),
+                     results[i].peak.message.c_str());
+      continue;
+    }
+    fitted.push_back(results[i]);
+    fitted_rotations.push_back(rotations[i]);
+  }
+  if (fitted.empty())
+    throw InputError(a.images.front() + ": no band fitted in any image (" + results.front().peak.message +
+                     "); not writing " + a.output);
+  imaging::BandSource source;
+  source.calib_name = a.calib;
+  if (!a.calib.empty()) {
+    std::ifstream in(a.calib);
+    source.calib_text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  source.author = flags.author;
+  source.diameter = a.diameter;
+  imaging::WriteBandStore(a.output, fitted_rotations, fitted, source);
+  if (!flags.json) std::printf("wrote %s (table band, %zu rows)\n", a.output.c_str(), fitted.size());
+}
+
+int RunBand(const BandArgs& a, const GlobalFlags& flags) {
+  {
+    OutputSet outs;
+    outs.inputs.assign(a.images.begin(), a.images.end());
+    outs.inputs.push_back(a.calib);
+    outs.files = {a.output};
+    CheckOutputs(outs);
+  }
+  const imaging::BandOptions o = BandOptionsOf(a);
   std::optional<calibration::Intrinsics> k;
   if (!a.calib.empty()) k = calibration::LoadIntrinsics(a.calib);
   if (!a.rotations.empty() && a.rotations.size() != a.images.size())
     throw InputError(fmt::format("--rotations: {} values for {} images", a.rotations.size(), a.images.size()));
-
   for (const std::string& f : a.images) {  // every image exists and is of a size we read, before any work
     CheckInputFile(f, "an image file (PNG, JPEG, ...)");
     CheckImagePixels(f);
@@ -97,68 +158,12 @@ int RunBand(const BandArgs& a, const GlobalFlags& flags) {
       rot = a.rotations[i];
     else
       imaging::RotationsFromFileName(f, &rot);
-    nlohmann::json e;
-    e["file"] = f;
-    e["ok"] = r.peak.ok;
-    e["center_px"] = Num(r.peak.center);
-    e["sigma_px"] = Num(r.peak.sigma);
-    e["center_err_px"] = Num(r.peak.center_err);
-    e["sigma_err_px"] = Num(r.peak.sigma_err);
-    e["amplitude"] = Num(r.peak.amplitude);
-    if (r.has_scale) {
-      e["center_m"] = Num(r.center_m);
-      e["sigma_m"] = Num(r.sigma_m);
-      e["center_err_m"] = Num(r.center_err_m);
-      e["sigma_err_m"] = Num(r.sigma_err_m);
-      e["metres_per_px"] = r.metres_per_px;
-    }
-    if (r.rim_found) e["rim"] = {{"cx", r.rim.cx}, {"cy", r.rim.cy}, {"r", r.rim.r}};
-    e["rotations"] = Num(rot);
-    e["glare_pixels"] = r.glare_pixels;
-    e["message"] = r.peak.message;
-    imgs.push_back(e);
+    imgs.push_back(BandImageJson(f, r, rot));
     if (!flags.json) std::printf("%s: %s\n", f.c_str(), r.BriefReport().c_str());
     results.push_back(std::move(r));
     rotations.push_back(rot);
   }
-  if (!a.output.empty()) {
-    // The table holds the images with a fitted band; the others are named on stderr (and in the
-    // JSON with ok = false). With none fitted, nothing is written.
-    std::vector<imaging::BandResult> fitted;
-    std::vector<double> fitted_rotations;
-    for (size_t i = 0; i < results.size(); ++i) {
-      if (!std::isfinite(rotations[i]))
-        throw InputError(a.images[i] + ": no rotation number in the file name; give --rotations");
-      if (!results[i].peak.ok) {
-        if (!flags.quiet)
-          std::fprintf(stderr, "band: %s: no band fitted, left out of %s (%s)\n", a.images[i].c_str(), a.output.c_str(),
-                       results[i].peak.message.c_str());
-        continue;
-      }
-      fitted.push_back(results[i]);
-      fitted_rotations.push_back(rotations[i]);
-    }
-    if (fitted.empty())
-      throw InputError(a.images.front() + ": no band fitted in any image (" + results.front().peak.message +
-                       "); not writing " + a.output);
-    results = std::move(fitted);
-    rotations = std::move(fitted_rotations);
-    StoreWriterOptions so;
-    so.author = flags.author;
-    StoreWriter w(a.output, so);
-    FileMeta meta;
-    meta.kind = FileKind::kExperiment;
-    meta.source_name = a.calib;
-    if (!a.calib.empty()) {
-      std::ifstream in(a.calib);
-      meta.source.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    }
-    meta.extra["diameter_m"] = a.diameter;
-    w.WriteMeta(meta);
-    w.WriteTable(imaging::MakeBandTable(rotations, results));
-    w.Commit();
-    if (!flags.json) std::printf("wrote %s (table band, %zu rows)\n", a.output.c_str(), results.size());
-  }
+  if (!a.output.empty()) WriteFittedBands(a, flags, results, rotations);
   if (flags.json) {
     nlohmann::json j;
     j["images"] = imgs;

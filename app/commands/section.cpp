@@ -15,7 +15,6 @@
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/outputs.h"
-#include "tumbler/core/store.h"
 
 namespace tumbler::app {
 namespace {
@@ -50,18 +49,8 @@ int RunSection(const SectionArgs& a, const GlobalFlags& flags) {
   // are written.
   OutputBatch labels;
   if (!a.labels.empty()) labels.Add(a.labels, calibration::EncodePng(r.labels, a.labels));
-  if (!a.observations.empty()) {
-    StoreWriterOptions so;
-    so.author = flags.author;
-    StoreWriter w(a.observations, so);
-    FileMeta meta;
-    meta.kind = FileKind::kExperiment;
-    meta.source_name = a.image;
-    meta.extra["diameter_m"] = a.diameter;
-    w.WriteMeta(meta);
-    w.WriteTable(imaging::MakeSectionBandTable(r, a.plane_x));
-    w.Commit();
-  }
+  if (!a.observations.empty())
+    imaging::WriteSectionStore(a.observations, r, a.plane_x, a.image, a.diameter, flags.author);
   labels.Commit();
   if (flags.json) {
     nlohmann::json j;

@@ -12,6 +12,7 @@
 
 #include "tumbler/core/band_peak.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/store.h"
 
 namespace tumbler::imaging {
 namespace {
@@ -112,6 +113,21 @@ ObservationTable MakeBandTable(const std::vector<double>& rotations, const std::
   t.AddReal("center_err_px", "px", ep);
   t.attributes["source"] = "tumbler band";
   return t;
+}
+
+void WriteBandStore(const std::filesystem::path& file, const std::vector<double>& rotations,
+                    const std::vector<BandResult>& results, const BandSource& source) {
+  StoreWriterOptions so;
+  so.author = source.author;
+  StoreWriter w(file, so);
+  FileMeta meta;
+  meta.kind = FileKind::kExperiment;
+  meta.source_name = source.calib_name;
+  meta.source = source.calib_text;
+  meta.extra["diameter_m"] = source.diameter;
+  w.WriteMeta(meta);
+  w.WriteTable(MakeBandTable(rotations, results));
+  w.Commit();
 }
 
 namespace {

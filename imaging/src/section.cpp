@@ -12,6 +12,7 @@
 #include "tumbler/core/band_edges.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/section_band.h"
+#include "tumbler/core/store.h"
 
 namespace tumbler::imaging {
 namespace {
@@ -81,6 +82,20 @@ ObservationTable MakeSectionBandTable(const SectionResult& r, double plane_x) {
 
 void WriteLabels(const SectionResult& result, const std::filesystem::path& file) {
   calibration::WritePng(result.labels, file);
+}
+
+void WriteSectionStore(const std::filesystem::path& file, const SectionResult& result, double plane_x,
+                       const std::string& image, double diameter, const std::string& author) {
+  StoreWriterOptions so;
+  so.author = author;
+  StoreWriter w(file, so);
+  FileMeta meta;
+  meta.kind = FileKind::kExperiment;
+  meta.source_name = image;
+  meta.extra["diameter_m"] = diameter;
+  w.WriteMeta(meta);
+  w.WriteTable(MakeSectionBandTable(result, plane_x));
+  w.Commit();
 }
 
 namespace {

@@ -25,6 +25,7 @@
 //     over the central `streamwise_fraction` of the region's streamwise extent, in bins of
 //     `bin_px` columns; weights = pixel counts.
 //  5. Fit: core::FitPeaks with `fit` (default: 1 Gaussian + constant baseline).
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -96,5 +97,17 @@ bool RotationsFromFileName(const std::string& path, double* rotations);
 // center_err [m], plus center_px, sigma_px, center_err_px [px]. Needs has_scale for every
 // result (InputError otherwise).
 ObservationTable MakeBandTable(const std::vector<double>& rotations, const std::vector<BandResult>& results);
+
+// Where a band series came from, for the experiment file's /meta.
+struct BandSource {
+  std::string calib_text;  // the calibration JSON the images were undistorted with, or ""
+  std::string calib_name;  // its file, or ""
+  std::string author;      // /h5md/author; "" = core DefaultAuthor()
+  double diameter = 0.0;   // the tumbler (rim) diameter of the metre scale, m
+};
+
+// Writes `file` (H5MD, kind experiment): /meta and the band table of (rotations, results).
+void WriteBandStore(const std::filesystem::path& file, const std::vector<double>& rotations,
+                    const std::vector<BandResult>& results, const BandSource& source);
 
 }  // namespace tumbler::imaging

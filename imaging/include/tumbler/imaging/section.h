@@ -105,4 +105,9 @@ ObservationTable MakeSectionBandTable(const SectionResult& result, double plane_
 // Writes the label image as PNG atomically (cv::imencode to a buffer, then AtomicFile).
 void WriteLabels(const SectionResult& result, const std::filesystem::path& file);
 
+// Writes `file` (H5MD, kind experiment): /meta (the image, the tumbler diameter) and the
+// section_band table of the result at plane_x.
+void WriteSectionStore(const std::filesystem::path& file, const SectionResult& result, double plane_x,
+                       const std::string& image, double diameter, const std::string& author);
+
 }  // namespace tumbler::imaging
