@@ -50,6 +50,119 @@ Eigen::Vector2d DistortPixel(const Intrinsics& k, const Eigen::Vector2d& u) {
   return k.ProjectNormalized(Eigen::Vector2d((u.x() - k.cx) / k.fx, (u.y() - k.cy) / k.fy));
 }
 
+namespace {
+
+// Distance (Lab units, saturated at 255) of every pixel from the background colour, the median
+// of a frame b pixels wide along the border.
+cv::Mat BackgroundDistance(const cv::Mat& lab, int b) {
+  std::vector<int> ch[3];
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3b* row = lab.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < lab.cols; ++x)
+      if (y < b || y >= lab.rows - b || x < b || x >= lab.cols - b)
+        for (int c = 0; c < 3; ++c) ch[c].push_back(row[x][c]);
+  }
+  double bg[3];
+  for (int c = 0; c < 3; ++c) {
+    std::nth_element(ch[c].begin(), ch[c].begin() + ch[c].size() / 2, ch[c].end());
+    bg[c] = ch[c][ch[c].size() / 2];
+  }
+  cv::Mat dist(lab.size(), CV_8U);
+  for (int y = 0; y < lab.rows; ++y) {
+    const cv::Vec3b* row = lab.ptr<cv::Vec3b>(y);
+    std::uint8_t* d = dist.ptr<std::uint8_t>(y);
+    for (int x = 0; x < lab.cols; ++x) {
+      const double dl = row[x][0] - bg[0], da = row[x][1] - bg[1], db = row[x][2] - bg[2];
+      d[x] = cv::saturate_cast<std::uint8_t>(std::sqrt(dl * dl + da * da + db * db));
+    }
+  }
+  return dist;
+}
+
+// The foreground threshold: clearly beyond the background's own spread (its 99th percentile
+// along the border, doubled), at least 12 Lab units. (Otsu would split bright from dark beads.)
+double ForegroundThreshold(const cv::Mat& dist, int b) {
+  std::vector<std::uint8_t> border_d;
+  for (int y = 0; y < dist.rows; ++y)
+    for (int x = 0; x < dist.cols; ++x)
+      if (y < b || y >= dist.rows - b || x < b || x >= dist.cols - b) border_d.push_back(dist.at<std::uint8_t>(y, x));
+  std::nth_element(border_d.begin(), border_d.begin() + border_d.size() * 99 / 100, border_d.end());
+  const double otsu = std::max(12.0, 2.0 * border_d[border_d.size() * 99 / 100]);
+  return otsu;
+}
+
+// The grey image, smoothed (sigma 1 px), in the tiles the search annulus [t0, t1] about the
+// circle g crosses (a 12-megapixel photo needs a fifth of it); the other tiles are left unset
+// (no ray reads them).
+cv::Mat SmoothedGreyNearCircle(const cv::Mat& full, int channels, const Circle& g, double t0, double t1) {
+  cv::Mat greyf(full.rows, full.cols, CV_32F);
+  constexpr int kTile = 64, kPad = 4;  // the blur kernel (sigma 1 px) is 9 px wide
+  cv::Mat grey, gf, gb;
+  for (int ty = 0; ty < full.rows; ty += kTile)
+    for (int tx = 0; tx < full.cols; tx += kTile) {
+      const cv::Rect tile = cv::Rect(tx, ty, kTile, kTile) & cv::Rect(0, 0, full.cols, full.rows);
+      // Nearest and farthest point of the tile from the centre.
+      const double nx = std::clamp(g.cx, double(tile.x), double(tile.x + tile.width)) - g.cx;
+      const double ny = std::clamp(g.cy, double(tile.y), double(tile.y + tile.height)) - g.cy;
+      const double fx = std::max(std::abs(tile.x - g.cx), std::abs(tile.x + tile.width - g.cx));
+      const double fy = std::max(std::abs(tile.y - g.cy), std::abs(tile.y + tile.height - g.cy));
+      if (std::hypot(nx, ny) > t1 + 2 || std::hypot(fx, fy) < t0 - 2) continue;
+      const cv::Rect padded = cv::Rect(tile.x - kPad, tile.y - kPad, tile.width + 2 * kPad, tile.height + 2 * kPad) &
+                              cv::Rect(0, 0, full.cols, full.rows);
+      if (channels == 3)
+        cv::cvtColor(full(padded), grey, cv::COLOR_BGR2GRAY);
+      else
+        grey = full(padded);
+      grey.convertTo(gf, CV_32F);
+      // Border pixels of the image as before (reflect 101); inside, the pad supplies real pixels.
+      cv::GaussianBlur(gf, gb, cv::Size(9, 9), 1.0);
+      gb(cv::Rect(tile.x - padded.x, tile.y - padded.y, tile.width, tile.height)).copyTo(greyf(tile));
+    }
+  return greyf;
+}
+
+// Sub-pixel edge points along `rays` rays from the circle's centre: per ray the outermost
+// gradient maximum of at least half the ray's largest, refined by a parabola.
+std::vector<Eigen::Vector2d> EdgePointsAlongRays(const cv::Mat& greyf, const Circle& g, double t0, double t1,
+                                                 double step, int rays, int width, int height) {
+  std::vector<Eigen::Vector2d> points;
+  const int ns = static_cast<int>((t1 - t0) / step) + 1;
+  std::vector<float> prof(ns), grad(ns);
+  for (int k = 0; k < rays; ++k) {
+    const double th = 2 * M_PI * k / rays;
+    const double dx = std::cos(th), dy = std::sin(th);
+    int n = 0;
+    for (; n < ns; ++n) {
+      const double t = t0 + n * step, x = g.cx + t * dx, y = g.cy + t * dy;
+      if (x < 0 || y < 0 || x >= width - 1 || y >= height - 1) break;
+      prof[n] = Bilinear(greyf, x, y);
+    }
+    if (n < 8) continue;
+    float gmax = 0;
+    for (int i = 1; i + 1 < n; ++i) {
+      grad[i] = std::abs(prof[i + 1] - prof[i - 1]) / float(2 * step);
+      gmax = std::max(gmax, grad[i]);
+    }
+    if (gmax < 2.0f) continue;  // no edge on this ray (grey levels per px)
+    int pick = -1;
+    for (int i = n - 3; i >= 2; --i)
+      if (grad[i] >= 0.5f * gmax && grad[i] >= grad[i - 1] && grad[i] >= grad[i + 1]) {
+        pick = i;
+        break;
+      }
+    if (pick < 0) continue;
+    const double gm = grad[pick - 1], g0 = grad[pick], gp = grad[pick + 1];
+    const double den = gm - 2 * g0 + gp;
+    const double off = den != 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
+    const double t = t0 + (pick + off) * step;
+    Eigen::Vector2d p(g.cx + t * dx, g.cy + t * dy);
+    points.push_back(p);
+  }
+  return points;
+}
+
+}  // namespace
+
 Outline FindOutline(const Raster& image, const OutlineOptions& options, const Intrinsics* intrinsics,
                     const std::string& what) {
   std::string why;
@@ -75,37 +188,9 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
   cv::Mat lab;
   cv::cvtColor(small, lab, cv::COLOR_BGR2Lab);
 
-  // Background colour: median of a frame along the border.
   const int b = std::max(2, static_cast<int>(0.02 * std::min(small.cols, small.rows)));
-  std::vector<int> ch[3];
-  for (int y = 0; y < lab.rows; ++y) {
-    const cv::Vec3b* row = lab.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < lab.cols; ++x)
-      if (y < b || y >= lab.rows - b || x < b || x >= lab.cols - b)
-        for (int c = 0; c < 3; ++c) ch[c].push_back(row[x][c]);
-  }
-  double bg[3];
-  for (int c = 0; c < 3; ++c) {
-    std::nth_element(ch[c].begin(), ch[c].begin() + ch[c].size() / 2, ch[c].end());
-    bg[c] = ch[c][ch[c].size() / 2];
-  }
-  cv::Mat dist(lab.size(), CV_8U);
-  for (int y = 0; y < lab.rows; ++y) {
-    const cv::Vec3b* row = lab.ptr<cv::Vec3b>(y);
-    std::uint8_t* d = dist.ptr<std::uint8_t>(y);
-    for (int x = 0; x < lab.cols; ++x) {
-      const double dl = row[x][0] - bg[0], da = row[x][1] - bg[1], db = row[x][2] - bg[2];
-      d[x] = cv::saturate_cast<std::uint8_t>(std::sqrt(dl * dl + da * da + db * db));
-    }
-  }
-  // Threshold: clearly beyond the background's own spread (its 99th percentile along the
-  // border, doubled), at least 12 Lab units. (Otsu would split bright from dark beads instead.)
-  std::vector<std::uint8_t> border_d;
-  for (int y = 0; y < dist.rows; ++y)
-    for (int x = 0; x < dist.cols; ++x)
-      if (y < b || y >= dist.rows - b || x < b || x >= dist.cols - b) border_d.push_back(dist.at<std::uint8_t>(y, x));
-  std::nth_element(border_d.begin(), border_d.begin() + border_d.size() * 99 / 100, border_d.end());
-  const double otsu = std::max(12.0, 2.0 * border_d[border_d.size() * 99 / 100]);
+  const cv::Mat dist = BackgroundDistance(lab, b);
+  const double otsu = ForegroundThreshold(dist, b);
   cv::Mat mask;
   cv::threshold(dist, mask, otsu, 255, cv::THRESH_BINARY);
   const cv::Mat k5 = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
@@ -148,68 +233,12 @@ Outline FindOutline(const Raster& image, const OutlineOptions& options, const In
                     round, 100 * c0.inlier_fraction()));
   if (g.cx < 0 || g.cy < 0 || g.cx > image.width || g.cy > image.height) throw none("circle centre outside the image");
 
-  // Sub-pixel edge points along rays at full resolution, on the grey image smoothed (sigma 1 px)
-  // only in the tiles the search annulus crosses (a 12-megapixel photo needs a fifth of it).
+  // Sub-pixel edge points along rays at full resolution.
   const double step = 0.5;
   const double t0 = g.r * (1 - options.search_fraction), t1 = g.r * (1 + options.search_fraction);
-  cv::Mat greyf(full.rows, full.cols, CV_32F);
-  {
-    constexpr int kTile = 64, kPad = 4;  // the blur kernel (sigma 1 px) is 9 px wide
-    cv::Mat grey, gf, gb;
-    for (int ty = 0; ty < full.rows; ty += kTile)
-      for (int tx = 0; tx < full.cols; tx += kTile) {
-        const cv::Rect tile = cv::Rect(tx, ty, kTile, kTile) & cv::Rect(0, 0, full.cols, full.rows);
-        // Nearest and farthest point of the tile from the centre.
-        const double nx = std::clamp(g.cx, double(tile.x), double(tile.x + tile.width)) - g.cx;
-        const double ny = std::clamp(g.cy, double(tile.y), double(tile.y + tile.height)) - g.cy;
-        const double fx = std::max(std::abs(tile.x - g.cx), std::abs(tile.x + tile.width - g.cx));
-        const double fy = std::max(std::abs(tile.y - g.cy), std::abs(tile.y + tile.height - g.cy));
-        if (std::hypot(nx, ny) > t1 + 2 || std::hypot(fx, fy) < t0 - 2) continue;
-        const cv::Rect padded = cv::Rect(tile.x - kPad, tile.y - kPad, tile.width + 2 * kPad, tile.height + 2 * kPad) &
-                                cv::Rect(0, 0, full.cols, full.rows);
-        if (image.channels == 3)
-          cv::cvtColor(full(padded), grey, cv::COLOR_BGR2GRAY);
-        else
-          grey = full(padded);
-        grey.convertTo(gf, CV_32F);
-        // Border pixels of the image as before (reflect 101); inside, the pad supplies real pixels.
-        cv::GaussianBlur(gf, gb, cv::Size(9, 9), 1.0);
-        gb(cv::Rect(tile.x - padded.x, tile.y - padded.y, tile.width, tile.height)).copyTo(greyf(tile));
-      }
-  }
-  const int ns = static_cast<int>((t1 - t0) / step) + 1;
-  std::vector<float> prof(ns), grad(ns);
+  const cv::Mat greyf = SmoothedGreyNearCircle(full, image.channels, g, t0, t1);
   Outline out;
-  for (int k = 0; k < options.rays; ++k) {
-    const double th = 2 * M_PI * k / options.rays;
-    const double dx = std::cos(th), dy = std::sin(th);
-    int n = 0;
-    for (; n < ns; ++n) {
-      const double t = t0 + n * step, x = g.cx + t * dx, y = g.cy + t * dy;
-      if (x < 0 || y < 0 || x >= image.width - 1 || y >= image.height - 1) break;
-      prof[n] = Bilinear(greyf, x, y);
-    }
-    if (n < 8) continue;
-    float gmax = 0;
-    for (int i = 1; i + 1 < n; ++i) {
-      grad[i] = std::abs(prof[i + 1] - prof[i - 1]) / float(2 * step);
-      gmax = std::max(gmax, grad[i]);
-    }
-    if (gmax < 2.0f) continue;  // no edge on this ray (grey levels per px)
-    int pick = -1;
-    for (int i = n - 3; i >= 2; --i)
-      if (grad[i] >= 0.5f * gmax && grad[i] >= grad[i - 1] && grad[i] >= grad[i + 1]) {
-        pick = i;
-        break;
-      }
-    if (pick < 0) continue;
-    const double gm = grad[pick - 1], g0 = grad[pick], gp = grad[pick + 1];
-    const double den = gm - 2 * g0 + gp;
-    const double off = den != 0 ? std::clamp(0.5 * (gm - gp) / den, -0.5, 0.5) : 0.0;
-    const double t = t0 + (pick + off) * step;
-    Eigen::Vector2d p(g.cx + t * dx, g.cy + t * dy);
-    out.points.push_back(p);
-  }
+  out.points = EdgePointsAlongRays(greyf, g, t0, t1, step, options.rays, image.width, image.height);
   if (static_cast<int>(out.points.size()) < std::max(8, options.rays / 4))
     throw none(fmt::format("only {} of {} rays cross a clear edge", out.points.size(), options.rays));
   if (intrinsics) {

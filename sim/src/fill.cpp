@@ -195,8 +195,10 @@ std::vector<Eigen::Vector3d> LatticeSites(const TumblerOptions& shape, double d,
   return sites;
 }
 
-BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t> bead_count) {
-  BuiltScene b;
+namespace {
+
+// The model's contact laws, gravity, time step and skin from the scene; the effects they switch on.
+void SetModelFromScene(const Scene& scene, int threads, BuiltScene& b) {
   Model& m = b.model;
   const ContactParams& c = scene.contact;
   m.particle_particle = {c.particle.stiffness, c.particle.damping, c.particle.tangential_stiffness,
@@ -206,134 +208,154 @@ BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t
   m.dt = scene.integration.dt;
   m.skin = 0.25 * scene.reference_diameter;
   m.execution.threads = threads;
-  const double rho = scene.material.density;
   m.tangential_law = scene.material.tangential_law;
   if (c.particle.friction > 0.0) b.effects.push_back("tangential_history");
   if (c.particle.friction > 0.0 && m.tangential_law != TangentialLaw::kCundallStrack)
     b.effects.push_back(std::string("tangential_law: ") + ToString(m.tangential_law));
   if (scene.gravity.squaredNorm() > 0.0) b.effects.push_back("gravity");
+}
 
-  if (!scene.tumbler) {
-    for (const ParticleSpec& p : scene.particles) {
-      AddSphere(m, p.diameter, rho, p.species);
-      for (int k = 0; k < 3; ++k) {
-        b.x0.push_back(p.position[k]);
-        b.v0.push_back(p.velocity[k]);
-        b.w0.push_back(p.angular_velocity[k]);
-      }
+// An explicit scene: its [[particle]] entries and [[wall]]s (curved walls centred at the origin,
+// all rotating walls at one rate).
+void BuildExplicit(const Scene& scene, BuiltScene& b) {
+  Model& m = b.model;
+  const double rho = scene.material.density;
+  for (const ParticleSpec& p : scene.particles) {
+    AddSphere(m, p.diameter, rho, p.species);
+    for (int k = 0; k < 3; ++k) {
+      b.x0.push_back(p.position[k]);
+      b.v0.push_back(p.velocity[k]);
+      b.w0.push_back(p.angular_velocity[k]);
     }
-    b.n_bed = static_cast<int>(scene.particles.size());
-    double rpm = 0.0;
-    for (const WallSpec& ws : scene.walls) {
-      Wall w;
-      if (ws.kind == WallKind::kPlane) {
-        w.geometry = WallGeometry::kPlane;
-        w.point = ws.point;
-        w.normal = ws.normal;
-        w.rotates = false;
-      } else {
-        if (ws.center.norm() != 0.0)
-          throw InputError(
-              fmt::format("{}:{}: [[wall]] center: the engine's curved walls are centred at the origin, got "
-                          "[{:g}, {:g}, {:g}]",
-                          scene.source_name, ws.line, ws.center.x(), ws.center.y(), ws.center.z()));
-        w = WallFromShape(ws.shape);
-        w.rotates = ws.rpm != 0.0;
-        if (ws.rpm != 0.0) {
-          if (rpm != 0.0 && rpm != ws.rpm)
-            throw InputError(
-                fmt::format("{}:{}: [[wall]] rpm: all rotating walls turn together; "
-                            "expected {:g}, got {:g}",
-                            scene.source_name, ws.line, rpm, ws.rpm));
-          rpm = ws.rpm;
-        }
-        if (m.container < 0) m.container = static_cast<int>(m.walls.size());
-      }
-      m.walls.push_back(w);
-    }
-    m.omega = rpm * 2.0 * std::numbers::pi / 60.0;
-    b.rotation_omega = m.omega;
-    if (m.omega != 0.0) b.effects.push_back("rotation");
-    b.effects.push_back("explicit_particles");
-  } else {
-    const TumblerSpec& t = *scene.tumbler;
-    const double d = scene.bed.diameter;
-    b.effects.push_back(ShapeEffect(t.shape.shape));
-    const Wall wall = WallFromShape(t.shape);
-    double margin = 0.55 * d;
-    std::vector<Eigen::Vector3d> wall_sites;
-    if (t.wall == WallSurface::kRough) {
-      RoughWallOptions ro;
-      ro.diameter = d;
-      ro.spacing = 1.0;
-      wall_sites = RoughWallPositions(wall, ro);
-      m.walls.push_back(BackstopWall(wall, d / 2.0));
-      margin = 1.05 * d;  // wall beads sit on the surface and protrude d/2 inward
-      b.effects.push_back("rough_wall");
-    } else {
-      m.walls.push_back(wall);
-      b.effects.push_back("smooth_wall");
-    }
-    m.container = 0;
-    const std::size_t n_beads = bead_count.value_or(BedParticleCount(scene));
-    const int n_tracers = scene.bed.tracer_diameter ? std::max(1, scene.bed.tracers) : 0;
-    const double dt_d = n_tracers > 0 ? *scene.bed.tracer_diameter : 0.0;
-    // Enough sites for the beads plus the ones the tracers displace.
-    const double excl = n_tracers > 0 ? std::pow((dt_d + d) / d, 3.0) : 0.0;
-    const std::size_t want =
-        n_beads + static_cast<std::size_t>(n_tracers) * (static_cast<std::size_t>(std::ceil(2.0 * excl)) + 8);
-    std::vector<Eigen::Vector3d> sites = LatticeSites(t.shape, d, margin, want, scene.seed, &b.lattice_spacing);
-    std::vector<Eigen::Vector3d> beads;
-    std::vector<Eigen::Vector3d> tracer_pos;
-    if (n_tracers > 0) {
-      tracer_pos = PlaceTracers(scene, sites, n_beads, n_tracers, margin, b.lattice_spacing);
-      for (const Eigen::Vector3d& p : sites) {
-        if (beads.size() == n_beads) break;
-        bool free = true;
-        for (const Eigen::Vector3d& q : tracer_pos) free &= (p - q).norm() >= 1.001 * (dt_d + d) / 2.0;
-        if (free) beads.push_back(p);
-      }
-      if (beads.size() < n_beads)
-        throw InputError(fmt::format("{}: [tumbler] fill: the beads and the tracer do not fit", scene.source_name));
-    } else {
-      beads = std::move(sites);
-    }
-    double ymin = 1e300, ymax = -1e300;
-    for (const Eigen::Vector3d& p : beads) {
-      AddSphere(m, d, rho, kSpeciesDark);
-      for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
-      ymin = std::min(ymin, p.y());
-      ymax = std::max(ymax, p.y());
-    }
-    for (const Eigen::Vector3d& p : tracer_pos) {
-      b.tracer_ids.push_back(AddSphere(m, dt_d, rho, kSpeciesTracer));
-      for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
-    }
-    if (!tracer_pos.empty()) {
-      b.tracer_id = b.tracer_ids.front();
-      b.n_tracers = static_cast<int>(tracer_pos.size());
-      b.effects.push_back("tracer");
-    }
-    b.n_bed = m.n;
-    b.fall_height = ymax - ymin;
-    for (const Eigen::Vector3d& p : wall_sites) {
-      AddFixedSphere(m, d, p, kSpeciesWall);
-      for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
-    }
-    b.n_wall_particles = static_cast<int>(wall_sites.size());
-    b.v0.assign(b.x0.size(), 0.0);
-    b.w0.assign(b.x0.size(), 0.0);
-    m.omega = 0.0;  // settling first
-    b.rotation_omega = t.omega();
-    b.effects.push_back("settling");
-    if (b.rotation_omega != 0.0) b.effects.push_back("rotation");
-    if (scene.bed.has_band()) b.effects.push_back("band");
   }
+  b.n_bed = static_cast<int>(scene.particles.size());
+  double rpm = 0.0;
+  for (const WallSpec& ws : scene.walls) {
+    Wall w;
+    if (ws.kind == WallKind::kPlane) {
+      w.geometry = WallGeometry::kPlane;
+      w.point = ws.point;
+      w.normal = ws.normal;
+      w.rotates = false;
+    } else {
+      if (ws.center.norm() != 0.0)
+        throw InputError(
+            fmt::format("{}:{}: [[wall]] center: the engine's curved walls are centred at the origin, got "
+                        "[{:g}, {:g}, {:g}]",
+                        scene.source_name, ws.line, ws.center.x(), ws.center.y(), ws.center.z()));
+      w = WallFromShape(ws.shape);
+      w.rotates = ws.rpm != 0.0;
+      if (ws.rpm != 0.0) {
+        if (rpm != 0.0 && rpm != ws.rpm)
+          throw InputError(
+              fmt::format("{}:{}: [[wall]] rpm: all rotating walls turn together; "
+                          "expected {:g}, got {:g}",
+                          scene.source_name, ws.line, rpm, ws.rpm));
+        rpm = ws.rpm;
+      }
+      if (m.container < 0) m.container = static_cast<int>(m.walls.size());
+    }
+    m.walls.push_back(w);
+  }
+  m.omega = rpm * 2.0 * std::numbers::pi / 60.0;
+  b.rotation_omega = m.omega;
+  if (m.omega != 0.0) b.effects.push_back("rotation");
+  b.effects.push_back("explicit_particles");
+}
+
+// A tumbler scene: the wall (smooth, or rough: a fixed monolayer with a backstop), the bed on a
+// lattice with the tracers placed, still; rotation starts after settling.
+void BuildTumbler(const Scene& scene, std::optional<std::size_t> bead_count, BuiltScene& b) {
+  Model& m = b.model;
+  const double rho = scene.material.density;
+  const TumblerSpec& t = *scene.tumbler;
+  const double d = scene.bed.diameter;
+  b.effects.push_back(ShapeEffect(t.shape.shape));
+  const Wall wall = WallFromShape(t.shape);
+  double margin = 0.55 * d;
+  std::vector<Eigen::Vector3d> wall_sites;
+  if (t.wall == WallSurface::kRough) {
+    RoughWallOptions ro;
+    ro.diameter = d;
+    ro.spacing = 1.0;
+    wall_sites = RoughWallPositions(wall, ro);
+    m.walls.push_back(BackstopWall(wall, d / 2.0));
+    margin = 1.05 * d;  // wall beads sit on the surface and protrude d/2 inward
+    b.effects.push_back("rough_wall");
+  } else {
+    m.walls.push_back(wall);
+    b.effects.push_back("smooth_wall");
+  }
+  m.container = 0;
+  const std::size_t n_beads = bead_count.value_or(BedParticleCount(scene));
+  const int n_tracers = scene.bed.tracer_diameter ? std::max(1, scene.bed.tracers) : 0;
+  const double dt_d = n_tracers > 0 ? *scene.bed.tracer_diameter : 0.0;
+  // Enough sites for the beads plus the ones the tracers displace.
+  const double excl = n_tracers > 0 ? std::pow((dt_d + d) / d, 3.0) : 0.0;
+  const std::size_t want =
+      n_beads + static_cast<std::size_t>(n_tracers) * (static_cast<std::size_t>(std::ceil(2.0 * excl)) + 8);
+  std::vector<Eigen::Vector3d> sites = LatticeSites(t.shape, d, margin, want, scene.seed, &b.lattice_spacing);
+  std::vector<Eigen::Vector3d> beads;
+  std::vector<Eigen::Vector3d> tracer_pos;
+  if (n_tracers > 0) {
+    tracer_pos = PlaceTracers(scene, sites, n_beads, n_tracers, margin, b.lattice_spacing);
+    for (const Eigen::Vector3d& p : sites) {
+      if (beads.size() == n_beads) break;
+      bool free = true;
+      for (const Eigen::Vector3d& q : tracer_pos) free &= (p - q).norm() >= 1.001 * (dt_d + d) / 2.0;
+      if (free) beads.push_back(p);
+    }
+    if (beads.size() < n_beads)
+      throw InputError(fmt::format("{}: [tumbler] fill: the beads and the tracer do not fit", scene.source_name));
+  } else {
+    beads = std::move(sites);
+  }
+  double ymin = 1e300, ymax = -1e300;
+  for (const Eigen::Vector3d& p : beads) {
+    AddSphere(m, d, rho, kSpeciesDark);
+    for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
+  }
+  for (const Eigen::Vector3d& p : tracer_pos) {
+    b.tracer_ids.push_back(AddSphere(m, dt_d, rho, kSpeciesTracer));
+    for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
+  }
+  if (!tracer_pos.empty()) {
+    b.tracer_id = b.tracer_ids.front();
+    b.n_tracers = static_cast<int>(tracer_pos.size());
+    b.effects.push_back("tracer");
+  }
+  b.n_bed = m.n;
+  b.fall_height = ymax - ymin;
+  for (const Eigen::Vector3d& p : wall_sites) {
+    AddFixedSphere(m, d, p, kSpeciesWall);
+    for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
+  }
+  b.n_wall_particles = static_cast<int>(wall_sites.size());
+  b.v0.assign(b.x0.size(), 0.0);
+  b.w0.assign(b.x0.size(), 0.0);
+  m.omega = 0.0;  // settling first
+  b.rotation_omega = t.omega();
+  b.effects.push_back("settling");
+  if (b.rotation_omega != 0.0) b.effects.push_back("rotation");
+  if (scene.bed.has_band()) b.effects.push_back("band");
+}
+
+}  // namespace
+
+BuiltScene BuildScene(const Scene& scene, int threads, std::optional<std::size_t> bead_count) {
+  BuiltScene b;
+  SetModelFromScene(scene, threads, b);
+  if (!scene.tumbler)
+    BuildExplicit(scene, b);
+  else
+    BuildTumbler(scene, bead_count, b);
   if (b.v0.empty()) {
     b.v0.assign(b.x0.size(), 0.0);
     b.w0.assign(b.x0.size(), 0.0);
   }
-  ValidateModel(m);
+  ValidateModel(b.model);
   return b;
 }
 

@@ -83,18 +83,10 @@ bool ObserveFileOptions::IsValid(std::string* why) const {
   return true;
 }
 
-ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(why);
-  const std::string file = o.input.string();
-  ObserveFileSummary sum;
-  std::optional<StoreReader> reader_opt;
-  reader_opt.emplace(o.input);  // InputError for a missing / foreign / damaged file
-  const StoreReader& reader = *reader_opt;
-  if (!reader.has_snapshots() || reader.frame_count() == 0)
-    throw InputError(fmt::format("{}: /particles/all/position: no snapshots to observe", file));
-  sum.frames = reader.frame_count();
+namespace {
 
+// The tumbler keys: the options', or the file's /meta.
+TumblerKeys KeysOf(const StoreReader& reader, const ObserveFileOptions& o, const std::string& file) {
   std::optional<TumblerKeys> keys = o.keys;
   if (!keys) {
     try {
@@ -108,14 +100,12 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
         fmt::format("{}: /meta tumbler.shape: no tumbler keys (give --shape, --diameter, --fill, --rpm "
                     "and --particle-diameter)",
                     file));
-  const int tracer = o.tracer_id >= -1 ? o.tracer_id : TracerFromRun(reader);
-  ObserverContext ctx;
-  try {
-    ctx = ObserverContext::FromKeys(*keys, DtFromRun(reader), tracer);
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: {}", file, e.what()));
-  }
+  return *keys;
+}
 
+// What to observe: the options' request, or the [observe] of the scene stored in /meta.
+ObserverRequest RequestOf(const StoreReader& reader, const ObserveFileOptions& o, const ObserverContext& ctx,
+                          const std::string& file) {
   ObserverRequest request;
   if (o.request) {
     request = *o.request;
@@ -140,26 +130,13 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
   }
   if (!request.any()) throw InputError(fmt::format("{}: nothing to observe", file));
 
-  std::vector<std::unique_ptr<Observer>> observers;
-  try {
-    observers = MakeObservers(request, ctx, &sum.unavailable);
-  } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: {}", file, e.what()));
-  }
-  for (const auto& ob : observers) sum.observers.push_back(ob->name());
-  for (const std::string& u : sum.unavailable)
-    sum.warnings.push_back(u + ": not computed (its measurement module is not in this build yet)");
-  if (observers.empty()) throw InputError(fmt::format("{}: none of the requested observers is available", file));
+  return request;
+}
 
-  ObserveRunOptions ro;
-  ro.skip_before = o.skip_before;
-  ObserveRunSummary rs = ObserveStore(reader, observers, ro);
-  sum.seconds = rs.seconds;
-  sum.frames_used = rs.frames_used;
-  for (const std::string& w : rs.warnings) sum.warnings.push_back(w);
-
-  // A stored table the snapshots do not give again (an observer that ran inline on frames that
-  // were not stored, or with other options) is worth a warning: it is about to be replaced.
+// A stored table the snapshots do not give again (an observer that ran inline on frames that
+// were not stored, or with other options) is worth a warning: it is about to be replaced.
+void WarnIrreproducibleTables(const StoreReader& reader, const ObserveRunSummary& rs, const ObserveFileOptions& o,
+                              ObserveFileSummary& sum) {
   for (std::size_t j = 0; j < rs.outputs.size(); ++j) {
     for (const ObservationTable& t : rs.outputs[j].tables) {
       if (!reader.has_table(t.name)) continue;
@@ -172,9 +149,13 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
                       o.output.empty() ? "replaced by the recomputed one" : "the output gets the recomputed one"));
     }
   }
+}
 
+// The input's /meta with the keys, the observers and how they saw the run.
+FileMeta ObservedMeta(const StoreReader& reader, const TumblerKeys& keys, const ObserveRunSummary& rs,
+                      const ObserveFileSummary& sum) {
   FileMeta meta = reader.meta();
-  WriteTumblerKeys(*keys, &meta);
+  WriteTumblerKeys(keys, &meta);
   for (std::size_t j = 0; j < rs.names.size() && j < rs.frames_used.size(); ++j) {
     const std::string key = "observer." + rs.names[j];
     meta.extra[key + ".from"] = "snapshots";
@@ -189,8 +170,15 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
   meta.extra["observed_by"] = "tumbler observe";
   meta.extra["observe_warnings"] = fmt::format("{}", fmt::join(sum.warnings, " | "));
   meta.tool_version.clear();
-  const std::int64_t last_step = reader.steps().back();
+  return meta;
+}
 
+// Writes the observations: into the input (through RUN.h5.partial, so an interruption leaves
+// the input as it was) or into -o. The reader is closed before the input is copied.
+void WriteObserved(const ObserveFileOptions& o, std::optional<StoreReader>& reader_opt, const FileMeta& meta,
+                   const ObserveRunSummary& rs, ObserveFileSummary& sum) {
+  const std::string file = o.input.string();
+  const std::int64_t last_step = reader_opt->steps().back();
   std::error_code ec;
   const bool in_place = o.output.empty() || fs::weakly_canonical(o.output, ec) == fs::weakly_canonical(o.input, ec);
   std::optional<StoreWriter> writer;
@@ -232,6 +220,53 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
     writer->Discard();
     throw;
   }
+}
+
+}  // namespace
+
+ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError(why);
+  const std::string file = o.input.string();
+  ObserveFileSummary sum;
+  std::optional<StoreReader> reader_opt;
+  reader_opt.emplace(o.input);  // InputError for a missing / foreign / damaged file
+  const StoreReader& reader = *reader_opt;
+  if (!reader.has_snapshots() || reader.frame_count() == 0)
+    throw InputError(fmt::format("{}: /particles/all/position: no snapshots to observe", file));
+  sum.frames = reader.frame_count();
+
+  const TumblerKeys keys = KeysOf(reader, o, file);
+  const int tracer = o.tracer_id >= -1 ? o.tracer_id : TracerFromRun(reader);
+  ObserverContext ctx;
+  try {
+    ctx = ObserverContext::FromKeys(keys, DtFromRun(reader), tracer);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", file, e.what()));
+  }
+
+  const ObserverRequest request = RequestOf(reader, o, ctx, file);
+  std::vector<std::unique_ptr<Observer>> observers;
+  try {
+    observers = MakeObservers(request, ctx, &sum.unavailable);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", file, e.what()));
+  }
+  for (const auto& ob : observers) sum.observers.push_back(ob->name());
+  for (const std::string& u : sum.unavailable)
+    sum.warnings.push_back(u + ": not computed (its measurement module is not in this build yet)");
+  if (observers.empty()) throw InputError(fmt::format("{}: none of the requested observers is available", file));
+
+  ObserveRunOptions ro;
+  ro.skip_before = o.skip_before;
+  ObserveRunSummary rs = ObserveStore(reader, observers, ro);
+  sum.seconds = rs.seconds;
+  sum.frames_used = rs.frames_used;
+  for (const std::string& w : rs.warnings) sum.warnings.push_back(w);
+
+  WarnIrreproducibleTables(reader, rs, o, sum);
+  const FileMeta meta = ObservedMeta(reader, keys, rs, sum);
+  WriteObserved(o, reader_opt, meta, rs, sum);
   return sum;
 }
 
