@@ -151,34 +151,23 @@ std::string KnobFigureName(std::size_t k, const std::string& benchmark, const st
   return s;
 }
 
-std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>& bench, bool paper) {
-  json j;
-  j["version"] = 1;
-  const SideAnalysis* sides[] = {&c.experiment, &c.simulation};
+namespace {
 
+// The drift figure: each side's points and bins, the bounds of a displacement, the paper's curve.
+json DriftFigure(const Comparison& c, bool paper, const TumblerInfo& run, const PaperValues& pv) {
+  const SideAnalysis* sides[] = {&c.experiment, &c.simulation};
   json drift;
   for (const SideAnalysis* s : sides) {
     if (!s->z_over_w.empty()) drift[s->role] = Drift(*s, c.options.max_points);
   }
-  if (!drift.empty()) {
-    // Axial distance to the edges of the free surface bounds a displacement: -1 <= z/w + dz/w <= 1.
-    const TumblerInfo& g = c.simulation.tumbler.known ? c.simulation.tumbler : c.experiment.tumbler;
-    if (g.known && g.particle_diameter > 0.0) {
-      const double k = g.half_width / g.particle_diameter;
-      drift["bounds"] = {{"x", {-1.0, 1.0}}, {"upper", {2.0 * k, 0.0}}, {"lower", {0.0, -2.0 * k}}};
-    }
-    j["drift"] = drift;
+  if (drift.empty()) return drift;
+  // Axial distance to the edges of the free surface bounds a displacement: -1 <= z/w + dz/w <= 1.
+  const TumblerInfo& g = c.simulation.tumbler.known ? c.simulation.tumbler : c.experiment.tumbler;
+  if (g.known && g.particle_diameter > 0.0) {
+    const double k = g.half_width / g.particle_diameter;
+    drift["bounds"] = {{"x", {-1.0, 1.0}}, {"upper", {2.0 * k, 0.0}}, {"lower", {0.0, -2.0 * k}}};
   }
-
-  json master;
-  for (const SideAnalysis* s : sides) {
-    if (s->master.ok) master[s->role] = Master(*s);
-  }
-  if (!master.empty()) j["master"] = master;
-
-  const TumblerInfo& run = c.simulation.tumbler.known ? c.simulation.tumbler : c.experiment.tumbler;
-  const PaperValues& pv = Paper();
-  if (paper && j.contains("drift")) {
+  if (paper) {
     json series = PaperSeries(pv.drift.conditions, pv.drift.source, run);
     json x = json::array(), y = json::array();
     for (int i = 0; i <= 100; ++i) {
@@ -188,9 +177,26 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
     }
     series["x"] = x;
     series["y"] = y;
-    j["drift"]["paper"] = series;
+    drift["paper"] = series;
+  }
+  return drift;
+}
+
+// The master curves (drift normalised by its fitted maximum).
+json MasterFigure(const Comparison& c) {
+  const SideAnalysis* sides[] = {&c.experiment, &c.simulation};
+  json master;
+  for (const SideAnalysis* s : sides) {
+    if (s->master.ok) master[s->role] = Master(*s);
   }
 
+  return master;
+}
+
+// The band centre against rotations: each side, the replicas, the initial band, the paper's
+// centres (drawn only for its 14 cm tumbler).
+json BandFigure(const Comparison& c, bool paper, const TumblerInfo& run, const PaperValues& pv) {
+  const SideAnalysis* sides[] = {&c.experiment, &c.simulation};
   json band;
   for (const SideAnalysis* s : sides) {
     if (!s->band.empty()) band[s->role] = Band(*s);
@@ -219,16 +225,23 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
       series["center_cm"] = cm;
       band["paper"] = series;
     }
-    j["band"] = band;
   }
+  return band;
+}
 
+// The section band edges of each side.
+json SectionsFigure(const Comparison& c) {
+  const SideAnalysis* sides[] = {&c.experiment, &c.simulation};
   json sections;
   for (const SideAnalysis* s : sides) {
     if (!s->sections.empty() || !s->section_images.empty()) sections[s->role] = Sections(*s);
   }
-  if (!sections.empty()) j["sections"] = sections;
 
-  // Dynamic angle of repose: each run's mean with its 95 % interval (1.96 SE), the paper's 23 deg.
+  return sections;
+}
+
+// Dynamic angle of repose: each run's mean with its 95 % interval (1.96 SE), the paper's 23 deg.
+json ReposeFigure(const Comparison& c, bool paper, const TumblerInfo& run, const PaperValues& pv) {
   json repose = json::array();
   auto add_repose = [&repose](const SideAnalysis& s) {
     if (!s.repose) return;
@@ -241,17 +254,19 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
   add_repose(c.experiment);
   add_repose(c.simulation);
   for (const SideAnalysis& r : c.replicas) add_repose(r);
-  if (!repose.empty()) {
-    json r = {{"runs", repose}};
-    if (paper) {
-      json series = PaperSeries(pv.repose.conditions, pv.repose.source, run);
-      series["value_deg"] = pv.repose.value;
-      r["paper"] = series;
-    }
-    j["repose"] = r;
+  if (repose.empty()) return json();
+  json r = {{"runs", repose}};
+  if (paper) {
+    json series = PaperSeries(pv.repose.conditions, pv.repose.source, run);
+    series["value_deg"] = pv.repose.value;
+    r["paper"] = series;
   }
+  return r;
+}
 
-  // Residence times vs rotation speed with Table II.
+// Residence times vs rotation speed with Table II.
+json ResidenceFigure(const Comparison& c, bool paper, const TumblerInfo& run, const PaperValues& pv) {
+  const SideAnalysis* sides[] = {&c.experiment, &c.simulation};
   json residence;
   for (const SideAnalysis* s : sides) {
     if (!s->residence || !(s->tumbler.rpm > 0)) continue;
@@ -276,12 +291,15 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
       series["rows"] = rows;
       residence["paper"] = series;
     }
-    j["residence"] = residence;
   }
 
-  // The seed spread: replica - simulation next to simulation - experiment.
+  return residence;
+}
+
+// The seed spread: replica - simulation next to simulation - experiment.
+json SpreadFigure(const Comparison& c) {
+  json spread;
   if (c.spread) {
-    json spread;
     for (const SpreadFamily& f : c.spread->families) {
       if (f.family == "repose") continue;  // drawn in the repose figure
       const double scale = f.family == "band" ? kCm : 1.0;
@@ -313,9 +331,12 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
                           {"inflation", f.inflation},
                           {"z", c.agreement_quantile}};
     }
-    if (!spread.empty()) j["spread"] = spread;
   }
+  return spread;
+}
 
+// One figure per accuracy knob of the benchmark files.
+json KnobFigures(const std::vector<BenchResults>& bench) {
   json knobs = json::array();
   std::size_t k = 0;
   for (const BenchResults& b : bench) {
@@ -325,7 +346,27 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
       knobs.push_back(KnobJson(knob, b, KnobFigureName(k, b.benchmark, knob.key)));
     }
   }
-  if (!knobs.empty()) j["knobs"] = knobs;
+  return knobs;
+}
+
+}  // namespace
+
+std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>& bench, bool paper) {
+  json j;
+  j["version"] = 1;
+  const TumblerInfo& run = c.simulation.tumbler.known ? c.simulation.tumbler : c.experiment.tumbler;
+  const PaperValues& pv = Paper();
+  auto add = [&j](const char* key, json v) {
+    if (!v.is_null() && !v.empty()) j[key] = std::move(v);
+  };
+  add("drift", DriftFigure(c, paper, run, pv));
+  add("master", MasterFigure(c));
+  add("band", BandFigure(c, paper, run, pv));
+  add("sections", SectionsFigure(c));
+  add("repose", ReposeFigure(c, paper, run, pv));
+  add("residence", ResidenceFigure(c, paper, run, pv));
+  add("spread", SpreadFigure(c));
+  add("knobs", KnobFigures(bench));
   return j.dump(1);
 }
 

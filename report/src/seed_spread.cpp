@@ -50,32 +50,27 @@ const SpreadFamily* SeedSpread::Find(const std::string& family) const {
 
 namespace detail {
 
-void ApplySeedSpread(Comparison* c) {
-  for (BinComparison& b : c->bins) b.agree_null = b.agree;
-  for (BandComparison& b : c->band) b.agree_null = b.agree;
-  if (c->replicas.empty()) return;
+namespace {
 
-  const std::size_t nr = c->replicas.size();
-  const std::size_t min_n = c->options.min_bin_count;
-  const double tol = 1e-6 * std::max(c->bin_width_over_w, 1e-12);
-  SeedSpread spread;
-
-  // Drift: every simulation bin some replica or the experiment also has.
-  for (const DriftBin& bs : c->simulation.bins) {
+// Drift: a row for every simulation bin some replica or the experiment also has.
+void DriftRows(const Comparison& c, SeedSpread& spread) {
+  const std::size_t min_n = c.options.min_bin_count;
+  const double tol = 1e-6 * std::max(c.bin_width_over_w, 1e-12);
+  for (const DriftBin& bs : c.simulation.bins) {
     if (bs.n < min_n || !std::isfinite(bs.std_error)) continue;
     SpreadRow row;
     row.family = "drift";
     row.where = fmt::format("z/w {:.3f} ... {:.3f}", bs.lo, bs.hi);
     row.x = bs.center;
     row.exp_sim = row.exp_sim_u = kNaN;
-    for (const BinComparison& b : c->bins) {
+    for (const BinComparison& b : c.bins) {
       if (std::abs(b.lo - bs.lo) <= tol) {
         row.exp_sim = b.difference;
         row.exp_sim_u = b.combined_se;
       }
     }
     bool any = std::isfinite(row.exp_sim);
-    for (const SideAnalysis& r : c->replicas) {
+    for (const SideAnalysis& r : c.replicas) {
       const DriftBin* br = FindBin(r.bins, bs.lo, tol, min_n);
       row.sim_sim.push_back(br ? br->mean - bs.mean : kNaN);
       row.sim_sim_u.push_back(br ? std::hypot(br->std_error, bs.std_error) : kNaN);
@@ -83,22 +78,24 @@ void ApplySeedSpread(Comparison* c) {
     }
     if (any) spread.rows.push_back(std::move(row));
   }
+}
 
-  // Band centre: every rotation the simulation measured.
-  for (const BandPoint& ps : c->simulation.band) {
+// Band centre: a row for every rotation the simulation measured.
+void BandRows(const Comparison& c, SeedSpread& spread) {
+  for (const BandPoint& ps : c.simulation.band) {
     SpreadRow row;
     row.family = "band";
     row.where = fmt::format("{:g} rotations", ps.rotations);
     row.x = ps.rotations;
     row.exp_sim = row.exp_sim_u = kNaN;
-    for (const BandComparison& b : c->band) {
+    for (const BandComparison& b : c.band) {
       if (std::abs(b.rotations - ps.rotations) <= 1e-6) {
         row.exp_sim = b.difference;
         row.exp_sim_u = b.combined_err;
       }
     }
     bool any = std::isfinite(row.exp_sim);
-    for (const SideAnalysis& r : c->replicas) {
+    for (const SideAnalysis& r : c.replicas) {
       const BandPoint* pr = FindBand(r.band, ps.rotations);
       row.sim_sim.push_back(pr ? pr->center - ps.center : kNaN);
       row.sim_sim_u.push_back(pr ? std::hypot(pr->center_err, ps.center_err) : kNaN);
@@ -106,25 +103,31 @@ void ApplySeedSpread(Comparison* c) {
     }
     if (any) spread.rows.push_back(std::move(row));
   }
+}
 
-  // Dynamic angle of repose: one number per run.
-  if (c->simulation.repose) {
-    const ReposeStats& s = *c->simulation.repose;
+// Dynamic angle of repose: one number per run.
+void ReposeRow(const Comparison& c, SeedSpread& spread) {
+  if (c.simulation.repose) {
+    const ReposeStats& s = *c.simulation.repose;
     SpreadRow row;
     row.family = "repose";
     row.where = fmt::format("from {:g} rotations on", s.from_rotations);
     row.exp_sim = row.exp_sim_u = kNaN;
-    if (c->experiment.repose) {
-      row.exp_sim = s.mean_deg - c->experiment.repose->mean_deg;
-      row.exp_sim_u = std::hypot(s.se_deg, c->experiment.repose->se_deg);
+    if (c.experiment.repose) {
+      row.exp_sim = s.mean_deg - c.experiment.repose->mean_deg;
+      row.exp_sim_u = std::hypot(s.se_deg, c.experiment.repose->se_deg);
     }
-    for (const SideAnalysis& r : c->replicas) {
+    for (const SideAnalysis& r : c.replicas) {
       row.sim_sim.push_back(r.repose ? r.repose->mean_deg - s.mean_deg : kNaN);
       row.sim_sim_u.push_back(r.repose ? std::hypot(r.repose->se_deg, s.se_deg) : kNaN);
     }
     spread.rows.push_back(std::move(row));
   }
+}
 
+// Per family: the chance ratio (RMS of replica - simulation over its uncertainty), the
+// inflation it implies for the verdicts, and the RMS of both differences.
+void SummariseFamilies(std::size_t nr, SeedSpread& spread) {
   for (const char* family : {"drift", "band", "repose"}) {
     SpreadFamily f;
     f.family = family;
@@ -151,7 +154,10 @@ void ApplySeedSpread(Comparison* c) {
     f.rms_exp_sim = Rms(es);
     spread.families.push_back(f);
   }
+}
 
+// The verdicts against the null: each difference within z times the inflated uncertainty.
+void JudgeAgainstSpread(Comparison* c, SeedSpread& spread) {
   const double z = c->agreement_quantile;
   auto within = [z](double d, double u, double k) {
     return std::isfinite(d) && std::isfinite(u) && std::abs(d) <= z * k * u;
@@ -180,6 +186,20 @@ void ApplySeedSpread(Comparison* c) {
       }
     }
   }
+}
+
+}  // namespace
+
+void ApplySeedSpread(Comparison* c) {
+  for (BinComparison& b : c->bins) b.agree_null = b.agree;
+  for (BandComparison& b : c->band) b.agree_null = b.agree;
+  if (c->replicas.empty()) return;
+  SeedSpread spread;
+  DriftRows(*c, spread);
+  BandRows(*c, spread);
+  ReposeRow(*c, spread);
+  SummariseFamilies(c->replicas.size(), spread);
+  JudgeAgainstSpread(c, spread);
   c->spread = std::move(spread);
 }
 
