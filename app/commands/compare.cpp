@@ -29,18 +29,121 @@ struct CompareArgs {
   report::CompareOptions options;
 };
 
-int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
-  {
-    OutputSet outs;
-    outs.inputs = {a.experiment, a.simulation};
-    for (const auto* v : {&a.exp_files, &a.sim_files, &a.exp_sections, &a.sim_sections, &a.bench, &a.replicas})
-      outs.inputs.insert(outs.inputs.end(), v->begin(), v->end());
-    const std::filesystem::path out(a.output);
-    outs.files = {out};
-    outs.folders = {a.figures_dir.empty() ? out.parent_path() / (out.stem().string() + "_figures")
-                                          : std::filesystem::path(a.figures_dir)};
-    CheckOutputs(outs);
+nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+
+// The inputs exist and no output is one of them, before anything is read.
+void CheckCompareOutputs(const CompareArgs& a) {
+  OutputSet outs;
+  outs.inputs = {a.experiment, a.simulation};
+  for (const auto* v : {&a.exp_files, &a.sim_files, &a.exp_sections, &a.sim_sections, &a.bench, &a.replicas})
+    outs.inputs.insert(outs.inputs.end(), v->begin(), v->end());
+  const std::filesystem::path out(a.output);
+  outs.files = {out};
+  outs.folders = {a.figures_dir.empty() ? out.parent_path() / (out.stem().string() + "_figures")
+                                        : std::filesystem::path(a.figures_dir)};
+  CheckOutputs(outs);
+}
+
+// --json: the drift bins.
+nlohmann::json BinsJson(const report::Comparison& c) {
+  nlohmann::json bins = nlohmann::json::array();
+  for (const auto& b : c.bins) {
+    bins.push_back({{"lo", b.lo},
+                    {"hi", b.hi},
+                    {"n_experiment", b.n_experiment},
+                    {"n_simulation", b.n_simulation},
+                    {"mean_experiment", Num(b.mean_experiment)},
+                    {"mean_simulation", Num(b.mean_simulation)},
+                    {"se_experiment", Num(b.se_experiment)},
+                    {"se_simulation", Num(b.se_simulation)},
+                    {"difference", Num(b.difference)},
+                    {"combined_se", Num(b.combined_se)},
+                    {"agree", b.agree}});
   }
+  return bins;
+}
+
+// --json: each side's residence times and their comparison (null when neither side has them).
+nlohmann::json ResidenceJson(const report::Comparison& c) {
+  nlohmann::json res;
+  for (const report::SideAnalysis* side : {&c.experiment, &c.simulation}) {
+    if (!side->residence) continue;
+    const report::ResidenceStats& r = *side->residence;
+    res[side->role] = {{"cycles", r.passes},
+                       {"method", r.method},
+                       {"tau_over_T", Num(r.tau_mean)},
+                       {"tau_over_T_sd", Num(r.tau_sd)},
+                       {"tau_fl_over_T", Num(r.tau_fl_mean)},
+                       {"tau_fl_over_T_sd", Num(r.tau_fl_sd)},
+                       {"cycle_over_T", Num(r.cycle_mean)},
+                       {"cycle_over_T_sd", Num(r.cycle_sd)},
+                       {"cycle_offset_over_T", Num(r.offset_mean)}};
+  }
+  if (c.residence) {
+    const report::ResidenceComparison& r = *c.residence;
+    res["comparison"] = {{"same_method", r.same_method},
+                         {"tau_difference", Num(r.tau_difference)},
+                         {"tau_combined_se", Num(r.tau_combined_se)},
+                         {"tau_agree", r.tau_agree},
+                         {"tau_fl_difference", Num(r.tau_fl_difference)},
+                         {"tau_fl_combined_se", Num(r.tau_fl_combined_se)},
+                         {"tau_fl_agree", r.tau_fl_agree},
+                         {"cycle_difference", Num(r.cycle_difference)},
+                         {"cycle_combined_se", Num(r.cycle_combined_se)},
+                         {"cycle_agree", r.cycle_agree}};
+  }
+  return res;
+}
+
+// --json: the seed spread per family.
+nlohmann::json SpreadJson(const report::SeedSpread& spread) {
+  nlohmann::json fam = nlohmann::json::array();
+  for (const auto& f : spread.families) {
+    fam.push_back({{"family", f.family},
+                   {"unit", f.unit},
+                   {"pairs", f.pairs},
+                   {"chance_ratio", Num(f.chance_ratio)},
+                   {"inflation", f.inflation},
+                   {"rms_sim_sim", Num(f.rms_sim_sim)},
+                   {"rms_exp_sim", Num(f.rms_exp_sim)},
+                   {"compared", f.compared},
+                   {"agree", f.agree},
+                   {"agree_null", f.agree_null}});
+  }
+  return fam;
+}
+
+// --json: the whole summary of a comparison and its report.
+nlohmann::json CompareJson(const report::Comparison& c, const report::ReportSummary& s) {
+  nlohmann::json j;
+  j["report"] = s.report.string();
+  j["figures_dir"] = s.figures_dir.string();
+  nlohmann::json figs = nlohmann::json::array();
+  for (const auto& f : s.figures) figs.push_back(f.string());
+  j["figures"] = figs;
+  j["figure_names"] = s.figure_names;
+  j["bins_compared"] = s.bins_compared;
+  j["bins_agree"] = s.bins_agree;
+  j["same_tumbler"] = c.same_tumbler;
+  j["summary"] = s.summary;
+  j["missing"] = s.missing;
+  j["warnings"] = c.warnings;
+  j["bins"] = BinsJson(c);
+  const nlohmann::json res = ResidenceJson(c);
+  if (!res.is_null()) j["residence"] = res;
+  if (c.experiment.pass_cycle) {
+    const report::PassCycle& pc = *c.experiment.pass_cycle;
+    j["experiment_pass_cycle"] = {{"source", pc.source},
+                                  {"origin", pc.origin},
+                                  {"offset_over_T", Num(pc.offset_over_T)},
+                                  {"integer_fraction", Num(pc.integer_fraction)}};
+  }
+  if (c.spread) j["seed_spread"] = SpreadJson(*c.spread);
+  return j;
+}
+
+int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
+  CheckCompareOutputs(a);
   report::CompareOptions options = a.options;
   for (const auto& p : a.exp_sections) options.experiment_section_images.emplace_back(p);
   for (const auto& p : a.sim_sections) options.simulation_section_images.emplace_back(p);
@@ -69,88 +172,7 @@ int RunCompare(const CompareArgs& a, const GlobalFlags& flags) {
   for (const auto& m : s.missing) std::fprintf(stderr, "tumbler compare: missing: %s\n", m.c_str());
 
   if (flags.json) {
-    nlohmann::json j;
-    j["report"] = s.report.string();
-    j["figures_dir"] = s.figures_dir.string();
-    nlohmann::json figs = nlohmann::json::array();
-    for (const auto& f : s.figures) figs.push_back(f.string());
-    j["figures"] = figs;
-    j["figure_names"] = s.figure_names;
-    j["bins_compared"] = s.bins_compared;
-    j["bins_agree"] = s.bins_agree;
-    j["same_tumbler"] = c.same_tumbler;
-    j["summary"] = s.summary;
-    j["missing"] = s.missing;
-    j["warnings"] = c.warnings;
-    nlohmann::json bins = nlohmann::json::array();
-    for (const auto& b : c.bins) {
-      auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-      bins.push_back({{"lo", b.lo},
-                      {"hi", b.hi},
-                      {"n_experiment", b.n_experiment},
-                      {"n_simulation", b.n_simulation},
-                      {"mean_experiment", num(b.mean_experiment)},
-                      {"mean_simulation", num(b.mean_simulation)},
-                      {"se_experiment", num(b.se_experiment)},
-                      {"se_simulation", num(b.se_simulation)},
-                      {"difference", num(b.difference)},
-                      {"combined_se", num(b.combined_se)},
-                      {"agree", b.agree}});
-    }
-    j["bins"] = bins;
-    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); };
-    nlohmann::json res;
-    for (const report::SideAnalysis* side : {&c.experiment, &c.simulation}) {
-      if (!side->residence) continue;
-      const report::ResidenceStats& r = *side->residence;
-      res[side->role] = {{"cycles", r.passes},
-                         {"method", r.method},
-                         {"tau_over_T", num(r.tau_mean)},
-                         {"tau_over_T_sd", num(r.tau_sd)},
-                         {"tau_fl_over_T", num(r.tau_fl_mean)},
-                         {"tau_fl_over_T_sd", num(r.tau_fl_sd)},
-                         {"cycle_over_T", num(r.cycle_mean)},
-                         {"cycle_over_T_sd", num(r.cycle_sd)},
-                         {"cycle_offset_over_T", num(r.offset_mean)}};
-    }
-    if (c.residence) {
-      const report::ResidenceComparison& r = *c.residence;
-      res["comparison"] = {{"same_method", r.same_method},
-                           {"tau_difference", num(r.tau_difference)},
-                           {"tau_combined_se", num(r.tau_combined_se)},
-                           {"tau_agree", r.tau_agree},
-                           {"tau_fl_difference", num(r.tau_fl_difference)},
-                           {"tau_fl_combined_se", num(r.tau_fl_combined_se)},
-                           {"tau_fl_agree", r.tau_fl_agree},
-                           {"cycle_difference", num(r.cycle_difference)},
-                           {"cycle_combined_se", num(r.cycle_combined_se)},
-                           {"cycle_agree", r.cycle_agree}};
-    }
-    if (!res.is_null()) j["residence"] = res;
-    if (c.experiment.pass_cycle) {
-      const report::PassCycle& pc = *c.experiment.pass_cycle;
-      j["experiment_pass_cycle"] = {{"source", pc.source},
-                                    {"origin", pc.origin},
-                                    {"offset_over_T", num(pc.offset_over_T)},
-                                    {"integer_fraction", num(pc.integer_fraction)}};
-    }
-    if (c.spread) {
-      nlohmann::json fam = nlohmann::json::array();
-      for (const auto& f : c.spread->families) {
-        fam.push_back({{"family", f.family},
-                       {"unit", f.unit},
-                       {"pairs", f.pairs},
-                       {"chance_ratio", num(f.chance_ratio)},
-                       {"inflation", f.inflation},
-                       {"rms_sim_sim", num(f.rms_sim_sim)},
-                       {"rms_exp_sim", num(f.rms_exp_sim)},
-                       {"compared", f.compared},
-                       {"agree", f.agree},
-                       {"agree_null", f.agree_null}});
-      }
-      j["seed_spread"] = fam;
-    }
-    PrintJson(j);
+    PrintJson(CompareJson(c, s));
   } else {
     std::printf("%s\n", s.summary.c_str());
     std::printf("report: %s (%zu figure files in %s)\n", s.report.string().c_str(), s.figures.size(),
