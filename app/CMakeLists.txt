@@ -11,6 +11,7 @@ set(TUMBLER_COMMAND_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/drift.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/export.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/fit.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/fit_material.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/geometry.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/import.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/info.cpp
@@ -30,7 +31,7 @@ list(REMOVE_ITEM TUMBLER_COMMAND_SOURCES ${TUMBLER_VISION_COMMAND_SOURCES})
 add_library(tumbler_app_commands OBJECT ${TUMBLER_COMMAND_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/vision_forward.cpp)
 target_include_directories(tumbler_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tumbler_app_commands PUBLIC
-  tumbler::core tumbler::sim tumbler::report CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+  tumbler::core tumbler::sim tumbler::report tumbler::material CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 add_library(tumbler_app_vision_commands OBJECT ${TUMBLER_VISION_COMMAND_SOURCES})
 target_link_libraries(tumbler_app_vision_commands PUBLIC
   tumbler_app_commands tumbler::calibration tumbler::imaging)

@@ -76,6 +76,12 @@ tumbler_test_suite(sim unit
   velocity_field_test.cpp
   walls_test.cpp
   LIBS tumbler::sim tumbler_hdf5 fmt::fmt)
+tumbler_test_suite(material unit
+  SOURCES
+  estimate_test.cpp
+  surrogate_test.cpp
+  vary_test.cpp
+  LIBS tumbler::material tumbler::sim fmt::fmt)
 tumbler_test_suite(report unit
   SOURCES
   compare_test.cpp
@@ -99,6 +105,7 @@ tumbler_test_suite(cli cli
   disk_full_cli_test.cpp
   files_cli_test.cpp
   fit_cli_test.cpp
+  fit_material_cli_test.cpp
   geometry_cli_test.cpp
   liggghts_test.cpp
   observe_cli_test.cpp

@@ -1,0 +1,11 @@
+# tumbler::material — fit the material (friction, restitution) to an experiment: a design of DEM
+# runs of the matched scene, the report's observables in each, a quadratic surrogate, chi2 intervals.
+tumbler_library(material SOURCES
+  src/estimate.cpp
+  src/fit_material.cpp
+  src/fit_output.cpp
+  src/surrogate.cpp
+  src/vary.cpp
+)
+target_link_libraries(tumbler_material PUBLIC tumbler::core tumbler::sim tumbler::report Eigen3::Eigen
+  nlohmann_json::nlohmann_json PRIVATE fmt::fmt PkgConfig::TOMLPP Boost::boost)

@@ -1,0 +1,310 @@
+#include "tumbler/material/fit_material.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <sys/resource.h>
+
+#include "tumbler/core/atomic_file.h"
+#include "tumbler/core/error.h"
+#include "tumbler/core/store.h"
+#include "tumbler/core/tumbler_keys.h"
+#include "tumbler/sim/run.h"
+#include "tumbler/sim/scene_loader.h"
+
+namespace tumbler::material {
+
+report::CompareOptions FitMaterialOptions::DefaultCompare() {
+  report::CompareOptions o;
+  o.fold = true;
+  return o;
+}
+
+bool FitMaterialOptions::IsValid(std::string* why) const {
+  auto fail = [&](std::string s) {
+    if (why) *why = std::move(s);
+    return false;
+  };
+  if (experiment.empty()) return fail("no experiment file");
+  if (scene.empty()) return fail("no scene (--scene SCENE.toml)");
+  if (vary.empty() || vary.size() > 3) return fail("a fit varies one to three parameters (--vary KEY=LO:HI)");
+  for (std::size_t i = 0; i < vary.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (vary[i].key == vary[j].key) return fail(fmt::format("--vary {}: given twice", vary[i].key));
+  if (levels != 0 && (levels < 3 || levels > 15)) return fail(fmt::format("--levels: expected 3..15, got {}", levels));
+  if (rotations && !(*rotations > 0.0 && *rotations <= 1000.0))
+    return fail(fmt::format("--rotations: expected a number in (0, 1000], got {}", *rotations));
+  if (threads < 1) return fail("--threads: expected >= 1");
+  if (cache.empty()) return fail("no cache folder for the runs");
+  for (const std::string& f : families)
+    if (f != "drift" && f != "band" && f != "repose")
+      return fail(fmt::format("--observables: '{}' is not one of drift, band, repose", f));
+  if (!(estimate.confidence > 0.0 && estimate.confidence < 1.0)) return fail("confidence must be in (0, 1)");
+  return compare.IsValid(why);
+}
+
+namespace {
+
+std::uint64_t Fnv1a(std::string_view s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+double CpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+std::string ReadText(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot read the scene", path.string()));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+struct Measured {
+  double value = 0.0, se = 0.0;
+  std::string family, unit;
+};
+struct Observed {
+  std::map<std::string, Measured> experiment, simulation;
+};
+
+bool Wanted(const std::vector<std::string>& families, const std::string& f) {
+  return families.empty() || std::find(families.begin(), families.end(), f) != families.end();
+}
+
+const report::BandPoint* BandAt(const std::vector<report::BandPoint>& band, double rotations) {
+  for (const report::BandPoint& p : band)
+    if (std::abs(p.rotations - rotations) < 1e-6) return &p;
+  return nullptr;
+}
+
+// What both sides of a comparison measured, by observable key.
+Observed ObservablesOf(const report::Comparison& c, const std::vector<std::string>& families) {
+  Observed o;
+  if (Wanted(families, "drift"))
+    for (const report::BinComparison& b : c.bins) {
+      const std::string key = fmt::format("drift z/w {:.3f}..{:.3f}", b.lo, b.hi);
+      o.experiment[key] = {b.mean_experiment, b.se_experiment, "drift", "d"};
+      o.simulation[key] = {b.mean_simulation, b.se_simulation, "drift", "d"};
+    }
+  if (Wanted(families, "band"))
+    for (const report::BandComparison& b : c.band) {
+      const report::BandPoint* e = BandAt(c.experiment.band, b.rotations);
+      const report::BandPoint* s = BandAt(c.simulation.band, b.rotations);
+      if (e == nullptr || s == nullptr) continue;
+      const std::string key = fmt::format("band centre {:g} rot", b.rotations);
+      o.experiment[key] = {e->center, e->center_err, "band", "m"};
+      o.simulation[key] = {s->center, s->center_err, "band", "m"};
+    }
+  if (Wanted(families, "repose") && c.experiment.repose && c.simulation.repose) {
+    o.experiment["repose"] = {c.experiment.repose->mean_deg, c.experiment.repose->se_deg, "repose", "deg"};
+    o.simulation["repose"] = {c.simulation.repose->mean_deg, c.simulation.repose->se_deg, "repose", "deg"};
+  }
+  return o;
+}
+
+std::vector<std::vector<double>> Design(const std::vector<VaryRange>& vary, int levels) {
+  std::vector<std::vector<double>> points{{}};
+  for (const VaryRange& r : vary) {
+    std::vector<std::vector<double>> next;
+    for (const std::vector<double>& p : points)
+      for (int l = 0; l < levels; ++l) {
+        std::vector<double> q = p;
+        q.push_back(r.lo + (r.hi - r.lo) * l / (levels - 1));
+        next.push_back(q);
+      }
+    points = next;
+  }
+  return points;
+}
+
+std::string Describe(const std::vector<VaryRange>& vary, const std::vector<double>& values) {
+  std::string s;
+  for (std::size_t i = 0; i < vary.size(); ++i)
+    s += fmt::format("{}{} = {:.4g}", i ? ", " : "", vary[i].key, values[i]);
+  return s;
+}
+
+// The checks that come before any run: experiment, scene, tumbler, observables.
+struct Prepared {
+  report::SideAnalysis experiment;
+  std::string scene_text;
+  sim::Scene scene;
+  EvaluationSetup setup;
+  std::vector<std::string> families;
+  std::vector<std::string> warnings;
+};
+
+Prepared Prepare(const FitMaterialOptions& o) {
+  Prepared p;
+  p.experiment = report::AnalyzeSide(o.experiment, "experiment", o.compare);
+  const std::string exp_name = o.experiment.front().string();
+  p.scene_text = ReadText(o.scene);
+  p.scene = sim::ParseScene(p.scene_text, o.scene.string());
+  if (!p.scene.tumbler) throw InputError(fmt::format("{}: not a tumbler scene (no [tumbler] table)", o.scene.string()));
+  FileMeta m;
+  WriteTumblerKeys(p.scene.keys(), &m);
+  const report::TumblerInfo scene_tumbler = report::TumblerFromMeta(m);
+  std::string why;
+  if (p.experiment.tumbler.known && p.experiment.tumbler.from.rfind("borrowed", 0) != 0) {
+    if (!report::SameTumbler(p.experiment.tumbler, scene_tumbler, 0.02, &why))
+      throw InputError(fmt::format("{}: its tumbler ({}) is not the scene's ({}: {}): {}", exp_name,
+                                   p.experiment.tumbler.Describe(), o.scene.string(), scene_tumbler.Describe(), why));
+  } else {
+    p.warnings.push_back(
+        fmt::format("{}: its /meta gives no tumbler; the scene's ({}) is assumed", exp_name, scene_tumbler.Describe()));
+  }
+  const bool drift = Wanted(o.families, "drift") && !p.experiment.bins.empty();
+  const bool repose = Wanted(o.families, "repose") && p.experiment.repose.has_value();
+  bool band = Wanted(o.families, "band") && !p.experiment.band.empty();
+  if (band && !p.scene.bed.has_band()) {
+    p.warnings.push_back(
+        fmt::format("{}: has no [particles] band: the experiment's band is not used", o.scene.string()));
+    band = false;
+  }
+  if (!drift && !repose && !band)
+    throw InputError(fmt::format(
+        "{}: none of the observables a material fit uses{} (a passes table for the drift, band for the band centre, "
+        "free_surface for the angle of repose)",
+        exp_name, o.families.empty() ? "" : " among --observables"));
+  p.setup.rotations = o.rotations;
+  p.setup.passes = drift;
+  p.setup.repose = repose;
+  if (band)
+    for (const report::BandPoint& b : p.experiment.band) p.setup.band_rotations.push_back(b.rotations);
+  if (drift) p.families.push_back("drift");
+  if (band) p.families.push_back("band");
+  if (repose) p.families.push_back("repose");
+  return p;
+}
+
+// One run of the design: from the cache, or simulated now.
+Evaluation Evaluate(const FitMaterialOptions& o, const Prepared& p, const std::vector<double>& values,
+                    const std::string& label) {
+  Evaluation ev;
+  ev.values = values;
+  EvaluationSetup setup = p.setup;
+  setup.seed = p.scene.seed ^ Fnv1a(Describe(o.vary, values));
+  const std::string text = EvaluationSceneText(p.scene_text, o.scene.string(), o.vary, values, setup);
+  const std::string id = fmt::format("{:016x}", Fnv1a(text));
+  ev.run = o.cache / (id + ".h5");
+  const std::filesystem::path record = o.cache / (id + ".json");
+  if (std::filesystem::exists(record) && std::filesystem::exists(ev.run)) {
+    const nlohmann::json j = nlohmann::json::parse(std::ifstream(record), nullptr, false);
+    ev.cached = true;
+    ev.cpu_seconds = j.is_object() ? j.value("cpu_seconds", 0.0) : 0.0;
+    ev.wall_seconds = j.is_object() ? j.value("wall_seconds", 0.0) : 0.0;
+    if (o.progress)
+      o.progress(fmt::format("fit-material: {} {}: cached ({})", label, Describe(o.vary, values), ev.run.string()));
+    return ev;
+  }
+  if (o.progress)
+    o.progress(fmt::format("fit-material: {} {}: simulating -> {}", label, Describe(o.vary, values), ev.run.string()));
+  const sim::Scene scene = sim::ParseScene(text, o.scene.string());
+  sim::RunOptions run;
+  run.output = ev.run;
+  run.threads = o.threads;
+  run.resume = true;
+  run.progress_interval = 30.0;
+  if (o.progress)
+    run.progress = [&](const sim::Progress& pr) { o.progress("fit-material: " + label + " " + pr.Line()); };
+  const double cpu0 = CpuSeconds();
+  const auto wall0 = std::chrono::steady_clock::now();
+  sim::RunScene(scene, run);
+  ev.cpu_seconds = CpuSeconds() - cpu0;
+  ev.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  nlohmann::json j;
+  for (std::size_t i = 0; i < o.vary.size(); ++i) j["values"][o.vary[i].key] = values[i];
+  j["seed"] = *setup.seed;
+  j["cpu_seconds"] = ev.cpu_seconds;
+  j["wall_seconds"] = ev.wall_seconds;
+  j["scene"] = text;
+  WriteFileAtomically(record, j.dump(2) + "\n");
+  return ev;
+}
+
+void MeasureRuns(const FitMaterialOptions& o, const Prepared& p, FitMaterialResult* r) {
+  std::vector<Observed> observed;
+  for (const Evaluation& ev : r->evaluations)
+    observed.push_back(ObservablesOf(report::Compare(o.experiment, {ev.run}, o.compare), p.families));
+  // The observables every run measured (a drift bin a run left with < 2 passes is dropped).
+  for (const auto& [key, m] : observed.front().experiment) {
+    bool everywhere = true;
+    for (const Observed& ob : observed) everywhere = everywhere && ob.simulation.count(key) > 0;
+    if (everywhere)
+      r->observable_keys.push_back(key);
+    else
+      r->warnings.push_back(fmt::format("{}: not measured in every run, left out", key));
+  }
+  std::vector<ObservableRuns> runs;
+  for (const std::string& key : r->observable_keys) {
+    const Measured& e = observed.front().experiment.at(key);
+    ObservableRuns orun{key, e.family, e.unit, e.value, e.se, {}, {}};
+    for (const Observed& ob : observed) {
+      orun.simulated.push_back(ob.simulation.at(key).value);
+      orun.simulated_se.push_back(ob.simulation.at(key).se);
+    }
+    runs.push_back(orun);
+  }
+  for (std::size_t i = 0; i < r->evaluations.size(); ++i) {
+    Evaluation& ev = r->evaluations[i];
+    for (const ObservableRuns& orun : runs) {
+      ev.simulated.push_back(orun.simulated[i]);
+      ev.simulated_se.push_back(orun.simulated_se[i]);
+      const double u2 = orun.experiment_se * orun.experiment_se + orun.simulated_se[i] * orun.simulated_se[i];
+      if (u2 > 0.0 && std::isfinite(u2)) ev.misfit += std::pow(orun.simulated[i] - orun.experiment, 2) / u2;
+    }
+  }
+  std::vector<std::vector<double>> points;
+  for (const Evaluation& ev : r->evaluations) points.push_back(ev.values);
+  r->estimate = EstimateParameters(o.vary, points, runs, o.estimate);
+}
+
+}  // namespace
+
+FitMaterialResult FitMaterial(const FitMaterialOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw InputError(why);
+  const Prepared p = Prepare(options);
+  FitMaterialResult r;
+  for (const auto& e : options.experiment) r.experiment.push_back(e.string());
+  r.scene = options.scene.string();
+  r.vary = options.vary;
+  r.confidence = options.estimate.confidence;
+  r.levels = options.levels > 0 ? options.levels : (options.vary.size() == 1 ? 5 : 3);
+  r.warnings = p.warnings;
+  FileMeta m;
+  WriteTumblerKeys(p.scene.keys(), &m);
+  r.tumbler = report::TumblerFromMeta(m).Describe();
+  const std::vector<std::vector<double>> design = Design(options.vary, r.levels);
+  for (const std::vector<double>& values : design)  // every run's scene must load before the first runs
+    sim::ParseScene(EvaluationSceneText(p.scene_text, options.scene.string(), options.vary, values, p.setup),
+                    options.scene.string());
+  r.rotations = options.rotations.value_or(p.scene.integration.rotations.value_or(0.0));
+  std::filesystem::create_directories(options.cache);
+  for (std::size_t i = 0; i < design.size(); ++i) {
+    r.evaluations.push_back(Evaluate(options, p, design[i], fmt::format("run {}/{}", i + 1, design.size())));
+    r.cpu_seconds += r.evaluations.back().cpu_seconds;
+  }
+  MeasureRuns(options, p, &r);
+  r.method = fmt::format(
+      "full factorial design of {} levels per parameter ({} runs of {:g} rotations), a quadratic response surface per "
+      "observable (least squares), chi2 with each observable's uncertainty max(experiment se, run-to-run scatter), "
+      "{:g} % intervals from the chi2 profile (threshold {:.3g} = chi2(1) quantile x S^2, S^2 = {:.3g})",
+      r.levels, design.size(), r.rotations, 100.0 * options.estimate.confidence, r.estimate.threshold,
+      r.estimate.scale2);
+  return r;
+}
+
+}  // namespace tumbler::material
