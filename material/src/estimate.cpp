@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <random>
+#include <string>
 
 #include <Eigen/Dense>
 #include <boost/math/distributions/chi_squared.hpp>
@@ -91,6 +94,27 @@ Eigen::MatrixXd Hessian(const std::vector<Term>& terms, const Eigen::VectorXd& u
 
 double ToValue(const VaryRange& r, double u) { return r.lo + 0.5 * (u + 1.0) * (r.hi - r.lo); }
 
+// The run-to-run noise of each observable: the surfaces' residual scatter, pooled over the
+// observables of one family in units of the runs' own standard errors (the drift bins share one
+// ratio R = residual / se, estimated from all their residual degrees of freedom, as the report's
+// seed spread does), so a bin whose few residuals happen to be small does not claim a tiny noise.
+// Without residual dof the runs' own standard errors stand in.
+std::map<std::string, double> FamilyNoiseRatios(const std::vector<ObservableRuns>& observables,
+                                                const std::vector<QuadraticSurface>& surfaces) {
+  std::map<std::string, std::pair<double, int>> sums;  // family -> (sum RSS / se^2, sum dof)
+  for (std::size_t o = 0; o < observables.size(); ++o) {
+    const QuadraticSurface& s = surfaces[o];
+    const double se = RootMeanSquare(observables[o].simulated_se);
+    if (!s.ok || s.dof <= 0 || !(se > 0.0)) continue;
+    auto& [ratio2, dof] = sums[observables[o].family];
+    ratio2 += s.residual_sd * s.residual_sd * s.dof / (se * se);
+    dof += s.dof;
+  }
+  std::map<std::string, double> ratios;
+  for (const auto& [family, sum] : sums) ratios[family] = std::sqrt(sum.first / sum.second);
+  return ratios;
+}
+
 std::vector<Term> FitSurfaces(const std::vector<std::vector<double>>& points, const std::vector<VaryRange>& ranges,
                               const std::vector<ObservableRuns>& observables, Estimate* e) {
   std::vector<Eigen::VectorXd> u;
@@ -100,16 +124,26 @@ std::vector<Term> FitSurfaces(const std::vector<std::vector<double>>& points, co
       v(i) = 2.0 * (p[i] - ranges[i].lo) / (ranges[i].hi - ranges[i].lo) - 1.0;
     u.push_back(v);
   }
+  std::vector<QuadraticSurface> surfaces;
+  for (const ObservableRuns& o : observables) surfaces.push_back(FitQuadratic(u, o.simulated));
+  const std::map<std::string, double> ratios = FamilyNoiseRatios(observables, surfaces);
   std::vector<Term> terms;
-  for (const ObservableRuns& o : observables) {
+  for (std::size_t i = 0; i < observables.size(); ++i) {
+    const ObservableRuns& o = observables[i];
     Term t;
-    t.surface = FitQuadratic(u, o.simulated);
+    t.surface = surfaces[i];
     if (!t.surface.ok || !std::isfinite(o.experiment)) continue;
     ObservableEstimate oe;
     oe.key = o.key, oe.family = o.family, oe.unit = o.unit;
     oe.experiment = o.experiment, oe.experiment_se = o.experiment_se;
-    oe.noise_sd = t.surface.dof > 0 ? t.surface.residual_sd : kNaN;
-    const double noise = std::isfinite(oe.noise_sd) ? oe.noise_sd : RootMeanSquare(o.simulated_se);
+    const double se = RootMeanSquare(o.simulated_se);
+    const auto ratio = ratios.find(o.family);
+    if (ratio != ratios.end() && se > 0.0)
+      oe.noise_sd = ratio->second * se;
+    else
+      oe.noise_sd = t.surface.dof > 0 ? t.surface.residual_sd : kNaN;
+    const double noise = std::isfinite(oe.noise_sd) ? oe.noise_sd : se;
+    if (std::isfinite(noise)) t.surface.residual_sd = noise;  // the surface's own uncertainty uses it too
     oe.uncertainty =
         std::max(std::isfinite(o.experiment_se) ? o.experiment_se : 0.0, std::isfinite(noise) ? noise : 0.0);
     if (!(oe.uncertainty > 0.0)) continue;  // nothing says how well it is known: it cannot weigh
@@ -139,21 +173,14 @@ void Profiles(const Grid& grid, const std::vector<double>& chi2, const std::vect
     ParameterEstimate& pe = e->parameters[i];
     pe.clipped_lo = a == 0;
     pe.clipped_hi = b == grid.g - 1;
-    pe.interval_lo = ToValue(ranges[i], pe.clipped_lo ? -1.0 : Crossing(grid, profile, a, a - 1, level));
-    pe.interval_hi = ToValue(ranges[i], pe.clipped_hi ? 1.0 : Crossing(grid, profile, b, b + 1, level));
+    pe.profile_lo = ToValue(ranges[i], pe.clipped_lo ? -1.0 : Crossing(grid, profile, a, a - 1, level));
+    pe.profile_hi = ToValue(ranges[i], pe.clipped_hi ? 1.0 : Crossing(grid, profile, b, b + 1, level));
+    pe.interval_lo = pe.profile_lo, pe.interval_hi = pe.profile_hi;
+    pe.bootstrap_lo = pe.bootstrap_hi = kNaN;
     (*best_u)(i) = RefinedMinimum(grid, profile, at);
-    pe.identifiable = !(pe.clipped_lo && pe.clipped_hi);
-    pe.value = pe.identifiable ? ToValue(ranges[i], (*best_u)(i)) : kNaN;
-    for (std::size_t p = at + 1; p < profile.size(); ++p)  // a second valley inside the threshold
-      if (p > static_cast<std::size_t>(b) && profile[p] <= level) pe.note = "the profile has a second minimum";
-    for (int p = 0; p < a; ++p)
-      if (profile[p] <= level) pe.note = "the profile has a second minimum";
-    if (!pe.identifiable)
-      pe.note = fmt::format(
-          "not identifiable from these observables: chi2 stays within {:.3g} of its minimum over the whole range",
-          e->threshold);
-    else if (pe.clipped_lo || pe.clipped_hi)
-      pe.note = fmt::format("the interval reaches the {} end of the range: widen it", pe.clipped_lo ? "low" : "high");
+    pe.value = ToValue(ranges[i], (*best_u)(i));
+    for (int q = 0; q < grid.g; ++q)  // a second valley inside the threshold
+      if ((q < a || q > b) && profile[q] <= level) pe.note = "the chi2 profile has a second minimum";
   }
 }
 
@@ -185,6 +212,71 @@ void Curvature(const std::vector<Term>& terms, const Eigen::VectorXd& best_u, co
   }
 }
 
+// The parametric bootstrap (EstimateOptions::bootstrap): the replicas' minima on a coarse grid.
+void Bootstrap(const std::vector<Term>& terms, const std::vector<VaryRange>& ranges, const EstimateOptions& options,
+               Estimate* e) {
+  const int k = static_cast<int>(ranges.size());
+  if (options.bootstrap <= 0) return;
+  const Grid coarse{k, k == 1 ? 201 : k == 2 ? 61 : 17};
+  std::vector<Eigen::MatrixXd> chol;
+  for (const Term& t : terms) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(t.surface.normal_inverse);
+    chol.push_back(llt.info() == Eigen::Success
+                       ? Eigen::MatrixXd(llt.matrixL())
+                       : Eigen::MatrixXd::Zero(t.surface.coefficients.size(), t.surface.coefficients.size()));
+  }
+  std::mt19937_64 rng(options.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<std::vector<double>> minima(k);
+  std::vector<Term> replica = terms;
+  for (int b = 0; b < options.bootstrap; ++b) {
+    for (std::size_t o = 0; o < terms.size(); ++o) {
+      const Term& t = terms[o];
+      Eigen::VectorXd z(t.surface.coefficients.size());
+      for (int c = 0; c < z.size(); ++c) z(c) = normal(rng);
+      const double sd = std::isfinite(t.surface.residual_sd) ? t.surface.residual_sd : 0.0;
+      replica[o].surface.coefficients = t.surface.coefficients + chol[o] * z * sd;
+      replica[o].experiment = t.experiment + normal(rng) * std::sqrt(t.uncertainty2);
+    }
+    std::size_t best = 0;
+    double best_chi2 = std::numeric_limits<double>::infinity();
+    for (std::size_t p = 0; p < coarse.size(); ++p) {
+      const double c = Chi2(replica, coarse.At(p));
+      if (c < best_chi2) best_chi2 = c, best = p;
+    }
+    for (int i = 0; i < k; ++i) minima[i].push_back(ToValue(ranges[i], coarse.Axis(coarse.Index(best, i))));
+  }
+  const double tail = 0.5 * (1.0 - options.confidence);
+  for (int i = 0; i < k; ++i) {
+    std::sort(minima[i].begin(), minima[i].end());
+    const auto at = [&](double q) {
+      return minima[i][static_cast<std::size_t>(std::lround(q * (minima[i].size() - 1)))];
+    };
+    ParameterEstimate& pe = e->parameters[i];
+    pe.bootstrap_lo = at(tail), pe.bootstrap_hi = at(1.0 - tail);
+    const double step = (ranges[i].hi - ranges[i].lo) / (coarse.g - 1);
+    pe.interval_lo = std::min(pe.profile_lo, pe.bootstrap_lo);
+    pe.interval_hi = std::max(pe.profile_hi, pe.bootstrap_hi);
+    pe.clipped_lo = pe.clipped_lo || pe.bootstrap_lo < ranges[i].lo + 0.5 * step;
+    pe.clipped_hi = pe.clipped_hi || pe.bootstrap_hi > ranges[i].hi - 0.5 * step;
+  }
+}
+
+// Identifiability and the notes, once the intervals are final.
+void Finalize(Estimate* e) {
+  for (ParameterEstimate& pe : e->parameters) {
+    const double covered = (pe.interval_hi - pe.interval_lo) / (pe.hi - pe.lo);
+    pe.identifiable = covered < 0.9 && !(pe.clipped_lo && pe.clipped_hi);
+    if (!pe.identifiable) {
+      pe.value = kNaN;
+      pe.note = fmt::format("not identifiable from these observables: the {:g} % interval covers {:.0f} % of the range",
+                            100.0 * e->confidence, 100.0 * std::min(covered, 1.0));
+    } else if (pe.clipped_lo || pe.clipped_hi) {
+      pe.note = fmt::format("the interval reaches the {} end of the range: widen it", pe.clipped_lo ? "low" : "high");
+    }
+  }
+}
+
 void FillLandscape(const Grid& grid, const std::vector<double>& chi2, const std::vector<VaryRange>& ranges,
                    std::size_t best, Estimate* e) {
   for (int i = 0; i < grid.g; ++i) e->landscape.x.push_back(ToValue(ranges[0], grid.Axis(i)));
@@ -205,6 +297,7 @@ Estimate EstimateParameters(const std::vector<VaryRange>& ranges, const std::vec
                             const std::vector<ObservableRuns>& observables, const EstimateOptions& options) {
   Estimate e;
   const int k = static_cast<int>(ranges.size());
+  e.confidence = options.confidence;
   if (k < 1 || k > 3) {
     e.failure = "a fit varies one to three parameters";
     return e;
@@ -230,6 +323,8 @@ Estimate EstimateParameters(const std::vector<VaryRange>& ranges, const std::vec
   Eigen::VectorXd best_u = grid.At(best);
   Profiles(grid, chi2, ranges, &best_u, &e);
   Curvature(terms, best_u, ranges, &e);
+  Bootstrap(terms, ranges, options, &e);
+  Finalize(&e);
   FillLandscape(grid, chi2, ranges, best, &e);
   for (std::size_t o = 0; o < terms.size(); ++o) {
     ObservableEstimate& oe = e.observables[o];

@@ -301,9 +301,10 @@ FitMaterialResult FitMaterial(const FitMaterialOptions& options) {
   r.method = fmt::format(
       "full factorial design of {} levels per parameter ({} runs of {:g} rotations), a quadratic response surface per "
       "observable (least squares), chi2 with each observable's uncertainty max(experiment se, run-to-run scatter), "
-      "{:g} % intervals from the chi2 profile (threshold {:.3g} = chi2(1) quantile x S^2, S^2 = {:.3g})",
+      "{:g} % intervals from the chi2 profile (threshold {:.3g} = chi2(1) quantile x S^2, S^2 = {:.3g}) widened to "
+      "hold a parametric bootstrap's ({} replicas of the experiment and the surfaces)",
       r.levels, design.size(), r.rotations, 100.0 * options.estimate.confidence, r.estimate.threshold,
-      r.estimate.scale2);
+      r.estimate.scale2, options.estimate.bootstrap);
   return r;
 }
 

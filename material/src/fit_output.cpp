@@ -138,6 +138,8 @@ nlohmann::json FitJson(const FitMaterialResult& r) {
   for (const ParameterEstimate& p : e.parameters)
     params[p.key] = {{"value", Number(p.value)},
                      {"interval", {Number(p.interval_lo), Number(p.interval_hi)}},
+                     {"profile_interval", {Number(p.profile_lo), Number(p.profile_hi)}},
+                     {"bootstrap_interval", {Number(p.bootstrap_lo), Number(p.bootstrap_hi)}},
                      {"standard_error", Number(p.standard_error)},
                      {"identifiable", p.identifiable},
                      {"range", {p.lo, p.hi}},

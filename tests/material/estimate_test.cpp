@@ -4,6 +4,7 @@
 #include "tumbler/material/estimate.h"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -73,6 +74,7 @@ TEST(Estimate, CoverageOverManyExperimentsIsNearTheConfidence) {
   const int trials = 200;
   EstimateOptions opt;
   opt.grid = 81;
+  opt.bootstrap = 0;  // the profile's own coverage (noise-free runs: the bootstrap adds nothing)
   for (int t = 0; t < trials; ++t) {
     const Estimate e = EstimateParameters(kRanges, pts, Observables(laws, pts, 0.6, 0.65, 0.1, &rng), opt);
     const ParameterEstimate& mu = e.parameters[0];
@@ -80,6 +82,39 @@ TEST(Estimate, CoverageOverManyExperimentsIsNearTheConfidence) {
   }
   // 95 % nominal; the PDG scale factor S^2 >= 1 only widens: expect 90-100 %
   EXPECT_GE(covered, 180);
+}
+
+TEST(Estimate, TheBootstrapCarriesNoisyRunsIntoTheInterval) {
+  // Five runs that scatter by 1 deg about a line, an experiment as noisy as one run: the surface's
+  // own error is as large as the experiment's. Over many such fits the interval must still hold
+  // the truth about 95 % of the time.
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  const std::vector<VaryRange> one = {{"friction", 0.2, 1.0}};
+  EstimateOptions opt;
+  opt.grid = 161;
+  opt.bootstrap = 200;
+  int covered = 0, covered_profile = 0;
+  const int trials = 100;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<std::vector<double>> pts;
+    ObservableRuns o{"repose", "repose", "deg", 20.0 + 15.0 * 0.5 + noise(rng), 1.0, {}, {}};
+    for (int i = 0; i < 5; ++i) {
+      const double mu = 0.2 + 0.2 * i;
+      pts.push_back({mu});
+      o.simulated.push_back(20.0 + 15.0 * mu + noise(rng));
+      o.simulated_se.push_back(1.0);
+    }
+    opt.seed = t + 1;
+    const ParameterEstimate mu = EstimateParameters(one, pts, {o}, opt).parameters[0];
+    covered += mu.interval_lo <= 0.5 && 0.5 <= mu.interval_hi;
+    covered_profile += mu.profile_lo <= 0.5 && 0.5 <= mu.profile_hi;
+    EXPECT_LE(mu.interval_lo, mu.profile_lo + 1e-12);
+    EXPECT_GE(mu.interval_hi, mu.profile_hi - 1e-12);
+  }
+  std::printf("coverage of 0.5: %d %% with the bootstrap, %d %% by the profile alone\n", covered, covered_profile);
+  EXPECT_GE(covered, 88);
+  EXPECT_GE(covered, covered_profile);
 }
 
 TEST(Estimate, AParameterNothingDependsOnIsNotIdentifiable) {
