@@ -3,7 +3,7 @@
 #                   (small start-up and peak memory for `tumbler sim`);
 #   tumbler-vision  every command, OpenCV linked; `tumbler` execs it (same command line) for
 #                   the imaging commands below, so users only ever call `tumbler`.
-set(TUMBLER_VISION_COMMANDS track calibrate band section render)
+set(TUMBLER_VISION_COMMANDS track calibrate band section render repose)
 set(TUMBLER_COMMAND_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/band.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/calibrate.cpp
@@ -17,6 +17,7 @@ set(TUMBLER_COMMAND_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/info.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/observe.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/render.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/repose.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/section.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/sim.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/track.cpp

@@ -52,6 +52,8 @@ const Command kCommands[] = {
      TUMBLER_VISION(AttachBand)},
     {"section", "Segment a gelatin cross-section photo: light/dark beads, gelatin, band edges per row",
      TUMBLER_VISION(AttachSection)},
+    {"repose", "Dynamic angle of repose from photos along the axis (backlit bed): per image and mean, deg",
+     TUMBLER_VISION(AttachRepose)},
     {"render", "Render a run's snapshots as the experiment's pictures (wall video, top views, sections) with truth",
      TUMBLER_VISION(AttachRender)},
 };

@@ -4,6 +4,7 @@ set(TUMBLER_IMAGING_SOURCES
   src/band.cpp
   src/localize.cpp
   src/passes.cpp
+  src/repose.cpp
   src/residence.cpp
   src/section.cpp
   src/sightings.cpp

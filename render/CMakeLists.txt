@@ -2,6 +2,7 @@
 # photos) through the calibration camera models, each with its ground truth. OpenCV in src/ only.
 set(TUMBLER_RENDER_SOURCES
   src/common.cpp
+  src/end_view.cpp
   src/section_view.cpp
   src/top_view.cpp
   src/video.cpp

@@ -43,6 +43,7 @@ tumbler_test_suite(imaging unit
   band_test.cpp
   localize_test.cpp
   passes_cycle_test.cpp
+  repose_test.cpp
   section_test.cpp
   subpixel_test.cpp
   track_test.cpp
@@ -91,6 +92,7 @@ tumbler_test_suite(report unit
   LIBS tumbler::report fmt::fmt nlohmann_json::nlohmann_json)
 tumbler_test_suite(render unit
   SOURCES
+  end_view_test.cpp
   render_test.cpp
   tracers_test.cpp
   video_disk_full_test.cpp

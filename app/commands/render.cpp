@@ -1,4 +1,4 @@
-// `tumbler render RUN.h5 --view wall|top|section [--frames A:B | --rotations LIST] [--camera CAM.json]
+// `tumbler render RUN.h5 --view wall|top|section|end [--frames A:B | --rotations LIST] [--camera CAM.json]
 //  [--width W --height H] [--plane-x X] [--noise SIGMA] [--blur PX] [--vignetting V] [--shading]
 //  [--refraction on|off] -o OUT --json`
 // Synthetic pictures of a run's snapshots through the calibration camera models (render/), each
@@ -10,7 +10,9 @@
 //   top:     OUT image per frame (PNG/JPEG; several frames: OUT holds a printf pattern, filled with
 //            the rotation number with --rotations, else the frame index), OUT.truth.json (band
 //            centre in m and px, rim);
-//   section: OUT image, OUT.labels.png (0 outside, 1 gelatin, 2 dark, 3 light), OUT.truth.json.
+//   section: OUT image, OUT.labels.png (0 outside, 1 gelatin, 2 dark, 3 light), OUT.truth.json;
+//   end:     OUT image per frame (as top), OUT.truth.json (the free-surface angle the simulation's
+//            observer fits on the snapshot, rad).
 #include "tumbler/render/render.h"
 
 #include <algorithm>
@@ -37,6 +39,8 @@
 #include "tumbler/core/store.h"
 #include "tumbler/core/tumbler_keys.h"
 #include "tumbler/render/video.h"
+#include "tumbler/sim/free_surface.h"
+#include "tumbler/sim/observer.h"
 
 namespace tumbler::app {
 namespace {
@@ -147,8 +151,8 @@ nlohmann::json EffectsJson(const render::Effects& e, const RenderArgs& a) {
 
 // Refuses bad arguments and outputs that cannot be written, before anything is read.
 void CheckRenderArgs(const RenderArgs& a) {
-  if (a.view != "wall" && a.view != "top" && a.view != "section")
-    throw InputError(fmt::format("--view: expected wall, top or section, got '{}'", a.view));
+  if (a.view != "wall" && a.view != "top" && a.view != "section" && a.view != "end")
+    throw InputError(fmt::format("--view: expected wall, top, section or end, got '{}'", a.view));
   if (a.refraction != "on" && a.refraction != "off")
     throw InputError(fmt::format("--refraction: expected on or off, got '{}'", a.refraction));
   if (a.width < 16 || a.height < 16 || a.width > 20000 || a.height > 20000)
@@ -180,6 +184,7 @@ struct RenderJob {
   void RenderStills();
   void RenderTop(const Frame& f, const std::string& file, nlohmann::json& tj, nlohmann::json& e);
   void RenderSectionImage(const Frame& f, const std::string& file, nlohmann::json& tj, nlohmann::json& e);
+  void RenderEnd(const Frame& f, const std::string& file, nlohmann::json& tj, nlohmann::json& e);
   double WallFps() const;
   void Finish(std::chrono::steady_clock::time_point t0);
 
@@ -496,7 +501,39 @@ void RenderJob::RenderSectionImage(const Frame& f, const std::string& file, nloh
   e["cut_diameter_m"] = tj["cut_diameter_m"];
 }
 
-// Top views or sections, one image (and truth JSON) per frame.
+// One end view (the bed along the axis, backlit) with the free-surface angle the simulation's own
+// observer measures on this snapshot (sim/free_surface.h FitFreeSurface).
+void RenderJob::RenderEnd(const Frame& f, const std::string& file, nlohmann::json& tj, nlohmann::json& e) {
+  render::EndViewRenderOptions eo;
+  eo.width = a.width;
+  eo.height = a.height;
+  eo.inner_radius = ri;
+  eo.thickness = a.thickness;
+  eo.effects = effects;
+  std::string why;
+  if (!eo.IsValid(&why)) throw InputError("render: " + why);
+  render::EndTruth t;
+  const calibration::Raster img = Timed([&] { return render::RenderEndView(f, eo, &t); });
+  outputs.Add(file, render::EncodeImage(img, file));
+  tj["axis"] = {{"cx", t.cx}, {"cy", t.cy}};
+  tj["px_per_m"] = t.px_per_m;
+  tj["beads"] = t.beads;
+  tj["rises"] = "right";  // rotation about +z seen from +z
+  nlohmann::json angle = nullptr;
+  if (keys && keys->fill > 0 && keys->particle_diameter > 0 && keys->rpm != 0) {
+    const sim::ObserverContext ctx = sim::ObserverContext::FromKeys(*keys, 0.0, -1);
+    sim::FreeSurfaceFitOptions fo;
+    fo.tumbler = ctx.tumbler;
+    fo.particle_diameter = ctx.particle_diameter;
+    fo.level = ctx.level;
+    const sim::FreeSurfaceFit fit = sim::FitFreeSurface(f.view(), fo);
+    if (fit.ok) angle = (ctx.omega < 0 ? -1.0 : 1.0) * fit.angle;
+  }
+  tj["repose_angle_rad"] = angle;  // null: no fit, or no tumbler keys
+  e["repose_angle_rad"] = angle;
+}
+
+// Top views, sections or end views, one image (and truth JSON) per frame.
 void RenderJob::RenderStills() {
   const bool many = frames.size() > 1;
   if (many && a.output.find('%') == std::string::npos)
@@ -523,6 +560,8 @@ void RenderJob::RenderStills() {
                          {"effects", EffectsJson(effects, a)}};
     if (a.view == "top")
       RenderTop(f, file, tj, e);
+    else if (a.view == "end")
+      RenderEnd(f, file, tj, e);
     else
       RenderSectionImage(f, file, tj, e);
     const std::string truth = file + ".truth.json";
@@ -578,8 +617,8 @@ Action AttachRender(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<RenderArgs>();
   cmd.add_option("run", a->run, "Simulation store with snapshots (RUN.h5 from tumbler sim)")->required();
   cmd.add_option("--view", a->view,
-                 "wall (camera below, through the shell: video), top (free surface from above) "
-                 "or section (gelatin cut at --plane-x)")
+                 "wall (camera below, through the shell: video), top (free surface from above), "
+                 "section (gelatin cut at --plane-x) or end (the bed along the axis, backlit: for `tumbler repose`)")
       ->required();
   cmd.add_option("--frames", a->frames,
                  "Snapshot indices A:B (0-based, B exclusive; A: to the end; A one frame); "

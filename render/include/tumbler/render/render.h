@@ -21,6 +21,8 @@
 //      image y along -y): beads cut by the plane as disks of radius sqrt(r^2 - s^2), gelatin
 //      between them inside the shell, the shell ring, and the true label mask (0 outside,
 //      1 gelatin, 2 dark, 3 light; the tracer and wall particles count as dark).
+//  (d) end view (RenderEndView): the bed along the rotation axis as a backlit silhouette, for the
+//      dynamic angle of repose.
 //
 // Anti-aliasing is analytic: every pixel is one sample whose coverage by each disk/sphere edge
 // is clamp(0.5 - signed distance in px, 0, 1), the distance converted to pixels with the local
@@ -204,6 +206,34 @@ struct SectionRender {
 // The disks the plane cuts are sim::CutDisks (sim/section_cut.h), the same the simulated
 // sections observer measures.
 SectionRender RenderSection(const Frame& frame, const SectionRenderOptions& options);
+
+// --- (d) end view ------------------------------------------------------------------------------
+
+// The bed seen end on along the rotation axis, backlit: an orthographic view from +z (image x
+// along +x, image y along -y), every bead a dark disk of its radius on a bright background (a
+// silhouette, as a photo against a light box through a flat endwall or the sphere's pole shows
+// it), optionally the shell's outline. The picture `tumbler repose` measures the free-surface
+// angle on (imaging/repose.h); rotation about +z raises the bed toward the image right.
+struct EndViewRenderOptions {
+  int width = 640, height = 480;  // px
+  double inner_radius = 0.02;     // Ri, m (the largest circle of the tumbler about its axis)
+  double thickness = 0.003;       // shell, m (drawn with draw_shell)
+  double px_per_m = 0.0;          // scale; 0 = the outer circle fills 92 % of the shorter side
+  bool draw_shell = false;        // the shell's outline as a thin grey ring (off: bed only)
+  Bgr background{235, 235, 235};
+  Bgr bead{40, 38, 36};
+  Bgr shell{150, 150, 150};
+  Effects effects;
+  bool IsValid(std::string* why) const;
+};
+
+struct EndTruth {
+  double cx = 0, cy = 0;  // the axis, px
+  double px_per_m = 0;
+  int beads = 0;  // disks drawn (wall particles excluded)
+};
+
+calibration::Raster RenderEndView(const Frame& frame, const EndViewRenderOptions& options, EndTruth* truth = nullptr);
 
 // The tracer (first species-2 particle), or -1.
 std::int64_t FindTracer(const Frame& frame);
