@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 project(tumbler VERSION 0.1.0 LANGUAGES C CXX)
 
 # Layers, read bottom-up: core <- calibration <- imaging ; core <- sim ; core <- report ;
-# core, sim, report <- material (the material fit) ;
+# core, sim, report, render, imaging <- material (the material fit) ;
 # app: `tumbler` links core, sim, report (no OpenCV); `tumbler-vision` links them all.
 # Each folder is one library target tumbler::<folder>.
 set(CMAKE_CXX_STANDARD 20)
@@ -38,8 +38,8 @@ add_subdirectory(calibration)
 add_subdirectory(imaging)
 add_subdirectory(sim)
 add_subdirectory(report)
-add_subdirectory(material)
 add_subdirectory(render)
+add_subdirectory(material)
 add_subdirectory(app)
 # tumbler::render (core, calibration <- render) into the imaging command binary (app/CMakeLists.txt).
 target_link_libraries(tumbler_app_vision_commands PUBLIC tumbler::render)

@@ -2,8 +2,9 @@
 #   tumbler         core, sim, report: every command but the imaging ones, no OpenCV mapped
 #                   (small start-up and peak memory for `tumbler sim`);
 #   tumbler-vision  every command, OpenCV linked; `tumbler` execs it (same command line) for
-#                   the imaging commands below, so users only ever call `tumbler`.
-set(TUMBLER_VISION_COMMANDS track calibrate band section render repose)
+#                   the imaging commands below (and fit-material, which pictures runs as the
+#                   photos were taken), so users only ever call `tumbler`.
+set(TUMBLER_VISION_COMMANDS track calibrate band section render repose fit_material)
 set(TUMBLER_COMMAND_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/band.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/calibrate.cpp
@@ -32,10 +33,10 @@ list(REMOVE_ITEM TUMBLER_COMMAND_SOURCES ${TUMBLER_VISION_COMMAND_SOURCES})
 add_library(tumbler_app_commands OBJECT ${TUMBLER_COMMAND_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/vision_forward.cpp)
 target_include_directories(tumbler_app_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tumbler_app_commands PUBLIC
-  tumbler::core tumbler::sim tumbler::report tumbler::material CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+  tumbler::core tumbler::sim tumbler::report CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 add_library(tumbler_app_vision_commands OBJECT ${TUMBLER_VISION_COMMAND_SOURCES})
 target_link_libraries(tumbler_app_vision_commands PUBLIC
-  tumbler_app_commands tumbler::calibration tumbler::imaging)
+  tumbler_app_commands tumbler::calibration tumbler::imaging tumbler::material)
 
 add_executable(tumbler main.cpp)
 target_link_libraries(tumbler PRIVATE tumbler_app_commands)

@@ -42,7 +42,7 @@ const Command kCommands[] = {
      AttachDrift},
     {"fit-material",
      "Fit the material (friction, restitution) to an experiment: a design of matched DEM runs, 95 % intervals",
-     AttachFitMaterial},
+     TUMBLER_VISION(AttachFitMaterial)},
     {"import", "Import another engine's run: `import liggghts` (text dumps -> H5MD snapshots)", AttachImport},
     {"track", "Track the tracer bead at the wall in a video: detections, sightings, passes (dz per pass)",
      TUMBLER_VISION(AttachTrack)},

@@ -69,14 +69,17 @@ int RunRepose(const ReposeArgs& a, const GlobalFlags& flags) {
   if (!(a.interval > 0)) throw InputError("--interval: expected a time between photos > 0 s");
   for (const std::string& f : a.images) CheckInputFile(f, "an image file (PNG, JPEG, ...)");
   if (!a.output.empty()) CheckOutputs({.inputs = {a.images.begin(), a.images.end()}, .files = {a.output}});
-  const imaging::ReposeSource source = SourceOf(a, flags);
+  imaging::ReposeSource source = SourceOf(a, flags);
+  source.options = o;
 
   std::vector<imaging::ReposeMeasurement> ms;
   nlohmann::json images = nlohmann::json::array();
   double sum = 0, sum2 = 0;
   int n = 0;
   for (std::size_t i = 0; i < a.images.size(); ++i) {
-    const imaging::ReposeMeasurement m = imaging::MeasureRepose(calibration::ReadRaster(a.images[i]), o);
+    const calibration::Raster image = calibration::ReadRaster(a.images[i]);
+    if (i == 0) source.image_width = image.width, source.image_height = image.height;
+    const imaging::ReposeMeasurement m = imaging::MeasureRepose(image, o);
     ms.push_back(m);
     images.push_back({{"file", a.images[i]},
                       {"ok", m.ok},

@@ -185,11 +185,15 @@ void WriteReposeStore(const std::filesystem::path& file, const std::vector<Repos
   t.AddBool("ok", ok);
   t.AddInteger("image", "1", index);
   t.attributes["source"] = "tumbler repose: free-surface line fit to end-on photos (imaging/repose.h)";
+  t.attributes["image_width"] = std::to_string(source.image_width);
+  t.attributes["image_height"] = std::to_string(source.image_height);
+  t.attributes["chord_fraction"] = fmt::format("{:.17g}", source.options.chord_fraction);
+  t.attributes["rises"] = source.options.rises == RisingSide::kRight ? "right" : "left";
   StoreWriterOptions so;
   so.author = source.author;
   StoreWriter w(file, so);
   FileMeta meta;
-  meta.kind = FileKind::kExperiment;
+  meta.kind = source.kind;
   meta.source_name = "tumbler repose";
   for (std::size_t i = 0; i < source.images.size(); ++i) meta.source += source.images[i] + "\n";
   if (source.shape) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sys/resource.h>
 
+#include "image_repose.h"
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/store.h"
@@ -142,6 +143,7 @@ struct Prepared {
   std::string scene_text;
   sim::Scene scene;
   EvaluationSetup setup;
+  internal::PhotoRepose photo;  // the experiment's repose from photos: each run pictured and measured alike
   std::vector<std::string> families;
   std::vector<std::string> warnings;
 };
@@ -180,13 +182,30 @@ Prepared Prepare(const FitMaterialOptions& o) {
         exp_name, o.families.empty() ? "" : " among --observables"));
   p.setup.rotations = o.rotations;
   p.setup.passes = drift;
-  p.setup.repose = repose;
+  if (repose) p.setup.repose = true;
+  if (repose) p.photo = internal::PhotoReposeOf(o.experiment);
+  if (p.photo.from_photos) {
+    p.setup.repose = false;  // measured on the run's pictures instead of by the plane-fit observer
+    if (!p.scene.output.snapshot_interval)
+      throw InputError(fmt::format(
+          "{}: the experiment's angle of repose was measured on photos, so each run is pictured end on: the scene "
+          "needs [output] snapshot_interval",
+          o.scene.string()));
+  }
   if (band)
     for (const report::BandPoint& b : p.experiment.band) p.setup.band_rotations.push_back(b.rotations);
   if (drift) p.families.push_back("drift");
   if (band) p.families.push_back("band");
   if (repose) p.families.push_back("repose");
   return p;
+}
+
+// The run measured like the experiment's photos (once; kept beside the run in the cache).
+void PictureLikePhotos(const Prepared& p, Evaluation* ev) {
+  if (!p.photo.from_photos) return;
+  ev->pictured = ev->run;
+  ev->pictured.replace_extension(".end_repose.h5");
+  if (!std::filesystem::exists(ev->pictured)) internal::MeasureRunLikePhotos(ev->run, ev->pictured, p.photo);
 }
 
 // One run of the design: from the cache, or simulated now.
@@ -231,13 +250,17 @@ Evaluation Evaluate(const FitMaterialOptions& o, const Prepared& p, const std::v
   j["wall_seconds"] = ev.wall_seconds;
   j["scene"] = text;
   WriteFileAtomically(record, j.dump(2) + "\n");
+  PictureLikePhotos(p, &ev);
   return ev;
 }
 
 void MeasureRuns(const FitMaterialOptions& o, const Prepared& p, FitMaterialResult* r) {
   std::vector<Observed> observed;
-  for (const Evaluation& ev : r->evaluations)
-    observed.push_back(ObservablesOf(report::Compare(o.experiment, {ev.run}, o.compare), p.families));
+  for (const Evaluation& ev : r->evaluations) {
+    std::vector<std::filesystem::path> sim = {ev.run};
+    if (!ev.pictured.empty()) sim.push_back(ev.pictured);
+    observed.push_back(ObservablesOf(report::Compare(o.experiment, sim, o.compare), p.families));
+  }
   // The observables every run measured (a drift bin a run left with < 2 passes is dropped).
   for (const auto& [key, m] : observed.front().experiment) {
     bool everywhere = true;

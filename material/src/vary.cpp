@@ -90,7 +90,7 @@ std::string EvaluationSceneText(const std::string& text, const std::string& name
     toml::table& obs = table("observe");
     if (setup.passes && !obs.contains("passes")) obs.insert("passes", true);
     if (setup.passes && obs["passes"].is_boolean()) obs.insert_or_assign("passes", true);
-    if (setup.repose) obs.insert_or_assign("repose", true);
+    if (setup.repose) obs.insert_or_assign("repose", *setup.repose);
     if (!setup.band_rotations.empty()) {
       toml::array a;
       for (double r : setup.band_rotations) a.push_back(r);

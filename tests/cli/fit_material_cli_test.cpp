@@ -122,4 +122,38 @@ TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
   EXPECT_EQ(j2["parameters"], j["parameters"]);
 }
 
+// The twin through the cameras: the experiment's angle of repose is measured by `tumbler repose`
+// on end-on pictures rendered from a run at friction 0.45; the fit pictures each of its runs
+// the same way (an end-on silhouette reads ~1.4 deg steeper than the simulation's plane fit on
+// this scene, which would bias the friction by ~0.05 if the two were compared).
+TEST(FitMaterialCli, RenderedTwinThroughEndViewsAndRepose) {
+  const fs::path d = Dir("fit_material_rendered");
+  const fs::path truth = SceneWith(d, "truth.toml", {{"friction", "0.45"}, {"seed", "4321"}});
+  ASSERT_EQ(RunCli("sim " + Q(truth) + " -o " + Q(d / "run.h5") + " -q --threads 2").exit_code, 0);
+  fs::create_directories(d / "photos");
+  const auto render = RunCli("render " + Q(d / "run.h5") + " --view end --frames 10: --width 320 --height 320 -o " +
+                             Q(d / "photos/end_%03d.png") + " -q");
+  ASSERT_EQ(render.exit_code, 0) << render.err;
+  const auto repose = RunCli("repose " + Q(d) +
+                             "/photos/end_*.png --diameter 0.03 --fill 0.3 --rpm 40 "
+                             "--particle-diameter 0.002 --interval 0.03 -o " +
+                             Q(d / "repose.h5") + " --json -q");
+  ASSERT_EQ(repose.exit_code, 0) << repose.err;
+  EXPECT_GT(nlohmann::json::parse(repose.out)["measured"].get<int>(), 60);
+  const auto r = RunCli("fit-material " + Q(d / "repose.h5") + " --scene " + Q(kScene) +
+                        " --vary friction=0.2:1.0 --levels 5 --threads 2 -o " + Q(d / "fit.json") + " --json -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const nlohmann::json& mu = j["parameters"]["friction"];
+  ASSERT_TRUE(mu["identifiable"].get<bool>()) << mu.dump();
+  const double lo = mu["interval"][0], hi = mu["interval"][1];
+  std::printf("rendered twin: friction %.3f, 95 %% interval [%.3f, %.3f] (truth 0.45)\n", mu["value"].get<double>(), lo,
+              hi);
+  EXPECT_LE(lo, 0.45);
+  EXPECT_GE(hi, 0.45);
+  EXPECT_LT(hi - lo, 0.4);
+  for (const auto& ev : j["evaluations"])
+    EXPECT_TRUE(fs::exists(fs::path(ev["run"].get<std::string>()).replace_extension(".end_repose.h5")));
+}
+
 }  // namespace

@@ -22,6 +22,7 @@
 
 #include "tumbler/calibration/raster.h"
 #include "tumbler/core/geometry.h"
+#include "tumbler/core/store.h"
 
 namespace tumbler::imaging {
 
@@ -50,17 +51,22 @@ ReposeMeasurement MeasureRepose(const calibration::Raster& image, const ReposeOp
 
 // Where the photos came from, for the store's /meta.
 struct ReposeSource {
+  FileKind kind = FileKind::kExperiment;  // kSimulation: a run's pictures measured like photos
   std::string author;
   std::vector<std::string> images;                        // file names, in order
   std::vector<double> times;                              // s, one per image
   std::optional<TumblerOptions> shape;                    // the tumbler, when given (tumbler keys)
   double fill = 0.0, rpm = 0.0, particle_diameter = 0.0;  // 0 = not given
+  int image_width = 0, image_height = 0;                  // of the photos, px (0 = not known)
+  ReposeOptions options;                                  // how they were measured
 };
 
 // Writes `file` (H5MD, kind experiment) with the table free_surface: time [s], angle [rad],
 // angle_se [rad], columns, rms_px [px], ok, image (index) -- the columns the simulation's free
-// surface observer writes, so compare and fit-material read both alike -- and the tumbler keys
-// that were given.
+// surface observer writes, so compare and fit-material read both alike -- its attributes
+// (source "tumbler repose ...", image_width, image_height, chord_fraction, rises) say how the
+// photos were measured, so a simulation can be pictured and measured the same way, and the
+// tumbler keys that were given.
 void WriteReposeStore(const std::filesystem::path& file, const std::vector<ReposeMeasurement>& measurements,
                       const ReposeSource& source);
 

@@ -16,7 +16,9 @@
 // so the runs' noise is independent and the surface's scatter measures it). Runs are cached in
 // options.cache by a hash of their whole scene text: an interrupted fit resumes (a run stopped
 // mid-way continues from its checkpoint when the scene writes checkpoints) and a refit with
-// other observables or another experiment costs no new run.
+// other observables or another experiment costs no new run. When the experiment's angle of
+// repose was measured on photos (`tumbler repose`), each run is pictured end on and measured by
+// the same code instead of by the simulation's plane-fit observer (src/image_repose.h).
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -47,10 +49,11 @@ struct FitMaterialOptions {
 };
 
 struct Evaluation {
-  std::vector<double> values;  // per options.vary
-  std::filesystem::path run;   // RUN.h5 in the cache
-  bool cached = false;         // found finished in the cache
-  double cpu_seconds = 0.0;    // of the run (when it was made)
+  std::vector<double> values;      // per options.vary
+  std::filesystem::path run;       // RUN.h5 in the cache
+  std::filesystem::path pictured;  // RUN.end_repose.h5: its end views measured like the photos ("" if not)
+  bool cached = false;             // found finished in the cache
+  double cpu_seconds = 0.0;        // of the run (when it was made)
   double wall_seconds = 0.0;
   double misfit = 0.0;  // sum over the observables of (sim - exp)^2 / (se_exp^2 + se_sim^2), this run alone
   std::vector<double> simulated, simulated_se;  // per FitMaterialResult::observables key

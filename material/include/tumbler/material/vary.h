@@ -35,7 +35,7 @@ struct EvaluationSetup {
   std::optional<double> rotations;     // [integration] rotations (replaces duration); absent: the scene's
   std::optional<std::uint64_t> seed;   // the scene's seed; absent: the scene's
   bool passes = false;                 // [observe] passes = true (kept when the scene sets options)
-  bool repose = false;                 // [observe] repose = true
+  std::optional<bool> repose;          // [observe] repose (absent: the scene's)
   std::vector<double> band_rotations;  // [observe] band_rotations (empty: the scene's)
 };
 
