@@ -4,8 +4,12 @@
 # friction and restitution (and a seed no run of the fit uses) is the synthetic experiment; its
 # drift per pass and angle of repose are fitted back with `tumbler fit-material --vary
 # friction=0.2:1.0 --vary restitution=0.4:0.95` at several budgets (levels per parameter x
-# rotations per run). Prints one table row per fit: truth, fitted value, 95 % interval and its
-# width per parameter, runs, CPU seconds; writes the rows to $W/fit_material_twin.json.
+# rotations per run). With RENDERED (default "5x3"), the same twins once more through the cameras:
+# the experiment's end views rendered (`tumbler render --view end`) and measured by `tumbler
+# repose`, its drift left out, so the fit sees what a photo of the bed gives. Prints one table row
+# per fit: truth, fitted value, 95 % interval and its width per parameter, runs, CPU seconds;
+# writes the rows to $OUT/fit_material_twin.json and the figure of interval width against CPU
+# time to $OUT/fit_material_twin.png (OUT default $W).
 #
 # Knobs: W (work dir, default /tmp/tumbler-fit-material-twin; runs are cached there, so a rerun
 #        costs nothing), TUMBLER (binary), THREADS (per run, default 1), BUDGETS (default
@@ -17,35 +21,21 @@ W=${W:-/tmp/tumbler-fit-material-twin}
 THREADS=${THREADS:-1}
 BUDGETS=${BUDGETS:-"3x1.5 3x3 5x1.5 5x3"}
 TWINS=${TWINS:-"0.5,0.6 0.8,0.85"}
+RENDERED=${RENDERED:-"5x3"}
+OUT=${OUT:-$W}
 SCENE="$ROOT/bench/fit_material_scene.toml"
 PY=/usr/bin/python3
-[ "${1:-}" = "--help" ] && { sed -n 2,13p "$0"; exit 0; }
+[ "${1:-}" = "--help" ] && { sed -n 2,19p "$0"; exit 0; }
 [ -x "$TUMBLER" ] || { echo "fit_material_twin: no tumbler binary at $TUMBLER" >&2; exit 2; }
-mkdir -p "$W"
+mkdir -p "$W" "$OUT"
 rows="$W/rows.jsonl"
 : > "$rows"
-for twin in $TWINS; do
-  mu=${twin%,*}
-  e=${twin#*,}
-  for budget in $BUDGETS; do
-    levels=${budget%x*}
-    rot=${budget#*x}
-    tag="mu${mu}_e${e}_rot${rot}"
-    exp="$W/exp_$tag.h5"
-    if [ ! -f "$exp" ]; then  # the experiment as long as each run: the same statistics on both sides
-      sed -e "s/^friction = .*/friction = $mu/" -e "s/^restitution = .*/restitution = $e/" \
-        -e "s/^seed = .*/seed = 424242/" -e "s/^rotations = .*/rotations = $rot/" "$SCENE" > "$W/truth_$tag.toml"
-      "$TUMBLER" sim "$W/truth_$tag.toml" -o "$exp" --threads "$THREADS" -q
-    fi
-    out="$W/fit_${tag}_L$levels.json"
-    /usr/bin/time -f '%e' -o "$W/time" "$TUMBLER" fit-material "$exp" --scene "$SCENE" \
-      --vary friction=0.2:1.0 --vary restitution=0.4:0.95 --levels "$levels" --rotations "$rot" \
-      --threads "$THREADS" --cache "$W/runs" -o "$out" --report "${out%.json}.html" -q > /dev/null
-    "$PY" - "$out" "$mu" "$e" "$levels" "$rot" >> "$rows" <<'PYEOF'
+row() {  # row FIT.json MU E LEVELS ROT KIND: one JSON line of the table
+  "$PY" - "$@" >> "$rows" <<'PYEOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
 truth = {"friction": float(sys.argv[2]), "restitution": float(sys.argv[3])}
-row = {"truth": truth, "levels": int(sys.argv[4]), "rotations": float(sys.argv[5]),
+row = {"truth": truth, "levels": int(sys.argv[4]), "rotations": float(sys.argv[5]), "experiment": sys.argv[6],
        "runs": len(j["evaluations"]), "cpu_seconds": sum(e["cpu_seconds"] for e in j["evaluations"]),
        "observables": len(j["observables"]), "chi2_min": j["chi2_min"], "dof": j["dof"], "parameters": {}}
 for k, p in j["parameters"].items():
@@ -54,14 +44,56 @@ for k, p in j["parameters"].items():
                             "covers": lo <= truth[k] <= hi, "identifiable": p["identifiable"]}
 print(json.dumps(row))
 PYEOF
+}
+experiment() {  # experiment MU E ROT: the synthetic experiment's run (cached)
+  local tag="mu$1_e$2_rot$3"
+  if [ ! -f "$W/exp_$tag.h5" ]; then  # as long as each run: the same statistics on both sides
+    sed -e "s/^friction = .*/friction = $1/" -e "s/^restitution = .*/restitution = $2/" \
+      -e "s/^seed = .*/seed = 424242/" -e "s/^rotations = .*/rotations = $3/" "$SCENE" > "$W/truth_$tag.toml"
+    "$TUMBLER" sim "$W/truth_$tag.toml" -o "$W/exp_$tag.h5" --threads "$THREADS" -q > /dev/null
+  fi
+  echo "$W/exp_$tag.h5"
+}
+fit() {  # fit EXP.h5 LEVELS ROT OUT.json
+  "$TUMBLER" fit-material "$1" --scene "$SCENE" --vary friction=0.2:1.0 --vary restitution=0.4:0.95 \
+    --levels "$2" --rotations "$3" --threads "$THREADS" --cache "$W/runs" -o "$4" --report "${4%.json}.html" \
+    -q > /dev/null
+}
+for twin in $TWINS; do
+  mu=${twin%,*}
+  e=${twin#*,}
+  for budget in $BUDGETS; do
+    levels=${budget%x*}
+    rot=${budget#*x}
+    exp=$(experiment "$mu" "$e" "$rot")
+    out="$W/fit_mu${mu}_e${e}_rot${rot}_L$levels.json"
+    fit "$exp" "$levels" "$rot" "$out"
+    row "$out" "$mu" "$e" "$levels" "$rot" simulation
+  done
+  for budget in $RENDERED; do
+    levels=${budget%x*}
+    rot=${budget#*x}
+    exp=$(experiment "$mu" "$e" "$rot")
+    photos="${exp%.h5}_photos"
+    if [ ! -f "$photos/repose.h5" ]; then
+      mkdir -p "$photos"
+      "$TUMBLER" render "$exp" --view end --frames 10: --width 320 --height 320 -o "$photos/end_%03d.png" -q > /dev/null
+      rpm=$(awk -F= '/^rpm/ {sub(/^[ \t]+/, "", $2); sub(/[ \t#].*/, "", $2); print $2; exit}' "$SCENE")
+      interval=$(awk -F= '/^snapshot_interval/ {sub(/^[ \t]+/, "", $2); sub(/[ \t#].*/, "", $2); print $2; exit}' "$SCENE")
+      "$TUMBLER" repose "$photos"/end_*.png --diameter 0.03 --fill 0.3 --rpm "$rpm" --particle-diameter 0.002 \
+        --interval "$interval" -o "$photos/repose.h5" -q > /dev/null
+    fi
+    out="$W/fit_mu${mu}_e${e}_rot${rot}_L${levels}_rendered.json"
+    fit "$photos/repose.h5" "$levels" "$rot" "$out"
+    row "$out" "$mu" "$e" "$levels" "$rot" rendered
   done
 done
-"$PY" - "$rows" "$W/fit_material_twin.json" <<'PYEOF'
+"$PY" - "$rows" "$OUT/fit_material_twin.json" "$OUT/fit_material_twin.png" <<'PYEOF'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 json.dump(rows, open(sys.argv[2], "w"), indent=2)
-print("| mu, e (truth) | levels x rotations | runs | CPU s | observables | friction [95 %] (width) | restitution [95 %] (width) |")
-print("|---|---|---|---|---|---|---|")
+print("| mu, e (truth) | experiment | levels x rotations | runs | CPU s | observables | friction [95 %] (width) | restitution [95 %] (width) |")
+print("|---|---|---|---|---|---|---|---|")
 def cell(p, t):
     if not p["identifiable"]:
         return "not identifiable"
@@ -69,6 +101,23 @@ def cell(p, t):
     return f"{p['value']:.3f} [{p['interval'][0]:.3f}, {p['interval'][1]:.3f}] ({p['width']:.3f}){ok}"
 for r in rows:
     t = r["truth"]
-    print(f"| {t['friction']}, {t['restitution']} | {r['levels']} x {r['rotations']:g} | {r['runs']} | {r['cpu_seconds']:.0f} | "
+    print(f"| {t['friction']}, {t['restitution']} | {r['experiment']} | {r['levels']} x {r['rotations']:g} | {r['runs']} | {r['cpu_seconds']:.0f} | "
           f"{r['observables']} | {cell(r['parameters']['friction'], t)} | {cell(r['parameters']['restitution'], t)} |")
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+fig, ax = plt.subplots(figsize=(6, 4))
+for truth in sorted({(r["truth"]["friction"], r["truth"]["restitution"]) for r in rows}):
+    for kind, marker in (("simulation", "o-"), ("rendered", "s")):
+        pts = sorted((r["cpu_seconds"], r["parameters"]["friction"]["width"]) for r in rows
+                     if (r["truth"]["friction"], r["truth"]["restitution"]) == truth and r["experiment"] == kind)
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker,
+                    label=f"mu = {truth[0]}, e = {truth[1]} ({'photos' if kind == 'rendered' else 'simulation'})")
+ax.set_xlabel("CPU seconds of the fit's runs (levels^2 runs x rotations)")
+ax.set_ylabel("width of the 95 % interval of friction")
+ax.set_title("What the material fit's accuracy costs (D = 3 cm twin)")
+ax.legend(fontsize=8)
+fig.tight_layout()
+fig.savefig(sys.argv[3], dpi=110)
 PYEOF

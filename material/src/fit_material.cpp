@@ -250,7 +250,6 @@ Evaluation Evaluate(const FitMaterialOptions& o, const Prepared& p, const std::v
   j["wall_seconds"] = ev.wall_seconds;
   j["scene"] = text;
   WriteFileAtomically(record, j.dump(2) + "\n");
-  PictureLikePhotos(p, &ev);
   return ev;
 }
 
@@ -318,6 +317,7 @@ FitMaterialResult FitMaterial(const FitMaterialOptions& options) {
   std::filesystem::create_directories(options.cache);
   for (std::size_t i = 0; i < design.size(); ++i) {
     r.evaluations.push_back(Evaluate(options, p, design[i], fmt::format("run {}/{}", i + 1, design.size())));
+    PictureLikePhotos(p, &r.evaluations.back());  // cached or new
     r.cpu_seconds += r.evaluations.back().cpu_seconds;
   }
   MeasureRuns(options, p, &r);

@@ -154,6 +154,16 @@ TEST(FitMaterialCli, RenderedTwinThroughEndViewsAndRepose) {
   EXPECT_LT(hi - lo, 0.4);
   for (const auto& ev : j["evaluations"])
     EXPECT_TRUE(fs::exists(fs::path(ev["run"].get<std::string>()).replace_extension(".end_repose.h5")));
+
+  // A refit from the cache pictures nothing again and gives the same numbers.
+  const auto again = RunCli("fit-material " + Q(d / "repose.h5") + " --scene " + Q(kScene) +
+                            " --vary friction=0.2:1.0 --levels 5 --threads 2 --cache " + Q(d / "fit.runs") + " -o " +
+                            Q(d / "fit2.json") + " --json -q");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const nlohmann::json j2 = nlohmann::json::parse(again.out);
+  for (const auto& ev : j2["evaluations"]) EXPECT_TRUE(ev["cached"].get<bool>());
+  EXPECT_EQ(j2["parameters"], j["parameters"]);
+  EXPECT_EQ(j2["observables"].size(), 1u);
 }
 
 }  // namespace
