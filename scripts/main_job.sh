@@ -76,6 +76,18 @@ bench fit_accuracy 3
 bench observe_cost --n 1440
 bench render_cost --quick
 
+step "material fit: friction from the angle of repose (a twin: end views of a run at friction 0.45, measured by repose)"
+sed -e 's/^friction = .*/friction = 0.45/' -e 's/^seed = .*/seed = 4321/' "$S/fit_material_scene.toml" \
+  > "$OUT/fit_truth.toml"
+"$TUMBLER" sim "$OUT/fit_truth.toml" -o "$OUT/fit_truth.h5" --threads "${THREADS:-2}" -q > /dev/null
+mkdir -p "$OUT/fit_photos"
+"$TUMBLER" render "$OUT/fit_truth.h5" --view end --frames 10: --width 320 --height 320 \
+  -o "$OUT/fit_photos/end_%03d.png" -q > /dev/null
+"$TUMBLER" repose "$OUT"/fit_photos/end_*.png --diameter 0.03 --fill 0.3 --rpm 40 --particle-diameter 0.002 \
+  --interval 0.03 -o "$OUT/fit_repose.h5" --json -q > "$OUT/repose.json"
+"$TUMBLER" fit-material "$OUT/fit_repose.h5" --scene "$S/fit_material_scene.toml" --vary friction=0.2:1.0 \
+  --levels 5 --threads "${THREADS:-2}" -o "$OUT/fit_material.json" --report "$OUT/fit_material.html" \
+  --cache "$OUT/fit_material.runs"
 step "compare: experiment vs simulation report"
 "$TUMBLER" compare "$OUT/tracks.h5" "$OUT/sphere_band.h5" -o "$OUT/report.html" \
   --exp-file "$OUT/band.h5" --exp-file "$OUT/section.h5" --sim-replica "$OUT/sphere_band_seed12.h5" \
@@ -84,3 +96,4 @@ step "compare: experiment vs simulation report"
 
 step "done; results in $OUT"
 echo "report: $OUT/report.html"
+echo "material fit: $OUT/fit_material.html"
