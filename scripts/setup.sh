@@ -52,7 +52,7 @@ case "$MODE" in
     # Only the unit suites run under the sanitizers, so only they (and their libraries) are built.
     cmake -S "$ROOT" -B "$ROOT/build/asan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
       -DTUMBLER_SANITIZE=ON -DTUMBLER_BUILD_BENCH=OFF >&2
-    targets=$(for f in core calibration imaging sim report render; do
+    targets=$(for f in core calibration imaging sim report render material; do
       ls "$ROOT/tests/$f"/*.cpp >/dev/null 2>&1 && echo "tumbler_${f}_tests"; done)
     cmake --build "$ROOT/build/asan" -j "$JOBS" --target $targets >&2
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

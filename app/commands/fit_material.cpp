@@ -85,8 +85,8 @@ Action AttachFitMaterial(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<FitMaterialArgs>();
   cmd.add_option("EXPERIMENT", a->experiment,
                  "Observation files of one experiment (what track, band, observe write; or a simulation's own "
-                 "RUN.h5 as a synthetic experiment); their passes (drift per pass, in d), band (centre, m) and "
-                 "free_surface (angle of repose, deg) tables are the observables")
+                 "RUN.h5 as a synthetic experiment); their passes (drift per pass, in d), band (centre, m), "
+                 "section_band (band edges, m) and free_surface (angle of repose, deg) tables are the observables")
       ->required();
   cmd.add_option("--scene", a->scene, "The matched tumbler scene (TOML): same tumbler as the experiment's /meta")
       ->required();
@@ -105,7 +105,8 @@ Action AttachFitMaterial(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--cache", a->cache,
                  "Folder of the runs (default: FIT.runs beside FIT.json); a finished run is reused, a stopped one "
                  "resumes");
-  cmd.add_option("--observables", a->observables, "Only these families: drift, band, repose (default: all present)")
+  cmd.add_option("--observables", a->observables,
+                 "Only these families: drift, band, sections, repose (default: all present)")
       ->delimiter(',');
   cmd.add_flag("--no-fold", a->no_fold, "Do not fold the drift about the equator (default: folded, poleward > 0)");
   return [a, &flags] { return RunFitMaterial(*a, flags); };

@@ -98,14 +98,20 @@ double ToValue(const VaryRange& r, double u) { return r.lo + 0.5 * (u + 1.0) * (
 // observables of one family in units of the runs' own standard errors (the drift bins share one
 // ratio R = residual / se, estimated from all their residual degrees of freedom, as the report's
 // seed spread does), so a bin whose few residuals happen to be small does not claim a tiny noise.
-// Without residual dof the runs' own standard errors stand in.
+// Without residual dof the runs' own standard errors stand in. A family whose runs give no
+// standard error (the section band's edges) pools the residual scatter itself (scale 1).
+double RunScale(const ObservableRuns& o) {
+  const double se = RootMeanSquare(o.simulated_se);
+  return se > 0.0 ? se : 1.0;
+}
+
 std::map<std::string, double> FamilyNoiseRatios(const std::vector<ObservableRuns>& observables,
                                                 const std::vector<QuadraticSurface>& surfaces) {
   std::map<std::string, std::pair<double, int>> sums;  // family -> (sum RSS / se^2, sum dof)
   for (std::size_t o = 0; o < observables.size(); ++o) {
     const QuadraticSurface& s = surfaces[o];
-    const double se = RootMeanSquare(observables[o].simulated_se);
-    if (!s.ok || s.dof <= 0 || !(se > 0.0)) continue;
+    const double se = RunScale(observables[o]);
+    if (!s.ok || s.dof <= 0) continue;
     auto& [ratio2, dof] = sums[observables[o].family];
     ratio2 += s.residual_sd * s.residual_sd * s.dof / (se * se);
     dof += s.dof;
@@ -136,13 +142,10 @@ std::vector<Term> FitSurfaces(const std::vector<std::vector<double>>& points, co
     ObservableEstimate oe;
     oe.key = o.key, oe.family = o.family, oe.unit = o.unit;
     oe.experiment = o.experiment, oe.experiment_se = o.experiment_se;
-    const double se = RootMeanSquare(o.simulated_se);
+    const double se = RunScale(o);
     const auto ratio = ratios.find(o.family);
-    if (ratio != ratios.end() && se > 0.0)
-      oe.noise_sd = ratio->second * se;
-    else
-      oe.noise_sd = t.surface.dof > 0 ? t.surface.residual_sd : kNaN;
-    const double noise = std::isfinite(oe.noise_sd) ? oe.noise_sd : se;
+    oe.noise_sd = ratio != ratios.end() ? ratio->second * se : kNaN;
+    const double noise = std::isfinite(oe.noise_sd) ? oe.noise_sd : RootMeanSquare(o.simulated_se);
     if (std::isfinite(noise)) t.surface.residual_sd = noise;  // the surface's own uncertainty uses it too
     oe.uncertainty =
         std::max(std::isfinite(o.experiment_se) ? o.experiment_se : 0.0, std::isfinite(noise) ? noise : 0.0);

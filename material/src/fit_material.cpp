@@ -44,8 +44,8 @@ bool FitMaterialOptions::IsValid(std::string* why) const {
   if (threads < 1) return fail("--threads: expected >= 1");
   if (cache.empty()) return fail("no cache folder for the runs");
   for (const std::string& f : families)
-    if (f != "drift" && f != "band" && f != "repose")
-      return fail(fmt::format("--observables: '{}' is not one of drift, band, repose", f));
+    if (f != "drift" && f != "band" && f != "sections" && f != "repose")
+      return fail(fmt::format("--observables: '{}' is not one of drift, band, sections, repose", f));
   if (!(estimate.confidence > 0.0 && estimate.confidence < 1.0)) return fail("confidence must be in (0, 1)");
   return compare.IsValid(why);
 }
@@ -90,6 +90,39 @@ const report::BandPoint* BandAt(const std::vector<report::BandPoint>& band, doub
   return nullptr;
 }
 
+// Linear interpolation of a band edge at `depth` (rows ascending in depth; NaN outside or at a
+// missing edge).
+double EdgeAt(const report::SectionPlane& p, const std::vector<double>& edge, double depth) {
+  for (std::size_t i = 0; i + 1 < p.depth.size(); ++i)
+    if (p.depth[i] <= depth && depth <= p.depth[i + 1] && p.depth[i + 1] > p.depth[i]) {
+      const double t = (depth - p.depth[i]) / (p.depth[i + 1] - p.depth[i]);
+      return edge[i] + t * (edge[i + 1] - edge[i]);
+    }
+  return std::nan("");
+}
+
+// The section band's edges (left and right, m) every particle diameter of depth the experiment's
+// plane and the simulation's plane at the same x both cover. No standard error comes with them:
+// the runs' scatter about the surface is their uncertainty.
+void SectionObservables(const report::Comparison& c, Observed* o) {
+  const double d = c.simulation.tumbler.particle_diameter > 0 ? c.simulation.tumbler.particle_diameter : 0.002;
+  for (const report::SectionPlane& e : c.experiment.sections)
+    for (const report::SectionPlane& s : c.simulation.sections) {
+      if (std::abs(e.plane_x - s.plane_x) > 0.5 * d || e.depth.size() < 2 || s.depth.size() < 2) continue;
+      const double lo = std::max(e.depth.front(), s.depth.front()), hi = std::min(e.depth.back(), s.depth.back());
+      for (double depth = std::ceil(lo / d) * d; depth <= hi; depth += d)
+        for (int side = 0; side < 2; ++side) {
+          const double ve = EdgeAt(e, side ? e.right : e.left, depth);
+          const double vs = EdgeAt(s, side ? s.right : s.left, depth);
+          if (!std::isfinite(ve) || !std::isfinite(vs)) continue;
+          const std::string key = fmt::format("section x {:.1f} mm depth {:.1f} mm {}", 1e3 * e.plane_x, 1e3 * depth,
+                                              side ? "right" : "left");
+          o->experiment[key] = {ve, std::nan(""), "sections", "m"};
+          o->simulation[key] = {vs, std::nan(""), "sections", "m"};
+        }
+    }
+}
+
 // What both sides of a comparison measured, by observable key.
 Observed ObservablesOf(const report::Comparison& c, const std::vector<std::string>& families) {
   Observed o;
@@ -108,6 +141,7 @@ Observed ObservablesOf(const report::Comparison& c, const std::vector<std::strin
       o.experiment[key] = {e->center, e->center_err, "band", "m"};
       o.simulation[key] = {s->center, s->center_err, "band", "m"};
     }
+  if (Wanted(families, "sections")) SectionObservables(c, &o);
   if (Wanted(families, "repose") && c.experiment.repose && c.simulation.repose) {
     o.experiment["repose"] = {c.experiment.repose->mean_deg, c.experiment.repose->se_deg, "repose", "deg"};
     o.simulation["repose"] = {c.simulation.repose->mean_deg, c.simulation.repose->se_deg, "repose", "deg"};
@@ -170,15 +204,16 @@ Prepared Prepare(const FitMaterialOptions& o) {
   const bool drift = Wanted(o.families, "drift") && !p.experiment.bins.empty();
   const bool repose = Wanted(o.families, "repose") && p.experiment.repose.has_value();
   bool band = Wanted(o.families, "band") && !p.experiment.band.empty();
+  const bool sections = Wanted(o.families, "sections") && !p.experiment.sections.empty();
   if (band && !p.scene.bed.has_band()) {
     p.warnings.push_back(
         fmt::format("{}: has no [particles] band: the experiment's band is not used", o.scene.string()));
     band = false;
   }
-  if (!drift && !repose && !band)
+  if (!drift && !repose && !band && !sections)
     throw InputError(fmt::format(
         "{}: none of the observables a material fit uses{} (a passes table for the drift, band for the band centre, "
-        "free_surface for the angle of repose)",
+        "section_band for the section's band edges, free_surface for the angle of repose)",
         exp_name, o.families.empty() ? "" : " among --observables"));
   p.setup.rotations = o.rotations;
   p.setup.passes = drift;
@@ -194,8 +229,11 @@ Prepared Prepare(const FitMaterialOptions& o) {
   }
   if (band)
     for (const report::BandPoint& b : p.experiment.band) p.setup.band_rotations.push_back(b.rotations);
+  if (sections)
+    for (const report::SectionPlane& s : p.experiment.sections) p.setup.sections.push_back(s.plane_x);
   if (drift) p.families.push_back("drift");
   if (band) p.families.push_back("band");
+  if (sections) p.families.push_back("sections");
   if (repose) p.families.push_back("repose");
   return p;
 }

@@ -86,7 +86,7 @@ std::string EvaluationSceneText(const std::string& text, const std::string& name
     integ.erase("duration");
     integ.insert_or_assign("rotations", *setup.rotations);
   }
-  if (setup.passes || setup.repose || !setup.band_rotations.empty()) {
+  if (setup.passes || setup.repose || !setup.band_rotations.empty() || !setup.sections.empty()) {
     toml::table& obs = table("observe");
     if (setup.passes && !obs.contains("passes")) obs.insert("passes", true);
     if (setup.passes && obs["passes"].is_boolean()) obs.insert_or_assign("passes", true);
@@ -95,6 +95,11 @@ std::string EvaluationSceneText(const std::string& text, const std::string& name
       toml::array a;
       for (double r : setup.band_rotations) a.push_back(r);
       obs.insert_or_assign("band_rotations", a);
+    }
+    if (!setup.sections.empty()) {
+      toml::array a;
+      for (double x : setup.sections) a.push_back(x);
+      obs.insert_or_assign("sections", a);
     }
   }
   std::ostringstream os;

@@ -1,6 +1,6 @@
 // `tumbler fit-material` end to end. The twin: a synthetic experiment made by `tumbler sim` of the
-// test scene at friction 0.45 (another seed than any run of the fit), fitted back over
-// friction 0.2 ... 1.0 from its angle of repose; the interval must hold the truth and be
+// test scene (with a band and a section) at friction 0.45 (another seed than any run of the fit), fitted back over
+// friction 0.2 ... 1.0 from its angle of repose and the section's band edges; the interval must hold the truth and be
 // informative; a second fit reuses every cached run. Bad input: one line, exit 2, nothing written.
 #include <cstdio>
 #include <filesystem>
@@ -91,10 +91,21 @@ TEST(FitMaterialCli, RefusesASceneOfAnotherTumbler) {
 
 TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
   const fs::path d = Dir("fit_material_twin");
-  const fs::path truth = SceneWith(d, "truth.toml", {{"friction", "0.45"}, {"seed", "1234"}});
+  // The test scene with a band and a section at x = 0: the band's edges in the section are
+  // observables too (they come without a standard error: the runs' scatter weighs them).
+  const fs::path scene =
+      SceneWith(d, "scene.toml",
+                {{"repose", "true\nsections = [0.0]"}, {"diameter(?= = 0\\.002)", "0.002\nband = [-0.004, 0.004]"}});
+  const fs::path truth = d / "truth.toml";
+  {  // the truth is the scene above at friction 0.45
+    std::string text = Slurp(scene);
+    text = std::regex_replace(text, std::regex("\nfriction = [^\n]*"), "\nfriction = 0.45");
+    text = std::regex_replace(text, std::regex("\nseed = [^\n]*|^seed = [^\n]*"), "seed = 1234");
+    std::ofstream(truth) << text;
+  }
   const auto sim = RunCli("sim " + Q(truth) + " -o " + Q(d / "exp.h5") + " -q --threads 2");
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
-  const std::string fit = "fit-material " + Q(d / "exp.h5") + " --scene " + Q(kScene) +
+  const std::string fit = "fit-material " + Q(d / "exp.h5") + " --scene " + Q(scene) +
                           " --vary friction=0.2:1.0 --levels 5 --threads 2 -o " + Q(d / "fit.json") + " --report " +
                           Q(d / "fit.html") + " --json";
   const auto r = RunCli(fit);
@@ -109,7 +120,15 @@ TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
   EXPECT_LT(hi - lo, 0.4) << "not informative over a range of 0.8";
   ASSERT_EQ(j["evaluations"].size(), 5u);
   for (const auto& ev : j["evaluations"]) EXPECT_FALSE(ev["cached"].get<bool>());
-  EXPECT_EQ(j["observables"].size(), 1u);  // the scene observes the repose angle only
+  int sections = 0, repose = 0;  // the repose angle and the section's band edges every d of depth
+  for (const auto& o : j["observables"]) {
+    sections += o["family"] == "sections";
+    repose += o["family"] == "repose";
+    EXPECT_GT(o["uncertainty"].get<double>(), 0.0) << o.dump();
+  }
+  EXPECT_EQ(repose, 1);
+  EXPECT_GE(sections, 4);
+  EXPECT_EQ(j["observables"].size(), static_cast<std::size_t>(sections + repose));
   EXPECT_EQ(nlohmann::json::parse(Slurp(d / "fit.json")), j);
   EXPECT_NE(Slurp(d / "fit.html").find("<svg"), std::string::npos);
 

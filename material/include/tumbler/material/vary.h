@@ -37,6 +37,7 @@ struct EvaluationSetup {
   bool passes = false;                 // [observe] passes = true (kept when the scene sets options)
   std::optional<bool> repose;          // [observe] repose (absent: the scene's)
   std::vector<double> band_rotations;  // [observe] band_rotations (empty: the scene's)
+  std::vector<double> sections;        // [observe] sections: x of the cut planes, m (empty: the scene's)
 };
 
 // The scene text of one evaluation: `text` (a tumbler scene, TOML) with [material] key = value for
