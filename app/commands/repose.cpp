@@ -16,6 +16,7 @@
 
 #include "commands.h"
 #include "output.h"
+#include "tumbler/calibration/intrinsics.h"
 #include "tumbler/calibration/raster.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/input_file.h"
@@ -30,6 +31,7 @@ struct ReposeArgs {
   std::vector<std::string> images;
   std::string output;
   std::string rises = "right";
+  std::string calib;
   double chord_fraction = 0.6;
   double interval = 1.0;
   std::string shape = "sphere";
@@ -64,11 +66,16 @@ int RunRepose(const ReposeArgs& a, const GlobalFlags& flags) {
   if (a.rises != "right" && a.rises != "left")
     throw InputError(fmt::format("--rises: expected right or left (the side the bed rises toward), got '{}'", a.rises));
   o.rises = a.rises == "right" ? imaging::RisingSide::kRight : imaging::RisingSide::kLeft;
+  if (!a.calib.empty()) o.intrinsics = calibration::LoadIntrinsics(a.calib);
   std::string why;
   if (!o.IsValid(&why)) throw InputError("repose: --" + why);
   if (!(a.interval > 0)) throw InputError("--interval: expected a time between photos > 0 s");
   for (const std::string& f : a.images) CheckInputFile(f, "an image file (PNG, JPEG, ...)");
-  if (!a.output.empty()) CheckOutputs({.inputs = {a.images.begin(), a.images.end()}, .files = {a.output}});
+  if (!a.output.empty()) {
+    OutputSet outs{.inputs = {a.images.begin(), a.images.end()}, .files = {a.output}};
+    outs.inputs.push_back(a.calib);
+    CheckOutputs(outs);
+  }
   imaging::ReposeSource source = SourceOf(a, flags);
   source.options = o;
 
@@ -127,6 +134,9 @@ Action AttachRepose(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("-o,--output", a->output, "REPOSE.h5: the experiment's free_surface table (time s, angle rad, ok)");
   cmd.add_option("--rises", a->rises, "The image side the bed rises toward (the side the tumbler's bottom moves to)")
       ->capture_default_str();
+  cmd.add_option("--calib", a->calib,
+                 "CALIB.json (`tumbler calibrate chessboard`): undistort each photo first (pixels; lens distortion "
+                 "bends a straight surface)");
   cmd.add_option("--chord-fraction", a->chord_fraction,
                  "Central fraction of the bed's width whose upper edge is fitted (away from the wall)")
       ->capture_default_str();

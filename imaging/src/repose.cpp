@@ -5,6 +5,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "tumbler/core/error.h"
@@ -121,7 +122,18 @@ ReposeMeasurement MeasureRepose(const calibration::Raster& image, const ReposeOp
   if (!o.IsValid(&why)) throw InputError("repose: " + why);
   ReposeMeasurement m;
   if (image.empty() || (image.channels != 1 && image.channels != 3)) return NotMeasured(m, "empty image");
-  const cv::Mat grey = Grey(image);
+  cv::Mat grey = Grey(image);
+  if (o.intrinsics && o.intrinsics->HasDistortion()) {
+    const calibration::Intrinsics& k = *o.intrinsics;
+    if (k.width != image.width || k.height != image.height)
+      throw InputError(fmt::format("repose: the image is {}x{} px but the calibration is for {}x{}", image.width,
+                                   image.height, k.width, k.height));
+    const cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+    const cv::Mat D(1, 5, CV_64F, const_cast<double*>(k.distortion.data()));
+    cv::Mat undistorted;
+    cv::undistort(grey, undistorted, K, D, K);
+    grey = undistorted;
+  }
   double lo = 0, hi = 0;
   cv::minMaxLoc(grey, &lo, &hi);
   if (hi - lo < 20) return NotMeasured(m, fmt::format("no bed: the image is uniform (grey {:.0f}..{:.0f})", lo, hi));

@@ -6,10 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
 
 #include "tumbler/core/error.h"
 
@@ -107,6 +110,41 @@ TEST(Repose, HardCasesAreFlaggedNotThrown) {
   const ReposeMeasurement k = MeasureRepose(Draw(speck));
   EXPECT_FALSE(k.ok);
   EXPECT_FALSE(k.note.empty());
+}
+
+TEST(Repose, UndistortsWithTheCalibration) {
+  // The straight bed photographed through a barrel-distorting lens: each recorded pixel shows the
+  // scene at its undistorted position (cv::undistortPoints of the pixel grid).
+  Scene s;
+  s.angle_deg = 28;
+  s.level_px = 70;
+  const calibration::Raster straight = Draw(s);
+  calibration::Intrinsics k;
+  k.width = s.width, k.height = s.height;
+  k.fx = k.fy = 250, k.cx = 199.5, k.cy = 199.5;
+  k.distortion = {-0.25, 0, 0, 0, 0};
+  std::vector<cv::Point2f> pixels, ideal;
+  for (int y = 0; y < s.height; ++y)
+    for (int x = 0; x < s.width; ++x) pixels.emplace_back(x, y);
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+  cv::undistortPoints(pixels, ideal, K, cv::Mat(1, 5, CV_64F, k.distortion.data()), cv::noArray(), K);
+  calibration::Raster recorded = straight;
+  for (std::size_t i = 0; i < ideal.size(); ++i) {
+    const int u = static_cast<int>(std::lround(ideal[i].x)), v = static_cast<int>(std::lround(ideal[i].y));
+    recorded.data[i] = u >= 0 && v >= 0 && u < s.width && v < s.height ? straight.data[v * s.width + u] : 235;
+  }
+  const ReposeMeasurement bent = MeasureRepose(recorded);
+  ReposeOptions o;
+  o.intrinsics = k;
+  const ReposeMeasurement m = MeasureRepose(recorded, o);
+  ASSERT_TRUE(m.ok && bent.ok) << m.note << bent.note;
+  // The recorded surface is bent (0.79 px rms about a line, 0.27 px undistorted); radial distortion
+  // bends a line symmetrically about its closest point to the centre, so the fitted slope barely moves.
+  EXPECT_GT(bent.rms_px, 2 * m.rms_px);
+  EXPECT_NEAR(m.angle * 180 / kPi, 28, 0.3);
+  k.width = 640;
+  o.intrinsics = k;
+  EXPECT_THROW(MeasureRepose(recorded, o), InputError);  // the calibration is for another image size
 }
 
 TEST(Repose, RefusesInvalidOptions) {

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "tumbler/calibration/intrinsics.h"
 #include "tumbler/calibration/raster.h"
 #include "tumbler/core/geometry.h"
 #include "tumbler/core/store.h"
@@ -32,6 +33,12 @@ struct ReposeOptions {
   double chord_fraction = 0.6;  // central fraction of the bed's columns that is fitted, (0, 1]
   RisingSide rises = RisingSide::kRight;
   int min_columns = 10;  // fewer fitted columns -> not a measurement
+  // The camera's intrinsics (`tumbler calibrate chessboard`): the photo is undistorted first, so
+  // a straight free surface is straight again (radial distortion bends it about its point
+  // nearest the image centre, which leaves the fitted slope nearly alone but not the residuals
+  // the error comes from). Checked against the image size. The view itself is taken as along the
+  // axis (a flat endwall, or the sphere's pole: its refraction is not modelled here).
+  std::optional<calibration::Intrinsics> intrinsics;
   bool IsValid(std::string* why) const;
 };
 
