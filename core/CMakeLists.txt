@@ -10,6 +10,7 @@ set(TUMBLER_CORE_SOURCES
   src/h5.cpp
   src/image_header.cpp
   src/input_file.cpp
+  src/markup.cpp
   src/meta_value.cpp
   src/observations.cpp
   src/one_line.cpp

@@ -22,6 +22,7 @@
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/build_commit.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/markup.h"
 #include "tumbler/core/version.h"
 
 namespace tumbler {
@@ -226,29 +227,6 @@ void WriteNumbers(hid_t loc, const std::string& path, const std::vector<hsize_t>
                     integer ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, data, n, unit, deflate_level);
 }
 
-std::string XmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 // XDMF 3 text for ParaView's default readers (Xdmf3ReaderS/T): a temporal collection of
 // Polyvertex grids, one per frame. A time series is read with the Xdmf3 hyperslab form of a
 // heavy-data item, "FILE:PATH|start:stride:count:dimensions" (the nested ItemType="HyperSlab"
@@ -257,7 +235,7 @@ std::string XmlEscape(const std::string& s) {
 // i), which makes one vertex per particle. `h5_name` is relative to the .xdmf file.
 std::string XdmfText(const std::string& h5_name, const Layout& l, const std::vector<double>& times) {
   const std::size_t frames = times.size(), n = l.n;
-  const std::string file = XmlEscape(h5_name);
+  const std::string file = EscapeMarkup(h5_name);
   auto item = [&](const std::string& dims, const char* number, const std::string& where) {
     return fmt::format("<DataItem Dimensions=\"{}\" NumberType=\"{}\" Format=\"HDF\">{}:{}</DataItem>", dims, number,
                        file, where);

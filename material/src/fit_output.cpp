@@ -6,33 +6,12 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "tumbler/core/markup.h"
+
 namespace tumbler::material {
 namespace {
 
 nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
-std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 // Viridis-like ramp from dark blue (low chi2) to yellow (high), on log(1 + chi2 - min).
 std::string Colour(double t) {
@@ -58,10 +37,10 @@ std::string Axes(const std::string& xlabel, const std::string& ylabel, double x0
                      Py(yv, y0, y1) + 4, yv);
   }
   s += fmt::format(R"(<text x="{}" y="{}" font-size="13" text-anchor="middle">{}</text>)", (kL + kW - kR) / 2, kH - 10,
-                   Escape(xlabel));
+                   EscapeMarkup(xlabel));
   s += fmt::format(
       R"svg(<text x="15" y="{}" font-size="13" text-anchor="middle" transform="rotate(-90 15 {})">{}</text>)svg",
-      (kT + kH - kB) / 2, (kT + kH - kB) / 2, Escape(ylabel));
+      (kT + kH - kB) / 2, (kT + kH - kB) / 2, EscapeMarkup(ylabel));
   return s;
 }
 
@@ -203,19 +182,19 @@ std::string FitReportHtml(const FitMaterialResult& r) {
       "<style>body{font-family:sans-serif;max-width:60em;margin:2em auto}table{border-collapse:collapse}"
       "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}</style></head><body>";
   h += fmt::format("<h1>Material fit</h1><p>Experiment: {}<br>Scene: {} ({})<br>{}</p>",
-                   Escape(fmt::format("{}", fmt::join(r.experiment, ", "))), Escape(r.scene), Escape(r.tumbler),
-                   Escape(r.method));
-  if (!e.ok) h += fmt::format("<p><b>No fit:</b> {}</p>", Escape(e.failure));
+                   EscapeMarkup(fmt::format("{}", fmt::join(r.experiment, ", "))), EscapeMarkup(r.scene),
+                   EscapeMarkup(r.tumbler), EscapeMarkup(r.method));
+  if (!e.ok) h += fmt::format("<p><b>No fit:</b> {}</p>", EscapeMarkup(e.failure));
   h += "<h2>Fitted values</h2><table><tr><th>parameter</th><th>value</th><th>interval</th><th>range</th>"
        "<th>note</th></tr>";
   for (const ParameterEstimate& p : e.parameters)
     h += fmt::format("<tr><td>{}</td><td>{}</td><td>[{:.3g}, {:.3g}]</td><td>[{:g}, {:g}]</td><td>{}</td></tr>",
-                     Escape(p.key), p.identifiable ? fmt::format("{:.3g}", p.value) : "not identifiable", p.interval_lo,
-                     p.interval_hi, p.lo, p.hi, Escape(p.note));
+                     EscapeMarkup(p.key), p.identifiable ? fmt::format("{:.3g}", p.value) : "not identifiable",
+                     p.interval_lo, p.interval_hi, p.lo, p.hi, EscapeMarkup(p.note));
   h += "</table>";
   h += fmt::format("<p>chi2_min = {:.3g} with {} degrees of freedom; S^2 = {:.3g}; interval threshold {:.3g}.</p>",
                    e.chi2_min, e.dof, e.scale2, e.threshold);
-  for (const std::string& f : e.flat_directions) h += fmt::format("<p>Flat direction: {}</p>", Escape(f));
+  for (const std::string& f : e.flat_directions) h += fmt::format("<p>Flat direction: {}</p>", EscapeMarkup(f));
   h += "<h2>Misfit landscape</h2>" + LandscapeSvg(r) +
        "<p>Colour: chi2 of the surrogate (dark: low). Circles: the design's runs; white dots: the edge of the "
        "confidence region; red: the fit and its intervals.</p>";
@@ -224,9 +203,9 @@ std::string FitReportHtml(const FitMaterialResult& r) {
   for (const ObservableEstimate& o : e.observables)
     h += fmt::format(
         "<tr><td>{}</td><td>{:.4g} {}</td><td>{:.3g}</td><td>{:.3g}</td><td>{:.4g}</td><td>{:.2f}</td></tr>",
-        Escape(o.key), o.experiment, Escape(o.unit), o.uncertainty, o.noise_sd, o.fitted, o.pull);
+        EscapeMarkup(o.key), o.experiment, EscapeMarkup(o.unit), o.uncertainty, o.noise_sd, o.fitted, o.pull);
   h += "</table><h2>Runs</h2><table><tr>";
-  for (const VaryRange& v : r.vary) h += "<th>" + Escape(v.key) + "</th>";
+  for (const VaryRange& v : r.vary) h += "<th>" + EscapeMarkup(v.key) + "</th>";
   h += "<th>misfit</th><th>CPU s</th><th>cached</th></tr>";
   for (const Evaluation& ev : r.evaluations) {
     h += "<tr>";
@@ -235,7 +214,7 @@ std::string FitReportHtml(const FitMaterialResult& r) {
                      ev.cached ? "yes" : "no");
   }
   h += "</table>";
-  for (const std::string& w : r.warnings) h += "<p>Note: " + Escape(w) + "</p>";
+  for (const std::string& w : r.warnings) h += "<p>Note: " + EscapeMarkup(w) + "</p>";
   return h + "</body></html>\n";
 }
 

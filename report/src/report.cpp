@@ -18,6 +18,7 @@
 
 #include "tumbler/core/atomic_file.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/markup.h"
 #include "tumbler/core/version.h"
 #include "tumbler/report/paper.h"
 
@@ -155,20 +156,20 @@ class Page {
   void Head() {
     h_ << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
        << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-       << "<title>" << HtmlEscape(o_.title) << "</title>\n<style>\n"
+       << "<title>" << EscapeMarkup(o_.title) << "</title>\n<style>\n"
        << kCss << "</style>\n"
        << "</head>\n<body data-images=\"pending\">\n<main>\n"
-       << "<h1>" << HtmlEscape(o_.title) << "</h1>\n"
-       << "<p class=\"files\">Experiment: <code>" << HtmlEscape(Files(c_.experiment, namer_))
-       << "</code><br>Simulation: <code>" << HtmlEscape(Files(c_.simulation, namer_)) << "</code>";
+       << "<h1>" << EscapeMarkup(o_.title) << "</h1>\n"
+       << "<p class=\"files\">Experiment: <code>" << EscapeMarkup(Files(c_.experiment, namer_))
+       << "</code><br>Simulation: <code>" << EscapeMarkup(Files(c_.simulation, namer_)) << "</code>";
     if (!c_.replicas.empty()) {
       std::string r;
       for (const SideAnalysis& x : c_.replicas) {
         r += (r.empty() ? "" : ", ") + Files(x, namer_) + (x.seed.empty() ? "" : " (seed " + x.seed + ")");
       }
-      h_ << "<br>Seed replicas of the simulation: <code>" << HtmlEscape(r) << "</code>";
+      h_ << "<br>Seed replicas of the simulation: <code>" << EscapeMarkup(r) << "</code>";
     }
-    h_ << "<br>Written by tumbler " << HtmlEscape(kVersion)
+    h_ << "<br>Written by tumbler " << EscapeMarkup(kVersion)
        << ". Lengths in the paper's units (cm, particle diameters <i>d</i>, free-surface half "
           "width <i>w</i>); every file holds SI.</p>\n"
        << "<nav><a href=\"#summary\">Summary</a> &middot; <a href=\"#drift\">Axial drift</a> "
@@ -181,11 +182,11 @@ class Page {
   }
 
   void SummarySection() {
-    h_ << "<section id=\"summary\"><h2>Summary</h2>\n<p class=\"summary\">" << HtmlEscape(namer_.Scrub(c_.summary))
+    h_ << "<section id=\"summary\"><h2>Summary</h2>\n<p class=\"summary\">" << EscapeMarkup(namer_.Scrub(c_.summary))
        << "</p>\n";
     if (!c_.same_tumbler) {
       h_ << "<p class=\"alert\">The two files describe <b>different tumblers</b>: "
-         << HtmlEscape(c_.experiment.tumbler.Describe()) << " vs " << HtmlEscape(c_.simulation.tumbler.Describe())
+         << EscapeMarkup(c_.experiment.tumbler.Describe()) << " vs " << EscapeMarkup(c_.simulation.tumbler.Describe())
          << ". The drift is compared in normalised units only.</p>\n";
     }
     h_ << fmt::format(
@@ -217,22 +218,22 @@ class Page {
   void List(const char* title, const std::vector<std::string>& items, const char* cls) {
     if (items.empty()) return;
     h_ << "<h3>" << title << "</h3>\n<ul class=\"" << cls << "\">\n";
-    for (const auto& i : items) h_ << "<li>" << HtmlEscape(namer_.Scrub(i)) << "</li>\n";
+    for (const auto& i : items) h_ << "<li>" << EscapeMarkup(namer_.Scrub(i)) << "</li>\n";
     h_ << "</ul>\n";
   }
 
   void Fig(const std::string& name, const std::string& what) {
     auto it = figures_.find(name);
     if (it == figures_.end()) {
-      h_ << "<p class=\"nofig\">Figure &ldquo;" << HtmlEscape(what)
+      h_ << "<p class=\"nofig\">Figure &ldquo;" << EscapeMarkup(what)
          << "&rdquo; not available (no data on either side, or not drawn: see Summary).</p>\n";
       return;
     }
     const Figure& f = it->second;
-    h_ << "<figure><img id=\"fig-" << f.name << "\" class=\"figure\" alt=\"" << HtmlEscape(f.caption)
-       << "\" src=\"data:image/png;base64," << f.png_base64 << "\">\n<figcaption>" << HtmlEscape(f.caption)
-       << " <span class=\"dl\">Files: <a href=\"" << HtmlEscape(rel_ + "/" + f.pdf_file) << "\">PDF</a>, <a href=\""
-       << HtmlEscape(rel_ + "/" + f.png_file) << "\">PNG</a></span></figcaption></figure>\n";
+    h_ << "<figure><img id=\"fig-" << f.name << "\" class=\"figure\" alt=\"" << EscapeMarkup(f.caption)
+       << "\" src=\"data:image/png;base64," << f.png_base64 << "\">\n<figcaption>" << EscapeMarkup(f.caption)
+       << " <span class=\"dl\">Files: <a href=\"" << EscapeMarkup(rel_ + "/" + f.pdf_file) << "\">PDF</a>, <a href=\""
+       << EscapeMarkup(rel_ + "/" + f.png_file) << "\">PNG</a></span></figcaption></figure>\n";
   }
 
   void DriftSection() {
@@ -252,7 +253,7 @@ class Page {
       h_ << "<tr><td>" << s->role << "</td><td class=\"n\">" << s->z_over_w.size() << "</td><td class=\"n\">"
          << s->bins.size() << "</td>";
       if (!s->fit.ok) {
-        h_ << "<td colspan=\"4\" class=\"missing\">" << HtmlEscape(s->fit.note.empty() ? "no data" : s->fit.note)
+        h_ << "<td colspan=\"4\" class=\"missing\">" << EscapeMarkup(s->fit.note.empty() ? "no data" : s->fit.note)
            << "</td></tr>\n";
         continue;
       }
@@ -312,7 +313,7 @@ class Page {
            << Num(s->master.dz_max_over_d, "{:.3f}") << "</td><td></td>";
       } else {
         h_ << "<td>&ndash;</td><td>&ndash;</td><td class=\"missing\">"
-           << HtmlEscape(s->master.note.empty() ? "no data" : s->master.note) << "</td>";
+           << EscapeMarkup(s->master.note.empty() ? "no data" : s->master.note) << "</td>";
       }
       h_ << "</tr>\n";
     }
@@ -360,7 +361,7 @@ class Page {
         planes += (planes.empty() ? "" : ", ") + Cm(p.plane_x);
         rows += p.depth.size();
       }
-      for (const auto& i : s->section_images) images += HtmlEscape(namer_.Name(i)) + " ";
+      for (const auto& i : s->section_images) images += EscapeMarkup(namer_.Name(i)) + " ";
       h_ << "<tr><td>" << s->role << "</td><td>" << (planes.empty() ? "&ndash;" : planes) << "</td><td class=\"n\">"
          << rows << "</td><td>" << (images.empty() ? "&ndash;" : images) << "</td></tr>\n";
     }
@@ -384,7 +385,7 @@ class Page {
            << "</td><td class=\"n\">" << r.passes << "</td><td>"
            << (r.method == "wall" ? "tracer seen at the wall"
                : r.method.empty() ? "&ndash;"
-                                  : HtmlEscape(r.method))
+                                  : EscapeMarkup(r.method))
            << "</td>";
       } else {
         h_ << "<td colspan=\"5\" class=\"missing\">no residence table</td>";
@@ -433,13 +434,13 @@ class Page {
       return;
     }
     h_ << "<p class=\"warn-note\">The run's conditions differ from the paper's: ";
-    for (std::size_t i = 0; i < diff.size(); ++i) h_ << (i ? "; " : "") << HtmlEscape(diff[i]);
+    for (std::size_t i = 0; i < diff.size(); ++i) h_ << (i ? "; " : "") << EscapeMarkup(diff[i]);
     h_ << ".</p>\n";
   }
 
   void PaperResidenceTable() {
     const PaperValues& pv = Paper();
-    h_ << "<h3>Paper, " << HtmlEscape(pv.residence_source) << ": " << HtmlEscape(pv.residence_conditions.Describe())
+    h_ << "<h3>Paper, " << EscapeMarkup(pv.residence_source) << ": " << EscapeMarkup(pv.residence_conditions.Describe())
        << "</h3>\n";
     Differences(ConditionDifferences(pv.residence_conditions, RunTumbler(), true));
     h_ << "<table>\n<tr><th>method</th><th>&omega; (rpm)</th><th>&tau;/T &plusmn; &sigma;</th>"
@@ -476,7 +477,7 @@ class Page {
     for (const SideAnalysis* s : runs) {
       const std::string name = s->role == "replica" ? "replica" + (s->seed.empty() ? "" : ", seed " + s->seed)
                                                     : s->role + (s->seed.empty() ? "" : ", seed " + s->seed);
-      h_ << "<tr><td>" << HtmlEscape(name) << "</td>";
+      h_ << "<tr><td>" << EscapeMarkup(name) << "</td>";
       if (!s->repose) {
         h_ << "<td colspan=\"4\" class=\"missing\">not measured (no free_surface table)</td></tr>\n";
         continue;
@@ -488,7 +489,7 @@ class Page {
     }
     if (o_.paper) {
       const PaperValue& p = Paper().repose;
-      h_ << "<tr><td>paper, " << HtmlEscape(p.source) << " (" << HtmlEscape(p.conditions.Describe())
+      h_ << "<tr><td>paper, " << EscapeMarkup(p.source) << " (" << EscapeMarkup(p.conditions.Describe())
          << ")</td><td>&ndash;</td><td class=\"n\">" << Num(p.value, "{:.0f}")
          << "</td><td>&ndash;</td><td>&ndash;</td></tr>\n";
     }
@@ -539,7 +540,7 @@ class Page {
           "&minus; simulation (&plusmn; u)</summary>\n<table>\n<tr><th>quantity</th><th>where</th>"
           "<th>sim&minus;exp &plusmn; u</th>";
     for (const SideAnalysis& r : c_.replicas) {
-      h_ << "<th>replica" << (r.seed.empty() ? "" : " seed " + HtmlEscape(r.seed)) << "&minus;sim &plusmn; u</th>";
+      h_ << "<th>replica" << (r.seed.empty() ? "" : " seed " + EscapeMarkup(r.seed)) << "&minus;sim &plusmn; u</th>";
     }
     h_ << "</tr>\n";
     for (const SpreadRow& row : c_.spread->rows) {
@@ -553,7 +554,7 @@ class Page {
          << (row.family == "drift"  ? "&Delta;z/d"
              : row.family == "band" ? "band centre (cm)"
                                     : "&beta; (deg)")
-         << "</td><td>" << HtmlEscape(row.where) << "</td><td class=\"n\">" << pm(row.exp_sim, row.exp_sim_u)
+         << "</td><td>" << EscapeMarkup(row.where) << "</td><td class=\"n\">" << pm(row.exp_sim, row.exp_sim_u)
          << "</td>";
       for (std::size_t k = 0; k < row.sim_sim.size(); ++k) {
         h_ << "<td class=\"n\">" << pm(row.sim_sim[k], row.sim_sim_u[k]) << "</td>";
@@ -571,11 +572,11 @@ class Page {
       return;
     }
     const TumblerInfo& run = RunTumbler();
-    h_ << "<p>" << HtmlEscape(pv.citation)
+    h_ << "<p>" << EscapeMarkup(pv.citation)
        << ". Where the paper gives a value for what a figure "
           "shows, the figure draws it as a third series labelled &ldquo;paper&rdquo; with the "
           "paper's conditions. The run: "
-       << HtmlEscape(run.Describe()) << " (/meta tumbler keys of "
+       << EscapeMarkup(run.Describe()) << " (/meta tumbler keys of "
        << (c_.simulation.tumbler.known ? "the simulation" : "the experiment") << ").</p>\n";
     h_ << "<table>\n<tr><th>paper value</th><th>where</th><th>conditions</th><th>drawn in</th>"
           "<th>the run differs in</th></tr>\n";
@@ -583,8 +584,8 @@ class Page {
                    const std::string& drawn, bool ignore_rpm) {
       const std::vector<std::string> diff = ConditionDifferences(pc, run, ignore_rpm);
       std::string d;
-      for (const auto& x : diff) d += (d.empty() ? "" : "; ") + HtmlEscape(x);
-      h_ << "<tr><td>" << what << "</td><td>" << HtmlEscape(where) << "</td><td>" << HtmlEscape(pc.Describe())
+      for (const auto& x : diff) d += (d.empty() ? "" : "; ") + EscapeMarkup(x);
+      h_ << "<tr><td>" << what << "</td><td>" << EscapeMarkup(where) << "</td><td>" << EscapeMarkup(pc.Describe())
          << "</td><td>" << drawn << "</td>"
          << (diff.empty() ? "<td class=\"ok\">nothing: same conditions</td>" : "<td class=\"bad\">" + d + "</td>")
          << "</tr>\n";
@@ -620,9 +621,9 @@ class Page {
           "The table beside a figure gives every number (&ndash;: not measured).</p>\n";
     std::size_t k = 0;
     for (const BenchResults& b : bench_) {
-      h_ << "<h3>" << HtmlEscape(b.benchmark) << "</h3>\n<p class=\"files\">From <code>"
-         << HtmlEscape(namer_.Name(b.path)) << "</code>"
-         << (b.context.empty() ? "" : ": " + HtmlEscape(namer_.Scrub(b.context))) << ".</p>\n";
+      h_ << "<h3>" << EscapeMarkup(b.benchmark) << "</h3>\n<p class=\"files\">From <code>"
+         << EscapeMarkup(namer_.Name(b.path)) << "</code>"
+         << (b.context.empty() ? "" : ": " + EscapeMarkup(namer_.Scrub(b.context))) << ".</p>\n";
       if (b.knobs.empty()) {
         h_ << "<p class=\"missing\">The file holds no benchmark rows this report understands.</p>\n";
       }
@@ -635,23 +636,23 @@ class Page {
   }
 
   void KnobBlock(const BenchResults& b, const Knob& knob, const std::string& figure) {
-    h_ << "<div class=\"knob\" id=\"knob-" << HtmlEscape(figure) << "\">\n<h4>" << HtmlEscape(knob.name)
-       << (knob.unit.empty() ? "" : " (" + HtmlEscape(knob.unit) + ")") << "</h4>\n";
-    if (!knob.context.empty()) h_ << "<p class=\"files\">" << HtmlEscape(namer_.Scrub(knob.context)) << "</p>\n";
+    h_ << "<div class=\"knob\" id=\"knob-" << EscapeMarkup(figure) << "\">\n<h4>" << EscapeMarkup(knob.name)
+       << (knob.unit.empty() ? "" : " (" + EscapeMarkup(knob.unit) + ")") << "</h4>\n";
+    if (!knob.context.empty()) h_ << "<p class=\"files\">" << EscapeMarkup(namer_.Scrub(knob.context)) << "</p>\n";
     h_ << "<div class=\"knob-body\"><div class=\"knob-fig\">";
     Fig(figure, b.benchmark + ": " + knob.name);
-    h_ << "</div><div class=\"knob-table\"><table>\n<tr><th>" << HtmlEscape(knob.name) << "</th><th>"
-       << HtmlEscape(knob.time_label) << " (" << HtmlEscape(knob.time_unit) << ")</th>";
+    h_ << "</div><div class=\"knob-table\"><table>\n<tr><th>" << EscapeMarkup(knob.name) << "</th><th>"
+       << EscapeMarkup(knob.time_label) << " (" << EscapeMarkup(knob.time_unit) << ")</th>";
     for (const KnobMetric& m : knob.metrics) {
-      h_ << "<th>" << HtmlEscape(m.label) << (m.unit.empty() ? "" : " (" + HtmlEscape(m.unit) + ")") << "</th>";
+      h_ << "<th>" << EscapeMarkup(m.label) << (m.unit.empty() ? "" : " (" + EscapeMarkup(m.unit) + ")") << "</th>";
     }
     h_ << "</tr>\n";
     for (const KnobRow& r : knob.rows) {
-      h_ << "<tr" << (r.is_default ? " class=\"default\"" : "") << "><td>" << HtmlEscape(r.value)
+      h_ << "<tr" << (r.is_default ? " class=\"default\"" : "") << "><td>" << EscapeMarkup(r.value)
          << (r.is_default ? " <b>(default)</b>" : "") << (r.reference ? " <i>(reference)</i>" : "");
-      if (!r.note.empty()) h_ << "<br><small>" << HtmlEscape(r.note) << "</small>";
+      if (!r.note.empty()) h_ << "<br><small>" << EscapeMarkup(r.note) << "</small>";
       std::string extra;
-      for (const auto& [name, v] : r.extra) extra += HtmlEscape(name) + " = " + Num(v, "{:.4g}") + "; ";
+      for (const auto& [name, v] : r.extra) extra += EscapeMarkup(name) + " = " + Num(v, "{:.4g}") + "; ";
       if (!extra.empty()) h_ << "<br><small>" << extra << "</small>";
       h_ << "</td><td class=\"n\">" << Num(r.time, "{:.4g}") << "</td>";
       for (const KnobMetric& m : knob.metrics) {
@@ -675,7 +676,7 @@ class Page {
     };
     const SideAnalysis& e = c_.experiment;
     const SideAnalysis& s = c_.simulation;
-    auto esc = [](const std::string& t) { return t.empty() ? std::string("&ndash;") : HtmlEscape(t); };
+    auto esc = [](const std::string& t) { return t.empty() ? std::string("&ndash;") : EscapeMarkup(t); };
     auto join = [](const std::vector<std::string>& v) {
       std::string out;
       for (const auto& x : v) out += (out.empty() ? "" : ", ") + x;
@@ -693,15 +694,16 @@ class Page {
     row("observation tables", esc(join(e.tables)), esc(join(s.tables)));
     auto extras = [this](const FileMeta& m) {
       std::string out;
-      for (const auto& [k, v] : m.extra) out += HtmlEscape(k) + " = " + HtmlEscape(namer_.Scrub(v.Display())) + "<br>";
+      for (const auto& [k, v] : m.extra)
+        out += EscapeMarkup(k) + " = " + EscapeMarkup(namer_.Scrub(v.Display())) + "<br>";
       return out.empty() ? std::string("&ndash;") : out;
     };
     row("other /meta", extras(e.meta), extras(s.meta));
     h_ << "</table>\n";
     for (const SideAnalysis* x : {&e, &s}) {
       h_ << "<details><summary>" << x->role << ": /meta source text ("
-         << HtmlEscape(x->meta.source_name.empty() ? "unnamed" : namer_.Scrub(x->meta.source_name)) << ", "
-         << x->meta.source.size() << " bytes)</summary><pre>" << HtmlEscape(namer_.Scrub(x->meta.source))
+         << EscapeMarkup(x->meta.source_name.empty() ? "unnamed" : namer_.Scrub(x->meta.source_name)) << ", "
+         << x->meta.source.size() << " bytes)</summary><pre>" << EscapeMarkup(namer_.Scrub(x->meta.source))
          << "</pre></details>\n";
     }
     h_ << "</section>\n";
@@ -803,33 +805,6 @@ std::string Base64Encode(const std::string& bytes) {
     out += kAlphabet[(v >> 12) & 63];
     out += kAlphabet[(v >> 6) & 63];
     out += '=';
-  }
-  return out;
-}
-
-std::string HtmlEscape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char ch : text) {
-    switch (ch) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&#39;";
-        break;
-      default:
-        out += ch;
-    }
   }
   return out;
 }

@@ -14,6 +14,7 @@
 
 #include "report/synthetic_stores.h"
 #include "tumbler/core/error.h"
+#include "tumbler/core/markup.h"
 
 namespace tumbler::testing {
 namespace {
@@ -48,8 +49,8 @@ TEST(Report, Base64MatchesRfc4648TestVectors) {
   EXPECT_EQ(report::Base64Encode(std::string("\xff\xfe\x00", 3)), "//4A");
 }
 
-TEST(Report, HtmlEscapeNeutralisesMarkup) {
-  EXPECT_EQ(report::HtmlEscape("<a href=\"x\">&'</a>"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;&lt;/a&gt;");
+TEST(Report, EscapeMarkupNeutralisesMarkup) {
+  EXPECT_EQ(EscapeMarkup("<a href=\"x\">&'</a>"), "&lt;a href=&quot;x&quot;&gt;&amp;&#39;&lt;/a&gt;");
 }
 
 TEST(Report, EmbeddedScriptIsTheSourceFiguresPy) {
@@ -213,7 +214,7 @@ TEST_F(WriteReportTest, WritesHtmlAndFiguresAtomically) {
   EXPECT_THAT(html, HasSubstr("id=\"fig-drift\""));
   EXPECT_THAT(html, HasSubstr("data:image/png;base64,"));
   EXPECT_THAT(html, Not(HasSubstr("http")));
-  EXPECT_THAT(html, HasSubstr(report::HtmlEscape(comparison_.summary)));
+  EXPECT_THAT(html, HasSubstr(EscapeMarkup(comparison_.summary)));
   // Nothing temporary left beside the output.
   for (const auto& e : fs::directory_iterator(dir_)) {
     EXPECT_THAT(e.path().filename().string(), Not(HasSubstr("tmp"))) << e.path();

@@ -115,7 +115,6 @@ ReportSummary WriteReport(const Comparison& comparison, const ReportOptions& opt
 
 // Pieces, exposed for tests.
 std::string Base64Encode(const std::string& bytes);
-std::string HtmlEscape(const std::string& text);
 // The JSON figures.py reads (see its docstring), as text. `paper`: add the paper's series.
 std::string FigureDataJson(const Comparison& comparison, const std::vector<BenchResults>& bench, bool paper = true);
 // The name of the figure of the k-th knob (1-based, counted over all benchmark files in order),
