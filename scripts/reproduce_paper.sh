@@ -51,7 +51,7 @@ for name in "${names[@]}"; do
         "$WORK/$name.sim.json" "$OUT/$name.sim.json"
       echo "reproduce_paper: $name: simulated in $(cut -d' ' -f1 "$WORK/$name.time") s" >&2
     fi
-    rpm=$(awk -F= '/^rpm/ {gsub(/[ #].*/, "", $2); print $2; exit}' "$scene" | tr -d ' ')
+    rpm=$(awk -F= '/^rpm/ {sub(/^[ \t]+/, "", $2); sub(/[ \t#].*/, "", $2); print $2; exit}' "$scene")
     rpm=${rpm:-30}
     skip_s=$(awk -v r="$rpm" -v k="$SKIP" 'BEGIN{printf "%.6g", k*60/r}')
     "$TUMBLER" observe "$run" -o "$OUT/$name.h5.tmp" --passes --repose --skip-before "$skip_s" --json \
