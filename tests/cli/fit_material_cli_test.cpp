@@ -103,10 +103,10 @@ TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
     text = std::regex_replace(text, std::regex("\nseed = [^\n]*|^seed = [^\n]*"), "seed = 1234");
     std::ofstream(truth) << text;
   }
-  const auto sim = RunCli("sim " + Q(truth) + " -o " + Q(d / "exp.h5") + " -q --threads 2");
+  const auto sim = RunCli("sim " + Q(truth) + " -o " + Q(d / "exp.h5") + " -q --threads 1");
   ASSERT_EQ(sim.exit_code, 0) << sim.err;
   const std::string fit = "fit-material " + Q(d / "exp.h5") + " --scene " + Q(scene) +
-                          " --vary friction=0.2:1.0 --levels 5 --threads 2 -o " + Q(d / "fit.json") + " --report " +
+                          " --vary friction=0.2:1.0 --levels 5 --threads 1 -o " + Q(d / "fit.json") + " --report " +
                           Q(d / "fit.html") + " --json";
   const auto r = RunCli(fit);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -148,7 +148,7 @@ TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
 TEST(FitMaterialCli, RenderedTwinThroughEndViewsAndRepose) {
   const fs::path d = Dir("fit_material_rendered");
   const fs::path truth = SceneWith(d, "truth.toml", {{"friction", "0.45"}, {"seed", "4321"}});
-  ASSERT_EQ(RunCli("sim " + Q(truth) + " -o " + Q(d / "run.h5") + " -q --threads 2").exit_code, 0);
+  ASSERT_EQ(RunCli("sim " + Q(truth) + " -o " + Q(d / "run.h5") + " -q --threads 1").exit_code, 0);
   fs::create_directories(d / "photos");
   const auto render = RunCli("render " + Q(d / "run.h5") + " --view end --frames 10: --width 320 --height 320 -o " +
                              Q(d / "photos/end_%03d.png") + " -q");
@@ -160,7 +160,7 @@ TEST(FitMaterialCli, RenderedTwinThroughEndViewsAndRepose) {
   ASSERT_EQ(repose.exit_code, 0) << repose.err;
   EXPECT_GT(nlohmann::json::parse(repose.out)["measured"].get<int>(), 60);
   const auto r = RunCli("fit-material " + Q(d / "repose.h5") + " --scene " + Q(kScene) +
-                        " --vary friction=0.2:1.0 --levels 5 --threads 2 -o " + Q(d / "fit.json") + " --json -q");
+                        " --vary friction=0.2:1.0 --levels 5 --threads 1 -o " + Q(d / "fit.json") + " --json -q");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const nlohmann::json& mu = j["parameters"]["friction"];
@@ -176,7 +176,7 @@ TEST(FitMaterialCli, RenderedTwinThroughEndViewsAndRepose) {
 
   // A refit from the cache pictures nothing again and gives the same numbers.
   const auto again = RunCli("fit-material " + Q(d / "repose.h5") + " --scene " + Q(kScene) +
-                            " --vary friction=0.2:1.0 --levels 5 --threads 2 --cache " + Q(d / "fit.runs") + " -o " +
+                            " --vary friction=0.2:1.0 --levels 5 --threads 1 --cache " + Q(d / "fit.runs") + " -o " +
                             Q(d / "fit2.json") + " --json -q");
   ASSERT_EQ(again.exit_code, 0) << again.err;
   const nlohmann::json j2 = nlohmann::json::parse(again.out);
