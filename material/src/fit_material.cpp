@@ -5,7 +5,6 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -62,14 +61,6 @@ double CpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read the scene", path.string()));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 struct Measured {
@@ -186,8 +177,8 @@ Prepared Prepare(const FitMaterialOptions& o) {
   Prepared p;
   p.experiment = report::AnalyzeSide(o.experiment, "experiment", o.compare);
   const std::string exp_name = o.experiment.front().string();
-  p.scene_text = ReadText(o.scene);
-  p.scene = sim::ParseScene(p.scene_text, o.scene.string());
+  p.scene = sim::LoadScene(o.scene);  // the scene loader's checks (readable, size), its text kept verbatim
+  p.scene_text = p.scene.source_text;
   if (!p.scene.tumbler) throw InputError(fmt::format("{}: not a tumbler scene (no [tumbler] table)", o.scene.string()));
   FileMeta m;
   WriteTumblerKeys(p.scene.keys(), &m);
