@@ -1,11 +1,15 @@
 #pragma once
 // Printing for subcommands: one JSON object on stdout, progress lines on stderr.
+#include <cmath>
 #include <cstdio>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 namespace tumbler::app {
+
+// A number of the --json output: NaN and infinities (JSON has no spelling for them) as null.
+inline nlohmann::json JsonNumber(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 inline void PrintJson(const nlohmann::json& j) {
   // NaN/inf have no JSON spelling; nlohmann writes them as null.

@@ -41,8 +41,6 @@ struct BandArgs {
   int bin = 1;
 };
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 // The band options from the command line (axis, scale, fit, ROI).
 imaging::BandOptions BandOptionsOf(const BandArgs& a) {
   imaging::BandOptions o;
@@ -75,20 +73,20 @@ nlohmann::json BandImageJson(const std::string& f, const imaging::BandResult& r,
   nlohmann::json e;
   e["file"] = f;
   e["ok"] = r.peak.ok;
-  e["center_px"] = Num(r.peak.center);
-  e["sigma_px"] = Num(r.peak.sigma);
-  e["center_err_px"] = Num(r.peak.center_err);
-  e["sigma_err_px"] = Num(r.peak.sigma_err);
-  e["amplitude"] = Num(r.peak.amplitude);
+  e["center_px"] = JsonNumber(r.peak.center);
+  e["sigma_px"] = JsonNumber(r.peak.sigma);
+  e["center_err_px"] = JsonNumber(r.peak.center_err);
+  e["sigma_err_px"] = JsonNumber(r.peak.sigma_err);
+  e["amplitude"] = JsonNumber(r.peak.amplitude);
   if (r.has_scale) {
-    e["center_m"] = Num(r.center_m);
-    e["sigma_m"] = Num(r.sigma_m);
-    e["center_err_m"] = Num(r.center_err_m);
-    e["sigma_err_m"] = Num(r.sigma_err_m);
+    e["center_m"] = JsonNumber(r.center_m);
+    e["sigma_m"] = JsonNumber(r.sigma_m);
+    e["center_err_m"] = JsonNumber(r.center_err_m);
+    e["sigma_err_m"] = JsonNumber(r.sigma_err_m);
     e["metres_per_px"] = r.metres_per_px;
   }
   if (r.rim_found) e["rim"] = {{"cx", r.rim.cx}, {"cy", r.rim.cy}, {"r", r.rim.r}};
-  e["rotations"] = Num(rot);
+  e["rotations"] = JsonNumber(rot);
   e["glare_pixels"] = r.glare_pixels;
   e["message"] = r.peak.message;
   return e;

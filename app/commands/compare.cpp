@@ -29,8 +29,6 @@ struct CompareArgs {
   report::CompareOptions options;
 };
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
 // The inputs exist and no output is one of them, before anything is read.
 void CheckCompareOutputs(const CompareArgs& a) {
   OutputSet outs;
@@ -52,12 +50,12 @@ nlohmann::json BinsJson(const report::Comparison& c) {
                     {"hi", b.hi},
                     {"n_experiment", b.n_experiment},
                     {"n_simulation", b.n_simulation},
-                    {"mean_experiment", Num(b.mean_experiment)},
-                    {"mean_simulation", Num(b.mean_simulation)},
-                    {"se_experiment", Num(b.se_experiment)},
-                    {"se_simulation", Num(b.se_simulation)},
-                    {"difference", Num(b.difference)},
-                    {"combined_se", Num(b.combined_se)},
+                    {"mean_experiment", JsonNumber(b.mean_experiment)},
+                    {"mean_simulation", JsonNumber(b.mean_simulation)},
+                    {"se_experiment", JsonNumber(b.se_experiment)},
+                    {"se_simulation", JsonNumber(b.se_simulation)},
+                    {"difference", JsonNumber(b.difference)},
+                    {"combined_se", JsonNumber(b.combined_se)},
                     {"agree", b.agree}});
   }
   return bins;
@@ -71,25 +69,25 @@ nlohmann::json ResidenceJson(const report::Comparison& c) {
     const report::ResidenceStats& r = *side->residence;
     res[side->role] = {{"cycles", r.passes},
                        {"method", r.method},
-                       {"tau_over_T", Num(r.tau_mean)},
-                       {"tau_over_T_sd", Num(r.tau_sd)},
-                       {"tau_fl_over_T", Num(r.tau_fl_mean)},
-                       {"tau_fl_over_T_sd", Num(r.tau_fl_sd)},
-                       {"cycle_over_T", Num(r.cycle_mean)},
-                       {"cycle_over_T_sd", Num(r.cycle_sd)},
-                       {"cycle_offset_over_T", Num(r.offset_mean)}};
+                       {"tau_over_T", JsonNumber(r.tau_mean)},
+                       {"tau_over_T_sd", JsonNumber(r.tau_sd)},
+                       {"tau_fl_over_T", JsonNumber(r.tau_fl_mean)},
+                       {"tau_fl_over_T_sd", JsonNumber(r.tau_fl_sd)},
+                       {"cycle_over_T", JsonNumber(r.cycle_mean)},
+                       {"cycle_over_T_sd", JsonNumber(r.cycle_sd)},
+                       {"cycle_offset_over_T", JsonNumber(r.offset_mean)}};
   }
   if (c.residence) {
     const report::ResidenceComparison& r = *c.residence;
     res["comparison"] = {{"same_method", r.same_method},
-                         {"tau_difference", Num(r.tau_difference)},
-                         {"tau_combined_se", Num(r.tau_combined_se)},
+                         {"tau_difference", JsonNumber(r.tau_difference)},
+                         {"tau_combined_se", JsonNumber(r.tau_combined_se)},
                          {"tau_agree", r.tau_agree},
-                         {"tau_fl_difference", Num(r.tau_fl_difference)},
-                         {"tau_fl_combined_se", Num(r.tau_fl_combined_se)},
+                         {"tau_fl_difference", JsonNumber(r.tau_fl_difference)},
+                         {"tau_fl_combined_se", JsonNumber(r.tau_fl_combined_se)},
                          {"tau_fl_agree", r.tau_fl_agree},
-                         {"cycle_difference", Num(r.cycle_difference)},
-                         {"cycle_combined_se", Num(r.cycle_combined_se)},
+                         {"cycle_difference", JsonNumber(r.cycle_difference)},
+                         {"cycle_combined_se", JsonNumber(r.cycle_combined_se)},
                          {"cycle_agree", r.cycle_agree}};
   }
   return res;
@@ -102,10 +100,10 @@ nlohmann::json SpreadJson(const report::SeedSpread& spread) {
     fam.push_back({{"family", f.family},
                    {"unit", f.unit},
                    {"pairs", f.pairs},
-                   {"chance_ratio", Num(f.chance_ratio)},
+                   {"chance_ratio", JsonNumber(f.chance_ratio)},
                    {"inflation", f.inflation},
-                   {"rms_sim_sim", Num(f.rms_sim_sim)},
-                   {"rms_exp_sim", Num(f.rms_exp_sim)},
+                   {"rms_sim_sim", JsonNumber(f.rms_sim_sim)},
+                   {"rms_exp_sim", JsonNumber(f.rms_exp_sim)},
                    {"compared", f.compared},
                    {"agree", f.agree},
                    {"agree_null", f.agree_null}});
@@ -135,8 +133,8 @@ nlohmann::json CompareJson(const report::Comparison& c, const report::ReportSumm
     const report::PassCycle& pc = *c.experiment.pass_cycle;
     j["experiment_pass_cycle"] = {{"source", pc.source},
                                   {"origin", pc.origin},
-                                  {"offset_over_T", Num(pc.offset_over_T)},
-                                  {"integer_fraction", Num(pc.integer_fraction)}};
+                                  {"offset_over_T", JsonNumber(pc.offset_over_T)},
+                                  {"integer_fraction", JsonNumber(pc.integer_fraction)}};
   }
   if (c.spread) j["seed_spread"] = SpreadJson(*c.spread);
   return j;

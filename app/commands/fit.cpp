@@ -72,8 +72,6 @@ void ReadTwoColumns(const std::string& path, std::vector<double>* x, std::vector
   if (f.bad()) throw InputError(fmt::format("{}: read error", path));
 }
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
 int RunFit(const FitArgs& a, const GlobalFlags& flags) {
   core::PeakFitOptions o;
   o.num_peaks = a.peaks;
@@ -122,31 +120,31 @@ int RunFit(const FitArgs& a, const GlobalFlags& flags) {
   if (flags.json) {
     nlohmann::json j;
     j["converged"] = r.converged;
-    j["rss"] = Num(r.rss);
+    j["rss"] = JsonNumber(r.rss);
     j["iterations"] = r.iterations;
     j["message"] = r.message;
     j["starts"] = r.starts_tried;
     j["points"] = r.num_points;
     j["parameters"] = r.num_parameters;
-    j["residual_variance"] = Num(r.residual_variance);
+    j["residual_variance"] = JsonNumber(r.residual_variance);
     j["errors_ok"] = r.covariance_ok;
     j["errors_message"] = r.covariance_message;
     j["baseline_kind"] = core::BaselineName(r.baseline_kind);
     nlohmann::json b = nlohmann::json::object();
     const auto names = core::BaselineParameterNames(r.baseline_kind);
     for (size_t i = 0; i < names.size(); ++i) {
-      b[names[i]] = Num(r.baseline[i]);
-      b[names[i] + "_err"] = Num(r.baseline_err[i]);
+      b[names[i]] = JsonNumber(r.baseline[i]);
+      b[names[i] + "_err"] = JsonNumber(r.baseline_err[i]);
     }
     j["baseline"] = b;
     nlohmann::json peaks = nlohmann::json::array();
     for (size_t k = 0; k < r.peaks.size(); ++k) {
-      peaks.push_back({{"amplitude", Num(r.peaks[k].amplitude)},
-                       {"center", Num(r.peaks[k].center)},
-                       {"sigma", Num(r.peaks[k].sigma)},
-                       {"amplitude_err", Num(r.peak_errs[k].amplitude)},
-                       {"center_err", Num(r.peak_errs[k].center)},
-                       {"sigma_err", Num(r.peak_errs[k].sigma)}});
+      peaks.push_back({{"amplitude", JsonNumber(r.peaks[k].amplitude)},
+                       {"center", JsonNumber(r.peaks[k].center)},
+                       {"sigma", JsonNumber(r.peaks[k].sigma)},
+                       {"amplitude_err", JsonNumber(r.peak_errs[k].amplitude)},
+                       {"center_err", JsonNumber(r.peak_errs[k].center)},
+                       {"sigma_err", JsonNumber(r.peak_errs[k].sigma)}});
     }
     j["peaks"] = peaks;
     PrintJson(j);

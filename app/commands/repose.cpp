@@ -38,8 +38,6 @@ struct ReposeArgs {
   double diameter = 0.0, fill = 0.0, rpm = 0.0, particle_diameter = 0.0;
 };
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
-
 imaging::ReposeSource SourceOf(const ReposeArgs& a, const GlobalFlags& flags) {
   imaging::ReposeSource src;
   src.author = flags.author;
@@ -90,10 +88,10 @@ int RunRepose(const ReposeArgs& a, const GlobalFlags& flags) {
     ms.push_back(m);
     images.push_back({{"file", a.images[i]},
                       {"ok", m.ok},
-                      {"angle_deg", Num(m.angle * kDeg)},
-                      {"angle_se_deg", Num(m.angle_se * kDeg)},
+                      {"angle_deg", JsonNumber(m.angle * kDeg)},
+                      {"angle_se_deg", JsonNumber(m.angle_se * kDeg)},
                       {"columns", m.columns},
-                      {"rms_px", Num(m.rms_px)},
+                      {"rms_px", JsonNumber(m.rms_px)},
                       {"note", m.note}});
     if (m.ok) {
       sum += m.angle * kDeg, sum2 += m.angle * kDeg * m.angle * kDeg, ++n;
@@ -107,9 +105,12 @@ int RunRepose(const ReposeArgs& a, const GlobalFlags& flags) {
   const double mean = sum / n;
   const double sd = n > 1 ? std::sqrt(std::max(0.0, (sum2 - n * mean * mean) / (n - 1))) : NAN;
   if (!a.output.empty()) imaging::WriteReposeStore(a.output, ms, source);
-  nlohmann::json j = {
-      {"images", images},  {"measured", n}, {"mean_deg", mean}, {"sd_deg", Num(sd)}, {"se_deg", Num(sd / std::sqrt(n))},
-      {"output", a.output}};
+  nlohmann::json j = {{"images", images},
+                      {"measured", n},
+                      {"mean_deg", mean},
+                      {"sd_deg", JsonNumber(sd)},
+                      {"se_deg", JsonNumber(sd / std::sqrt(n))},
+                      {"output", a.output}};
   if (flags.json) {
     PrintJson(j);
     return 0;

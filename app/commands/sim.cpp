@@ -28,8 +28,6 @@ struct SimArgs {
   std::optional<std::int64_t> seed;
 };
 
-nlohmann::json Number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
 nlohmann::json LawJson(const sim::ContactLaw& l) {
   return {{"m_eff", l.m_eff},
           {"stiffness", l.stiffness},
@@ -92,9 +90,9 @@ int RunSim(const SimArgs& a, const GlobalFlags& flags) {
     j["snapshots"] = s.snapshots;
     j["output"] = a.output;
     if (s.settled) {
-      j["settled_level"] = Number(s.settled_level);
-      j["predicted_level"] = Number(s.predicted_level);
-      j["achieved_fill"] = Number(s.achieved_fill);
+      j["settled_level"] = JsonNumber(s.settled_level);
+      j["predicted_level"] = JsonNumber(s.predicted_level);
+      j["achieved_fill"] = JsonNumber(s.achieved_fill);
       j["fill_settles"] = s.fill_settles;
       j["settle"] = {{"converged", s.settle_converged}, {"steps", s.settle_steps}, {"time", s.settle_time}};
       j["band_particles"] = s.band_particles;

@@ -129,8 +129,6 @@ std::string Slurp(const std::string& path) {
   return ss.str();
 }
 
-nlohmann::json Num(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
-
 // The tracker, camera and pass options from the command line; the camera model's text and
 // file for /meta.
 imaging::TrackRunOptions TrackOptionsOf(const TrackArgs& a, std::string* source_text, std::string* source_name) {
@@ -228,7 +226,7 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
                       {"n_passes", p.n_passes},
                       {"t_first", p.t_first},
                       {"t_second", p.t_second},
-                      {"cycles", Num(p.cycles)}});
+                      {"cycles", JsonNumber(p.cycles)}});
   j["passes"] = passes;
   if (residence) {
     double tau = 0, fl = 0;
@@ -248,7 +246,7 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
                   {"equator", r.passes.cycle_equator},
                   {"equator_over_T", r.passes.cycle_equator / r.passes.period},
                   {"period", r.passes.period},
-                  {"integer_fraction", Num(r.passes.integer_fraction)},
+                  {"integer_fraction", JsonNumber(r.passes.integer_fraction)},
                   {"integer_fraction_pairs", r.passes.fraction_pairs}};
   const auto& c = r.counters;
   j["counts"] = {{"frames", r.frames},
