@@ -9,11 +9,15 @@
 # repose`, its drift left out, so the fit sees what a photo of the bed gives. Prints one table row
 # per fit: truth, fitted value, 95 % interval and its width per parameter, runs, CPU seconds;
 # writes the rows to $OUT/fit_material_twin.json and the figure of interval width against CPU
-# time to $OUT/fit_material_twin.png (OUT default $W).
+# time to $OUT/fit_material_twin.png (OUT default $W). With SEARCH_BUDGETS (default "3x3 5x3"), the
+# same simulation twins fitted once more by each of SEARCHES (default "bobyqa nelder-mead": NLopt
+# choosing the runs, as many as the factorial's levels^2, the same estimator on them): the method
+# comparison, at equal CPU.
 #
 # Knobs: W (work dir, default /tmp/tumbler-fit-material-twin; runs are cached there, so a rerun
 #        costs nothing), TUMBLER (binary), THREADS (per run, default 1), BUDGETS (default
-#        "3x1.5 3x3 5x1.5 5x3": levels x rotations), TWINS (default "0.5,0.6 0.8,0.85": mu,e).
+#        "3x1.5 3x3 5x1.5 5x3": levels x rotations), TWINS (default "0.5,0.6 0.8,0.85": mu,e),
+#        SEARCHES, SEARCH_BUDGETS (above; SEARCH_BUDGETS="" skips the comparison).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 TUMBLER="${TUMBLER:-$ROOT/build/release/app/tumbler}"
@@ -22,20 +26,23 @@ THREADS=${THREADS:-1}
 BUDGETS=${BUDGETS:-"3x1.5 3x3 5x1.5 5x3"}
 TWINS=${TWINS:-"0.5,0.6 0.8,0.85"}
 RENDERED=${RENDERED:-"5x3"}
+SEARCHES=${SEARCHES:-"bobyqa nelder-mead"}
+SEARCH_BUDGETS=${SEARCH_BUDGETS-"3x3 5x3"}
 OUT=${OUT:-$W}
 SCENE="$ROOT/bench/fit_material_scene.toml"
 PY=/usr/bin/python3
-[ "${1:-}" = "--help" ] && { sed -n 2,19p "$0"; exit 0; }
+[ "${1:-}" = "--help" ] && { sed -n 2,24p "$0"; exit 0; }
 [ -x "$TUMBLER" ] || { echo "fit_material_twin: no tumbler binary at $TUMBLER" >&2; exit 2; }
 mkdir -p "$W" "$OUT"
 rows="$W/rows.jsonl"
 : > "$rows"
-row() {  # row FIT.json MU E LEVELS ROT KIND: one JSON line of the table
+row() {  # row FIT.json MU E LEVELS ROT KIND [METHOD]: one JSON line of the table
   "$PY" - "$@" >> "$rows" <<'PYEOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
 truth = {"friction": float(sys.argv[2]), "restitution": float(sys.argv[3])}
 row = {"truth": truth, "levels": int(sys.argv[4]), "rotations": float(sys.argv[5]), "experiment": sys.argv[6],
+       "method": sys.argv[7] if len(sys.argv) > 7 else "factorial", "search_best": j.get("search", {}).get("best"),
        "runs": len(j["evaluations"]), "cpu_seconds": sum(e["cpu_seconds"] for e in j["evaluations"]),
        "observables": len(j["observables"]), "chi2_min": j["chi2_min"], "dof": j["dof"], "parameters": {}}
 for k, p in j["parameters"].items():
@@ -54,10 +61,10 @@ experiment() {  # experiment MU E ROT: the synthetic experiment's run (cached)
   fi
   echo "$W/exp_$tag.h5"
 }
-fit() {  # fit EXP.h5 LEVELS ROT OUT.json
+fit() {  # fit EXP.h5 LEVELS ROT OUT.json [METHOD]
   "$TUMBLER" fit-material "$1" --scene "$SCENE" --vary friction=0.2:1.0 --vary restitution=0.4:0.95 \
     --levels "$2" --rotations "$3" --threads "$THREADS" --cache "$W/runs" -o "$4" --report "${4%.json}.html" \
-    -q > /dev/null
+    --method "${5:-factorial}" -q > /dev/null
 }
 for twin in $TWINS; do
   mu=${twin%,*}
@@ -69,6 +76,16 @@ for twin in $TWINS; do
     out="$W/fit_mu${mu}_e${e}_rot${rot}_L$levels.json"
     fit "$exp" "$levels" "$rot" "$out"
     row "$out" "$mu" "$e" "$levels" "$rot" simulation
+  done
+  for budget in $SEARCH_BUDGETS; do
+    levels=${budget%x*}
+    rot=${budget#*x}
+    exp=$(experiment "$mu" "$e" "$rot")
+    for method in $SEARCHES; do
+      out="$W/fit_mu${mu}_e${e}_rot${rot}_L${levels}_$method.json"
+      fit "$exp" "$levels" "$rot" "$out" "$method"
+      row "$out" "$mu" "$e" "$levels" "$rot" simulation "$method"
+    done
   done
   for budget in $RENDERED; do
     levels=${budget%x*}
@@ -92,8 +109,8 @@ done
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 json.dump(rows, open(sys.argv[2], "w"), indent=2)
-print("| mu, e (truth) | experiment | levels x rotations | runs | CPU s | observables | friction [95 %] (width) | restitution [95 %] (width) |")
-print("|---|---|---|---|---|---|---|---|")
+print("| mu, e (truth) | experiment | runs chosen by | levels x rotations | runs | CPU s | observables | friction [95 %] (width) | restitution [95 %] (width) | optimiser's lowest-misfit run |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 def cell(p, t):
     if not p["identifiable"]:
         return "not identifiable"
@@ -101,19 +118,23 @@ def cell(p, t):
     return f"{p['value']:.3f} [{p['interval'][0]:.3f}, {p['interval'][1]:.3f}] ({p['width']:.3f}){ok}"
 for r in rows:
     t = r["truth"]
-    print(f"| {t['friction']}, {t['restitution']} | {r['experiment']} | {r['levels']} x {r['rotations']:g} | {r['runs']} | {r['cpu_seconds']:.0f} | "
-          f"{r['observables']} | {cell(r['parameters']['friction'], t)} | {cell(r['parameters']['restitution'], t)} |")
+    best = r.get("search_best")
+    best = f"mu {best['friction']:.3f}, e {best['restitution']:.3f}" if best else ""
+    print(f"| {t['friction']}, {t['restitution']} | {r['experiment']} | {r.get('method', 'factorial')} | {r['levels']} x {r['rotations']:g} | {r['runs']} | "
+          f"{r['cpu_seconds']:.0f} | {r['observables']} | {cell(r['parameters']['friction'], t)} | {cell(r['parameters']['restitution'], t)} | {best} |")
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 fig, ax = plt.subplots(figsize=(6, 4))
 for truth in sorted({(r["truth"]["friction"], r["truth"]["restitution"]) for r in rows}):
-    for kind, marker in (("simulation", "o-"), ("rendered", "s")):
+    for kind, method, marker in (("simulation", "factorial", "o-"), ("rendered", "factorial", "s"),
+                                 ("simulation", "bobyqa", "^--"), ("simulation", "nelder-mead", "v:")):
         pts = sorted((r["cpu_seconds"], r["parameters"]["friction"]["width"]) for r in rows
-                     if (r["truth"]["friction"], r["truth"]["restitution"]) == truth and r["experiment"] == kind)
+                     if (r["truth"]["friction"], r["truth"]["restitution"]) == truth and r["experiment"] == kind
+                     and r.get("method", "factorial") == method)
         if pts:
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker,
-                    label=f"mu = {truth[0]}, e = {truth[1]} ({'photos' if kind == 'rendered' else 'simulation'})")
+            what = "photos" if kind == "rendered" else ("simulation" if method == "factorial" else method)
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker, label=f"mu = {truth[0]}, e = {truth[1]} ({what})")
 ax.set_xlabel("CPU seconds of the fit's runs (levels^2 runs x rotations)")
 ax.set_ylabel("width of the 95 % interval of friction")
 ax.set_title("What the material fit's accuracy costs (D = 3 cm twin)")

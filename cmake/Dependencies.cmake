@@ -12,6 +12,7 @@ find_package(nlohmann_json 3 REQUIRED)                      # nlohmann-json3-dev
 find_package(CLI11 REQUIRED)                                # libcli11-dev
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)  # libtomlplusplus-dev
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx>=2.7)  # libnlopt-cxx-dev (its CMake config clashes with libnlopt-dev's)
 if(TUMBLER_BUILD_TESTS)
   find_package(GTest REQUIRED)                              # libgtest-dev, libgmock-dev
 endif()

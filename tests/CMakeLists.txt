@@ -80,6 +80,7 @@ tumbler_test_suite(sim unit
 tumbler_test_suite(material unit
   SOURCES
   estimate_test.cpp
+  search_test.cpp
   surrogate_test.cpp
   vary_test.cpp
   LIBS tumbler::material tumbler::sim fmt::fmt)

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,7 +25,8 @@ struct FitMaterialArgs {
   std::vector<std::string> experiment;
   std::string scene, output, report, cache;
   std::vector<std::string> vary, observables;
-  int levels = 0;
+  std::string method = "factorial";
+  int levels = 0, runs = 0;
   double rotations = 0.0;
   int threads = 1;
   bool no_fold = false;
@@ -41,7 +43,11 @@ int RunFitMaterial(const FitMaterialArgs& a, const GlobalFlags& flags) {
   for (const std::string& e : a.experiment) o.experiment.push_back(e);
   o.scene = a.scene;
   for (const std::string& v : a.vary) o.vary.push_back(material::ParseVary(v));
+  const std::optional<material::Method> method = material::ParseMethod(a.method);
+  if (!method) throw InputError(fmt::format("--method: expected factorial, bobyqa or nelder-mead, got '{}'", a.method));
+  o.method = *method;
   o.levels = a.levels;
+  o.runs = a.runs;
   if (a.rotations > 0.0) o.rotations = a.rotations;
   o.threads = a.threads;
   o.cache = a.cache.empty() ? DefaultCache(a.output) : std::filesystem::path(a.cache);
@@ -74,6 +80,13 @@ int RunFitMaterial(const FitMaterialArgs& a, const GlobalFlags& flags) {
     else
       std::printf("%-14s %s\n", p.key.c_str(), p.note.c_str());
   }
+  if (r.search) {
+    std::string best;
+    for (std::size_t i = 0; i < r.vary.size(); ++i)
+      best += fmt::format("{}{} = {:.4g}", i ? ", " : "", r.vary[i].key, r.search->best[i]);
+    std::printf("%s's lowest-misfit run: %s (misfit %.3g; %s)\n", std::string(material::MethodName(r.method)).c_str(),
+                best.c_str(), r.search->best_misfit, r.search->stop.c_str());
+  }
   for (const std::string& f : r.estimate.flat_directions) std::printf("flat direction: %s\n", f.c_str());
   for (const std::string& w : r.warnings) std::printf("note: %s\n", w.c_str());
   return 0;
@@ -100,6 +113,10 @@ Action AttachFitMaterial(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--levels", a->levels,
                  "Values per parameter in the full factorial design (default 5 for one parameter, 3 for more; "
                  "runs = levels^parameters)");
+  cmd.add_option("--method", a->method,
+                 "How the runs are chosen: factorial (default: a full grid, --levels), bobyqa or nelder-mead (NLopt "
+                 "minimising the single-run misfit, --runs of them); the estimate is made from the runs either way");
+  cmd.add_option("--runs", a->runs, "A search's budget of runs (default: levels^parameters, as the factorial)");
   cmd.add_option("--rotations", a->rotations, "Tumbler rotations per run after settling (default: the scene's)");
   cmd.add_option("--threads", a->threads, "Threads per DEM run")->check(CLI::Range(1, 256));
   cmd.add_option("--cache", a->cache,

@@ -38,6 +38,11 @@ bool FitMaterialOptions::IsValid(std::string* why) const {
     for (std::size_t j = 0; j < i; ++j)
       if (vary[i].key == vary[j].key) return fail(fmt::format("--vary {}: given twice", vary[i].key));
   if (levels != 0 && (levels < 3 || levels > 15)) return fail(fmt::format("--levels: expected 3..15, got {}", levels));
+  const int k = static_cast<int>(vary.size());
+  if (method == Method::kFactorial && runs != 0)
+    return fail("--runs: the factorial design's runs are levels^parameters (--levels); --runs is a search's budget");
+  if (method != Method::kFactorial && runs != 0 && (runs < k + 2 || runs > 1000))
+    return fail(fmt::format("--runs: expected {}..1000 for {} parameter(s), got {}", k + 2, k, runs));
   if (rotations && !(*rotations > 0.0 && *rotations <= 1000.0))
     return fail(fmt::format("--rotations: expected a number in (0, 1000], got {}", *rotations));
   if (threads < 1) return fail("--threads: expected >= 1");
@@ -237,6 +242,25 @@ void PictureLikePhotos(const Prepared& p, Evaluation* ev) {
   if (!std::filesystem::exists(ev->pictured)) internal::MeasureRunLikePhotos(ev->run, ev->pictured, p.photo);
 }
 
+// sum over the observables both sides measured of (sim - exp)^2 / (se_exp^2 + se_sim^2) for one run
+// (an observable without standard errors, a section edge, does not count).
+double Misfit(const std::map<std::string, Measured>& experiment, const std::map<std::string, Measured>& simulation) {
+  double misfit = 0.0;
+  for (const auto& [key, e] : experiment) {
+    const auto s = simulation.find(key);
+    if (s == simulation.end()) continue;
+    const double u2 = e.se * e.se + s->second.se * s->second.se;
+    if (u2 > 0.0 && std::isfinite(u2)) misfit += std::pow(s->second.value - e.value, 2) / u2;
+  }
+  return misfit;
+}
+
+std::vector<std::filesystem::path> SimulationFiles(const Evaluation& ev) {
+  std::vector<std::filesystem::path> sim = {ev.run};
+  if (!ev.pictured.empty()) sim.push_back(ev.pictured);
+  return sim;
+}
+
 // One run of the design: from the cache, or simulated now.
 Evaluation Evaluate(const FitMaterialOptions& o, const Prepared& p, const std::vector<double>& values,
                     const std::string& label) {
@@ -284,11 +308,8 @@ Evaluation Evaluate(const FitMaterialOptions& o, const Prepared& p, const std::v
 
 void MeasureRuns(const FitMaterialOptions& o, const Prepared& p, FitMaterialResult* r) {
   std::vector<Observed> observed;
-  for (const Evaluation& ev : r->evaluations) {
-    std::vector<std::filesystem::path> sim = {ev.run};
-    if (!ev.pictured.empty()) sim.push_back(ev.pictured);
-    observed.push_back(ObservablesOf(report::Compare(o.experiment, sim, o.compare), p.families));
-  }
+  for (const Evaluation& ev : r->evaluations)
+    observed.push_back(ObservablesOf(report::Compare(o.experiment, SimulationFiles(ev), o.compare), p.families));
   // The observables every run measured (a drift bin a run left with < 2 passes is dropped).
   for (const auto& [key, m] : observed.front().experiment) {
     bool everywhere = true;
@@ -322,6 +343,48 @@ void MeasureRuns(const FitMaterialOptions& o, const Prepared& p, FitMaterialResu
   r->estimate = EstimateParameters(o.vary, points, runs, o.estimate);
 }
 
+void RunDesign(const FitMaterialOptions& o, const Prepared& p, FitMaterialResult* r) {
+  const std::vector<std::vector<double>> design = Design(o.vary, r->levels);
+  for (std::size_t i = 0; i < design.size(); ++i) {
+    r->evaluations.push_back(Evaluate(o, p, design[i], fmt::format("run {}/{}", i + 1, design.size())));
+    PictureLikePhotos(p, &r->evaluations.back());  // cached or new
+    r->cpu_seconds += r->evaluations.back().cpu_seconds;
+  }
+}
+
+std::vector<double> ValuesAt(const std::vector<VaryRange>& vary, const std::vector<double>& u) {
+  std::vector<double> v;
+  for (std::size_t i = 0; i < vary.size(); ++i)
+    v.push_back(vary[i].lo + 0.5 * (std::clamp(u[i], -1.0, 1.0) + 1.0) * (vary[i].hi - vary[i].lo));
+  return v;
+}
+
+// NLopt picks each next run from the misfits of the runs before it (a point it asks for twice is
+// not run or counted twice).
+void RunSearch(const FitMaterialOptions& o, const Prepared& p, FitMaterialResult* r) {
+  const int k = static_cast<int>(o.vary.size());
+  SearchOptions s;
+  s.method = o.method;
+  s.budget =
+      o.runs > 0 ? o.runs : static_cast<int>(std::lround(std::pow(o.levels > 0 ? o.levels : (k == 1 ? 5 : 3), k)));
+  std::vector<double> misfits;
+  auto objective = [&](const std::vector<double>& u) {
+    const std::vector<double> values = ValuesAt(o.vary, u);
+    for (std::size_t i = 0; i < r->evaluations.size(); ++i)
+      if (r->evaluations[i].values == values) return misfits[i];
+    r->evaluations.push_back(Evaluate(
+        o, p, values, fmt::format("run {}/{} ({})", r->evaluations.size() + 1, s.budget, MethodName(o.method))));
+    Evaluation& ev = r->evaluations.back();
+    PictureLikePhotos(p, &ev);
+    r->cpu_seconds += ev.cpu_seconds;
+    const Observed ob = ObservablesOf(report::Compare(o.experiment, SimulationFiles(ev), o.compare), p.families);
+    misfits.push_back(Misfit(ob.experiment, ob.simulation));
+    return misfits.back();
+  };
+  const SearchResult found = MinimizeNoisy(k, s, objective);
+  r->search = SearchOutcome{ValuesAt(o.vary, found.best), found.best_value, found.stop};
+}
+
 }  // namespace
 
 FitMaterialResult FitMaterial(const FitMaterialOptions& options) {
@@ -333,30 +396,37 @@ FitMaterialResult FitMaterial(const FitMaterialOptions& options) {
   r.scene = options.scene.string();
   r.vary = options.vary;
   r.confidence = options.estimate.confidence;
+  r.method = options.method;
   r.levels = options.levels > 0 ? options.levels : (options.vary.size() == 1 ? 5 : 3);
   r.warnings = p.warnings;
   FileMeta m;
   WriteTumblerKeys(p.scene.keys(), &m);
   r.tumbler = report::TumblerFromMeta(m).Describe();
-  const std::vector<std::vector<double>> design = Design(options.vary, r.levels);
-  for (const std::vector<double>& values : design)  // every run's scene must load before the first runs
+  // Every run's scene must load before the first run (a search stays inside the same box).
+  for (const std::vector<double>& values : Design(options.vary, options.method == Method::kFactorial ? r.levels : 3))
     sim::ParseScene(EvaluationSceneText(p.scene_text, options.scene.string(), options.vary, values, p.setup),
                     options.scene.string());
   r.rotations = options.rotations.value_or(p.scene.integration.rotations.value_or(0.0));
   std::filesystem::create_directories(options.cache);
-  for (std::size_t i = 0; i < design.size(); ++i) {
-    r.evaluations.push_back(Evaluate(options, p, design[i], fmt::format("run {}/{}", i + 1, design.size())));
-    PictureLikePhotos(p, &r.evaluations.back());  // cached or new
-    r.cpu_seconds += r.evaluations.back().cpu_seconds;
-  }
+  if (options.method == Method::kFactorial)
+    RunDesign(options, p, &r);
+  else
+    RunSearch(options, p, &r);
   MeasureRuns(options, p, &r);
-  r.method = fmt::format(
-      "full factorial design of {} levels per parameter ({} runs of {:g} rotations), a quadratic response surface per "
-      "observable (least squares), chi2 with each observable's uncertainty max(experiment se, run-to-run scatter), "
-      "{:g} % intervals from the chi2 profile (threshold {:.3g} = chi2(1) quantile x S^2, S^2 = {:.3g}) widened to "
-      "hold a parametric bootstrap's ({} replicas of the experiment and the surfaces)",
-      r.levels, design.size(), r.rotations, 100.0 * options.estimate.confidence, r.estimate.threshold,
-      r.estimate.scale2, options.estimate.bootstrap);
+  const std::string runs =
+      options.method == Method::kFactorial
+          ? fmt::format("full factorial design of {} levels per parameter ({} runs of {:g} rotations)", r.levels,
+                        r.evaluations.size(), r.rotations)
+          : fmt::format("{} runs of {:g} rotations chosen by NLopt's {} minimising the single-run misfit ({})",
+                        r.evaluations.size(), r.rotations, options.method == Method::kBobyqa ? "BOBYQA" : "Nelder-Mead",
+                        r.search->stop);
+  if (options.method != Method::kFactorial) r.levels = 0;
+  r.description = fmt::format(
+      "{}, a quadratic response surface per observable (least squares), chi2 with each observable's uncertainty "
+      "max(experiment se, run-to-run scatter), {:g} % intervals from the chi2 profile (threshold {:.3g} = chi2(1) "
+      "quantile x S^2, S^2 = {:.3g}) widened to hold a parametric bootstrap's ({} replicas of the experiment and the "
+      "surfaces)",
+      runs, 100.0 * options.estimate.confidence, r.estimate.threshold, r.estimate.scale2, options.estimate.bootstrap);
   return r;
 }
 

@@ -170,7 +170,13 @@ nlohmann::json FitJson(const FitMaterialResult& r) {
   j["levels"] = r.levels;
   j["rotations_per_run"] = r.rotations;
   j["cpu_seconds"] = r.cpu_seconds;
-  j["method"] = r.method;
+  j["method"] = r.description;
+  j["design"] = MethodName(r.method);
+  if (r.search) {
+    nlohmann::json best;
+    for (std::size_t i = 0; i < r.vary.size(); ++i) best[r.vary[i].key] = Number(r.search->best[i]);
+    j["search"] = {{"best", best}, {"best_misfit", Number(r.search->best_misfit)}, {"stop", r.search->stop}};
+  }
   j["warnings"] = r.warnings;
   return j;
 }
@@ -183,7 +189,7 @@ std::string FitReportHtml(const FitMaterialResult& r) {
       "td,th{border:1px solid #ccc;padding:2px 8px;text-align:right}</style></head><body>";
   h += fmt::format("<h1>Material fit</h1><p>Experiment: {}<br>Scene: {} ({})<br>{}</p>",
                    EscapeMarkup(fmt::format("{}", fmt::join(r.experiment, ", "))), EscapeMarkup(r.scene),
-                   EscapeMarkup(r.tumbler), EscapeMarkup(r.method));
+                   EscapeMarkup(r.tumbler), EscapeMarkup(r.description));
   if (!e.ok) h += fmt::format("<p><b>No fit:</b> {}</p>", EscapeMarkup(e.failure));
   h += "<h2>Fitted values</h2><table><tr><th>parameter</th><th>value</th><th>interval</th><th>range</th>"
        "<th>note</th></tr>";
@@ -192,6 +198,15 @@ std::string FitReportHtml(const FitMaterialResult& r) {
                      EscapeMarkup(p.key), p.identifiable ? fmt::format("{:.3g}", p.value) : "not identifiable",
                      p.interval_lo, p.interval_hi, p.lo, p.hi, EscapeMarkup(p.note));
   h += "</table>";
+  if (r.search) {
+    std::string best;
+    for (std::size_t i = 0; i < r.vary.size(); ++i)
+      best += fmt::format("{}{} = {:.3g}", i ? ", " : "", r.vary[i].key, r.search->best[i]);
+    h += fmt::format(
+        "<p>The optimiser's own answer, the run with the lowest misfit: {} (misfit {:.3g}; it stopped "
+        "because {}). It has no interval: the table above is the surrogate's estimate from all its runs.</p>",
+        EscapeMarkup(best), r.search->best_misfit, EscapeMarkup(r.search->stop));
+  }
   h += fmt::format("<p>chi2_min = {:.3g} with {} degrees of freedom; S^2 = {:.3g}; interval threshold {:.3g}.</p>",
                    e.chi2_min, e.dof, e.scale2, e.threshold);
   for (const std::string& f : e.flat_directions) h += fmt::format("<p>Flat direction: {}</p>", EscapeMarkup(f));

@@ -81,6 +81,10 @@ TEST(FitMaterialCli, RefusesARangeOutsideTheMaterialsValidRange) {
   const fs::path exp = ShortExperiment(d, "0.03", true);
   ExpectRefused(d, Q(exp) + " --scene " + Q(kScene) + " --vary restitution=0.4:1.2", "outside the valid range");
   ExpectRefused(d, Q(exp) + " --scene " + Q(kScene) + " --vary density=1000:2000", "not a material key");
+  ExpectRefused(d, Q(exp) + " --scene " + Q(kScene) + " --vary friction=0.2:1.0 --method cma-es", "--method");
+  ExpectRefused(d, Q(exp) + " --scene " + Q(kScene) + " --vary friction=0.2:1.0 --runs 7", "a search's budget");
+  ExpectRefused(d, Q(exp) + " --scene " + Q(kScene) + " --vary friction=0.2:1.0 --method bobyqa --runs 2",
+                "--runs: expected 3..1000");
 }
 
 TEST(FitMaterialCli, RefusesASceneOfAnotherTumbler) {
@@ -139,6 +143,22 @@ TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
   const nlohmann::json j2 = nlohmann::json::parse(again.out);
   for (const auto& ev : j2["evaluations"]) EXPECT_TRUE(ev["cached"].get<bool>());
   EXPECT_EQ(j2["parameters"], j["parameters"]);
+
+  // NLopt's BOBYQA choosing the runs (its first three, the centre and +-0.5 of the half range, are
+  // points of the factorial above: from the cache), the same estimator on them.
+  const auto bobyqa = RunCli("fit-material " + Q(d / "exp.h5") + " --scene " + Q(scene) +
+                             " --vary friction=0.2:1.0 --method bobyqa --runs 5 --threads 1 --cache " +
+                             Q(d / "fit.runs") + " -o " + Q(d / "bobyqa.json") + " --json -q");
+  ASSERT_EQ(bobyqa.exit_code, 0) << bobyqa.err;
+  const nlohmann::json b = nlohmann::json::parse(bobyqa.out);
+  EXPECT_EQ(b["design"], "bobyqa");
+  EXPECT_EQ(j["design"], "factorial");
+  ASSERT_LE(b["evaluations"].size(), 5u);
+  EXPECT_TRUE(b["evaluations"][0]["cached"].get<bool>());
+  const double best = b["search"]["best"]["friction"];
+  std::printf("bobyqa: lowest-misfit run at friction %.3f (truth 0.45), %zu runs\n", best, b["evaluations"].size());
+  EXPECT_NEAR(best, 0.45, 0.2);
+  EXPECT_NE(b["method"].get<std::string>().find("BOBYQA"), std::string::npos);
 }
 
 // The twin through the cameras: the experiment's angle of repose is measured by `tumbler repose`
