@@ -1,8 +1,9 @@
 // `tumbler drift FILE.h5... [--fold] [--bin-width 1.25] [--json]`: the paper's drift recipe
 // (Sec. III B and its footnote) on one side's passes, without a report: bins of 1.25 d in z/w
 // with means and 95 % confidence intervals, the weighted cubic with sampling weights N/n, its
-// lack-of-fit F-test at 1 %, and the fitted maximum and its position. Several files are one
-// side (their passes pooled), as in `tumbler compare`.
+// lack-of-fit F-test at 1 %, the fitted extremum and its position, and the poleward peak (the
+// paper's Delta z_max: the fit's interior maximum) with a bootstrap interval. Several files are
+// one side (their passes pooled), as in `tumbler compare`.
 #include <cmath>
 #include <memory>
 #include <string>
@@ -24,6 +25,7 @@ struct DriftArgs {
   bool fold = false;
   double bin_width = 1.25;
   int degree = 3;
+  int peak_replicas = 400;
   std::vector<double> region;  // lo, hi in z/w: the mean drift of the passes there
 };
 
@@ -51,6 +53,7 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
   o.fold = a.fold;
   o.bin_width_d = a.bin_width;
   o.fit_degree = a.degree;
+  o.peak_replicas = a.peak_replicas;
   std::string why;
   if (!o.IsValid(&why)) throw InputError(why);
   std::vector<std::filesystem::path> paths(a.files.begin(), a.files.end());
@@ -84,6 +87,14 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
                     {"z_over_w", s.master.z_max_over_w},
                     {"dz_over_d", s.master.dz_max_over_d},
                     {"note", s.master.note}};
+    j["peak"] = {{"found", s.peak.found},
+                 {"z_over_w", JsonNumber(s.peak.z_over_w)},
+                 {"dz_over_d", JsonNumber(s.peak.dz_over_d)},
+                 {"z_interval", {JsonNumber(s.peak.z_lo), JsonNumber(s.peak.z_hi)}},
+                 {"dz_interval", {JsonNumber(s.peak.dz_lo), JsonNumber(s.peak.dz_hi)}},
+                 {"replicas", s.peak.replicas},
+                 {"replicas_with_peak", s.peak.replicas_with_peak},
+                 {"note", s.peak.note}};
     if (a.region.size() == 2) {
       const RegionMean r = MeanIn(s, a.region[0], a.region[1]);
       j["region"] = {{"lo", a.region[0]}, {"hi", a.region[1]}, {"n", r.n}, {"mean", r.mean}, {"ci_half", r.ci_half}};
@@ -107,6 +118,14 @@ int RunDrift(const DriftArgs& a, const GlobalFlags& flags) {
   if (s.master.ok)
     std::printf("fitted extremum: dz/d = %.3f at z/w = %.3f%s\n", s.master.dz_max_over_d, s.master.z_max_over_w,
                 s.master.note.empty() ? "" : (" (" + s.master.note + ")").c_str());
+  if (s.peak.found)
+    std::printf(
+        "poleward peak: dz/d = %.3f [%.3f, %.3f] at z/w = %.3f [%.3f, %.3f] (95 %%, %d of %d bootstrap "
+        "replicas have one)%s\n",
+        s.peak.dz_over_d, s.peak.dz_lo, s.peak.dz_hi, s.peak.z_over_w, s.peak.z_lo, s.peak.z_hi,
+        s.peak.replicas_with_peak, s.peak.replicas, s.peak.note.empty() ? "" : ("; " + s.peak.note).c_str());
+  else
+    std::printf("poleward peak: none (%s)\n", s.peak.note.c_str());
   if (a.region.size() == 2) {
     const RegionMean r = MeanIn(s, a.region[0], a.region[1]);
     std::printf("%g < z/w < %g: dz/d = %.3f +- %.3f (95 %%, %zu passes)\n", a.region[0], a.region[1], r.mean, r.ci_half,
@@ -131,6 +150,10 @@ Action AttachDrift(CLI::App& cmd, const GlobalFlags& flags) {
       ->expected(2);
   cmd.add_option("--degree", a->degree, "Degree of the weighted polynomial (the paper: 3, a cubic)")
       ->check(CLI::Range(1, 4));
+  cmd.add_option("--peak-replicas", a->peak_replicas,
+                 "Bootstrap replicas (passes resampled, refitted) for the 95 % interval of the poleward peak, the "
+                 "fit's interior maximum (the paper's dz_max); 0: no interval")
+      ->check(CLI::Range(0, 100000));
   return [a, &flags] { return RunDrift(*a, flags); };
 }
 

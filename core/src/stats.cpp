@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <tuple>
 #include <utility>
 
 #include <Eigen/QR>
@@ -301,6 +302,39 @@ LackOfFitTest TestLackOfFit(const PolynomialFit& fit, std::span<const double> x,
 
 // ---- master curves -----------------------------------------------------------------------
 
+namespace {
+
+constexpr int kExtremumGrid = 2000;
+
+// Brent's method for the maximum of sign * fit within one grid step of z (never worse than z).
+std::pair<double, double> RefineMaximum(const PolynomialFit& fit, double sign, double z, double step) {
+  double best_v = sign * fit.Evaluate(z);
+  const auto r = boost::math::tools::brent_find_minima([&fit, sign](double zz) { return -sign * fit.Evaluate(zz); },
+                                                       z - step, z + step, 52);
+  if (-r.second >= best_v) return {r.first, -r.second};
+  return {z, best_v};
+}
+
+}  // namespace
+
+InteriorPeak InteriorMaximum(const PolynomialFit& fit, double lo, double hi) {
+  if (!(lo < hi) || !std::isfinite(lo) || !std::isfinite(hi))
+    throw InputError(fmt::format("interior maximum: range: expected lo < hi, got [{}, {}]", lo, hi));
+  const double step = (hi - lo) / kExtremumGrid;
+  InteriorPeak peak;
+  double prev = fit.Evaluate(lo), here = fit.Evaluate(lo + step);
+  for (int i = 1; i < kExtremumGrid; ++i) {
+    const double next = fit.Evaluate(lo + step * (i + 1));
+    if (here > prev && here >= next) {  // a local maximum strictly inside the range
+      const auto [z, v] = RefineMaximum(fit, 1.0, lo + step * i, step);
+      if (!peak.found || v > peak.value) peak = {true, z, v};
+    }
+    prev = here;
+    here = next;
+  }
+  return peak;
+}
+
 MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi, std::span<const double> z,
                                std::span<const double> dz) {
   CheckSameLength(z, dz, "master curve");
@@ -308,7 +342,7 @@ MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi, s
     throw InputError(fmt::format("master curve: range: expected lo < hi, got [{}, {}]", lo, hi));
   MasterCurve m;
   // The extremum of sign * fit on [lo, hi]: a grid, then Brent's method around the best node.
-  const int N = 2000;
+  const int N = kExtremumGrid;
   const double step = (hi - lo) / N;
   auto extremum = [&](double sign, bool* at_boundary) {
     int best = 0;
@@ -322,14 +356,7 @@ MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi, s
     }
     double zb = lo + step * best;
     *at_boundary = best == 0 || best == N;
-    if (!*at_boundary) {
-      const auto r = boost::math::tools::brent_find_minima([&fit, sign](double zz) { return -sign * fit.Evaluate(zz); },
-                                                           zb - step, zb + step, 52);
-      if (-r.second >= best_v) {
-        zb = r.first;
-        best_v = -r.second;
-      }
-    }
+    if (!*at_boundary) std::tie(zb, best_v) = RefineMaximum(fit, sign, zb, step);
     return std::pair<double, double>{zb, sign * best_v};
   };
   bool max_edge = false, min_edge = false;

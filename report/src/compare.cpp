@@ -228,6 +228,7 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
   side->bins = std::move(s.bins);
   side->fit = std::move(s.fit);
   side->master = std::move(s.master);
+  side->peak = std::move(s.peak);
   if (!side->fit.ok) {
     side->missing.push_back(SideName(*side) + ": weighted fit not computed: " + side->fit.note);
   }
@@ -426,6 +427,9 @@ bool CompareOptions::IsValid(std::string* why) const {
   }
   if (min_bin_count < 2) {
     return fail(fmt::format("minimum bin count: expected at least 2, got {}", min_bin_count));
+  }
+  if (peak_replicas < 0 || peak_replicas > 100000) {
+    return fail(fmt::format("peak replicas: expected 0..100000, got {}", peak_replicas));
   }
   if (!(repose_skip_rotations >= 0.0) || !std::isfinite(repose_skip_rotations)) {
     return fail(fmt::format("repose spin-up: expected rotations >= 0, got {}", repose_skip_rotations));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include <boost/math/distributions/normal.hpp>
 #include <fmt/format.h>
@@ -15,6 +16,61 @@ namespace tumbler::report::detail {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+core::PolynomialFit WeightedFit(const std::vector<double>& x, const std::vector<double>& y, int degree,
+                                const core::BinOptions& bins) {
+  return core::FitPolynomial(x, y, degree, core::SamplingWeights(x, bins));
+}
+
+double Quantile(std::vector<double> v, double q) {  // linear interpolation between order statistics
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  return i + 1 < v.size() ? v[i] + (pos - i) * (v[i + 1] - v[i]) : v.back();
+}
+
+// The fit's interior maximum on (0, hi), and its percentile interval from `replicas` bootstrap
+// resamples of the passes (each refitted with its own sampling weights). The replicas' seed is
+// fixed: the same passes give the same interval.
+DriftPeak PeakOf(const core::PolynomialFit& fit, const std::vector<double>& x, const std::vector<double>& y, double hi,
+                 const core::BinOptions& bins, int degree, int replicas, double confidence) {
+  DriftPeak peak;
+  const core::InteriorPeak p = core::InteriorMaximum(fit, 0.0, hi);
+  peak.found = p.found;
+  peak.z_over_w = p.found ? p.z : kNaN;
+  peak.dz_over_d = p.found ? p.value : kNaN;
+  peak.z_lo = peak.z_hi = peak.dz_lo = peak.dz_hi = kNaN;
+  if (!p.found) peak.note = "the fitted curve has no interior maximum on z > 0 (monotone there, or a minimum only)";
+  if (p.found && p.value < 0.0)
+    peak.note = "the fitted curve's interior maximum lies below zero: a local maximum, not a poleward drift";
+  if (replicas <= 0) return peak;
+  std::mt19937_64 rng(20130712);
+  std::uniform_int_distribution<std::size_t> pick(0, x.size() - 1);
+  std::vector<double> zs, dzs, rx(x.size()), ry(y.size());
+  for (int r = 0; r < replicas; ++r) {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      const std::size_t k = pick(rng);
+      rx[i] = x[k];
+      ry[i] = y[k];
+    }
+    try {
+      const core::InteriorPeak q = core::InteriorMaximum(WeightedFit(rx, ry, degree, bins), 0.0, hi);
+      if (q.found) zs.push_back(q.z), dzs.push_back(q.value);
+    } catch (const InputError&) {  // a replica with too few distinct positions: no peak
+    }
+  }
+  peak.replicas = replicas;
+  peak.replicas_with_peak = static_cast<int>(zs.size());
+  if (zs.size() >= 10) {
+    const double a = 0.5 * (1.0 - confidence);
+    peak.z_lo = Quantile(zs, a), peak.z_hi = Quantile(zs, 1.0 - a);
+    peak.dz_lo = Quantile(dzs, a), peak.dz_hi = Quantile(dzs, 1.0 - a);
+  }
+  if (peak.replicas_with_peak < (1.0 - 0.5 * (1.0 - confidence)) * replicas)
+    peak.note += fmt::format("{}only {} of {} bootstrap replicas have an interior maximum: the peak is not certain",
+                             peak.note.empty() ? "" : "; ", peak.replicas_with_peak, replicas);
+  return peak;
+}
 
 }  // namespace
 
@@ -43,7 +99,7 @@ DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>&
   core::PolynomialFit fit;
   try {
     const std::vector<double> weights = core::SamplingWeights(x, bo);
-    fit = core::FitPolynomial(x, y, options.fit_degree, weights);
+    fit = WeightedFit(x, y, options.fit_degree, bo);
     std::vector<long> group(x.size());
     for (std::size_t i = 0; i < x.size(); ++i) group[i] = core::BinIndex(x[i], bo);
     const core::LackOfFitTest lof = core::TestLackOfFit(fit, x, y, weights, group, options.lack_of_fit_alpha);
@@ -77,6 +133,7 @@ DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>&
     out.master.note = "no passes at z > 0";
     return out;
   }
+  out.peak = PeakOf(fit, x, y, hi, bo, options.fit_degree, options.peak_replicas, options.confidence);
   const core::MasterCurve m = core::NormaliseByMaximum(fit, 0.0, hi, bx, by);
   if (!m.valid) {
     out.master.note = m.message.empty() ? "the fitted curve has no positive maximum" : m.message;

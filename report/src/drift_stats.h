@@ -12,6 +12,7 @@ struct DriftStats {
   std::vector<DriftBin> bins;  // non-empty bins, ascending
   DriftFit fit;
   MasterCurve master;
+  DriftPeak peak;
 };
 
 // x = z/w, y = dz/d (same length, finite). Bins of width `bin_width` (z/w) with an edge at 0,

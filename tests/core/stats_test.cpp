@@ -277,6 +277,35 @@ TEST(MasterCurve, MaximumOfTheFittedCurve) {
   EXPECT_GT(mp.dz_max, 1.0);
 }
 
+TEST(MasterCurve, InteriorMaximumIsThePeakNotTheLargerNegativeEnd) {
+  // The cones' shape (Fig. 10): up to +0.25 at z = 0.3, down to -0.5 at z = 1. The largest
+  // excursion is the negative end (NormaliseByMaximum normalises by it); the peak is interior.
+  const double k = 0.75 / 0.49;
+  std::vector<double> z, dz;
+  for (int i = 0; i <= 20; ++i) {
+    z.push_back(0.05 * i);
+    dz.push_back(0.25 - k * std::pow(z.back() - 0.3, 2));
+  }
+  const PolynomialFit f = FitPolynomial(z, dz, 2);
+  EXPECT_TRUE(NormaliseByMaximum(f, 0.0, 1.0, z, dz).by_minimum);
+  const InteriorPeak p = InteriorMaximum(f, 0.0, 1.0);
+  ASSERT_TRUE(p.found);
+  EXPECT_NEAR(p.z, 0.3, 1e-7);
+  EXPECT_NEAR(p.value, 0.25, 1e-12);
+  // A rising line and a curve with only an interior minimum have no peak.
+  EXPECT_FALSE(InteriorMaximum(FitPolynomial(z, z, 1), 0.0, 1.0).found);
+  std::vector<double> bowl;
+  for (double zi : z) bowl.push_back(std::pow(zi - 0.5, 2));
+  EXPECT_FALSE(InteriorMaximum(FitPolynomial(z, bowl, 2), 0.0, 1.0).found);
+  // Two local maxima (a quartic): the higher one.
+  std::vector<double> twin;
+  for (double zi : z) twin.push_back(-std::pow(zi - 0.2, 2) * std::pow(zi - 0.8, 2) + 0.01 * zi);
+  const InteriorPeak t = InteriorMaximum(FitPolynomial(z, twin, 4), -0.2, 1.2);
+  ASSERT_TRUE(t.found);
+  EXPECT_NEAR(t.z, 0.8, 0.02);
+  EXPECT_THROW(InteriorMaximum(f, 1.0, 0.0), InputError);
+}
+
 TEST(DriftAnalysis, PaperRecipeOnASyntheticCubicDrift) {
   // dz(z) = 1.2 d * g(z/w) with g(s) = (3 sqrt(3)/2) s (1 - s^2), whose maximum 1 is at
   // s = 1/sqrt(3); 6000 samples spread over the axis as in the paper's simulation, noise 1 d.

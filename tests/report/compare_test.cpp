@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -174,6 +175,44 @@ TEST(Compare, WeightedCubicRecoveredAndStraightLineRejectedByLackOfFit) {
     EXPECT_LT(fit.p_value, 1e-10);
     EXPECT_FALSE(fit.accepted);
   }
+}
+
+TEST(Compare, PolewardPeakWithABootstrapIntervalThatHoldsTheTruth) {
+  // Folded passes from a parabola with its peak +0.3 d at z/w = 0.3 and -0.45 d at the pole (the
+  // cones' shape), noise 0.5 d, 4000 passes uniform in z/w: the fitted extremum is the pole end,
+  // the peak is interior, and its bootstrap interval holds the truth.
+  const fs::path dir = Dir("peak");
+  std::mt19937 gen(5);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  std::uniform_real_distribution<double> where(0.0, 1.0);
+  std::vector<double> z, dz;
+  for (int i = 0; i < 4000; ++i) {
+    const double x = where(gen);
+    z.push_back(x * kW);
+    dz.push_back((0.3 - 1.5 * (x - 0.3) * (x - 0.3) + noise(gen)) * kd);
+  }
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 10), {PassesTable(z, dz)});
+  report::CompareOptions o;
+  o.fit_degree = 2;
+  o.peak_replicas = 300;
+  const report::SideAnalysis s = report::AnalyzeSide({dir / "SIM.h5"}, "simulation", o);
+  const report::DriftPeak& p = s.peak;
+  ASSERT_TRUE(p.found) << p.note;
+  EXPECT_EQ(p.replicas, 300);
+  EXPECT_GT(p.replicas_with_peak, 290);
+  EXPECT_LE(p.z_lo, 0.3);
+  EXPECT_GE(p.z_hi, 0.3);
+  EXPECT_LE(p.dz_lo, 0.3);
+  EXPECT_GE(p.dz_hi, 0.3);
+  EXPECT_LT(p.z_hi - p.z_lo, 0.15);  // informative: the parabola's curvature pins it
+  EXPECT_LT(p.dz_hi - p.dz_lo, 0.15);
+  EXPECT_TRUE(p.z_lo < p.z_over_w && p.z_over_w < p.z_hi);
+  EXPECT_LT(s.master.dz_max_over_d, 0.0);  // the fitted extremum: the pole end, as before
+  // Without replicas: the peak, no interval; the same peak.
+  o.peak_replicas = 0;
+  const report::SideAnalysis s0 = report::AnalyzeSide({dir / "SIM.h5"}, "simulation", o);
+  EXPECT_DOUBLE_EQ(s0.peak.z_over_w, p.z_over_w);
+  EXPECT_TRUE(std::isnan(s0.peak.z_lo));
 }
 
 TEST(Compare, BandAndResidenceDifferencesWithCombinedUncertainty) {

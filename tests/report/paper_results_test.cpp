@@ -54,6 +54,7 @@ TEST(PaperResults, TheStatisticsStillGiveTheCommittedNumbers) {
     o.fold = j.at("folded").get<bool>();
     o.bin_width_d = j.at("bin_width_d").get<double>();
     o.fit_degree = j.at("fit").at("degree").get<int>();
+    if (j.contains("peak")) o.peak_replicas = j.at("peak").at("replicas").get<int>();
     const report::SideAnalysis s = report::AnalyzeSide(std::vector<fs::path>{h5}, "simulation", o);
     EXPECT_EQ(s.z_over_w.size(), j.at("passes").get<std::size_t>());
     const nlohmann::json& bins = j.at("bins");
@@ -69,6 +70,15 @@ TEST(PaperResults, TheStatisticsStillGiveTheCommittedNumbers) {
     EXPECT_EQ(s.master.ok, j.at("maximum").at("ok").get<bool>());
     ExpectSame(Num(j.at("maximum").at("z_over_w")), s.master.z_max_over_w, "z_max / w");
     ExpectSame(Num(j.at("maximum").at("dz_over_d")), s.master.dz_max_over_d, "dz_max / d");
+    if (j.contains("peak")) {  // the poleward peak and its bootstrap interval (fixed seed: exact)
+      const nlohmann::json& pk = j.at("peak");
+      EXPECT_EQ(s.peak.found, pk.at("found").get<bool>());
+      ExpectSame(Num(pk.at("z_over_w")), s.peak.z_over_w, "peak z / w");
+      ExpectSame(Num(pk.at("dz_over_d")), s.peak.dz_over_d, "peak dz / d");
+      ExpectSame(Num(pk.at("dz_interval")[0]), s.peak.dz_lo, "peak dz low");
+      ExpectSame(Num(pk.at("dz_interval")[1]), s.peak.dz_hi, "peak dz high");
+      EXPECT_EQ(s.peak.replicas_with_peak, pk.at("replicas_with_peak").get<int>());
+    }
   }
 }
 

@@ -129,6 +129,16 @@ struct MasterCurve {
 MasterCurve NormaliseByMaximum(const PolynomialFit& fit, double lo, double hi, std::span<const double> z,
                                std::span<const double> dz);
 
+// The fitted polynomial's highest interior local maximum on (lo, hi): a peak, not an end of the
+// range (the paper's Delta z_max of a curve that rises from the equator and falls toward the
+// pole). A grid of 2000 steps, refined by Brent's method; found = false when the curve has no
+// interior maximum on the range (monotone there, or a minimum only).
+struct InteriorPeak {
+  bool found = false;
+  double z = 0.0, value = 0.0;
+};
+InteriorPeak InteriorMaximum(const PolynomialFit& fit, double lo, double hi);
+
 // The paper's whole recipe for a drift curve: bins (means, 95 % CIs, counts), sampling weights
 // N/n, weighted polynomial fit, lack-of-fit F-test with replicates = points sharing a bin, and
 // the master-curve normalisation by the fitted maximum on the data range.

@@ -51,6 +51,9 @@ struct CompareOptions {
   // The seed-spread null: runs of the simulation's scene with other seeds (one file each),
   // analysed like the simulation; replica - simulation is what chance alone gives.
   std::vector<std::filesystem::path> simulation_replicas;
+  // Bootstrap replicas (passes resampled, the fit made again) for the interval of the drift's
+  // poleward peak (DriftPeak); 0: the peak without an interval.
+  int peak_replicas = 0;
   double repose_skip_rotations = 0.25;  // free-surface frames before this many rotations (the
                                         // spin-up from rest) are left out of the repose angle
 
@@ -101,6 +104,19 @@ struct MasterCurve {
   double dz_max_over_d = 0.0;         // fitted maximum, dz/d
   std::vector<double> x, y, ci_half;  // bin means normalised: z/z_max, dz/dz_max (z > 0 bins)
   std::vector<double> fit_x, fit_y;   // the fit normalised the same way
+  std::string note;
+};
+
+// The paper's Delta z_max: the fitted curve's highest interior maximum on z > 0 (a peak the drift
+// rises to and falls from, e.g. Fig. 10's cones at z/w ~ 0.25, Fig. 8a's sphere at ~ 0.6), which
+// MasterCurve does not give when the curve's largest excursion is negative (toward the pole).
+struct DriftPeak {
+  bool found = false;  // the fit has an interior maximum
+  double z_over_w = 0.0, dz_over_d = 0.0;
+  // Percentile interval (CompareOptions::confidence) of the replicas that have a peak; NaN
+  // without replicas. replicas_with_peak / replicas says how sure the peak itself is.
+  double z_lo = 0.0, z_hi = 0.0, dz_lo = 0.0, dz_hi = 0.0;
+  int replicas = 0, replicas_with_peak = 0;
   std::string note;
 };
 
@@ -161,6 +177,7 @@ struct SideAnalysis {
   std::vector<DriftBin> bins;               // every non-empty bin, ascending z
   DriftFit fit;
   MasterCurve master;
+  DriftPeak peak;
 
   std::vector<BandPoint> band;                        // ascending rotations
   std::vector<SectionPlane> sections;                 // ascending plane_x
