@@ -1,0 +1,153 @@
+#!/usr/bin/python3
+"""paper_figures.py -- the paper-scale results of results/paper/ as the paper's figures.
+
+Reads every NAME.h5 in results/paper/ (the observation files reproduce_paper.sh commits), runs
+`tumbler drift --fold --json` on each (cones: the paper's parabola, spheres: its cubic; bins of
+2.5 d so a bin holds a few hundred passes) and draws, beside the paper's own values:
+
+  fig8_spheres.png  folded drift per pass against z/w for every sphere run, with the paper's
+                    Fig. 8a (D = 14 cm, f = 50 %: 0 at the equator, ~1.2 d at z/w ~ 0.6,
+                    ~-0.2 d at the pole; a sketch of the text, not data) as a reference curve;
+  fig10_cones.png   the cones' drift against z/w and, inset, the poleward peak Delta z_max
+                    (the fit's interior maximum, 95 % bootstrap interval) against D_e with the
+                    paper's spheres of the same diameter (D = 14 cm: 1.2 d, D = 10 cm: 1.2/1.8 d);
+  fig11_collapse.png  Delta z / Delta z_max against z / z_max for every run with a poleward peak,
+                    cones and spheres apart (the paper: one parabola for the cones, one cubic for
+                    the spheres).
+
+Usage: /usr/bin/python3 scripts/paper_figures.py [--tumbler BUILD/app/tumbler] [--out DIR]
+Needs python3-matplotlib (Debian). Writes DIR/*.png (default results/paper/figures) and prints
+one line per run: its peak and where it lies.
+"""
+import argparse
+import glob
+import json
+import os
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Fig. 8a as report/src/paper_values.cpp draws it: c1 x + c2 x^2 + c3 x^3 (p(0.6) = 1.2, p(1) = -0.2).
+PAPER_FIG8 = (2.05, 19.0 / 6.0, -65.0 / 12.0)
+PAPER_SPHERE_PEAK = {14: 1.2, 10: 1.2 / 1.8}  # d; D = 10 cm from the D14/D10 ratio 1.8 (Fig. 8b)
+
+
+def drift(tumbler, h5, degree):
+    out = subprocess.run([tumbler, "drift", h5, "--fold", "--degree", str(degree), "--bin-width", "2.5", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    return json.loads(out)
+
+
+def kind_of(name):
+    return "cone" if name.startswith("cone") else "sphere"
+
+
+def poly(coefficients, x):
+    return sum(c * x**k for k, c in enumerate(coefficients))
+
+
+def curve(ax, j, label, style="-", colour=None):
+    xs = [b["center"] for b in j["bins"]]
+    ys = [b["mean"] for b in j["bins"]]
+    es = [b["ci_half"] if b["ci_half"] is not None else 0 for b in j["bins"]]
+    line = ax.errorbar(xs, ys, yerr=es, fmt="o", ms=3, capsize=2, label=label, color=colour)
+    if j["fit"]["ok"]:
+        grid = [i / 100 for i in range(101)]
+        ax.plot(grid, [poly(j["fit"]["coefficients"], x) for x in grid], style, color=line[0].get_color(), lw=1)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--tumbler", default=os.path.join(ROOT, "build/release/app/tumbler"))
+    ap.add_argument("--out", default=os.path.join(ROOT, "results/paper/figures"))
+    a = ap.parse_args()
+    if not os.access(a.tumbler, os.X_OK):
+        sys.exit(f"paper_figures: no tumbler binary at {a.tumbler} (--tumbler)")
+    runs = {}
+    for h5 in sorted(glob.glob(os.path.join(ROOT, "results/paper/*.h5"))):
+        name = os.path.basename(h5)[:-3]
+        runs[name] = drift(a.tumbler, h5, 2 if kind_of(name) == "cone" else 3)
+        p = runs[name]["peak"]
+        where = (f"{p['dz_over_d']:+.3f} [{p['dz_interval'][0]:+.3f}, {p['dz_interval'][1]:+.3f}] d at z/w "
+                 f"{p['z_over_w']:.3f} [{p['z_interval'][0]:.3f}, {p['z_interval'][1]:.3f}]") if p["found"] else "none"
+        print(f"{name}: {runs[name]['passes']} passes, poleward peak {where} ({p['replicas_with_peak']} of "
+              f"{p['replicas']} replicas)")
+    os.makedirs(a.out, exist_ok=True)
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    grid = [i / 100 for i in range(101)]
+    ax.plot(grid, [poly((0.0,) + PAPER_FIG8, x) for x in grid], "k--", lw=2,
+            label="paper Fig. 8a (D = 14 cm, f = 50 %, 10 rpm; sketch)")
+    for name, j in runs.items():
+        if kind_of(name) == "sphere":
+            curve(ax, j, f"{name} ({j['passes']} passes)")
+    ax.axhline(0, color="grey", lw=0.5)
+    ax.set_xlabel("z / w (folded: poleward drift > 0)")
+    ax.set_ylabel("drift per pass  Δz / d")
+    ax.set_title("Spheres: folded drift per pass, bins of 2.5 d, cubic fit")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig8_spheres.png"), dpi=110)
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    cones = {n: j for n, j in runs.items() if kind_of(n) == "cone"}
+    for name, j in cones.items():
+        curve(ax, j, f"{name} ({j['passes']} passes)")
+    ax.axhline(0, color="grey", lw=0.5)
+    ax.axvline(0.25, color="k", ls=":", lw=1, label="paper: maximum at z/w ≈ 0.25")
+    ax.set_xlabel("z / w (folded)")
+    ax.set_ylabel("Δz / d")
+    ax.set_title("Double cones: folded drift per pass, parabola fit")
+    ax.legend(fontsize=7, loc="lower left")
+    inset = ax.inset_axes([0.62, 0.62, 0.35, 0.33])
+    for name, j in cones.items():
+        p = j["peak"]
+        de = float(name.split("_De")[1][:2])
+        if p["found"] and p["dz_interval"][0] is not None:
+            inset.errorbar([de], [p["dz_over_d"]], yerr=[[p["dz_over_d"] - p["dz_interval"][0]],
+                                                        [p["dz_interval"][1] - p["dz_over_d"]]], fmt="o", ms=3)
+    for dia, peak in PAPER_SPHERE_PEAK.items():
+        inset.plot([dia], [peak], "k*", ms=7)
+    inset.set_xlabel("D_e (cm); ★ paper's sphere", fontsize=6)
+    inset.set_ylabel("Δz_max / d", fontsize=6)
+    inset.tick_params(labelsize=6)
+    inset.set_xlim(6, 15)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig10_cones.png"), dpi=110)
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8), sharey=True)
+    for ax, kind, shape in ((axes[0], "cone", "parabola"), (axes[1], "sphere", "cubic")):
+        for name, j in runs.items():
+            p = j["peak"]
+            if kind_of(name) != kind or not p["found"] or not p["dz_over_d"] > 0:
+                continue
+            xs = [b["center"] / p["z_over_w"] for b in j["bins"]]
+            ys = [b["mean"] / p["dz_over_d"] for b in j["bins"]]
+            dots = ax.plot(xs, ys, "o", ms=3, alpha=0.5)
+            grid = [i / 100 for i in range(101)]
+            ax.plot([x / p["z_over_w"] for x in grid], [poly(j["fit"]["coefficients"], x) / p["dz_over_d"] for x in grid],
+                    "-", color=dots[0].get_color(), lw=1.5, label=f"{name} (fit; dots: bins)")
+        s = [i / 100 for i in range(0, 301)]
+        if kind == "cone":  # through 0 at the equator and 1 at the peak
+            ax.plot(s, [2 * x - x * x for x in s], "k--", lw=1.5, label="paper: a parabola, 0 at the equator")
+        else:  # Fig. 8a's sketch normalised by its 1.2 at z/w = 0.6
+            ax.plot([x for x in s if 0.6 * x <= 1], [poly((0.0,) + PAPER_FIG8, 0.6 * x) / 1.2 for x in s if 0.6 * x <= 1],
+                    "k--", lw=1.5, label="paper Fig. 8a sketch, normalised")
+        ax.axhline(0, color="grey", lw=0.5)
+        ax.set_title(f"{kind}s (the paper: one {shape})", fontsize=9)
+        ax.set_xlabel("z / z_max")
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("Δz / Δz_max")
+    axes[0].set_ylim(-4, 2)
+    fig.suptitle("Fig. 11: drift normalised by its poleward peak (runs with one)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(a.out, "fig11_collapse.png"), dpi=110)
+
+
+if __name__ == "__main__":
+    main()
