@@ -12,12 +12,16 @@
 # time to $OUT/fit_material_twin.png (OUT default $W). With SEARCH_BUDGETS (default "3x3 5x3"), the
 # same simulation twins fitted once more by each of SEARCHES (default "bobyqa nelder-mead": NLopt
 # choosing the runs, as many as the factorial's levels^2, the same estimator on them): the method
-# comparison, at equal CPU.
+# comparison, at equal CPU. With SPEED_TWINS (default "0.9,0.6 0.8,0.9"), high-friction twins
+# fitted over friction=0.6:1.0 (5x3) twice: from the drift and the repose angle alone, and with the
+# surface beads' downhill speed as well (the observable that separates restitution from friction
+# where the angle alone cannot).
 #
 # Knobs: W (work dir, default /tmp/tumbler-fit-material-twin; runs are cached there, so a rerun
 #        costs nothing), TUMBLER (binary), THREADS (per run, default 1), BUDGETS (default
 #        "3x1.5 3x3 5x1.5 5x3": levels x rotations), TWINS (default "0.5,0.6 0.8,0.85": mu,e),
-#        SEARCHES, SEARCH_BUDGETS (above; SEARCH_BUDGETS="" skips the comparison).
+#        SEARCHES, SEARCH_BUDGETS (above; SEARCH_BUDGETS="" skips the comparison), SPEED_TWINS
+#        ("" skips them). The rows above SPEED_TWINS fit the drift and the repose angle only.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 TUMBLER="${TUMBLER:-$ROOT/build/release/app/tumbler}"
@@ -28,21 +32,23 @@ TWINS=${TWINS:-"0.5,0.6 0.8,0.85"}
 RENDERED=${RENDERED:-"5x3"}
 SEARCHES=${SEARCHES:-"bobyqa nelder-mead"}
 SEARCH_BUDGETS=${SEARCH_BUDGETS-"3x3 5x3"}
+SPEED_TWINS=${SPEED_TWINS-"0.9,0.6 0.8,0.9"}
 OUT=${OUT:-$W}
 SCENE="$ROOT/bench/fit_material_scene.toml"
 PY=/usr/bin/python3
-[ "${1:-}" = "--help" ] && { sed -n 2,24p "$0"; exit 0; }
+[ "${1:-}" = "--help" ] && { sed -n 2,29p "$0"; exit 0; }
 [ -x "$TUMBLER" ] || { echo "fit_material_twin: no tumbler binary at $TUMBLER" >&2; exit 2; }
 mkdir -p "$W" "$OUT"
 rows="$W/rows.jsonl"
 : > "$rows"
-row() {  # row FIT.json MU E LEVELS ROT KIND [METHOD]: one JSON line of the table
+row() {  # row FIT.json MU E LEVELS ROT KIND [METHOD [OBSERVABLES]]: one JSON line of the table
   "$PY" - "$@" >> "$rows" <<'PYEOF'
 import json, sys
 j = json.load(open(sys.argv[1]))
 truth = {"friction": float(sys.argv[2]), "restitution": float(sys.argv[3])}
 row = {"truth": truth, "levels": int(sys.argv[4]), "rotations": float(sys.argv[5]), "experiment": sys.argv[6],
        "method": sys.argv[7] if len(sys.argv) > 7 else "factorial", "search_best": j.get("search", {}).get("best"),
+       "families": sys.argv[8] if len(sys.argv) > 8 else "drift,repose", "ranges": {k: p["range"] for k, p in j["parameters"].items()},
        "runs": len(j["evaluations"]), "cpu_seconds": sum(e["cpu_seconds"] for e in j["evaluations"]),
        "observables": len(j["observables"]), "chi2_min": j["chi2_min"], "dof": j["dof"], "parameters": {}}
 for k, p in j["parameters"].items():
@@ -61,10 +67,10 @@ experiment() {  # experiment MU E ROT: the synthetic experiment's run (cached)
   fi
   echo "$W/exp_$tag.h5"
 }
-fit() {  # fit EXP.h5 LEVELS ROT OUT.json [METHOD]
-  "$TUMBLER" fit-material "$1" --scene "$SCENE" --vary friction=0.2:1.0 --vary restitution=0.4:0.95 \
+fit() {  # fit EXP.h5 LEVELS ROT OUT.json [METHOD [OBSERVABLES [FRICTION_RANGE]]]
+  "$TUMBLER" fit-material "$1" --scene "$SCENE" --vary "friction=${7:-0.2:1.0}" --vary restitution=0.4:0.95 \
     --levels "$2" --rotations "$3" --threads "$THREADS" --cache "$W/runs" -o "$4" --report "${4%.json}.html" \
-    --method "${5:-factorial}" -q > /dev/null
+    --method "${5:-factorial}" --observables "${6:-drift,repose}" -q > /dev/null
 }
 for twin in $TWINS; do
   mu=${twin%,*}
@@ -105,12 +111,22 @@ for twin in $TWINS; do
     row "$out" "$mu" "$e" "$levels" "$rot" rendered
   done
 done
+for twin in $SPEED_TWINS; do
+  mu=${twin%,*}
+  e=${twin#*,}
+  exp=$(experiment "$mu" "$e" 3)
+  for families in drift,repose drift,repose,surface_speed; do
+    out="$W/fit_mu${mu}_e${e}_rot3_L5_high_${families//,/_}.json"
+    fit "$exp" 5 3 "$out" factorial "$families" 0.6:1.0
+    row "$out" "$mu" "$e" 5 3 simulation factorial "$families"
+  done
+done
 "$PY" - "$rows" "$OUT/fit_material_twin.json" "$OUT/fit_material_twin.png" <<'PYEOF'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 json.dump(rows, open(sys.argv[2], "w"), indent=2)
-print("| mu, e (truth) | experiment | runs chosen by | levels x rotations | runs | CPU s | observables | friction [95 %] (width) | restitution [95 %] (width) | optimiser's lowest-misfit run |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| mu, e (truth) | experiment | runs chosen by | friction range | levels x rotations | runs | CPU s | observables | friction [95 %] (width) | restitution [95 %] (width) | optimiser's lowest-misfit run |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 def cell(p, t):
     if not p["identifiable"]:
         return "not identifiable"
@@ -120,8 +136,12 @@ for r in rows:
     t = r["truth"]
     best = r.get("search_best")
     best = f"mu {best['friction']:.3f}, e {best['restitution']:.3f}" if best else ""
-    print(f"| {t['friction']}, {t['restitution']} | {r['experiment']} | {r.get('method', 'factorial')} | {r['levels']} x {r['rotations']:g} | {r['runs']} | "
-          f"{r['cpu_seconds']:.0f} | {r['observables']} | {cell(r['parameters']['friction'], t)} | {cell(r['parameters']['restitution'], t)} | {best} |")
+    fr = r["ranges"]["friction"]
+    obs = f"{r['observables']} ({'+ surface speed' if 'surface_speed' in r['families'] else r['families'].replace(',', ', ')})"
+    if r["experiment"] == "rendered":
+        obs = f"{r['observables']} (repose from photos)"
+    print(f"| {t['friction']}, {t['restitution']} | {r['experiment']} | {r['method']} | {fr[0]:g}-{fr[1]:g} | {r['levels']} x {r['rotations']:g} | {r['runs']} | "
+          f"{r['cpu_seconds']:.0f} | {obs} | {cell(r['parameters']['friction'], t)} | {cell(r['parameters']['restitution'], t)} | {best} |")
 import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -131,7 +151,7 @@ for truth in sorted({(r["truth"]["friction"], r["truth"]["restitution"]) for r i
                                  ("simulation", "bobyqa", "^--"), ("simulation", "nelder-mead", "v:")):
         pts = sorted((r["cpu_seconds"], r["parameters"]["friction"]["width"]) for r in rows
                      if (r["truth"]["friction"], r["truth"]["restitution"]) == truth and r["experiment"] == kind
-                     and r.get("method", "factorial") == method)
+                     and r["method"] == method and r["ranges"]["friction"] == [0.2, 1.0])
         if pts:
             what = "photos" if kind == "rendered" else ("simulation" if method == "factorial" else method)
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker, label=f"mu = {truth[0]}, e = {truth[1]} ({what})")

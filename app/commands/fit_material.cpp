@@ -123,7 +123,8 @@ Action AttachFitMaterial(CLI::App& cmd, const GlobalFlags& flags) {
                  "Folder of the runs (default: FIT.runs beside FIT.json); a finished run is reused, a stopped one "
                  "resumes");
   cmd.add_option("--observables", a->observables,
-                 "Only these families: drift, band, sections, repose (default: all present)")
+                 "Only these families: drift, band, sections, repose, surface_speed (the surface beads' mean downhill "
+                 "speed, m/s, from a free_surface table with surface_vx: a simulation's) (default: all present)")
       ->delimiter(',');
   cmd.add_flag("--no-fold", a->no_fold, "Do not fold the drift about the equator (default: folded, poleward > 0)");
   return [a, &flags] { return RunFitMaterial(*a, flags); };

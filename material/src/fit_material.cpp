@@ -48,8 +48,8 @@ bool FitMaterialOptions::IsValid(std::string* why) const {
   if (threads < 1) return fail("--threads: expected >= 1");
   if (cache.empty()) return fail("no cache folder for the runs");
   for (const std::string& f : families)
-    if (f != "drift" && f != "band" && f != "sections" && f != "repose")
-      return fail(fmt::format("--observables: '{}' is not one of drift, band, sections, repose", f));
+    if (f != "drift" && f != "band" && f != "sections" && f != "repose" && f != "surface_speed")
+      return fail(fmt::format("--observables: '{}' is not one of drift, band, sections, repose, surface_speed", f));
   if (!(estimate.confidence > 0.0 && estimate.confidence < 1.0)) return fail("confidence must be in (0, 1)");
   return compare.IsValid(why);
 }
@@ -142,6 +142,12 @@ Observed ObservablesOf(const report::Comparison& c, const std::vector<std::strin
     o.experiment["repose"] = {c.experiment.repose->mean_deg, c.experiment.repose->se_deg, "repose", "deg"};
     o.simulation["repose"] = {c.simulation.repose->mean_deg, c.simulation.repose->se_deg, "repose", "deg"};
   }
+  if (Wanted(families, "surface_speed") && c.experiment.repose && c.simulation.repose &&
+      c.experiment.repose->speed_frames > 0 && c.simulation.repose->speed_frames > 0) {
+    const report::ReposeStats &e = *c.experiment.repose, &s = *c.simulation.repose;
+    o.experiment["surface speed"] = {e.speed_mean, e.speed_se, "surface_speed", "m/s"};
+    o.simulation["surface speed"] = {s.speed_mean, s.speed_se, "surface_speed", "m/s"};
+  }
   return o;
 }
 
@@ -199,6 +205,8 @@ Prepared Prepare(const FitMaterialOptions& o) {
   }
   const bool drift = Wanted(o.families, "drift") && !p.experiment.bins.empty();
   const bool repose = Wanted(o.families, "repose") && p.experiment.repose.has_value();
+  const bool speed =
+      Wanted(o.families, "surface_speed") && p.experiment.repose.has_value() && p.experiment.repose->speed_frames > 0;
   bool band = Wanted(o.families, "band") && !p.experiment.band.empty();
   const bool sections = Wanted(o.families, "sections") && !p.experiment.sections.empty();
   if (band && !p.scene.bed.has_band()) {
@@ -206,14 +214,14 @@ Prepared Prepare(const FitMaterialOptions& o) {
         fmt::format("{}: has no [particles] band: the experiment's band is not used", o.scene.string()));
     band = false;
   }
-  if (!drift && !repose && !band && !sections)
+  if (!drift && !repose && !speed && !band && !sections)
     throw InputError(fmt::format(
         "{}: none of the observables a material fit uses{} (a passes table for the drift, band for the band centre, "
-        "section_band for the section's band edges, free_surface for the angle of repose)",
+        "section_band for the section's band edges, free_surface for the angle of repose and the surface speed)",
         exp_name, o.families.empty() ? "" : " among --observables"));
   p.setup.rotations = o.rotations;
   p.setup.passes = drift;
-  if (repose) p.setup.repose = true;
+  if (repose || speed) p.setup.repose = true;
   if (repose) p.photo = internal::PhotoReposeOf(o.experiment);
   if (p.photo.from_photos) {
     p.setup.repose = false;  // measured on the run's pictures instead of by the plane-fit observer
@@ -231,6 +239,7 @@ Prepared Prepare(const FitMaterialOptions& o) {
   if (band) p.families.push_back("band");
   if (sections) p.families.push_back("sections");
   if (repose) p.families.push_back("repose");
+  if (speed) p.families.push_back("surface_speed");
   return p;
 }
 

@@ -368,12 +368,17 @@ void ReadRepose(const Sources& reader, const CompareOptions& options, SideAnalys
   NumericColumn(*t, "angle", &angle, &unit);
   CheckUnit(unit, "rad", "/observations/free_surface/angle", side);
   const bool has_ok = NumericColumn(*t, "ok", &ok, nullptr);
+  std::vector<double> vx;
+  std::string vx_unit;
+  const bool has_vx = NumericColumn(*t, "surface_vx", &vx, &vx_unit) && vx.size() == time.size();
+  if (has_vx) CheckUnit(vx_unit, "m s-1", "/observations/free_surface/surface_vx", side);
   const double period = side->tumbler.rpm > 0.0 ? 60.0 / side->tumbler.rpm : 0.0;
   const double from = options.repose_skip_rotations * period;
-  std::vector<double> deg;
+  std::vector<double> deg, speed;
   for (std::size_t i = 0; i < time.size(); ++i) {
     if (time[i] < from || !std::isfinite(angle[i]) || (has_ok && ok[i] == 0)) continue;
     deg.push_back(angle[i] * 180.0 / 3.14159265358979323846);
+    if (has_vx && std::isfinite(vx[i])) speed.push_back(-vx[i]);  // surface_vx < 0 is downhill
   }
   if (deg.empty()) {
     side->missing.push_back(
@@ -389,6 +394,12 @@ void ReadRepose(const Sources& reader, const CompareOptions& options, SideAnalys
   r.sd_deg = s.sd;
   r.se_deg = s.std_error;
   r.from_rotations = period > 0.0 ? options.repose_skip_rotations : 0.0;
+  if (speed.size() >= 2) {
+    const detail::Summary v = detail::Summarize(speed);
+    r.speed_frames = v.n;
+    r.speed_mean = v.mean;
+    r.speed_se = v.std_error;
+  }
   side->repose = r;
 }
 

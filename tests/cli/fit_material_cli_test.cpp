@@ -124,15 +124,19 @@ TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
   EXPECT_LT(hi - lo, 0.4) << "not informative over a range of 0.8";
   ASSERT_EQ(j["evaluations"].size(), 5u);
   for (const auto& ev : j["evaluations"]) EXPECT_FALSE(ev["cached"].get<bool>());
-  int sections = 0, repose = 0;  // the repose angle and the section's band edges every d of depth
+  // The repose angle, the surface speed (both from the free-surface observer) and the section's
+  // band edges every d of depth.
+  int sections = 0, repose = 0, speed = 0;
   for (const auto& o : j["observables"]) {
     sections += o["family"] == "sections";
     repose += o["family"] == "repose";
+    speed += o["family"] == "surface_speed";
     EXPECT_GT(o["uncertainty"].get<double>(), 0.0) << o.dump();
   }
   EXPECT_EQ(repose, 1);
+  EXPECT_EQ(speed, 1);
   EXPECT_GE(sections, 4);
-  EXPECT_EQ(j["observables"].size(), static_cast<std::size_t>(sections + repose));
+  EXPECT_EQ(j["observables"].size(), static_cast<std::size_t>(sections + repose + speed));
   EXPECT_EQ(nlohmann::json::parse(Slurp(d / "fit.json")), j);
   EXPECT_NE(Slurp(d / "fit.html").find("<svg"), std::string::npos);
 

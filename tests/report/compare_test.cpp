@@ -215,6 +215,37 @@ TEST(Compare, PolewardPeakWithABootstrapIntervalThatHoldsTheTruth) {
   EXPECT_TRUE(std::isnan(s0.peak.z_lo));
 }
 
+TEST(Compare, SurfaceSpeedOverTheReposeFramesWhenTheTableHasIt) {
+  // surface_vx (m/s, < 0 downhill) beside the angle: the downhill speed's mean and standard error
+  // over the frames the angle uses (after 0.25 T = 0.5 s at 30 rpm, a fitted angle, a finite
+  // speed); a table without the column (photos) has no speed.
+  const fs::path dir = Dir("speed");
+  std::vector<double> t, a, vx;
+  for (int k = 0; k <= 8; ++k) {
+    t.push_back(0.25 * k);
+    a.push_back(0.5);
+    vx.push_back(k < 2 ? -1.0 : (k == 5 ? std::nan("") : -(0.04 + 0.002 * (k % 3))));
+  }
+  ObservationTable surface = FreeSurfaceTable(t, a);
+  surface.AddReal("surface_vx", "m s-1", vx);
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, kD, kFill, kd, 30.0), {surface});
+  WriteStore(dir / "PHOTO.h5", SphereMeta(FileKind::kExperiment, kD, kFill, kd, 30.0), {FreeSurfaceTable(t, a)});
+  const report::SideAnalysis s = report::AnalyzeSide({dir / "SIM.h5"}, "simulation", {});
+  ASSERT_TRUE(s.repose.has_value());
+  EXPECT_EQ(s.repose->frames, 7u);
+  // k = 2, 3, 4, 6, 7, 8: speeds 0.044, 0.040, 0.042, 0.040, 0.042, 0.044
+  std::vector<double> v = {0.044, 0.040, 0.042, 0.040, 0.042, 0.044};
+  const double mean = std::accumulate(v.begin(), v.end(), 0.0) / v.size();
+  double ss = 0.0;
+  for (double x : v) ss += (x - mean) * (x - mean);
+  EXPECT_EQ(s.repose->speed_frames, 6u);
+  EXPECT_NEAR(s.repose->speed_mean, mean, 1e-12);
+  EXPECT_NEAR(s.repose->speed_se, std::sqrt(ss / 5.0 / 6.0), 1e-12);
+  const report::SideAnalysis p = report::AnalyzeSide({dir / "PHOTO.h5"}, "experiment", {});
+  ASSERT_TRUE(p.repose.has_value());
+  EXPECT_EQ(p.repose->speed_frames, 0u);
+}
+
 TEST(Compare, BandAndResidenceDifferencesWithCombinedUncertainty) {
   const fs::path dir = Dir("band");
   const std::vector<double> tau_e = {0.53, 0.54, 0.535, 0.545, 0.525};

@@ -159,6 +159,10 @@ struct ReposeStats {
   double sd_deg = 0.0;  // over frames (NaN for < 2)
   double se_deg = 0.0;  // sd / sqrt(frames): frames are correlated, see the seed spread
   double from_rotations = 0.0;
+  // The surface beads' mean downhill speed (m/s), over the same frames, when the table has a
+  // surface_vx column (the simulation's observer; photos give none): frames 0 = not measured.
+  std::size_t speed_frames = 0;
+  double speed_mean = 0.0, speed_se = 0.0;
 };
 
 // One side, analysed.
