@@ -22,6 +22,7 @@ set(TUMBLER_COMMAND_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/section.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/sim.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/commands/track.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/commands/trajectory.cpp
 )
 set(TUMBLER_VISION_COMMAND_SOURCES)
 foreach(c ${TUMBLER_VISION_COMMANDS})

@@ -40,6 +40,8 @@ const Command kCommands[] = {
     {"drift",
      "The paper's drift statistics on passes: bins of 1.25 d, 95 % CIs, weighted cubic, lack-of-fit test, maximum",
      AttachDrift},
+    {"trajectory", "Fig. 9: the mean trajectory through a run's mean velocity field, and its passes (drift per pass)",
+     AttachTrajectory},
     {"fit-material",
      "Fit the material (friction, restitution) to an experiment: a design of matched DEM runs, 95 % intervals",
      TUMBLER_VISION(AttachFitMaterial)},

@@ -13,10 +13,14 @@ Reads every NAME.h5 in results/paper/ (the observation files reproduce_paper.sh 
                     paper's spheres of the same diameter (D = 14 cm: 1.2 d, D = 10 cm: 1.2/1.8 d);
   fig11_collapse.png  Delta z / Delta z_max against z / z_max for every run with a poleward peak,
                     cones and spheres apart (the paper: one parabola for the cones, one cubic for
-                    the spheres).
+                    the spheres);
+  fig9_NAME.png     for each NAME.trajectory.h5 (`tumbler trajectory RUN.h5`: the mean trajectory
+                    through the run's mean velocity field, 35 rotations from 0.6 mm below the
+                    surface under the axis at z/W = 0.53): side (xy) and top (xz) views, whole and
+                    in four segments, rotations and passes above each column, as the paper's Fig. 9.
 
 Usage: /usr/bin/python3 scripts/paper_figures.py [--tumbler BUILD/app/tumbler] [--out DIR]
-Needs python3-matplotlib (Debian). Writes DIR/*.png (default results/paper/figures) and prints
+Needs python3-matplotlib and python3-h5py (Debian). Writes DIR/*.png (default results/paper/figures) and prints
 one line per run: its peak and where it lies.
 """
 import argparse
@@ -26,6 +30,7 @@ import os
 import subprocess
 import sys
 
+import h5py
 import matplotlib
 
 matplotlib.use("Agg")
@@ -71,6 +76,8 @@ def main():
     runs = {}
     for h5 in sorted(glob.glob(os.path.join(ROOT, "results/paper/*.h5"))):
         name = os.path.basename(h5)[:-3]
+        if name.endswith(".trajectory"):
+            continue
         runs[name] = drift(a.tumbler, h5, 2 if kind_of(name) == "cone" else 3)
         p = runs[name]["peak"]
         where = (f"{p['dz_over_d']:+.3f} [{p['dz_interval'][0]:+.3f}, {p['dz_interval'][1]:+.3f}] d at z/w "
@@ -147,6 +154,39 @@ def main():
     fig.suptitle("Fig. 11: drift normalised by its poleward peak (runs with one)", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "fig11_collapse.png"), dpi=110)
+
+    for path in sorted(glob.glob(os.path.join(ROOT, "results/paper/*.trajectory.h5"))):
+        name = os.path.basename(path)[: -len(".trajectory.h5")]
+        trajectory_figure(path, os.path.join(a.out, f"fig9_{name}.png"))
+
+
+def trajectory_figure(path, out):
+    with h5py.File(path, "r") as h:
+        t = {k: h[f"observations/trajectory/{k}"][:] for k in ("t", "x", "y", "z")}
+        pt = h["observations/trajectory_passes/t"][:]
+        rpm = float(h["meta"].attrs["tumbler.rpm"])
+        start_from = h["observations/trajectory"].attrs["start_from"]
+    period = 60.0 / rpm
+    total = t["t"][-1] / period
+    segments = [(0.0, total)] + [(total * k / 4, total * (k + 1) / 4) for k in range(4)]
+    fig, axes = plt.subplots(2, 5, figsize=(13, 5.2), sharex="row", sharey="row")
+    for c, (a, b) in enumerate(segments):
+        sel = (t["t"] >= a * period) & (t["t"] <= b * period)
+        passes = int(((pt >= a * period) & (pt < b * period)).sum())
+        for r, (u, v, lu, lv) in enumerate((("x", "y", "x (cm)", "y (cm)"), ("z", "x", "z (cm)", "x (cm)"))):
+            ax = axes[r][c]
+            ax.plot(100 * t[u][sel], 100 * t[v][sel], lw=0.5)
+            i0 = sel.argmax()
+            ax.plot([100 * t[u][i0]], [100 * t[v][i0]], "k*", ms=8)
+            ax.set_xlabel(lu, fontsize=8)
+            if c == 0:
+                ax.set_ylabel(lv, fontsize=8)
+            ax.tick_params(labelsize=7)
+        axes[0][c].set_title(f"{a:.2f}-{b:.2f} rot ({passes} passes)", fontsize=8)
+    fig.suptitle(f"Fig. 9: {os.path.basename(path)[:-len('.trajectory.h5')]}, mean trajectory ({start_from}); "
+                 "top row side view, bottom row top view", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ set(TUMBLER_SIM_SOURCES
   src/step.cpp
   src/stl_mesh.cpp
   src/surface_band.cpp
+  src/run_trajectory.cpp
   src/velocity_field.cpp
 )
 tumbler_library(sim SOURCES ${TUMBLER_SIM_SOURCES})

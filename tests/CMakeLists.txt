@@ -74,6 +74,7 @@ tumbler_test_suite(sim unit
   state_guard_test.cpp
   stl_mesh_test.cpp
   surface_band_test.cpp
+  run_trajectory_test.cpp
   velocity_field_test.cpp
   walls_test.cpp
   LIBS tumbler::sim tumbler_hdf5 fmt::fmt)

@@ -205,6 +205,15 @@ TEST(ObserveCli, BadFileOneLineExitTwoNothingWritten) {
   EXPECT_EQ(LineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("tumbler.shape"), std::string::npos) << r.err;
   EXPECT_EQ(FileCount(d), with_run);
+  // `trajectory` on a file without a field (and on a non-HDF5 file): one line, nothing written
+  r = RunCli("trajectory '" + (d / "two.h5").string() + "' -o '" + (d / "traj.h5").string() + "' -q");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(LineCount(r.err), 1) << r.err;
+  EXPECT_EQ(FileCount(d), with_run);
+  r = RunCli("trajectory '" + (d / "not.h5").string() + "' -o '" + (d / "traj.h5").string() + "' -q");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(LineCount(r.err), 1) << r.err;
+  EXPECT_EQ(FileCount(d), with_run);
 }
 
 }  // namespace
