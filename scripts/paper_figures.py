@@ -107,20 +107,36 @@ def main():
         curve(ax, j, f"{name} ({j['passes']} passes)")
     ax.axhline(0, color="grey", lw=0.5)
     ax.axvline(0.25, color="k", ls=":", lw=1, label="paper: maximum at z/w ≈ 0.25")
+    ax.set_ylim(-2.5, 2.0)
     ax.set_xlabel("z / w (folded)")
     ax.set_ylabel("Δz / d")
     ax.set_title("Double cones: folded drift per pass, parabola fit")
     ax.legend(fontsize=7, loc="lower left")
     inset = ax.inset_axes([0.62, 0.62, 0.35, 0.33])
+    points = []
     for name, j in cones.items():
         p = j["peak"]
         de = float(name.split("_De")[1][:2])
         if p["found"] and p["dz_interval"][0] is not None:
+            smooth = name.endswith("_smooth")  # the smooth-wall twin: a hollow grey square
             inset.errorbar([de], [p["dz_over_d"]], yerr=[[p["dz_over_d"] - p["dz_interval"][0]],
-                                                        [p["dz_interval"][1] - p["dz_over_d"]]], fmt="o", ms=3)
+                                                        [p["dz_interval"][1] - p["dz_over_d"]]],
+                           fmt="s" if smooth else "o", ms=3, color="grey" if smooth else None,
+                           mfc="none" if smooth else None)
+            if name.endswith("_Dp025"):  # the D_p = 2.5 cm series (D_p = 6.5 cm tests theta apart)
+                points.append((de, p["dz_over_d"], 0.5 * (p["dz_interval"][1] - p["dz_interval"][0])))
+    if len(points) >= 3:  # weighted line through the D_p = 2.5 cm cones' peaks
+        import numpy as np
+        x = np.array([q[0] for q in points])
+        y = np.array([q[1] for q in points])
+        w = 1.0 / np.array([max(q[2], 1e-6) for q in points]) ** 2
+        slope, icept = np.polyfit(x, y, 1, w=np.sqrt(w))
+        xs = np.array([6.0, 15.0])
+        inset.plot(xs, slope * xs + icept, "g-", lw=0.8)
+        print(f"cones: peak = {slope:.3f} d/cm x D_e {icept:+.3f} d (weighted line through {len(points)} cones)")
     for dia, peak in PAPER_SPHERE_PEAK.items():
         inset.plot([dia], [peak], "k*", ms=7)
-    inset.set_xlabel("D_e (cm); ★ paper's sphere", fontsize=6)
+    inset.set_xlabel("D_e (cm); ★ paper's sphere, □ smooth wall", fontsize=6)
     inset.set_ylabel("Δz_max / d", fontsize=6)
     inset.tick_params(labelsize=6)
     inset.set_xlim(6, 15)
