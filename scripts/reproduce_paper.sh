@@ -9,7 +9,9 @@
 #      its checkpoint (--resume); a finished run is not run again;
 #   2. `tumbler observe` of the stored snapshots after SKIP rotations (the flow's start-up) into
 #      results/paper/NAME.h5 (tables + /meta only);
-#   3. `tumbler drift --fold` of it into results/paper/NAME.drift.json.
+#   3. `tumbler drift --fold` of it into results/paper/NAME.drift.json;
+#   4. for a scene with [observe] field, `tumbler trajectory` (Fig. 9: 35 rotations from 0.6 mm
+#      below the surface under the axis at z/W = 0.53) into results/paper/NAME.trajectory.h5.
 # Progress (with ETA) comes on stderr from tumbler sim; each scene's cost (wall and CPU seconds,
 # beads) goes to results/paper/NAME.cost.json and the total is printed at the end.
 #
@@ -27,6 +29,7 @@ KEEP="${KEEP:-1}"
 OUT="$ROOT/results/paper"
 ORDER=(sphere_D04_f50 sphere_D06_f50 sphere_D08_f50 sphere_D10_f50 sphere_D14_f50 sphere_D14_f30 sphere_D14_f70)
 [ -x "$TUMBLER" ] || { echo "reproduce_paper: no tumbler binary at $TUMBLER (bash scripts/setup.sh build)" >&2; exit 2; }
+TUMBLER="$(cd "$(dirname "$TUMBLER")" && pwd)/$(basename "$TUMBLER")"  # absolute: step 4 runs in $WORK
 mkdir -p "$WORK" "$OUT"
 cd "$ROOT"  # scenes by their path in the repository: /meta names them so
 names=("$@")
@@ -58,6 +61,10 @@ for name in "${names[@]}"; do
       > "$WORK/$name.observe.json"
     mv "$OUT/$name.h5.tmp" "$OUT/$name.h5"
     "$TUMBLER" drift "${OUT#"$ROOT"/}/$name.h5" --fold --region 0.2,0.8 --json > "$OUT/$name.drift.json"  # named relative to the repository
+    if grep -q '^field *=' "$scene"; then  # the run (not its observe copy) holds the field
+      rm -f "$OUT/$name.trajectory.h5"
+      (cd "$(dirname "$run")" && "$TUMBLER" trajectory "$(basename "$run")" -o "$OUT/$name.trajectory.h5" -q >&2)
+    fi
     /usr/bin/python3 - "$WORK/$name.sim.json" "$WORK/$name.time" "$OUT/$name.cost.json" "$SKIP" <<'EOF'
 import json, sys
 sim = json.load(open(sys.argv[1]))
