@@ -147,8 +147,9 @@ def main():
     for ax, kind, shape in ((axes[0], "cone", "parabola"), (axes[1], "sphere", "cubic")):
         for name, j in runs.items():
             p = j["peak"]
-            if kind_of(name) != kind or not p["found"] or not p["dz_over_d"] > 0:
-                continue
+            low = p["dz_interval"][0]
+            if kind_of(name) != kind or not p["found"] or not p["dz_over_d"] > 0 or (low is not None and low <= 0):
+                continue  # no poleward peak to normalise by (its interval reaches zero)
             xs = [b["center"] / p["z_over_w"] for b in j["bins"]]
             ys = [b["mean"] / p["dz_over_d"] for b in j["bins"]]
             dots = ax.plot(xs, ys, "o", ms=3, alpha=0.5)
@@ -167,7 +168,8 @@ def main():
         ax.legend(fontsize=7)
     axes[0].set_ylabel("Δz / Δz_max")
     axes[0].set_ylim(-4, 2)
-    fig.suptitle("Fig. 11: drift normalised by its poleward peak (runs with one)", fontsize=10)
+    fig.suptitle("Fig. 11: drift normalised by its poleward peak (runs whose peak's interval excludes zero)",
+                 fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "fig11_collapse.png"), dpi=110)
 
