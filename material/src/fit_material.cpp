@@ -251,15 +251,19 @@ void PictureLikePhotos(const Prepared& p, Evaluation* ev) {
   if (!std::filesystem::exists(ev->pictured)) internal::MeasureRunLikePhotos(ev->run, ev->pictured, p.photo);
 }
 
-// sum over the observables both sides measured of (sim - exp)^2 / (se_exp^2 + se_sim^2) for one run
-// (an observable without standard errors, a section edge, does not count).
+// One observable's share of a run's misfit: (sim - exp)^2 / (se_exp^2 + se_sim^2); 0 for an
+// observable without standard errors (a section edge).
+double PullSquared(double simulated, double simulated_se, double experiment, double experiment_se) {
+  const double u2 = experiment_se * experiment_se + simulated_se * simulated_se;
+  return u2 > 0.0 && std::isfinite(u2) ? std::pow(simulated - experiment, 2) / u2 : 0.0;
+}
+
+// The sum of PullSquared over the observables both sides measured, for one run.
 double Misfit(const std::map<std::string, Measured>& experiment, const std::map<std::string, Measured>& simulation) {
   double misfit = 0.0;
   for (const auto& [key, e] : experiment) {
     const auto s = simulation.find(key);
-    if (s == simulation.end()) continue;
-    const double u2 = e.se * e.se + s->second.se * s->second.se;
-    if (u2 > 0.0 && std::isfinite(u2)) misfit += std::pow(s->second.value - e.value, 2) / u2;
+    if (s != simulation.end()) misfit += PullSquared(s->second.value, s->second.se, e.value, e.se);
   }
   return misfit;
 }
@@ -343,8 +347,7 @@ void MeasureRuns(const FitMaterialOptions& o, const Prepared& p, FitMaterialResu
     for (const ObservableRuns& orun : runs) {
       ev.simulated.push_back(orun.simulated[i]);
       ev.simulated_se.push_back(orun.simulated_se[i]);
-      const double u2 = orun.experiment_se * orun.experiment_se + orun.simulated_se[i] * orun.simulated_se[i];
-      if (u2 > 0.0 && std::isfinite(u2)) ev.misfit += std::pow(orun.simulated[i] - orun.experiment, 2) / u2;
+      ev.misfit += PullSquared(orun.simulated[i], orun.simulated_se[i], orun.experiment, orun.experiment_se);
     }
   }
   std::vector<std::vector<double>> points;
