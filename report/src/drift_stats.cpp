@@ -99,7 +99,7 @@ DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>&
   core::PolynomialFit fit;
   try {
     const std::vector<double> weights = core::SamplingWeights(x, bo);
-    fit = WeightedFit(x, y, options.fit_degree, bo);
+    fit = core::FitPolynomial(x, y, options.fit_degree, weights);  // the weights the lack-of-fit test uses too
     std::vector<long> group(x.size());
     for (std::size_t i = 0; i < x.size(); ++i) group[i] = core::BinIndex(x[i], bo);
     const core::LackOfFitTest lof = core::TestLackOfFit(fit, x, y, weights, group, options.lack_of_fit_alpha);
