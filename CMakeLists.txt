@@ -2,9 +2,9 @@ cmake_minimum_required(VERSION 3.25)
 project(tumbler VERSION 0.1.0 LANGUAGES C CXX)
 
 # Layers, read bottom-up: core <- calibration <- imaging ; core <- sim ; core <- report ;
-# core, sim, report, render, imaging <- material (the material fit) ;
+# core, calibration, sim <- render ; core, sim, report, render, imaging <- material (the fit) ;
 # app: `tumbler` links core, sim, report (no OpenCV); `tumbler-vision` links them all.
-# Each folder is one library target tumbler::<folder>.
+# Each folder is one library target tumbler::<folder>; sim/ is six (sim/CMakeLists.txt).
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -41,8 +41,6 @@ add_subdirectory(report)
 add_subdirectory(render)
 add_subdirectory(material)
 add_subdirectory(app)
-# tumbler::render (core, calibration <- render) into the imaging command binary (app/CMakeLists.txt).
-target_link_libraries(tumbler_app_vision_commands PUBLIC tumbler::render)
 
 if(TUMBLER_BUILD_TESTS)
   enable_testing()
@@ -50,7 +48,4 @@ if(TUMBLER_BUILD_TESTS)
 endif()
 if(TUMBLER_BUILD_BENCH)
   add_subdirectory(bench)
-  if(TARGET render_cost)
-    target_link_libraries(render_cost PRIVATE tumbler::render)
-  endif()
 endif()

@@ -37,7 +37,7 @@ target_link_libraries(tumbler_app_commands PUBLIC
   tumbler::core tumbler::sim tumbler::report CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
 add_library(tumbler_app_vision_commands OBJECT ${TUMBLER_VISION_COMMAND_SOURCES})
 target_link_libraries(tumbler_app_vision_commands PUBLIC
-  tumbler_app_commands tumbler::calibration tumbler::imaging tumbler::material)
+  tumbler_app_commands tumbler::calibration tumbler::imaging tumbler::render tumbler::material)
 
 add_executable(tumbler main.cpp)
 target_link_libraries(tumbler PRIVATE tumbler_app_commands)

@@ -16,6 +16,7 @@
 
 #include <sys/resource.h>
 
+#include "tumbler/sim/contact_params.h"
 #include "tumbler/sim/model.h"
 #include "tumbler/sim/state.h"
 #include "tumbler/sim/step.h"
@@ -29,9 +30,10 @@ constexpr double kD = 0.002, kRho = 1308.0, kTc = 1e-4;
 inline double BeadMass() { return kRho * std::numbers::pi * kD * kD * kD / 6.0; }
 
 inline ContactCoefficients Coefficients(double m_eff, double tc, double e, double mu) {
+  const NormalPair n = NormalFromCollision(m_eff, tc, e);  // appendix B (contact_params.h)
   ContactCoefficients c;
-  c.gamma_n = -std::log(e) / tc;
-  c.k_n = m_eff * (std::pow(std::numbers::pi / tc, 2) + c.gamma_n * c.gamma_n);
+  c.k_n = n.stiffness;
+  c.gamma_n = n.damping;
   c.k_s = 2.0 / 7.0 * c.k_n;
   c.mu = mu;
   return c;

@@ -148,7 +148,7 @@ TumblerStats RunTumbler(double D, int n, const std::vector<double>& bed, double 
   tumbler::FreeSurfaceOptions fo;
   fo.fill = 0.30;
   ObserverContext ctx;
-  ctx.tumbler = tumbler::Tumbler::Sphere(D).options();
+  ctx.tumbler = tumbler::Tumbler::Sphere(D).geometry();
   ctx.fill = 0.30;
   ctx.omega = omega;
   ctx.particle_diameter = kD;

@@ -5,7 +5,7 @@
 # Scene: sphere D (default 4 cm), f = 30 %, d = 2 mm, 30 rpm (the paper's speed), Table I material,
 # smooth wall. `tumbler sim` runs it; `tumbler export liggghts` writes the same beads, contact
 # numbers and settling rule as a LIGGGHTS deck (1 rank), `tumbler import liggghts` brings the dumps
-# back. Then BOTH H5MD files go through `tumbler observe --passes --repose` (sim/src/observe_passes.cpp:
+# back. Then BOTH H5MD files go through `tumbler observe --passes --repose` (sim/observe/src/observe_passes.cpp:
 # fixed-bed stays at the wall, centre within 0.75 d; dz = z(next stay entry) - z(entry)), so any
 # difference is the engine's, not the analysis'.
 # Table: per |z|/w bin (5 bins of 0.2 w, both hemispheres folded), the mean of dz sign(z) / d

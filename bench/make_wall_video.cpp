@@ -14,7 +14,7 @@
 // tau/T(z_{k+1}))/2 with tau/T = 1/2 + asin(h/r(z))/pi (paper Sec. II).
 // Rendering: the wall point (z, phi) of 3 x 3 sub-samples per pixel is traced once through
 // the shell; a frame colours each sub-sample from the bead pattern at (z, r(z) (phi - w t)).
-// The truth pixel of the tracer is WallToPixel of its centre (the image of the small disk is
+// The truth pixel of the tracer is PixelFromWall of its centre (the image of the small disk is
 // centred on it to ~0.01 px).
 #include <cmath>
 #include <cstdio>
@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
       for (int sy = 0; sy < kSub; ++sy)
         for (int sx = 0; sx < kSub; ++sx) {
           const Eigen::Vector2d px(x - 0.5 + (sx + 0.5) / kSub, y - 0.5 + (sy + 0.5) / kSub);
-          const auto hit = cam.PixelToWall(px);
+          const auto hit = cam.WallFromPixel(px);
           map[((static_cast<std::size_t>(y) * W + x) * kSub + sy) * kSub + sx] = {
               hit.ok(), static_cast<float>(hit.wall.z), static_cast<float>(hit.wall.phi)};
         }
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::ofstream csv(out / "truth.csv");
-  csv << "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = WallToPixel of it)\n";
+  csv << "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = PixelFromWall of it)\n";
   csv << "frame,visible,x,y,z,phi\n";
   std::mt19937 rng(2024);
   std::normal_distribution<double> noise(0, 2.5);
@@ -170,7 +170,7 @@ int main(int argc, char** argv) {
     bool vis = false;
     Eigen::Vector2d px(0, 0);
     if (in_bed) {
-      const auto back = cam.WallToPixel(zt, phit);
+      const auto back = cam.PixelFromWall(zt, phit);
       if (back.ok() && back.pixel.x() >= 0 && back.pixel.x() <= W - 1 && back.pixel.y() >= 0 &&
           back.pixel.y() <= H - 1) {
         vis = true;

@@ -3,7 +3,7 @@
 // of a sphere, a band of light beads, one tracer at the wall below the camera) for the paper's
 // D = 4 cm / d = 2 mm and D = 14 cm / d = 3 mm tumblers.
 //  - wall: WallRenderer (the pixel -> wall map is traced once: "setup"), per frame; error = the
-//    tracer's perspective bias |coverage centroid - WallToPixel| in px (what an ideal localiser
+//    tracer's perspective bias |coverage centroid - PixelFromWall| in px (what an ideal localiser
 //    sees vs the camera-model truth);
 //  - top: RenderTopView; error = |rim radius found by calibration::FindOutline - true silhouette| px;
 //  - section: RenderSection at x = 0; error = light label pixels vs sum of pi rho^2 (closed form), %.

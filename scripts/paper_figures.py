@@ -5,7 +5,8 @@ Reads every NAME.h5 in results/paper/ (the observation files reproduce_paper.sh 
 `tumbler drift --fold --json` on each (cones: the paper's parabola, spheres: its cubic; bins of
 2.5 d so a bin holds a few hundred passes) and draws, beside the paper's own values:
 
-  fig8_spheres.png  folded drift per pass against z/w for every sphere run, with the paper's
+  fig8_spheres.png  folded drift per pass against z/w for every sphere run (the smooth-wall scenes
+                    and the rough-wall ones of causes/ at D >= 10 cm, dashed), with the paper's
                     Fig. 8a (D = 14 cm, f = 50 %: 0 at the equator, ~1.2 d at z/w ~ 0.6,
                     ~-0.2 d at the pole; a sketch of the text, not data) as a reference curve;
   fig10_cones.png   the cones' drift against z/w and, inset, the poleward peak Delta z_max
@@ -74,8 +75,11 @@ def main():
     if not os.access(a.tumbler, os.X_OK):
         sys.exit(f"paper_figures: no tumbler binary at {a.tumbler} (--tumbler)")
     runs = {}
-    for h5 in sorted(glob.glob(os.path.join(ROOT, "results/paper/*.h5"))):
-        name = os.path.basename(h5)[:-3]
+    # The paper's scenes, and the paper-scale rough-wall spheres of causes/ (D >= 10 cm).
+    files = sorted(glob.glob(os.path.join(ROOT, "results/paper/*.h5")))
+    files += sorted(glob.glob(os.path.join(ROOT, "results/paper/causes/D1[0-9]_rough*.h5")))
+    for h5 in files:
+        name = os.path.relpath(h5, os.path.join(ROOT, "results/paper"))[:-3]
         if name.endswith(".trajectory"):
             continue
         runs[name] = drift(a.tumbler, h5, 2 if kind_of(name) == "cone" else 3)
@@ -92,7 +96,8 @@ def main():
             label="paper Fig. 8a (D = 14 cm, f = 50 %, 10 rpm; sketch)")
     for name, j in runs.items():
         if kind_of(name) == "sphere":
-            curve(ax, j, f"{name} ({j['passes']} passes)")
+            rough = "rough" in name  # the rough-wall spheres: dashed fits
+            curve(ax, j, f"{name} ({j['passes']} passes{', rough wall' if rough else ''})", "--" if rough else "-")
     ax.axhline(0, color="grey", lw=0.5)
     ax.set_xlabel("z / w (folded: poleward drift > 0)")
     ax.set_ylabel("drift per pass  Δz / d")

@@ -46,7 +46,7 @@ std::string OptionFor(const std::string& why, TumblerShape shape) {
 }
 
 int RunGeometry(const GeometryArgs& a, const GlobalFlags& flags) {
-  TumblerOptions t;
+  TumblerGeometry t;
   if (!ParseTumblerShape(a.shape, &t.shape)) {
     throw InputError(fmt::format("--shape: expected sphere, double-cone or cylinder, got '{}'", a.shape));
   }

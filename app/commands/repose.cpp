@@ -46,11 +46,11 @@ imaging::ReposeSource SourceOf(const ReposeArgs& a, const GlobalFlags& flags) {
   if (a.diameter > 0) {
     if (a.shape != "sphere" && a.shape != "cylinder")
       throw InputError(fmt::format("--shape: expected sphere or cylinder with --diameter, got '{}'", a.shape));
-    TumblerOptions t;
+    TumblerGeometry t;
     t.shape = a.shape == "sphere" ? TumblerShape::kSphere : TumblerShape::kCylinder;
     t.diameter = a.diameter;
     if (t.shape == TumblerShape::kCylinder) t.width = a.diameter;
-    src.shape = t;
+    src.geometry = t;
     src.fill = a.fill;
     src.rpm = a.rpm;
     src.particle_diameter = a.particle_diameter;

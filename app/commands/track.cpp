@@ -52,7 +52,7 @@ struct TrackArgs {
 };
 
 // --cycle / --cycle-from -> the passes' cycle (imaging/passes.h).
-void ResolveCycle(const TrackArgs& a, imaging::PassOptions* po) {
+void ResolveCycle(const TrackArgs& a, imaging::ComputePassesOptions* po) {
   const double T = units::RpmToPeriod(po->rpm);
   if (!a.cycle_from.empty()) {
     if (a.cycle != "estimate") throw InputError("--cycle and --cycle-from: give one of them");
@@ -156,7 +156,7 @@ imaging::TrackRunOptions TrackOptionsOf(const TrackArgs& a, std::string* source_
   if (a.rpm != 0 || a.fill != 0) {
     if (!run.wall_camera)
       throw InputError("--rpm/--fill: passes need --wall-camera WALLCAM.json to map sightings to z");
-    imaging::PassOptions po;
+    imaging::ComputePassesOptions po;
     po.rpm = a.rpm;
     po.fill = a.fill;
     po.diameter = a.diameter > 0 ? a.diameter : 2 * run.wall_camera->shell().inner_radius;

@@ -79,6 +79,46 @@ std::string ChessboardCalibration::BriefReport() const {
       views_used, views.size(), rms, k.fx, k.fy, k.cx, k.cy, k.distortion[0], k.distortion[1]);
 }
 
+namespace {
+
+// Finds the board in every image (sub-pixel corners), one view each in out->views; all images
+// must have one size (*size).
+std::vector<Detected> DetectBoards(const std::vector<std::filesystem::path>& images, const ChessboardOptions& options,
+                                   const cv::Size& pattern, ChessboardCalibration* out, cv::Size* size) {
+  std::string size_from;
+  std::vector<Detected> detected;
+  for (size_t i = 0; i < images.size(); ++i) {
+    ChessboardView v;
+    v.file = images[i].string();
+    Raster grey_raster = ReadImage(images[i], ImageMode::kGrey);  // InputError naming the file
+    const cv::Mat grey(grey_raster.height, grey_raster.width, CV_8UC1, grey_raster.data.data());
+    if (size->width == 0) {
+      *size = grey.size();
+      size_from = v.file;
+    } else if (grey.size() != *size) {
+      throw InputError(
+          fmt::format("{}: image is {}x{} px but {} is {}x{}; all views must come from "
+                      "the same camera setting",
+                      v.file, grey.cols, grey.rows, size_from, size->width, size->height));
+    }
+    std::vector<cv::Point2f> corners;
+    const bool found =
+        cv::findChessboardCorners(grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
+    if (found) {
+      cv::cornerSubPix(grey, corners, cv::Size(options.subpix_window, options.subpix_window), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
+      v.found = true;
+      detected.push_back({i, std::move(corners)});
+    } else {
+      v.reason = fmt::format("no {}x{} board found", pattern.width, pattern.height);
+    }
+    out->views.push_back(std::move(v));
+  }
+  return detected;
+}
+
+}  // namespace
+
 ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::path>& images,
                                           const ChessboardOptions& options) {
   std::string why;
@@ -93,35 +133,7 @@ ChessboardCalibration CalibrateChessboard(const std::vector<std::filesystem::pat
   ChessboardCalibration out;
   out.options = options;
   cv::Size size;
-  std::string size_from;
-  std::vector<Detected> detected;
-  for (size_t i = 0; i < images.size(); ++i) {
-    ChessboardView v;
-    v.file = images[i].string();
-    Raster grey_raster = ReadImage(images[i], ImageMode::kGrey);  // InputError naming the file
-    const cv::Mat grey(grey_raster.height, grey_raster.width, CV_8UC1, grey_raster.data.data());
-    if (size.width == 0) {
-      size = grey.size();
-      size_from = v.file;
-    } else if (grey.size() != size) {
-      throw InputError(
-          fmt::format("{}: image is {}x{} px but {} is {}x{}; all views must come from "
-                      "the same camera setting",
-                      v.file, grey.cols, grey.rows, size_from, size.width, size.height));
-    }
-    std::vector<cv::Point2f> corners;
-    const bool found =
-        cv::findChessboardCorners(grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE);
-    if (found) {
-      cv::cornerSubPix(grey, corners, cv::Size(options.subpix_window, options.subpix_window), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 1e-4));
-      v.found = true;
-      detected.push_back({i, std::move(corners)});
-    } else {
-      v.reason = fmt::format("no {}x{} board found", pattern.width, pattern.height);
-    }
-    out.views.push_back(std::move(v));
-  }
+  const std::vector<Detected> detected = DetectBoards(images, options, pattern, &out, &size);
 
   int flags = 0;
   if (options.fix_aspect_ratio) flags |= cv::CALIB_FIX_ASPECT_RATIO;

@@ -116,7 +116,7 @@ bool WallCamera::IsValid(std::string* why) const {
   return true;
 }
 
-WallHit WallCamera::PixelToWall(const Eigen::Vector2d& pixel) const {
+WallHit WallCamera::WallFromPixel(const Eigen::Vector2d& pixel) const {
   WallHit hit;
   const Eigen::Vector3d d = cam_from_tumbler_.rotation.transpose() * intrinsics_.Ray(pixel);
   Eigen::Vector3d p;
@@ -125,11 +125,11 @@ WallHit WallCamera::PixelToWall(const Eigen::Vector2d& pixel) const {
   return hit;
 }
 
-PixelHit WallCamera::WallToPixel(double z, double phi) const {
-  return WallToPixel(MakeWallPoint(shell_.inner_radius, z, phi));
+PixelHit WallCamera::PixelFromWall(double z, double phi) const {
+  return PixelFromWall(MakeWallPoint(shell_.inner_radius, z, phi));
 }
 
-PixelHit WallCamera::WallToPixel(const WallPoint& wall) const {
+PixelHit WallCamera::PixelFromWall(const WallPoint& wall) const {
   using Jet = ceres::Jet<double, 2>;
   PixelHit out;
   const Eigen::Vector3d target = wall.point_in_tumbler;
@@ -267,7 +267,7 @@ PoseFitSummary FitPose(const Intrinsics& intrinsics, const Shell& shell, const s
   const WallCamera cam(intrinsics, out.cam_from_tumbler, shell);
   double sum = 0;
   for (const WallMark& m : marks) {
-    const PixelHit h = cam.WallToPixel(m.z, m.phi);
+    const PixelHit h = cam.PixelFromWall(m.z, m.phi);
     if (!h.ok()) continue;
     sum += (h.pixel - m.pixel).squaredNorm();
     ++out.marks_used;

@@ -56,7 +56,7 @@ bool ParseTumblerShape(std::string_view text, TumblerShape* shape) {
   return true;
 }
 
-bool TumblerOptions::IsValid(std::string* why) const {
+bool TumblerGeometry::IsValid(std::string* why) const {
   std::string m;
   switch (shape) {
     case TumblerShape::kSphere:
@@ -86,33 +86,33 @@ bool TumblerOptions::IsValid(std::string* why) const {
   return false;
 }
 
-Tumbler::Tumbler(const TumblerOptions& options) : options_(options) {
+Tumbler::Tumbler(const TumblerGeometry& geometry) : geometry_(geometry) {
   std::string why;
-  if (!options.IsValid(&why)) throw InputError(why);
-  switch (options.shape) {
+  if (!geometry.IsValid(&why)) throw InputError(why);
+  switch (geometry.shape) {
     case TumblerShape::kSphere:
-      max_radius_ = half_width_ = options.diameter / 2.0;
+      max_radius_ = half_width_ = geometry.diameter / 2.0;
       break;
     case TumblerShape::kCylinder:
-      max_radius_ = options.diameter / 2.0;
-      half_width_ = options.width / 2.0;
+      max_radius_ = geometry.diameter / 2.0;
+      half_width_ = geometry.width / 2.0;
       break;
     case TumblerShape::kDoubleCone:
-      max_radius_ = options.equator_diameter / 2.0;
-      half_width_ = options.width / 2.0;
+      max_radius_ = geometry.equator_diameter / 2.0;
+      half_width_ = geometry.width / 2.0;
       break;
   }
 }
 
 Tumbler Tumbler::Sphere(double diameter) {
-  TumblerOptions o;
+  TumblerGeometry o;
   o.shape = TumblerShape::kSphere;
   o.diameter = diameter;
   return Tumbler(o);
 }
 
 Tumbler Tumbler::DoubleCone(double equator_diameter, double pole_diameter, double width) {
-  TumblerOptions o;
+  TumblerGeometry o;
   o.shape = TumblerShape::kDoubleCone;
   o.equator_diameter = equator_diameter;
   o.pole_diameter = pole_diameter;
@@ -121,7 +121,7 @@ Tumbler Tumbler::DoubleCone(double equator_diameter, double pole_diameter, doubl
 }
 
 Tumbler Tumbler::Cylinder(double diameter, double length) {
-  TumblerOptions o;
+  TumblerGeometry o;
   o.shape = TumblerShape::kCylinder;
   o.diameter = diameter;
   o.width = length;
@@ -131,19 +131,19 @@ Tumbler Tumbler::Cylinder(double diameter, double length) {
 double Tumbler::Radius(double z) const {
   const double az = std::abs(z);
   if (az > half_width_) return 0.0;
-  switch (options_.shape) {
+  switch (geometry_.shape) {
     case TumblerShape::kSphere:
       return std::sqrt(std::max(0.0, max_radius_ * max_radius_ - az * az));
     case TumblerShape::kCylinder:
       return max_radius_;
     case TumblerShape::kDoubleCone:
-      return max_radius_ - (options_.equator_diameter - options_.pole_diameter) / 2.0 * az / half_width_;
+      return max_radius_ - (geometry_.equator_diameter - geometry_.pole_diameter) / 2.0 * az / half_width_;
   }
   return 0.0;
 }
 
 double Tumbler::WallSlope(double z) const {
-  switch (options_.shape) {
+  switch (geometry_.shape) {
     case TumblerShape::kSphere:
       // r = sqrt(R^2 - z^2): |dr/dz| = |z|/r, so theta = atan(|z|/r) = asin(|z|/R).
       return std::asin(std::min(1.0, std::abs(z) / max_radius_));
@@ -151,20 +151,20 @@ double Tumbler::WallSlope(double z) const {
       return 0.0;
     case TumblerShape::kDoubleCone:
       // tan(theta) = (De - Dp)/2 / W = (De - Dp)/(2W).
-      return std::atan((options_.equator_diameter - options_.pole_diameter) / options_.width);
+      return std::atan((geometry_.equator_diameter - geometry_.pole_diameter) / geometry_.width);
   }
   return 0.0;
 }
 
 double Tumbler::Volume() const {
   const double R = max_radius_, W = half_width_;
-  switch (options_.shape) {
+  switch (geometry_.shape) {
     case TumblerShape::kSphere:
       return 4.0 / 3.0 * kPi * R * R * R;
     case TumblerShape::kCylinder:
       return kPi * R * R * 2.0 * W;
     case TumblerShape::kDoubleCone: {
-      const double r2 = options_.pole_diameter / 2.0;
+      const double r2 = geometry_.pole_diameter / 2.0;
       return 2.0 * kPi * W / 3.0 * (R * R + R * r2 + r2 * r2);  // two frustums
     }
   }
@@ -203,7 +203,7 @@ double SurfaceHalfWidth(const Tumbler& t, double level) {
     case TumblerShape::kCylinder:
       return W;
     case TumblerShape::kDoubleCone: {
-      const double rp = t.options().pole_diameter / 2.0;
+      const double rp = t.geometry().pole_diameter / 2.0;
       if (a <= rp) return W;  // the surface meets the flat endwalls
       // r(z) = R - (R - rp) |z|/W = a.
       return W * (R - a) / (R - rp);

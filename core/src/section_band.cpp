@@ -7,26 +7,15 @@ namespace tumbler::core {
 ObservationTable MakeSectionBandTable(const std::vector<SectionBandRow>& rows, const std::string& source) {
   ObservationTable t;
   t.name = tables::kSectionBand;
-  std::vector<double> px, depth, y, left, right, level;
-  std::vector<std::int64_t> lw, rw;
-  for (const SectionBandRow& r : rows) {
-    px.push_back(r.plane_x);
-    depth.push_back(r.depth);
-    y.push_back(r.y);
-    left.push_back(r.left);
-    right.push_back(r.right);
-    level.push_back(r.level);
-    lw.push_back(r.left_at_wall ? 1 : 0);
-    rw.push_back(r.right_at_wall ? 1 : 0);
-  }
-  t.AddReal("plane_x", "m", px);
-  t.AddReal("depth", "m", depth);
-  t.AddReal("y", "m", y);
-  t.AddReal("left", "m", left);
-  t.AddReal("right", "m", right);
-  t.AddReal("level", "1", level);
-  t.AddBool("left_at_wall", lw);
-  t.AddBool("right_at_wall", rw);
+  using R = SectionBandRow;
+  t.AddColumn("plane_x", "m", rows, [](const R& r) { return r.plane_x; });
+  t.AddColumn("depth", "m", rows, [](const R& r) { return r.depth; });
+  t.AddColumn("y", "m", rows, [](const R& r) { return r.y; });
+  t.AddColumn("left", "m", rows, [](const R& r) { return r.left; });
+  t.AddColumn("right", "m", rows, [](const R& r) { return r.right; });
+  t.AddColumn("level", "1", rows, [](const R& r) { return r.level; });
+  t.AddColumn("left_at_wall", "", rows, [](const R& r) { return r.left_at_wall; });
+  t.AddColumn("right_at_wall", "", rows, [](const R& r) { return r.right_at_wall; });
   t.attributes["source"] = source;
   return t;
 }

@@ -398,25 +398,28 @@ bool DriftAnalysisOptions::IsValid(std::string* why) const {
 }
 
 std::string DriftAnalysis::BriefReport() const {
-  return fmt::format("{} bins; {}; {}; z_max = {:.6g}, dz_max = {:.6g} ({})", bins.size(), fit.BriefReport(),
-                     lack_of_fit.BriefReport(), master.z_max, master.dz_max, master.message);
+  if (!fit_ok) return fmt::format("{} bins; no fit: {}", bins.size(), fit_message);
+  return fmt::format("{} bins; {}; {}", bins.size(), fit.BriefReport(), lack_of_fit.BriefReport());
 }
 
-DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz, const DriftAnalysisOptions& o) {
+DriftAnalysis AnalyzeDrift(std::span<const double> z, std::span<const double> dz, const DriftAnalysisOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError("drift analysis: " + why);
   CheckSameLength(z, dz, "drift analysis");
-  if (z.empty()) throw InputError("drift analysis: no data points");
   DriftAnalysis a;
   a.bins = BinByPosition(z, dz, o.bins);
-  a.weights = SamplingWeights(z, o.bins);
-  a.fit = FitPolynomial(z, dz, o.degree, a.weights);
-  std::vector<long> group;
-  group.reserve(z.size());
-  for (double zi : z) group.push_back(BinIndex(zi, o.bins));
-  a.lack_of_fit = TestLackOfFit(a.fit, z, dz, a.weights, group, o.alpha);
-  const auto [lo, hi] = std::minmax_element(z.begin(), z.end());
-  a.master = NormaliseByMaximum(a.fit, *lo, *hi, z, dz);
+  try {
+    a.weights = SamplingWeights(z, o.bins);
+    a.fit = FitPolynomial(z, dz, o.degree, a.weights);
+    std::vector<long> group;
+    group.reserve(z.size());
+    for (double zi : z) group.push_back(BinIndex(zi, o.bins));
+    a.lack_of_fit = TestLackOfFit(a.fit, z, dz, a.weights, group, o.alpha);
+    a.fit_ok = true;
+  } catch (const InputError& e) {
+    a.weights.clear();
+    a.fit_message = e.what();
+  }
   return a;
 }
 

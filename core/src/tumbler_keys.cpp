@@ -26,7 +26,7 @@ double Get(const FileMeta& meta, const char* key, double fallback) {
 }  // namespace
 
 void WriteTumblerKeys(const TumblerKeys& keys, FileMeta* meta) {
-  const TumblerOptions& t = keys.tumbler;
+  const TumblerGeometry& t = keys.tumbler;
   meta->extra["tumbler.shape"] = ToString(t.shape);
   switch (t.shape) {
     case TumblerShape::kSphere:

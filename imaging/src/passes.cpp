@@ -22,7 +22,7 @@ const char* ToString(CycleSource source) {
   return "?";
 }
 
-bool PassOptions::IsValid(std::string* why) const {
+bool ComputePassesOptions::IsValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why) *why = m;
     return false;
@@ -50,7 +50,7 @@ struct Geometry {
   double Tau(double z) const { return period * TauOverT(sphere.Radius(z), level); }
 };
 
-Geometry GeometryOf(const PassOptions& o) {
+Geometry GeometryOf(const ComputePassesOptions& o) {
   FreeSurfaceOptions fo;
   fo.fill = o.fill;
   fo.points = 2;
@@ -72,7 +72,7 @@ void Intervals(const std::vector<Sighting>& sightings, const Geometry& g, std::v
   if (mapped) *mapped = std::move(m);
 }
 
-core::CycleFitOptions FitOptions(const PassOptions& o) {
+core::CycleFitOptions FitOptions(const ComputePassesOptions& o) {
   core::CycleFitOptions f = o.cycle_fit;
   f.max_passes = o.max_passes;
   f.window = o.window;
@@ -81,13 +81,14 @@ core::CycleFitOptions FitOptions(const PassOptions& o) {
 
 }  // namespace
 
-double GeometricStay(const PassOptions& o, double z) {
+double GeometricStay(const ComputePassesOptions& o, double z) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError(why);
   return GeometryOf(o).Tau(z);
 }
 
-core::CycleFit FitCycleToSightings(const std::vector<const std::vector<Sighting>*>& tracers, const PassOptions& o) {
+core::CycleFit FitCycleToSightings(const std::vector<const std::vector<Sighting>*>& tracers,
+                                   const ComputePassesOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError(why);
   const Geometry g = GeometryOf(o);
@@ -97,7 +98,7 @@ core::CycleFit FitCycleToSightings(const std::vector<const std::vector<Sighting>
   return core::FitCycleOffset(dt, tg, g.period, FitOptions(o));
 }
 
-PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const PassOptions& o) {
+PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const ComputePassesOptions& o) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError(why);
   const Geometry g = GeometryOf(o);
@@ -154,90 +155,54 @@ PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const PassOp
 ObservationTable PassesTable(const std::vector<Pass>& passes) {
   ObservationTable t;
   t.name = tables::kPasses;
-  std::vector<double> z, dz, t1, t2, cyc;
-  std::vector<std::int64_t> n, id;
-  for (const Pass& p : passes) {
-    z.push_back(p.z);
-    dz.push_back(p.dz);
-    n.push_back(p.n_passes);
-    t1.push_back(p.t_first);
-    t2.push_back(p.t_second);
-    id.push_back(p.id);
-    cyc.push_back(p.cycles);
-  }
-  t.AddReal("z", "m", z);
-  t.AddReal("dz", "m", dz);
-  t.AddInteger("n_passes", "1", n);
-  t.AddReal("t_first", "s", t1);
-  t.AddReal("t_second", "s", t2);
-  t.AddInteger("id", "1", id);
-  t.AddReal("cycles", "1", cyc);
+  t.AddColumn("z", "m", passes, [](const Pass& p) { return p.z; });
+  t.AddColumn("dz", "m", passes, [](const Pass& p) { return p.dz; });
+  t.AddColumn("n_passes", "1", passes, [](const Pass& p) { return p.n_passes; });
+  t.AddColumn("t_first", "s", passes, [](const Pass& p) { return p.t_first; });
+  t.AddColumn("t_second", "s", passes, [](const Pass& p) { return p.t_second; });
+  t.AddColumn("id", "1", passes, [](const Pass& p) { return p.id; });
+  t.AddColumn("cycles", "1", passes, [](const Pass& p) { return p.cycles; });
   return t;
 }
+
+namespace {
+constexpr const char* kNoWallPoint =
+    "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
+}  // namespace
 
 ObservationTable DetectionsTable(const std::vector<Detection>& dets) {
   ObservationTable t;
   t.name = tables::kDetections;
-  std::vector<std::int64_t> frame, wall, id;
-  std::vector<double> x, y, area, amp, z, phi;
-  for (const Detection& d : dets) {
-    frame.push_back(d.frame);
-    id.push_back(d.id);
-    x.push_back(d.x);
-    y.push_back(d.y);
-    area.push_back(d.area);
-    amp.push_back(d.amplitude);
-    wall.push_back(d.wall_ok ? 1 : 0);
-    z.push_back(d.wall_ok ? d.z : std::nan(""));
-    phi.push_back(d.wall_ok ? d.phi : std::nan(""));
-  }
-  t.AddInteger("frame", "1", frame);
-  t.AddReal("x", "px", x);
-  t.AddReal("y", "px", y);
-  t.AddReal("area", "px+2", area);
-  t.AddReal("amplitude", "1", amp);
-  t.AddBool("wall_ok", wall);
-  t.AddReal("z", "m", z).nan_meaning =
-      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
-  t.AddReal("phi", "rad", phi).nan_meaning =
-      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
-  t.AddInteger("id", "1", id);
+  using D = Detection;
+  t.AddColumn("frame", "1", dets, [](const D& d) { return d.frame; });
+  t.AddColumn("x", "px", dets, [](const D& d) { return d.x; });
+  t.AddColumn("y", "px", dets, [](const D& d) { return d.y; });
+  t.AddColumn("area", "px+2", dets, [](const D& d) { return d.area; });
+  t.AddColumn("amplitude", "1", dets, [](const D& d) { return d.amplitude; });
+  t.AddColumn("wall_ok", "", dets, [](const D& d) { return d.wall_ok; });
+  t.AddColumn("z", "m", dets, [](const D& d) { return d.wall_ok ? d.z : std::nan(""); }).nan_meaning = kNoWallPoint;
+  t.AddColumn("phi", "rad", dets, [](const D& d) { return d.wall_ok ? d.phi : std::nan(""); }).nan_meaning =
+      kNoWallPoint;
+  t.AddColumn("id", "1", dets, [](const D& d) { return d.id; });
   return t;
 }
 
 ObservationTable SightingsTable(const std::vector<Sighting>& ss) {
   ObservationTable t;
   t.name = tables::kSightings;
-  std::vector<std::int64_t> f1, f2, nd, wall, id;
-  std::vector<double> x, y, vx, vy, tm, z, phi;
-  for (const Sighting& s : ss) {
-    id.push_back(s.id);
-    f1.push_back(s.first_frame);
-    f2.push_back(s.last_frame);
-    nd.push_back(s.detections);
-    x.push_back(s.x);
-    y.push_back(s.y);
-    vx.push_back(s.vx);
-    vy.push_back(s.vy);
-    tm.push_back(s.t_mid);
-    wall.push_back(s.wall_ok ? 1 : 0);
-    z.push_back(s.wall_ok ? s.z : std::nan(""));
-    phi.push_back(s.wall_ok ? s.phi : std::nan(""));
-  }
-  t.AddInteger("first_frame", "1", f1);
-  t.AddInteger("last_frame", "1", f2);
-  t.AddReal("x", "px", x);
-  t.AddReal("y", "px", y);
-  t.AddInteger("detections", "1", nd);
-  t.AddReal("vx", "px frame-1", vx);
-  t.AddReal("vy", "px frame-1", vy);
-  t.AddReal("t_mid", "s", tm);
-  t.AddBool("wall_ok", wall);
-  t.AddReal("z", "m", z).nan_meaning =
-      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
-  t.AddReal("phi", "rad", phi).nan_meaning =
-      "this pixel maps to no wall point (wall_ok = False: outside the shell's visible part, or no wall camera given)";
-  t.AddInteger("id", "1", id);
+  using S = Sighting;
+  t.AddColumn("first_frame", "1", ss, [](const S& s) { return s.first_frame; });
+  t.AddColumn("last_frame", "1", ss, [](const S& s) { return s.last_frame; });
+  t.AddColumn("x", "px", ss, [](const S& s) { return s.x; });
+  t.AddColumn("y", "px", ss, [](const S& s) { return s.y; });
+  t.AddColumn("detections", "1", ss, [](const S& s) { return s.detections; });
+  t.AddColumn("vx", "px frame-1", ss, [](const S& s) { return s.vx; });
+  t.AddColumn("vy", "px frame-1", ss, [](const S& s) { return s.vy; });
+  t.AddColumn("t_mid", "s", ss, [](const S& s) { return s.t_mid; });
+  t.AddColumn("wall_ok", "", ss, [](const S& s) { return s.wall_ok; });
+  t.AddColumn("z", "m", ss, [](const S& s) { return s.wall_ok ? s.z : std::nan(""); }).nan_meaning = kNoWallPoint;
+  t.AddColumn("phi", "rad", ss, [](const S& s) { return s.wall_ok ? s.phi : std::nan(""); }).nan_meaning = kNoWallPoint;
+  t.AddColumn("id", "1", ss, [](const S& s) { return s.id; });
   return t;
 }
 

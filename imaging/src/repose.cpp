@@ -208,9 +208,9 @@ void WriteReposeStore(const std::filesystem::path& file, const std::vector<Repos
   meta.kind = source.kind;
   meta.source_name = "tumbler repose";
   for (std::size_t i = 0; i < source.images.size(); ++i) meta.source += source.images[i] + "\n";
-  if (source.shape) {
+  if (source.geometry) {
     TumblerKeys k;
-    k.tumbler = *source.shape;
+    k.tumbler = *source.geometry;
     k.fill = source.fill;
     k.rpm = source.rpm;
     k.particle_diameter = source.particle_diameter;

@@ -27,7 +27,7 @@ namespace {
 
 // Could the camera see the tracer at (z, phi) on the wall?
 bool Seen(const calibration::WallCamera& cam, double z, double phi, double edge) {
-  const calibration::PixelHit h = cam.WallToPixel(z, phi);
+  const calibration::PixelHit h = cam.PixelFromWall(z, phi);
   if (!h.ok()) return false;
   const auto& k = cam.intrinsics();
   return h.pixel.x() >= edge && h.pixel.y() >= edge && h.pixel.x() <= k.width - 1 - edge &&
@@ -106,22 +106,13 @@ ResidenceFromSightings ResidenceOfEachTracer(const std::vector<Sighting>& sighti
 ObservationTable ResidenceTable(const ResidenceFromSightings& r) {
   ObservationTable t;
   t.name = tables::kResidence;
-  std::vector<double> tau, fl, cyc, z, tb;
-  std::vector<std::int64_t> id;
-  for (const ResidenceRow& row : r.rows) {
-    tau.push_back(row.tau_over_T);
-    fl.push_back(row.tau_fl_over_T);
-    cyc.push_back(row.cycle_over_T);
-    z.push_back(row.z);
-    tb.push_back(row.t_begin);
-    id.push_back(row.id);
-  }
-  t.AddReal("tau_over_T", "1", tau);
-  t.AddReal("tau_fl_over_T", "1", fl);
-  t.AddReal("z", "m", z);
-  t.AddReal("t_begin", "s", tb);
-  t.AddReal("cycle_over_T", "1", cyc);
-  t.AddInteger("id", "1", id);
+  using R = ResidenceRow;
+  t.AddColumn("tau_over_T", "1", r.rows, [](const R& row) { return row.tau_over_T; });
+  t.AddColumn("tau_fl_over_T", "1", r.rows, [](const R& row) { return row.tau_fl_over_T; });
+  t.AddColumn("z", "m", r.rows, [](const R& row) { return row.z; });
+  t.AddColumn("t_begin", "s", r.rows, [](const R& row) { return row.t_begin; });
+  t.AddColumn("cycle_over_T", "1", r.rows, [](const R& row) { return row.cycle_over_T; });
+  t.AddColumn("id", "1", r.rows, [](const R& row) { return row.id; });
   t.attributes["source"] = "experiment: tracer sightings (imaging/residence.h)";
   t.attributes["method"] = "wall";
   t.attributes["sightings"] = fmt::format("{}", r.sightings);

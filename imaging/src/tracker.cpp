@@ -371,6 +371,10 @@ struct Tracker::Impl {
                 std::vector<Detection>* out);
   // Full-resolution examination of the window `roi` for the tracer `id`.
   void Examine(std::int64_t frame, const cv::Mat& img, const cv::Rect& roi, int id, std::vector<Detection>* out);
+  // The steps of Examine for blob b of roi_labels (bounding box br, patch rectangle pr in the image):
+  double AxisRatio(const cv::Rect& br, int b) const;                     // major/minor axis of its second moments
+  void FillTracerPatch(const cv::Mat& img, const cv::Rect& pr, int id);  // patch = tracer channel
+  void ZeroOutsideBlob(const cv::Rect& pr, const cv::Rect& roi, int b);  // patch = 0 off the bead
   std::vector<Detection> Detect(std::int64_t frame, const BgrView& view, const std::vector<Eigen::Vector2d>* near,
                                 double radius);
 };
@@ -486,6 +490,69 @@ void Tracker::Impl::ScanRect(std::int64_t frame, const cv::Mat& img, const cv::R
   }
 }
 
+double Tracker::Impl::AxisRatio(const cv::Rect& br, int b) const {
+  const cv::Mat blob = (roi_labels(br) == b);
+  const cv::Moments mo = cv::moments(blob, true);
+  if (!(mo.m00 > 0)) return 1.0;
+  const double a = mo.mu20 / mo.m00, bb = mo.mu02 / mo.m00, cc = mo.mu11 / mo.m00;
+  const double tr = 0.5 * (a + bb), det = std::sqrt(std::max(0.0, 0.25 * (a - bb) * (a - bb) + cc * cc));
+  const double l1 = tr + det, l2 = std::max(tr - det, 1e-9);
+  return std::sqrt(l1 / l2);
+}
+
+void Tracker::Impl::FillTracerPatch(const cv::Mat& img, const cv::Rect& pr, int id) {
+  const Color& col = colors[static_cast<std::size_t>(id)];
+  patch.resize(static_cast<std::size_t>(pr.area()));
+  const auto& w = col.w_bgr;
+  for (int y = 0; y < pr.height; ++y) {
+    const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
+    float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
+    for (int x = 0; x < pr.width; ++x, p += 3) q[x] = static_cast<float>(w[0] * p[0] + w[1] * p[1] + w[2] * p[2]);
+  }
+  if (colors.size() > 1) {
+    // Pixels within 2 px of another tracer's colour carry that tracer's channel, not grey: 0.
+    patch_other.assign(patch.size(), 0);
+    bool any = false;
+    for (int y = 0; y < pr.height; ++y) {
+      const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
+      for (int x = 0; x < pr.width; ++x, p += 3) {
+        const std::uint8_t k = lut[LutIndex(p)];
+        if (k != 0 && k != id + 1) {
+          patch_other[static_cast<std::size_t>(y) * pr.width + x] = 1;
+          any = true;
+        }
+      }
+    }
+    if (any) {
+      for (int y = 0; y < pr.height; ++y)
+        for (int x = 0; x < pr.width; ++x) {
+          bool near_other = false;
+          for (int dy = -2; dy <= 2 && !near_other; ++dy)
+            for (int dx = -2; dx <= 2 && !near_other; ++dx) {
+              const int yy = y + dy, xx = x + dx;
+              near_other = yy >= 0 && yy < pr.height && xx >= 0 && xx < pr.width &&
+                           patch_other[static_cast<std::size_t>(yy) * pr.width + xx];
+            }
+          if (near_other) patch[static_cast<std::size_t>(y) * pr.width + x] = 0.f;
+        }
+    }
+  }
+}
+
+void Tracker::Impl::ZeroOutsideBlob(const cv::Rect& pr, const cv::Rect& roi, int b) {
+  // The bead's support: its colour blob grown by 2 px (its anti-aliased or blurred rim);
+  // outside it the channel is 0, so neighbouring beads' faint tint weighs nothing.
+  cv::dilate(roi_labels == b, support, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
+  for (int y = 0; y < pr.height; ++y) {
+    const int ry = pr.y + y - roi.y;
+    float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
+    for (int x = 0; x < pr.width; ++x) {
+      const int rx = pr.x + x - roi.x;
+      if (ry < 0 || ry >= roi.height || rx < 0 || rx >= roi.width || !support.at<std::uint8_t>(ry, rx)) q[x] = 0.f;
+    }
+  }
+}
+
 void Tracker::Impl::Examine(std::int64_t frame, const cv::Mat& img, const cv::Rect& roi, int id,
                             std::vector<Detection>* out) {
   const TrackerOptions& o = options;
@@ -494,7 +561,6 @@ void Tracker::Impl::Examine(std::int64_t frame, const cv::Mat& img, const cv::Re
   const cv::Rect full(0, 0, img.cols, img.rows);
   cv::compare(roi_label, cv::Scalar(id + 1), roi_mask, cv::CMP_EQ);
   const int nb = cv::connectedComponentsWithStats(roi_mask, roi_labels, roi_stats, roi_centroids, 8, CV_32S);
-  const Color& col = colors[static_cast<std::size_t>(id)];
   for (int b = 1; b < nb; ++b) {
     const double area = roi_stats.at<int>(b, cv::CC_STAT_AREA);
     const Eigen::Vector2d cen(roi_centroids.at<double>(b, 0) + roi.x, roi_centroids.at<double>(b, 1) + roi.y);
@@ -510,15 +576,7 @@ void Tracker::Impl::Examine(std::int64_t frame, const cv::Mat& img, const cv::Re
     // Shape: second moments of the blob.
     const cv::Rect br(roi_stats.at<int>(b, cv::CC_STAT_LEFT), roi_stats.at<int>(b, cv::CC_STAT_TOP),
                       roi_stats.at<int>(b, cv::CC_STAT_WIDTH), roi_stats.at<int>(b, cv::CC_STAT_HEIGHT));
-    const cv::Mat blob = (roi_labels(br) == b);
-    const cv::Moments mo = cv::moments(blob, true);
-    double ratio = 1.0;
-    if (mo.m00 > 0) {
-      const double a = mo.mu20 / mo.m00, bb = mo.mu02 / mo.m00, cc = mo.mu11 / mo.m00;
-      const double tr = 0.5 * (a + bb), det = std::sqrt(std::max(0.0, 0.25 * (a - bb) * (a - bb) + cc * cc));
-      const double l1 = tr + det, l2 = std::max(tr - det, 1e-9);
-      ratio = std::sqrt(l1 / l2);
-    }
+    const double ratio = AxisRatio(br, b);
     if (area >= 9 && ratio > o.max_axis_ratio) {  // tiny blobs have no meaningful shape
       ++counters.rejected_shape;
       continue;
@@ -533,54 +591,8 @@ void Tracker::Impl::Examine(std::int64_t frame, const cv::Mat& img, const cv::Re
     cv::Rect pr(static_cast<int>(std::lround(cen.x())) - h, static_cast<int>(std::lround(cen.y())) - h, 2 * h + 1,
                 2 * h + 1);
     pr &= full;
-    patch.resize(static_cast<std::size_t>(pr.area()));
-    const auto& w = col.w_bgr;
-    for (int y = 0; y < pr.height; ++y) {
-      const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
-      float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
-      for (int x = 0; x < pr.width; ++x, p += 3) q[x] = static_cast<float>(w[0] * p[0] + w[1] * p[1] + w[2] * p[2]);
-    }
-    if (colors.size() > 1) {
-      // Pixels within 2 px of another tracer's colour carry that tracer's channel, not grey: 0.
-      patch_other.assign(patch.size(), 0);
-      bool any = false;
-      for (int y = 0; y < pr.height; ++y) {
-        const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
-        for (int x = 0; x < pr.width; ++x, p += 3) {
-          const std::uint8_t k = lut[LutIndex(p)];
-          if (k != 0 && k != id + 1) {
-            patch_other[static_cast<std::size_t>(y) * pr.width + x] = 1;
-            any = true;
-          }
-        }
-      }
-      if (any) {
-        for (int y = 0; y < pr.height; ++y)
-          for (int x = 0; x < pr.width; ++x) {
-            bool near_other = false;
-            for (int dy = -2; dy <= 2 && !near_other; ++dy)
-              for (int dx = -2; dx <= 2 && !near_other; ++dx) {
-                const int yy = y + dy, xx = x + dx;
-                near_other = yy >= 0 && yy < pr.height && xx >= 0 && xx < pr.width &&
-                             patch_other[static_cast<std::size_t>(yy) * pr.width + xx];
-              }
-            if (near_other) patch[static_cast<std::size_t>(y) * pr.width + x] = 0.f;
-          }
-      }
-    }
-    if (lo.method == LocalizeMethod::kDisk) {
-      // The bead's support: its colour blob grown by 2 px (its anti-aliased or blurred rim);
-      // outside it the channel is 0, so neighbouring beads' faint tint weighs nothing.
-      cv::dilate(roi_labels == b, support, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
-      for (int y = 0; y < pr.height; ++y) {
-        const int ry = pr.y + y - roi.y;
-        float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
-        for (int x = 0; x < pr.width; ++x) {
-          const int rx = pr.x + x - roi.x;
-          if (ry < 0 || ry >= roi.height || rx < 0 || rx >= roi.width || !support.at<std::uint8_t>(ry, rx)) q[x] = 0.f;
-        }
-      }
-    }
+    FillTracerPatch(img, pr, id);
+    if (lo.method == LocalizeMethod::kDisk) ZeroOutsideBlob(pr, roi, b);
     const FloatView fv{pr.width, pr.height, pr.width, patch.data()};
     const SpotEstimate e = LocalizeSpot(fv, cen - Eigen::Vector2d(pr.x, pr.y), lo);
     if (!e.ok) {
@@ -868,7 +880,7 @@ class FrameLoop {
 
   void MapToWall(std::vector<Detection>& dets) {
     for (Detection& d : dets) {
-      const calibration::WallHit h = options_.wall_camera->PixelToWall({d.x, d.y});
+      const calibration::WallHit h = options_.wall_camera->WallFromPixel({d.x, d.y});
       d.wall_ok = h.ok();
       if (h.ok()) {
         d.z = h.wall.z;
@@ -895,10 +907,10 @@ class FrameLoop {
 // One tumbler, one cycle: with kEstimate every tracer's intervals vote in one fit, and each
 // tracer's passes are counted with it (imaging/passes.h FitCycleToSightings). *origin says
 // where the cycle came from.
-std::optional<PassOptions> PassOptionsWithCycle(const TrackRunOptions& options,
-                                                const std::vector<std::vector<Sighting>>& per_tracer,
-                                                std::string* origin) {
-  std::optional<PassOptions> pass_options = options.passes;
+std::optional<ComputePassesOptions> PassOptionsWithCycle(const TrackRunOptions& options,
+                                                         const std::vector<std::vector<Sighting>>& per_tracer,
+                                                         std::string* origin) {
+  std::optional<ComputePassesOptions> pass_options = options.passes;
   if (!pass_options || pass_options->cycle != CycleSource::kEstimate) return pass_options;
   const int nt = static_cast<int>(per_tracer.size());
   std::vector<const std::vector<Sighting>*> all;
@@ -917,8 +929,9 @@ std::optional<PassOptions> PassOptionsWithCycle(const TrackRunOptions& options,
 
 // Each tracer's summary, sightings and (with pass options) passes, pooled into the result.
 void PoolTracers(const TrackRunOptions& options, const std::vector<Rgb>& colors,
-                 const std::vector<std::vector<Sighting>>& per_tracer, const std::optional<PassOptions>& pass_options,
-                 const std::string& fitted_origin, TrackResult& res) {
+                 const std::vector<std::vector<Sighting>>& per_tracer,
+                 const std::optional<ComputePassesOptions>& pass_options, const std::string& fitted_origin,
+                 TrackResult& res) {
   const int nt = static_cast<int>(colors.size());
   res.tracers.resize(static_cast<std::size_t>(nt));
   int fraction_pairs = 0;
@@ -930,7 +943,7 @@ void PoolTracers(const TrackRunOptions& options, const std::vector<Rgb>& colors,
     const std::vector<Sighting>& sk = per_tracer[static_cast<std::size_t>(k)];
     s.sightings = static_cast<std::int64_t>(sk.size());
     if (pass_options) {
-      PassOptions po = *pass_options;
+      ComputePassesOptions po = *pass_options;
       po.tracer_id = k;
       const PassesSummary p = ComputePasses(sk, po);
       res.passes.passes.insert(res.passes.passes.end(), p.passes.begin(), p.passes.end());
@@ -992,7 +1005,7 @@ TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options) {
   res.counters.decode_failures = res.decode_failures;
   const std::vector<std::vector<Sighting>> per_tracer = loop.FinishSightings();
   std::string fitted_origin;
-  const std::optional<PassOptions> pass_options = PassOptionsWithCycle(options, per_tracer, &fitted_origin);
+  const std::optional<ComputePassesOptions> pass_options = PassOptionsWithCycle(options, per_tracer, &fitted_origin);
   PoolTracers(options, colors, per_tracer, pass_options, fitted_origin, res);
   for (const Detection& d : res.detections) ++res.tracers[static_cast<std::size_t>(d.id)].detections;
   for (const TracerSummary& s : res.tracers)

@@ -49,7 +49,7 @@ void MeasureRunLikePhotos(const std::filesystem::path& run, const std::filesyste
   imaging::ReposeSource source;
   source.kind = FileKind::kSimulation;
   source.times = reader.times();
-  source.shape = keys->tumbler;
+  source.geometry = keys->tumbler;
   source.fill = keys->fill;
   source.rpm = keys->rpm;
   source.particle_diameter = keys->particle_diameter;

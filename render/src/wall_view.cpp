@@ -70,7 +70,7 @@ WallRenderer::WallRenderer(const WallViewOptions& options) : impl_(std::make_uni
   m.hi = -m.lo;
   const double hd = 0.25;  // px, finite-difference half step
   auto trace = [&](double x, double y, Eigen::Vector3d* out) {
-    const calibration::WallHit hit = m.cam.PixelToWall(Eigen::Vector2d(x, y));
+    const calibration::WallHit hit = m.cam.WallFromPixel(Eigen::Vector2d(x, y));
     if (!hit.ok()) return false;
     *out = hit.wall.point_in_tumbler;
     return true;
@@ -304,7 +304,7 @@ void TracerTruths(const Frame& frame, const std::vector<std::int64_t>& tracers, 
     if (rc > 0 && tr.depth <= visible_depth * 2 * r) {
       const Eigen::Vector3d q = c * (ri / rc);
       const double z = q.z(), phi = std::atan2(q.x(), -q.y());
-      const calibration::PixelHit ph = cam.WallToPixel(z, phi);
+      const calibration::PixelHit ph = cam.PixelFromWall(z, phi);
       if (ph.ok() && ph.pixel.x() >= 0 && ph.pixel.x() <= w - 1 && ph.pixel.y() >= 0 && ph.pixel.y() <= h - 1) {
         tr.visible = true;
         tr.x = ph.pixel.x();

@@ -224,7 +224,7 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
     return;
   }
   if (!(bin_width > 0.0)) bin_width = options.bin_width_d * g.particle_diameter / g.half_width;
-  detail::DriftStats s = detail::AnalyzeDrift(side->z_over_w, side->dz_over_d, bin_width, options);
+  detail::DriftStats s = detail::ComputeDriftStats(side->z_over_w, side->dz_over_d, bin_width, options);
   side->bins = std::move(s.bins);
   side->fit = std::move(s.fit);
   side->master = std::move(s.master);

@@ -74,16 +74,20 @@ DriftPeak PeakOf(const core::PolynomialFit& fit, const std::vector<double>& x, c
 
 }  // namespace
 
-DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>& y, double bin_width,
-                        const CompareOptions& options) {
+DriftStats ComputeDriftStats(const std::vector<double>& x, const std::vector<double>& y, double bin_width,
+                             const CompareOptions& options) {
   DriftStats out;
-  core::BinOptions bo;
-  bo.width = bin_width;
-  bo.origin = 0.0;  // an edge at the equator: bins never straddle z = 0
-  bo.confidence = options.confidence;
+  core::DriftAnalysisOptions ao;
+  ao.bins.width = bin_width;
+  ao.bins.origin = 0.0;  // an edge at the equator: bins never straddle z = 0
+  ao.bins.confidence = options.confidence;
+  ao.degree = options.fit_degree;
+  ao.alpha = options.lack_of_fit_alpha;
+  const core::BinOptions& bo = ao.bins;
   out.fit.degree = options.fit_degree;
+  const core::DriftAnalysis a = core::AnalyzeDrift(x, y, ao);
 
-  for (const core::Bin& b : core::BinByPosition(x, y, bo)) {
+  for (const core::Bin& b : a.bins) {
     DriftBin d;
     d.lo = b.lower;
     d.hi = b.upper;
@@ -96,27 +100,22 @@ DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>&
   }
 
   // Weighted polynomial with sampling weights N/n, lack of fit against the bins' pure error.
-  core::PolynomialFit fit;
-  try {
-    const std::vector<double> weights = core::SamplingWeights(x, bo);
-    fit = core::FitPolynomial(x, y, options.fit_degree, weights);  // the weights the lack-of-fit test uses too
-    std::vector<long> group(x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) group[i] = core::BinIndex(x[i], bo);
-    const core::LackOfFitTest lof = core::TestLackOfFit(fit, x, y, weights, group, options.lack_of_fit_alpha);
-    out.fit.ok = true;
-    out.fit.coefficients.assign(fit.coefficients.data(), fit.coefficients.data() + fit.coefficients.size());
-    out.fit.f_statistic = lof.f_statistic;
-    out.fit.df_lack_of_fit = lof.df_lack_of_fit;
-    out.fit.df_pure_error = lof.df_pure_error;
-    out.fit.p_value = lof.p_value;
-    out.fit.accepted = lof.valid && lof.fit_accepted;
-    if (!lof.valid) out.fit.note = "lack-of-fit test not possible: " + lof.message;
-  } catch (const InputError& e) {
+  if (!a.fit_ok) {
     out.fit.ok = false;
-    out.fit.note = e.what();
+    out.fit.note = a.fit_message;
     out.master.note = "no fit";
     return out;
   }
+  const core::PolynomialFit& fit = a.fit;
+  const core::LackOfFitTest& lof = a.lack_of_fit;
+  out.fit.ok = true;
+  out.fit.coefficients.assign(fit.coefficients.data(), fit.coefficients.data() + fit.coefficients.size());
+  out.fit.f_statistic = lof.f_statistic;
+  out.fit.df_lack_of_fit = lof.df_lack_of_fit;
+  out.fit.df_pure_error = lof.df_pure_error;
+  out.fit.p_value = lof.p_value;
+  out.fit.accepted = lof.valid && lof.fit_accepted;
+  if (!lof.valid) out.fit.note = "lack-of-fit test not possible: " + lof.message;
 
   // Master curve on the z > 0 half (paper Figs. 9b and 13): bin means normalised by the fitted
   // maximum.

@@ -19,8 +19,8 @@ struct DriftStats {
 // means with options.confidence CIs (Student t), the weighted polynomial fit of degree
 // options.fit_degree with sampling weights N/n and its lack-of-fit F-test at
 // options.lack_of_fit_alpha, and the master curve from the fit.
-DriftStats AnalyzeDrift(const std::vector<double>& x, const std::vector<double>& y, double bin_width,
-                        const CompareOptions& options);
+DriftStats ComputeDriftStats(const std::vector<double>& x, const std::vector<double>& y, double bin_width,
+                             const CompareOptions& options);
 
 struct Summary {
   std::size_t n = 0;

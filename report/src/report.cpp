@@ -822,6 +822,71 @@ bool ReportOptions::IsValid(std::string* why) const {
   return true;
 }
 
+namespace {
+
+// Runs the figure script on the figure data in a staging folder beside the report and adds each
+// figure it drew (PNG and PDF) to `out` under figures_dir; its failures and warnings go to
+// `problems`.
+void DrawFigures(const ReportOptions& options, const fs::path& dir, const std::string& data,
+                 const fs::path& figures_dir, OutputBatch* batch, ReportSummary* summary,
+                 std::map<std::string, Figure>* figures, std::vector<std::string>* problems) {
+  const fs::path& output = options.output;
+  OutputBatch& out = *batch;
+  std::error_code ec;
+  // Stage beside the output (same file system), then install each file atomically.
+  ScopedDir staging(dir / fmt::format(".{}.figures-tmp-{}", output.stem().string(), ::getpid()));
+  fs::remove_all(staging.path, ec);
+  if (!fs::create_directories(staging.path, ec)) {
+    throw InputError(output.string() + ": cannot create a temporary folder in " + dir.string());
+  }
+  const fs::path script = options.script.empty() ? staging.path / "figures.py" : options.script;
+  if (options.script.empty()) WriteFileAtomically(script, EmbeddedFigureScript());
+  const fs::path json_path = staging.path / "figures.json";
+  WriteFileAtomically(json_path, data);
+  const fs::path out_dir = staging.path / "out";
+  const fs::path log = staging.path / "figures.log";
+  const int rc = Run({options.python, script.string(), json_path.string(), out_dir.string()}, log,
+                     {"MPLBACKEND=Agg", "MPLCONFIGDIR=" + (staging.path / "mpl").string()});
+  json manifest;
+  if (rc == 0) {
+    try {
+      manifest = json::parse(Slurp(out_dir / "manifest.json"));
+    } catch (const json::exception&) {
+      manifest = json();
+    }
+  }
+  if (rc != 0 || !manifest.is_object()) {
+    std::string tail = Slurp(log);
+    if (tail.size() > 400) tail = "..." + tail.substr(tail.size() - 400);
+    for (auto& ch : tail) ch = (ch == '\n') ? ' ' : ch;
+    problems->push_back(
+        fmt::format("figures: {} {} failed (exit {}): {}", options.python, script.filename().string(), rc, tail));
+  } else {
+    out.CreateFolder(figures_dir);
+    for (const auto& w : manifest.value("warnings", json::array())) {
+      problems->push_back("figures: " + w.get<std::string>());
+    }
+    for (const auto& f : manifest.value("figures", json::array())) {
+      Figure fig;
+      fig.name = f.value("name", "");
+      fig.caption = f.value("caption", "");
+      fig.png_file = f.value("png", "");
+      fig.pdf_file = f.value("pdf", "");
+      const std::string png = Slurp(out_dir / fig.png_file);
+      if (fig.name.empty() || png.empty()) continue;
+      fig.png_base64 = Base64Encode(png);
+      for (const std::string& file : {fig.png_file, fig.pdf_file}) {
+        out.Add(figures_dir / file, Slurp(out_dir / file));
+        summary->figures.push_back(figures_dir / file);
+      }
+      summary->figure_names.push_back(fig.name);
+      (*figures)[fig.name] = std::move(fig);
+    }
+  }
+}
+
+}  // namespace
+
 ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
@@ -859,56 +924,7 @@ ReportSummary WriteReport(const Comparison& c, const ReportOptions& options) {
   if (!options.draw_figures) {
     problems.push_back("figures: not drawn (figures switched off)");
   } else {
-    // Stage beside the output (same file system), then install each file atomically.
-    ScopedDir staging(dir / fmt::format(".{}.figures-tmp-{}", output.stem().string(), ::getpid()));
-    fs::remove_all(staging.path, ec);
-    if (!fs::create_directories(staging.path, ec)) {
-      throw InputError(output.string() + ": cannot create a temporary folder in " + dir.string());
-    }
-    const fs::path script = options.script.empty() ? staging.path / "figures.py" : options.script;
-    if (options.script.empty()) WriteFileAtomically(script, EmbeddedFigureScript());
-    const fs::path json_path = staging.path / "figures.json";
-    WriteFileAtomically(json_path, data);
-    const fs::path out_dir = staging.path / "out";
-    const fs::path log = staging.path / "figures.log";
-    const int rc = Run({options.python, script.string(), json_path.string(), out_dir.string()}, log,
-                       {"MPLBACKEND=Agg", "MPLCONFIGDIR=" + (staging.path / "mpl").string()});
-    json manifest;
-    if (rc == 0) {
-      try {
-        manifest = json::parse(Slurp(out_dir / "manifest.json"));
-      } catch (const json::exception&) {
-        manifest = json();
-      }
-    }
-    if (rc != 0 || !manifest.is_object()) {
-      std::string tail = Slurp(log);
-      if (tail.size() > 400) tail = "..." + tail.substr(tail.size() - 400);
-      for (auto& ch : tail) ch = (ch == '\n') ? ' ' : ch;
-      problems.push_back(
-          fmt::format("figures: {} {} failed (exit {}): {}", options.python, script.filename().string(), rc, tail));
-    } else {
-      out.CreateFolder(figures_dir);
-      for (const auto& w : manifest.value("warnings", json::array())) {
-        problems.push_back("figures: " + w.get<std::string>());
-      }
-      for (const auto& f : manifest.value("figures", json::array())) {
-        Figure fig;
-        fig.name = f.value("name", "");
-        fig.caption = f.value("caption", "");
-        fig.png_file = f.value("png", "");
-        fig.pdf_file = f.value("pdf", "");
-        const std::string png = Slurp(out_dir / fig.png_file);
-        if (fig.name.empty() || png.empty()) continue;
-        fig.png_base64 = Base64Encode(png);
-        for (const std::string& file : {fig.png_file, fig.pdf_file}) {
-          out.Add(figures_dir / file, Slurp(out_dir / file));
-          summary.figures.push_back(figures_dir / file);
-        }
-        summary.figure_names.push_back(fig.name);
-        figures[fig.name] = std::move(fig);
-      }
-    }
+    DrawFigures(options, dir, data, figures_dir, &out, &summary, &figures, &problems);
   }
   if (fs::is_directory(figures_dir, ec)) {
     // The stored numbers name the images they drew the way the report does (no absolute path).

@@ -94,8 +94,8 @@ bool SameTumbler(const TumblerInfo& a, const TumblerInfo& b, double rel_tol, std
   if (a.tumbler.shape != b.tumbler.shape) {
     return fail(std::string("shape ") + ToString(a.tumbler.shape) + " vs " + ToString(b.tumbler.shape));
   }
-  const TumblerOptions& x = a.tumbler;
-  const TumblerOptions& y = b.tumbler;
+  const TumblerGeometry& x = a.tumbler;
+  const TumblerGeometry& y = b.tumbler;
   if (x.shape != TumblerShape::kDoubleCone && differ(x.diameter, y.diameter)) {
     return fail("diameter " + Cm(x.diameter) + " vs " + Cm(y.diameter));
   }

@@ -40,7 +40,7 @@ double ImpactParameter(const Eigen::Vector3d& o, const Eigen::Vector3d& d) { ret
 
 TEST(WallCamera, PrincipalRayHitsTheBottomOfTheSphereUndeflected) {
   const WallCamera cam = WallCamera::BelowSphere(Camera(false), PaperShell(), 0.05);
-  const WallHit h = cam.PixelToWall({319.5, 239.5});
+  const WallHit h = cam.WallFromPixel({319.5, 239.5});
   ASSERT_TRUE(h.ok()) << ToString(h.status);
   EXPECT_NEAR(h.wall.z, 0.0, 1e-15);
   EXPECT_NEAR(h.wall.phi, 0.0, 1e-15);
@@ -49,8 +49,8 @@ TEST(WallCamera, PrincipalRayHitsTheBottomOfTheSphereUndeflected) {
 
 TEST(WallCamera, ImageAxesRunAlongZAndPhi) {
   const WallCamera cam = WallCamera::BelowSphere(Camera(false), PaperShell(), 0.05);
-  const WallHit right = cam.PixelToWall({400, 239.5});
-  const WallHit down = cam.PixelToWall({319.5, 300});
+  const WallHit right = cam.WallFromPixel({400, 239.5});
+  const WallHit down = cam.WallFromPixel({319.5, 300});
   ASSERT_TRUE(right.ok() && down.ok());
   EXPECT_GT(right.wall.z, 0);
   EXPECT_NEAR(right.wall.phi, 0, 1e-15);
@@ -69,7 +69,7 @@ TEST(WallCamera, ZeroThicknessIndexOneShellIsTheStraightRaySphereIntersection) {
       const Eigen::Vector3d d = cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray({u, v});
       const double b = o.dot(d), c = o.squaredNorm() - s.inner_radius * s.inner_radius;
       const double disc = b * b - c;
-      const WallHit h = cam.PixelToWall({u, v});
+      const WallHit h = cam.WallFromPixel({u, v});
       if (disc <= 0) {
         EXPECT_FALSE(h.ok());
         continue;
@@ -88,7 +88,7 @@ TEST(WallCamera, SnellsLawHoldsAtTheOuterSurface) {
   int checked = 0;
   for (double u = 5; u < 640; u += 63) {
     for (double v = 5; v < 480; v += 59) {
-      const WallHit h = cam.PixelToWall({u, v});
+      const WallHit h = cam.WallFromPixel({u, v});
       if (!h.ok()) continue;
       const Eigen::Vector3d d = cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray({u, v});
       // Outer hit by hand.
@@ -119,7 +119,7 @@ void ExpectStatusFollowsImpactParameter(const Shell& s) {
     const Eigen::Vector2d px(u, 999.5 + 0.3 * (u - 999.5));
     const Eigen::Vector3d d = cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray(px);
     const double b = ImpactParameter(o, d);
-    const WallHit h = cam.PixelToWall(px);
+    const WallHit h = cam.WallFromPixel(px);
     if (h.ok()) {
       EXPECT_TRUE(h.wall.point_in_tumbler.allFinite());
       EXPECT_TRUE(std::isfinite(h.wall.z) && std::isfinite(h.wall.phi));
@@ -167,7 +167,7 @@ TEST(WallCamera, GrazingRaysAreFlaggedNotNaN) {
     const Eigen::Vector3d d = cam.cam_from_tumbler().rotation.transpose() * cam.intrinsics().Ray(px);
     const double b = ImpactParameter(o, d);
     const double cos_outer = std::sqrt(std::max(0.0, 1 - std::pow(b / s.outer_radius(), 2)));
-    const WallHit h = cam.PixelToWall(px);
+    const WallHit h = cam.WallFromPixel(px);
     if (b < s.outer_radius() && cos_outer < 0.2 - 1e-9) {
       EXPECT_EQ(h.status, WallStatus::kGrazing) << b;
       ++grazing;
@@ -182,9 +182,9 @@ void ExpectRoundTrip(const WallCamera& cam, double tol_px) {
   for (double u = 0; u <= 639; u += 7.13) {
     for (double v = 0; v <= 479; v += 6.91) {
       const Eigen::Vector2d px(u, v);
-      const WallHit h = cam.PixelToWall(px);
+      const WallHit h = cam.WallFromPixel(px);
       if (!h.ok()) continue;
-      const PixelHit back = cam.WallToPixel(h.wall);
+      const PixelHit back = cam.PixelFromWall(h.wall);
       ASSERT_TRUE(back.ok()) << u << " " << v << " " << ToString(back.status);
       worst = std::max(worst, (back.pixel - px).norm());
       ++n;
@@ -212,8 +212,8 @@ TEST(WallCamera, RoundTripPixelWallPixelDistortedTiltedWaterFilled) {
 
 TEST(WallCamera, FarSideOfTheSphereIsNotVisible) {
   const WallCamera cam = WallCamera::BelowSphere(Camera(false), PaperShell(), 0.05);
-  EXPECT_EQ(cam.WallToPixel(0.0, kPi).status, WallStatus::kNotVisible);  // the top
-  const PixelHit h = cam.WallToPixel(0.01, 0.2);
+  EXPECT_EQ(cam.PixelFromWall(0.0, kPi).status, WallStatus::kNotVisible);  // the top
+  const PixelHit h = cam.PixelFromWall(0.01, 0.2);
   ASSERT_TRUE(h.ok());
   EXPECT_TRUE(h.pixel.allFinite());
 }
@@ -224,7 +224,7 @@ TEST(WallCamera, RefractionMovesTheImageOfAWallPoint) {
   const WallCamera cam = WallCamera::BelowSphere(Camera(false), PaperShell(), 0.05);
   const WallPoint w = MakeWallPoint(0.07, 0.02, 0.1);
   const Eigen::Vector2d straight = cam.intrinsics().Project(cam.cam_from_tumbler() * w.point_in_tumbler);
-  const PixelHit h = cam.WallToPixel(w);
+  const PixelHit h = cam.PixelFromWall(w);
   ASSERT_TRUE(h.ok());
   EXPECT_GT((h.pixel - straight).norm(), 0.1);
 }
@@ -239,7 +239,7 @@ TEST(WallCamera, PoseFitRecoversThePoseFromWallMarks) {
   std::vector<WallMark> marks;
   for (double z = -0.03; z <= 0.03; z += 0.01) {
     for (double phi = -0.4; phi <= 0.4; phi += 0.2) {
-      const PixelHit h = truth.WallToPixel(z, phi);
+      const PixelHit h = truth.PixelFromWall(z, phi);
       if (!h.ok()) continue;
       marks.push_back({z, phi, h.pixel});
     }
@@ -273,7 +273,7 @@ TEST(WallCamera, JsonRoundTripAndErrors) {
   const auto file = dir / "wallcam_rt.json";
   std::ofstream(file) << WallCameraToJson(cam);
   const WallCamera back = LoadWallCamera(file.string());
-  const WallHit a = cam.PixelToWall({100, 200}), b = back.PixelToWall({100, 200});
+  const WallHit a = cam.WallFromPixel({100, 200}), b = back.WallFromPixel({100, 200});
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_NEAR(a.wall.z, b.wall.z, 1e-15);
   EXPECT_NEAR(a.wall.phi, b.wall.phi, 1e-15);

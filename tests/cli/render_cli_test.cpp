@@ -143,7 +143,7 @@ TEST(RenderCli, WallVideoTrackRecoversTheTracerTruth) {
   ASSERT_GT(n, 15);
   const double rms = std::sqrt(s2 / n), rms_img = std::sqrt(s2_img / n);
   std::printf(
-      "render -> track: %d detections, RMS %.4f px vs WallToPixel truth, %.4f px vs the coverage centroid, "
+      "render -> track: %d detections, RMS %.4f px vs PixelFromWall truth, %.4f px vs the coverage centroid, "
       "max |dz| %.2e m\n",
       n, rms, rms_img, dz_max);
   EXPECT_LT(rms, 0.1);

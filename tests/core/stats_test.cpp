@@ -3,6 +3,7 @@
 // via Student t with 3 dof; reject a line on a cubic, accept the cubic), master curves.
 #include "tumbler/core/stats.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -323,19 +324,40 @@ TEST(DriftAnalysis, PaperRecipeOnASyntheticCubicDrift) {
   }
   DriftAnalysisOptions o;
   o.bins.width = 1.25 * d;
-  const DriftAnalysis a = AnalyseDrift(z, dz, o);
+  const DriftAnalysis a = AnalyzeDrift(z, dz, o);
   EXPECT_EQ(a.bins.size(), 24u);
   int total = 0;
   for (const Bin& b : a.bins) total += b.count;
   EXPECT_EQ(total, 6000);
+  ASSERT_TRUE(a.fit_ok) << a.fit_message;
   ASSERT_TRUE(a.lack_of_fit.valid) << a.lack_of_fit.message;
   EXPECT_TRUE(a.lack_of_fit.fit_accepted) << a.BriefReport();
-  ASSERT_TRUE(a.master.valid);
-  EXPECT_NEAR(a.master.z_max / w, 1.0 / std::sqrt(3.0), 0.03);
-  EXPECT_NEAR(a.master.dz_max / peak, 1.0, 0.08);
+  const auto [lo, hi] = std::minmax_element(z.begin(), z.end());
+  const MasterCurve master = NormaliseByMaximum(a.fit, *lo, *hi, z, dz);
+  ASSERT_TRUE(master.valid);
+  EXPECT_NEAR(master.z_max / w, 1.0 / std::sqrt(3.0), 0.03);
+  EXPECT_NEAR(master.dz_max / peak, 1.0, 0.08);
   // A straight line through the same data is rejected.
   o.degree = 1;
-  EXPECT_FALSE(AnalyseDrift(z, dz, o).lack_of_fit.fit_accepted);
+  EXPECT_FALSE(AnalyzeDrift(z, dz, o).lack_of_fit.fit_accepted);
+}
+
+TEST(DriftAnalysis, TooFewPositionsKeepTheBinsAndSayWhyThereIsNoFit) {
+  // Three passes at two positions cannot carry a cubic: the bins stay, the fit says why not.
+  const std::vector<double> z{0.1, 0.1, 0.3}, dz{1.0, 2.0, 3.0};
+  DriftAnalysisOptions o;
+  o.bins.width = 0.1;
+  const DriftAnalysis a = AnalyzeDrift(z, dz, o);
+  EXPECT_EQ(a.bins.size(), 2u);
+  EXPECT_FALSE(a.fit_ok);
+  EXPECT_FALSE(a.fit_message.empty());
+  EXPECT_TRUE(a.weights.empty());
+  EXPECT_NE(a.BriefReport().find("no fit"), std::string::npos) << a.BriefReport();
+  const DriftAnalysis none = AnalyzeDrift({}, {}, o);
+  EXPECT_TRUE(none.bins.empty());
+  EXPECT_FALSE(none.fit_ok);
+  o.degree = 7;
+  EXPECT_THROW(AnalyzeDrift(z, dz, o), InputError);
 }
 
 }  // namespace

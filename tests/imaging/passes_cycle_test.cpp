@@ -62,8 +62,8 @@ Synthetic Make(double fill, double tau_fl_T, unsigned seed, int cycles = 2000, d
   return s;
 }
 
-PassOptions Options(double fill) {
-  PassOptions o;
+ComputePassesOptions Options(double fill) {
+  ComputePassesOptions o;
   o.rpm = kRpm;
   o.diameter = kD;
   o.fill = fill;
@@ -103,7 +103,7 @@ TEST_P(CycleFromIntervals, NRightForAtLeast98PercentOfPairsWithinSixPasses) {
     EXPECT_NEAR(p.cycle_offset / kT, s.mean_offset / kT, 0.01) << "f " << fill << " tau_fl/T " << tau_fl;
     EXPECT_GT(p.integer_fraction, 0.9);
     // The geometric stay alone (the old count) gets n wrong for many pairs: the same check fails.
-    PassOptions geo = Options(fill);
+    ComputePassesOptions geo = Options(fill);
     geo.cycle = CycleSource::kGeometry;
     const PassesSummary pg = ComputePasses(s.sightings, geo);
     int pg_pairs = 0;
@@ -122,7 +122,7 @@ INSTANTIATE_TEST_SUITE_P(TauFl, CycleFromIntervals, ::testing::Values(0.05, 0.10
 
 TEST(CycleCount, AGivenCycleIsUsedAsGiven) {
   const Synthetic s = Make(0.5, 0.13, 3, 600);
-  PassOptions o = Options(0.5);
+  ComputePassesOptions o = Options(0.5);
   o.cycle = CycleSource::kGiven;
   o.cycle_offset = s.mean_offset;
   o.cycle_origin = "test";

@@ -240,7 +240,7 @@ TEST(Passes, NumberOfPassesFromTheSolidBodyTime) {
     s[i].t_mid = t;
     if (i < 4) t += cycles[i] * 0.5 * (tau(z[i]) + tau(z[i + 1])) + 0.05;  // jitter << tau
   }
-  PassOptions po;
+  ComputePassesOptions po;
   po.rpm = rpm;
   po.diameter = D;
   po.fill = fill;

@@ -80,7 +80,7 @@ TEST(WallView, TracerTruthIsTheCameraModelsPixelAndTheImageCentroid) {
       EXPECT_NEAR(t.z, zt, 1e-12);
       EXPECT_NEAR(t.phi, phit, 1e-12);
       EXPECT_NEAR(t.depth, 0.5 * kD, 1e-12);
-      const calibration::PixelHit ph = renderer.camera().WallToPixel(zt, phit);
+      const calibration::PixelHit ph = renderer.camera().PixelFromWall(zt, phit);
       ASSERT_TRUE(ph.ok());
       EXPECT_NEAR(t.x, ph.pixel.x(), 1e-9);
       EXPECT_NEAR(t.y, ph.pixel.y(), 1e-9);
@@ -174,8 +174,8 @@ TEST(WallView, DiskAreaMatchesTheWallAreaOfTheBead) {
       const double g = img.row(y)[3 * x + 2];
       const double alpha = (g - pal.gap[2]) / (pal.light[2] - pal.gap[2]);
       if (alpha <= 0.002 || std::hypot(x - 199.5, y - 199.5) > 60) continue;
-      const auto a = renderer.camera().PixelToWall({x + 0.5, y}), b = renderer.camera().PixelToWall({x - 0.5, y});
-      const auto c = renderer.camera().PixelToWall({x, y + 0.5}), d = renderer.camera().PixelToWall({x, y - 0.5});
+      const auto a = renderer.camera().WallFromPixel({x + 0.5, y}), b = renderer.camera().WallFromPixel({x - 0.5, y});
+      const auto c = renderer.camera().WallFromPixel({x, y + 0.5}), d = renderer.camera().WallFromPixel({x, y - 0.5});
       ASSERT_TRUE(a.ok() && b.ok() && c.ok() && d.ok());
       const Eigen::Vector3d du = a.wall.point_in_tumbler - b.wall.point_in_tumbler;
       const Eigen::Vector3d dv = c.wall.point_in_tumbler - d.wall.point_in_tumbler;
@@ -365,7 +365,7 @@ TEST(Section, PhotoAndSimulationWriteOneSchemaInMetres) {
   so.diameter = 2 * kRi;
   const ObservationTable photo = imaging::MakeSectionBandTable(imaging::SegmentSection(r.image, so), 0.0);
   sim::SectionCutOptions co;
-  co.tumbler = Tumbler::Sphere(2 * kRi).options();
+  co.tumbler = Tumbler::Sphere(2 * kRi).geometry();
   const ObservationTable cut = sim::CutSection(f.view(), co).ToTable();
   const std::vector<std::pair<const char*, const char*>> schema = {
       {"plane_x", "m"}, {"depth", "m"}, {"y", "m"},           {"left", "m"},

@@ -4,8 +4,13 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
+#include <utility>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "tumbler/sim/contact_params.h"
 #include "tumbler/sim/model.h"
 #include "tumbler/sim/state.h"
 #include "tumbler/sim/step.h"
@@ -16,13 +21,30 @@ constexpr double kD = 0.002;     // m
 constexpr double kRho = 1308.0;  // kg/m^3
 constexpr double kTc = 1e-4;     // s
 
+// state.h's promise, "a test fixture fails on any nonzero counter": an engine test that steps a
+// State keeps a WarningFree guard on it, and when the guard leaves scope the test fails if any of
+// the state's warning counters is nonzero, naming them. Only the tests of the counters themselves
+// (walls_test's overlap and outside cases, state_guard_test) step without one.
+class WarningFree {
+ public:
+  explicit WarningFree(const State& state, std::string what = "") : state_(state), what_(std::move(what)) {}
+  ~WarningFree() { EXPECT_EQ(state_.warnings.total(), 0) << what_ << " " << state_.warnings.Describe(); }
+  WarningFree(const WarningFree&) = delete;
+  WarningFree& operator=(const WarningFree&) = delete;
+
+ private:
+  const State& state_;
+  std::string what_;
+};
+
 inline double BeadMass(double d = kD) { return kRho * std::numbers::pi * d * d * d / 6.0; }
 
-// Appendix B: gamma = -ln e / t_c, k_n = m_eff [(pi/t_c)^2 + gamma^2], k_s = 2/7 k_n.
+// Appendix B through the library (gamma = -ln e / t_c, k_n = m_eff [(pi/t_c)^2 + gamma^2]); k_s = 2/7 k_n.
 inline ContactCoefficients Coefficients(double m_eff, double tc, double e, double mu) {
+  const NormalPair n = NormalFromCollision(m_eff, tc, e);  // appendix B (contact_params.h)
   ContactCoefficients c;
-  c.gamma_n = -std::log(e) / tc;
-  c.k_n = m_eff * (std::pow(std::numbers::pi / tc, 2) + c.gamma_n * c.gamma_n);
+  c.k_n = n.stiffness;
+  c.gamma_n = n.damping;
   c.k_s = 2.0 / 7.0 * c.k_n;
   c.mu = mu;
   return c;

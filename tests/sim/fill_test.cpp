@@ -36,7 +36,7 @@ double MinDistance(const std::vector<Eigen::Vector3d>& p) {
 
 TEST(Fill, SitesInsideWithoutOverlapForEveryShape) {
   const double d = 0.002;
-  TumblerOptions sphere;
+  TumblerGeometry sphere;
   sphere.shape = TumblerShape::kSphere;
   sphere.diameter = 0.04;
   // N = f phi V / Vp = 0.3 * 0.6 * (0.04 / 0.002)^3 = 1440
@@ -45,7 +45,7 @@ TEST(Fill, SitesInsideWithoutOverlapForEveryShape) {
   for (const auto& p : s) EXPECT_LE(p.norm(), 0.02 - 0.55 * d + 1e-15);
   EXPECT_GE(MinDistance(s), d);
 
-  TumblerOptions cone;
+  TumblerGeometry cone;
   cone.shape = TumblerShape::kDoubleCone;
   cone.equator_diameter = 0.05;
   cone.pole_diameter = 0.02;
@@ -61,7 +61,7 @@ TEST(Fill, SitesInsideWithoutOverlapForEveryShape) {
   }
   EXPECT_GE(MinDistance(c), d);
 
-  TumblerOptions cyl;
+  TumblerGeometry cyl;
   cyl.shape = TumblerShape::kCylinder;
   cyl.diameter = 0.03;
   cyl.width = 0.02;
@@ -120,7 +120,7 @@ TEST(Fill, MeasureLevelOfAKnownFlatBed) {
   s.n = s.n_moving = m.n;
   s.x = x;
   s.radius = m.radius;
-  TumblerOptions sphere;
+  TumblerGeometry sphere;
   sphere.shape = TumblerShape::kSphere;
   sphere.diameter = 0.04;
   EXPECT_NEAR(MeasureLevel(s, s.n_moving, sphere, d), -0.004 + d / 2, 1e-15);
@@ -148,6 +148,26 @@ TEST(Fill, SettledBedMatchesGeometryAndBandCounts) {
   EXPECT_GT(expect, 20);
 }
 
+// A cubic lattice of beads of diameter d (spacing d), columns at x, z = i d, k d for |i|, |k| <=
+// span, `layers` layers with the top centres at y_top; `thinned` leaves out every other bead of
+// the top layer.
+State LatticeBed(double d, double y_top, int span, int layers, bool thinned = false) {
+  Model m;
+  std::vector<double> x;
+  for (int i = -span; i <= span; ++i)
+    for (int k = -span; k <= span; ++k)
+      for (int j = 0; j < layers; ++j) {
+        if (thinned && j == 0 && (i + k) % 2 != 0) continue;
+        AddSphere(m, d, 1000.0);
+        x.insert(x.end(), {i * d, y_top - j * d, k * d});
+      }
+  State s;
+  s.n = s.n_moving = m.n;
+  s.x = x;
+  s.radius = m.radius;
+  return s;
+}
+
 // The free surface the fill fraction means, on beds whose answer is known: a cubic lattice
 // whose top layer's centres sit at y_t has its surface at y_t + d/2 (the layers tile the height,
 // each holding pi/6 of its slab) and a packing of pi/6; the same lattice with every other bead
@@ -155,28 +175,36 @@ TEST(Fill, SettledBedMatchesGeometryAndBandCounts) {
 // bead tops (MeasureLevel) do not move.
 TEST(Fill, BedLevelOfKnownLattices) {
   const double d = 0.002, y_top = -0.004;
-  TumblerOptions sphere;
+  TumblerGeometry sphere;
   sphere.shape = TumblerShape::kSphere;
   sphere.diameter = 0.042;  // the central column |x|, |z| < R/3 = 3.5 d holds 7 x 7 lattice columns
   for (bool thinned : {false, true}) {
-    Model m;
-    std::vector<double> x;
-    for (int i = -8; i <= 8; ++i)
-      for (int k = -8; k <= 8; ++k)
-        for (int j = 0; j < 7; ++j) {
-          if (thinned && j == 0 && (i + k) % 2 != 0) continue;
-          AddSphere(m, d, 1000.0);
-          x.insert(x.end(), {i * d, y_top - j * d, k * d});
-        }
-    State s;
-    s.n = s.n_moving = m.n;
-    s.x = x;
-    s.radius = m.radius;
+    const State s = LatticeBed(d, y_top, 8, 7, thinned);
     const BedLevel bl = MeasureBedLevel(s, s.n_moving, sphere, d, y_top + 0.3 * d);
     EXPECT_NEAR(bl.packing, kPi / 6.0, 0.02) << thinned;
     EXPECT_NEAR(bl.level, y_top + d / 2 - (thinned ? d / 2 : 0.0), 0.06 * d) << thinned;
     EXPECT_NEAR(bl.tops, y_top + d / 2, 1e-15) << thinned;
   }
+}
+
+// A shallow bed in a small sphere (D = 3 cm, surface 4.5 mm below the axis: f ~ 30 %): under the
+// r/3 column the wall leaves the slab thinner than d, so the measure narrows the column; the level
+// stays the lattice's own (y_t + d/2), not NaN.
+TEST(Fill, BedLevelOfAShallowBedNarrowsTheColumn) {
+  const double d = 0.002, y_top = -0.0055;
+  TumblerGeometry sphere;
+  sphere.shape = TumblerShape::kSphere;
+  sphere.diameter = 0.03;
+  const State s = LatticeBed(d, y_top, 4, 4);
+  const BedLevel bl = MeasureBedLevel(s, s.n_moving, sphere, d, y_top + 0.8 * d);
+  ASSERT_TRUE(std::isfinite(bl.level));
+  EXPECT_LT(bl.column_half, 0.015 / 3.0 - 1e-9);
+  EXPECT_GE(bl.column_half, 1.5 * d);
+  // The slab over the deeper wall is 1-2 d thick, so the lattice's layers show more than in the
+  // 3 d slab of the r/3 column: the level to 0.1 d (a random bed has no layers to show).
+  EXPECT_NEAR(bl.level, y_top + d / 2, 0.1 * d);
+  // Its 3 x 3 lattice columns (centres within |x|, |z| < a = 1.67 d) in the (2a)^2 column.
+  EXPECT_NEAR(bl.packing, 9.0 * kPi / 6.0 * d * d / (4.0 * bl.column_half * bl.column_half), 0.03);
 }
 
 }  // namespace

@@ -153,18 +153,18 @@ TEST(ObservePasses, SmoothWallMeasuresFromTheGeometricWall) {
 }
 
 TEST(ObservePasses, WallDistanceOfEachShape) {
-  TumblerOptions s;
+  TumblerGeometry s;
   s.shape = TumblerShape::kSphere;
   s.diameter = 0.04;
   EXPECT_NEAR(WallDistance(s, 0.0, -0.019, 0.0), 0.001, 1e-15);
   EXPECT_NEAR(WallDistance(s, 0.0, 0.0, 0.015), 0.005, 1e-15);
-  TumblerOptions c;
+  TumblerGeometry c;
   c.shape = TumblerShape::kCylinder;
   c.diameter = 0.04;
   c.width = 0.1;
   EXPECT_NEAR(WallDistance(c, 0.0, -0.018, 0.0), 0.002, 1e-15);
   EXPECT_NEAR(WallDistance(c, 0.0, 0.0, 0.049), 0.001, 1e-15);
-  TumblerOptions k;  // slope (De - Dp)/(2W) = 1: the cone's normal is at 45 deg
+  TumblerGeometry k;  // slope (De - Dp)/(2W) = 1: the cone's normal is at 45 deg
   k.shape = TumblerShape::kDoubleCone;
   k.equator_diameter = 0.1;
   k.pole_diameter = 0.02;

@@ -37,7 +37,11 @@ Packing RandomPacking(int n, double R, unsigned seed, bool rough = false, double
     p.model.walls.push_back(SphereWall(R));
   }
   p.model.container = 0;
-  // centres closer than d: overlaps up to ~3 %
+  // Centres at least 0.95 d apart, every 7th bead 1.2 d: overlaps up to 0.05 d between two 1 d
+  // beads and up to 0.21 d where a 1.2 d bead stands (0.25 d of 1.2 d). Dense on purpose (many
+  // contacts to compare); the warning guard (WarningFree) is set just above that, so whatever the
+  // stepping adds is still caught.
+  p.model.overlap_warn_fraction = 0.22;
   std::vector<double> xm = RandomInSphere(n, R, 0.45 * kD, seed, 0.95 * kD);
   std::mt19937_64 rng(seed + 1);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -71,6 +75,7 @@ TEST(PairLoopTest, MatchesReferenceOnRandomPackings) {
     Packing p = RandomPacking(300, 0.011, seed);
     ValidateModel(p.model);
     State s = MakeState(p.model, p.x, p.v, p.w);
+    const WarningFree guard(s, "seed " + std::to_string(seed));
     ASSERT_GT(CountContacts(p.model, s), 50);
     ExpectForcesMatchReference(p.model, s, 1e-12);
     // after some steps the springs carry history (and the lists were rebuilt/re-sorted)
@@ -84,11 +89,13 @@ TEST(PairLoopTest, MatchesReferenceWithRoughWallAndFrictionless) {
   Packing rough = RandomPacking(200, 0.011, 5, true);
   ValidateModel(rough.model);
   State s = MakeState(rough.model, rough.x, rough.v, rough.w);
+  const WarningFree guard_rough(s, "rough");
   StepN(rough.model, s, 200);
   ExpectForcesMatchReference(rough.model, s, 1e-12);
 
   Packing smooth = RandomPacking(200, 0.011, 6, false, 0.0);
   State t = MakeState(smooth.model, smooth.x, smooth.v, smooth.w);
+  const WarningFree guard_smooth(t, "frictionless");
   EXPECT_TRUE(t.pairs.zeta.empty());  // mu = 0: no history allocated
   EXPECT_TRUE(t.wall_contacts.zeta.empty());
   StepN(smooth.model, t, 100);
@@ -133,6 +140,7 @@ TEST(PairLoopTest, AnyThreadCountGivesTheSameBits) {
   for (const bool rough : {false, true}) {
     Packing p = RandomPacking(2400, 0.02, 11, rough);
     State one = MakeState(p.model, p.x, p.v, p.w);
+    const WarningFree guard(one, rough ? "rough" : "smooth");
     StepN(p.model, one, 200);
     ASSERT_GE(one.blocks.count(), 3) << "the test needs several blocks";
     EXPECT_GT(one.blocks.fold_slot.size(), 100u) << "and forces across blocks";
@@ -161,6 +169,7 @@ TEST(PairLoopTest, AvxAndSseLanesGiveTheSameBits) {
     sse.execution.avx2 = false;
     State a = MakeState(p.model, p.x, p.v, p.w);
     State b = MakeState(sse, p.x, p.v, p.w);
+    const WarningFree guard_a(a, "AVX2"), guard_b(b, "SSE2");
     StepN(p.model, a, 300);
     StepN(sse, b, 300);
     ASSERT_EQ(a.x.size(), b.x.size());

@@ -111,8 +111,8 @@ TEST(Scene, ExplicitSceneOfDesignParses) {
 TEST(Scene, TumblerSceneOfDesignParses) {
   const Scene s = ParseScene(kTumbler, "scene.toml");
   ASSERT_TRUE(s.is_tumbler());
-  EXPECT_EQ(s.tumbler->shape.shape, TumblerShape::kSphere);
-  EXPECT_DOUBLE_EQ(s.tumbler->shape.diameter, 0.04);
+  EXPECT_EQ(s.tumbler->geometry.shape, TumblerShape::kSphere);
+  EXPECT_DOUBLE_EQ(s.tumbler->geometry.diameter, 0.04);
   EXPECT_EQ(s.tumbler->wall, WallSurface::kSmooth);
   EXPECT_NEAR(s.tumbler->omega(), std::numbers::pi, 1e-12);  // 30 rpm = pi rad/s
   EXPECT_DOUBLE_EQ(s.tumbler->fill, 0.3);
@@ -147,7 +147,7 @@ TEST(Scene, CurvedWallsAndDoubleCone) {
   EXPECT_EQ(s.walls[0].kind, WallKind::kSphere);
   EXPECT_DOUBLE_EQ(s.walls[0].rpm, 10.0);
   EXPECT_EQ(s.walls[1].kind, WallKind::kDoubleCone);
-  EXPECT_DOUBLE_EQ(s.walls[1].shape.pole_diameter, 0.025);
+  EXPECT_DOUBLE_EQ(s.walls[1].geometry.pole_diameter, 0.025);
   EXPECT_EQ(s.walls[2].kind, WallKind::kCylinder);
 }
 

@@ -244,7 +244,7 @@ TEST(MeanTrajectory, StopsCleanlyAtTheTumblerWall) {
   TrajectoryOptions o;
   o.dt = 0.01;
   o.max_time = 10;
-  o.tumbler = TumblerOptions{TumblerShape::kCylinder, 0.06, 0, 0, 0.05};  // radius 0.03 m
+  o.tumbler = TumblerGeometry{TumblerShape::kCylinder, 0.06, 0, 0, 0.05};  // radius 0.03 m
   o.boundary_refinements = 12;
   const Trajectory t = MeanTrajectory(f, Eigen::Vector3d(0, 0, 0), o);
   EXPECT_EQ(t.stop, TrajectoryStop::kLeftTumbler) << t.message;

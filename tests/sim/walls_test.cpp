@@ -66,6 +66,7 @@ TEST(WallsTest, RotatingSphereDragsARestingBeadToTwoSeventhsOfTheWallSpeed) {
   const double r = 0.5 * kD;
   const double sink = BeadMass() * 9.81 / m.particle_wall.k_n;  // static overlap
   State s = MakeState(m, {0.0, -(R - r + sink), 0.0});
+  const WarningFree guard(s);
   StepN(m, s, 2000);  // rest (no rotation yet)
   EXPECT_LT(ById(s, s.v, 0).norm(), 1e-4);
   Model turning = m;
@@ -79,7 +80,6 @@ TEST(WallsTest, RotatingSphereDragsARestingBeadToTwoSeventhsOfTheWallSpeed) {
               5 * U / (7 * r));
   EXPECT_NEAR(v.x(), 2.0 * U / 7.0, 0.03 * 2.0 * U / 7.0);
   EXPECT_NEAR(w.z(), 5.0 * U / (7.0 * r), 0.03 * 5.0 * U / (7.0 * r));
-  EXPECT_EQ(s.warnings.total(), 0) << s.warnings.Describe();
 }
 
 TEST(WallsTest, ParticleOnTheAxisAndAtAPoleStayFinite) {
@@ -92,9 +92,9 @@ TEST(WallsTest, ParticleOnTheAxisAndAtAPoleStayFinite) {
   AddSphere(m, kD, kRho);
   AddSphere(m, kD, kRho);
   State s = MakeState(m, {0.0, 0.0, 0.0, 0.0, 0.0, R - r});  // centre; touching the pole
+  const WarningFree guard(s);
   StepN(m, s, 5000);
   for (double c : s.x) EXPECT_TRUE(std::isfinite(c));
-  EXPECT_EQ(s.warnings.total(), 0) << s.warnings.Describe();
   // both fell toward the bottom, inside the sphere
   for (int id = 0; id < 2; ++id) EXPECT_LT(ById(s, s.x, id).norm(), R - r + 1e-4);
 }

@@ -164,8 +164,8 @@ imaging::TrackResult RenderAndTrack(const SimRun& run, int bead, const calibrati
   return r;
 }
 
-imaging::PassOptions Passes(int bead) {
-  imaging::PassOptions o;
+imaging::ComputePassesOptions Passes(int bead) {
+  imaging::ComputePassesOptions o;
   o.rpm = kRpm;
   o.diameter = kD;
   o.fill = 0.5;
@@ -232,7 +232,7 @@ TEST(ClosedLoop, PassCountsFromTheWallVideoMatchTheRun) {
   std::vector<double> dz_video, dz_truth;
   for (std::size_t k = 0; k < run.beads.size(); ++k) {
     const int b = run.beads[k];
-    imaging::PassOptions po = Passes(b);
+    imaging::ComputePassesOptions po = Passes(b);
     po.cycle = imaging::CycleSource::kGiven;
     po.cycle_offset = fit.offset;
     const imaging::PassesSummary p = imaging::ComputePasses(sightings[k], po);
@@ -353,7 +353,7 @@ TEST(TableII, TracerMethodVideoMatchesTheSimulation) {
   for (double side : {+1.0, -1.0}) {
     const calibration::WallCamera cam = PoleCamera(side);
     for (std::size_t k = 0; k < run.side_beads[side > 0 ? 0 : 1].size(); ++k, ++cam_index) {
-      imaging::PassOptions po = Passes(bead_of[cam_index]);
+      imaging::ComputePassesOptions po = Passes(bead_of[cam_index]);
       po.cycle = imaging::CycleSource::kGiven;
       po.cycle_offset = fit.offset;
       const imaging::PassesSummary p = imaging::ComputePasses(kept[cam_index], po);

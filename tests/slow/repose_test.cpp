@@ -73,7 +73,7 @@ struct SurfaceFit {
 // region |z| < R/2, |x| < 0.6 of the local half chord, columns of 2d x 2d.
 SurfaceFit FitSurface(const Frame& f, double R, double d, double level) {
   FreeSurfaceFitOptions o;
-  o.tumbler = Tumbler::Sphere(2 * R).options();
+  o.tumbler = Tumbler::Sphere(2 * R).geometry();
   o.particle_diameter = d;
   o.level = level;
   const FreeSurfaceFit fit = FitFreeSurface(f.view(), o);

@@ -114,11 +114,11 @@ class WallCamera {
   bool IsValid(std::string* why) const;
 
   // Pixel -> the point of the inner wall the pixel sees.
-  WallHit PixelToWall(const Eigen::Vector2d& pixel) const;
+  WallHit WallFromPixel(const Eigen::Vector2d& pixel) const;
   // Inverse: the pixel that sees this wall point (Newton on the ray direction, exact
   // derivatives, started from the unrefracted projection). Tolerance ~1e-12 m on the wall.
-  PixelHit WallToPixel(const WallPoint& wall) const;
-  PixelHit WallToPixel(double z, double phi) const;
+  PixelHit PixelFromWall(const WallPoint& wall) const;
+  PixelHit PixelFromWall(double z, double phi) const;
 
  private:
   Intrinsics intrinsics_;

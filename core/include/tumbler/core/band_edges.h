@@ -1,6 +1,6 @@
 #pragma once
 // The band-edge rule shared by the gelatin section photos (imaging/src/section.cpp) and the
-// simulated sections (sim/src/section_cut.cpp), so both sides draw the band's edges the same way.
+// simulated sections (sim/measure/src/section_cut.cpp), so both sides draw the band's edges the same way.
 //
 // On a 1-D profile f (a smoothed light fraction along one row of a yz section), searched over
 // the index range [first, last]:

@@ -1,6 +1,6 @@
 #pragma once
 // Which peak of a profile fit is the band, and whether it is one: THE rule both band
-// measurements use (imaging/src/band.cpp on top-view photos, sim/src/surface_band.cpp on the
+// measurements use (imaging/src/band.cpp on top-view photos, sim/measure/src/surface_band.cpp on the
 // simulated free surface), so the experiment and the simulation accept and reject bands alike.
 //
 // The band is the fitted peak of largest amplitude. It is a band (ok) when the fit converged

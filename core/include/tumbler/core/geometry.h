@@ -20,7 +20,8 @@ const char* ToString(TumblerShape shape);  // "sphere" | "double-cone" | "cylind
 // Accepts "sphere", "double-cone" (also "double_cone"), "cylinder"; false otherwise.
 bool ParseTumblerShape(std::string_view text, TumblerShape* shape);
 
-struct TumblerOptions {
+// A tumbler's shape and dimensions: the plain value a Tumbler is built from.
+struct TumblerGeometry {
   TumblerShape shape = TumblerShape::kSphere;
   double diameter = 0.0;          // m; sphere diameter D, or cylinder diameter
   double equator_diameter = 0.0;  // m; double cone D_e (largest, at z = 0)
@@ -33,15 +34,15 @@ struct TumblerOptions {
 // An immutable tumbler shape, symmetric about z = 0.
 class Tumbler {
  public:
-  // Throws InputError ("<option>: expected ..., got ...") if !options.IsValid.
-  explicit Tumbler(const TumblerOptions& options);
+  // Throws InputError ("<option>: expected ..., got ...") if !geometry.IsValid.
+  explicit Tumbler(const TumblerGeometry& geometry);
   static Tumbler Sphere(double diameter);
   // r(z) = De/2 - (De - Dp)/2 * |z|/W for |z| <= W = width/2, flat endwalls at |z| = W.
   static Tumbler DoubleCone(double equator_diameter, double pole_diameter, double width);
   static Tumbler Cylinder(double diameter, double length);
 
-  const TumblerOptions& options() const { return options_; }
-  TumblerShape shape() const { return options_.shape; }
+  const TumblerGeometry& geometry() const { return geometry_; }
+  TumblerShape shape() const { return geometry_.shape; }
   double half_width() const { return half_width_; }  // W (sphere: R), m; inside iff |z| <= W
   double max_radius() const { return max_radius_; }  // R (sphere), D_e/2, D/2; r(0), m
   // Wall radius r(z), m; 0 for |z| > W. (Sphere: sqrt(R^2 - z^2).)
@@ -56,7 +57,7 @@ class Tumbler {
   double FilledVolume(double h) const;
 
  private:
-  TumblerOptions options_;
+  TumblerGeometry geometry_;
   double half_width_ = 0.0;
   double max_radius_ = 0.0;
 };

@@ -30,6 +30,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace tumbler {
@@ -71,6 +72,11 @@ struct ObservationTable {
   Column& AddInteger(std::string column_name, std::string unit, std::vector<std::int64_t> values);
   // A boolean column (no unit): nonzero values are true.
   Column& AddBool(std::string column_name, std::vector<std::int64_t> values);
+  // The column builder of a struct-to-table converter: one value per row, `value(row)`, whose
+  // type picks the column's: bool -> boolean (`unit` must be ""), integral -> int64, else
+  // float64. E.g. t.AddColumn("z", "m", passes, [](const Pass& p) { return p.z; }).
+  template <class Rows, class Value>
+  Column& AddColumn(std::string column_name, std::string unit, const Rows& rows, Value value);
 
   // nullptr when absent.
   const Column* Find(const std::string& column_name) const;
@@ -91,6 +97,25 @@ struct ObservationTable {
   // As IsValid without the units (what StoreReader::ReadTable asks of a file's table).
   bool HasValidShape(std::string* why) const;
 };
+
+template <class Rows, class Value>
+Column& ObservationTable::AddColumn(std::string column_name, std::string unit, const Rows& rows, Value value) {
+  using V = std::decay_t<decltype(value(*std::begin(rows)))>;
+  if constexpr (std::is_same_v<V, bool> || std::is_integral_v<V>) {
+    std::vector<std::int64_t> v;
+    v.reserve(std::size(rows));
+    for (const auto& row : rows) v.push_back(static_cast<std::int64_t>(value(row)));
+    if constexpr (std::is_same_v<V, bool>)
+      return AddBool(std::move(column_name), std::move(v));
+    else
+      return AddInteger(std::move(column_name), std::move(unit), std::move(v));
+  } else {
+    std::vector<double> v;
+    v.reserve(std::size(rows));
+    for (const auto& row : rows) v.push_back(static_cast<double>(value(row)));
+    return AddReal(std::move(column_name), std::move(unit), std::move(v));
+  }
+}
 
 // True for "" (no unit) and for a unit string in the grammar of the H5MD units module: unit
 // factors separated by one space; at most one number, first ("60", "1", "10+3"); each other

@@ -139,9 +139,11 @@ struct InteriorPeak {
 };
 InteriorPeak InteriorMaximum(const PolynomialFit& fit, double lo, double hi);
 
-// The paper's whole recipe for a drift curve: bins (means, 95 % CIs, counts), sampling weights
-// N/n, weighted polynomial fit, lack-of-fit F-test with replicates = points sharing a bin, and
-// the master-curve normalisation by the fitted maximum on the data range.
+// The paper's recipe for a drift curve, the one both the report and the tests use: bins (means,
+// 95 % CIs, counts), sampling weights N/n, the weighted polynomial fit and its lack-of-fit F-test
+// with replicates = points sharing a bin. The master-curve normalisation is the caller's next
+// step (NormaliseByMaximum on the fit), because which range and which points it normalises is
+// the caller's choice.
 struct DriftAnalysisOptions {
   BinOptions bins;      // bin width (e.g. 1.25 d), origin, confidence level
   int degree = 3;       // polynomial degree, 1..4 (the paper: cubic for spheres)
@@ -150,15 +152,17 @@ struct DriftAnalysisOptions {
 };
 
 struct DriftAnalysis {
-  std::vector<Bin> bins;
-  std::vector<double> weights;  // sampling weights per point
-  PolynomialFit fit;
-  LackOfFitTest lack_of_fit;
-  MasterCurve master;  // normalised on [min z, max z]
+  std::vector<Bin> bins;        // non-empty bins, ascending (present even when the fit failed)
+  bool fit_ok = false;          // false: too few points or distinct positions for the fit
+  std::string fit_message;      // why the fit failed (fit_ok = false)
+  std::vector<double> weights;  // sampling weights per point (fit_ok)
+  PolynomialFit fit;            // (fit_ok)
+  LackOfFitTest lack_of_fit;    // (fit_ok)
   std::string BriefReport() const;
 };
 
-// z: axial positions, dz: drift per pass (same units). Throws InputError on bad input.
-DriftAnalysis AnalyseDrift(std::span<const double> z, std::span<const double> dz, const DriftAnalysisOptions& options);
+// z: axial positions, dz: drift per pass (same units). Throws InputError on invalid options or
+// inputs of different lengths; data too thin to fit come back as fit_ok = false with the reason.
+DriftAnalysis AnalyzeDrift(std::span<const double> z, std::span<const double> dz, const DriftAnalysisOptions& options);
 
 }  // namespace tumbler::core

@@ -24,7 +24,7 @@
 namespace tumbler {
 
 struct TumblerKeys {
-  TumblerOptions tumbler;                  // shape and size, m
+  TumblerGeometry tumbler;                 // shape and size, m
   double fill = 0.0;                       // (0, 1); 0 = not given
   double rpm = 0.0;                        // rev/min; 0 = not given
   double particle_diameter = 0.0;          // d, m; 0 = not given

@@ -5,7 +5,7 @@
 //     cycle(z) = tau_geom(z) + offset,   tau_geom(z) = T (tau/T)(r(z), h)   (core/geometry.h),
 //     n = round((t2 - t1) / cycle),      cycle = (cycle(z1) + cycle(z2)) / 2,
 // and a pair within max_passes passes gives the axial drift per pass dz = (z2 - z1) / n at z1.
-// The offset comes from (PassOptions::cycle):
+// The offset comes from (ComputePassesOptions::cycle):
 //   - kEstimate (default): the intervals themselves, which cluster at multiples of the cycle
 //     (core::FitCycleOffset); too few intervals: the geometric stay alone, with a note;
 //   - kGiven: a value the caller knows (`tumbler track --cycle S`, or a matched simulation's
@@ -26,12 +26,12 @@ namespace tumbler::imaging {
 
 enum class CycleSource {
   kEstimate,  // fitted to the sighting intervals (core::FitCycleOffset)
-  kGiven,     // PassOptions::cycle_offset, from the caller (an option, a matched simulation)
+  kGiven,     // ComputePassesOptions::cycle_offset, from the caller (an option, a matched simulation)
   kGeometry,  // offset 0: the geometric stay tau_geom(z) alone
 };
 const char* ToString(CycleSource source);  // "estimate" | "given" | "geometry"
 
-struct PassOptions {
+struct ComputePassesOptions {
   double rpm = 0.0;            // tumbler speed, rev/min (> 0)
   double diameter = 0.0;       // sphere inner diameter D, m (> 0)
   double fill = 0.0;           // fill fraction by volume, (0, 1)
@@ -74,17 +74,17 @@ struct PassesSummary {
 
 // The geometric stay at z, tau_geom(z) = T (tau/T)(r(z), h) in s, for the sphere, fill and rpm
 // of `options` (what cycle_offset is added to). Throws InputError if !options.IsValid.
-double GeometricStay(const PassOptions& options, double z);
+double GeometricStay(const ComputePassesOptions& options, double z);
 
 // Throws InputError if !options.IsValid. Sightings without a wall point are ignored.
-PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const PassOptions& options);
+PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const ComputePassesOptions& options);
 
 // The cycle offset fitted to the intervals of several tracers' sightings at once (one tumbler,
 // one cycle: each tracer's consecutive wall-mapped pairs vote; core::FitCycleOffset). Count each
 // tracer's passes with it: options.cycle = kGiven, options.cycle_offset = fit.offset.
 // ComputePasses with kEstimate is this over its one list.
 core::CycleFit FitCycleToSightings(const std::vector<const std::vector<Sighting>*>& tracers,
-                                   const PassOptions& options);
+                                   const ComputePassesOptions& options);
 
 // Observation tables (schema of core/observations.h).
 ObservationTable PassesTable(const std::vector<Pass>& passes);

@@ -62,7 +62,7 @@ struct ReposeSource {
   std::string author;
   std::vector<std::string> images;                        // file names, in order
   std::vector<double> times;                              // s, one per image
-  std::optional<TumblerOptions> shape;                    // the tumbler, when given (tumbler keys)
+  std::optional<TumblerGeometry> geometry;                // the tumbler, when given (tumbler keys)
   double fill = 0.0, rpm = 0.0, particle_diameter = 0.0;  // 0 = not given
   int image_width = 0, image_height = 0;                  // of the photos, px (0 = not known)
   ReposeOptions options;                                  // how they were measured

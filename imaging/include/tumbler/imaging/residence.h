@@ -43,7 +43,7 @@ struct ResidenceRow {
   double cycle_over_T = 0.0;   // first frame to next first frame / T
   double z = 0.0;              // m, the sighting's mean z
   double t_begin = 0.0;        // s, its first frame
-  std::int64_t id = 0;         // tracer id (PassOptions::tracer_id)
+  std::int64_t id = 0;         // tracer id (ComputePassesOptions::tracer_id)
 };
 
 struct ResidenceFromSightings {

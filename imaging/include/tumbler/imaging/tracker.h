@@ -175,7 +175,7 @@ struct TrackResult {
 struct TrackRunOptions {
   TrackerOptions tracker;
   std::optional<calibration::WallCamera> wall_camera;  // maps detections to (z, phi)
-  std::optional<PassOptions> passes;                   // needs the wall camera
+  std::optional<ComputePassesOptions> passes;          // needs the wall camera
   // Called every `progress_every` frames with (frames done, frame count hint or -1).
   std::function<void(std::int64_t, std::int64_t)> progress;
   std::int64_t progress_every = 300;

@@ -11,7 +11,7 @@
 //      projection Q = Ri c/|c| of its centre c, of radius r (touching beads) or
 //      sqrt(r^2 - (s - r)^2) for a bead whose centre lies s > r from the wall; overlapping
 //      disks are composited front (smallest s) to back. Truth: the tracer's (z, phi) = its Q
-//      and pixel = WallCamera::WallToPixel(z, phi) (OpenCV pixel convention: the centre of the
+//      and pixel = WallCamera::PixelFromWall(z, phi) (OpenCV pixel convention: the centre of the
 //      top-left pixel is (0, 0)).
 //  (b) top view (RenderTopView): a pinhole camera on the +y axis looking down (-y), image x
 //      along +z (the rotation axis), image y along -x; spheres ray-cast (no refraction), the

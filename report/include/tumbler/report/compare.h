@@ -20,8 +20,8 @@
 //   tumbler.shape ("sphere" | "double-cone" | "cylinder"), tumbler.diameter,
 //   tumbler.equator_diameter, tumbler.pole_diameter, tumbler.width, tumbler.fill,
 //   tumbler.rpm, particles.diameter, particles.band_z1, particles.band_z2
-// or, when those are absent, the scene TOML in /meta source ([tumbler] and [particles] tables as
-// in docs/scenes.md). A side that gives no geometry borrows the other side's, with a warning.
+// (core/tumbler_keys.h; every tumbler command writes them). A side that gives no geometry
+// borrows the other side's, with a warning.
 #include <cstddef>
 #include <filesystem>
 #include <optional>
@@ -63,7 +63,7 @@ struct CompareOptions {
 // What a file says about its tumbler.
 struct TumblerInfo {
   bool known = false;                   // shape, size and fill found and valid
-  TumblerOptions tumbler;               // shape and size, m
+  TumblerGeometry tumbler;              // shape and size, m
   double fill = 0.0;                    // fraction of the volume, (0, 1)
   double particle_diameter = 0.0;       // d, m; 0 = not given
   double rpm = 0.0;                     // rotation speed, rev/min; 0 = not given
