@@ -155,32 +155,8 @@ Row Run(const Dataset& d, Derivatives der, bool given, RobustLoss loss, int reps
   return row;
 }
 
-}  // namespace
-
-// fit_accuracy [REPS] [--json FILE]: FILE gets the knob file `tumbler compare --bench FILE`
-// draws as "what accuracy costs in time".
-int main(int argc, char** argv) {
-  int reps = 20;
-  std::string json_path;
-  for (int a = 1; a < argc; ++a) {
-    if (!std::strcmp(argv[a], "--json") && a + 1 < argc)
-      json_path = argv[++a];
-    else
-      reps = std::max(1, std::atoi(argv[a]));
-  }
-  const int seeds = 8;
-  std::vector<Dataset> sets;
-  sets.push_back({"NIST Gauss1", Baseline::kExponential, 2, {ReadNist("Gauss1.dat")}});
-  sets.push_back({"NIST Gauss2", Baseline::kExponential, 2, {ReadNist("Gauss2.dat")}});
-  Dataset band{"band (8 seeds)", Baseline::kLinear, 1, {}};
-  Dataset band_out{"band+5% outliers", Baseline::kLinear, 1, {}};
-  for (int s = 1; s <= seeds; ++s) {
-    band.problems.push_back(Band(100 + s, false));
-    band_out.problems.push_back(Band(200 + s, true));
-  }
-  sets.push_back(band);
-  sets.push_back(band_out);
-
+// The table of every data set x loss x start x Jacobian (stdout).
+void PrintTable(const std::vector<Dataset>& sets, int reps) {
   std::printf(
       "fit_accuracy: %d repetitions per fit; truth = NIST certified values, or the "
       "generating parameters of the synthetic bands (noise sigma 3, 320 points).\n",
@@ -211,6 +187,35 @@ int main(int argc, char** argv) {
       }
     }
   }
+}
+
+}  // namespace
+
+// fit_accuracy [REPS] [--json FILE]: FILE gets the knob file `tumbler compare --bench FILE`
+// draws as "what accuracy costs in time".
+int main(int argc, char** argv) {
+  int reps = 20;
+  std::string json_path;
+  for (int a = 1; a < argc; ++a) {
+    if (!std::strcmp(argv[a], "--json") && a + 1 < argc)
+      json_path = argv[++a];
+    else
+      reps = std::max(1, std::atoi(argv[a]));
+  }
+  const int seeds = 8;
+  std::vector<Dataset> sets;
+  sets.push_back({"NIST Gauss1", Baseline::kExponential, 2, {ReadNist("Gauss1.dat")}});
+  sets.push_back({"NIST Gauss2", Baseline::kExponential, 2, {ReadNist("Gauss2.dat")}});
+  Dataset band{"band (8 seeds)", Baseline::kLinear, 1, {}};
+  Dataset band_out{"band+5% outliers", Baseline::kLinear, 1, {}};
+  for (int s = 1; s <= seeds; ++s) {
+    band.problems.push_back(Band(100 + s, false));
+    band_out.problems.push_back(Band(200 + s, true));
+  }
+  sets.push_back(band);
+  sets.push_back(band_out);
+
+  PrintTable(sets, reps);
   // The knob file: each knob's values with the other two at PeakFitOptions' defaults.
   const PeakFitOptions def;
   tumbler::bench::KnobFile file("fit_accuracy",

@@ -77,6 +77,54 @@ struct Row {
   int width = 0;
 };
 
+// The wall view: CPU per frame, and the tracer's perspective bias (coverage centroid against the camera-model point).
+Row WallRow(const Frame& f, const char* scene, double ri, const std::string& img, int w, int h, int reps) {
+  render::WallViewOptions o;
+  o.camera = render::DefaultWallCamera(ri, 0.003, w, h);
+  double t0 = CpuSeconds();
+  const render::WallRenderer r(o);
+  const double setup = CpuSeconds() - t0;
+  render::TracerTruth t;
+  t0 = CpuSeconds();
+  for (int k = 0; k < reps; ++k) r.Render(f, k, &t);
+  const double ms = 1e3 * (CpuSeconds() - t0) / reps;
+  const double err = t.visible ? std::hypot(t.image_x - t.x, t.image_y - t.y) : NAN;
+  return Row{"wall", scene, img, f.particles(), 1e3 * setup, ms, err, "px bias", w};
+}
+
+// The top view: CPU per frame, and the rim radius found against the true silhouette.
+Row TopRow(const Frame& f, const char* scene, double ri, const std::string& img, int w, int h, int reps) {
+  render::TopViewRenderOptions o;
+  o.width = w;
+  o.height = h;
+  o.inner_radius = ri;
+  render::TopTruth t;
+  const double t0 = CpuSeconds();
+  calibration::Raster im;
+  for (int k = 0; k < reps; ++k) im = render::RenderTopView(f, o, &t);
+  const double ms = 1e3 * (CpuSeconds() - t0) / reps;
+  const calibration::Outline out = calibration::FindOutline(im, {});
+  return Row{"top", scene, img, f.particles(), 0.0, ms, std::abs(out.circle.r - t.rim_r_px), "px rim", w};
+}
+
+// The section view: CPU per frame, and the light area against the closed form of the cut disks.
+Row SectionRow(const Frame& f, const char* scene, double ri, const std::string& img, int w, int h, int reps) {
+  render::SectionRenderOptions o;
+  o.width = w;
+  o.height = h;
+  o.inner_radius = ri;
+  const double t0 = CpuSeconds();
+  render::SectionRender sr;
+  for (int k = 0; k < reps; ++k) sr = render::RenderSection(f, o);
+  const double ms = 1e3 * (CpuSeconds() - t0) / reps;
+  double area = 0;
+  for (const sim::SectionDisk& c : sim::CutDisks(f.view(), 0.0, 0.0, true))
+    if (c.species == 1) area += std::numbers::pi * c.radius * c.radius * sr.truth.px_per_m * sr.truth.px_per_m;
+  std::int64_t light = 0;
+  for (std::uint8_t v : sr.labels.data) light += v == 3;
+  return Row{"section", scene, img, f.particles(), 0.0, ms, 100.0 * (light - area) / area, "% light area", w};
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -106,49 +154,9 @@ int main(int argc, char** argv) {
     step_s.push_back(::bench::EngineStepCpuSeconds(2 * s.ri));
     for (const auto& [w, h] : std::vector<std::pair<int, int>>{{320, 240}, {640, 480}, {1280, 960}}) {
       const std::string img = std::to_string(w) + "x" + std::to_string(h);
-      {  // wall
-        render::WallViewOptions o;
-        o.camera = render::DefaultWallCamera(s.ri, 0.003, w, h);
-        double t0 = CpuSeconds();
-        const render::WallRenderer r(o);
-        const double setup = CpuSeconds() - t0;
-        render::TracerTruth t;
-        t0 = CpuSeconds();
-        for (int k = 0; k < reps; ++k) r.Render(f, k, &t);
-        const double ms = 1e3 * (CpuSeconds() - t0) / reps;
-        const double err = t.visible ? std::hypot(t.image_x - t.x, t.image_y - t.y) : NAN;
-        rows.push_back({"wall", s.name, img, f.particles(), 1e3 * setup, ms, err, "px bias", w});
-      }
-      {  // top
-        render::TopViewRenderOptions o;
-        o.width = w;
-        o.height = h;
-        o.inner_radius = s.ri;
-        render::TopTruth t;
-        const double t0 = CpuSeconds();
-        calibration::Raster im;
-        for (int k = 0; k < reps; ++k) im = render::RenderTopView(f, o, &t);
-        const double ms = 1e3 * (CpuSeconds() - t0) / reps;
-        const calibration::Outline out = calibration::FindOutline(im, {});
-        rows.push_back({"top", s.name, img, f.particles(), 0.0, ms, std::abs(out.circle.r - t.rim_r_px), "px rim", w});
-      }
-      {  // section
-        render::SectionRenderOptions o;
-        o.width = w;
-        o.height = h;
-        o.inner_radius = s.ri;
-        const double t0 = CpuSeconds();
-        render::SectionRender sr;
-        for (int k = 0; k < reps; ++k) sr = render::RenderSection(f, o);
-        const double ms = 1e3 * (CpuSeconds() - t0) / reps;
-        double area = 0;
-        for (const sim::SectionDisk& c : sim::CutDisks(f.view(), 0.0, 0.0, true))
-          if (c.species == 1) area += std::numbers::pi * c.radius * c.radius * sr.truth.px_per_m * sr.truth.px_per_m;
-        std::int64_t light = 0;
-        for (std::uint8_t v : sr.labels.data) light += v == 3;
-        rows.push_back(
-            {"section", s.name, img, f.particles(), 0.0, ms, 100.0 * (light - area) / area, "% light area", w});
-      }
+      rows.push_back(WallRow(f, s.name, s.ri, img, w, h, reps));
+      rows.push_back(TopRow(f, s.name, s.ri, img, w, h, reps));
+      rows.push_back(SectionRow(f, s.name, s.ri, img, w, h, reps));
     }
   }
   std::printf("render_cost: renderer cost per frame (process CPU time, 1 thread) and a truth check per view\n");

@@ -110,6 +110,26 @@ nlohmann::json EffectsJson(const Effects& e, const RenderRunOptions& a) {
           {"seed", e.seed},       {"refraction", a.refraction == "on"}};
 }
 
+// The wall video's truth CSV: its comment and column lines.
+std::string TruthCsvHeader(const std::string& run_name) {
+  return "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = PixelFromWall of it), image_x_px, "
+         "image_y_px (centroid of the tracer's visible coverage in the frame: x, y plus the perspective bias of "
+         "a disk on the curved wall), area_px2, tracer (k: the k-th tracer bead; one row per frame and tracer); "
+         "rendered by tumbler render from " +
+         run_name + "\nframe,visible,x,y,z,phi,image_x,image_y,area,tracer\n";
+}
+
+// Each tracer seen: its index, id, colour (RGB) and the frames it is visible in.
+nlohmann::json TracersJson(const std::vector<TracerTruth>& tracer_info, const std::vector<int>& tracer_visible) {
+  nlohmann::json tracers_json = nlohmann::json::array();
+  for (std::size_t k = 0; k < tracer_info.size(); ++k) {
+    const Bgr& c = tracer_info[k].color;
+    tracers_json.push_back(
+        {{"tracer", k}, {"id", tracer_info[k].id}, {"rgb", {c[2], c[1], c[0]}}, {"visible_frames", tracer_visible[k]}});
+  }
+  return tracers_json;
+}
+
 }  // namespace
 
 // Refuses bad arguments and outputs that cannot be written, before anything is read.
@@ -315,12 +335,7 @@ void RenderJob::RenderWallVideo() {
   VideoOutput video(a.output, fps, cam.intrinsics().width, cam.intrinsics().height);
   const std::string run_name = std::filesystem::path(a.run).filename().string();
   std::ostringstream csv;
-  csv << "# frame, visible, x_px, y_px, z_m, phi_rad (tracer centre; pixel = PixelFromWall of it), image_x_px, "
-         "image_y_px (centroid of the tracer's visible coverage in the frame: x, y plus the perspective bias of "
-         "a disk on the curved wall), area_px2, tracer (k: the k-th tracer bead; one row per frame and tracer); "
-         "rendered by tumbler render from "
-      << run_name << "\n";
-  csv << "frame,visible,x,y,z,phi,image_x,image_y,area,tracer\n";
+  csv << TruthCsvHeader(run_name);
   int visible = 0;
   std::int64_t tracer_id = -1;
   std::vector<TracerTruth> tracer_info;  // index, id, colour of each tracer seen in a frame
@@ -346,12 +361,7 @@ void RenderJob::RenderWallVideo() {
     }
     if ((k + 1) % 100 == 0) Progress(fmt::format("render: {}/{} frames", k + 1, frames.size()));
   }
-  nlohmann::json tracers_json = nlohmann::json::array();
-  for (std::size_t k = 0; k < tracer_info.size(); ++k) {
-    const Bgr& c = tracer_info[k].color;
-    tracers_json.push_back(
-        {{"tracer", k}, {"id", tracer_info[k].id}, {"rgb", {c[2], c[1], c[0]}}, {"visible_frames", tracer_visible[k]}});
-  }
+  const nlohmann::json tracers_json = TracersJson(tracer_info, tracer_visible);
   const std::string truth_csv = a.output + ".truth.csv", truth_json = a.output + ".truth.json",
                     wallcam = a.output + ".wallcam.json";
   const Bgr first = wo.palette.TracerColor(0);

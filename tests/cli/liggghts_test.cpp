@@ -66,55 +66,10 @@ duration = 0.1
 snapshot_interval = 0.025
 )";
 
-TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
-  if (!Have("liggghts") || !Have("mpirun")) {
-    GTEST_SKIP() << "liggghts or mpirun not installed (bash scripts/setup.sh installs liggghts and openmpi-bin)";
-  }
-  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / "liggghts_roundtrip";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  std::ofstream(dir / "tiny.toml") << kScene;
-
-  const auto ex = RunCli("export liggghts '" + (dir / "tiny.toml").string() + "' -o '" + (dir / "run").string() +
-                         "' --ranks 2 --json");
-  ASSERT_EQ(ex.exit_code, 0) << ex.err;
-  const auto ej = nlohmann::json::parse(ex.out);
-  // N = round(f phi V / V_bead) = round(f phi (D/d)^3).
-  const int n_expected = static_cast<int>(std::lround(kFill * kPhi * std::pow(kD / kd, 3)));
-  EXPECT_EQ(ej["particles"].get<int>(), n_expected);
-  EXPECT_NEAR(ej["dt"].get<double>(), 1e-5, 1e-18);
-  EXPECT_EQ(ej["rotation_steps"].get<long>(), 10000);
-  EXPECT_EQ(ej["snapshot_every"].get<long>(), 2500);
-  for (const char* f :
-       {"in.tumbler", "particles.data", "tumbler_wall.stl", "run.sh", "scene.toml", "tumbler_export.json"})
-    EXPECT_TRUE(fs::exists(dir / "run" / f)) << f;
-
-  const std::string run = "cd '" + (dir / "run").string() +
-                          "' && NP=2 MPIRUN_FLAGS=--oversubscribe timeout 600 sh run.sh > liggghts.out 2>&1";
-  ASSERT_EQ(std::system(run.c_str()), 0) << testing::Slurp(dir / "run" / "liggghts.out").substr(0, 4000);
-
-  const auto im = RunCli("import liggghts '" + (dir / "run").string() + "'/dump.*.liggghts -o '" +
-                         (dir / "run.h5").string() + "' --json");
-  ASSERT_EQ(im.exit_code, 0) << im.err;
-  const auto ij = nlohmann::json::parse(im.out);
-  EXPECT_EQ(ij["frames"].get<int>(), 5);
-  EXPECT_EQ(ij["particles"].get<int>(), n_expected);
-
-  const StoreReader r(dir / "run.h5");
-  EXPECT_EQ(r.meta().kind, FileKind::kSimulation);
-  EXPECT_EQ(r.meta().source, kScene);
-  EXPECT_EQ(r.meta().extra.at("engine"), "LIGGGHTS");
-  ASSERT_EQ(r.frame_count(), 5u);
-  ASSERT_EQ(r.particle_count(), static_cast<std::size_t>(n_expected));
-  const auto times = r.times();
-  const auto steps = r.steps();
-  const long settle = static_cast<long>(*r.meta().extra.at("rotation_start_step").Integer());
-  EXPECT_GT(settle, 0);
-  for (std::size_t k = 0; k < times.size(); ++k) {
-    EXPECT_NEAR(times[k], k * kSnap, 1e-12);
-    EXPECT_EQ(steps[k], settle + static_cast<long>(k) * 2500);
-  }
-
+// The imported run's beads: inside the wall at d, the band's light beads exactly those in
+// [z1, z2] at the rotation start, the settled surface near the core geometry's level, the bottom
+// layer turning with the wall.
+void ExpectImportedRunIsPhysical(const StoreReader& r) {
   const double R = kD / 2;
   const Frame first = r.ReadFrame(0);
   const Frame last = r.ReadFrame(4);
@@ -164,7 +119,10 @@ TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
   vx /= nb;
   EXPECT_GT(vx, 0.3 * omega * (R - kd / 2));
   EXPECT_LT(vx, 1.1 * omega * (R - kd / 2));
+}
 
+// The imported file through `tumbler info` and `tumbler observe`, like any tumbler run.
+void ExpectObservedLikeAnyRun(const fs::path& dir) {
   // Same file through `tumbler info` (another reader of the store).
   const auto info = RunCli("info '" + (dir / "run.h5").string() + "' --json");
   ASSERT_EQ(info.exit_code, 0) << info.err;
@@ -188,6 +146,59 @@ TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
     EXPECT_TRUE(std::isfinite(a));
     EXPECT_LT(std::abs(a), 1.0);  // rad
   }
+}
+
+TEST(LiggghtsRoundTrip, ExportRunImportOnTwoRanks) {
+  if (!Have("liggghts") || !Have("mpirun")) {
+    GTEST_SKIP() << "liggghts or mpirun not installed (bash scripts/setup.sh installs liggghts and openmpi-bin)";
+  }
+  const fs::path dir = fs::path(TUMBLER_TEST_TMP) / "liggghts_roundtrip";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "tiny.toml") << kScene;
+
+  const auto ex = RunCli("export liggghts '" + (dir / "tiny.toml").string() + "' -o '" + (dir / "run").string() +
+                         "' --ranks 2 --json");
+  ASSERT_EQ(ex.exit_code, 0) << ex.err;
+  const auto ej = nlohmann::json::parse(ex.out);
+  // N = round(f phi V / V_bead) = round(f phi (D/d)^3).
+  const int n_expected = static_cast<int>(std::lround(kFill * kPhi * std::pow(kD / kd, 3)));
+  EXPECT_EQ(ej["particles"].get<int>(), n_expected);
+  EXPECT_NEAR(ej["dt"].get<double>(), 1e-5, 1e-18);
+  EXPECT_EQ(ej["rotation_steps"].get<long>(), 10000);
+  EXPECT_EQ(ej["snapshot_every"].get<long>(), 2500);
+  for (const char* f :
+       {"in.tumbler", "particles.data", "tumbler_wall.stl", "run.sh", "scene.toml", "tumbler_export.json"})
+    EXPECT_TRUE(fs::exists(dir / "run" / f)) << f;
+
+  const std::string run = "cd '" + (dir / "run").string() +
+                          "' && NP=2 MPIRUN_FLAGS=--oversubscribe timeout 600 sh run.sh > liggghts.out 2>&1";
+  ASSERT_EQ(std::system(run.c_str()), 0) << testing::Slurp(dir / "run" / "liggghts.out").substr(0, 4000);
+
+  const auto im = RunCli("import liggghts '" + (dir / "run").string() + "'/dump.*.liggghts -o '" +
+                         (dir / "run.h5").string() + "' --json");
+  ASSERT_EQ(im.exit_code, 0) << im.err;
+  const auto ij = nlohmann::json::parse(im.out);
+  EXPECT_EQ(ij["frames"].get<int>(), 5);
+  EXPECT_EQ(ij["particles"].get<int>(), n_expected);
+
+  const StoreReader r(dir / "run.h5");
+  EXPECT_EQ(r.meta().kind, FileKind::kSimulation);
+  EXPECT_EQ(r.meta().source, kScene);
+  EXPECT_EQ(r.meta().extra.at("engine"), "LIGGGHTS");
+  ASSERT_EQ(r.frame_count(), 5u);
+  ASSERT_EQ(r.particle_count(), static_cast<std::size_t>(n_expected));
+  const auto times = r.times();
+  const auto steps = r.steps();
+  const long settle = static_cast<long>(*r.meta().extra.at("rotation_start_step").Integer());
+  EXPECT_GT(settle, 0);
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    EXPECT_NEAR(times[k], k * kSnap, 1e-12);
+    EXPECT_EQ(steps[k], settle + static_cast<long>(k) * 2500);
+  }
+
+  ExpectImportedRunIsPhysical(r);
+  ExpectObservedLikeAnyRun(dir);
 }
 
 TEST(LiggghtsCli, ExportRefusesExplicitScenesAndImportNamesTheFile) {

@@ -163,17 +163,11 @@ RawAttrType RawType(hid_t obj, const char* name) {
   return r;
 }
 
-TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
-  const fs::path dir = TempDir("raw");
-  const fs::path target = dir / "run.h5";
-  const std::size_t n = 50;
-  WriteSample(target, n, 4);
-  ASSERT_TRUE(fs::exists(target));
-  ASSERT_TRUE(fs::exists(dir / "run.xdmf"));
+// The pieces of the snapshot layout, read with the plain HDF5 C API from the open file f of
+// WriteSample(target, n, 4).
 
-  const hid_t f = H5Fopen(target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  ASSERT_GE(f, 0);
-  // /h5md version {1, 1}, author and creator groups.
+// /h5md version {1, 1}, author and creator groups, the units module.
+void ExpectH5mdHeader(hid_t f) {
   const hid_t h5md = H5Gopen2(f, "/h5md", H5P_DEFAULT);
   ASSERT_GE(h5md, 0);
   const hid_t va = H5Aopen(h5md, "version", H5P_DEFAULT);
@@ -209,8 +203,10 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
   H5Aclose(uv);
   EXPECT_EQ(RawStringAttr(units, "system"), "SI");
   H5Gclose(units);
+}
 
-  // /particles/all/box: dimension 3, boundary none x3 (fixed-length strings).
+// /particles/all/box: dimension 3, boundary none x3 (fixed-length strings).
+void ExpectBox(hid_t f) {
   const hid_t box = H5Gopen2(f, "/particles/all/box", H5P_DEFAULT);
   ASSERT_GE(box, 0);
   const hid_t da = H5Aopen(box, "dimension", H5P_DEFAULT);
@@ -230,9 +226,11 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
   H5Tclose(bt);
   H5Aclose(ba);
   H5Gclose(box);
+}
 
-  // Shapes of every element; chunked + deflate + unlimited first dim. Species, diameter and
-  // id are time-independent elements: one dataset of N values.
+// Shapes of every element; chunked + deflate + unlimited first dim. Species, diameter and id are
+// time-independent elements: one dataset of N values.
+void ExpectElementShapes(hid_t f, std::size_t n) {
   EXPECT_EQ(RawDims(f, "/particles/all/position/value"), (std::vector<hsize_t>{4, n, 3}));
   EXPECT_EQ(RawDims(f, "/particles/all/velocity/value"), (std::vector<hsize_t>{4, n, 3}));
   EXPECT_EQ(RawDims(f, "/particles/all/angular_velocity/value"), (std::vector<hsize_t>{4, n, 3}));
@@ -281,7 +279,10 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
     H5Pclose(dcpl);
     H5Dclose(ds);
   }
-  // Values: frame 2 position and species, steps and times.
+}
+
+// Values: frame 2 position and species, steps and times.
+void ExpectElementValues(hid_t f, std::size_t n) {
   const std::vector<double> pos = RawRead<double>(f, "/particles/all/position/value", H5T_NATIVE_DOUBLE);
   const Synthetic s2(n, 2);
   for (std::size_t i = 0; i < 3 * n; ++i) ASSERT_EQ(pos[2 * 3 * n + i], s2.pos[i]);
@@ -291,7 +292,10 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
             (std::vector<long long>{0, 100, 200, 300}));
   const std::vector<double> t = RawRead<double>(f, "/particles/all/velocity/time", H5T_NATIVE_DOUBLE);
   EXPECT_DOUBLE_EQ(t[3], 0.03);
-  // /meta attributes.
+}
+
+// /meta attributes and an observation table (columns of one length, unit attributes).
+void ExpectMetaAndTable(hid_t f) {
   const hid_t meta = H5Gopen2(f, "/meta", H5P_DEFAULT);
   ASSERT_GE(meta, 0);
   EXPECT_EQ(RawStringAttr(meta, "kind"), "simulation");
@@ -305,6 +309,23 @@ TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
   const hid_t zc = H5Dopen2(f, "/observations/passes/z", H5P_DEFAULT);
   EXPECT_EQ(RawStringAttr(zc, "unit"), "m");
   H5Dclose(zc);
+}
+
+TEST(Store, SnapshotLayoutReadsBackWithPlainHdf5CApi) {
+  const fs::path dir = TempDir("raw");
+  const fs::path target = dir / "run.h5";
+  const std::size_t n = 50;
+  WriteSample(target, n, 4);
+  ASSERT_TRUE(fs::exists(target));
+  ASSERT_TRUE(fs::exists(dir / "run.xdmf"));
+
+  const hid_t f = H5Fopen(target.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  ExpectH5mdHeader(f);
+  ExpectBox(f);
+  ExpectElementShapes(f, n);
+  ExpectElementValues(f, n);
+  ExpectMetaAndTable(f);
   H5Fclose(f);
 }
 

@@ -73,31 +73,65 @@ inline cv::Vec3d Highlight(const SyntheticWallOptions& o, const cv::Vec3d& c, do
   return c + (cv::Vec3d(255, 255, 255) - c) * m;
 }
 
+// The Gaussian-spot frames: a flat background with each tracer a pixel-integrated Gaussian.
+inline void AddGaussianSpots(const SyntheticWallOptions& o, const std::vector<SyntheticTracer>& tracers, cv::Mat& acc) {
+  acc.setTo(cv::Scalar::all(o.flat_background));
+  for (const SyntheticTracer& t : tracers) {
+    const double grey = o.flat_background;
+    const double s2 = std::sqrt(2.0) * o.spot_sigma;
+    for (int y = 0; y < o.height; ++y) {
+      const double py = 0.5 * (std::erf((y + 0.5 - t.y) / s2) - std::erf((y - 0.5 - t.y) / s2));
+      if (py < 1e-12) continue;
+      for (int x = 0; x < o.width; ++x) {
+        const double px = 0.5 * (std::erf((x + 0.5 - t.x) / s2) - std::erf((x - 0.5 - t.x) / s2));
+        // Peak of the continuous profile = 1 (the tracer colour); pixel integral of it.
+        const double mu = px * py * 2 * M_PI * o.spot_sigma * o.spot_sigma;
+        cv::Vec3d& p = acc.at<cv::Vec3d>(y, x);
+        for (int c = 0; c < 3; ++c) p[c] += mu * (t.bgr[c] - grey);
+      }
+    }
+  }
+}
+
+// The grey bead lattice (moving with the wall by `shift` along y) at sub-pixel (px, py); false
+// where the point falls between beads (c unchanged).
+inline bool LatticeColour(const SyntheticWallOptions& o, double px, double py, double shift, cv::Vec3d* c) {
+  const double a = o.spacing * o.bead_radius;  // lattice constant along x
+  const double row = a * std::sqrt(3.0) / 2;   // row spacing along y
+  const double ly = py - shift;
+  const long j0 = static_cast<long>(std::floor(ly / row));
+  double best = 1e30;
+  long bi = 0, bj = 0;
+  for (long j = j0 - 1; j <= j0 + 2; ++j) {
+    const double off = (j & 1) ? a / 2 : 0.0;
+    const long i = static_cast<long>(std::lround((px - off) / a));
+    for (long ii = i - 1; ii <= i + 1; ++ii) {
+      const double dx = px - (ii * a + off), dy = ly - j * row;
+      const double d2 = dx * dx + dy * dy;
+      if (d2 < best) {
+        best = d2;
+        bi = ii;
+        bj = j;
+      }
+    }
+  }
+  const double r2 = best / (o.bead_radius * o.bead_radius);
+  if (!(r2 < 1)) return false;
+  const double g = o.bead_grey + o.bead_grey_spread * (2 * Hash01(bi, bj) - 1);
+  const double shade = 0.55 + 0.45 * std::sqrt(1 - r2);
+  const double off = (bj & 1) ? a / 2 : 0.0;
+  *c = Highlight(o, cv::Vec3d(g, g, g) * shade, (px - (bi * a + off)) / o.bead_radius, (ly - bj * row) / o.bead_radius);
+  return true;
+}
+
 // Renders frame `frame` (the lattice offset is velocity * frame) with the tracers.
 inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame, const std::vector<SyntheticTracer>& tracers,
                                std::mt19937* rng) {
   cv::Mat acc(o.height, o.width, CV_64FC3, cv::Scalar::all(0));
-  const double a = o.spacing * o.bead_radius;  // lattice constant along x
-  const double row = a * std::sqrt(3.0) / 2;   // row spacing along y
   const double shift = o.velocity * frame;
   const int ss = std::max(1, o.supersample);
   if (o.gaussian_spot) {
-    acc.setTo(cv::Scalar::all(o.flat_background));
-    for (const SyntheticTracer& t : tracers) {
-      const double grey = o.flat_background;
-      const double s2 = std::sqrt(2.0) * o.spot_sigma;
-      for (int y = 0; y < o.height; ++y) {
-        const double py = 0.5 * (std::erf((y + 0.5 - t.y) / s2) - std::erf((y - 0.5 - t.y) / s2));
-        if (py < 1e-12) continue;
-        for (int x = 0; x < o.width; ++x) {
-          const double px = 0.5 * (std::erf((x + 0.5 - t.x) / s2) - std::erf((x - 0.5 - t.x) / s2));
-          // Peak of the continuous profile = 1 (the tracer colour); pixel integral of it.
-          const double mu = px * py * 2 * M_PI * o.spot_sigma * o.spot_sigma;
-          cv::Vec3d& p = acc.at<cv::Vec3d>(y, x);
-          for (int c = 0; c < 3; ++c) p[c] += mu * (t.bgr[c] - grey);
-        }
-      }
-    }
+    AddGaussianSpots(o, tracers, acc);
   } else {
     for (int y = 0; y < o.height; ++y) {
       for (int x = 0; x < o.width; ++x) {
@@ -117,31 +151,7 @@ inline cv::Mat RenderWallFrame(const SyntheticWallOptions& o, int frame, const s
               }
             }
             if (!done && o.beads) {
-              const double ly = py - shift;
-              const long j0 = static_cast<long>(std::floor(ly / row));
-              double best = 1e30;
-              long bi = 0, bj = 0;
-              for (long j = j0 - 1; j <= j0 + 2; ++j) {
-                const double off = (j & 1) ? a / 2 : 0.0;
-                const long i = static_cast<long>(std::lround((px - off) / a));
-                for (long ii = i - 1; ii <= i + 1; ++ii) {
-                  const double dx = px - (ii * a + off), dy = ly - j * row;
-                  const double d2 = dx * dx + dy * dy;
-                  if (d2 < best) {
-                    best = d2;
-                    bi = ii;
-                    bj = j;
-                  }
-                }
-              }
-              const double r2 = best / (o.bead_radius * o.bead_radius);
-              if (r2 < 1) {
-                const double g = o.bead_grey + o.bead_grey_spread * (2 * Hash01(bi, bj) - 1);
-                const double shade = 0.55 + 0.45 * std::sqrt(1 - r2);
-                const double off = (bj & 1) ? a / 2 : 0.0;
-                c = Highlight(o, cv::Vec3d(g, g, g) * shade, (px - (bi * a + off)) / o.bead_radius,
-                              (ly - bj * row) / o.bead_radius);
-              }
+              LatticeColour(o, px, py, shift, &c);
             } else if (!done) {
               c = cv::Vec3d(o.flat_background, o.flat_background, o.flat_background);
             }

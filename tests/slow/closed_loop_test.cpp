@@ -313,6 +313,59 @@ calibration::WallCamera PoleCamera(double sign) {
   return calibration::WallCamera(k, pose, shell);
 }
 
+// The residence observer (`method`) on `beads` of the run, their tables merged into one.
+ObservationTable ObservedResidence(const StoreReader& rd, const TumblerKeys& keys, const std::vector<int>& beads,
+                                   sim::ResidenceMethod method) {
+  std::vector<std::unique_ptr<sim::Observer>> obs;
+  sim::ResidenceOptions ro;
+  ro.method = method;
+  for (int b : beads) obs.push_back(sim::MakeResidenceObserver(sim::ObserverContext::FromKeys(keys, 0.0, b), ro));
+  sim::ObserveRunOptions oo;
+  oo.skip_before = 0.5 * kT - 0.005;
+  const sim::ObserveRunSummary s = sim::ObserveStore(rd, obs, oo);
+  ObservationTable merged;
+  for (std::size_t k = 0; k < beads.size(); ++k) {
+    const ObservationTable& t = s.outputs[k].tables.at(0);
+    if (merged.columns.empty()) {
+      merged = t;
+      continue;
+    }
+    for (std::size_t c = 0; c < merged.columns.size(); ++c) {
+      auto& dst = merged.columns[c].real;
+      const auto& src = t.columns[c].real;
+      dst.insert(dst.end(), src.begin(), src.end());
+    }
+  }
+  return merged;
+}
+
+// A file of `kind` holding one table and the run's tumbler keys.
+void WriteTableFile(const fs::path& file, FileKind kind, const TumblerKeys& keys, const ObservationTable& t) {
+  StoreWriterOptions so;
+  so.write_xdmf = false;
+  StoreWriter w(file, so);
+  FileMeta meta;
+  meta.kind = kind;
+  meta.source_name = "closed_loop_test";
+  WriteTumblerKeys(keys, &meta);
+  w.WriteMeta(meta);
+  w.WriteTable(t);
+  w.Commit();
+}
+
+// The residence rows of a comparison, as Table II prints them.
+void PrintResidence(const report::Comparison& x, const char* video_label) {
+  const auto& e = *x.experiment.residence;
+  const auto& s = *x.simulation.residence;
+  std::printf("| %s | tau/T %.3f +- %.3f (%zu) | tau_fl/T %.3f +- %.3f | cycle %.3f +- %.3f |\n", video_label,
+              e.tau_mean, e.tau_sd, e.passes, e.tau_fl_mean, e.tau_fl_sd, e.cycle_mean, e.cycle_sd);
+  std::printf("| simulation (%s) | tau/T %.3f +- %.3f (%zu) | tau_fl/T %.3f +- %.3f | cycle %.3f +- %.3f |\n",
+              s.method.c_str(), s.tau_mean, s.tau_sd, s.passes, s.tau_fl_mean, s.tau_fl_sd, s.cycle_mean, s.cycle_sd);
+  std::printf("  differences: tau %+.4f +- %.4f, tau_fl %+.4f +- %.4f, cycle %+.4f +- %.4f\n",
+              x.residence->tau_difference, x.residence->tau_combined_se, x.residence->tau_fl_difference,
+              x.residence->tau_fl_combined_se, x.residence->cycle_difference, x.residence->cycle_combined_se);
+}
+
 TEST(TableII, TracerMethodVideoMatchesTheSimulation) {
   const SimRun& run = TheRun();
   std::vector<int> beads;
@@ -376,61 +429,18 @@ TEST(TableII, TracerMethodVideoMatchesTheSimulation) {
   // Simulation side: the residence observer on the same beads, both methods.
   const StoreReader rd(run.file);
   const TumblerKeys keys = *ReadTumblerKeys(rd.meta());
-  auto observe = [&](sim::ResidenceMethod method) {
-    std::vector<std::unique_ptr<sim::Observer>> obs;
-    sim::ResidenceOptions ro;
-    ro.method = method;
-    for (int b : beads) obs.push_back(sim::MakeResidenceObserver(sim::ObserverContext::FromKeys(keys, 0.0, b), ro));
-    sim::ObserveRunOptions oo;
-    oo.skip_before = 0.5 * kT - 0.005;
-    const sim::ObserveRunSummary s = sim::ObserveStore(rd, obs, oo);
-    ObservationTable merged;
-    for (std::size_t k = 0; k < beads.size(); ++k) {
-      const ObservationTable& t = s.outputs[k].tables.at(0);
-      if (merged.columns.empty()) {
-        merged = t;
-        continue;
-      }
-      for (std::size_t c = 0; c < merged.columns.size(); ++c) {
-        auto& dst = merged.columns[c].real;
-        const auto& src = t.columns[c].real;
-        dst.insert(dst.end(), src.begin(), src.end());
-      }
-    }
-    return merged;
-  };
-  auto write = [&](const fs::path& file, FileKind kind, const ObservationTable& t) {
-    StoreWriterOptions so;
-    so.write_xdmf = false;
-    StoreWriter w(file, so);
-    FileMeta meta;
-    meta.kind = kind;
-    meta.source_name = "closed_loop_test";
-    WriteTumblerKeys(keys, &meta);
-    w.WriteMeta(meta);
-    w.WriteTable(t);
-    w.Commit();
-  };
   const fs::path dir = fs::path(TUMBLER_TEST_TMP) / "table2";
   fs::create_directories(dir);
-  write(dir / "video.h5", FileKind::kExperiment, imaging::ResidenceTable(pooled));
-  write(dir / "wall.h5", FileKind::kSimulation, observe(sim::ResidenceMethod::kWall));
-  write(dir / "solid.h5", FileKind::kSimulation, observe(sim::ResidenceMethod::kSolidBody));
+  WriteTableFile(dir / "video.h5", FileKind::kExperiment, keys, imaging::ResidenceTable(pooled));
+  WriteTableFile(dir / "wall.h5", FileKind::kSimulation, keys,
+                 ObservedResidence(rd, keys, beads, sim::ResidenceMethod::kWall));
+  WriteTableFile(dir / "solid.h5", FileKind::kSimulation, keys,
+                 ObservedResidence(rd, keys, beads, sim::ResidenceMethod::kSolidBody));
   const report::Comparison c = report::Compare(dir / "video.h5", dir / "wall.h5");
   const report::Comparison old = report::Compare(dir / "video.h5", dir / "solid.h5");
   ASSERT_TRUE(c.residence && old.residence);
-  for (const report::Comparison* x : {&c, &old}) {
-    const auto& e = *x->experiment.residence;
-    const auto& s = *x->simulation.residence;
-    std::printf("| %s | tau/T %.3f +- %.3f (%zu) | tau_fl/T %.3f +- %.3f | cycle %.3f +- %.3f |\n",
-                x == &c ? "video (tracer seen at the wall)" : "video", e.tau_mean, e.tau_sd, e.passes, e.tau_fl_mean,
-                e.tau_fl_sd, e.cycle_mean, e.cycle_sd);
-    std::printf("| simulation (%s) | tau/T %.3f +- %.3f (%zu) | tau_fl/T %.3f +- %.3f | cycle %.3f +- %.3f |\n",
-                s.method.c_str(), s.tau_mean, s.tau_sd, s.passes, s.tau_fl_mean, s.tau_fl_sd, s.cycle_mean, s.cycle_sd);
-    std::printf("  differences: tau %+.4f +- %.4f, tau_fl %+.4f +- %.4f, cycle %+.4f +- %.4f\n",
-                x->residence->tau_difference, x->residence->tau_combined_se, x->residence->tau_fl_difference,
-                x->residence->tau_fl_combined_se, x->residence->cycle_difference, x->residence->cycle_combined_se);
-  }
+  PrintResidence(c, "video (tracer seen at the wall)");
+  PrintResidence(old, "video");
   std::printf("paper Table II (D = 14 cm, simulation, 30 rpm): tau/T 0.586 +- 0.009, tau_fl/T 0.129 +- 0.006\n");
   ASSERT_GE(c.experiment.residence->passes, 10u);
   EXPECT_TRUE(c.residence->same_method);
