@@ -65,11 +65,8 @@ void ResolveCycle(const TrackArgs& a, imaging::ComputePassesOptions* po) {
     if (!keys || !(keys->fill > 0 && keys->fill < 1))
       throw InputError(a.cycle_from + ": /meta: no tumbler keys (tumbler.shape, tumbler.fill): not a tumbler run");
     const Tumbler t(keys->tumbler);
-    FreeSurfaceOptions so;
-    so.fill = keys->fill;
-    so.points = 2;
     const core::ResidenceCycle rc =
-        core::CycleFromResidence(run.ReadTable(tables::kResidence), t, SolveFreeSurface(t, so).level);
+        core::CycleFromResidence(run.ReadTable(tables::kResidence), t, FreeSurfaceLevel(t, keys->fill));
     if (!rc.ok) throw InputError(a.cycle_from + ": /observations/residence: " + rc.note);
     po->cycle = imaging::CycleSource::kGiven;
     po->cycle_offset = rc.offset_over_T * T;

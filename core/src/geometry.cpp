@@ -193,6 +193,13 @@ double TauOverT(double r, double h) {
   return 0.5 + std::asin(h / r) / kPi;
 }
 
+double FreeSurfaceLevel(const Tumbler& tumbler, double fill) {
+  FreeSurfaceOptions fo;
+  fo.fill = fill;
+  fo.points = 2;
+  return SolveFreeSurface(tumbler, fo).level;
+}
+
 double SurfaceHalfWidth(const Tumbler& t, double level) {
   const double a = std::abs(level);
   const double R = t.max_radius(), W = t.half_width();

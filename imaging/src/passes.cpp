@@ -51,11 +51,8 @@ struct Geometry {
 };
 
 Geometry GeometryOf(const ComputePassesOptions& o) {
-  FreeSurfaceOptions fo;
-  fo.fill = o.fill;
-  fo.points = 2;
   Geometry g{0.0, units::RpmToPeriod(o.rpm), Tumbler::Sphere(o.diameter)};
-  g.level = SolveFreeSurface(g.sphere, fo).level;
+  g.level = FreeSurfaceLevel(g.sphere, o.fill);
   return g;
 }
 

@@ -499,13 +499,10 @@ void RenderJob::RenderEnd(const Frame& f, const std::string& file, nlohmann::jso
   if (keys && keys->fill > 0 && keys->fill < 1 && keys->particle_diameter > 0 && keys->rpm != 0 &&
       std::isfinite(keys->rpm)) {
     // The free-surface observer's own fit (sim/free_surface.h), on its level for the fill.
-    FreeSurfaceOptions level;
-    level.fill = keys->fill;
-    level.points = 2;
     sim::FreeSurfaceFitOptions fo;
     fo.tumbler = keys->tumbler;
     fo.particle_diameter = keys->particle_diameter;
-    fo.level = SolveFreeSurface(Tumbler(keys->tumbler), level).level;
+    fo.level = FreeSurfaceLevel(Tumbler(keys->tumbler), keys->fill);
     const sim::FreeSurfaceFit fit = sim::FitFreeSurface(f.view(), fo);
     if (fit.ok) angle = (keys->rpm < 0 ? -1.0 : 1.0) * fit.angle;
   }

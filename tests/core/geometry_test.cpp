@@ -102,6 +102,7 @@ TEST(Geometry, SphereLevelMatchesCapRoot) {
     const FreeSurface s = SolveFreeSurface(t, o);
     const double truth = Bisect([&](double h) { return CapVolume(R, h) / t.Volume() - f; }, -R, R);
     EXPECT_NEAR(s.level, truth, 1e-9 * R) << "f = " << f;
+    EXPECT_NEAR(FreeSurfaceLevel(t, f), truth, 1e-9 * R) << "f = " << f;
     EXPECT_NEAR(s.half_width, std::sqrt(R * R - truth * truth), 1e-6 * R) << "f = " << f;
     EXPECT_LT(s.volume_error, 1e-9);
   }

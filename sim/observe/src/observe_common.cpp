@@ -30,10 +30,7 @@ ObserverContext ObserverContext::FromKeys(const TumblerKeys& keys, double dt, in
   c.fill = keys.fill;
   c.omega = keys.rpm * 2.0 * std::numbers::pi / 60.0;
   c.particle_diameter = keys.particle_diameter;
-  FreeSurfaceOptions fo;
-  fo.fill = keys.fill;
-  fo.points = 2;
-  c.level = SolveFreeSurface(Tumbler(keys.tumbler), fo).level;
+  c.level = FreeSurfaceLevel(Tumbler(keys.tumbler), keys.fill);
   c.tracer_id = tracer_id;
   c.dt = dt;
   return c;

@@ -408,10 +408,7 @@ SettleSummary Settle(const Scene& scene, const BuiltScene& built, State& state,
   out.time = state.time - time0;
   const TumblerGeometry& shape = scene.tumbler->geometry;
   out.level = MeasureLevel(state, state.n_moving, shape, d);
-  FreeSurfaceOptions fo;
-  fo.fill = scene.tumbler->fill;
-  fo.points = 2;
-  out.predicted_level = SolveFreeSurface(Tumbler(shape), fo).level;
+  out.predicted_level = FreeSurfaceLevel(Tumbler(shape), scene.tumbler->fill);
   return out;
 }
 

@@ -74,13 +74,6 @@ BedLevel LevelAround(const State& state, int n_moving, const Column& col, double
   return out;
 }
 
-double PredictedLevel(const TumblerGeometry& shape, double fill) {
-  FreeSurfaceOptions fo;
-  fo.fill = fill;
-  fo.points = 2;
-  return SolveFreeSurface(Tumbler(shape), fo).level;
-}
-
 }  // namespace
 
 BedLevel MeasureBedLevel(const State& state, int n_moving, const TumblerGeometry& shape, double d, double guess) {
@@ -110,7 +103,7 @@ FilledBed SettleToFill(const Scene& scene, int threads,
   FilledBed out;
   FillMatch& fm = out.fill;
   fm.requested_fill = scene.tumbler->fill;
-  fm.predicted_level = PredictedLevel(shape, fm.requested_fill);
+  fm.predicted_level = FreeSurfaceLevel(Tumbler(shape), fm.requested_fill);
   fm.initial_beads = BedParticleCount(scene);
   fm.corrected = scene.fill.match_level;
   const int max_settles = scene.fill.match_level ? scene.fill.max_settles : 1;

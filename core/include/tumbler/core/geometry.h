@@ -112,6 +112,10 @@ struct FreeSurface {
 // split at z = 0 and at z = +-w). Throws InputError if !options.IsValid.
 FreeSurface SolveFreeSurface(const Tumbler& tumbler, const FreeSurfaceOptions& options);
 
+// The free-surface level h (m) that `fill` means in `tumbler`: SolveFreeSurface's level, without
+// a profile (the one call every side makes: observers, passes, fill matching, the report).
+double FreeSurfaceLevel(const Tumbler& tumbler, double fill);
+
 // Half width w of a surface at level h: largest |z| <= W with r(z) >= |h| (0 if |h| >= R).
 double SurfaceHalfWidth(const Tumbler& tumbler, double level);
 
