@@ -24,7 +24,8 @@ Input layout (all optional except "version"; lengths of parallel lists agree):
   master:   {experiment|simulation: {label, x: [z/z_max], y: [dz/dz_max], ci_half: [...],
                 fit_x: [...], fit_y: [...], z_max_over_w, dz_max_over_d}}
   drift.paper, band.paper, repose.paper, residence.paper: {label, conditions, differs: [...],
-                + the series (x/y; rotations/center_cm; value_deg; rows of Table II)}
+                + the series (x/y; rotations/center_cm; value_deg; rows of Table II);
+                drift.paper.points: true for stated points (the cones) rather than a curve}
   band.replicas: [{label, rotations, center_cm, err_cm}]
   repose:   {runs: [{label, role, mean_deg, ci_deg, frames}], paper}
   residence:{experiment|simulation: {label, rpm, tau, tau_sd, tau_fl, tau_fl_sd, passes}, paper}
@@ -62,8 +63,8 @@ def _paper_label(paper):
     lab = paper.get("label") or "paper"
     diff = paper.get("differs") or []
     if diff:
-        lab += "\n(this run differs: " + "; ".join(diff) + ")"
-    return lab
+        lab += " (this run differs: " + "; ".join(diff) + ")"
+    return textwrap.fill(lab, 60)  # a long label must not squeeze the axes
 
 
 def _arr(seq):
@@ -127,7 +128,10 @@ def fig_drift(data):
         plt.close(fig)
         return None
     paper = data.get("paper")
-    if paper and paper.get("x"):
+    if paper and paper.get("x") and paper.get("points"):  # statements (the cones), not a curve
+        ax.plot(_arr(paper["x"]), _arr(paper["y"]), "*", color=PAPER_COLOR, ms=13, zorder=7,
+                label=_paper_label(paper))
+    elif paper and paper.get("x"):
         ax.plot(_arr(paper["x"]), _arr(paper["y"]), color=PAPER_COLOR, ls="-.", lw=2.0, zorder=6,
                 label=_paper_label(paper))
     ax.axhline(0.0, color="0.6", lw=0.8)

@@ -167,7 +167,17 @@ json DriftFigure(const Comparison& c, bool paper, const TumblerInfo& run, const 
     const double k = g.half_width / g.particle_diameter;
     drift["bounds"] = {{"x", {-1.0, 1.0}}, {"upper", {2.0 * k, 0.0}}, {"lower", {0.0, -2.0 * k}}};
   }
-  if (paper) {
+  if (paper && run.known && run.tumbler.shape == TumblerShape::kDoubleCone) {
+    // The cones' statements as points: 0 at the equator, the maximum at z/w ~ 0.25 (odd in z).
+    const PaperConeDrift& cd = pv.cone_drift;
+    const double de = run.tumbler.equator_diameter;
+    const double top = cd.MaximumAt(std::clamp(de, cd.min_diameter, cd.max_diameter));
+    json series = PaperSeries(cd.ConditionsAt(de), cd.source, run);
+    series["x"] = {-cd.z_over_w_max, 0.0, cd.z_over_w_max};
+    series["y"] = {-top, 0.0, top};
+    series["points"] = true;
+    drift["paper"] = series;
+  } else if (paper) {
     json series = PaperSeries(pv.drift.conditions, pv.drift.source, run);
     json x = json::array(), y = json::array();
     for (int i = 0; i <= 100; ++i) {

@@ -1,6 +1,7 @@
 // The paper's values (report/include/tumbler/report/paper.h): Zaman, Umbanhowar, Ottino,
 // Lueptow, Phys. Rev. E 88, 012208 (2013), "Slow axial drift in three-dimensional granular
 // tumbler flow". Every number below is copied from the paper's text or Table II.
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -22,6 +23,20 @@ PaperValues Make() {
   p.drift.c1 = 2.05;
   p.drift.c2 = 19.0 / 6.0;
   p.drift.c3 = -65.0 / 12.0;
+
+  // Sec. IV (Fig. 10): "the location of the peak ... occurs closer to the equator in the double
+  // cones (z/w ~ 0.25)", "dz_max increases linearly with D_e", and for D_e = 10 and 14 cm "is
+  // nearly the same as for the spheres with corresponding D": 1.2 d at 14 cm (Sec. III B) and
+  // 1.2 / 1.8 d at 10 cm (Sec. III B: "1.8 times that in the D = 10 cm simulation").
+  p.cone_drift.conditions = {"double-cone", 0.0, 0.30, 30.0, 0.002};
+  p.cone_drift.source = "Fig. 10 (the text's statements, not data; D_p 2.5 cm, 2W 15 cm)";
+  p.cone_drift.z_over_w_max = 0.25;
+  p.cone_drift.low_diameter = 0.10;
+  p.cone_drift.low_max = 1.2 / 1.8;
+  p.cone_drift.high_diameter = 0.14;
+  p.cone_drift.high_max = 1.2;
+  p.cone_drift.min_diameter = 0.08;
+  p.cone_drift.max_diameter = 0.14;
 
   // Sec. III A (Fig. 7 discussion): "the 23 deg repose angle of the tumbling particles";
   // D = 14 cm, f = 30 %, d = 2 mm, 30 rpm.
@@ -64,9 +79,20 @@ double PaperDriftSketch::Evaluate(double x) const {
   return x < 0 ? -y : y;
 }
 
+double PaperConeDrift::MaximumAt(double equator_diameter) const {
+  const double slope = (high_max - low_max) / (high_diameter - low_diameter);
+  return low_max + slope * (equator_diameter - low_diameter);
+}
+
+PaperConditions PaperConeDrift::ConditionsAt(double equator_diameter) const {
+  PaperConditions c = conditions;
+  c.diameter = std::clamp(equator_diameter, min_diameter, max_diameter);
+  return c;
+}
+
 std::string PaperConditions::Describe() const {
   std::string s = shape;
-  if (diameter > 0) s += " D = " + Cm(diameter);
+  if (diameter > 0) s += (shape == "double-cone" ? " D_e = " : " D = ") + Cm(diameter);
   if (fill > 0) s += fmt::format(", f = {:.3g} %", fill * 100.0);
   if (rpm > 0) s += fmt::format(", {:.3g} rpm", rpm);
   if (particle_diameter > 0) s += fmt::format(", d = {:.3g} mm", particle_diameter * 1e3);

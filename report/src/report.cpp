@@ -2,6 +2,7 @@
 // both sides; one self-contained file written atomically, figures beside it.
 #include "tumbler/report/report.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -591,9 +592,24 @@ class Page {
          << "</tr>\n";
     };
     auto has = [this](const char* name) { return figures_.count(name) > 0; };
-    row("&Delta;z/d vs z/w: 0 at the equator, max &asymp; 1.2 at z/w &asymp; 0.6, &asymp; &minus;0.2 "
+    const bool cone = run.known && run.tumbler.shape == TumblerShape::kDoubleCone;
+    row("spheres: &Delta;z/d vs z/w: 0 at the equator, max &asymp; 1.2 at z/w &asymp; 0.6, &asymp; &minus;0.2 "
         "at the pole (a cubic through these; a digitised sketch, not data)",
-        pv.drift.source, pv.drift.conditions, has("drift") ? "axial drift figure" : "&ndash; (no drift data)", false);
+        pv.drift.source, pv.drift.conditions,
+        cone           ? "&ndash; (a double-cone run: the cones' values are drawn)"
+        : has("drift") ? "axial drift figure"
+                       : "&ndash; (no drift data)",
+        false);
+    const PaperConeDrift& cd = pv.cone_drift;
+    row(fmt::format("double cones: &Delta;z/d 0 at the equator, max at z/w &asymp; {:.2g}, linear in D<sub>e</sub> "
+                    "and &asymp; the sphere's of the same diameter ({:.2g} at {:.3g} cm, {:.2g} at {:.3g} cm)",
+                    cd.z_over_w_max, cd.low_max, cd.low_diameter * 100, cd.high_max, cd.high_diameter * 100),
+        cd.source, cone ? cd.ConditionsAt(run.tumbler.equator_diameter) : cd.conditions,
+        cone && has("drift")
+            ? fmt::format("axial drift figure (the maximum at this D<sub>e</sub>: {:.2g})",
+                          cd.MaximumAt(std::clamp(run.tumbler.equator_diameter, cd.min_diameter, cd.max_diameter)))
+            : std::string("&ndash; (drawn for a double-cone run)"),
+        false);
     row("dynamic angle of repose 23&deg;", pv.repose.source, pv.repose.conditions,
         has("repose") ? "angle of repose figure" : "&ndash; (no free-surface data)", false);
     row("&tau;/T and &tau;<sub>fl</sub>/T by &omega; (8 rows)", pv.residence_source, pv.residence_conditions,

@@ -29,6 +29,24 @@ TEST(Paper, DriftSketchGoesThroughTheTextsPoints) {
   EXPECT_NEAR(s.conditions.particle_diameter, 0.002, 0);
 }
 
+TEST(Paper, ConeDriftIsTheSpheresMaximaOnALineInTheEquatorDiameter) {
+  const report::PaperConeDrift& c = report::Paper().cone_drift;
+  // Sec. IV: the maximum at z/w ~ 0.25; at D_e = 10 and 14 cm nearly the spheres' (Sec. III B:
+  // 1.2 d at D = 14 cm, 1.8 times that at D = 10 cm); linear in D_e between.
+  EXPECT_DOUBLE_EQ(c.z_over_w_max, 0.25);
+  EXPECT_NEAR(c.MaximumAt(0.14), 1.2, 1e-12);
+  EXPECT_NEAR(c.MaximumAt(0.14) / c.MaximumAt(0.10), 1.8, 1e-12);
+  EXPECT_NEAR(c.MaximumAt(0.12), 0.5 * (c.MaximumAt(0.10) + c.MaximumAt(0.14)), 1e-12);
+  EXPECT_NEAR((c.MaximumAt(0.14) - c.MaximumAt(0.10)) / 4.0, 0.1333, 1e-4);  // d per cm of D_e
+  EXPECT_EQ(c.conditions.shape, "double-cone");
+  EXPECT_DOUBLE_EQ(c.conditions.fill, 0.30);
+  EXPECT_DOUBLE_EQ(c.conditions.rpm, 30.0);
+  // A run's D_e inside the paper's 8-14 cm is the paper's condition; outside, the nearer end.
+  EXPECT_DOUBLE_EQ(c.ConditionsAt(0.12).diameter, 0.12);
+  EXPECT_DOUBLE_EQ(c.ConditionsAt(0.04).diameter, 0.08);
+  EXPECT_DOUBLE_EQ(c.ConditionsAt(0.30).diameter, 0.14);
+}
+
 TEST(Paper, TableTwoAndTheReposeAngleAsPrinted) {
   const report::PaperValues& p = report::Paper();
   EXPECT_DOUBLE_EQ(p.repose.value, 23.0);

@@ -268,6 +268,48 @@ TEST(Report, PaperSeriesNamesWhereTheRunsConditionsDiffer) {
   EXPECT_FALSE(none["drift"].contains("paper"));
 }
 
+// A double-cone run gets the cones' statements (0 at the equator, the maximum at z/w 0.25 of
+// the size the text gives for its D_e) as points, not the sphere's curve.
+TEST(Report, DoubleConeRunIsDrawnAgainstTheConesValues) {
+  const fs::path dir = Dir("paper_cone");
+  std::vector<double> z, dz;
+  DriftSample(2000, 0.9, 1.0, 3.0, 0.0183, 0.002, 5, &z, &dz);
+  auto cone_meta = [](FileKind kind, double de) {
+    FileMeta m = SphereMeta(kind, 0.0, 0.3, 0.002, 30.0);
+    m.extra.erase("tumbler.diameter");
+    m.extra["tumbler.shape"] = "double-cone";
+    m.extra["tumbler.equator_diameter"] = std::to_string(de);
+    m.extra["tumbler.pole_diameter"] = "0.025";
+    m.extra["tumbler.width"] = "0.15";
+    return m;
+  };
+  for (double de : {0.12, 0.06}) {
+    for (const char* name : {"EXP.h5", "SIM.h5"}) {
+      WriteStore(dir / name, cone_meta(name[0] == 'E' ? FileKind::kExperiment : FileKind::kSimulation, de),
+                 {PassesTable(z, dz)});
+    }
+    const report::Comparison c = report::Compare(dir / "EXP.h5", dir / "SIM.h5");
+    const auto j = nlohmann::json::parse(report::FigureDataJson(c, {}));
+    ASSERT_TRUE(j["drift"].contains("paper")) << de;
+    const auto& p = j["drift"]["paper"];
+    EXPECT_TRUE(p.value("points", false));
+    ASSERT_EQ(p["x"].size(), 3u);
+    EXPECT_DOUBLE_EQ(p["x"][2].get<double>(), 0.25);
+    EXPECT_DOUBLE_EQ(p["y"][1].get<double>(), 0.0);
+    EXPECT_DOUBLE_EQ(p["y"][0].get<double>(), -p["y"][2].get<double>());
+    EXPECT_THAT(p["label"].get<std::string>(), HasSubstr("Fig. 10"));
+    if (de == 0.12) {
+      EXPECT_NEAR(p["y"][2].get<double>(), 0.5 * (1.2 / 1.8 + 1.2), 1e-9);  // halfway along the line
+      EXPECT_TRUE(p["differs"].empty()) << p["differs"].dump();
+      EXPECT_THAT(p["label"].get<std::string>(), HasSubstr("double-cone D_e = 12 cm, f = 30 %"));
+    } else {  // below the paper's 8 cm: the 8 cm value, the difference named
+      EXPECT_NEAR(p["y"][2].get<double>(), 1.2 / 1.8 - 2 * (1.2 - 1.2 / 1.8) / 4, 1e-9);
+      ASSERT_EQ(p["differs"].size(), 1u) << p["differs"].dump();
+      EXPECT_THAT(p["differs"][0].get<std::string>(), HasSubstr("D 6 cm vs the paper's 8 cm"));
+    }
+  }
+}
+
 TEST_F(WriteReportTest, RefusesAMissingFolder) {
   report::ReportOptions o;
   o.output = dir_ / "absent" / "r.html";

@@ -30,6 +30,25 @@ struct PaperDriftSketch {
   double Evaluate(double z_over_w) const;
 };
 
+// Sec. IV and Fig. 10: the double cones' surface drift as the text states it (D_p = 2.5 cm,
+// 2W = 15 cm, f = 30 %, 30 rpm, d = 2 mm, rough wall): 0 at the equator, the maximum at
+// z/w ~ 0.25, dz_max linear in D_e and "nearly the same as for the spheres" of the same
+// diameter at D_e = 10 and 14 cm, whose maxima are 1.2 d (D = 14 cm) and 1.2 / 1.8 d (D = 10 cm,
+// Sec. III B's ratio). Points from the text, not data: the figure's own values are not printed.
+struct PaperConeDrift {
+  PaperConditions conditions;  // diameter: the equator diameter D_e (0: the cones' range)
+  std::string source;
+  double z_over_w_max = 0.0;                 // where the maximum sits
+  double low_diameter = 0.0, low_max = 0.0;  // D_e (m) and dz_max/d at the line's ends
+  double high_diameter = 0.0, high_max = 0.0;
+  double min_diameter = 0.0, max_diameter = 0.0;  // the D_e the paper simulated (m)
+  // dz_max/d at equator diameter D_e (m): the line through the two ends (Fig. 10's inset).
+  double MaximumAt(double equator_diameter) const;
+  // The conditions of the value at a run's D_e: the run's own D_e inside the paper's range,
+  // the nearer end outside it (so the difference is named).
+  PaperConditions ConditionsAt(double equator_diameter) const;
+};
+
 // A single value with its conditions (the dynamic angle of repose).
 struct PaperValue {
   PaperConditions conditions;
@@ -56,8 +75,9 @@ struct PaperBand {
 };
 
 struct PaperValues {
-  std::string citation;  // the paper
-  PaperDriftSketch drift;
+  std::string citation;                  // the paper
+  PaperDriftSketch drift;                // spheres (Fig. 8a)
+  PaperConeDrift cone_drift;             // double cones (Fig. 10)
   PaperValue repose;                     // 23 deg
   PaperConditions residence_conditions;  // Table II's tumbler (rpm per row)
   std::string residence_source;
