@@ -338,7 +338,8 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
       ->required();
   cmd.add_option("--tracer-color", a->tracer_colors,
                  "Tracer colour R,G,B (0..255 each); repeat for several tracers (up to 8; tracer id = the order "
-                 "given); without it the odd-coloured beads are found")
+                 "given); without it the odd-coloured beads are found (a colour that shows as many separate beads in a "
+                 "frame, e.g. a dyed band, is left out with a warning)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd.add_option("--calib", a->calib,

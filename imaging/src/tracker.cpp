@@ -618,11 +618,32 @@ struct ColorFinder::Impl {
     double hue, d;
     cv::Vec3f rgb;
     int frame;
+    int x, y;  // block
   };
   std::vector<Sample> outliers;
   int frames = 0;
+  int blocks_x = 0, blocks_y = 0;  // the block grid of the frames seen
   cv::Mat small;
 };
+
+namespace {
+
+// Separate bead-sized blobs that a colour's blocks form in one frame: blocks within two block
+// steps of each other are one blob (a highlight or motion blur may split a bead's blocks).
+int BlobsInFrame(const std::vector<cv::Point>& blocks, int width, int height, double min_blocks) {
+  cv::Mat mask = cv::Mat::zeros(height, width, CV_8U);
+  for (const cv::Point& p : blocks) mask.at<std::uint8_t>(p) = 255;
+  cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  cv::Mat labels;
+  const int n = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<int> own(static_cast<std::size_t>(n), 0);  // each blob's own blocks (not the dilation's)
+  for (const cv::Point& p : blocks) ++own[static_cast<std::size_t>(labels.at<int>(p))];
+  int blobs = 0;
+  for (int b = 1; b < n; ++b) blobs += own[static_cast<std::size_t>(b)] >= min_blocks;
+  return blobs;
+}
+
+}  // namespace
 
 ColorFinder::ColorFinder(const TrackerOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->o = options;
@@ -652,6 +673,9 @@ void ColorFinder::Add(const BgrView& v) {
   // the bed, dark beads included, far outnumbers the tracers); candidates only from well-lit ones.
   std::vector<cv::Vec3f> rgb, all_rgb;
   std::vector<float> spread, all_spread;  // max - min channel: the raw chroma, 0..255
+  std::vector<cv::Point> where;           // of rgb's blocks
+  m.blocks_x = std::max(m.blocks_x, sw);
+  m.blocks_y = std::max(m.blocks_y, sh);
   rgb.reserve(static_cast<std::size_t>(sw) * sh);
   for (int y = 0; y < sh; ++y) {
     const std::uint8_t* p = small.ptr<std::uint8_t>(y);
@@ -664,6 +688,7 @@ void ColorFinder::Add(const BgrView& v) {
       if (mx >= min_value) {
         rgb.emplace_back(p[2], p[1], p[0]);
         spread.push_back(sp);
+        where.emplace_back(x, y);
       }
     }
   }
@@ -688,11 +713,11 @@ void ColorFinder::Add(const BgrView& v) {
     const double da = ab[i][0] - ma, db = ab[i][1] - mb;
     const double d = std::hypot(da, db);
     if (d > m.o.auto_min_chroma && spread[i] > min_spread)
-      m.outliers.push_back({std::atan2(ab[i][1], ab[i][0]), d, rgb[i], frame_no});
+      m.outliers.push_back({std::atan2(ab[i][1], ab[i][0]), d, rgb[i], frame_no, where[i].x, where[i].y});
   }
 }
 
-std::vector<Rgb> ColorFinder::Colors() const {
+std::vector<Rgb> ColorFinder::Colors(std::vector<std::string>* rejected) const {
   const Impl& m = *impl_;
   const TrackerOptions& o = m.o;
   std::vector<Rgb> out;
@@ -767,6 +792,26 @@ std::vector<Rgb> ColorFinder::Colors() const {
     }
     if (n == 0) continue;
     const Rgb c{sum[0] / n, sum[1] / n, sum[2] / n};
+    // A tracer is one bead of its colour: a colour that forms many separate bead-sized blobs in
+    // a typical frame is a dyed band or layer of beads (a section photo's band), not a tracer.
+    const double min_blob = std::max(2.0, 0.5 * bead_blocks);
+    std::vector<std::vector<cv::Point>> blocks_of(static_cast<std::size_t>(m.frames) + 1);
+    for (const auto& s : m.outliers)
+      if (in_cluster(s)) blocks_of[static_cast<std::size_t>(s.frame)].emplace_back(s.x, s.y);
+    std::vector<int> blobs;
+    for (const auto& b : blocks_of)
+      if (static_cast<double>(b.size()) >= min_blob) blobs.push_back(BlobsInFrame(b, m.blocks_x, m.blocks_y, min_blob));
+    std::nth_element(blobs.begin(), blobs.begin() + blobs.size() / 2, blobs.end());
+    const int typical = blobs.empty() ? 0 : blobs[blobs.size() / 2];
+    if (typical > kMaxBlobsPerTracerColor) {
+      if (rejected)
+        rejected->push_back(
+            fmt::format("colour {:.0f},{:.0f},{:.0f} is not taken for a tracer: it forms {} separate "
+                        "bead-sized blobs in a typical frame (a band or layer of beads of that "
+                        "colour); give --tracer-color to track it anyway",
+                        c[0], c[1], c[2], typical));
+      continue;
+    }
     bool close = false;
     for (const Found& f : found) close |= ColorDistance(f.rgb, c) < std::max(o.min_color_separation, 1.0);
     if (!close) found.push_back({c, count});
@@ -791,7 +836,9 @@ std::vector<Rgb> TracerColors(VideoSource& source, const TrackRunOptions& option
   VideoFrame f;
   ColorFinder finder(options.tracker);
   while (finder.frames() < options.tracker.auto_color_frames && source.Next(&f)) finder.Add(f.image);
-  colors = finder.Colors();
+  std::vector<std::string> rejected;
+  colors = finder.Colors(&rejected);
+  for (std::string& r : rejected) res.warnings.push_back(std::move(r));
   res.tracer_color_auto = !colors.empty();
   if (colors.empty())
     res.warnings.push_back(

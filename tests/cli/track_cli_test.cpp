@@ -162,6 +162,23 @@ TEST(TrackCli, NoTracerAndACorruptFrame) {
   EXPECT_NE(r.err.find("f_105.ppm"), std::string::npos) << r.err;  // the warning names it
 }
 
+// A gelatin section photo has no tracer: its band of light beads (one colour, ~190 beads) is not
+// taken for one (it was: 188 "tracer" detections in one frame); the warning names the colour.
+TEST(TrackCli, ABandOfBeadsOfOneColourIsNotATracer) {
+  const fs::path photo = fs::path(TUMBLER_SOURCE_DIR) / "data_samples" / "sections" / "section_clean.jpg";
+  const CliResult r = RunCli("track '" + photo.string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["detections"].empty()) << j["counts"].dump();
+  EXPECT_FALSE(j["tracer"]["found"].get<bool>());
+  EXPECT_NE(r.err.find("not taken for a tracer"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bead-sized blobs"), std::string::npos) << r.err;
+  // Given explicitly, the colour is tracked (the user's choice).
+  const CliResult given = RunCli("track '" + photo.string() + "' --tracer-color 255,191,89 --json");
+  ASSERT_EQ(given.exit_code, 0) << given.err;
+  EXPECT_GT(nlohmann::json::parse(given.out)["detections"].size(), 50u);
+}
+
 TEST(TrackCli, BadInputsExitTwoWithOneLine) {
   CliResult r = RunCli("track /nonexistent/video.mkv --json");
   EXPECT_EQ(r.exit_code, 2);

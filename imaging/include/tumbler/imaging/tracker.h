@@ -23,7 +23,9 @@
 // (the default) so are the pixels more than 2 px outside the tracer's colour blob. Without given colours the tracers
 // are found as the odd-coloured beads (ColorFinder): over the first `auto_color_frames` frames, blocks whose chroma
 // lies far from the frame's median chroma are collected, and every well-populated hue among them that a bead's worth of
-// blocks shows in one frame is a tracer colour (none: no tracer, an empty result with a warning, not an error).
+// blocks shows in one frame is a tracer colour (none: no tracer, an empty result with a warning, not an error) unless
+// it forms many separate bead-sized blobs in a typical frame (a band or layer of beads of that colour: left out, with
+// a warning).
 // TrackVideo makes this a first pass over those frames and then rewinds the source.
 #include <array>
 #include <cstdint>
@@ -43,6 +45,9 @@ namespace tumbler::imaging {
 
 using Rgb = std::array<double, 3>;     // R, G, B in 0..255
 inline constexpr int kMaxTracers = 8;  // tracer colours one tracker follows
+// Separate blobs one found colour may form in a typical frame (two tracers of neighbouring hues
+// that the finder merges into one colour: 2; a smear or a split highlight: 3).
+inline constexpr int kMaxBlobsPerTracerColor = 3;
 
 struct TrackerOptions {
   std::vector<Rgb> tracer_colors;      // one per tracer (id = index); empty = find them
@@ -136,8 +141,11 @@ class ColorFinder {
   ~ColorFinder();
   void Add(const BgrView& frame);
   // The colours found (R, G, B), most populated first, at most options.max_tracers, none two
-  // closer than options.min_color_separation (the weaker of such a pair is dropped).
-  std::vector<Rgb> Colors() const;
+  // closer than options.min_color_separation (the weaker of such a pair is dropped). A colour
+  // that forms more than kMaxBlobsPerTracerColor separate bead-sized blobs in a typical frame
+  // (the median over the frames it shows in) is a band or layer of beads, not a tracer: it is
+  // left out, with one line in `rejected` naming it.
+  std::vector<Rgb> Colors(std::vector<std::string>* rejected = nullptr) const;
   int frames() const;
 
  private:
