@@ -58,10 +58,10 @@ TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
   std::string why;
   ASSERT_TRUE(t.IsValid(&why)) << why;
   EXPECT_EQ(t.name, "passes");
-  // The schema `tumbler track` writes (imaging PassesTable), in order.
-  const char* cols[] = {"z", "dz", "n_passes", "t_first", "t_second", "id", "cycles"};
-  ASSERT_EQ(t.columns.size(), 7u);
-  for (int c = 0; c < 7; ++c) EXPECT_EQ(t.columns[c].name, cols[c]);
+  // The schema `tumbler track` writes (imaging PassesTable), in order, then the slide in the bed.
+  const char* cols[] = {"z", "dz", "n_passes", "t_first", "t_second", "id", "cycles", "dz_stay"};
+  ASSERT_EQ(t.columns.size(), 8u);
+  for (int c = 0; c < 8; ++c) EXPECT_EQ(t.columns[c].name, cols[c]);
   EXPECT_EQ(t.Find("z")->unit, "m");
   EXPECT_EQ(t.Find("n_passes")->type, ColumnType::kInt64);
   // The wall the beads touch: the fixed bead's centre is on the geometric wall (wall distance
@@ -84,6 +84,7 @@ TEST(ObservePasses, ExactDzZAndOnePassPerConsecutiveStay) {
         EXPECT_DOUBLE_EQ(t.Real("z")[r], st[k]->z) << "bead " << i << " pass " << k;
         EXPECT_NEAR(t.Real("dz")[r], Dz(st[k]->z), 1e-15) << "bead " << i << " pass " << k;
         EXPECT_NEAR(t.Real("dz")[r], st[k + 1]->z - st[k]->z, 1e-15);
+        EXPECT_NEAR(t.Real("dz_stay")[r], 0.0, 1e-15);  // the synthetic bed holds z during a stay
         EXPECT_EQ(t.Integer("n_passes")[r], 1);
         EXPECT_NEAR(t.Real("t_second")[r], st[k + 1]->t0, dt);
         // cycles ~ (stay + flow) / tau; the flow adds t_fl / tau

@@ -18,7 +18,10 @@
 // dz = the second stay's z (same rule) - z, n_passes = 1, t_first/t_second = the two stays'
 // starts, id = the particle id, and cycles = (t_second - t_first) / tau with
 // tau = T (tau/T(z1) + tau/T(z2)) / 2, the geometric stay (not the cycle tau + tau_fl: ~1.3 at
-// 30 rpm). Every choice is an option (observe_options.h) and an attribute of the table.
+// 30 rpm), dz_stay = the first stay's exit z - its entry z (how far the bead slid along the axis
+// while in the fixed bed; with the entry rule dz = dz_stay + the pass's own displacement from
+// that exit to the next entry). Every choice is an option (observe_options.h) and an attribute
+// of the table.
 // Beside it, table `wall_residence`: per closed stay ENTERED at the wall (first bed sample in the
 // band), tau_over_T (its length / T), tau_fl_over_T (the flowing gap to the next stay / T; NaN
 // when none followed), z, t_begin, id, wall_fraction (its samples in the band): the residence times
@@ -94,7 +97,7 @@ class PassesObserver final : public Observer {
 
   Observations Finish() override {
     Observations out;
-    std::vector<double> z, dz, t1, t2, cyc;
+    std::vector<double> z, dz, dz_stay, t1, t2, cyc;
     std::vector<std::int64_t> np, id;
     const double T = ctx_.period();
     std::int64_t stays = 0, wall_stays = 0;
@@ -123,6 +126,7 @@ class PassesObserver final : public Observer {
         const double za = StayZOf(s[k]), zb = StayZOf(s[k + 1]);
         z.push_back(za);
         dz.push_back(zb - za);
+        dz_stay.push_back(s[k].z_exit - s[k].z_entry);
         np.push_back(1);
         t1.push_back(s[k].t_begin);
         t2.push_back(s[k + 1].t_begin);
@@ -142,6 +146,7 @@ class PassesObserver final : public Observer {
     t.AddInteger("id", "1", id);
     t.AddReal("cycles", "1", cyc).nan_meaning =
         "no predicted fixed-bed time at these z (tau(z) = 0: the free surface does not cut the tumbler there)";
+    t.AddReal("dz_stay", "m", dz_stay);  // after the schema `tumbler track` shares
     t.attributes["source"] = "simulation observer: passes at the wall (sim/observer.h)";
     t.attributes["wall_band"] = fmt::format("{:.17g}", o_.wall_band * ctx_.particle_diameter);
     t.attributes["wall_offset"] = fmt::format("{:.17g}", wall_offset_);
