@@ -15,6 +15,9 @@ Reads every NAME.h5 in results/paper/ (the observation files reproduce_paper.sh 
   fig11_collapse.png  Delta z / Delta z_max against z / z_max for every run with a poleward peak,
                     cones and spheres apart (the paper: one parabola for the cones, one cubic for
                     the spheres);
+  fig_cylinder.png  the cylinder control (the paper's premise, Sec. IV): its folded drift against
+                    z/w with the mean over the middle half (|z|/w < 0.5, where the drift must vanish)
+                    and over the quarter next to each endwall;
   fig9_NAME.png     for each NAME.trajectory.h5 (`tumbler trajectory RUN.h5`: the mean trajectory
                     through the run's mean velocity field, 35 rotations from 0.6 mm below the
                     surface under the axis at z/W = 0.53): side (xy) and top (xz) views, whole and
@@ -49,8 +52,19 @@ def drift(tumbler, h5, degree):
     return json.loads(out)
 
 
+def region_mean(tumbler, h5, lo, hi):
+    """The folded passes' mean drift over lo < z/w < hi (95 % CI) from `tumbler drift --region`."""
+    out = subprocess.run([tumbler, "drift", h5, "--fold", "--region", f"{lo},{hi}", "--json"],
+                         check=True, capture_output=True, text=True).stdout
+    r = json.loads(out)["region"]
+    return {"mean": r["mean"], "ci": r["ci_half"], "n": r["n"]}
+
+
 def kind_of(name):
-    return "cone" if name.startswith("cone") else "sphere"
+    for kind in ("cone", "cylinder"):
+        if name.startswith(kind):
+            return kind
+    return "sphere"
 
 
 def poly(coefficients, x):
@@ -124,9 +138,11 @@ def main():
         de = float(name.split("_De")[1][:2])
         if p["found"] and p["dz_interval"][0] is not None:
             smooth = name.endswith("_smooth")  # the smooth-wall twin: a hollow grey square
+            wide_pole = name.endswith("_Dp065")  # the theta test: a red diamond
             inset.errorbar([de], [p["dz_over_d"]], yerr=[[p["dz_over_d"] - p["dz_interval"][0]],
                                                         [p["dz_interval"][1] - p["dz_over_d"]]],
-                           fmt="s" if smooth else "o", ms=3, color="grey" if smooth else None,
+                           fmt="s" if smooth else "D" if wide_pole else "o", ms=3,
+                           color="grey" if smooth else "red" if wide_pole else None,
                            mfc="none" if smooth else None)
             if name.endswith("_Dp025"):  # the D_p = 2.5 cm series (D_p = 6.5 cm tests theta apart)
                 points.append((de, p["dz_over_d"], 0.5 * (p["dz_interval"][1] - p["dz_interval"][0])))
@@ -141,7 +157,7 @@ def main():
         print(f"cones: peak = {slope:.3f} d/cm x D_e {icept:+.3f} d (weighted line through {len(points)} cones)")
     for dia, peak in PAPER_SPHERE_PEAK.items():
         inset.plot([dia], [peak], "k*", ms=7)
-    inset.set_xlabel("D_e (cm); ★ paper's sphere, □ smooth wall", fontsize=6)
+    inset.set_xlabel("D_e (cm); ★ paper's sphere, □ smooth wall, ◆ D_p 6.5 cm", fontsize=6)
     inset.set_ylabel("Δz_max / d", fontsize=6)
     inset.tick_params(labelsize=6)
     inset.set_xlim(6, 15)
@@ -177,6 +193,24 @@ def main():
                  fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "fig11_collapse.png"), dpi=110)
+
+    cylinders = {n: j for n, j in runs.items() if kind_of(n) == "cylinder"}
+    if cylinders:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        for name, j in cylinders.items():
+            curve(ax, j, f"{name} ({j['passes']} passes)")
+            for lo, hi, what in ((0.0, 0.5, "middle half"), (0.75, 1.0, "endwall quarter")):
+                m = region_mean(a.tumbler, os.path.join(ROOT, "results/paper", name + ".h5"), lo, hi)
+                ax.fill_between([lo, hi], m["mean"] - m["ci"], m["mean"] + m["ci"], alpha=0.25,
+                                label=f"{what}: {m['mean']:+.2f} ± {m['ci']:.2f} d ({m['n']} passes)")
+                print(f"{name}: {what} ({lo}-{hi}): {m['mean']:+.3f} +- {m['ci']:.3f} d ({m['n']} passes)")
+        ax.axhline(0, color="grey", lw=0.5)
+        ax.set_xlabel("z / w (folded; w: half the length)")
+        ax.set_ylabel("Δz / d")
+        ax.set_title("Cylinder control: no drift away from the endwalls (the paper's premise)", fontsize=9)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out, "fig_cylinder.png"), dpi=110)
 
     for path in sorted(glob.glob(os.path.join(ROOT, "results/paper/*.trajectory.h5"))):
         name = os.path.basename(path)[: -len(".trajectory.h5")]
