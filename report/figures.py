@@ -31,6 +31,7 @@ Input layout (all optional except "version"; lengths of parallel lists agree):
   residence:{experiment|simulation: {label, rpm, tau, tau_sd, tau_fl, tau_fl_sd, passes}, paper}
   spread:   {drift|band: {x, exp_sim, exp_sim_u, sim_sim: [[...] per replica], sim_sim_u,
                 replica_labels, chance_ratio, inflation, z}}
+  trajectory: {experiment|simulation: {label, x_cm, y_cm, z_cm, rotations, pass_rotations, passes, start}}
   knobs:    [{figure, benchmark, key, name, unit, time_label, time_unit,
               metrics: [{key, label, unit, kind}],
               rows: [{value, time, default, reference, metrics: {key: v}, ci: {key: v}}]}]
@@ -296,6 +297,33 @@ def fig_repose(data):
     ax.set_xlabel(r"dynamic angle of repose $\beta$ (deg)")
     ax.set_title("Dynamic angle of repose (mean over frames, 95 % interval)")
     ax.grid(alpha=0.25, axis="x")
+    return fig
+
+
+def fig_trajectory(data):
+    """The mean trajectory of each side: side view (x, y) and top view (z, x), coloured by rotations."""
+    have = [side for side in SIDES if data.get(side) and data[side].get("x_cm")]
+    if not have:
+        return None
+    fig, axes = plt.subplots(len(have), 2, figsize=(10.0, 4.2 * len(have)), squeeze=False,
+                             constrained_layout=True)
+    for row, side in zip(axes, have):
+        d = data[side]
+        x, y, z = _arr(d["x_cm"]), _arr(d["y_cm"]), _arr(d["z_cm"])
+        rot = _arr(d.get("rotations"))
+        colour = rot if rot.size == x.size and np.all(np.isfinite(rot)) else np.arange(x.size)
+        for ax, (u, v, lu, lv) in zip(row, ((x, y, "x (cm)", "y (cm)"), (z, x, "z (cm)", "x (cm)"))):
+            sc = ax.scatter(u, v, c=colour, s=1.5, cmap="viridis", rasterized=True)
+            ax.plot(u[:1], v[:1], "k*", ms=10, label="start")
+            ax.set_xlabel(lu)
+            ax.set_ylabel(lv)
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.grid(alpha=0.25)
+        total = colour[-1] if colour.size else 0
+        row[0].set_title(f"{d.get('label', side)}: side view", fontsize=9)
+        row[1].set_title(f"top view; {d.get('passes', 0)} passes in {total:.3g} rotations", fontsize=9)
+        row[0].legend(fontsize=7, loc="upper right")
+        fig.colorbar(sc, ax=row[1], label="rotations" if colour is rot else "point")
     return fig
 
 
@@ -596,6 +624,9 @@ FIGURES = [
      "with the paper's Table II."),
     ("repose", "repose", fig_repose,
      "Dynamic angle of repose of each run, with the paper's value."),
+    ("trajectory", "trajectory", fig_trajectory,
+     "Mean trajectory through the run's mean velocity field, side and top views, coloured by "
+     "rotations (paper Figs. 6 and 9)."),
     ("spread", "spread", fig_spread,
      "Seed spread: replica - simulation (chance alone) next to simulation - experiment."),
 ]

@@ -403,6 +403,25 @@ void ReadRepose(const Sources& reader, const CompareOptions& options, SideAnalys
   side->repose = r;
 }
 
+// The mean trajectory, when the side has one (a `tumbler trajectory` file among its files).
+void ReadTrajectory(const Sources& reader, SideAnalysis* side) {
+  const std::string what = "mean trajectory";
+  if (!reader.has_table("trajectory")) return;
+  auto t = TryTable(reader, "trajectory", what, side);
+  if (!t || !NeedColumns(*t, {"t", "x", "y", "z"}, what, side)) return;
+  TrajectoryPath p;
+  NumericColumn(*t, "t", &p.t, nullptr);
+  NumericColumn(*t, "x", &p.x, nullptr);
+  NumericColumn(*t, "y", &p.y, nullptr);
+  NumericColumn(*t, "z", &p.z, nullptr);
+  if (auto it = t->attributes.find("start_from"); it != t->attributes.end()) p.start = it->second;
+  if (reader.has_table("trajectory_passes")) {
+    auto passes = TryTable(reader, "trajectory_passes", what, side);
+    if (passes) NumericColumn(*passes, "t", &p.pass_t, nullptr);
+  }
+  if (!p.t.empty()) side->trajectory = std::move(p);
+}
+
 // The side's tumbler: from the first of its files that describes one.
 TumblerInfo PeekTumbler(const std::vector<std::filesystem::path>& paths) {
   for (const auto& p : paths) {
@@ -514,6 +533,7 @@ SideAnalysis AnalyzeSide(const std::vector<std::filesystem::path>& paths, const 
                &side);
   ReadResidence(reader, &side);
   ReadRepose(reader, options, &side);
+  ReadTrajectory(reader, &side);
   auto seed = side.meta.extra.find("seed");
   if (seed != side.meta.extra.end()) side.seed = seed->second.ToText();
   return side;

@@ -361,6 +361,39 @@ json KnobFigures(const std::vector<BenchResults>& bench) {
 
 }  // namespace
 
+namespace {
+
+// The mean trajectory of each side that has one: positions in cm, time in rotations, the passes.
+json TrajectoryFigure(const Comparison& c) {
+  json out;
+  for (const SideAnalysis* s : {&c.experiment, &c.simulation}) {
+    if (!s->trajectory) continue;
+    const TrajectoryPath& p = *s->trajectory;
+    const double period = s->tumbler.rpm > 0.0 ? 60.0 / s->tumbler.rpm : 0.0;
+    auto cm = [](const std::vector<double>& v) {
+      json a = json::array();
+      for (double x : v) a.push_back(Num(100.0 * x));
+      return a;
+    };
+    auto rotations = [period](const std::vector<double>& v) {
+      json a = json::array();
+      for (double t : v) a.push_back(period > 0.0 ? Num(t / period) : json(nullptr));
+      return a;
+    };
+    out[s->role] = {{"label", SideLabel(*s)},
+                    {"x_cm", cm(p.x)},
+                    {"y_cm", cm(p.y)},
+                    {"z_cm", cm(p.z)},
+                    {"rotations", rotations(p.t)},
+                    {"pass_rotations", rotations(p.pass_t)},
+                    {"passes", p.pass_t.size()},
+                    {"start", p.start}};
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>& bench, bool paper) {
   json j;
   j["version"] = 1;
@@ -376,6 +409,7 @@ std::string FigureDataJson(const Comparison& c, const std::vector<BenchResults>&
   add("repose", ReposeFigure(c, paper, run, pv));
   add("residence", ResidenceFigure(c, paper, run, pv));
   add("spread", SpreadFigure(c));
+  add("trajectory", TrajectoryFigure(c));
   add("knobs", KnobFigures(bench));
   return j.dump(1);
 }

@@ -145,6 +145,7 @@ class Page {
     SectionsSection();
     ResidenceSection();
     ReposeSection();
+    TrajectorySection();
     SpreadSection();
     PaperSection();
     BenchSection();
@@ -177,7 +178,8 @@ class Page {
           "&middot; <a href=\"#master\">Master curves</a> &middot; <a href=\"#band\">Band "
           "centre</a> &middot; <a href=\"#sections\">Cross sections</a> &middot; <a "
           "href=\"#residence\">Residence times</a> &middot; <a href=\"#repose\">Angle of "
-          "repose</a> &middot; <a href=\"#spread\">Seed spread</a> &middot; <a "
+          "repose</a> &middot; <a href=\"#trajectory\">Mean trajectory</a> &middot; <a "
+          "href=\"#spread\">Seed spread</a> &middot; <a "
           "href=\"#paper\">Paper values</a> &middot; <a href=\"#bench\">Benchmarks</a> "
           "&middot; <a href=\"#inputs\">Inputs</a></nav>\n";
   }
@@ -452,6 +454,31 @@ class Page {
          << PlusMinus(r.tau_fl, r.tau_fl_sd) << "</td></tr>\n";
     }
     h_ << "</table>\n";
+  }
+
+  void TrajectorySection() {
+    h_ << "<section id=\"trajectory\"><h2>Mean trajectory (paper Figs. 6 and 9)</h2>\n";
+    bool any = false;
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) any = any || s->trajectory.has_value();
+    if (!any) {
+      h_ << "<p class=\"missing\">No side has a trajectory table (<code>tumbler trajectory RUN.h5</code> "
+            "integrates one through a run's mean velocity field; give it with <code>--sim-file</code>).</p>\n"
+            "</section>\n";
+      return;
+    }
+    h_ << "<p>The path of a point carried by the run's mean velocity field: the side view (x, y) and "
+          "the top view (z, x), coloured by rotations; a pass is a crossing of x = 0 against the solid "
+          "body's motion (through the flowing layer).</p>\n";
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
+      if (!s->trajectory) continue;
+      const TrajectoryPath& p = *s->trajectory;
+      const double period = s->tumbler.rpm > 0.0 ? 60.0 / s->tumbler.rpm : 0.0;
+      h_ << "<p>" << (s->role == "experiment" ? "Experiment" : "Simulation") << ": " << p.pass_t.size() << " passes in "
+         << (period > 0.0 && !p.t.empty() ? Num(p.t.back() / period, "{:.3g}") + " rotations" : "an unknown time")
+         << (p.start.empty() ? std::string() : ", from " + EscapeMarkup(p.start)) << ".</p>\n";
+    }
+    Fig("trajectory", "mean trajectory");
+    h_ << "</section>\n";
   }
 
   void ReposeSection() {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <string>
 
@@ -308,6 +309,53 @@ TEST(Report, DoubleConeRunIsDrawnAgainstTheConesValues) {
       EXPECT_THAT(p["differs"][0].get<std::string>(), HasSubstr("D 6 cm vs the paper's 8 cm"));
     }
   }
+}
+
+// A simulation side with a `tumbler trajectory` table: the trajectory figure and section (the
+// paper's Figs. 6 and 9), lengths in cm, time in rotations, the passes counted.
+TEST(Report, TrajectoryOfTheSimulationIsDrawnWithItsPasses) {
+  const fs::path dir = Dir("trajectory");
+  std::vector<double> z, dz;
+  DriftSample(2000, 0.9, 1.0, 3.0, 0.07, 0.002, 5, &z, &dz);
+  WriteStore(dir / "EXP.h5", SphereMeta(FileKind::kExperiment, 0.14, 0.5, 0.002, 30.0), {PassesTable(z, dz)});
+  // Three loops of a 2 cm circle in 6 s (30 rpm: 3 rotations), drifting 1 mm along z per loop.
+  ObservationTable tr, tp;
+  tr.name = "trajectory";
+  tp.name = "trajectory_passes";
+  std::vector<double> t, x, y, zz, pt;
+  for (int i = 0; i <= 300; ++i) {
+    const double ti = 6.0 * i / 300, a = std::numbers::pi * ti;
+    t.push_back(ti);
+    x.push_back(0.02 * std::sin(a));
+    y.push_back(-0.02 * std::cos(a));
+    zz.push_back(0.03 + 0.0005 * ti);
+  }
+  for (double ti : {1.0, 3.0, 5.0}) pt.push_back(ti);
+  tr.AddReal("t", "s", t);
+  tr.AddReal("x", "m", x);
+  tr.AddReal("y", "m", y);
+  tr.AddReal("z", "m", zz);
+  tr.attributes["start_from"] = "under the axis at z/W = 0.53";
+  tp.AddReal("t", "s", pt);
+  WriteStore(dir / "SIM.h5", SphereMeta(FileKind::kSimulation, 0.14, 0.5, 0.002, 30.0), {PassesTable(z, dz), tr, tp});
+  const report::Comparison c = report::Compare(dir / "EXP.h5", dir / "SIM.h5");
+  ASSERT_TRUE(c.simulation.trajectory.has_value());
+  EXPECT_FALSE(c.experiment.trajectory.has_value());
+  const auto j = nlohmann::json::parse(report::FigureDataJson(c, {}));
+  ASSERT_TRUE(j.contains("trajectory"));
+  const auto& s = j["trajectory"]["simulation"];
+  EXPECT_EQ(s["passes"].get<int>(), 3);
+  EXPECT_NEAR(s["rotations"].back().get<double>(), 3.0, 1e-12);
+  EXPECT_NEAR(s["pass_rotations"][1].get<double>(), 1.5, 1e-12);
+  EXPECT_NEAR(s["z_cm"][0].get<double>(), 3.0, 1e-12);
+  EXPECT_NEAR(s["y_cm"][0].get<double>(), -2.0, 1e-12);
+  report::ReportOptions o;
+  o.output = dir / "r.html";
+  const report::ReportSummary sum = report::WriteReport(c, o);
+  EXPECT_THAT(sum.figure_names, ::testing::Contains("trajectory"));
+  const std::string html = Slurp(o.output);
+  EXPECT_THAT(html, HasSubstr("id=\"fig-trajectory\""));
+  EXPECT_THAT(html, HasSubstr("Simulation: 3 passes in 3 rotations, from under the axis at z/W = 0.53"));
 }
 
 TEST_F(WriteReportTest, RefusesAMissingFolder) {

@@ -166,6 +166,14 @@ struct ReposeStats {
 };
 
 // One side, analysed.
+// The mean trajectory through a run's mean velocity field (`tumbler trajectory`, tables
+// `trajectory` and `trajectory_passes`; the paper's Figs. 6 and 9).
+struct TrajectoryPath {
+  std::vector<double> t, x, y, z;  // s, m
+  std::vector<double> pass_t;      // s: each pass through the flowing layer
+  std::string start;               // where it started (the table's start_from attribute)
+};
+
 struct SideAnalysis {
   std::string role;                          // "experiment" | "simulation" (its place in the report)
   std::filesystem::path path;                // the side's first file
@@ -189,6 +197,7 @@ struct SideAnalysis {
   std::optional<ResidenceStats> residence;
   std::optional<PassCycle> pass_cycle;
   std::optional<ReposeStats> repose;
+  std::optional<TrajectoryPath> trajectory;
   std::string seed;  // /meta seed (simulation runs), "" if none
 };
 
