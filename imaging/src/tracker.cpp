@@ -751,16 +751,19 @@ std::vector<Rgb> ColorFinder::Colors(std::vector<std::string>* rejected) const {
       }
     }
     if (best < 0 || best_count < 3) break;
-    // The cluster: the window grown over the neighbouring bins while they are populated.
+    // The cluster: the window grown over the neighbouring bins while they are populated and the
+    // (3-bin smoothed) count does not rise again: a valley between two hues ends it, so tracers of
+    // neighbouring hues that lossy chroma smears into one another stay apart.
+    auto smooth = [&](int i) { return hist[(i - 1 + kBins) % kBins] + hist[i] + hist[(i + 1) % kBins]; };
     int lo = best, hi = best;
     for (int k = 0; k < kBins / 4; ++k) {
       const int j = (lo - 1 + kBins) % kBins;
-      if (used[j] || hist[j] == 0) break;
+      if (used[j] || hist[j] == 0 || smooth(j) > smooth(lo)) break;
       lo = j;
     }
     for (int k = 0; k < kBins / 4; ++k) {
       const int j = (hi + 1) % kBins;
-      if (used[j] || hist[j] == 0) break;
+      if (used[j] || hist[j] == 0 || smooth(j) > smooth(hi)) break;
       hi = j;
     }
     auto in_cluster = [&](const Impl::Sample& s) {

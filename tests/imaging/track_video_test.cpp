@@ -1,9 +1,12 @@
 // The streaming pipeline: video files and image sequences -> detections -> sightings -> passes.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <random>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -120,6 +123,35 @@ TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
 // whole frame every full_scan_every frames): the tracked tracer keeps every detection, exactly
 // as with a full search of every frame; a second blob entering meanwhile is picked up at the
 // next full search; after the sighting closes, a tracer entering elsewhere is found at once.
+// The rendered H.264 sample with 8 tracers (data_samples/rendered; the renderer's palette below):
+// the automatic finder tells apart tracers of neighbouring hues that the lossy chroma smears into
+// one another (it found 3 of the 8 when its hue clusters grew over every populated bin). Each
+// colour found names one tracer (nearer to it than half the way to any other), none twice.
+TEST(TrackVideo, AutoColourFindsTheNeighbouringHuesOfTheRenderedSample) {
+  const Rgb palette[] = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
+                         {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
+  VideoSource src(std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall_noisy.mp4");
+  TrackerOptions o;
+  ColorFinder finder(o);
+  VideoFrame f;
+  while (finder.frames() < o.auto_color_frames && src.Next(&f)) finder.Add(f.image);
+  const std::vector<Rgb> found = finder.Colors();
+  EXPECT_GE(found.size(), 7u);
+  std::vector<int> seen(8, 0);
+  for (const Rgb& c : found) {
+    int best = 0;
+    for (int k = 1; k < 8; ++k)
+      if (ColorDistance(c, palette[k]) < ColorDistance(c, palette[best])) best = k;
+    double other = 1e9;
+    for (int k = 0; k < 8; ++k)
+      if (k != best) other = std::min(other, ColorDistance(palette[best], palette[k]));
+    EXPECT_LT(ColorDistance(c, palette[best]), 0.5 * other)
+        << c[0] << "," << c[1] << "," << c[2] << " is not clearly tracer " << best;
+    ++seen[static_cast<std::size_t>(best)];
+  }
+  for (int k = 0; k < 8; ++k) EXPECT_LE(seen[static_cast<std::size_t>(k)], 1) << "tracer " << k << " found twice";
+}
+
 TEST(TrackVideo, SearchAroundThePredictionLosesNoDetection) {
   const fs::path d = Dir("seq_roi");
   const std::vector<TracerPass> passes = {{2, 40, 30.3, 10.2}, {12, 30, 120.6, 15.4}, {50, 58, 80.2, 40.7}};
