@@ -22,7 +22,8 @@
 // another tracer's colour are set to 0 first, so a neighbouring tracer does not pull the estimate; for the disk method
 // (the default) so are the pixels more than 2 px outside the tracer's colour blob. Without given colours the tracers
 // are found as the odd-coloured beads (ColorFinder): over the first `auto_color_frames` frames, blocks whose chroma
-// lies far from the frame's median chroma are collected, and every well-populated hue among them that a bead's worth of
+// lies far from the frame's median chroma are collected, and every well-populated hue among them (a peak of their hue
+// histogram, bounded by the valleys beside it, so neighbouring hues stay apart) that a bead's worth of
 // blocks shows in one frame is a tracer colour (none: no tracer, an empty result with a warning, not an error) unless
 // it forms many separate bead-sized blobs in a typical frame (a band or layer of beads of that colour: left out, with
 // a warning).
