@@ -192,7 +192,8 @@ Action AttachCompare(CLI::App& cmd, const GlobalFlags& flags) {
                  "More experiment observation files, merged into the experiment side (e.g. the "
                  "band.h5 of `tumbler band`, the section.h5 of `tumbler section`; repeatable)");
   cmd.add_option("--sim-file", a->sim_files,
-                 "More simulation observation files, merged into the simulation side (repeatable)");
+                 "More simulation observation files, merged into the simulation side (e.g. the RUN.trajectory.h5 of "
+                 "`tumbler trajectory`: the mean-trajectory section; repeatable)");
   cmd.add_option("--bench", a->bench,
                  "Accuracy-cost benchmark file (the --json FILE of bench/*: docs/formats.md "
                  "\"Accuracy-cost benchmark files\"; also Google Benchmark JSON or {\"rows\": "
