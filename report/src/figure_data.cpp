@@ -171,8 +171,9 @@ json DriftFigure(const Comparison& c, bool paper, const TumblerInfo& run, const 
     // The cones' statements as points: 0 at the equator, the maximum at z/w ~ 0.25 (odd in z).
     const PaperConeDrift& cd = pv.cone_drift;
     const double de = run.tumbler.equator_diameter;
-    const double top = cd.MaximumAt(std::clamp(de, cd.min_diameter, cd.max_diameter));
-    json series = PaperSeries(cd.ConditionsAt(de), cd.source, run);
+    const PaperConditions pc = cd.ConditionsAt(de);  // the run's D_e within the paper's range
+    const double top = cd.MaximumAt(pc.diameter);
+    json series = PaperSeries(pc, cd.source, run);
     series["x"] = {-cd.z_over_w_max, 0.0, cd.z_over_w_max};
     series["y"] = {-top, 0.0, top};
     series["points"] = true;

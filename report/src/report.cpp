@@ -2,7 +2,6 @@
 // both sides; one self-contained file written atomically, figures beside it.
 #include "tumbler/report/report.h"
 
-#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -632,10 +631,9 @@ class Page {
                     "and &asymp; the sphere's of the same diameter ({:.2g} at {:.3g} cm, {:.2g} at {:.3g} cm)",
                     cd.z_over_w_max, cd.low_max, cd.low_diameter * 100, cd.high_max, cd.high_diameter * 100),
         cd.source, cone ? cd.ConditionsAt(run.tumbler.equator_diameter) : cd.conditions,
-        cone && has("drift")
-            ? fmt::format("axial drift figure (the maximum at this D<sub>e</sub>: {:.2g})",
-                          cd.MaximumAt(std::clamp(run.tumbler.equator_diameter, cd.min_diameter, cd.max_diameter)))
-            : std::string("&ndash; (drawn for a double-cone run)"),
+        cone && has("drift") ? fmt::format("axial drift figure (the maximum at this D<sub>e</sub>: {:.2g})",
+                                           cd.MaximumAt(cd.ConditionsAt(run.tumbler.equator_diameter).diameter))
+                             : std::string("&ndash; (drawn for a double-cone run)"),
         false);
     row("dynamic angle of repose 23&deg;", pv.repose.source, pv.repose.conditions,
         has("repose") ? "angle of repose figure" : "&ndash; (no free-surface data)", false);
