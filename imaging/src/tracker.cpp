@@ -830,22 +830,44 @@ std::vector<Rgb> FindTracerColors(const std::vector<BgrView>& frames, const Trac
   return finder.Colors();
 }
 
+std::vector<Rgb> FindTracerColors(VideoSource& source, const TrackerOptions& options,
+                                  std::vector<std::string>* rejected, int* examined) {
+  ColorFinder finder(options);
+  const int want = options.auto_color_frames;
+  const std::int64_t count = source.frame_count_hint();
+  VideoFrame f;
+  if (count > want) {
+    // Runs of consecutive frames spread evenly over the video: a tracer that shows only late in
+    // it is found too, and a run costs one seek (a tracer shows over many consecutive frames).
+    const int runs = std::min(kColorSampleRuns, want);
+    const int per_run = want / runs;
+    for (int r = 0; r < runs; ++r) {
+      const std::int64_t start = (count - per_run) * r / std::max(runs - 1, 1);
+      if (!source.Seek(start)) break;
+      for (int k = 0; k < per_run && source.Next(&f); ++k) finder.Add(f.image);
+    }
+  }
+  // The first frames: a short video, one that cannot seek, or one whose length is unknown.
+  if (finder.frames() == 0)
+    while (finder.frames() < want && source.Next(&f)) finder.Add(f.image);
+  if (examined) *examined = finder.frames();
+  return finder.Colors(rejected);
+}
+
 namespace {
 
-// The tracer colours: as given, or found in the first frames (then the video starts again).
+// The tracer colours: as given, or found in frames spread over the video (then it starts again).
 std::vector<Rgb> TracerColors(VideoSource& source, const TrackRunOptions& options, TrackResult& res) {
   std::vector<Rgb> colors = options.tracker.tracer_colors;
   if (!colors.empty()) return colors;
-  VideoFrame f;
-  ColorFinder finder(options.tracker);
-  while (finder.frames() < options.tracker.auto_color_frames && source.Next(&f)) finder.Add(f.image);
   std::vector<std::string> rejected;
-  colors = finder.Colors(&rejected);
+  int examined = 0;
+  colors = FindTracerColors(source, options.tracker, &rejected, &examined);
   for (std::string& r : rejected) res.warnings.push_back(std::move(r));
   res.tracer_color_auto = !colors.empty();
   if (colors.empty())
-    res.warnings.push_back(
-        fmt::format("no odd-coloured bead (tracer) found in the first {} frames: nothing tracked", finder.frames()));
+    res.warnings.push_back(fmt::format(
+        "no odd-coloured bead (tracer) found in {} frames spread over the video: nothing tracked", examined));
   source.Rewind();
   return colors;
 }

@@ -1,6 +1,7 @@
 #include "tumbler/imaging/video_source.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -57,7 +58,8 @@ struct VideoSource::Impl {
   cv::VideoCapture cap;
   // Sequence: either a printf pattern (next index) or a sorted list of names.
   std::string pattern;
-  std::int64_t next_index = 0;  // printf: file index; list: position in files
+  std::int64_t next_index = 0;   // printf: file index; list: position in files
+  std::int64_t first_index = 0;  // printf: the index of frame 0
   std::vector<std::string> files;
   bool use_list = false;
 
@@ -105,6 +107,7 @@ struct VideoSource::Impl {
         }
       }
       if (next_index < 0) throw InputError(input + ": no image of the sequence exists (tried indices 0..1000)");
+      first_index = next_index;
       count_hint = -1;
     } else {
       use_list = true;
@@ -271,6 +274,29 @@ void VideoSource::Rewind() {
   } else {
     impl_->OpenVideo();
   }
+}
+
+bool VideoSource::Seek(std::int64_t frame) {
+  Impl& m = *impl_;
+  frame = std::max<std::int64_t>(frame, 0);
+  if (m.sequence) {
+    m.next_index = m.use_list ? frame : m.first_index + frame;
+    m.position = frame;
+    return true;
+  }
+  bool ok = false;
+  {
+    CapturedStderr captured;  // FFmpeg's seek messages
+    try {
+      ok = m.cap.set(cv::CAP_PROP_POS_FRAMES, static_cast<double>(frame));
+    } catch (const cv::Exception&) {
+      ok = false;
+    }
+  }
+  if (!ok) return false;
+  const double at = m.cap.get(cv::CAP_PROP_POS_FRAMES);
+  m.position = at >= 0 && std::isfinite(at) ? static_cast<std::int64_t>(std::llround(at)) : frame;
+  return true;
 }
 
 bool VideoSource::Next(VideoFrame* out) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "imaging/synthetic_wall_video.h"
@@ -103,15 +104,54 @@ TEST(TrackVideo, ImageSequenceWithACorruptFrameIsSkippedWarnedCounted) {
   for (const Detection& det : r.detections) EXPECT_NE(det.frame, 10);
 }
 
+// Seek continues at the frame asked for: exactly in an image sequence and in a lossless
+// (intra-only) video, with the same pixels as reading through to it; clamped at frame 0; past the
+// end of a sequence there is no next frame.
+TEST(VideoSource, SeekLandsOnTheFrameOfASequenceAndALosslessVideo) {
+  auto copy_of = [](const VideoFrame& f) {
+    return cv::Mat(f.image.height, f.image.width, CV_8UC3, const_cast<std::uint8_t*>(f.image.data), f.image.stride)
+        .clone();
+  };
+  auto same = [](const cv::Mat& a, const cv::Mat& b) {
+    return a.size() == b.size() && cv::norm(a, b, cv::NORM_INF) == 0;
+  };
+  const fs::path d = Dir("seq_seek");
+  const auto frames = Frames(12, Small(), kPasses);
+  for (int i = 0; i < 12; ++i) cv::imwrite((d / cv::format("img_%04d.png", i + 3)).string(), frames[i]);
+  for (const std::string& input : {(d / "img_%04d.png").string(), (d / "img_*.png").string(),
+                                   std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall.mkv"}) {
+    SCOPED_TRACE(input);
+    VideoSource src(input);
+    VideoFrame f;
+    cv::Mat seventh;
+    for (int i = 0; i <= 7; ++i) ASSERT_TRUE(src.Next(&f));
+    seventh = copy_of(f);
+    ASSERT_TRUE(src.Seek(7));
+    ASSERT_TRUE(src.Next(&f));
+    EXPECT_EQ(f.index, 7);
+    EXPECT_TRUE(same(copy_of(f), seventh));
+    ASSERT_TRUE(src.Seek(-4));
+    ASSERT_TRUE(src.Next(&f));
+    EXPECT_EQ(f.index, 0);
+  }
+  VideoSource seq((d / "img_%04d.png").string());
+  VideoFrame f;
+  ASSERT_TRUE(seq.Seek(12));
+  EXPECT_FALSE(seq.Next(&f));
+}
+
 TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
   const fs::path d = Dir("seq_glob");
-  // The tracer appears only after the first auto-colour window (30 frames).
+  // The tracer appears only at frame 40, after the first auto_color_frames (20) frames: the
+  // colour finder looks at runs of frames spread over the whole sequence (seeking), so it is found.
   const std::vector<TracerPass> late = {{40, 55, 100.7, 30.6}};
   const auto frames = Frames(60, Small(), late);
   for (int i = 0; i < 60; ++i) cv::imwrite((d / cv::format("f%03d.png", i)).string(), frames[i]);
   VideoSource src((d / "f*.png").string());
   EXPECT_EQ(src.frame_count_hint(), 60);
-  const TrackResult r = TrackVideo(src, RunOpts(false));
+  TrackRunOptions o = RunOpts(false);
+  o.tracker.auto_color_frames = 20;
+  const TrackResult r = TrackVideo(src, o);
   ASSERT_TRUE(r.tracer_found);
   EXPECT_TRUE(r.tracer_color_auto);
   ASSERT_EQ(r.sightings.size(), 1u);
@@ -125,18 +165,20 @@ TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
 // next full search; after the sighting closes, a tracer entering elsewhere is found at once.
 // The rendered H.264 sample with 8 tracers (data_samples/rendered; the renderer's palette below):
 // the automatic finder tells apart tracers of neighbouring hues that the lossy chroma smears into
-// one another (it found 3 of the 8 when its hue clusters grew over every populated bin). Each
-// colour found names one tracer (nearer to it than half the way to any other), none twice.
-TEST(TrackVideo, AutoColourFindsTheNeighbouringHuesOfTheRenderedSample) {
+// one another (it found 3 of the 8 when its hue clusters grew over every populated bin), and finds
+// the cyan tracer that first shows at frame 407 of 692 (missed while it looked at the first 300
+// frames only). Each colour found names one tracer (nearer to it than half the way to any other),
+// none twice.
+TEST(TrackVideo, AutoColourFindsAllEightTracersOfTheRenderedSample) {
   const Rgb palette[] = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
                          {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
   VideoSource src(std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall_noisy.mp4");
+  ASSERT_EQ(src.frame_count_hint(), 692);
   TrackerOptions o;
-  ColorFinder finder(o);
-  VideoFrame f;
-  while (finder.frames() < o.auto_color_frames && src.Next(&f)) finder.Add(f.image);
-  const std::vector<Rgb> found = finder.Colors();
-  EXPECT_GE(found.size(), 7u);
+  int examined = 0;
+  const std::vector<Rgb> found = FindTracerColors(src, o, nullptr, &examined);
+  EXPECT_EQ(examined, o.auto_color_frames);
+  EXPECT_EQ(found.size(), 8u);
   std::vector<int> seen(8, 0);
   for (const Rgb& c : found) {
     int best = 0;

@@ -21,9 +21,9 @@
 // linear in the mixing fraction, so an anti-aliased or blurred edge keeps its sub-pixel information); pixels near
 // another tracer's colour are set to 0 first, so a neighbouring tracer does not pull the estimate; for the disk method
 // (the default) so are the pixels more than 2 px outside the tracer's colour blob. Without given colours the tracers
-// are found as the odd-coloured beads (ColorFinder): over the first `auto_color_frames` frames, blocks whose chroma
-// lies far from the frame's median chroma are collected, and every well-populated hue among them (a peak of their hue
-// histogram, bounded by the valleys beside it, so neighbouring hues stay apart) that a bead's worth of
+// are found as the odd-coloured beads (ColorFinder): over `auto_color_frames` frames spread over the video, blocks
+// whose chroma lies far from the frame's median chroma are collected, and every well-populated hue among them (a peak
+// of their hue histogram, bounded by the valleys beside it, so neighbouring hues stay apart) that a bead's worth of
 // blocks shows in one frame is a tracer colour (none: no tracer, an empty result with a warning, not an error) unless
 // it forms many separate bead-sized blobs in a typical frame (a band or layer of beads of that colour: left out, with
 // a warning).
@@ -155,6 +155,13 @@ class ColorFinder {
 };
 
 std::vector<Rgb> FindTracerColors(const std::vector<BgrView>& frames, const TrackerOptions& options);
+// Over a video: options.auto_color_frames frames in all, in kColorSampleRuns runs of consecutive
+// frames spread evenly over it (each run one Seek), or the first frames when the video is no
+// longer than that or its length is unknown. The source is left where the last frame was read
+// (Rewind it to track). `examined`: the number of frames looked at.
+inline constexpr int kColorSampleRuns = 10;
+std::vector<Rgb> FindTracerColors(VideoSource& source, const TrackerOptions& options,
+                                  std::vector<std::string>* rejected = nullptr, int* examined = nullptr);
 
 struct TracerSummary {
   std::int64_t id = 0;
@@ -190,8 +197,8 @@ struct TrackRunOptions {
   std::int64_t progress_every = 300;
 };
 
-// The whole pipeline over a source: without given colours a first pass over the first
-// auto_color_frames frames finds them (ColorFinder) and the source is rewound. Throws
+// The whole pipeline over a source: without given colours a first pass over auto_color_frames
+// frames spread over the video finds them (FindTracerColors) and the source is rewound. Throws
 // InputError on bad options, and on tracer colours too close to tell apart in this video.
 TrackResult TrackVideo(VideoSource& source, const TrackRunOptions& options);
 

@@ -53,6 +53,10 @@ class VideoSource {
   bool Next(VideoFrame* frame);
   // Starts again at the first frame (the input is opened anew; counters and warnings reset).
   void Rewind();
+  // Continues at frame `frame` (0-based; clamped at 0): exact for image sequences; for videos
+  // FFmpeg's seek, which lands on the frame or near it in codecs with inter frames (the next
+  // frame's `index` says where). False when the source cannot seek (then it stays where it was).
+  bool Seek(std::int64_t frame);
 
   bool is_sequence() const;
   double fps() const;                     // frames per second
