@@ -12,22 +12,16 @@ Usage: /usr/bin/python3 scripts/bed_slide.py [--tumbler BIN] [--regions 0.1,0.4 
 Needs python3-h5py (Debian).
 """
 import argparse
-import json
 import os
 import shutil
-import subprocess
 import sys
 import tempfile
 
 import h5py
 
+from tumbler_drift import region  # scripts/tumbler_drift.py (a script's own folder is on sys.path)
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def region(tumbler, path, lo, hi):
-    out = subprocess.run([tumbler, "drift", path, "--fold", "--region", f"{lo},{hi}", "--json"],
-                         check=True, capture_output=True, text=True).stdout
-    return json.loads(out)["region"]
 
 
 def main():

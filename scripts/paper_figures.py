@@ -5,11 +5,14 @@ Reads every NAME.h5 in results/paper/ (the observation files reproduce_paper.sh 
 `tumbler drift --fold --json` on each (cones: the paper's parabola, spheres: its cubic; bins of
 2.5 d so a bin holds a few hundred passes) and draws, beside the paper's own values:
 
-  fig8_spheres.png  folded drift per pass against z/w for every sphere run (the smooth-wall scenes
-                    and the rough-wall ones of causes/ at D >= 10 cm, dashed), with the paper's
+  fig8_spheres.png  folded drift per pass against z/w for every sphere run at the paper's conditions
+                    (the smooth-wall scenes, and the rough-wall ones of causes/ at D >= 10 cm with
+                    Table I's material at 30 rpm and f = 50 %, dashed), with the paper's
                     Fig. 8a (D = 14 cm, f = 50 %: 0 at the equator, ~1.2 d at z/w ~ 0.6,
                     ~-0.2 d at the pole; a sketch of the text, not data) as a reference curve;
-  fig10_cones.png   the cones' drift against z/w and, inset, the poleward peak Delta z_max
+  fig8_knobs.png    the D = 10 cm rough sphere with one condition changed per panel (rotation rate,
+                    restitution, friction, fill), each beside the 30 rpm Table I run;
+  fig10_cones.png   the cones' drift against z/w (with the cones of causes/) and, inset, the poleward peak Delta z_max
                     (the fit's interior maximum, 95 % bootstrap interval) against D_e with the
                     paper's spheres of the same diameter (D = 14 cm: 1.2 d, D = 10 cm: 1.2/1.8 d);
   fig11_collapse.png  Delta z / Delta z_max against z / z_max for every run with a poleward peak,
@@ -29,13 +32,13 @@ one line per run: its peak and where it lies.
 """
 import argparse
 import glob
-import json
 import os
-import subprocess
 import sys
 
 import h5py
 import matplotlib
+
+from tumbler_drift import drift, region  # scripts/tumbler_drift.py (a script's own folder is on sys.path)
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -46,25 +49,32 @@ PAPER_FIG8 = (2.05, 19.0 / 6.0, -65.0 / 12.0)
 PAPER_SPHERE_PEAK = {14: 1.2, 10: 1.2 / 1.8}  # d; D = 10 cm from the D14/D10 ratio 1.8 (Fig. 8b)
 
 
-def drift(tumbler, h5, degree):
-    out = subprocess.run([tumbler, "drift", h5, "--fold", "--degree", str(degree), "--bin-width", "2.5", "--json"],
-                         check=True, capture_output=True, text=True).stdout
-    return json.loads(out)
-
-
 def region_mean(tumbler, h5, lo, hi):
     """The folded passes' mean drift over lo < z/w < hi (95 % CI) from `tumbler drift --region`."""
-    out = subprocess.run([tumbler, "drift", h5, "--fold", "--region", f"{lo},{hi}", "--json"],
-                         check=True, capture_output=True, text=True).stdout
-    r = json.loads(out)["region"]
+    r = region(tumbler, h5, lo, hi)
     return {"mean": r["mean"], "ci": r["ci_half"], "n": r["n"]}
 
 
 def kind_of(name):
     for kind in ("cone", "cylinder"):
-        if name.startswith(kind):
+        if os.path.basename(name).startswith(kind):
             return kind
     return "sphere"
+
+
+# The D = 10 cm rough sphere's one-condition changes (causes/D10_rough_SUFFIX): panel, suffix, label.
+KNOBS = (("rotation rate", (("_10rpm", "10 rpm"), ("_20rpm", "20 rpm"), ("_seed2", "30 rpm, seed 2"))),
+         ("restitution", (("_e05", "e = 0.5"),)),
+         ("friction", (("_mu05", "μ = 0.5"), ("_mu09", "μ = 0.9"))),
+         ("fill", (("_f30", "f = 30 %"),)))
+
+
+def knob_of(name):
+    """The changed condition's suffix of a causes/D1?_rough run ('' for the base run), None otherwise."""
+    base = os.path.basename(name)
+    if not (name.startswith("causes/D1") and "_rough" in base):
+        return None
+    return base.split("_rough", 1)[1]
 
 
 def poly(coefficients, x):
@@ -92,11 +102,12 @@ def main():
     # The paper's scenes, and the paper-scale rough-wall spheres of causes/ (D >= 10 cm).
     files = sorted(glob.glob(os.path.join(ROOT, "results/paper/*.h5")))
     files += sorted(glob.glob(os.path.join(ROOT, "results/paper/causes/D1[0-9]_rough*.h5")))
+    files += sorted(glob.glob(os.path.join(ROOT, "results/paper/causes/cone_*.h5")))
     for h5 in files:
         name = os.path.relpath(h5, os.path.join(ROOT, "results/paper"))[:-3]
         if name.endswith(".trajectory"):
             continue
-        runs[name] = drift(a.tumbler, h5, 2 if kind_of(name) == "cone" else 3)
+        runs[name] = drift(a.tumbler, h5, "--degree", "2" if kind_of(name) == "cone" else "3", "--bin-width", "2.5")
         p = runs[name]["peak"]
         where = (f"{p['dz_over_d']:+.3f} [{p['dz_interval'][0]:+.3f}, {p['dz_interval'][1]:+.3f}] d at z/w "
                  f"{p['z_over_w']:.3f} [{p['z_interval'][0]:.3f}, {p['z_interval'][1]:.3f}]") if p["found"] else "none"
@@ -109,16 +120,37 @@ def main():
     ax.plot(grid, [poly((0.0,) + PAPER_FIG8, x) for x in grid], "k--", lw=2,
             label="paper Fig. 8a (D = 14 cm, f = 50 %, 10 rpm; sketch)")
     for name, j in runs.items():
-        if kind_of(name) == "sphere":
-            rough = "rough" in name  # the rough-wall spheres: dashed fits
+        knob = knob_of(name)
+        if kind_of(name) == "sphere" and knob in (None, "", "_seed2"):  # the paper's conditions only
+            rough = knob is not None  # the rough-wall spheres: dashed fits
             curve(ax, j, f"{name} ({j['passes']} passes{', rough wall' if rough else ''})", "--" if rough else "-")
     ax.axhline(0, color="grey", lw=0.5)
     ax.set_xlabel("z / w (folded: poleward drift > 0)")
     ax.set_ylabel("drift per pass  Δz / d")
-    ax.set_title("Spheres: folded drift per pass, bins of 2.5 d, cubic fit")
+    ax.set_title("Spheres at the paper's conditions (30 rpm): folded drift per pass, bins of 2.5 d, cubic",
+                 fontsize=9)
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(a.out, "fig8_spheres.png"), dpi=110)
+
+    base = runs.get("causes/D10_rough")
+    if base:
+        fig, axes = plt.subplots(1, len(KNOBS), figsize=(13, 3.8), sharey=True)
+        for ax, (what, changes) in zip(axes, KNOBS):
+            curve(ax, base, f"30 rpm, Table I, f = 50 % ({base['passes']} passes)", colour="k")
+            for suffix, label in changes:
+                j = runs.get(f"causes/D10_rough{suffix}")
+                if j:
+                    curve(ax, j, f"{label} ({j['passes']} passes)", "--")
+            ax.axhline(0, color="grey", lw=0.5)
+            ax.set_title(f"D = 10 cm rough wall: {what}", fontsize=9)
+            ax.set_xlabel("z / w (folded)")
+            ax.legend(fontsize=7, loc="lower left")
+        axes[0].set_ylabel("Δz / d")
+        fig.suptitle("One condition changed at a time (bins of 2.5 d, cubic fit; the paper: ω from 10 to 30 rpm "
+                     "leaves Δz unchanged, e 0.5 → 0.8 lowers the maximum by 30 %, μ 0.5 → 0.9 by 16 %)", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out, "fig8_knobs.png"), dpi=110)
 
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     cones = {n: j for n, j in runs.items() if kind_of(n) == "cone"}
