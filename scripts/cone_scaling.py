@@ -11,7 +11,8 @@ across the tumbler at z, L(z) = 2 sqrt(r(z)^2 - h^2) (r(z): the cone's radius at
   D_e       dz_max = a + b D_e      to the cones of one D_p, then predicts the others (the paper's)
   slope*L   dz_max = c tan(theta) L(z_max) / d   (the paper's words, "caused by the axial slope of
             the bounding walls, while the length of the flowing layer determines its magnitude",
-            read as a product), one parameter for every cone
+            read as a product), one parameter for every cone, and the same with a threshold x0:
+            dz_max = c (tan(theta) L(z_max) / d - x0)
 
 each weighted by the peak's interval, and prints the table and each model's chi^2.
 
@@ -110,6 +111,15 @@ def main():
                                   "residuals_sigma": [float(v) for v in (y - coef[0] * x) / s]}
     print(f"slope*L: dz_max = {coef[0]:.4f} ({math.sqrt(cov[0, 0]):.4f}) tan(theta) L(z_max)/d over all: "
           f"chi^2 {chi2:.2f} on {len(rows) - 1} dof")
+    # The same with a threshold: dz_max = c (tan(theta) L(z_max)/d - x0), two parameters.
+    coef, cov = weighted_fit([[1.0, v] for v in x], y, s)
+    chi2 = float(np.sum(((y - coef[0] - coef[1] * x) / s) ** 2))
+    x0 = -coef[0] / coef[1]
+    fits["slope_times_length_threshold"] = {"c": float(coef[1]), "x0": float(x0), "chi2": chi2, "dof": len(rows) - 2,
+                                            "residuals_sigma": [float(v) for v in (y - coef[0] - coef[1] * x) / s]}
+    print(f"slope*L with a threshold: dz_max = {coef[1]:.4f} (tan(theta) L(z_max)/d - {x0:.1f}) over all: "
+          f"chi^2 {chi2:.2f} on {len(rows) - 2} dof; residuals (sigma) "
+          + ", ".join(f"{r['file'].split('.')[0]} {v:+.1f}" for r, v in zip(rows, (y - coef[0] - coef[1] * x) / s)))
     # The controlled pairs: two cones of one theta (D_e and L change) or of one D_e (theta changes):
     # the measured ratio of their maxima (95 %, delta method) against what each model predicts.
     pairs = []
