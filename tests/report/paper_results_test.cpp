@@ -1,5 +1,5 @@
 // The committed paper-scale results (results/paper/, scripts/reproduce_paper.sh): every
-// NAME.drift.json there is what `tumbler drift --fold` said of NAME.h5 when it was written.
+// NAME.drift.json there (causes/ included) is what `tumbler drift --fold` said of NAME.h5 when it was written.
 // The current statistics code (report::AnalyzeSide, core/stats.h) must say the same of the
 // same passes: a change to the binning, the fit, the lack-of-fit test or the maximum that
 // moves a reported number fails here. Hours of DEM are not rerun: the tables are committed.
@@ -23,7 +23,7 @@ std::vector<fs::path> DriftFiles() {
   std::vector<fs::path> out;
   const fs::path dir = fs::path(TUMBLER_SOURCE_DIR) / "results" / "paper";
   if (!fs::is_directory(dir)) return out;
-  for (const auto& e : fs::directory_iterator(dir)) {
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {  // causes/ too
     const std::string name = e.path().filename().string();
     if (name.size() > 11 && name.substr(name.size() - 11) == ".drift.json") out.push_back(e.path());
   }
