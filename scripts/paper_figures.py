@@ -169,7 +169,7 @@ def main():
         p = j["peak"]
         de = float(name.split("_De")[1][:2])
         if p["found"] and p["dz_interval"][0] is not None:
-            smooth = name.endswith("_smooth")  # the smooth-wall twin: a hollow grey square
+            smooth = "_smooth" in name  # the smooth-wall twins: hollow grey squares
             wide_pole = name.endswith("_Dp065")  # the theta test: a red diamond
             inset.errorbar([de], [p["dz_over_d"]], yerr=[[p["dz_over_d"] - p["dz_interval"][0]],
                                                         [p["dz_interval"][1] - p["dz_over_d"]]],
