@@ -340,8 +340,7 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
          "--tracer-color", a->tracer_colors,
          "Tracer colour R,G,B (0..255 each); repeat for several tracers (up to 8; tracer id = the order "
          "given); without it the odd-coloured beads are found in 300 frames spread over the video (a colour that "
-         "shows as many separate beads in a "
-         "frame, e.g. a dyed band, is left out with a warning)")
+         "shows as many separate beads in a frame, e.g. a dyed band, is left out with a warning)")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   cmd.add_option("--calib", a->calib,
