@@ -159,10 +159,6 @@ TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
   EXPECT_EQ(r.sightings[0].last_frame, 55);
 }
 
-// While a sighting is open, only windows around its predicted positions are searched (and the
-// whole frame every full_scan_every frames): the tracked tracer keeps every detection, exactly
-// as with a full search of every frame; a second blob entering meanwhile is picked up at the
-// next full search; after the sighting closes, a tracer entering elsewhere is found at once.
 // The rendered H.264 sample with 8 tracers (data_samples/rendered; the renderer's palette below):
 // the automatic finder tells apart tracers of neighbouring hues that the lossy chroma smears into
 // one another (it found 3 of the 8 when its hue clusters grew over every populated bin), and finds
@@ -194,6 +190,10 @@ TEST(TrackVideo, AutoColourFindsAllEightTracersOfTheRenderedSample) {
   for (int k = 0; k < 8; ++k) EXPECT_LE(seen[static_cast<std::size_t>(k)], 1) << "tracer " << k << " found twice";
 }
 
+// While a sighting is open, only windows around its predicted positions are searched (and the
+// whole frame every full_scan_every frames): the tracked tracer keeps every detection, exactly
+// as with a full search of every frame; a second blob entering meanwhile is picked up at the
+// next full search; after the sighting closes, a tracer entering elsewhere is found at once.
 TEST(TrackVideo, SearchAroundThePredictionLosesNoDetection) {
   const fs::path d = Dir("seq_roi");
   const std::vector<TracerPass> passes = {{2, 40, 30.3, 10.2}, {12, 30, 120.6, 15.4}, {50, 58, 80.2, 40.7}};
