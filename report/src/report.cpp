@@ -627,12 +627,13 @@ class Page {
                        : "&ndash; (no drift data)",
         false);
     const PaperConeDrift& cd = pv.cone_drift;
+    const PaperConditions cone_at = cone ? cd.ConditionsAt(run.tumbler.equator_diameter) : cd.conditions;
     row(fmt::format("double cones: &Delta;z/d 0 at the equator, max at z/w &asymp; {:.2g}, linear in D<sub>e</sub> "
                     "and &asymp; the sphere's of the same diameter ({:.2g} at {:.3g} cm, {:.2g} at {:.3g} cm)",
                     cd.z_over_w_max, cd.low_max, cd.low_diameter * 100, cd.high_max, cd.high_diameter * 100),
-        cd.source, cone ? cd.ConditionsAt(run.tumbler.equator_diameter) : cd.conditions,
+        cd.source, cone_at,
         cone && has("drift") ? fmt::format("axial drift figure (the maximum at this D<sub>e</sub>: {:.2g})",
-                                           cd.MaximumAt(cd.ConditionsAt(run.tumbler.equator_diameter).diameter))
+                                           cd.MaximumAt(cone_at.diameter))
                              : std::string("&ndash; (drawn for a double-cone run)"),
         false);
     row("dynamic angle of repose 23&deg;", pv.repose.source, pv.repose.conditions,
