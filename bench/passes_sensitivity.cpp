@@ -74,7 +74,7 @@ int Run(int argc, char** argv) {
   const StoreReader reader(argv[1]);
   const std::optional<TumblerKeys> keys = ReadTumblerKeys(reader.meta());
   if (!keys) throw InputError(std::string(argv[1]) + ": /meta has no tumbler keys");
-  const ObserverContext ctx = ObserverContext::FromKeys(*keys, 0.0, -1);
+  const ObserverContext ctx = ObserverContext::FromKeys(*keys, 0.0, {});
   const double T = ctx.period(), d = ctx.particle_diameter;
   const double skip = Arg(argc, argv, "--skip-before", 0.5 * T);
   const int min_count = static_cast<int>(Arg(argc, argv, "--min-count", 10));

@@ -131,7 +131,8 @@ Action AttachObserve(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--rpm", a->rpm, "Rotation rate, rev/min");
   cmd.add_option("--particle-diameter", a->particle_diameter, "Bead diameter d, m");
   cmd.add_option("--tracer-id", a->tracer_id,
-                 "Particle id of the tracer (default: /meta tracer_id, else the species-2 bead; -1: none)");
+                 "Particle id of the one tracer to observe (default: every tracer: /meta tracer_ids, else the "
+                 "species-2 beads; -1: none)");
   cmd.add_option("--skip-before", a->skip_before, "Observe only frames at or after this time since rotation start, s");
   return [a, &flags] { return RunObserve(*a, flags); };
 }

@@ -89,7 +89,7 @@ TEST(FreeSurface, ObserverReportsTheAngleInTheSenseOfRotation) {
     k.fill = 0.3;
     k.rpm = rpm;
     k.particle_diameter = kd;
-    const ObserverContext ctx = ObserverContext::FromKeys(k, 1e-5, -1);
+    const ObserverContext ctx = ObserverContext::FromKeys(k, 1e-5, {});
     // omega > 0 raises the bed at +x; omega < 0 at -x
     const double beta = (rpm > 0 ? 1 : -1) * 25.0 * kPi / 180;
     const Bed b = TiltedBed(ctx.level, beta, 0.0, rpm > 0 ? -0.1 : 0.1);

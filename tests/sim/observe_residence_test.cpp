@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -101,6 +102,56 @@ void Check(double fill) {
 TEST(ObserveResidence, HalfFillTauOverTIsOneHalfAtTheEquatorSlice) { Check(0.5); }
 TEST(ObserveResidence, ThirtyPercentFillMatchesTheBedArc) { Check(0.3); }
 TEST(ObserveResidence, SeventyPercentFillMatchesTheBedArc) { Check(0.7); }
+
+// Several tracers: each its own stays, the rows pooled with each tracer's particle id; a bead
+// that is not a tracer (bead 1, on the same kind of path) gives no rows.
+TEST(ObserveResidence, EveryTracerGivesItsOwnCyclesUnderItsId) {
+  ObserverContext ctx = Context(0.5, -1);
+  ctx.tracer_ids = {2, 0};
+  const double t_end = 6 * kT, t_fl = 0.08 * kT, gap = 0.5 * kd;
+  const double zs[3] = {0.004, -0.009, -0.006};
+  std::vector<synthetic::Path> paths;
+  for (double z : zs)
+    paths.push_back(synthetic::MakePath(
+        kR, ctx.level, kOmega, z, 0.0, gap, t_fl, [](double) { return 0.0; }, t_end));
+  ResidenceOptions ro;
+  ro.method = ResidenceMethod::kSolidBody;
+  auto obs = MakeResidenceObserver(ctx, ro);
+  const double dt = obs->sampling().interval;
+  std::vector<double> x(9, 0.0), v(9, 0.0);
+  for (double t = 0; t <= t_end; t += dt) {
+    for (int b = 0; b < 3; ++b) {
+      Eigen::Vector3d p, u;
+      paths[b].At(t, &p, &u);
+      for (int a = 0; a < 3; ++a) x[3 * b + a] = p[a], v[3 * b + a] = u[a];
+    }
+    ObservedFrame f;
+    f.time = t;
+    f.frame.position = x;
+    f.frame.velocity = v;
+    obs->Observe(f);
+  }
+  const Observations out = obs->Finish();
+  ASSERT_EQ(out.tables.size(), 1u);
+  const ObservationTable& t = out.tables[0];
+  ASSERT_NE(t.Find("id"), nullptr);
+  EXPECT_EQ(t.attributes.at("tracer_ids"), "2,0");
+  std::size_t rows_of[3] = {0, 0, 0};
+  for (std::size_t r = 0; r < t.rows(); ++r) {
+    const std::int64_t id = t.Integer("id")[r];
+    ASSERT_TRUE(id == 0 || id == 2) << "row " << r << ": id " << id;
+    ++rows_of[id];
+    const double z = zs[id];
+    EXPECT_DOUBLE_EQ(t.Real("z")[r], z) << "row " << r;
+    const double rho = std::sqrt((kR - gap) * (kR - gap) - z * z);
+    EXPECT_NEAR(t.Real("tau_over_T")[r], TauOverT(rho, ctx.level), dt / kT + 1e-12) << "row " << r;
+  }
+  EXPECT_EQ(rows_of[0], paths[0].CompleteStays(t_end - dt).size() - 1);
+  EXPECT_EQ(rows_of[2], paths[2].CompleteStays(t_end - dt).size() - 1);
+  EXPECT_GE(rows_of[0], 3u);
+  // the first tracer named comes first
+  EXPECT_EQ(t.Integer("id")[0], 2);
+}
 
 TEST(ObserveResidence, NoTracerIsAnInputError) { EXPECT_THROW(MakeResidenceObserver(Context(0.5, -1)), InputError); }
 

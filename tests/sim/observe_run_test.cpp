@@ -1,6 +1,7 @@
 // Observers inside RunScene: only what [observe] asks for is built and written; /meta lists
 // them; a checkpointed run interrupted and resumed writes the same observation tables, bit
 // for bit, as an uninterrupted one.
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -42,7 +43,7 @@ bool HasEffect(const std::vector<std::string>& e, const std::string& what) {
 TEST(ObserveRun, NoObserveBuildsNothingAndWritesNoTable) {
   const Scene scene = ParseScene(TinyScene("", ""), "tiny.toml");
   ObserverContext ctx;
-  ctx.tracer_id = 0;
+  ctx.tracer_ids = {0};
   const ObserverRequest req = ObserverRequest::FromScene(scene.observe, ctx);
   EXPECT_FALSE(req.any());
   EXPECT_TRUE(MakeObservers(req, ctx).empty());  // not even validated: nothing asked
@@ -81,6 +82,38 @@ TEST(ObserveRun, PassesResidenceReposeAskedBuildThoseThree) {
   // the settled surface is near the geometry's level (+- a bead)
   EXPECT_NEAR(fs_t.Real("height")[0], s.predicted_level, 0.002);
   for (const std::string& m : s.warning_messages) EXPECT_EQ(m.find("not compute"), std::string::npos) << m;
+}
+
+// Several tracers: the residence observer follows each of them, inline and offline (`tumbler
+// observe` reads the ids back from /meta tracer_ids).
+TEST(ObserveRun, ResidenceFollowsEveryTracerInlineAndOffline) {
+  std::string text = TinyScene("[observe]\nresidence = true\n", "");
+  text.replace(text.find("tracer_diameter = 0.003\n"), 24, "tracer_diameter = 0.003\ntracers = 3\n");
+  const Scene scene = ParseScene(text, "tiny.toml");
+  RunOptions opt;
+  opt.output = Dir("observe_tracers") / "run.h5";
+  const RunSummary s = RunScene(scene, opt);
+  ASSERT_TRUE(s.completed);
+  const StoreReader rd(opt.output);
+  const std::string ids = rd.meta().extra.at("tracer_ids").ToText();
+  EXPECT_EQ(std::count(ids.begin(), ids.end(), ','), 2) << ids;
+  ASSERT_TRUE(rd.has_table("residence"));
+  EXPECT_EQ(rd.ReadTable("residence").attributes.at("tracer_ids"), ids);
+  ObserveFileOptions o;
+  o.input = opt.output;
+  o.output = opt.output.parent_path() / "observed.h5";
+  ObserverRequest req;
+  req.residence = true;
+  o.request = req;
+  ObserveFile(o);
+  const StoreReader offline(o.output);
+  ASSERT_TRUE(offline.has_table("residence"));
+  EXPECT_EQ(offline.ReadTable("residence").attributes.at("tracer_ids"), ids);
+  // --tracer-id N: that bead alone
+  o.tracer_id = std::stoi(ids.substr(ids.rfind(',') + 1));
+  o.output = opt.output.parent_path() / "observed_one.h5";
+  ObserveFile(o);
+  EXPECT_EQ(StoreReader(o.output).ReadTable("residence").attributes.at("tracer_ids"), std::to_string(o.tracer_id));
 }
 
 TEST(ObserveRun, EveryObserverAskedWritesItsTables) {

@@ -100,7 +100,7 @@ inline ObserverContext SphereContext(double R, double d, double fill, int tracer
   k.fill = fill;
   k.rpm = 30.0;
   k.particle_diameter = d;
-  return ObserverContext::FromKeys(k, 1e-5, tracer);
+  return ObserverContext::FromKeys(k, 1e-5, tracer >= 0 ? std::vector<int>{tracer} : std::vector<int>{});
 }
 
 // Beads moved by hand: bead i follows paths[i] and has species[i] (sim/fill.h: kSpeciesWall for

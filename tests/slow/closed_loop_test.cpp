@@ -319,7 +319,7 @@ ObservationTable ObservedResidence(const StoreReader& rd, const TumblerKeys& key
   std::vector<std::unique_ptr<sim::Observer>> obs;
   sim::ResidenceOptions ro;
   ro.method = method;
-  for (int b : beads) obs.push_back(sim::MakeResidenceObserver(sim::ObserverContext::FromKeys(keys, 0.0, b), ro));
+  for (int b : beads) obs.push_back(sim::MakeResidenceObserver(sim::ObserverContext::FromKeys(keys, 0.0, {b}), ro));
   sim::ObserveRunOptions oo;
   oo.skip_before = 0.5 * kT - 0.005;
   const sim::ObserveRunSummary s = sim::ObserveStore(rd, obs, oo);

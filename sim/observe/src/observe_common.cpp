@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -17,7 +18,7 @@ double ObserverContext::period() const {
   return omega != 0.0 ? 2.0 * std::numbers::pi / std::abs(omega) : std::numeric_limits<double>::infinity();
 }
 
-ObserverContext ObserverContext::FromKeys(const TumblerKeys& keys, double dt, int tracer_id) {
+ObserverContext ObserverContext::FromKeys(const TumblerKeys& keys, double dt, std::vector<int> tracer_ids) {
   if (!(keys.fill > 0 && keys.fill < 1))
     throw InputError(fmt::format("/meta tumbler.fill: expected the fill fraction in (0, 1), got {}", keys.fill));
   if (!(keys.rpm != 0.0) || !std::isfinite(keys.rpm))
@@ -31,7 +32,7 @@ ObserverContext ObserverContext::FromKeys(const TumblerKeys& keys, double dt, in
   c.omega = keys.rpm * 2.0 * std::numbers::pi / 60.0;
   c.particle_diameter = keys.particle_diameter;
   c.level = FreeSurfaceLevel(Tumbler(keys.tumbler), keys.fill);
-  c.tracer_id = tracer_id;
+  c.tracer_ids = std::move(tracer_ids);
   c.dt = dt;
   return c;
 }
@@ -54,7 +55,7 @@ bool ObserverContext::IsValid(std::string* why) const {
 ObserverRequest ObserverRequest::FromScene(const ObserveSpec& spec, const ObserverContext& ctx) {
   ObserverRequest r;
   r.spec = spec;
-  r.residence = spec.residence && ctx.tracer_id >= 0;
+  r.residence = spec.residence && !ctx.tracer_ids.empty();
   r.free_surface = spec.repose;
   return r;
 }
@@ -78,7 +79,6 @@ std::vector<std::unique_ptr<Observer>> MakeObservers(const ObserverRequest& requ
   if (!ctx.IsValid(&why)) throw InputError("observers: " + why);
   if (request.spec.passes) out.push_back(MakePassesObserver(ctx, request.spec.passes_options));
   if (request.residence) {
-    if (ctx.tracer_id < 0) throw InputError("residence: the run has no tracer (give [particles] tracer_diameter)");
     out.push_back(MakeResidenceObserver(ctx, request.spec.residence_options));
   }
   if (request.free_surface) out.push_back(MakeFreeSurfaceObserver(ctx));

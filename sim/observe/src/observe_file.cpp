@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -18,15 +19,36 @@ namespace {
 
 namespace fs = std::filesystem;
 
-int TracerFromRun(const StoreReader& reader) {
-  auto it = reader.meta().extra.find("tracer_id");
-  if (it != reader.meta().extra.end()) {
-    if (const std::optional<std::int64_t> v = it->second.Integer()) return static_cast<int>(*v);
+// The tracers' particle ids: /meta tracer_ids ("12,40,77"; `tumbler sim` writes it), else
+// /meta tracer_id (files before several tracers), else the first frame's species-2 beads.
+std::vector<int> TracersFromRun(const StoreReader& reader, const std::string& file) {
+  const auto& extra = reader.meta().extra;
+  if (auto it = extra.find("tracer_ids"); it != extra.end() && !it->second.ToText().empty()) {
+    std::vector<int> ids;
+    const std::string text = it->second.ToText();
+    for (std::size_t a = 0; a <= text.size();) {
+      const std::size_t b = std::min(text.find(',', a), text.size());
+      const MetaValue item(text.substr(a, b - a));
+      const std::optional<std::int64_t> v = item.Integer();
+      if (!v || *v < 0 || *v > std::numeric_limits<int>::max())
+        throw InputError(
+            fmt::format("{}: /meta tracer_ids: expected particle ids separated by commas, got '{}'", file, text));
+      ids.push_back(static_cast<int>(*v));
+      a = b + 1;
+    }
+    return ids;
   }
+  if (auto it = extra.find("tracer_id"); it != extra.end()) {
+    if (const std::optional<std::int64_t> v = it->second.Integer()) {
+      if (*v >= 0) return {static_cast<int>(*v)};
+      return {};
+    }
+  }
+  std::vector<int> ids;
   const Frame f = reader.ReadFrame(0);
   for (std::size_t i = 0; i < f.species.size(); ++i)
-    if (f.species[i] == kSpeciesTracer) return static_cast<int>(i);
-  return -1;
+    if (f.species[i] == kSpeciesTracer) ids.push_back(static_cast<int>(i));
+  return ids;
 }
 
 double DtFromRun(const StoreReader& reader) {
@@ -237,10 +259,12 @@ ObserveFileSummary ObserveFile(const ObserveFileOptions& o) {
   sum.frames = reader.frame_count();
 
   const TumblerKeys keys = KeysOf(reader, o, file);
-  const int tracer = o.tracer_id >= -1 ? o.tracer_id : TracerFromRun(reader);
+  std::vector<int> tracers;
+  if (o.tracer_id >= 0) tracers = {o.tracer_id};
+  if (o.tracer_id == -2) tracers = TracersFromRun(reader, file);
   ObserverContext ctx;
   try {
-    ctx = ObserverContext::FromKeys(keys, DtFromRun(reader), tracer);
+    ctx = ObserverContext::FromKeys(keys, DtFromRun(reader), std::move(tracers));
   } catch (const InputError& e) {
     throw InputError(fmt::format("{}: {}", file, e.what()));
   }

@@ -1,6 +1,6 @@
-// Residence times of the tracer (paper appendix A, Table II).
+// Residence times of the tracers (paper appendix A, Table II).
 //
-// The tracer's sampled history is split into stays (StayTracker) by the method of
+// Each tracer's sampled history is split into stays (StayTracker) by the method of
 // ResidenceOptions (observe_options.h):
 //   wall (default, the paper's tracer method): a sample belongs to a stay when the tracer is seen
 //     at the wall: its centre within wall_band x its own diameter of the wall (from the inner
@@ -11,13 +11,17 @@
 //   solid-body: in the bed (|v - omega x r| within the tolerance, or deep below the free
 //     surface), no wall condition: stays end where the tracer leaves solid-body rotation, below
 //     the surface, so tau/T comes out below 1/2.
-// Per cycle, one row: tau_over_T = (stay length) / T, tau_fl_over_T = (the gap to the next stay)
-// / T, cycle_over_T = their sum (stay start to stay start: it does not depend on where a stay
-// is cut), z at the stay's entry and its start time. Stay boundaries sit midway between
+// Per cycle of each tracer, one row (the tracers pooled, each row with its particle `id`):
+// tau_over_T = (stay length) / T, tau_fl_over_T = (the gap to the next stay) / T, cycle_over_T =
+// their sum (stay start to stay start: it does not depend on where a stay is cut), z at the
+// stay's entry and its start time. Stay boundaries sit midway between
 // samples, so each time carries an error of at most one sampling interval (T/200 by default).
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "observe_internal.h"
 #include "tumbler/core/error.h"
@@ -54,7 +58,8 @@ class ResidenceObserver final : public Observer {
     so.tolerance = o.tolerance * std::abs(ctx.omega) * Tumbler(ctx.tumbler).max_radius();
     so.min_stay = o.min_stay * T;
     so.min_gap = o.min_gap * T;
-    track_ = StayTracker(so);
+    tracks_.assign(ctx.tracer_ids.size(), StayTracker(so));
+    tracer_d_.assign(ctx.tracer_ids.size(), 0.0);
   }
   std::string name() const override { return "residence"; }
   Sampling sampling() const override { return {o_.interval * ctx_.period(), o_.coarsest * ctx_.period()}; }
@@ -62,34 +67,44 @@ class ResidenceObserver final : public Observer {
   void Observe(const ObservedFrame& of) override {
     const FrameView& f = of.frame;
     const std::size_t n = f.position.size() / 3;
-    const std::size_t id = static_cast<std::size_t>(ctx_.tracer_id);
-    if (ctx_.tracer_id < 0 || id >= n)
-      throw InputError(fmt::format("residence: tracer id {} not in a frame of {} particles", ctx_.tracer_id, n));
     if (frames_ == 0) {
+      for (std::size_t k = 0; k < ctx_.tracer_ids.size(); ++k) {
+        const int id = ctx_.tracer_ids[k];
+        if (id < 0 || static_cast<std::size_t>(id) >= n)
+          throw InputError(fmt::format("residence: tracer id {} not in a frame of {} particles", id, n));
+        tracer_d_[k] = f.diameter.size() == n ? f.diameter[static_cast<std::size_t>(id)] : ctx_.particle_diameter;
+      }
       wall_offset_ = observe_detail::RoughWallOffset(f, ctx_);
-      tracer_d_ = f.diameter.size() == n ? f.diameter[id] : ctx_.particle_diameter;
     }
     bed_.Frame(f, of.time);
     ++frames_;
-    if (!bed_.Known(id)) return;
-    const double x = f.position[3 * id], y = f.position[3 * id + 1], z = f.position[3 * id + 2];
-    const bool in = o_.method == ResidenceMethod::kWall
-                        ? WallDistance(ctx_.tumbler, x, y, z) - wall_offset_ <= o_.wall_band * tracer_d_
-                        : bed_.InBed(id, x, y, z);
-    track_.Add(of.time, in, z, true);
+    for (std::size_t k = 0; k < ctx_.tracer_ids.size(); ++k) {
+      const std::size_t id = static_cast<std::size_t>(ctx_.tracer_ids[k]);
+      if (id >= n) throw InputError(fmt::format("residence: tracer id {} not in a frame of {} particles", id, n));
+      if (!bed_.Known(id)) continue;
+      const double x = f.position[3 * id], y = f.position[3 * id + 1], z = f.position[3 * id + 2];
+      const bool in = o_.method == ResidenceMethod::kWall
+                          ? WallDistance(ctx_.tumbler, x, y, z) - wall_offset_ <= o_.wall_band * tracer_d_[k]
+                          : bed_.InBed(id, x, y, z);
+      tracks_[k].Add(of.time, in, z, true);
+    }
   }
 
   Observations Finish() override {
-    track_.Finish();
     const double T = ctx_.period();
     std::vector<double> tau, tau_fl, cyc, z, tb;
-    const std::vector<Stay>& s = track_.stays();
-    for (std::size_t k = 0; k + 1 < s.size(); ++k) {
-      tau.push_back((s[k].t_end - s[k].t_begin) / T);
-      tau_fl.push_back((s[k + 1].t_begin - s[k].t_end) / T);
-      cyc.push_back((s[k + 1].t_begin - s[k].t_begin) / T);
-      z.push_back(s[k].z_entry);
-      tb.push_back(s[k].t_begin);
+    std::vector<std::int64_t> ids;
+    for (std::size_t k = 0; k < tracks_.size(); ++k) {
+      tracks_[k].Finish();
+      const std::vector<Stay>& s = tracks_[k].stays();
+      for (std::size_t j = 0; j + 1 < s.size(); ++j) {
+        tau.push_back((s[j].t_end - s[j].t_begin) / T);
+        tau_fl.push_back((s[j + 1].t_begin - s[j].t_end) / T);
+        cyc.push_back((s[j + 1].t_begin - s[j].t_begin) / T);
+        z.push_back(s[j].z_entry);
+        tb.push_back(s[j].t_begin);
+        ids.push_back(ctx_.tracer_ids[k]);
+      }
     }
     Observations out;
     ObservationTable t;
@@ -99,11 +114,12 @@ class ResidenceObserver final : public Observer {
     t.AddReal("z", "m", z);
     t.AddReal("t_begin", "s", tb);
     t.AddReal("cycle_over_T", "1", cyc);
+    t.AddInteger("id", "1", ids);
     t.attributes["source"] = "simulation observer: tracer residence times (sim/observer.h)";
     t.attributes["method"] = ToString(o_.method);
-    t.attributes["tracer_id"] = fmt::format("{}", ctx_.tracer_id);
-    t.attributes["tracer_diameter"] = fmt::format("{:.17g}", tracer_d_);
-    t.attributes["wall_band"] = fmt::format("{:.17g}", o_.wall_band * tracer_d_);
+    t.attributes["tracer_ids"] = fmt::format("{}", fmt::join(ctx_.tracer_ids, ","));
+    t.attributes["tracer_diameter"] = fmt::format("{:.17g}", tracer_d_.empty() ? 0.0 : tracer_d_.front());
+    t.attributes["wall_band"] = fmt::format("{:.17g}", o_.wall_band * (tracer_d_.empty() ? 0.0 : tracer_d_.front()));
     t.attributes["wall_offset"] = fmt::format("{:.17g}", wall_offset_);
     t.attributes["solid_body_tolerance"] =
         fmt::format("{:.17g}", o_.tolerance * std::abs(ctx_.omega) * Tumbler(ctx_.tumbler).max_radius());
@@ -117,9 +133,9 @@ class ResidenceObserver final : public Observer {
       mean_fl += tau_fl[k] / tau.size();
     }
     out.notes.push_back(
-        fmt::format("residence ({}): {} cycles of the tracer, mean tau/T {:.3f}, tau_fl/T {:.3f}, "
+        fmt::format("residence ({}): {} cycles of {} tracer(s), mean tau/T {:.3f}, tau_fl/T {:.3f}, "
                     "cycle {:.3f} T",
-                    ToString(o_.method), tau.size(), mean, mean_fl, mean + mean_fl));
+                    ToString(o_.method), tau.size(), tracks_.size(), mean, mean_fl, mean + mean_fl));
     return out;
   }
 
@@ -127,10 +143,10 @@ class ResidenceObserver final : public Observer {
   ObserverContext ctx_;
   ResidenceOptions o_;
   observe_detail::BedClassifier bed_;
-  StayTracker track_;
+  std::vector<StayTracker> tracks_;  // one per tracer, in ctx_.tracer_ids order
   std::int64_t frames_ = 0;
-  double wall_offset_ = 0.0;  // m (rough wall: the monolayer's inner surface)
-  double tracer_d_ = 0.0;     // m
+  double wall_offset_ = 0.0;      // m (rough wall: the monolayer's inner surface)
+  std::vector<double> tracer_d_;  // m, per tracer
 };
 
 }  // namespace
@@ -138,7 +154,7 @@ class ResidenceObserver final : public Observer {
 std::unique_ptr<Observer> MakeResidenceObserver(const ObserverContext& ctx, const ResidenceOptions& options) {
   std::string why;
   if (!options.IsValid(&why)) throw InputError(why);
-  if (ctx.tracer_id < 0) throw InputError("residence: the run has no tracer (give [particles] tracer_diameter)");
+  if (ctx.tracer_ids.empty()) throw InputError("residence: the run has no tracer (give [particles] tracer_diameter)");
   return std::make_unique<ResidenceObserver>(ctx, options);
 }
 

@@ -306,7 +306,7 @@ void SceneRun::NoteEffectsAndWarnings() {
 void SceneRun::MakeObserverSet() {
   std::vector<std::string> unavailable;
   if (scene_.tumbler && scene_.observe.any()) {
-    const ObserverContext ctx = ObserverContext::FromKeys(scene_.keys(), dt_, built_.tracer_id);
+    const ObserverContext ctx = ObserverContext::FromKeys(scene_.keys(), dt_, built_.tracer_ids);
     observers_ = MakeObservers(ObserverRequest::FromScene(scene_.observe, ctx), ctx, &unavailable);
     obs_frames_.assign(observers_.size(), 0);
     obs_unstored_.assign(observers_.size(), 0);

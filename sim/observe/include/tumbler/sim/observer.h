@@ -13,7 +13,7 @@
 // (the tumbler, from core TumblerKeys, and the run's constants). Each observer lives in its own
 // sim/observe/src/observe_<name>.cpp; MakeObservers builds ONLY those the request asks for.
 //
-//   ObserverContext ctx = ObserverContext::FromKeys(keys, dt, tracer_id);
+//   ObserverContext ctx = ObserverContext::FromKeys(keys, dt, tracer_ids);
 //   auto obs = MakeObservers(ObserverRequest::FromScene(scene.observe, ctx), ctx);
 //   for (frame ...) for (auto& o : obs) if (due) o->Observe({t, step, view});
 //   for (auto& o : obs) Observations out = o->Finish();
@@ -41,12 +41,12 @@ struct ObserverContext {
   double omega = 0.0;              // rad/s about +z (signed)
   double particle_diameter = 0.0;  // d, m
   double level = 0.0;              // free-surface level h above the axis (core geometry), m
-  int tracer_id = -1;              // particle id of the tracer; -1: none
+  std::vector<int> tracer_ids;     // particle ids of the tracers, in /meta order; empty: none
   double dt = 0.0;                 // engine time step, s (0: unknown)
   double period() const;           // T = 2 pi / |omega|, s (inf when omega = 0)
   // From the /meta tumbler keys (core/tumbler_keys.h); level from SolveFreeSurface. Throws
   // InputError naming the missing key (shape, fill, rpm and particle diameter are needed).
-  static ObserverContext FromKeys(const TumblerKeys& keys, double dt, int tracer_id);
+  static ObserverContext FromKeys(const TumblerKeys& keys, double dt, std::vector<int> tracer_ids);
   bool IsValid(std::string* why) const;
 };
 
@@ -162,7 +162,8 @@ double WallDistance(const TumblerGeometry& tumbler, double x, double y, double z
 // Passes at the wall (observe_passes.cpp; options in observe_options.h).
 std::unique_ptr<Observer> MakePassesObserver(const ObserverContext& ctx, const PassesOptions& options = {});
 
-// Residence times of the tracer (observe_residence.cpp; options in observe_options.h).
+// Residence times of the tracers, one row per cycle of each, pooled (observe_residence.cpp;
+// options in observe_options.h).
 std::unique_ptr<Observer> MakeResidenceObserver(const ObserverContext& ctx, const ResidenceOptions& options = {});
 
 std::unique_ptr<Observer> MakeFreeSurfaceObserver(const ObserverContext& ctx, double interval_T = 0.05);
@@ -206,7 +207,8 @@ struct ObserveFileOptions {
   std::optional<ObserverRequest> request;
   // The tumbler; absent: the /meta tumbler keys (InputError when neither).
   std::optional<TumblerKeys> keys;
-  int tracer_id = -2;           // -2: /meta tracer_id, else the first frame's species-2 bead
+  int tracer_id = -2;           // -2: /meta tracer_ids (else tracer_id, else the first frame's
+                                // species-2 beads); >= 0: that bead alone; -1: none
   double skip_before = -1e300;  // s since rotation start: earlier frames are not observed
   std::string author;           // /h5md/author of a new output file; "" = core DefaultAuthor()
   bool IsValid(std::string* why) const;
