@@ -105,6 +105,37 @@ TEST(Fill, EffectsOnlyWhenAsked) {
     }
 }
 
+// A rough wall of half-size beads: their radius, about 4x as many (spacing one wall-bead
+// diameter on the same wall area), the backstop half a wall bead out, and no bed bead overlapping
+// one; the key is refused on a smooth wall.
+TEST(Fill, RoughWallOfSmallerBeads) {
+  const BuiltScene dflt = BuildScene(ParseScene(Scene2cm("", "rough"), "s.toml"), 1);
+  std::string text = Scene2cm("", "rough");
+  text.replace(text.find("wall = \"rough\"\n"), 15, "wall = \"rough\"\nwall_bead_diameter = 0.001\n");
+  const BuiltScene half = BuildScene(ParseScene(text, "s.toml"), 1);
+  ASSERT_GT(dflt.n_wall_particles, 100);
+  const double ratio = static_cast<double>(half.n_wall_particles) / dflt.n_wall_particles;
+  EXPECT_GT(ratio, 3.5);
+  EXPECT_LT(ratio, 4.6);
+  EXPECT_DOUBLE_EQ(half.model.radius[half.model.n - 1], 0.0005);
+  EXPECT_DOUBLE_EQ(dflt.model.radius[dflt.model.n - 1], 0.001);
+  EXPECT_EQ(half.n_bed, dflt.n_bed);
+  for (int i = 0; i < half.n_bed; ++i)
+    for (int j = half.n_bed; j < half.model.n; ++j) {
+      const Eigen::Vector3d a(&half.x0[3 * i]), b(&half.x0[3 * j]);
+      ASSERT_GE((a - b).norm(), half.model.radius[i] + half.model.radius[j]) << i << " " << j;
+    }
+  std::string smooth = Scene2cm("", "smooth");
+  smooth.replace(smooth.find("wall = \"smooth\"\n"), 16, "wall = \"smooth\"\nwall_bead_diameter = 0.001\n");
+  try {
+    ParseScene(smooth, "s.toml");
+    ADD_FAILURE() << "a smooth wall with wall_bead_diameter was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.toml:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("wall_bead_diameter"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Fill, MeasureLevelOfAKnownFlatBed) {
   // A cubic lattice of spacing d whose top bead centres sit at y = -0.004: level = -0.004 + d/2.
   Model m;

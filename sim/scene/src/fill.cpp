@@ -276,11 +276,11 @@ void BuildTumbler(const Scene& scene, std::optional<std::size_t> bead_count, Bui
   std::vector<Eigen::Vector3d> wall_sites;
   if (t.wall == WallSurface::kRough) {
     RoughWallOptions ro;
-    ro.diameter = d;
+    ro.diameter = t.wall_bead_diameter.value_or(d);
     ro.spacing = 1.0;
     wall_sites = RoughWallPositions(wall, ro);
-    m.walls.push_back(BackstopWall(wall, d / 2.0));
-    margin = 1.05 * d;  // wall beads sit on the surface and protrude d/2 inward
+    m.walls.push_back(BackstopWall(wall, ro.diameter / 2.0));
+    margin = 0.55 * d + 0.5 * ro.diameter;  // wall beads sit on the surface and protrude half their size inward
     b.effects.push_back("rough_wall");
   } else {
     m.walls.push_back(wall);
@@ -329,7 +329,7 @@ void BuildTumbler(const Scene& scene, std::optional<std::size_t> bead_count, Bui
   b.n_bed = m.n;
   b.fall_height = ymax - ymin;
   for (const Eigen::Vector3d& p : wall_sites) {
-    AddFixedSphere(m, d, p, kSpeciesWall);
+    AddFixedSphere(m, t.wall_bead_diameter.value_or(d), p, kSpeciesWall);
     for (int k = 0; k < 3; ++k) b.x0.push_back(p[k]);
   }
   b.n_wall_particles = static_cast<int>(wall_sites.size());

@@ -385,6 +385,14 @@ void ReadMaterial(const std::string& file, Section& top, Scene& scene) {
   mat.Finish();
 }
 
+// The tumbler's smallest size, which every bead must be much smaller than: D for a sphere,
+// min(D, width) for a cylinder, min(D_p, width) for a double cone.
+double SmallestSize(const TumblerGeometry& g) {
+  if (g.shape == TumblerShape::kDoubleCone) return std::min(g.pole_diameter, g.width);
+  if (g.shape == TumblerShape::kCylinder) return std::min(g.diameter, g.width);
+  return g.diameter;
+}
+
 // --- [tumbler]; *rpm_line: where rpm is (or the table), for the check against dt.
 TumblerSpec ReadTumbler(const std::string& file, const toml::table& tt, int* rpm_line) {
   Section tum(file, tt, "tumbler", LineOf(tt));
@@ -400,6 +408,13 @@ TumblerSpec ReadTumbler(const std::string& file, const toml::table& tt, int* rpm
     else
       tum.FailAt("wall", fmt::format("expected \"smooth\" or \"rough\", got \"{}\"", *w));
   }
+  spec.wall_bead_diameter = tum.Positive("wall_bead_diameter", "m");
+  if (spec.wall_bead_diameter && spec.wall != WallSurface::kRough)
+    tum.FailAt("wall_bead_diameter", "expected wall = \"rough\" (a smooth wall has no wall beads)");
+  if (spec.wall_bead_diameter && *spec.wall_bead_diameter * 4.0 > SmallestSize(spec.geometry))
+    tum.FailAt("wall_bead_diameter",
+               fmt::format("expected a bead much smaller than the tumbler (at most 1/4 of {:g} m), got {:g} m",
+                           SmallestSize(spec.geometry), *spec.wall_bead_diameter));
   spec.rpm = tum.Checked(
                     "rpm", "rev/min", [](double v) { return v >= 0.0; }, "a number >= 0 (rev/min)")
                  .value_or(0.0);
@@ -443,13 +458,8 @@ void ReadBed(Section& par, const TumblerSpec& spec, Scene& scene) {
                  fmt::format("expected a point inside the tumbler (m), got [{:g}, {:g}, {:g}]", q.x(), q.y(), q.z()));
   }
   par.Finish();
-  const TumblerShape shape = spec.geometry.shape;
   const double max_d = std::max(scene.bed.diameter, scene.bed.tracer_diameter.value_or(0.0));
-  const double min_size =
-      shape == TumblerShape::kDoubleCone
-          ? std::min(spec.geometry.pole_diameter, spec.geometry.width)
-          : (shape == TumblerShape::kCylinder ? std::min(spec.geometry.diameter, spec.geometry.width)
-                                              : spec.geometry.diameter);
+  const double min_size = SmallestSize(spec.geometry);
   if (max_d * 4.0 > min_size)
     par.FailAt(scene.bed.tracer_diameter && *scene.bed.tracer_diameter == max_d ? "tracer_diameter" : "diameter",
                fmt::format("expected a bead much smaller than the tumbler (at most 1/4 of {:g} m), got {:g} m",

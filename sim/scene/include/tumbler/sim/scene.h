@@ -61,9 +61,10 @@ const char* ToString(WallSurface surface);   // "smooth" | "rough"
 struct TumblerSpec {
   TumblerGeometry geometry;  // sphere / double cone / cylinder (core geometry), centred at origin
   WallSurface wall = WallSurface::kSmooth;
-  double rpm = 0.0;      // rotation rate about +z, rev/min
-  double fill = 0.0;     // f: fraction of the tumbler volume occupied by the bed, (0, 1)
-  double omega() const;  // rad/s
+  std::optional<double> wall_bead_diameter;  // rough wall: its fixed beads' diameter, m (absent: d)
+  double rpm = 0.0;                          // rotation rate about +z, rev/min
+  double fill = 0.0;                         // f: fraction of the tumbler volume occupied by the bed, (0, 1)
+  double omega() const;                      // rad/s
 };
 
 inline constexpr int kMaxTracers = 8;  // tracer beads a scene may ask for ([particles] tracers)
