@@ -252,6 +252,7 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
                  {"rejected_size", c.rejected_size},
                  {"rejected_shape", c.rejected_shape},
                  {"rejected_fit", c.rejected_fit},
+                 {"fragments", c.fragments},
                  {"detections", static_cast<std::int64_t>(r.detections.size())},
                  {"multi_detection_frames", c.multi_detection_frames},
                  {"off_wall", c.off_wall},

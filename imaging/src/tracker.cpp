@@ -301,7 +301,7 @@ struct Tracker::Impl {
       support;
   std::vector<std::uint16_t> acc;
   std::vector<float> patch;
-  std::vector<std::uint8_t> patch_other;
+  cv::Mat other_mask, other_labels, other_stats, other_centroids;  // FillTracerPatch: other tracers
   struct Seen {
     Eigen::Vector2d c;
     int id;
@@ -371,6 +371,7 @@ struct Tracker::Impl {
                 std::vector<Detection>* out);
   // Full-resolution examination of the window `roi` for the tracer `id`.
   void Examine(std::int64_t frame, const cv::Mat& img, const cv::Rect& roi, int id, std::vector<Detection>* out);
+  void DropFragments(std::vector<Detection>* out);
   // The steps of Examine for blob b of roi_labels (bounding box br, patch rectangle pr in the image):
   double AxisRatio(const cv::Rect& br, int b) const;                     // major/minor axis of its second moments
   void FillTracerPatch(const cv::Mat& img, const cv::Rect& pr, int id);  // patch = tracer channel
@@ -433,6 +434,7 @@ std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& 
     }
   }
   std::sort(out.begin(), out.end(), [](const Detection& a, const Detection& b) { return a.id < b.id; });
+  DropFragments(&out);
   counters.detections += static_cast<std::int64_t>(out.size());
   for (std::size_t i = 1; i < out.size(); ++i)
     if (out[i].id == out[i - 1].id) {
@@ -440,6 +442,24 @@ std::vector<Detection> Tracker::Impl::Detect(std::int64_t frame, const BgrView& 
       break;
     }
   return out;
+}
+
+// One bead is one detection: of two detections of a tracer's colour closer than the larger
+// one's radius, the smaller is a fragment of the same bead (a lossy codec's chroma can split a
+// bead's colour blob in two) and is dropped. `out` sorted by id.
+void Tracker::Impl::DropFragments(std::vector<Detection>* out) {
+  std::vector<bool> drop(out->size(), false);
+  for (std::size_t i = 0; i < out->size(); ++i)
+    for (std::size_t j = i + 1; j < out->size() && (*out)[j].id == (*out)[i].id; ++j) {
+      const Detection &a = (*out)[i], &b = (*out)[j];
+      const double r = std::sqrt(std::max(a.area, b.area) / std::numbers::pi);
+      if (std::hypot(a.x - b.x, a.y - b.y) < r) drop[a.area >= b.area ? j : i] = true;
+    }
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < out->size(); ++i)
+    if (!drop[i]) (*out)[k++] = (*out)[i];
+  counters.fragments += static_cast<std::int64_t>(out->size() - k);
+  out->resize(k);
 }
 
 void Tracker::Impl::ScanRect(std::int64_t frame, const cv::Mat& img, const cv::Rect& blocks, bool points,
@@ -510,31 +530,43 @@ void Tracker::Impl::FillTracerPatch(const cv::Mat& img, const cv::Rect& pr, int 
     for (int x = 0; x < pr.width; ++x, p += 3) q[x] = static_cast<float>(w[0] * p[0] + w[1] * p[1] + w[2] * p[2]);
   }
   if (colors.size() > 1) {
-    // Pixels within 2 px of another tracer's colour carry that tracer's channel, not grey: 0.
-    patch_other.assign(patch.size(), 0);
+    // Pixels within 2 px of another tracer carry that tracer's channel, not grey: 0. Another
+    // tracer is a blob of its colour of at least a bead's smallest area; lone pixels of another
+    // tracer's colour are the codec's (H.264's chroma ringing puts them on and inside a bead's
+    // rim), and zeroing around them cuts holes into the bead being measured.
+    other_mask.create(pr.height, pr.width, CV_8U);
     bool any = false;
     for (int y = 0; y < pr.height; ++y) {
       const std::uint8_t* p = img.ptr<std::uint8_t>(pr.y + y) + 3 * pr.x;
+      std::uint8_t* q = other_mask.ptr<std::uint8_t>(y);
       for (int x = 0; x < pr.width; ++x, p += 3) {
         const std::uint8_t k = lut[LutIndex(p)];
-        if (k != 0 && k != id + 1) {
-          patch_other[static_cast<std::size_t>(y) * pr.width + x] = 1;
-          any = true;
-        }
+        q[x] = k != 0 && k != id + 1 ? 255 : 0;
+        any |= q[x] != 0;
       }
     }
     if (any) {
-      for (int y = 0; y < pr.height; ++y)
+      const double min_area = 0.5 * std::numbers::pi * options.min_radius * options.min_radius;
+      const int n = cv::connectedComponentsWithStats(other_mask, other_labels, other_stats, other_centroids, 8, CV_32S);
+      bool kept = false;
+      for (int y = 0; y < pr.height; ++y) {
+        const int* l = other_labels.ptr<int>(y);
+        std::uint8_t* q = other_mask.ptr<std::uint8_t>(y);
         for (int x = 0; x < pr.width; ++x) {
-          bool near_other = false;
-          for (int dy = -2; dy <= 2 && !near_other; ++dy)
-            for (int dx = -2; dx <= 2 && !near_other; ++dx) {
-              const int yy = y + dy, xx = x + dx;
-              near_other = yy >= 0 && yy < pr.height && xx >= 0 && xx < pr.width &&
-                           patch_other[static_cast<std::size_t>(yy) * pr.width + xx];
-            }
-          if (near_other) patch[static_cast<std::size_t>(y) * pr.width + x] = 0.f;
+          const bool big = l[x] > 0 && l[x] < n && other_stats.at<int>(l[x], cv::CC_STAT_AREA) >= min_area;
+          q[x] = big ? 255 : 0;
+          kept |= big;
         }
+      }
+      if (kept) {
+        cv::dilate(other_mask, other_mask, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+        for (int y = 0; y < pr.height; ++y) {
+          const std::uint8_t* m = other_mask.ptr<std::uint8_t>(y);
+          float* q = patch.data() + static_cast<std::size_t>(y) * pr.width;
+          for (int x = 0; x < pr.width; ++x)
+            if (m[x]) q[x] = 0.f;
+        }
+      }
     }
   }
 }

@@ -1,10 +1,13 @@
 // The streaming pipeline: video files and image sequences -> detections -> sightings -> passes.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -188,6 +191,58 @@ TEST(TrackVideo, AutoColourFindsAllEightTracersOfTheRenderedSample) {
     ++seen[static_cast<std::size_t>(best)];
   }
   for (int k = 0; k < 8; ++k) EXPECT_LE(seen[static_cast<std::size_t>(k)], 1) << "tracer " << k << " found twice";
+}
+
+// The 8 colours given, on the same lossy sample (H.264, 4:2:0 at 315 kbit/s, noise, shading),
+// against the renderer's truth (the centroid of each tracer's visible coverage, per frame):
+// every tracer located to <= 0.25 px RMS per axis (measured 0.21), and one detection per bead.
+// The check can fail: before a bead's colour blob split by the codec counted as two detections
+// and lone codec pixels of a neighbouring tracer's colour cut holes into a bead's channel, the
+// RMS was 0.40 px, with 20 second detections of a bead within its radius.
+TEST(TrackVideo, EightGivenColoursOnTheLossySampleAgreeWithTheRenderersTruth) {
+  const std::string sample = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall_noisy.mp4";
+  VideoSource src(sample);
+  TrackRunOptions o = RunOpts(false);
+  o.tracker.tracer_colors = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
+                             {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
+  o.tracker.min_radius = 3.0;  // what `tumbler track` uses
+  const TrackResult r = TrackVideo(src, o);
+  // truth: frame, visible, x, y, z, phi, image_x, image_y, area, tracer
+  std::ifstream in(sample + ".truth.csv");
+  ASSERT_TRUE(in.good());
+  std::map<std::pair<std::int64_t, int>, Eigen::Vector2d> truth;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'f') continue;
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 10u) << line;
+    if (v[1] == 1) truth[{static_cast<std::int64_t>(v[0]), static_cast<int>(v[9])}] = Eigen::Vector2d(v[6], v[7]);
+  }
+  double sum2 = 0;
+  int matched = 0;
+  for (std::size_t i = 0; i < r.detections.size(); ++i) {
+    const Detection& d = r.detections[i];
+    for (std::size_t j = i + 1; j < r.detections.size(); ++j) {
+      const Detection& e = r.detections[j];
+      if (e.frame == d.frame && e.id == d.id) {
+        EXPECT_GT(std::hypot(e.x - d.x, e.y - d.y), std::sqrt(std::max(d.area, e.area) / std::numbers::pi))
+            << "frame " << d.frame << ": tracer " << d.id << " detected twice on one bead";
+      }
+    }
+    const auto t = truth.find({d.frame, d.id});
+    if (t == truth.end()) continue;
+    const Eigen::Vector2d err = Eigen::Vector2d(d.x, d.y) - t->second;
+    if (err.cwiseAbs().maxCoeff() > 4) continue;  // a bead in front hides most of it
+    sum2 += err.squaredNorm();
+    ++matched;
+  }
+  ASSERT_GE(matched, 550);
+  const double rms = std::sqrt(sum2 / (2.0 * matched));
+  std::printf("8 colours on wall_noisy.mp4: %zu detections, %d matched, RMS %.3f px per axis\n", r.detections.size(),
+              matched, rms);
+  EXPECT_LE(rms, 0.25);
 }
 
 // While a sighting is open, only windows around its predicted positions are searched (and the

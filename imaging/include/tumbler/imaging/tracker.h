@@ -87,6 +87,7 @@ struct TrackCounters {
   std::int64_t rejected_size = 0;
   std::int64_t rejected_shape = 0;
   std::int64_t rejected_fit = 0;  // localisation failed
+  std::int64_t fragments = 0;     // second detections of one bead (DropFragments), dropped
   std::int64_t detections = 0;
   std::int64_t multi_detection_frames = 0;  // frames with more than one tracer-coloured blob
   std::int64_t off_wall = 0;                // detections the wall camera could not map
