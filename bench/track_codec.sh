@@ -53,8 +53,10 @@ frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream
       ffmpeg -v error -y -i "$VIDEO" $args "$v"
     fi
     t0=$(date +%s.%N)
+    # no --particle-diameter: the detections stay the centroids of the beads' images (the codec's
+    # effect), not moved to the image of their wall points
     "$TUMBLER" track "$v" --wall-camera "$VIDEO.wallcam.json" --rpm 30 --fill 0.3 "${COLORS[@]}" \
-      --particle-diameter 0.002 -o "$W/t$k.h5" -q > /dev/null
+      -o "$W/t$k.h5" -q > /dev/null
     t1=$(date +%s.%N)
     bytes=$(stat -c %s "$v")
     $PY - "$W/t$k.h5" "$VIDEO.truth.csv" "$name" "$bytes" "$fps" "$frames" "$t0" "$t1" <<'EOF'

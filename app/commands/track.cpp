@@ -143,6 +143,7 @@ imaging::TrackRunOptions TrackOptionsOf(const TrackArgs& a, std::string* source_
     calibration::WallCamera cam = calibration::LoadWallCamera(a.wall_camera);
     if (!a.calib.empty()) cam.set_intrinsics(calibration::LoadIntrinsics(a.calib));
     run.wall_camera = cam;
+    run.bead_diameter = a.particle_diameter;  // 0 (not given): detections stay the image centroids
     *source_text = calibration::WallCameraToJson(cam);
     *source_name = a.wall_camera;
   } else if (!a.calib.empty()) {
@@ -352,7 +353,9 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
   cmd.add_option("--fill", a->fill, "Fill fraction by volume, 0..1 (for tau/T(z))");
   cmd.add_option("--diameter", a->diameter, "Sphere inner diameter, m (default: 2 x the wall camera's inner radius)");
   cmd.add_option("--particle-diameter", a->particle_diameter,
-                 "Bead diameter d, m (stored with the passes, so `tumbler compare` can scale dz/d)")
+                 "Bead diameter d, m (stored with the passes, so `tumbler compare` can scale dz/d; with "
+                 "--wall-camera each detection is moved from the bead's image centroid to the image of its "
+                 "wall point, correcting the curved wall's perspective, 0.1-0.3 px toward the image edge)")
       ->check(CLI::Validator(
           [](std::string& v) {
             double d = 0;

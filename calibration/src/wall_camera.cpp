@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -275,6 +276,39 @@ PoseFitSummary FitPose(const Intrinsics& intrinsics, const Shell& shell, const s
   out.rms_px = out.marks_used > 0 ? std::sqrt(sum / out.marks_used) : 0.0;
   if (out.marks_used < 3) out.converged = false;
   return out;
+}
+
+std::optional<Eigen::Vector2d> WallDiskImageOffset(const WallCamera& camera, double z, double phi, double radius,
+                                                   int rim_points) {
+  const double ri = camera.shell().inner_radius;
+  if (!(radius > 0) || !(radius < ri) || rim_points < 8) return std::nullopt;
+  const PixelHit centre = camera.PixelFromWall(z, phi);
+  if (!centre.ok()) return std::nullopt;
+  // The rim: the small circle of the sphere at chord distance `radius` from q, angular radius
+  // theta = 2 asin(radius / 2 Ri) about the unit vector u of q.
+  const Eigen::Vector3d u = MakeWallPoint(ri, z, phi).point_in_tumbler.normalized();
+  const Eigen::Vector3d e1 = u.unitOrthogonal(), e2 = u.cross(e1);
+  const double theta = 2.0 * std::asin(radius / (2.0 * ri));
+  std::vector<Eigen::Vector2d> rim;
+  rim.reserve(static_cast<std::size_t>(rim_points));
+  for (int k = 0; k < rim_points; ++k) {
+    const double t = 2.0 * std::numbers::pi * k / rim_points;
+    const Eigen::Vector3d p = ri * (std::cos(theta) * u + std::sin(theta) * (std::cos(t) * e1 + std::sin(t) * e2));
+    const PixelHit h = camera.PixelFromWall(p.z(), std::atan2(p.x(), -p.y()));
+    if (!h.ok()) return std::nullopt;
+    rim.push_back(h.pixel);
+  }
+  // Area centroid of the rim polygon (shoelace), relative to the centre's pixel for precision.
+  double area2 = 0.0;
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < rim.size(); ++k) {
+    const Eigen::Vector2d a = rim[k] - centre.pixel, b = rim[(k + 1) % rim.size()] - centre.pixel;
+    const double cross = a.x() * b.y() - b.x() * a.y();
+    area2 += cross;
+    c += cross * (a + b);
+  }
+  if (!(std::abs(area2) > 0)) return std::nullopt;
+  return Eigen::Vector2d(c / (3.0 * area2));
 }
 
 }  // namespace tumbler::calibration

@@ -983,8 +983,24 @@ class FrameLoop {
   }
 
   void MapToWall(std::vector<Detection>& dets) {
+    const calibration::WallCamera& cam = *options_.wall_camera;
     for (Detection& d : dets) {
-      const calibration::WallHit h = options_.wall_camera->WallFromPixel({d.x, d.y});
+      calibration::WallHit h = cam.WallFromPixel({d.x, d.y});
+      if (h.ok() && options_.bead_diameter > 0) {
+        // The bead's face on the wall images off its wall point: take the offset where the
+        // centroid maps, then where the corrected point maps (the offset varies slowly).
+        const Eigen::Vector2d seen(d.x, d.y);
+        for (int pass = 0; pass < 2; ++pass) {
+          const std::optional<Eigen::Vector2d> off =
+              calibration::WallDiskImageOffset(cam, h.wall.z, h.wall.phi, 0.5 * options_.bead_diameter);
+          if (!off) break;
+          const calibration::WallHit moved = cam.WallFromPixel(seen - *off);
+          if (!moved.ok()) break;
+          h = moved;
+          d.x = seen.x() - off->x();
+          d.y = seen.y() - off->y();
+        }
+      }
       d.wall_ok = h.ok();
       if (h.ok()) {
         d.z = h.wall.z;

@@ -5,11 +5,16 @@
 // n_m Ri < b < Ro is totally reflected at the inner wall, b > Ro misses the tumbler).
 #include "tumbler/calibration/wall_camera.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <optional>
 #include <random>
+#include <utility>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
@@ -287,6 +292,57 @@ TEST(WallCamera, JsonRoundTripAndErrors) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cam_from_tumbler"), std::string::npos) << e.what();
   }
+}
+
+// The image of a bead's face on the wall (the wall points within r of its wall point) against
+// an independent integration of its coverage: every sub-pixel of a window traced to the wall
+// (WallFromPixel, the forward ray, not the inverse WallDiskImageOffset uses), in the disk or not.
+// The data sample's camera (4 cm sphere, 3 mm acrylic, 320 x 240): the offset is ~0 under the
+// camera and grows toward the image edge, where the area centroid and the centre's pixel part by
+// more than the 0.1 px.
+TEST(WallCamera, WallDiskImageOffsetIsTheCentroidOfTheDisksCoverage) {
+  Shell s;
+  s.inner_radius = 0.02;
+  s.thickness = 0.003;
+  const WallCamera cam = WallCamera::BelowSphere(Intrinsics::Ideal(320, 240, 1.2 * 320), s, 1.2 * 0.04);
+  const double r = 0.001;
+  double largest = 0;
+  for (const auto& [z, phi] :
+       std::vector<std::pair<double, double>>{{0.0, 0.0}, {0.006, 0.2}, {-0.012, -0.4}, {0.011, 0.35}}) {
+    const std::optional<Eigen::Vector2d> off = WallDiskImageOffset(cam, z, phi, r);
+    ASSERT_TRUE(off.has_value()) << z << " " << phi;
+    const PixelHit c = cam.PixelFromWall(z, phi);
+    ASSERT_TRUE(c.ok());
+    const Eigen::Vector3d q = MakeWallPoint(s.inner_radius, z, phi).point_in_tumbler;
+    const int sub = 16;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double n = 0;
+    for (int py = static_cast<int>(c.pixel.y()) - 12; py <= static_cast<int>(c.pixel.y()) + 12; ++py)
+      for (int px = static_cast<int>(c.pixel.x()) - 12; px <= static_cast<int>(c.pixel.x()) + 12; ++px)
+        for (int a = 0; a < sub; ++a)
+          for (int b = 0; b < sub; ++b) {
+            const Eigen::Vector2d pix(px - 0.5 + (a + 0.5) / sub, py - 0.5 + (b + 0.5) / sub);
+            const WallHit h = cam.WallFromPixel(pix);
+            if (h.ok() && (h.wall.point_in_tumbler - q).norm() < r) {
+              sum += pix;
+              n += 1;
+            }
+          }
+    ASSERT_GT(n, 100 * sub * sub);  // a bead of ~14 px across
+    const Eigen::Vector2d integrated = sum / n - c.pixel;
+    EXPECT_NEAR(off->x(), integrated.x(), 0.01) << "z " << z << " phi " << phi;
+    EXPECT_NEAR(off->y(), integrated.y(), 0.01) << "z " << z << " phi " << phi;
+    std::printf("z %+.3f phi %+.2f: offset (%+.3f, %+.3f) px, integrated (%+.3f, %+.3f)\n", z, phi, off->x(), off->y(),
+                integrated.x(), integrated.y());
+    largest = std::max(largest, off->norm());
+    if (z == 0.0 && phi == 0.0) {
+      EXPECT_LT(off->norm(), 1e-3);
+    }
+  }
+  EXPECT_GT(largest, 0.1);
+  // a disk larger than the sphere, or whose rim the camera cannot see: no offset
+  EXPECT_FALSE(WallDiskImageOffset(cam, 0.0, 0.0, 0.05).has_value());
+  EXPECT_FALSE(WallDiskImageOffset(cam, 0.0, 1.55, r).has_value());
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "imaging/synthetic_wall_video.h"
+#include "tumbler/calibration/wall_camera.h"
 #include "tumbler/core/error.h"
 #include "tumbler/core/geometry.h"
 #include "tumbler/imaging/tracker.h"
@@ -243,6 +244,56 @@ TEST(TrackVideo, EightGivenColoursOnTheLossySampleAgreeWithTheRenderersTruth) {
   std::printf("8 colours on wall_noisy.mp4: %zu detections, %d matched, RMS %.3f px per axis\n", r.detections.size(),
               matched, rms);
   EXPECT_LE(rms, 0.25);
+}
+
+// With the wall camera and the bead diameter, a detection is the image of the bead's wall point,
+// not the centroid of its face's image (which the curved wall's perspective shifts by up to
+// ~0.2 px toward the image centre here): on the lossless rendered sample, against the pixel of
+// each tracer's wall point (truth `x, y`), over the beads whose image is whole (the truth's
+// coverage centroid within 0.3 px of that pixel: not cut by the image edge or a bead in front).
+// Measured: 0.039 px RMS per axis with the correction, 0.103 px without (the check can fail).
+TEST(TrackVideo, WallMappedDetectionsAreTheImageOfTheBeadsWallPoint) {
+  const std::string sample = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall.mkv";
+  std::ifstream in(sample + ".truth.csv");
+  ASSERT_TRUE(in.good());
+  std::map<std::pair<std::int64_t, int>, Eigen::Vector2d> centre;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'f') continue;
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    ASSERT_EQ(v.size(), 10u) << line;
+    const Eigen::Vector2d c(v[2], v[3]), coverage(v[6], v[7]);
+    if (v[1] == 1 && (coverage - c).norm() < 0.3) centre[{static_cast<std::int64_t>(v[0]), static_cast<int>(v[9])}] = c;
+  }
+  auto rms = [&](double bead_diameter, int* n) {
+    VideoSource src(sample);
+    TrackRunOptions o = RunOpts(false);
+    o.tracker.tracer_colors = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
+                               {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
+    o.tracker.min_radius = 3.0;
+    o.wall_camera = calibration::LoadWallCamera(sample + ".wallcam.json");
+    o.bead_diameter = bead_diameter;
+    const TrackResult r = TrackVideo(src, o);
+    double sum2 = 0;
+    *n = 0;
+    for (const Detection& d : r.detections) {
+      const auto t = centre.find({d.frame, d.id});
+      if (t == centre.end() || !d.wall_ok) continue;
+      sum2 += (Eigen::Vector2d(d.x, d.y) - t->second).squaredNorm();
+      ++*n;
+    }
+    return *n ? std::sqrt(sum2 / (2.0 * *n)) : NAN;
+  };
+  int n_corrected = 0, n_plain = 0;
+  const double corrected = rms(0.002, &n_corrected), plain = rms(0.0, &n_plain);
+  std::printf("wall.mkv, whole beads: %d detections, RMS %.3f px per axis (image centroid: %.3f)\n", n_corrected,
+              corrected, plain);
+  EXPECT_GE(n_corrected, 30);
+  EXPECT_EQ(n_corrected, n_plain);
+  EXPECT_LE(corrected, 0.05);
+  EXPECT_GT(plain, 0.08);
 }
 
 // While a sighting is open, only windows around its predicted positions are searched (and the

@@ -126,6 +126,16 @@ class WallCamera {
   Shell shell_;
 };
 
+// The image of a bead touching the wall is the image of its face on the wall: the disk of
+// points of the inner surface within `radius` (m, straight-line distance) of its wall point
+// (z, phi), which is how the renderer draws it (render/ wall view). Perspective and refraction
+// through the curved shell put that image's area centroid beside the image of (z, phi) itself,
+// by up to a few tenths of a pixel toward the image edge. Returns the centroid minus
+// PixelFromWall(z, phi) (px), from the disk's rim traced into the image at `rim_points` points;
+// nullopt when a rim point is not visible (the disk reaches the edge of what the camera sees).
+std::optional<Eigen::Vector2d> WallDiskImageOffset(const WallCamera& camera, double z, double phi, double radius,
+                                                   int rim_points = 48);
+
 // --- Pose from marks of known wall position ------------------------------------------------
 
 struct WallMark {

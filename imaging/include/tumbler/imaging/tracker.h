@@ -192,7 +192,11 @@ struct TrackResult {
 struct TrackRunOptions {
   TrackerOptions tracker;
   std::optional<calibration::WallCamera> wall_camera;  // maps detections to (z, phi)
-  std::optional<ComputePassesOptions> passes;          // needs the wall camera
+  // m; > 0 with the wall camera: a detection (the centroid of the bead's image) is moved to
+  // the image of the bead's wall point, the centroid less the perspective offset of a disk of
+  // this diameter on the curved wall (calibration WallDiskImageOffset), before it is mapped
+  double bead_diameter = 0.0;
+  std::optional<ComputePassesOptions> passes;  // needs the wall camera
   // Called every `progress_every` frames with (frames done, frame count hint or -1).
   std::function<void(std::int64_t, std::int64_t)> progress;
   std::int64_t progress_every = 300;
