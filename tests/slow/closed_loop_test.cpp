@@ -313,30 +313,18 @@ calibration::WallCamera PoleCamera(double sign) {
   return calibration::WallCamera(k, pose, shell);
 }
 
-// The residence observer (`method`) on `beads` of the run, their tables merged into one.
+// The residence observer (`method`) on `beads` of the run: one table, each bead's cycles under
+// its id.
 ObservationTable ObservedResidence(const StoreReader& rd, const TumblerKeys& keys, const std::vector<int>& beads,
                                    sim::ResidenceMethod method) {
   std::vector<std::unique_ptr<sim::Observer>> obs;
   sim::ResidenceOptions ro;
   ro.method = method;
-  for (int b : beads) obs.push_back(sim::MakeResidenceObserver(sim::ObserverContext::FromKeys(keys, 0.0, {b}), ro));
+  obs.push_back(sim::MakeResidenceObserver(sim::ObserverContext::FromKeys(keys, 0.0, beads), ro));
   sim::ObserveRunOptions oo;
   oo.skip_before = 0.5 * kT - 0.005;
   const sim::ObserveRunSummary s = sim::ObserveStore(rd, obs, oo);
-  ObservationTable merged;
-  for (std::size_t k = 0; k < beads.size(); ++k) {
-    const ObservationTable& t = s.outputs[k].tables.at(0);
-    if (merged.columns.empty()) {
-      merged = t;
-      continue;
-    }
-    for (std::size_t c = 0; c < merged.columns.size(); ++c) {
-      auto& dst = merged.columns[c].real;
-      const auto& src = t.columns[c].real;
-      dst.insert(dst.end(), src.begin(), src.end());
-    }
-  }
-  return merged;
+  return s.outputs.at(0).tables.at(0);
 }
 
 // A file of `kind` holding one table and the run's tumbler keys.
