@@ -8,7 +8,8 @@
 #   1. `tumbler sim` into $WORK/NAME.h5 with checkpoints; a run that was stopped continues from
 #      its checkpoint (--resume); a finished run is not run again;
 #   2. `tumbler observe` of the stored snapshots after SKIP rotations (the flow's start-up) into
-#      results/paper/NAME.h5 (tables + /meta only);
+#      results/paper/NAME.h5 (tables + /meta only): passes and repose, and residence when the
+#      scene asks for it;
 #   3. `tumbler drift --fold` of it into results/paper/NAME.drift.json;
 #   4. for a scene with [observe] field, `tumbler trajectory` (Fig. 9: 35 rotations from 0.6 mm
 #      below the surface under the axis at z/W = 0.53) into results/paper/NAME.trajectory.h5.
@@ -57,7 +58,9 @@ for name in "${names[@]}"; do
     rpm=$(awk -F= '/^rpm/ {sub(/^[ \t]+/, "", $2); sub(/[ \t#].*/, "", $2); print $2; exit}' "$scene")
     rpm=${rpm:-30}
     skip_s=$(awk -v r="$rpm" -v k="$SKIP" 'BEGIN{printf "%.6g", k*60/r}')
-    "$TUMBLER" observe "$run" -o "$OUT/$name.h5.tmp" --passes --repose --skip-before "$skip_s" --json \
+    residence=()  # the tracers' residence times, when the scene asks for them (Table II)
+    if grep -q '^residence *= *true' "$scene"; then residence=(--residence); fi
+    "$TUMBLER" observe "$run" -o "$OUT/$name.h5.tmp" --passes --repose "${residence[@]}" --skip-before "$skip_s" --json \
       > "$WORK/$name.observe.json"
     mv "$OUT/$name.h5.tmp" "$OUT/$name.h5"
     "$TUMBLER" drift "${OUT#"$ROOT"/}/$name.h5" --fold --region 0.2,0.8 --json > "$OUT/$name.drift.json"  # named relative to the repository
