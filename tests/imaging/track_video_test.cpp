@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,38 @@ std::vector<cv::Mat> Frames(int n, const SyntheticWallOptions& so, const std::ve
   std::vector<cv::Mat> out;
   for (int f = 0; f < n; ++f) out.push_back(RenderWallFrame(so, f, TracersAt(passes, f, so.velocity, Look()), &rng));
   return out;
+}
+
+// The renderer's default tracer colours, in tracer order (render --tracer-color; the samples of
+// data_samples/rendered use them).
+const std::vector<Rgb> kRenderPalette = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
+                                         {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
+
+// One visible tracer image of a rendered sample's VIDEO.truth.csv (columns frame, visible, x, y,
+// z, phi, image_x, image_y, area, tracer): the pixel of its wall point and the centroid of its
+// visible coverage. Throws std::runtime_error on a missing file or a malformed row.
+struct TruthRow {
+  std::int64_t frame = 0;
+  int tracer = 0;
+  Eigen::Vector2d centre, coverage;
+};
+
+std::vector<TruthRow> ReadRenderTruth(const std::string& file) {
+  std::ifstream in(file);
+  if (!in.good()) throw std::runtime_error(file + ": cannot read");
+  std::vector<TruthRow> rows;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'f') continue;
+    std::vector<double> v;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
+    if (v.size() != 10u) throw std::runtime_error(file + ": expected 10 columns in '" + line + "'");
+    if (v[1] != 1) continue;
+    rows.push_back({static_cast<std::int64_t>(v[0]), static_cast<int>(v[9]), Eigen::Vector2d(v[2], v[3]),
+                    Eigen::Vector2d(v[6], v[7])});
+  }
+  return rows;
 }
 
 fs::path Dir(const std::string& name) {
@@ -170,8 +203,7 @@ TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
 // frames only). Each colour found names one tracer (nearer to it than half the way to any other),
 // none twice.
 TEST(TrackVideo, AutoColourFindsAllEightTracersOfTheRenderedSample) {
-  const Rgb palette[] = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
-                         {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
+  const std::vector<Rgb>& palette = kRenderPalette;
   VideoSource src(std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall_noisy.mp4");
   ASSERT_EQ(src.frame_count_hint(), 692);
   TrackerOptions o;
@@ -204,23 +236,12 @@ TEST(TrackVideo, EightGivenColoursOnTheLossySampleAgreeWithTheRenderersTruth) {
   const std::string sample = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall_noisy.mp4";
   VideoSource src(sample);
   TrackRunOptions o = RunOpts(false);
-  o.tracker.tracer_colors = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
-                             {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
+  o.tracker.tracer_colors = kRenderPalette;
   o.tracker.min_radius = 3.0;  // what `tumbler track` uses
   const TrackResult r = TrackVideo(src, o);
-  // truth: frame, visible, x, y, z, phi, image_x, image_y, area, tracer
-  std::ifstream in(sample + ".truth.csv");
-  ASSERT_TRUE(in.good());
   std::map<std::pair<std::int64_t, int>, Eigen::Vector2d> truth;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'f') continue;
-    std::vector<double> v;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
-    ASSERT_EQ(v.size(), 10u) << line;
-    if (v[1] == 1) truth[{static_cast<std::int64_t>(v[0]), static_cast<int>(v[9])}] = Eigen::Vector2d(v[6], v[7]);
-  }
+  for (const TruthRow& t : ReadRenderTruth(sample + ".truth.csv")) truth[{t.frame, t.tracer}] = t.coverage;
+  ASSERT_FALSE(truth.empty());
   double sum2 = 0;
   int matched = 0;
   for (std::size_t i = 0; i < r.detections.size(); ++i) {
@@ -254,24 +275,14 @@ TEST(TrackVideo, EightGivenColoursOnTheLossySampleAgreeWithTheRenderersTruth) {
 // Measured: 0.039 px RMS per axis with the correction, 0.103 px without (the check can fail).
 TEST(TrackVideo, WallMappedDetectionsAreTheImageOfTheBeadsWallPoint) {
   const std::string sample = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall.mkv";
-  std::ifstream in(sample + ".truth.csv");
-  ASSERT_TRUE(in.good());
   std::map<std::pair<std::int64_t, int>, Eigen::Vector2d> centre;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'f') continue;
-    std::vector<double> v;
-    std::stringstream ss(line);
-    for (std::string cell; std::getline(ss, cell, ',');) v.push_back(std::stod(cell));
-    ASSERT_EQ(v.size(), 10u) << line;
-    const Eigen::Vector2d c(v[2], v[3]), coverage(v[6], v[7]);
-    if (v[1] == 1 && (coverage - c).norm() < 0.3) centre[{static_cast<std::int64_t>(v[0]), static_cast<int>(v[9])}] = c;
-  }
+  for (const TruthRow& t : ReadRenderTruth(sample + ".truth.csv"))
+    if ((t.coverage - t.centre).norm() < 0.3) centre[{t.frame, t.tracer}] = t.centre;
+  ASSERT_FALSE(centre.empty());
   auto rms = [&](double bead_diameter, int* n) {
     VideoSource src(sample);
     TrackRunOptions o = RunOpts(false);
-    o.tracker.tracer_colors = {{215, 55, 45},  {40, 170, 60},  {40, 90, 215},  {215, 200, 40},
-                               {200, 50, 190}, {40, 190, 205}, {235, 130, 30}, {120, 50, 200}};
+    o.tracker.tracer_colors = kRenderPalette;
     o.tracker.min_radius = 3.0;
     o.wall_camera = calibration::LoadWallCamera(sample + ".wallcam.json");
     o.bead_diameter = bead_diameter;

@@ -110,27 +110,17 @@ TEST(ObserveResidence, EveryTracerGivesItsOwnCyclesUnderItsId) {
   ctx.tracer_ids = {2, 0};
   const double t_end = 6 * kT, t_fl = 0.08 * kT, gap = 0.5 * kd;
   const double zs[3] = {0.004, -0.009, -0.006};
-  std::vector<synthetic::Path> paths;
+  synthetic::Beads beads;
   for (double z : zs)
-    paths.push_back(synthetic::MakePath(
-        kR, ctx.level, kOmega, z, 0.0, gap, t_fl, [](double) { return 0.0; }, t_end));
+    beads.Add(synthetic::MakePath(
+                  kR, ctx.level, kOmega, z, 0.0, gap, t_fl, [](double) { return 0.0; }, t_end),
+              0);
+  const std::vector<synthetic::Path>& paths = beads.paths;
   ResidenceOptions ro;
   ro.method = ResidenceMethod::kSolidBody;
   auto obs = MakeResidenceObserver(ctx, ro);
   const double dt = obs->sampling().interval;
-  std::vector<double> x(9, 0.0), v(9, 0.0);
-  for (double t = 0; t <= t_end; t += dt) {
-    for (int b = 0; b < 3; ++b) {
-      Eigen::Vector3d p, u;
-      paths[b].At(t, &p, &u);
-      for (int a = 0; a < 3; ++a) x[3 * b + a] = p[a], v[3 * b + a] = u[a];
-    }
-    ObservedFrame f;
-    f.time = t;
-    f.frame.position = x;
-    f.frame.velocity = v;
-    obs->Observe(f);
-  }
+  synthetic::Feed(*obs, beads, dt, t_end);
   const Observations out = obs->Finish();
   ASSERT_EQ(out.tables.size(), 1u);
   const ObservationTable& t = out.tables[0];

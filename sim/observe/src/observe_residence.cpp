@@ -67,12 +67,13 @@ class ResidenceObserver final : public Observer {
   void Observe(const ObservedFrame& of) override {
     const FrameView& f = of.frame;
     const std::size_t n = f.position.size() / 3;
+    for (int id : ctx_.tracer_ids)
+      if (id < 0 || static_cast<std::size_t>(id) >= n)
+        throw InputError(fmt::format("residence: tracer id {} not in a frame of {} particles", id, n));
     if (frames_ == 0) {
       for (std::size_t k = 0; k < ctx_.tracer_ids.size(); ++k) {
-        const int id = ctx_.tracer_ids[k];
-        if (id < 0 || static_cast<std::size_t>(id) >= n)
-          throw InputError(fmt::format("residence: tracer id {} not in a frame of {} particles", id, n));
-        tracer_d_[k] = f.diameter.size() == n ? f.diameter[static_cast<std::size_t>(id)] : ctx_.particle_diameter;
+        const std::size_t id = static_cast<std::size_t>(ctx_.tracer_ids[k]);
+        tracer_d_[k] = f.diameter.size() == n ? f.diameter[id] : ctx_.particle_diameter;
       }
       wall_offset_ = observe_detail::RoughWallOffset(f, ctx_);
     }
@@ -80,7 +81,6 @@ class ResidenceObserver final : public Observer {
     ++frames_;
     for (std::size_t k = 0; k < ctx_.tracer_ids.size(); ++k) {
       const std::size_t id = static_cast<std::size_t>(ctx_.tracer_ids[k]);
-      if (id >= n) throw InputError(fmt::format("residence: tracer id {} not in a frame of {} particles", id, n));
       if (!bed_.Known(id)) continue;
       const double x = f.position[3 * id], y = f.position[3 * id + 1], z = f.position[3 * id + 2];
       const bool in = o_.method == ResidenceMethod::kWall
