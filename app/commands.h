@@ -1,5 +1,7 @@
 #pragma once
 // Every subcommand's attach function; the table that registers them is in main.cpp.
+#include <string>
+
 #include "command.h"
 
 namespace tumbler::app {
@@ -26,5 +28,11 @@ Action AttachFitMaterial(CLI::App& cmd, const GlobalFlags& flags);  // commands/
 // and the action re-runs the whole command line in `tumbler-vision` beside /proc/self/exe
 // (execv: same stdout, stderr and exit code): flags.command_line. vision_forward.cpp.
 Action AttachInVision(CLI::App& cmd, const GlobalFlags& flags);
+
+// In `tumbler-vision`, first thing: "" when it runs on its own or was handed the command line by
+// the `tumbler` of its own build (same commit); otherwise the one-line error naming both commits (a
+// `tumbler` copied or installed beside an older tumbler-vision would run old imaging code without
+// a word). vision_forward.cpp.
+std::string HandOverMismatch();
 
 }  // namespace tumbler::app

@@ -75,6 +75,9 @@ int Fail(const std::string& line, int code, bool json) {
 }
 
 int Main(int argc, char** argv, bool json_asked) {
+#ifdef TUMBLER_APP_VISION
+  if (const std::string stale = HandOverMismatch(); !stale.empty()) return Fail(stale, 2, json_asked);
+#endif
   CLI::App app{
       "tumbler: measure granular tumbler experiments, run the matched DEM simulation, compare.\n"
       "All quantities are SI (m, s, kg, rad) unless an option says otherwise.",

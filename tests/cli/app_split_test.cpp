@@ -98,4 +98,27 @@ TEST(CliAppSplit, MissingVisionBinaryIsOneClearLine) {
   fs::remove_all(dir);
 }
 
+// A tumbler-vision handed the command line by the `tumbler` of another build (an old copy left
+// beside a new tumbler: the imaging commands would run old code without a word) refuses in one
+// line naming both commits, exit 2, stdout empty; handed over by its own build it runs.
+TEST(CliAppSplit, VisionBinaryOfAnotherBuildRefusesTheHandOver) {
+  const fs::path vision = fs::path(TUMBLER_BIN).parent_path() / "tumbler-vision";
+  const fs::path out = kTmp / ("stale_out_" + std::to_string(::getpid())),
+                 err = kTmp / ("stale_err_" + std::to_string(::getpid()));
+  const int status = std::system(("TUMBLER_HANDED_OVER_BY_COMMIT=0123456789ab '" + vision.string() +
+                                  "' track --help >'" + out.string() + "' 2>'" + err.string() + "'")
+                                     .c_str());
+  EXPECT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 2);
+  const std::string e = tumbler::testing::Slurp(err);
+  EXPECT_EQ(LineCount(e), 1) << e;
+  EXPECT_NE(e.find("0123456789ab"), std::string::npos) << e;
+  EXPECT_NE(e.find("another build"), std::string::npos) << e;
+  EXPECT_TRUE(tumbler::testing::Slurp(out).empty());
+  fs::remove(out);
+  fs::remove(err);
+  // Through `tumbler` (its own commit handed over) the same command runs.
+  EXPECT_EQ(RunCli("track --help").exit_code, 0);
+}
+
 }  // namespace
