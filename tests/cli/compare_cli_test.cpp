@@ -195,6 +195,39 @@ TEST(CompareCli, EmptySideIsReported) {
   EXPECT_TRUE(fs::exists(dir / "r_figures" / "drift.png"));
 }
 
+// The main job's comparison (scripts/main_job.sh): the rendered 8-tracer sample video of the 4 cm
+// tumbler (data_samples/rendered/wall_noisy.mp4, 24 rotations: 73 passes) tracked as the main
+// job tracks it, against a 2-rotation run of the same tumbler (data_samples/sphere_band.toml):
+// the drift is compared bin by bin on at least 8 bins of 1.25 d with at least 2 passes on both
+// sides (10 measured; 7 with the 12-rotation sample, whose 27 passes the check rejects). ~35 s.
+TEST(CompareCli, TheMainJobsSampleIsComparedOnAtLeastEightBins) {
+  const fs::path dir = Dir("main_job");
+  const std::string r = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/";
+  std::string colours;  // the renderer's tracer colours, from its truth
+  for (const auto& t : nlohmann::json::parse(Slurp(r + "wall_noisy.mp4.truth.json"))["tracers"]) {
+    const auto& c = t["rgb"];
+    colours += " --tracer-color " + std::to_string(c[0].get<int>()) + "," + std::to_string(c[1].get<int>()) + "," +
+               std::to_string(c[2].get<int>());
+  }
+  const CliResult track = RunCli("track '" + r + "wall_noisy.mp4' --wall-camera '" + r +
+                                 "wall_noisy.mp4.wallcam.json' --rpm 30 --fill 0.3" + colours +
+                                 " --particle-diameter 0.002 -o " + Q(dir / "tracks.h5") + " -q");
+  ASSERT_EQ(track.exit_code, 0) << track.err;
+  const CliResult sim = RunCli("sim '" + std::string(TUMBLER_SOURCE_DIR) + "/data_samples/sphere_band.toml' -o " +
+                               Q(dir / "sim.h5") + " --threads 1 -q");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const CliResult c = RunCli("compare " + Q(dir / "tracks.h5") + " " + Q(dir / "sim.h5") + " -o " +
+                             Q(dir / "report.html") + " --no-figures --json");
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  const auto j = nlohmann::json::parse(c.out);
+  EXPECT_TRUE(j["same_tumbler"].get<bool>());
+  EXPECT_GE(j["bins_compared"].get<int>(), 8) << j["summary"];
+  for (const auto& b : j["bins"]) {
+    EXPECT_GE(b["n_experiment"].get<int>(), 2);
+    EXPECT_GE(b["n_simulation"].get<int>(), 2);
+  }
+}
+
 TEST(CompareCli, UnreadableFilesExitTwoWithOneLine) {
   const fs::path dir = Dir("bad");
   WritePaperLikePair(dir / "EXP.h5", dir / "SIM.h5");

@@ -199,36 +199,64 @@ TEST(TrackVideo, GlobPatternAndAutoColourWithALateTracer) {
 // The rendered H.264 sample with 8 tracers (data_samples/rendered; the renderer's palette below):
 // the automatic finder tells apart tracers of neighbouring hues that the lossy chroma smears into
 // one another (it found 3 of the 8 when its hue clusters grew over every populated bin), and finds
-// the cyan tracer that first shows at frame 407 of 692 (missed while it looked at the first 300
-// frames only). Each colour found names one tracer (nearer to it than half the way to any other),
-// none twice.
+// the cyan tracer that first shows at frame 407 of 1412 (missed while it looked at the first 300
+// frames only). Each colour found is nearest one tracer, none twice, and tracking with the colours
+// found keeps identities: against the renderer's truth, >= 90 % of all detections and >= 2/3 of
+// each colour's lie within 4 px of that colour's own tracer (measured 91 %; the cyan colour's
+// 72 %, as it also takes codec-smeared pixels of its neighbours; with the colours given 97 %).
+// A found colour need not sit close to the palette's: the finder's blue lies farther from the
+// renderer's blue than half the distance to blue's nearest other tracer colour (the check this
+// test made while the sample was 692 frames long), yet 170 of its 178 detections are on blue.
 TEST(TrackVideo, AutoColourFindsAllEightTracersOfTheRenderedSample) {
   const std::vector<Rgb>& palette = kRenderPalette;
-  VideoSource src(std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall_noisy.mp4");
-  ASSERT_EQ(src.frame_count_hint(), 692);
-  TrackerOptions o;
+  const std::string sample = std::string(TUMBLER_SOURCE_DIR) + "/data_samples/rendered/wall_noisy.mp4";
+  VideoSource src(sample);
+  ASSERT_EQ(src.frame_count_hint(), 1412);
+  TrackRunOptions o = RunOpts(false);
+  o.tracker.min_radius = 3.0;  // what `tumbler track` uses
   int examined = 0;
-  const std::vector<Rgb> found = FindTracerColors(src, o, nullptr, &examined);
-  EXPECT_EQ(examined, o.auto_color_frames);
-  EXPECT_EQ(found.size(), 8u);
-  std::vector<int> seen(8, 0);
-  for (const Rgb& c : found) {
+  const std::vector<Rgb> found = FindTracerColors(src, o.tracker, nullptr, &examined);
+  EXPECT_EQ(examined, o.tracker.auto_color_frames);
+  ASSERT_EQ(found.size(), 8u);
+  std::vector<int> own(found.size()), seen(8, 0);  // the tracer each found colour names
+  for (std::size_t i = 0; i < found.size(); ++i) {
     int best = 0;
     for (int k = 1; k < 8; ++k)
-      if (ColorDistance(c, palette[k]) < ColorDistance(c, palette[best])) best = k;
-    double other = 1e9;
-    for (int k = 0; k < 8; ++k)
-      if (k != best) other = std::min(other, ColorDistance(palette[best], palette[k]));
-    EXPECT_LT(ColorDistance(c, palette[best]), 0.5 * other)
-        << c[0] << "," << c[1] << "," << c[2] << " is not clearly tracer " << best;
+      if (ColorDistance(found[i], palette[k]) < ColorDistance(found[i], palette[best])) best = k;
+    own[i] = best;
     ++seen[static_cast<std::size_t>(best)];
   }
-  for (int k = 0; k < 8; ++k) EXPECT_LE(seen[static_cast<std::size_t>(k)], 1) << "tracer " << k << " found twice";
+  for (int k = 0; k < 8; ++k) EXPECT_EQ(seen[static_cast<std::size_t>(k)], 1) << "tracer " << k;
+
+  VideoSource again(sample);
+  const TrackResult r = TrackVideo(again, o);
+  ASSERT_TRUE(r.tracer_color_auto);
+  std::map<std::pair<std::int64_t, int>, Eigen::Vector2d> truth;
+  for (const TruthRow& t : ReadRenderTruth(sample + ".truth.csv")) truth[{t.frame, t.tracer}] = t.coverage;
+  std::vector<int> right(found.size(), 0), all(found.size(), 0);
+  for (const Detection& d : r.detections) {
+    ASSERT_LT(d.id, static_cast<int>(found.size()));
+    const auto id = static_cast<std::size_t>(d.id);
+    ++all[id];
+    const auto t = truth.find({d.frame, own[id]});
+    right[id] += t != truth.end() && (Eigen::Vector2d(d.x, d.y) - t->second).norm() < 4.0;
+  }
+  int n_right = 0, n_all = 0;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    std::printf("found %.0f,%.0f,%.0f -> tracer %d: %d of %d detections on it\n", found[i][0], found[i][1], found[i][2],
+                own[i], right[i], all[i]);
+    EXPECT_GE(3 * right[i], 2 * all[i]) << "colour " << i << " (tracer " << own[i] << ")";
+    n_right += right[i];
+    n_all += all[i];
+  }
+  EXPECT_GE(n_all, 1300);
+  EXPECT_GE(10 * n_right, 9 * n_all);
 }
 
 // The 8 colours given, on the same lossy sample (H.264, 4:2:0 at 315 kbit/s, noise, shading),
 // against the renderer's truth (the centroid of each tracer's visible coverage, per frame):
-// every tracer located to <= 0.25 px RMS per axis (measured 0.21), and one detection per bead.
+// every tracer located to <= 0.25 px RMS per axis (measured 0.22 over 1,386 detections), and one
+// detection per bead.
 // The check can fail: before a bead's colour blob split by the codec counted as two detections
 // and lone codec pixels of a neighbouring tracer's colour cut holes into a bead's channel, the
 // RMS was 0.40 px, with 20 second detections of a bead within its radius.
@@ -260,7 +288,7 @@ TEST(TrackVideo, EightGivenColoursOnTheLossySampleAgreeWithTheRenderersTruth) {
     sum2 += err.squaredNorm();
     ++matched;
   }
-  ASSERT_GE(matched, 550);
+  ASSERT_GE(matched, 1300);
   const double rms = std::sqrt(sum2 / (2.0 * matched));
   std::printf("8 colours on wall_noisy.mp4: %zu detections, %d matched, RMS %.3f px per axis\n", r.detections.size(),
               matched, rms);
