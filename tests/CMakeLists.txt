@@ -96,6 +96,7 @@ tumbler_test_suite(render unit
   SOURCES
   end_view_test.cpp
   render_test.cpp
+  tracer_size_test.cpp
   tracers_test.cpp
   video_disk_full_test.cpp
   LIBS tumbler::render tumbler::sim tumbler::imaging tumbler::core ${OpenCV_LIBS} fmt::fmt)

@@ -41,6 +41,7 @@ struct TrackArgs {
   double fill = 0.0;
   double diameter = 0.0;
   double particle_diameter = 0.0;  // m; 0 = not given
+  double tracer_diameter = 0.0;    // m; 0 = the particle diameter
   double fps = 0.0;
   std::string method = "disk";
   double min_radius = 3.0;
@@ -143,7 +144,9 @@ imaging::TrackRunOptions TrackOptionsOf(const TrackArgs& a, std::string* source_
     calibration::WallCamera cam = calibration::LoadWallCamera(a.wall_camera);
     if (!a.calib.empty()) cam.set_intrinsics(calibration::LoadIntrinsics(a.calib));
     run.wall_camera = cam;
-    run.bead_diameter = a.particle_diameter;  // 0 (not given): detections stay the image centroids
+    // The tracer's own size sets its image's perspective offset (0, neither given: detections
+    // stay the image centroids).
+    run.bead_diameter = a.tracer_diameter > 0 ? a.tracer_diameter : a.particle_diameter;
     *source_text = calibration::WallCameraToJson(cam);
     *source_name = a.wall_camera;
   } else if (!a.calib.empty()) {
@@ -151,6 +154,8 @@ imaging::TrackRunOptions TrackOptionsOf(const TrackArgs& a, std::string* source_
     *source_text = Slurp(a.calib);
     *source_name = a.calib;
   }
+  if (a.tracer_diameter > 0 && !run.wall_camera)
+    throw InputError("--tracer-diameter: the perspective correction needs --wall-camera WALLCAM.json");
   if (a.rpm != 0 || a.fill != 0) {
     if (!run.wall_camera)
       throw InputError("--rpm/--fill: passes need --wall-camera WALLCAM.json to map sightings to z");
@@ -190,6 +195,8 @@ nlohmann::json TrackJson(const TrackArgs& a, const imaging::TrackRunOptions& run
   j["tracers"] = tracers;
   j["chroma_noise"] = r.chroma_noise;
   j["wall_mapping"] = run.wall_camera.has_value();
+  // m: the disk whose curved-wall perspective each detection was corrected for (0: none).
+  j["wall_point_bead_diameter"] = run.wall_camera ? run.bead_diameter : 0.0;
   nlohmann::json dets = nlohmann::json::array();
   for (const auto& d : r.detections) {
     nlohmann::json e = {{"frame", d.frame}, {"id", d.id}, {"x", d.x}, {"y", d.y}};
@@ -332,6 +339,18 @@ int RunTrack(const TrackArgs& a, const GlobalFlags& flags) {
   return 0;
 }
 
+// A diameter option's check: a finite number > 0 (m), with a short message (CLI11's own range
+// check prints the bound, DBL_MAX, with all its digits).
+CLI::Validator PositiveDiameter() {
+  return CLI::Validator(
+      [](std::string& v) {
+        double d = 0;
+        return CLI::detail::lexical_cast(v, d) && d > 0 && std::isfinite(d) ? std::string()
+                                                                            : "expected a diameter > 0 (m), got " + v;
+      },
+      "POSITIVE");
+}
+
 }  // namespace
 
 Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
@@ -356,14 +375,12 @@ Action AttachTrack(CLI::App& cmd, const GlobalFlags& flags) {
                  "Bead diameter d, m (stored with the passes, so `tumbler compare` can scale dz/d; with "
                  "--wall-camera each detection is moved from the bead's image centroid to the image of its "
                  "wall point, correcting the curved wall's perspective, 0.1-0.3 px toward the image edge)")
-      ->check(CLI::Validator(
-          [](std::string& v) {
-            double d = 0;
-            return CLI::detail::lexical_cast(v, d) && d > 0 && std::isfinite(d)
-                       ? std::string()
-                       : "expected a diameter > 0 (m), got " + v;
-          },
-          "POSITIVE"));
+      ->check(PositiveDiameter());
+  cmd.add_option("--tracer-diameter", a->tracer_diameter,
+                 "Tracer bead diameter, m, when it differs from the bed's --particle-diameter (e.g. the paper's "
+                 "3 mm tracer among 2 mm beads): the size of the disk whose curved-wall perspective is corrected "
+                 "(default: --particle-diameter); needs --wall-camera")
+      ->check(PositiveDiameter());
   cmd.add_option("--fps", a->fps, "Frame rate override, frames/s (default: the video's; 30 for image sequences)");
   cmd.add_option("--method", a->method,
                  "Sub-pixel localisation: disk (bead coverage centroid) | centroid | gaussian | radial-symmetry")

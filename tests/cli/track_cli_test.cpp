@@ -190,6 +190,42 @@ TEST(TrackCli, BadInputsExitTwoWithOneLine) {
   r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --rpm 10 --fill 0.3");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--wall-camera"), std::string::npos) << r.err;
+  r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --tracer-diameter 0.003 -q");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(LineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--tracer-diameter"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--wall-camera"), std::string::npos) << r.err;
+  r = RunCli("track '" + (kSample / "wall.mp4").string() + "' --tracer-diameter -3 -q");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(LineCount(r.err), 1) << r.err;
+  EXPECT_LT(r.err.size(), 300u) << r.err;
+}
+
+// --tracer-diameter (a tracer larger than the bed's beads) sets the disk whose curved-wall
+// perspective each detection is corrected for; without it --particle-diameter does. The size
+// matters (tests/render/tracer_size_test.cpp: 3 mm tracers 0.005 px corrected for 3 mm, 0.10
+// for 2 mm): the detections move with it.
+TEST(TrackCli, TracerDiameterSetsTheWallPointCorrection) {
+  const std::string r = (fs::path(TUMBLER_SOURCE_DIR) / "data_samples" / "rendered").string() + "/";
+  auto run = [&](const std::string& extra) {
+    const CliResult c =
+        RunCli("track '" + r + "wall.mkv' --wall-camera '" + r +
+               "wall.mkv.wallcam.json' --tracer-color 40,170,60 --particle-diameter 0.002" + extra + " --json -q");
+    EXPECT_EQ(c.exit_code, 0) << c.err;
+    return nlohmann::json::parse(c.out);
+  };
+  const auto bed = run(""), large = run(" --tracer-diameter 0.003");
+  EXPECT_DOUBLE_EQ(bed["wall_point_bead_diameter"].get<double>(), 0.002);
+  EXPECT_DOUBLE_EQ(large["wall_point_bead_diameter"].get<double>(), 0.003);
+  ASSERT_EQ(bed["detections"].size(), large["detections"].size());
+  ASSERT_GT(bed["detections"].size(), 10u);
+  double moved = 0;
+  for (std::size_t i = 0; i < bed["detections"].size(); ++i)
+    moved = std::max(moved,
+                     std::hypot(bed["detections"][i]["x"].get<double>() - large["detections"][i]["x"].get<double>(),
+                                bed["detections"][i]["y"].get<double>() - large["detections"][i]["y"].get<double>()));
+  EXPECT_GT(moved, 0.02);
+  EXPECT_LT(moved, 1.0);
 }
 
 }  // namespace
