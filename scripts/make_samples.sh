@@ -7,8 +7,8 @@
 #   scripts/make_samples.sh [RUN.h5] [OUT_DIR]
 #
 # RUN.h5: a run of data_samples/sphere_sample.toml (4 cm sphere, 30 % fill, 2 mm beads, band,
-# 8 tracers, 30 rpm, 12 rotations, snapshots at 30 fps). Without it the scene is simulated first
-# (about 15-25 min on 2 idle cores) into $WORK (default: a temporary folder).
+# 8 tracers, 30 rpm, 24 rotations, snapshots at 30 fps). Without it the scene is simulated first
+# (about 6 min on one core) into $WORK (default: a temporary folder).
 # OUT_DIR defaults to data_samples/rendered. TUMBLER (default build/release/app/tumbler) is the
 # binary; CLEAN_FRAMES (default 30:90) the snapshots of the short clean FFV1 clip, WALL_FRAMES
 # (default 30:, i.e. from 1 s after the rotation start to the end) those of the long H.264 video
@@ -58,7 +58,7 @@ q render "$RUN" --view top --rotations 0,1,2,5,10 -o "top_rot_%03d.png" > "resul
 RIM=$(/usr/bin/env python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['rim_diameter_m'])" "top_rot_000.png.truth.json" 2>/dev/null || echo 0.046)
 q band top_rot_*.png --diameter "$RIM" > "results/band_top.json"
 
-# (c) gelatin sections through the axis (x = 0) and 5 mm off it, after 10 rotations.
+# (c) gelatin sections through the axis (x = 0) and 5 mm off it, at the run's end (its last snapshot).
 for X in 0 0.005; do
   q render "$RUN" --view section --frames -1 --plane-x "$X" -o "section_x$X.png" > "results/render_section_x$X.json"
   CUT=$(/usr/bin/env python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['cut_diameter_m'])" "section_x$X.png.truth.json" 2>/dev/null || echo 0.04)
