@@ -64,13 +64,7 @@ void WriteRun(const fs::path& file, const std::vector<Frame>& frames) {
 
 // Rotates a frame rigidly about the z axis by angle a (the wall's motion in the fixed bed).
 Frame Rotated(const Frame& f, double a, std::int64_t step) {
-  Frame g = f;
-  const double c = std::cos(a), s = std::sin(a);
-  for (std::size_t i = 0; i < g.particles(); ++i) {
-    const double x = f.position[3 * i], y = f.position[3 * i + 1];
-    g.position[3 * i] = c * x - s * y;
-    g.position[3 * i + 1] = s * x + c * y;
-  }
+  Frame g = render::testing::RotatedAboutAxis(f, a);
   g.step = step;
   g.time = step * kDt;
   return g;

@@ -18,6 +18,19 @@ inline void AddParticle(Frame* f, const Eigen::Vector3d& c, double d, int specie
   f->species.push_back(species);
 }
 
+// The frame turned rigidly about the z axis (the tumbler's axis) by angle a: the wall's motion in
+// the fixed bed.
+inline Frame RotatedAboutAxis(const Frame& f, double a) {
+  Frame g = f;
+  const double c = std::cos(a), s = std::sin(a);
+  for (std::size_t i = 0; i < g.particles(); ++i) {
+    const double x = f.position[3 * i], y = f.position[3 * i + 1];
+    g.position[3 * i] = c * x - s * y;
+    g.position[3 * i + 1] = s * x + c * y;
+  }
+  return g;
+}
+
 // Wall point direction of (z, phi) scaled to radius rho: (r sin phi, -r cos phi, z) with
 // r = sqrt(rho^2 - z^2) (same convention as calibration::MakeWallPoint).
 inline Eigen::Vector3d OnSphere(double rho, double z, double phi) {

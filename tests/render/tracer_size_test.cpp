@@ -27,6 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using testing::AddParticle;
 using testing::OnSphere;
+using testing::RotatedAboutAxis;
 using testing::WallLayer;
 
 constexpr double kRi = 0.02, kBed = 0.002, kTracer = 0.003;
@@ -54,17 +55,6 @@ Frame LayerWithLargeTracers() {
   return f;
 }
 
-Frame Rotated(const Frame& f, double a) {
-  Frame g = f;
-  const double c = std::cos(a), s = std::sin(a);
-  for (std::size_t i = 0; i < g.particles(); ++i) {
-    const double x = f.position[3 * i], y = f.position[3 * i + 1];
-    g.position[3 * i] = c * x - s * y;
-    g.position[3 * i + 1] = s * x + c * y;
-  }
-  return g;
-}
-
 TEST(TracerSize, WallPointCorrectionUsesTheTracersOwnDiameter) {
   const fs::path dir = fs::path(TUMBLER_TEST_TMP) / "render_tracer_size";
   fs::create_directories(dir);
@@ -79,7 +69,7 @@ TEST(TracerSize, WallPointCorrectionUsesTheTracersOwnDiameter) {
     VideoOutput video(file.string(), 30, 320, 240);
     for (int k = 0; k < kFrames; ++k) {
       std::vector<TracerTruth> t;
-      video.Write(renderer.RenderAll(Rotated(base, 0.01 * k), k, &t));
+      video.Write(renderer.RenderAll(RotatedAboutAxis(base, 0.01 * k), k, &t));
       truth.push_back(t);
     }
     video.Commit();

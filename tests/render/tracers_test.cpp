@@ -25,6 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::OnSphere;
+using testing::RotatedAboutAxis;
 using testing::WallLayer;
 
 constexpr double kRi = 0.02, kD = 0.002;
@@ -55,17 +56,6 @@ Frame EightTracerLayer() {
   return f;
 }
 
-Frame Rotated(const Frame& f, double a) {
-  Frame g = f;
-  const double c = std::cos(a), s = std::sin(a);
-  for (std::size_t i = 0; i < g.particles(); ++i) {
-    const double x = f.position[3 * i], y = f.position[3 * i + 1];
-    g.position[3 * i] = c * x - s * y;
-    g.position[3 * i + 1] = s * x + c * y;
-  }
-  return g;
-}
-
 struct Video {
   fs::path file;
   std::vector<std::vector<TracerTruth>> truth;  // per frame, per tracer
@@ -86,7 +76,7 @@ const Video& EightTracerVideo() {
     VideoOutput video(out.file.string(), 30, 320, 240);
     for (int k = 0; k < kFrames; ++k) {
       std::vector<TracerTruth> t;
-      video.Write(renderer.RenderAll(Rotated(base, 0.012 * k), k, &t));
+      video.Write(renderer.RenderAll(RotatedAboutAxis(base, 0.012 * k), k, &t));
       out.truth.push_back(t);
     }
     video.Commit();
