@@ -15,13 +15,19 @@
 # comparison, at equal CPU. With SPEED_TWINS (default "0.9,0.6 0.8,0.9"), high-friction twins
 # fitted over friction=0.6:1.0 (5x3) twice: from the drift and the repose angle alone, and with the
 # surface beads' downhill speed as well (the observable that separates restitution from friction
-# where the angle alone cannot).
+# where the angle alone cannot). With WALL_TWINS (default "0.5,0.6,0.3:0.7 0.8,0.85,0.6:1.0":
+# mu,e,friction range), each twin once more as a camera sees it: a run with 8 tracer beads,
+# WALL_ROTATIONS (default 16) rotations filmed through the wall at 30 fps (`tumbler render --view
+# wall`, shading, noise), tracked by `tumbler track` (its passes: the drift and the tracers' wall
+# cycle), and its end views measured by `tumbler repose`; fitted over that friction range x
+# restitution 0.4:0.95 (5x3) from the drift and the photos' angle, then with the wall cycle too.
 #
 # Knobs: W (work dir, default /tmp/tumbler-fit-material-twin; runs are cached there, so a rerun
 #        costs nothing), TUMBLER (binary), THREADS (per run, default 1), BUDGETS (default
 #        "3x1.5 3x3 5x1.5 5x3": levels x rotations), TWINS (default "0.5,0.6 0.8,0.85": mu,e),
 #        SEARCHES, SEARCH_BUDGETS (above; SEARCH_BUDGETS="" skips the comparison), SPEED_TWINS
-#        ("" skips them). The rows above SPEED_TWINS fit the drift and the repose angle only.
+#        ("" skips them), WALL_TWINS, WALL_ROTATIONS (above; WALL_TWINS="" skips them). The rows
+#        above SPEED_TWINS fit the drift and the repose angle only.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 TUMBLER="${TUMBLER:-$ROOT/build/release/app/tumbler}"
@@ -33,10 +39,12 @@ RENDERED=${RENDERED:-"5x3"}
 SEARCHES=${SEARCHES:-"bobyqa nelder-mead"}
 SEARCH_BUDGETS=${SEARCH_BUDGETS-"3x3 5x3"}
 SPEED_TWINS=${SPEED_TWINS-"0.9,0.6 0.8,0.9"}
+WALL_TWINS=${WALL_TWINS-"0.5,0.6,0.3:0.7 0.8,0.85,0.6:1.0"}
+WALL_ROTATIONS=${WALL_ROTATIONS:-16}
 OUT=${OUT:-$W}
 SCENE="$ROOT/bench/fit_material_scene.toml"
 PY=/usr/bin/python3
-[ "${1:-}" = "--help" ] && { sed -n 2,29p "$0"; exit 0; }
+[ "${1:-}" = "--help" ] && { sed -n 2,30p "$0"; exit 0; }
 [ -x "$TUMBLER" ] || { echo "fit_material_twin: no tumbler binary at $TUMBLER" >&2; exit 2; }
 mkdir -p "$W" "$OUT"
 rows="$W/rows.jsonl"
@@ -121,6 +129,44 @@ for twin in $SPEED_TWINS; do
     row "$out" "$mu" "$e" 5 3 simulation factorial "$families"
   done
 done
+filmed() {  # filmed MU E: the twin filmed through the wall and end on, tracked and measured (cached)
+  local tag="mu$1_e$2_wall$WALL_ROTATIONS"
+  local dir="$W/exp_$tag"
+  if [ ! -f "$dir/repose.h5" ]; then
+    mkdir -p "$dir"
+    sed -e "s/^friction = .*/friction = $1/" -e "s/^restitution = .*/restitution = $2/" \
+      -e "s/^seed = .*/seed = 424242/" -e "s/^rotations = .*/rotations = $WALL_ROTATIONS/" \
+      -e "s/^snapshot_interval = .*/snapshot_interval = 0.0333333333333333/" \
+      -e "s/^diameter = 0.002$/diameter = 0.002\ntracer_diameter = 0.002\ntracers = 8/" "$SCENE" > "$dir/truth.toml"
+    "$TUMBLER" sim "$dir/truth.toml" -o "$dir/run.h5" --threads "$THREADS" -q > /dev/null
+    (cd "$dir" && "$TUMBLER" render run.h5 --view wall --frames 30: --width 320 --height 240 --shading --noise 2 \
+      --vignetting 0.2 -o wall.mp4 -q > /dev/null)
+    local colors
+    colors=$("$PY" -c "import json,sys; print(' '.join('--tracer-color %g,%g,%g' % tuple(t['rgb']) for t in json.load(open(sys.argv[1]))['tracers']))" "$dir/wall.mp4.truth.json")
+    local rpm
+    rpm=$(awk -F= '/^rpm/ {sub(/^[ \t]+/, "", $2); sub(/[ \t#].*/, "", $2); print $2; exit}' "$SCENE")
+    # shellcheck disable=SC2086
+    "$TUMBLER" track "$dir/wall.mp4" --wall-camera "$dir/wall.mp4.wallcam.json" --rpm "$rpm" --fill 0.3 $colors \
+      --particle-diameter 0.002 -o "$dir/tracks.h5" --json -q > "$dir/track.json"
+    mkdir -p "$dir/end"
+    "$TUMBLER" render "$dir/run.h5" --view end --frames 10: --width 320 --height 320 -o "$dir/end/end_%03d.png" -q > /dev/null
+    "$TUMBLER" repose "$dir"/end/end_*.png --diameter 0.03 --fill 0.3 --rpm "$rpm" --particle-diameter 0.002 \
+      --interval 0.0333333333333333 -o "$dir/repose.h5" -q > /dev/null
+    rm -rf "$dir/end" "$dir/run.h5" "$dir/run.xdmf"  # the pictures' measurements stay, the bulk goes
+  fi
+  echo "$dir"
+}
+for twin in $WALL_TWINS; do
+  IFS=, read -r mu e range <<< "$twin"
+  dir=$(filmed "$mu" "$e")
+  for families in drift,repose drift,repose,wall_cycle; do
+    out="$W/fit_mu${mu}_e${e}_filmed_${families//,/_}.json"
+    "$TUMBLER" fit-material "$dir/tracks.h5" "$dir/repose.h5" --scene "$SCENE" --vary "friction=$range" \
+      --vary restitution=0.4:0.95 --levels 5 --rotations 3 --threads "$THREADS" --cache "$W/runs" -o "$out" \
+      --report "${out%.json}.html" --observables "$families" -q > /dev/null
+    row "$out" "$mu" "$e" 5 3 filmed factorial "$families"
+  done
+done
 "$PY" - "$rows" "$OUT/fit_material_twin.json" "$OUT/fit_material_twin.png" <<'PYEOF'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
@@ -140,6 +186,8 @@ for r in rows:
     obs = f"{r['observables']} ({'+ surface speed' if 'surface_speed' in r['families'] else r['families'].replace(',', ', ')})"
     if r["experiment"] == "rendered":
         obs = f"{r['observables']} (repose from photos)"
+    if r["experiment"] == "filmed":
+        obs = f"{r['observables']} (tracked drift, repose from photos{', wall cycle' if 'wall_cycle' in r['families'] else ''})"
     print(f"| {t['friction']}, {t['restitution']} | {r['experiment']} | {r['method']} | {fr[0]:g}-{fr[1]:g} | {r['levels']} x {r['rotations']:g} | {r['runs']} | "
           f"{r['cpu_seconds']:.0f} | {obs} | {cell(r['parameters']['friction'], t)} | {cell(r['parameters']['restitution'], t)} | {best} |")
 import matplotlib

@@ -31,6 +31,7 @@ tumbler_test_suite(core unit
   stats_test.cpp
   step_time_test.cpp
   store_test.cpp
+  wall_cycle_test.cpp
   LIBS tumbler::core tumbler_hdf5 fmt::fmt)
 tumbler_test_suite(calibration unit
   SOURCES

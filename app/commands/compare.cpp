@@ -129,6 +129,19 @@ nlohmann::json CompareJson(const report::Comparison& c, const report::ReportSumm
   j["bins"] = BinsJson(c);
   const nlohmann::json res = ResidenceJson(c);
   if (!res.is_null()) j["residence"] = res;
+  nlohmann::json wall = nlohmann::json::object();  // the cycle at the equator from the passes, in T
+  for (const report::SideAnalysis* side : {&c.experiment, &c.simulation})
+    if (side->wall_cycle)
+      wall[side->role] = {{"cycle_equator_over_T", JsonNumber(side->wall_cycle->cycle_equator_over_T)},
+                          {"offset_over_T", JsonNumber(side->wall_cycle->offset_over_T)},
+                          {"se_over_T", JsonNumber(side->wall_cycle->se_over_T)},
+                          {"intervals", side->wall_cycle->intervals},
+                          {"beads", side->wall_cycle->beads}};
+  if (c.wall_cycle)
+    wall["comparison"] = {{"difference", JsonNumber(c.wall_cycle->difference)},
+                          {"combined_se", JsonNumber(c.wall_cycle->combined_se)},
+                          {"agree", c.wall_cycle->agree}};
+  if (!wall.empty()) j["wall_cycle"] = wall;
   if (c.experiment.pass_cycle) {
     const report::PassCycle& pc = *c.experiment.pass_cycle;
     j["experiment_pass_cycle"] = {{"source", pc.source},

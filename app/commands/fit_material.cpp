@@ -96,10 +96,12 @@ int RunFitMaterial(const FitMaterialArgs& a, const GlobalFlags& flags) {
 
 Action AttachFitMaterial(CLI::App& cmd, const GlobalFlags& flags) {
   auto a = std::make_shared<FitMaterialArgs>();
-  cmd.add_option("EXPERIMENT", a->experiment,
-                 "Observation files of one experiment (what track, band, observe write; or a simulation's own "
-                 "RUN.h5 as a synthetic experiment); their passes (drift per pass, in d), band (centre, m), "
-                 "section_band (band edges, m) and free_surface (angle of repose, deg) tables are the observables")
+  cmd.add_option(
+         "EXPERIMENT", a->experiment,
+         "Observation files of one experiment (what track, band, observe write; or a simulation's own "
+         "RUN.h5 as a synthetic experiment); their passes (drift per pass, in d; the wall cycle at the equator, in "
+         "T), band (centre, m), "
+         "section_band (band edges, m) and free_surface (angle of repose, deg) tables are the observables")
       ->required();
   cmd.add_option("--scene", a->scene, "The matched tumbler scene (TOML): same tumbler as the experiment's /meta")
       ->required();
@@ -124,7 +126,9 @@ Action AttachFitMaterial(CLI::App& cmd, const GlobalFlags& flags) {
                  "resumes");
   cmd.add_option("--observables", a->observables,
                  "Only these families: drift, band, sections, repose, surface_speed (the surface beads' mean downhill "
-                 "speed, m/s, from a free_surface table with surface_vx: a simulation's) (default: all present)")
+                 "speed, m/s, from a free_surface table with surface_vx: a simulation's), wall_cycle (the tracers' "
+                 "cycle at the equator from the passes' single-cycle intervals, in T = 60/rpm s: it carries the "
+                 "restitution) (default: all present)")
       ->delimiter(',');
   cmd.add_flag("--no-fold", a->no_fold, "Do not fold the drift about the equator (default: folded, poleward > 0)");
   return [a, &flags] { return RunFitMaterial(*a, flags); };

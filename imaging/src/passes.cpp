@@ -114,7 +114,8 @@ PassesSummary ComputePasses(const std::vector<Sighting>& sightings, const Comput
     const core::CycleFit fit = core::FitCycleOffset(dt, tg, out.period, FitOptions(o));
     if (fit.ok) {
       out.cycle_offset = fit.offset;
-      out.cycle_origin = fmt::format("fitted to {} sighting intervals", fit.pairs);
+      out.cycle_origin =
+          fmt::format("fitted to {} sighting intervals{}", fit.pairs, fit.doubled ? " (" + fit.note + ")" : "");
     } else {
       out.cycle_source = CycleSource::kGeometry;
       out.cycle_origin = "no estimate (" + fit.note + "): the geometric stay alone";

@@ -1039,7 +1039,8 @@ std::optional<ComputePassesOptions> PassOptionsWithCycle(const TrackRunOptions& 
   if (fit.ok) {
     pass_options->cycle = CycleSource::kGiven;
     pass_options->cycle_offset = fit.offset;
-    *origin = fmt::format("fitted to {} sighting intervals of {} tracer{}", fit.pairs, nt, nt == 1 ? "" : "s");
+    *origin = fmt::format("fitted to {} sighting intervals of {} tracer{}{}", fit.pairs, nt, nt == 1 ? "" : "s",
+                          fit.doubled ? " (" + fit.note + ")" : "");
   } else {
     pass_options->cycle = CycleSource::kGeometry;
     *origin = "no estimate (" + fit.note + "): the geometric stay alone";

@@ -48,8 +48,9 @@ bool FitMaterialOptions::IsValid(std::string* why) const {
   if (threads < 1) return fail("--threads: expected >= 1");
   if (cache.empty()) return fail("no cache folder for the runs");
   for (const std::string& f : families)
-    if (f != "drift" && f != "band" && f != "sections" && f != "repose" && f != "surface_speed")
-      return fail(fmt::format("--observables: '{}' is not one of drift, band, sections, repose, surface_speed", f));
+    if (f != "drift" && f != "band" && f != "sections" && f != "repose" && f != "surface_speed" && f != "wall_cycle")
+      return fail(
+          fmt::format("--observables: '{}' is not one of drift, band, sections, repose, surface_speed, wall_cycle", f));
   if (!(estimate.confidence > 0.0 && estimate.confidence < 1.0)) return fail("confidence must be in (0, 1)");
   return compare.IsValid(why);
 }
@@ -148,6 +149,11 @@ Observed ObservablesOf(const report::Comparison& c, const std::vector<std::strin
     o.experiment["surface speed"] = {e.speed_mean, e.speed_se, "surface_speed", "m/s"};
     o.simulation["surface speed"] = {s.speed_mean, s.speed_se, "surface_speed", "m/s"};
   }
+  if (Wanted(families, "wall_cycle") && c.experiment.wall_cycle && c.simulation.wall_cycle) {
+    const core::WallCycle &e = *c.experiment.wall_cycle, &s = *c.simulation.wall_cycle;
+    o.experiment["wall cycle"] = {e.cycle_equator_over_T, e.se_over_T, "wall_cycle", "T"};
+    o.simulation["wall cycle"] = {s.cycle_equator_over_T, s.se_over_T, "wall_cycle", "T"};
+  }
   return o;
 }
 
@@ -209,18 +215,20 @@ Prepared Prepare(const FitMaterialOptions& o) {
       Wanted(o.families, "surface_speed") && p.experiment.repose.has_value() && p.experiment.repose->speed_frames > 0;
   bool band = Wanted(o.families, "band") && !p.experiment.band.empty();
   const bool sections = Wanted(o.families, "sections") && !p.experiment.sections.empty();
+  const bool cycle = Wanted(o.families, "wall_cycle") && p.experiment.wall_cycle.has_value();
   if (band && !p.scene.bed.has_band()) {
     p.warnings.push_back(
         fmt::format("{}: has no [particles] band: the experiment's band is not used", o.scene.string()));
     band = false;
   }
-  if (!drift && !repose && !speed && !band && !sections)
+  if (!drift && !repose && !speed && !band && !sections && !cycle)
     throw InputError(fmt::format(
-        "{}: none of the observables a material fit uses{} (a passes table for the drift, band for the band centre, "
+        "{}: none of the observables a material fit uses{} (a passes table for the drift and the wall cycle, band "
+        "for the band centre, "
         "section_band for the section's band edges, free_surface for the angle of repose and the surface speed)",
         exp_name, o.families.empty() ? "" : " among --observables"));
   p.setup.rotations = o.rotations;
-  p.setup.passes = drift;
+  p.setup.passes = drift || cycle;
   if (repose || speed) p.setup.repose = true;
   if (repose) p.photo = internal::PhotoReposeOf(o.experiment);
   if (p.photo.from_photos) {
@@ -240,6 +248,7 @@ Prepared Prepare(const FitMaterialOptions& o) {
   if (sections) p.families.push_back("sections");
   if (repose) p.families.push_back("repose");
   if (speed) p.families.push_back("surface_speed");
+  if (cycle) p.families.push_back("wall_cycle");
   return p;
 }
 

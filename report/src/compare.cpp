@@ -199,6 +199,16 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
     pc.integer_fraction = num("integer_fraction");
     side->pass_cycle = pc;
   }
+  if (g.rpm > 0.0) {
+    const double period = 60.0 / g.rpm;
+    const core::WallCycle wc =
+        core::WallCycleFromPasses(*t, Tumbler(g.tumbler), g.level, period, options.cycle_skip_rotations * period,
+                                  options.cycle_count_offset_over_T);
+    if (wc.ok)
+      side->wall_cycle = wc;
+    else if (t->Find("t_first") != nullptr)
+      side->missing.push_back(SideName(*side) + ": wall cycle not measured: " + wc.note);
+  }
   std::vector<double> z, dz;
   std::string unit_z, unit_dz;
   NumericColumn(*t, "z", &z, &unit_z);
@@ -461,6 +471,8 @@ bool CompareOptions::IsValid(std::string* why) const {
   if (peak_replicas < 0 || peak_replicas > 100000) {
     return fail(fmt::format("peak replicas: expected 0..100000, got {}", peak_replicas));
   }
+  if (!(cycle_skip_rotations >= 0.0) || !std::isfinite(cycle_skip_rotations))
+    return fail(fmt::format("wall-cycle spin-up: expected rotations >= 0, got {}", cycle_skip_rotations));
   if (!(repose_skip_rotations >= 0.0) || !std::isfinite(repose_skip_rotations)) {
     return fail(fmt::format("repose spin-up: expected rotations >= 0, got {}", repose_skip_rotations));
   }
@@ -676,6 +688,19 @@ void CompareResidence(Comparison& c) {
   c.residence = r;
 }
 
+// The wall cycle at the equator, both sides measured alike from their passes.
+void CompareWallCycle(Comparison& c) {
+  if (!c.experiment.wall_cycle || !c.simulation.wall_cycle) return;
+  const core::WallCycle &e = *c.experiment.wall_cycle, &s = *c.simulation.wall_cycle;
+  ScalarComparison w;
+  w.experiment = e.cycle_equator_over_T;
+  w.simulation = s.cycle_equator_over_T;
+  w.difference = w.simulation - w.experiment;
+  w.combined_se = std::hypot(e.se_over_T, s.se_over_T);
+  w.agree = Agree(w.difference, w.combined_se, c.agreement_quantile);
+  c.wall_cycle = w;
+}
+
 // The experiment's passes were counted with a cycle; the simulation's tracer measured one: a
 // warning when they differ by more than 0.02 T (or 3 standard errors).
 void CheckPassCycle(Comparison& c) {
@@ -727,6 +752,9 @@ std::string SummaryLine(const CompareOptions& options, const Comparison& c) {
     parts.push_back(fmt::format("cycle/T: diff {:+.3f} +- {:.3f} ({})", c.residence->cycle_difference,
                                 c.residence->cycle_combined_se, c.residence->cycle_agree ? "agree" : "differ"));
   }
+  if (c.wall_cycle)
+    parts.push_back(fmt::format("wall cycle/T: diff {:+.3f} +- {:.3f} ({})", c.wall_cycle->difference,
+                                c.wall_cycle->combined_se, c.wall_cycle->agree ? "agree" : "differ"));
   if (!c.same_tumbler) parts.push_back("DIFFERENT TUMBLERS");
   if (!c.missing.empty()) parts.push_back(fmt::format("{} items missing", c.missing.size()));
   std::string line;
@@ -759,12 +787,17 @@ Comparison Compare(const std::vector<std::filesystem::path>& experiment,
     c.bin_width_over_w = options.bin_width_d * ref_d->particle_diameter / ref.half_width;
   }
   c.experiment = AnalyzeSide(experiment, "experiment", options, c.bin_width_over_w, &ts);
-  c.simulation = AnalyzeSide(simulation, "simulation", options, c.bin_width_over_w, &te);
-  AddReplicas(options, c);
+  // The simulation's wall-cycle intervals counted with the experiment's cycle: one rule for both.
+  CompareOptions sim_options = options;
+  if (c.experiment.wall_cycle && !sim_options.cycle_count_offset_over_T)
+    sim_options.cycle_count_offset_over_T = c.experiment.wall_cycle->count_offset_over_T;
+  c.simulation = AnalyzeSide(simulation, "simulation", sim_options, c.bin_width_over_w, &te);
+  AddReplicas(sim_options, c);
   CheckSides(experiment, simulation, te, ts, c);
   CompareDrift(options, c);
   CompareBand(c);
   CompareResidence(c);
+  CompareWallCycle(c);
   CheckPassCycle(c);
   detail::ApplySeedSpread(&c);
   c.summary = SummaryLine(options, c);

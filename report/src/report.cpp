@@ -370,6 +370,30 @@ class Page {
     h_ << "</table>\n</section>\n";
   }
 
+  // The cycle at the equator from each side's passes (single-cycle intervals, core/cycle.h).
+  void WallCycleTable() {
+    if (!c_.experiment.wall_cycle && !c_.simulation.wall_cycle) return;
+    h_ << "<p>The wall cycle from the passes (each side's single-cycle intervals from "
+       << Num(c_.options.cycle_skip_rotations)
+       << " rotations on, measured alike; standard errors clustered by bead), at the equator:</p>\n"
+          "<table>\n<tr><th>side</th><th>cycle/T &plusmn; SE</th><th>intervals</th><th>beads</th></tr>\n";
+    for (const SideAnalysis* s : {&c_.experiment, &c_.simulation}) {
+      h_ << "<tr><td>" << (s->role == "experiment" ? "Experiment" : "Simulation") << "</td>";
+      if (s->wall_cycle)
+        h_ << "<td class=\"n\">" << PlusMinus(s->wall_cycle->cycle_equator_over_T, s->wall_cycle->se_over_T)
+           << "</td><td class=\"n\">" << s->wall_cycle->intervals << "</td><td class=\"n\">" << s->wall_cycle->beads
+           << "</td>";
+      else
+        h_ << "<td colspan=\"3\" class=\"missing\">not measured</td>";
+      h_ << "</tr>\n";
+    }
+    h_ << "</table>\n";
+    if (c_.wall_cycle)
+      h_ << "<p>Difference sim&minus;exp " << Num(c_.wall_cycle->difference, "{:+.4f}") << " &plusmn; "
+         << Num(c_.wall_cycle->combined_se, "{:.4f}") << " T: " << (c_.wall_cycle->agree ? "agree" : "differ")
+         << ".</p>\n";
+  }
+
   void ResidenceSection() {
     h_ << "<section id=\"residence\"><h2>Residence times (paper Table II)</h2>\n"
           "<table>\n<tr><th>method</th><th>&omega; (rpm)</th><th>&tau;/T &plusmn; &sigma;</th>"
@@ -418,6 +442,7 @@ class Page {
     } else if (!any) {
       h_ << "<p class=\"missing\">Neither side has residence times.</p>\n";
     }
+    WallCycleTable();
     if (any) {
       Fig("residence", "residence times vs rotation speed");
       if (o_.paper) PaperResidenceTable();

@@ -74,6 +74,10 @@ TEST(FitMaterialCli, RefusesAnExperimentWithoutObservables) {
   const fs::path d = Dir("fit_material_none");
   const fs::path exp = ShortExperiment(d, "0.03", false);
   ExpectRefused(d, Q(exp) + " --scene " + Q(kScene) + " --vary friction=0.2:1.0", "none of the observables");
+  // an angle of repose but no passes: nothing for --observables wall_cycle
+  const fs::path angle = ShortExperiment(d, "0.03", true);
+  ExpectRefused(d, Q(angle) + " --scene " + Q(kScene) + " --vary friction=0.2:1.0 --observables wall_cycle",
+                "none of the observables a material fit uses among --observables");
 }
 
 TEST(FitMaterialCli, RefusesARangeOutsideTheMaterialsValidRange) {
@@ -104,7 +108,7 @@ TEST(FitMaterialCli, TwinRecoversTheFrictionOfASyntheticExperiment) {
   {  // the truth is the scene above at friction 0.45
     std::string text = Slurp(scene);
     text = std::regex_replace(text, std::regex("\nfriction = [^\n]*"), "\nfriction = 0.45");
-    text = std::regex_replace(text, std::regex("\nseed = [^\n]*|^seed = [^\n]*"), "seed = 1234");
+    text = std::regex_replace(text, std::regex("(^|\n)seed = [^\n]*"), "$1seed = 1234");
     std::ofstream(truth) << text;
   }
   const auto sim = RunCli("sim " + Q(truth) + " -o " + Q(d / "exp.h5") + " -q --threads 1");
@@ -207,6 +211,51 @@ TEST(FitMaterialCli, RenderedTwinThroughEndViewsAndRepose) {
   for (const auto& ev : j2["evaluations"]) EXPECT_TRUE(ev["cached"].get<bool>());
   EXPECT_EQ(j2["parameters"], j["parameters"]);
   EXPECT_EQ(j2["observables"].size(), 1u);
+}
+
+// The wall cycle (core/cycle.h WallCycleFromPasses) as an observable: a synthetic experiment at
+// friction 0.55 whose passes table is all the fit sees (--observables wall_cycle). The cycle
+// shortens as friction rises (on this scene ~1.08 T at mu = 0.4, 0.88 at 0.6, 0.79 at 0.8), so
+// it alone fixes friction; both sides' intervals are counted with the experiment's cycle.
+TEST(FitMaterialCli, WallCycleFromThePassesAloneRecoversTheFriction) {
+  const fs::path d = Dir("fit_material_wall_cycle");
+  const fs::path scene = SceneWith(d, "scene.toml", {{"repose", "true\npasses = true"}, {"rotations", "2.5"}});
+  const fs::path truth = d / "truth.toml";
+  {
+    std::string text = Slurp(scene);
+    text = std::regex_replace(text, std::regex("\nfriction = [^\n]*"), "\nfriction = 0.55");
+    text = std::regex_replace(text, std::regex("(^|\n)seed = [^\n]*"), "$1seed = 1234");
+    std::ofstream(truth) << text;
+  }
+  ASSERT_EQ(RunCli("sim " + Q(truth) + " -o " + Q(d / "exp.h5") + " -q --threads 1").exit_code, 0);
+  const auto r = RunCli("fit-material " + Q(d / "exp.h5") + " --scene " + Q(scene) +
+                        " --vary friction=0.3:0.9 --levels 4 --threads 1 --observables wall_cycle -o " +
+                        Q(d / "fit.json") + " --json -q");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["observables"].size(), 1u);
+  const nlohmann::json& o = j["observables"][0];
+  EXPECT_EQ(o["family"], "wall_cycle");
+  EXPECT_EQ(o["unit"], "T");
+  const double cycle = o["experiment"], se = o["experiment_se"];
+  std::printf("experiment's wall cycle %.3f +- %.3f T\n", cycle, se);
+  EXPECT_GT(cycle, 0.6);
+  EXPECT_LT(cycle, 1.3);
+  EXPECT_GT(se, 0.0);
+  EXPECT_LT(se, 0.05);
+  const nlohmann::json& mu = j["parameters"]["friction"];
+  ASSERT_TRUE(mu["identifiable"].get<bool>()) << mu.dump();
+  const double lo = mu["interval"][0], hi = mu["interval"][1];
+  std::printf("wall-cycle twin: friction %.3f, 95 %% interval [%.3f, %.3f] (truth 0.55)\n", mu["value"].get<double>(),
+              lo, hi);
+  EXPECT_LE(lo, 0.55);
+  EXPECT_GE(hi, 0.55);
+  EXPECT_LT(hi - lo, 0.4) << "not informative over a range of 0.6";
+  for (const auto& ev : j["evaluations"]) {
+    const double c = ev["simulated"]["wall cycle"];
+    EXPECT_GT(c, 0.6) << ev.dump();  // counted with the experiment's cycle: never half or twice it
+    EXPECT_LT(c, 1.3) << ev.dump();
+  }
 }
 
 }  // namespace

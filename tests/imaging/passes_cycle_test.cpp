@@ -165,5 +165,28 @@ TEST(CycleFit, ExactMultiplesGiveTheOffsetAndFractionOne) {
   EXPECT_THROW(core::FitCycleOffset(dt, tg, kT, bad), InputError);
 }
 
+// A cycle longer than the default range allows (a small tumbler at f = 30 %: ~1 T, offset ~0.6 T
+// beyond max_offset 0.4 T): the grid finds half the cycle (every interval is an even multiple of
+// it), and the half-cycle guard doubles it: n right again, the offset the truth's.
+TEST(CycleCount, ACycleBeyondTheRangeIsFoundByTheHalfCycleGuard) {
+  const Synthetic s = Make(0.3, 0.55, 23);
+  ASSERT_GT(s.mean_offset / kT, 0.55);  // beyond the default range [-0.1, 0.4] T
+  const PassesSummary p = ComputePasses(s.sightings, Options(0.3));
+  int pairs = 0;
+  EXPECT_GE(RightFraction(s, p, &pairs), 0.98);
+  EXPECT_NEAR(p.cycle_offset / kT, s.mean_offset / kT, 0.01);
+  EXPECT_NE(p.cycle_origin.find("it was half the cycle"), std::string::npos) << p.cycle_origin;
+  // Without the guard: half the cycle, every n doubled.
+  ComputePassesOptions off = Options(0.3);
+  off.cycle_fit.min_odd_share = 0.0;
+  const PassesSummary half = ComputePasses(s.sightings, off);
+  EXPECT_LT(RightFraction(s, half, &pairs), 0.1);
+  // A cycle inside the range is left alone.
+  const Synthetic normal = Make(0.3, 0.15, 24);
+  const PassesSummary pn = ComputePasses(normal.sightings, Options(0.3));
+  EXPECT_EQ(pn.cycle_origin.find("half the cycle"), std::string::npos) << pn.cycle_origin;
+  EXPECT_GE(RightFraction(normal, pn, &pairs), 0.98);
+}
+
 }  // namespace
 }  // namespace tumbler::imaging

@@ -17,7 +17,9 @@
 // the n cycles it spans), offset = sum_i (dt_i - n_i tau_i) / sum_i n_i, reassigning n and
 // repeating `refine_iterations` times. The range must exclude half the cycle (every interval is
 // also a multiple of cycle / 2): the default [-0.1, 0.4] T allows cycles of 0.4 T to 0.9 T at
-// f = 50 % and never two cycles that differ by a factor of 2.
+// f = 50 % and never two cycles that differ by a factor of 2. A longer cycle (a small tumbler
+// at f = 30 %: ~1 T on the material-fit scene) is found by the half-cycle guard (min_odd_share).
+#include <optional>
 #include <span>
 #include <string>
 
@@ -34,16 +36,23 @@ struct CycleFitOptions {
   int max_passes = 6;         // intervals of more cycles than this (+1/2) do not vote
   int min_pairs = 5;          // fewer voting intervals: no estimate (ok = false)
   int refine_iterations = 3;  // least-squares passes after the grid search
+  // Half-cycle guard: when fewer than this share of the matched intervals are an odd number of
+  // cycles, the estimate is taken for half the cycle (at the cycle the single cycles, n = 1, are
+  // the commonest; at half of it only split sightings are odd) and the search is made again for
+  // 1.5 ... 2.5 times that cycle, beyond max_offset if need be (CycleFit::doubled). 0: off.
+  double min_odd_share = 0.25;
   bool IsValid(std::string* why) const;
 };
 
 struct CycleFit {
-  bool ok = false;        // false: too few intervals (see note)
-  double offset = 0.0;    // s: cycle(z) = tau_geom(z) + offset
-  double fraction = 0.0;  // of the voting intervals within `window` of an integer >= 1 at `offset`
-  int pairs = 0;          // voting intervals at `offset`
-  int matched = 0;        // of which within the window (n >= 1)
-  std::string note;       // why not ok, else ""
+  bool ok = false;         // false: too few intervals (see note)
+  double offset = 0.0;     // s: cycle(z) = tau_geom(z) + offset
+  double fraction = 0.0;   // of the voting intervals within `window` of an integer >= 1 at `offset`
+  int pairs = 0;           // voting intervals at `offset`
+  int matched = 0;         // of which within the window (n >= 1)
+  double odd_share = 0.0;  // of the matched, those of an odd number of cycles
+  bool doubled = false;    // the half-cycle guard fired: the offset lies beyond the range (note says)
+  std::string note;        // why not ok, or what the half-cycle guard did; else ""
 };
 
 // dt[i]: interval between two sightings (s); tau_geom[i]: the geometric stay at those sightings
@@ -71,5 +80,38 @@ struct ResidenceCycle {
   std::string note;            // why not ok
 };
 ResidenceCycle CycleFromResidence(const ObservationTable& residence, const Tumbler& tumbler, double level);
+
+// The wall cycle measured from a passes table, the same way on both sides (the columns `tumbler
+// track` and the simulation's passes observer share: z, dz, t_first, t_second, id). Every
+// interval from `from` (s) on is counted in cycles as the tracker counts them, n = round(dt /
+// cycle), with the cycle fitted to these intervals (FitCycleOffset, its half-cycle guard
+// included), and not by the table's own n_passes: the simulation's observer has split stays
+// (a bead's brief excursion from solid-body rotation cuts one stay in two, n = 0 here) and a
+// tracker may have been given another cycle. Over the single cycles (n = 1: a bead at the wall in
+// two successive cycles) the excess over the geometric stay at its two z, x = dt/T - (tau/T(z) +
+// tau/T(z + dz))/2, is averaged (offset_over_T), and the cycle at the equator is (tau/T)_geom(0)
+// + offset. With `count_offset_over_T` the intervals are counted with that cycle offset instead of
+// their own fit (a comparison counts both sides with the experiment's cycle: the same rule on
+// both, and a simulation whose own fit would lock onto half its cycle is counted right). The
+// standard error is clustered by bead (column id; successive cycles of one bead
+// are correlated): se^2 = G/(G-1) sum_g (sum_{i in g} (x_i - mean))^2 / N^2 over G beads and N
+// intervals; without an id column every interval is its own cluster. The cycle carries what the
+// bed's flow does between stays (on the material-fit scene it moves by ~0.1 T when the restitution
+// goes from 0.4 to 0.95), which the drift and the repose angle do not. Rows with a non-finite
+// value, |z| >= W or no geometric stay are skipped.
+struct WallCycle {
+  bool ok = false;    // at least min_intervals intervals of at least 2 beads
+  int intervals = 0;  // N
+  int beads = 0;      // G
+  double offset_over_T = 0.0;
+  double cycle_equator_over_T = 0.0;
+  double se_over_T = 0.0;            // of both (the equator's stay is geometry)
+  double count_offset_over_T = 0.0;  // the cycle offset the intervals were counted with
+  bool count_given = false;          // ... given by the caller (else fitted to these intervals)
+  std::string note;                  // why not ok
+};
+WallCycle WallCycleFromPasses(const ObservationTable& passes, const Tumbler& tumbler, double level, double period,
+                              double from, std::optional<double> count_offset_over_T = std::nullopt,
+                              int min_intervals = 5);
 
 }  // namespace tumbler::core

@@ -2,7 +2,7 @@
 // Fit the material to an experiment: run the matched scene over a design of parameter values,
 // measure in each run what the experiment files hold (the report's own analysis, report/compare.h:
 // drift per pass in bins of 1.25 d, band centre vs rotations, the section band's edges every d of
-// depth, the dynamic angle of repose), and
+// depth, the dynamic angle of repose, the wall cycle at the equator from the passes), and
 // estimate the values that make simulation and experiment agree (estimate.h).
 //
 //   FitMaterialOptions o;  o.experiment = {"tracks.h5"};  o.scene = "scene.toml";
@@ -44,7 +44,8 @@ struct FitMaterialOptions {
   std::optional<double> rotations;                // per evaluation; absent: the scene's
   int threads = 1;                                // per run
   std::filesystem::path cache;                    // folder of the runs (required; created)
-  std::vector<std::string> families;  // observables used: "drift", "band", "sections", "repose"; empty = all
+  std::vector<std::string> families;              // observables used: "drift", "band", "sections", "repose",
+                                                  // "surface_speed", "wall_cycle"; empty = all
   report::CompareOptions compare = DefaultCompare();
   EstimateOptions estimate;
   std::function<void(const std::string&)> progress;  // one line per run; may be empty

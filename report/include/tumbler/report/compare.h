@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "tumbler/core/cycle.h"
 #include "tumbler/core/geometry.h"
 #include "tumbler/core/store.h"
 
@@ -56,6 +57,11 @@ struct CompareOptions {
   int peak_replicas = 0;
   double repose_skip_rotations = 0.25;  // free-surface frames before this many rotations (the
                                         // spin-up from rest) are left out of the repose angle
+  double cycle_skip_rotations = 0.5;    // wall-cycle intervals that begin before this many
+                                        // rotations are left out (core/cycle.h WallCycleFromPasses)
+  // The cycle offset (in T) the wall-cycle intervals are counted with; absent: each side fits its
+  // own. Compare() counts the simulation side (and the replicas) with the experiment's.
+  std::optional<double> cycle_count_offset_over_T;
 
   bool IsValid(std::string* why) const;
 };
@@ -196,6 +202,10 @@ struct SideAnalysis {
   std::vector<std::filesystem::path> section_images;  // existing files only
   std::optional<ResidenceStats> residence;
   std::optional<PassCycle> pass_cycle;
+  // The cycle at the wall from the passes' single-cycle intervals, measured alike on both sides
+  // (core/cycle.h WallCycleFromPasses, from options.cycle_skip_rotations on); absent without a
+  // passes table with times, or with too few intervals (then `missing` says so).
+  std::optional<core::WallCycle> wall_cycle;
   std::optional<ReposeStats> repose;
   std::optional<TrajectoryPath> trajectory;
   std::string seed;  // /meta seed (simulation runs), "" if none
@@ -264,6 +274,13 @@ struct ResidenceComparison {
   bool same_method = true;  // both sides cut the stays alike (a warning otherwise)
 };
 
+// One number measured on both sides: simulation - experiment and its combined standard error.
+struct ScalarComparison {
+  double experiment = 0.0, simulation = 0.0;
+  double difference = 0.0, combined_se = 0.0;
+  bool agree = false;  // |difference| <= z * combined_se
+};
+
 struct Comparison {
   CompareOptions options;
   SideAnalysis experiment, simulation;
@@ -274,11 +291,12 @@ struct Comparison {
   std::size_t bins_agree = 0;
   std::vector<BandComparison> band;  // rotations present on both sides
   std::optional<ResidenceComparison> residence;
-  std::vector<SideAnalysis> replicas;  // options.simulation_replicas, analysed (role "replica")
-  std::optional<SeedSpread> spread;    // with at least one replica
-  std::vector<std::string> missing;    // both sides' missing, prefixed with the role
-  std::vector<std::string> warnings;   // e.g. different tumblers, borrowed geometry
-  std::string summary;                 // one line with the numbers
+  std::optional<ScalarComparison> wall_cycle;  // cycle at the equator, in T (both sides' wall_cycle)
+  std::vector<SideAnalysis> replicas;          // options.simulation_replicas, analysed (role "replica")
+  std::optional<SeedSpread> spread;            // with at least one replica
+  std::vector<std::string> missing;            // both sides' missing, prefixed with the role
+  std::vector<std::string> warnings;           // e.g. different tumblers, borrowed geometry
+  std::string summary;                         // one line with the numbers
 
   std::size_t bins_compared() const { return bins.size(); }
 };
