@@ -253,6 +253,7 @@ WallCycle WallCycleFromPasses(const ObservationTable& t, const Tumbler& tumbler,
     tau.push_back(period * tg);
     bead.push_back(id.empty() ? static_cast<double>(i) : id[i]);
   }
+  r.candidates = static_cast<int>(dt.size());
   // Each interval's number of cycles, counted alike on both sides: n = round(dt / cycle) with the
   // cycle fitted to these intervals (FitCycleOffset); the single cycles (n = 1) are measured.
   double offset = 0.0;  // s

@@ -206,7 +206,7 @@ void ReadDrift(const Sources& reader, const CompareOptions& options, double bin_
                                   options.cycle_count_offset_over_T);
     if (wc.ok)
       side->wall_cycle = wc;
-    else if (t->Find("t_first") != nullptr)
+    else if (wc.candidates > 0)  // intervals there were, too few of them single cycles
       side->missing.push_back(SideName(*side) + ": wall cycle not measured: " + wc.note);
   }
   std::vector<double> z, dz;

@@ -226,6 +226,19 @@ TEST(CompareCli, TheMainJobsSampleIsComparedOnAtLeastEightBins) {
     EXPECT_GE(b["n_experiment"].get<int>(), 2);
     EXPECT_GE(b["n_simulation"].get<int>(), 2);
   }
+  // The wall cycle, both sides measured alike: the 8 tracers' single cycles (51 of them, 0.71 +-
+  // 0.05 T) and every bead's of the 2-rotation run (~0.75 T), counted with the tracers' cycle.
+  ASSERT_TRUE(j.contains("wall_cycle")) << j["summary"];
+  const auto& w = j["wall_cycle"];
+  ASSERT_TRUE(w.contains("experiment") && w.contains("simulation") && w.contains("comparison")) << w.dump();
+  EXPECT_EQ(w["experiment"]["beads"].get<int>(), 8);
+  EXPECT_GE(w["experiment"]["intervals"].get<int>(), 30);
+  for (const char* side : {"experiment", "simulation"}) {
+    EXPECT_GT(w[side]["cycle_equator_over_T"].get<double>(), 0.55) << side;
+    EXPECT_LT(w[side]["cycle_equator_over_T"].get<double>(), 0.95) << side;
+    EXPECT_GT(w[side]["se_over_T"].get<double>(), 0.0) << side;
+  }
+  EXPECT_LT(w["simulation"]["se_over_T"].get<double>(), w["experiment"]["se_over_T"].get<double>());
 }
 
 TEST(CompareCli, UnreadableFilesExitTwoWithOneLine) {

@@ -72,7 +72,8 @@ TEST(WallCycle, RecoversTheExcessOverTheGeometricStayAndTheCycleAtTheEquator) {
   const ObservationTable t = Passes(s, 7, 30, 20, 0.30, 0.02, 0.05, 0.75, &truth);
   const WallCycle w = WallCycleFromPasses(t, s.sphere, s.level, kT, 0.75);
   ASSERT_TRUE(w.ok) << w.note;
-  EXPECT_EQ(w.intervals, 600);  // two cycles, split stays and the rows before `from` left out
+  EXPECT_EQ(w.candidates, 660);  // the rows before `from` left out
+  EXPECT_EQ(w.intervals, 600);   // and the two cycles and split stays
   EXPECT_EQ(w.beads, 30);
   EXPECT_NEAR(w.offset_over_T, truth, 1e-12);  // the sample mean of the single cycles' excess
   EXPECT_NEAR(w.cycle_equator_over_T, s.Tau(0.0) + w.offset_over_T, 1e-12);

@@ -100,9 +100,10 @@ ResidenceCycle CycleFromResidence(const ObservationTable& residence, const Tumbl
 // goes from 0.4 to 0.95), which the drift and the repose angle do not. Rows with a non-finite
 // value, |z| >= W or no geometric stay are skipped.
 struct WallCycle {
-  bool ok = false;    // at least min_intervals intervals of at least 2 beads
-  int intervals = 0;  // N
-  int beads = 0;      // G
+  bool ok = false;     // at least min_intervals intervals of at least 2 beads
+  int candidates = 0;  // intervals from `from` on, before counting (0: nothing to measure)
+  int intervals = 0;   // N: of which single cycles
+  int beads = 0;       // G
   double offset_over_T = 0.0;
   double cycle_equator_over_T = 0.0;
   double se_over_T = 0.0;            // of both (the equator's stay is geometry)
