@@ -168,6 +168,8 @@ CycleFit FitCycleOffset(std::span<const double> dt, std::span<const double> tau_
   twice.min_offset = (1.5 * cycle - tau_ref) / period;
   twice.max_offset = (2.5 * cycle - tau_ref) / period;
   twice.min_odd_share = 0.0;
+  if (!(std::isfinite(twice.min_offset) && std::isfinite(twice.max_offset) && twice.max_offset > twice.min_offset))
+    return fit;  // a stay that is not a number: no second search
   CycleFit doubled = FitInRange(dt, tau_geom, period, twice);
   if (!doubled.ok || !(doubled.odd_share >= o.min_odd_share)) return fit;
   doubled.doubled = true;
